@@ -1,0 +1,216 @@
+//! The tape: a scheduled, slot-allocated list of operations, read by both back ends.
+//!
+//! Slots `0..n_inputs` hold the inputs `[t, q, u, u̇, p]`, the next `consts.len()` slots the
+//! constants, the rest temporaries. Temporaries are reused once their last reader has run, so
+//! the work array stays small (and in cache). Instructions appear in topological order.
+
+use crate::eqn::{BinOp, Dag, Node, NodeId, UnOp, Var};
+use rustc_hash::FxHashMap;
+
+/// Sizes of the input vector `[t | q (nq) | u (nu) | u̇ (nu) | p (np)]`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
+pub struct Layout {
+    pub nq: usize,
+    pub nu: usize,
+    pub np: usize,
+}
+
+impl Layout {
+    pub fn n_inputs(&self) -> usize {
+        1 + self.nq + 2 * self.nu + self.np
+    }
+
+    /// Input slot of a variable.
+    pub fn slot(&self, v: Var) -> usize {
+        match v {
+            Var::Time => 0,
+            Var::Q(i) => 1 + i as usize,
+            Var::U(i) => 1 + self.nq + i as usize,
+            Var::Ud(i) => 1 + self.nq + self.nu + i as usize,
+            Var::P(i) => 1 + self.nq + 2 * self.nu + i as usize,
+            Var::Measure(_) => panic!("measurement placeholder reached the tape"),
+        }
+    }
+}
+
+/// The operation of an instruction.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Op {
+    Un(UnOp),
+    Bin(BinOp),
+    /// `if w[a] != 0 { w[b] } else { w[c] }`
+    Select,
+}
+
+/// `w[dst] = op(w[a], w[b], w[c])` (unused operands are 0).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Instr {
+    pub op: Op,
+    pub dst: u32,
+    pub a: u32,
+    pub b: u32,
+    pub c: u32,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Tape {
+    pub name: String,
+    pub layout: Layout,
+    pub consts: Vec<f64>,
+    pub instrs: Vec<Instr>,
+    /// Total number of slots (inputs + constants + temporaries).
+    pub n_slots: usize,
+    /// Slot of each output.
+    pub outputs: Vec<u32>,
+}
+
+impl Tape {
+    /// Schedules the cones of `roots` into a tape.
+    pub fn build(name: &str, dag: &Dag, layout: Layout, roots: &[NodeId]) -> Tape {
+        let cone = dag.cone(roots);
+        let n_in = layout.n_inputs();
+        let mut consts: Vec<f64> = Vec::new();
+        let mut const_slot: FxHashMap<u64, u32> = FxHashMap::default();
+        let mut slot: FxHashMap<NodeId, u32> = FxHashMap::default();
+        // Constants and inputs first.
+        for &id in &cone {
+            match dag.node(id) {
+                Node::Const(bits) => {
+                    let s = *const_slot.entry(bits).or_insert_with(|| {
+                        consts.push(f64::from_bits(bits));
+                        (n_in + consts.len() - 1) as u32
+                    });
+                    slot.insert(id, s);
+                }
+                Node::Var(v) => {
+                    slot.insert(id, layout.slot(v) as u32);
+                }
+                _ => {}
+            }
+        }
+        let ops: Vec<NodeId> = cone.iter().copied().filter(|id| !matches!(dag.node(*id), Node::Const(_) | Node::Var(_))).collect();
+        // Last use of every operation node (outputs live to the end).
+        let mut last_use: FxHashMap<NodeId, usize> = FxHashMap::default();
+        for (i, &id) in ops.iter().enumerate() {
+            for o in operands(dag.node(id)) {
+                last_use.insert(o, i);
+            }
+        }
+        for r in roots {
+            last_use.insert(*r, usize::MAX);
+        }
+        let base = (n_in + consts.len()) as u32;
+        let mut free: Vec<u32> = Vec::new();
+        let mut next = base;
+        let mut instrs = Vec::with_capacity(ops.len());
+        // Nodes whose slot frees after instruction i.
+        let mut release: FxHashMap<usize, Vec<NodeId>> = FxHashMap::default();
+        for (&id, &lu) in &last_use {
+            if lu != usize::MAX && !matches!(dag.node(id), Node::Const(_) | Node::Var(_)) {
+                release.entry(lu).or_default().push(id);
+            }
+        }
+        for (i, &id) in ops.iter().enumerate() {
+            let (op, a, b, c) = match dag.node(id) {
+                Node::Un(op, a) => (Op::Un(op), slot[&a], 0, 0),
+                Node::Bin(op, a, b) => (Op::Bin(op), slot[&a], slot[&b], 0),
+                Node::Select(c, a, b) => (Op::Select, slot[&c], slot[&a], slot[&b]),
+                _ => unreachable!(),
+            };
+            // Operands whose last use is this instruction free their slots, which the result
+            // may then take (reading before writing within one instruction is safe).
+            if let Some(ids) = release.get_mut(&i) {
+                ids.sort();
+                for r in ids.iter() {
+                    free.push(slot[r]);
+                }
+            }
+            let dst = match free.pop() {
+                Some(s) => s,
+                None => {
+                    next += 1;
+                    next - 1
+                }
+            };
+            slot.insert(id, dst);
+            instrs.push(Instr { op, dst, a, b, c });
+        }
+        let outputs = roots.iter().map(|r| slot[r]).collect();
+        Tape { name: name.to_string(), layout, consts, instrs, n_slots: next as usize, outputs }
+    }
+
+    /// Slots `0..n_inputs` are inputs.
+    pub fn n_inputs(&self) -> usize {
+        self.layout.n_inputs()
+    }
+
+    /// Writes the constants into a work array (once, before the first evaluation).
+    pub fn init_work(&self, work: &mut [f64]) {
+        let n = self.n_inputs();
+        work[n..n + self.consts.len()].copy_from_slice(&self.consts);
+    }
+
+    /// Evaluates the tape: `work` must have `n_slots` entries and have been initialised with
+    /// [`Tape::init_work`]; `input` has `n_inputs` entries.
+    #[inline]
+    pub fn eval(&self, input: &[f64], work: &mut [f64], out: &mut [f64]) {
+        let n = self.n_inputs();
+        work[..n].copy_from_slice(&input[..n]);
+        for ins in &self.instrs {
+            let a = work[ins.a as usize];
+            let v = match ins.op {
+                Op::Un(op) => op.eval(a),
+                Op::Bin(op) => op.eval(a, work[ins.b as usize]),
+                Op::Select => crate::eqn::op::select(a, work[ins.b as usize], work[ins.c as usize]),
+            };
+            work[ins.dst as usize] = v;
+        }
+        for (o, s) in out.iter_mut().zip(&self.outputs) {
+            *o = work[*s as usize];
+        }
+    }
+}
+
+fn operands(n: Node) -> Vec<NodeId> {
+    match n {
+        Node::Un(_, a) => vec![a],
+        Node::Bin(_, a, b) => vec![a, b],
+        Node::Select(c, a, b) => vec![c, a, b],
+        _ => vec![],
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tape_matches_dag_and_reuses_slots() {
+        let mut d = Dag::new();
+        let q = d.var(Var::Q(0));
+        let u = d.var(Var::U(0));
+        let s = d.sin(q);
+        let c = d.cos(q);
+        let a = d.mul(s, u);
+        let b = d.mul(c, u);
+        let e = d.add(a, b);
+        let k = d.constant(3.0);
+        let f = d.mul(e, k);
+        let layout = Layout { nq: 1, nu: 1, np: 0 };
+        let t = Tape::build("t", &d, layout, &[f, e]);
+        let mut work = vec![0.0; t.n_slots];
+        t.init_work(&mut work);
+        let input = [0.0, 0.4, 2.0, 0.0];
+        let mut out = [0.0; 2];
+        t.eval(&input, &mut work, &mut out);
+        let expect = d.eval(&[f, e], |v| match v {
+            Var::Q(_) => 0.4,
+            Var::U(_) => 2.0,
+            _ => 0.0,
+        });
+        assert_eq!(out.to_vec(), expect);
+        // 6 operations, but fewer temporaries thanks to reuse.
+        assert_eq!(t.instrs.len(), 6);
+        assert!(t.n_slots - t.n_inputs() - t.consts.len() < 6);
+    }
+}

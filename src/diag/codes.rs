@@ -1,0 +1,128 @@
+//! The diagnostic codes, grouped by stage.
+//!
+//! | range | stage |
+//! |---|---|
+//! | E01xx | reading and parsing text |
+//! | E02xx | names, modules and declarations |
+//! | E03xx | units, dimensions and value types |
+//! | E04xx | physical validity of the model |
+//! | E05xx | topology of the mechanism |
+//! | E06xx | numerical solution |
+//! | E07xx | files, tools and the command line |
+//! | Wxxxx | warnings (same grouping) |
+//!
+//! Every code is explained in `docs/diagnostics.md` (what, why, example, fix); a test keeps
+//! the two in step.
+
+macro_rules! codes {
+    ($($variant:ident = $code:literal, $title:literal;)*) => {
+        /// A diagnostic code. `Code::ALL` lists them in order.
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+        pub enum Code { $($variant),* }
+
+        impl Code {
+            pub const ALL: &'static [Code] = &[$(Code::$variant),*];
+
+            /// The printed code, e.g. `E0301`.
+            pub fn as_str(self) -> &'static str {
+                match self { $(Code::$variant => $code),* }
+            }
+
+            /// One-line description, as in `docs/diagnostics.md`.
+            pub fn title(self) -> &'static str {
+                match self { $(Code::$variant => $title),* }
+            }
+        }
+    };
+}
+
+codes! {
+    SyntaxError = "E0101", "syntax error";
+    BadNumber = "E0102", "invalid number literal";
+    UnknownUnit = "E0103", "unknown unit";
+    NotText = "E0104", "input is not an .mbd text file";
+    MbdynDeck = "E0105", "input is an MBDyn input file";
+    FileNotFound = "E0106", "file cannot be read";
+    UnknownName = "E0201", "unknown name";
+    DuplicateName = "E0202", "name defined twice";
+    UnknownModule = "E0203", "unknown module";
+    ImportCycle = "E0204", "modules import each other in a cycle";
+    UnknownModel = "E0205", "analysis names an unknown model";
+    UnknownProperty = "E0206", "unknown property";
+    MissingProperty = "E0207", "required property missing";
+    NotCallable = "E0208", "value is not a function";
+    BadArguments = "E0209", "wrong arguments in a call";
+    WrongKind = "E0210", "name refers to the wrong kind of element";
+    UnknownOutput = "E0211", "record names an unknown output";
+    CyclicDefinition = "E0212", "definition depends on itself";
+    DuplicateProperty = "E0213", "property given twice";
+    UnknownAnalysis = "E0214", "unknown or unsupported analysis kind";
+    NotAllowedHere = "E0215", "declaration not allowed here";
+    UnknownField = "E0216", "unknown field";
+    UnknownKind = "E0217", "unknown body or joint kind";
+    DimensionMismatch = "E0301", "dimension mismatch";
+    TypeMismatch = "E0302", "value of the wrong type";
+    LengthMismatch = "E0303", "vector or matrix of the wrong size";
+    BadPower = "E0304", "invalid power of a quantity";
+    NotConstant = "E0305", "value must be known when the model is compiled";
+    NonFinite = "E0306", "constant is not a finite number";
+    BadFunctionArgument = "E0307", "invalid argument of a built-in function";
+    NotBoolean = "E0308", "condition is not a boolean";
+    BadSetValue = "E0309", "invalid parameter override";
+    StateDependent = "E0310", "value must not depend on time or on the motion";
+    BadIndex = "E0311", "invalid index";
+    NonPositiveMass = "E0401", "mass is not positive";
+    InertiaNotPositive = "E0402", "inertia tensor is not positive definite";
+    InertiaTriangle = "E0403", "principal moments violate the triangle inequality";
+    ZeroAxis = "E0404", "axis has zero length";
+    NegativeCoefficient = "E0405", "stiffness, damping or length is negative";
+    JointPointsApart = "E0406", "the two points of a joint do not coincide";
+    BadDuration = "E0407", "invalid duration or sampling interval";
+    BadTolerance = "E0408", "invalid solver tolerance or setting";
+    NotPlanar = "E0409", "element does not fit a planar model";
+    AsymmetricInertia = "E0410", "inertia tensor is not symmetric";
+    BadRotation = "E0411", "orientation is not a rotation matrix";
+    NotConnected = "E0501", "body is not connected to ground";
+    ClosedLoop = "E0502", "closed kinematic loop";
+    SelfJoint = "E0503", "joint connects a body to itself";
+    NothingToRun = "E0504", "no analysis to run";
+    ReversedJoint = "E0505", "multi-axis joint written child first";
+    SingularMassMatrix = "E0506", "mass matrix is singular";
+    UnsupportedJointForce = "E0507", "force element not supported on this joint";
+    StepSizeTooSmall = "E0601", "integration step size became too small";
+    NonFiniteState = "E0602", "state or derivative is not finite";
+    MassMatrixNotPositive = "E0603", "mass matrix lost positive definiteness during the run";
+    TooManySteps = "E0604", "step limit reached";
+    SpringCollapsed = "E0605", "spring-damper collapsed to zero length";
+    OutputWriteFailed = "E0701", "result file cannot be written";
+    JitFailed = "E0702", "compiled back end unavailable";
+    UnusedDefinition = "W0201", "definition is never used";
+    PointMassOnRotation = "W0401", "body without rotational inertia";
+    NoGravity = "W0402", "model without gravity";
+}
+
+impl std::fmt::Display for Code {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl serde::Serialize for Code {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.as_str())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn codes_are_unique_and_grouped() {
+        let mut seen = std::collections::HashSet::new();
+        for c in Code::ALL {
+            assert!(seen.insert(c.as_str()), "{} twice", c.as_str());
+            assert_eq!(c.as_str().len(), 5);
+        }
+    }
+}

@@ -1,0 +1,337 @@
+//! The pipeline strung together for the command line and the tests: load and compile a file,
+//! build a model's equations, check it, run an analysis, write results.
+
+use crate::backend::Backend;
+use crate::diag::{Code, Diagnostic, Diagnostics};
+use crate::formulate::{formulate, System};
+use crate::model::{self, Model};
+use crate::post::{self, EnergySummary, SolverSummary, Summary};
+use crate::sema::analysis::SetOverride;
+use crate::sema::hir::{self, AnalysisKind, Program};
+use crate::solve::dynamics::{Dynamics, Tapes};
+use crate::solve::{rk, RunSpec, Trajectory};
+use crate::source::{FileId, Origin, SourceMap};
+use std::path::{Path, PathBuf};
+
+/// A compiled file.
+pub struct Session {
+    pub sources: SourceMap,
+    pub diags: Diagnostics,
+    pub program: Option<Program>,
+    pub root: Option<FileId>,
+}
+
+/// Reads and compiles a model file; `sets` are `--set NAME=VALUE` pairs.
+pub fn load(path: &Path, sets: &[(String, String)]) -> Session {
+    let mut sources = SourceMap::new();
+    let mut diags = Diagnostics::new();
+    let text = match crate::sema::read_source(path) {
+        Ok(t) => t,
+        Err(d) => {
+            diags.push(d);
+            return Session { sources, diags, program: None, root: None };
+        }
+    };
+    let canon = path.canonicalize().unwrap_or_else(|_| path.to_path_buf());
+    let root = sources.add(path.display().to_string(), Origin::Disk(canon), text);
+    compile_into(sources, root, sets, diags)
+}
+
+/// Compiles a text (tests, `--set` experiments) as if it were the file `name`.
+pub fn load_text(name: &str, text: &str, sets: &[(String, String)]) -> Session {
+    let mut sources = SourceMap::new();
+    let root = sources.add(name, Origin::Virtual(name.to_string()), text);
+    compile_into(sources, root, sets, Diagnostics::new())
+}
+
+fn compile_into(mut sources: SourceMap, root: FileId, sets: &[(String, String)], mut diags: Diagnostics) -> Session {
+    let overrides: Vec<SetOverride> = sets
+        .iter()
+        .map(|(name, value)| {
+            let file = sources.add(format!("<--set {name}>"), Origin::Virtual(format!("--set {name}")), value.clone());
+            SetOverride { name: name.clone(), file }
+        })
+        .collect();
+    let program = crate::sema::compile(&mut sources, root, &overrides, &mut diags);
+    Session { sources, diags, program, root: Some(root) }
+}
+
+/// A model's tree, equations and tapes.
+pub struct Built {
+    pub model: Model,
+    pub system: System,
+    pub tapes: Tapes,
+}
+
+/// Lowers, formulates and schedules model `index`.
+pub fn build(program: &Program, index: usize) -> Result<Built, Diagnostics> {
+    let model = model::lower(program, index)?;
+    let system = formulate(&model);
+    let tapes = Tapes::build(&system);
+    Ok(Built { model, system, tapes })
+}
+
+/// Model-level facts `mbdc check --verbose` prints.
+#[derive(Clone, Debug)]
+pub struct ModelReport {
+    pub name: String,
+    pub space: hir::Space,
+    pub bodies: usize,
+    pub joints: usize,
+    pub dof: usize,
+    pub gruebler: i64,
+    pub coordinates: usize,
+    pub operations: usize,
+}
+
+/// Checks everything a run would need, without running: every model lowers and validates at
+/// its default parameters, and every analysis' parameters and initial state give finite
+/// equations with a non-singular mass matrix.
+pub fn check(session: &mut Session) -> Vec<ModelReport> {
+    let Some(program) = &session.program else { return Vec::new() };
+    let mut reports = Vec::new();
+    let mut built = Vec::new();
+    for (i, hm) in program.models.iter().enumerate() {
+        match build(program, i) {
+            Ok(b) => {
+                reports.push(ModelReport {
+                    name: hm.name.clone(),
+                    space: hm.space,
+                    bodies: hm.bodies.len(),
+                    joints: hm.joints.len(),
+                    dof: b.model.nu(),
+                    gruebler: b.model.gruebler,
+                    coordinates: b.model.nq(),
+                    operations: b.tapes.dynamics.instrs.len(),
+                });
+                built.push(Some(b));
+            }
+            Err(d) => {
+                session.diags.extend(d);
+                built.push(None);
+            }
+        }
+    }
+    for (i, hm) in program.models.iter().enumerate() {
+        let Some(b) = &built[i] else { continue };
+        let runs: Vec<(&[hir::ParamSet], &[hir::InitialOverride])> = {
+            let mut v: Vec<(&[hir::ParamSet], &[hir::InitialOverride])> = program
+                .analyses
+                .iter()
+                .filter(|a| a.model == i)
+                .map(|a| match &a.kind {
+                    AnalysisKind::Simulate(s) => (s.sets.as_slice(), s.initial.as_slice()),
+                })
+                .collect();
+            if v.is_empty() {
+                v.push((&[], &[]));
+            }
+            v
+        };
+        for (sets, initial) in runs {
+            match prepare(program, hm, b, sets, initial) {
+                Ok((p, y0)) => {
+                    if let Some(d) = initial_check(b, &p, &y0) {
+                        session.diags.push(d);
+                    }
+                }
+                Err(d) => session.diags.extend(d),
+            }
+        }
+    }
+    reports
+}
+
+/// Parameter values and initial state for a run, validated.
+pub fn prepare(
+    program: &Program,
+    hm: &hir::Model,
+    b: &Built,
+    sets: &[hir::ParamSet],
+    initial: &[hir::InitialOverride],
+) -> Result<(Vec<f64>, Vec<f64>), Diagnostics> {
+    let one = |d: Diagnostic| {
+        let mut ds = Diagnostics::new();
+        ds.push(d);
+        ds
+    };
+    let p = model::param_values(&program.dag, &hm.params, sets).map_err(one)?;
+    let v = model::validate(&program.dag, hm, &p);
+    if v.has_errors() {
+        return Err(v);
+    }
+    let st = model::initial_state(program, hm, &b.model, initial, &p).map_err(one)?;
+    let mut y0 = st.q;
+    y0.extend(st.u);
+    Ok((p, y0))
+}
+
+/// The equations at the initial state: finite, with a positive definite mass matrix.
+fn initial_check(b: &Built, p: &[f64], y0: &[f64]) -> Option<Diagnostic> {
+    let mut dy = Dynamics::new(&b.system, &b.tapes, Backend::Interp, &b.model.name, p).ok()?;
+    let mut d = vec![0.0; y0.len()];
+    match dy.rhs(0.0, y0, &mut d) {
+        Ok(()) => None,
+        Err(f) => {
+            let code = match f {
+                crate::solve::dynamics::Fault::MassMatrix { .. } => Code::SingularMassMatrix,
+                _ => Code::NonFiniteState,
+            };
+            let mut diag = Diagnostic::error(code, format!("model `{}`: {}", b.model.name, crate::solve::fault_text(&b.model, &f)));
+            if let crate::solve::dynamics::Fault::MassMatrix { pivot } = f {
+                let j = &b.model.joints[b.model.speeds[pivot].joint];
+                diag = diag
+                    .at(j.span, "this joint's motion has no inertia")
+                    .hint("give the bodies it carries mass and rotational inertia about the joint's axes (a point mass on its own pivot cannot turn)");
+            } else {
+                diag = diag.at(b.model.span, "at the initial state").hint("check parameters and start values");
+            }
+            Some(diag)
+        }
+    }
+}
+
+/// A finished simulation.
+pub struct SimOutcome {
+    pub trajectory: Trajectory,
+    pub summary: Summary,
+    pub csv: PathBuf,
+    pub json: PathBuf,
+}
+
+/// Runs one analysis of a session and writes its results into `out_dir`. `Err` holds the
+/// diagnostics of a run that could not start; a run that stopped early returns `Ok` with a
+/// partial trajectory and its diagnostic in `trajectory.error`.
+pub fn run_analysis(
+    session: &Session,
+    built: &[Option<Built>],
+    analysis: usize,
+    backend: Backend,
+    out_dir: &Path,
+) -> Result<SimOutcome, Diagnostics> {
+    let program = session.program.as_ref().expect("compiled program");
+    let a = &program.analyses[analysis];
+    let AnalysisKind::Simulate(sim) = &a.kind;
+    let hm = &program.models[a.model];
+    let b = built[a.model].as_ref().expect("model built");
+    let (p, y0) = prepare(program, hm, b, &sim.sets, &sim.initial)?;
+    if let Some(d) = initial_check(b, &p, &y0) {
+        let mut ds = Diagnostics::new();
+        ds.push(d);
+        return Err(ds);
+    }
+    let mut dy = Dynamics::new(&b.system, &b.tapes, backend, &b.model.name, &p).map_err(|e| {
+        let mut ds = Diagnostics::new();
+        ds.push(
+            Diagnostic::error(Code::JitFailed, format!("the compiled back end is unavailable: {e}"))
+                .at(a.span, "in this analysis")
+                .hint("run with `--backend interp`, or install a Rust toolchain (rustc on PATH or in $RUSTC)"),
+        );
+        ds
+    })?;
+    let columns: Vec<usize> = match &sim.record {
+        None => (0..b.system.columns.len()).collect(),
+        Some(outs) => outs
+            .iter()
+            .flat_map(|&o| {
+                let first = b.system.output_first_column[o];
+                let n = hm.outputs[o].components.len();
+                first..first + n
+            })
+            .collect(),
+    };
+    let settings = rk::Settings {
+        method: sim.solver.method,
+        rtol: sim.solver.rtol,
+        atol: sim.solver.atol,
+        t_end: sim.duration,
+        max_step: sim.solver.max_step.unwrap_or(sim.duration),
+        first_step: sim.solver.first_step,
+        max_steps: sim.solver.max_steps,
+    };
+    let spec = RunSpec { settings, every: sim.record_every.unwrap_or(sim.duration / 1000.0), columns, params: p.clone() };
+    let start = std::time::Instant::now();
+    let tr = crate::solve::simulate(&mut dy, &b.system, &b.model, &y0, &spec);
+    let wall = start.elapsed().as_secs_f64();
+    let summary = Summary {
+        analysis: a.name.clone(),
+        model: hm.name.clone(),
+        file: session.root.map(|r| session.sources.get(r).name.clone()).unwrap_or_default(),
+        status: tr.status,
+        message: tr.error.as_ref().map(|d| d.message.clone()),
+        t_end: tr.t_end,
+        duration: sim.duration,
+        steps: tr.stats.steps,
+        rejected_steps: tr.stats.rejected_steps,
+        function_evaluations: tr.stats.function_evaluations,
+        wall_time_s: wall,
+        backend: backend.name(),
+        solver: SolverSummary { method: sim.solver.method, rtol: sim.solver.rtol, atol: sim.solver.atol },
+        samples: tr.times.len(),
+        columns: tr.columns.clone(),
+        params: hm.params.iter().map(|pr| pr.name.clone()).zip(p.iter().copied()).collect(),
+        energy: tr.energy.map(|(e0, e1)| EnergySummary { initial: e0, r#final: e1, max_drift: tr.energy_drift }),
+        csv: format!("{}.csv", a.name),
+    };
+    let (csv, json) = post::write_results(out_dir, &a.name, &tr, &summary).map_err(|e| {
+        let mut ds = Diagnostics::new();
+        ds.push(
+            Diagnostic::error(Code::OutputWriteFailed, format!("cannot write results to `{}`: {e}", out_dir.display()))
+                .at(a.span, "results of this analysis")
+                .hint("choose another directory with `-o DIR`"),
+        );
+        ds
+    })?;
+    Ok(SimOutcome { trajectory: tr, summary, csv, json })
+}
+
+/// Builds every model of a compiled program (diagnostics of failures go to the session).
+pub fn build_all(session: &mut Session) -> Vec<Option<Built>> {
+    let Some(program) = &session.program else { return Vec::new() };
+    let mut out = Vec::new();
+    for i in 0..program.models.len() {
+        match build(program, i) {
+            Ok(b) => out.push(Some(b)),
+            Err(d) => {
+                session.diags.extend(d);
+                out.push(None);
+            }
+        }
+    }
+    out
+}
+
+/// The text `mbdc eqs` prints for a model: emitted Rust, or the equation dump.
+pub fn equations_text(b: &Built, rust: bool) -> String {
+    if rust {
+        return b.tapes.emit(&b.model.name);
+    }
+    let mut roots = Vec::new();
+    let nu = b.system.nu;
+    for i in 0..nu {
+        for j in 0..=i {
+            roots.push((format!("M[{i},{j}]"), b.system.mass[crate::formulate::System::mass_index(i, j)]));
+        }
+    }
+    for (i, f) in b.system.force.iter().enumerate() {
+        roots.push((format!("Q[{i}]"), *f));
+    }
+    for (i, f) in b.system.qdot.iter().enumerate() {
+        roots.push((format!("qdot[{i}]"), *f));
+    }
+    for (c, n) in b.system.columns.iter().zip(&b.system.outputs) {
+        roots.push((format!("y[{}]", c.name), *n));
+    }
+    let mut s = format!("# model {}: {} coordinates, {} speeds, {} parameters\n", b.model.name, b.system.nq, nu, b.system.np);
+    for (i, c) in b.model.coordinates.iter().enumerate() {
+        s.push_str(&format!("# q{i} = {} [{}]\n", c.name, c.unit));
+    }
+    for (i, c) in b.model.speeds.iter().enumerate() {
+        s.push_str(&format!("# u{i} = {} [{}]\n", c.name, c.unit));
+    }
+    for (i, p) in b.model.params.iter().enumerate() {
+        s.push_str(&format!("# p{i} = {} [{}]\n", p.name, p.dim.si_unit()));
+    }
+    s.push_str(&crate::eqn::print::dump(&b.system.dag, &roots));
+    s
+}

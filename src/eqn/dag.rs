@@ -1,0 +1,472 @@
+//! The hash-consed expression DAG.
+//!
+//! Invariants:
+//! - a node's operands always have smaller ids than the node, so ascending id order is a
+//!   topological order (evaluation and differentiation walk it forwards);
+//! - structurally equal nodes are the same node (hash-consing gives common-subexpression
+//!   sharing for free);
+//! - constructors fold constants and apply only simplifications that are exact in IEEE
+//!   arithmetic for finite operands (`x + 0 → x`, `x * 1 → x`, `x * 0 → 0`, `--x → x`, …).
+//!   `x * 0 → 0` drops a NaN or infinity in `x`; the solvers check every state and derivative
+//!   for finiteness, so such values cannot pass unnoticed.
+
+use super::op::{select, BinOp, UnOp};
+use rustc_hash::FxHashMap;
+
+/// A node of the DAG.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct NodeId(pub u32);
+
+impl NodeId {
+    pub fn index(self) -> usize {
+        self.0 as usize
+    }
+}
+
+/// A leaf that is not a constant.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Var {
+    /// Time t \[s\].
+    Time,
+    /// Generalized coordinate q\[i\].
+    Q(u32),
+    /// Generalized speed u\[i\].
+    U(u32),
+    /// Time derivative of a generalized speed, u̇\[i\] (only in outputs: accelerations).
+    Ud(u32),
+    /// Model parameter p\[i\].
+    P(u32),
+    /// A measurement placeholder (a component of a point position, a joint rate, …) written by
+    /// the front end; the formulation substitutes it before any tape is built.
+    Measure(u32),
+}
+
+/// What a node computes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Node {
+    /// A constant, as the bits of an `f64` (so that nodes can be hashed).
+    Const(u64),
+    Var(Var),
+    Un(UnOp, NodeId),
+    Bin(BinOp, NodeId, NodeId),
+    /// `if c != 0 { a } else { b }`.
+    Select(NodeId, NodeId, NodeId),
+}
+
+/// The arena of nodes.
+#[derive(Clone, Debug)]
+pub struct Dag {
+    nodes: Vec<Node>,
+    index: FxHashMap<Node, NodeId>,
+}
+
+impl Default for Dag {
+    fn default() -> Self {
+        Dag::new()
+    }
+}
+
+impl Dag {
+    /// A new DAG whose first two nodes are the constants 0 and 1.
+    pub fn new() -> Dag {
+        let mut d = Dag { nodes: Vec::new(), index: FxHashMap::default() };
+        d.intern(Node::Const(0f64.to_bits()));
+        d.intern(Node::Const(1f64.to_bits()));
+        d
+    }
+
+    pub const ZERO: NodeId = NodeId(0);
+    pub const ONE: NodeId = NodeId(1);
+
+    pub fn len(&self) -> usize {
+        self.nodes.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.nodes.is_empty()
+    }
+
+    pub fn node(&self, id: NodeId) -> Node {
+        self.nodes[id.index()]
+    }
+
+    fn intern(&mut self, n: Node) -> NodeId {
+        if let Some(&id) = self.index.get(&n) {
+            return id;
+        }
+        let id = NodeId(self.nodes.len() as u32);
+        self.nodes.push(n);
+        self.index.insert(n, id);
+        id
+    }
+
+    /// The value of a constant node.
+    pub fn as_const(&self, id: NodeId) -> Option<f64> {
+        match self.nodes[id.index()] {
+            Node::Const(b) => Some(f64::from_bits(b)),
+            _ => None,
+        }
+    }
+
+    pub fn is_zero(&self, id: NodeId) -> bool {
+        self.as_const(id) == Some(0.0)
+    }
+
+    pub fn constant(&mut self, v: f64) -> NodeId {
+        // -0.0 and 0.0 behave the same in every operation we fold to, except division by
+        // zero; keep them apart so that folding stays exact.
+        self.intern(Node::Const(v.to_bits()))
+    }
+
+    pub fn var(&mut self, v: Var) -> NodeId {
+        self.intern(Node::Var(v))
+    }
+
+    pub fn un(&mut self, op: UnOp, a: NodeId) -> NodeId {
+        if let Some(x) = self.as_const(a) {
+            return self.constant(op.eval(x));
+        }
+        match (op, self.node(a)) {
+            (UnOp::Neg, Node::Un(UnOp::Neg, x)) => return x,
+            (UnOp::Neg, Node::Bin(BinOp::Sub, x, y)) => return self.bin(BinOp::Sub, y, x),
+            (UnOp::Abs, Node::Un(UnOp::Neg, x)) => return self.un(UnOp::Abs, x),
+            (UnOp::Cos, Node::Un(UnOp::Neg, x)) => return self.un(UnOp::Cos, x),
+            (UnOp::Sin, Node::Un(UnOp::Neg, x)) => {
+                let s = self.un(UnOp::Sin, x);
+                return self.un(UnOp::Neg, s);
+            }
+            (UnOp::Abs, Node::Un(UnOp::Abs | UnOp::Sqrt | UnOp::Exp, _)) => return a,
+            _ => {}
+        }
+        self.intern(Node::Un(op, a))
+    }
+
+    pub fn bin(&mut self, op: BinOp, a: NodeId, b: NodeId) -> NodeId {
+        let (ca, cb) = (self.as_const(a), self.as_const(b));
+        if let (Some(x), Some(y)) = (ca, cb) {
+            return self.constant(op.eval(x, y));
+        }
+        match op {
+            BinOp::Add => {
+                if ca == Some(0.0) {
+                    return b;
+                }
+                if cb == Some(0.0) {
+                    return a;
+                }
+                if let Node::Un(UnOp::Neg, y) = self.node(b) {
+                    return self.bin(BinOp::Sub, a, y);
+                }
+                if let Node::Un(UnOp::Neg, x) = self.node(a) {
+                    return self.bin(BinOp::Sub, b, x);
+                }
+            }
+            BinOp::Sub => {
+                if cb == Some(0.0) {
+                    return a;
+                }
+                if ca == Some(0.0) {
+                    return self.un(UnOp::Neg, b);
+                }
+                if a == b {
+                    return Dag::ZERO;
+                }
+                if let Node::Un(UnOp::Neg, y) = self.node(b) {
+                    return self.bin(BinOp::Add, a, y);
+                }
+            }
+            BinOp::Mul => {
+                if ca == Some(0.0) || cb == Some(0.0) {
+                    return Dag::ZERO;
+                }
+                if ca == Some(1.0) {
+                    return b;
+                }
+                if cb == Some(1.0) {
+                    return a;
+                }
+                if ca == Some(-1.0) {
+                    return self.un(UnOp::Neg, b);
+                }
+                if cb == Some(-1.0) {
+                    return self.un(UnOp::Neg, a);
+                }
+                if let (Node::Un(UnOp::Neg, x), Node::Un(UnOp::Neg, y)) = (self.node(a), self.node(b)) {
+                    return self.bin(BinOp::Mul, x, y);
+                }
+                // Pull negations outwards so that `-x * y` and `x * -y` share one node.
+                if let Node::Un(UnOp::Neg, x) = self.node(a) {
+                    let m = self.bin(BinOp::Mul, x, b);
+                    return self.un(UnOp::Neg, m);
+                }
+                if let Node::Un(UnOp::Neg, y) = self.node(b) {
+                    let m = self.bin(BinOp::Mul, a, y);
+                    return self.un(UnOp::Neg, m);
+                }
+            }
+            BinOp::Div => {
+                if cb == Some(1.0) {
+                    return a;
+                }
+                if ca == Some(0.0) && cb.is_none() {
+                    return Dag::ZERO;
+                }
+                if cb == Some(-1.0) {
+                    return self.un(UnOp::Neg, a);
+                }
+                if let Node::Un(UnOp::Neg, x) = self.node(a) {
+                    let d = self.bin(BinOp::Div, x, b);
+                    return self.un(UnOp::Neg, d);
+                }
+            }
+            BinOp::Pow => {
+                if let Some(e) = cb {
+                    if e == 1.0 {
+                        return a;
+                    }
+                    if e == 0.0 {
+                        return Dag::ONE;
+                    }
+                    if e == 0.5 {
+                        return self.un(UnOp::Sqrt, a);
+                    }
+                    if e.fract() == 0.0 && e.abs() <= 8.0 {
+                        let p = self.powi(a, e.abs() as u32);
+                        return if e < 0.0 { self.bin(BinOp::Div, Dag::ONE, p) } else { p };
+                    }
+                }
+            }
+            _ => {}
+        }
+        let (a, b) = if op.is_commutative() && b < a { (b, a) } else { (a, b) };
+        self.intern(Node::Bin(op, a, b))
+    }
+
+    /// `a^n` by repeated multiplication (left to right: ((a*a)*a)…, so that the emitted code and
+    /// the interpreter agree exactly).
+    pub fn powi(&mut self, a: NodeId, n: u32) -> NodeId {
+        if n == 0 {
+            return Dag::ONE;
+        }
+        let mut r = a;
+        for _ in 1..n {
+            r = self.mul(r, a);
+        }
+        r
+    }
+
+    pub fn select(&mut self, c: NodeId, a: NodeId, b: NodeId) -> NodeId {
+        if let Some(cv) = self.as_const(c) {
+            return if cv != 0.0 { a } else { b };
+        }
+        if a == b {
+            return a;
+        }
+        self.intern(Node::Select(c, a, b))
+    }
+
+    pub fn add(&mut self, a: NodeId, b: NodeId) -> NodeId {
+        self.bin(BinOp::Add, a, b)
+    }
+    pub fn sub(&mut self, a: NodeId, b: NodeId) -> NodeId {
+        self.bin(BinOp::Sub, a, b)
+    }
+    pub fn mul(&mut self, a: NodeId, b: NodeId) -> NodeId {
+        self.bin(BinOp::Mul, a, b)
+    }
+    pub fn div(&mut self, a: NodeId, b: NodeId) -> NodeId {
+        self.bin(BinOp::Div, a, b)
+    }
+    pub fn neg(&mut self, a: NodeId) -> NodeId {
+        self.un(UnOp::Neg, a)
+    }
+    pub fn sin(&mut self, a: NodeId) -> NodeId {
+        self.un(UnOp::Sin, a)
+    }
+    pub fn cos(&mut self, a: NodeId) -> NodeId {
+        self.un(UnOp::Cos, a)
+    }
+    pub fn sqrt(&mut self, a: NodeId) -> NodeId {
+        self.un(UnOp::Sqrt, a)
+    }
+    pub fn square(&mut self, a: NodeId) -> NodeId {
+        self.mul(a, a)
+    }
+
+    /// Sum of many terms (left to right).
+    pub fn sum(&mut self, terms: impl IntoIterator<Item = NodeId>) -> NodeId {
+        let mut acc = Dag::ZERO;
+        for t in terms {
+            acc = self.add(acc, t);
+        }
+        acc
+    }
+
+    /// Ids of every node the roots depend on, roots included, in ascending (topological) order.
+    pub fn cone(&self, roots: &[NodeId]) -> Vec<NodeId> {
+        let mut mark = vec![false; self.nodes.len()];
+        let mut stack: Vec<NodeId> = roots.to_vec();
+        while let Some(id) = stack.pop() {
+            if mark[id.index()] {
+                continue;
+            }
+            mark[id.index()] = true;
+            match self.nodes[id.index()] {
+                Node::Un(_, a) => stack.push(a),
+                Node::Bin(_, a, b) => {
+                    stack.push(a);
+                    stack.push(b);
+                }
+                Node::Select(c, a, b) => {
+                    stack.push(c);
+                    stack.push(a);
+                    stack.push(b);
+                }
+                _ => {}
+            }
+        }
+        mark.iter().enumerate().filter(|(_, m)| **m).map(|(i, _)| NodeId(i as u32)).collect()
+    }
+
+    /// Does any node under `roots` satisfy `pred` on its variable?
+    pub fn depends_on(&self, roots: &[NodeId], pred: impl Fn(Var) -> bool) -> bool {
+        self.cone(roots).iter().any(|&id| matches!(self.nodes[id.index()], Node::Var(v) if pred(v)))
+    }
+
+    /// Evaluates roots numerically; `var` gives every variable's value.
+    pub fn eval(&self, roots: &[NodeId], var: impl Fn(Var) -> f64) -> Vec<f64> {
+        let cone = self.cone(roots);
+        let mut val = FxHashMap::default();
+        for &id in &cone {
+            let v = match self.nodes[id.index()] {
+                Node::Const(b) => f64::from_bits(b),
+                Node::Var(v) => var(v),
+                Node::Un(op, a) => op.eval(val[&a]),
+                Node::Bin(op, a, b) => op.eval(val[&a], val[&b]),
+                Node::Select(c, a, b) => select(val[&c], val[&a], val[&b]),
+            };
+            val.insert(id, v);
+        }
+        roots.iter().map(|r| val[r]).collect()
+    }
+
+    /// Rebuilds roots with variables replaced: `map(v)` gives the replacement or `None` to keep
+    /// the variable. Folding applies again, so substituting constants simplifies.
+    pub fn substitute(&mut self, roots: &[NodeId], map: impl Fn(Var) -> Option<NodeId>) -> Vec<NodeId> {
+        let cone = self.cone(roots);
+        let mut new: FxHashMap<NodeId, NodeId> = FxHashMap::default();
+        for &id in &cone {
+            let n = match self.nodes[id.index()] {
+                Node::Const(_) => id,
+                Node::Var(v) => map(v).unwrap_or(id),
+                Node::Un(op, a) => {
+                    let a = new[&a];
+                    self.un(op, a)
+                }
+                Node::Bin(op, a, b) => {
+                    let (a, b) = (new[&a], new[&b]);
+                    self.bin(op, a, b)
+                }
+                Node::Select(c, a, b) => {
+                    let (c, a, b) = (new[&c], new[&a], new[&b]);
+                    self.select(c, a, b)
+                }
+            };
+            new.insert(id, n);
+        }
+        roots.iter().map(|r| new[r]).collect()
+    }
+
+    /// Copies roots from another DAG into this one.
+    pub fn import(&mut self, other: &Dag, roots: &[NodeId]) -> Vec<NodeId> {
+        let cone = other.cone(roots);
+        let mut new: FxHashMap<NodeId, NodeId> = FxHashMap::default();
+        for &id in &cone {
+            let n = match other.nodes[id.index()] {
+                Node::Const(b) => self.constant(f64::from_bits(b)),
+                Node::Var(v) => self.var(v),
+                Node::Un(op, a) => {
+                    let a = new[&a];
+                    self.un(op, a)
+                }
+                Node::Bin(op, a, b) => {
+                    let (a, b) = (new[&a], new[&b]);
+                    self.bin(op, a, b)
+                }
+                Node::Select(c, a, b) => {
+                    let (c, a, b) = (new[&c], new[&a], new[&b]);
+                    self.select(c, a, b)
+                }
+            };
+            new.insert(id, n);
+        }
+        roots.iter().map(|r| new[r]).collect()
+    }
+
+    /// Number of distinct operation nodes (not leaves) under the roots: the work one
+    /// evaluation does.
+    pub fn op_count(&self, roots: &[NodeId]) -> usize {
+        self.cone(roots).iter().filter(|id| !matches!(self.nodes[id.index()], Node::Const(_) | Node::Var(_))).count()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hash_consing_shares_nodes() {
+        let mut d = Dag::new();
+        let x = d.var(Var::Q(0));
+        let y = d.var(Var::Q(1));
+        let a = d.add(x, y);
+        let b = d.add(y, x);
+        assert_eq!(a, b, "commutative operands are ordered");
+        let s1 = d.sin(x);
+        let s2 = d.sin(x);
+        assert_eq!(s1, s2);
+    }
+
+    #[test]
+    fn folding_is_exact() {
+        let mut d = Dag::new();
+        let x = d.var(Var::Q(0));
+        let two = d.constant(2.0);
+        let three = d.constant(3.0);
+        let six = d.mul(two, three);
+        assert_eq!(d.as_const(six), Some(6.0));
+        let z = d.mul(x, Dag::ZERO);
+        assert_eq!(z, Dag::ZERO);
+        let nx = d.neg(x);
+        assert_eq!(d.neg(nx), x);
+        let sq = d.bin(BinOp::Pow, x, two);
+        assert_eq!(d.node(sq), Node::Bin(BinOp::Mul, x, x));
+        let xm = d.sub(x, x);
+        assert_eq!(xm, Dag::ZERO);
+    }
+
+    #[test]
+    fn topological_order_and_eval() {
+        let mut d = Dag::new();
+        let x = d.var(Var::Q(0));
+        let s = d.sin(x);
+        let e = d.mul(s, s);
+        for id in d.cone(&[e]) {
+            if let Node::Un(_, a) = d.node(id) {
+                assert!(a < id);
+            }
+        }
+        let v = d.eval(&[e], |_| 0.5);
+        assert_eq!(v[0], 0.5f64.sin() * 0.5f64.sin());
+    }
+
+    #[test]
+    fn substitution_folds() {
+        let mut d = Dag::new();
+        let x = d.var(Var::Q(0));
+        let y = d.var(Var::Q(1));
+        let e = d.mul(x, y);
+        let r = d.substitute(&[e], |v| if v == Var::Q(1) { Some(Dag::ONE) } else { None });
+        assert_eq!(r[0], x);
+    }
+}

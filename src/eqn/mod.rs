@@ -1,0 +1,11 @@
+//! The equation representation: a hash-consed expression DAG with constant folding, symbolic
+//! differentiation and a stable text dump. Every later stage (formulation, both back ends,
+//! the solvers' Jacobians) works on it.
+
+pub mod dag;
+pub mod deriv;
+pub mod op;
+pub mod print;
+
+pub use dag::{Dag, Node, NodeId, Var};
+pub use op::{BinOp, UnOp};

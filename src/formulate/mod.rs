@@ -1,0 +1,164 @@
+//! From the compiled model to equations: [`formulate`] builds the [`System`].
+
+pub mod dynamics;
+pub mod kinematics;
+
+use crate::eqn::{deriv, Dag, NodeId, Var};
+use crate::model::{mat_vec_t, sub3, Model, TreeMeasure};
+use crate::sema::hir::Vec3;
+use kinematics::Kinematics;
+
+/// One column of the results.
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
+pub struct Column {
+    pub name: String,
+    pub unit: String,
+}
+
+/// A quantity that must stay positive during a run (a spring length), checked when the
+/// derivative stops being finite to name the culprit.
+#[derive(Clone, Debug)]
+pub struct Guard {
+    pub node: NodeId,
+    pub element: String,
+    pub span: crate::source::Span,
+}
+
+/// The equations of motion of one model.
+///
+/// Invariants: every node depends only on `Var::Time`, `Var::Q`, `Var::U`, `Var::P` — and
+/// `Var::Ud` in `outputs` only (accelerations); no `Var::Measure` is left. `mass` holds the
+/// lower triangle of the symmetric positive (semi-)definite M(q, p) row by row (entry (i, j),
+/// j ≤ i, at i(i+1)/2 + j); `force` is Q(t, q, u, p); `qdot` is q̇ = N(q) u. Units: SI, per
+/// coordinate (N or N·m in `force`, kg, kg·m or kg·m² in `mass`).
+#[derive(Clone, Debug)]
+pub struct System {
+    pub dag: Dag,
+    pub nq: usize,
+    pub nu: usize,
+    pub np: usize,
+    pub mass: Vec<NodeId>,
+    pub force: Vec<NodeId>,
+    pub qdot: Vec<NodeId>,
+    /// One node per result column, in display units.
+    pub outputs: Vec<NodeId>,
+    pub columns: Vec<Column>,
+    /// For each output (in model order), its first column.
+    pub output_first_column: Vec<usize>,
+    pub outputs_need_udot: bool,
+    pub kinetic: NodeId,
+    pub potential: NodeId,
+    pub quaternions: Vec<usize>,
+    pub guards: Vec<Guard>,
+}
+
+impl System {
+    /// Index of the lower-triangle entry (i, j) of M.
+    pub fn mass_index(i: usize, j: usize) -> usize {
+        let (r, c) = if i >= j { (i, j) } else { (j, i) };
+        r * (r + 1) / 2 + c
+    }
+}
+
+/// Builds the equations of motion and the outputs of a model.
+pub fn formulate(model: &Model) -> System {
+    let mut dag = model.dag.clone();
+    let kin = kinematics::kinematics(model, &mut dag);
+    let dy = dynamics::dynamics(model, &mut dag, &kin);
+    // Measurements used by outputs.
+    let mut meas_nodes = Vec::with_capacity(model.measures.len());
+    for m in &model.measures {
+        meas_nodes.push(measure(model, &mut dag, &kin, &dy, m));
+    }
+    let mut outputs = Vec::new();
+    let mut columns = Vec::new();
+    let mut first = Vec::new();
+    for o in &model.outputs {
+        first.push(columns.len());
+        let subst = dag.substitute(&o.components, |v| match v {
+            Var::Measure(k) => Some(meas_nodes[k as usize]),
+            _ => None,
+        });
+        for (n, name) in subst.into_iter().zip(o.columns()) {
+            let n = if o.scale != 1.0 {
+                let s = dag.constant(o.scale);
+                dag.mul(n, s)
+            } else {
+                n
+            };
+            outputs.push(n);
+            columns.push(Column { name, unit: o.unit.clone() });
+        }
+    }
+    let outputs_need_udot = dag.depends_on(&outputs, |v| matches!(v, Var::Ud(_)));
+    let guards =
+        dy.guards.iter().map(|(n, s)| Guard { node: *n, element: model.springs[*s].name.clone(), span: model.springs[*s].span }).collect();
+    System {
+        nq: model.nq(),
+        nu: model.nu(),
+        np: model.params.len(),
+        mass: dy.mass.clone(),
+        force: dy.force.clone(),
+        qdot: kin.qdot.clone(),
+        outputs,
+        columns,
+        output_first_column: first,
+        outputs_need_udot,
+        kinetic: dy.kinetic,
+        potential: dy.potential,
+        quaternions: model.quaternions.clone(),
+        guards,
+        dag,
+    }
+}
+
+/// Position of a point relative to a body, in that body's frame (world frame for the ground).
+fn relative_position(dag: &mut Dag, kin: &Kinematics, p: &crate::model::TreePoint, rel: Option<usize>) -> Vec3 {
+    let (pos, _) = dynamics::point_motion(dag, kin, p);
+    match rel {
+        None => pos,
+        Some(b) => {
+            let k = &kin.bodies[b];
+            let d = sub3(dag, &pos, &k.pos);
+            mat_vec_t(dag, &k.rot, &d)
+        }
+    }
+}
+
+fn measure(model: &Model, dag: &mut Dag, kin: &Kinematics, dy: &dynamics::Dynamics, m: &TreeMeasure) -> NodeId {
+    match *m {
+        TreeMeasure::Coordinate { joint } => dag.var(Var::Q(model.joints[joint].q_offset as u32)),
+        TreeMeasure::Rate { joint } => dag.var(Var::U(model.joints[joint].u_offset as u32)),
+        TreeMeasure::Position { point, relative_to, comp } => relative_position(dag, kin, &point, relative_to)[comp as usize],
+        TreeMeasure::Velocity { point, relative_to, comp } => {
+            let p = relative_position(dag, kin, &point, relative_to)[comp as usize];
+            deriv::time_derivative(dag, &[p], &kin.qdot, false)[0]
+        }
+        TreeMeasure::Acceleration { point, relative_to, comp } => {
+            let p = relative_position(dag, kin, &point, relative_to)[comp as usize];
+            let v = deriv::time_derivative(dag, &[p], &kin.qdot, false)[0];
+            deriv::time_derivative(dag, &[v], &kin.qdot, true)[0]
+        }
+        TreeMeasure::AngularVelocity { body, relative_to, comp } => {
+            let w = |b: Option<usize>| match b {
+                None => [Dag::ZERO; 3],
+                Some(b) => {
+                    let v = kin.bodies[b].vel;
+                    [v[0], v[1], v[2]]
+                }
+            };
+            let (wb, wr) = (w(body), w(relative_to));
+            let d = sub3(dag, &wb, &wr);
+            match relative_to {
+                None => d[comp as usize],
+                Some(r) => mat_vec_t(dag, &kin.bodies[r].rot, &d)[comp as usize],
+            }
+        }
+        TreeMeasure::SpringForce { spring } => dy.spring_state[spring].1,
+        TreeMeasure::SpringLength { spring } => dy.spring_state[spring].0,
+        TreeMeasure::KineticEnergy => dy.kinetic,
+        TreeMeasure::PotentialEnergy => dy.potential,
+        TreeMeasure::LinearMomentum { comp } => dy.momentum[3 + comp as usize],
+        TreeMeasure::AngularMomentum { comp } => dy.momentum[comp as usize],
+    }
+}

@@ -1,0 +1,237 @@
+//! The `mbdc` command line: arguments → library call → diagnostics → exit code.
+//!
+//! Exit codes: 0 success, 1 errors in a model or a failed run, 2 wrong usage.
+
+use clap::{Parser, Subcommand, ValueEnum};
+use mbdc::backend::Backend;
+use mbdc::diag::render;
+use mbdc::driver;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(name = "mbdc", version, about = "Compiler and solver for multibody models written in the .mbd language")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Clone, Copy, ValueEnum, PartialEq, Eq)]
+enum MessageFormat {
+    Human,
+    Json,
+}
+
+#[derive(Clone, Copy, ValueEnum, PartialEq, Eq)]
+enum EqsFormat {
+    /// The emitted Rust source.
+    Rust,
+    /// The equations as text: M, Q, q̇ and outputs.
+    Dump,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Check model files and report every problem found.
+    Check {
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+        /// `json`: one JSON object per diagnostic and line.
+        #[arg(long, value_enum, default_value = "human")]
+        message_format: MessageFormat,
+        /// Also print each model's size and degrees of freedom (Grübler count).
+        #[arg(short, long)]
+        verbose: bool,
+    },
+    /// Run the simulations of a model file and write DIR/NAME.csv and DIR/NAME.json.
+    Sim {
+        file: PathBuf,
+        /// Run only this analysis (default: every analysis in the file).
+        #[arg(long)]
+        analysis: Option<String>,
+        /// Directory for results.
+        #[arg(short, long, default_value = "out")]
+        output: PathBuf,
+        #[arg(long, value_enum, default_value = "interp")]
+        backend: Backend,
+        /// Override a parameter: `--set 'theta0=150 deg'` (the value is an expression).
+        #[arg(long = "set", value_name = "NAME=VALUE")]
+        sets: Vec<String>,
+        /// Print nothing but errors.
+        #[arg(short, long)]
+        quiet: bool,
+    },
+    /// Print the generated equations of a model.
+    Eqs {
+        file: PathBuf,
+        /// Model to print (default: the only or first model).
+        #[arg(long)]
+        model: Option<String>,
+        #[arg(long, value_enum, default_value = "rust")]
+        format: EqsFormat,
+    },
+}
+
+fn parse_sets(sets: &[String]) -> Result<Vec<(String, String)>, String> {
+    sets.iter()
+        .map(|s| match s.split_once('=') {
+            Some((n, v)) if !n.trim().is_empty() => Ok((n.trim().to_string(), v.to_string())),
+            _ => Err(format!("`--set {s}`: expected NAME=VALUE, e.g. --set 'theta0=150 deg'")),
+        })
+        .collect()
+}
+
+fn usage_error(msg: &str) -> ExitCode {
+    eprintln!("error: {msg}");
+    ExitCode::from(2)
+}
+
+fn main() -> ExitCode {
+    std::panic::set_hook(Box::new(|info| {
+        eprintln!("internal error in mbdc (a bug, please report it with the model file): {info}");
+    }));
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Check { files, message_format, verbose } => {
+            let mut failed = false;
+            for f in &files {
+                let mut s = driver::load(f, &[]);
+                let reports = if s.diags.has_errors() { Vec::new() } else { driver::check(&mut s) };
+                match message_format {
+                    MessageFormat::Json => print!("{}", render::to_json_lines(&s.sources, &s.diags.list)),
+                    MessageFormat::Human => render::emit_stderr(&s.sources, &s.diags.list),
+                }
+                if s.diags.has_errors() {
+                    failed = true;
+                    if message_format == MessageFormat::Human {
+                        eprintln!("{}: {} error(s), {} warning(s)", f.display(), s.diags.error_count(), s.diags.warning_count());
+                    }
+                    continue;
+                }
+                if message_format == MessageFormat::Human {
+                    if verbose {
+                        for r in &reports {
+                            eprintln!(
+                                "model {} ({:?}): {} bodies, {} joints, {} degrees of freedom (Grübler count {}), {} coordinates, {} operations per evaluation",
+                                r.name, r.space, r.bodies, r.joints, r.dof, r.gruebler, r.coordinates, r.operations
+                            );
+                        }
+                    }
+                    eprintln!("{}: ok ({} warning(s))", f.display(), s.diags.warning_count());
+                }
+            }
+            if failed {
+                ExitCode::from(1)
+            } else {
+                ExitCode::SUCCESS
+            }
+        }
+        Command::Sim { file, analysis, output, backend, sets, quiet } => {
+            let sets = match parse_sets(&sets) {
+                Ok(s) => s,
+                Err(e) => return usage_error(&e),
+            };
+            let mut s = driver::load(&file, &sets);
+            let built = if s.diags.has_errors() { Vec::new() } else { driver::build_all(&mut s) };
+            if s.diags.has_errors() {
+                render::emit_stderr(&s.sources, &s.diags.list);
+                return ExitCode::from(1);
+            }
+            if !s.diags.is_empty() && !quiet {
+                render::emit_stderr(&s.sources, &s.diags.list);
+            }
+            let program = s.program.as_ref().expect("compiled");
+            let selected: Vec<usize> = match &analysis {
+                Some(name) => match program.analyses.iter().position(|a| &a.name == name) {
+                    Some(i) => vec![i],
+                    None => {
+                        let names: Vec<&str> = program.analyses.iter().map(|a| a.name.as_str()).collect();
+                        let hint = mbdc::diag::did_you_mean(name, names.iter().copied())
+                            .map(|n| format!(" (did you mean `{n}`?)"))
+                            .unwrap_or_default();
+                        return usage_error(&format!("no analysis `{name}` in {}{hint}; analyses: {}", file.display(), names.join(", ")));
+                    }
+                },
+                None => (0..program.analyses.len()).collect(),
+            };
+            if selected.is_empty() {
+                let d = mbdc::Diagnostic::error(mbdc::Code::NothingToRun, format!("`{}` has no analysis to run", file.display()))
+                    .hint("add e.g. `simulate run on MODEL { duration = 10 s }` to the file");
+                render::emit_stderr(&s.sources, &[d]);
+                return ExitCode::from(1);
+            }
+            let mut failed = false;
+            for a in selected {
+                match driver::run_analysis(&s, &built, a, backend, &output) {
+                    Ok(out) => {
+                        if let Some(d) = &out.trajectory.error {
+                            render::emit_stderr(&s.sources, std::slice::from_ref(d));
+                            failed = true;
+                        }
+                        if !quiet || out.trajectory.error.is_some() {
+                            let sm = &out.summary;
+                            eprintln!(
+                                "{}: {} to t = {} s in {:.3} s ({} steps, {} rejected, {} evaluations, {} backend) -> {}",
+                                sm.analysis,
+                                if out.trajectory.error.is_some() { "stopped early, partial results" } else { "simulated" },
+                                sm.t_end,
+                                sm.wall_time_s,
+                                sm.steps,
+                                sm.rejected_steps,
+                                sm.function_evaluations,
+                                sm.backend,
+                                out.csv.display()
+                            );
+                            if let Some(e) = &sm.energy {
+                                eprintln!("    energy: {:.9e} J at start, largest change {:.3e} J", e.initial, e.max_drift);
+                            }
+                        }
+                    }
+                    Err(d) => {
+                        render::emit_stderr(&s.sources, &d.list);
+                        failed = true;
+                    }
+                }
+            }
+            if failed {
+                ExitCode::from(1)
+            } else {
+                ExitCode::SUCCESS
+            }
+        }
+        Command::Eqs { file, model, format } => {
+            let mut s = driver::load(&file, &[]);
+            if s.diags.has_errors() {
+                render::emit_stderr(&s.sources, &s.diags.list);
+                return ExitCode::from(1);
+            }
+            let program = s.program.as_ref().expect("compiled");
+            let index = match &model {
+                Some(n) => match program.model_index(n) {
+                    Some(i) => i,
+                    None => {
+                        let names: Vec<&str> = program.models.iter().map(|m| m.name.as_str()).collect();
+                        return usage_error(&format!("no model `{n}` in {}; models: {}", file.display(), names.join(", ")));
+                    }
+                },
+                None if program.models.is_empty() => {
+                    let d = mbdc::Diagnostic::error(mbdc::Code::NothingToRun, format!("`{}` declares no model", file.display()));
+                    render::emit_stderr(&s.sources, &[d]);
+                    return ExitCode::from(1);
+                }
+                None => 0,
+            };
+            match driver::build(program, index) {
+                Ok(b) => {
+                    print!("{}", driver::equations_text(&b, format == EqsFormat::Rust));
+                    ExitCode::SUCCESS
+                }
+                Err(d) => {
+                    s.diags.extend(d);
+                    render::emit_stderr(&s.sources, &s.diags.list);
+                    ExitCode::from(1)
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,222 @@
+//! Parameter values and the initial state of a run.
+
+use super::Model;
+use crate::diag::{Code, Diagnostic};
+use crate::eqn::{Dag, NodeId, Var};
+use crate::sema::hir::{self, InitialValue, InitialWhich, JointKind, ParamSet, Space};
+
+/// Values of all parameters: each is its override (the last `set` or `--set` wins) or its
+/// default, evaluated in dependency order (a value may use other parameters).
+pub fn param_values(dag: &Dag, params: &[hir::Param], sets: &[ParamSet]) -> Result<Vec<f64>, Diagnostic> {
+    let n = params.len();
+    let mut expr: Vec<(NodeId, crate::source::Span)> = params.iter().map(|p| (p.default, p.span)).collect();
+    for s in sets {
+        expr[s.param] = (s.value, s.span);
+    }
+    let mut val: Vec<Option<f64>> = vec![None; n];
+    let mut busy = vec![false; n];
+    fn get(
+        i: usize,
+        dag: &Dag,
+        expr: &[(NodeId, crate::source::Span)],
+        val: &mut Vec<Option<f64>>,
+        busy: &mut Vec<bool>,
+        params: &[hir::Param],
+    ) -> Result<f64, Diagnostic> {
+        if let Some(v) = val[i] {
+            return Ok(v);
+        }
+        if busy[i] {
+            return Err(Diagnostic::error(
+                Code::CyclicDefinition,
+                format!("parameter `{}` depends on itself through the values set", params[i].name),
+            )
+            .at(expr[i].1, "this value refers back to the parameter"));
+        }
+        busy[i] = true;
+        let deps: Vec<usize> = dag
+            .cone(&[expr[i].0])
+            .iter()
+            .filter_map(|id| match dag.node(*id) {
+                crate::eqn::Node::Var(Var::P(j)) => Some(j as usize),
+                _ => None,
+            })
+            .collect();
+        let mut pv = vec![f64::NAN; params.len()];
+        for j in deps {
+            pv[j] = get(j, dag, expr, val, busy, params)?;
+        }
+        let v = dag.eval(&[expr[i].0], |var| if let Var::P(j) = var { pv[j as usize] } else { f64::NAN })[0];
+        busy[i] = false;
+        if !v.is_finite() {
+            return Err(Diagnostic::error(Code::NonFinite, format!("parameter `{}` evaluates to {v}", params[i].name))
+                .at(expr[i].1, "not a finite number"));
+        }
+        val[i] = Some(v);
+        Ok(v)
+    }
+    let mut out = Vec::with_capacity(n);
+    for i in 0..n {
+        out.push(get(i, dag, &expr, &mut val, &mut busy, params)?);
+    }
+    Ok(out)
+}
+
+/// Start values of the generalized coordinates and speeds.
+#[derive(Clone, Debug, PartialEq)]
+pub struct InitialState {
+    pub q: Vec<f64>,
+    pub u: Vec<f64>,
+}
+
+/// Evaluates nodes of a DAG over parameter values.
+pub fn eval_p(dag: &Dag, nodes: &[NodeId], p: &[f64]) -> Vec<f64> {
+    dag.eval(nodes, |v| match v {
+        Var::P(i) => p[i as usize],
+        _ => f64::NAN,
+    })
+}
+
+/// The initial state of model `m` (hir nodes are evaluated in `program.dag`, tree geometry in
+/// `model.dag`), with the analysis' `initial` overrides.
+pub fn initial_state(
+    program: &hir::Program,
+    hm: &hir::Model,
+    model: &Model,
+    overrides: &[hir::InitialOverride],
+    p: &[f64],
+) -> Result<InitialState, Diagnostic> {
+    let mut q = vec![0.0; model.nq()];
+    let mut u = vec![0.0; model.nu()];
+    for j in &model.joints {
+        let hj = &hm.joints[j.hir];
+        let pick = |which: InitialWhich, own: Option<(InitialValue, crate::source::Span)>| {
+            overrides.iter().rev().find(|o| o.joint == j.hir && o.which == which).map(|o| (o.value.clone(), o.span)).or(own)
+        };
+        let init = pick(InitialWhich::Coordinate, hj.initial.clone());
+        let rate = pick(InitialWhich::Rate, hj.rate.clone());
+        let vel = pick(InitialWhich::Velocity, hj.velocity.map(|(v, s)| (InitialValue::Vector(v), s)));
+        let ev = |v: &InitialValue| eval_p(&program.dag, &super::initial_nodes(v), p);
+        let (qo, uo) = (j.q_offset, j.u_offset);
+        match (j.kind, model.space) {
+            (JointKind::Fixed, _) => {}
+            (JointKind::Revolute | JointKind::Prismatic, _) => {
+                if let Some((v, _)) = &init {
+                    q[qo] = ev(v)[0];
+                }
+                if let Some((v, _)) = &rate {
+                    u[uo] = ev(v)[0];
+                }
+            }
+            (JointKind::Free, Space::Planar) => {
+                if let Some((v, _)) = &init {
+                    q[qo + 2] = ev(v)[0];
+                }
+                if let Some((v, _)) = &vel {
+                    let v = ev(v);
+                    u[uo] = v[0];
+                    u[uo + 1] = v[1];
+                }
+                if let Some((v, _)) = &rate {
+                    u[uo + 2] = ev(v)[0];
+                }
+            }
+            (JointKind::Spherical | JointKind::Free, _) => {
+                let c0v = eval_p(&model.dag, &j.c0.iter().flatten().copied().collect::<Vec<_>>(), p);
+                let c0 = nalgebra::Matrix3::from_row_slice(&c0v);
+                let rinit = match &init {
+                    Some((v, span)) => {
+                        let r = nalgebra::Matrix3::from_row_slice(&ev(v));
+                        check_rotation(&r).map_err(|msg| {
+                            Diagnostic::error(
+                                Code::BadRotation,
+                                format!("the start rotation of joint `{}` is not a rotation matrix: {msg}", j.name),
+                            )
+                            .at(*span, "not a rotation")
+                            .hint("build rotations with rotate_x/rotate_y/rotate_z/rotate(axis, angle)")
+                        })?;
+                        r
+                    }
+                    None => nalgebra::Matrix3::identity(),
+                };
+                let e0 = rinit * c0;
+                let quat = quaternion_from_matrix(&e0);
+                let off = if j.kind == JointKind::Free { qo + 3 } else { qo };
+                q[off..off + 4].copy_from_slice(&quat);
+                let ur = if j.kind == JointKind::Free { uo + 3 } else { uo };
+                if let Some((v, _)) = &rate {
+                    let w = ev(v);
+                    let wb = e0.transpose() * nalgebra::Vector3::new(w[0], w[1], w[2]);
+                    u[ur..ur + 3].copy_from_slice(wb.as_slice());
+                }
+                if j.kind == JointKind::Free {
+                    if let Some((v, _)) = &vel {
+                        let v = ev(v);
+                        u[uo..uo + 3].copy_from_slice(&v);
+                    }
+                }
+            }
+        }
+    }
+    if let Some(bad) = q.iter().chain(&u).position(|x| !x.is_finite()) {
+        let name = if bad < q.len() { &model.coordinates[bad].name } else { &model.speeds[bad - q.len()].name };
+        return Err(Diagnostic::error(Code::NonFinite, format!("the start value of `{name}` is not a finite number"))
+            .at(model.span, "in this model"));
+    }
+    Ok(InitialState { q, u })
+}
+
+/// Orthonormal with determinant +1 (to 1e-9).
+pub fn check_rotation(r: &nalgebra::Matrix3<f64>) -> Result<(), String> {
+    let e = (r.transpose() * r - nalgebra::Matrix3::identity()).abs().max();
+    if e > 1e-9 {
+        return Err(format!("RᵀR differs from the identity by {e:.3e}"));
+    }
+    if r.determinant() < 0.0 {
+        return Err("it is a reflection (determinant −1)".into());
+    }
+    Ok(())
+}
+
+/// Unit quaternion (w, x, y, z) of a rotation matrix (Shepperd's method: pivot on the
+/// largest of w², x², y², z² for accuracy).
+pub fn quaternion_from_matrix(r: &nalgebra::Matrix3<f64>) -> [f64; 4] {
+    let tr = r.trace();
+    let cands = [tr, r[(0, 0)], r[(1, 1)], r[(2, 2)]];
+    let k = (0..4).max_by(|&a, &b| cands[a].total_cmp(&cands[b])).unwrap();
+    let q = match k {
+        0 => {
+            let s = (1.0 + tr).sqrt() * 2.0;
+            [0.25 * s, (r[(2, 1)] - r[(1, 2)]) / s, (r[(0, 2)] - r[(2, 0)]) / s, (r[(1, 0)] - r[(0, 1)]) / s]
+        }
+        1 => {
+            let s = (1.0 + r[(0, 0)] - r[(1, 1)] - r[(2, 2)]).sqrt() * 2.0;
+            [(r[(2, 1)] - r[(1, 2)]) / s, 0.25 * s, (r[(0, 1)] + r[(1, 0)]) / s, (r[(0, 2)] + r[(2, 0)]) / s]
+        }
+        2 => {
+            let s = (1.0 + r[(1, 1)] - r[(0, 0)] - r[(2, 2)]).sqrt() * 2.0;
+            [(r[(0, 2)] - r[(2, 0)]) / s, (r[(0, 1)] + r[(1, 0)]) / s, 0.25 * s, (r[(1, 2)] + r[(2, 1)]) / s]
+        }
+        _ => {
+            let s = (1.0 + r[(2, 2)] - r[(0, 0)] - r[(1, 1)]).sqrt() * 2.0;
+            [(r[(1, 0)] - r[(0, 1)]) / s, (r[(0, 2)] + r[(2, 0)]) / s, (r[(1, 2)] + r[(2, 1)]) / s, 0.25 * s]
+        }
+    };
+    let n = (q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]).sqrt();
+    let s = if q[0] < 0.0 { -1.0 / n } else { 1.0 / n };
+    q.map(|x| x * s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quaternion_round_trip() {
+        let r = nalgebra::Rotation3::from_euler_angles(0.3, -1.2, 2.9);
+        let q = quaternion_from_matrix(r.matrix());
+        let uq = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(q[0], q[1], q[2], q[3]));
+        let back = uq.to_rotation_matrix();
+        assert!((back.matrix() - r.matrix()).abs().max() < 1e-14);
+    }
+}

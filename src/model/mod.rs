@@ -1,0 +1,573 @@
+//! The compiled model: the mechanism as a kinematic tree in joint coordinates.
+//!
+//! [`lower`] turns a [`hir::Model`] into a [`Model`]: bodies ordered so that every parent comes
+//! before its children, one joint per body connecting it to its parent (joints written child
+//! first are turned round), joint geometry expressed in the parent's body frame, and the
+//! generalized coordinates q and speeds u laid out joint by joint. Quantities stay DAG nodes
+//! over the parameters; [`validate`] checks the physics numerically for given parameter values.
+//!
+//! Invariant of [`Model`]: `joints[i]` connects `bodies[i]` to `joints[i].parent` (an earlier
+//! body or the ground); every body is reachable from the ground; the tree has no loop.
+
+pub mod initial;
+pub mod validate;
+
+use crate::diag::{Code, Diagnostic, Diagnostics};
+use crate::eqn::{Dag, NodeId};
+use crate::sema::builtins::{cross, mat_vec};
+use crate::sema::hir::{self, BodyRef, InitialValue, JointKind, Mat3, Measure, PointRef, Space, Vec3};
+use crate::sema::units::Dim;
+use crate::source::Span;
+
+pub use initial::{initial_state, param_values, InitialState};
+pub use validate::validate;
+
+/// A rigid body of the tree.
+#[derive(Clone, Debug)]
+pub struct Body {
+    pub name: String,
+    pub span: Span,
+    /// Index in `hir::Model::bodies`.
+    pub hir: usize,
+    /// \[kg\]
+    pub mass: NodeId,
+    /// About the centre of mass, body axes \[kg·m²\].
+    pub inertia: Mat3,
+    /// Centre of mass, body frame \[m\].
+    pub com: Vec3,
+}
+
+/// A joint connecting a body to its parent in the tree.
+#[derive(Clone, Debug)]
+pub struct Joint {
+    pub name: String,
+    pub span: Span,
+    /// Index in `hir::Model::joints`.
+    pub hir: usize,
+    pub kind: JointKind,
+    /// Parent body (tree index), `None` for the ground.
+    pub parent: Option<usize>,
+    /// The joint was written child first and has been turned round (axis negated).
+    pub reversed: bool,
+    /// Joint point in the parent's body frame \[m\].
+    pub s_parent: Vec3,
+    /// Joint point in the child's body frame \[m\] (zero for free joints: the child origin).
+    pub s_child: Vec3,
+    /// Unit axis in the parent's body frame (revolute, prismatic; zero otherwise).
+    pub axis: Vec3,
+    /// Child orientation relative to the parent in the reference configuration, R_p0ᵀ R_c0.
+    pub c0: Mat3,
+    /// First generalized coordinate and speed of this joint.
+    pub q_offset: usize,
+    pub u_offset: usize,
+    pub nq: usize,
+    pub nu: usize,
+}
+
+/// What a generalized coordinate or speed is, for names and units in results.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct StateInfo {
+    pub name: String,
+    pub unit: String,
+    /// Tree joint it belongs to.
+    pub joint: usize,
+}
+
+/// A spring-damper with tree indices.
+#[derive(Clone, Debug)]
+pub enum SpringKind {
+    PointToPoint { a: TreePoint, b: TreePoint, free_length: NodeId },
+    Joint { joint: usize, offset: NodeId },
+}
+
+#[derive(Clone, Debug)]
+pub struct Spring {
+    pub name: String,
+    pub span: Span,
+    pub kind: SpringKind,
+    pub stiffness: NodeId,
+    pub damping: NodeId,
+    pub stiffness_span: Option<Span>,
+    pub damping_span: Option<Span>,
+}
+
+/// A point on a tree body (`None`: the ground, offset in world coordinates).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct TreePoint {
+    pub body: Option<usize>,
+    pub offset: Vec3,
+}
+
+/// A measurement with tree indices.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum TreeMeasure {
+    Coordinate { joint: usize },
+    Rate { joint: usize },
+    Position { point: TreePoint, relative_to: Option<usize>, comp: u8 },
+    Velocity { point: TreePoint, relative_to: Option<usize>, comp: u8 },
+    Acceleration { point: TreePoint, relative_to: Option<usize>, comp: u8 },
+    AngularVelocity { body: Option<usize>, relative_to: Option<usize>, comp: u8 },
+    SpringForce { spring: usize },
+    SpringLength { spring: usize },
+    KineticEnergy,
+    PotentialEnergy,
+    LinearMomentum { comp: u8 },
+    AngularMomentum { comp: u8 },
+}
+
+#[derive(Clone, Debug)]
+pub struct Model {
+    pub name: String,
+    pub span: Span,
+    pub space: Space,
+    /// All quantities of this model, over `Var::P` (and `Var::Time`, `Var::Measure` in outputs).
+    pub dag: Dag,
+    pub params: Vec<hir::Param>,
+    /// \[m/s²\], world frame.
+    pub gravity: Vec3,
+    pub bodies: Vec<Body>,
+    pub joints: Vec<Joint>,
+    pub springs: Vec<Spring>,
+    pub outputs: Vec<hir::Output>,
+    pub measures: Vec<TreeMeasure>,
+    /// Reference configuration of each body (tree order): origin \[m\] and orientation.
+    pub reference_position: Vec<Vec3>,
+    pub reference_orientation: Vec<Mat3>,
+    pub coordinates: Vec<StateInfo>,
+    pub speeds: Vec<StateInfo>,
+    /// Offsets in q of the unit quaternions (spherical and free joints), renormalised after
+    /// every step.
+    pub quaternions: Vec<usize>,
+    /// Tree index of each hir joint and body.
+    pub joint_of_hir: Vec<usize>,
+    pub body_of_hir: Vec<usize>,
+    /// Mobility by the Grübler–Kutzbach count: 6 per body (3 in planar models) minus the
+    /// constraints of every joint.
+    pub gruebler: i64,
+}
+
+impl Model {
+    pub fn nq(&self) -> usize {
+        self.coordinates.len()
+    }
+
+    pub fn nu(&self) -> usize {
+        self.speeds.len()
+    }
+}
+
+/// Builds the tree of a model. Errors: bodies not connected to ground (E0501), closed loops
+/// (E0502), multi-axis joints written child first (E0505).
+pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics> {
+    let h = &program.models[index];
+    let mut diags = Diagnostics::new();
+    let nb = h.bodies.len();
+    // Breadth-first from the ground over joints as undirected edges.
+    let mut order: Vec<usize> = Vec::new(); // hir body indices in tree order
+    let mut body_of_hir = vec![usize::MAX; nb];
+    let mut tree_joint: Vec<Option<(usize, bool)>> = vec![None; nb]; // (hir joint, reversed) per hir body
+    let mut used = vec![false; h.joints.len()];
+    let mut frontier = vec![BodyRef::Ground];
+    while let Some(b) = frontier.first().copied() {
+        frontier.remove(0);
+        for (ji, j) in h.joints.iter().enumerate() {
+            if used[ji] {
+                continue;
+            }
+            let (other, reversed) = if j.parent == b {
+                (j.child, false)
+            } else if j.child == b {
+                (j.parent, true)
+            } else {
+                continue;
+            };
+            used[ji] = true;
+            let BodyRef::Body(o) = other else {
+                // Both ends on the ground side of the tree.
+                diags.push(loop_error(h, ji, "connects the ground to the ground"));
+                continue;
+            };
+            if body_of_hir[o] != usize::MAX {
+                diags.push(loop_error(h, ji, "closes a kinematic loop"));
+                continue;
+            }
+            if reversed && !(j.kind.is_single() || j.kind == JointKind::Fixed) {
+                diags.push(
+                    Diagnostic::error(Code::ReversedJoint, format!("{} joint `{}` is written child first", j.kind.name(), j.name))
+                        .at(
+                            j.parent_span,
+                            format!("`{}` is farther from the ground than `{}`", h.body_name(j.parent), h.body_name(j.child)),
+                        )
+                        .also(j.child_span, "this end is nearer the ground")
+                        .hint(format!("swap the two bodies: `{}({}, {}, …)`", j.kind.name(), h.body_name(j.child), h.body_name(j.parent))),
+                );
+                continue;
+            }
+            body_of_hir[o] = order.len();
+            order.push(o);
+            tree_joint[o] = Some((ji, reversed));
+            frontier.push(other);
+        }
+    }
+    for (bi, b) in h.bodies.iter().enumerate() {
+        if body_of_hir[bi] == usize::MAX && !diags.has_errors() {
+            diags.push(
+                Diagnostic::error(Code::NotConnected, format!("body `{}` is not connected to the ground", b.name))
+                    .at(b.span, "floats: no chain of joints reaches the ground")
+                    .hint(format!("join it to another body, or make it a flying body with `joint {0}_free: free(ground, {0})`", b.name)),
+            );
+        }
+    }
+    if diags.has_errors() {
+        return Err(diags);
+    }
+    let mut dag = Dag::new();
+    // Bring every hir quantity of this model into the model's own DAG.
+    let mut imp = Importer { from: &program.dag, cache: rustc_hash::FxHashMap::default() };
+    let mut bodies = Vec::new();
+    let mut ref_pos = Vec::new();
+    let mut ref_rot = Vec::new();
+    for &hb in &order {
+        let b = &h.bodies[hb];
+        bodies.push(Body {
+            name: b.name.clone(),
+            span: b.span,
+            hir: hb,
+            mass: imp.node(&mut dag, b.mass),
+            inertia: imp.mat(&mut dag, &b.inertia),
+            com: imp.vec(&mut dag, &b.com),
+        });
+        ref_pos.push(imp.vec(&mut dag, &b.position));
+        ref_rot.push(imp.mat(&mut dag, &b.orientation));
+    }
+    let mut joints = Vec::new();
+    let mut coordinates = Vec::new();
+    let mut speeds = Vec::new();
+    let mut quaternions = Vec::new();
+    let mut joint_of_hir = vec![usize::MAX; h.joints.len()];
+    let (mut qo, mut uo) = (0, 0);
+    for (ti, &hb) in order.iter().enumerate() {
+        let (hj, reversed) = tree_joint[hb].expect("every tree body has a joint");
+        let j = &h.joints[hj];
+        joint_of_hir[hj] = ti;
+        let parent_ref = if reversed { j.child } else { j.parent };
+        let parent = match parent_ref {
+            BodyRef::Ground => None,
+            BodyRef::Body(p) => Some(body_of_hir[p]),
+        };
+        let (rp0, cp0) = match parent {
+            None => ([Dag::ZERO; 3], crate::sema::model::identity()),
+            Some(p) => (ref_pos[p], ref_rot[p]),
+        };
+        let (rc0, cc0) = (ref_pos[ti], ref_rot[ti]);
+        let pos = imp.vec(&mut dag, &j.position);
+        let cpt = transpose(&cp0);
+        let cct = transpose(&cc0);
+        let (s_parent, s_child) = if j.kind == JointKind::Free {
+            let d = sub3(&mut dag, &rc0, &rp0);
+            (mat_vec(&mut dag, &cpt, &d), [Dag::ZERO; 3])
+        } else {
+            let dp = sub3(&mut dag, &pos, &rp0);
+            let dc = sub3(&mut dag, &pos, &rc0);
+            (mat_vec(&mut dag, &cpt, &dp), mat_vec(&mut dag, &cct, &dc))
+        };
+        let axis = match j.axis {
+            Some(a) => {
+                let aw = imp.vec(&mut dag, &a);
+                let aw = if reversed { aw.map(|x| dag.neg(x)) } else { aw };
+                let ap = mat_vec(&mut dag, &cpt, &aw);
+                let sq: Vec<NodeId> = ap.iter().map(|x| dag.square(*x)).collect();
+                let s = dag.sum(sq);
+                let len = dag.sqrt(s);
+                ap.map(|x| dag.div(x, len))
+            }
+            None => [Dag::ZERO; 3],
+        };
+        let c0 = mat_mul(&mut dag, &cpt, &cc0);
+        let (nq, nu) = match (j.kind, h.space) {
+            (JointKind::Fixed, _) => (0, 0),
+            (JointKind::Revolute | JointKind::Prismatic, _) => (1, 1),
+            (JointKind::Spherical, _) => (4, 3),
+            (JointKind::Free, Space::Planar) => (3, 3),
+            (JointKind::Free, Space::Spatial) => (7, 6),
+        };
+        let name = &j.name;
+        match (j.kind, h.space) {
+            (JointKind::Fixed, _) => {}
+            (JointKind::Revolute, _) => {
+                coordinates.push(StateInfo { name: name.clone(), unit: "rad".into(), joint: ti });
+                speeds.push(StateInfo { name: format!("{name}.rate"), unit: "rad/s".into(), joint: ti });
+            }
+            (JointKind::Prismatic, _) => {
+                coordinates.push(StateInfo { name: name.clone(), unit: "m".into(), joint: ti });
+                speeds.push(StateInfo { name: format!("{name}.rate"), unit: "m/s".into(), joint: ti });
+            }
+            (JointKind::Spherical, _) => {
+                quaternions.push(qo);
+                for c in ["qw", "qx", "qy", "qz"] {
+                    coordinates.push(StateInfo { name: format!("{name}.{c}"), unit: "1".into(), joint: ti });
+                }
+                for c in ["wx", "wy", "wz"] {
+                    speeds.push(StateInfo { name: format!("{name}.{c}"), unit: "rad/s".into(), joint: ti });
+                }
+            }
+            (JointKind::Free, Space::Planar) => {
+                for (c, u) in [("x", "m"), ("y", "m"), ("angle", "rad")] {
+                    coordinates.push(StateInfo { name: format!("{name}.{c}"), unit: u.into(), joint: ti });
+                }
+                for (c, u) in [("vx", "m/s"), ("vy", "m/s"), ("rate", "rad/s")] {
+                    speeds.push(StateInfo { name: format!("{name}.{c}"), unit: u.into(), joint: ti });
+                }
+            }
+            (JointKind::Free, Space::Spatial) => {
+                for c in ["x", "y", "z"] {
+                    coordinates.push(StateInfo { name: format!("{name}.{c}"), unit: "m".into(), joint: ti });
+                }
+                quaternions.push(qo + 3);
+                for c in ["qw", "qx", "qy", "qz"] {
+                    coordinates.push(StateInfo { name: format!("{name}.{c}"), unit: "1".into(), joint: ti });
+                }
+                for (c, u) in [("vx", "m/s"), ("vy", "m/s"), ("vz", "m/s"), ("wx", "rad/s"), ("wy", "rad/s"), ("wz", "rad/s")] {
+                    speeds.push(StateInfo { name: format!("{name}.{c}"), unit: u.into(), joint: ti });
+                }
+            }
+        }
+        joints.push(Joint {
+            name: name.clone(),
+            span: j.span,
+            hir: hj,
+            kind: j.kind,
+            parent,
+            reversed,
+            s_parent,
+            s_child,
+            axis,
+            c0,
+            q_offset: qo,
+            u_offset: uo,
+            nq,
+            nu,
+        });
+        qo += nq;
+        uo += nu;
+    }
+    let tp = |imp: &mut Importer, dag: &mut Dag, p: &PointRef| TreePoint {
+        body: match p.body {
+            BodyRef::Ground => None,
+            BodyRef::Body(b) => Some(body_of_hir[b]),
+        },
+        offset: imp.vec(dag, &p.offset),
+    };
+    let tb = |b: BodyRef| match b {
+        BodyRef::Ground => None,
+        BodyRef::Body(b) => Some(body_of_hir[b]),
+    };
+    let mut springs = Vec::new();
+    for s in &h.springs {
+        let kind = match &s.kind {
+            hir::SpringKind::PointToPoint { a, b, free_length } => {
+                let (ta, tbp) = (tp(&mut imp, &mut dag, a), tp(&mut imp, &mut dag, b));
+                let free_length = match free_length {
+                    Some(l) => imp.node(&mut dag, *l),
+                    None => {
+                        // Default free length: the distance in the reference configuration.
+                        let wa = world_reference(&mut dag, &ref_pos, &ref_rot, &ta);
+                        let wb = world_reference(&mut dag, &ref_pos, &ref_rot, &tbp);
+                        let d = sub3(&mut dag, &wb, &wa);
+                        norm(&mut dag, &d)
+                    }
+                };
+                SpringKind::PointToPoint { a: ta, b: tbp, free_length }
+            }
+            hir::SpringKind::Joint { joint, offset } => {
+                SpringKind::Joint { joint: joint_of_hir[*joint], offset: imp.node(&mut dag, *offset) }
+            }
+        };
+        springs.push(Spring {
+            name: s.name.clone(),
+            span: s.span,
+            kind,
+            stiffness: imp.node(&mut dag, s.stiffness),
+            damping: imp.node(&mut dag, s.damping),
+            stiffness_span: s.stiffness_span,
+            damping_span: s.damping_span,
+        });
+    }
+    let measures = h
+        .measures
+        .iter()
+        .map(|m| match *m {
+            Measure::Coordinate { joint } => TreeMeasure::Coordinate { joint: joint_of_hir[joint] },
+            Measure::Rate { joint } => TreeMeasure::Rate { joint: joint_of_hir[joint] },
+            Measure::Position { point, relative_to, comp } => {
+                TreeMeasure::Position { point: tp(&mut imp, &mut dag, &point), relative_to: tb(relative_to), comp }
+            }
+            Measure::Velocity { point, relative_to, comp } => {
+                TreeMeasure::Velocity { point: tp(&mut imp, &mut dag, &point), relative_to: tb(relative_to), comp }
+            }
+            Measure::Acceleration { point, relative_to, comp } => {
+                TreeMeasure::Acceleration { point: tp(&mut imp, &mut dag, &point), relative_to: tb(relative_to), comp }
+            }
+            Measure::AngularVelocity { body, relative_to, comp } => {
+                TreeMeasure::AngularVelocity { body: tb(body), relative_to: tb(relative_to), comp }
+            }
+            Measure::SpringForce { spring } => TreeMeasure::SpringForce { spring },
+            Measure::SpringLength { spring } => TreeMeasure::SpringLength { spring },
+            Measure::KineticEnergy => TreeMeasure::KineticEnergy,
+            Measure::PotentialEnergy => TreeMeasure::PotentialEnergy,
+            Measure::LinearMomentum { comp } => TreeMeasure::LinearMomentum { comp },
+            Measure::AngularMomentum { comp } => TreeMeasure::AngularMomentum { comp },
+        })
+        .collect();
+    let outputs = h
+        .outputs
+        .iter()
+        .map(|o| {
+            let mut o = o.clone();
+            o.components = o.components.iter().map(|n| imp.node(&mut dag, *n)).collect();
+            o
+        })
+        .collect();
+    let params = h
+        .params
+        .iter()
+        .map(|p| {
+            let mut p = p.clone();
+            p.default = imp.node(&mut dag, p.default);
+            p
+        })
+        .collect();
+    let gravity = imp.vec(&mut dag, &h.gravity);
+    let per_body = if h.space == Space::Planar { 3 } else { 6 };
+    let gruebler = h.joints.iter().map(|j| j.kind.dof(h.space) as i64 - per_body).sum::<i64>() + per_body * nb as i64;
+    Ok(Model {
+        name: h.name.clone(),
+        span: h.span,
+        space: h.space,
+        dag,
+        params,
+        gravity,
+        bodies,
+        joints,
+        springs,
+        outputs,
+        measures,
+        reference_position: ref_pos,
+        reference_orientation: ref_rot,
+        coordinates,
+        speeds,
+        quaternions,
+        joint_of_hir,
+        body_of_hir,
+        gruebler,
+    })
+}
+
+fn loop_error(h: &hir::Model, ji: usize, what: &str) -> Diagnostic {
+    let j = &h.joints[ji];
+    Diagnostic::error(Code::ClosedLoop, format!("joint `{}` {what}", j.name))
+        .at(j.span, "this joint closes a loop")
+        .note(format!("`{}` and `{}` are already connected through other joints", h.body_name(j.parent), h.body_name(j.child)))
+        .note("closed kinematic loops (loop-closure constraints) are not supported by this version of mbdc; models must be trees")
+        .hint("remove the joint, or replace it by a stiff `spring_damper` between the two points")
+}
+
+/// Copies hir nodes into the model's DAG (memoised).
+struct Importer<'p> {
+    from: &'p Dag,
+    cache: rustc_hash::FxHashMap<NodeId, NodeId>,
+}
+
+impl Importer<'_> {
+    fn node(&mut self, dag: &mut Dag, n: NodeId) -> NodeId {
+        if let Some(&m) = self.cache.get(&n) {
+            return m;
+        }
+        let m = dag.import(self.from, &[n])[0];
+        self.cache.insert(n, m);
+        m
+    }
+    fn vec(&mut self, dag: &mut Dag, v: &Vec3) -> Vec3 {
+        v.map(|n| self.node(dag, n))
+    }
+    fn mat(&mut self, dag: &mut Dag, m: &Mat3) -> Mat3 {
+        m.map(|r| r.map(|n| self.node(dag, n)))
+    }
+}
+
+/// World position of a point in the reference configuration.
+pub fn world_reference(dag: &mut Dag, pos: &[Vec3], rot: &[Mat3], p: &TreePoint) -> Vec3 {
+    match p.body {
+        None => p.offset,
+        Some(b) => {
+            let r = mat_vec(dag, &rot[b], &p.offset);
+            add3(dag, &pos[b], &r)
+        }
+    }
+}
+
+pub fn transpose(m: &Mat3) -> Mat3 {
+    [[m[0][0], m[1][0], m[2][0]], [m[0][1], m[1][1], m[2][1]], [m[0][2], m[1][2], m[2][2]]]
+}
+
+pub fn mat_mul(dag: &mut Dag, a: &Mat3, b: &Mat3) -> Mat3 {
+    let mut r = [[Dag::ZERO; 3]; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            let t: Vec<NodeId> = (0..3).map(|k| dag.mul(a[i][k], b[k][j])).collect();
+            r[i][j] = dag.sum(t);
+        }
+    }
+    r
+}
+
+/// Rᵀ v.
+pub fn mat_vec_t(dag: &mut Dag, m: &Mat3, v: &Vec3) -> Vec3 {
+    let t = transpose(m);
+    mat_vec(dag, &t, v)
+}
+
+pub fn add3(dag: &mut Dag, a: &Vec3, b: &Vec3) -> Vec3 {
+    [0, 1, 2].map(|i| dag.add(a[i], b[i]))
+}
+
+pub fn sub3(dag: &mut Dag, a: &Vec3, b: &Vec3) -> Vec3 {
+    [0, 1, 2].map(|i| dag.sub(a[i], b[i]))
+}
+
+pub fn dot3(dag: &mut Dag, a: &Vec3, b: &Vec3) -> NodeId {
+    let t: Vec<NodeId> = (0..3).map(|i| dag.mul(a[i], b[i])).collect();
+    dag.sum(t)
+}
+
+pub fn norm(dag: &mut Dag, a: &Vec3) -> NodeId {
+    let d = dot3(dag, a, a);
+    dag.sqrt(d)
+}
+
+pub fn scale3(dag: &mut Dag, s: NodeId, a: &Vec3) -> Vec3 {
+    a.map(|x| dag.mul(s, x))
+}
+
+pub fn cross3(dag: &mut Dag, a: &Vec3, b: &Vec3) -> Vec3 {
+    cross(dag, a, b)
+}
+
+/// Kind of value a start value is expected to be (used by `initial`).
+pub fn initial_dim(kind: JointKind, rate: bool) -> Dim {
+    match (kind, rate) {
+        (JointKind::Prismatic, false) => Dim::LENGTH,
+        (JointKind::Prismatic, true) => Dim::VELOCITY,
+        (_, false) => Dim::ANGLE,
+        (_, true) => Dim::ANGULAR_VELOCITY,
+    }
+}
+
+/// The value nodes of a start value.
+pub fn initial_nodes(v: &InitialValue) -> Vec<NodeId> {
+    match v {
+        InitialValue::Scalar(n) => vec![*n],
+        InitialValue::Rotation(r) => r.iter().flatten().copied().collect(),
+        InitialValue::Vector(v) => v.to_vec(),
+    }
+}

@@ -1,0 +1,144 @@
+//! Physical validity of a model for given parameter values: positive masses, positive
+//! (semi-)definite inertias obeying the triangle inequality, non-zero axes, proper rotations,
+//! non-negative spring coefficients.
+//!
+//! Checks run on numbers, so they run again whenever parameters change (`set`, `--set`).
+//! A zero principal moment is allowed (point masses, slender rods): whether it makes the
+//! mechanism singular depends on the joints, which the mass-matrix check decides (E0506).
+
+use super::initial::{check_rotation, eval_p};
+use crate::diag::{Code, Diagnostic, Diagnostics};
+use crate::eqn::Dag;
+use crate::sema::hir::{self, Space, SpringKind};
+
+pub fn validate(dag: &Dag, hm: &hir::Model, p: &[f64]) -> Diagnostics {
+    let mut d = Diagnostics::new();
+    let planar = hm.space == Space::Planar;
+    for b in &hm.bodies {
+        let m = eval_p(dag, &[b.mass], p)[0];
+        if !(m > 0.0) {
+            d.push(
+                Diagnostic::error(Code::NonPositiveMass, format!("body `{}` has mass {m} kg", b.name))
+                    .at(b.mass_span, "must be positive")
+                    .hint("every rigid body needs a positive mass; remove massless bodies or give them a small mass"),
+            );
+        }
+        let iv = eval_p(dag, &b.inertia.iter().flatten().copied().collect::<Vec<_>>(), p);
+        let i = nalgebra::Matrix3::from_row_slice(&iv);
+        let span = b.inertia_span.unwrap_or(b.span);
+        if planar {
+            if i[(2, 2)] < 0.0 {
+                d.push(
+                    Diagnostic::error(
+                        Code::InertiaNotPositive,
+                        format!("body `{}` has a negative moment of inertia {} kg*m^2", b.name, i[(2, 2)]),
+                    )
+                    .at(span, "must not be negative"),
+                );
+            }
+        } else {
+            let scale = i.abs().max().max(f64::MIN_POSITIVE);
+            let asym = (i - i.transpose()).abs().max();
+            if asym > 1e-12 * scale {
+                d.push(
+                    Diagnostic::error(
+                        Code::AsymmetricInertia,
+                        format!("the inertia tensor of `{}` is not symmetric (difference {asym:.3e} kg*m^2)", b.name),
+                    )
+                    .at(span, "Iij must equal Iji")
+                    .hint("an inertia tensor is symmetric; check the off-diagonal products of inertia"),
+                );
+            } else {
+                let eig = nalgebra::SymmetricEigen::new(i).eigenvalues;
+                let mut e: Vec<f64> = eig.iter().copied().collect();
+                e.sort_by(f64::total_cmp);
+                if e[0] < -1e-12 * scale {
+                    d.push(
+                        Diagnostic::error(Code::InertiaNotPositive, format!("the inertia tensor of `{}` is not positive definite", b.name))
+                            .at(span, format!("principal moments {:.4e}, {:.4e}, {:.4e} kg*m^2", e[0], e[1], e[2]))
+                            .hint("principal moments of inertia are never negative; check signs of the products of inertia"),
+                    );
+                } else if e[0] + e[1] < e[2] * (1.0 - 1e-9) {
+                    d.push(
+                        Diagnostic::error(
+                            Code::InertiaTriangle,
+                            format!("the principal moments of `{}` violate the triangle inequality", b.name),
+                        )
+                        .at(span, format!("{:.4e} + {:.4e} < {:.4e} kg*m^2", e[0], e[1], e[2]))
+                        .note("for any real body each principal moment is at most the sum of the other two")
+                        .hint("check the values: no mass distribution has these moments"),
+                    );
+                }
+            }
+        }
+        let rv = eval_p(dag, &b.orientation.iter().flatten().copied().collect::<Vec<_>>(), p);
+        if let Err(msg) = check_rotation(&nalgebra::Matrix3::from_row_slice(&rv)) {
+            d.push(
+                Diagnostic::error(Code::BadRotation, format!("the orientation of `{}` is not a rotation: {msg}", b.name))
+                    .at(b.orientation_span.unwrap_or(b.span), "not a rotation matrix")
+                    .hint("build rotations with rotate_x/rotate_y/rotate_z/rotate(axis, angle)"),
+            );
+        }
+    }
+    for j in &hm.joints {
+        if let Some(a) = j.axis {
+            let v = eval_p(dag, &a, p);
+            let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+            let span = j.axis_span.unwrap_or(j.span);
+            if !(n > 1e-12) {
+                d.push(
+                    Diagnostic::error(Code::ZeroAxis, format!("joint `{}` has a zero-length axis", j.name))
+                        .at(span, "zero vector")
+                        .hint("give the direction of the axis, e.g. `axis = z`"),
+                );
+            } else if planar {
+                let ok = match j.kind {
+                    hir::JointKind::Revolute => v[0].abs() < 1e-12 * n && v[1].abs() < 1e-12 * n,
+                    hir::JointKind::Prismatic => v[2].abs() < 1e-12 * n,
+                    _ => true,
+                };
+                if !ok {
+                    let what = if j.kind == hir::JointKind::Revolute {
+                        "a revolute axis must be along z"
+                    } else {
+                        "a sliding axis must lie in the x–y plane"
+                    };
+                    d.push(
+                        Diagnostic::error(Code::NotPlanar, format!("joint `{}` leaves the plane: {what}", j.name))
+                            .at(span, "out of plane")
+                            .hint("remove `space = planar` to build a spatial model"),
+                    );
+                }
+            }
+        }
+        if planar && j.kind == hir::JointKind::Spherical {
+            d.push(
+                Diagnostic::error(Code::NotPlanar, format!("spherical joint `{}` in a planar model", j.name))
+                    .at(j.span, "rotates out of the plane")
+                    .hint("use a revolute joint about z, or remove `space = planar`"),
+            );
+        }
+    }
+    for s in &hm.springs {
+        let vals = eval_p(dag, &[s.stiffness, s.damping], p);
+        for (v, sp, what) in [(vals[0], s.stiffness_span, "stiffness"), (vals[1], s.damping_span, "damping")] {
+            if v < 0.0 {
+                d.push(
+                    Diagnostic::error(Code::NegativeCoefficient, format!("spring-damper `{}` has a negative {what} ({v})", s.name))
+                        .at(sp.unwrap_or(s.span), "negative")
+                        .hint("negative stiffness or damping feeds energy into the model; use a positive value"),
+                );
+            }
+        }
+        if let SpringKind::PointToPoint { free_length: Some(l), .. } = &s.kind {
+            let v = eval_p(dag, &[*l], p)[0];
+            if v < 0.0 {
+                d.push(
+                    Diagnostic::error(Code::NegativeCoefficient, format!("spring-damper `{}` has a negative free length ({v} m)", s.name))
+                        .at(s.span, "negative length"),
+                );
+            }
+        }
+    }
+    d
+}

@@ -1,0 +1,108 @@
+//! Result files: `DIR/NAME.csv` (header `t [s],<column> [<unit>],…`, full precision) and
+//! `DIR/NAME.json` (status, counters, settings). Each file is written to a temporary name and
+//! renamed, so a reader never sees half a file.
+
+use crate::solve::{Status, Trajectory};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// The run summary written as JSON.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Summary {
+    pub analysis: String,
+    pub model: String,
+    pub file: String,
+    pub status: Status,
+    /// Why the run stopped early, and where.
+    pub message: Option<String>,
+    /// Time reached \[s\] and the requested end time \[s\].
+    pub t_end: f64,
+    pub duration: f64,
+    pub steps: u64,
+    pub rejected_steps: u64,
+    pub function_evaluations: u64,
+    pub wall_time_s: f64,
+    pub backend: &'static str,
+    pub solver: SolverSummary,
+    pub samples: usize,
+    pub columns: Vec<crate::formulate::Column>,
+    pub params: Vec<(String, f64)>,
+    pub energy: Option<EnergySummary>,
+    pub csv: String,
+}
+
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct SolverSummary {
+    pub method: crate::sema::hir::Method,
+    pub rtol: f64,
+    pub atol: f64,
+}
+
+/// Total mechanical energy (kinetic + potential) \[J\].
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct EnergySummary {
+    pub initial: f64,
+    pub r#final: f64,
+    pub max_drift: f64,
+}
+
+/// A number in the shortest form that reads back to the same bits.
+pub fn fmt_f64(v: f64) -> String {
+    if v == 0.0 || (v.abs() >= 1e-4 && v.abs() < 1e15) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
+/// The CSV text of a trajectory.
+pub fn csv_text(tr: &Trajectory) -> String {
+    let mut s = String::from("t [s]");
+    for c in &tr.columns {
+        s.push_str(&format!(",{} [{}]", c.name, c.unit));
+    }
+    s.push('\n');
+    let n = tr.columns.len();
+    for (i, t) in tr.times.iter().enumerate() {
+        s.push_str(&fmt_f64(*t));
+        for v in &tr.values[i * n..(i + 1) * n] {
+            s.push(',');
+            s.push_str(&fmt_f64(*v));
+        }
+        s.push('\n');
+    }
+    s
+}
+
+fn write_atomic(path: &Path, text: &str) -> std::io::Result<()> {
+    let tmp = path.with_extension(format!("{}.tmp", path.extension().and_then(|e| e.to_str()).unwrap_or("")));
+    {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(text.as_bytes())?;
+        f.sync_all()?;
+    }
+    std::fs::rename(&tmp, path)
+}
+
+/// Writes `DIR/NAME.csv` and `DIR/NAME.json`; returns their paths.
+pub fn write_results(dir: &Path, name: &str, tr: &Trajectory, summary: &Summary) -> std::io::Result<(PathBuf, PathBuf)> {
+    std::fs::create_dir_all(dir)?;
+    let csv = dir.join(format!("{name}.csv"));
+    let json = dir.join(format!("{name}.json"));
+    write_atomic(&csv, &csv_text(tr))?;
+    let text = serde_json::to_string_pretty(summary).map_err(std::io::Error::other)?;
+    write_atomic(&json, &(text + "\n"))?;
+    Ok((csv, json))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_round_trip() {
+        for v in [0.1, 1e-20, -3.25, 1e300, 12345.678, 0.0] {
+            assert_eq!(fmt_f64(v).parse::<f64>().unwrap(), v);
+        }
+    }
+}

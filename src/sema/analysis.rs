@@ -1,0 +1,472 @@
+//! Elaboration of analyses (`simulate NAME on MODEL { … }`) and of `--set` overrides.
+
+use super::eval::{Cx, Elaborator, Reported, R};
+use super::hir::{self, InitialValue, InitialWhich, JointKind, Method, SolverSettings, Space};
+use super::units::Dim;
+use super::value::{Entity, Value};
+use crate::diag::{did_you_mean, Code, Diagnostic};
+use crate::eqn::NodeId;
+use crate::source::Span;
+use crate::syntax::ast::{self, ExprKind, RecordItem, StmtKind};
+
+/// Analysis kinds this version runs, and those it knows of but cannot run yet.
+const SUPPORTED: &[&str] = &["simulate"];
+const PLANNED: &[&str] = &["equilibrium", "linearize", "modes", "campbell", "sweep"];
+
+/// A `--set NAME=VALUE` given on the command line (VALUE already registered as a file).
+#[derive(Clone, Debug)]
+pub struct SetOverride {
+    pub name: String,
+    pub file: crate::source::FileId,
+}
+
+impl<'a> Elaborator<'a> {
+    pub fn elaborate_analysis(&mut self, module: usize, _item: usize, a: &'a ast::AnalysisDecl) {
+        let kind = a.kind.name.as_str();
+        if !SUPPORTED.contains(&kind) {
+            let d = if PLANNED.contains(&kind) {
+                Diagnostic::error(Code::UnknownAnalysis, format!("`{kind}` analyses are not supported by this version of mbdc"))
+                    .at(a.kind.span, "unsupported analysis")
+                    .note("supported analyses: simulate")
+            } else {
+                let mut all: Vec<&str> = SUPPORTED.to_vec();
+                all.extend(PLANNED);
+                Diagnostic::error(Code::UnknownAnalysis, format!("unknown analysis kind `{kind}`"))
+                    .at(a.kind.span, "not an analysis")
+                    .note("supported analyses: simulate")
+                    .maybe_hint(did_you_mean(kind, all.iter().copied()).map(|s| format!("did you mean `{s}`?")))
+            };
+            self.error(d);
+            return;
+        }
+        if self.analyses.iter().any(|x| x.name == a.name.name) {
+            let first = self.analyses.iter().find(|x| x.name == a.name.name).unwrap().span;
+            self.error(
+                Diagnostic::error(Code::DuplicateName, format!("analysis `{}` is defined twice", a.name.name))
+                    .at(a.name.span, "defined again")
+                    .also(first, "first defined here"),
+            );
+            return;
+        }
+        let Some((mm, mi)) = self.find_model(module, &a.model.name) else {
+            let mut names: Vec<String> = self.scopes[module]
+                .items
+                .iter()
+                .filter(|(_, (r, _))| matches!(r, super::eval::ItemRef::Model(_)))
+                .map(|(n, _)| n.clone())
+                .collect();
+            names.sort();
+            let hint = did_you_mean(&a.model.name, names.iter().map(|s| s.as_str())).map(|s| format!("did you mean `{s}`?"));
+            self.error(
+                Diagnostic::error(Code::UnknownModel, format!("no model named `{}`", a.model.name))
+                    .at(a.model.span, "unknown model")
+                    .maybe_hint(hint.or_else(|| (!names.is_empty()).then(|| format!("models in this file: {}", names.join(", "))))),
+            );
+            return;
+        };
+        let Ok(m) = self.model_index(mm, mi) else { return };
+        let saved = self.planar;
+        self.planar = self.models[m].space == Space::Planar;
+        let r = self.simulate(m, module, a);
+        self.planar = saved;
+        if let Ok(sim) = r {
+            self.analyses.push(hir::Analysis {
+                name: a.name.name.clone(),
+                span: a.name.span,
+                model: m,
+                kind: hir::AnalysisKind::Simulate(sim),
+            });
+        }
+    }
+
+    fn simulate(&mut self, m: usize, module: usize, a: &'a ast::AnalysisDecl) -> R<hir::Simulate> {
+        let cx = Cx { module: self.models[m].module, model: Some(m), measure_model: None, env: Vec::new() };
+        let _ = module;
+        let props = self.props(
+            "a simulate analysis",
+            &a.body.stmts,
+            &[],
+            &["duration", "solver", "rtol", "atol", "max_step", "first_step", "max_steps"],
+        );
+        let mut failed = false;
+        let mut solver = SolverSettings::default();
+        let duration = match props.get("duration") {
+            Some((k, e)) => self.positive_constant(e, &cx, Dim::TIME, k.span, "the duration").unwrap_or_else(|_| {
+                failed = true;
+                1.0
+            }),
+            None => {
+                self.error(
+                    Diagnostic::error(Code::MissingProperty, format!("simulation `{}` has no `duration`", a.name.name))
+                        .at(a.name.span, "how long to simulate?")
+                        .hint("add e.g. `duration = 10 s`"),
+                );
+                failed = true;
+                1.0
+            }
+        };
+        if let Some((k, e)) = props.get("solver") {
+            if self.solver_spec(e, &cx, k.span, &mut solver).is_err() {
+                failed = true;
+            }
+        }
+        for (key, field) in [("rtol", 0), ("atol", 1)] {
+            if let Some((k, e)) = props.get(key) {
+                match self.tolerance(e, &cx, k.span) {
+                    Ok(v) if field == 0 => solver.rtol = v,
+                    Ok(v) => solver.atol = v,
+                    Err(_) => failed = true,
+                }
+            }
+        }
+        for key in ["max_step", "first_step"] {
+            if let Some((k, e)) = props.get(key) {
+                match self.positive_constant(e, &cx, Dim::TIME, k.span, "a step size") {
+                    Ok(v) if key == "max_step" => solver.max_step = Some(v),
+                    Ok(v) => solver.first_step = Some(v),
+                    Err(_) => failed = true,
+                }
+            }
+        }
+        if let Some((k, e)) = props.get("max_steps") {
+            match self.positive_constant(e, &cx, Dim::NONE, k.span, "the step limit") {
+                Ok(v) if v.fract() == 0.0 => solver.max_steps = v as u64,
+                Ok(_) => {
+                    self.error(Diagnostic::error(Code::BadTolerance, "`max_steps` is a whole number").at(e.span, "not an integer"));
+                    failed = true;
+                }
+                Err(_) => failed = true,
+            }
+        }
+        let mut sets = Vec::new();
+        let mut initial = Vec::new();
+        let mut record_every = None;
+        let mut record = None;
+        let mut saw_record: Option<Span> = None;
+        for s in &a.body.stmts {
+            match &s.kind {
+                StmtKind::Property { .. } => {}
+                StmtKind::Set { name, value } => match self.param_set(m, &name.name, name.span, value, &cx) {
+                    Ok(ps) => sets.push(ps),
+                    Err(_) => failed = true,
+                },
+                StmtKind::Initial { target, value } => match self.initial_override(m, target, value, &cx) {
+                    Ok(io) => initial.push(io),
+                    Err(_) => failed = true,
+                },
+                StmtKind::Record { every, items } => {
+                    if let Some(first) = saw_record {
+                        self.error(
+                            Diagnostic::error(Code::DuplicateProperty, "`record` is given twice")
+                                .at(s.span, "again here")
+                                .also(first, "first here"),
+                        );
+                        failed = true;
+                        continue;
+                    }
+                    saw_record = Some(s.span);
+                    if let Some(e) = every {
+                        match self.positive_constant(e, &cx, Dim::TIME, s.span, "the sampling interval") {
+                            Ok(v) => record_every = Some(v),
+                            Err(_) => failed = true,
+                        }
+                    }
+                    if let Some(items) = items {
+                        match self.record_items(m, items, &cx) {
+                            Ok(r) => record = r,
+                            Err(_) => failed = true,
+                        }
+                    }
+                }
+                _ => {
+                    self.error(
+                        Diagnostic::error(Code::NotAllowedHere, "declarations belong in the model, not in an analysis")
+                            .at(s.span, "not allowed in an analysis")
+                            .hint("an analysis holds properties, `set`, `initial` and `record`"),
+                    );
+                    failed = true;
+                }
+            }
+        }
+        if let Some(ms) = solver.max_step {
+            if ms > duration {
+                solver.max_step = Some(duration);
+            }
+        }
+        if let Some(every) = record_every {
+            if every > duration {
+                self.error(
+                    Diagnostic::error(
+                        Code::BadDuration,
+                        format!("the sampling interval ({every} s) is longer than the duration ({duration} s)"),
+                    )
+                    .at(saw_record.unwrap_or(a.name.span), "records nothing after the start"),
+                );
+                failed = true;
+            } else if duration / every > 1e8 {
+                self.error(
+                    Diagnostic::error(Code::BadDuration, format!("{:.0} samples would be recorded", duration / every))
+                        .at(saw_record.unwrap_or(a.name.span), "too many samples")
+                        .hint("record less often: the limit is 10^8 samples"),
+                );
+                failed = true;
+            }
+        }
+        if failed {
+            return Err(Reported);
+        }
+        Ok(hir::Simulate { duration, sets, initial, solver, record_every, record })
+    }
+
+    fn positive_constant(&mut self, e: &ast::Expr, cx: &Cx, dim: Dim, key: Span, what: &str) -> R<f64> {
+        let v = self.eval(e, cx)?;
+        let n = self.expect_scalar(v, dim, e.span, Some(key))?;
+        let x = self.expect_constant(&[n], e.span, what)?[0];
+        if !(x > 0.0 && x.is_finite()) {
+            return Err(
+                self.error(Diagnostic::error(Code::BadDuration, format!("{what} must be positive, found {x}")).at(e.span, "not positive"))
+            );
+        }
+        Ok(x)
+    }
+
+    fn tolerance(&mut self, e: &ast::Expr, cx: &Cx, key: Span) -> R<f64> {
+        let v = self.eval(e, cx)?;
+        let n = self.expect_scalar(v, Dim::NONE, e.span, Some(key))?;
+        let x = self.expect_constant(&[n], e.span, "a tolerance")?[0];
+        if !(x > 0.0 && x < 1.0) {
+            return Err(self.error(
+                Diagnostic::error(Code::BadTolerance, format!("a tolerance lies between 0 and 1, found {x}"))
+                    .at(e.span, "out of range")
+                    .hint("typical values: rtol = 1e-8, atol = 1e-10"),
+            ));
+        }
+        if x < 1e-14 {
+            return Err(self.error(
+                Diagnostic::error(Code::BadTolerance, format!("a tolerance of {x:e} is below what double precision can deliver"))
+                    .at(e.span, "too tight")
+                    .hint("use 1e-13 or more"),
+            ));
+        }
+        Ok(x)
+    }
+
+    fn solver_spec(&mut self, e: &'a ast::Expr, cx: &Cx, key: Span, out: &mut SolverSettings) -> R<()> {
+        let (name, args): (&ast::Ident, &'a [ast::Arg]) = match &e.kind {
+            ExprKind::Path(p) if p.len() == 1 => (&p[0], &[]),
+            ExprKind::Call { callee, args } => match &callee.kind {
+                ExprKind::Path(p) if p.len() == 1 => (&p[0], args.as_slice()),
+                _ => return Err(self.bad_solver(e.span, key)),
+            },
+            _ => return Err(self.bad_solver(e.span, key)),
+        };
+        out.method = match name.name.as_str() {
+            "dop853" => Method::Dop853,
+            "dopri5" => Method::Dopri5,
+            "gen_alpha" | "radau" | "bdf" => {
+                return Err(self.error(
+                    Diagnostic::error(Code::UnknownKind, format!("the `{}` integrator is not available in this version", name.name))
+                        .at(name.span, "unsupported integrator")
+                        .note("integrators: dop853 (default), dopri5"),
+                ));
+            }
+            other => {
+                return Err(self.error(
+                    Diagnostic::error(Code::UnknownKind, format!("unknown integrator `{other}`"))
+                        .at(name.span, "not an integrator")
+                        .note("integrators: dop853 (default), dopri5")
+                        .maybe_hint(did_you_mean(other, ["dop853", "dopri5"]).map(|s| format!("did you mean `{s}`?"))),
+                ));
+            }
+        };
+        for a in args {
+            let Some(n) = &a.name else {
+                return Err(self.error(
+                    Diagnostic::error(Code::BadArguments, "integrator settings are named: `dop853(rtol = 1e-10)`")
+                        .at(a.span, "unnamed setting"),
+                ));
+            };
+            match n.name.as_str() {
+                "rtol" => out.rtol = self.tolerance(&a.value, cx, n.span)?,
+                "atol" => out.atol = self.tolerance(&a.value, cx, n.span)?,
+                "max_step" => out.max_step = Some(self.positive_constant(&a.value, cx, Dim::TIME, n.span, "a step size")?),
+                "first_step" => out.first_step = Some(self.positive_constant(&a.value, cx, Dim::TIME, n.span, "a step size")?),
+                other => {
+                    return Err(self.error(
+                        Diagnostic::error(Code::BadArguments, format!("the integrator has no setting `{other}`"))
+                            .at(n.span, "unknown setting")
+                            .note("settings: rtol, atol, max_step, first_step")
+                            .maybe_hint(
+                                did_you_mean(other, ["rtol", "atol", "max_step", "first_step"]).map(|s| format!("did you mean `{s}`?")),
+                            ),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn bad_solver(&mut self, span: Span, key: Span) -> Reported {
+        self.error(
+            Diagnostic::error(Code::TypeMismatch, "`solver` names an integrator")
+                .at(span, "not an integrator")
+                .also(key, "here")
+                .hint("write `solver = dop853` or `solver = dopri5(rtol = 1e-10)`"),
+        )
+    }
+
+    /// `set NAME = value` in an analysis, or a `--set` override.
+    pub fn param_set(&mut self, m: usize, name: &str, name_span: Span, value: &ast::Expr, cx: &Cx) -> R<hir::ParamSet> {
+        let idx = match self.models[m].names.get(name) {
+            Some((super::model::MName::Param(i), _)) => *i,
+            other => {
+                let params: Vec<String> = self.models[m].params.iter().map(|p| p.decl.name.clone()).collect();
+                let mut d =
+                    Diagnostic::error(Code::BadSetValue, format!("model `{}` has no parameter `{name}`", self.models[m].decl.name.name))
+                        .at(name_span, "not a parameter");
+                d = match other {
+                    Some(_) => d.note(format!("`{name}` is not a `param`; only parameters can be set")),
+                    None => d.maybe_hint(did_you_mean(name, params.iter().map(|s| s.as_str())).map(|s| format!("did you mean `{s}`?"))),
+                };
+                if !params.is_empty() {
+                    d = d.note(format!("parameters: {}", params.join(", ")));
+                }
+                return Err(self.error(d));
+            }
+        };
+        let (dim, _) = self.param(m, idx)?;
+        let v = self.eval(value, cx)?;
+        let n: NodeId = self.expect_scalar(v, dim, value.span, Some(name_span))?;
+        self.expect_static(&[n], value.span, "a parameter value")?;
+        Ok(hir::ParamSet { param: idx, value: n, span: value.span })
+    }
+
+    fn initial_override(&mut self, m: usize, target: &ast::Expr, value: &ast::Expr, cx: &Cx) -> R<hir::InitialOverride> {
+        let (joint_expr, which) = match &target.kind {
+            ExprKind::Field { base, field } if field.name == "rate" => (&**base, InitialWhich::Rate),
+            ExprKind::Field { base, field } if field.name == "velocity" => (&**base, InitialWhich::Velocity),
+            _ => (target, InitialWhich::Coordinate),
+        };
+        let v = self.eval(joint_expr, cx)?;
+        let Value::Entity(Entity::Joint(j)) = v else {
+            return Err(self.error(
+                Diagnostic::error(Code::WrongKind, format!("`initial` sets a joint's start value, found {}", v.describe()))
+                    .at(joint_expr.span, "not a joint")
+                    .hint("write `initial pivot = 30 deg` or `initial pivot.rate = 1 rad/s`"),
+            ));
+        };
+        let joint = self.joint(m, j)?;
+        let planar = self.models[m].space == Space::Planar;
+        let iv = self.eval(value, cx)?;
+        let value_out = match which {
+            InitialWhich::Velocity => {
+                if joint.kind != JointKind::Free {
+                    return Err(self.error(
+                        Diagnostic::error(Code::WrongKind, "only free joints have a start `velocity`").at(target.span, "not a free joint"),
+                    ));
+                }
+                let v3 = self.expect_vec3(iv, Dim::VELOCITY, value.span, Some(target.span))?;
+                self.expect_static(&v3, value.span, "a start value")?;
+                InitialValue::Vector(v3)
+            }
+            InitialWhich::Rate | InitialWhich::Coordinate => {
+                if joint.kind == JointKind::Fixed {
+                    return Err(
+                        self.error(Diagnostic::error(Code::WrongKind, "a fixed joint has no start value").at(target.span, "fixed joint"))
+                    );
+                }
+                let rate = which == InitialWhich::Rate;
+                let sd = match (joint.kind, rate) {
+                    (JointKind::Prismatic, false) => Dim::LENGTH,
+                    (JointKind::Prismatic, true) => Dim::VELOCITY,
+                    (_, false) => Dim::ANGLE,
+                    (_, true) => Dim::ANGULAR_VELOCITY,
+                };
+                self.initial_value(joint.kind, planar, rate, iv, value.span, target.span, sd)?
+            }
+        };
+        Ok(hir::InitialOverride { joint: j, which, value: value_out, span: value.span })
+    }
+
+    fn record_items(&mut self, m: usize, items: &[RecordItem], cx: &Cx) -> R<Option<Vec<usize>>> {
+        let names: Vec<String> = self.models[m].outputs.iter().map(|o| o.decl.name.clone()).collect();
+        let mut out = Vec::new();
+        let mut failed = false;
+        for it in items {
+            match it {
+                RecordItem::All(_) => return Ok(None),
+                RecordItem::Name { name, index, span } => {
+                    let matches: Vec<usize> = match index {
+                        None => names.iter().position(|n| *n == name.name).into_iter().collect(),
+                        Some(None) => {
+                            names.iter().enumerate().filter(|(_, n)| n.starts_with(&format!("{}[", name.name))).map(|(i, _)| i).collect()
+                        }
+                        Some(Some(e)) => {
+                            let Ok(i) = self.const_index(e, cx) else {
+                                failed = true;
+                                continue;
+                            };
+                            let full = format!("{}[{i}]", name.name);
+                            names.iter().position(|n| *n == full).into_iter().collect()
+                        }
+                    };
+                    if matches.is_empty() {
+                        let hint = did_you_mean(&name.name, names.iter().map(|s| s.as_str())).map(|s| format!("did you mean `{s}`?"));
+                        let mut d = Diagnostic::error(
+                            Code::UnknownOutput,
+                            format!("model `{}` has no output `{}`", self.models[m].decl.name.name, self.sources.snippet(*span)),
+                        )
+                        .at(*span, "unknown output")
+                        .maybe_hint(hint);
+                        if !names.is_empty() {
+                            d = d.note(format!("outputs: {}", names.join(", ")));
+                        } else {
+                            d = d.hint("declare it in the model: `output NAME = …`");
+                        }
+                        self.error(d);
+                        failed = true;
+                    }
+                    for i in matches {
+                        if !out.contains(&i) {
+                            out.push(i);
+                        }
+                    }
+                }
+            }
+        }
+        if failed {
+            Err(Reported)
+        } else {
+            Ok(Some(out))
+        }
+    }
+
+    /// Applies `--set` overrides to every analysis of the models they name.
+    pub fn apply_overrides(&mut self, overrides: &[SetOverride]) {
+        for o in overrides {
+            let text = self.sources.text(o.file);
+            let expr = match crate::syntax::parser::parse_expr(o.file, text) {
+                Ok(e) => e,
+                Err(mut d) => {
+                    d.code = Code::BadSetValue;
+                    d.message = format!("invalid value in `--set {}=…`: {}", o.name, d.message);
+                    self.error(d);
+                    continue;
+                }
+            };
+            let span = Span::new(o.file, 0, text.len());
+            for ai in 0..self.analyses.len() {
+                let m = self.analyses[ai].model;
+                let cx = Cx { module: self.models[m].module, model: Some(m), measure_model: None, env: Vec::new() };
+                let saved = self.planar;
+                self.planar = self.models[m].space == Space::Planar;
+                let r = self.param_set(m, &o.name, span, &expr, &cx);
+                self.planar = saved;
+                if let Ok(ps) = r {
+                    let hir::AnalysisKind::Simulate(sim) = &mut self.analyses[ai].kind;
+                    sim.sets.push(ps);
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,503 @@
+//! Built-in functions: mathematics, vectors and rotations, and the measurements outputs use.
+
+use super::eval::{Args, CallArg, Cx, Elaborator, Reported, R};
+use super::hir::{BodyRef, Mat3, Measure, PointRef, Space, Vec3};
+use super::units::Dim;
+use super::value::{unify, Entity, Value};
+use crate::diag::{Code, Diagnostic};
+use crate::eqn::{BinOp, Dag, NodeId, UnOp};
+use crate::source::Span;
+
+/// Names of the built-in functions.
+pub const BUILTIN_FUNCTIONS: &[&str] = &[
+    "sin",
+    "cos",
+    "tan",
+    "asin",
+    "acos",
+    "atan",
+    "atan2",
+    "sqrt",
+    "abs",
+    "sign",
+    "exp",
+    "ln",
+    "min",
+    "max",
+    "clamp",
+    "norm",
+    "dot",
+    "cross",
+    "diag",
+    "transpose",
+    "rotate_x",
+    "rotate_y",
+    "rotate_z",
+    "rotate",
+    "coordinate",
+    "rate",
+    "position",
+    "velocity",
+    "acceleration",
+    "angular_velocity",
+    "force",
+    "length",
+    "kinetic_energy",
+    "potential_energy",
+    "energy",
+    "linear_momentum",
+    "angular_momentum",
+];
+
+/// The `'static` spelling of a built-in function name.
+pub fn builtin_name(name: &str) -> &'static str {
+    BUILTIN_FUNCTIONS.iter().find(|n| **n == name).copied().unwrap_or("?")
+}
+
+/// Rotation by `angle` about z.
+pub fn rot_z(dag: &mut Dag, angle: NodeId) -> Mat3 {
+    let (c, s) = (dag.cos(angle), dag.sin(angle));
+    let ns = dag.neg(s);
+    [[c, ns, Dag::ZERO], [s, c, Dag::ZERO], [Dag::ZERO, Dag::ZERO, Dag::ONE]]
+}
+
+/// Rotation by `angle` about the unit vector `a` (Rodrigues' formula).
+pub fn rot_axis(dag: &mut Dag, a: Vec3, angle: NodeId) -> Mat3 {
+    let (c, s) = (dag.cos(angle), dag.sin(angle));
+    let omc = dag.sub(Dag::ONE, c);
+    let mut r = [[Dag::ZERO; 3]; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            let aa = dag.mul(a[i], a[j]);
+            let mut v = dag.mul(omc, aa);
+            if i == j {
+                v = dag.add(v, c);
+            } else {
+                // + s [a]× : (i, j) entry of the cross-product matrix.
+                let k = 3 - i - j;
+                let sign = if (i + 1) % 3 == j { -1.0 } else { 1.0 };
+                let sa = dag.mul(s, a[k]);
+                let term = if sign < 0.0 { dag.neg(sa) } else { sa };
+                v = dag.add(v, term);
+            }
+            r[i][j] = v;
+        }
+    }
+    r
+}
+
+pub fn mat_vec(dag: &mut Dag, m: &Mat3, v: &Vec3) -> Vec3 {
+    [0, 1, 2].map(|i| {
+        let t: Vec<NodeId> = (0..3).map(|j| dag.mul(m[i][j], v[j])).collect();
+        dag.sum(t)
+    })
+}
+
+impl Elaborator<'_> {
+    pub fn call_builtin(&mut self, name: &'static str, args: Vec<CallArg>, cx: &Cx, span: Span, fspan: Span) -> R<Value> {
+        let mut a = Args::new(args, name.to_string(), span);
+        let v = self.builtin_body(name, &mut a, cx, span, fspan)?;
+        let params = builtin_params(name);
+        a.finish(self, &params.iter().map(|s| s.to_string()).collect::<Vec<_>>())?;
+        Ok(v)
+    }
+
+    fn need(&mut self, a: &mut Args, name: &str, pos: usize) -> R<CallArg> {
+        match a.take(name, pos) {
+            Some(x) => Ok(x),
+            None => Err(self.error(
+                Diagnostic::error(Code::BadArguments, format!("missing argument `{name}` of `{}`", a.fname))
+                    .at(a.span, "in this call")
+                    .note(format!("`{}` takes ({})", a.fname, builtin_params(builtin_name(&a.fname)).join(", "))),
+            )),
+        }
+    }
+
+    fn num(&mut self, x: &CallArg, fname: &str) -> R<(NodeId, Dim)> {
+        match &x.value {
+            Value::Num(n, d) => Ok((*n, *d)),
+            other => Err(self.error(
+                Diagnostic::error(Code::TypeMismatch, format!("`{fname}` takes a number, found {}", other.describe()))
+                    .at(x.span, "not a number"),
+            )),
+        }
+    }
+
+    fn dimensionless(&mut self, x: &CallArg, fname: &str) -> R<NodeId> {
+        let (n, d) = self.num(x, fname)?;
+        if !d.is_dimensionless() {
+            return Err(self.error(
+                Diagnostic::error(
+                    Code::BadFunctionArgument,
+                    format!("`{fname}` takes a dimensionless number or an angle, found {}", d.describe()),
+                )
+                .at(x.span, "has a unit")
+                .hint("divide by a reference value to make it dimensionless"),
+            ));
+        }
+        Ok(n)
+    }
+
+    fn vector(&mut self, x: &CallArg, fname: &str) -> R<(Vec<NodeId>, Dim)> {
+        match &x.value {
+            Value::Vector(e, d) => Ok((e.clone(), *d)),
+            other => Err(self.error(
+                Diagnostic::error(Code::TypeMismatch, format!("`{fname}` takes a vector, found {}", other.describe()))
+                    .at(x.span, "not a vector"),
+            )),
+        }
+    }
+
+    fn body_arg(&mut self, x: &CallArg, fname: &str) -> R<BodyRef> {
+        match &x.value {
+            Value::Entity(Entity::Body(b)) => Ok(*b),
+            other => Err(self.error(
+                Diagnostic::error(Code::WrongKind, format!("`{fname}` takes a body, found {}", other.describe())).at(x.span, "not a body"),
+            )),
+        }
+    }
+
+    fn point_arg(&mut self, x: &CallArg, fname: &str) -> R<PointRef> {
+        match &x.value {
+            Value::Point(p) => Ok(*p),
+            Value::Entity(Entity::Body(b)) => Ok(PointRef { body: *b, offset: [Dag::ZERO; 3] }),
+            other => Err(self.error(
+                Diagnostic::error(Code::WrongKind, format!("`{fname}` takes a point or a body, found {}", other.describe()))
+                    .at(x.span, "not a point")
+                    .hint("name a point such as `arm.tip`, `arm.com`, or a body (its origin)"),
+            )),
+        }
+    }
+
+    fn relative_to(&mut self, a: &mut Args, fname: &str) -> R<BodyRef> {
+        match a.take("relative_to", usize::MAX) {
+            Some(x) => self.body_arg(&x, fname),
+            None => Ok(BodyRef::Ground),
+        }
+    }
+
+    /// A vector measurement: one placeholder per component (2 in planar models, 3 otherwise).
+    fn measure_vector(&mut self, cx: &Cx, span: Span, dim: Dim, planar_scalar: bool, make: impl Fn(u8) -> Measure) -> R<Value> {
+        let Some(m) = cx.measure_model else {
+            return Err(self.error(
+                Diagnostic::error(Code::StateDependent, "measurements of the motion are only available in outputs")
+                    .at(span, "measures the motion")
+                    .hint("use it in `output NAME = …`"),
+            ));
+        };
+        let planar = self.models[m].space == Space::Planar;
+        if planar && planar_scalar {
+            return Ok(Value::Num(self.measure_var(m, make(2)), dim));
+        }
+        let n = if planar { 2 } else { 3 };
+        let comps = (0..n).map(|c| self.measure_var(m, make(c))).collect();
+        Ok(Value::Vector(comps, dim))
+    }
+
+    fn builtin_body(&mut self, name: &'static str, a: &mut Args, cx: &Cx, span: Span, fspan: Span) -> R<Value> {
+        let _ = fspan;
+        match name {
+            "sin" | "cos" | "tan" | "exp" | "ln" => {
+                let x = self.need(a, "x", 0)?;
+                let n = self.dimensionless(&x, name)?;
+                let op = match name {
+                    "sin" => UnOp::Sin,
+                    "cos" => UnOp::Cos,
+                    "tan" => UnOp::Tan,
+                    "exp" => UnOp::Exp,
+                    _ => UnOp::Ln,
+                };
+                if op == UnOp::Ln && self.dag.as_const(n).is_some_and(|v| v <= 0.0) {
+                    return Err(
+                        self.error(Diagnostic::error(Code::BadFunctionArgument, "`ln` of a number that is not positive").at(x.span, "≤ 0"))
+                    );
+                }
+                Ok(Value::Num(self.dag.un(op, n), Dim::NONE))
+            }
+            "asin" | "acos" | "atan" => {
+                let x = self.need(a, "x", 0)?;
+                let n = self.dimensionless(&x, name)?;
+                if name != "atan" && self.dag.as_const(n).is_some_and(|v| v.abs() > 1.0) {
+                    return Err(self.error(
+                        Diagnostic::error(Code::BadFunctionArgument, format!("`{name}` of a number outside [-1, 1]"))
+                            .at(x.span, "out of range"),
+                    ));
+                }
+                let op = match name {
+                    "asin" => UnOp::Asin,
+                    "acos" => UnOp::Acos,
+                    _ => UnOp::Atan,
+                };
+                Ok(Value::Num(self.dag.un(op, n), Dim::ANGLE))
+            }
+            "atan2" => {
+                let y = self.need(a, "y", 0)?;
+                let x = self.need(a, "x", 1)?;
+                let (yn, _) = self.num(&y, name)?;
+                let (xn, _) = self.num(&x, name)?;
+                if unify(&self.dag, &y.value, &x.value).is_none() {
+                    return Err(self.dim_pair(name, &y, &x));
+                }
+                Ok(Value::Num(self.dag.bin(BinOp::Atan2, yn, xn), Dim::ANGLE))
+            }
+            "sqrt" => {
+                let x = self.need(a, "x", 0)?;
+                let (n, d) = self.num(&x, name)?;
+                let Some(rd) = d.root(2) else {
+                    return Err(self.error(
+                        Diagnostic::error(Code::BadPower, format!("the square root of {} has fractional units", d.describe()))
+                            .at(x.span, "odd powers in the unit"),
+                    ));
+                };
+                if self.dag.as_const(n).is_some_and(|v| v < 0.0) {
+                    return Err(
+                        self.error(Diagnostic::error(Code::BadFunctionArgument, "square root of a negative number").at(x.span, "negative"))
+                    );
+                }
+                Ok(Value::Num(self.dag.sqrt(n), rd))
+            }
+            "abs" | "sign" => {
+                let x = self.need(a, "x", 0)?;
+                let (n, d) = self.num(&x, name)?;
+                if name == "abs" {
+                    Ok(Value::Num(self.dag.un(UnOp::Abs, n), d))
+                } else {
+                    Ok(Value::Num(self.dag.un(UnOp::Sign, n), Dim::NONE))
+                }
+            }
+            "min" | "max" => {
+                let x = self.need(a, "a", 0)?;
+                let y = self.need(a, "b", 1)?;
+                let (xn, _) = self.num(&x, name)?;
+                let (yn, _) = self.num(&y, name)?;
+                let Some(d) = unify(&self.dag, &x.value, &y.value) else { return Err(self.dim_pair(name, &x, &y)) };
+                let op = if name == "min" { BinOp::Min } else { BinOp::Max };
+                Ok(Value::Num(self.dag.bin(op, xn, yn), d))
+            }
+            "clamp" => {
+                let x = self.need(a, "x", 0)?;
+                let lo = self.need(a, "lo", 1)?;
+                let hi = self.need(a, "hi", 2)?;
+                let (xn, _) = self.num(&x, name)?;
+                let (ln, _) = self.num(&lo, name)?;
+                let (hn, _) = self.num(&hi, name)?;
+                let Some(d) = unify(&self.dag, &x.value, &lo.value) else { return Err(self.dim_pair(name, &x, &lo)) };
+                if unify(&self.dag, &x.value, &hi.value).is_none() {
+                    return Err(self.dim_pair(name, &x, &hi));
+                }
+                let m = self.dag.bin(BinOp::Max, xn, ln);
+                Ok(Value::Num(self.dag.bin(BinOp::Min, m, hn), d))
+            }
+            "norm" => {
+                let v = self.need(a, "v", 0)?;
+                let (e, d) = self.vector(&v, name)?;
+                let sq: Vec<NodeId> = e.iter().map(|n| self.dag.square(*n)).collect();
+                let s = self.dag.sum(sq);
+                Ok(Value::Num(self.dag.sqrt(s), d))
+            }
+            "dot" | "cross" => {
+                let x = self.need(a, "a", 0)?;
+                let y = self.need(a, "b", 1)?;
+                let (u, du) = self.vector(&x, name)?;
+                let (v, dv) = self.vector(&y, name)?;
+                let d = du.mul(dv).unwrap_or(Dim::NONE);
+                if name == "dot" {
+                    if u.len() != v.len() {
+                        return Err(
+                            self.error(Diagnostic::error(Code::LengthMismatch, "`dot` of vectors of different lengths").at(span, "here"))
+                        );
+                    }
+                    let t: Vec<NodeId> = u.iter().zip(&v).map(|(p, q)| self.dag.mul(*p, *q)).collect();
+                    return Ok(Value::Num(self.dag.sum(t), d));
+                }
+                let pad = |mut w: Vec<NodeId>| {
+                    w.resize(3, Dag::ZERO);
+                    w
+                };
+                if u.len() > 3 || v.len() > 3 || u.len() < 2 || v.len() < 2 {
+                    return Err(self
+                        .error(Diagnostic::error(Code::LengthMismatch, "`cross` takes 3-vectors (or planar 2-vectors)").at(span, "here")));
+                }
+                let (u, v) = (pad(u), pad(v));
+                let c = cross(&mut self.dag, &[u[0], u[1], u[2]], &[v[0], v[1], v[2]]);
+                Ok(Value::Vector(c.to_vec(), d))
+            }
+            "diag" => {
+                let first = self.need(a, "a", 0)?;
+                let (elems, d) = match &first.value {
+                    Value::Vector(e, d) => (e.clone(), *d),
+                    Value::Num(..) => {
+                        let b = self.need(a, "b", 1)?;
+                        let c = self.need(a, "c", 2)?;
+                        let mut elems = Vec::new();
+                        let mut dim = None;
+                        for x in [&first, &b, &c] {
+                            let (n, _) = self.num(x, name)?;
+                            elems.push(n);
+                            if !super::value::is_bare_zero(&self.dag, &x.value) {
+                                let xd = x.value.dim().unwrap();
+                                match dim {
+                                    None => dim = Some(xd),
+                                    Some(d0) if !Dim::compatible(d0, xd) => return Err(self.dim_pair(name, &first, x)),
+                                    _ => {}
+                                }
+                            }
+                        }
+                        (elems, dim.unwrap_or(Dim::NONE))
+                    }
+                    other => {
+                        return Err(self.error(
+                            Diagnostic::error(
+                                Code::TypeMismatch,
+                                format!("`diag` takes three numbers or a vector, found {}", other.describe()),
+                            )
+                            .at(first.span, "here"),
+                        ));
+                    }
+                };
+                let n = elems.len();
+                let rows = (0..n).map(|i| (0..n).map(|j| if i == j { elems[i] } else { Dag::ZERO }).collect()).collect();
+                Ok(Value::Matrix(rows, d))
+            }
+            "transpose" => {
+                let x = self.need(a, "m", 0)?;
+                let Value::Matrix(m, d) = &x.value else {
+                    return Err(self.error(
+                        Diagnostic::error(Code::TypeMismatch, format!("`transpose` takes a matrix, found {}", x.value.describe()))
+                            .at(x.span, "here"),
+                    ));
+                };
+                let rows = (0..m[0].len()).map(|j| m.iter().map(|r| r[j]).collect()).collect();
+                Ok(Value::Matrix(rows, *d))
+            }
+            "rotate_x" | "rotate_y" | "rotate_z" => {
+                let x = self.need(a, "angle", 0)?;
+                let n = self.dimensionless(&x, name)?;
+                let axis = match name {
+                    "rotate_x" => [Dag::ONE, Dag::ZERO, Dag::ZERO],
+                    "rotate_y" => [Dag::ZERO, Dag::ONE, Dag::ZERO],
+                    _ => [Dag::ZERO, Dag::ZERO, Dag::ONE],
+                };
+                let r = rot_axis(&mut self.dag, axis, n);
+                Ok(Value::Matrix(r.iter().map(|r| r.to_vec()).collect(), Dim::NONE))
+            }
+            "rotate" => {
+                let ax = self.need(a, "axis", 0)?;
+                let an = self.need(a, "angle", 1)?;
+                let v = self.expect_vec3(ax.value.clone(), Dim::NONE, ax.span, None)?;
+                let n = self.dimensionless(&an, name)?;
+                let sq: Vec<NodeId> = v.iter().map(|x| self.dag.square(*x)).collect();
+                let s = self.dag.sum(sq);
+                let len = self.dag.sqrt(s);
+                if self.dag.as_const(len) == Some(0.0) {
+                    return Err(
+                        self.error(Diagnostic::error(Code::ZeroAxis, "rotation about a zero-length axis").at(ax.span, "zero vector"))
+                    );
+                }
+                let unit = v.map(|x| self.dag.div(x, len));
+                let r = rot_axis(&mut self.dag, unit, n);
+                Ok(Value::Matrix(r.iter().map(|r| r.to_vec()).collect(), Dim::NONE))
+            }
+            "coordinate" | "rate" => {
+                let j = self.need(a, "joint", 0)?;
+                let Value::Entity(Entity::Joint(ji)) = j.value else {
+                    return Err(self.error(
+                        Diagnostic::error(Code::WrongKind, format!("`{name}` takes a joint, found {}", j.value.describe()))
+                            .at(j.span, "not a joint"),
+                    ));
+                };
+                let meas = if name == "rate" { Measure::Rate { joint: ji } } else { Measure::Coordinate { joint: ji } };
+                self.measure_value(meas, span, cx)
+            }
+            "position" | "velocity" | "acceleration" => {
+                let p = self.need(a, "point", 0)?;
+                let point = self.point_arg(&p, name)?;
+                let rel = self.relative_to(a, name)?;
+                let dim = match name {
+                    "position" => Dim::LENGTH,
+                    "velocity" => Dim::VELOCITY,
+                    _ => Dim::ACCELERATION,
+                };
+                self.measure_vector(cx, span, dim, false, |comp| match name {
+                    "position" => Measure::Position { point, relative_to: rel, comp },
+                    "velocity" => Measure::Velocity { point, relative_to: rel, comp },
+                    _ => Measure::Acceleration { point, relative_to: rel, comp },
+                })
+            }
+            "angular_velocity" => {
+                let b = self.need(a, "body", 0)?;
+                let body = self.body_arg(&b, name)?;
+                let rel = self.relative_to(a, name)?;
+                self.measure_vector(cx, span, Dim::ANGULAR_VELOCITY, true, |comp| Measure::AngularVelocity { body, relative_to: rel, comp })
+            }
+            "force" | "length" => {
+                let s = self.need(a, "spring", 0)?;
+                let Value::Entity(Entity::Spring(si)) = s.value else {
+                    return Err(self.error(
+                        Diagnostic::error(Code::WrongKind, format!("`{name}` takes a spring-damper, found {}", s.value.describe()))
+                            .at(s.span, "not a spring-damper")
+                            .hint("for a spring written inside a joint, use `joint.spring`"),
+                    ));
+                };
+                let meas = if name == "force" { Measure::SpringForce { spring: si } } else { Measure::SpringLength { spring: si } };
+                self.measure_value(meas, span, cx)
+            }
+            "kinetic_energy" | "potential_energy" | "energy" => {
+                let Some(m) = cx.measure_model else {
+                    return Err(self.error(
+                        Diagnostic::error(Code::StateDependent, "energies are only available in outputs").at(span, "measures the motion"),
+                    ));
+                };
+                let k = self.measure_var(m, Measure::KineticEnergy);
+                let p = self.measure_var(m, Measure::PotentialEnergy);
+                let n = match name {
+                    "kinetic_energy" => k,
+                    "potential_energy" => p,
+                    _ => self.dag.add(k, p),
+                };
+                Ok(Value::Num(n, Dim::ENERGY))
+            }
+            "linear_momentum" => self.measure_vector(cx, span, Dim::MOMENTUM, false, |comp| Measure::LinearMomentum { comp }),
+            "angular_momentum" => self.measure_vector(cx, span, Dim::ANGULAR_MOMENTUM, true, |comp| Measure::AngularMomentum { comp }),
+            _ => Err(Reported),
+        }
+    }
+
+    fn dim_pair(&mut self, fname: &str, x: &CallArg, y: &CallArg) -> Reported {
+        let (dx, dy) = (x.value.dim().unwrap_or(Dim::NONE), y.value.dim().unwrap_or(Dim::NONE));
+        self.error(
+            Diagnostic::error(Code::DimensionMismatch, format!("the arguments of `{fname}` must have the same dimension"))
+                .at(y.span, format!("this is {}", dy.describe()))
+                .also(x.span, format!("this is {}", dx.describe())),
+        )
+    }
+}
+
+/// Parameter names of a builtin, for messages and argument matching.
+fn builtin_params(name: &str) -> &'static [&'static str] {
+    match name {
+        "atan2" => &["y", "x"],
+        "min" | "max" | "dot" | "cross" => &["a", "b"],
+        "clamp" => &["x", "lo", "hi"],
+        "norm" => &["v"],
+        "diag" => &["a", "b", "c"],
+        "transpose" => &["m"],
+        "rotate_x" | "rotate_y" | "rotate_z" => &["angle"],
+        "rotate" => &["axis", "angle"],
+        "coordinate" | "rate" => &["joint"],
+        "position" | "velocity" | "acceleration" => &["point", "relative_to"],
+        "angular_velocity" => &["body", "relative_to"],
+        "force" | "length" => &["spring"],
+        "kinetic_energy" | "potential_energy" | "energy" | "linear_momentum" | "angular_momentum" => &[],
+        _ => &["x"],
+    }
+}
+
+pub fn cross(dag: &mut Dag, a: &Vec3, b: &Vec3) -> Vec3 {
+    let t = |dag: &mut Dag, i: usize, j: usize| {
+        let p = dag.mul(a[i], b[j]);
+        let q = dag.mul(a[j], b[i]);
+        dag.sub(p, q)
+    };
+    [t(dag, 1, 2), t(dag, 2, 0), t(dag, 0, 1)]
+}

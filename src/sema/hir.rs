@@ -1,0 +1,383 @@
+//! The elaborated program: every name resolved, every quantity dimension-checked and in SI,
+//! every `for` expanded, no error nodes.
+//!
+//! Quantities are DAG nodes over the model's parameters (`Var::P`), so they stay symbolic and
+//! a `set` never needs a new compile. Output expressions may also contain time (`Var::Time`)
+//! and measurement placeholders (`Var::Measure`, see [`Measure`]); geometry, masses and
+//! initial values never do (the elaborator reports E0310 otherwise).
+//!
+//! Positions written in a body block (centre of mass, points) are in the body frame; joint
+//! positions and axes are in world coordinates of the reference configuration (every body at
+//! its `at` and `orientation`), as in Adams.
+
+use crate::eqn::{Dag, NodeId};
+use crate::sema::units::Dim;
+use crate::source::Span;
+
+/// A 3-vector of nodes.
+pub type Vec3 = [NodeId; 3];
+/// A 3×3 matrix of nodes, row-major.
+pub type Mat3 = [[NodeId; 3]; 3];
+
+/// Everything one compilation produced.
+#[derive(Clone, Debug)]
+pub struct Program {
+    pub dag: Dag,
+    pub models: Vec<Model>,
+    pub analyses: Vec<Analysis>,
+}
+
+impl Program {
+    pub fn model_index(&self, name: &str) -> Option<usize> {
+        self.models.iter().position(|m| m.name == name)
+    }
+}
+
+/// Planar models move in the x–y plane (revolutes about z, prismatics in the plane); they are
+/// 3-D models whose out-of-plane terms fold away in the equations.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Space {
+    Planar,
+    Spatial,
+}
+
+#[derive(Clone, Debug)]
+pub struct Param {
+    pub name: String,
+    pub dim: Dim,
+    /// Default value; may depend on earlier parameters.
+    pub default: NodeId,
+    pub span: Span,
+}
+
+/// A body or the ground.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum BodyRef {
+    Ground,
+    Body(usize),
+}
+
+/// A point fixed on a body, given by its body-frame coordinates \[m\] (world coordinates for
+/// the ground).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct PointRef {
+    pub body: BodyRef,
+    pub offset: Vec3,
+}
+
+#[derive(Clone, Debug)]
+pub struct NamedPoint {
+    pub name: String,
+    /// Body-frame coordinates \[m\].
+    pub offset: Vec3,
+    pub span: Span,
+}
+
+#[derive(Clone, Debug)]
+pub struct Body {
+    pub name: String,
+    pub span: Span,
+    /// Mass \[kg\].
+    pub mass: NodeId,
+    pub mass_span: Span,
+    /// Inertia tensor about the centre of mass in body axes \[kg·m²\]; zero when not given
+    /// (a point mass).
+    pub inertia: Mat3,
+    /// Where the inertia was written (`None`: not given, a point mass).
+    pub inertia_span: Option<Span>,
+    /// Centre of mass in the body frame \[m\].
+    pub com: Vec3,
+    /// Reference position of the body-frame origin in world coordinates \[m\].
+    pub position: Vec3,
+    /// Reference orientation: columns are the body axes in world coordinates.
+    pub orientation: Mat3,
+    pub orientation_span: Option<Span>,
+    pub points: Vec<NamedPoint>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum JointKind {
+    Fixed,
+    Revolute,
+    Prismatic,
+    Spherical,
+    Free,
+}
+
+impl JointKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            JointKind::Fixed => "fixed",
+            JointKind::Revolute => "revolute",
+            JointKind::Prismatic => "prismatic",
+            JointKind::Spherical => "spherical",
+            JointKind::Free => "free",
+        }
+    }
+
+    /// Degrees of freedom the joint leaves (in the given space).
+    pub fn dof(self, space: Space) -> usize {
+        match (self, space) {
+            (JointKind::Fixed, _) => 0,
+            (JointKind::Revolute | JointKind::Prismatic, _) => 1,
+            (JointKind::Spherical, _) => 3,
+            (JointKind::Free, Space::Planar) => 3,
+            (JointKind::Free, Space::Spatial) => 6,
+        }
+    }
+
+    /// One coordinate: revolute or prismatic.
+    pub fn is_single(self) -> bool {
+        matches!(self, JointKind::Revolute | JointKind::Prismatic)
+    }
+}
+
+/// A start value as written.
+#[derive(Clone, Debug, PartialEq)]
+pub enum InitialValue {
+    /// A joint angle \[rad\] or slide \[m\], a rate, or a planar rotation.
+    Scalar(NodeId),
+    /// A relative rotation (spherical and free joints), parent frame.
+    Rotation(Mat3),
+    /// An angular velocity \[rad/s\] or a velocity \[m/s\], parent-frame components.
+    Vector(Vec3),
+}
+
+#[derive(Clone, Debug)]
+pub struct Joint {
+    pub name: String,
+    pub span: Span,
+    pub kind: JointKind,
+    pub parent: BodyRef,
+    pub child: BodyRef,
+    pub parent_span: Span,
+    pub child_span: Span,
+    /// Joint position in world coordinates of the reference configuration \[m\].
+    pub position: Vec3,
+    /// Axis in world coordinates of the reference configuration (revolute, prismatic);
+    /// not normalised.
+    pub axis: Option<Vec3>,
+    pub axis_span: Option<Span>,
+    /// Start coordinate: angle/slide, or rotation relative to the reference pose.
+    pub initial: Option<(InitialValue, Span)>,
+    /// Start rate: scalar for single-axis joints, angular velocity (parent frame) otherwise.
+    pub rate: Option<(InitialValue, Span)>,
+    /// Start velocity of the child origin relative to the parent, parent frame (free joints).
+    pub velocity: Option<(Vec3, Span)>,
+}
+
+#[derive(Clone, Debug)]
+pub enum SpringKind {
+    /// Between two points; force along the line, positive in tension.
+    PointToPoint { a: PointRef, b: PointRef, free_length: Option<NodeId> },
+    /// On a single-axis joint's coordinate; `offset` is the coordinate at zero force.
+    Joint { joint: usize, offset: NodeId },
+}
+
+/// A linear spring-damper: force = k (ℓ − ℓ₀) + c ℓ̇ (point-to-point) or generalized force
+/// = −k (q − q₀) − c q̇ on a joint.
+#[derive(Clone, Debug)]
+pub struct SpringDamper {
+    pub name: String,
+    pub span: Span,
+    pub kind: SpringKind,
+    /// Stiffness \[N/m\] or \[N·m/rad\].
+    pub stiffness: NodeId,
+    /// Damping \[N·s/m\] or \[N·m·s/rad\].
+    pub damping: NodeId,
+    pub stiffness_span: Option<Span>,
+    pub damping_span: Option<Span>,
+}
+
+/// A measurement used by an output expression; the formulation replaces each
+/// `Var::Measure(i)` by the expression of `measures[i]`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Measure {
+    /// Joint coordinate (single-axis joints) \[rad\] or \[m\].
+    Coordinate {
+        joint: usize,
+    },
+    /// Joint rate \[rad/s\] or \[m/s\].
+    Rate {
+        joint: usize,
+    },
+    /// Component `comp` of a point's position, world frame or relative to a body (in its frame).
+    Position {
+        point: PointRef,
+        relative_to: BodyRef,
+        comp: u8,
+    },
+    Velocity {
+        point: PointRef,
+        relative_to: BodyRef,
+        comp: u8,
+    },
+    Acceleration {
+        point: PointRef,
+        relative_to: BodyRef,
+        comp: u8,
+    },
+    /// Angular velocity of `body` relative to `relative_to`, in `relative_to`'s frame
+    /// (world frame when relative to the ground).
+    AngularVelocity {
+        body: BodyRef,
+        relative_to: BodyRef,
+        comp: u8,
+    },
+    /// Spring-damper force \[N\] (tension positive) or joint torque.
+    SpringForce {
+        spring: usize,
+    },
+    /// Spring length \[m\] or joint coordinate.
+    SpringLength {
+        spring: usize,
+    },
+    KineticEnergy,
+    PotentialEnergy,
+    /// Linear momentum of all bodies, world frame \[kg·m/s\].
+    LinearMomentum {
+        comp: u8,
+    },
+    /// Angular momentum of all bodies about the world origin, world frame \[kg·m²/s\].
+    AngularMomentum {
+        comp: u8,
+    },
+}
+
+#[derive(Clone, Debug)]
+pub struct Output {
+    pub name: String,
+    pub span: Span,
+    /// One node for a scalar, several for a vector (columns `name.x`, `name.y`, `name.z`).
+    pub components: Vec<NodeId>,
+    pub dim: Dim,
+    /// Unit printed in result headers.
+    pub unit: String,
+    /// SI value × scale = printed value (1 unless `as UNIT` was given).
+    pub scale: f64,
+}
+
+impl Output {
+    /// Column names of this output.
+    pub fn columns(&self) -> Vec<String> {
+        if self.components.len() == 1 {
+            vec![self.name.clone()]
+        } else {
+            ["x", "y", "z"].iter().take(self.components.len()).map(|c| format!("{}.{c}", self.name)).collect()
+        }
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct Model {
+    pub name: String,
+    pub span: Span,
+    pub space: Space,
+    /// Gravitational acceleration in world coordinates \[m/s²\].
+    pub gravity: Vec3,
+    pub gravity_given: bool,
+    pub params: Vec<Param>,
+    pub bodies: Vec<Body>,
+    pub joints: Vec<Joint>,
+    pub springs: Vec<SpringDamper>,
+    pub outputs: Vec<Output>,
+    pub measures: Vec<Measure>,
+}
+
+impl Model {
+    pub fn body_name(&self, b: BodyRef) -> &str {
+        match b {
+            BodyRef::Ground => "ground",
+            BodyRef::Body(i) => &self.bodies[i].name,
+        }
+    }
+
+    pub fn param_index(&self, name: &str) -> Option<usize> {
+        self.params.iter().position(|p| p.name == name)
+    }
+}
+
+/// Explicit Runge–Kutta methods with error control and dense output.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// Dormand–Prince 5(4), 7 stages (FSAL), 4th-order dense output.
+    Dopri5,
+    /// Dormand–Prince 8(5,3), 12 stages, 7th-order dense output.
+    Dop853,
+}
+
+#[derive(Clone, Debug)]
+pub struct SolverSettings {
+    pub method: Method,
+    pub rtol: f64,
+    pub atol: f64,
+    /// Largest step \[s\] (`None`: the duration).
+    pub max_step: Option<f64>,
+    /// First step \[s\] (`None`: chosen automatically).
+    pub first_step: Option<f64>,
+    pub max_steps: u64,
+}
+
+impl Default for SolverSettings {
+    fn default() -> Self {
+        SolverSettings { method: Method::Dop853, rtol: 1e-8, atol: 1e-10, max_step: None, first_step: None, max_steps: 10_000_000 }
+    }
+}
+
+/// A parameter value set by an analysis (or `--set`).
+#[derive(Clone, Debug)]
+pub struct ParamSet {
+    pub param: usize,
+    /// Over the model's parameters.
+    pub value: NodeId,
+    pub span: Span,
+}
+
+/// Which start value of a joint an analysis overrides.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum InitialWhich {
+    /// `initial j = …`
+    Coordinate,
+    /// `initial j.rate = …`
+    Rate,
+    /// `initial j.velocity = …` (free joints)
+    Velocity,
+}
+
+/// A start value set by an analysis.
+#[derive(Clone, Debug)]
+pub struct InitialOverride {
+    pub joint: usize,
+    pub which: InitialWhich,
+    pub value: InitialValue,
+    pub span: Span,
+}
+
+#[derive(Clone, Debug)]
+pub struct Simulate {
+    /// End time \[s\] (the run starts at 0).
+    pub duration: f64,
+    pub sets: Vec<ParamSet>,
+    pub initial: Vec<InitialOverride>,
+    pub solver: SolverSettings,
+    /// Sampling interval \[s\] (`None`: duration / 1000).
+    pub record_every: Option<f64>,
+    /// Indices of the recorded outputs (`None`: all outputs).
+    pub record: Option<Vec<usize>>,
+}
+
+#[derive(Clone, Debug)]
+pub enum AnalysisKind {
+    Simulate(Simulate),
+}
+
+#[derive(Clone, Debug)]
+pub struct Analysis {
+    pub name: String,
+    pub span: Span,
+    pub model: usize,
+    pub kind: AnalysisKind,
+}

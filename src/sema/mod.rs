@@ -1,0 +1,212 @@
+//! Semantic analysis: from parsed files to the elaborated [`hir::Program`].
+//!
+//! Stages inside: [`load`] reads the root file and every module it `use`s (stdlib modules are
+//! embedded in the binary; relative files are read from disk; cycles are E0204); the
+//! elaborator then resolves names, evaluates constants and functions, expands `for`, checks
+//! dimensions and builds each model and analysis. Errors are collected, not thrown: an element
+//! that fails is left out and elaboration goes on, so one run reports many problems.
+
+pub mod analysis;
+pub mod builtins;
+pub mod eval;
+pub mod hir;
+pub mod model;
+pub mod units;
+pub mod value;
+
+use crate::diag::{Code, Diagnostic, Diagnostics};
+use crate::source::{FileId, Origin, SourceMap, Span};
+use crate::syntax::ast;
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+/// The bundled standard library: module path → source text.
+pub const STDLIB: &[(&str, &str)] =
+    &[("std::constants", include_str!("../../stdlib/std/constants.mbd")), ("std::shapes", include_str!("../../stdlib/std/shapes.mbd"))];
+
+/// A parsed module of the program.
+#[derive(Debug)]
+pub struct Module {
+    pub file: FileId,
+    /// `std::shapes`, or the path of a user file.
+    pub name: String,
+    pub ast: ast::File,
+    /// For each item index that is a `use`: the module it loaded (`None` when it failed).
+    pub uses: HashMap<usize, usize>,
+}
+
+/// Reads a model file from disk, refusing what is not an `.mbd` text (E0104, E0105).
+pub fn read_source(path: &Path) -> Result<String, Diagnostic> {
+    let bytes = std::fs::read(path).map_err(|e| {
+        Diagnostic::error(Code::FileNotFound, format!("cannot read `{}`: {e}", path.display()))
+            .hint("check the path; relative paths are resolved from the current directory")
+    })?;
+    text_from_bytes(&bytes, &path.display().to_string())
+}
+
+/// Checks that bytes are an `.mbd` text.
+pub fn text_from_bytes(bytes: &[u8], name: &str) -> Result<String, Diagnostic> {
+    if bytes.contains(&0) {
+        return Err(Diagnostic::error(Code::NotText, format!("`{name}` is binary data, not an .mbd model"))
+            .hint("mbdc reads .mbd model files: plain UTF-8 text"));
+    }
+    let text = String::from_utf8(bytes.to_vec()).map_err(|e| {
+        Diagnostic::error(Code::NotText, format!("`{name}` is not UTF-8 text (invalid byte at offset {})", e.utf8_error().valid_up_to()))
+            .hint("save the model as UTF-8")
+    })?;
+    if crate::syntax::parser::looks_like_mbdyn(&text) {
+        return Err(Diagnostic::error(Code::MbdynDeck, format!("`{name}` is an MBDyn input file, not an mbdc model"))
+            .note("MBDyn decks also use the .mbd extension; they start with `begin: data;`")
+            .hint("run it with MBDyn, or describe the mechanism in the mbdc language (see docs/tutorial.md)"));
+    }
+    Ok(text)
+}
+
+/// Loads the root file and, transitively, every module it uses.
+pub fn load(sources: &mut SourceMap, root: FileId, diags: &mut Diagnostics) -> Vec<Module> {
+    let mut modules = Vec::new();
+    let mut stack = Vec::new();
+    let name = sources.get(root).name.clone();
+    load_file(sources, root, name, &mut modules, &mut stack, diags);
+    modules
+}
+
+fn load_file(
+    sources: &mut SourceMap,
+    file: FileId,
+    name: String,
+    modules: &mut Vec<Module>,
+    stack: &mut Vec<(FileId, Span)>,
+    diags: &mut Diagnostics,
+) -> Option<usize> {
+    let ast = match crate::syntax::parser::parse_file(file, sources.text(file)) {
+        Ok(a) => a,
+        Err(d) => {
+            diags.push(d);
+            return None;
+        }
+    };
+    let idx = modules.len();
+    modules.push(Module { file, name, ast: ast::File { items: Vec::new(), span: ast.span }, uses: HashMap::new() });
+    let mut uses = HashMap::new();
+    for (i, item) in ast.items.iter().enumerate() {
+        let ast::Item::Use(u) = item else { continue };
+        if let Some(m) = load_use(sources, file, u, modules, stack, diags) {
+            uses.insert(i, m);
+        }
+    }
+    modules[idx].ast = ast;
+    modules[idx].uses = uses;
+    Some(idx)
+}
+
+fn load_use(
+    sources: &mut SourceMap,
+    from: FileId,
+    u: &ast::UseDecl,
+    modules: &mut Vec<Module>,
+    stack: &mut Vec<(FileId, Span)>,
+    diags: &mut Diagnostics,
+) -> Option<usize> {
+    let (origin, display, text_span) = match &u.target {
+        ast::UseTarget::File { path, span } => {
+            let base = sources.base_dir(from).map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."));
+            let full = base.join(path);
+            let canon = full.canonicalize().unwrap_or(full.clone());
+            (Origin::Disk(canon), full.display().to_string(), *span)
+        }
+        ast::UseTarget::Path { segments, tail } => {
+            let names: Vec<&str> = segments.iter().map(|s| s.name.as_str()).collect();
+            let span = segments[0].span.to(segments[segments.len() - 1].span);
+            if names[0] != "std" {
+                diags.push(
+                    Diagnostic::error(Code::UnknownModule, format!("unknown module `{}`", names.join("::")))
+                        .at(span, "not a module")
+                        .hint("bundled modules start with `std::`; import a file with `use \"./file.mbd\"`"),
+                );
+                return None;
+            }
+            // The longest prefix that names a stdlib module; the rest names an item.
+            let found = (1..=names.len()).rev().find(|k| STDLIB.iter().any(|(m, _)| *m == names[..*k].join("::")));
+            let Some(k) = found else {
+                let wanted = names[..names.len().min(2)].join("::");
+                let hint = crate::diag::did_you_mean(&wanted, STDLIB.iter().map(|(m, _)| *m))
+                    .map(|s| format!("did you mean `{s}`?"))
+                    .unwrap_or_else(|| format!("bundled modules: {}", STDLIB.iter().map(|(m, _)| *m).collect::<Vec<_>>().join(", ")));
+                diags.push(
+                    Diagnostic::error(Code::UnknownModule, format!("unknown module `{wanted}`")).at(span, "no such module").hint(hint),
+                );
+                return None;
+            };
+            if k + 1 < names.len() || (k < names.len() && !matches!(tail, ast::UseTail::None)) {
+                diags.push(
+                    Diagnostic::error(Code::UnknownModule, format!("`{}` is not a module", names[..k + 1].join("::")))
+                        .at(span, "cannot import from an item"),
+                );
+                return None;
+            }
+            let m = names[..k].join("::");
+            (Origin::Stdlib(m.clone()), m, span)
+        }
+    };
+    if let Some(pos) = stack.iter().position(|(f, _)| sources.get(*f).origin == origin) {
+        let mut chain: Vec<String> = stack[pos..].iter().map(|(f, _)| sources.get(*f).name.clone()).collect();
+        chain.push(sources.get(from).name.clone());
+        let mut d = Diagnostic::error(Code::ImportCycle, format!("modules import each other: {} → {}", chain.join(" → "), chain[0]))
+            .at(text_span, "this import closes the cycle");
+        for (_, sp) in &stack[pos..] {
+            d = d.also(*sp, "imported here");
+        }
+        diags.push(d.hint("move what both files need into a third file that imports neither"));
+        return None;
+    }
+    if let Some(existing) = sources.find(&origin) {
+        if let Some(m) = modules.iter().position(|m| m.file == existing) {
+            return Some(m);
+        }
+    }
+    let text = match &origin {
+        Origin::Stdlib(m) => STDLIB.iter().find(|(n, _)| n == m).map(|(_, t)| t.to_string())?,
+        Origin::Disk(p) => match read_source(p) {
+            Ok(t) => t,
+            Err(mut d) => {
+                d.labels.push(crate::diag::Label { span: text_span, message: "imported here".into(), primary: true });
+                if d.code == Code::FileNotFound {
+                    d.message = format!("cannot read imported file `{display}`");
+                }
+                diags.push(d);
+                return None;
+            }
+        },
+        Origin::Virtual(_) => return None,
+    };
+    let file = sources.add(display.clone(), origin, text);
+    stack.push((from, text_span));
+    let r = load_file(sources, file, display, modules, stack, diags);
+    stack.pop();
+    r
+}
+
+/// Parses, loads and elaborates one model file. Diagnostics go to `diags`; the program is
+/// returned only when there are no errors.
+pub fn compile(
+    sources: &mut SourceMap,
+    root: FileId,
+    overrides: &[analysis::SetOverride],
+    diags: &mut Diagnostics,
+) -> Option<hir::Program> {
+    let modules = load(sources, root, diags);
+    if modules.is_empty() {
+        return None;
+    }
+    let mut el = eval::Elaborator::new(&modules, sources);
+    el.elaborate_all();
+    el.apply_overrides(overrides);
+    let (program, d) = el.finish();
+    diags.extend(d);
+    if diags.has_errors() {
+        None
+    } else {
+        Some(program)
+    }
+}

@@ -1,0 +1,165 @@
+//! The state derivative of a compiled model: y = \[q; u\], ẏ = \[N(q) u; M(q)⁻¹ Q(t, q, u)\].
+//!
+//! [`Dynamics`] owns the kernels and all scratch, sized once: evaluating a derivative never
+//! allocates.
+
+use super::linalg::{cholesky_packed, cholesky_solve_packed};
+use crate::backend::tape::{Layout, Tape};
+use crate::backend::{jit, Backend, Compiled, Interpreted, Kernel};
+use crate::formulate::System;
+
+/// Why a derivative could not be computed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Fault {
+    /// Component `index` of ẏ is not finite.
+    NonFinite { index: usize },
+    /// The mass matrix is not positive definite; Cholesky failed at speed `pivot`.
+    MassMatrix { pivot: usize },
+}
+
+/// The tapes of a system: dynamics (M lower triangle, Q, q̇) and outputs.
+#[derive(Clone, Debug)]
+pub struct Tapes {
+    pub dynamics: Tape,
+    pub outputs: Tape,
+    /// Kinetic and potential energy, for run summaries.
+    pub energy: Tape,
+}
+
+impl Tapes {
+    pub fn build(sys: &System) -> Tapes {
+        let layout = Layout { nq: sys.nq, nu: sys.nu, np: sys.np };
+        let mut roots = sys.mass.clone();
+        roots.extend(&sys.force);
+        roots.extend(&sys.qdot);
+        Tapes {
+            dynamics: Tape::build("dynamics", &sys.dag, layout, &roots),
+            outputs: Tape::build("outputs", &sys.dag, layout, &sys.outputs),
+            energy: Tape::build("energy", &sys.dag, layout, &[sys.kinetic, sys.potential]),
+        }
+    }
+
+    /// The emitted Rust of all tapes (what `mbdc eqs` prints).
+    pub fn emit(&self, model_name: &str) -> String {
+        crate::backend::emit::emit(model_name, &[&self.dynamics, &self.outputs, &self.energy])
+    }
+}
+
+pub struct Dynamics {
+    pub nq: usize,
+    pub nu: usize,
+    pub backend: Backend,
+    kernels: [Box<dyn Kernel>; 3],
+    input: Vec<f64>,
+    work: [Vec<f64>; 3],
+    buf: Vec<f64>,
+    chol: Vec<f64>,
+    pub quaternions: Vec<usize>,
+    /// Number of derivative evaluations.
+    pub evals: u64,
+    n_mass: usize,
+}
+
+impl Dynamics {
+    /// Builds the evaluator; with `Backend::Jit` this compiles (or loads from the cache).
+    pub fn new(sys: &System, tapes: &Tapes, backend: Backend, model_name: &str, p: &[f64]) -> Result<Dynamics, jit::JitError> {
+        let kernels: [Box<dyn Kernel>; 3] = match backend {
+            Backend::Interp => [
+                Box::new(Interpreted(tapes.dynamics.clone())),
+                Box::new(Interpreted(tapes.outputs.clone())),
+                Box::new(Interpreted(tapes.energy.clone())),
+            ],
+            Backend::Jit => {
+                let lib = jit::compile(&tapes.emit(model_name))?;
+                [
+                    Box::new(Compiled::new(lib.clone(), &tapes.dynamics)?),
+                    Box::new(Compiled::new(lib.clone(), &tapes.outputs)?),
+                    Box::new(Compiled::new(lib, &tapes.energy)?),
+                ]
+            }
+        };
+        let work = [0, 1, 2].map(|k| {
+            let mut w = vec![0.0; kernels[k].work_len()];
+            kernels[k].init_work(&mut w);
+            w
+        });
+        let layout = tapes.dynamics.layout;
+        let mut input = vec![0.0; layout.n_inputs()];
+        let p0 = 1 + layout.nq + 2 * layout.nu;
+        input[p0..p0 + p.len()].copy_from_slice(p);
+        let n_mass = sys.nu * (sys.nu + 1) / 2;
+        let nbuf = kernels.iter().map(|k| k.n_outputs()).max().unwrap_or(0);
+        Ok(Dynamics {
+            nq: sys.nq,
+            nu: sys.nu,
+            backend,
+            kernels,
+            input,
+            work,
+            buf: vec![0.0; nbuf],
+            chol: vec![0.0; n_mass],
+            quaternions: sys.quaternions.clone(),
+            evals: 0,
+            n_mass,
+        })
+    }
+
+    fn set_state(&mut self, t: f64, y: &[f64]) {
+        let (nq, nu) = (self.nq, self.nu);
+        self.input[0] = t;
+        self.input[1..1 + nq + nu].copy_from_slice(&y[..nq + nu]);
+    }
+
+    /// ẏ at (t, y).
+    pub fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), Fault> {
+        self.evals += 1;
+        self.set_state(t, y);
+        let (nq, nu, nm) = (self.nq, self.nu, self.n_mass);
+        self.kernels[0].eval(&self.input, &mut self.work[0], &mut self.buf);
+        self.chol.copy_from_slice(&self.buf[..nm]);
+        cholesky_packed(&mut self.chol, nu).map_err(|pivot| Fault::MassMatrix { pivot })?;
+        dy[..nq].copy_from_slice(&self.buf[nm + nu..nm + nu + nq]);
+        let udot = &mut dy[nq..nq + nu];
+        udot.copy_from_slice(&self.buf[nm..nm + nu]);
+        cholesky_solve_packed(&self.chol, nu, udot);
+        if let Some(index) = dy[..nq + nu].iter().position(|v| !v.is_finite()) {
+            return Err(Fault::NonFinite { index });
+        }
+        Ok(())
+    }
+
+    /// The mass matrix at (t, y), lower triangle packed.
+    pub fn mass_matrix(&mut self, t: f64, y: &[f64]) -> Vec<f64> {
+        self.set_state(t, y);
+        self.kernels[0].eval(&self.input, &mut self.work[0], &mut self.buf);
+        self.buf[..self.n_mass].to_vec()
+    }
+
+    /// Outputs at (t, y) with u̇ = `udot` (needed only for acceleration outputs).
+    pub fn outputs(&mut self, t: f64, y: &[f64], udot: &[f64], out: &mut [f64]) {
+        self.set_state(t, y);
+        let (nq, nu) = (self.nq, self.nu);
+        self.input[1 + nq + nu..1 + nq + 2 * nu].copy_from_slice(udot);
+        self.kernels[1].eval(&self.input, &mut self.work[1], out);
+    }
+
+    /// Kinetic and potential energy at (t, y) \[J\].
+    pub fn energy(&mut self, t: f64, y: &[f64]) -> (f64, f64) {
+        self.set_state(t, y);
+        let mut e = [0.0; 2];
+        self.kernels[2].eval(&self.input, &mut self.work[2], &mut e);
+        (e[0], e[1])
+    }
+
+    /// Brings quaternions back to unit length (after each accepted step).
+    pub fn normalize(&self, y: &mut [f64]) {
+        for &o in &self.quaternions {
+            let n = (y[o] * y[o] + y[o + 1] * y[o + 1] + y[o + 2] * y[o + 2] + y[o + 3] * y[o + 3]).sqrt();
+            if n > 0.0 {
+                for v in &mut y[o..o + 4] {
+                    *v /= n;
+                }
+            }
+        }
+    }
+}

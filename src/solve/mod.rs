@@ -1,0 +1,205 @@
+//! Solvers. [`simulate`] runs a time simulation of a compiled model and returns a
+//! [`Trajectory`]: the recorded samples, the counters, and — when the run stopped early — the
+//! diagnostic saying where and why (the samples up to that point are kept).
+
+pub mod dynamics;
+pub mod linalg;
+pub mod rk;
+
+use crate::diag::{Code, Diagnostic};
+use crate::formulate::{Column, System};
+use crate::model::Model;
+use dynamics::{Dynamics, Fault};
+use rk::{Settings, Stats, StopReason};
+
+/// How a run ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Status {
+    /// Reached the end time.
+    Ok,
+    /// Stopped early; the samples up to the stop are kept.
+    Partial,
+    /// Nothing could be computed.
+    Failed,
+}
+
+/// Recorded results of a simulation.
+#[derive(Clone, Debug)]
+pub struct Trajectory {
+    pub columns: Vec<Column>,
+    /// Sample times \[s\].
+    pub times: Vec<f64>,
+    /// Row-major samples: `columns.len()` values per time.
+    pub values: Vec<f64>,
+    pub stats: Stats,
+    pub status: Status,
+    /// Why the run stopped early.
+    pub error: Option<Diagnostic>,
+    /// Time reached \[s\].
+    pub t_end: f64,
+    /// Total energy at the first and last sample \[J\] (kinetic + potential).
+    pub energy: Option<(f64, f64)>,
+    /// Largest |E(t) − E(0)| over the samples \[J\].
+    pub energy_drift: f64,
+}
+
+impl Trajectory {
+    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
+        let c = self.columns.iter().position(|c| c.name == name)?;
+        let n = self.columns.len();
+        Some(self.times.iter().enumerate().map(|(i, _)| self.values[i * n + c]).collect())
+    }
+}
+
+/// What to run.
+#[derive(Clone, Debug)]
+pub struct RunSpec {
+    pub settings: Settings,
+    /// Sampling interval \[s\].
+    pub every: f64,
+    /// Result columns to record (indices into `System::columns`).
+    pub columns: Vec<usize>,
+    /// Parameter values of the run.
+    pub params: Vec<f64>,
+}
+
+/// Sample times 0, Δ, 2Δ, … up to and including the end time.
+pub fn sample_times(t_end: f64, every: f64) -> Vec<f64> {
+    let n = (t_end / every * (1.0 + 1e-12)).floor() as usize;
+    let mut v: Vec<f64> = (0..=n).map(|k| k as f64 * every).filter(|t| *t <= t_end).collect();
+    if let Some(&last) = v.last() {
+        if t_end - last > 1e-9 * every {
+            v.push(t_end);
+        } else if let Some(l) = v.last_mut() {
+            // The last grid point is the end time up to round-off: make it exact.
+            *l = t_end;
+        }
+    }
+    v
+}
+
+/// Integrates the model from `y0`.
+pub fn simulate(dy: &mut Dynamics, sys: &System, model: &Model, y0: &[f64], spec: &RunSpec) -> Trajectory {
+    let times = sample_times(spec.settings.t_end, spec.every);
+    let nc = spec.columns.len();
+    let mut rec_t = Vec::with_capacity(times.len());
+    let mut rec_v = Vec::with_capacity(times.len() * nc);
+    let mut outs = vec![0.0; sys.columns.len()];
+    let mut ydot = vec![0.0; sys.nq + sys.nu];
+    let mut energy0: Option<f64> = None;
+    let mut energy_last = 0.0;
+    let mut drift: f64 = 0.0;
+    let need_udot = sys.outputs_need_udot;
+    let nq = sys.nq;
+    let (stats, result) = rk::integrate(dy, y0, &spec.settings, &times, |dy, t, y| {
+        if need_udot && dy.rhs(t, y, &mut ydot).is_err() {
+            ydot.iter_mut().for_each(|v| *v = f64::NAN);
+        }
+        dy.outputs(t, y, &ydot[nq..], &mut outs);
+        rec_t.push(t);
+        rec_v.extend(spec.columns.iter().map(|&c| outs[c]));
+        let (k, p) = dy.energy(t, y);
+        let e = k + p;
+        let e0 = *energy0.get_or_insert(e);
+        drift = drift.max((e - e0).abs());
+        energy_last = e;
+    });
+    let columns = spec.columns.iter().map(|&c| sys.columns[c].clone()).collect();
+    let t_end = rec_t.last().copied().unwrap_or(0.0);
+    let (status, error) = match result {
+        Ok(()) => (Status::Ok, None),
+        Err(reason) => {
+            let st = if rec_t.is_empty() { Status::Failed } else { Status::Partial };
+            (st, Some(stop_diagnostic(sys, model, &spec.params, &reason)))
+        }
+    };
+    Trajectory {
+        columns,
+        times: rec_t,
+        values: rec_v,
+        stats,
+        status,
+        error,
+        t_end,
+        energy: energy0.map(|e| (e, energy_last)),
+        energy_drift: drift,
+    }
+}
+
+/// Names a state component.
+fn state_name(model: &Model, index: usize) -> String {
+    if index < model.nq() {
+        format!("the rate of coordinate `{}`", model.coordinates[index].name)
+    } else {
+        format!("the acceleration of `{}`", model.speeds[index - model.nq()].name)
+    }
+}
+
+/// Describes a failed derivative in the model's words.
+pub fn fault_text(model: &Model, f: &Fault) -> String {
+    match f {
+        Fault::NonFinite { index } => format!("{} is not a finite number", state_name(model, *index)),
+        Fault::MassMatrix { pivot } => {
+            let j = &model.joints[model.speeds[*pivot].joint];
+            format!("the mass matrix is singular at speed `{}`: joint `{}` moves no mass or inertia", model.speeds[*pivot].name, j.name)
+        }
+    }
+}
+
+fn stop_diagnostic(sys: &System, model: &Model, p: &[f64], reason: &StopReason) -> Diagnostic {
+    match reason {
+        StopReason::InitialFault(f) => {
+            let code = match f {
+                Fault::MassMatrix { .. } => Code::SingularMassMatrix,
+                Fault::NonFinite { .. } => Code::NonFiniteState,
+            };
+            Diagnostic::error(code, format!("the equations cannot be evaluated at the initial state: {}", fault_text(model, f)))
+                .at(model.span, "in this model")
+                .hint(match f {
+                    Fault::MassMatrix { .. } => "give the bodies carried by this joint mass and inertia about the joint's axes",
+                    Fault::NonFinite { .. } => "check the start values and the parameters for divisions by zero",
+                })
+        }
+        StopReason::TooManySteps { t, steps } => {
+            Diagnostic::error(Code::TooManySteps, format!("the step limit ({steps}) was reached at t = {t:.6} s"))
+                .at(model.span, "in this model")
+                .hint("raise `max_steps`, loosen `rtol`, or look for a stiff element (a very stiff spring needs tiny explicit steps)")
+        }
+        StopReason::StepTooSmall { t, h, fault, y } => {
+            let mut d = Diagnostic::error(Code::StepSizeTooSmall, format!("the integration step fell to {h:.3e} s at t = {t:.6} s"));
+            let mut span = model.span;
+            if let Some(f) = fault {
+                d.code = match f {
+                    Fault::MassMatrix { .. } => Code::MassMatrixNotPositive,
+                    Fault::NonFinite { .. } => Code::NonFiniteState,
+                };
+                d.message = format!("the run stopped at t = {t:.6} s: {}", fault_text(model, f));
+                // A spring of zero length is the usual cause of a non-finite derivative.
+                if let Fault::NonFinite { .. } = f {
+                    for g in &sys.guards {
+                        let v = eval_at(sys, p, g.node, *t, y);
+                        if !(v > 1e-12) {
+                            d.code = Code::SpringCollapsed;
+                            d.message = format!("spring-damper `{}` collapsed to zero length at t = {t:.6} s", g.element);
+                            span = g.span;
+                            d = d.hint("a point-to-point spring has no direction at zero length; keep its ends apart");
+                        }
+                    }
+                }
+            }
+            d.at(span, "the run stopped here").note("the samples up to this time are kept; the result is marked partial")
+        }
+    }
+}
+
+fn eval_at(sys: &System, p: &[f64], node: crate::eqn::NodeId, t: f64, y: &[f64]) -> f64 {
+    let nq = sys.nq;
+    sys.dag.eval(&[node], |v| match v {
+        crate::eqn::Var::Time => t,
+        crate::eqn::Var::Q(i) => y[i as usize],
+        crate::eqn::Var::U(i) => y[nq + i as usize],
+        crate::eqn::Var::P(i) => p[i as usize],
+        _ => f64::NAN,
+    })[0]
+}

@@ -1,0 +1,642 @@
+//! Explicit Runge–Kutta integration with error control and dense output.
+//!
+//! Two embedded pairs of Dormand and Prince, as in Hairer, Nørsett & Wanner, *Solving Ordinary
+//! Differential Equations I* (2nd ed., Springer 1993), §II.4–II.6 and their codes DOPRI5 and
+//! DOP853:
+//! - `dopri5`: 5(4), 7 stages with FSAL, PI step control, 4th-order continuous extension;
+//! - `dop853`: 8(5,3), 12 stages, 7th-order continuous extension (3 more stages, computed
+//!   only for steps that contain a sample time).
+//!
+//! Samples are taken at the requested times from the continuous extension, so the recorded
+//! grid does not constrain the step size. A failed derivative (non-finite value, singular
+//! mass matrix) rejects the step and retries with a quarter of the step; when the step falls
+//! below round-off the run stops with the last fault.
+
+use super::dynamics::{Dynamics, Fault};
+use crate::sema::hir::Method;
+
+/// Integration settings.
+#[derive(Clone, Debug)]
+pub struct Settings {
+    pub method: Method,
+    pub rtol: f64,
+    pub atol: f64,
+    pub t_end: f64,
+    pub max_step: f64,
+    pub first_step: Option<f64>,
+    pub max_steps: u64,
+}
+
+/// Counters of a run.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub struct Stats {
+    pub steps: u64,
+    pub rejected_steps: u64,
+    pub function_evaluations: u64,
+}
+
+/// Why integration stopped early.
+#[derive(Clone, Debug, PartialEq)]
+pub enum StopReason {
+    /// The derivative fails at the initial state.
+    InitialFault(Fault),
+    /// The step size fell below round-off at time `t`; `fault` is the last failed derivative.
+    StepTooSmall {
+        t: f64,
+        h: f64,
+        fault: Option<Fault>,
+        y: Vec<f64>,
+    },
+    TooManySteps {
+        t: f64,
+        steps: u64,
+    },
+}
+
+// ---------------------------------------------------------------- DOPRI5 tableau
+const D5_C: [f64; 7] = [0.0, 0.2, 0.3, 0.8, 8.0 / 9.0, 1.0, 1.0];
+const D5_A: [[f64; 6]; 7] = [
+    [0.0; 6],
+    [0.2, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
+    [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0],
+    [19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0, 0.0, 0.0],
+    [9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0, 49.0 / 176.0, -5103.0 / 18656.0, 0.0],
+    [35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0],
+];
+const D5_E: [f64; 7] = [71.0 / 57600.0, 0.0, -71.0 / 16695.0, 71.0 / 1920.0, -17253.0 / 339200.0, 22.0 / 525.0, -1.0 / 40.0];
+const D5_D: [f64; 7] = [
+    -12715105075.0 / 11282082432.0,
+    0.0,
+    87487479700.0 / 32700410799.0,
+    -10690763975.0 / 1880347072.0,
+    701980252875.0 / 199316789632.0,
+    -1453857185.0 / 822651844.0,
+    69997945.0 / 29380423.0,
+];
+
+// ---------------------------------------------------------------- DOP853 tableau
+// Stages are numbered as in Hairer's DOP853: k1…k12 for the step, k14…k16 for the dense
+// output (k13 = f(t + h, y_new) is the next step's k1). Row i of A holds a_{i,1..}.
+const C853: [f64; 16] = [
+    0.0,
+    0.526001519587677318785587544488e-01,
+    0.789002279381515978178381316732e-01,
+    0.118350341907227396726757197510e+00,
+    0.281649658092772603273242802490e+00,
+    0.333333333333333333333333333333e+00,
+    0.25e+00,
+    0.307692307692307692307692307692e+00,
+    0.651282051282051282051282051282e+00,
+    0.6e+00,
+    0.857142857142857142857142857142e+00,
+    1.0,
+    1.0,
+    0.1e+00,
+    0.2e+00,
+    0.777777777777777777777777777778e+00,
+];
+
+const A853: [[f64; 12]; 12] = {
+    let mut a = [[0.0; 12]; 12];
+    a[1][0] = 5.26001519587677318785587544488e-2;
+    a[2][0] = 1.97250569845378994544595329183e-2;
+    a[2][1] = 5.91751709536136983633785987549e-2;
+    a[3][0] = 2.95875854768068491816892993775e-2;
+    a[3][2] = 8.87627564304205475450678981324e-2;
+    a[4][0] = 2.41365134159266685502369798665e-1;
+    a[4][2] = -8.84549479328286085344864962717e-1;
+    a[4][3] = 9.24834003261792003115737966543e-1;
+    a[5][0] = 3.7037037037037037037037037037e-2;
+    a[5][3] = 1.70828608729473871279604482173e-1;
+    a[5][4] = 1.25467687566822425016691814123e-1;
+    a[6][0] = 3.7109375e-2;
+    a[6][3] = 1.70252211019544039314978060272e-1;
+    a[6][4] = 6.02165389804559606850219397283e-2;
+    a[6][5] = -1.7578125e-2;
+    a[7][0] = 3.70920001185047927108779319836e-2;
+    a[7][3] = 1.70383925712239993810214054705e-1;
+    a[7][4] = 1.07262030446373284651809199168e-1;
+    a[7][5] = -1.53194377486244017527936158236e-2;
+    a[7][6] = 8.27378916381402288758473766002e-3;
+    a[8][0] = 6.24110958716075717114429577812e-1;
+    a[8][3] = -3.36089262944694129406857109825e0;
+    a[8][4] = -8.68219346841726006818189891453e-1;
+    a[8][5] = 2.75920996994467083049415600797e1;
+    a[8][6] = 2.01540675504778934086186788979e1;
+    a[8][7] = -4.34898841810699588477366255144e1;
+    a[9][0] = 4.77662536438264365890433908527e-1;
+    a[9][3] = -2.48811461997166764192642586468e0;
+    a[9][4] = -5.90290826836842996371446475743e-1;
+    a[9][5] = 2.12300514481811942347288949897e1;
+    a[9][6] = 1.52792336328824235832596922938e1;
+    a[9][7] = -3.32882109689848629194453265587e1;
+    a[9][8] = -2.03312017085086261358222928593e-2;
+    a[10][0] = -9.3714243008598732571704021658e-1;
+    a[10][3] = 5.18637242884406370830023853209e0;
+    a[10][4] = 1.09143734899672957818500254654e0;
+    a[10][5] = -8.14978701074692612513997267357e0;
+    a[10][6] = -1.85200656599969598641566180701e1;
+    a[10][7] = 2.27394870993505042818970056734e1;
+    a[10][8] = 2.49360555267965238987089396762e0;
+    a[10][9] = -3.0467644718982195003823669022e0;
+    a[11][0] = 2.27331014751653820792359768449e0;
+    a[11][3] = -1.05344954667372501984066689879e1;
+    a[11][4] = -2.00087205822486249909675718444e0;
+    a[11][5] = -1.79589318631187989172765950534e1;
+    a[11][6] = 2.79488845294199600508499808837e1;
+    a[11][7] = -2.85899827713502369474065508674e0;
+    a[11][8] = -8.87285693353062954433549289258e0;
+    a[11][9] = 1.23605671757943030647266201528e1;
+    a[11][10] = 6.43392746015763530355970484046e-1;
+    a
+};
+
+/// Weights b of the 8th-order solution (stages 1, 6–12; the others are zero).
+const B853: [f64; 12] = [
+    5.42937341165687622380535766363e-2,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    4.45031289275240888144113950566e0,
+    1.89151789931450038304281599044e0,
+    -5.8012039600105847814672114227e0,
+    3.1116436695781989440891606237e-1,
+    -1.52160949662516078556178806805e-1,
+    2.01365400804030348374776537501e-1,
+    4.47106157277725905176885569043e-2,
+];
+const BHH1: f64 = 0.244094488188976377952755905512e+00;
+const BHH2: f64 = 0.733846688281611857341361741547e+00;
+const BHH3: f64 = 0.220588235294117647058823529412e-01;
+/// Error weights of the 5th-order embedded solution.
+const ER853: [f64; 12] = [
+    0.1312004499419488073250102996e-01,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    -0.1225156446376204440720569753e+01,
+    -0.4957589496572501915214079952e+00,
+    0.1664377182454986536961530415e+01,
+    -0.3503288487499736816886487290e+00,
+    0.3341791187130174790297318841e+00,
+    0.8192320648511571246570742613e-01,
+    -0.2235530786388629525884427845e-01,
+];
+
+/// Stages 14–16 of the continuous extension: weights on k1…k16 (index 12 is k13 = f(t+h)).
+const A853_DENSE: [[f64; 16]; 3] = {
+    let mut a = [[0.0; 16]; 3];
+    a[0][0] = 5.61675022830479523392909219681e-2;
+    a[0][6] = 2.53500210216624811088794765333e-1;
+    a[0][7] = -2.46239037470802489917441475441e-1;
+    a[0][8] = -1.24191423263816360469010140626e-1;
+    a[0][9] = 1.5329179827876569731206322685e-1;
+    a[0][10] = 8.20105229563468988491666602057e-3;
+    a[0][11] = 7.56789766054569976138603589584e-3;
+    a[0][12] = -8.298e-3;
+    a[1][0] = 3.18346481635021405060768473261e-2;
+    a[1][5] = 2.83009096723667755288322961402e-2;
+    a[1][6] = 5.35419883074385676223797384372e-2;
+    a[1][7] = -5.49237485713909884646569340306e-2;
+    a[1][10] = -1.08347328697249322858509316994e-4;
+    a[1][11] = 3.82571090835658412954920192323e-4;
+    a[1][12] = -3.40465008687404560802977114492e-4;
+    a[1][13] = 1.41312443674632500278074618366e-1;
+    a[2][0] = -4.28896301583791923408573538692e-1;
+    a[2][5] = -4.69762141536116384314449447206e0;
+    a[2][6] = 7.68342119606259904184240953878e0;
+    a[2][7] = 4.06898981839711007970213554331e0;
+    a[2][8] = 3.56727187455281109270669543021e-1;
+    a[2][12] = -1.39902416515901462129418009734e-3;
+    a[2][13] = 2.9475147891527723389556272149e0;
+    a[2][14] = -9.15095847217987001081870187138e0;
+    a
+};
+
+/// Coefficients d of the continuous extension (rows: rcont5…rcont8; columns: k1…k16).
+const D853: [[f64; 16]; 4] = {
+    let mut d = [[0.0; 16]; 4];
+    let rows: [[f64; 12]; 4] = [
+        [
+            -0.84289382761090128651353491142e+01,
+            0.56671495351937776962531783590e+00,
+            -0.30689499459498916912797304727e+01,
+            0.23846676565120698287728149680e+01,
+            0.21170345824450282767155149946e+01,
+            -0.87139158377797299206789907490e+00,
+            0.22404374302607882758541771650e+01,
+            0.63157877876946881815570249290e+00,
+            -0.88990336451333310820698117400e-01,
+            0.18148505520854727256656404962e+02,
+            -0.91946323924783554000451984436e+01,
+            -0.44360363875948939664310572000e+01,
+        ],
+        [
+            0.10427508642579134603413151009e+02,
+            0.24228349177525818288430175319e+03,
+            0.16520045171727028198505394887e+03,
+            -0.37454675472269020279518312152e+03,
+            -0.22113666853125306036270938578e+02,
+            0.77334326684722638389603898808e+01,
+            -0.30674084731089398182061213626e+02,
+            -0.93321305264302278729567221706e+01,
+            0.15697238121770843886131091075e+02,
+            -0.31139403219565177677282850411e+02,
+            -0.93529243588444783865713862664e+01,
+            0.35816841486394083752465898540e+02,
+        ],
+        [
+            0.19985053242002433820987653617e+02,
+            -0.38703730874935176555105901742e+03,
+            -0.18917813819516756882830838328e+03,
+            0.52780815920542364900561016686e+03,
+            -0.11573902539959630126141871134e+02,
+            0.68812326946963000169666922661e+01,
+            -0.10006050966910838403183860980e+01,
+            0.77771377980534432092869265740e+00,
+            -0.27782057523535084065932004339e+01,
+            -0.60196695231264120758267380846e+02,
+            0.84320405506677161018159903784e+02,
+            0.11992291136182789328035130030e+02,
+        ],
+        [
+            -0.25693933462703749003312586129e+02,
+            -0.15418974869023643374053993627e+03,
+            -0.23152937917604549567536039109e+03,
+            0.35763911791061412378285349910e+03,
+            0.93405324183624310003907691704e+02,
+            -0.37458323136451633156875139351e+02,
+            0.10409964950896230045147246184e+03,
+            0.29840293426660503123344363579e+02,
+            -0.43533456590011143754432175058e+02,
+            0.96324553959188282948394950600e+02,
+            -0.39177261675615439165231486172e+02,
+            -0.14972683625798562581422125276e+03,
+        ],
+    ];
+    // Column map of each row's 12 values: k1, k6, k7, k8, k9, k10, k11, k12, k13, k14, k15, k16.
+    let cols = [0, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15];
+    let mut r = 0;
+    while r < 4 {
+        let mut c = 0;
+        while c < 12 {
+            d[r][cols[c]] = rows[r][c];
+            c += 1;
+        }
+        r += 1;
+    }
+    d
+};
+
+/// The continuous extension of the last accepted step.
+struct Dense {
+    /// Coefficient vectors rcont1… (5 for dopri5, 8 for dop853).
+    r: Vec<Vec<f64>>,
+    t0: f64,
+    h: f64,
+}
+
+impl Dense {
+    fn eval(&self, t: f64, out: &mut [f64]) {
+        let s = (t - self.t0) / self.h;
+        let s1 = 1.0 - s;
+        let r = &self.r;
+        for i in 0..out.len() {
+            out[i] = if r.len() == 5 {
+                r[0][i] + s * (r[1][i] + s1 * (r[2][i] + s * (r[3][i] + s1 * r[4][i])))
+            } else {
+                r[0][i] + s * (r[1][i] + s1 * (r[2][i] + s * (r[3][i] + s1 * (r[4][i] + s * (r[5][i] + s1 * (r[6][i] + s * r[7][i]))))))
+            };
+        }
+    }
+}
+
+/// Integrates from t = 0 to `s.t_end`, calling `sample(dyn, t, y)` at every time of `samples`
+/// (ascending). On an early stop the samples taken so far stay delivered.
+pub fn integrate(
+    dy: &mut Dynamics,
+    y0: &[f64],
+    s: &Settings,
+    samples: &[f64],
+    mut sample: impl FnMut(&mut Dynamics, f64, &[f64]),
+) -> (Stats, Result<(), StopReason>) {
+    let n = y0.len();
+    let nk = if s.method == Method::Dop853 { 16 } else { 7 };
+    let mut k: Vec<Vec<f64>> = vec![vec![0.0; n]; nk];
+    let mut y = y0.to_vec();
+    let mut ynew = vec![0.0; n];
+    let mut ytmp = vec![0.0; n];
+    let mut knew = vec![0.0; n];
+    let mut err_a = vec![0.0; n];
+    let mut err_b = vec![0.0; n];
+    let mut dense = Dense { r: vec![vec![0.0; n]; if s.method == Method::Dop853 { 8 } else { 5 }], t0: 0.0, h: 1.0 };
+    let mut stats = Stats::default();
+    let evals0 = dy.evals;
+    let mut t = 0.0;
+    let finish = |dy: &Dynamics, mut st: Stats| {
+        st.function_evaluations = dy.evals - evals0;
+        st
+    };
+    if let Err(f) = dy.rhs(t, &y, &mut k[0]) {
+        return (finish(dy, stats), Err(StopReason::InitialFault(f)));
+    }
+    let mut next = 0;
+    while next < samples.len() && samples[next] <= t {
+        sample(dy, samples[next], &y);
+        next += 1;
+    }
+    let order = if s.method == Method::Dop853 { 8.0 } else { 5.0 };
+    let mut h = match s.first_step {
+        Some(h) => h,
+        None => initial_step(dy, &y, &k[0], s, order, &mut ytmp, &mut knew),
+    }
+    .min(s.max_step);
+    let mut last_fault: Option<Fault> = None;
+    let mut facold: f64 = 1e-4;
+    let mut rejected_last = false;
+    while t < s.t_end {
+        if stats.steps >= s.max_steps {
+            return (finish(dy, stats), Err(StopReason::TooManySteps { t, steps: stats.steps }));
+        }
+        if h <= 16.0 * f64::EPSILON * t.abs().max(1.0) {
+            return (finish(dy, stats), Err(StopReason::StepTooSmall { t, h, fault: last_fault, y }));
+        }
+        let mut last = false;
+        if t + h >= s.t_end * (1.0 - 1e-14) {
+            h = s.t_end - t;
+            last = true;
+        }
+        let attempt = match s.method {
+            Method::Dop853 => step853(dy, t, &y, h, &mut k, &mut ynew, &mut ytmp, &mut err_a, &mut err_b, s),
+            Method::Dopri5 => step5(dy, t, &y, h, &mut k, &mut ynew, &mut ytmp, &mut err_a, s),
+        };
+        let err = match attempt {
+            Ok(e) => e,
+            Err(f) => {
+                last_fault = Some(f);
+                stats.rejected_steps += 1;
+                rejected_last = true;
+                h *= 0.25;
+                continue;
+            }
+        };
+        if err <= 1.0 {
+            let tnew = if last { s.t_end } else { t + h };
+            dy.normalize(&mut ynew);
+            // DOPRI5's last stage already is f(t + h, y_new) unless a quaternion was renormalised.
+            if s.method == Method::Dopri5 && dy.quaternions.is_empty() {
+                knew.copy_from_slice(&k[6]);
+            } else if let Err(f) = dy.rhs(tnew, &ynew, &mut knew) {
+                last_fault = Some(f);
+                stats.rejected_steps += 1;
+                rejected_last = true;
+                h *= 0.25;
+                continue;
+            }
+            if next < samples.len() && samples[next] <= tnew {
+                let ok = match s.method {
+                    Method::Dop853 => dense853(dy, t, &y, &ynew, h, &mut k, &knew, &mut ytmp, &mut dense),
+                    Method::Dopri5 => {
+                        dense5(&y, &ynew, h, &k, &mut dense);
+                        dense.t0 = t;
+                        Ok(())
+                    }
+                };
+                if let Err(f) = ok {
+                    last_fault = Some(f);
+                    stats.rejected_steps += 1;
+                    h *= 0.25;
+                    continue;
+                }
+                while next < samples.len() && samples[next] <= tnew {
+                    let ts = samples[next];
+                    if ts == tnew {
+                        sample(dy, ts, &ynew);
+                    } else {
+                        dense.eval(ts, &mut ytmp);
+                        sample(dy, ts, &ytmp);
+                    }
+                    next += 1;
+                }
+            }
+            std::mem::swap(&mut y, &mut ynew);
+            std::mem::swap(&mut k[0], &mut knew);
+            t = tnew;
+            stats.steps += 1;
+            last_fault = None;
+            // Step-size control (Hairer's codes: PI control for dopri5, I control for dop853).
+            let (fac, fmin, fmax) = if s.method == Method::Dop853 {
+                (err.powf(1.0 / 8.0) / 0.9, 1.0 / 6.0, 1.0 / 0.333)
+            } else {
+                let beta = 0.04;
+                (err.powf(0.2 - beta * 0.75) / facold.powf(beta) / 0.9, 0.1, 5.0)
+            };
+            let fac = fac.clamp(fmin, fmax);
+            let mut hnew = h / fac;
+            if rejected_last {
+                hnew = hnew.min(h);
+            }
+            facold = err.max(1e-4);
+            rejected_last = false;
+            h = hnew.min(s.max_step);
+        } else {
+            stats.rejected_steps += 1;
+            rejected_last = true;
+            let expo = if s.method == Method::Dop853 { 1.0 / 8.0 } else { 0.2 - 0.04 * 0.75 };
+            let fmax = if s.method == Method::Dop853 { 1.0 / 0.333 } else { 5.0 };
+            h /= (err.powf(expo) / 0.9).min(fmax);
+        }
+    }
+    (finish(dy, stats), Ok(()))
+}
+
+/// Starting step (Hairer's HINIT).
+fn initial_step(dy: &mut Dynamics, y: &[f64], f0: &[f64], s: &Settings, order: f64, ytmp: &mut [f64], f1: &mut [f64]) -> f64 {
+    let n = y.len() as f64;
+    let sk: Vec<f64> = y.iter().map(|v| s.atol + s.rtol * v.abs()).collect();
+    let dnf = f0.iter().zip(&sk).map(|(f, s)| (f / s).powi(2)).sum::<f64>() / n;
+    let dny = y.iter().zip(&sk).map(|(v, s)| (v / s).powi(2)).sum::<f64>() / n;
+    let mut h = if dnf <= 1e-10 || dny <= 1e-10 { 1e-6 } else { (dny / dnf).sqrt() * 0.01 };
+    h = h.min(s.max_step);
+    for i in 0..y.len() {
+        ytmp[i] = y[i] + h * f0[i];
+    }
+    if dy.rhs(h, ytmp, f1).is_err() {
+        return h * 1e-3;
+    }
+    let der2 = (f1.iter().zip(f0).zip(&sk).map(|((a, b), s)| ((a - b) / s).powi(2)).sum::<f64>() / n).sqrt() / h;
+    let der12 = der2.abs().max(dnf.sqrt());
+    let h1 = if der12 <= 1e-15 { (h * 1e-3).max(1e-6) } else { (0.01 / der12).powf(1.0 / order) };
+    (100.0 * h).min(h1).min(s.max_step)
+}
+
+/// One DOPRI5 step; returns the scaled error norm. k\[0\] holds f(t, y) on entry.
+#[allow(clippy::too_many_arguments)]
+fn step5(
+    dy: &mut Dynamics,
+    t: f64,
+    y: &[f64],
+    h: f64,
+    k: &mut [Vec<f64>],
+    ynew: &mut [f64],
+    ytmp: &mut [f64],
+    e: &mut [f64],
+    s: &Settings,
+) -> Result<f64, Fault> {
+    let n = y.len();
+    for st in 1..7 {
+        for i in 0..n {
+            let mut acc = 0.0;
+            for j in 0..st {
+                acc += D5_A[st][j] * k[j][i];
+            }
+            ytmp[i] = y[i] + h * acc;
+        }
+        dy.rhs(t + D5_C[st] * h, ytmp, &mut k[st])?;
+    }
+    // Stage 7 was evaluated at the 5th-order solution (FSAL): ytmp is y_new.
+    ynew.copy_from_slice(ytmp);
+    for i in 0..n {
+        let mut acc = 0.0;
+        for j in 0..7 {
+            acc += D5_E[j] * k[j][i];
+        }
+        e[i] = h * acc;
+    }
+    let mut sum = 0.0;
+    for i in 0..n {
+        let sk = s.atol + s.rtol * y[i].abs().max(ynew[i].abs());
+        sum += (e[i] / sk).powi(2);
+    }
+    Ok((sum / n as f64).sqrt())
+}
+
+fn dense5(y: &[f64], ynew: &[f64], h: f64, k: &[Vec<f64>], d: &mut Dense) {
+    for i in 0..y.len() {
+        let ydiff = ynew[i] - y[i];
+        let bspl = h * k[0][i] - ydiff;
+        d.r[0][i] = y[i];
+        d.r[1][i] = ydiff;
+        d.r[2][i] = bspl;
+        d.r[3][i] = ydiff - h * k[6][i] - bspl;
+        let mut acc = 0.0;
+        for j in 0..7 {
+            acc += D5_D[j] * k[j][i];
+        }
+        d.r[4][i] = h * acc;
+    }
+    d.h = h;
+}
+
+/// One DOP853 step; returns the scaled error norm. k\[0\] holds f(t, y) on entry; k\[1..12\]
+/// receive stages 2–12.
+#[allow(clippy::too_many_arguments)]
+fn step853(
+    dy: &mut Dynamics,
+    t: f64,
+    y: &[f64],
+    h: f64,
+    k: &mut [Vec<f64>],
+    ynew: &mut [f64],
+    ytmp: &mut [f64],
+    e3: &mut [f64],
+    e5: &mut [f64],
+    s: &Settings,
+) -> Result<f64, Fault> {
+    let n = y.len();
+    for st in 1..12 {
+        let row = &A853[st];
+        for i in 0..n {
+            let mut acc = 0.0;
+            for j in 0..st {
+                if row[j] != 0.0 {
+                    acc += row[j] * k[j][i];
+                }
+            }
+            ytmp[i] = y[i] + h * acc;
+        }
+        let tt = if st == 11 { t + h } else { t + C853[st] * h };
+        dy.rhs(tt, ytmp, &mut k[st])?;
+    }
+    let mut err3 = 0.0;
+    let mut err5 = 0.0;
+    for i in 0..n {
+        let mut b = 0.0;
+        for j in 0..12 {
+            if B853[j] != 0.0 {
+                b += B853[j] * k[j][i];
+            }
+        }
+        ynew[i] = y[i] + h * b;
+        e3[i] = b - BHH1 * k[0][i] - BHH2 * k[8][i] - BHH3 * k[11][i];
+        let mut er = 0.0;
+        for j in 0..12 {
+            if ER853[j] != 0.0 {
+                er += ER853[j] * k[j][i];
+            }
+        }
+        e5[i] = er;
+        let sk = s.atol + s.rtol * y[i].abs().max(ynew[i].abs());
+        err3 += (e3[i] / sk).powi(2);
+        err5 += (e5[i] / sk).powi(2);
+    }
+    let mut deno = err5 + 0.01 * err3;
+    if deno <= 0.0 {
+        deno = 1.0;
+    }
+    Ok(h.abs() * err5 * (1.0 / (n as f64 * deno)).sqrt())
+}
+
+/// The 7th-order continuous extension of an accepted DOP853 step (three more stages).
+#[allow(clippy::too_many_arguments)]
+fn dense853(
+    dy: &mut Dynamics,
+    t: f64,
+    y: &[f64],
+    ynew: &[f64],
+    h: f64,
+    k: &mut [Vec<f64>],
+    knew: &[f64],
+    ytmp: &mut [f64],
+    d: &mut Dense,
+) -> Result<(), Fault> {
+    let n = y.len();
+    // Stage values by DOP853 numbering, 0-based: 0..12 step, 12 = f(t+h), 13..16 dense.
+    k[12].copy_from_slice(knew);
+    for (r, st) in [(0usize, 13usize), (1, 14), (2, 15)] {
+        let row = &A853_DENSE[r];
+        for i in 0..n {
+            let mut acc = 0.0;
+            for j in 0..st {
+                if row[j] != 0.0 {
+                    acc += row[j] * k[j][i];
+                }
+            }
+            ytmp[i] = y[i] + h * acc;
+        }
+        dy.rhs(t + C853[st] * h, ytmp, &mut k[st])?;
+    }
+    for i in 0..n {
+        let ydiff = ynew[i] - y[i];
+        let bspl = h * k[0][i] - ydiff;
+        d.r[0][i] = y[i];
+        d.r[1][i] = ydiff;
+        d.r[2][i] = bspl;
+        d.r[3][i] = ydiff - h * knew[i] - bspl;
+        for (row, dr) in D853.iter().enumerate() {
+            let mut acc = 0.0;
+            for j in 0..16 {
+                if dr[j] != 0.0 {
+                    acc += dr[j] * k[j][i];
+                }
+            }
+            d.r[4 + row][i] = h * acc;
+        }
+    }
+    d.t0 = t;
+    d.h = h;
+    Ok(())
+}

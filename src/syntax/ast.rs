@@ -1,0 +1,321 @@
+//! The abstract syntax tree: what the user wrote, with a [`Span`] on every node.
+//!
+//! Invariant: the tree is exactly the text's structure. Nothing is resolved, evaluated or
+//! checked here beyond the grammar; `sema` does that.
+
+use crate::source::Span;
+
+/// A name as written, with its place.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Ident {
+    pub name: String,
+    pub span: Span,
+}
+
+/// One parsed source file.
+#[derive(Clone, Debug)]
+pub struct File {
+    pub items: Vec<Item>,
+    pub span: Span,
+}
+
+/// A top-level item.
+#[derive(Clone, Debug)]
+pub enum Item {
+    Use(UseDecl),
+    Const(ConstDecl),
+    Fn(FnDecl),
+    Model(ModelDecl),
+    Analysis(AnalysisDecl),
+}
+
+/// What a `use` names.
+#[derive(Clone, Debug)]
+pub enum UseTarget {
+    /// `use "./parts.mbd"`: a file relative to the importing one.
+    File { path: String, span: Span },
+    /// `use std::shapes`, `use std::shapes::rod`, `…::*`, `…::{a, b}`.
+    Path { segments: Vec<Ident>, tail: UseTail },
+}
+
+/// The end of a `use` path.
+#[derive(Clone, Debug)]
+pub enum UseTail {
+    /// The path itself names a module or an item.
+    None,
+    /// `::*`
+    Glob(Span),
+    /// `::{a, b}`
+    Group(Vec<Ident>),
+}
+
+#[derive(Clone, Debug)]
+pub struct UseDecl {
+    pub target: UseTarget,
+    pub alias: Option<Ident>,
+    pub span: Span,
+}
+
+/// A dimension annotation on a `const`, `param` or function parameter.
+#[derive(Clone, Debug)]
+pub struct TypeAnn {
+    /// `None` for dimensionless (`1`).
+    pub unit: Option<UnitExpr>,
+    /// `[unit]`: a vector.
+    pub vector: bool,
+    pub span: Span,
+}
+
+#[derive(Clone, Debug)]
+pub struct ConstDecl {
+    pub name: Ident,
+    pub ty: Option<TypeAnn>,
+    pub value: Expr,
+    pub span: Span,
+}
+
+#[derive(Clone, Debug)]
+pub struct FnParam {
+    pub name: Ident,
+    pub ty: Option<TypeAnn>,
+    pub default: Option<Expr>,
+}
+
+#[derive(Clone, Debug)]
+pub struct FnDecl {
+    pub name: Ident,
+    pub params: Vec<FnParam>,
+    pub body: Expr,
+    pub span: Span,
+}
+
+#[derive(Clone, Debug)]
+pub struct ModelDecl {
+    pub name: Ident,
+    pub body: Block,
+    pub span: Span,
+}
+
+/// `KIND NAME on MODEL { … }`, e.g. `simulate swing on Pendulum { … }`.
+#[derive(Clone, Debug)]
+pub struct AnalysisDecl {
+    pub kind: Ident,
+    pub name: Ident,
+    pub model: Ident,
+    pub body: Block,
+    pub span: Span,
+}
+
+/// A braced statement list.
+#[derive(Clone, Debug)]
+pub struct Block {
+    pub stmts: Vec<Stmt>,
+    pub span: Span,
+}
+
+/// A declared name with an optional index (`link[i]`).
+#[derive(Clone, Debug)]
+pub struct DeclName {
+    pub ident: Ident,
+    pub index: Option<Box<Expr>>,
+    pub span: Span,
+}
+
+/// A call argument: positional or `name = value`.
+#[derive(Clone, Debug)]
+pub struct Arg {
+    pub name: Option<Ident>,
+    pub value: Expr,
+    pub span: Span,
+}
+
+/// An item of a `record` list.
+#[derive(Clone, Debug)]
+pub enum RecordItem {
+    /// `*`: every output.
+    All(Span),
+    /// `name`, `name[3]` or `name[*]` (`index = Some(None)`).
+    Name { name: Ident, index: Option<Option<Expr>>, span: Span },
+}
+
+#[derive(Clone, Debug)]
+pub struct Stmt {
+    pub kind: StmtKind,
+    pub span: Span,
+}
+
+#[derive(Clone, Debug)]
+pub enum StmtKind {
+    Param {
+        name: Ident,
+        ty: Option<TypeAnn>,
+        value: Expr,
+    },
+    Const {
+        name: Ident,
+        ty: Option<TypeAnn>,
+        value: Expr,
+    },
+    Body {
+        name: DeclName,
+        kind: Ident,
+        body: Option<Block>,
+    },
+    Joint {
+        name: DeclName,
+        kind: Ident,
+        args: Vec<Arg>,
+        args_span: Span,
+        body: Option<Block>,
+    },
+    /// `on = Some(joint)` for a spring on a joint; otherwise `args` are the two points.
+    Spring {
+        name: DeclName,
+        on: Option<Expr>,
+        args: Vec<Arg>,
+        body: Option<Block>,
+    },
+    Output {
+        name: DeclName,
+        value: Expr,
+        unit: Option<UnitExpr>,
+    },
+    Point {
+        name: DeclName,
+        value: Expr,
+    },
+    For {
+        var: Ident,
+        start: Expr,
+        end: Expr,
+        body: Block,
+    },
+    Set {
+        name: Ident,
+        value: Expr,
+    },
+    Initial {
+        target: Expr,
+        value: Expr,
+    },
+    Record {
+        every: Option<Expr>,
+        items: Option<Vec<RecordItem>>,
+    },
+    Property {
+        key: Ident,
+        value: Expr,
+    },
+}
+
+/// One factor of a unit: `m^2` is `{ name: "m", exponent: 2 }`; after `/` the exponent is
+/// negated by the parser, so a unit is always a plain product.
+#[derive(Clone, Debug, PartialEq)]
+pub struct UnitFactor {
+    pub name: Ident,
+    pub exponent: i32,
+}
+
+/// A unit as written: `N*s/m` → `[N^1, s^1, m^-1]`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct UnitExpr {
+    pub factors: Vec<UnitFactor>,
+    pub span: Span,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BinOp {
+    Add,
+    Sub,
+    Mul,
+    Div,
+    Pow,
+    Eq,
+    Ne,
+    Lt,
+    Le,
+    Gt,
+    Ge,
+    And,
+    Or,
+    /// `body @ offset`
+    At,
+}
+
+impl BinOp {
+    pub fn symbol(self) -> &'static str {
+        match self {
+            BinOp::Add => "+",
+            BinOp::Sub => "-",
+            BinOp::Mul => "*",
+            BinOp::Div => "/",
+            BinOp::Pow => "^",
+            BinOp::Eq => "==",
+            BinOp::Ne => "!=",
+            BinOp::Lt => "<",
+            BinOp::Le => "<=",
+            BinOp::Gt => ">",
+            BinOp::Ge => ">=",
+            BinOp::And => "&&",
+            BinOp::Or => "||",
+            BinOp::At => "@",
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum UnOp {
+    Neg,
+    Not,
+}
+
+#[derive(Clone, Debug)]
+pub struct Expr {
+    pub kind: ExprKind,
+    pub span: Span,
+}
+
+#[derive(Clone, Debug)]
+pub enum ExprKind {
+    /// A number with an optional unit.
+    Number {
+        value: f64,
+        unit: Option<UnitExpr>,
+    },
+    /// `[a, b, c]` with an optional unit that scales every element.
+    Vector {
+        elems: Vec<Expr>,
+        unit: Option<UnitExpr>,
+    },
+    Bool(bool),
+    Str(String),
+    /// `name` or `module::name`.
+    Path(Vec<Ident>),
+    Unary {
+        op: UnOp,
+        operand: Box<Expr>,
+    },
+    Binary {
+        op: BinOp,
+        lhs: Box<Expr>,
+        rhs: Box<Expr>,
+    },
+    Call {
+        callee: Box<Expr>,
+        args: Vec<Arg>,
+    },
+    Field {
+        base: Box<Expr>,
+        field: Ident,
+    },
+    Index {
+        base: Box<Expr>,
+        index: Box<Expr>,
+    },
+    If {
+        cond: Box<Expr>,
+        then: Box<Expr>,
+        otherwise: Box<Expr>,
+    },
+    Record(Vec<(Ident, Expr)>),
+}

@@ -1,0 +1,718 @@
+//! From text to [`ast::File`]: the pest grammar `grammar/mbd.pest` plus a Pratt parser for
+//! operator precedence. Syntax errors become `E0101` diagnostics that say what was expected
+//! and what was found.
+
+use super::ast::*;
+use crate::diag::{Code, Diagnostic};
+use crate::source::{FileId, Span};
+use pest::iterators::{Pair, Pairs};
+use pest::pratt_parser::{Assoc, Op, PrattParser};
+use pest::Parser;
+use std::sync::OnceLock;
+
+#[derive(pest_derive::Parser)]
+#[grammar = "../grammar/mbd.pest"]
+struct MbdParser;
+
+fn pratt() -> &'static PrattParser<Rule> {
+    static P: OnceLock<PrattParser<Rule>> = OnceLock::new();
+    P.get_or_init(|| {
+        PrattParser::new()
+            .op(Op::infix(Rule::at_op, Assoc::Left))
+            .op(Op::infix(Rule::or, Assoc::Left))
+            .op(Op::infix(Rule::and, Assoc::Left))
+            .op(Op::infix(Rule::eq, Assoc::Left)
+                | Op::infix(Rule::ne, Assoc::Left)
+                | Op::infix(Rule::lt, Assoc::Left)
+                | Op::infix(Rule::le, Assoc::Left)
+                | Op::infix(Rule::gt, Assoc::Left)
+                | Op::infix(Rule::ge, Assoc::Left))
+            .op(Op::infix(Rule::add, Assoc::Left) | Op::infix(Rule::sub, Assoc::Left))
+            .op(Op::infix(Rule::mul, Assoc::Left) | Op::infix(Rule::div, Assoc::Left))
+            .op(Op::prefix(Rule::neg) | Op::prefix(Rule::not))
+            .op(Op::infix(Rule::pow, Assoc::Right))
+    })
+}
+
+/// Parses a whole file.
+pub fn parse_file(file: FileId, text: &str) -> Result<File, Diagnostic> {
+    let mut pairs = MbdParser::parse(Rule::file, text).map_err(|e| syntax_error(file, text, e))?;
+    let root = pairs.next().expect("file rule");
+    let cx = Cx { file };
+    let span = cx.span(&root);
+    let mut items = Vec::new();
+    for p in root.into_inner() {
+        match p.as_rule() {
+            Rule::use_decl => items.push(Item::Use(cx.use_decl(p))),
+            Rule::const_decl => {
+                let (name, ty, value, span) = cx.named_value(p);
+                items.push(Item::Const(ConstDecl { name, ty, value, span }))
+            }
+            Rule::fn_decl => items.push(Item::Fn(cx.fn_decl(p))),
+            Rule::model_decl => {
+                let span = cx.span(&p);
+                let mut it = p.into_inner();
+                it.next(); // kw_model
+                let name = cx.ident(it.next().unwrap());
+                let body = cx.block(it.next().unwrap());
+                items.push(Item::Model(ModelDecl { name, body, span }))
+            }
+            Rule::analysis_decl => {
+                let span = cx.span(&p);
+                let mut it = p.into_inner();
+                let kind = cx.ident(it.next().unwrap());
+                let name = cx.ident(it.next().unwrap());
+                it.next(); // kw_on
+                let model = cx.ident(it.next().unwrap());
+                let body = cx.block(it.next().unwrap());
+                items.push(Item::Analysis(AnalysisDecl { kind, name, model, body, span }))
+            }
+            Rule::EOI => {}
+            r => unreachable!("unexpected top-level rule {r:?}"),
+        }
+    }
+    Ok(File { items, span })
+}
+
+/// Parses a single expression (a `--set` value).
+pub fn parse_expr(file: FileId, text: &str) -> Result<Expr, Diagnostic> {
+    let mut pairs = MbdParser::parse(Rule::expr_only, text).map_err(|e| syntax_error(file, text, e))?;
+    let root = pairs.next().expect("expr_only rule");
+    let cx = Cx { file };
+    let e = root.into_inner().next().expect("expr");
+    Ok(cx.expr(e))
+}
+
+/// Is this text an MBDyn input file? MBDyn decks (which also use `.mbd`) begin with
+/// `begin: data;` after `#` comments.
+pub fn looks_like_mbdyn(text: &str) -> bool {
+    for line in text.lines() {
+        let l = line.trim();
+        if l.is_empty() || l.starts_with('#') {
+            continue;
+        }
+        let lower = l.to_ascii_lowercase();
+        if let Some(rest) = lower.strip_prefix("begin") {
+            return rest.trim_start().starts_with(':');
+        }
+        return false;
+    }
+    false
+}
+
+struct Cx {
+    file: FileId,
+}
+
+impl Cx {
+    fn span(&self, p: &Pair<Rule>) -> Span {
+        let s = p.as_span();
+        Span::new(self.file, s.start(), s.end())
+    }
+
+    fn ident(&self, p: Pair<Rule>) -> Ident {
+        Ident { name: p.as_str().to_string(), span: self.span(&p) }
+    }
+
+    fn use_decl(&self, p: Pair<Rule>) -> UseDecl {
+        let span = self.span(&p);
+        let mut it = p.into_inner();
+        it.next(); // kw_use
+        let t = it.next().unwrap();
+        let target = match t.as_rule() {
+            Rule::string => {
+                let span = self.span(&t);
+                UseTarget::File { path: unescape(t.into_inner().next().unwrap().as_str()), span }
+            }
+            Rule::use_path => {
+                let mut segments = Vec::new();
+                let mut tail = UseTail::None;
+                for q in t.into_inner() {
+                    match q.as_rule() {
+                        Rule::ident => segments.push(self.ident(q)),
+                        Rule::use_glob => tail = UseTail::Glob(self.span(&q)),
+                        Rule::use_group => tail = UseTail::Group(q.into_inner().map(|i| self.ident(i)).collect()),
+                        _ => unreachable!(),
+                    }
+                }
+                UseTarget::Path { segments, tail }
+            }
+            _ => unreachable!(),
+        };
+        let mut alias = None;
+        for q in it {
+            if q.as_rule() == Rule::ident {
+                alias = Some(self.ident(q));
+            }
+        }
+        UseDecl { target, alias, span }
+    }
+
+    /// `const`/`param` declarations: keyword, name, optional type, value.
+    fn named_value(&self, p: Pair<Rule>) -> (Ident, Option<TypeAnn>, Expr, Span) {
+        let span = self.span(&p);
+        let mut it = p.into_inner();
+        it.next(); // keyword
+        let name = self.ident(it.next().unwrap());
+        let mut ty = None;
+        let mut value = None;
+        for q in it {
+            match q.as_rule() {
+                Rule::type_ann => ty = Some(self.type_ann(q)),
+                Rule::expr => value = Some(self.expr(q)),
+                _ => unreachable!(),
+            }
+        }
+        (name, ty, value.unwrap(), span)
+    }
+
+    fn type_ann(&self, p: Pair<Rule>) -> TypeAnn {
+        let span = self.span(&p);
+        let inner = p.into_inner().next().unwrap();
+        match inner.as_rule() {
+            Rule::one_ann => TypeAnn { unit: None, vector: false, span },
+            Rule::unit_expr => TypeAnn { unit: Some(self.unit_expr(inner)), vector: false, span },
+            Rule::vector_ann => {
+                let q = inner.into_inner().next().unwrap();
+                let unit = if q.as_rule() == Rule::unit_expr { Some(self.unit_expr(q)) } else { None };
+                TypeAnn { unit, vector: true, span }
+            }
+            _ => unreachable!(),
+        }
+    }
+
+    fn fn_decl(&self, p: Pair<Rule>) -> FnDecl {
+        let span = self.span(&p);
+        let mut it = p.into_inner();
+        it.next(); // kw_fn
+        let name = self.ident(it.next().unwrap());
+        let mut params = Vec::new();
+        let mut body = None;
+        for q in it {
+            match q.as_rule() {
+                Rule::fn_param => {
+                    let mut pi = q.into_inner();
+                    let name = self.ident(pi.next().unwrap());
+                    let mut ty = None;
+                    let mut default = None;
+                    for r in pi {
+                        match r.as_rule() {
+                            Rule::type_ann => ty = Some(self.type_ann(r)),
+                            Rule::expr => default = Some(self.expr(r)),
+                            _ => unreachable!(),
+                        }
+                    }
+                    params.push(FnParam { name, ty, default });
+                }
+                Rule::expr => body = Some(self.expr(q)),
+                _ => unreachable!(),
+            }
+        }
+        FnDecl { name, params, body: body.unwrap(), span }
+    }
+
+    fn block(&self, p: Pair<Rule>) -> Block {
+        let span = self.span(&p);
+        let stmts = p.into_inner().map(|s| self.stmt(s)).collect();
+        Block { stmts, span }
+    }
+
+    fn decl_name(&self, p: Pair<Rule>) -> DeclName {
+        let span = self.span(&p);
+        let mut it = p.into_inner();
+        let ident = self.ident(it.next().unwrap());
+        let index = it.next().map(|e| Box::new(self.expr(e)));
+        DeclName { ident, index, span }
+    }
+
+    fn args(&self, p: Pair<Rule>) -> Vec<Arg> {
+        p.into_inner()
+            .map(|a| {
+                let span = self.span(&a);
+                let inner = a.into_inner().next().unwrap();
+                match inner.as_rule() {
+                    Rule::named_arg => {
+                        let mut it = inner.into_inner();
+                        let name = self.ident(it.next().unwrap());
+                        let value = self.expr(it.next().unwrap());
+                        Arg { name: Some(name), value, span }
+                    }
+                    _ => Arg { name: None, value: self.expr(inner), span },
+                }
+            })
+            .collect()
+    }
+
+    fn stmt(&self, p: Pair<Rule>) -> Stmt {
+        let span = self.span(&p);
+        let rule = p.as_rule();
+        let kind = match rule {
+            Rule::param_decl | Rule::const_decl => {
+                let (name, ty, value, _) = self.named_value(p);
+                if rule == Rule::param_decl {
+                    StmtKind::Param { name, ty, value }
+                } else {
+                    StmtKind::Const { name, ty, value }
+                }
+            }
+            Rule::body_decl => {
+                let mut it = p.into_inner();
+                it.next();
+                let name = self.decl_name(it.next().unwrap());
+                let kind = self.ident(it.next().unwrap());
+                let body = it.next().map(|b| self.block(b));
+                StmtKind::Body { name, kind, body }
+            }
+            Rule::joint_decl => {
+                let mut it = p.into_inner();
+                it.next();
+                let name = self.decl_name(it.next().unwrap());
+                let kind = self.ident(it.next().unwrap());
+                let a = it.next().unwrap();
+                let args_span = self.span(&a);
+                let args = self.args(a);
+                let body = it.next().map(|b| self.block(b));
+                StmtKind::Joint { name, kind, args, args_span, body }
+            }
+            Rule::spring_decl => {
+                let mut it = p.into_inner();
+                it.next();
+                let name = self.decl_name(it.next().unwrap());
+                let t = it.next().unwrap();
+                let (on, args) = match t.as_rule() {
+                    Rule::spring_on => {
+                        let e = t.into_inner().nth(1).unwrap();
+                        (Some(self.expr(e)), Vec::new())
+                    }
+                    _ => (None, self.args(t)),
+                };
+                let body = it.next().map(|b| self.block(b));
+                StmtKind::Spring { name, on, args, body }
+            }
+            Rule::output_decl => {
+                let mut it = p.into_inner();
+                it.next();
+                let name = self.decl_name(it.next().unwrap());
+                let value = self.expr(it.next().unwrap());
+                let mut unit = None;
+                for q in it {
+                    if q.as_rule() == Rule::unit_expr {
+                        unit = Some(self.unit_expr(q));
+                    }
+                }
+                StmtKind::Output { name, value, unit }
+            }
+            Rule::point_decl => {
+                let mut it = p.into_inner();
+                it.next();
+                let name = self.decl_name(it.next().unwrap());
+                let value = self.expr(it.next().unwrap());
+                StmtKind::Point { name, value }
+            }
+            Rule::for_stmt => {
+                let mut it = p.into_inner();
+                it.next();
+                let var = self.ident(it.next().unwrap());
+                it.next(); // kw_in
+                let start = self.expr(it.next().unwrap());
+                let end = self.expr(it.next().unwrap());
+                let body = self.block(it.next().unwrap());
+                StmtKind::For { var, start, end, body }
+            }
+            Rule::set_stmt => {
+                let mut it = p.into_inner();
+                it.next();
+                let name = self.ident(it.next().unwrap());
+                let value = self.expr(it.next().unwrap());
+                StmtKind::Set { name, value }
+            }
+            Rule::initial_stmt => {
+                let mut it = p.into_inner();
+                it.next();
+                let target = self.expr(it.next().unwrap());
+                let value = self.expr(it.next().unwrap());
+                StmtKind::Initial { target, value }
+            }
+            Rule::record_stmt => {
+                let mut every = None;
+                let mut items: Option<Vec<RecordItem>> = None;
+                let mut saw_brace = false;
+                let text = p.as_str();
+                if text.contains('{') {
+                    saw_brace = true;
+                }
+                for q in p.into_inner() {
+                    match q.as_rule() {
+                        Rule::kw_record | Rule::kw_every => {}
+                        Rule::expr => every = Some(self.expr(q)),
+                        Rule::record_item => items.get_or_insert_with(Vec::new).push(self.record_item(q)),
+                        _ => unreachable!(),
+                    }
+                }
+                if saw_brace && items.is_none() {
+                    items = Some(Vec::new());
+                }
+                StmtKind::Record { every, items }
+            }
+            Rule::property => {
+                let mut it = p.into_inner();
+                let key = self.ident(it.next().unwrap());
+                let value = self.expr(it.next().unwrap());
+                StmtKind::Property { key, value }
+            }
+            r => unreachable!("unexpected statement rule {r:?}"),
+        };
+        Stmt { kind, span }
+    }
+
+    fn record_item(&self, p: Pair<Rule>) -> RecordItem {
+        let span = self.span(&p);
+        let mut it = p.into_inner();
+        let first = it.next().unwrap();
+        if first.as_rule() == Rule::star {
+            return RecordItem::All(span);
+        }
+        let name = self.ident(first);
+        let index = it.next().map(|q| if q.as_rule() == Rule::star { None } else { Some(self.expr(q)) });
+        RecordItem::Name { name, index, span }
+    }
+
+    fn unit_expr(&self, p: Pair<Rule>) -> UnitExpr {
+        let span = self.span(&p);
+        let mut factors = Vec::new();
+        self.unit_into(p, 1, &mut factors);
+        UnitExpr { factors, span }
+    }
+
+    /// Flattens a unit expression into a product of powers; `sign` is -1 under a division.
+    fn unit_into(&self, p: Pair<Rule>, sign: i32, out: &mut Vec<UnitFactor>) {
+        let mut divide = false;
+        for q in p.into_inner() {
+            match q.as_rule() {
+                Rule::unit_op => divide = q.as_str() == "/",
+                Rule::unit_factor_first | Rule::unit_factor => {
+                    let s = if divide { -sign } else { sign };
+                    let mut it = q.into_inner();
+                    let first = it.next().unwrap();
+                    if first.as_rule() == Rule::unit_expr {
+                        self.unit_into(first, s, out);
+                        continue;
+                    }
+                    let name = self.ident(first);
+                    let exponent = match it.next() {
+                        Some(e) => {
+                            let n = e.into_inner().next().unwrap();
+                            n.as_str().parse::<i32>().unwrap_or(i32::MAX)
+                        }
+                        None => 1,
+                    };
+                    out.push(UnitFactor { name, exponent: exponent.saturating_mul(s) });
+                }
+                _ => unreachable!(),
+            }
+        }
+    }
+
+    fn expr(&self, p: Pair<Rule>) -> Expr {
+        debug_assert_eq!(p.as_rule(), Rule::expr);
+        self.pratt_expr(p.into_inner())
+    }
+
+    fn pratt_expr(&self, pairs: Pairs<Rule>) -> Expr {
+        pratt()
+            .map_primary(|p| self.postfix_expr(p))
+            .map_prefix(|op, rhs| {
+                let span = self.span(&op).to(rhs.span);
+                let op = if op.as_rule() == Rule::neg { UnOp::Neg } else { UnOp::Not };
+                Expr { kind: ExprKind::Unary { op, operand: Box::new(rhs) }, span }
+            })
+            .map_infix(|lhs, op, rhs| {
+                let op = match op.as_rule() {
+                    Rule::add => BinOp::Add,
+                    Rule::sub => BinOp::Sub,
+                    Rule::mul => BinOp::Mul,
+                    Rule::div => BinOp::Div,
+                    Rule::pow => BinOp::Pow,
+                    Rule::eq => BinOp::Eq,
+                    Rule::ne => BinOp::Ne,
+                    Rule::lt => BinOp::Lt,
+                    Rule::le => BinOp::Le,
+                    Rule::gt => BinOp::Gt,
+                    Rule::ge => BinOp::Ge,
+                    Rule::and => BinOp::And,
+                    Rule::or => BinOp::Or,
+                    Rule::at_op => BinOp::At,
+                    r => unreachable!("infix {r:?}"),
+                };
+                let span = lhs.span.to(rhs.span);
+                Expr { kind: ExprKind::Binary { op, lhs: Box::new(lhs), rhs: Box::new(rhs) }, span }
+            })
+            .parse(pairs)
+    }
+
+    fn postfix_expr(&self, p: Pair<Rule>) -> Expr {
+        debug_assert_eq!(p.as_rule(), Rule::postfix_expr);
+        let mut it = p.into_inner();
+        let mut e = self.primary(it.next().unwrap());
+        for q in it {
+            let qspan = self.span(&q);
+            let span = e.span.to(qspan);
+            e = match q.as_rule() {
+                Rule::field => {
+                    let field = self.ident(q.into_inner().next().unwrap());
+                    Expr { kind: ExprKind::Field { base: Box::new(e), field }, span }
+                }
+                Rule::index => {
+                    let index = self.expr(q.into_inner().next().unwrap());
+                    Expr { kind: ExprKind::Index { base: Box::new(e), index: Box::new(index) }, span }
+                }
+                Rule::call_args => {
+                    let args = self.args(q);
+                    Expr { kind: ExprKind::Call { callee: Box::new(e), args }, span }
+                }
+                r => unreachable!("postfix {r:?}"),
+            };
+        }
+        e
+    }
+
+    fn primary(&self, p: Pair<Rule>) -> Expr {
+        let span = self.span(&p);
+        let kind = match p.as_rule() {
+            Rule::paren => return self.expr(p.into_inner().next().unwrap()),
+            Rule::quantity => {
+                let mut it = p.into_inner();
+                let n = it.next().unwrap();
+                let value = parse_number(n.as_str());
+                let unit = it.next().map(|u| self.unit_expr(u));
+                ExprKind::Number { value, unit }
+            }
+            Rule::vector_quantity => {
+                let mut it = p.into_inner();
+                let v = it.next().unwrap();
+                let elems = v.into_inner().map(|e| self.expr(e)).collect();
+                let unit = it.next().map(|u| self.unit_expr(u));
+                ExprKind::Vector { elems, unit }
+            }
+            Rule::boolean => ExprKind::Bool(p.as_str() == "true"),
+            Rule::string => ExprKind::Str(unescape(p.into_inner().next().unwrap().as_str())),
+            Rule::path => ExprKind::Path(p.into_inner().map(|i| self.ident(i)).collect()),
+            Rule::record_lit => {
+                let fields = p
+                    .into_inner()
+                    .map(|f| {
+                        let mut it = f.into_inner();
+                        let k = self.ident(it.next().unwrap());
+                        let v = self.expr(it.next().unwrap());
+                        (k, v)
+                    })
+                    .collect();
+                ExprKind::Record(fields)
+            }
+            Rule::if_expr => {
+                let mut it = p.into_inner();
+                it.next(); // kw_if
+                let cond = self.expr(it.next().unwrap());
+                let then = self.expr(it.next().unwrap());
+                it.next(); // kw_else
+                let o = it.next().unwrap();
+                let otherwise = if o.as_rule() == Rule::if_expr {
+                    let sp = self.span(&o);
+                    let mut e = self.primary(o);
+                    e.span = sp;
+                    e
+                } else {
+                    self.expr(o)
+                };
+                ExprKind::If { cond: Box::new(cond), then: Box::new(then), otherwise: Box::new(otherwise) }
+            }
+            r => unreachable!("primary {r:?}"),
+        };
+        Expr { kind, span }
+    }
+}
+
+/// Parses a number literal; `_` separators are ignored. Literals that overflow become
+/// infinity here and are reported by `sema` (E0102).
+fn parse_number(s: &str) -> f64 {
+    let clean: String = s.chars().filter(|c| *c != '_').collect();
+    clean.parse::<f64>().unwrap_or(f64::NAN)
+}
+
+fn unescape(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    let mut it = s.chars();
+    while let Some(c) = it.next() {
+        if c == '\\' {
+            match it.next() {
+                Some('n') => out.push('\n'),
+                Some('t') => out.push('\t'),
+                Some(o) => out.push(o),
+                None => {}
+            }
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
+/// Human names of grammar rules for "expected …" messages.
+fn rule_name(r: Rule) -> Option<&'static str> {
+    Some(match r {
+        Rule::expr | Rule::postfix_expr | Rule::expr_only => "an expression",
+        Rule::ident | Rule::path => "a name",
+        Rule::number | Rule::quantity => "a number",
+        Rule::unit_expr | Rule::unit_factor | Rule::unit_factor_first | Rule::known_unit => "a unit",
+        Rule::string => "a string",
+        Rule::block => "`{`",
+        Rule::call_args => "`(`",
+        Rule::use_decl | Rule::kw_use => "`use`",
+        Rule::const_decl | Rule::kw_const => "`const`",
+        Rule::fn_decl | Rule::kw_fn => "`fn`",
+        Rule::model_decl | Rule::kw_model => "`model`",
+        Rule::analysis_decl => "an analysis such as `simulate NAME on MODEL`",
+        Rule::param_decl => "`param`",
+        Rule::body_decl => "`body`",
+        Rule::joint_decl => "`joint`",
+        Rule::spring_decl => "`spring_damper`",
+        Rule::output_decl => "`output`",
+        Rule::point_decl => "`point`",
+        Rule::for_stmt => "`for`",
+        Rule::set_stmt => "`set`",
+        Rule::initial_stmt => "`initial`",
+        Rule::record_stmt => "`record`",
+        Rule::property => "a property `name = value`",
+        Rule::decl_name => "a name",
+        Rule::type_ann => "a unit",
+        Rule::kw_on => "`on`",
+        Rule::kw_in => "`in`",
+        Rule::kw_else => "`else`",
+        Rule::add | Rule::sub | Rule::mul | Rule::div | Rule::pow => "an operator",
+        Rule::EOI => "end of file",
+        Rule::record_item => "an output name",
+        Rule::arg | Rule::named_arg => "an argument",
+        Rule::vector | Rule::vector_quantity => "a vector",
+        _ => return None,
+    })
+}
+
+fn syntax_error(file: FileId, text: &str, e: pest::error::Error<Rule>) -> Diagnostic {
+    use pest::error::{ErrorVariant, InputLocation};
+    let pos = match e.location {
+        InputLocation::Pos(p) => p,
+        InputLocation::Span((s, _)) => s,
+    };
+    let mut expected: Vec<&str> = Vec::new();
+    if let ErrorVariant::ParsingError { positives, .. } = &e.variant {
+        for r in positives {
+            if let Some(n) = rule_name(*r) {
+                if !expected.contains(&n) {
+                    expected.push(n);
+                }
+            }
+        }
+    }
+    // Collapse the long list the parser produces at the start of a statement.
+    let stmt_words = ["`param`", "`body`", "`joint`", "`spring_damper`", "`output`", "`point`", "`for`"];
+    if stmt_words.iter().filter(|w| expected.contains(w)).count() >= 4 {
+        expected.retain(|w| !stmt_words.contains(w) && !["`set`", "`initial`", "`record`", "`const`"].contains(w));
+        expected.insert(0, "a statement (`body`, `joint`, `param`, `output`, … or `name = value`)");
+    }
+    let found = found_token(text, pos);
+    let (end, found_desc) = match &found {
+        Some(tok) => (pos + tok.len(), format!("`{tok}`")),
+        None => (pos, "end of file".to_string()),
+    };
+    let message = if expected.is_empty() {
+        format!("unexpected {found_desc}")
+    } else {
+        format!("expected {}, found {found_desc}", join_or(&expected))
+    };
+    let span = Span::new(file, pos, end.max(pos));
+    let mut d = Diagnostic::error(Code::SyntaxError, message).at(span, "unexpected here");
+    if let Some(tok) = &found {
+        if tok == "=" && expected.iter().any(|e| e.contains("operator")) {
+            d = d.hint("use `==` to compare; `=` only gives a property its value");
+        }
+        if ["begin", "end", "set", "structural"].contains(&tok.as_str()) && text.contains("begin:") {
+            d = d.hint("this looks like an MBDyn input file; mbdc reads the .mbd modelling language");
+        }
+    }
+    d
+}
+
+fn found_token(text: &str, pos: usize) -> Option<String> {
+    let rest = text.get(pos..)?;
+    let mut chars = rest.chars();
+    let c = chars.next()?;
+    if c.is_alphanumeric() || c == '_' {
+        Some(rest.chars().take_while(|c| c.is_alphanumeric() || *c == '_' || *c == '.').collect())
+    } else {
+        Some(c.to_string())
+    }
+}
+
+fn join_or(items: &[&str]) -> String {
+    match items.len() {
+        0 => String::new(),
+        1 => items[0].to_string(),
+        _ => format!("{} or {}", items[..items.len() - 1].join(", "), items[items.len() - 1]),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(s: &str) -> File {
+        parse_file(FileId(0), s).unwrap_or_else(|d| panic!("{}", d.message))
+    }
+
+    #[test]
+    fn quantities_and_units() {
+        let f = parse("const a = 9.81 m/s^2\nconst b = [0, -1] kg*m^2\nconst c = 2 m * x");
+        let Item::Const(c) = &f.items[0] else { panic!() };
+        let ExprKind::Number { value, unit: Some(u) } = &c.value.kind else { panic!("{:?}", c.value) };
+        assert_eq!(*value, 9.81);
+        assert_eq!(u.factors.len(), 2);
+        assert_eq!(u.factors[1].exponent, -2);
+        let Item::Const(c) = &f.items[2] else { panic!() };
+        assert!(matches!(c.value.kind, ExprKind::Binary { op: BinOp::Mul, .. }));
+    }
+
+    #[test]
+    fn unit_does_not_cross_lines() {
+        let f = parse("model M { mass = 2\n m = 3 }");
+        let Item::Model(m) = &f.items[0] else { panic!() };
+        assert_eq!(m.body.stmts.len(), 2);
+    }
+
+    #[test]
+    fn precedence() {
+        let f = parse("const a = -2^2 + 3 * 4");
+        let Item::Const(c) = &f.items[0] else { panic!() };
+        let ExprKind::Binary { op: BinOp::Add, lhs, .. } = &c.value.kind else { panic!() };
+        assert!(matches!(lhs.kind, ExprKind::Unary { op: UnOp::Neg, .. }));
+    }
+
+    #[test]
+    fn ranges_and_indices() {
+        let f = parse("model M { for i in 0..3 { body link[i]: rigid { mass = 1 kg } } }");
+        let Item::Model(m) = &f.items[0] else { panic!() };
+        assert!(matches!(m.body.stmts[0].kind, StmtKind::For { .. }));
+    }
+
+    #[test]
+    fn syntax_error_says_what_was_expected() {
+        let d = parse_file(FileId(0), "model M { mass = }").unwrap_err();
+        assert_eq!(d.code, Code::SyntaxError);
+        assert!(d.message.contains("expected"), "{}", d.message);
+    }
+
+    #[test]
+    fn mbdyn_is_recognised() {
+        assert!(looks_like_mbdyn("# comment\nbegin: data;\n"));
+        assert!(!looks_like_mbdyn("model M {}"));
+    }
+}
