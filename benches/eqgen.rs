@@ -1,1 +1,158 @@
-fn main() {}
+//! Equation generation for the N-link chain (shared/peers case 1): the time from model text
+//! to the scheduled tapes, i.e. parse + name resolution + checks (`driver::load_text`) and
+//! lowering + formulation + tape scheduling (`driver::build`).
+//!
+//! The model is `models/benchmarks/chain.mbd` with its `const N = 8` line replaced, read at
+//! run time so the bench always measures the bundled model as it is now.
+//!
+//! Run: `cargo bench --bench eqgen` (about 30 s). After the criterion measurements a table
+//! prints, for each N, the size of the dynamics tape and the time against sympy/PyDy's
+//! `KanesMethod` symbolic formation (shared/peers/RESULTS.md, case 1: 0.0578 s at N = 2,
+//! 0.562 s at N = 8; it was not measured at other N). Targets: 1000x faster than sympy at
+//! N = 8, N = 64 in under 1 s.
+
+use criterion::{BenchmarkId, Criterion};
+use mbdc::driver::{Built, Session};
+use std::hint::black_box;
+use std::time::{Duration, Instant};
+
+const SIZES: [usize; 6] = [2, 4, 8, 16, 32, 64];
+
+/// sympy `KanesMethod` + `kanes_equations` median time (s) from shared/peers/RESULTS.md.
+fn sympy_time(n: usize) -> Option<f64> {
+    match n {
+        2 => Some(0.0578),
+        8 => Some(0.562),
+        _ => None,
+    }
+}
+
+/// The chain model with `const N = n`.
+fn chain_text(n: usize) -> String {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/models/benchmarks/chain.mbd");
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("cannot read {path}: {e}"));
+    // Replace the whole line, so a failure to find it is loud rather than a silent N = 8 run.
+    let mut found = false;
+    let out: Vec<String> = text
+        .lines()
+        .map(|l| {
+            if l.trim_start().starts_with("const N =") {
+                found = true;
+                format!("const N = {n}")
+            } else {
+                l.to_string()
+            }
+        })
+        .collect();
+    assert!(found, "no `const N = ...` line in {path}");
+    out.join("\n") + "\n"
+}
+
+/// Parse → tapes; returns the number of dynamics-tape operations.
+fn generate(text: &str) -> usize {
+    let session = mbdc::driver::load_text("chain.mbd", text, &[]);
+    build(&session).tapes.dynamics.instrs.len()
+}
+
+/// Builds the (only) model of a loaded session; panics with the rendered diagnostics if the
+/// model does not compile, so a broken model cannot be "benchmarked" as a fast failure.
+fn build(session: &Session) -> Built {
+    let fail = |list: &[mbdc::diag::Diagnostic]| -> ! {
+        panic!("chain model does not compile:\n{}", mbdc::diag::render::to_string(&session.sources, list))
+    };
+    if session.diags.has_errors() {
+        fail(&session.diags.list);
+    }
+    let program = session.program.as_ref().expect("no errors, so a program");
+    mbdc::driver::build(program, 0).unwrap_or_else(|d| fail(&d.list))
+}
+
+fn bench_eqgen(c: &mut Criterion) {
+    let mut group = c.benchmark_group("eqgen_chain");
+    for &n in &SIZES {
+        let text = chain_text(n);
+        group.bench_with_input(BenchmarkId::from_parameter(n), &text, |b, text| b.iter(|| generate(black_box(text))));
+    }
+    group.finish();
+}
+
+/// Median of `reps` timed runs, in seconds, split into load_text and build.
+fn time_split(text: &str, reps: usize) -> (f64, f64, f64) {
+    let mut total = Vec::new();
+    let mut load = Vec::new();
+    let mut build = Vec::new();
+    for _ in 0..reps {
+        let t0 = Instant::now();
+        let session = mbdc::driver::load_text("chain.mbd", black_box(text), &[]);
+        let t1 = Instant::now();
+        let built = build(&session);
+        let t2 = Instant::now();
+        black_box(&built);
+        load.push((t1 - t0).as_secs_f64());
+        build.push((t2 - t1).as_secs_f64());
+        total.push((t2 - t0).as_secs_f64());
+    }
+    (median(&mut total), median(&mut load), median(&mut build))
+}
+
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let m = v.len() / 2;
+    if v.len() % 2 == 1 {
+        v[m]
+    } else {
+        0.5 * (v[m - 1] + v[m])
+    }
+}
+
+/// The summary table: its own medians (not criterion's estimates, which are not exposed to
+/// the bench), so the two can differ by a few percent.
+fn print_summary() {
+    println!();
+    println!("Equation generation, chain model (median of separate runs; load = parse + checks, build = lower + formulate + tapes)");
+    println!("| N | dynamics tape ops | ops / N^2 | total ms | load ms | build ms | sympy KanesMethod s | speed-up vs sympy |");
+    println!("|---|---|---|---|---|---|---|---|");
+    for &n in &SIZES {
+        let text = chain_text(n);
+        let ops = generate(&text);
+        // About 1 s of runs per N (at least 5), to keep the table quick.
+        let once = {
+            let t = Instant::now();
+            generate(&text);
+            t.elapsed().as_secs_f64()
+        };
+        let reps = ((1.0 / once) as usize).clamp(5, 200);
+        let (total, load, build) = time_split(&text, reps);
+        let (sympy, ratio) = match sympy_time(n) {
+            Some(s) => (format!("{s}"), format!("{:.0}x", s / total)),
+            None => ("-".to_string(), "-".to_string()),
+        };
+        println!(
+            "| {n} | {ops} | {:.1} | {:.3} | {:.3} | {:.3} | {sympy} | {ratio} |",
+            ops as f64 / (n * n) as f64,
+            total * 1e3,
+            load * 1e3,
+            build * 1e3
+        );
+    }
+    println!("Targets: >= 1000x faster than sympy at N = 8; N = 64 under 1 s (1000 ms).");
+}
+
+fn main() {
+    // Short measurements: the whole bench should take well under a minute on 2 cores.
+    // Command-line options (e.g. `--measurement-time 10`) still override these.
+    let mut c = Criterion::default()
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(2))
+        .sample_size(20)
+        .configure_from_args();
+    bench_eqgen(&mut c);
+    c.final_summary();
+    // `cargo bench` passes `--bench`; without it (`cargo test --benches`) criterion runs each
+    // bench once as a smoke test, and the timing table would only slow that down.
+    let args: Vec<String> = std::env::args().collect();
+    let benchmarking = args.iter().any(|a| a == "--bench") && !args.iter().any(|a| a == "--test" || a == "--list");
+    if benchmarking {
+        print_summary();
+    }
+}

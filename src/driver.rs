@@ -199,16 +199,20 @@ pub struct SimOutcome {
     pub json: PathBuf,
 }
 
-/// Runs one analysis of a session and writes its results into `out_dir`. `Err` holds the
-/// diagnostics of a run that could not start; a run that stopped early returns `Ok` with a
-/// partial trajectory and its diagnostic in `trajectory.error`.
-pub fn run_analysis(
+/// Runs one analysis of a session in memory. `Err` holds the diagnostics of a run that could
+/// not start; a run that stopped early returns `Ok` with a partial trajectory and its
+/// diagnostic in `trajectory.error`.
+pub fn simulate(
     session: &Session,
     built: &[Option<Built>],
     analysis: usize,
     backend: Backend,
-    out_dir: &Path,
-) -> Result<SimOutcome, Diagnostics> {
+) -> Result<(Trajectory, Summary), Diagnostics> {
+    let one = |d: Diagnostic| {
+        let mut ds = Diagnostics::new();
+        ds.push(d);
+        ds
+    };
     let program = session.program.as_ref().expect("compiled program");
     let a = &program.analyses[analysis];
     let AnalysisKind::Simulate(sim) = &a.kind;
@@ -216,18 +220,12 @@ pub fn run_analysis(
     let b = built[a.model].as_ref().expect("model built");
     let (p, y0) = prepare(program, hm, b, &sim.sets, &sim.initial)?;
     if let Some(d) = initial_check(b, &p, &y0) {
-        let mut ds = Diagnostics::new();
-        ds.push(d);
-        return Err(ds);
+        return Err(one(d));
     }
     let mut dy = Dynamics::new(&b.system, &b.tapes, backend, &b.model.name, &p).map_err(|e| {
-        let mut ds = Diagnostics::new();
-        ds.push(
-            Diagnostic::error(Code::JitFailed, format!("the compiled back end is unavailable: {e}"))
-                .at(a.span, "in this analysis")
-                .hint("run with `--backend interp`, or install a Rust toolchain (rustc on PATH or in $RUSTC)"),
-        );
-        ds
+        one(Diagnostic::error(Code::JitFailed, format!("the compiled back end is unavailable: {e}"))
+            .at(a.span, "in this analysis")
+            .hint("run with `--backend interp`, or install a Rust toolchain (rustc on PATH or in $RUSTC)"))
     })?;
     let columns: Vec<usize> = match &sim.record {
         None => (0..b.system.columns.len()).collect(),
@@ -273,7 +271,22 @@ pub fn run_analysis(
         energy: tr.energy.map(|(e0, e1)| EnergySummary { initial: e0, r#final: e1, max_drift: tr.energy_drift }),
         csv: format!("{}.csv", a.name),
     };
-    let (csv, json) = post::write_results(out_dir, &a.name, &tr, &summary).map_err(|e| {
+    Ok((tr, summary))
+}
+
+/// Runs one analysis and writes `out_dir/NAME.csv` and `out_dir/NAME.json` (also for a run
+/// that stopped early: its samples are kept and the summary says `partial`).
+pub fn run_analysis(
+    session: &Session,
+    built: &[Option<Built>],
+    analysis: usize,
+    backend: Backend,
+    out_dir: &Path,
+) -> Result<SimOutcome, Diagnostics> {
+    let (trajectory, summary) = simulate(session, built, analysis, backend)?;
+    let program = session.program.as_ref().expect("compiled program");
+    let a = &program.analyses[analysis];
+    let (csv, json) = post::write_results(out_dir, &a.name, &trajectory, &summary).map_err(|e| {
         let mut ds = Diagnostics::new();
         ds.push(
             Diagnostic::error(Code::OutputWriteFailed, format!("cannot write results to `{}`: {e}", out_dir.display()))
@@ -282,7 +295,7 @@ pub fn run_analysis(
         );
         ds
     })?;
-    Ok(SimOutcome { trajectory: tr, summary, csv, json })
+    Ok(SimOutcome { trajectory, summary, csv, json })
 }
 
 /// Builds every model of a compiled program (diagnostics of failures go to the session).

@@ -134,6 +134,29 @@ impl Diagnostics {
     }
 }
 
+/// A number with 4 significant digits for messages: `0.1`, `2.5`, `1.235e-6`.
+pub fn num(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let a = v.abs();
+    if (1e-3..1e5).contains(&a) {
+        let digits = (3 - a.log10().floor() as i32).max(0) as usize;
+        let s = format!("{v:.digits$}");
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
+    } else {
+        let s = format!("{v:.3e}");
+        match s.split_once('e') {
+            Some((m, e)) => format!("{}e{e}", if m.contains('.') { m.trim_end_matches('0').trim_end_matches('.') } else { m }),
+            None => s,
+        }
+    }
+}
+
 /// Closest candidate to `name` by edit distance, for "did you mean" hints.
 pub fn did_you_mean<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
     let mut best: Option<(usize, &str)> = None;
@@ -170,6 +193,16 @@ pub fn edit_distance(a: &str, b: &str) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn numbers_for_messages() {
+        assert_eq!(num(1.0), "1");
+        assert_eq!(num(0.1), "0.1");
+        assert_eq!(num(-2.5), "-2.5");
+        assert_eq!(num(1234567.0), "1.235e6");
+        assert_eq!(num(3.14159), "3.142");
+        assert_eq!(num(1.5e-7), "1.5e-7");
+    }
 
     #[test]
     fn suggestions() {

@@ -197,7 +197,9 @@ mod tests {
         let two = d.constant(2.5);
         let e4 = d.bin(BinOp::Pow, x, two);
         let e5 = d.un(UnOp::Tan, x);
-        let e6 = d.un(UnOp::Asin, e2);
+        let half = d.constant(0.5);
+        let hs = d.mul(half, s);
+        let e6 = d.un(UnOp::Asin, hs);
         let roots = [e1, e2, e3, e4, e5, e6];
         let ds = partial(&mut d, &roots, Var::Q(0));
         for (r, dr) in roots.iter().zip(&ds) {

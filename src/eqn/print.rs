@@ -122,7 +122,7 @@ mod tests {
     #[test]
     fn floats_are_short() {
         assert_eq!(short_float(9.81), "9.81");
-        assert_eq!(short_float(1.0 / 12.0), "8.33333e-2");
+        assert_eq!(short_float(1.0 / 12.0), "8.333333e-2");
         assert_eq!(short_float(3.0), "3");
         assert_eq!(short_float(-0.5), "-0.5");
     }

@@ -139,7 +139,7 @@ fn measure(model: &Model, dag: &mut Dag, kin: &Kinematics, dy: &dynamics::Dynami
             let v = deriv::time_derivative(dag, &[p], &kin.qdot, false)[0];
             deriv::time_derivative(dag, &[v], &kin.qdot, true)[0]
         }
-        TreeMeasure::AngularVelocity { body, relative_to, comp } => {
+        TreeMeasure::AngularVelocity { body, relative_to, frame, comp } => {
             let w = |b: Option<usize>| match b {
                 None => [Dag::ZERO; 3],
                 Some(b) => {
@@ -149,9 +149,9 @@ fn measure(model: &Model, dag: &mut Dag, kin: &Kinematics, dy: &dynamics::Dynami
             };
             let (wb, wr) = (w(body), w(relative_to));
             let d = sub3(dag, &wb, &wr);
-            match relative_to {
+            match frame {
                 None => d[comp as usize],
-                Some(r) => mat_vec_t(dag, &kin.bodies[r].rot, &d)[comp as usize],
+                Some(f) => mat_vec_t(dag, &kin.bodies[f].rot, &d)[comp as usize],
             }
         }
         TreeMeasure::SpringForce { spring } => dy.spring_state[spring].1,

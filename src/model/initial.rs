@@ -170,7 +170,7 @@ pub fn initial_state(
 pub fn check_rotation(r: &nalgebra::Matrix3<f64>) -> Result<(), String> {
     let e = (r.transpose() * r - nalgebra::Matrix3::identity()).abs().max();
     if e > 1e-9 {
-        return Err(format!("RᵀR differs from the identity by {e:.3e}"));
+        return Err(format!("RᵀR differs from the identity by {}", crate::diag::num(e)));
     }
     if r.determinant() < 0.0 {
         return Err("it is a reflection (determinant −1)".into());

@@ -106,7 +106,7 @@ pub enum TreeMeasure {
     Position { point: TreePoint, relative_to: Option<usize>, comp: u8 },
     Velocity { point: TreePoint, relative_to: Option<usize>, comp: u8 },
     Acceleration { point: TreePoint, relative_to: Option<usize>, comp: u8 },
-    AngularVelocity { body: Option<usize>, relative_to: Option<usize>, comp: u8 },
+    AngularVelocity { body: Option<usize>, relative_to: Option<usize>, frame: Option<usize>, comp: u8 },
     SpringForce { spring: usize },
     SpringLength { spring: usize },
     KineticEnergy,
@@ -194,11 +194,8 @@ pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics>
             if reversed && !(j.kind.is_single() || j.kind == JointKind::Fixed) {
                 diags.push(
                     Diagnostic::error(Code::ReversedJoint, format!("{} joint `{}` is written child first", j.kind.name(), j.name))
-                        .at(
-                            j.parent_span,
-                            format!("`{}` is farther from the ground than `{}`", h.body_name(j.parent), h.body_name(j.child)),
-                        )
-                        .also(j.child_span, "this end is nearer the ground")
+                        .at(j.parent_span, "written first, but this is the child (farther from the ground)")
+                        .also(j.child_span, "this end is nearer the ground: it is the parent")
                         .hint(format!("swap the two bodies: `{}({}, {}, …)`", j.kind.name(), h.body_name(j.child), h.body_name(j.parent))),
                 );
                 continue;
@@ -408,8 +405,8 @@ pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics>
             Measure::Acceleration { point, relative_to, comp } => {
                 TreeMeasure::Acceleration { point: tp(&mut imp, &mut dag, &point), relative_to: tb(relative_to), comp }
             }
-            Measure::AngularVelocity { body, relative_to, comp } => {
-                TreeMeasure::AngularVelocity { body: tb(body), relative_to: tb(relative_to), comp }
+            Measure::AngularVelocity { body, relative_to, frame, comp } => {
+                TreeMeasure::AngularVelocity { body: tb(body), relative_to: tb(relative_to), frame: tb(frame), comp }
             }
             Measure::SpringForce { spring } => TreeMeasure::SpringForce { spring },
             Measure::SpringLength { spring } => TreeMeasure::SpringLength { spring },

@@ -7,7 +7,7 @@
 //! mechanism singular depends on the joints, which the mass-matrix check decides (E0506).
 
 use super::initial::{check_rotation, eval_p};
-use crate::diag::{Code, Diagnostic, Diagnostics};
+use crate::diag::{num, Code, Diagnostic, Diagnostics};
 use crate::eqn::Dag;
 use crate::sema::hir::{self, Space, SpringKind};
 
@@ -43,7 +43,7 @@ pub fn validate(dag: &Dag, hm: &hir::Model, p: &[f64]) -> Diagnostics {
                 d.push(
                     Diagnostic::error(
                         Code::AsymmetricInertia,
-                        format!("the inertia tensor of `{}` is not symmetric (difference {asym:.3e} kg*m^2)", b.name),
+                        format!("the inertia tensor of `{}` is not symmetric (difference {} kg*m^2)", b.name, num(asym)),
                     )
                     .at(span, "Iij must equal Iji")
                     .hint("an inertia tensor is symmetric; check the off-diagonal products of inertia"),
@@ -55,7 +55,7 @@ pub fn validate(dag: &Dag, hm: &hir::Model, p: &[f64]) -> Diagnostics {
                 if e[0] < -1e-12 * scale {
                     d.push(
                         Diagnostic::error(Code::InertiaNotPositive, format!("the inertia tensor of `{}` is not positive definite", b.name))
-                            .at(span, format!("principal moments {:.4e}, {:.4e}, {:.4e} kg*m^2", e[0], e[1], e[2]))
+                            .at(span, format!("principal moments {}, {}, {} kg*m^2", num(e[0]), num(e[1]), num(e[2])))
                             .hint("principal moments of inertia are never negative; check signs of the products of inertia"),
                     );
                 } else if e[0] + e[1] < e[2] * (1.0 - 1e-9) {
@@ -64,7 +64,7 @@ pub fn validate(dag: &Dag, hm: &hir::Model, p: &[f64]) -> Diagnostics {
                             Code::InertiaTriangle,
                             format!("the principal moments of `{}` violate the triangle inequality", b.name),
                         )
-                        .at(span, format!("{:.4e} + {:.4e} < {:.4e} kg*m^2", e[0], e[1], e[2]))
+                        .at(span, format!("{} + {} < {} kg*m^2", num(e[0]), num(e[1]), num(e[2])))
                         .note("for any real body each principal moment is at most the sum of the other two")
                         .hint("check the values: no mass distribution has these moments"),
                     );

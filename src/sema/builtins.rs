@@ -428,7 +428,16 @@ impl Elaborator<'_> {
                 let b = self.need(a, "body", 0)?;
                 let body = self.body_arg(&b, name)?;
                 let rel = self.relative_to(a, name)?;
-                self.measure_vector(cx, span, Dim::ANGULAR_VELOCITY, true, |comp| Measure::AngularVelocity { body, relative_to: rel, comp })
+                let frame = match a.take("frame", usize::MAX) {
+                    Some(x) => self.body_arg(&x, name)?,
+                    None => rel,
+                };
+                self.measure_vector(cx, span, Dim::ANGULAR_VELOCITY, true, |comp| Measure::AngularVelocity {
+                    body,
+                    relative_to: rel,
+                    frame,
+                    comp,
+                })
             }
             "force" | "length" => {
                 let s = self.need(a, "spring", 0)?;
@@ -486,7 +495,7 @@ fn builtin_params(name: &str) -> &'static [&'static str] {
         "rotate" => &["axis", "angle"],
         "coordinate" | "rate" => &["joint"],
         "position" | "velocity" | "acceleration" => &["point", "relative_to"],
-        "angular_velocity" => &["body", "relative_to"],
+        "angular_velocity" => &["body", "relative_to", "frame"],
         "force" | "length" => &["spring"],
         "kinetic_energy" | "potential_energy" | "energy" | "linear_momentum" | "angular_momentum" => &[],
         _ => &["x"],

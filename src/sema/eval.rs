@@ -526,7 +526,7 @@ impl<'a> Elaborator<'a> {
                 let c = self.eval(cond, cx)?;
                 let Value::Bool(cn) = c else {
                     return Err(self.error(
-                        Diagnostic::error(Code::NotBoolean, format!("condition is {}, not a boolean", c.describe()))
+                        Diagnostic::error(Code::NotBoolean, format!("the condition is {}, not a boolean", c.describe()))
                             .at(cond.span, "expected a comparison such as `t < 1 s`"),
                     ));
                 };
@@ -1038,7 +1038,11 @@ impl<'a> Elaborator<'a> {
         let f = self.eval(callee, cx)?;
         let Value::Func(func) = f else {
             return Err(self.error(
-                Diagnostic::error(Code::NotCallable, format!("{} is not a function", f.describe())).at(callee.span, "called here"),
+                Diagnostic::error(
+                    Code::NotCallable,
+                    format!("`{}` is {}, not a function", self.sources.snippet(callee.span), f.describe()),
+                )
+                .at(callee.span, "called here"),
             ));
         };
         let mut vals = Vec::new();

@@ -219,11 +219,12 @@ pub enum Measure {
         relative_to: BodyRef,
         comp: u8,
     },
-    /// Angular velocity of `body` relative to `relative_to`, in `relative_to`'s frame
-    /// (world frame when relative to the ground).
+    /// Angular velocity of `body` relative to `relative_to`, components in the axes of
+    /// `frame` (world axes for the ground).
     AngularVelocity {
         body: BodyRef,
         relative_to: BodyRef,
+        frame: BodyRef,
         comp: u8,
     },
     /// Spring-damper force \[N\] (tension positive) or joint torque.

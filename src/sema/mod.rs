@@ -111,7 +111,7 @@ fn load_use(
     let (origin, display, text_span) = match &u.target {
         ast::UseTarget::File { path, span } => {
             let base = sources.base_dir(from).map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."));
-            let full = base.join(path);
+            let full: PathBuf = base.join(path).components().filter(|c| !matches!(c, std::path::Component::CurDir)).collect();
             let canon = full.canonicalize().unwrap_or(full.clone());
             (Origin::Disk(canon), full.display().to_string(), *span)
         }
@@ -173,6 +173,7 @@ fn load_use(
                 d.labels.push(crate::diag::Label { span: text_span, message: "imported here".into(), primary: true });
                 if d.code == Code::FileNotFound {
                     d.message = format!("cannot read imported file `{display}`");
+                    d.hints = vec!["relative imports are resolved from the directory of the importing file".into()];
                 }
                 diags.push(d);
                 return None;

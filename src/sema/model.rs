@@ -622,14 +622,29 @@ impl<'a> Elaborator<'a> {
         if failed {
             return Err(Reported);
         }
+        // Each property where it was written: none may depend on time or the motion.
+        let mut checks: Vec<(Vec<NodeId>, Span, &str)> = vec![(vec![mass], mass_span, "the mass of a body")];
+        checks.push((inertia.iter().flatten().copied().collect(), inertia_span.unwrap_or(decl.name_span), "the inertia of a body"));
+        if let Some((c, sp)) = com {
+            checks.push((c.to_vec(), sp, "the centre of mass"));
+        }
+        if let Some((a, sp)) = at {
+            checks.push((a.to_vec(), sp, "the position of a body"));
+        }
+        checks.push((
+            orientation.iter().flatten().copied().collect(),
+            orientation_span.unwrap_or(decl.name_span),
+            "the orientation of a body",
+        ));
+        let mut dynamic = false;
+        for (nodes, sp, what) in checks {
+            dynamic |= self.expect_static(&nodes, sp, what).is_err();
+        }
+        if dynamic {
+            return Err(Reported);
+        }
         let com = com.map_or([Dag::ZERO; 3], |c| c.0);
         let position = at.map_or([Dag::ZERO; 3], |c| c.0);
-        let mut all = vec![mass];
-        all.extend(inertia.iter().flatten());
-        all.extend(com);
-        all.extend(position);
-        all.extend(orientation.iter().flatten());
-        self.expect_static(&all, decl.name_span, "the mass, inertia and pose of a body")?;
         Ok(hir::Body {
             name: decl.name.clone(),
             span: decl.name_span,

@@ -282,6 +282,12 @@ pub fn suggest(name: &str) -> Option<String> {
         "rads" => return Some("rad".into()),
         _ => {}
     }
+    // Units have no plural: `kgs` → `kg`.
+    if let Some(stem) = name.strip_suffix('s') {
+        if lookup(stem).is_some() {
+            return Some(stem.to_string());
+        }
+    }
     // Two units run together: `Nm` → `N*m`, `kgm` → `kg*m`.
     for split in 1..name.len() {
         if !name.is_char_boundary(split) {

@@ -50,8 +50,8 @@ impl Value {
     /// A word for messages: "a scalar length (m)", "a 3-vector", "a body".
     pub fn describe(&self) -> String {
         match self {
-            Value::Num(_, d) => format!("a scalar, {}", d.describe()),
-            Value::Vector(v, d) => format!("a {}-vector, {}", v.len(), d.describe()),
+            Value::Num(_, d) => d.describe(),
+            Value::Vector(v, d) => format!("a {}-vector ({})", v.len(), d.si_unit()),
             Value::Matrix(m, _) => format!("a {}×{} matrix", m.len(), m.first().map_or(0, |r| r.len())),
             Value::Bool(_) => "a boolean".into(),
             Value::Str(_) => "a string".into(),

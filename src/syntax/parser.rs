@@ -104,10 +104,37 @@ struct Cx {
     file: FileId,
 }
 
+/// End of the last token in `text[from..to]` (skipping blanks and comments).
+fn last_token_end(text: &str, from: usize, to: usize) -> usize {
+    let b = text.as_bytes();
+    let mut i = from;
+    let mut end = from;
+    while i < to {
+        if b[i].is_ascii_whitespace() {
+            i += 1;
+        } else if text[i..to].starts_with("//") {
+            while i < to && b[i] != b'\n' {
+                i += 1;
+            }
+        } else if text[i..to].starts_with("/*") {
+            i = text[i + 2..to].find("*/").map_or(to, |k| i + 2 + k + 2);
+        } else {
+            i += text[i..].chars().next().map_or(1, char::len_utf8);
+            end = i;
+        }
+    }
+    end
+}
+
 impl Cx {
+    /// The span of a pair, without the blanks and comments pest leaves at its end when the
+    /// rule finishes with an optional or repeated part.
     fn span(&self, p: &Pair<Rule>) -> Span {
         let s = p.as_span();
-        Span::new(self.file, s.start(), s.end())
+        let text = s.get_input();
+        let inner_end = p.clone().into_inner().last().map_or(s.start(), |q| self.span(&q).end as usize);
+        let end = last_token_end(text, inner_end.max(s.start()), s.end()).max(inner_end);
+        Span::new(self.file, s.start(), end)
     }
 
     fn ident(&self, p: Pair<Rule>) -> Ident {

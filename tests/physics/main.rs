@@ -1,0 +1,7 @@
+//! Validation of the solvers against analytic results and conservation laws. Every test names
+//! its source and explains its tolerance.
+
+#[path = "../common/mod.rs"]
+mod common;
+
+mod rigid;
