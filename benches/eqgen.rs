@@ -76,11 +76,11 @@ fn bench_eqgen(c: &mut Criterion) {
     group.finish();
 }
 
-/// Median of `reps` timed runs, in seconds, split into load_text and build.
+/// Median of `reps` timed runs, in seconds: total, load_text, build.
 fn time_split(text: &str, reps: usize) -> (f64, f64, f64) {
     let mut total = Vec::new();
     let mut load = Vec::new();
-    let mut build = Vec::new();
+    let mut lower = Vec::new();
     for _ in 0..reps {
         let t0 = Instant::now();
         let session = mbdc::driver::load_text("chain.mbd", black_box(text), &[]);
@@ -89,10 +89,10 @@ fn time_split(text: &str, reps: usize) -> (f64, f64, f64) {
         let t2 = Instant::now();
         black_box(&built);
         load.push((t1 - t0).as_secs_f64());
-        build.push((t2 - t1).as_secs_f64());
+        lower.push((t2 - t1).as_secs_f64());
         total.push((t2 - t0).as_secs_f64());
     }
-    (median(&mut total), median(&mut load), median(&mut build))
+    (median(&mut total), median(&mut load), median(&mut lower))
 }
 
 fn median(v: &mut [f64]) -> f64 {

@@ -92,7 +92,7 @@ pub fn dump(dag: &Dag, roots: &[(String, NodeId)]) -> String {
         };
         let is_op = !matches!(dag.node(id), Node::Const(_) | Node::Var(_));
         let is_root = ids.contains(&id);
-        if is_op && (uses.get(&id).copied().unwrap_or(0) > 1 || (is_root && uses.get(&id).is_some())) {
+        if is_op && (uses.get(&id).copied().unwrap_or(0) > 1 || (is_root && uses.contains_key(&id))) {
             let name = format!("x{next}");
             next += 1;
             let _ = writeln!(out, "{name} = {s}");

@@ -137,9 +137,9 @@ pub fn dynamics(model: &Model, dag: &mut Dag, kin: &Kinematics) -> Dynamics {
         }
     }
     let mut mass = vec![Dag::ZERO; nu * (nu + 1) / 2];
-    for b in 0..nb {
+    for (b, comp) in composite.iter().enumerate() {
         for &(l, sl) in &kin.bodies[b].columns {
-            let f = composite[b].apply(dag, &sl);
+            let f = comp.apply(dag, &sl);
             let mut a = Some(b);
             while let Some(ai) = a {
                 for &(k, sk) in &kin.bodies[ai].columns {
@@ -249,9 +249,9 @@ pub fn dynamics(model: &Model, dag: &mut Dag, kin: &Kinematics) -> Dynamics {
             fc[p] = s;
         }
     }
-    for b in 0..nb {
+    for (b, f) in fc.iter().enumerate() {
         for &(k, sk) in &kin.bodies[b].columns {
-            let tau = dot6(dag, &sk, &fc[b]);
+            let tau = dot6(dag, &sk, f);
             gen_force[k] = dag.sub(gen_force[k], tau);
         }
     }

@@ -16,7 +16,7 @@ pub fn validate(dag: &Dag, hm: &hir::Model, p: &[f64]) -> Diagnostics {
     let planar = hm.space == Space::Planar;
     for b in &hm.bodies {
         let m = eval_p(dag, &[b.mass], p)[0];
-        if !(m > 0.0) {
+        if m.is_nan() || m <= 0.0 {
             d.push(
                 Diagnostic::error(Code::NonPositiveMass, format!("body `{}` has mass {m} kg", b.name))
                     .at(b.mass_span, "must be positive")
@@ -85,7 +85,7 @@ pub fn validate(dag: &Dag, hm: &hir::Model, p: &[f64]) -> Diagnostics {
             let v = eval_p(dag, &a, p);
             let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
             let span = j.axis_span.unwrap_or(j.span);
-            if !(n > 1e-12) {
+            if n.is_nan() || n <= 1e-12 {
                 d.push(
                     Diagnostic::error(Code::ZeroAxis, format!("joint `{}` has a zero-length axis", j.name))
                         .at(span, "zero vector")

@@ -64,6 +64,23 @@ pub fn rot_z(dag: &mut Dag, angle: NodeId) -> Mat3 {
 /// Rotation by `angle` about the unit vector `a` (Rodrigues' formula).
 pub fn rot_axis(dag: &mut Dag, a: Vec3, angle: NodeId) -> Mat3 {
     let (c, s) = (dag.cos(angle), dag.sin(angle));
+    // About a coordinate axis the matrix is exact: Rodrigues' c + (1 − c)·1 would leave a
+    // cos θ + (1 − cos θ) that is 1 only up to rounding.
+    let consts: Option<Vec<f64>> = a.iter().map(|n| dag.as_const(*n)).collect();
+    if let Some(v) = consts {
+        if let Some(k) = (0..3).find(|&k| v[k].abs() == 1.0 && (0..3).all(|j| j == k || v[j] == 0.0)) {
+            let s = if v[k] < 0.0 { dag.neg(s) } else { s };
+            let ns = dag.neg(s);
+            let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+            let mut r = [[Dag::ZERO; 3]; 3];
+            r[k][k] = Dag::ONE;
+            r[i][i] = c;
+            r[j][j] = c;
+            r[i][j] = ns;
+            r[j][i] = s;
+            return r;
+        }
+    }
     let omc = dag.sub(Dag::ONE, c);
     let mut r = [[Dag::ZERO; 3]; 3];
     for i in 0..3 {
@@ -300,7 +317,7 @@ impl Elaborator<'_> {
                 let y = self.need(a, "b", 1)?;
                 let (u, du) = self.vector(&x, name)?;
                 let (v, dv) = self.vector(&y, name)?;
-                let d = du.mul(dv).unwrap_or(Dim::NONE);
+                let d = du.times(dv).unwrap_or(Dim::NONE);
                 if name == "dot" {
                     if u.len() != v.len() {
                         return Err(

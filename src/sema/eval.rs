@@ -497,8 +497,8 @@ impl<'a> Elaborator<'a> {
             ExprKind::Index { base, index } => {
                 // `link[i]`: an element declared in a `for` loop.
                 if let ExprKind::Path(segs) = &base.kind {
-                    if segs.len() == 1 && cx.model.is_some() && !cx.env.iter().any(|(n, _)| *n == segs[0].name) {
-                        let m = cx.model.unwrap();
+                    let local = cx.env.iter().any(|(n, _)| *n == segs[0].name);
+                    if let (1, Some(m), false) = (segs.len(), cx.model, local) {
                         if self.models[m].indexed.contains(&segs[0].name) {
                             let i = self.const_index(index, cx)?;
                             let name = format!("{}[{i}]", segs[0].name);
@@ -732,7 +732,7 @@ impl<'a> Elaborator<'a> {
             B::Mul => {
                 let (Some(da), Some(db)) = (a.dim(), b.dim()) else { return Err(self.type_error(op, &a, &b, sa, sb)) };
                 let dim = da
-                    .mul(db)
+                    .times(db)
                     .ok_or_else(|| self.error(Diagnostic::error(Code::BadPower, "dimension exponent overflow").at(sa.to(sb), "here")))?;
                 match (a, b) {
                     (Value::Num(x, _), Value::Num(y, _)) => Ok(Value::Num(self.dag.mul(x, y), dim)),
@@ -771,7 +771,7 @@ impl<'a> Elaborator<'a> {
                         for row in &x {
                             let mut r = Vec::new();
                             for j in 0..cols {
-                                let terms: Vec<NodeId> = row.iter().enumerate().map(|(k, p)| self.dag.mul(*p, y[k][j])).collect();
+                                let terms: Vec<NodeId> = row.iter().zip(&y).map(|(p, yrow)| self.dag.mul(*p, yrow[j])).collect();
                                 r.push(self.dag.sum(terms));
                             }
                             out.push(r);
@@ -795,7 +795,7 @@ impl<'a> Elaborator<'a> {
                     return Err(self.error(Diagnostic::error(Code::NonFinite, "division by zero").at(sb, "this is zero")));
                 }
                 let dim = da
-                    .div(db)
+                    .per(db)
                     .ok_or_else(|| self.error(Diagnostic::error(Code::BadPower, "dimension exponent overflow").at(sa.to(sb), "here")))?;
                 Ok(match a {
                     Value::Num(x, _) => Value::Num(self.dag.div(x, y), dim),

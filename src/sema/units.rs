@@ -63,11 +63,11 @@ impl Dim {
     }
 
     /// Product dimension; `None` on exponent overflow.
-    pub fn mul(self, o: Dim) -> Option<Dim> {
+    pub fn times(self, o: Dim) -> Option<Dim> {
         self.zip(o, |a, b| a.checked_add(b))
     }
 
-    pub fn div(self, o: Dim) -> Option<Dim> {
+    pub fn per(self, o: Dim) -> Option<Dim> {
         self.zip(o, |a, b| a.checked_sub(b))
     }
 
@@ -262,7 +262,7 @@ pub fn evaluate(factors: &[(&str, i32)]) -> Result<Unit, UnitError> {
             return Err(UnitError::Unknown { index: i, suggestion: suggest(name) });
         };
         let d = u.dim.powi(*exp).ok_or(UnitError::Overflow)?;
-        out.dim = out.dim.mul(d).ok_or(UnitError::Overflow)?;
+        out.dim = out.dim.times(d).ok_or(UnitError::Overflow)?;
         out.factor *= u.factor.powi(*exp);
     }
     Ok(out)

@@ -16,7 +16,7 @@ pub fn cholesky_packed(a: &mut [f64], n: usize) -> Result<(), usize> {
             s -= a[rj + k] * a[rj + k];
         }
         // All digits of the pivot lost: the matrix is singular to working precision.
-        if !(s > 1e-14 * diag.abs()) || !s.is_finite() {
+        if s.is_nan() || s <= 1e-14 * diag.abs() || s.is_infinite() {
             return Err(j);
         }
         let l = s.sqrt();

@@ -179,7 +179,7 @@ fn stop_diagnostic(sys: &System, model: &Model, p: &[f64], reason: &StopReason) 
                 if let Fault::NonFinite { .. } = f {
                     for g in &sys.guards {
                         let v = eval_at(sys, p, g.node, *t, y);
-                        if !(v > 1e-12) {
+                        if v.is_nan() || v <= 1e-12 {
                             d.code = Code::SpringCollapsed;
                             d.message = format!("spring-damper `{}` collapsed to zero length at t = {t:.6} s", g.element);
                             span = g.span;

@@ -12,6 +12,10 @@
 //! mass matrix) rejects the step and retries with a quarter of the step; when the step falls
 //! below round-off the run stops with the last fault.
 
+// The coefficients are copied with all the digits Hairer publishes; rounding them by hand to
+// f64 would only add a chance of a typo.
+#![allow(clippy::excessive_precision)]
+
 use super::dynamics::{Dynamics, Fault};
 use crate::sema::hir::Method;
 

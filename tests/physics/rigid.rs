@@ -149,8 +149,8 @@ fn tumbling_body_conserves_energy_and_momentum() {
     let l0 = [l[0][0], l[1][0], l[2][0]];
     let n0 = (l0[0] * l0[0] + l0[1] * l0[1] + l0[2] * l0[2]).sqrt();
     let mut worst: f64 = 0.0;
-    for k in 0..tr.times.len() {
-        let d = ((l[0][k] - l0[0]).powi(2) + (l[1][k] - l0[1]).powi(2) + (l[2][k] - l0[2]).powi(2)).sqrt();
+    for ((lx, ly), lz) in l[0].iter().zip(&l[1]).zip(&l[2]) {
+        let d = ((lx - l0[0]).powi(2) + (ly - l0[1]).powi(2) + (lz - l0[2]).powi(2)).sqrt();
         worst = worst.max(d / n0);
     }
     assert!(worst < 1e-8, "angular momentum changes by {worst:e} of its magnitude (norm and direction)");

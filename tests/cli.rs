@@ -1,0 +1,185 @@
+//! The command line: exit codes, message formats, result files, refusal of non-models.
+
+#[path = "common/mod.rs"]
+mod common;
+
+use std::process::Command;
+
+fn mbdc(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_mbdc")).args(args).current_dir(common::root()).output().expect("run mbdc")
+}
+
+fn tmpdir(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("mbdc-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn check_accepts_bundled_models() {
+    let out = mbdc(&["check", "--verbose", "models/benchmarks/pendulum.mbd", "models/benchmarks/chain.mbd"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(err.contains("8 degrees of freedom (Grübler count 8)"), "{err}");
+}
+
+#[test]
+fn check_reports_errors_with_exit_code_1_and_json_lines() {
+    let out = mbdc(&["check", "--message-format", "json", "tests/ui/topology/many_errors.mbd"]);
+    assert_eq!(out.status.code(), Some(1));
+    let text = String::from_utf8_lossy(&out.stdout);
+    let lines: Vec<serde_json::Value> = text.lines().map(|l| serde_json::from_str(l).expect("one JSON object per line")).collect();
+    let codes: Vec<&str> = lines.iter().map(|v| v["code"].as_str().unwrap()).collect();
+    assert_eq!(codes, ["E0301", "E0206", "E0201", "E0217"]);
+    let first = &lines[0];
+    assert_eq!(first["severity"], "error");
+    assert_eq!(first["line"], 6);
+    assert_eq!(first["column"], 16);
+    assert!(first["file"].as_str().unwrap().ends_with("many_errors.mbd"));
+    assert!(first["message"].as_str().unwrap().contains("expected a mass"));
+}
+
+#[test]
+fn binary_data_and_mbdyn_decks_are_refused() {
+    let d = tmpdir("refuse");
+    let bin = d.join("data.mbd");
+    std::fs::write(&bin, [0x7f, b'E', b'L', b'F', 0, 1, 2, 3, 0xff, 0xfe]).unwrap();
+    let out = mbdc(&["check", bin.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("E0104"));
+    let latin1 = d.join("latin1.mbd");
+    std::fs::write(&latin1, b"model M { } // caf\xe9").unwrap();
+    let out = mbdc(&["check", latin1.to_str().unwrap()]);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("E0104"));
+    let out = mbdc(&["sim", "tests/ui/syntax/mbdyn_deck.mbd"]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("E0105") && err.contains("MBDyn"), "{err}");
+    let out = mbdc(&["check", "no/such/file.mbd"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("E0106"));
+}
+
+#[test]
+fn sim_writes_csv_and_json_with_set_overrides() {
+    let d = tmpdir("sim");
+    let out =
+        mbdc(&["sim", "models/benchmarks/pendulum.mbd", "-o", d.to_str().unwrap(), "--set", "theta0=150 deg", "--set", "length = 2 m"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let csv = std::fs::read_to_string(d.join("swing.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    assert_eq!(header, "t [s],theta [rad],omega [rad/s],bob_position.x [m],bob_position.y [m],total_energy [J]");
+    let first: Vec<f64> = csv.lines().nth(1).unwrap().split(',').map(|v| v.parse().unwrap()).collect();
+    assert_eq!(first[0], 0.0);
+    assert!((first[1] - 150f64.to_radians()).abs() < 1e-15, "theta0 from --set");
+    assert!((first[3] - 2.0 * 150f64.to_radians().sin()).abs() < 1e-14, "length from --set");
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("swing.json")).unwrap()).unwrap();
+    assert_eq!(json["status"], "ok");
+    assert_eq!(json["backend"], "interp");
+    assert_eq!(json["t_end"], 10.0);
+    assert!(json["steps"].as_u64().unwrap() > 10);
+    assert!(json["function_evaluations"].as_u64().unwrap() > json["steps"].as_u64().unwrap());
+    assert!(json["wall_time_s"].as_f64().unwrap() > 0.0);
+    assert_eq!(csv.lines().count(), 1 + 1001);
+}
+
+#[test]
+fn usage_errors_exit_with_2() {
+    let out = mbdc(&["sim", "models/benchmarks/pendulum.mbd", "--set", "theta0"]);
+    assert_eq!(out.status.code(), Some(2));
+    let out = mbdc(&["sim", "models/benchmarks/pendulum.mbd", "--analysis", "swign"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("did you mean `swing`"));
+    let out = mbdc(&["frobnicate"]);
+    assert_eq!(out.status.code(), Some(2));
+}
+
+#[test]
+fn bad_set_values_are_model_errors() {
+    let d = tmpdir("badset");
+    let out = mbdc(&["sim", "models/benchmarks/pendulum.mbd", "-o", d.to_str().unwrap(), "--set", "theta0=150 m"]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("E0301") && err.contains("<--set theta0>"), "{err}");
+    let out = mbdc(&["sim", "models/benchmarks/pendulum.mbd", "-o", d.to_str().unwrap(), "--set", "lenght=2 m"]);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("E0309"));
+    let out = mbdc(&["sim", "models/benchmarks/pendulum.mbd", "-o", d.to_str().unwrap(), "--set", "length=2 m +"]);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("E0309"));
+}
+
+/// A run that stops early keeps what it computed and says so: partial CSV, status
+/// `partial`, the reason and the time reached in the summary, exit code 1.
+#[test]
+fn a_stopped_run_keeps_its_samples_marked_partial() {
+    let d = tmpdir("partial");
+    let model = d.join("limited.mbd");
+    let src = std::fs::read_to_string(common::model("benchmarks/pendulum.mbd"))
+        .unwrap()
+        .replace("duration = 10 s", "duration = 10 s\n    max_steps = 20");
+    std::fs::write(&model, src).unwrap();
+    let out = mbdc(&["sim", model.to_str().unwrap(), "-o", d.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("E0604") && err.contains("partial"), "{err}");
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("swing.json")).unwrap()).unwrap();
+    assert_eq!(json["status"], "partial");
+    let t_end = json["t_end"].as_f64().unwrap();
+    assert!(t_end > 0.0 && t_end < 10.0);
+    assert!(json["message"].as_str().unwrap().contains("step limit"));
+    let csv = std::fs::read_to_string(d.join("swing.csv")).unwrap();
+    let last_t: f64 = csv.lines().last().unwrap().split(',').next().unwrap().parse().unwrap();
+    assert_eq!(last_t, t_end);
+}
+
+#[test]
+fn a_file_without_analysis_has_nothing_to_run() {
+    let d = tmpdir("norun");
+    let f = d.join("m.mbd");
+    std::fs::write(&f, "model M {}\n").unwrap();
+    let out = mbdc(&["sim", f.to_str().unwrap(), "-o", d.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("E0504"));
+}
+
+#[test]
+fn eqs_prints_emitted_rust_and_the_dump() {
+    let out = mbdc(&["eqs", "models/benchmarks/pendulum.mbd"]);
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("pub unsafe extern \"C\" fn mbdc_dynamics"));
+    let out = mbdc(&["eqs", "models/benchmarks/pendulum.mbd", "--format", "dump"]);
+    assert!(String::from_utf8_lossy(&out.stdout).contains("M[0,0] ="));
+    let out = mbdc(&["eqs", "models/benchmarks/pendulum.mbd", "--model", "Nope"]);
+    assert_eq!(out.status.code(), Some(2));
+}
+
+/// The compiled back end writes the same files as the interpreter (up to the back-end name
+/// and wall time in the summary).
+#[test]
+fn jit_backend_from_the_command_line() {
+    let d = tmpdir("jit");
+    let (a, b) = (d.join("a"), d.join("b"));
+    let cache = d.join("cache");
+    let run = |o: &std::path::Path, backend: &str| {
+        Command::new(env!("CARGO_BIN_EXE_mbdc"))
+            .args(["sim", "models/benchmarks/double_pendulum.mbd", "-o", o.to_str().unwrap(), "--backend", backend])
+            .env("MBDC_CACHE_DIR", &cache)
+            .current_dir(common::root())
+            .output()
+            .unwrap()
+    };
+    assert!(run(&a, "interp").status.success());
+    let out = run(&b, "jit");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(std::fs::read(a.join("swing.csv")).unwrap(), std::fs::read(b.join("swing.csv")).unwrap());
+    // The second run loads the cached library.
+    assert!(run(&b, "jit").status.success());
+    assert_eq!(
+        std::fs::read_dir(&cache)
+            .unwrap()
+            .filter(|e| e.as_ref().unwrap().path().extension().is_some_and(|x| x == std::env::consts::DLL_EXTENSION))
+            .count(),
+        1
+    );
+}

@@ -1,0 +1,40 @@
+//! Snapshots of the generated equations: the equation dump and the emitted Rust of small
+//! models. A change here is a change of the equations and must be reviewed.
+//!
+//! Floats are cut to 6 decimals in snapshots (the last bits of folded constants may differ
+//! between platforms' libm); the back-end test checks full-precision agreement instead.
+
+#[path = "common/mod.rs"]
+mod common;
+
+use mbdc::driver;
+
+fn built(rel: &str) -> driver::Built {
+    let (s, mut b) = common::compile(&common::model(rel), &[]);
+    drop(s);
+    b.remove(0).expect("built")
+}
+
+fn settings() -> insta::Settings {
+    let mut s = insta::Settings::clone_current();
+    s.add_filter(r"(\d+\.\d{6})\d+", "$1…");
+    s
+}
+
+#[test]
+fn pendulum_equations() {
+    let b = built("benchmarks/pendulum.mbd");
+    settings().bind(|| {
+        insta::assert_snapshot!("pendulum_dump", driver::equations_text(&b, false));
+        insta::assert_snapshot!("pendulum_rust", driver::equations_text(&b, true));
+    });
+}
+
+#[test]
+fn double_pendulum_equations() {
+    let b = built("benchmarks/double_pendulum.mbd");
+    settings().bind(|| {
+        insta::assert_snapshot!("double_pendulum_dump", driver::equations_text(&b, false));
+        insta::assert_snapshot!("double_pendulum_rust", driver::equations_text(&b, true));
+    });
+}
