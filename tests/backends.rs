@@ -1,6 +1,8 @@
 //! The interpreter and the compiled back end read the same tape and the same op table: on
 //! seeded inputs they must agree to the last bit, on every tape of every bundled model, and a
-//! whole simulation must write identical results.
+//! whole simulation must write identical results. (The one exception IEEE 754 allows: the
+//! sign and payload of a NaN are unspecified, and LLVM does not preserve them; two NaNs count
+//! as equal. With physical parameter values no NaN arises on these inputs anyway.)
 
 #[path = "common/mod.rs"]
 mod common;
@@ -33,8 +35,10 @@ fn interpreter_and_compiled_code_agree_bit_for_bit() {
         "benchmarks/top.mbd",
         "benchmarks/tumbling.mbd",
     ] {
-        let (_s, built) = common::compile(&common::model(rel), &[]);
+        let (s, built) = common::compile(&common::model(rel), &[]);
         let b = built[0].as_ref().unwrap();
+        let program = s.program.as_ref().unwrap();
+        let params = mbdc::model::param_values(&program.dag, &program.models[0].params, &[]).unwrap();
         let lib = jit::compile(&b.tapes.emit(&b.model.name)).unwrap_or_else(|e| panic!("{rel}: {e}"));
         for tape in [&b.tapes.dynamics, &b.tapes.outputs, &b.tapes.energy] {
             let interp = Interpreted(tape.clone());
@@ -46,11 +50,18 @@ fn interpreter_and_compiled_code_agree_bit_for_bit() {
             let mut oi = vec![0.0; interp.n_outputs()];
             let mut oc = vec![0.0; comp.n_outputs()];
             for _ in 0..200 {
-                let input: Vec<f64> = (0..tape.n_inputs()).map(|_| rng.next()).collect();
+                // Random time, coordinates, speeds and accelerations; the model's parameters.
+                let mut input: Vec<f64> = (0..tape.n_inputs()).map(|_| rng.next()).collect();
+                let n = input.len();
+                input[n - params.len()..].copy_from_slice(&params);
                 interp.eval(&input, &mut wi, &mut oi);
                 comp.eval(&input, &mut wc, &mut oc);
                 for (k, (a, c)) in oi.iter().zip(&oc).enumerate() {
-                    assert_eq!(a.to_bits(), c.to_bits(), "{rel}, tape {}, output {k}: {a:e} vs {c:e}", tape.name);
+                    assert!(
+                        a.to_bits() == c.to_bits() || (a.is_nan() && c.is_nan()),
+                        "{rel}, tape {}, output {k}: {a:e} vs {c:e}",
+                        tape.name
+                    );
                 }
             }
         }

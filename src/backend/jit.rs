@@ -2,8 +2,12 @@
 //! hash, loaded with `libloading`.
 //!
 //! The cache lives in `$MBDC_CACHE_DIR`, else `$XDG_CACHE_HOME/mbdc`, else `~/.cache/mbdc`.
-//! Its key hashes the source, the rustc version and the ABI version, so a cached library is
-//! never used for different equations or by a different compiler. Libraries are written to a
+//! Its key hashes the emitted source, the ABI version and the mbdc version, so a cached
+//! library is never used for different equations. The rustc version is not part of the key:
+//! the entry points are plain `extern "C"` functions over `f64` slices, and the emitted code
+//! uses only IEEE operations and libm calls whose results do not depend on the compiler (no
+//! fast-math, no contraction), so a library built by another rustc computes the same bits —
+//! and a cached run needs no rustc process at all. Libraries are written to a
 //! temporary name and renamed, so concurrent runs never load a half-written file.
 
 use sha2::{Digest, Sha256};
@@ -74,20 +78,15 @@ pub fn cache_dir() -> PathBuf {
     std::env::temp_dir().join("mbdc-cache")
 }
 
-fn rustc_version() -> Result<String, JitError> {
-    let out = Command::new(rustc()).arg("-V").output().map_err(|e| JitError::RustcMissing(e.to_string()))?;
-    if !out.status.success() {
-        return Err(JitError::RustcMissing(String::from_utf8_lossy(&out.stderr).into_owned()));
-    }
-    Ok(String::from_utf8_lossy(&out.stdout).trim().to_string())
+fn rustc_missing(e: std::io::Error) -> JitError {
+    JitError::RustcMissing(format!("`{}`: {e}", rustc()))
 }
 
 /// Compiles (or finds in the cache) and loads the emitted source.
 pub fn compile(source: &str) -> Result<Arc<Library>, JitError> {
-    let version = rustc_version()?;
     let mut h = Sha256::new();
     h.update(source.as_bytes());
-    h.update(version.as_bytes());
+    h.update(env!("CARGO_PKG_VERSION").as_bytes());
     h.update(super::emit::ABI_VERSION.to_le_bytes());
     let key: String = h.finalize().iter().take(16).map(|b| format!("{b:02x}")).collect();
     let dir = cache_dir();
@@ -122,7 +121,7 @@ pub fn compile(source: &str) -> Result<Arc<Library>, JitError> {
             .arg(&tmp_lib)
             .arg(&src_path)
             .output()
-            .map_err(|e| JitError::RustcMissing(e.to_string()));
+            .map_err(rustc_missing);
         let _ = std::fs::remove_file(&src_path);
         let out = out?;
         if !out.status.success() {

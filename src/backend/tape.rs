@@ -136,7 +136,16 @@ impl Tape {
             instrs.push(Instr { op, dst, a, b, c });
         }
         let outputs = roots.iter().map(|r| slot[r]).collect();
-        Tape { name: name.to_string(), layout, consts, instrs, n_slots: next as usize, outputs }
+        let t = Tape { name: name.to_string(), layout, consts, instrs, n_slots: next as usize, outputs };
+        assert!(t.slots_in_range(), "tape slot out of range");
+        t
+    }
+
+    /// Every operand, destination and output slot lies below `n_slots` (the invariant
+    /// [`Tape::eval`] relies on).
+    pub fn slots_in_range(&self) -> bool {
+        let n = self.n_slots as u32;
+        self.instrs.iter().all(|i| i.a < n && i.b < n && i.c < n && i.dst < n) && self.outputs.iter().all(|o| *o < n)
     }
 
     /// Slots `0..n_inputs` are inputs.
@@ -156,14 +165,22 @@ impl Tape {
     pub fn eval(&self, input: &[f64], work: &mut [f64], out: &mut [f64]) {
         let n = self.n_inputs();
         work[..n].copy_from_slice(&input[..n]);
+        assert!(work.len() >= self.n_slots, "work array shorter than the tape's slots");
+        let w = work.as_mut_ptr();
         for ins in &self.instrs {
-            let a = work[ins.a as usize];
-            let v = match ins.op {
-                Op::Un(op) => op.eval(a),
-                Op::Bin(op) => op.eval(a, work[ins.b as usize]),
-                Op::Select => crate::eqn::op::select(a, work[ins.b as usize], work[ins.c as usize]),
-            };
-            work[ins.dst as usize] = v;
+            // SAFETY: `build` allocates every operand and destination slot below `n_slots`
+            // (checked by `slots_in_range` in tests), and `work` holds `n_slots` values
+            // (asserted above). Unchecked access keeps the interpreter's inner loop free of
+            // bounds checks, its main cost after dispatch.
+            unsafe {
+                let a = *w.add(ins.a as usize);
+                let v = match ins.op {
+                    Op::Un(op) => op.eval(a),
+                    Op::Bin(op) => op.eval(a, *w.add(ins.b as usize)),
+                    Op::Select => crate::eqn::op::select(a, *w.add(ins.b as usize), *w.add(ins.c as usize)),
+                };
+                *w.add(ins.dst as usize) = v;
+            }
         }
         for (o, s) in out.iter_mut().zip(&self.outputs) {
             *o = work[*s as usize];

@@ -1,6 +1,7 @@
 //! From the compiled model to equations: [`formulate`] builds the [`System`].
 
 pub mod dynamics;
+pub mod explicit;
 pub mod kinematics;
 
 use crate::eqn::{deriv, Dag, NodeId, Var};
@@ -40,6 +41,12 @@ pub struct System {
     pub mass: Vec<NodeId>,
     pub force: Vec<NodeId>,
     pub qdot: Vec<NodeId>,
+    /// u̇ = M⁻¹ Q, with M factored on the DAG (see [`explicit`]).
+    pub udot: Vec<NodeId>,
+    /// Cholesky pivots of M (before the square root) and M's diagonal, per speed: the solver
+    /// treats M as singular where a pivot is not above 1e-14 of its diagonal entry.
+    pub pivots: Vec<NodeId>,
+    pub mass_diagonal: Vec<NodeId>,
     /// One node per result column, in display units.
     pub outputs: Vec<NodeId>,
     pub columns: Vec<Column>,
@@ -91,6 +98,7 @@ pub fn formulate(model: &Model) -> System {
         }
     }
     let outputs_need_udot = dag.depends_on(&outputs, |v| matches!(v, Var::Ud(_)));
+    let solved = explicit::solve(&mut dag, model.nu(), &dy.mass, &dy.force);
     let guards =
         dy.guards.iter().map(|(n, s)| Guard { node: *n, element: model.springs[*s].name.clone(), span: model.springs[*s].span }).collect();
     System {
@@ -100,6 +108,9 @@ pub fn formulate(model: &Model) -> System {
         mass: dy.mass.clone(),
         force: dy.force.clone(),
         qdot: kin.qdot.clone(),
+        udot: solved.udot,
+        pivots: solved.pivots,
+        mass_diagonal: solved.diagonal,
         outputs,
         columns,
         output_first_column: first,

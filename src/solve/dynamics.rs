@@ -1,9 +1,10 @@
 //! The state derivative of a compiled model: y = \[q; u\], ẏ = \[N(q) u; M(q)⁻¹ Q(t, q, u)\].
 //!
+//! The dynamics tape computes u̇ directly (M is factored on the DAG, see
+//! `formulate::explicit`) together with the Cholesky pivots, which are checked here.
 //! [`Dynamics`] owns the kernels and all scratch, sized once: evaluating a derivative never
 //! allocates.
 
-use super::linalg::{cholesky_packed, cholesky_solve_packed};
 use crate::backend::tape::{Layout, Tape};
 use crate::backend::{jit, Backend, Compiled, Interpreted, Kernel};
 use crate::formulate::System;
@@ -17,31 +18,36 @@ pub enum Fault {
     MassMatrix { pivot: usize },
 }
 
-/// The tapes of a system: dynamics (M lower triangle, Q, q̇) and outputs.
+/// The tapes of a system.
 #[derive(Clone, Debug)]
 pub struct Tapes {
+    /// \[u̇ (nu) | q̇ (nq) | Cholesky pivots (nu) | diagonal of M (nu)\].
     pub dynamics: Tape,
     pub outputs: Tape,
     /// Kinetic and potential energy, for run summaries.
     pub energy: Tape,
+    /// The lower triangle of M, row-major (diagnostics and later analyses).
+    pub mass: Tape,
 }
 
 impl Tapes {
     pub fn build(sys: &System) -> Tapes {
         let layout = Layout { nq: sys.nq, nu: sys.nu, np: sys.np };
-        let mut roots = sys.mass.clone();
-        roots.extend(&sys.force);
+        let mut roots = sys.udot.clone();
         roots.extend(&sys.qdot);
+        roots.extend(&sys.pivots);
+        roots.extend(&sys.mass_diagonal);
         Tapes {
             dynamics: Tape::build("dynamics", &sys.dag, layout, &roots),
             outputs: Tape::build("outputs", &sys.dag, layout, &sys.outputs),
             energy: Tape::build("energy", &sys.dag, layout, &[sys.kinetic, sys.potential]),
+            mass: Tape::build("mass", &sys.dag, layout, &sys.mass),
         }
     }
 
     /// The emitted Rust of all tapes (what `mbdc eqs` prints).
     pub fn emit(&self, model_name: &str) -> String {
-        crate::backend::emit::emit(model_name, &[&self.dynamics, &self.outputs, &self.energy])
+        crate::backend::emit::emit(model_name, &[&self.dynamics, &self.outputs, &self.energy, &self.mass])
     }
 }
 
@@ -49,11 +55,10 @@ pub struct Dynamics {
     pub nq: usize,
     pub nu: usize,
     pub backend: Backend,
-    kernels: [Box<dyn Kernel>; 3],
+    kernels: [Box<dyn Kernel>; 4],
     input: Vec<f64>,
-    work: [Vec<f64>; 3],
+    work: [Vec<f64>; 4],
     buf: Vec<f64>,
-    chol: Vec<f64>,
     pub quaternions: Vec<usize>,
     /// Number of derivative evaluations.
     pub evals: u64,
@@ -63,22 +68,19 @@ pub struct Dynamics {
 impl Dynamics {
     /// Builds the evaluator; with `Backend::Jit` this compiles (or loads from the cache).
     pub fn new(sys: &System, tapes: &Tapes, backend: Backend, model_name: &str, p: &[f64]) -> Result<Dynamics, jit::JitError> {
-        let kernels: [Box<dyn Kernel>; 3] = match backend {
-            Backend::Interp => [
-                Box::new(Interpreted(tapes.dynamics.clone())),
-                Box::new(Interpreted(tapes.outputs.clone())),
-                Box::new(Interpreted(tapes.energy.clone())),
-            ],
+        let all = [&tapes.dynamics, &tapes.outputs, &tapes.energy, &tapes.mass];
+        let kernels: [Box<dyn Kernel>; 4] = match backend {
+            Backend::Interp => all.map(|t| Box::new(Interpreted(t.clone())) as Box<dyn Kernel>),
             Backend::Jit => {
                 let lib = jit::compile(&tapes.emit(model_name))?;
-                [
-                    Box::new(Compiled::new(lib.clone(), &tapes.dynamics)?),
-                    Box::new(Compiled::new(lib.clone(), &tapes.outputs)?),
-                    Box::new(Compiled::new(lib, &tapes.energy)?),
-                ]
+                let mut ks = Vec::new();
+                for t in all {
+                    ks.push(Box::new(Compiled::new(lib.clone(), t)?) as Box<dyn Kernel>);
+                }
+                ks.try_into().map_err(|_| jit::JitError::LoadFailed("kernel count".into()))?
             }
         };
-        let work = [0, 1, 2].map(|k| {
+        let work = [0, 1, 2, 3].map(|k| {
             let mut w = vec![0.0; kernels[k].work_len()];
             kernels[k].init_work(&mut w);
             w
@@ -97,7 +99,6 @@ impl Dynamics {
             input,
             work,
             buf: vec![0.0; nbuf],
-            chol: vec![0.0; n_mass],
             quaternions: sys.quaternions.clone(),
             evals: 0,
             n_mass,
@@ -114,14 +115,15 @@ impl Dynamics {
     pub fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), Fault> {
         self.evals += 1;
         self.set_state(t, y);
-        let (nq, nu, nm) = (self.nq, self.nu, self.n_mass);
+        let (nq, nu) = (self.nq, self.nu);
         self.kernels[0].eval(&self.input, &mut self.work[0], &mut self.buf);
-        self.chol.copy_from_slice(&self.buf[..nm]);
-        cholesky_packed(&mut self.chol, nu).map_err(|pivot| Fault::MassMatrix { pivot })?;
-        dy[..nq].copy_from_slice(&self.buf[nm + nu..nm + nu + nq]);
-        let udot = &mut dy[nq..nq + nu];
-        udot.copy_from_slice(&self.buf[nm..nm + nu]);
-        cholesky_solve_packed(&self.chol, nu, udot);
+        let (pivots, diag) = (&self.buf[nu + nq..2 * nu + nq], &self.buf[2 * nu + nq..3 * nu + nq]);
+        // All digits of a pivot lost: M is singular to working precision.
+        if let Some(pivot) = pivots.iter().zip(diag).position(|(p, d)| p.is_nan() || *p <= 1e-14 * d.abs() || p.is_infinite()) {
+            return Err(Fault::MassMatrix { pivot });
+        }
+        dy[..nq].copy_from_slice(&self.buf[nu..nu + nq]);
+        dy[nq..nq + nu].copy_from_slice(&self.buf[..nu]);
         if let Some(index) = dy[..nq + nu].iter().position(|v| !v.is_finite()) {
             return Err(Fault::NonFinite { index });
         }
@@ -131,8 +133,9 @@ impl Dynamics {
     /// The mass matrix at (t, y), lower triangle packed.
     pub fn mass_matrix(&mut self, t: f64, y: &[f64]) -> Vec<f64> {
         self.set_state(t, y);
-        self.kernels[0].eval(&self.input, &mut self.work[0], &mut self.buf);
-        self.buf[..self.n_mass].to_vec()
+        let mut m = vec![0.0; self.n_mass];
+        self.kernels[3].eval(&self.input, &mut self.work[3], &mut m);
+        m
     }
 
     /// Outputs at (t, y) with u̇ = `udot` (needed only for acceleration outputs).

@@ -3,7 +3,6 @@
 //! diagnostic saying where and why (the samples up to that point are kept).
 
 pub mod dynamics;
-pub mod linalg;
 pub mod rk;
 
 use crate::diag::{Code, Diagnostic};

@@ -477,6 +477,22 @@ fn initial_step(dy: &mut Dynamics, y: &[f64], f0: &[f64], s: &Settings, order: f
     (100.0 * h).min(h1).min(s.max_step)
 }
 
+/// ytmp = y + h Σ_j a_j k_j over the non-zero coefficients (stage vectors combined one at a
+/// time, so the inner loop runs over contiguous components).
+fn combine(y: &[f64], h: f64, a: &[f64], k: &[Vec<f64>], ytmp: &mut [f64], n: usize) {
+    ytmp[..n].fill(0.0);
+    for (j, &aj) in a.iter().enumerate() {
+        if aj != 0.0 {
+            for (t, kj) in ytmp[..n].iter_mut().zip(&k[j][..n]) {
+                *t += aj * kj;
+            }
+        }
+    }
+    for (t, yi) in ytmp[..n].iter_mut().zip(&y[..n]) {
+        *t = yi + h * *t;
+    }
+}
+
 /// One DOPRI5 step; returns the scaled error norm. k\[0\] holds f(t, y) on entry.
 #[allow(clippy::too_many_arguments)]
 fn step5(
@@ -492,13 +508,7 @@ fn step5(
 ) -> Result<f64, Fault> {
     let n = y.len();
     for st in 1..7 {
-        for i in 0..n {
-            let mut acc = 0.0;
-            for j in 0..st {
-                acc += D5_A[st][j] * k[j][i];
-            }
-            ytmp[i] = y[i] + h * acc;
-        }
+        combine(y, h, &D5_A[st][..st], k, ytmp, n);
         dy.rhs(t + D5_C[st] * h, ytmp, &mut k[st])?;
     }
     // Stage 7 was evaluated at the 5th-order solution (FSAL): ytmp is y_new.
@@ -552,16 +562,7 @@ fn step853(
 ) -> Result<f64, Fault> {
     let n = y.len();
     for st in 1..12 {
-        let row = &A853[st];
-        for i in 0..n {
-            let mut acc = 0.0;
-            for j in 0..st {
-                if row[j] != 0.0 {
-                    acc += row[j] * k[j][i];
-                }
-            }
-            ytmp[i] = y[i] + h * acc;
-        }
+        combine(y, h, &A853[st][..st], k, ytmp, n);
         let tt = if st == 11 { t + h } else { t + C853[st] * h };
         dy.rhs(tt, ytmp, &mut k[st])?;
     }
@@ -611,16 +612,7 @@ fn dense853(
     // Stage values by DOP853 numbering, 0-based: 0..12 step, 12 = f(t+h), 13..16 dense.
     k[12].copy_from_slice(knew);
     for (r, st) in [(0usize, 13usize), (1, 14), (2, 15)] {
-        let row = &A853_DENSE[r];
-        for i in 0..n {
-            let mut acc = 0.0;
-            for j in 0..st {
-                if row[j] != 0.0 {
-                    acc += row[j] * k[j][i];
-                }
-            }
-            ytmp[i] = y[i] + h * acc;
-        }
+        combine(y, h, &A853_DENSE[r][..st], k, ytmp, n);
         dy.rhs(t + C853[st] * h, ytmp, &mut k[st])?;
     }
     for i in 0..n {
