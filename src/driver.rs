@@ -180,15 +180,41 @@ fn initial_check(b: &Built, p: &[f64], y0: &[f64]) -> Option<Diagnostic> {
             let mut diag = Diagnostic::error(code, format!("model `{}`: {}", b.model.name, crate::solve::fault_text(&b.model, &f)));
             if let crate::solve::dynamics::Fault::MassMatrix { pivot } = f {
                 let j = &b.model.joints[b.model.speeds[pivot].joint];
-                diag = diag
-                    .at(j.span, "this joint's motion has no inertia")
-                    .hint("give the bodies it carries mass and rotational inertia about the joint's axes (a point mass on its own pivot cannot turn)");
+                diag = diag.at(j.span, "this joint's motion has no inertia");
+                if let Some(null) = null_motion(&mut dy, b, y0) {
+                    diag = diag.note(null);
+                }
+                diag = diag.hint("give the bodies it carries mass and rotational inertia about the joint's axes (a point mass on its own pivot cannot turn)");
             } else {
                 diag = diag.at(b.model.span, "at the initial state").hint("check parameters and start values");
             }
             Some(diag)
         }
     }
+}
+
+/// The speeds taking part in the motions without inertia, for E0506: the eigenvectors of M
+/// (faer's symmetric eigensolver) whose eigenvalues are zero to working precision — or the
+/// smallest one — name the motion no mass resists.
+fn null_motion(dy: &mut Dynamics, b: &Built, y0: &[f64]) -> Option<String> {
+    let n = b.model.nu();
+    let packed = dy.mass_matrix(0.0, y0);
+    let m = faer::Mat::<f64>::from_fn(n, n, |i, j| packed[crate::formulate::System::mass_index(i, j)]);
+    let eig = m.self_adjoint_eigen(faer::Side::Lower).ok()?;
+    let s = eig.S().column_vector();
+    let largest = (0..n).map(|i| s[i].abs()).fold(0.0, f64::max);
+    let null: Vec<usize> = (0..n).filter(|&k| k == 0 || s[k] <= 1e-12 * largest).collect();
+    let mut involved = vec![false; n];
+    for &k in &null {
+        let v = eig.U().col(k);
+        let big = (0..n).map(|i| v[i].abs()).fold(0.0, f64::max);
+        for i in 0..n {
+            involved[i] |= v[i].abs() > 0.1 * big;
+        }
+    }
+    let names: Vec<String> = (0..n).filter(|&i| involved[i]).map(|i| format!("`{}`", b.model.speeds[i].name)).collect();
+    let dirs = if null.len() == 1 { "1 direction".to_string() } else { format!("{} directions", null.len()) };
+    (!names.is_empty()).then(|| format!("no inertia resists motion in {dirs}, involving {}", names.join(", ")))
 }
 
 /// A finished simulation.
