@@ -22,15 +22,18 @@ RUNS=5
 SIZES=(2 8 32)
 BACKENDS=(interp jit)
 MODEL=models/benchmarks/chain.mbd
-BIN=target/release/mbdc
+BIN="${CARGO_TARGET_DIR:-target}/release/mbdc"
 
 echo "== cargo build --release"
 cargo build --release
+# What was measured: the source revision (-dirty: uncommitted edits) and the rustc the jit uses.
+echo "mbdc revision: $(git describe --always --dirty 2>/dev/null || echo 'unknown (not a git checkout)')"
+echo "$(rustc --version); $(nproc) CPUs"
 
 TMP=$(mktemp -d /tmp/mbdc_chain_vs_peers.XXXXXX)
 if [ "${KEEP:-0}" != 1 ]; then trap 'rm -rf "$TMP"' EXIT; fi
 export MBDC_CACHE_DIR="$TMP/cache"
-TIMES="$TMP/times.tsv" # lines: N <tab> backend <tab> kind (compile|run) <tab> seconds
+TIMES="$TMP/times.tsv" # lines: N <tab> backend <tab> kind (compile|run) <tab> seconds <tab> out dir
 : >"$TIMES"
 
 # Wall time of one `mbdc sim` process in seconds. $EPOCHREALTIME (bash >= 5) avoids forking
@@ -49,12 +52,14 @@ for n in "${SIZES[@]}"; do
     sed "s/^const N = .*/const N = $n/" "$MODEL" >"$model"
     grep -q "^const N = $n\$" "$model" || { echo "could not set N in $MODEL" >&2; exit 1; }
     for be in "${BACKENDS[@]}"; do
-        out="$TMP/out_${n}_$be"
+        # One output directory per run, so that every run's results can be checked.
         if [ "$be" = jit ]; then
-            printf '%s\t%s\tcompile\t%s\n' "$n" "$be" "$(time_sim "$model" "$out" "$be")" >>"$TIMES"
+            out="$TMP/out_${n}_${be}_compile"
+            printf '%s\t%s\tcompile\t%s\t%s\n' "$n" "$be" "$(time_sim "$model" "$out" "$be")" "$out" >>"$TIMES"
         fi
-        for _ in $(seq "$RUNS"); do
-            printf '%s\t%s\trun\t%s\n' "$n" "$be" "$(time_sim "$model" "$out" "$be")" >>"$TIMES"
+        for k in $(seq "$RUNS"); do
+            out="$TMP/out_${n}_${be}_$k"
+            printf '%s\t%s\trun\t%s\t%s\n' "$n" "$be" "$(time_sim "$model" "$out" "$be")" "$out" >>"$TIMES"
         done
         echo "N = $n, $be: done"
     done
@@ -62,7 +67,7 @@ done
 
 # Parsing and the table (python3, standard library only).
 python3 - "$TMP" <<'EOF'
-import csv, json, math, statistics, sys
+import csv, json, statistics, sys
 
 tmp = sys.argv[1]
 
@@ -97,48 +102,58 @@ def at_least_as_accurate(mine, peer, n):
     r = RESOLUTION[n]
     return max(mine, r) <= 2.0 * max(peer, r)
 
-times = {}
+runs = {}  # (N, backend, kind) -> [(wall s, out dir)]
 for line in open(f"{tmp}/times.tsv"):
-    n, be, kind, s = line.split("\t")
-    times.setdefault((int(n), be, kind), []).append(float(s))
+    n, be, kind, wall, out = line.rstrip("\n").split("\t")
+    runs.setdefault((int(n), be, kind), []).append((float(wall), out))
 
-def final_abs_angles(path, n):
-    with open(path) as fh:
+def final_row(out):
+    with open(f"{out}/fall.csv") as fh:
         rows = list(csv.reader(fh))
-    head, last = rows[0], rows[-1]
+    return rows[0], rows[-1]
+
+def final_abs_angles(out, n):
+    head, last = final_row(out)
     rel = [float(last[head.index(f"angle[{i}] [rad]")]) for i in range(n)]
     # outputs are relative joint angles; absolute link angle i = sum of joints 0..i
-    out, s = [], 0.0
+    th, s = [], 0.0
     for r in rel:
         s += r
-        out.append(s)
-    return out, float(last[0])
+        th.append(s)
+    return th, float(last[0])
 
-rows = []
+rows, notes = [], []
 for n in (2, 8, 32):
     for be in ("interp", "jit"):
-        out = f"{tmp}/out_{n}_{be}"
-        th, t_end = final_abs_angles(f"{out}/fall.csv", n)
+        timed = runs[(n, be, "run")]
+        out = timed[-1][1]
+        # every run (including the jit compile run) must give the same final row
+        outs = [o for _, o in timed + runs.get((n, be, "compile"), [])]
+        if len({tuple(final_row(o)[1]) for o in outs}) != 1:
+            notes.append(f"N = {n}, {be}: final rows differ between runs")
+        th, t_end = final_abs_angles(out, n)
         js = json.load(open(f"{out}/fall.json"))
         if n in REF:
             dth = max(abs(a - b) for a, b in zip(th, REF[n]))
         else:
             dth = max(abs(th[0] - REF_ENDS[n][0]), abs(th[-1] - REF_ENDS[n][1]))
-        wall = statistics.median(times[(n, be, "run")])
-        comp = times.get((n, be, "compile"), [None])[0]
+        wall = statistics.median(w for w, _ in timed)
+        solve = statistics.median(json.load(open(f"{o}/fall.json"))["wall_time_s"] for _, o in timed)
+        comp = runs[(n, be, "compile")][0][0] if (n, be, "compile") in runs else None
         # fastest peer whose accuracy is equal to or worse than ours
         ok = [(p[n][0], name) for name, p in PEERS.items() if at_least_as_accurate(dth, p[n][1], n)]
         if ok:
             pt, pname = min(ok)
             ratio = f"{pt / wall:.1f}x vs {pname} ({pt} s)"
         else:
-            ratio = "none: less accurate than both peers"
-        rows.append((n, be, wall, comp, js["wall_time_s"], js["steps"], js["function_evaluations"],
+            pt, pname = min((p[n][0], name) for name, p in PEERS.items())
+            ratio = f"none: less accurate than both peers ({pt / wall:.1f}x vs {pname})"
+        rows.append((n, be, wall, comp, solve, js["steps"], js["function_evaluations"],
                      dth, js["energy"]["max_drift"], t_end, js["status"], ratio))
 
 print()
-print("mbdc, chain 10 s, dop853 rtol = atol = 1e-12 (whole-process wall time, median of %d runs)" % len(times[(2, "interp", "run")]))
-print("| N | backend | median wall s | jit compile run s | solve s (JSON) | steps | f evals | max abs dth vs ref rad | max abs dE J | speed vs fastest peer at equal-or-worse accuracy |")
+print("mbdc, chain 10 s, dop853 rtol = atol = 1e-12 (whole-process wall time, median of %d runs)" % len(runs[(2, "interp", "run")]))
+print("| N | backend | median wall s | jit compile run s | median solve s (JSON) | steps | f evals | max abs dth vs ref rad | max abs dE J | speed vs fastest peer at equal-or-worse accuracy |")
 print("|---|---|---|---|---|---|---|---|---|---|")
 for n, be, wall, comp, solve, steps, nfev, dth, de, t_end, status, ratio in rows:
     c = f"{comp:.3f}" if comp is not None else "-"
@@ -155,4 +170,6 @@ print()
 print("dth: N = 2, 8 all links vs the 'Reference final angles' lines; N = 32 links 1 and 32 only.")
 print("Accuracy rule: errors raised to the reference resolution (N = 2: 5e-9, N = 8: 1e-2 (chaos note), N = 32: 5e-7 rad), then within 2x = equal.")
 print("Target (issue): jit at N = 8 10x faster than the fastest peer.")
+for line in notes:
+    print("WARNING:", line)
 EOF

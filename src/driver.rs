@@ -23,6 +23,11 @@ pub struct Session {
 
 /// Reads and compiles a model file; `sets` are `--set NAME=VALUE` pairs.
 pub fn load(path: &Path, sets: &[(String, String)]) -> Session {
+    load_for(path, sets, None)
+}
+
+/// Like [`load`], with the `--set` values meant for one analysis only.
+pub fn load_for(path: &Path, sets: &[(String, String)], analysis: Option<&str>) -> Session {
     let mut sources = SourceMap::new();
     let mut diags = Diagnostics::new();
     let text = match crate::sema::read_source(path) {
@@ -34,25 +39,32 @@ pub fn load(path: &Path, sets: &[(String, String)]) -> Session {
     };
     let canon = path.canonicalize().unwrap_or_else(|_| path.to_path_buf());
     let root = sources.add(path.display().to_string(), Origin::Disk(canon), text);
-    compile_into(sources, root, sets, diags)
+    compile_into(sources, root, sets, analysis, diags)
 }
 
 /// Compiles a text (tests, `--set` experiments) as if it were the file `name`.
 pub fn load_text(name: &str, text: &str, sets: &[(String, String)]) -> Session {
     let mut sources = SourceMap::new();
     let root = sources.add(name, Origin::Virtual(name.to_string()), text);
-    compile_into(sources, root, sets, Diagnostics::new())
+    compile_into(sources, root, sets, None, Diagnostics::new())
 }
 
-fn compile_into(mut sources: SourceMap, root: FileId, sets: &[(String, String)], mut diags: Diagnostics) -> Session {
+fn compile_into(
+    mut sources: SourceMap,
+    root: FileId,
+    sets: &[(String, String)],
+    analysis: Option<&str>,
+    mut diags: Diagnostics,
+) -> Session {
     let overrides: Vec<SetOverride> = sets
         .iter()
         .map(|(name, value)| {
             let file = sources.add(format!("<--set {name}>"), Origin::Virtual(format!("--set {name}")), value.clone());
-            SetOverride { name: name.clone(), file }
+            SetOverride { name: name.clone(), file, analysis: analysis.map(str::to_string) }
         })
         .collect();
     let program = crate::sema::compile(&mut sources, root, &overrides, &mut diags);
+    diags.suppress_lints_after_errors();
     Session { sources, diags, program, root: Some(root) }
 }
 
@@ -139,6 +151,7 @@ pub fn check(session: &mut Session) -> Vec<ModelReport> {
             }
         }
     }
+    session.diags.suppress_lints_after_errors();
     reports
 }
 
@@ -169,28 +182,16 @@ pub fn prepare(
 /// The equations at the initial state: finite, with a positive definite mass matrix.
 fn initial_check(b: &Built, p: &[f64], y0: &[f64]) -> Option<Diagnostic> {
     let mut dy = Dynamics::new(&b.system, &b.tapes, Backend::Interp, &b.model.name, p).ok()?;
+    dy.arm_guards(&b.system, p, y0);
     let mut d = vec![0.0; y0.len()];
-    match dy.rhs(0.0, y0, &mut d) {
-        Ok(()) => None,
-        Err(f) => {
-            let code = match f {
-                crate::solve::dynamics::Fault::MassMatrix { .. } => Code::SingularMassMatrix,
-                _ => Code::NonFiniteState,
-            };
-            let mut diag = Diagnostic::error(code, format!("model `{}`: {}", b.model.name, crate::solve::fault_text(&b.model, &f)));
-            if let crate::solve::dynamics::Fault::MassMatrix { pivot } = f {
-                let j = &b.model.joints[b.model.speeds[pivot].joint];
-                diag = diag.at(j.span, "this joint's motion has no inertia");
-                if let Some(null) = null_motion(&mut dy, b, y0) {
-                    diag = diag.note(null);
-                }
-                diag = diag.hint("give the bodies it carries mass and rotational inertia about the joint's axes (a point mass on its own pivot cannot turn)");
-            } else {
-                diag = diag.at(b.model.span, "at the initial state").hint("check parameters and start values");
-            }
-            Some(diag)
+    let f = dy.rhs(0.0, y0, &mut d).err()?;
+    let mut diag = crate::solve::fault_diagnostic(&b.system, &b.model, &f, None);
+    if let crate::solve::dynamics::Fault::MassMatrix { .. } = f {
+        if let Some(null) = null_motion(&mut dy, b, y0) {
+            diag = diag.note(null);
         }
     }
+    Some(diag)
 }
 
 /// The speeds taking part in the motions without inertia, for E0506: the eigenvectors of M
@@ -337,6 +338,7 @@ pub fn build_all(session: &mut Session) -> Vec<Option<Built>> {
             }
         }
     }
+    session.diags.suppress_lints_after_errors();
     out
 }
 

@@ -131,7 +131,7 @@ fn main() -> ExitCode {
                 Ok(s) => s,
                 Err(e) => return usage_error(&e),
             };
-            let mut s = driver::load(&file, &sets);
+            let mut s = driver::load_for(&file, &sets, analysis.as_deref());
             let built = if s.diags.has_errors() { Vec::new() } else { driver::build_all(&mut s) };
             if s.diags.has_errors() {
                 render::emit_stderr(&s.sources, &s.diags.list);

@@ -30,8 +30,9 @@ fn check_reports_errors_with_exit_code_1_and_json_lines() {
     assert_eq!(out.status.code(), Some(1));
     let text = String::from_utf8_lossy(&out.stdout);
     let lines: Vec<serde_json::Value> = text.lines().map(|l| serde_json::from_str(l).expect("one JSON object per line")).collect();
-    let codes: Vec<&str> = lines.iter().map(|v| v["code"].as_str().unwrap()).collect();
-    assert_eq!(codes, ["E0301", "E0206", "E0201", "E0217"]);
+    let errors: Vec<&str> = lines.iter().filter(|v| v["severity"] == "error").map(|v| v["code"].as_str().unwrap()).collect();
+    assert_eq!(errors, ["E0301", "E0206", "E0201", "E0217"]);
+    assert!(lines.iter().any(|v| v["code"] == "W0402" && v["severity"] == "warning"), "the missing gravity is a warning");
     let first = &lines[0];
     assert_eq!(first["severity"], "error");
     assert_eq!(first["line"], 6);

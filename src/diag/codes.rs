@@ -96,8 +96,11 @@ codes! {
     SpringCollapsed = "E0605", "spring-damper collapsed to zero length";
     OutputWriteFailed = "E0701", "result file cannot be written";
     JitFailed = "E0702", "compiled back end unavailable";
-    UnusedDefinition = "W0201", "definition is never used";
-    PointMassOnRotation = "W0401", "body without rotational inertia";
+    UnusedParameter = "W0201", "parameter is never used";
+    ShadowsBuiltin = "W0202", "name hides a built-in";
+    NoOutputs = "W0203", "model has no outputs";
+    UnitShadowsName = "W0301", "name read as a unit";
+    UnitlessZero = "W0302", "value declared as a bare 0";
     NoGravity = "W0402", "model without gravity";
 }
 

@@ -117,6 +117,15 @@ impl Diagnostics {
         }
     }
 
+    /// Drops the completeness warnings (unused parameter, no outputs, no gravity) when there
+    /// are errors: like a compiler that lints only a program that type-checks, they are noise
+    /// next to an error.
+    pub fn suppress_lints_after_errors(&mut self) {
+        if self.has_errors() {
+            self.list.retain(|d| !matches!(d.code, Code::UnusedParameter | Code::NoOutputs | Code::NoGravity));
+        }
+    }
+
     pub fn has_errors(&self) -> bool {
         self.list.iter().any(|d| d.is_error())
     }

@@ -16,11 +16,16 @@ pub struct Column {
     pub unit: String,
 }
 
-/// A quantity that must stay positive during a run (a spring length), checked when the
-/// derivative stops being finite to name the culprit.
+/// A point-to-point spring-damper's length, which must stay away from zero: there its
+/// direction is undefined and, with a free length or damping, its force jumps. The solver
+/// stops with E0605 when the length falls below 1e-9 of its start value.
 #[derive(Clone, Debug)]
 pub struct Guard {
+    /// The length ℓ \[m\].
     pub node: NodeId,
+    /// ℓ₀ + c: the guard only matters when this is not zero (a zero-length, undamped spring
+    /// has the smooth force k·d).
+    pub active: NodeId,
     pub element: String,
     pub span: crate::source::Span,
 }
@@ -99,8 +104,18 @@ pub fn formulate(model: &Model) -> System {
     }
     let outputs_need_udot = dag.depends_on(&outputs, |v| matches!(v, Var::Ud(_)));
     let solved = explicit::solve(&mut dag, model.nu(), &dy.mass, &dy.force);
-    let guards =
-        dy.guards.iter().map(|(n, s)| Guard { node: *n, element: model.springs[*s].name.clone(), span: model.springs[*s].span }).collect();
+    let guards = dy
+        .guards
+        .iter()
+        .map(|(n, s)| {
+            let sp = &model.springs[*s];
+            let active = match &sp.kind {
+                crate::model::SpringKind::PointToPoint { free_length, .. } => dag.add(*free_length, sp.damping),
+                crate::model::SpringKind::Joint { .. } => Dag::ONE,
+            };
+            Guard { node: *n, active, element: sp.name.clone(), span: sp.span }
+        })
+        .collect();
     System {
         nq: model.nq(),
         nu: model.nu(),

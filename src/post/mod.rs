@@ -48,7 +48,11 @@ pub struct EnergySummary {
 
 /// A number in the shortest form that reads back to the same bits.
 pub fn fmt_f64(v: f64) -> String {
-    if v == 0.0 || (v.abs() >= 1e-4 && v.abs() < 1e15) {
+    if v == 0.0 {
+        // Also for −0: a zero is a zero in a result file.
+        return "0".to_string();
+    }
+    if v.abs() >= 1e-4 && v.abs() < 1e15 {
         format!("{v}")
     } else {
         format!("{v:e}")

@@ -18,6 +18,8 @@ const PLANNED: &[&str] = &["equilibrium", "linearize", "modes", "campbell", "swe
 pub struct SetOverride {
     pub name: String,
     pub file: crate::source::FileId,
+    /// Only for this analysis (`--analysis NAME`); `None`: every analysis.
+    pub analysis: Option<String>,
 }
 
 impl<'a> Elaborator<'a> {
@@ -48,19 +50,16 @@ impl<'a> Elaborator<'a> {
             );
             return;
         }
-        let Some((mm, mi)) = self.find_model(module, &a.model.name) else {
-            let mut names: Vec<String> = self.scopes[module]
-                .items
-                .iter()
-                .filter(|(_, (r, _))| matches!(r, super::eval::ItemRef::Model(_)))
-                .map(|(n, _)| n.clone())
-                .collect();
-            names.sort();
-            let hint = did_you_mean(&a.model.name, names.iter().map(|s| s.as_str())).map(|s| format!("did you mean `{s}`?"));
+        let Some((mm, mi)) = self.find_model(module, &a.model) else {
+            let names = self.visible_models(module);
+            let written: Vec<&str> = a.model.iter().map(|i| i.name.as_str()).collect();
+            let written = written.join("::");
+            let span = a.model[0].span.to(a.model[a.model.len() - 1].span);
+            let hint = did_you_mean(&written, names.iter().map(|s| s.as_str())).map(|s| format!("did you mean `{s}`?"));
             self.error(
-                Diagnostic::error(Code::UnknownModel, format!("no model named `{}`", a.model.name))
-                    .at(a.model.span, "unknown model")
-                    .maybe_hint(hint.or_else(|| (!names.is_empty()).then(|| format!("models in this file: {}", names.join(", "))))),
+                Diagnostic::error(Code::UnknownModel, format!("no model named `{written}`"))
+                    .at(span, "unknown model")
+                    .maybe_hint(hint.or_else(|| (!names.is_empty()).then(|| format!("models visible here: {}", names.join(", "))))),
             );
             return;
         };
@@ -80,8 +79,8 @@ impl<'a> Elaborator<'a> {
     }
 
     fn simulate(&mut self, m: usize, module: usize, a: &'a ast::AnalysisDecl) -> R<hir::Simulate> {
-        let cx = Cx { module: self.models[m].module, model: Some(m), measure_model: None, env: Vec::new() };
-        let _ = module;
+        // Names of the model first, then those of the analysis' own file.
+        let cx = Cx { module, model: Some(m), measure_model: None, env: Vec::new() };
         let props = self.props(
             "a simulate analysis",
             &a.body.stmts,
@@ -245,7 +244,7 @@ impl<'a> Elaborator<'a> {
             return Err(self.error(
                 Diagnostic::error(Code::BadTolerance, format!("a tolerance of {x:e} is below what double precision can deliver"))
                     .at(e.span, "too tight")
-                    .hint("use 1e-13 or more"),
+                    .hint("use 1e-14 or more"),
             ));
         }
         Ok(x)
@@ -441,7 +440,9 @@ impl<'a> Elaborator<'a> {
         }
     }
 
-    /// Applies `--set` overrides to every analysis of the models they name.
+    /// Applies `--set` overrides to the analyses that will run (all, or the one named by
+    /// `--analysis`) whose models have the parameter; a parameter none of them has is E0309.
+    /// Values are evaluated with the names of the model and of the root file.
     pub fn apply_overrides(&mut self, overrides: &[SetOverride]) {
         for o in overrides {
             let text = self.sources.text(o.file);
@@ -455,16 +456,35 @@ impl<'a> Elaborator<'a> {
                 }
             };
             let span = Span::new(o.file, 0, text.len());
-            for ai in 0..self.analyses.len() {
+            let targets: Vec<usize> =
+                (0..self.analyses.len()).filter(|&ai| o.analysis.as_ref().is_none_or(|n| *n == self.analyses[ai].name)).collect();
+            let has = |el: &Self, ai: usize| {
+                let m = el.analyses[ai].model;
+                matches!(el.models[m].names.get(&o.name), Some((super::model::MName::Param(_), _)))
+            };
+            let applicable: Vec<usize> = targets.iter().copied().filter(|&ai| has(self, ai)).collect();
+            if applicable.is_empty() {
+                // Report against the first target model (or none) with its parameter list.
+                let Some(&ai) = targets.first() else { continue };
                 let m = self.analyses[ai].model;
-                let cx = Cx { module: self.models[m].module, model: Some(m), measure_model: None, env: Vec::new() };
+                let cx = Cx { module: 0, model: Some(m), measure_model: None, env: Vec::new() };
+                let _ = self.param_set(m, &o.name, span, &expr, &cx);
+                continue;
+            }
+            for ai in applicable {
+                let m = self.analyses[ai].model;
+                let cx = Cx { module: 0, model: Some(m), measure_model: None, env: Vec::new() };
                 let saved = self.planar;
                 self.planar = self.models[m].space == Space::Planar;
                 let r = self.param_set(m, &o.name, span, &expr, &cx);
                 self.planar = saved;
-                if let Ok(ps) = r {
-                    let hir::AnalysisKind::Simulate(sim) = &mut self.analyses[ai].kind;
-                    sim.sets.push(ps);
+                match r {
+                    Ok(ps) => {
+                        let hir::AnalysisKind::Simulate(sim) = &mut self.analyses[ai].kind;
+                        sim.sets.push(ps);
+                    }
+                    // One report per value is enough.
+                    Err(_) => break,
                 }
             }
         }

@@ -40,8 +40,6 @@ pub const BUILTIN_FUNCTIONS: &[&str] = &[
     "velocity",
     "acceleration",
     "angular_velocity",
-    "force",
-    "length",
     "kinetic_energy",
     "potential_energy",
     "energy",
@@ -456,18 +454,6 @@ impl Elaborator<'_> {
                     comp,
                 })
             }
-            "force" | "length" => {
-                let s = self.need(a, "spring", 0)?;
-                let Value::Entity(Entity::Spring(si)) = s.value else {
-                    return Err(self.error(
-                        Diagnostic::error(Code::WrongKind, format!("`{name}` takes a spring-damper, found {}", s.value.describe()))
-                            .at(s.span, "not a spring-damper")
-                            .hint("for a spring written inside a joint, use `joint.spring`"),
-                    ));
-                };
-                let meas = if name == "force" { Measure::SpringForce { spring: si } } else { Measure::SpringLength { spring: si } };
-                self.measure_value(meas, span, cx)
-            }
             "kinetic_energy" | "potential_energy" | "energy" => {
                 let Some(m) = cx.measure_model else {
                     return Err(self.error(
@@ -513,7 +499,6 @@ fn builtin_params(name: &str) -> &'static [&'static str] {
         "coordinate" | "rate" => &["joint"],
         "position" | "velocity" | "acceleration" => &["point", "relative_to"],
         "angular_velocity" => &["body", "relative_to", "frame"],
-        "force" | "length" => &["spring"],
         "kinetic_energy" | "potential_energy" | "energy" | "linear_momentum" | "angular_momentum" => &[],
         _ => &["x"],
     }

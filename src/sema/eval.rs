@@ -120,6 +120,7 @@ impl<'a> Elaborator<'a> {
     fn build_scope(&mut self, m: usize) -> ModScope {
         let module = &self.modules[m];
         let mut scope = ModScope::default();
+        let mut pending_builtin_warnings = Vec::new();
         for (i, item) in module.ast.items.iter().enumerate() {
             let (name, r) = match item {
                 ast::Item::Const(c) => (&c.name, ItemRef::Const(i)),
@@ -162,6 +163,9 @@ impl<'a> Elaborator<'a> {
                     continue;
                 }
             };
+            if matches!(r, ItemRef::Const(_) | ItemRef::Fn(_)) {
+                pending_builtin_warnings.push((name.name.clone(), name.span));
+            }
             if let Some((_, first)) = scope.items.get(&name.name) {
                 let first = *first;
                 self.diags.push(
@@ -173,6 +177,9 @@ impl<'a> Elaborator<'a> {
                 continue;
             }
             scope.items.insert(name.name.clone(), (r, name.span));
+        }
+        for (n, sp) in pending_builtin_warnings {
+            self.warn_if_builtin(&n, sp);
         }
         scope
     }
@@ -286,7 +293,18 @@ impl<'a> Elaborator<'a> {
     }
 
     /// Model items (`model`) visible from a module, for `simulate … on MODEL`.
-    pub fn find_model(&self, module: usize, name: &str) -> Option<(usize, usize)> {
+    pub fn find_model(&self, module: usize, path: &[Ident]) -> Option<(usize, usize)> {
+        if path.len() == 2 {
+            // `alias::Model` through `use "./file.mbd" as alias` or `use std::m`.
+            return match self.scopes[module].imports.get(&path[0].name) {
+                Some(Import::Module(m)) => match self.scopes[*m].items.get(&path[1].name) {
+                    Some((ItemRef::Model(i), _)) => Some((*m, *i)),
+                    _ => None,
+                },
+                _ => None,
+            };
+        }
+        let name = path.last()?.name.as_str();
         let find = |m: usize| match self.scopes[m].items.get(name) {
             Some((ItemRef::Model(i), _)) => Some((m, *i)),
             _ => None,
@@ -300,6 +318,40 @@ impl<'a> Elaborator<'a> {
             }
         }
         self.scopes[module].globs.iter().find_map(|g| find(*g))
+    }
+
+    /// Names of the models visible from a module (its own, imported and glob-imported).
+    pub fn visible_models(&self, module: usize) -> Vec<String> {
+        let is_model = |m: usize, n: &str| matches!(self.scopes[m].items.get(n), Some((ItemRef::Model(_), _)));
+        let mut names: Vec<String> = Vec::new();
+        for (n, (r, _)) in &self.scopes[module].items {
+            if matches!(r, ItemRef::Model(_)) {
+                names.push(n.clone());
+            }
+        }
+        for (k, imp) in &self.scopes[module].imports {
+            match imp {
+                Import::Item { module: m, name, .. } if is_model(*m, name) => names.push(k.clone()),
+                Import::Module(m) => {
+                    for (n, (r, _)) in &self.scopes[*m].items {
+                        if matches!(r, ItemRef::Model(_)) {
+                            names.push(format!("{k}::{n}"));
+                        }
+                    }
+                }
+                _ => {}
+            }
+        }
+        for g in &self.scopes[module].globs {
+            for (n, (r, _)) in &self.scopes[*g].items {
+                if matches!(r, ItemRef::Model(_)) {
+                    names.push(n.clone());
+                }
+            }
+        }
+        names.sort();
+        names.dedup();
+        names
     }
 
     /// Every name visible from a context, for did-you-mean suggestions.
@@ -326,7 +378,7 @@ impl<'a> Elaborator<'a> {
         }
         if let Some(m) = cx.model {
             if let Some(v) = self.model_lookup(m, name, id.span)? {
-                return Ok(v);
+                return self.output_as_value(v, cx);
             }
         }
         if let Some(v) = self.module_lookup(cx.module, name)? {
@@ -348,6 +400,17 @@ impl<'a> Elaborator<'a> {
             d = d.hint("standard gravity is `g0` in `std::constants` (add `use std::constants::g0`)");
         }
         Err(self.error(d))
+    }
+
+    /// In an output, another output stands for its value (in SI, whatever its `as` unit).
+    fn output_as_value(&mut self, v: Value, cx: &Cx) -> R<Value> {
+        match (&v, cx.measure_model) {
+            (Value::Entity(Entity::Output(o)), Some(m)) => {
+                let out = self.output(m, *o)?;
+                Ok(if out.components.len() == 1 { Value::Num(out.components[0], out.dim) } else { Value::Vector(out.components, out.dim) })
+            }
+            _ => Ok(v),
+        }
     }
 
     fn builtin_value(&mut self, name: &str, cx: &Cx) -> Option<Value> {
@@ -438,7 +501,10 @@ impl<'a> Elaborator<'a> {
                     ));
                 }
                 let (factor, dim) = match unit {
-                    Some(u) => self.unit(u)?,
+                    Some(u) => {
+                        self.warn_unit_names(u, e.span, cx);
+                        self.unit(u).inspect_err(|_| self.hint_multiplication(u, cx))?
+                    }
                     None => (1.0, Dim::NONE),
                 };
                 Ok(Value::Num(self.dag.constant(value * factor), dim))
@@ -455,22 +521,27 @@ impl<'a> Elaborator<'a> {
                 if failed {
                     return Err(Reported);
                 }
+                if let Some(u) = unit {
+                    if let Some((v, sp)) =
+                        vals.iter().find(|(v, _)| !is_bare_zero(&self.dag, v) && v.dim().is_some_and(|d| !d.is_dimensionless()))
+                    {
+                        let d = v.dim().unwrap_or(Dim::NONE);
+                        return Err(self.error(
+                            Diagnostic::error(
+                                Code::DimensionMismatch,
+                                "a unit after a vector applies to every element, but an element already has a unit",
+                            )
+                            .at(u.span, "unit for the whole vector")
+                            .also(*sp, format!("this element is {}", d.describe()))
+                            .hint("write units either on the elements or after the vector, not both"),
+                        ));
+                    }
+                }
                 let v = self.vector_literal(vals, e.span)?;
                 match unit {
                     None => Ok(v),
                     Some(u) => {
                         let (factor, dim) = self.unit(u)?;
-                        if !v.dim().is_some_and(|d| d.is_dimensionless()) {
-                            return Err(self.error(
-                                Diagnostic::error(
-                                    Code::DimensionMismatch,
-                                    "a unit after a vector applies to every element, but the elements already have units",
-                                )
-                                .at(u.span, "unit for the whole vector")
-                                .also(e.span, format!("elements are {}", v.dim().unwrap_or(Dim::NONE).describe()))
-                                .hint("write units either on the elements or after the vector, not both"),
-                            ));
-                        }
                         let f = self.dag.constant(factor);
                         Ok(self.scale(v, f, dim))
                     }
@@ -503,7 +574,7 @@ impl<'a> Elaborator<'a> {
                             let i = self.const_index(index, cx)?;
                             let name = format!("{}[{i}]", segs[0].name);
                             return match self.model_lookup(m, &name, e.span)? {
-                                Some(v) => Ok(v),
+                                Some(v) => self.output_as_value(v, cx),
                                 None => {
                                     let range = self.models[m].index_range(&segs[0].name);
                                     Err(self.error(
@@ -549,6 +620,49 @@ impl<'a> Elaborator<'a> {
                     out.push((k.name.clone(), v));
                 }
                 Ok(Value::Record(out))
+            }
+        }
+    }
+
+    /// Is `name` defined by the user where `cx` evaluates (a local, a model element, a file
+    /// item or import)? Looks only; evaluates nothing.
+    fn is_user_name(&self, name: &str, cx: &Cx) -> bool {
+        cx.env.iter().any(|(n, _)| n == name)
+            || cx.model.is_some_and(|m| self.models[m].names.contains_key(name))
+            || self.scopes[cx.module].items.contains_key(name)
+            || self.scopes[cx.module].imports.contains_key(name)
+    }
+
+    /// W0301: `3 m * h` reads `h` as the hour even when a parameter `h` exists. Only units
+    /// that are also common names of quantities (h, g, L, K, …) are reported: `kg*m^2` next to
+    /// a mass `m` is plainly the metre.
+    fn warn_unit_names(&mut self, u: &ast::UnitExpr, whole: Span, cx: &Cx) {
+        const SI: &[&str] = &["m", "s", "N", "Pa", "J", "W", "Hz", "rad", "bar"];
+        for f in u.factors.iter().skip(1) {
+            let n = f.name.name.as_str();
+            let si =
+                n == "kg" || SI.contains(&n) || units::PREFIXES.iter().any(|(p, _)| n.strip_prefix(p).is_some_and(|r| SI.contains(&r)));
+            if !si && self.is_user_name(n, cx) {
+                let unit = f.name.name.clone();
+                let before = Span { file: whole.file, start: whole.start, end: f.name.span.start };
+                let quantity = self.sources.snippet(before).trim_end().trim_end_matches(['*', '/']).trim_end().to_string();
+                self.diags.push(
+                    Diagnostic::warning(Code::UnitShadowsName, format!("`{unit}` is read as a unit here, not as your `{unit}`"))
+                        .at(f.name.span, format!("the unit `{unit}`"))
+                        .note("after a number, `*` and `/` followed by a unit name continue the unit")
+                        .hint(format!("to multiply by the value `{unit}`, write `({quantity}) * {unit}`")),
+                );
+            }
+        }
+    }
+
+    /// For an unknown first unit that is a visible name (`2 pi`), suggest multiplying.
+    fn hint_multiplication(&mut self, u: &ast::UnitExpr, cx: &Cx) {
+        let name = &u.factors[0].name.name;
+        let known = self.is_user_name(name, cx) || BUILTIN_VALUES.contains(&name.as_str());
+        if let (true, Some(d)) = (known, self.diags.list.last_mut()) {
+            if d.code == Code::UnknownUnit {
+                d.hints = vec![format!("to multiply by `{name}`, write `* {name}`")];
             }
         }
     }

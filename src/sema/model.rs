@@ -62,6 +62,8 @@ pub struct ModelState<'a> {
     pub measures: Vec<Measure>,
     measure_index: HashMap<Measure, u32>,
     pub gravity: Option<(Vec3, Span)>,
+    /// Errors reported before this model was elaborated (to tell whether it had any).
+    errors_before: usize,
 }
 
 impl<'a> ModelState<'a> {
@@ -186,6 +188,7 @@ impl<'a> Elaborator<'a> {
             measures: Vec::new(),
             measure_index: HashMap::new(),
             gravity: None,
+            errors_before: self.diags.error_count(),
         });
         let saved_planar = self.planar;
         self.elaborate_model(idx, decl);
@@ -257,7 +260,14 @@ impl<'a> Elaborator<'a> {
         if let Some((key, value)) = gravity_expr {
             if let Ok(v) = self.eval(value, &cx) {
                 if let Ok(g) = self.expect_vec3(v, Dim::ACCELERATION, value.span, Some(key.span)) {
-                    if self.expect_static(&g, value.span, "gravity").is_ok() {
+                    let planar = self.models[m].space == Space::Planar;
+                    if planar && !self.dag.is_zero(g[2]) {
+                        self.error(
+                            Diagnostic::error(Code::NotPlanar, "gravity has a component out of the plane of a planar model")
+                                .at(value.span, "z component not zero")
+                                .hint("a planar model moves in the x–y plane: give gravity as `[0, -g0]`"),
+                        );
+                    } else if self.expect_static(&g, value.span, "gravity").is_ok() {
                         self.models[m].gravity = Some((g, value.span));
                     }
                 }
@@ -275,6 +285,104 @@ impl<'a> Elaborator<'a> {
         for i in 0..self.models[m].outputs.len() {
             let _ = self.output(m, i);
         }
+        self.model_warnings(m);
+    }
+
+    /// Warnings about a finished model: no gravity (W0402), no outputs (W0203), unused
+    /// parameters (W0201).
+    fn model_warnings(&mut self, m: usize) {
+        let st = &self.models[m];
+        let (name, span) = (st.decl.name.name.clone(), st.decl.name.span);
+        if st.gravity.is_none() && !st.bodies.is_empty() {
+            self.diags.push(
+                Diagnostic::warning(Code::NoGravity, format!("model `{name}` has no gravity: its bodies are weightless"))
+                    .at(span, "no `gravity = …`")
+                    .hint("write `gravity = [0, 0, -g0]` (with `use std::constants::g0`), or `gravity = [0, 0, 0] m/s^2` for free flight"),
+            );
+        }
+        if st.outputs.is_empty() && !st.bodies.is_empty() {
+            self.diags.push(
+                Diagnostic::warning(Code::NoOutputs, format!("model `{name}` has no outputs: its results will hold only the time"))
+                    .at(span, "no `output`")
+                    .hint("add e.g. `output angle = coordinate(joint)` or `output tip = position(body.point)`"),
+            );
+        }
+        // Parameters reached from any model element, directly or through other parameters.
+        // (Not after errors: an element that failed does not count its parameters.)
+        if self.diags.error_count() > st.errors_before {
+            return;
+        }
+        let mut roots: Vec<NodeId> = Vec::new();
+        let done = |s: &Lazy<_>| matches!(s, Lazy::Done(_));
+        for b in st.bodies.iter().filter(|b| done(&b.state)) {
+            if let Lazy::Done(b) = &b.state {
+                roots.push(b.mass);
+                roots.extend(b.inertia.iter().flatten());
+                roots.extend(b.com);
+                roots.extend(b.position);
+                roots.extend(b.orientation.iter().flatten());
+                roots.extend(b.points.iter().flat_map(|p| p.offset));
+            }
+        }
+        for j in &st.joints {
+            if let Lazy::Done(j) = &j.state {
+                roots.extend(j.position);
+                roots.extend(j.axis.iter().flatten());
+                for v in [&j.initial, &j.rate].into_iter().flatten() {
+                    roots.extend(crate::model::initial_nodes(&v.0));
+                }
+                roots.extend(j.velocity.iter().flat_map(|v| v.0));
+            }
+        }
+        for s in &st.springs {
+            if let Lazy::Done(s) = &s.state {
+                roots.extend([s.stiffness, s.damping]);
+                match &s.kind {
+                    hir::SpringKind::PointToPoint { a, b, free_length } => {
+                        roots.extend(a.offset);
+                        roots.extend(b.offset);
+                        roots.extend(free_length);
+                    }
+                    hir::SpringKind::Joint { offset, .. } => roots.push(*offset),
+                }
+            }
+        }
+        for o in &st.outputs {
+            if let Lazy::Done(o) = &o.state {
+                roots.extend(&o.components);
+            }
+        }
+        if let Some((g, _)) = &st.gravity {
+            roots.extend(g);
+        }
+        let defaults: Vec<Option<NodeId>> =
+            st.params.iter().map(|p| if let Lazy::Done((_, d)) = p.state { Some(d) } else { None }).collect();
+        let mut used = vec![false; defaults.len()];
+        let mut frontier = roots;
+        while !frontier.is_empty() {
+            let mut next = Vec::new();
+            for id in self.dag.cone(&frontier) {
+                if let crate::eqn::Node::Var(Var::P(i)) = self.dag.node(id) {
+                    let i = i as usize;
+                    if !used[i] {
+                        used[i] = true;
+                        next.extend(defaults[i]);
+                    }
+                }
+            }
+            frontier = next;
+        }
+        for (i, u) in used.iter().enumerate() {
+            if !u && defaults[i].is_some() {
+                let p = &self.models[m].params[i].decl;
+                let (pn, ps) = (p.name.clone(), p.name_span);
+                self.diags.push(
+                    Diagnostic::warning(Code::UnusedParameter, format!("parameter `{pn}` is never used in model `{name}`"))
+                        .at(ps, "declared here")
+                        .hint("remove it, or use it in the model"),
+                );
+            }
+        }
     }
 
     /// Registers a model-level name; reports a duplicate (E0202).
@@ -290,7 +398,28 @@ impl<'a> Elaborator<'a> {
             return false;
         }
         self.models[m].names.insert(name.to_string(), (what, span));
+        self.warn_if_builtin(name, span);
         true
+    }
+
+    /// W0202: a declaration that hides a built-in value or function.
+    pub fn warn_if_builtin(&mut self, name: &str, span: Span) {
+        let what = if super::eval::BUILTIN_VALUES.contains(&name) {
+            match name {
+                "x" | "y" | "z" => format!("the `{name}` axis"),
+                "t" => "the time `t`".to_string(),
+                _ => format!("the built-in `{name}`"),
+            }
+        } else if BUILTIN_FUNCTIONS.contains(&name) {
+            format!("the built-in function `{name}(…)`")
+        } else {
+            return;
+        };
+        self.diags.push(
+            Diagnostic::warning(Code::ShadowsBuiltin, format!("`{name}` hides {what}"))
+                .at(span, "declared here")
+                .hint(format!("rename it (e.g. `{name}_1`) so that {what} stays usable")),
+        );
     }
 
     /// Collects entity declarations, expanding `for` loops.
@@ -434,7 +563,16 @@ impl<'a> Elaborator<'a> {
         }
         let stmt = slot.decl.stmt;
         self.models[m].params[i].state = Lazy::Busy;
-        let StmtKind::Param { value, ty, .. } = &stmt.kind else { unreachable!() };
+        let StmtKind::Param { value, ty, name } = &stmt.kind else { unreachable!() };
+        if let (ast::ExprKind::Number { value: v, unit: None }, None) = (&value.kind, ty) {
+            if *v == 0.0 {
+                self.diags.push(
+                    Diagnostic::warning(Code::UnitlessZero, format!("parameter `{}` is a bare 0, so it is dimensionless", name.name))
+                        .at(value.span, "no unit")
+                        .hint(format!("write `param {} = 0 m` (or the unit it should have) to give it a dimension", name.name)),
+                );
+            }
+        }
         let cx = self.cx_for(m, &[]);
         let r = (|| {
             let v = self.eval(value, &cx)?;
@@ -542,6 +680,21 @@ impl<'a> Elaborator<'a> {
         let cx = self.cx_for(m, &decl.env);
         let mut failed = false;
         let mut shape: Option<(NodeId, Mat3, Span)> = None;
+        if let Some((sk, _)) = props.get("shape") {
+            for key in ["mass", "inertia"] {
+                if let Some((k, _)) = props.get(key) {
+                    return Err(self.error(
+                        Diagnostic::error(
+                            Code::DuplicateProperty,
+                            format!("body `{}` gives its {key} twice: by `{key}` and by `shape`", decl.name),
+                        )
+                        .at(k.span, format!("`{key}` here"))
+                        .also(sk.span, format!("the shape also sets the {key}"))
+                        .hint(format!("remove `{key}`, or set mass and inertia without `shape`")),
+                    ));
+                }
+            }
+        }
         if let Some((k, e)) = props.get("shape") {
             match self.eval(e, &cx).and_then(|v| self.shape_record(v, e.span, k.span)) {
                 Ok(s) => shape = Some(s),
@@ -761,7 +914,10 @@ impl<'a> Elaborator<'a> {
                 match f {
                     "com" => Ok(Value::Point(PointRef { body: BodyRef::Body(i), offset: b.com })),
                     "origin" => Ok(Value::Point(PointRef { body: BodyRef::Body(i), offset: [Dag::ZERO; 3] })),
-                    "at" => Ok(Value::Vector(b.position.to_vec(), Dim::LENGTH)),
+                    "at" => {
+                        let n = if self.models[m].space == Space::Planar { 2 } else { 3 };
+                        Ok(Value::Vector(b.position[..n].to_vec(), Dim::LENGTH))
+                    }
                     "mass" => Ok(Value::Num(b.mass, Dim::MASS)),
                     "orientation" => Ok(Value::Matrix(b.orientation.iter().map(|r| r.to_vec()).collect(), Dim::NONE)),
                     _ => match b.points.iter().find(|p| p.name == f) {
@@ -1086,6 +1242,17 @@ impl<'a> Elaborator<'a> {
             let k = get(self, "spring", kd)?;
             let c = get(self, "damper", cd)?;
             let o = get(self, "offset", od)?;
+            if k.is_none() && c.is_none() {
+                let (ok, _) = props.get("offset").expect("offset given");
+                return Err(self.error(
+                    Diagnostic::error(
+                        Code::MissingProperty,
+                        format!("joint `{}` has an `offset` but neither `spring` nor `damper`", decl.name),
+                    )
+                    .at(ok.span, "offset of what?")
+                    .hint("add `spring = … N*m/rad` (or `N/m`), or remove the offset"),
+                ));
+            }
             let idx = self.models[m].springs.len();
             let sd = hir::SpringDamper {
                 name: format!("{}.spring", decl.name),
@@ -1340,17 +1507,6 @@ impl<'a> Elaborator<'a> {
         let mut cx = self.cx_for(m, &decl.env);
         cx.measure_model = Some(m);
         let v = self.eval(value, &cx)?;
-        let v = match v {
-            Value::Entity(Entity::Output(o)) => {
-                let out = self.output(m, o)?;
-                if out.components.len() == 1 {
-                    Value::Num(out.components[0], out.dim)
-                } else {
-                    Value::Vector(out.components, out.dim)
-                }
-            }
-            v => v,
-        };
         let (components, dim) = match v {
             Value::Num(n, d) => (vec![n], d),
             Value::Vector(e, d) if e.len() <= 3 => (e, d),

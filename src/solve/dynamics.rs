@@ -7,6 +7,7 @@
 
 use crate::backend::tape::{Layout, Tape};
 use crate::backend::{jit, Backend, Compiled, Interpreted, Kernel};
+pub use crate::formulate::Guard;
 use crate::formulate::System;
 
 /// Why a derivative could not be computed.
@@ -14,6 +15,8 @@ use crate::formulate::System;
 pub enum Fault {
     /// Component `index` of ẏ is not finite.
     NonFinite { index: usize },
+    /// The length of spring-damper guard `guard` (index in `System::guards`) fell to zero.
+    SpringCollapsed { guard: usize },
     /// The mass matrix is not positive definite; Cholesky failed at speed `pivot`.
     MassMatrix { pivot: usize },
 }
@@ -21,7 +24,7 @@ pub enum Fault {
 /// The tapes of a system.
 #[derive(Clone, Debug)]
 pub struct Tapes {
-    /// \[u̇ (nu) | q̇ (nq) | Cholesky pivots (nu) | diagonal of M (nu)\].
+    /// \[u̇ (nu) | q̇ (nq) | Cholesky pivots (nu) | diagonal of M (nu) | guarded lengths\].
     pub dynamics: Tape,
     pub outputs: Tape,
     /// Kinetic and potential energy, for run summaries.
@@ -37,6 +40,7 @@ impl Tapes {
         roots.extend(&sys.qdot);
         roots.extend(&sys.pivots);
         roots.extend(&sys.mass_diagonal);
+        roots.extend(sys.guards.iter().map(|g| g.node));
         Tapes {
             dynamics: Tape::build("dynamics", &sys.dag, layout, &roots),
             outputs: Tape::build("outputs", &sys.dag, layout, &sys.outputs),
@@ -63,6 +67,9 @@ pub struct Dynamics {
     /// Number of derivative evaluations.
     pub evals: u64,
     n_mass: usize,
+    /// Smallest admissible length of each guarded spring (set by [`Dynamics::arm_guards`];
+    /// −∞ for springs that need no guard).
+    guard_min: Vec<f64>,
 }
 
 impl Dynamics {
@@ -102,7 +109,25 @@ impl Dynamics {
             quaternions: sys.quaternions.clone(),
             evals: 0,
             n_mass,
+            guard_min: vec![f64::NEG_INFINITY; sys.guards.len()],
         })
+    }
+
+    /// Sets the guard thresholds from the start state: 1e-9 of each spring's start length, for
+    /// the springs whose free length or damping is not zero. A spring already at zero length
+    /// fails at once.
+    pub fn arm_guards(&mut self, sys: &System, p: &[f64], y0: &[f64]) {
+        let nq = sys.nq;
+        let var = |v: crate::eqn::Var| match v {
+            crate::eqn::Var::Q(i) => y0[i as usize],
+            crate::eqn::Var::U(i) => y0[nq + i as usize],
+            crate::eqn::Var::P(i) => p[i as usize],
+            _ => 0.0,
+        };
+        for (k, g) in sys.guards.iter().enumerate() {
+            let v = sys.dag.eval(&[g.node, g.active], var);
+            self.guard_min[k] = if v[1] != 0.0 { 1e-9 * v[0] } else { f64::NEG_INFINITY };
+        }
     }
 
     fn set_state(&mut self, t: f64, y: &[f64]) {
@@ -118,6 +143,10 @@ impl Dynamics {
         let (nq, nu) = (self.nq, self.nu);
         self.kernels[0].eval(&self.input, &mut self.work[0], &mut self.buf);
         let (pivots, diag) = (&self.buf[nu + nq..2 * nu + nq], &self.buf[2 * nu + nq..3 * nu + nq]);
+        let lengths = &self.buf[3 * nu + nq..3 * nu + nq + self.guard_min.len()];
+        if let Some(guard) = lengths.iter().zip(&self.guard_min).position(|(l, m)| l.is_nan() || *l <= *m) {
+            return Err(Fault::SpringCollapsed { guard });
+        }
         // All digits of a pivot lost: M is singular to working precision.
         if let Some(pivot) = pivots.iter().zip(diag).position(|(p, d)| p.is_nan() || *p <= 1e-14 * d.abs() || p.is_infinite()) {
             return Err(Fault::MassMatrix { pivot });

@@ -66,7 +66,12 @@ pub struct RunSpec {
 /// Sample times 0, Δ, 2Δ, … up to and including the end time.
 pub fn sample_times(t_end: f64, every: f64) -> Vec<f64> {
     let n = (t_end / every * (1.0 + 1e-12)).floor() as usize;
-    let mut v: Vec<f64> = (0..=n).map(|k| k as f64 * every).filter(|t| *t <= t_end).collect();
+    // k / (1/Δ) is exact for the usual intervals (1 ms, 10 ms, 0.1 s …): 3 × 0.1 is
+    // 0.30000000000000004, but 3 / 10 is 0.3.
+    let per_second = (1.0 / every).round();
+    let exact = per_second >= 1.0 && ((1.0 / every) - per_second).abs() <= 1e-9 * per_second;
+    let at = |k: usize| if exact { k as f64 / per_second } else { k as f64 * every };
+    let mut v: Vec<f64> = (0..=n).map(at).filter(|t| *t <= t_end).collect();
     if let Some(&last) = v.last() {
         if t_end - last > 1e-9 * every {
             v.push(t_end);
@@ -80,6 +85,7 @@ pub fn sample_times(t_end: f64, every: f64) -> Vec<f64> {
 
 /// Integrates the model from `y0`.
 pub fn simulate(dy: &mut Dynamics, sys: &System, model: &Model, y0: &[f64], spec: &RunSpec) -> Trajectory {
+    dy.arm_guards(sys, &spec.params, y0);
     let times = sample_times(spec.settings.t_end, spec.every);
     let nc = spec.columns.len();
     let mut rec_t = Vec::with_capacity(times.len());
@@ -110,7 +116,7 @@ pub fn simulate(dy: &mut Dynamics, sys: &System, model: &Model, y0: &[f64], spec
         Ok(()) => (Status::Ok, None),
         Err(reason) => {
             let st = if rec_t.is_empty() { Status::Failed } else { Status::Partial };
-            (st, Some(stop_diagnostic(sys, model, &spec.params, &reason)))
+            (st, Some(stop_diagnostic(sys, model, &reason)))
         }
     };
     Trajectory {
@@ -136,69 +142,62 @@ fn state_name(model: &Model, index: usize) -> String {
 }
 
 /// Describes a failed derivative in the model's words.
-pub fn fault_text(model: &Model, f: &Fault) -> String {
+pub fn fault_text(sys: &System, model: &Model, f: &Fault) -> String {
     match f {
         Fault::NonFinite { index } => format!("{} is not a finite number", state_name(model, *index)),
         Fault::MassMatrix { pivot } => {
             let j = &model.joints[model.speeds[*pivot].joint];
             format!("the mass matrix is singular at speed `{}`: joint `{}` moves no mass or inertia", model.speeds[*pivot].name, j.name)
         }
+        Fault::SpringCollapsed { guard } => format!("spring-damper `{}` collapsed to zero length", sys.guards[*guard].element),
     }
 }
 
-fn stop_diagnostic(sys: &System, model: &Model, p: &[f64], reason: &StopReason) -> Diagnostic {
-    match reason {
-        StopReason::InitialFault(f) => {
-            let code = match f {
-                Fault::MassMatrix { .. } => Code::SingularMassMatrix,
-                Fault::NonFinite { .. } => Code::NonFiniteState,
-            };
-            Diagnostic::error(code, format!("the equations cannot be evaluated at the initial state: {}", fault_text(model, f)))
-                .at(model.span, "in this model")
-                .hint(match f {
-                    Fault::MassMatrix { .. } => "give the bodies carried by this joint mass and inertia about the joint's axes",
-                    Fault::NonFinite { .. } => "check the start values and the parameters for divisions by zero",
-                })
+/// The diagnostic of a failed derivative; `t` is the time of a run's stop (`None`: the
+/// initial state of a check). The primary span is the element to blame.
+pub fn fault_diagnostic(sys: &System, model: &Model, f: &Fault, t: Option<f64>) -> Diagnostic {
+    let when = match t {
+        Some(t) => format!("at t = {t:.6} s"),
+        None => "at the initial state".to_string(),
+    };
+    let text = fault_text(sys, model, f);
+    match f {
+        Fault::MassMatrix { pivot } => {
+            let j = &model.joints[model.speeds[*pivot].joint];
+            let code = if t.is_some() { Code::MassMatrixNotPositive } else { Code::SingularMassMatrix };
+            Diagnostic::error(code, format!("model `{}` {when}: {text}", model.name)).at(j.span, "this joint's motion has no inertia").hint(
+                "give the bodies it carries mass and rotational inertia about the joint's axes (a point mass on its own pivot cannot turn)",
+            )
         }
+        Fault::SpringCollapsed { guard } => {
+            let g = &sys.guards[*guard];
+            Diagnostic::error(Code::SpringCollapsed, format!("model `{}` {when}: {text}", model.name))
+                .at(g.span, "its two ends meet")
+                .hint("a point-to-point spring has no direction at zero length; keep its ends apart, or act on a joint with `spring_damper … on JOINT`")
+        }
+        Fault::NonFinite { .. } => Diagnostic::error(Code::NonFiniteState, format!("model `{}` {when}: {text}", model.name))
+            .at(model.span, "in this model")
+            .hint("check the parameters and start values for divisions by zero and square roots of negative numbers"),
+    }
+}
+
+fn stop_diagnostic(sys: &System, model: &Model, reason: &StopReason) -> Diagnostic {
+    let partial = "the samples up to this time are kept; the result is marked partial";
+    match reason {
+        StopReason::InitialFault(f) => fault_diagnostic(sys, model, f, None),
         StopReason::TooManySteps { t, steps } => {
             Diagnostic::error(Code::TooManySteps, format!("the step limit ({steps}) was reached at t = {t:.6} s"))
                 .at(model.span, "in this model")
+                .note(partial)
                 .hint("raise `max_steps`, loosen `rtol`, or look for a stiff element (a very stiff spring needs tiny explicit steps)")
         }
-        StopReason::StepTooSmall { t, h, fault, y } => {
-            let mut d = Diagnostic::error(Code::StepSizeTooSmall, format!("the integration step fell to {h:.3e} s at t = {t:.6} s"));
-            let mut span = model.span;
-            if let Some(f) = fault {
-                d.code = match f {
-                    Fault::MassMatrix { .. } => Code::MassMatrixNotPositive,
-                    Fault::NonFinite { .. } => Code::NonFiniteState,
-                };
-                d.message = format!("the run stopped at t = {t:.6} s: {}", fault_text(model, f));
-                // A spring of zero length is the usual cause of a non-finite derivative.
-                if let Fault::NonFinite { .. } = f {
-                    for g in &sys.guards {
-                        let v = eval_at(sys, p, g.node, *t, y);
-                        if v.is_nan() || v <= 1e-12 {
-                            d.code = Code::SpringCollapsed;
-                            d.message = format!("spring-damper `{}` collapsed to zero length at t = {t:.6} s", g.element);
-                            span = g.span;
-                            d = d.hint("a point-to-point spring has no direction at zero length; keep its ends apart");
-                        }
-                    }
-                }
-            }
-            d.at(span, "the run stopped here").note("the samples up to this time are kept; the result is marked partial")
-        }
+        StopReason::StepTooSmall { t, h, fault, .. } => match fault {
+            Some(f) => fault_diagnostic(sys, model, f, Some(*t))
+                .note(format!("the step size fell to {h:.3e} s trying to pass this point; {partial}")),
+            None => Diagnostic::error(Code::StepSizeTooSmall, format!("the integration step fell to {h:.3e} s at t = {t:.6} s"))
+                .at(model.span, "the run stopped here")
+                .note(partial)
+                .hint("the solution may blow up here (an unstable or discontinuous force); check the model near this time"),
+        },
     }
-}
-
-fn eval_at(sys: &System, p: &[f64], node: crate::eqn::NodeId, t: f64, y: &[f64]) -> f64 {
-    let nq = sys.nq;
-    sys.dag.eval(&[node], |v| match v {
-        crate::eqn::Var::Time => t,
-        crate::eqn::Var::Q(i) => y[i as usize],
-        crate::eqn::Var::U(i) => y[nq + i as usize],
-        crate::eqn::Var::P(i) => p[i as usize],
-        _ => f64::NAN,
-    })[0]
 }

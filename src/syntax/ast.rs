@@ -101,7 +101,8 @@ pub struct ModelDecl {
 pub struct AnalysisDecl {
     pub kind: Ident,
     pub name: Ident,
-    pub model: Ident,
+    /// The model, possibly through a module alias: `Pendulum` or `lib::Pendulum`.
+    pub model: Vec<Ident>,
     pub body: Block,
     pub span: Span,
 }

@@ -63,7 +63,7 @@ pub fn parse_file(file: FileId, text: &str) -> Result<File, Diagnostic> {
                 let kind = cx.ident(it.next().unwrap());
                 let name = cx.ident(it.next().unwrap());
                 it.next(); // kw_on
-                let model = cx.ident(it.next().unwrap());
+                let model = it.next().unwrap().into_inner().map(|i| cx.ident(i)).collect();
                 let body = cx.block(it.next().unwrap());
                 items.push(Item::Analysis(AnalysisDecl { kind, name, model, body, span }))
             }
@@ -506,7 +506,20 @@ impl Cx {
     fn primary(&self, p: Pair<Rule>) -> Expr {
         let span = self.span(&p);
         let kind = match p.as_rule() {
-            Rule::paren => return self.expr(p.into_inner().next().unwrap()),
+            Rule::paren_quantity => {
+                let mut it = p.into_inner();
+                let inner = it.next().unwrap();
+                let e = self.expr(inner.into_inner().next().unwrap());
+                return match it.next() {
+                    None => e,
+                    Some(u) => {
+                        // `(expr) unit` is `expr × 1 unit`.
+                        let unit = self.unit_expr(u);
+                        let one = Expr { kind: ExprKind::Number { value: 1.0, unit: Some(unit.clone()) }, span: unit.span };
+                        Expr { kind: ExprKind::Binary { op: BinOp::Mul, lhs: Box::new(e), rhs: Box::new(one) }, span }
+                    }
+                };
+            }
             Rule::quantity => {
                 let mut it = p.into_inner();
                 let n = it.next().unwrap();
@@ -657,6 +670,16 @@ fn syntax_error(file: FileId, text: &str, e: pest::error::Error<Rule>) -> Diagno
         format!("expected {}, found {found_desc}", join_or(&expected))
     };
     let span = Span::new(file, pos, end.max(pos));
+    // Declarations of the full language that this version does not read yet.
+    const PLANNED: &[&str] =
+        &["component", "contact", "runway", "table", "material", "section", "force", "input", "instance", "port", "report", "sweep"];
+    if let Some(tok) = found.as_deref().filter(|t| PLANNED.contains(t)) {
+        if expected.iter().any(|e| e.starts_with("a statement") || e.contains("`model`") || e.contains("property")) {
+            return Diagnostic::error(Code::SyntaxError, format!("`{tok}` declarations are not supported by this version of mbdc"))
+                .at(span, "not available yet")
+                .note("this version reads: use, const, fn, model, param, body, joint, spring_damper, point, output, for, and simulate analyses");
+        }
+    }
     let mut d = Diagnostic::error(Code::SyntaxError, message).at(span, "unexpected here");
     if let Some(tok) = &found {
         if tok == "=" && expected.iter().any(|e| e.contains("operator")) {

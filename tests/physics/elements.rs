@@ -27,7 +27,7 @@ fn prismatic_joint_spring_oscillates_harmonically() {
             }
             output x = coordinate(slide)
             output a = acceleration(cart).x
-            output f = force(slide.spring)
+            output f = slide.spring.force
         }
         simulate run on Osc { duration = 2 s, rtol = 1e-11, atol = 1e-13, record every 5 ms }",
     );
@@ -58,7 +58,7 @@ fn damped_point_to_point_spring_matches_the_damped_oscillator() {
             joint guide: prismatic(ground, bob, axis = [0, 1])
             spring_damper s(ground @ [0, 0] m, bob) {{ k = {k} N/m, c = {c} N*s/m, length = {l0} m }}
             output y = position(bob).y
-            output len = length(s)
+            output len = s.length
         }}
         simulate run on Hang {{ duration = 3 s, rtol = 1e-11, atol = 1e-13, record every 5 ms }}"
     );
