@@ -32,7 +32,15 @@ fn check_reports_errors_with_exit_code_1_and_json_lines() {
     let lines: Vec<serde_json::Value> = text.lines().map(|l| serde_json::from_str(l).expect("one JSON object per line")).collect();
     let errors: Vec<&str> = lines.iter().filter(|v| v["severity"] == "error").map(|v| v["code"].as_str().unwrap()).collect();
     assert_eq!(errors, ["E0301", "E0206", "E0201", "E0217"]);
-    assert!(lines.iter().any(|v| v["code"] == "W0402" && v["severity"] == "warning"), "the missing gravity is a warning");
+    // Completeness warnings wait until the errors are fixed.
+    assert!(lines.iter().all(|v| v["code"] != "W0402"));
+    let d = tmpdir("json-warning");
+    let f = d.join("weightless.mbd");
+    std::fs::write(&f, "model M {\n    body b: rigid { mass = 1 kg, inertia = [1, 1, 1] kg*m^2 }\n    joint j: spherical(ground, b)\n    output w = angular_velocity(b)\n}\n").unwrap();
+    let out = mbdc(&["check", "--message-format", "json", f.to_str().unwrap()]);
+    assert!(out.status.success(), "warnings alone do not fail a check");
+    let v: serde_json::Value = serde_json::from_str(String::from_utf8_lossy(&out.stdout).lines().next().unwrap()).unwrap();
+    assert_eq!((v["code"].as_str(), v["severity"].as_str(), v["line"].as_u64()), (Some("W0402"), Some("warning"), Some(1)));
     let first = &lines[0];
     assert_eq!(first["severity"], "error");
     assert_eq!(first["line"], 6);
