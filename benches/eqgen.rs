@@ -110,12 +110,13 @@ fn median(v: &mut [f64]) -> f64 {
 fn print_summary() {
     println!();
     println!("Equation generation, chain model (median of separate runs; load = parse + checks, build = lower + formulate + tapes)");
-    println!("| N | dynamics tape ops | ops / N^2 | total ms | load ms | build ms | sympy KanesMethod s | speed-up vs sympy |");
+    println!("| N | dynamics tape ops | ops / N | total ms | load ms | build ms | sympy KanesMethod s | speed-up vs sympy |");
     println!("|---|---|---|---|---|---|---|---|");
+    let mut verdicts = Vec::new();
     for &n in &SIZES {
         let text = chain_text(n);
         let ops = generate(&text);
-        // About 1 s of runs per N (at least 5), to keep the table quick.
+        // Up to about 1 s of runs per N (5 to 200 runs), to keep the table quick.
         let once = {
             let t = Instant::now();
             generate(&text);
@@ -123,19 +124,25 @@ fn print_summary() {
         };
         let reps = ((1.0 / once) as usize).clamp(5, 200);
         let (total, load, build) = time_split(&text, reps);
-        let (sympy, ratio) = match sympy_time(n) {
-            Some(s) => (format!("{s}"), format!("{:.0}x", s / total)),
-            None => ("-".to_string(), "-".to_string()),
+        let speedup = sympy_time(n).map(|s| s / total);
+        let (sympy, ratio) = match (sympy_time(n), speedup) {
+            (Some(s), Some(r)) => (format!("{s}"), format!("{r:.0}x")),
+            _ => ("-".to_string(), "-".to_string()),
         };
         println!(
             "| {n} | {ops} | {:.1} | {:.3} | {:.3} | {:.3} | {sympy} | {ratio} |",
-            ops as f64 / (n * n) as f64,
+            ops as f64 / n as f64,
             total * 1e3,
             load * 1e3,
             build * 1e3
         );
+        match n {
+            8 => verdicts.push(format!("N = 8: {:.0}x faster than sympy (target >= 1000x)", speedup.unwrap_or(f64::NAN))),
+            64 => verdicts.push(format!("N = 64: {:.1} ms (target < 1000 ms)", total * 1e3)),
+            _ => {}
+        }
     }
-    println!("Targets: >= 1000x faster than sympy at N = 8; N = 64 under 1 s (1000 ms).");
+    println!("{}", verdicts.join("; "));
 }
 
 fn main() {

@@ -353,50 +353,34 @@ impl Dag {
     /// Rebuilds roots with variables replaced: `map(v)` gives the replacement or `None` to keep
     /// the variable. Folding applies again, so substituting constants simplifies.
     pub fn substitute(&mut self, roots: &[NodeId], map: impl Fn(Var) -> Option<NodeId>) -> Vec<NodeId> {
-        let cone = self.cone(roots);
-        let mut new: FxHashMap<NodeId, NodeId> = FxHashMap::default();
-        for &id in &cone {
-            let n = match self.nodes[id.index()] {
-                Node::Const(_) => id,
-                Node::Var(v) => map(v).unwrap_or(id),
-                Node::Un(op, a) => {
-                    let a = new[&a];
-                    self.un(op, a)
-                }
-                Node::Bin(op, a, b) => {
-                    let (a, b) = (new[&a], new[&b]);
-                    self.bin(op, a, b)
-                }
-                Node::Select(c, a, b) => {
-                    let (c, a, b) = (new[&c], new[&a], new[&b]);
-                    self.select(c, a, b)
-                }
-            };
-            new.insert(id, n);
-        }
-        roots.iter().map(|r| new[r]).collect()
+        let nodes: Vec<(NodeId, Node)> = self.cone(roots).into_iter().map(|id| (id, self.node(id))).collect();
+        self.rebuild(nodes, roots, |dag, n| match n {
+            Node::Var(v) => map(v).unwrap_or_else(|| dag.var(v)),
+            Node::Const(b) => dag.constant(f64::from_bits(b)),
+            _ => unreachable!("leaves only"),
+        })
     }
 
     /// Copies roots from another DAG into this one.
     pub fn import(&mut self, other: &Dag, roots: &[NodeId]) -> Vec<NodeId> {
-        let cone = other.cone(roots);
+        let nodes: Vec<(NodeId, Node)> = other.cone(roots).into_iter().map(|id| (id, other.node(id))).collect();
+        self.rebuild(nodes, roots, |dag, n| match n {
+            Node::Var(v) => dag.var(v),
+            Node::Const(b) => dag.constant(f64::from_bits(b)),
+            _ => unreachable!("leaves only"),
+        })
+    }
+
+    /// Re-creates `nodes` (a topologically ordered cone, possibly of another DAG) in this DAG
+    /// through the folding constructors; `leaf` makes each constant and variable.
+    fn rebuild(&mut self, nodes: Vec<(NodeId, Node)>, roots: &[NodeId], mut leaf: impl FnMut(&mut Dag, Node) -> NodeId) -> Vec<NodeId> {
         let mut new: FxHashMap<NodeId, NodeId> = FxHashMap::default();
-        for &id in &cone {
-            let n = match other.nodes[id.index()] {
-                Node::Const(b) => self.constant(f64::from_bits(b)),
-                Node::Var(v) => self.var(v),
-                Node::Un(op, a) => {
-                    let a = new[&a];
-                    self.un(op, a)
-                }
-                Node::Bin(op, a, b) => {
-                    let (a, b) = (new[&a], new[&b]);
-                    self.bin(op, a, b)
-                }
-                Node::Select(c, a, b) => {
-                    let (c, a, b) = (new[&c], new[&a], new[&b]);
-                    self.select(c, a, b)
-                }
+        for (id, node) in nodes {
+            let n = match node {
+                Node::Const(_) | Node::Var(_) => leaf(self, node),
+                Node::Un(op, a) => self.un(op, new[&a]),
+                Node::Bin(op, a, b) => self.bin(op, new[&a], new[&b]),
+                Node::Select(c, a, b) => self.select(new[&c], new[&a], new[&b]),
             };
             new.insert(id, n);
         }

@@ -7,9 +7,13 @@
 //! that fails is left out and elaboration goes on, so one run reports many problems.
 
 pub mod analysis;
+pub mod bodies;
 pub mod builtins;
 pub mod eval;
+pub mod expect;
+pub mod expr;
 pub mod hir;
+pub mod joints;
 pub mod model;
 pub mod units;
 pub mod value;

@@ -1,0 +1,474 @@
+//! Elaboration of joints (ends, position, axis, start values, inline springs), spring-dampers
+//! and outputs.
+
+use super::eval::{Cx, Elaborator, Lazy, Reported, R};
+use super::hir::{self, BodyRef, InitialValue, JointKind, Measure, PointRef, Space, Vec3};
+use super::model::{Decl, Props, Slot};
+use super::units::Dim;
+use super::value::{Entity, Value};
+use crate::diag::{did_you_mean, Code, Diagnostic};
+use crate::eqn::{Dag, NodeId, Var};
+use crate::source::Span;
+use crate::syntax::ast::{self, Stmt, StmtKind};
+
+impl<'a> Elaborator<'a> {
+    /// The elaborated joint `i`.
+    pub fn joint(&mut self, m: usize, i: usize) -> R<hir::Joint> {
+        self.lazily(m, i, |st| &mut st.joints, |el, decl| el.joint_inner(m, i, decl))
+    }
+
+    fn joint_inner(&mut self, m: usize, ji: usize, decl: &Decl<'a>) -> R<hir::Joint> {
+        let StmtKind::Joint { kind, args, args_span, body, .. } = &decl.stmt.kind else { unreachable!() };
+        let Some(jk) = self.models[m].joint_kinds[ji] else {
+            let future = ["cylindrical", "universal", "planar", "screw"];
+            let mut d = Diagnostic::error(Code::UnknownKind, format!("unknown joint kind `{}`", kind.name))
+                .at(kind.span, "not a joint kind")
+                .note("joint kinds: fixed, revolute, prismatic, spherical, free");
+            if future.contains(&kind.name.as_str()) {
+                d = Diagnostic::error(Code::UnknownKind, format!("`{}` joints are not supported by this version of mbdc", kind.name))
+                    .at(kind.span, "unsupported joint kind")
+                    .note("joint kinds: fixed, revolute, prismatic, spherical, free");
+            } else if let Some(s) = did_you_mean(&kind.name, ["fixed", "revolute", "prismatic", "spherical", "free"]) {
+                d = d.hint(format!("did you mean `{s}`?"));
+            }
+            return Err(self.error(d));
+        };
+        let planar = self.models[m].space == Space::Planar;
+        let cx = self.cx_for(m, &decl.env);
+        let stmts: &'a [Stmt] = body.as_ref().map_or(&[], |b| &b.stmts);
+        for s in stmts {
+            if !matches!(s.kind, StmtKind::Property { .. }) {
+                self.error(
+                    Diagnostic::error(Code::NotAllowedHere, "only properties belong in a joint block").at(s.span, "not allowed in a joint"),
+                );
+            }
+        }
+        let allowed: &[&str] = match jk {
+            JointKind::Fixed => &["at"],
+            JointKind::Revolute | JointKind::Prismatic => &["at", "axis", "initial", "rate", "spring", "damper", "offset"],
+            JointKind::Spherical => &["at", "initial", "rate"],
+            JointKind::Free => &["initial", "rate", "velocity"],
+        };
+        let what = format!("a {} joint", jk.name());
+        let props = self.props(&what, stmts, args, allowed);
+        let positional: Vec<&ast::Arg> = args.iter().filter(|a| a.name.is_none()).collect();
+        if positional.len() != 2 {
+            return Err(self.error(
+                Diagnostic::error(
+                    Code::BadArguments,
+                    format!("a joint connects two bodies: `{}(parent, child, …)`, found {} bodies", jk.name(), positional.len()),
+                )
+                .at(*args_span, "expected parent and child")
+                .hint("write e.g. `joint pivot: revolute(ground, arm, at = [0, 0] m)`"),
+            ));
+        }
+        let mut ends = Vec::new();
+        for a in &positional {
+            let v = self.eval(&a.value, &cx)?;
+            let r = match v {
+                Value::Entity(Entity::Body(b)) => (b, None),
+                Value::Point(p) => (p.body, Some(p)),
+                other => {
+                    return Err(self.error(
+                        Diagnostic::error(Code::WrongKind, format!("a joint connects bodies or points, found {}", other.describe()))
+                            .at(a.value.span, "not a body")
+                            .hint("name a body, `ground`, or a point such as `arm.tip`"),
+                    ));
+                }
+            };
+            ends.push((r, a.value.span));
+        }
+        let ((parent, ppoint), parent_span) = ends[0];
+        let ((child, cpoint), child_span) = ends[1];
+        if parent == child {
+            return Err(self.error(
+                Diagnostic::error(Code::SelfJoint, format!("joint `{}` connects `{}` to itself", decl.name, self.body_label(m, parent)))
+                    .at(child_span, "same body")
+                    .also(parent_span, "as this one"),
+            ));
+        }
+        // The joint's position: `at`, else a point given as one end, else the child's origin.
+        let mut candidates: Vec<(Vec3, Span)> = Vec::new();
+        if let Some((k, e)) = props.get("at") {
+            let v = self.eval(e, &cx)?;
+            candidates.push((self.expect_vec3(v, Dim::LENGTH, e.span, Some(k.span))?, e.span));
+        }
+        for (pt, sp) in [(ppoint, parent_span), (cpoint, child_span)] {
+            if let Some(p) = pt {
+                candidates.push((self.point_reference(m, p)?, sp));
+            }
+        }
+        let position = match candidates.first() {
+            Some((p, _)) => *p,
+            None => match (child, jk) {
+                (BodyRef::Body(c), _) => self.body(m, c)?.position,
+                (BodyRef::Ground, _) => match parent {
+                    BodyRef::Body(p) => self.body(m, p)?.position,
+                    BodyRef::Ground => [Dag::ZERO; 3],
+                },
+            },
+        };
+        for w in candidates.windows(2) {
+            let diff: Vec<NodeId> = (0..3).map(|k| self.dag.sub(w[0].0[k], w[1].0[k])).collect();
+            // Positions may depend on parameters: compare at their defaults.
+            if let Some(dist) = self.eval_default_norm(m, &diff) {
+                if dist > 1e-9 {
+                    self.error(
+                        Diagnostic::error(Code::JointPointsApart, format!("the points of joint `{}` are {dist:.4} m apart", decl.name))
+                            .at(w[1].1, "this point")
+                            .also(w[0].1, "is not at this one")
+                            .hint("a joint joins two coincident points in the reference configuration; move a body or a point"),
+                    );
+                }
+            }
+        }
+        let mut axis = None;
+        let mut axis_span = None;
+        if jk.is_single() {
+            match props.get("axis") {
+                Some((k, e)) => {
+                    let v = self.eval(e, &cx)?;
+                    let a = self.expect_vec3(v, Dim::NONE, e.span, Some(k.span))?;
+                    self.expect_static(&a, e.span, "a joint axis")?;
+                    axis = Some(a);
+                    axis_span = Some(e.span);
+                }
+                None if jk == JointKind::Revolute => axis = Some([Dag::ZERO, Dag::ZERO, Dag::ONE]),
+                None => {
+                    return Err(self.error(
+                        Diagnostic::error(Code::MissingProperty, format!("prismatic joint `{}` needs an `axis`", decl.name))
+                            .at(decl.name_span, "no axis")
+                            .hint("add e.g. `axis = [0, 1]` (the direction of sliding, world frame)"),
+                    ));
+                }
+            }
+        }
+        let scalar_dims = |rate: bool| match (jk, rate) {
+            (JointKind::Prismatic, false) => Dim::LENGTH,
+            (JointKind::Prismatic, true) => Dim::VELOCITY,
+            (_, false) => Dim::ANGLE,
+            (_, true) => Dim::ANGULAR_VELOCITY,
+        };
+        let mut initial = None;
+        if let Some((k, e)) = props.get("initial") {
+            let v = self.eval(e, &cx)?;
+            let iv = self.initial_value(jk, planar, false, v, e.span, k.span, scalar_dims(false))?;
+            initial = Some((iv, e.span));
+        }
+        let mut rate = None;
+        if let Some((k, e)) = props.get("rate") {
+            let v = self.eval(e, &cx)?;
+            let iv = self.initial_value(jk, planar, true, v, e.span, k.span, scalar_dims(true))?;
+            rate = Some((iv, e.span));
+        }
+        let mut velocity = None;
+        if let Some((k, e)) = props.get("velocity") {
+            let v = self.eval(e, &cx)?;
+            let vel = self.expect_vec3(v, Dim::VELOCITY, e.span, Some(k.span))?;
+            self.expect_static(&vel, e.span, "a start value")?;
+            velocity = Some((vel, e.span));
+        }
+        // Inline joint spring-damper.
+        if props.get("spring").is_some() || props.get("damper").is_some() || props.get("offset").is_some() {
+            let (kd, cd, od) = spring_dims(jk);
+            let get = |el: &mut Self, key: &str, dim: Dim| -> R<Option<(NodeId, Span)>> {
+                match props.get(key) {
+                    Some((k, e)) => {
+                        let v = el.eval(e, &cx)?;
+                        let n = el.expect_scalar(v, dim, e.span, Some(k.span))?;
+                        el.expect_static(&[n], e.span, "a spring coefficient")?;
+                        Ok(Some((n, e.span)))
+                    }
+                    None => Ok(None),
+                }
+            };
+            let k = get(self, "spring", kd)?;
+            let c = get(self, "damper", cd)?;
+            let o = get(self, "offset", od)?;
+            if k.is_none() && c.is_none() {
+                let (ok, _) = props.get("offset").expect("offset given");
+                return Err(self.error(
+                    Diagnostic::error(
+                        Code::MissingProperty,
+                        format!("joint `{}` has an `offset` but neither `spring` nor `damper`", decl.name),
+                    )
+                    .at(ok.span, "offset of what?")
+                    .hint("add `spring = … N*m/rad` (or `N/m`), or remove the offset"),
+                ));
+            }
+            let idx = self.models[m].springs.len();
+            let sd = hir::SpringDamper {
+                name: format!("{}.spring", decl.name),
+                span: decl.name_span,
+                kind: hir::SpringKind::Joint { joint: ji, offset: o.map_or(Dag::ZERO, |x| x.0) },
+                stiffness: k.map_or(Dag::ZERO, |x| x.0),
+                damping: c.map_or(Dag::ZERO, |x| x.0),
+                stiffness_span: k.map(|x| x.1),
+                damping_span: c.map(|x| x.1),
+            };
+            self.models[m].springs.push(Slot { decl: decl.clone(), state: Lazy::Done(sd) });
+            self.models[m].joint_springs.insert(ji, idx);
+        }
+        Ok(hir::Joint {
+            name: decl.name.clone(),
+            span: decl.name_span,
+            kind: jk,
+            parent,
+            child,
+            parent_span,
+            child_span,
+            position,
+            axis,
+            axis_span,
+            initial,
+            rate,
+            velocity,
+        })
+    }
+
+    /// A start value of the right shape for the joint kind.
+    #[allow(clippy::too_many_arguments)]
+    pub fn initial_value(
+        &mut self,
+        jk: JointKind,
+        planar: bool,
+        rate: bool,
+        v: Value,
+        span: Span,
+        key: Span,
+        scalar_dim: Dim,
+    ) -> R<InitialValue> {
+        let iv = match (jk, planar, rate) {
+            (JointKind::Revolute | JointKind::Prismatic, _, _) | (JointKind::Free, true, _) => {
+                InitialValue::Scalar(self.expect_scalar(v, scalar_dim, span, Some(key))?)
+            }
+            (JointKind::Spherical | JointKind::Free, false, false) => InitialValue::Rotation(self.rotation_value(v, false, span, key)?),
+            (JointKind::Spherical | JointKind::Free, false, true) => {
+                InitialValue::Vector(self.expect_vec3(v, Dim::ANGULAR_VELOCITY, span, Some(key))?)
+            }
+            (JointKind::Spherical, true, _) | (JointKind::Fixed, _, _) => {
+                return Err(self.error(
+                    Diagnostic::error(Code::NotAllowedHere, format!("a {} joint has no start value here", jk.name()))
+                        .at(span, "not applicable"),
+                ));
+            }
+        };
+        let nodes: Vec<NodeId> = match &iv {
+            InitialValue::Scalar(n) => vec![*n],
+            InitialValue::Rotation(r) => r.iter().flatten().copied().collect(),
+            InitialValue::Vector(v) => v.to_vec(),
+        };
+        self.expect_static(&nodes, span, "a start value")?;
+        Ok(iv)
+    }
+
+    /// |v| at the parameters' default values (`None` if a default cannot be evaluated yet).
+    pub fn eval_default_norm(&mut self, m: usize, v: &[NodeId]) -> Option<f64> {
+        let n = self.models[m].params.len();
+        let mut p = vec![0.0; n];
+        for i in 0..n {
+            let (_, def) = match &self.models[m].params[i].state {
+                Lazy::Done(x) => *x,
+                _ => return None,
+            };
+            let pv = p.clone();
+            p[i] = self.dag.eval(&[def], |var| if let Var::P(j) = var { pv[j as usize] } else { f64::NAN })[0];
+        }
+        let vals = self.dag.eval(v, |var| if let Var::P(j) = var { p[j as usize] } else { f64::NAN });
+        Some(vals.iter().map(|x| x * x).sum::<f64>().sqrt())
+    }
+
+    fn body_label(&self, m: usize, b: BodyRef) -> String {
+        match b {
+            BodyRef::Ground => "ground".into(),
+            BodyRef::Body(i) => self.models[m].bodies[i].decl.name.clone(),
+        }
+    }
+
+    /// The elaborated spring-damper `i`.
+    pub fn spring(&mut self, m: usize, i: usize) -> R<hir::SpringDamper> {
+        self.lazily(m, i, |st| &mut st.springs, |el, decl| el.spring_inner(m, decl))
+    }
+
+    fn spring_inner(&mut self, m: usize, decl: &Decl<'a>) -> R<hir::SpringDamper> {
+        let StmtKind::Spring { on, args, body, .. } = &decl.stmt.kind else { unreachable!() };
+        let cx = self.cx_for(m, &decl.env);
+        let stmts: &'a [Stmt] = body.as_ref().map_or(&[], |b| &b.stmts);
+        for s in stmts {
+            if !matches!(s.kind, StmtKind::Property { .. }) {
+                self.error(
+                    Diagnostic::error(Code::NotAllowedHere, "only properties belong in a spring-damper block")
+                        .at(s.span, "not allowed here"),
+                );
+            }
+        }
+        let (kind, dims) = match on {
+            Some(target) => {
+                let v = self.eval(target, &cx)?;
+                let Value::Entity(Entity::Joint(j)) = v else {
+                    return Err(self.error(
+                        Diagnostic::error(Code::WrongKind, format!("`spring_damper … on` takes a joint, found {}", v.describe()))
+                            .at(target.span, "not a joint"),
+                    ));
+                };
+                let jk = self.models[m].joint_kinds[j];
+                match jk {
+                    Some(k) if k.is_single() => {}
+                    Some(k) => {
+                        return Err(self.error(
+                            Diagnostic::error(
+                                Code::UnsupportedJointForce,
+                                format!("a spring-damper on a {} joint is not supported", k.name()),
+                            )
+                            .at(target.span, "multi-axis joint")
+                            .hint(
+                                "joint springs act on revolute and prismatic joints; connect points with `spring_damper s(a, b)` instead",
+                            ),
+                        ));
+                    }
+                    None => return Err(Reported),
+                }
+                let props = self.props("a joint spring-damper", stmts, args, &["k", "c", "offset"]);
+                let (kd, cd, od) = spring_dims(jk.unwrap());
+                let offset = self.opt_scalar(&props, "offset", od, &cx)?;
+                (SpringDraft::Joint { joint: j, offset: offset.map_or(Dag::ZERO, |x| x.0) }, (props, kd, cd))
+            }
+            None => {
+                let positional: Vec<&ast::Arg> = args.iter().filter(|a| a.name.is_none()).collect();
+                if positional.len() != 2 {
+                    return Err(self.error(
+                        Diagnostic::error(Code::BadArguments, "a spring-damper connects two points: `spring_damper s(a, b) { … }`")
+                            .at(decl.stmt.span, format!("{} points given", positional.len()))
+                            .hint("or put it on a joint: `spring_damper s on joint_name { k = … }`"),
+                    ));
+                }
+                let mut pts = Vec::new();
+                for a in positional {
+                    let v = self.eval(&a.value, &cx)?;
+                    pts.push(match v {
+                        Value::Point(p) => p,
+                        Value::Entity(Entity::Body(b)) => PointRef { body: b, offset: [Dag::ZERO; 3] },
+                        other => {
+                            return Err(self.error(
+                                Diagnostic::error(Code::WrongKind, format!("a spring-damper end is a point, found {}", other.describe()))
+                                    .at(a.value.span, "not a point")
+                                    .hint("name a point such as `arm.tip`, or `ground @ [x, y, z] m`"),
+                            ));
+                        }
+                    });
+                }
+                if pts[0].body == pts[1].body {
+                    return Err(self.error(
+                        Diagnostic::error(Code::SelfJoint, "both ends of the spring-damper are on the same body")
+                            .at(decl.stmt.span, "no relative motion"),
+                    ));
+                }
+                let props = self.props("a spring-damper", stmts, args, &["k", "c", "length"]);
+                let free = self.opt_scalar(&props, "length", Dim::LENGTH, &cx)?;
+                (SpringDraft::Points { a: pts[0], b: pts[1], free_length: free.map(|x| x.0) }, (props, Dim::STIFFNESS, Dim::DAMPING))
+            }
+        };
+        let (props, kd, cd) = dims;
+        let k = self.opt_scalar(&props, "k", kd, &cx)?;
+        let c = self.opt_scalar(&props, "c", cd, &cx)?;
+        if k.is_none() && c.is_none() {
+            self.error(
+                Diagnostic::error(Code::MissingProperty, format!("spring-damper `{}` has neither `k` nor `c`", decl.name))
+                    .at(decl.name_span, "no stiffness or damping")
+                    .hint("add `k = … N/m` and/or `c = … N*s/m`"),
+            );
+            return Err(Reported);
+        }
+        let kind = match kind {
+            SpringDraft::Joint { joint, offset } => hir::SpringKind::Joint { joint, offset },
+            SpringDraft::Points { a, b, free_length } => hir::SpringKind::PointToPoint { a, b, free_length },
+        };
+        Ok(hir::SpringDamper {
+            name: decl.name.clone(),
+            span: decl.name_span,
+            kind,
+            stiffness: k.map_or(Dag::ZERO, |x| x.0),
+            damping: c.map_or(Dag::ZERO, |x| x.0),
+            stiffness_span: k.map(|x| x.1),
+            damping_span: c.map(|x| x.1),
+        })
+    }
+
+    fn opt_scalar(&mut self, props: &Props<'a>, key: &str, dim: Dim, cx: &Cx) -> R<Option<(NodeId, Span)>> {
+        match props.get(key) {
+            Some((k, e)) => {
+                let v = self.eval(e, cx)?;
+                let n = self.expect_scalar(v, dim, e.span, Some(k.span))?;
+                self.expect_static(&[n], e.span, "a spring-damper property")?;
+                Ok(Some((n, e.span)))
+            }
+            None => Ok(None),
+        }
+    }
+
+    /// The elaborated output `i`.
+    pub fn output(&mut self, m: usize, i: usize) -> R<hir::Output> {
+        self.lazily(m, i, |st| &mut st.outputs, |el, decl| el.output_inner(m, decl))
+    }
+
+    fn output_inner(&mut self, m: usize, decl: &Decl<'a>) -> R<hir::Output> {
+        let StmtKind::Output { value, unit, .. } = &decl.stmt.kind else { unreachable!() };
+        let mut cx = self.cx_for(m, &decl.env);
+        cx.measure_model = Some(m);
+        let v = self.eval(value, &cx)?;
+        let (components, dim) = match v {
+            Value::Num(n, d) => (vec![n], d),
+            Value::Vector(e, d) if e.len() <= 3 => (e, d),
+            Value::Bool(n) => (vec![n], Dim::NONE),
+            other => {
+                return Err(self.error(
+                    Diagnostic::error(Code::TypeMismatch, format!("an output is a number or a vector, found {}", other.describe()))
+                        .at(value.span, "cannot be recorded")
+                        .hint("measure something: `position(body.point).y`, `coordinate(joint)`, `energy()`, …"),
+                ));
+            }
+        };
+        let uses_energy = {
+            let cone = self.dag.cone(&components);
+            cone.iter().any(|id| {
+                matches!(self.dag.node(*id), crate::eqn::Node::Var(Var::Measure(k))
+                    if matches!(self.models[m].measures[k as usize], Measure::KineticEnergy | Measure::PotentialEnergy))
+            })
+        };
+        let (unit_s, scale) = match unit {
+            Some(u) => {
+                let (factor, udim) = self.unit(u)?;
+                if !udim.compatible(dim) {
+                    return Err(self.error(
+                        Diagnostic::error(
+                            Code::DimensionMismatch,
+                            format!("cannot show {} in `{}`", dim.describe(), self.sources.snippet(u.span)),
+                        )
+                        .at(u.span, format!("this is {}", udim.describe()))
+                        .also(value.span, format!("the output is {}", dim.describe())),
+                    ));
+                }
+                (self.sources.snippet(u.span).to_string(), 1.0 / factor)
+            }
+            None if uses_energy && dim.compatible(Dim::ENERGY) => ("J".to_string(), 1.0),
+            None => (dim.si_unit(), 1.0),
+        };
+        Ok(hir::Output { name: decl.name.clone(), span: decl.name_span, components, dim, unit: unit_s, scale })
+    }
+}
+
+enum SpringDraft {
+    Joint { joint: usize, offset: NodeId },
+    Points { a: PointRef, b: PointRef, free_length: Option<NodeId> },
+}
+
+/// Dimensions of a joint spring's stiffness, damping and offset.
+fn spring_dims(jk: JointKind) -> (Dim, Dim, Dim) {
+    if jk == JointKind::Prismatic {
+        (Dim::STIFFNESS, Dim::DAMPING, Dim::LENGTH)
+    } else {
+        let torque_per_rad = Dim { angle: -1, ..Dim::TORQUE };
+        let damping = Dim { angle: -1, time: -1, ..Dim::TORQUE };
+        (torque_per_rad, damping, Dim::ANGLE)
+    }
+}
