@@ -28,7 +28,7 @@ echo "== cargo build --release"
 cargo build --release
 # What was measured: the source revision (-dirty: uncommitted edits) and the rustc the jit uses.
 echo "mbdc revision: $(git describe --always --dirty 2>/dev/null || echo 'unknown (not a git checkout)')"
-echo "$(rustc --version); $(nproc) CPUs"
+echo "$(rustc --version); $(nproc) CPUs; load average before: $(cut -d' ' -f1-3 /proc/loadavg)"
 
 TMP=$(mktemp -d /tmp/mbdc_chain_vs_peers.XXXXXX)
 if [ "${KEEP:-0}" != 1 ]; then trap 'rm -rf "$TMP"' EXIT; fi
@@ -64,6 +64,9 @@ for n in "${SIZES[@]}"; do
         echo "N = $n, $be: done"
     done
 done
+
+# Timings are only meaningful on an otherwise idle machine (2 cores: a parallel build doubles them).
+echo "load average after: $(cut -d' ' -f1-3 /proc/loadavg)"
 
 # Parsing and the table (python3, standard library only).
 python3 - "$TMP" <<'EOF'

@@ -250,9 +250,20 @@ pub fn simulate(
         return Err(one(d));
     }
     let mut dy = Dynamics::new(&b.system, &b.tapes, backend, &b.model.name, &p).map_err(|e| {
+        let hint = match &e {
+            crate::backend::jit::JitError::RustcMissing(_) => {
+                "install a Rust toolchain (rustc on PATH, or its path in $RUSTC), or run with `--backend interp`"
+            }
+            crate::backend::jit::JitError::Io(_) => {
+                "the cache directory is not writable: set MBDC_CACHE_DIR to a writable directory, or run with `--backend interp`"
+            }
+            crate::backend::jit::JitError::CompileFailed(_) | crate::backend::jit::JitError::LoadFailed(_) => {
+                "this is a bug in mbdc's code generator: please report it with the model; `--backend interp` runs the same equations"
+            }
+        };
         one(Diagnostic::error(Code::JitFailed, format!("the compiled back end is unavailable: {e}"))
             .at(a.span, "in this analysis")
-            .hint("run with `--backend interp`, or install a Rust toolchain (rustc on PATH or in $RUSTC)"))
+            .hint(hint))
     })?;
     let columns: Vec<usize> = match &sim.record {
         None => (0..b.system.columns.len()).collect(),

@@ -18,13 +18,13 @@ pub struct Column {
 
 /// A point-to-point spring-damper's length, which must stay away from zero: there its
 /// direction is undefined and, with a free length or damping, its force jumps. The solver
-/// stops with E0605 when the length falls below 1e-9 of its start value.
+/// stops with E0605 at zero length, or below 1e-6 of the start length when the free length or
+/// damping is not zero.
 #[derive(Clone, Debug)]
 pub struct Guard {
     /// The length ℓ \[m\].
     pub node: NodeId,
-    /// ℓ₀ + c: the guard only matters when this is not zero (a zero-length, undamped spring
-    /// has the smooth force k·d).
+    /// ℓ₀ + c: when this is not zero the force jumps at zero length, so the guard stops earlier.
     pub active: NodeId,
     pub element: String,
     pub span: crate::source::Span,

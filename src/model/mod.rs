@@ -466,7 +466,7 @@ fn loop_error(h: &hir::Model, ji: usize, what: &str) -> Diagnostic {
         .at(j.span, "this joint closes a loop")
         .note(format!("`{}` and `{}` are already connected through other joints", h.body_name(j.parent), h.body_name(j.child)))
         .note("closed kinematic loops (loop-closure constraints) are not supported by this version of mbdc; models must be trees")
-        .hint("remove the joint, or replace it by a stiff `spring_damper` between the two points")
+        .hint("remove the joint to simulate the open chain; a stiff spring-damper between two nearby (not coincident) points approximates the closure")
 }
 
 /// Copies hir nodes into the model's DAG (memoised).

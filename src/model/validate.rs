@@ -81,6 +81,19 @@ pub fn validate(dag: &Dag, hm: &hir::Model, p: &[f64]) -> Diagnostics {
         }
     }
     for j in &hm.joints {
+        for w in j.coincident.windows(2) {
+            let a = eval_p(dag, &w[0].0, p);
+            let b = eval_p(dag, &w[1].0, p);
+            let dist = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
+            if dist > 1e-9 * (1.0 + a.iter().chain(&b).fold(0.0f64, |m, v| m.max(v.abs()))) {
+                d.push(
+                    Diagnostic::error(Code::JointPointsApart, format!("the points of joint `{}` are {} m apart", j.name, num(dist)))
+                        .at(w[1].1, "this point")
+                        .also(w[0].1, "is not at this one")
+                        .hint("a joint joins two coincident points in the reference configuration; move a body or a point"),
+                );
+            }
+        }
         if let Some(a) = j.axis {
             let v = eval_p(dag, &a, p);
             let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
@@ -106,7 +119,11 @@ pub fn validate(dag: &Dag, hm: &hir::Model, p: &[f64]) -> Diagnostics {
                     d.push(
                         Diagnostic::error(Code::NotPlanar, format!("joint `{}` leaves the plane: {what}", j.name))
                             .at(span, "out of plane")
-                            .hint("remove `space = planar` to build a spatial model"),
+                            .hint(if j.kind == hir::JointKind::Revolute {
+                                "in a planar model a revolute turns about z: write `axis = z` (or leave the axis out)"
+                            } else {
+                                "give the sliding direction in the x–y plane, e.g. `axis = [1, 0]`; or remove `space = planar` to build a spatial model"
+                            }),
                     );
                 }
             }
@@ -121,12 +138,21 @@ pub fn validate(dag: &Dag, hm: &hir::Model, p: &[f64]) -> Diagnostics {
     }
     for s in &hm.springs {
         let vals = eval_p(dag, &[s.stiffness, s.damping], p);
-        for (v, sp, what) in [(vals[0], s.stiffness_span, "stiffness"), (vals[1], s.damping_span, "damping")] {
+        let rotational = matches!(&s.kind, SpringKind::Joint { joint, .. } if hm.joints[*joint].kind == hir::JointKind::Revolute);
+        let units = if rotational { ["N*m/rad", "N*m*s/rad"] } else { ["N/m", "N*s/m"] };
+        for (v, sp, what, unit) in [(vals[0], s.stiffness_span, "stiffness", units[0]), (vals[1], s.damping_span, "damping", units[1])] {
             if v < 0.0 {
                 d.push(
-                    Diagnostic::error(Code::NegativeCoefficient, format!("spring-damper `{}` has a negative {what} ({v})", s.name))
-                        .at(sp.unwrap_or(s.span), "negative")
-                        .hint("negative stiffness or damping feeds energy into the model; use a positive value"),
+                    Diagnostic::error(
+                        Code::NegativeCoefficient,
+                        format!("spring-damper `{}` has a negative {what} ({} {unit})", s.name, num(v)),
+                    )
+                    .at(sp.unwrap_or(s.span), "negative")
+                    .hint(if what == "damping" {
+                        "negative damping feeds energy into the model; use a positive value"
+                    } else {
+                        "a negative stiffness pushes away from the rest position and makes it unstable; use a positive value"
+                    }),
                 );
             }
         }
@@ -134,8 +160,11 @@ pub fn validate(dag: &Dag, hm: &hir::Model, p: &[f64]) -> Diagnostics {
             let v = eval_p(dag, &[*l], p)[0];
             if v < 0.0 {
                 d.push(
-                    Diagnostic::error(Code::NegativeCoefficient, format!("spring-damper `{}` has a negative free length ({v} m)", s.name))
-                        .at(s.span, "negative length"),
+                    Diagnostic::error(
+                        Code::NegativeCoefficient,
+                        format!("spring-damper `{}` has a negative free length ({} m)", s.name, num(v)),
+                    )
+                    .at(s.span, "negative length"),
                 );
             }
         }

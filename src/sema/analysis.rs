@@ -41,13 +41,8 @@ impl<'a> Elaborator<'a> {
             self.error(d);
             return;
         }
+        // A second analysis of the same name is E0202 from the file's scope; run only the first.
         if self.analyses.iter().any(|x| x.name == a.name.name) {
-            let first = self.analyses.iter().find(|x| x.name == a.name.name).unwrap().span;
-            self.error(
-                Diagnostic::error(Code::DuplicateName, format!("analysis `{}` is defined twice", a.name.name))
-                    .at(a.name.span, "defined again")
-                    .also(first, "first defined here"),
-            );
             return;
         }
         let Some((mm, mi)) = self.find_model(module, &a.model) else {
@@ -217,14 +212,18 @@ impl<'a> Elaborator<'a> {
         Ok(hir::Simulate { duration, sets, initial, solver, record_every, record })
     }
 
+    /// A positive compile-time value; a value that is not positive is `code` (E0407 for
+    /// durations and sampling, E0408 for solver settings).
     fn positive_constant(&mut self, e: &ast::Expr, cx: &Cx, dim: Dim, key: Span, what: &str) -> R<f64> {
+        let code = if what.contains("duration") || what.contains("sampling") { Code::BadDuration } else { Code::BadTolerance };
         let v = self.eval(e, cx)?;
         let n = self.expect_scalar(v, dim, e.span, Some(key))?;
         let x = self.expect_constant(&[n], e.span, what)?[0];
         if !(x > 0.0 && x.is_finite()) {
-            return Err(
-                self.error(Diagnostic::error(Code::BadDuration, format!("{what} must be positive, found {x}")).at(e.span, "not positive"))
-            );
+            let unit = if dim == Dim::NONE { String::new() } else { format!(" {}", dim.si_unit()) };
+            return Err(self.error(
+                Diagnostic::error(code, format!("{what} must be positive, found {}{unit}", crate::diag::num(x))).at(e.span, "not positive"),
+            ));
         }
         Ok(x)
     }
@@ -322,7 +321,7 @@ impl<'a> Elaborator<'a> {
                 let params: Vec<String> = self.models[m].params.iter().map(|p| p.decl.name.clone()).collect();
                 let mut d =
                     Diagnostic::error(Code::BadSetValue, format!("model `{}` has no parameter `{name}`", self.models[m].decl.name.name))
-                        .at(name_span, "not a parameter");
+                        .at(name_span, format!("`{name}` is not a parameter of this model"));
                 d = match other {
                     Some(_) => d.note(format!("`{name}` is not a `param`; only parameters can be set")),
                     None => d.maybe_hint(did_you_mean(name, params.iter().map(|s| s.as_str())).map(|s| format!("did you mean `{s}`?"))),

@@ -106,7 +106,16 @@ impl<'a> Elaborator<'a> {
                     failed = true;
                     continue;
                 };
-                if points.iter().any(|p: &hir::NamedPoint| p.name == pname) || ["com", "origin"].contains(&pname.as_str()) {
+                if ["com", "origin"].contains(&pname.as_str()) {
+                    self.error(
+                        Diagnostic::error(Code::DuplicateName, format!("`{pname}` is a reserved point of every body"))
+                            .at(name.span, "reserved name")
+                            .hint(format!("`{}.{pname}` already exists; give this point another name", decl.name)),
+                    );
+                    failed = true;
+                    continue;
+                }
+                if points.iter().any(|p: &hir::NamedPoint| p.name == pname) {
                     self.error(
                         Diagnostic::error(Code::DuplicateName, format!("point `{pname}` is declared twice on body `{}`", decl.name))
                             .at(name.span, "again here"),

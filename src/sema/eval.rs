@@ -254,7 +254,16 @@ impl<'a> Elaborator<'a> {
         }
         self.consts.insert((module, item), Lazy::Busy);
         let ast::Item::Const(c) = &self.modules[module].ast.items[item] else { unreachable!() };
-        let r = self.eval(&c.value, &Cx::file(module)).and_then(|v| self.check_annotation(v, c.ty.as_ref(), c.value.span));
+        let r = self.eval(&c.value, &Cx::file(module)).and_then(|v| self.check_annotation(v, c.ty.as_ref(), c.value.span)).and_then(|v| {
+            if self.dag.depends_on(&v.nodes(), |_| true) {
+                return Err(self.error(
+                    Diagnostic::error(Code::NotConstant, "a `const` must be known when the model is compiled")
+                        .at(c.value.span, "depends on time")
+                        .hint("use `t` in outputs only"),
+                ));
+            }
+            Ok(v)
+        });
         self.consts.insert(
             (module, item),
             match &r {

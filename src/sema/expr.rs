@@ -16,8 +16,12 @@ impl Elaborator<'_> {
         match &e.kind {
             ExprKind::Number { value, unit } => {
                 if !value.is_finite() {
+                    let (what, label) =
+                        if value.is_nan() { ("too small", "would be read as 0") } else { ("too large", "does not fit a 64-bit float") };
                     return Err(self.error(
-                        Diagnostic::error(Code::BadNumber, "number literal is too large").at(e.span, "does not fit a 64-bit float"),
+                        Diagnostic::error(Code::BadNumber, format!("number literal is {what}"))
+                            .at(e.span, label)
+                            .note("64-bit floats hold magnitudes from about 1e-308 to 1e308"),
                     ));
                 }
                 let (factor, dim) = match unit {

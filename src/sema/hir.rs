@@ -166,6 +166,9 @@ pub struct Joint {
     pub rate: Option<(InitialValue, Span)>,
     /// Start velocity of the child origin relative to the parent, parent frame (free joints).
     pub velocity: Option<(Vec3, Span)>,
+    /// The world points that must coincide in the reference configuration (`at` and points
+    /// given as the joint's ends), where each was written; validated for each parameter set.
+    pub coincident: Vec<(Vec3, Span)>,
 }
 
 #[derive(Clone, Debug)]

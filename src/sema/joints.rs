@@ -108,20 +108,6 @@ impl<'a> Elaborator<'a> {
                 },
             },
         };
-        for w in candidates.windows(2) {
-            let diff: Vec<NodeId> = (0..3).map(|k| self.dag.sub(w[0].0[k], w[1].0[k])).collect();
-            // Positions may depend on parameters: compare at their defaults.
-            if let Some(dist) = self.eval_default_norm(m, &diff) {
-                if dist > 1e-9 {
-                    self.error(
-                        Diagnostic::error(Code::JointPointsApart, format!("the points of joint `{}` are {dist:.4} m apart", decl.name))
-                            .at(w[1].1, "this point")
-                            .also(w[0].1, "is not at this one")
-                            .hint("a joint joins two coincident points in the reference configuration; move a body or a point"),
-                    );
-                }
-            }
-        }
         let mut axis = None;
         let mut axis_span = None;
         if jk.is_single() {
@@ -223,6 +209,7 @@ impl<'a> Elaborator<'a> {
             initial,
             rate,
             velocity,
+            coincident: candidates,
         })
     }
 
@@ -260,22 +247,6 @@ impl<'a> Elaborator<'a> {
         };
         self.expect_static(&nodes, span, "a start value")?;
         Ok(iv)
-    }
-
-    /// |v| at the parameters' default values (`None` if a default cannot be evaluated yet).
-    pub fn eval_default_norm(&mut self, m: usize, v: &[NodeId]) -> Option<f64> {
-        let n = self.models[m].params.len();
-        let mut p = vec![0.0; n];
-        for i in 0..n {
-            let (_, def) = match &self.models[m].params[i].state {
-                Lazy::Done(x) => *x,
-                _ => return None,
-            };
-            let pv = p.clone();
-            p[i] = self.dag.eval(&[def], |var| if let Var::P(j) = var { pv[j as usize] } else { f64::NAN })[0];
-        }
-        let vals = self.dag.eval(v, |var| if let Var::P(j) = var { p[j as usize] } else { f64::NAN });
-        Some(vals.iter().map(|x| x * x).sum::<f64>().sqrt())
     }
 
     fn body_label(&self, m: usize, b: BodyRef) -> String {
@@ -320,7 +291,7 @@ impl<'a> Elaborator<'a> {
                                 Code::UnsupportedJointForce,
                                 format!("a spring-damper on a {} joint is not supported", k.name()),
                             )
-                            .at(target.span, "multi-axis joint")
+                            .at(target.span, format!("a {} joint", k.name()))
                             .hint(
                                 "joint springs act on revolute and prismatic joints; connect points with `spring_damper s(a, b)` instead",
                             ),

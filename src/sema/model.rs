@@ -265,7 +265,7 @@ impl<'a> Elaborator<'a> {
                         self.error(
                             Diagnostic::error(Code::NotPlanar, "gravity has a component out of the plane of a planar model")
                                 .at(value.span, "z component not zero")
-                                .hint("a planar model moves in the x–y plane: give gravity as `[0, -g0]`"),
+                                .hint("a planar model moves in the x–y plane: give gravity as `[0, -g0]` (with `use std::constants::g0`)"),
                         );
                     } else if self.expect_static(&g, value.span, "gravity").is_ok() {
                         self.models[m].gravity = Some((g, value.span));
@@ -297,7 +297,11 @@ impl<'a> Elaborator<'a> {
             self.diags.push(
                 Diagnostic::warning(Code::NoGravity, format!("model `{name}` has no gravity: its bodies are weightless"))
                     .at(span, "no `gravity = …`")
-                    .hint("write `gravity = [0, 0, -g0]` (with `use std::constants::g0`), or `gravity = [0, 0, 0] m/s^2` for free flight"),
+                    .hint(if st.space == Space::Planar {
+                        "write `gravity = [0, -g0]` (with `use std::constants::g0`), or `gravity = [0, 0] m/s^2` for free flight"
+                    } else {
+                        "write `gravity = [0, 0, -g0]` (with `use std::constants::g0`), or `gravity = [0, 0, 0] m/s^2` for free flight"
+                    }),
             );
         }
         if st.outputs.is_empty() && !st.bodies.is_empty() {

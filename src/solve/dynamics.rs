@@ -113,9 +113,9 @@ impl Dynamics {
         })
     }
 
-    /// Sets the guard thresholds from the start state: 1e-9 of each spring's start length, for
-    /// the springs whose free length or damping is not zero. A spring already at zero length
-    /// fails at once.
+    /// Sets the guard thresholds from the start state: zero length for every point-to-point
+    /// spring, and 1e-6 of the start length for those whose free length or damping is not zero.
+    /// A spring already at zero length fails at once.
     pub fn arm_guards(&mut self, sys: &System, p: &[f64], y0: &[f64]) {
         let nq = sys.nq;
         let var = |v: crate::eqn::Var| match v {
@@ -126,7 +126,9 @@ impl Dynamics {
         };
         for (k, g) in sys.guards.iter().enumerate() {
             let v = sys.dag.eval(&[g.node, g.active], var);
-            self.guard_min[k] = if v[1] != 0.0 { 1e-9 * v[0] } else { f64::NEG_INFINITY };
+            // At zero length the direction d/ℓ is 0/0 for every spring; a free length or damping
+            // also makes the force jump there, so those stop a little before.
+            self.guard_min[k] = if v[1] != 0.0 { 1e-6 * v[0] } else { 0.0 };
         }
     }
 

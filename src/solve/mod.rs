@@ -146,8 +146,7 @@ pub fn fault_text(sys: &System, model: &Model, f: &Fault) -> String {
     match f {
         Fault::NonFinite { index } => format!("{} is not a finite number", state_name(model, *index)),
         Fault::MassMatrix { pivot } => {
-            let j = &model.joints[model.speeds[*pivot].joint];
-            format!("the mass matrix is singular at speed `{}`: joint `{}` moves no mass or inertia", model.speeds[*pivot].name, j.name)
+            format!("the mass matrix is singular to working precision (at speed `{}`)", model.speeds[*pivot].name)
         }
         Fault::SpringCollapsed { guard } => format!("spring-damper `{}` collapsed to zero length", sys.guards[*guard].element),
     }
@@ -164,10 +163,16 @@ pub fn fault_diagnostic(sys: &System, model: &Model, f: &Fault, t: Option<f64>) 
     match f {
         Fault::MassMatrix { pivot } => {
             let j = &model.joints[model.speeds[*pivot].joint];
-            let code = if t.is_some() { Code::MassMatrixNotPositive } else { Code::SingularMassMatrix };
-            Diagnostic::error(code, format!("model `{}` {when}: {text}", model.name)).at(j.span, "this joint's motion has no inertia").hint(
-                "give the bodies it carries mass and rotational inertia about the joint's axes (a point mass on its own pivot cannot turn)",
-            )
+            if t.is_none() {
+                Diagnostic::error(Code::SingularMassMatrix, format!("model `{}` {when}: {text}", model.name))
+                    .at(j.span, "this joint's motion meets no inertia")
+                    .hint("give the bodies it carries mass and rotational inertia about the joint's axes (a point mass on its own pivot cannot turn)")
+            } else {
+                Diagnostic::error(Code::MassMatrixNotPositive, format!("model `{}` {when}: {text}", model.name))
+                    .at(j.span, "the factorisation failed at this joint's speed")
+                    .note("the configuration reached makes some motion cost (almost) no kinetic energy, e.g. a body without rotational inertia lined up with its own pivot")
+                    .hint("give every body a realistic mass and rotational inertia")
+            }
         }
         Fault::SpringCollapsed { guard } => {
             let g = &sys.guards[*guard];
@@ -189,7 +194,7 @@ fn stop_diagnostic(sys: &System, model: &Model, reason: &StopReason) -> Diagnost
             Diagnostic::error(Code::TooManySteps, format!("the step limit ({steps}) was reached at t = {t:.6} s"))
                 .at(model.span, "in this model")
                 .note(partial)
-                .hint("raise `max_steps`, loosen `rtol`, or look for a stiff element (a very stiff spring needs tiny explicit steps)")
+                .hint("raise `max_steps` or loosen `rtol`; otherwise look for a stiff element (a very stiff spring needs tiny explicit steps) or a force growing without bound (a spring-damper shrinking to zero length)")
         }
         StopReason::StepTooSmall { t, h, fault, .. } => match fault {
             Some(f) => fault_diagnostic(sys, model, f, Some(*t))

@@ -572,11 +572,17 @@ impl Cx {
     }
 }
 
-/// Parses a number literal; `_` separators are ignored. Literals that overflow become
-/// infinity here and are reported by `sema` (E0102).
+/// Parses a number literal; `_` separators are ignored. A literal too large for an `f64`
+/// becomes infinity and one so small that it would read as 0 becomes NaN; `sema` reports both
+/// (E0102).
 fn parse_number(s: &str) -> f64 {
     let clean: String = s.chars().filter(|c| *c != '_').collect();
-    clean.parse::<f64>().unwrap_or(f64::NAN)
+    let v = clean.parse::<f64>().unwrap_or(f64::NAN);
+    let mantissa = clean.split(['e', 'E']).next().unwrap_or("");
+    if v == 0.0 && mantissa.chars().any(|c| c.is_ascii_digit() && c != '0') {
+        return f64::NAN;
+    }
+    v
 }
 
 fn unescape(s: &str) -> String {
