@@ -80,6 +80,18 @@ pub fn validate(dag: &Dag, hm: &hir::Model, p: &[f64]) -> Diagnostics {
             );
         }
     }
+    if planar {
+        if let Some(span) = hm.gravity_span {
+            let gz = eval_p(dag, &hm.gravity[2..], p)[0];
+            if gz != 0.0 {
+                d.push(
+                    Diagnostic::error(Code::NotPlanar, "gravity has a component out of the plane of a planar model")
+                        .at(span, format!("z component {} m/s^2", num(gz)))
+                        .hint("a planar model moves in the x–y plane: give gravity as `[0, -g0]` (with `use std::constants::g0`)"),
+                );
+            }
+        }
+    }
     for j in &hm.joints {
         for w in j.coincident.windows(2) {
             let a = eval_p(dag, &w[0].0, p);

@@ -463,11 +463,22 @@ impl<'a> Elaborator<'a> {
             };
             let applicable: Vec<usize> = targets.iter().copied().filter(|&ai| has(self, ai)).collect();
             if applicable.is_empty() {
-                // Report against the first target model (or none) with its parameter list.
-                let Some(&ai) = targets.first() else { continue };
-                let m = self.analyses[ai].model;
-                let cx = Cx { module: 0, model: Some(m), measure_model: None, env: Vec::new() };
-                let _ = self.param_set(m, &o.name, span, &expr, &cx);
+                let mut models: Vec<usize> = targets.iter().map(|&ai| self.analyses[ai].model).collect();
+                models.dedup();
+                if models.is_empty() {
+                    continue;
+                }
+                let mut all: Vec<String> = Vec::new();
+                let mut d = Diagnostic::error(Code::BadSetValue, format!("no model that runs has a parameter `{}`", o.name))
+                    .at(span, format!("value for `--set {}`", o.name));
+                for m in models {
+                    let params: Vec<String> = self.models[m].params.iter().map(|p| p.decl.name.clone()).collect();
+                    let list = if params.is_empty() { "none".to_string() } else { params.join(", ") };
+                    d = d.note(format!("parameters of model `{}`: {list}", self.models[m].decl.name.name));
+                    all.extend(params);
+                }
+                let hint = did_you_mean(&o.name, all.iter().map(|s| s.as_str())).map(|s| format!("did you mean `{s}`?"));
+                self.error(d.maybe_hint(hint));
                 continue;
             }
             for ai in applicable {

@@ -405,6 +405,8 @@ impl<'a> Elaborator<'a> {
             d = d.hint(format!("did you mean `{s}`?"));
         } else if units::lookup(name).is_some() {
             d = d.hint(format!("`{name}` is a unit: write it right after a number, e.g. `1 {name}`"));
+        } else if name == "force" || name == "length" {
+            d = d.hint(format!("a spring-damper's {name} is the field `NAME.{name}` (for a joint spring: `JOINT.spring.{name}`)"));
         } else if name == "g" {
             d = d.hint("standard gravity is `g0` in `std::constants` (add `use std::constants::g0`)");
         }

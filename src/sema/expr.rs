@@ -162,14 +162,15 @@ impl Elaborator<'_> {
     /// a mass `m` is plainly the metre.
     fn warn_unit_names(&mut self, u: &ast::UnitExpr, whole: Span, cx: &Cx) {
         const SI: &[&str] = &["m", "s", "N", "Pa", "J", "W", "Hz", "rad", "bar"];
-        for f in u.factors.iter().skip(1) {
+        for (i, f) in u.factors.iter().enumerate().skip(1) {
             let n = f.name.name.as_str();
             let si =
                 n == "kg" || SI.contains(&n) || units::PREFIXES.iter().any(|(p, _)| n.strip_prefix(p).is_some_and(|r| SI.contains(&r)));
             if !si && self.is_user_name(n, cx) {
                 let unit = f.name.name.clone();
-                let before = Span { file: whole.file, start: whole.start, end: f.name.span.start };
-                let quantity = self.sources.snippet(before).trim_end().trim_end_matches(['*', '/']).trim_end().to_string();
+                // The quantity as written up to the unit factor before this one.
+                let before = Span { file: whole.file, start: whole.start, end: u.factors[i - 1].name.span.end };
+                let quantity = self.sources.snippet(before).trim_end().trim_end_matches('(').trim_end().to_string();
                 self.diags.push(
                     Diagnostic::warning(Code::UnitShadowsName, format!("`{unit}` is read as a unit here, not as your `{unit}`"))
                         .at(f.name.span, format!("the unit `{unit}`"))
@@ -204,6 +205,9 @@ impl Elaborator<'_> {
                     Some(s) => d.hint(format!("did you mean `{s}`?")),
                     None => d.hint("see the unit table in docs/language.md"),
                 };
+                if (f.name.name.ends_with('g') && f.name.name != "kg") || f.name.name.starts_with("gram") {
+                    d = d.note("masses are written in kg (or lb, slug); `g` alone is the unit of standard gravity, 9.80665 m/s^2");
+                }
                 if index == 0 {
                     d = d.note("a name right after a number is read as its unit; multiply explicitly with `*`");
                 }

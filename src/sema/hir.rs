@@ -282,6 +282,8 @@ pub struct Model {
     /// Gravitational acceleration in world coordinates \[m/s²\].
     pub gravity: Vec3,
     pub gravity_given: bool,
+    /// Where gravity was written.
+    pub gravity_span: Option<Span>,
     pub params: Vec<Param>,
     pub bodies: Vec<Body>,
     pub joints: Vec<Joint>,

@@ -86,9 +86,9 @@ impl<'a> ModelState<'a> {
                 hir::Param { name: s.decl.name.clone(), dim, default, span: s.decl.name_span }
             })
             .collect();
-        let (gravity, given) = match self.gravity {
-            Some((g, _)) => (g, true),
-            None => ([Dag::ZERO; 3], false),
+        let (gravity, given, gravity_span) = match self.gravity {
+            Some((g, sp)) => (g, true, Some(sp)),
+            None => ([Dag::ZERO; 3], false, None),
         };
         hir::Model {
             name: self.decl.name.name.clone(),
@@ -96,6 +96,7 @@ impl<'a> ModelState<'a> {
             space: self.space,
             gravity,
             gravity_given: given,
+            gravity_span,
             params,
             bodies: done(&self.bodies),
             joints: done(&self.joints),
@@ -260,14 +261,7 @@ impl<'a> Elaborator<'a> {
         if let Some((key, value)) = gravity_expr {
             if let Ok(v) = self.eval(value, &cx) {
                 if let Ok(g) = self.expect_vec3(v, Dim::ACCELERATION, value.span, Some(key.span)) {
-                    let planar = self.models[m].space == Space::Planar;
-                    if planar && !self.dag.is_zero(g[2]) {
-                        self.error(
-                            Diagnostic::error(Code::NotPlanar, "gravity has a component out of the plane of a planar model")
-                                .at(value.span, "z component not zero")
-                                .hint("a planar model moves in the x–y plane: give gravity as `[0, -g0]` (with `use std::constants::g0`)"),
-                        );
-                    } else if self.expect_static(&g, value.span, "gravity").is_ok() {
+                    if self.expect_static(&g, value.span, "gravity").is_ok() {
                         self.models[m].gravity = Some((g, value.span));
                     }
                 }
@@ -590,7 +584,11 @@ impl<'a> Elaborator<'a> {
     fn param_inner(&mut self, m: usize, decl: &Decl<'a>) -> R<(Dim, NodeId)> {
         let stmt = decl.stmt;
         let StmtKind::Param { value, ty, name } = &stmt.kind else { unreachable!() };
-        if let (ast::ExprKind::Number { value: v, unit: None }, None) = (&value.kind, ty) {
+        let literal = match &value.kind {
+            ast::ExprKind::Unary { op: ast::UnOp::Neg, operand } => &operand.kind,
+            k => k,
+        };
+        if let (ast::ExprKind::Number { value: v, unit: None }, None) = (literal, ty) {
             if *v == 0.0 {
                 self.diags.push(
                     Diagnostic::warning(Code::UnitlessZero, format!("parameter `{}` is a bare 0, so it is dimensionless", name.name))

@@ -131,7 +131,12 @@ impl Dim {
             ("a momentum", Dim::MOMENTUM),
             ("an angular momentum", Dim::ANGULAR_MOMENTUM),
         ];
-        let word = WORDS.iter().find(|(_, d)| d.compatible(self)).map(|(w, _)| *w);
+        // Per radian: a torsional spring or damper rather than a torque.
+        let word = match (self.angle, self.compatible(Dim::TORQUE), self.compatible(Dim::ANGULAR_MOMENTUM)) {
+            (-1, true, _) => Some("a torsional stiffness"),
+            (-1, _, true) => Some("a torsional damping coefficient"),
+            _ => WORDS.iter().find(|(_, d)| d.compatible(self)).map(|(w, _)| *w),
+        };
         let word = match (word, self.angle != 0 && self.is_dimensionless()) {
             (_, true) if self.angle == 1 => "an angle",
             (Some(w), _) => w,
@@ -275,12 +280,16 @@ pub fn suggest(name: &str) -> Option<String> {
         "meter" | "meters" | "metre" | "metres" => return Some("m".into()),
         "degree" | "degrees" => return Some("deg".into()),
         "kt" | "kts" | "knot" | "knots" => return Some("kn".into()),
-        "gram" | "grams" => return Some("kg (mass is written in kg; `g` is standard gravity)".into()),
+        "gram" | "grams" => return Some("kg".into()),
         "lbm" => return Some("lb".into()),
         "inch" | "inches" => return Some("in".into()),
         "feet" | "foot" => return Some("ft".into()),
         "rads" => return Some("rad".into()),
         _ => {}
+    }
+    // Grams with a prefix (`mg`, `Mg`): mass units are kg, lb and slug.
+    if name.len() >= 2 && name.ends_with('g') && PREFIXES.iter().any(|(p, _)| name[..name.len() - 1] == **p) {
+        return Some("kg".into());
     }
     // Units have no plural: `kgs` → `kg`.
     if let Some(stem) = name.strip_suffix('s') {
@@ -364,7 +373,7 @@ mod tests {
     #[test]
     fn grammar_units_are_known() {
         let g = include_str!("../../grammar/mbd.pest");
-        let line = |rule: &str| g.lines().find(|l| l.starts_with(rule)).unwrap().to_string();
+        let line = |rule: &str| g.lines().find(|l| l.starts_with(&format!("{rule} ="))).unwrap().to_string();
         for rule in ["si_unit", "plain_unit", "si_prefix"] {
             let l = line(rule);
             for tok in l.split('"').skip(1).step_by(2) {

@@ -66,11 +66,24 @@ pub struct RunSpec {
 /// Sample times 0, Δ, 2Δ, … up to and including the end time.
 pub fn sample_times(t_end: f64, every: f64) -> Vec<f64> {
     let n = (t_end / every * (1.0 + 1e-12)).floor() as usize;
-    // k / (1/Δ) is exact for the usual intervals (1 ms, 10 ms, 0.1 s …): 3 × 0.1 is
-    // 0.30000000000000004, but 3 / 10 is 0.3.
-    let per_second = (1.0 / every).round();
-    let exact = per_second >= 1.0 && ((1.0 / every) - per_second).abs() <= 1e-9 * per_second;
-    let at = |k: usize| if exact { k as f64 / per_second } else { k as f64 * every };
+    // k·Δ rounded to the decimals Δ is written with: 3 × 0.1 is 0.30000000000000004, but the
+    // sample is meant at 0.3 (and 0.9 s, not 0.8999999999999999, for Δ = 0.3 s).
+    let decimals = {
+        let s = format!("{every}");
+        match s.split_once('.') {
+            Some((_, frac)) if !s.contains('e') => frac.len() as i32,
+            _ => -1,
+        }
+    };
+    let at = |k: usize| {
+        let t = k as f64 * every;
+        if (0..=15).contains(&decimals) {
+            let scale = 10f64.powi(decimals);
+            (t * scale).round() / scale
+        } else {
+            t
+        }
+    };
     let mut v: Vec<f64> = (0..=n).map(at).filter(|t| *t <= t_end).collect();
     if let Some(&last) = v.last() {
         if t_end - last > 1e-9 * every {

@@ -414,30 +414,44 @@ impl Cx {
     /// Flattens a unit expression into a product of powers; `sign` is -1 under a division.
     fn unit_into(&self, p: Pair<Rule>, sign: i32, out: &mut Vec<UnitFactor>) {
         let mut divide = false;
-        for q in p.into_inner() {
+        let mut it = p.into_inner().peekable();
+        while let Some(q) = it.next() {
             match q.as_rule() {
                 Rule::unit_op => divide = q.as_str() == "/",
                 Rule::unit_factor_first | Rule::unit_factor => {
                     let s = if divide { -sign } else { sign };
-                    let mut it = q.into_inner();
-                    let first = it.next().unwrap();
-                    if first.as_rule() == Rule::unit_expr {
-                        self.unit_into(first, s, out);
-                        continue;
+                    let inner: Vec<Pair<Rule>> = q.into_inner().collect();
+                    if inner[0].as_rule() == Rule::unit_group {
+                        self.unit_into(inner[0].clone(), s, out);
+                    } else {
+                        self.unit_atom(inner, s, out);
                     }
-                    let name = self.ident(first);
-                    let exponent = match it.next() {
-                        Some(e) => {
-                            let n = e.into_inner().next().unwrap();
-                            n.as_str().parse::<i32>().unwrap_or(i32::MAX)
-                        }
-                        None => 1,
-                    };
-                    out.push(UnitFactor { name, exponent: exponent.saturating_mul(s) });
                 }
-                _ => unreachable!(),
+                // Inside a group the first unit and its exponent stand bare.
+                Rule::known_unit | Rule::unit_name => {
+                    let s = if divide { -sign } else { sign };
+                    let mut inner = vec![q];
+                    if it.peek().is_some_and(|n| n.as_rule() == Rule::unit_exponent) {
+                        inner.push(it.next().unwrap());
+                    }
+                    self.unit_atom(inner, s, out);
+                }
+                Rule::unit_exponent => {}
+                r => unreachable!("unit rule {r:?}"),
             }
         }
+    }
+
+    /// A unit name with its optional exponent.
+    fn unit_atom(&self, pairs: Vec<Pair<Rule>>, sign: i32, out: &mut Vec<UnitFactor>) {
+        let mut it = pairs.into_iter();
+        let name = self.ident(it.next().unwrap());
+        let exponent = it.next();
+        let exponent = match exponent {
+            Some(e) => e.into_inner().next().unwrap().as_str().parse::<i32>().unwrap_or(i32::MAX),
+            None => 1,
+        };
+        out.push(UnitFactor { name, exponent: exponent.saturating_mul(sign) });
     }
 
     fn expr(&self, p: Pair<Rule>) -> Expr {
@@ -679,11 +693,25 @@ fn syntax_error(file: FileId, text: &str, e: pest::error::Error<Rule>) -> Diagno
     // Declarations of the full language that this version does not read yet.
     const PLANNED: &[&str] =
         &["component", "contact", "runway", "table", "material", "section", "force", "input", "instance", "port", "report", "sweep"];
+    let planned = |tok: &str, span: Span| {
+        Diagnostic::error(Code::SyntaxError, format!("`{tok}` declarations are not supported by this version of mbdc"))
+            .at(span, "not available yet")
+            .note("this version reads: use, const, fn, model, param, body, joint, spring_damper, point, output, for, and simulate analyses")
+    };
     if let Some(tok) = found.as_deref().filter(|t| PLANNED.contains(t)) {
         if expected.iter().any(|e| e.starts_with("a statement") || e.contains("`model`") || e.contains("property")) {
-            return Diagnostic::error(Code::SyntaxError, format!("`{tok}` declarations are not supported by this version of mbdc"))
-                .at(span, "not available yet")
-                .note("this version reads: use, const, fn, model, param, body, joint, spring_damper, point, output, for, and simulate analyses");
+            return planned(tok, span);
+        }
+    }
+    // At file level `component Wheel { … }` reads like an analysis `KIND NAME on MODEL`: the
+    // parser stops at `{`; blame the word that starts the item.
+    if expected.iter().any(|e| e.contains("`on`")) {
+        let line_start = text[..pos].rfind('\n').map_or(0, |i| i + 1);
+        let line = &text[line_start..];
+        let word: String = line.trim_start().chars().take_while(|c| c.is_alphanumeric() || *c == '_').collect();
+        if PLANNED.contains(&word.as_str()) {
+            let start = line_start + (line.len() - line.trim_start().len());
+            return planned(&word, Span::new(file, start, start + word.len()));
         }
     }
     let mut d = Diagnostic::error(Code::SyntaxError, message).at(span, "unexpected here");
