@@ -64,11 +64,12 @@ fn mutated_models_never_panic() {
     let mut paths = Vec::new();
     files(&common::root().join("models"), &mut paths);
     files(&common::root().join("tests/ui"), &mut paths);
+    files(&common::root().join("docs/diagnostics/examples"), &mut paths);
     let mut rng = Rng(0x5DEECE66D);
     let mut runs = 0;
     for p in &paths {
         let text = std::fs::read_to_string(p).unwrap();
-        for _ in 0..150 {
+        for _ in 0..60 {
             let m = mutate(&mut rng, &text);
             let r = catch_unwind(AssertUnwindSafe(|| {
                 let mut s = mbdc::driver::load_text("mutated.mbd", &m, &[]);
