@@ -16,6 +16,7 @@
 # `sh benches/...` starts dash on Debian: re-run under bash (we use arrays, EPOCHREALTIME).
 if [ -z "${BASH_VERSION:-}" ]; then exec bash "$0" "$@"; fi
 set -euo pipefail
+shopt -s inherit_errexit # so that a failing `mbdc sim` inside $(...) stops the script too
 
 cd "$(dirname "$0")/.."
 RUNS=5
@@ -41,9 +42,16 @@ TIMES="$TMP/times.tsv" # lines: N <tab> backend <tab> kind (compile|run) <tab> s
 time_sim() { # model-file out-dir backend
     local t0 t1
     t0=$EPOCHREALTIME
-    "$BIN" sim "$1" -o "$2" --backend "$3" --quiet
+    "$BIN" sim "$1" -o "$2" --backend "$3" --quiet || { echo "FAILED: $BIN sim $1 --backend $3" >&2; return 1; }
     t1=$EPOCHREALTIME
     python3 -c "print(f'{$t1 - $t0:.6f}')"
+}
+
+# Times one run and appends it to $TIMES.
+record() { # N backend kind model-file out-dir
+    local wall
+    wall=$(time_sim "$4" "$5" "$2")
+    printf '%s\t%s\t%s\t%s\t%s\n' "$1" "$2" "$3" "$wall" "$5" >>"$TIMES"
 }
 
 for n in "${SIZES[@]}"; do
@@ -54,12 +62,10 @@ for n in "${SIZES[@]}"; do
     for be in "${BACKENDS[@]}"; do
         # One output directory per run, so that every run's results can be checked.
         if [ "$be" = jit ]; then
-            out="$TMP/out_${n}_${be}_compile"
-            printf '%s\t%s\tcompile\t%s\t%s\n' "$n" "$be" "$(time_sim "$model" "$out" "$be")" "$out" >>"$TIMES"
+            record "$n" "$be" compile "$model" "$TMP/out_${n}_${be}_compile"
         fi
         for k in $(seq "$RUNS"); do
-            out="$TMP/out_${n}_${be}_$k"
-            printf '%s\t%s\trun\t%s\t%s\n' "$n" "$be" "$(time_sim "$model" "$out" "$be")" "$out" >>"$TIMES"
+            record "$n" "$be" run "$model" "$TMP/out_${n}_${be}_$k"
         done
         echo "N = $n, $be: done"
     done

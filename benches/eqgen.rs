@@ -5,7 +5,7 @@
 //! The model is `models/benchmarks/chain.mbd` with its `const N = 8` line replaced, read at
 //! run time so the bench always measures the bundled model as it is now.
 //!
-//! Run: `cargo bench --bench eqgen` (about 30 s). After the criterion measurements a table
+//! Run: `cargo bench --bench eqgen` (about 25 s). After the criterion measurements a table
 //! prints, for each N, the size of the dynamics tape and the time against sympy/PyDy's
 //! `KanesMethod` symbolic formation (shared/peers/RESULTS.md, case 1: 0.0578 s at N = 2,
 //! 0.562 s at N = 8; it was not measured at other N). Targets: 1000x faster than sympy at
@@ -13,7 +13,9 @@
 
 use criterion::{BenchmarkId, Criterion};
 use mbdc::driver::{Built, Session};
+use std::collections::BTreeMap;
 use std::hint::black_box;
+use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 const SIZES: [usize; 6] = [2, 4, 8, 16, 32, 64];
@@ -48,10 +50,8 @@ fn chain_text(n: usize) -> String {
     out.join("\n") + "\n"
 }
 
-/// Parse → tapes; returns the number of dynamics-tape operations.
-fn generate(text: &str) -> usize {
-    let session = mbdc::driver::load_text("chain.mbd", text, &[]);
-    build(&session).tapes.dynamics.instrs.len()
+fn load(text: &str) -> Session {
+    mbdc::driver::load_text("chain.mbd", text, &[])
 }
 
 /// Builds the (only) model of a loaded session; panics with the rendered diagnostics if the
@@ -67,35 +67,44 @@ fn build(session: &Session) -> Built {
     mbdc::driver::build(program, 0).unwrap_or_else(|d| fail(&d.list))
 }
 
+/// Per-iteration times (s) of one criterion batch: total, load_text, build.
+type Batch = (f64, f64, f64);
+
+/// Every batch criterion ran (warm-up included), by N, so the summary table reports the same
+/// measurements as criterion instead of timing again.
+static BATCHES: Mutex<BTreeMap<usize, Vec<Batch>>> = Mutex::new(BTreeMap::new());
+
 fn bench_eqgen(c: &mut Criterion) {
     let mut group = c.benchmark_group("eqgen_chain");
     for &n in &SIZES {
         let text = chain_text(n);
-        group.bench_with_input(BenchmarkId::from_parameter(n), &text, |b, text| b.iter(|| generate(black_box(text))));
+        group.bench_with_input(BenchmarkId::from_parameter(n), &text, |b, text| {
+            // What `b.iter(|| build(&load(text)))` measures, with the two phases timed too.
+            b.iter_custom(|iters| {
+                let (mut t_load, mut t_build) = (Duration::ZERO, Duration::ZERO);
+                let start = Instant::now();
+                for _ in 0..iters {
+                    let t0 = Instant::now();
+                    let session = load(black_box(text));
+                    let t1 = Instant::now();
+                    let built = build(&session);
+                    t_load += t1 - t0;
+                    t_build += t1.elapsed();
+                    black_box(&built);
+                    // dropping `built` and `session` counts in the total, as in a real compile
+                }
+                let total = start.elapsed();
+                let k = iters as f64;
+                let batch = (total.as_secs_f64() / k, t_load.as_secs_f64() / k, t_build.as_secs_f64() / k);
+                BATCHES.lock().unwrap().entry(n).or_default().push(batch);
+                total
+            })
+        });
     }
     group.finish();
 }
 
-/// Median of `reps` timed runs, in seconds: total, load_text, build.
-fn time_split(text: &str, reps: usize) -> (f64, f64, f64) {
-    let mut total = Vec::new();
-    let mut load = Vec::new();
-    let mut lower = Vec::new();
-    for _ in 0..reps {
-        let t0 = Instant::now();
-        let session = mbdc::driver::load_text("chain.mbd", black_box(text), &[]);
-        let t1 = Instant::now();
-        let built = build(&session);
-        let t2 = Instant::now();
-        black_box(&built);
-        load.push((t1 - t0).as_secs_f64());
-        lower.push((t2 - t1).as_secs_f64());
-        total.push((t2 - t0).as_secs_f64());
-    }
-    (median(&mut total), median(&mut load), median(&mut lower))
-}
-
-fn median(v: &mut [f64]) -> f64 {
+fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     let m = v.len() / 2;
     if v.len() % 2 == 1 {
@@ -105,25 +114,20 @@ fn median(v: &mut [f64]) -> f64 {
     }
 }
 
-/// The summary table: its own medians (not criterion's estimates, which are not exposed to
-/// the bench), so the two can differ by a few percent.
 fn print_summary() {
+    let batches = BATCHES.lock().unwrap();
     println!();
-    println!("Equation generation, chain model (median of separate runs; load = parse + checks, build = lower + formulate + tapes)");
+    println!("Equation generation, chain model: median over criterion's batches of the time per iteration");
+    println!("(load = parse + resolution + checks, build = lower + formulate + tapes; total also frees both)");
     println!("| N | dynamics tape ops | ops / N | total ms | load ms | build ms | sympy KanesMethod s | speed-up vs sympy |");
     println!("|---|---|---|---|---|---|---|---|");
     let mut verdicts = Vec::new();
     for &n in &SIZES {
-        let text = chain_text(n);
-        let ops = generate(&text);
-        // Up to about 1 s of runs per N (5 to 200 runs), to keep the table quick.
-        let once = {
-            let t = Instant::now();
-            generate(&text);
-            t.elapsed().as_secs_f64()
-        };
-        let reps = ((1.0 / once) as usize).clamp(5, 200);
-        let (total, load, build) = time_split(&text, reps);
+        let Some(b) = batches.get(&n) else { continue }; // filtered out on the command line
+        let ops = build(&load(&chain_text(n))).tapes.dynamics.instrs.len();
+        let total = median(b.iter().map(|x| x.0).collect());
+        let t_load = median(b.iter().map(|x| x.1).collect());
+        let t_build = median(b.iter().map(|x| x.2).collect());
         let speedup = sympy_time(n).map(|s| s / total);
         let (sympy, ratio) = match (sympy_time(n), speedup) {
             (Some(s), Some(r)) => (format!("{s}"), format!("{r:.0}x")),
@@ -133,8 +137,8 @@ fn print_summary() {
             "| {n} | {ops} | {:.1} | {:.3} | {:.3} | {:.3} | {sympy} | {ratio} |",
             ops as f64 / n as f64,
             total * 1e3,
-            load * 1e3,
-            build * 1e3
+            t_load * 1e3,
+            t_build * 1e3
         );
         match n {
             8 => verdicts.push(format!("N = 8: {:.0}x faster than sympy (target >= 1000x)", speedup.unwrap_or(f64::NAN))),
@@ -156,7 +160,7 @@ fn main() {
     bench_eqgen(&mut c);
     c.final_summary();
     // `cargo bench` passes `--bench`; without it (`cargo test --benches`) criterion runs each
-    // bench once as a smoke test, and the timing table would only slow that down.
+    // bench once as a smoke test, and a timing table of single runs would mean nothing.
     let args: Vec<String> = std::env::args().collect();
     let benchmarking = args.iter().any(|a| a == "--bench") && !args.iter().any(|a| a == "--test" || a == "--list");
     if benchmarking {
