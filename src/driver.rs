@@ -371,6 +371,9 @@ pub fn equations_text(b: &Built, rust: bool) -> String {
     for (i, f) in b.system.qdot.iter().enumerate() {
         roots.push((format!("qdot[{i}]"), *f));
     }
+    for (i, f) in b.system.udot.iter().enumerate() {
+        roots.push((format!("udot[{i}]"), *f));
+    }
     for (c, n) in b.system.columns.iter().zip(&b.system.outputs) {
         roots.push((format!("y[{}]", c.name), *n));
     }

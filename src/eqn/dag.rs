@@ -6,9 +6,11 @@
 //! - structurally equal nodes are the same node (hash-consing gives common-subexpression
 //!   sharing for free);
 //! - constructors fold constants and apply only simplifications that are exact in IEEE
-//!   arithmetic for finite operands (`x + 0 → x`, `x * 1 → x`, `x * 0 → 0`, `--x → x`, …).
-//!   `x * 0 → 0` drops a NaN or infinity in `x`; the solvers check every state and derivative
-//!   for finiteness, so such values cannot pass unnoticed.
+//!   arithmetic for finite operands (`x + 0 → x`, `x * 1 → x`, `x * 0 → 0`, `--x → x`, …),
+//!   and cancellations that return an operand exactly where IEEE would round,
+//!   `(a + b) − a → b`, `(a − b) + b → a`: relative positions of bodies far from the origin
+//!   keep their digits. `x * 0 → 0` drops a NaN or infinity in `x`; the solvers check every
+//!   state and derivative for finiteness, so such values cannot pass unnoticed.
 
 use super::op::{select, BinOp, UnOp};
 use rustc_hash::FxHashMap;
@@ -160,6 +162,17 @@ impl Dag {
                 if let Node::Un(UnOp::Neg, x) = self.node(a) {
                     return self.bin(BinOp::Sub, b, x);
                 }
+                // (x − b) + b → x
+                if let Node::Bin(BinOp::Sub, x, y) = self.node(a) {
+                    if y == b {
+                        return x;
+                    }
+                }
+                if let Node::Bin(BinOp::Sub, x, y) = self.node(b) {
+                    if y == a {
+                        return x;
+                    }
+                }
             }
             BinOp::Sub => {
                 if cb == Some(0.0) {
@@ -173,6 +186,15 @@ impl Dag {
                 }
                 if let Node::Un(UnOp::Neg, y) = self.node(b) {
                     return self.bin(BinOp::Add, a, y);
+                }
+                // (x + y) − x → y, (x + y) − y → x
+                if let Node::Bin(BinOp::Add, x, y) = self.node(a) {
+                    if x == b {
+                        return y;
+                    }
+                    if y == b {
+                        return x;
+                    }
                 }
             }
             BinOp::Mul => {
@@ -427,6 +449,11 @@ mod tests {
         assert_eq!(d.node(sq), Node::Bin(BinOp::Mul, x, x));
         let xm = d.sub(x, x);
         assert_eq!(xm, Dag::ZERO);
+        let y = d.var(Var::Q(1));
+        let xy = d.add(x, y);
+        assert_eq!(d.sub(xy, x), y, "(x + y) − x is y exactly");
+        let xmy = d.sub(x, y);
+        assert_eq!(d.add(xmy, y), x);
     }
 
     #[test]

@@ -3,11 +3,16 @@
 //! - M by the composite-rigid-body algorithm: M_kl = S_kᵀ I^c_b S_l, where b is the deeper of
 //!   the two joints' bodies and I^c_b the composite spatial inertia of b's subtree
 //!   (Featherstone 2008, §6.2).
-//! - Q = −τ(u̇ = 0) + joint forces, τ by the recursive Newton–Euler algorithm in world
-//!   coordinates: f_i = I_i A_i + V_i ×* I_i V_i − f_ext,i, accumulated from the leaves,
-//!   τ_k = S_kᵀ f^c (Featherstone §5.3). The bias accelerations A_i = (∂V_i/∂q) q̇ come from
-//!   symbolic differentiation of the velocities on the DAG, so every joint type is handled by
-//!   the same code.
+//! - Q = −τ(u̇ = 0) + joint forces, τ by the recursive Newton–Euler algorithm
+//!   (Featherstone §5.3): each body's inertial wrench m a_c − F, Ī α + ω × Ī ω − N at its
+//!   centre of mass with the velocity-product accelerations a_c, α at u̇ = 0, accumulated from
+//!   the leaves, τ_k = S_kᵀ W. The velocity-product accelerations are symbolic time
+//!   derivatives of the velocity expressions on the DAG, so every joint type is handled by the
+//!   same code.
+//!
+//! Spatial quantities of body i are taken about its joint point P_i (see [`super::kinematics`])
+//! and shifted from child to parent point by point; no lever arm exceeds the distance between
+//! neighbouring joints, so the mass matrix keeps its digits wherever the mechanism is.
 
 use super::kinematics::{Kinematics, Spatial};
 use crate::eqn::{deriv, Dag, NodeId, Var};
@@ -15,8 +20,8 @@ use crate::model::{add3, cross3, dot3, mat_mul, norm, scale3, sub3, transpose, M
 use crate::sema::builtins::mat_vec;
 use crate::sema::hir::{Mat3, Vec3};
 
-/// Spatial inertia about the world origin: mass, first moment h = m c \[kg·m\], rotational
-/// inertia J_O about the origin \[kg·m²\].
+/// Spatial inertia about a point P: mass \[kg\], first moment h = m (c − P) \[kg·m\],
+/// rotational inertia J_P about P \[kg·m²\], world axes.
 #[derive(Clone, Copy, Debug)]
 pub struct SpatialInertia {
     pub m: NodeId,
@@ -25,7 +30,7 @@ pub struct SpatialInertia {
 }
 
 impl SpatialInertia {
-    /// Momentum I·V = \[J ω + h × v; m v − h × ω\].
+    /// Momentum I·V about the same point = \[J ω + h × v; m v − h × ω\].
     pub fn apply(&self, dag: &mut Dag, v: &Spatial) -> Spatial {
         let w = [v[0], v[1], v[2]];
         let lin = [v[3], v[4], v[5]];
@@ -36,6 +41,38 @@ impl SpatialInertia {
         let hw = cross3(dag, &self.h, &w);
         let l = sub3(dag, &mv, &hw);
         [ang[0], ang[1], ang[2], l[0], l[1], l[2]]
+    }
+
+    /// The same inertia about a point B, with d = P − B (P: the current reference point):
+    /// h_B = h + m d, J_B = J + 2 (h·d) 1 − h dᵀ − d hᵀ + m (|d|² 1 − d dᵀ).
+    pub fn shifted(&self, dag: &mut Dag, d: &Vec3) -> SpatialInertia {
+        let md = scale3(dag, self.m, d);
+        let h = add3(dag, &self.h, &md);
+        let hd = dot3(dag, &self.h, d);
+        let dd = dot3(dag, d, d);
+        let two = dag.constant(2.0);
+        let diag = {
+            let a = dag.mul(two, hd);
+            let b = dag.mul(self.m, dd);
+            dag.add(a, b)
+        };
+        let j = std::array::from_fn(|r| {
+            std::array::from_fn(|c| {
+                let hr_dc = dag.mul(self.h[r], d[c]);
+                let dr_hc = dag.mul(d[r], self.h[c]);
+                let drdc = dag.mul(d[r], d[c]);
+                let mdd = dag.mul(self.m, drdc);
+                let off = dag.add(hr_dc, dr_hc);
+                let off = dag.add(off, mdd);
+                let e = dag.sub(self.j[r][c], off);
+                if r == c {
+                    dag.add(e, diag)
+                } else {
+                    e
+                }
+            })
+        });
+        SpatialInertia { m: self.m, h, j }
     }
 
     pub fn add(&self, dag: &mut Dag, o: &SpatialInertia) -> SpatialInertia {
@@ -51,23 +88,12 @@ pub fn dot6(dag: &mut Dag, a: &Spatial, b: &Spatial) -> NodeId {
     dag.sum(t)
 }
 
-/// V ×* F = \[ω × n + v × f; ω × f\].
-fn cross_force(dag: &mut Dag, v: &Spatial, f: &Spatial) -> Spatial {
-    let w = [v[0], v[1], v[2]];
-    let lv = [v[3], v[4], v[5]];
-    let n = [f[0], f[1], f[2]];
-    let lf = [f[3], f[4], f[5]];
-    let a = cross3(dag, &w, &n);
-    let b = cross3(dag, &lv, &lf);
-    let ang = add3(dag, &a, &b);
-    let lin = cross3(dag, &w, &lf);
-    [ang[0], ang[1], ang[2], lin[0], lin[1], lin[2]]
-}
-
-/// Spatial force of a point force F (world) applied at world point P: \[P × F; F\].
-fn point_force(dag: &mut Dag, p: &Vec3, f: &Vec3) -> Spatial {
-    let m = cross3(dag, p, f);
-    [m[0], m[1], m[2], f[0], f[1], f[2]]
+/// A wrench \[moment; force\] about P moved to the point B, with d = P − B: the moment grows
+/// by d × f.
+fn shift_wrench(dag: &mut Dag, w: &Spatial, d: &Vec3) -> Spatial {
+    let f = [w[3], w[4], w[5]];
+    let df = cross3(dag, d, &f);
+    [dag.add(w[0], df[0]), dag.add(w[1], df[1]), dag.add(w[2], df[2]), w[3], w[4], w[5]]
 }
 
 /// Everything the formulation derives from the kinematics.
@@ -75,16 +101,23 @@ pub struct Dynamics {
     /// Lower triangle of M, row-major.
     pub mass: Vec<NodeId>,
     pub force: Vec<NodeId>,
-    pub inertia: Vec<SpatialInertia>,
     /// Kinetic and potential energy \[J\].
     pub kinetic: NodeId,
     pub potential: NodeId,
-    /// Σ I_i V_i: \[angular momentum about the origin; linear momentum\].
+    /// \[angular momentum about the world origin; linear momentum\], world axes.
     pub momentum: Spatial,
     /// Per spring: (length or coordinate, force) nodes.
     pub spring_state: Vec<(NodeId, NodeId)>,
     /// Point-to-point spring lengths that must stay positive, with the spring index.
     pub guards: Vec<(NodeId, usize)>,
+    /// Forces of the spring-dampers on each body (world axes) and their moment about the
+    /// body's centre of mass; gravity is not included.
+    pub applied_force: Vec<Vec3>,
+    pub applied_moment: Vec<Vec3>,
+    /// Generalized forces of joint spring-dampers, per speed.
+    pub joint_force: Vec<NodeId>,
+    /// Centre of mass of each body, world \[m\].
+    pub com: Vec<Vec3>,
 }
 
 /// World position and velocity of a point on a body.
@@ -95,10 +128,8 @@ pub fn point_motion(dag: &mut Dag, kin: &Kinematics, p: &TreePoint) -> (Vec3, Ve
             let k = &kin.bodies[b];
             let r = mat_vec(dag, &k.rot, &p.offset);
             let pos = add3(dag, &k.pos, &r);
-            let w = [k.vel[0], k.vel[1], k.vel[2]];
-            let vo = [k.vel[3], k.vel[4], k.vel[5]];
-            let wr = cross3(dag, &w, &pos);
-            (pos, add3(dag, &vo, &wr))
+            let v = k.point_velocity(dag, &pos);
+            (pos, v)
         }
     }
 }
@@ -106,69 +137,72 @@ pub fn point_motion(dag: &mut Dag, kin: &Kinematics, p: &TreePoint) -> (Vec3, Ve
 pub fn dynamics(model: &Model, dag: &mut Dag, kin: &Kinematics) -> Dynamics {
     let nb = model.bodies.len();
     let nu = model.nu();
-    // Spatial inertia of each body about the world origin.
+    // Per body: centre of mass (world), lever ρ = c − P, rotational inertia about the CoM
+    // (world axes), spatial inertia about P.
+    let mut com = Vec::with_capacity(nb);
+    let mut lever = Vec::with_capacity(nb);
+    let mut inertia_c = Vec::with_capacity(nb);
     let mut inertia = Vec::with_capacity(nb);
     for (b, k) in model.bodies.iter().zip(&kin.bodies) {
         let rc = mat_vec(dag, &k.rot, &b.com);
         let c = add3(dag, &k.pos, &rc);
-        let h = scale3(dag, b.mass, &c);
+        let rho = sub3(dag, &c, &k.point);
         let ri = mat_mul(dag, &k.rot, &b.inertia);
         let rt = transpose(&k.rot);
         let iw = mat_mul(dag, &ri, &rt);
-        let cc = dot3(dag, &c, &c);
-        let mut j = iw;
-        for r in 0..3 {
-            for s in 0..3 {
-                // m (|c|² δ_rs − c_r c_s)
-                let crs = dag.mul(c[r], c[s]);
-                let term = if r == s { dag.sub(cc, crs) } else { dag.neg(crs) };
-                let mt = dag.mul(b.mass, term);
-                j[r][s] = dag.add(j[r][s], mt);
-            }
-        }
-        inertia.push(SpatialInertia { m: b.mass, h, j });
+        let about_com = SpatialInertia { m: b.mass, h: [Dag::ZERO; 3], j: iw };
+        inertia.push(about_com.shifted(dag, &rho));
+        com.push(c);
+        lever.push(rho);
+        inertia_c.push(iw);
     }
-    // Composite inertias, leaves first (children have larger tree indices).
+    // Composite inertias about each joint point, leaves first (children have larger indices).
     let mut composite = inertia.clone();
     for i in (0..nb).rev() {
         if let Some(p) = model.joints[i].parent {
-            let sum = composite[p].add(dag, &composite[i]);
-            composite[p] = sum;
+            let d = sub3(dag, &kin.bodies[i].point, &kin.bodies[p].point);
+            let moved = composite[i].shifted(dag, &d);
+            composite[p] = composite[p].add(dag, &moved);
         }
     }
     let mut mass = vec![Dag::ZERO; nu * (nu + 1) / 2];
     for (b, comp) in composite.iter().enumerate() {
         for &(l, sl) in &kin.bodies[b].columns {
-            let f = comp.apply(dag, &sl);
-            let mut a = Some(b);
-            while let Some(ai) = a {
-                for &(k, sk) in &kin.bodies[ai].columns {
-                    if ai == b && k > l {
+            // F = I^c_b S_l about P_b, carried up the ancestors' joint points.
+            let mut f = comp.apply(dag, &sl);
+            let mut a = b;
+            loop {
+                for &(k, sk) in &kin.bodies[a].columns {
+                    if a == b && k > l {
                         continue;
                     }
                     let (r, c) = if k > l { (k, l) } else { (l, k) };
                     mass[r * (r + 1) / 2 + c] = dot6(dag, &sk, &f);
                 }
-                a = model.joints[ai].parent;
+                let Some(p) = model.joints[a].parent else { break };
+                let d = sub3(dag, &kin.bodies[a].point, &kin.bodies[p].point);
+                f = shift_wrench(dag, &f, &d);
+                a = p;
             }
         }
     }
-    // Bias accelerations (u̇ = 0).
-    let vel_nodes: Vec<NodeId> = kin.bodies.iter().flat_map(|k| k.vel).collect();
-    let acc_nodes = deriv::time_derivative(dag, &vel_nodes, &kin.qdot, false);
+    // Centre-of-mass velocities, and their velocity-product accelerations (u̇ = 0).
+    let vcom: Vec<Vec3> = (0..nb).map(|b| kin.bodies[b].point_velocity(dag, &com[b])).collect();
+    let mut roots: Vec<NodeId> = Vec::with_capacity(6 * nb);
+    for (k, v) in kin.bodies.iter().zip(&vcom) {
+        roots.extend(k.omega());
+        roots.extend(v);
+    }
+    let acc = deriv::time_derivative(dag, &roots, &kin.qdot, false);
+    // External forces per body: force and moment about the centre of mass.
     let g = model.gravity;
-    let mut ext: Vec<Spatial> = inertia
-        .iter()
-        .map(|i| {
-            let mg = scale3(dag, i.m, &g);
-            let hg = cross3(dag, &i.h, &g);
-            [hg[0], hg[1], hg[2], mg[0], mg[1], mg[2]]
-        })
-        .collect();
+    let mut ext_f: Vec<Vec3> = vec![[Dag::ZERO; 3]; nb];
+    let mut ext_n: Vec<Vec3> = vec![[Dag::ZERO; 3]; nb];
     let mut gen_force = vec![Dag::ZERO; nu];
     let mut potential = Dag::ZERO;
-    for i in &inertia {
-        let gh = dot3(dag, &g, &i.h);
+    for (b, c) in model.bodies.iter().zip(&com) {
+        let mc = scale3(dag, b.mass, c);
+        let gh = dot3(dag, &g, &mc);
         potential = dag.sub(potential, gh);
     }
     let mut spring_state = Vec::new();
@@ -189,15 +223,15 @@ pub fn dynamics(model: &Model, dag: &mut Dag, kin: &Kinematics) -> Dynamics {
                 let cr = dag.mul(s.damping, rate);
                 let tension = dag.add(ks, cr);
                 let per_len = dag.div(tension, len);
+                // Tension pulls each end towards the other.
                 let fa = scale3(dag, per_len, &d);
-                if let Some(ba) = a.body {
-                    let sf = point_force(dag, &ra, &fa);
-                    ext[ba] = [0, 1, 2, 3, 4, 5].map(|c| dag.add(ext[ba][c], sf[c]));
-                }
-                if let Some(bb) = b.body {
-                    let fb = fa.map(|x| dag.neg(x));
-                    let sf = point_force(dag, &rb, &fb);
-                    ext[bb] = [0, 1, 2, 3, 4, 5].map(|c| dag.add(ext[bb][c], sf[c]));
+                for (end, pos, f) in [(a.body, ra, fa), (b.body, rb, fa.map(|x| dag.neg(x)))] {
+                    if let Some(bi) = end {
+                        let arm = sub3(dag, &pos, &com[bi]);
+                        let n = cross3(dag, &arm, &f);
+                        ext_f[bi] = add3(dag, &ext_f[bi], &f);
+                        ext_n[bi] = add3(dag, &ext_n[bi], &n);
+                    }
                 }
                 let s2 = dag.square(stretch);
                 let ks2 = dag.mul(s.stiffness, s2);
@@ -223,37 +257,60 @@ pub fn dynamics(model: &Model, dag: &mut Dag, kin: &Kinematics) -> Dynamics {
             }
         }
     }
-    // Newton–Euler: body forces, accumulated from the leaves.
-    let mut momentum = [Dag::ZERO; 6];
+    let applied_force = ext_f.clone();
+    let applied_moment = ext_n.clone();
+    let joint_force = gen_force.clone();
+    for (b, body) in model.bodies.iter().enumerate() {
+        let mg = scale3(dag, body.mass, &g);
+        ext_f[b] = add3(dag, &ext_f[b], &mg);
+    }
+    // Newton–Euler: inertial wrench of each body about its joint point, accumulated from the
+    // leaves; energy and momentum on the way.
     let mut kinetic = Dag::ZERO;
-    let mut fc: Vec<Spatial> = Vec::with_capacity(nb);
-    for b in 0..nb {
-        let v = kin.bodies[b].vel;
-        let a: Spatial = std::array::from_fn(|c| acc_nodes[6 * b + c]);
-        let iv = inertia[b].apply(dag, &v);
-        let ia = inertia[b].apply(dag, &a);
-        let vx = cross_force(dag, &v, &iv);
-        let f: Spatial = std::array::from_fn(|c| {
-            let s = dag.add(ia[c], vx[c]);
-            dag.sub(s, ext[b][c])
-        });
-        fc.push(f);
-        momentum = std::array::from_fn(|c| dag.add(momentum[c], iv[c]));
-        let e = dot6(dag, &v, &iv);
-        kinetic = dag.add(kinetic, e);
+    let mut lin_mom = [Dag::ZERO; 3];
+    let mut ang_mom = [Dag::ZERO; 3];
+    let mut wrench: Vec<Spatial> = Vec::with_capacity(nb);
+    for (b, body) in model.bodies.iter().enumerate() {
+        let w = kin.bodies[b].omega();
+        let alpha: Vec3 = std::array::from_fn(|c| acc[6 * b + c]);
+        let ac: Vec3 = std::array::from_fn(|c| acc[6 * b + 3 + c]);
+        let iw = inertia_c[b];
+        // Force: m a_c − F_ext; moment about the CoM: Ī α + ω × Ī ω − N_ext.
+        let ma = scale3(dag, body.mass, &ac);
+        let f = sub3(dag, &ma, &ext_f[b]);
+        let ia = mat_vec(dag, &iw, &alpha);
+        let l = mat_vec(dag, &iw, &w);
+        let gyro = cross3(dag, &w, &l);
+        let nc = add3(dag, &ia, &gyro);
+        let nc = sub3(dag, &nc, &ext_n[b]);
+        let rf = cross3(dag, &lever[b], &f);
+        let n = add3(dag, &nc, &rf);
+        wrench.push([n[0], n[1], n[2], f[0], f[1], f[2]]);
+        // T = ½ (m v_c² + ω·Ī ω); p = Σ m v_c; L_O = Σ (Ī ω + c × m v_c).
+        let mv = scale3(dag, body.mass, &vcom[b]);
+        let t_lin = dot3(dag, &mv, &vcom[b]);
+        let t_rot = dot3(dag, &w, &l);
+        let t = dag.add(t_lin, t_rot);
+        kinetic = dag.add(kinetic, t);
+        lin_mom = add3(dag, &lin_mom, &mv);
+        let cm = cross3(dag, &com[b], &mv);
+        let lb = add3(dag, &l, &cm);
+        ang_mom = add3(dag, &ang_mom, &lb);
     }
     kinetic = dag.mul(half, kinetic);
     for b in (0..nb).rev() {
         if let Some(p) = model.joints[b].parent {
-            let s: Spatial = std::array::from_fn(|c| dag.add(fc[p][c], fc[b][c]));
-            fc[p] = s;
+            let d = sub3(dag, &kin.bodies[b].point, &kin.bodies[p].point);
+            let moved = shift_wrench(dag, &wrench[b], &d);
+            wrench[p] = std::array::from_fn(|c| dag.add(wrench[p][c], moved[c]));
         }
     }
-    for (b, f) in fc.iter().enumerate() {
+    for (b, w) in wrench.iter().enumerate() {
         for &(k, sk) in &kin.bodies[b].columns {
-            let tau = dot6(dag, &sk, f);
+            let tau = dot6(dag, &sk, w);
             gen_force[k] = dag.sub(gen_force[k], tau);
         }
     }
-    Dynamics { mass, force: gen_force, inertia, kinetic, potential, momentum, spring_state, guards }
+    let momentum = [ang_mom[0], ang_mom[1], ang_mom[2], lin_mom[0], lin_mom[1], lin_mom[2]];
+    Dynamics { mass, force: gen_force, kinetic, potential, momentum, spring_state, guards, applied_force, applied_moment, joint_force, com }
 }

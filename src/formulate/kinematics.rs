@@ -1,10 +1,15 @@
-//! Recursive joint-coordinate kinematics of the tree, in world coordinates.
+//! Recursive joint-coordinate kinematics of the tree, with world axes.
 //!
-//! For each body: its rotation R (columns = body axes in world), origin position r, and its
-//! spatial velocity V = \[ω; v_O\] in Plücker coordinates at the world origin (v_O is the
-//! velocity of the body-fixed point that is momentarily at the origin). V is linear in the
-//! speeds: V_i = V_parent + Σ_k S_k u_k, where the motion columns S_k come from the joint
-//! (Featherstone, *Rigid Body Dynamics Algorithms*, ch. 3–4; seed 002 eqs 8–21).
+//! For each body: its rotation R (columns = body axes in world), origin position r, its joint
+//! point P (where its joint sits; the child origin for free joints), and its spatial velocity
+//! about that point, V = \[ω; v_P\] (v_P: velocity of the body point at P). V is linear in the
+//! speeds: V_i = shift(V_parent, P_parent → P_i) + Σ_k S_k u_k, with the motion columns S_k of
+//! the joint about P_i: \[a; 0\] for a revolute, \[0; a\] for a prismatic (Featherstone,
+//! *Rigid Body Dynamics Algorithms*, ch. 3–4; seed 002 eqs 8–21).
+//!
+//! Velocities are taken about each body's own joint point rather than the world origin so
+//! that no lever arm is larger than the mechanism: about the world origin, a body 30 m away
+//! carries terms of 900 m² that cancel to O(1) in the mass matrix and lose three digits.
 
 use crate::eqn::{Dag, NodeId, Var};
 use crate::model::{add3, cross3, mat_mul, Model};
@@ -21,10 +26,27 @@ pub struct BodyKin {
     pub rot: Mat3,
     /// Origin of the body frame, world \[m\].
     pub pos: Vec3,
-    /// Spatial velocity \[ω (rad/s); v_O (m/s)\], world.
+    /// The joint point P, world \[m\]: the reference point of `vel` and `columns`.
+    pub point: Vec3,
+    /// Spatial velocity about P: \[ω (rad/s); v_P (m/s)\], world axes.
     pub vel: Spatial,
-    /// Motion columns of the body's joint: (speed index, S).
+    /// Motion columns of the body's joint about P: (speed index, S).
     pub columns: Vec<(usize, Spatial)>,
+}
+
+impl BodyKin {
+    pub fn omega(&self) -> Vec3 {
+        [self.vel[0], self.vel[1], self.vel[2]]
+    }
+
+    /// Velocity of the body point at world position `x`: v_P + ω × (x − P).
+    pub fn point_velocity(&self, dag: &mut Dag, x: &Vec3) -> Vec3 {
+        let r = crate::model::sub3(dag, x, &self.point);
+        let w = self.omega();
+        let wr = cross3(dag, &w, &r);
+        let vp = [self.vel[3], self.vel[4], self.vel[5]];
+        add3(dag, &vp, &wr)
+    }
 }
 
 #[derive(Clone, Debug)]
@@ -98,109 +120,137 @@ fn quaternion_rate(dag: &mut Dag, q: [NodeId; 4], w: [NodeId; 3]) -> [NodeId; 4]
     ]
 }
 
-fn column(dag: &mut Dag, w: Vec3, d: Vec3, point: &Vec3) -> Spatial {
-    let pw = cross3(dag, point, &w);
-    let lin = add3(dag, &d, &pw);
-    [w[0], w[1], w[2], lin[0], lin[1], lin[2]]
+/// How a joint moves its child relative to its parent.
+#[derive(Clone, Debug)]
+pub struct JointMotion {
+    /// Rotation child axes → parent axes (R_child = R_parent · rel_rot).
+    pub rel_rot: Mat3,
+    /// The child origin in the parent's frame \[m\].
+    pub rel_pos: Vec3,
+    /// Motion columns in the child's frame, about the child's origin: (speed index, S). They
+    /// are constant in that frame for every joint kind (free joints use body-axis speeds).
+    pub columns: Vec<(usize, Spatial)>,
 }
 
-fn axis_col(m: &Mat3, k: usize) -> Vec3 {
-    [m[0][k], m[1][k], m[2][k]]
+fn unit(k: usize) -> Vec3 {
+    let mut e = [Dag::ZERO; 3];
+    e[k] = Dag::ONE;
+    e
 }
 
-pub fn kinematics(model: &Model, dag: &mut Dag) -> Kinematics {
+/// The relative motion of joint `j`; writes its part of q̇ = N(q) u.
+pub fn joint_motion(model: &Model, j: &crate::model::Joint, dag: &mut Dag, qdot: &mut [NodeId]) -> JointMotion {
+    let qv: Vec<NodeId> = (0..j.nq).map(|k| dag.var(Var::Q((j.q_offset + k) as u32))).collect();
+    let uv: Vec<NodeId> = (0..j.nu).map(|k| dag.var(Var::U((j.u_offset + k) as u32))).collect();
+    // Origin of the child in the parent frame when the joint point is s_p (parent) = s_c (child).
+    let origin = |dag: &mut Dag, rel: &Mat3, at_parent: &Vec3| {
+        let sc = mat_vec(dag, rel, &j.s_child);
+        crate::model::sub3(dag, at_parent, &sc)
+    };
+    // A rotation column about the joint point (child frame): [a; s_c × a].
+    let rotation = |dag: &mut Dag, a: Vec3| -> Spatial {
+        let l = cross3(dag, &j.s_child, &a);
+        [a[0], a[1], a[2], l[0], l[1], l[2]]
+    };
+    let sliding = |d: Vec3| -> Spatial { [Dag::ZERO, Dag::ZERO, Dag::ZERO, d[0], d[1], d[2]] };
+    match (j.kind, model.space) {
+        (JointKind::Fixed, _) => JointMotion { rel_rot: j.c0, rel_pos: origin(dag, &j.c0, &j.s_parent), columns: vec![] },
+        (JointKind::Revolute, _) => {
+            let rel = rot_axis(dag, j.axis, qv[0]);
+            let rel_rot = mat_mul(dag, &rel, &j.c0);
+            // The axis in the child frame: rotating about it leaves it fixed, so Cᵀ a.
+            let a = mat_vec(dag, &crate::model::transpose(&j.c0), &j.axis);
+            qdot[j.q_offset] = uv[0];
+            JointMotion { rel_rot, rel_pos: origin(dag, &rel_rot, &j.s_parent), columns: vec![(j.u_offset, rotation(dag, a))] }
+        }
+        (JointKind::Prismatic, _) => {
+            let slide = crate::model::scale3(dag, qv[0], &j.axis);
+            let at = add3(dag, &j.s_parent, &slide);
+            let a = mat_vec(dag, &crate::model::transpose(&j.c0), &j.axis);
+            qdot[j.q_offset] = uv[0];
+            JointMotion { rel_rot: j.c0, rel_pos: origin(dag, &j.c0, &at), columns: vec![(j.u_offset, sliding(a))] }
+        }
+        (JointKind::Spherical, _) => {
+            let quat = [qv[0], qv[1], qv[2], qv[3]];
+            let rel_rot = quaternion_matrix(dag, quat);
+            let qd = quaternion_rate(dag, quat, [uv[0], uv[1], uv[2]]);
+            qdot[j.q_offset..j.q_offset + 4].copy_from_slice(&qd);
+            let columns = (0..3).map(|k| (j.u_offset + k, rotation(dag, unit(k)))).collect();
+            JointMotion { rel_rot, rel_pos: origin(dag, &rel_rot, &j.s_parent), columns }
+        }
+        (JointKind::Free, Space::Spatial) => {
+            let quat = [qv[3], qv[4], qv[5], qv[6]];
+            let rel_rot = quaternion_matrix(dag, quat);
+            // Speeds: the child origin's velocity and the angular velocity, both in child axes;
+            // the displacement (parent axes) moves with R_rel times the former.
+            let v = mat_vec(dag, &rel_rot, &[uv[0], uv[1], uv[2]]);
+            qdot[j.q_offset..j.q_offset + 3].copy_from_slice(&v);
+            let qd = quaternion_rate(dag, quat, [uv[3], uv[4], uv[5]]);
+            qdot[j.q_offset + 3..j.q_offset + 7].copy_from_slice(&qd);
+            let x = [qv[0], qv[1], qv[2]];
+            let rel_pos = add3(dag, &j.s_parent, &x);
+            let mut columns: Vec<(usize, Spatial)> = (0..3).map(|k| (j.u_offset + k, sliding(unit(k)))).collect();
+            columns.extend((0..3).map(|k| (j.u_offset + 3 + k, [unit(k)[0], unit(k)[1], unit(k)[2], Dag::ZERO, Dag::ZERO, Dag::ZERO])));
+            JointMotion { rel_rot, rel_pos, columns }
+        }
+        (JointKind::Free, Space::Planar) => {
+            let rz = rot_z(dag, qv[2]);
+            let rel_rot = mat_mul(dag, &rz, &j.c0);
+            let v = mat_vec(dag, &rel_rot, &[uv[0], uv[1], Dag::ZERO]);
+            qdot[j.q_offset] = v[0];
+            qdot[j.q_offset + 1] = v[1];
+            qdot[j.q_offset + 2] = uv[2];
+            let x = [qv[0], qv[1], Dag::ZERO];
+            let rel_pos = add3(dag, &j.s_parent, &x);
+            let columns = vec![
+                (j.u_offset, sliding(unit(0))),
+                (j.u_offset + 1, sliding(unit(1))),
+                (j.u_offset + 2, [Dag::ZERO, Dag::ZERO, Dag::ONE, Dag::ZERO, Dag::ZERO, Dag::ZERO]),
+            ];
+            JointMotion { rel_rot, rel_pos, columns }
+        }
+    }
+}
+
+/// World kinematics of the tree.
+pub fn kinematics(model: &Model, dag: &mut Dag) -> (Kinematics, Vec<JointMotion>) {
     let mut bodies: Vec<BodyKin> = Vec::with_capacity(model.bodies.len());
+    let mut motions = Vec::with_capacity(model.joints.len());
     let mut qdot = vec![Dag::ZERO; model.nq()];
-    let zero3 = [Dag::ZERO; 3];
     for j in &model.joints {
-        let (rp, pp, vp) = match j.parent {
-            None => (identity(), zero3, [Dag::ZERO; 6]),
-            Some(p) => (bodies[p].rot, bodies[p].pos, bodies[p].vel),
+        let (rp, pp) = match j.parent {
+            None => (identity(), [Dag::ZERO; 3]),
+            Some(p) => (bodies[p].rot, bodies[p].pos),
         };
-        let q = |k: usize| Var::Q((j.q_offset + k) as u32);
-        let u = |k: usize| Var::U((j.u_offset + k) as u32);
-        let qv: Vec<NodeId> = (0..j.nq).map(|k| dag.var(q(k))).collect();
-        let uv: Vec<NodeId> = (0..j.nu).map(|k| dag.var(u(k))).collect();
-        let zero = [Dag::ZERO; 3];
-        let (rot, pos, columns): (Mat3, Vec3, Vec<(usize, Spatial)>) = match (j.kind, model.space) {
-            (JointKind::Fixed, _) => {
-                let rot = mat_mul(dag, &rp, &j.c0);
-                let sp = mat_vec(dag, &rp, &j.s_parent);
-                let p = add3(dag, &pp, &sp);
-                let sc = mat_vec(dag, &rot, &j.s_child);
-                (rot, crate::model::sub3(dag, &p, &sc), vec![])
-            }
-            (JointKind::Revolute, _) => {
-                let rel = rot_axis(dag, j.axis, qv[0]);
-                let relc = mat_mul(dag, &rel, &j.c0);
-                let rot = mat_mul(dag, &rp, &relc);
-                let sp = mat_vec(dag, &rp, &j.s_parent);
-                let p = add3(dag, &pp, &sp);
-                let sc = mat_vec(dag, &rot, &j.s_child);
-                let w = mat_vec(dag, &rp, &j.axis);
-                qdot[j.q_offset] = uv[0];
-                (rot, crate::model::sub3(dag, &p, &sc), vec![(j.u_offset, column(dag, w, zero, &p))])
-            }
-            (JointKind::Prismatic, _) => {
-                let rot = mat_mul(dag, &rp, &j.c0);
-                let slide = crate::model::scale3(dag, qv[0], &j.axis);
-                let local = add3(dag, &j.s_parent, &slide);
-                let sp = mat_vec(dag, &rp, &local);
-                let p = add3(dag, &pp, &sp);
-                let sc = mat_vec(dag, &rot, &j.s_child);
-                let d = mat_vec(dag, &rp, &j.axis);
-                qdot[j.q_offset] = uv[0];
-                (rot, crate::model::sub3(dag, &p, &sc), vec![(j.u_offset, column(dag, zero, d, &p))])
-            }
-            (JointKind::Spherical, _) => {
-                let quat = [qv[0], qv[1], qv[2], qv[3]];
-                let e = quaternion_matrix(dag, quat);
-                let rot = mat_mul(dag, &rp, &e);
-                let sp = mat_vec(dag, &rp, &j.s_parent);
-                let p = add3(dag, &pp, &sp);
-                let sc = mat_vec(dag, &rot, &j.s_child);
-                let qd = quaternion_rate(dag, quat, [uv[0], uv[1], uv[2]]);
-                qdot[j.q_offset..j.q_offset + 4].copy_from_slice(&qd);
-                let cols = (0..3).map(|k| (j.u_offset + k, column(dag, axis_col(&rot, k), zero, &p))).collect();
-                (rot, crate::model::sub3(dag, &p, &sc), cols)
-            }
-            (JointKind::Free, Space::Spatial) => {
-                let quat = [qv[3], qv[4], qv[5], qv[6]];
-                let e = quaternion_matrix(dag, quat);
-                let rot = mat_mul(dag, &rp, &e);
-                let x = [qv[0], qv[1], qv[2]];
-                let local = add3(dag, &j.s_parent, &x);
-                let sp = mat_vec(dag, &rp, &local);
-                let p = add3(dag, &pp, &sp);
-                for k in 0..3 {
-                    qdot[j.q_offset + k] = uv[k];
-                }
-                let qd = quaternion_rate(dag, quat, [uv[3], uv[4], uv[5]]);
-                qdot[j.q_offset + 3..j.q_offset + 7].copy_from_slice(&qd);
-                let mut cols: Vec<(usize, Spatial)> = (0..3).map(|k| (j.u_offset + k, column(dag, zero, axis_col(&rp, k), &p))).collect();
-                cols.extend((0..3).map(|k| (j.u_offset + 3 + k, column(dag, axis_col(&rot, k), zero, &p))));
-                (rot, p, cols)
-            }
-            (JointKind::Free, Space::Planar) => {
-                let rz = rot_z(dag, qv[2]);
-                let relc = mat_mul(dag, &rz, &j.c0);
-                let rot = mat_mul(dag, &rp, &relc);
-                let x = [qv[0], qv[1], Dag::ZERO];
-                let local = add3(dag, &j.s_parent, &x);
-                let sp = mat_vec(dag, &rp, &local);
-                let p = add3(dag, &pp, &sp);
-                for k in 0..3 {
-                    qdot[j.q_offset + k] = uv[k];
-                }
-                let cols = vec![
-                    (j.u_offset, column(dag, zero, axis_col(&rp, 0), &p)),
-                    (j.u_offset + 1, column(dag, zero, axis_col(&rp, 1), &p)),
-                    (j.u_offset + 2, column(dag, axis_col(&rp, 2), zero, &p)),
-                ];
-                (rot, p, cols)
+        let jm = joint_motion(model, j, dag, &mut qdot);
+        let rot = mat_mul(dag, &rp, &jm.rel_rot);
+        let off = mat_vec(dag, &rp, &jm.rel_pos);
+        let pos = add3(dag, &pp, &off);
+        let sc = mat_vec(dag, &rot, &j.s_child);
+        let point = add3(dag, &pos, &sc);
+        // Columns in world axes about the joint point: [R s_ω; R (s_v + s_ω × s_c)].
+        let columns: Vec<(usize, Spatial)> = jm
+            .columns
+            .iter()
+            .map(|(k, s)| {
+                let sw = [s[0], s[1], s[2]];
+                let sv = [s[3], s[4], s[5]];
+                let wc = cross3(dag, &sw, &j.s_child);
+                let vp = add3(dag, &sv, &wc);
+                let w = mat_vec(dag, &rot, &sw);
+                let d = mat_vec(dag, &rot, &vp);
+                (*k, [w[0], w[1], w[2], d[0], d[1], d[2]])
+            })
+            .collect();
+        // The parent's motion carried to this joint point: [ω_p; v_Pp + ω_p × (P − P_p)].
+        let mut vel = match j.parent {
+            None => [Dag::ZERO; 6],
+            Some(pi) => {
+                let v = bodies[pi].point_velocity(dag, &point);
+                let w = bodies[pi].omega();
+                [w[0], w[1], w[2], v[0], v[1], v[2]]
             }
         };
-        let mut vel = vp;
         for (k, s) in &columns {
             let uk = dag.var(Var::U(*k as u32));
             for c in 0..6 {
@@ -208,7 +258,8 @@ pub fn kinematics(model: &Model, dag: &mut Dag) -> Kinematics {
                 vel[c] = dag.add(vel[c], t);
             }
         }
-        bodies.push(BodyKin { rot, pos, vel, columns });
+        bodies.push(BodyKin { rot, pos, point, vel, columns });
+        motions.push(jm);
     }
-    Kinematics { bodies, qdot }
+    (Kinematics { bodies, qdot }, motions)
 }

@@ -1,7 +1,7 @@
 //! From the compiled model to equations: [`formulate`] builds the [`System`].
 
+pub mod aba;
 pub mod dynamics;
-pub mod explicit;
 pub mod kinematics;
 
 use crate::eqn::{deriv, Dag, NodeId, Var};
@@ -46,10 +46,10 @@ pub struct System {
     pub mass: Vec<NodeId>,
     pub force: Vec<NodeId>,
     pub qdot: Vec<NodeId>,
-    /// u̇ = M⁻¹ Q, with M factored on the DAG (see [`explicit`]).
+    /// u̇ = M⁻¹ Q by the articulated-body algorithm (see [`aba`]).
     pub udot: Vec<NodeId>,
-    /// Cholesky pivots of M (before the square root) and M's diagonal, per speed: the solver
-    /// treats M as singular where a pivot is not above 1e-14 of its diagonal entry.
+    /// Pivots of the joint-space articulated inertias and their diagonal, per speed: the
+    /// solver treats M as singular where a pivot is not above 1e-14 of its diagonal entry.
     pub pivots: Vec<NodeId>,
     pub mass_diagonal: Vec<NodeId>,
     /// One node per result column, in display units.
@@ -75,8 +75,20 @@ impl System {
 /// Builds the equations of motion and the outputs of a model.
 pub fn formulate(model: &Model) -> System {
     let mut dag = model.dag.clone();
-    let kin = kinematics::kinematics(model, &mut dag);
+    let (kin, motions) = kinematics::kinematics(model, &mut dag);
     let dy = dynamics::dynamics(model, &mut dag, &kin);
+    // Spring-damper forces in each body's frame, about its origin, for the articulated-body
+    // algorithm: f = Rᵀ F, n = Rᵀ N_c + c × f (c: centre of mass in the body frame).
+    let ext: Vec<kinematics::Spatial> = (0..model.bodies.len())
+        .map(|b| {
+            let rt = crate::model::transpose(&kin.bodies[b].rot);
+            let f = crate::sema::builtins::mat_vec(&mut dag, &rt, &dy.applied_force[b]);
+            let nc = crate::sema::builtins::mat_vec(&mut dag, &rt, &dy.applied_moment[b]);
+            let cf = crate::model::cross3(&mut dag, &model.bodies[b].com, &f);
+            let n = crate::model::add3(&mut dag, &nc, &cf);
+            [n[0], n[1], n[2], f[0], f[1], f[2]]
+        })
+        .collect();
     // Measurements used by outputs.
     let mut meas_nodes = Vec::with_capacity(model.measures.len());
     for m in &model.measures {
@@ -103,7 +115,7 @@ pub fn formulate(model: &Model) -> System {
         }
     }
     let outputs_need_udot = dag.depends_on(&outputs, |v| matches!(v, Var::Ud(_)));
-    let solved = explicit::solve(&mut dag, model.nu(), &dy.mass, &dy.force);
+    let solved = aba::solve(model, &mut dag, &motions, &ext, &dy.joint_force);
     let guards = dy
         .guards
         .iter()

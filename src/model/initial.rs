@@ -113,9 +113,15 @@ pub fn initial_state(
                     q[qo + 2] = ev(v)[0];
                 }
                 if let Some((v, _)) = &vel {
+                    // Given in parent axes; the speeds are in the child's axes, turned by
+                    // R_rel = Rz(θ0) C0 from the parent's.
                     let v = ev(v);
-                    u[uo] = v[0];
-                    u[uo + 1] = v[1];
+                    let c0v = eval_p(&model.dag, &j.c0.iter().flatten().copied().collect::<Vec<_>>(), p);
+                    let c0 = nalgebra::Matrix3::from_row_slice(&c0v);
+                    let rel = nalgebra::Rotation3::from_axis_angle(&nalgebra::Vector3::z_axis(), q[qo + 2]).matrix() * c0;
+                    let vb = rel.transpose() * nalgebra::Vector3::new(v[0], v[1], 0.0);
+                    u[uo] = vb[0];
+                    u[uo + 1] = vb[1];
                 }
                 if let Some((v, _)) = &rate {
                     u[uo + 2] = ev(v)[0];
@@ -151,8 +157,10 @@ pub fn initial_state(
                 }
                 if j.kind == JointKind::Free {
                     if let Some((v, _)) = &vel {
+                        // Given in parent axes; the translational speeds are in the child's.
                         let v = ev(v);
-                        u[uo..uo + 3].copy_from_slice(&v);
+                        let vb = e0.transpose() * nalgebra::Vector3::new(v[0], v[1], v[2]);
+                        u[uo..uo + 3].copy_from_slice(vb.as_slice());
                     }
                 }
             }

@@ -130,7 +130,7 @@ fn planar_free_body_flies_a_parabola() {
             output p = position(stone)
             output w = angular_velocity(stone)
         }
-        simulate run on Toss { duration = 1 s, record every 10 ms }",
+        simulate run on Toss { duration = 1 s, rtol = 1e-11, atol = 1e-12, record every 10 ms }",
     );
     let (x, y, w) = (col(&tr, "p.x"), col(&tr, "p.y"), col(&tr, "w"));
     assert!(max_err(&x, |i| 1.0 + 3.0 * tr.times[i]) < 1e-9);

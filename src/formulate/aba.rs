@@ -1,0 +1,355 @@
+//! Forward dynamics by the articulated-body algorithm, in body coordinates.
+//!
+//! u̇ = M⁻¹ (Q − C) without forming M: velocities outwards, articulated inertias and bias
+//! forces inwards, accelerations outwards (Featherstone, *Rigid Body Dynamics Algorithms*,
+//! §7.3, Table 7.1). Every quantity of body i is in its own frame about its origin, and the
+//! transforms between neighbours carry only rotations and link-sized offsets, so the error of
+//! u̇ follows the local conditioning of each joint rather than the global condition number of
+//! M — which grows like N⁴ for an N-link chain in joint angles (the composite-rigid-body mass
+//! matrix plus Cholesky loses about eight digits at N = 64; this algorithm keeps them).
+//! It is also O(N): its tape grows linearly with the number of bodies.
+//!
+//! Gravity enters as an acceleration −g of the ground. Spatial vectors are \[angular; linear\];
+//! inertias are symmetric 6×6 \[\[A, B\], \[Bᵀ, C\]\].
+
+use super::kinematics::{JointMotion, Spatial};
+use crate::eqn::{Dag, NodeId};
+use crate::model::{add3, cross3, scale3, sub3, transpose, Model};
+use crate::sema::builtins::mat_vec;
+use crate::sema::hir::{Mat3, Vec3};
+
+type M6 = [[NodeId; 6]; 6];
+
+fn ang(v: &Spatial) -> Vec3 {
+    [v[0], v[1], v[2]]
+}
+
+fn lin(v: &Spatial) -> Vec3 {
+    [v[3], v[4], v[5]]
+}
+
+fn join(a: Vec3, b: Vec3) -> Spatial {
+    [a[0], a[1], a[2], b[0], b[1], b[2]]
+}
+
+/// Motion vector from the parent's frame to the child's: \[E ω; E (v − t × ω)\], E = R_relᵀ.
+fn motion_to_child(dag: &mut Dag, m: &JointMotion, v: &Spatial) -> Spatial {
+    let e = transpose(&m.rel_rot);
+    let w = ang(v);
+    let tw = cross3(dag, &m.rel_pos, &w);
+    let vo = sub3(dag, &lin(v), &tw);
+    join(mat_vec(dag, &e, &w), mat_vec(dag, &e, &vo))
+}
+
+/// Force vector from the child's frame to the parent's: \[R n + t × R f; R f\].
+fn force_to_parent(dag: &mut Dag, m: &JointMotion, f: &Spatial) -> Spatial {
+    let n = mat_vec(dag, &m.rel_rot, &ang(f));
+    let ff = mat_vec(dag, &m.rel_rot, &lin(f));
+    let tf = cross3(dag, &m.rel_pos, &ff);
+    join(add3(dag, &n, &tf), ff)
+}
+
+fn mat3(dag: &mut Dag, a: &Mat3, b: &Mat3) -> Mat3 {
+    crate::model::mat_mul(dag, a, b)
+}
+
+/// t× · M (each column crossed with t).
+fn skew_left(dag: &mut Dag, t: &Vec3, m: &Mat3) -> Mat3 {
+    let mut out = [[Dag::ZERO; 3]; 3];
+    for c in 0..3 {
+        let col = [m[0][c], m[1][c], m[2][c]];
+        let x = cross3(dag, t, &col);
+        for r in 0..3 {
+            out[r][c] = x[r];
+        }
+    }
+    out
+}
+
+/// M · t× = −(t× · Mᵀ)ᵀ.
+fn skew_right(dag: &mut Dag, m: &Mat3, t: &Vec3) -> Mat3 {
+    let mt = transpose(m);
+    let x = skew_left(dag, t, &mt);
+    transpose(&x).map(|r| r.map(|e| dag.neg(e)))
+}
+
+fn blocks(i: &M6) -> (Mat3, Mat3, Mat3) {
+    let b = |r0: usize, c0: usize| std::array::from_fn(|r| std::array::from_fn(|c| i[r0 + r][c0 + c]));
+    (b(0, 0), b(0, 3), b(3, 3))
+}
+
+fn from_blocks(a: &Mat3, b: &Mat3, c: &Mat3) -> M6 {
+    std::array::from_fn(|r| {
+        std::array::from_fn(|col| match (r < 3, col < 3) {
+            (true, true) => a[r][col],
+            (true, false) => b[r][col - 3],
+            (false, true) => b[col][r - 3],
+            (false, false) => c[r - 3][col - 3],
+        })
+    })
+}
+
+fn madd(dag: &mut Dag, a: &Mat3, b: &Mat3) -> Mat3 {
+    std::array::from_fn(|r| std::array::from_fn(|c| dag.add(a[r][c], b[r][c])))
+}
+
+fn msub(dag: &mut Dag, a: &Mat3, b: &Mat3) -> Mat3 {
+    std::array::from_fn(|r| std::array::from_fn(|c| dag.sub(a[r][c], b[r][c])))
+}
+
+/// Inertia from the child's frame to the parent's, Xᵀ I X: rotate the blocks, then shift by t:
+/// A' + t× B'ᵀ − B' t× − t× C' t×, B' + t× C', C'.
+fn inertia_to_parent(dag: &mut Dag, m: &JointMotion, i: &M6) -> M6 {
+    let (a, b, c) = blocks(i);
+    let r = m.rel_rot;
+    let rt = transpose(&r);
+    let rot = |dag: &mut Dag, x: &Mat3| {
+        let y = mat3(dag, &r, x);
+        mat3(dag, &y, &rt)
+    };
+    let (a, b, c) = (rot(dag, &a), rot(dag, &b), rot(dag, &c));
+    let t = m.rel_pos;
+    let tb = skew_left(dag, &t, &transpose(&b));
+    let bt = skew_right(dag, &b, &t);
+    let tc = skew_left(dag, &t, &c);
+    let tct = skew_right(dag, &tc, &t);
+    let a2 = madd(dag, &a, &tb);
+    let a2 = msub(dag, &a2, &bt);
+    let a2 = msub(dag, &a2, &tct);
+    let b2 = madd(dag, &b, &tc);
+    from_blocks(&a2, &b2, &c)
+}
+
+fn m6v(dag: &mut Dag, m: &M6, v: &Spatial) -> Spatial {
+    std::array::from_fn(|r| {
+        let t: Vec<NodeId> = (0..6).map(|c| dag.mul(m[r][c], v[c])).collect();
+        dag.sum(t)
+    })
+}
+
+fn dot6(dag: &mut Dag, a: &Spatial, b: &Spatial) -> NodeId {
+    super::dynamics::dot6(dag, a, b)
+}
+
+/// v ×m m = \[ω × m_ω; ω × m_v + v × m_ω\].
+fn cross_motion(dag: &mut Dag, v: &Spatial, m: &Spatial) -> Spatial {
+    let a = cross3(dag, &ang(v), &ang(m));
+    let b1 = cross3(dag, &ang(v), &lin(m));
+    let b2 = cross3(dag, &lin(v), &ang(m));
+    join(a, add3(dag, &b1, &b2))
+}
+
+/// v ×* f = \[ω × n + v × f; ω × f\].
+fn cross_force(dag: &mut Dag, v: &Spatial, f: &Spatial) -> Spatial {
+    let a1 = cross3(dag, &ang(v), &ang(f));
+    let a2 = cross3(dag, &lin(v), &lin(f));
+    let b = cross3(dag, &ang(v), &lin(f));
+    join(add3(dag, &a1, &a2), b)
+}
+
+/// Rigid-body inertia about the body origin from mass, centre of mass c and inertia about it
+/// (body axes): \[\[Ī + m(|c|² − c cᵀ), m c×\], \[−m c×, m 1\]\].
+fn rigid_inertia(dag: &mut Dag, m: NodeId, c: &Vec3, ic: &Mat3) -> M6 {
+    let cc = crate::model::dot3(dag, c, c);
+    let a: Mat3 = std::array::from_fn(|r| {
+        std::array::from_fn(|k| {
+            let crk = dag.mul(c[r], c[k]);
+            let t = if r == k { dag.sub(cc, crk) } else { dag.neg(crk) };
+            let mt = dag.mul(m, t);
+            dag.add(ic[r][k], mt)
+        })
+    });
+    let mc = scale3(dag, m, c);
+    let b: Mat3 = [[Dag::ZERO, dag.neg(mc[2]), mc[1]], [mc[2], Dag::ZERO, dag.neg(mc[0])], [dag.neg(mc[1]), mc[0], Dag::ZERO]];
+    let cm: Mat3 = std::array::from_fn(|r| std::array::from_fn(|k| if r == k { m } else { Dag::ZERO }));
+    from_blocks(&a, &b, &cm)
+}
+
+/// Cholesky of a small symmetric matrix, as expressions: L and the pivots (before the root).
+/// A 1×1 matrix is kept as it is (no root), so single-axis joints divide by D directly.
+fn chol(dag: &mut Dag, d: &[Vec<NodeId>]) -> (Vec<Vec<NodeId>>, Vec<NodeId>) {
+    let n = d.len();
+    if n == 1 {
+        return (vec![vec![d[0][0]]], vec![d[0][0]]);
+    }
+    let mut l = vec![vec![Dag::ZERO; n]; n];
+    let mut piv = vec![Dag::ZERO; n];
+    for j in 0..n {
+        let t: Vec<NodeId> = (0..j).map(|k| dag.square(l[j][k])).collect();
+        let s = dag.sum(t);
+        let p = dag.sub(d[j][j], s);
+        piv[j] = p;
+        l[j][j] = dag.sqrt(p);
+        for i in j + 1..n {
+            let t: Vec<NodeId> = (0..j).map(|k| dag.mul(l[i][k], l[j][k])).collect();
+            let s = dag.sum(t);
+            let x = dag.sub(d[i][j], s);
+            l[i][j] = dag.div(x, l[j][j]);
+        }
+    }
+    (l, piv)
+}
+
+/// Solves L Lᵀ x = b (for a 1×1 "factor" D: x = b / D).
+fn chol_solve(dag: &mut Dag, l: &[Vec<NodeId>], b: &[NodeId]) -> Vec<NodeId> {
+    let n = b.len();
+    if n == 1 {
+        return vec![dag.div(b[0], l[0][0])];
+    }
+    let mut y = vec![Dag::ZERO; n];
+    for i in 0..n {
+        let t: Vec<NodeId> = (0..i).map(|k| dag.mul(l[i][k], y[k])).collect();
+        let s = dag.sum(t);
+        let x = dag.sub(b[i], s);
+        y[i] = dag.div(x, l[i][i]);
+    }
+    let mut x = vec![Dag::ZERO; n];
+    for i in (0..n).rev() {
+        let t: Vec<NodeId> = (i + 1..n).map(|k| dag.mul(l[k][i], x[k])).collect();
+        let s = dag.sum(t);
+        let d = dag.sub(y[i], s);
+        x[i] = dag.div(d, l[i][i]);
+    }
+    x
+}
+
+/// The accelerations and, per speed, the pivots and diagonal of the joint-space articulated
+/// inertias D_i = S_iᵀ I^A_i S_i (a pivot not above 1e-14 of its diagonal means M is singular).
+pub struct Solved {
+    pub udot: Vec<NodeId>,
+    pub pivots: Vec<NodeId>,
+    pub diagonal: Vec<NodeId>,
+}
+
+/// The articulated-body algorithm. `motions` are the joints' relative motions (tree order);
+/// `ext` the external force on each body in its own frame about its origin; `tau` the
+/// generalized joint forces (springs, dampers) per speed.
+pub fn solve(model: &Model, dag: &mut Dag, motions: &[JointMotion], ext: &[Spatial], tau: &[NodeId]) -> Solved {
+    let nb = model.bodies.len();
+    let nu = model.nu();
+    let uvar = |dag: &mut Dag, k: usize| dag.var(crate::eqn::Var::U(k as u32));
+    // Pass 1: velocities, velocity-product accelerations, rigid inertias, bias forces.
+    let mut vel: Vec<Spatial> = Vec::with_capacity(nb);
+    let mut cbias: Vec<Spatial> = Vec::with_capacity(nb);
+    let mut ia: Vec<M6> = Vec::with_capacity(nb);
+    let mut pa: Vec<Spatial> = Vec::with_capacity(nb);
+    for (i, j) in model.joints.iter().enumerate() {
+        let m = &motions[i];
+        let vp = match j.parent {
+            Some(p) => motion_to_child(dag, m, &vel[p]),
+            None => [Dag::ZERO; 6],
+        };
+        let mut vj = [Dag::ZERO; 6];
+        for (k, s) in &m.columns {
+            let u = uvar(dag, *k);
+            vj = std::array::from_fn(|c| {
+                let t = dag.mul(s[c], u);
+                dag.add(vj[c], t)
+            });
+        }
+        let v: Spatial = std::array::from_fn(|c| dag.add(vp[c], vj[c]));
+        // The columns are constant in the child frame, so c = v ×m (S u).
+        cbias.push(cross_motion(dag, &v, &vj));
+        let b = &model.bodies[i];
+        let inertia = rigid_inertia(dag, b.mass, &b.com, &b.inertia);
+        let iv = m6v(dag, &inertia, &v);
+        let gyro = cross_force(dag, &v, &iv);
+        pa.push(std::array::from_fn(|c| dag.sub(gyro[c], ext[i][c])));
+        ia.push(inertia);
+        vel.push(v);
+    }
+    // Pass 2: articulated inertias and bias forces, from the leaves.
+    let mut us: Vec<Vec<Spatial>> = vec![Vec::new(); nb];
+    let mut dl: Vec<Vec<Vec<NodeId>>> = vec![Vec::new(); nb];
+    let mut uu: Vec<Vec<NodeId>> = vec![Vec::new(); nb];
+    let mut pivots = vec![Dag::ONE; nu];
+    let mut diagonal = vec![Dag::ONE; nu];
+    for i in (0..nb).rev() {
+        let m = &motions[i];
+        let cols: Vec<Spatial> = m.columns.iter().map(|(_, s)| *s).collect();
+        let u_i: Vec<Spatial> = cols.iter().map(|s| m6v(dag, &ia[i], s)).collect();
+        let d: Vec<Vec<NodeId>> = cols.iter().map(|s| u_i.iter().map(|u| dot6(dag, s, u)).collect()).collect();
+        let small: Vec<NodeId> = m
+            .columns
+            .iter()
+            .zip(&cols)
+            .map(|((k, _), s)| {
+                let sp = dot6(dag, s, &pa[i]);
+                dag.sub(tau[*k], sp)
+            })
+            .collect();
+        let (l, piv) = chol(dag, &d);
+        for (n, (k, _)) in m.columns.iter().enumerate() {
+            pivots[*k] = piv[n];
+            diagonal[*k] = d[n][n];
+        }
+        if let Some(p) = model.joints[i].parent {
+            // W = D⁻¹ Uᵀ (one solve per spatial component), Ia = I − U W, pa = p + Ia c + Wᵀ u.
+            let nj = cols.len();
+            let mut w = vec![[Dag::ZERO; 6]; nj];
+            for comp in 0..6 {
+                let rhs: Vec<NodeId> = u_i.iter().map(|u| u[comp]).collect();
+                let x = chol_solve(dag, &l, &rhs);
+                for n in 0..nj {
+                    w[n][comp] = x[n];
+                }
+            }
+            let iam: M6 = std::array::from_fn(|r| {
+                std::array::from_fn(|c| {
+                    let t: Vec<NodeId> = (0..nj).map(|n| dag.mul(u_i[n][r], w[n][c])).collect();
+                    let s = dag.sum(t);
+                    dag.sub(ia[i][r][c], s)
+                })
+            });
+            let iac = m6v(dag, &iam, &cbias[i]);
+            let wu: Spatial = std::array::from_fn(|c| {
+                let t: Vec<NodeId> = (0..nj).map(|n| dag.mul(w[n][c], small[n])).collect();
+                dag.sum(t)
+            });
+            let pam: Spatial = std::array::from_fn(|c| {
+                let s = dag.add(pa[i][c], iac[c]);
+                dag.add(s, wu[c])
+            });
+            let ip = inertia_to_parent(dag, m, &iam);
+            let fp = force_to_parent(dag, m, &pam);
+            ia[p] = std::array::from_fn(|r| std::array::from_fn(|c| dag.add(ia[p][r][c], ip[r][c])));
+            pa[p] = std::array::from_fn(|c| dag.add(pa[p][c], fp[c]));
+        }
+        us[i] = u_i;
+        dl[i] = l;
+        uu[i] = small;
+    }
+    // Pass 3: accelerations outwards; the ground accelerates at −g.
+    let g = model.gravity;
+    let base = join([Dag::ZERO; 3], g.map(|x| dag.neg(x)));
+    let mut acc: Vec<Spatial> = Vec::with_capacity(nb);
+    let mut udot = vec![Dag::ZERO; nu];
+    for (i, j) in model.joints.iter().enumerate() {
+        let m = &motions[i];
+        let ap = match j.parent {
+            Some(p) => acc[p],
+            None => base,
+        };
+        let at = motion_to_child(dag, m, &ap);
+        let a1: Spatial = std::array::from_fn(|c| dag.add(at[c], cbias[i][c]));
+        let rhs: Vec<NodeId> = us[i]
+            .iter()
+            .zip(&uu[i])
+            .map(|(u, small)| {
+                let ua = dot6(dag, u, &a1);
+                dag.sub(*small, ua)
+            })
+            .collect();
+        let qdd = if rhs.is_empty() { Vec::new() } else { chol_solve(dag, &dl[i], &rhs) };
+        let mut a = a1;
+        for ((k, s), x) in m.columns.iter().zip(&qdd) {
+            udot[*k] = *x;
+            a = std::array::from_fn(|c| {
+                let t = dag.mul(s[c], *x);
+                dag.add(a[c], t)
+            });
+        }
+        acc.push(a);
+    }
+    Solved { udot, pivots, diagonal }
+}
