@@ -365,9 +365,6 @@ pub fn equations_text(b: &Built, rust: bool) -> String {
             roots.push((format!("M[{i},{j}]"), b.system.mass[crate::formulate::System::mass_index(i, j)]));
         }
     }
-    for (i, f) in b.system.force.iter().enumerate() {
-        roots.push((format!("Q[{i}]"), *f));
-    }
     for (i, f) in b.system.qdot.iter().enumerate() {
         roots.push((format!("qdot[{i}]"), *f));
     }

@@ -162,6 +162,12 @@ impl Dag {
                 if let Node::Un(UnOp::Neg, x) = self.node(a) {
                     return self.bin(BinOp::Sub, b, x);
                 }
+                // (x − y) + (y − x) → 0
+                if let (Node::Bin(BinOp::Sub, x, y), Node::Bin(BinOp::Sub, z, w)) = (self.node(a), self.node(b)) {
+                    if x == w && y == z {
+                        return Dag::ZERO;
+                    }
+                }
                 // (x − b) + b → x
                 if let Node::Bin(BinOp::Sub, x, y) = self.node(a) {
                     if y == b {
@@ -216,6 +222,17 @@ impl Dag {
                 if let (Node::Un(UnOp::Neg, x), Node::Un(UnOp::Neg, y)) = (self.node(a), self.node(b)) {
                     return self.bin(BinOp::Mul, x, y);
                 }
+                // y (x / y) → x: the articulated-body projection D (U / D) of a pivot D.
+                if let Node::Bin(BinOp::Div, x, y) = self.node(b) {
+                    if y == a {
+                        return x;
+                    }
+                }
+                if let Node::Bin(BinOp::Div, x, y) = self.node(a) {
+                    if y == b {
+                        return x;
+                    }
+                }
                 // Pull negations outwards so that `-x * y` and `x * -y` share one node.
                 if let Node::Un(UnOp::Neg, x) = self.node(a) {
                     let m = self.bin(BinOp::Mul, x, b);
@@ -229,6 +246,19 @@ impl Dag {
             BinOp::Div => {
                 if cb == Some(1.0) {
                     return a;
+                }
+                // x / x → 1 and (x y) / y → x, as 0 / x → 0 below: a zero divisor is a singular
+                // pivot, which the solver detects from the pivots themselves, not from a NaN.
+                if a == b {
+                    return Dag::ONE;
+                }
+                if let Node::Bin(BinOp::Mul, x, y) = self.node(a) {
+                    if y == b {
+                        return x;
+                    }
+                    if x == b {
+                        return y;
+                    }
                 }
                 if ca == Some(0.0) && cb.is_none() {
                     return Dag::ZERO;
@@ -454,6 +484,15 @@ mod tests {
         assert_eq!(d.sub(xy, x), y, "(x + y) − x is y exactly");
         let xmy = d.sub(x, y);
         assert_eq!(d.add(xmy, y), x);
+        let ymx = d.sub(y, x);
+        assert_eq!(d.add(xmy, ymx), Dag::ZERO, "(x − y) + (y − x) is 0");
+        assert_eq!(d.div(x, x), Dag::ONE);
+        let x_y = d.mul(x, y);
+        assert_eq!(d.div(x_y, y), x, "(x y) / y is x");
+        assert_eq!(d.div(x_y, x), y);
+        let x_over_y = d.div(x, y);
+        assert_eq!(d.mul(y, x_over_y), x, "y (x / y) is x");
+        assert_eq!(d.mul(x_over_y, y), x);
     }
 
     #[test]

@@ -1,21 +1,17 @@
-//! Equations of motion M(q) u̇ = Q(t, q, u) of the tree.
+//! The mass matrix, the applied forces and the energies of the tree.
 //!
-//! - M by the composite-rigid-body algorithm: M_kl = S_kᵀ I^c_b S_l, where b is the deeper of
-//!   the two joints' bodies and I^c_b the composite spatial inertia of b's subtree
-//!   (Featherstone 2008, §6.2).
-//! - Q = −τ(u̇ = 0) + joint forces, τ by the recursive Newton–Euler algorithm
-//!   (Featherstone §5.3): each body's inertial wrench m a_c − F, Ī α + ω × Ī ω − N at its
-//!   centre of mass with the velocity-product accelerations a_c, α at u̇ = 0, accumulated from
-//!   the leaves, τ_k = S_kᵀ W. The velocity-product accelerations are symbolic time
-//!   derivatives of the velocity expressions on the DAG, so every joint type is handled by the
-//!   same code.
-//!
-//! Spatial quantities of body i are taken about its joint point P_i (see [`super::kinematics`])
-//! and shifted from child to parent point by point; no lever arm exceeds the distance between
-//! neighbouring joints, so the mass matrix keeps its digits wherever the mechanism is.
+//! - M(q) by the composite-rigid-body algorithm: M_kl = S_kᵀ I^c_b S_l, where b is the deeper
+//!   of the two joints' bodies and I^c_b the composite spatial inertia of b's subtree
+//!   (Featherstone 2008, §6.2). Spatial quantities of body i are taken about its joint point
+//!   P_i (see [`super::kinematics`]) and shifted point by point, so no lever arm exceeds the
+//!   distance between neighbouring joints and M keeps its digits wherever the mechanism is.
+//!   (The accelerations come from the articulated-body algorithm, [`super::aba`], which does
+//!   not need M; M serves diagnostics and the analyses that need it.)
+//! - spring-damper forces (point-to-point: on the bodies; on joints: generalized forces);
+//! - kinetic and potential energy, linear and angular momentum.
 
 use super::kinematics::{Kinematics, Spatial};
-use crate::eqn::{deriv, Dag, NodeId, Var};
+use crate::eqn::{Dag, NodeId, Var};
 use crate::model::{add3, cross3, dot3, mat_mul, norm, scale3, sub3, transpose, Model, SpringKind, TreePoint};
 use crate::sema::builtins::mat_vec;
 use crate::sema::hir::{Mat3, Vec3};
@@ -100,7 +96,6 @@ fn shift_wrench(dag: &mut Dag, w: &Spatial, d: &Vec3) -> Spatial {
 pub struct Dynamics {
     /// Lower triangle of M, row-major.
     pub mass: Vec<NodeId>,
-    pub force: Vec<NodeId>,
     /// Kinetic and potential energy \[J\].
     pub kinetic: NodeId,
     pub potential: NodeId,
@@ -186,14 +181,7 @@ pub fn dynamics(model: &Model, dag: &mut Dag, kin: &Kinematics) -> Dynamics {
             }
         }
     }
-    // Centre-of-mass velocities, and their velocity-product accelerations (u̇ = 0).
     let vcom: Vec<Vec3> = (0..nb).map(|b| kin.bodies[b].point_velocity(dag, &com[b])).collect();
-    let mut roots: Vec<NodeId> = Vec::with_capacity(6 * nb);
-    for (k, v) in kin.bodies.iter().zip(&vcom) {
-        roots.extend(k.omega());
-        roots.extend(v);
-    }
-    let acc = deriv::time_derivative(dag, &roots, &kin.qdot, false);
     // External forces per body: force and moment about the centre of mass.
     let g = model.gravity;
     let mut ext_f: Vec<Vec3> = vec![[Dag::ZERO; 3]; nb];
@@ -257,36 +245,13 @@ pub fn dynamics(model: &Model, dag: &mut Dag, kin: &Kinematics) -> Dynamics {
             }
         }
     }
-    let applied_force = ext_f.clone();
-    let applied_moment = ext_n.clone();
-    let joint_force = gen_force.clone();
-    for (b, body) in model.bodies.iter().enumerate() {
-        let mg = scale3(dag, body.mass, &g);
-        ext_f[b] = add3(dag, &ext_f[b], &mg);
-    }
-    // Newton–Euler: inertial wrench of each body about its joint point, accumulated from the
-    // leaves; energy and momentum on the way.
+    // Energy and momentum: T = ½ Σ (m v_c² + ω·Ī ω), p = Σ m v_c, L_O = Σ (Ī ω + c × m v_c).
     let mut kinetic = Dag::ZERO;
     let mut lin_mom = [Dag::ZERO; 3];
     let mut ang_mom = [Dag::ZERO; 3];
-    let mut wrench: Vec<Spatial> = Vec::with_capacity(nb);
     for (b, body) in model.bodies.iter().enumerate() {
         let w = kin.bodies[b].omega();
-        let alpha: Vec3 = std::array::from_fn(|c| acc[6 * b + c]);
-        let ac: Vec3 = std::array::from_fn(|c| acc[6 * b + 3 + c]);
-        let iw = inertia_c[b];
-        // Force: m a_c − F_ext; moment about the CoM: Ī α + ω × Ī ω − N_ext.
-        let ma = scale3(dag, body.mass, &ac);
-        let f = sub3(dag, &ma, &ext_f[b]);
-        let ia = mat_vec(dag, &iw, &alpha);
-        let l = mat_vec(dag, &iw, &w);
-        let gyro = cross3(dag, &w, &l);
-        let nc = add3(dag, &ia, &gyro);
-        let nc = sub3(dag, &nc, &ext_n[b]);
-        let rf = cross3(dag, &lever[b], &f);
-        let n = add3(dag, &nc, &rf);
-        wrench.push([n[0], n[1], n[2], f[0], f[1], f[2]]);
-        // T = ½ (m v_c² + ω·Ī ω); p = Σ m v_c; L_O = Σ (Ī ω + c × m v_c).
+        let l = mat_vec(dag, &inertia_c[b], &w);
         let mv = scale3(dag, body.mass, &vcom[b]);
         let t_lin = dot3(dag, &mv, &vcom[b]);
         let t_rot = dot3(dag, &w, &l);
@@ -298,19 +263,17 @@ pub fn dynamics(model: &Model, dag: &mut Dag, kin: &Kinematics) -> Dynamics {
         ang_mom = add3(dag, &ang_mom, &lb);
     }
     kinetic = dag.mul(half, kinetic);
-    for b in (0..nb).rev() {
-        if let Some(p) = model.joints[b].parent {
-            let d = sub3(dag, &kin.bodies[b].point, &kin.bodies[p].point);
-            let moved = shift_wrench(dag, &wrench[b], &d);
-            wrench[p] = std::array::from_fn(|c| dag.add(wrench[p][c], moved[c]));
-        }
-    }
-    for (b, w) in wrench.iter().enumerate() {
-        for &(k, sk) in &kin.bodies[b].columns {
-            let tau = dot6(dag, &sk, w);
-            gen_force[k] = dag.sub(gen_force[k], tau);
-        }
-    }
     let momentum = [ang_mom[0], ang_mom[1], ang_mom[2], lin_mom[0], lin_mom[1], lin_mom[2]];
-    Dynamics { mass, force: gen_force, kinetic, potential, momentum, spring_state, guards, applied_force, applied_moment, joint_force, com }
+    Dynamics {
+        mass,
+        kinetic,
+        potential,
+        momentum,
+        spring_state,
+        guards,
+        applied_force: ext_f,
+        applied_moment: ext_n,
+        joint_force: gen_force,
+        com,
+    }
 }

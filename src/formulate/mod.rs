@@ -35,8 +35,8 @@ pub struct Guard {
 /// Invariants: every node depends only on `Var::Time`, `Var::Q`, `Var::U`, `Var::P` — and
 /// `Var::Ud` in `outputs` only (accelerations); no `Var::Measure` is left. `mass` holds the
 /// lower triangle of the symmetric positive (semi-)definite M(q, p) row by row (entry (i, j),
-/// j ≤ i, at i(i+1)/2 + j); `force` is Q(t, q, u, p); `qdot` is q̇ = N(q) u. Units: SI, per
-/// coordinate (N or N·m in `force`, kg, kg·m or kg·m² in `mass`).
+/// j ≤ i, at i(i+1)/2 + j); `qdot` is q̇ = N(q) u; `udot` is u̇ = M⁻¹ Q(t, q, u, p). Units:
+/// SI, per coordinate (kg, kg·m or kg·m² in `mass`; m/s² or rad/s² in `udot`).
 #[derive(Clone, Debug)]
 pub struct System {
     pub dag: Dag,
@@ -44,7 +44,6 @@ pub struct System {
     pub nu: usize,
     pub np: usize,
     pub mass: Vec<NodeId>,
-    pub force: Vec<NodeId>,
     pub qdot: Vec<NodeId>,
     /// u̇ = M⁻¹ Q by the articulated-body algorithm (see [`aba`]).
     pub udot: Vec<NodeId>,
@@ -133,7 +132,6 @@ pub fn formulate(model: &Model) -> System {
         nu: model.nu(),
         np: model.params.len(),
         mass: dy.mass.clone(),
-        force: dy.force.clone(),
         qdot: kin.qdot.clone(),
         udot: solved.udot,
         pivots: solved.pivots,
