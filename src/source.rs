@@ -73,14 +73,28 @@ impl SourceFile {
 }
 
 /// All source texts of one compilation.
-#[derive(Clone, Debug, Default)]
+///
+/// Invariant: the bundled standard library modules are registered first, module k of
+/// [`crate::sema::STDLIB`] at `FileId(k)`, so their parsed syntax trees (whose spans name the
+/// file) can be parsed once per process and shared by every compilation.
+#[derive(Clone, Debug)]
 pub struct SourceMap {
     files: Vec<SourceFile>,
 }
 
+impl Default for SourceMap {
+    fn default() -> SourceMap {
+        SourceMap::new()
+    }
+}
+
 impl SourceMap {
     pub fn new() -> SourceMap {
-        SourceMap::default()
+        let mut map = SourceMap { files: Vec::new() };
+        for (module, text) in crate::sema::STDLIB {
+            map.add(*module, Origin::Stdlib(module.to_string()), *text);
+        }
+        map
     }
 
     /// Registers a text and returns its id.

@@ -71,58 +71,62 @@ impl Tape {
         let n_in = layout.n_inputs();
         let mut consts: Vec<f64> = Vec::new();
         let mut const_slot: FxHashMap<u64, u32> = FxHashMap::default();
-        let mut slot: FxHashMap<NodeId, u32> = FxHashMap::default();
+        // Dense per-node tables (node ids are below `dag.len()`): the slot of every scheduled
+        // node, and the index of the last instruction that reads it.
+        const NONE: u32 = u32::MAX;
+        let mut slot: Vec<u32> = vec![NONE; dag.len()];
         // Constants and inputs first.
         for &id in &cone {
             match dag.node(id) {
                 Node::Const(bits) => {
-                    let s = *const_slot.entry(bits).or_insert_with(|| {
+                    slot[id.index()] = *const_slot.entry(bits).or_insert_with(|| {
                         consts.push(f64::from_bits(bits));
                         (n_in + consts.len() - 1) as u32
                     });
-                    slot.insert(id, s);
                 }
-                Node::Var(v) => {
-                    slot.insert(id, layout.slot(v) as u32);
-                }
+                Node::Var(v) => slot[id.index()] = layout.slot(v) as u32,
                 _ => {}
             }
         }
         let ops: Vec<NodeId> = cone.iter().copied().filter(|id| !matches!(dag.node(*id), Node::Const(_) | Node::Var(_))).collect();
         // Last use of every operation node (outputs live to the end).
-        let mut last_use: FxHashMap<NodeId, usize> = FxHashMap::default();
+        const FOREVER: usize = usize::MAX;
+        let mut last_use: Vec<usize> = vec![0; dag.len()];
         for (i, &id) in ops.iter().enumerate() {
-            for o in operands(dag.node(id)) {
-                last_use.insert(o, i);
+            for o in operands(dag.node(id)).into_iter().flatten() {
+                last_use[o.index()] = i;
             }
         }
         for r in roots {
-            last_use.insert(*r, usize::MAX);
+            last_use[r.index()] = FOREVER;
         }
         let base = (n_in + consts.len()) as u32;
         let mut free: Vec<u32> = Vec::new();
         let mut next = base;
         let mut instrs = Vec::with_capacity(ops.len());
-        // Nodes whose slot frees after instruction i.
-        let mut release: FxHashMap<usize, Vec<NodeId>> = FxHashMap::default();
-        for (&id, &lu) in &last_use {
-            if lu != usize::MAX && !matches!(dag.node(id), Node::Const(_) | Node::Var(_)) {
-                release.entry(lu).or_default().push(id);
-            }
-        }
         for (i, &id) in ops.iter().enumerate() {
-            let (op, a, b, c) = match dag.node(id) {
-                Node::Un(op, a) => (Op::Un(op), slot[&a], 0, 0),
-                Node::Bin(op, a, b) => (Op::Bin(op), slot[&a], slot[&b], 0),
-                Node::Select(c, a, b) => (Op::Select, slot[&c], slot[&a], slot[&b]),
+            let node = dag.node(id);
+            let (op, a, b, c) = match node {
+                Node::Un(op, a) => (Op::Un(op), slot[a.index()], 0, 0),
+                Node::Bin(op, a, b) => (Op::Bin(op), slot[a.index()], slot[b.index()], 0),
+                Node::Select(c, a, b) => (Op::Select, slot[c.index()], slot[a.index()], slot[b.index()]),
                 _ => unreachable!(),
             };
-            // Operands whose last use is this instruction free their slots, which the result
-            // may then take (reading before writing within one instruction is safe).
-            if let Some(ids) = release.get_mut(&i) {
-                ids.sort();
-                for r in ids.iter() {
-                    free.push(slot[r]);
+            // Operation operands whose last use is this instruction free their slots (in node
+            // order, once each), which the result may then take (reading before writing within
+            // one instruction is safe).
+            let mut dying = operands(node);
+            dying.iter_mut().for_each(|o| {
+                if o.is_some_and(|o| last_use[o.index()] != i || matches!(dag.node(o), Node::Const(_) | Node::Var(_))) {
+                    *o = None;
+                }
+            });
+            dying.sort();
+            let mut prev = None;
+            for o in dying.into_iter().flatten() {
+                if prev != Some(o) {
+                    free.push(slot[o.index()]);
+                    prev = Some(o);
                 }
             }
             let dst = match free.pop() {
@@ -132,10 +136,10 @@ impl Tape {
                     next - 1
                 }
             };
-            slot.insert(id, dst);
+            slot[id.index()] = dst;
             instrs.push(Instr { op, dst, a, b, c });
         }
-        let outputs = roots.iter().map(|r| slot[r]).collect();
+        let outputs = roots.iter().map(|r| slot[r.index()]).collect();
         let t = Tape { name: name.to_string(), layout, consts, instrs, n_slots: next as usize, outputs };
         assert!(t.slots_in_range(), "tape slot out of range");
         t
@@ -188,12 +192,13 @@ impl Tape {
     }
 }
 
-fn operands(n: Node) -> Vec<NodeId> {
+/// The operands of a node, `None`-padded to three (no allocation).
+fn operands(n: Node) -> [Option<NodeId>; 3] {
     match n {
-        Node::Un(_, a) => vec![a],
-        Node::Bin(_, a, b) => vec![a, b],
-        Node::Select(c, a, b) => vec![c, a, b],
-        _ => vec![],
+        Node::Un(_, a) => [Some(a), None, None],
+        Node::Bin(_, a, b) => [Some(a), Some(b), None],
+        Node::Select(c, a, b) => [Some(c), Some(a), Some(b)],
+        _ => [None; 3],
     }
 }
 

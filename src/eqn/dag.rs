@@ -88,6 +88,12 @@ impl Dag {
         self.nodes.is_empty()
     }
 
+    /// Room for `additional` more nodes without reallocating.
+    pub fn reserve(&mut self, additional: usize) {
+        self.nodes.reserve(additional);
+        self.index.reserve(additional);
+    }
+
     pub fn node(&self, id: NodeId) -> Node {
         self.nodes[id.index()]
     }

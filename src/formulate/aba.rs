@@ -66,13 +66,6 @@ fn skew_left(dag: &mut Dag, t: &Vec3, m: &Mat3) -> Mat3 {
     out
 }
 
-/// M · t× = −(t× · Mᵀ)ᵀ.
-fn skew_right(dag: &mut Dag, m: &Mat3, t: &Vec3) -> Mat3 {
-    let mt = transpose(m);
-    let x = skew_left(dag, t, &mt);
-    transpose(&x).map(|r| r.map(|e| dag.neg(e)))
-}
-
 fn blocks(i: &M6) -> (Mat3, Mat3, Mat3) {
     let b = |r0: usize, c0: usize| std::array::from_fn(|r| std::array::from_fn(|c| i[r0 + r][c0 + c]));
     (b(0, 0), b(0, 3), b(3, 3))
@@ -93,37 +86,61 @@ fn madd(dag: &mut Dag, a: &Mat3, b: &Mat3) -> Mat3 {
     std::array::from_fn(|r| std::array::from_fn(|c| dag.add(a[r][c], b[r][c])))
 }
 
-fn msub(dag: &mut Dag, a: &Mat3, b: &Mat3) -> Mat3 {
-    std::array::from_fn(|r| std::array::from_fn(|c| dag.sub(a[r][c], b[r][c])))
-}
-
 /// Inertia from the child's frame to the parent's, Xᵀ I X: rotate the blocks, then shift by t:
-/// A' + t× B'ᵀ − B' t× − t× C' t×, B' + t× C', C'.
+/// A' + t× B'ᵀ − B' t× − t× C' t×, B' + t× C', C'. A and C are symmetric, so only their upper
+/// triangles are computed (and t× B'ᵀ − B' t× = P + Pᵀ with P = t× B'ᵀ).
 fn inertia_to_parent(dag: &mut Dag, m: &JointMotion, i: &M6) -> M6 {
     let (a, b, c) = blocks(i);
     let r = m.rel_rot;
     let rt = transpose(&r);
-    let rot = |dag: &mut Dag, x: &Mat3| {
+    let rot_sym = |dag: &mut Dag, x: &Mat3| {
         let y = mat3(dag, &r, x);
+        symmetric(|i, j| dot3_rows(dag, &y[i], &r[j]))
+    };
+    let (a, c) = (rot_sym(dag, &a), rot_sym(dag, &c));
+    let b = {
+        let y = mat3(dag, &r, &b);
         mat3(dag, &y, &rt)
     };
-    let (a, b, c) = (rot(dag, &a), rot(dag, &b), rot(dag, &c));
     let t = m.rel_pos;
-    let tb = skew_left(dag, &t, &transpose(&b));
-    let bt = skew_right(dag, &b, &t);
+    let p = skew_left(dag, &t, &transpose(&b));
     let tc = skew_left(dag, &t, &c);
-    let tct = skew_right(dag, &tc, &t);
-    let a2 = madd(dag, &a, &tb);
-    let a2 = msub(dag, &a2, &bt);
-    let a2 = msub(dag, &a2, &tct);
+    // Row i of (t× C') t× is (row i of t× C') × t.
+    let tct: Vec<Vec3> = tc.iter().map(|row| cross3(dag, row, &t)).collect();
+    let a2 = symmetric(|i, j| {
+        let pp = dag.add(p[i][j], p[j][i]);
+        let x = dag.add(a[i][j], pp);
+        dag.sub(x, tct[i][j])
+    });
     let b2 = madd(dag, &b, &tc);
     from_blocks(&a2, &b2, &c)
 }
 
+/// A symmetric 3×3 matrix from its upper triangle, computed row by row.
+fn symmetric(mut f: impl FnMut(usize, usize) -> NodeId) -> Mat3 {
+    let mut m = [[Dag::ZERO; 3]; 3];
+    for i in 0..3 {
+        for j in i..3 {
+            m[i][j] = f(i, j);
+            m[j][i] = m[i][j];
+        }
+    }
+    m
+}
+
+fn dot3_rows(dag: &mut Dag, a: &Vec3, b: &Vec3) -> NodeId {
+    crate::model::dot3(dag, a, b)
+}
+
+/// M v, one row at a time (no temporaries: this runs for every body and column).
 fn m6v(dag: &mut Dag, m: &M6, v: &Spatial) -> Spatial {
     std::array::from_fn(|r| {
-        let t: Vec<NodeId> = (0..6).map(|c| dag.mul(m[r][c], v[c])).collect();
-        dag.sum(t)
+        let mut acc = Dag::ZERO;
+        for c in 0..6 {
+            let t = dag.mul(m[r][c], v[c]);
+            acc = dag.add(acc, t);
+        }
+        acc
     })
 }
 
@@ -294,13 +311,19 @@ pub fn solve(model: &Model, dag: &mut Dag, motions: &[JointMotion], ext: &[Spati
                     w[n][comp] = x[n];
                 }
             }
-            let iam: M6 = std::array::from_fn(|r| {
-                std::array::from_fn(|c| {
-                    let t: Vec<NodeId> = (0..nj).map(|n| dag.mul(u_i[n][r], w[n][c])).collect();
-                    let s = dag.sum(t);
-                    dag.sub(ia[i][r][c], s)
-                })
-            });
+            // I − U D⁻¹ Uᵀ is symmetric: the upper triangle, mirrored.
+            let mut iam: M6 = [[Dag::ZERO; 6]; 6];
+            for r in 0..6 {
+                for c in r..6 {
+                    let mut s = Dag::ZERO;
+                    for n in 0..nj {
+                        let t = dag.mul(u_i[n][r], w[n][c]);
+                        s = dag.add(s, t);
+                    }
+                    iam[r][c] = dag.sub(ia[i][r][c], s);
+                    iam[c][r] = iam[r][c];
+                }
+            }
             let iac = m6v(dag, &iam, &cbias[i]);
             let wu: Spatial = std::array::from_fn(|c| {
                 let t: Vec<NodeId> = (0..nj).map(|n| dag.mul(w[n][c], small[n])).collect();

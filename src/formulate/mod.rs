@@ -74,6 +74,9 @@ impl System {
 /// Builds the equations of motion and the outputs of a model.
 pub fn formulate(model: &Model) -> System {
     let mut dag = model.dag.clone();
+    // About 400 nodes per body in a chain (measured: 2014 at 8 links, 26906 at 64), so that
+    // the node table is not rehashed a dozen times on the way.
+    dag.reserve(400 * model.bodies.len() + 256);
     let (kin, motions) = kinematics::kinematics(model, &mut dag);
     let dy = dynamics::dynamics(model, &mut dag, &kin);
     // Spring-damper forces in each body's frame, about its origin, for the articulated-body

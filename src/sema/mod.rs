@@ -23,10 +23,25 @@ use crate::source::{FileId, Origin, SourceMap, Span};
 use crate::syntax::ast;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
+use std::sync::{Arc, OnceLock};
 
 /// The bundled standard library: module path → source text.
 pub const STDLIB: &[(&str, &str)] =
     &[("std::constants", include_str!("../../stdlib/std/constants.mbd")), ("std::shapes", include_str!("../../stdlib/std/shapes.mbd"))];
+
+/// The stdlib modules' syntax trees, parsed once per process (they are part of the binary).
+/// Module k is parsed as `FileId(k)`, where every [`SourceMap`] registers it.
+fn stdlib_ast(file: FileId) -> Option<Arc<ast::File>> {
+    static TREES: OnceLock<Vec<Option<Arc<ast::File>>>> = OnceLock::new();
+    let trees = TREES.get_or_init(|| {
+        STDLIB
+            .iter()
+            .enumerate()
+            .map(|(k, (_, text))| crate::syntax::parser::parse_file(FileId(k as u32), text).ok().map(Arc::new))
+            .collect()
+    });
+    trees.get(file.0 as usize).cloned().flatten()
+}
 
 /// A parsed module of the program.
 #[derive(Debug)]
@@ -34,7 +49,8 @@ pub struct Module {
     pub file: FileId,
     /// `std::shapes`, or the path of a user file.
     pub name: String,
-    pub ast: ast::File,
+    /// Shared: stdlib trees are parsed once per process.
+    pub ast: Arc<ast::File>,
     /// For each item index that is a `use`: the module it loaded (`None` when it failed).
     pub uses: HashMap<usize, usize>,
 }
@@ -83,15 +99,22 @@ fn load_file(
     stack: &mut Vec<(FileId, Span)>,
     diags: &mut Diagnostics,
 ) -> Option<usize> {
-    let ast = match crate::syntax::parser::parse_file(file, sources.text(file)) {
-        Ok(a) => a,
-        Err(d) => {
-            diags.push(d);
-            return None;
-        }
+    let cached = match &sources.get(file).origin {
+        Origin::Stdlib(m) if STDLIB.get(file.0 as usize).is_some_and(|(n, _)| n == m) => stdlib_ast(file),
+        _ => None,
+    };
+    let ast = match cached {
+        Some(a) => a,
+        None => match crate::syntax::parser::parse_file(file, sources.text(file)) {
+            Ok(a) => Arc::new(a),
+            Err(d) => {
+                diags.push(d);
+                return None;
+            }
+        },
     };
     let idx = modules.len();
-    modules.push(Module { file, name, ast: ast::File { items: Vec::new(), span: ast.span }, uses: HashMap::new() });
+    modules.push(Module { file, name, ast: Arc::new(ast::File { items: Vec::new(), span: ast.span }), uses: HashMap::new() });
     let mut uses = HashMap::new();
     for (i, item) in ast.items.iter().enumerate() {
         let ast::Item::Use(u) = item else { continue };
@@ -164,9 +187,17 @@ fn load_use(
         diags.push(d.hint("move what both files need into a third file that imports neither"));
         return None;
     }
-    if let Some(existing) = sources.find(&origin) {
+    let registered = sources.find(&origin);
+    if let Some(existing) = registered {
         if let Some(m) = modules.iter().position(|m| m.file == existing) {
             return Some(m);
+        }
+        if matches!(origin, Origin::Stdlib(_)) {
+            // Registered with every source map, not yet loaded by this program.
+            stack.push((from, text_span));
+            let r = load_file(sources, existing, display, modules, stack, diags);
+            stack.pop();
+            return r;
         }
     }
     let text = match &origin {

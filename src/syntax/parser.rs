@@ -38,7 +38,7 @@ fn pratt() -> &'static PrattParser<Rule> {
 pub fn parse_file(file: FileId, text: &str) -> Result<File, Diagnostic> {
     let mut pairs = MbdParser::parse(Rule::file, text).map_err(|e| syntax_error(file, text, e))?;
     let root = pairs.next().expect("file rule");
-    let cx = Cx { file };
+    let cx = Cx::new(file, text);
     let span = cx.span(&root);
     let mut items = Vec::new();
     for p in root.into_inner() {
@@ -78,7 +78,7 @@ pub fn parse_file(file: FileId, text: &str) -> Result<File, Diagnostic> {
 pub fn parse_expr(file: FileId, text: &str) -> Result<Expr, Diagnostic> {
     let mut pairs = MbdParser::parse(Rule::expr_only, text).map_err(|e| syntax_error(file, text, e))?;
     let root = pairs.next().expect("expr_only rule");
-    let cx = Cx { file };
+    let cx = Cx::new(file, text);
     let e = root.into_inner().next().expect("expr");
     Ok(cx.expr(e))
 }
@@ -102,38 +102,60 @@ pub fn looks_like_mbdyn(text: &str) -> bool {
 
 struct Cx {
     file: FileId,
+    /// `token_end[i]`: the end of the last byte before `i` that is not a blank or comment.
+    token_end: Vec<u32>,
 }
 
-/// End of the last token in `text[from..to]` (skipping blanks and comments).
-fn last_token_end(text: &str, from: usize, to: usize) -> usize {
+/// For every byte position of `text` (and its end), the end of the last token byte before it:
+/// one forward pass that knows comments and string literals, so trimming a span is a lookup.
+fn token_ends(text: &str) -> Vec<u32> {
     let b = text.as_bytes();
-    let mut i = from;
-    let mut end = from;
-    while i < to {
-        if b[i].is_ascii_whitespace() {
-            i += 1;
-        } else if text[i..to].starts_with("//") {
-            while i < to && b[i] != b'\n' {
-                i += 1;
+    let mut trivia = vec![false; b.len()];
+    let mut i = 0;
+    while i < b.len() {
+        let rest = &b[i..];
+        let j = if matches!(b[i], b' ' | b'\t' | b'\r' | b'\n') {
+            i + 1
+        } else if rest.starts_with("\u{FEFF}".as_bytes()) {
+            i + 3
+        } else if rest.starts_with(b"//") {
+            rest.iter().position(|&c| c == b'\n').map_or(b.len(), |k| i + k)
+        } else if rest.starts_with(b"/*") {
+            text[i + 2..].find("*/").map_or(b.len(), |k| i + 2 + k + 2)
+        } else if b[i] == b'"' {
+            // A string literal is one token, `//` inside it included.
+            let mut k = i + 1;
+            while k < b.len() && b[k] != b'"' && b[k] != b'\n' {
+                k += if b[k] == b'\\' { 2 } else { 1 };
             }
-        } else if text[i..to].starts_with("/*") {
-            i = text[i + 2..to].find("*/").map_or(to, |k| i + 2 + k + 2);
+            i = (k + 1).min(b.len());
+            continue;
         } else {
-            i += text[i..].chars().next().map_or(1, char::len_utf8);
-            end = i;
-        }
+            i += 1;
+            continue;
+        };
+        trivia[i..j].iter_mut().for_each(|t| *t = true);
+        i = j;
     }
-    end
+    let mut out = Vec::with_capacity(b.len() + 1);
+    out.push(0u32);
+    for (k, &t) in trivia.iter().enumerate() {
+        let prev = out[k];
+        out.push(if t { prev } else { k as u32 + 1 });
+    }
+    out
 }
 
 impl Cx {
+    fn new(file: FileId, text: &str) -> Cx {
+        Cx { file, token_end: token_ends(text) }
+    }
+
     /// The span of a pair, without the blanks and comments pest leaves at its end when the
     /// rule finishes with an optional or repeated part.
     fn span(&self, p: &Pair<Rule>) -> Span {
         let s = p.as_span();
-        let text = s.get_input();
-        let inner_end = p.clone().into_inner().last().map_or(s.start(), |q| self.span(&q).end as usize);
-        let end = last_token_end(text, inner_end.max(s.start()), s.end()).max(inner_end);
+        let end = (self.token_end[s.end()] as usize).max(s.start());
         Span::new(self.file, s.start(), end)
     }
 
@@ -751,6 +773,54 @@ mod tests {
 
     fn parse(s: &str) -> File {
         parse_file(FileId(0), s).unwrap_or_else(|d| panic!("{}", d.message))
+    }
+
+    #[test]
+    fn spans_end_at_the_last_token() {
+        let text = "const a = \"x // y\" // note\n/* c */ const b = 2 m /* c */\n";
+        let ends = token_ends(text);
+        let close = text.find("\" //").unwrap() + 1;
+        assert_eq!(ends[text.find("/* c */ const").unwrap()] as usize, close, "the string is one token");
+        let f = parse(text);
+        let Item::Const(b) = &f.items[1] else { panic!() };
+        assert_eq!(&text[b.span.start as usize..b.span.end as usize], "const b = 2 m");
+    }
+
+    #[test]
+    fn reserved_words_are_whole_words() {
+        for kw in [
+            "use",
+            "const",
+            "fn",
+            "model",
+            "param",
+            "body",
+            "joint",
+            "spring_damper",
+            "output",
+            "point",
+            "for",
+            "in",
+            "if",
+            "else",
+            "set",
+            "record",
+            "every",
+            "on",
+            "as",
+            "true",
+            "false",
+        ] {
+            assert!(parse_file(FileId(0), &format!("const {kw} = 1")).is_err(), "`{kw}` is reserved");
+        }
+        // Prefixes and extensions of reserved words are names; `initial` is a property name.
+        for name in ["mode", "models", "format", "input", "iff", "onset", "asin", "settle", "truest", "u", "initial", "f", "_in"] {
+            assert!(parse_file(FileId(0), &format!("const {name} = 1")).is_ok(), "`{name}` is a name");
+        }
+        // A unit ends at a reserved word, but `in` (the inch) is a unit.
+        let f = parse("const a = 2 in");
+        let Item::Const(c) = &f.items[0] else { panic!() };
+        assert!(matches!(&c.value.kind, ExprKind::Number { unit: Some(_), .. }));
     }
 
     #[test]
