@@ -117,6 +117,7 @@ fn inertia_to_parent(dag: &mut Dag, m: &JointMotion, i: &M6) -> M6 {
 }
 
 /// A symmetric 3×3 matrix from its upper triangle, computed row by row.
+#[allow(clippy::needless_range_loop)] // (i, j) and (j, i) are both written
 fn symmetric(mut f: impl FnMut(usize, usize) -> NodeId) -> Mat3 {
     let mut m = [[Dag::ZERO; 3]; 3];
     for i in 0..3 {
