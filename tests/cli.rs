@@ -141,6 +141,38 @@ fn a_stopped_run_keeps_its_samples_marked_partial() {
     assert_eq!(last_t, t_end);
 }
 
+/// A two-link arm whose inner link has no inertia about the shoulder, released 10 µm from
+/// full stretch: the mass matrix is positive definite at the start but loses rank as the arm
+/// straightens (the point mass then moves along the arm at no cost to the shoulder), so the
+/// run must stop with E0603 naming the shoulder, not grind through millions of steps.
+#[test]
+fn a_mass_matrix_that_turns_singular_stops_the_run_with_e0603() {
+    let d = tmpdir("singular");
+    let model = d.join("arm.mbd");
+    std::fs::write(
+        &model,
+        "model Arm {
+    space = planar
+    gravity = [0, -9.81] m/s^2
+    body upper: rigid { mass = 1 kg, at = [0, 0] m, point elbow = [1, 0] m }
+    body lower: rigid { mass = 1 kg, at = [2, 1e-5] m }
+    joint shoulder: revolute(ground, upper, at = [0, 0] m)
+    joint elbow: revolute(upper.elbow, lower, at = [1, 0] m)
+    output elbow_angle = coordinate(elbow)
+}
+simulate drop on Arm { duration = 5 s }
+",
+    )
+    .unwrap();
+    let out = mbdc(&["sim", model.to_str().unwrap(), "-o", d.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("E0603") && err.contains("shoulder.rate"), "{err}");
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("drop.json")).unwrap()).unwrap();
+    assert_eq!(json["status"], "partial");
+    assert!(json["steps"].as_u64().unwrap() < 10_000, "{json}");
+}
+
 #[test]
 fn a_file_without_analysis_has_nothing_to_run() {
     let d = tmpdir("norun");

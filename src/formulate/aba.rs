@@ -231,12 +231,13 @@ fn chol_solve(dag: &mut Dag, l: &[Vec<NodeId>], b: &[NodeId]) -> Vec<NodeId> {
     x
 }
 
-/// The accelerations and, per speed, the pivots and diagonal of the joint-space articulated
-/// inertias D_i = S_iᵀ I^A_i S_i (a pivot not above 1e-14 of its diagonal means M is singular).
+/// The accelerations and, per speed, the pivots of the joint-space articulated inertias
+/// D_i = S_iᵀ I^A_i S_i (for a single-axis joint, D_i itself; else the pivots of its
+/// Cholesky factorisation). D_i ≤ M_kk (articulated inertia never exceeds the composite one),
+/// and M is singular where a pivot vanishes: the solver compares it with M_kk.
 pub struct Solved {
     pub udot: Vec<NodeId>,
     pub pivots: Vec<NodeId>,
-    pub diagonal: Vec<NodeId>,
 }
 
 /// The articulated-body algorithm. `motions` are the joints' relative motions (tree order);
@@ -281,7 +282,6 @@ pub fn solve(model: &Model, dag: &mut Dag, motions: &[JointMotion], ext: &[Spati
     let mut dl: Vec<Vec<Vec<NodeId>>> = vec![Vec::new(); nb];
     let mut uu: Vec<Vec<NodeId>> = vec![Vec::new(); nb];
     let mut pivots = vec![Dag::ONE; nu];
-    let mut diagonal = vec![Dag::ONE; nu];
     for i in (0..nb).rev() {
         let m = &motions[i];
         let cols: Vec<Spatial> = m.columns.iter().map(|(_, s)| *s).collect();
@@ -299,7 +299,6 @@ pub fn solve(model: &Model, dag: &mut Dag, motions: &[JointMotion], ext: &[Spati
         let (l, piv) = chol(dag, &d);
         for (n, (k, _)) in m.columns.iter().enumerate() {
             pivots[*k] = piv[n];
-            diagonal[*k] = d[n][n];
         }
         if let Some(p) = model.joints[i].parent {
             // W = D⁻¹ Uᵀ (one solve per spatial component), Ia = I − U W, pa = p + Ia c + Wᵀ u.
@@ -375,5 +374,5 @@ pub fn solve(model: &Model, dag: &mut Dag, motions: &[JointMotion], ext: &[Spati
         }
         acc.push(a);
     }
-    Solved { udot, pivots, diagonal }
+    Solved { udot, pivots }
 }

@@ -47,10 +47,9 @@ pub struct System {
     pub qdot: Vec<NodeId>,
     /// u̇ = M⁻¹ Q by the articulated-body algorithm (see [`aba`]).
     pub udot: Vec<NodeId>,
-    /// Pivots of the joint-space articulated inertias and their diagonal, per speed: the
-    /// solver treats M as singular where a pivot is not above 1e-14 of its diagonal entry.
+    /// Pivots of the joint-space articulated inertias, per speed (see [`aba::Solved`]): M is
+    /// singular to working precision where a pivot is not above 1e-14 of M's diagonal entry.
     pub pivots: Vec<NodeId>,
-    pub mass_diagonal: Vec<NodeId>,
     /// One node per result column, in display units.
     pub outputs: Vec<NodeId>,
     pub columns: Vec<Column>,
@@ -138,7 +137,6 @@ pub fn formulate(model: &Model) -> System {
         qdot: kin.qdot.clone(),
         udot: solved.udot,
         pivots: solved.pivots,
-        mass_diagonal: solved.diagonal,
         outputs,
         columns,
         output_first_column: first,

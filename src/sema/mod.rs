@@ -140,7 +140,11 @@ fn load_use(
             let base = sources.base_dir(from).map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."));
             let full: PathBuf = base.join(path).components().filter(|c| !matches!(c, std::path::Component::CurDir)).collect();
             let canon = full.canonicalize().unwrap_or(full.clone());
-            (Origin::Disk(canon), full.display().to_string(), *span)
+            // Shown relative to the importing file's name as the user gave it (as rustc does),
+            // not as the absolute path it resolves to.
+            let shown_base = Path::new(&sources.get(from).name).parent().map(Path::to_path_buf).unwrap_or_default();
+            let shown: PathBuf = shown_base.join(path).components().filter(|c| !matches!(c, std::path::Component::CurDir)).collect();
+            (Origin::Disk(canon), shown.display().to_string(), *span)
         }
         ast::UseTarget::Path { segments, tail } => {
             let names: Vec<&str> = segments.iter().map(|s| s.name.as_str()).collect();

@@ -1,7 +1,7 @@
 //! The state derivative of a compiled model: y = \[q; u\], ẏ = \[N(q) u; M(q)⁻¹ Q(t, q, u)\].
 //!
-//! The dynamics tape computes u̇ directly (M is factored on the DAG, see
-//! `formulate::explicit`) together with the Cholesky pivots, which are checked here.
+//! The dynamics tape computes u̇ directly (by the articulated-body algorithm on the DAG, see
+//! `formulate::aba`) together with its pivots, which are checked here against M's diagonal.
 //! [`Dynamics`] owns the kernels and all scratch, sized once: evaluating a derivative never
 //! allocates.
 
@@ -17,14 +17,15 @@ pub enum Fault {
     NonFinite { index: usize },
     /// The length of spring-damper guard `guard` (index in `System::guards`) fell to zero.
     SpringCollapsed { guard: usize },
-    /// The mass matrix is not positive definite; Cholesky failed at speed `pivot`.
+    /// The mass matrix is singular to working precision: the articulated-body pivot of speed
+    /// `pivot` is not above 1e-14 of M's diagonal entry.
     MassMatrix { pivot: usize },
 }
 
 /// The tapes of a system.
 #[derive(Clone, Debug)]
 pub struct Tapes {
-    /// \[u̇ (nu) | q̇ (nq) | Cholesky pivots (nu) | diagonal of M (nu) | guarded lengths\].
+    /// \[u̇ (nu) | q̇ (nq) | articulated-body pivots (nu) | guarded lengths\].
     pub dynamics: Tape,
     pub outputs: Tape,
     /// Kinetic and potential energy, for run summaries.
@@ -39,7 +40,6 @@ impl Tapes {
         let mut roots = sys.udot.clone();
         roots.extend(&sys.qdot);
         roots.extend(&sys.pivots);
-        roots.extend(&sys.mass_diagonal);
         roots.extend(sys.guards.iter().map(|g| g.node));
         Tapes {
             dynamics: Tape::build("dynamics", &sys.dag, layout, &roots),
@@ -55,6 +55,9 @@ impl Tapes {
     }
 }
 
+/// Evaluations between refreshes of the diagonal of M used to screen the pivots.
+const SCALE_REFRESH: u32 = 64;
+
 pub struct Dynamics {
     pub nq: usize,
     pub nu: usize,
@@ -67,6 +70,13 @@ pub struct Dynamics {
     /// Number of derivative evaluations.
     pub evals: u64,
     n_mass: usize,
+    /// M's diagonal at the last refresh (every [`SCALE_REFRESH`] evaluations): the cheap
+    /// first test of the pivots. \[kg, kg·m or kg·m² per speed\].
+    diag_scale: Vec<f64>,
+    /// Evaluations until the next refresh of `diag_scale`.
+    until_refresh: u32,
+    /// Scratch for M, lower triangle packed.
+    mass_buf: Vec<f64>,
     /// Smallest admissible length of each guarded spring (set by [`Dynamics::arm_guards`];
     /// −∞ for springs that need no guard).
     guard_min: Vec<f64>,
@@ -109,6 +119,9 @@ impl Dynamics {
             quaternions: sys.quaternions.clone(),
             evals: 0,
             n_mass,
+            diag_scale: vec![0.0; sys.nu],
+            until_refresh: 0,
+            mass_buf: vec![0.0; n_mass],
             guard_min: vec![f64::NEG_INFINITY; sys.guards.len()],
         })
     }
@@ -144,13 +157,11 @@ impl Dynamics {
         self.set_state(t, y);
         let (nq, nu) = (self.nq, self.nu);
         self.kernels[0].eval(&self.input, &mut self.work[0], &mut self.buf);
-        let (pivots, diag) = (&self.buf[nu + nq..2 * nu + nq], &self.buf[2 * nu + nq..3 * nu + nq]);
-        let lengths = &self.buf[3 * nu + nq..3 * nu + nq + self.guard_min.len()];
+        let lengths = &self.buf[2 * nu + nq..2 * nu + nq + self.guard_min.len()];
         if let Some(guard) = lengths.iter().zip(&self.guard_min).position(|(l, m)| l.is_nan() || *l <= *m) {
             return Err(Fault::SpringCollapsed { guard });
         }
-        // All digits of a pivot lost: M is singular to working precision.
-        if let Some(pivot) = pivots.iter().zip(diag).position(|(p, d)| p.is_nan() || *p <= 1e-14 * d.abs() || p.is_infinite()) {
+        if let Some(pivot) = self.singular_pivot() {
             return Err(Fault::MassMatrix { pivot });
         }
         dy[..nq].copy_from_slice(&self.buf[nu..nu + nq]);
@@ -159,6 +170,42 @@ impl Dynamics {
             return Err(Fault::NonFinite { index });
         }
         Ok(())
+    }
+
+    /// The first speed whose articulated-body pivot (in `buf`, state set) has lost all its
+    /// digits, p ≤ 1e-14 M_kk: M is singular to working precision there.
+    ///
+    /// M's diagonal is not part of the dynamics tape (for a chain it would nearly double it);
+    /// a pivot is first compared with 1e-8 of M's diagonal from the last refresh, and only a
+    /// pivot that small is tested exactly, against M evaluated at this state. The refresh
+    /// every [`SCALE_REFRESH`] evaluations keeps the first test valid unless M_kk grows
+    /// a million-fold in between.
+    fn singular_pivot(&mut self) -> Option<usize> {
+        let (nq, nu) = (self.nq, self.nu);
+        if self.until_refresh == 0 {
+            self.eval_mass();
+            for k in 0..nu {
+                self.diag_scale[k] = self.mass_buf[System::mass_index(k, k)].abs();
+            }
+            self.until_refresh = SCALE_REFRESH;
+        }
+        self.until_refresh -= 1;
+        let pivots = &self.buf[nu + nq..2 * nu + nq];
+        let bad = |p: f64| p.is_nan() || p <= 0.0 || p.is_infinite();
+        if let Some(k) = pivots.iter().position(|&p| bad(p)) {
+            return Some(k);
+        }
+        if !pivots.iter().zip(&self.diag_scale).any(|(p, d)| *p <= 1e-8 * d) {
+            return None;
+        }
+        let pivots: Vec<f64> = pivots.to_vec(); // rare path: M is near-singular
+        self.eval_mass();
+        (0..nu).find(|&k| pivots[k] <= 1e-14 * self.mass_buf[System::mass_index(k, k)].abs())
+    }
+
+    /// M at the state in `input`, into `mass_buf`.
+    fn eval_mass(&mut self) {
+        self.kernels[3].eval(&self.input, &mut self.work[3], &mut self.mass_buf);
     }
 
     /// The mass matrix at (t, y), lower triangle packed.

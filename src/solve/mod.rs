@@ -182,7 +182,7 @@ pub fn fault_diagnostic(sys: &System, model: &Model, f: &Fault, t: Option<f64>) 
                     .hint("give the bodies it carries mass and rotational inertia about the joint's axes (a point mass on its own pivot cannot turn)")
             } else {
                 Diagnostic::error(Code::MassMatrixNotPositive, format!("model `{}` {when}: {text}", model.name))
-                    .at(j.span, "the factorisation failed at this joint's speed")
+                    .at(j.span, "the mass matrix turned singular at this joint's speed")
                     .note("the configuration reached makes some motion cost (almost) no kinetic energy, e.g. a body without rotational inertia lined up with its own pivot")
                     .hint("give every body a realistic mass and rotational inertia")
             }
