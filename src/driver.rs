@@ -103,9 +103,11 @@ pub fn check(session: &mut Session) -> Vec<ModelReport> {
     let Some(program) = &session.program else { return Vec::new() };
     let mut reports = Vec::new();
     let mut built = Vec::new();
+    let mut report_of = vec![usize::MAX; program.models.len()];
     for (i, hm) in program.models.iter().enumerate() {
         match build(program, i) {
             Ok(b) => {
+                report_of[i] = reports.len();
                 reports.push(ModelReport {
                     name: hm.name.clone(),
                     space: hm.space,
@@ -142,8 +144,16 @@ pub fn check(session: &mut Session) -> Vec<ModelReport> {
         };
         for (sets, initial) in runs {
             match prepare(program, hm, b, sets, initial) {
-                Ok((p, y0)) => {
-                    if let Some(d) = initial_check(b, &p, &y0) {
+                Ok(pr) => {
+                    if let Some((active, _)) = &pr.assembly {
+                        // Mobility: speeds less the independent constraint rows.
+                        let rank = active.iter().filter(|a| **a).count();
+                        reports[report_of[i]].dof = b.model.nu() - rank;
+                    }
+                    for w in pr.warnings.iter().cloned() {
+                        session.diags.push(w);
+                    }
+                    if let Some(d) = initial_check(b, &pr) {
                         session.diags.push(d);
                     }
                 }
@@ -155,14 +165,36 @@ pub fn check(session: &mut Session) -> Vec<ModelReport> {
     reports
 }
 
-/// Parameter values and initial state for a run, validated.
+/// Parameters and the assembled initial state of a run.
+#[derive(Clone, Debug)]
+pub struct Prepared {
+    pub p: Vec<f64>,
+    /// \[q; u\] on the constraint manifold.
+    pub y0: Vec<f64>,
+    /// Warnings of assembly (redundant constraints).
+    pub warnings: Vec<Diagnostic>,
+    /// Constraint rows in use (independent at the assembled configuration), and what assembly
+    /// found; `None` without constraints.
+    pub assembly: Option<(Vec<bool>, crate::solve::constrained::Assembly)>,
+}
+
+impl Prepared {
+    /// Sets the assembled active rows on an evaluator of the same model.
+    pub fn configure(&self, dy: &mut Dynamics) {
+        if let (Some(c), Some((active, _))) = (dy.constrained.as_mut(), &self.assembly) {
+            c.active = active.clone();
+        }
+    }
+}
+
+/// Parameter values and initial state for a run, validated and assembled.
 pub fn prepare(
     program: &Program,
     hm: &hir::Model,
     b: &Built,
     sets: &[hir::ParamSet],
     initial: &[hir::InitialOverride],
-) -> Result<(Vec<f64>, Vec<f64>), Diagnostics> {
+) -> Result<Prepared, Diagnostics> {
     let one = |d: Diagnostic| {
         let mut ds = Diagnostics::new();
         ds.push(d);
@@ -176,12 +208,23 @@ pub fn prepare(
     let st = model::initial_state(program, hm, &b.model, initial, &p).map_err(one)?;
     let mut y0 = st.q;
     y0.extend(st.u);
-    Ok((p, y0))
+    let mut warnings = Vec::new();
+    let mut assembly = None;
+    if !b.system.constraints.is_empty() {
+        let mut dy = Dynamics::new(&b.system, &b.tapes, Backend::Interp, &b.model.name, &p).expect("the interpreter needs no compiler");
+        let (a, w) = crate::solve::constrained::assemble(&mut dy, &b.system, &b.model, &mut y0, &st.given_q, &st.given_u).map_err(one)?;
+        warnings = w;
+        let active = dy.constrained.as_ref().map(|c| c.active.clone()).unwrap_or_default();
+        assembly = Some((active, a));
+    }
+    Ok(Prepared { p, y0, warnings, assembly })
 }
 
 /// The equations at the initial state: finite, with a positive definite mass matrix.
-fn initial_check(b: &Built, p: &[f64], y0: &[f64]) -> Option<Diagnostic> {
+fn initial_check(b: &Built, pr: &Prepared) -> Option<Diagnostic> {
+    let (p, y0) = (&pr.p, &pr.y0);
     let mut dy = Dynamics::new(&b.system, &b.tapes, Backend::Interp, &b.model.name, p).ok()?;
+    pr.configure(&mut dy);
     dy.arm_guards(&b.system, p, y0);
     let mut d = vec![0.0; y0.len()];
     let f = dy.rhs(0.0, y0, &mut d).err()?;
@@ -245,10 +288,11 @@ pub fn simulate(
     let AnalysisKind::Simulate(sim) = &a.kind;
     let hm = &program.models[a.model];
     let b = built[a.model].as_ref().expect("model built");
-    let (p, y0) = prepare(program, hm, b, &sim.sets, &sim.initial)?;
-    if let Some(d) = initial_check(b, &p, &y0) {
+    let pr = prepare(program, hm, b, &sim.sets, &sim.initial)?;
+    if let Some(d) = initial_check(b, &pr) {
         return Err(one(d));
     }
+    let (p, y0) = (pr.p.clone(), pr.y0.clone());
     let mut dy = Dynamics::new(&b.system, &b.tapes, backend, &b.model.name, &p).map_err(|e| {
         let hint = match &e {
             crate::backend::jit::JitError::RustcMissing(_) => {
@@ -265,6 +309,7 @@ pub fn simulate(
             .at(a.span, "in this analysis")
             .hint(hint))
     })?;
+    pr.configure(&mut dy);
     let columns: Vec<usize> = match &sim.record {
         None => (0..b.system.columns.len()).collect(),
         Some(outs) => outs
@@ -287,8 +332,22 @@ pub fn simulate(
     };
     let spec = RunSpec { settings, every: sim.record_every.unwrap_or(sim.duration / 1000.0), columns, params: p.clone() };
     let start = std::time::Instant::now();
-    let tr = crate::solve::simulate(&mut dy, &b.system, &b.model, &y0, &spec);
+    let mut tr = crate::solve::simulate(&mut dy, &b.system, &b.model, &y0, &spec);
     let wall = start.elapsed().as_secs_f64();
+    tr.warnings = pr.warnings.clone();
+    let constraints = match (&dy.constrained, &pr.assembly) {
+        (Some(c), Some((_, a))) => Some(crate::post::ConstraintSummary {
+            rows: c.nc,
+            redundant: a.redundant.iter().map(|&r| crate::solve::constrained::row_name(&b.system.constraints, r)).collect(),
+            assembly_iterations: a.iterations,
+            max_position_drift: c.max_position_drift,
+            max_velocity_drift: c.max_velocity_drift,
+            position_tolerance: c.position_tol,
+            velocity_tolerance: c.velocity_tol,
+            projections: c.projections,
+        }),
+        _ => None,
+    };
     let summary = Summary {
         analysis: a.name.clone(),
         model: hm.name.clone(),
@@ -307,6 +366,7 @@ pub fn simulate(
         columns: tr.columns.clone(),
         params: hm.params.iter().map(|pr| pr.name.clone()).zip(p.iter().copied()).collect(),
         energy: tr.energy.map(|(e0, e1)| EnergySummary { initial: e0, r#final: e1, max_drift: tr.energy_drift }),
+        constraints,
         csv: format!("{}.csv", a.name),
     };
     Ok((tr, summary))

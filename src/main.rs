@@ -164,6 +164,9 @@ fn main() -> ExitCode {
             for a in selected {
                 match driver::run_analysis(&s, &built, a, backend, &output) {
                     Ok(out) => {
+                        if !quiet && !out.trajectory.warnings.is_empty() {
+                            render::emit_stderr(&s.sources, &out.trajectory.warnings);
+                        }
                         if let Some(d) = &out.trajectory.error {
                             render::emit_stderr(&s.sources, std::slice::from_ref(d));
                             failed = true;
@@ -184,6 +187,16 @@ fn main() -> ExitCode {
                             );
                             if let Some(e) = &sm.energy {
                                 eprintln!("    energy: {:.9e} J at start, largest change {:.3e} J", e.initial, e.max_drift);
+                            }
+                            if let Some(c) = &sm.constraints {
+                                eprintln!(
+                                    "    constraints: {} rows ({} redundant), largest drift {:.1e} (position) {:.1e} (velocity) before projection, {} projections",
+                                    c.rows,
+                                    c.redundant.len(),
+                                    c.max_position_drift,
+                                    c.max_velocity_drift,
+                                    c.projections
+                                );
                             }
                         }
                     }

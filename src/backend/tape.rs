@@ -1,23 +1,25 @@
 //! The tape: a scheduled, slot-allocated list of operations, read by both back ends.
 //!
-//! Slots `0..n_inputs` hold the inputs `[t, q, u, u̇, p]`, the next `consts.len()` slots the
+//! Slots `0..n_inputs` hold the inputs `[t, q, u, u̇, p, λ]`, the next `consts.len()` slots the
 //! constants, the rest temporaries. Temporaries are reused once their last reader has run, so
 //! the work array stays small (and in cache). Instructions appear in topological order.
 
 use crate::eqn::{BinOp, Dag, Node, NodeId, UnOp, Var};
 use rustc_hash::FxHashMap;
 
-/// Sizes of the input vector `[t | q (nq) | u (nu) | u̇ (nu) | p (np)]`.
+/// Sizes of the input vector `[t | q (nq) | u (nu) | u̇ (nu) | p (np) | λ (nl)]`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
 pub struct Layout {
     pub nq: usize,
     pub nu: usize,
     pub np: usize,
+    /// Constraint multipliers (rows of the constraint Jacobian).
+    pub nl: usize,
 }
 
 impl Layout {
     pub fn n_inputs(&self) -> usize {
-        1 + self.nq + 2 * self.nu + self.np
+        1 + self.nq + 2 * self.nu + self.np + self.nl
     }
 
     /// Input slot of a variable.
@@ -28,6 +30,7 @@ impl Layout {
             Var::U(i) => 1 + self.nq + i as usize,
             Var::Ud(i) => 1 + self.nq + self.nu + i as usize,
             Var::P(i) => 1 + self.nq + 2 * self.nu + i as usize,
+            Var::Lambda(i) => 1 + self.nq + 2 * self.nu + self.np + i as usize,
             Var::Measure(_) => panic!("measurement placeholder reached the tape"),
         }
     }
@@ -218,7 +221,7 @@ mod tests {
         let e = d.add(a, b);
         let k = d.constant(3.0);
         let f = d.mul(e, k);
-        let layout = Layout { nq: 1, nu: 1, np: 0 };
+        let layout = Layout { nq: 1, nu: 1, np: 0, nl: 0 };
         let t = Tape::build("t", &d, layout, &[f, e]);
         let mut work = vec![0.0; t.n_slots];
         t.init_work(&mut work);

@@ -83,17 +83,22 @@ codes! {
     AsymmetricInertia = "E0410", "inertia tensor is not symmetric";
     BadRotation = "E0411", "orientation is not a rotation matrix";
     NotConnected = "E0501", "body is not connected to ground";
-    ClosedLoop = "E0502", "closed kinematic loop";
+    ClosedLoop = "E0502", "joint cannot close a kinematic loop";
     SelfJoint = "E0503", "joint connects a body to itself";
     NothingToRun = "E0504", "no analysis to run";
     ReversedJoint = "E0505", "multi-axis joint written child first";
     SingularMassMatrix = "E0506", "mass matrix is singular";
     UnsupportedJointForce = "E0507", "force element not supported on this joint";
+    AssemblyFailed = "E0508", "constraints cannot be assembled";
+    ConflictingConstraints = "E0509", "constraints conflict";
+    DriveConflict = "E0510", "conflicting drive settings";
+    NoReaction = "E0511", "reaction or drive force not available";
     StepSizeTooSmall = "E0601", "integration step size became too small";
     NonFiniteState = "E0602", "state or derivative is not finite";
     MassMatrixNotPositive = "E0603", "mass matrix lost positive definiteness during the run";
     TooManySteps = "E0604", "step limit reached";
     SpringCollapsed = "E0605", "spring-damper collapsed to zero length";
+    ConstraintsSingular = "E0606", "constraint Jacobian lost rank during the run";
     OutputWriteFailed = "E0701", "result file cannot be written";
     JitFailed = "E0702", "compiled back end unavailable";
     UnusedParameter = "W0201", "parameter is never used";
@@ -102,6 +107,8 @@ codes! {
     UnitShadowsName = "W0301", "name read as a unit";
     UnitlessZero = "W0302", "value declared as a bare 0";
     NoGravity = "W0402", "model without gravity";
+    RedundantConstraints = "W0501", "redundant constraints";
+    SpringOnDrivenJoint = "W0502", "spring-damper on a driven joint";
 }
 
 impl std::fmt::Display for Code {

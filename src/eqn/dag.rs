@@ -38,6 +38,9 @@ pub enum Var {
     Ud(u32),
     /// Model parameter p\[i\].
     P(u32),
+    /// Multiplier λ\[i\] of constraint row i (reactions in outputs, the static and implicit
+    /// residuals) \[N, N·m, or the row's force unit\].
+    Lambda(u32),
     /// A measurement placeholder (a component of a point position, a joint rate, …) written by
     /// the front end; the formulation substitutes it before any tape is built.
     Measure(u32),

@@ -43,6 +43,7 @@ pub fn var_name(v: Var) -> String {
         Var::Ud(i) => format!("ud{i}"),
         Var::P(i) => format!("p{i}"),
         Var::Measure(i) => format!("m{i}"),
+        Var::Lambda(i) => format!("lambda[{i}]"),
     }
 }
 

@@ -86,7 +86,7 @@ pub fn dot6(dag: &mut Dag, a: &Spatial, b: &Spatial) -> NodeId {
 
 /// A wrench \[moment; force\] about P moved to the point B, with d = P − B: the moment grows
 /// by d × f.
-fn shift_wrench(dag: &mut Dag, w: &Spatial, d: &Vec3) -> Spatial {
+pub fn shift_wrench(dag: &mut Dag, w: &Spatial, d: &Vec3) -> Spatial {
     let f = [w[3], w[4], w[5]];
     let df = cross3(dag, d, &f);
     [dag.add(w[0], df[0]), dag.add(w[1], df[1]), dag.add(w[2], df[2]), w[3], w[4], w[5]]
@@ -113,6 +113,8 @@ pub struct Dynamics {
     pub joint_force: Vec<NodeId>,
     /// Centre of mass of each body, world \[m\].
     pub com: Vec<Vec3>,
+    /// Rotational inertia of each body about its centre of mass, world axes \[kg·m²\].
+    pub inertia_c: Vec<Mat3>,
 }
 
 /// World position and velocity of a point on a body.
@@ -275,5 +277,6 @@ pub fn dynamics(model: &Model, dag: &mut Dag, kin: &Kinematics) -> Dynamics {
         applied_moment: ext_n,
         joint_force: gen_force,
         com,
+        inertia_c,
     }
 }

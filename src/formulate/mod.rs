@@ -1,11 +1,13 @@
 //! From the compiled model to equations: [`formulate`] builds the [`System`].
 
 pub mod aba;
+pub mod constraints;
 pub mod dynamics;
 pub mod kinematics;
+pub mod newton_euler;
 
 use crate::eqn::{deriv, Dag, NodeId, Var};
-use crate::model::{mat_vec_t, sub3, Model, TreeMeasure};
+use crate::model::{mat_vec_t, sub3, JointRef, Model, TreeMeasure};
 use crate::sema::hir::Vec3;
 use kinematics::Kinematics;
 
@@ -60,6 +62,10 @@ pub struct System {
     pub potential: NodeId,
     pub quaternions: Vec<usize>,
     pub guards: Vec<Guard>,
+    /// Loop-closure and drive constraint rows (empty for an unconstrained tree).
+    pub constraints: constraints::Constraints,
+    /// Outputs read the multipliers `Var::Lambda` (reactions, drive forces).
+    pub outputs_need_lambda: bool,
 }
 
 impl System {
@@ -78,6 +84,7 @@ pub fn formulate(model: &Model) -> System {
     dag.reserve(400 * model.bodies.len() + 256);
     let (kin, motions) = kinematics::kinematics(model, &mut dag);
     let dy = dynamics::dynamics(model, &mut dag, &kin);
+    let cons = constraints::constraints(model, &mut dag, &kin);
     // Spring-damper forces in each body's frame, about its origin, for the articulated-body
     // algorithm: f = Rᵀ F, n = Rᵀ N_c + c × f (c: centre of mass in the body frame).
     let ext: Vec<kinematics::Spatial> = (0..model.bodies.len())
@@ -92,8 +99,9 @@ pub fn formulate(model: &Model) -> System {
         .collect();
     // Measurements used by outputs.
     let mut meas_nodes = Vec::with_capacity(model.measures.len());
+    let mut lazy = Lazy { reactions: None, defaults: None };
     for m in &model.measures {
-        meas_nodes.push(measure(model, &mut dag, &kin, &dy, m));
+        meas_nodes.push(measure(model, &mut dag, &kin, &dy, &cons, &mut lazy, m));
     }
     let mut outputs = Vec::new();
     let mut columns = Vec::new();
@@ -116,6 +124,7 @@ pub fn formulate(model: &Model) -> System {
         }
     }
     let outputs_need_udot = dag.depends_on(&outputs, |v| matches!(v, Var::Ud(_)));
+    let outputs_need_lambda = dag.depends_on(&outputs, |v| matches!(v, Var::Lambda(_)));
     let solved = aba::solve(model, &mut dag, &motions, &ext, &dy.joint_force);
     let guards = dy
         .guards
@@ -145,6 +154,8 @@ pub fn formulate(model: &Model) -> System {
         potential: dy.potential,
         quaternions: model.quaternions.clone(),
         guards,
+        constraints: cons,
+        outputs_need_lambda,
         dag,
     }
 }
@@ -162,10 +173,60 @@ fn relative_position(dag: &mut Dag, kin: &Kinematics, p: &crate::model::TreePoin
     }
 }
 
-fn measure(model: &Model, dag: &mut Dag, kin: &Kinematics, dy: &dynamics::Dynamics, m: &TreeMeasure) -> NodeId {
+/// What measurements share, built on first use.
+struct Lazy {
+    /// Newton–Euler joint wrenches of the tree joints.
+    reactions: Option<Vec<kinematics::Spatial>>,
+    /// Parameter defaults.
+    defaults: Option<Vec<f64>>,
+}
+
+impl Lazy {
+    fn defaults(&mut self, model: &Model, dag: &Dag) -> Vec<f64> {
+        self.defaults
+            .get_or_insert_with(|| {
+                let nodes: Vec<NodeId> = model.params.iter().map(|p| p.default).collect();
+                dag.eval(&nodes, |_| 0.0)
+            })
+            .clone()
+    }
+}
+
+fn measure(
+    model: &Model,
+    dag: &mut Dag,
+    kin: &Kinematics,
+    dy: &dynamics::Dynamics,
+    cons: &constraints::Constraints,
+    lazy: &mut Lazy,
+    m: &TreeMeasure,
+) -> NodeId {
     match *m {
-        TreeMeasure::Coordinate { joint } => dag.var(Var::Q(model.joints[joint].q_offset as u32)),
-        TreeMeasure::Rate { joint } => dag.var(Var::U(model.joints[joint].u_offset as u32)),
+        TreeMeasure::Coordinate { joint: JointRef::Tree(j) } => dag.var(Var::Q(model.joints[j].q_offset as u32)),
+        TreeMeasure::Rate { joint: JointRef::Tree(j) } => dag.var(Var::U(model.joints[j].u_offset as u32)),
+        TreeMeasure::Coordinate { joint: JointRef::Loop(l) } => {
+            let d = lazy.defaults(model, dag);
+            constraints::loop_coordinate(dag, kin, &model.loops[l], &d)
+        }
+        TreeMeasure::Rate { joint: JointRef::Loop(l) } => {
+            let d = lazy.defaults(model, dag);
+            let c = constraints::loop_coordinate(dag, kin, &model.loops[l], &d);
+            deriv::time_derivative(dag, &[c], &kin.qdot, false)[0]
+        }
+        TreeMeasure::Reaction { joint: JointRef::Loop(l), comp } => constraints::loop_reaction(dag, cons, l).0[comp as usize],
+        TreeMeasure::ReactionTorque { joint: JointRef::Loop(l), comp } => constraints::loop_reaction(dag, cons, l).1[comp as usize],
+        TreeMeasure::Reaction { joint: JointRef::Tree(j), comp } | TreeMeasure::ReactionTorque { joint: JointRef::Tree(j), comp } => {
+            let w = lazy.reactions.get_or_insert_with(|| {
+                newton_euler::inverse_dynamics(model, dag, kin, dy, cons, newton_euler::Motion::Dynamic).joint_wrench
+            });
+            let force = matches!(m, TreeMeasure::Reaction { .. });
+            w[j][comp as usize + if force { 3 } else { 0 }]
+        }
+        TreeMeasure::Drive { joint } => {
+            let r = cons.rows.iter().position(|r| r.owner == constraints::RowOwner::Drive(joint)).expect("a driven joint has a drive row");
+            let lam = dag.var(Var::Lambda(r as u32));
+            dag.neg(lam)
+        }
         TreeMeasure::Position { point, relative_to, comp } => relative_position(dag, kin, &point, relative_to)[comp as usize],
         TreeMeasure::Velocity { point, relative_to, comp } => {
             let p = relative_position(dag, kin, &point, relative_to)[comp as usize];

@@ -67,6 +67,10 @@ pub fn param_values(dag: &Dag, params: &[hir::Param], sets: &[ParamSet]) -> Resu
 pub struct InitialState {
     pub q: Vec<f64>,
     pub u: Vec<f64>,
+    /// Which coordinates and speeds have a start value written by the user (assembly moves
+    /// the others first).
+    pub given_q: Vec<bool>,
+    pub given_u: Vec<bool>,
 }
 
 /// Evaluates nodes of a DAG over parameter values.
@@ -88,6 +92,25 @@ pub fn initial_state(
 ) -> Result<InitialState, Diagnostic> {
     let mut q = vec![0.0; model.nq()];
     let mut u = vec![0.0; model.nu()];
+    let mut given_q = vec![false; model.nq()];
+    let mut given_u = vec![false; model.nu()];
+    for l in &model.loops {
+        let hj = &hm.joints[l.hir];
+        let own = hj.initial.as_ref().or(hj.rate.as_ref()).map(|x| x.1);
+        let over = overrides.iter().find(|o| o.joint == l.hir).map(|o| o.span);
+        if let Some(span) = over.or(own) {
+            return Err(Diagnostic::error(
+                Code::NotAllowedHere,
+                format!("joint `{}` closes a kinematic loop: it has no start value of its own", l.name),
+            )
+            .at(span, "start value of a loop-closing joint")
+            .also(l.span, "this joint closes a loop")
+            .note(
+                "the coordinates of loop-closing joints follow from the joints of the spanning tree (the first joints met from the ground)",
+            )
+            .hint("give the start value to a joint of the tree, e.g. the crank's; assembly then closes the loop"));
+        }
+    }
     for j in &model.joints {
         let hj = &hm.joints[j.hir];
         let pick = |which: InitialWhich, own: Option<(InitialValue, crate::source::Span)>| {
@@ -98,6 +121,20 @@ pub fn initial_state(
         let vel = pick(InitialWhich::Velocity, hj.velocity.map(|(v, s)| (InitialValue::Vector(v), s)));
         let ev = |v: &InitialValue| eval_p(&program.dag, &super::initial_nodes(v), p);
         let (qo, uo) = (j.q_offset, j.u_offset);
+        if init.is_some() {
+            given_q[qo..qo + j.nq].iter_mut().for_each(|g| *g = true);
+        }
+        if rate.is_some() || vel.is_some() {
+            given_u[uo..uo + j.nu].iter_mut().for_each(|g| *g = true);
+        }
+        if let Some(f) = j.driven {
+            // The drive law at t = 0 (assembly sets the rate from the velocity constraint).
+            let t0 = |v: Var| match v {
+                Var::P(i) => p[i as usize],
+                _ => 0.0,
+            };
+            q[qo] = model.dag.eval(&[f], t0)[0];
+        }
         match (j.kind, model.space) {
             (JointKind::Fixed, _) => {}
             (JointKind::Revolute | JointKind::Prismatic, _) => {
@@ -171,7 +208,7 @@ pub fn initial_state(
         return Err(Diagnostic::error(Code::NonFinite, format!("the start value of `{name}` is not a finite number"))
             .at(model.span, "in this model"));
     }
-    Ok(InitialState { q, u })
+    Ok(InitialState { q, u, given_q, given_u })
 }
 
 /// Orthonormal with determinant +1 (to 1e-9).

@@ -62,6 +62,35 @@ pub struct Joint {
     pub u_offset: usize,
     pub nq: usize,
     pub nu: usize,
+    /// Prescribed coordinate q(t) \[rad\] or \[m\] of a driven joint (over `Var::Time`, `Var::P`).
+    pub driven: Option<NodeId>,
+    /// Where the drive is written.
+    pub driven_span: Option<Span>,
+}
+
+/// A joint that closes a kinematic loop: not part of the tree, it becomes loop-closure
+/// constraint rows Φ(q) = 0 between its two bodies (`formulate::constraints`).
+///
+/// Geometry as for a tree joint, with `a` in the role of the parent and `b` of the child:
+/// the joint point is `s_a` on `a` and `s_b` on `b`, the axis is fixed in `a`'s frame, and
+/// `c0` = R_a0ᵀ R_b0 is the relative orientation in the reference configuration.
+#[derive(Clone, Debug)]
+pub struct LoopJoint {
+    pub name: String,
+    pub span: Span,
+    /// Index in `hir::Model::joints`.
+    pub hir: usize,
+    pub kind: JointKind,
+    /// Tree body of the first end (`None`: the ground).
+    pub a: Option<usize>,
+    /// Tree body of the second end (`None`: the ground).
+    pub b: Option<usize>,
+    /// Joint point in `a`'s and in `b`'s frame \[m\].
+    pub s_a: Vec3,
+    pub s_b: Vec3,
+    /// Unit axis in `a`'s frame (revolute, prismatic; zero otherwise).
+    pub axis: Vec3,
+    pub c0: Mat3,
 }
 
 /// What a generalized coordinate or speed is, for names and units in results.
@@ -98,21 +127,72 @@ pub struct TreePoint {
     pub offset: Vec3,
 }
 
+/// A joint of the compiled model: in the tree (`Model::joints`) or closing a loop
+/// (`Model::loops`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum JointRef {
+    Tree(usize),
+    Loop(usize),
+}
+
 /// A measurement with tree indices.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum TreeMeasure {
-    Coordinate { joint: usize },
-    Rate { joint: usize },
-    Position { point: TreePoint, relative_to: Option<usize>, comp: u8 },
-    Velocity { point: TreePoint, relative_to: Option<usize>, comp: u8 },
-    Acceleration { point: TreePoint, relative_to: Option<usize>, comp: u8 },
-    AngularVelocity { body: Option<usize>, relative_to: Option<usize>, frame: Option<usize>, comp: u8 },
-    SpringForce { spring: usize },
-    SpringLength { spring: usize },
+    Coordinate {
+        joint: JointRef,
+    },
+    Rate {
+        joint: JointRef,
+    },
+    /// Force \[N\] (`Reaction`) or moment about the joint point \[N·m\] (`ReactionTorque`) the
+    /// joint exerts on its child (tree joints) or on its second body (loop joints), world axes.
+    Reaction {
+        joint: JointRef,
+        comp: u8,
+    },
+    ReactionTorque {
+        joint: JointRef,
+        comp: u8,
+    },
+    /// Generalized force of the drive of tree joint `joint` \[N·m or N\].
+    Drive {
+        joint: usize,
+    },
+    Position {
+        point: TreePoint,
+        relative_to: Option<usize>,
+        comp: u8,
+    },
+    Velocity {
+        point: TreePoint,
+        relative_to: Option<usize>,
+        comp: u8,
+    },
+    Acceleration {
+        point: TreePoint,
+        relative_to: Option<usize>,
+        comp: u8,
+    },
+    AngularVelocity {
+        body: Option<usize>,
+        relative_to: Option<usize>,
+        frame: Option<usize>,
+        comp: u8,
+    },
+    SpringForce {
+        spring: usize,
+    },
+    SpringLength {
+        spring: usize,
+    },
     KineticEnergy,
     PotentialEnergy,
-    LinearMomentum { comp: u8 },
-    AngularMomentum { comp: u8 },
+    LinearMomentum {
+        comp: u8,
+    },
+    AngularMomentum {
+        comp: u8,
+    },
 }
 
 #[derive(Clone, Debug)]
@@ -127,6 +207,8 @@ pub struct Model {
     pub gravity: Vec3,
     pub bodies: Vec<Body>,
     pub joints: Vec<Joint>,
+    /// Joints cut from the tree to close kinematic loops.
+    pub loops: Vec<LoopJoint>,
     pub springs: Vec<Spring>,
     pub outputs: Vec<hir::Output>,
     pub measures: Vec<TreeMeasure>,
@@ -138,11 +220,13 @@ pub struct Model {
     /// Offsets in q of the unit quaternions (spherical and free joints), renormalised after
     /// every step.
     pub quaternions: Vec<usize>,
-    /// Tree index of each hir joint and body.
+    /// Tree index of each hir joint (`usize::MAX` for loop joints) and body.
     pub joint_of_hir: Vec<usize>,
+    /// Index in `loops` of each hir joint (`usize::MAX` for tree joints).
+    pub loop_of_hir: Vec<usize>,
     pub body_of_hir: Vec<usize>,
     /// Mobility by the Grübler–Kutzbach count: 6 per body (3 in planar models) minus the
-    /// constraints of every joint.
+    /// constraints of every joint, minus one per drive.
     pub gruebler: i64,
 }
 
@@ -156,8 +240,10 @@ impl Model {
     }
 }
 
-/// Builds the tree of a model. Errors: bodies not connected to ground (E0501), closed loops
-/// (E0502), multi-axis joints written child first (E0505).
+/// Builds the tree of a model. Joints met again by the breadth-first search from the ground
+/// close loops and become [`LoopJoint`]s. Errors: bodies not connected to ground (E0501), loop
+/// joints of kinds that cannot close a loop (E0502), multi-axis joints written child first
+/// (E0505).
 pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics> {
     let h = &program.models[index];
     let mut diags = Diagnostics::new();
@@ -167,6 +253,7 @@ pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics>
     let mut body_of_hir = vec![usize::MAX; nb];
     let mut tree_joint: Vec<Option<(usize, bool)>> = vec![None; nb]; // (hir joint, reversed) per hir body
     let mut used = vec![false; h.joints.len()];
+    let mut cut: Vec<usize> = Vec::new();
     let mut frontier = vec![BodyRef::Ground];
     while let Some(b) = frontier.first().copied() {
         frontier.remove(0);
@@ -184,11 +271,18 @@ pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics>
             used[ji] = true;
             let BodyRef::Body(o) = other else {
                 // Both ends on the ground side of the tree.
-                diags.push(loop_error(h, ji, "connects the ground to the ground"));
+                let j = &h.joints[ji];
+                diags.push(
+                    Diagnostic::error(Code::SelfJoint, format!("joint `{}` connects the ground to the ground", j.name))
+                        .at(j.span, "both ends are on the ground"),
+                );
                 continue;
             };
             if body_of_hir[o] != usize::MAX {
-                diags.push(loop_error(h, ji, "closes a kinematic loop"));
+                match loop_kind_error(h, ji) {
+                    Some(d) => diags.push(d),
+                    None => cut.push(ji),
+                }
                 continue;
             }
             if reversed && !(j.kind.is_single() || j.kind == JointKind::Fixed) {
@@ -256,31 +350,8 @@ pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics>
             None => ([Dag::ZERO; 3], crate::sema::model::identity()),
             Some(p) => (ref_pos[p], ref_rot[p]),
         };
-        let (rc0, cc0) = (ref_pos[ti], ref_rot[ti]);
-        let pos = imp.vec(&mut dag, &j.position);
-        let cpt = transpose(&cp0);
-        let cct = transpose(&cc0);
-        let (s_parent, s_child) = if j.kind == JointKind::Free {
-            let d = sub3(&mut dag, &rc0, &rp0);
-            (mat_vec(&mut dag, &cpt, &d), [Dag::ZERO; 3])
-        } else {
-            let dp = sub3(&mut dag, &pos, &rp0);
-            let dc = sub3(&mut dag, &pos, &rc0);
-            (mat_vec(&mut dag, &cpt, &dp), mat_vec(&mut dag, &cct, &dc))
-        };
-        let axis = match j.axis {
-            Some(a) => {
-                let aw = imp.vec(&mut dag, &a);
-                let aw = if reversed { aw.map(|x| dag.neg(x)) } else { aw };
-                let ap = mat_vec(&mut dag, &cpt, &aw);
-                let sq: Vec<NodeId> = ap.iter().map(|x| dag.square(*x)).collect();
-                let s = dag.sum(sq);
-                let len = dag.sqrt(s);
-                ap.map(|x| dag.div(x, len))
-            }
-            None => [Dag::ZERO; 3],
-        };
-        let c0 = mat_mul(&mut dag, &cpt, &cc0);
+        let g = joint_geometry(&mut dag, &mut imp, j, reversed, (rp0, cp0), (ref_pos[ti], ref_rot[ti]));
+        let (s_parent, s_child, axis, c0) = (g.s_a, g.s_b, g.axis, g.c0);
         let (nq, nu) = match (j.kind, h.space) {
             (JointKind::Fixed, _) => (0, 0),
             (JointKind::Revolute | JointKind::Prismatic, _) => (1, 1),
@@ -344,9 +415,41 @@ pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics>
             u_offset: uo,
             nq,
             nu,
+            driven: j.driven.map(|(n, _)| imp.node(&mut dag, n)),
+            driven_span: j.driven.map(|(_, s)| s),
         });
         qo += nq;
         uo += nu;
+    }
+    // Loop joints, with the geometry of tree joints (`a` as the parent, `b` as the child).
+    let mut loops = Vec::new();
+    let mut loop_of_hir = vec![usize::MAX; h.joints.len()];
+    cut.sort_unstable();
+    for &ji in &cut {
+        let j = &h.joints[ji];
+        let end = |b: BodyRef| match b {
+            BodyRef::Ground => None,
+            BodyRef::Body(b) => Some(body_of_hir[b]),
+        };
+        let (a, b) = (end(j.parent), end(j.child));
+        let frame = |e: Option<usize>| match e {
+            None => ([Dag::ZERO; 3], crate::sema::model::identity()),
+            Some(p) => (ref_pos[p], ref_rot[p]),
+        };
+        let g = joint_geometry(&mut dag, &mut imp, j, false, frame(a), frame(b));
+        loop_of_hir[ji] = loops.len();
+        loops.push(LoopJoint {
+            name: j.name.clone(),
+            span: j.span,
+            hir: ji,
+            kind: j.kind,
+            a,
+            b,
+            s_a: g.s_a,
+            s_b: g.s_b,
+            axis: g.axis,
+            c0: g.c0,
+        });
     }
     let tp = |imp: &mut Importer, dag: &mut Dag, p: &PointRef| TreePoint {
         body: match p.body {
@@ -377,6 +480,17 @@ pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics>
                 SpringKind::PointToPoint { a: ta, b: tbp, free_length }
             }
             hir::SpringKind::Joint { joint, offset } => {
+                if joint_of_hir[*joint] == usize::MAX {
+                    let j = &h.joints[*joint];
+                    diags.push(
+                        Diagnostic::error(Code::UnsupportedJointForce, format!("spring-damper `{}` acts on joint `{}`, which closes a kinematic loop", s.name, j.name))
+                            .at(s.span, "a spring-damper on a loop-closing joint")
+                            .also(j.span, "this joint closes a loop: it is a constraint, not a coordinate")
+                            .note("joint spring-dampers act on coordinates of the spanning tree (the joints met first from the ground)")
+                            .hint("declare this joint before the one that now closes the loop, or connect the two bodies with a point-to-point `spring_damper s(a, b)`"),
+                    );
+                    continue;
+                }
                 SpringKind::Joint { joint: joint_of_hir[*joint], offset: imp.node(&mut dag, *offset) }
             }
         };
@@ -390,12 +504,19 @@ pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics>
             damping_span: s.damping_span,
         });
     }
+    let jr = |j: usize| if joint_of_hir[j] != usize::MAX { JointRef::Tree(joint_of_hir[j]) } else { JointRef::Loop(loop_of_hir[j]) };
+    if diags.has_errors() {
+        return Err(diags);
+    }
     let measures = h
         .measures
         .iter()
         .map(|m| match *m {
-            Measure::Coordinate { joint } => TreeMeasure::Coordinate { joint: joint_of_hir[joint] },
-            Measure::Rate { joint } => TreeMeasure::Rate { joint: joint_of_hir[joint] },
+            Measure::Coordinate { joint } => TreeMeasure::Coordinate { joint: jr(joint) },
+            Measure::Rate { joint } => TreeMeasure::Rate { joint: jr(joint) },
+            Measure::Reaction { joint, comp } => TreeMeasure::Reaction { joint: jr(joint), comp },
+            Measure::ReactionTorque { joint, comp } => TreeMeasure::ReactionTorque { joint: jr(joint), comp },
+            Measure::Drive { joint } => TreeMeasure::Drive { joint: joint_of_hir[joint] },
             Measure::Position { point, relative_to, comp } => {
                 TreeMeasure::Position { point: tp(&mut imp, &mut dag, &point), relative_to: tb(relative_to), comp }
             }
@@ -436,7 +557,9 @@ pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics>
         .collect();
     let gravity = imp.vec(&mut dag, &h.gravity);
     let per_body = if h.space == Space::Planar { 3 } else { 6 };
-    let gruebler = h.joints.iter().map(|j| j.kind.dof(h.space) as i64 - per_body).sum::<i64>() + per_body * nb as i64;
+    // Each drive prescribes one coordinate.
+    let drives = h.joints.iter().filter(|j| j.driven.is_some()).count() as i64;
+    let gruebler = h.joints.iter().map(|j| j.kind.dof(h.space) as i64 - per_body).sum::<i64>() + per_body * nb as i64 - drives;
     Ok(Model {
         name: h.name.clone(),
         span: h.span,
@@ -446,6 +569,7 @@ pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics>
         gravity,
         bodies,
         joints,
+        loops,
         springs,
         outputs,
         measures,
@@ -455,18 +579,69 @@ pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics>
         speeds,
         quaternions,
         joint_of_hir,
+        loop_of_hir,
         body_of_hir,
         gruebler,
     })
 }
 
-fn loop_error(h: &hir::Model, ji: usize, what: &str) -> Diagnostic {
+/// Joint geometry in the frames of its two ends.
+struct Geometry {
+    s_a: Vec3,
+    s_b: Vec3,
+    axis: Vec3,
+    c0: Mat3,
+}
+
+/// The joint point in the frame of each end, the unit axis in the first end's frame, and the
+/// reference relative orientation, from the joint's world data and the ends' reference frames
+/// (`a`: parent, `b`: child; `reversed` negates the axis of a joint turned round).
+fn joint_geometry(dag: &mut Dag, imp: &mut Importer, j: &hir::Joint, reversed: bool, a: (Vec3, Mat3), b: (Vec3, Mat3)) -> Geometry {
+    let ((rp0, cp0), (rc0, cc0)) = (a, b);
+    let pos = imp.vec(dag, &j.position);
+    let cpt = transpose(&cp0);
+    let cct = transpose(&cc0);
+    let (s_a, s_b) = if j.kind == JointKind::Free {
+        let d = sub3(dag, &rc0, &rp0);
+        (mat_vec(dag, &cpt, &d), [Dag::ZERO; 3])
+    } else {
+        let dp = sub3(dag, &pos, &rp0);
+        let dc = sub3(dag, &pos, &rc0);
+        (mat_vec(dag, &cpt, &dp), mat_vec(dag, &cct, &dc))
+    };
+    let axis = match j.axis {
+        Some(a) => {
+            let aw = imp.vec(dag, &a);
+            let aw = if reversed { aw.map(|x| dag.neg(x)) } else { aw };
+            let ap = mat_vec(dag, &cpt, &aw);
+            let sq: Vec<NodeId> = ap.iter().map(|x| dag.square(*x)).collect();
+            let s = dag.sum(sq);
+            let len = dag.sqrt(s);
+            ap.map(|x| dag.div(x, len))
+        }
+        None => [Dag::ZERO; 3],
+    };
+    let c0 = mat_mul(dag, &cpt, &cc0);
+    Geometry { s_a, s_b, axis, c0 }
+}
+
+/// Why joint `ji` cannot close a loop, if it cannot.
+fn loop_kind_error(h: &hir::Model, ji: usize) -> Option<Diagnostic> {
     let j = &h.joints[ji];
-    Diagnostic::error(Code::ClosedLoop, format!("joint `{}` {what}", j.name))
-        .at(j.span, "this joint closes a loop")
-        .note(format!("`{}` and `{}` are already connected through other joints", h.body_name(j.parent), h.body_name(j.child)))
-        .note("closed kinematic loops (loop-closure constraints) are not supported by this version of mbdc; models must be trees")
-        .hint("remove the joint to simulate the open chain; a stiff spring-damper between two nearby (not coincident) points approximates the closure")
+    let base = |what: String| {
+        Diagnostic::error(Code::ClosedLoop, format!("joint `{}` closes a kinematic loop but {what}", j.name))
+            .at(j.span, "this joint closes a loop")
+            .note(format!("`{}` and `{}` are already connected through other joints", h.body_name(j.parent), h.body_name(j.child)))
+    };
+    if j.driven.is_some() {
+        return Some(base("is driven".into()).hint(
+            "a drive must be on a joint of the spanning tree: declare this joint before the joints that close the loop, or drive another joint of the loop",
+        ));
+    }
+    match j.kind {
+        JointKind::Free => Some(base("a free joint constrains nothing".into()).hint("remove it: the bodies are already connected")),
+        _ => None,
+    }
 }
 
 /// Copies hir nodes into the model's DAG (memoised).

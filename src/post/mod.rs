@@ -28,7 +28,27 @@ pub struct Summary {
     pub columns: Vec<crate::formulate::Column>,
     pub params: Vec<(String, f64)>,
     pub energy: Option<EnergySummary>,
+    /// Loop-closure and drive constraints, when the model has any.
+    pub constraints: Option<ConstraintSummary>,
     pub csv: String,
+}
+
+/// How the constraints were held.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct ConstraintSummary {
+    /// Constraint rows, and the rows dropped as redundant (named `joint (row)`).
+    pub rows: usize,
+    pub redundant: Vec<String>,
+    /// Newton iterations of the initial assembly.
+    pub assembly_iterations: usize,
+    /// Largest |Φ| \[m or 1\] and |Φ̇| \[m/s or 1/s\] found after a step, before projection.
+    pub max_position_drift: f64,
+    pub max_velocity_drift: f64,
+    /// Tolerances above which a step is projected.
+    pub position_tolerance: f64,
+    pub velocity_tolerance: f64,
+    /// Steps projected back onto the constraints.
+    pub projections: u64,
 }
 
 #[derive(Clone, Debug, serde::Serialize)]

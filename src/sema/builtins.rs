@@ -1,7 +1,7 @@
 //! Built-in functions: mathematics, vectors and rotations, and the measurements outputs use.
 
 use super::eval::{Args, CallArg, Cx, Elaborator, Reported, R};
-use super::hir::{BodyRef, Mat3, Measure, PointRef, Space, Vec3};
+use super::hir::{BodyRef, JointKind, Mat3, Measure, PointRef, Space, Vec3};
 use super::units::Dim;
 use super::value::{unify, Entity, Value};
 use crate::diag::{Code, Diagnostic};
@@ -45,6 +45,9 @@ pub const BUILTIN_FUNCTIONS: &[&str] = &[
     "energy",
     "linear_momentum",
     "angular_momentum",
+    "reaction",
+    "reaction_torque",
+    "drive",
 ];
 
 /// The `'static` spelling of a built-in function name.
@@ -469,6 +472,37 @@ impl Elaborator<'_> {
                 };
                 Ok(Value::Num(n, Dim::ENERGY))
             }
+            "reaction" | "reaction_torque" | "drive" => {
+                let j = self.need(a, "joint", 0)?;
+                let Value::Entity(Entity::Joint(ji)) = j.value else {
+                    return Err(self.error(
+                        Diagnostic::error(Code::WrongKind, format!("`{name}` takes a joint, found {}", j.value.describe()))
+                            .at(j.span, "not a joint"),
+                    ));
+                };
+                match name {
+                    "reaction" => self.measure_vector(cx, span, Dim::FORCE, false, |comp| Measure::Reaction { joint: ji, comp }),
+                    "reaction_torque" => {
+                        self.measure_vector(cx, span, Dim::TORQUE, true, |comp| Measure::ReactionTorque { joint: ji, comp })
+                    }
+                    _ => {
+                        let Some(m) = cx.measure_model else {
+                            return self.measure_value(Measure::Drive { joint: ji }, span, cx);
+                        };
+                        let hj = self.joint(m, ji)?;
+                        if hj.driven.is_none() {
+                            return Err(self.error(
+                                Diagnostic::error(Code::NoReaction, format!("joint `{}` is not driven", hj.name))
+                                    .at(j.span, "has no drive")
+                                    .also(hj.span, "declared here without `driven` or `speed`")
+                                    .hint("`drive(J)` is the force or torque of a drive; for the load a joint carries use `reaction(J)` and `reaction_torque(J)`"),
+                            ));
+                        }
+                        let dim = if hj.kind == JointKind::Prismatic { Dim::FORCE } else { Dim::TORQUE };
+                        Ok(Value::Num(self.measure_var(m, Measure::Drive { joint: ji }), dim))
+                    }
+                }
+            }
             "linear_momentum" => self.measure_vector(cx, span, Dim::MOMENTUM, false, |comp| Measure::LinearMomentum { comp }),
             "angular_momentum" => self.measure_vector(cx, span, Dim::ANGULAR_MOMENTUM, true, |comp| Measure::AngularMomentum { comp }),
             _ => Err(Reported),
@@ -496,7 +530,7 @@ fn builtin_params(name: &str) -> &'static [&'static str] {
         "transpose" => &["m"],
         "rotate_x" | "rotate_y" | "rotate_z" => &["angle"],
         "rotate" => &["axis", "angle"],
-        "coordinate" | "rate" => &["joint"],
+        "coordinate" | "rate" | "reaction" | "reaction_torque" | "drive" => &["joint"],
         "position" | "velocity" | "acceleration" => &["point", "relative_to"],
         "angular_velocity" => &["body", "relative_to", "frame"],
         "kinetic_energy" | "potential_energy" | "energy" | "linear_momentum" | "angular_momentum" => &[],

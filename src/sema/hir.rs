@@ -169,6 +169,9 @@ pub struct Joint {
     /// The world points that must coincide in the reference configuration (`at` and points
     /// given as the joint's ends), where each was written; validated for each parameter set.
     pub coincident: Vec<(Vec3, Span)>,
+    /// A prescribed coordinate q(t) (`driven = …`, or `speed = ω` meaning initial + ω t)
+    /// \[rad\] or \[m\], a node over `Var::Time` and the parameters, and where it is written.
+    pub driven: Option<(NodeId, Span)>,
 }
 
 #[derive(Clone, Debug)]
@@ -229,6 +232,21 @@ pub enum Measure {
         relative_to: BodyRef,
         frame: BodyRef,
         comp: u8,
+    },
+    /// Component `comp` of the force \[N\] a joint exerts on its child body, world axes.
+    Reaction {
+        joint: usize,
+        comp: u8,
+    },
+    /// Component `comp` of the moment \[N·m\] a joint exerts on its child body about the
+    /// joint point, world axes.
+    ReactionTorque {
+        joint: usize,
+        comp: u8,
+    },
+    /// The generalized force a drive applies along its joint's coordinate \[N·m\] or \[N\].
+    Drive {
+        joint: usize,
     },
     /// Spring-damper force \[N\] (tension positive) or joint torque.
     SpringForce {

@@ -45,7 +45,9 @@ impl<'a> Elaborator<'a> {
         }
         let allowed: &[&str] = match jk {
             JointKind::Fixed => &["at"],
-            JointKind::Revolute | JointKind::Prismatic => &["at", "axis", "initial", "rate", "spring", "damper", "offset"],
+            JointKind::Revolute | JointKind::Prismatic => {
+                &["at", "axis", "initial", "rate", "spring", "damper", "offset", "driven", "speed"]
+            }
             JointKind::Spherical => &["at", "initial", "rate"],
             JointKind::Free => &["initial", "rate", "velocity"],
         };
@@ -154,6 +156,7 @@ impl<'a> Elaborator<'a> {
             self.expect_static(&vel, e.span, "a start value")?;
             velocity = Some((vel, e.span));
         }
+        let driven = self.drive_law(jk, &props, &initial, &rate, &cx)?;
         // Inline joint spring-damper.
         if props.get("spring").is_some() || props.get("damper").is_some() || props.get("offset").is_some() {
             let (kd, cd, od) = spring_dims(jk);
@@ -192,6 +195,9 @@ impl<'a> Elaborator<'a> {
                 stiffness_span: k.map(|x| x.1),
                 damping_span: c.map(|x| x.1),
             };
+            if let Some((_, ds)) = driven {
+                self.diags.push(spring_on_drive(&decl.name, decl.name_span, ds));
+            }
             self.models[m].springs.push(Slot { decl: decl.clone(), state: Lazy::Done(sd) });
             self.models[m].joint_springs.insert(ji, idx);
         }
@@ -210,7 +216,71 @@ impl<'a> Elaborator<'a> {
             rate,
             velocity,
             coincident: candidates,
+            driven,
         })
+    }
+
+    /// The prescribed coordinate of a driven joint: `driven = q(t)`, or `speed = ω` for
+    /// q = q₀ + ω t (q₀ the `initial` value). A drive fixes the coordinate and its rate, so a
+    /// `driven` law excludes `initial` and `rate`, and `speed` excludes `rate`.
+    fn drive_law(
+        &mut self,
+        jk: JointKind,
+        props: &Props<'a>,
+        initial: &Option<(InitialValue, Span)>,
+        rate: &Option<(InitialValue, Span)>,
+        cx: &Cx,
+    ) -> R<Option<(NodeId, Span)>> {
+        let (driven, speed) = (props.get("driven"), props.get("speed"));
+        if driven.is_none() && speed.is_none() {
+            return Ok(None);
+        }
+        let (coord_dim, rate_dim) =
+            if jk == JointKind::Prismatic { (Dim::LENGTH, Dim::VELOCITY) } else { (Dim::ANGLE, Dim::ANGULAR_VELOCITY) };
+        if let (Some((a, _)), Some((b, _))) = (driven, speed) {
+            return Err(self.error(
+                Diagnostic::error(Code::DriveConflict, "a joint has one drive: `driven` and `speed` both given")
+                    .at(b.span, "second drive")
+                    .also(a.span, "first drive")
+                    .hint("keep one: `driven = <coordinate as a function of t>` or `speed = <constant rate>`"),
+            ));
+        }
+        let conflict = |what: &str, at: Span, key: Span| {
+            Diagnostic::error(Code::DriveConflict, format!("the drive sets this joint's {what}"))
+                .at(at, format!("a start {what} of a driven joint"))
+                .also(key, "the drive")
+                .hint(format!("remove the start {what}: the drive law gives it"))
+        };
+        if let Some((_, sp)) = rate {
+            let key = driven.or(speed).expect("one drive").0.span;
+            return Err(self.error(conflict("rate", *sp, key)));
+        }
+        if let Some((k, e)) = driven {
+            if let Some((_, sp)) = initial {
+                return Err(self.error(conflict("coordinate", *sp, k.span)));
+            }
+            let v = self.eval(e, cx)?;
+            let n = self.expect_scalar(v, coord_dim, e.span, Some(k.span))?;
+            if self.dag.depends_on(&[n], |v| !matches!(v, Var::P(_) | Var::Time)) {
+                return Err(self.error(
+                    Diagnostic::error(Code::StateDependent, "a drive law must depend only on time and parameters")
+                        .at(e.span, "depends on a measurement of the motion")
+                        .hint("write the coordinate as a function of `t`, e.g. `driven = 2 rad/s * t`"),
+                ));
+            }
+            return Ok(Some((n, e.span)));
+        }
+        let (k, e) = speed.expect("speed given");
+        let v = self.eval(e, cx)?;
+        let w = self.expect_scalar(v, rate_dim, e.span, Some(k.span))?;
+        self.expect_static(&[w], e.span, "a drive speed")?;
+        let q0 = match initial {
+            Some((InitialValue::Scalar(n), _)) => *n,
+            _ => Dag::ZERO,
+        };
+        let t = self.dag.var(Var::Time);
+        let wt = self.dag.mul(w, t);
+        Ok(Some((self.dag.add(q0, wt), e.span)))
     }
 
     /// A start value of the right shape for the joint kind.
@@ -298,6 +368,9 @@ impl<'a> Elaborator<'a> {
                         ));
                     }
                     None => return Err(Reported),
+                }
+                if let Some((_, ds)) = self.joint(m, j)?.driven {
+                    self.diags.push(spring_on_drive(&decl.name, decl.name_span, ds));
                 }
                 let props = self.props("a joint spring-damper", stmts, args, &["k", "c", "offset"]);
                 let (kd, cd, od) = spring_dims(jk.unwrap());
@@ -426,6 +499,15 @@ impl<'a> Elaborator<'a> {
         };
         Ok(hir::Output { name: decl.name.clone(), span: decl.name_span, components, dim, unit: unit_s, scale })
     }
+}
+
+/// W0502: a spring-damper on a driven coordinate does not change the motion.
+fn spring_on_drive(name: &str, span: Span, drive: Span) -> Diagnostic {
+    Diagnostic::warning(Code::SpringOnDrivenJoint, format!("spring-damper `{name}` acts on a driven joint"))
+        .at(span, "this spring-damper cannot change the motion")
+        .also(drive, "the drive prescribes the coordinate")
+        .note("its force only adds to the force the drive must supply (`drive(J)`)")
+        .hint("remove the spring-damper or the drive, or put the spring-damper on a joint that is free to move")
 }
 
 enum SpringDraft {

@@ -330,6 +330,7 @@ impl<'a> Elaborator<'a> {
                     roots.extend(crate::model::initial_nodes(&v.0));
                 }
                 roots.extend(j.velocity.iter().flat_map(|v| v.0));
+                roots.extend(j.driven.map(|d| d.0));
             }
         }
         for s in &st.springs {

@@ -20,6 +20,9 @@ pub enum Fault {
     /// The mass matrix is singular to working precision: the articulated-body pivot of speed
     /// `pivot` is not above 1e-14 of M's diagonal entry.
     MassMatrix { pivot: usize },
+    /// The active constraint rows became dependent (G M⁻¹ Gᵀ singular at `row`): the mechanism
+    /// reached a singular position, e.g. a toggle or lock-up.
+    Constraints { row: usize },
 }
 
 /// The tapes of a system.
@@ -32,26 +35,61 @@ pub struct Tapes {
     pub energy: Tape,
     /// The lower triangle of M, row-major (diagnostics and later analyses).
     pub mass: Tape,
+    /// Tapes of the constraint rows, when there are any.
+    pub constraints: Option<ConstraintTapes>,
+}
+
+/// Tapes of the constraint rows (nc rows; see `formulate::constraints`).
+#[derive(Clone, Debug)]
+pub struct ConstraintTapes {
+    /// \[G (nc × nu, row-major) | γ (nc)\]: the acceleration level, every derivative.
+    pub acceleration: Tape,
+    /// \[Φ (nc) | Φ_q (nc × nq) | Φ_t (nc) | G (nc × nu)\]: assembly and projection.
+    pub position: Tape,
 }
 
 impl Tapes {
     pub fn build(sys: &System) -> Tapes {
-        let layout = Layout { nq: sys.nq, nu: sys.nu, np: sys.np };
+        let layout = Layout { nq: sys.nq, nu: sys.nu, np: sys.np, nl: sys.constraints.len() };
         let mut roots = sys.udot.clone();
         roots.extend(&sys.qdot);
         roots.extend(&sys.pivots);
         roots.extend(sys.guards.iter().map(|g| g.node));
+        let c = &sys.constraints;
+        let constraints = (!c.is_empty()).then(|| {
+            let mut acc = c.jac_u.clone();
+            acc.extend(&c.gamma);
+            let mut pos = c.phi.clone();
+            pos.extend(&c.jac_q);
+            pos.extend(&c.phi_t);
+            pos.extend(&c.jac_u);
+            ConstraintTapes {
+                acceleration: Tape::build("constraint_acceleration", &sys.dag, layout, &acc),
+                position: Tape::build("constraint_position", &sys.dag, layout, &pos),
+            }
+        });
         Tapes {
             dynamics: Tape::build("dynamics", &sys.dag, layout, &roots),
             outputs: Tape::build("outputs", &sys.dag, layout, &sys.outputs),
             energy: Tape::build("energy", &sys.dag, layout, &[sys.kinetic, sys.potential]),
             mass: Tape::build("mass", &sys.dag, layout, &sys.mass),
+            constraints,
         }
+    }
+
+    /// All tapes, in kernel order.
+    pub fn all(&self) -> Vec<&Tape> {
+        let mut v = vec![&self.dynamics, &self.outputs, &self.energy, &self.mass];
+        if let Some(c) = &self.constraints {
+            v.push(&c.acceleration);
+            v.push(&c.position);
+        }
+        v
     }
 
     /// The emitted Rust of all tapes (what `mbdc eqs` prints).
     pub fn emit(&self, model_name: &str) -> String {
-        crate::backend::emit::emit(model_name, &[&self.dynamics, &self.outputs, &self.energy, &self.mass])
+        crate::backend::emit::emit(model_name, &self.all())
     }
 }
 
@@ -62,9 +100,9 @@ pub struct Dynamics {
     pub nq: usize,
     pub nu: usize,
     pub backend: Backend,
-    kernels: [Box<dyn Kernel>; 4],
+    kernels: Vec<Box<dyn Kernel>>,
     input: Vec<f64>,
-    work: [Vec<f64>; 4],
+    work: Vec<Vec<f64>>,
     buf: Vec<f64>,
     pub quaternions: Vec<usize>,
     /// Number of derivative evaluations.
@@ -80,28 +118,41 @@ pub struct Dynamics {
     /// Smallest admissible length of each guarded spring (set by [`Dynamics::arm_guards`];
     /// −∞ for springs that need no guard).
     guard_min: Vec<f64>,
+    /// Constraint solution state (`None` for an unconstrained tree).
+    pub constrained: Option<super::constrained::Constrained>,
 }
+
+/// Kernel indices.
+const K_DYNAMICS: usize = 0;
+const K_OUTPUTS: usize = 1;
+const K_ENERGY: usize = 2;
+const K_MASS: usize = 3;
+pub(super) const K_ACCEL: usize = 4;
+pub(super) const K_POSITION: usize = 5;
 
 impl Dynamics {
     /// Builds the evaluator; with `Backend::Jit` this compiles (or loads from the cache).
     pub fn new(sys: &System, tapes: &Tapes, backend: Backend, model_name: &str, p: &[f64]) -> Result<Dynamics, jit::JitError> {
-        let all = [&tapes.dynamics, &tapes.outputs, &tapes.energy, &tapes.mass];
-        let kernels: [Box<dyn Kernel>; 4] = match backend {
-            Backend::Interp => all.map(|t| Box::new(Interpreted(t.clone())) as Box<dyn Kernel>),
+        let all = tapes.all();
+        let kernels: Vec<Box<dyn Kernel>> = match backend {
+            Backend::Interp => all.iter().map(|t| Box::new(Interpreted((*t).clone())) as Box<dyn Kernel>).collect(),
             Backend::Jit => {
                 let lib = jit::compile(&tapes.emit(model_name))?;
                 let mut ks = Vec::new();
                 for t in all {
                     ks.push(Box::new(Compiled::new(lib.clone(), t)?) as Box<dyn Kernel>);
                 }
-                ks.try_into().map_err(|_| jit::JitError::LoadFailed("kernel count".into()))?
+                ks
             }
         };
-        let work = [0, 1, 2, 3].map(|k| {
-            let mut w = vec![0.0; kernels[k].work_len()];
-            kernels[k].init_work(&mut w);
-            w
-        });
+        let work = kernels
+            .iter()
+            .map(|k| {
+                let mut w = vec![0.0; k.work_len()];
+                k.init_work(&mut w);
+                w
+            })
+            .collect();
         let layout = tapes.dynamics.layout;
         let mut input = vec![0.0; layout.n_inputs()];
         let p0 = 1 + layout.nq + 2 * layout.nu;
@@ -123,7 +174,13 @@ impl Dynamics {
             until_refresh: 0,
             mass_buf: vec![0.0; n_mass],
             guard_min: vec![f64::NEG_INFINITY; sys.guards.len()],
+            constrained: (!sys.constraints.is_empty()).then(|| super::constrained::Constrained::new(sys)),
         })
+    }
+
+    /// Evaluates kernel `k` at the state in `input` into `out`.
+    pub(super) fn eval_kernel(&mut self, k: usize, out: &mut [f64]) {
+        self.kernels[k].eval(&self.input, &mut self.work[k], out);
     }
 
     /// Sets the guard thresholds from the start state: zero length for every point-to-point
@@ -145,7 +202,7 @@ impl Dynamics {
         }
     }
 
-    fn set_state(&mut self, t: f64, y: &[f64]) {
+    pub(super) fn set_state(&mut self, t: f64, y: &[f64]) {
         let (nq, nu) = (self.nq, self.nu);
         self.input[0] = t;
         self.input[1..1 + nq + nu].copy_from_slice(&y[..nq + nu]);
@@ -156,7 +213,7 @@ impl Dynamics {
         self.evals += 1;
         self.set_state(t, y);
         let (nq, nu) = (self.nq, self.nu);
-        self.kernels[0].eval(&self.input, &mut self.work[0], &mut self.buf);
+        self.kernels[K_DYNAMICS].eval(&self.input, &mut self.work[K_DYNAMICS], &mut self.buf);
         let lengths = &self.buf[2 * nu + nq..2 * nu + nq + self.guard_min.len()];
         if let Some(guard) = lengths.iter().zip(&self.guard_min).position(|(l, m)| l.is_nan() || *l <= *m) {
             return Err(Fault::SpringCollapsed { guard });
@@ -166,6 +223,9 @@ impl Dynamics {
         }
         dy[..nq].copy_from_slice(&self.buf[nu..nu + nq]);
         dy[nq..nq + nu].copy_from_slice(&self.buf[..nu]);
+        if self.constrained.is_some() {
+            self.constrain_accelerations(&mut dy[nq..nq + nu])?;
+        }
         if let Some(index) = dy[..nq + nu].iter().position(|v| !v.is_finite()) {
             return Err(Fault::NonFinite { index });
         }
@@ -204,36 +264,58 @@ impl Dynamics {
     }
 
     /// M at the state in `input`, into `mass_buf`.
-    fn eval_mass(&mut self) {
-        self.kernels[3].eval(&self.input, &mut self.work[3], &mut self.mass_buf);
+    pub(super) fn eval_mass(&mut self) {
+        self.kernels[K_MASS].eval(&self.input, &mut self.work[K_MASS], &mut self.mass_buf);
+    }
+
+    /// M at the state in `input`, lower triangle packed (after [`Dynamics::eval_mass`]).
+    pub(super) fn mass_packed(&self) -> &[f64] {
+        &self.mass_buf
     }
 
     /// The mass matrix at (t, y), lower triangle packed.
     pub fn mass_matrix(&mut self, t: f64, y: &[f64]) -> Vec<f64> {
         self.set_state(t, y);
         let mut m = vec![0.0; self.n_mass];
-        self.kernels[3].eval(&self.input, &mut self.work[3], &mut m);
+        self.kernels[K_MASS].eval(&self.input, &mut self.work[K_MASS], &mut m);
         m
     }
 
-    /// Outputs at (t, y) with u̇ = `udot` (needed only for acceleration outputs).
+    /// Outputs at (t, y) with u̇ = `udot` (needed only for acceleration outputs) and the
+    /// multipliers of the last derivative evaluation (reactions).
     pub fn outputs(&mut self, t: f64, y: &[f64], udot: &[f64], out: &mut [f64]) {
         self.set_state(t, y);
         let (nq, nu) = (self.nq, self.nu);
         self.input[1 + nq + nu..1 + nq + 2 * nu].copy_from_slice(udot);
-        self.kernels[1].eval(&self.input, &mut self.work[1], out);
+        if let Some(c) = &self.constrained {
+            let l0 = self.input.len() - c.lambda.len();
+            self.input[l0..].copy_from_slice(&c.lambda);
+        }
+        self.kernels[K_OUTPUTS].eval(&self.input, &mut self.work[K_OUTPUTS], out);
     }
 
     /// Kinetic and potential energy at (t, y) \[J\].
     pub fn energy(&mut self, t: f64, y: &[f64]) -> (f64, f64) {
         self.set_state(t, y);
         let mut e = [0.0; 2];
-        self.kernels[2].eval(&self.input, &mut self.work[2], &mut e);
+        self.kernels[K_ENERGY].eval(&self.input, &mut self.work[K_ENERGY], &mut e);
         (e[0], e[1])
     }
 
-    /// Brings quaternions back to unit length (after each accepted step).
-    pub fn normalize(&self, y: &mut [f64]) {
+    /// After each accepted step: brings quaternions back to unit length and the state back
+    /// onto the constraint manifold (projection, when the drift exceeds the tolerance).
+    /// Returns whether `y` changed.
+    pub fn normalize(&mut self, t: f64, y: &mut [f64]) -> Result<bool, Fault> {
+        let mut changed = self.normalize_quaternions(y);
+        if self.constrained.is_some() {
+            changed |= self.project(t, y)?;
+        }
+        Ok(changed)
+    }
+
+    /// Brings quaternions back to unit length; whether any changed.
+    pub fn normalize_quaternions(&self, y: &mut [f64]) -> bool {
+        let changed = !self.quaternions.is_empty();
         for &o in &self.quaternions {
             let n = (y[o] * y[o] + y[o + 1] * y[o + 1] + y[o + 2] * y[o + 2] + y[o + 3] * y[o + 3]).sqrt();
             if n > 0.0 {
@@ -242,5 +324,6 @@ impl Dynamics {
                 }
             }
         }
+        changed
     }
 }

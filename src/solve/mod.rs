@@ -2,6 +2,8 @@
 //! [`Trajectory`]: the recorded samples, the counters, and — when the run stopped early — the
 //! diagnostic saying where and why (the samples up to that point are kept).
 
+pub mod constrained;
+pub mod dense;
 pub mod dynamics;
 pub mod rk;
 
@@ -41,6 +43,8 @@ pub struct Trajectory {
     pub energy: Option<(f64, f64)>,
     /// Largest |E(t) − E(0)| over the samples \[J\].
     pub energy_drift: f64,
+    /// Warnings of the run's set-up (e.g. redundant constraints).
+    pub warnings: Vec<Diagnostic>,
 }
 
 impl Trajectory {
@@ -108,7 +112,7 @@ pub fn simulate(dy: &mut Dynamics, sys: &System, model: &Model, y0: &[f64], spec
     let mut energy0: Option<f64> = None;
     let mut energy_last = 0.0;
     let mut drift: f64 = 0.0;
-    let need_udot = sys.outputs_need_udot;
+    let need_udot = sys.outputs_need_udot || sys.outputs_need_lambda;
     let nq = sys.nq;
     let (stats, result) = rk::integrate(dy, y0, &spec.settings, &times, |dy, t, y| {
         if need_udot && dy.rhs(t, y, &mut ydot).is_err() {
@@ -142,6 +146,7 @@ pub fn simulate(dy: &mut Dynamics, sys: &System, model: &Model, y0: &[f64], spec
         t_end,
         energy: energy0.map(|e| (e, energy_last)),
         energy_drift: drift,
+        warnings: Vec::new(),
     }
 }
 
@@ -162,6 +167,9 @@ pub fn fault_text(sys: &System, model: &Model, f: &Fault) -> String {
             format!("the mass matrix is singular to working precision (at speed `{}`)", model.speeds[*pivot].name)
         }
         Fault::SpringCollapsed { guard } => format!("spring-damper `{}` collapsed to zero length", sys.guards[*guard].element),
+        Fault::Constraints { row } => {
+            format!("the constraint rows became dependent at {}", constrained::row_name(&sys.constraints, *row))
+        }
     }
 }
 
@@ -193,6 +201,10 @@ pub fn fault_diagnostic(sys: &System, model: &Model, f: &Fault, t: Option<f64>) 
                 .at(g.span, "its two ends meet")
                 .hint("a point-to-point spring has no direction at zero length; keep its ends apart, or act on a joint with `spring_damper … on JOINT`")
         }
+        Fault::Constraints { row } => Diagnostic::error(Code::ConstraintsSingular, format!("model `{}` {when}: {text}", model.name))
+            .at(sys.constraints.rows[*row].span, "this joint's constraint lost its independence")
+            .note("the mechanism reached a singular position (a toggle or lock-up, or links lined up), where the loop-closure constraints no longer fix the motion")
+            .hint("check the geometry for a dead-centre position in the range of motion; a driven crank through a slider-crank's dead centre needs a rod longer than the crank"),
         Fault::NonFinite { .. } => Diagnostic::error(Code::NonFiniteState, format!("model `{}` {when}: {text}", model.name))
             .at(model.span, "in this model")
             .hint("check the parameters and start values for divisions by zero and square roots of negative numbers"),

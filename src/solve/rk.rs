@@ -389,9 +389,18 @@ pub fn integrate(
         };
         if err <= 1.0 {
             let tnew = if last { s.t_end } else { t + h };
-            dy.normalize(&mut ynew);
-            // DOPRI5's last stage already is f(t + h, y_new) unless a quaternion was renormalised.
-            if s.method == Method::Dopri5 && dy.quaternions.is_empty() {
+            let changed = match dy.normalize(tnew, &mut ynew) {
+                Ok(c) => c,
+                Err(f) => {
+                    last_fault = Some(f);
+                    stats.rejected_steps += 1;
+                    rejected_last = true;
+                    h *= 0.25;
+                    continue;
+                }
+            };
+            // DOPRI5's last stage already is f(t + h, y_new) unless the state was projected.
+            if s.method == Method::Dopri5 && !changed {
                 knew.copy_from_slice(&k[6]);
             } else if let Err(f) = dy.rhs(tnew, &ynew, &mut knew) {
                 last_fault = Some(f);

@@ -4,5 +4,6 @@
 #[path = "../common/mod.rs"]
 mod common;
 
+mod constrained;
 mod elements;
 mod rigid;

@@ -1,0 +1,285 @@
+//! Constraint rows Φ(q, t) = 0: loop closures of the joints cut from the tree, and drives.
+//!
+//! A loop joint between bodies a and b (joint point s_a on a, s_b on b; the axis fixed in a)
+//! contributes, in 3-D (planar models keep the in-plane rows only):
+//!
+//! | joint | rows |
+//! |---|---|
+//! | spherical | p_a − p_b = 0 (3) |
+//! | revolute | p_a − p_b = 0 (3); (R_a e_i)·(R_b ā) = 0, i = 1, 2 (2) |
+//! | prismatic | (R_a e_i)·(p_b − p_a) = 0, i = 1, 2 (2); orientation locked (3) |
+//! | fixed | p_a − p_b = 0 (3); orientation locked (3) |
+//!
+//! with p = r + R s the joint point of each end, e_1, e_2 ⟂ the axis a in a's frame, ā = c0ᵀ a
+//! the axis in b's frame, and the orientation lock (R_a x)·(R_b c0ᵀ y) = 0 for the pairs
+//! (x, y) = (e_x, e_y), (e_y, e_z), (e_z, e_x) (Nikravesh, *Computer-Aided Analysis of
+//! Mechanical Systems*, 1988, §4–5; seed 000 eqs 23–27 write the planar revolute). A driven
+//! joint contributes q_j − f(t) = 0.
+//!
+//! From Φ the DAG gives symbolically Φ_q (for projection and assembly), the velocity
+//! constraint Φ̇ = G u + Φ_t (G = ∂Φ̇/∂u, the constraint Jacobian in speeds) and the
+//! acceleration right-hand side γ with G u̇ = γ. The equations of motion with multipliers are
+//! M u̇ = Q − Gᵀλ; each row's reaction (force and moment on each end) is written down with it,
+//! so that joint loads are outputs.
+
+use super::kinematics::Kinematics;
+use crate::eqn::{deriv, Dag, NodeId, Var};
+use crate::model::{add3, cross3, dot3, mat_vec_t, scale3, sub3, transpose, LoopJoint, Model};
+use crate::sema::builtins::mat_vec;
+use crate::sema::hir::{JointKind, Mat3, Space, Vec3};
+use crate::source::Span;
+
+/// What a constraint row belongs to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RowOwner {
+    /// `Model::loops[i]`.
+    Loop(usize),
+    /// The drive of tree joint `Model::joints[i]`.
+    Drive(usize),
+}
+
+/// One constraint row, for diagnostics and reactions.
+#[derive(Clone, Debug)]
+pub struct Row {
+    pub owner: RowOwner,
+    /// The joint's name.
+    pub element: String,
+    pub span: Span,
+    /// What the row holds, e.g. "x position", "axis alignment".
+    pub what: String,
+    /// Unit of the row's residual ("m", "1", "rad").
+    pub unit: &'static str,
+    /// Generalized force of the row on each end, per unit λ, as forces at the b end's joint
+    /// point p_b and moments about it, world axes: the constraint force −Gᵀλ is the sum of
+    /// these wrenches times λ. \[force/λ, moment/λ\] on b, then on a.
+    pub wrench_b: [Vec3; 2],
+    pub wrench_a: [Vec3; 2],
+}
+
+/// The constraints of a model. Invariant: `phi`, `jac_q`, `jac_u`, `phi_t`, `gamma` are over
+/// `Var::Time`, `Var::Q`, `Var::U`, `Var::P` only; `jac_q` is nc × nq and `jac_u` nc × nu,
+/// row-major.
+#[derive(Clone, Debug, Default)]
+pub struct Constraints {
+    pub rows: Vec<Row>,
+    pub phi: Vec<NodeId>,
+    pub jac_q: Vec<NodeId>,
+    pub jac_u: Vec<NodeId>,
+    /// ∂Φ/∂t: Φ̇ = G u + Φ_t.
+    pub phi_t: Vec<NodeId>,
+    /// G u̇ = γ.
+    pub gamma: Vec<NodeId>,
+}
+
+impl Constraints {
+    pub fn len(&self) -> usize {
+        self.rows.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.rows.is_empty()
+    }
+}
+
+/// World frame of one end of a loop joint: rotation, origin.
+fn end_frame(kin: &Kinematics, b: Option<usize>) -> (Mat3, Vec3) {
+    match b {
+        None => (crate::sema::model::identity(), [Dag::ZERO; 3]),
+        Some(b) => (kin.bodies[b].rot, kin.bodies[b].pos),
+    }
+}
+
+/// World joint points p_a, p_b and rotations R_a, R_b of a loop joint.
+pub fn loop_points(dag: &mut Dag, kin: &Kinematics, l: &LoopJoint) -> (Vec3, Vec3, Mat3, Mat3) {
+    let (ra, oa) = end_frame(kin, l.a);
+    let (rb, ob) = end_frame(kin, l.b);
+    let sa = mat_vec(dag, &ra, &l.s_a);
+    let pa = add3(dag, &oa, &sa);
+    let sb = mat_vec(dag, &rb, &l.s_b);
+    let pb = add3(dag, &ob, &sb);
+    (pa, pb, ra, rb)
+}
+
+/// Two unit vectors perpendicular to `axis` and to each other (numeric choice made at the
+/// parameters' default values: the helper axis only has to be far from parallel).
+fn perpendiculars(dag: &mut Dag, axis: &Vec3, defaults: &[f64]) -> (Vec3, Vec3) {
+    let a: Vec<f64> = dag.eval(axis, |v| match v {
+        Var::P(i) => defaults[i as usize],
+        _ => 0.0,
+    });
+    let k = (0..3).min_by(|&i, &j| a[i].abs().total_cmp(&a[j].abs())).unwrap_or(0);
+    let mut helper = [Dag::ZERO; 3];
+    helper[k] = Dag::ONE;
+    let c = cross3(dag, axis, &helper);
+    let n = crate::model::norm(dag, &c);
+    let e1 = c.map(|x| dag.div(x, n));
+    let e2 = cross3(dag, axis, &e1);
+    (e1, e2)
+}
+
+fn unit(k: usize) -> Vec3 {
+    let mut e = [Dag::ZERO; 3];
+    e[k] = Dag::ONE;
+    e
+}
+
+const NO_WRENCH: [Vec3; 2] = [[Dag::ZERO; 3]; 2];
+
+/// Builds the constraint rows of the model.
+pub fn constraints(model: &Model, dag: &mut Dag, kin: &Kinematics) -> Constraints {
+    let defaults: Vec<f64> = {
+        let nodes: Vec<NodeId> = model.params.iter().map(|p| p.default).collect();
+        dag.eval(&nodes, |_| 0.0)
+    };
+    let planar = model.space == Space::Planar;
+    let mut rows = Vec::new();
+    let mut phi = Vec::new();
+    for (li, l) in model.loops.iter().enumerate() {
+        let (pa, pb, ra, rb) = loop_points(dag, kin, l);
+        let push = |rows: &mut Vec<Row>, phi: &mut Vec<NodeId>, what: String, unit, value, wb: [Vec3; 2], wa: [Vec3; 2]| {
+            rows.push(Row { owner: RowOwner::Loop(li), element: l.name.clone(), span: l.span, what, unit, wrench_b: wb, wrench_a: wa });
+            phi.push(value);
+        };
+        let neg = |dag: &mut Dag, v: &Vec3| v.map(|x| dag.neg(x));
+        // Point coincidence p_a − p_b = 0: Φ̇ = v_a(p_a) − v_b(p_b), so the row's force is +λ
+        // on b at p_b and −λ on a at p_a (moment (p_a − p_b) × f about p_b).
+        let point_rows = matches!(l.kind, JointKind::Revolute | JointKind::Spherical | JointKind::Fixed);
+        if point_rows {
+            let d = sub3(dag, &pa, &pb);
+            for c in 0..if planar { 2 } else { 3 } {
+                let e = unit(c);
+                let fa = neg(dag, &e);
+                let ma = cross3(dag, &d, &fa);
+                push(&mut rows, &mut phi, format!("{} position", ["x", "y", "z"][c]), "m", d[c], [e, [Dag::ZERO; 3]], [fa, ma]);
+            }
+        }
+        if l.kind == JointKind::Prismatic {
+            // (R_a n)·(p_b − p_a) = 0 for n ⟂ axis: Φ̇ = n_w·(v_b − v_a) at p_b, so the force
+            // is −λ n_w on b and +λ n_w on a, both at p_b.
+            let d = sub3(dag, &pb, &pa);
+            let normals: Vec<Vec3> = if planar {
+                vec![cross3(dag, &unit(2), &l.axis)]
+            } else {
+                let (e1, e2) = perpendiculars(dag, &l.axis, &defaults);
+                vec![e1, e2]
+            };
+            for (i, n) in normals.iter().enumerate() {
+                let nw = mat_vec(dag, &ra, n);
+                let v = dot3(dag, &nw, &d);
+                let fb = neg(dag, &nw);
+                push(&mut rows, &mut phi, format!("sideways offset {}", i + 1), "m", v, [fb, [Dag::ZERO; 3]], [nw, [Dag::ZERO; 3]]);
+            }
+        }
+        // Orientation rows (x on a)·(y on b) = 0: Φ̇ = (ω_a − ω_b)·(x × y), so the moment is
+        // +λ (x × y) on b and −λ (x × y) on a.
+        let c0t = transpose(&l.c0);
+        let orient = |dag: &mut Dag, rows: &mut Vec<Row>, phi: &mut Vec<NodeId>, what: String, xa: &Vec3, ya: &Vec3| {
+            let x = mat_vec(dag, &ra, xa);
+            let yb = mat_vec(dag, &c0t, ya);
+            let y = mat_vec(dag, &rb, &yb);
+            let v = dot3(dag, &x, &y);
+            let m = cross3(dag, &x, &y);
+            let mn = m.map(|c| dag.neg(c));
+            push(rows, phi, what, "1", v, [[Dag::ZERO; 3], m], [[Dag::ZERO; 3], mn]);
+        };
+        match (l.kind, planar) {
+            (JointKind::Revolute, false) => {
+                let (e1, e2) = perpendiculars(dag, &l.axis, &defaults);
+                orient(dag, &mut rows, &mut phi, "axis alignment 1".into(), &e1, &l.axis);
+                orient(dag, &mut rows, &mut phi, "axis alignment 2".into(), &e2, &l.axis);
+            }
+            (JointKind::Prismatic | JointKind::Fixed, false) => {
+                for (i, (x, y)) in [(0, 1), (1, 2), (2, 0)].into_iter().enumerate() {
+                    orient(dag, &mut rows, &mut phi, format!("orientation {}", i + 1), &unit(x), &unit(y));
+                }
+            }
+            (JointKind::Prismatic | JointKind::Fixed, true) => {
+                orient(dag, &mut rows, &mut phi, "orientation".into(), &unit(0), &unit(1));
+            }
+            _ => {}
+        }
+    }
+    for (ji, j) in model.joints.iter().enumerate() {
+        if let Some(f) = j.driven {
+            let q = dag.var(Var::Q(j.q_offset as u32));
+            let v = dag.sub(q, f);
+            let unit = if j.kind == JointKind::Prismatic { "m" } else { "rad" };
+            rows.push(Row {
+                owner: RowOwner::Drive(ji),
+                element: j.name.clone(),
+                span: j.driven_span.unwrap_or(j.span),
+                what: "drive".into(),
+                unit,
+                wrench_b: NO_WRENCH,
+                wrench_a: NO_WRENCH,
+            });
+            phi.push(v);
+        }
+    }
+    if rows.is_empty() {
+        return Constraints::default();
+    }
+    let (nq, nu) = (model.nq(), model.nu());
+    let mut jac_q = vec![Dag::ZERO; rows.len() * nq];
+    for k in 0..nq {
+        let d = deriv::partial(dag, &phi, Var::Q(k as u32));
+        for (r, n) in d.into_iter().enumerate() {
+            jac_q[r * nq + k] = n;
+        }
+    }
+    let phidot = deriv::time_derivative(dag, &phi, &kin.qdot, false);
+    let mut jac_u = vec![Dag::ZERO; rows.len() * nu];
+    for k in 0..nu {
+        let d = deriv::partial(dag, &phidot, Var::U(k as u32));
+        for (r, n) in d.into_iter().enumerate() {
+            jac_u[r * nu + k] = n;
+        }
+    }
+    let phi_t = dag.substitute(&phidot, |v| matches!(v, Var::U(_)).then_some(Dag::ZERO));
+    let phiddot = deriv::time_derivative(dag, &phidot, &kin.qdot, true);
+    let rest = dag.substitute(&phiddot, |v| matches!(v, Var::Ud(_)).then_some(Dag::ZERO));
+    let gamma = rest.into_iter().map(|n| dag.neg(n)).collect();
+    Constraints { rows, phi, jac_q, jac_u, phi_t, gamma }
+}
+
+/// The force on b and the moment on b about p_b (world) of loop joint `li`, in terms of the
+/// multipliers `Var::Lambda(first row + k)`.
+pub fn loop_reaction(dag: &mut Dag, c: &Constraints, li: usize) -> (Vec3, Vec3) {
+    let mut f = [Dag::ZERO; 3];
+    let mut m = [Dag::ZERO; 3];
+    for (r, row) in c.rows.iter().enumerate() {
+        if row.owner != RowOwner::Loop(li) {
+            continue;
+        }
+        let lam = dag.var(Var::Lambda(r as u32));
+        let fr = scale3(dag, lam, &row.wrench_b[0]);
+        let mr = scale3(dag, lam, &row.wrench_b[1]);
+        f = add3(dag, &f, &fr);
+        m = add3(dag, &m, &mr);
+    }
+    (f, m)
+}
+
+/// Coordinate and rate of a loop joint (revolute: the angle about the axis from the reference
+/// configuration, by atan2; prismatic: the slide along the axis), and the rate.
+pub fn loop_coordinate(dag: &mut Dag, kin: &Kinematics, l: &LoopJoint, defaults: &[f64]) -> NodeId {
+    let (pa, pb, ra, rb) = loop_points(dag, kin, l);
+    match l.kind {
+        JointKind::Prismatic => {
+            let d = sub3(dag, &pb, &pa);
+            let aw = mat_vec(dag, &ra, &l.axis);
+            dot3(dag, &aw, &d)
+        }
+        _ => {
+            // R_rel = R_aᵀ R_b c0ᵀ rotates about the axis (a's frame) by the joint angle.
+            let (e1, e2) = perpendiculars(dag, &l.axis, defaults);
+            let c0t = transpose(&l.c0);
+            let e1b = mat_vec(dag, &c0t, &e1);
+            let e1w = mat_vec(dag, &rb, &e1b);
+            let rel = mat_vec_t(dag, &ra, &e1w);
+            let c = dot3(dag, &rel, &e1);
+            let s = dot3(dag, &rel, &e2);
+            dag.bin(crate::eqn::BinOp::Atan2, s, c)
+        }
+    }
+}

@@ -1,0 +1,139 @@
+//! Inverse dynamics by the recursive Newton–Euler algorithm (Featherstone 2008, §5.3), on the
+//! DAG: the wrench each tree joint transmits to its child, and the generalized residual
+//!
+//!   r(t, q, u, u̇, λ) = M(q) u̇ + c(q, u) − Q(t, q, u) + Gᵀ λ,
+//!
+//! zero on the equations of motion. Each body's required wrench about its joint point is
+//! m a_c − F and Ī α + ω × Ī ω − N (about the centre of mass, shifted), with F, N the
+//! applied loads: gravity, spring-dampers, and the loop-closure reactions Σ λ_r (wrench of row
+//! r); accumulated from the leaves, W_b is what joint b delivers to its child (its reaction),
+//! and r_k = S_kᵀ W_b − Q_joint,k (joint spring-dampers act along the joint coordinate).
+//!
+//! Accelerations are the symbolic time derivatives of the velocity expressions with u̇ as the
+//! variables `Var::Ud` (or zero for a static residual), so every joint type is handled by the
+//! same code. Used for joint reaction outputs, static equilibrium and the implicit
+//! integrator's residual and exact iteration matrix.
+
+use super::constraints::{Constraints, RowOwner};
+use super::dynamics::{shift_wrench, Dynamics};
+use super::kinematics::{Kinematics, Spatial};
+use crate::eqn::{deriv, Dag, NodeId, Var};
+use crate::model::{add3, cross3, scale3, sub3, Model};
+use crate::sema::builtins::mat_vec;
+use crate::sema::hir::Vec3;
+
+/// Whether inertia enters the residual.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Motion {
+    /// Full dynamics: accelerations from u̇ (`Var::Ud`).
+    Dynamic,
+    /// Static: u = 0 and u̇ = 0 (no inertial loads at all).
+    Static,
+}
+
+pub struct InverseDynamics {
+    /// Per tree body: \[moment about the joint point P_b; force\] its joint delivers to it,
+    /// world axes \[N·m; N\].
+    pub joint_wrench: Vec<Spatial>,
+    /// r per speed \[N or N·m\].
+    pub residual: Vec<NodeId>,
+}
+
+fn dot6(dag: &mut Dag, a: &Spatial, b: &Spatial) -> NodeId {
+    let t: Vec<NodeId> = (0..6).map(|i| dag.mul(a[i], b[i])).collect();
+    dag.sum(t)
+}
+
+/// Newton–Euler inverse dynamics with the constraint rows' reactions as applied loads.
+pub fn inverse_dynamics(
+    model: &Model,
+    dag: &mut Dag,
+    kin: &Kinematics,
+    dy: &Dynamics,
+    cons: &Constraints,
+    motion: Motion,
+) -> InverseDynamics {
+    let nb = model.bodies.len();
+    // Applied loads per body: force (world) and moment about the centre of mass.
+    let mut f_app: Vec<Vec3> = dy.applied_force.clone();
+    let mut n_app: Vec<Vec3> = dy.applied_moment.clone();
+    for (b, body) in model.bodies.iter().enumerate() {
+        let mg = scale3(dag, body.mass, &model.gravity);
+        f_app[b] = add3(dag, &f_app[b], &mg);
+    }
+    let mut add_load = |dag: &mut Dag, body: Option<usize>, at: &Vec3, w: &[Vec3; 2], lam: NodeId| {
+        let Some(b) = body else { return };
+        let f = scale3(dag, lam, &w[0]);
+        let m = scale3(dag, lam, &w[1]);
+        // Moment about the centre of mass of a force at `at` plus a moment.
+        let r = sub3(dag, at, &dy.com[b]);
+        let rf = cross3(dag, &r, &f);
+        let n = add3(dag, &m, &rf);
+        f_app[b] = add3(dag, &f_app[b], &f);
+        n_app[b] = add3(dag, &n_app[b], &n);
+    };
+    for (r, row) in cons.rows.iter().enumerate() {
+        let RowOwner::Loop(li) = row.owner else { continue };
+        let l = &model.loops[li];
+        let (_, pb, _, _) = super::constraints::loop_points(dag, kin, l);
+        let lam = dag.var(Var::Lambda(r as u32));
+        add_load(dag, l.b, &pb, &row.wrench_b, lam);
+        add_load(dag, l.a, &pb, &row.wrench_a, lam);
+    }
+    // Drives act along their coordinate: r_k gains +λ (Gᵀλ with G = e_k).
+    let mut drive_force = vec![Dag::ZERO; model.nu()];
+    for (r, row) in cons.rows.iter().enumerate() {
+        if let RowOwner::Drive(j) = row.owner {
+            drive_force[model.joints[j].u_offset] = dag.var(Var::Lambda(r as u32));
+        }
+    }
+    let acc: Vec<NodeId> = match motion {
+        Motion::Dynamic => {
+            let mut roots = Vec::with_capacity(6 * nb);
+            for (b, k) in kin.bodies.iter().enumerate() {
+                roots.extend(k.omega());
+                roots.extend(k.point_velocity(dag, &dy.com[b]));
+            }
+            deriv::time_derivative(dag, &roots, &kin.qdot, true)
+        }
+        Motion::Static => vec![Dag::ZERO; 6 * nb],
+    };
+    let mut wrench: Vec<Spatial> = Vec::with_capacity(nb);
+    for (b, body) in model.bodies.iter().enumerate() {
+        let alpha: Vec3 = std::array::from_fn(|c| acc[6 * b + c]);
+        let ac: Vec3 = std::array::from_fn(|c| acc[6 * b + 3 + c]);
+        let ma = scale3(dag, body.mass, &ac);
+        let f = sub3(dag, &ma, &f_app[b]);
+        let nc = match motion {
+            Motion::Dynamic => {
+                let w = kin.bodies[b].omega();
+                let ia = mat_vec(dag, &dy.inertia_c[b], &alpha);
+                let l = mat_vec(dag, &dy.inertia_c[b], &w);
+                let gyro = cross3(dag, &w, &l);
+                add3(dag, &ia, &gyro)
+            }
+            Motion::Static => [Dag::ZERO; 3],
+        };
+        let nc = sub3(dag, &nc, &n_app[b]);
+        let lever = sub3(dag, &dy.com[b], &kin.bodies[b].point);
+        let rf = cross3(dag, &lever, &f);
+        let n = add3(dag, &nc, &rf);
+        wrench.push([n[0], n[1], n[2], f[0], f[1], f[2]]);
+    }
+    for b in (0..nb).rev() {
+        if let Some(p) = model.joints[b].parent {
+            let d = sub3(dag, &kin.bodies[b].point, &kin.bodies[p].point);
+            let moved = shift_wrench(dag, &wrench[b], &d);
+            wrench[p] = std::array::from_fn(|c| dag.add(wrench[p][c], moved[c]));
+        }
+    }
+    let mut residual = vec![Dag::ZERO; model.nu()];
+    for (b, w) in wrench.iter().enumerate() {
+        for &(k, sk) in &kin.bodies[b].columns {
+            let tau = dot6(dag, &sk, w);
+            let tau = dag.sub(tau, dy.joint_force[k]);
+            residual[k] = dag.add(tau, drive_force[k]);
+        }
+    }
+    InverseDynamics { joint_wrench: wrench, residual }
+}

@@ -1,0 +1,418 @@
+//! Constrained motion on the explicit integrators: accelerations from the index-1 equations
+//! with multipliers, projection onto the constraint manifold after each step, and assembly of
+//! the initial state (positions and velocities) with a rank check of the constraint Jacobian.
+//!
+//! With u̇_f = M⁻¹Q the unconstrained accelerations (articulated-body algorithm), the
+//! constrained ones solve M u̇ = Q − Gᵀλ, G u̇ = γ:
+//!
+//!   (G M⁻¹ Gᵀ) λ = G u̇_f − γ,   u̇ = u̇_f − M⁻¹ Gᵀ λ,
+//!
+//! over the independent rows found at assembly (redundant rows carry λ = 0). The
+//! acceleration-level (index-1) equations let positions and velocities drift off Φ = 0 and
+//! Φ̇ = 0 by the integration error; after each accepted step the state is projected back
+//! (minimum-norm Newton corrections, Eich 1993; Hairer & Wanner, *Solving ODEs II*, §VII.2)
+//! when the drift exceeds the tolerance, and the largest drift is reported.
+
+use super::dense;
+use super::dynamics::{Dynamics, Fault, K_ACCEL, K_POSITION};
+use crate::diag::{Code, Diagnostic};
+use crate::formulate::constraints::{Constraints, RowOwner};
+use crate::formulate::System;
+use crate::model::Model;
+
+/// Numbers of the constraint solution, carried by [`Dynamics`].
+#[derive(Clone, Debug)]
+pub struct Constrained {
+    pub nc: usize,
+    /// Rows taking part (independent at assembly).
+    pub active: Vec<bool>,
+    /// Multipliers of the last derivative evaluation (0 for inactive rows).
+    pub lambda: Vec<f64>,
+    /// Position drift |Φ|∞ and velocity drift |Φ̇|∞ above which a step is projected.
+    pub position_tol: f64,
+    pub velocity_tol: f64,
+    /// Largest |Φ|∞ and |Φ̇|∞ met after a step, before projection.
+    pub max_position_drift: f64,
+    pub max_velocity_drift: f64,
+    /// Number of projections.
+    pub projections: u64,
+    acc: Vec<f64>,
+    pos: Vec<f64>,
+    m: Vec<f64>,
+    y: Vec<f64>,
+    a: Vec<f64>,
+    b: Vec<f64>,
+}
+
+impl Constrained {
+    pub fn new(sys: &System) -> Constrained {
+        let (nc, nq, nu) = (sys.constraints.len(), sys.nq, sys.nu);
+        Constrained {
+            nc,
+            active: vec![true; nc],
+            lambda: vec![0.0; nc],
+            position_tol: 1e-10,
+            velocity_tol: 1e-10,
+            max_position_drift: 0.0,
+            max_velocity_drift: 0.0,
+            projections: 0,
+            acc: vec![0.0; nc * nu + nc],
+            pos: vec![0.0; nc + nc * nq + nc + nc * nu],
+            m: vec![0.0; nu * nu],
+            y: vec![0.0; nu * nc],
+            a: vec![0.0; nc * nc],
+            b: vec![0.0; nc.max(nq).max(nu)],
+        }
+    }
+}
+
+/// Slices of the position tape's output.
+struct PositionLevel<'a> {
+    phi: &'a [f64],
+    jac_q: &'a [f64],
+    phi_t: &'a [f64],
+    jac_u: &'a [f64],
+}
+
+fn split(pos: &[f64], nc: usize, nq: usize, nu: usize) -> PositionLevel<'_> {
+    let (phi, rest) = pos.split_at(nc);
+    let (jac_q, rest) = rest.split_at(nc * nq);
+    let (phi_t, rest) = rest.split_at(nc);
+    PositionLevel { phi, jac_q, phi_t, jac_u: &rest[..nc * nu] }
+}
+
+/// Minimum-norm correction x = −Jᵀ (J Jᵀ)⁻¹ r over the active rows of J (m × n), with weights:
+/// x = −W⁻¹ Jᵀ (J W⁻¹ Jᵀ)⁻¹ r, `winv` the diagonal of W⁻¹. Returns the row that made J W⁻¹ Jᵀ
+/// singular, if one did.
+fn min_norm_step(j: &[f64], r: &[f64], active: &[bool], n: usize, winv: &[f64], x: &mut [f64]) -> Result<(), usize> {
+    let rows: Vec<usize> = (0..active.len()).filter(|&i| active[i]).collect();
+    let na = rows.len();
+    let mut a = vec![0.0; na * na];
+    for (p, &ri) in rows.iter().enumerate() {
+        for (q, &rk) in rows.iter().enumerate().take(p + 1) {
+            let s: f64 = (0..n).map(|c| j[ri * n + c] * winv[c] * j[rk * n + c]).sum();
+            a[p * na + q] = s;
+            a[q * na + p] = s;
+        }
+    }
+    dense::cholesky(&mut a, na, 1e-13).map_err(|k| rows[k])?;
+    let mut mu: Vec<f64> = rows.iter().map(|&i| r[i]).collect();
+    dense::cholesky_solve(&a, na, &mut mu);
+    for (c, xc) in x.iter_mut().enumerate().take(n) {
+        *xc = -winv[c] * rows.iter().zip(&mu).map(|(&ri, m)| j[ri * n + c] * m).sum::<f64>();
+    }
+    Ok(())
+}
+
+impl Dynamics {
+    /// Turns the unconstrained accelerations `udot` (state in `input`) into the constrained
+    /// ones and stores the multipliers.
+    pub(super) fn constrain_accelerations(&mut self, udot: &mut [f64]) -> Result<(), Fault> {
+        let nu = self.nu;
+        let mut c = self.constrained.take().expect("constrained model");
+        let r = (|| {
+            let nc = c.nc;
+            let mut acc = std::mem::take(&mut c.acc);
+            self.eval_kernel(K_ACCEL, &mut acc);
+            c.acc = acc;
+            self.eval_mass();
+            let packed = self.mass_packed();
+            for i in 0..nu {
+                for j in 0..=i {
+                    let v = packed[System::mass_index(i, j)];
+                    c.m[i * nu + j] = v;
+                    c.m[j * nu + i] = v;
+                }
+            }
+            dense::cholesky(&mut c.m, nu, 1e-14).map_err(|pivot| Fault::MassMatrix { pivot })?;
+            let rows: Vec<usize> = (0..nc).filter(|&i| c.active[i]).collect();
+            let na = rows.len();
+            // Y = M⁻¹ Gᵀ, column by column (stored row p = column p).
+            for (p, &ri) in rows.iter().enumerate() {
+                let col = &mut c.y[p * nu..(p + 1) * nu];
+                col.copy_from_slice(&c.acc[ri * nu..(ri + 1) * nu]);
+                dense::cholesky_solve(&c.m, nu, col);
+            }
+            for (p, &ri) in rows.iter().enumerate() {
+                let g = &c.acc[ri * nu..(ri + 1) * nu];
+                for q in 0..na {
+                    c.a[p * na + q] = (0..nu).map(|k| g[k] * c.y[q * nu + k]).sum();
+                }
+                c.b[p] = (0..nu).map(|k| g[k] * udot[k]).sum::<f64>() - c.acc[nc * nu + ri];
+            }
+            dense::cholesky(&mut c.a[..na * na], na, 1e-13).map_err(|k| Fault::Constraints { row: rows[k] })?;
+            dense::cholesky_solve(&c.a[..na * na], na, &mut c.b[..na]);
+            c.lambda.iter_mut().for_each(|l| *l = 0.0);
+            for (p, &ri) in rows.iter().enumerate() {
+                c.lambda[ri] = c.b[p];
+                for (k, a) in udot.iter_mut().enumerate().take(nu) {
+                    *a -= c.y[p * nu + k] * c.b[p];
+                }
+            }
+            Ok(())
+        })();
+        self.constrained = Some(c);
+        r
+    }
+
+    /// Projects (t, y) onto Φ = 0 and Φ̇ = 0 when the drift exceeds the tolerances.
+    pub(super) fn project(&mut self, t: f64, y: &mut [f64]) -> Result<bool, Fault> {
+        let (nq, nu) = (self.nq, self.nu);
+        let mut c = self.constrained.take().expect("constrained model");
+        let mut changed = false;
+        let r = (|| {
+            let nc = c.nc;
+            let ones = vec![1.0; nq.max(nu)];
+            let mut pos = std::mem::take(&mut c.pos);
+            let mut dq = vec![0.0; nq];
+            for it in 0..4 {
+                self.set_state(t, y);
+                self.eval_kernel(K_POSITION, &mut pos);
+                let lv = split(&pos, nc, nq, nu);
+                let drift = (0..nc).filter(|&i| c.active[i]).map(|i| lv.phi[i].abs()).fold(0.0, f64::max);
+                if it == 0 {
+                    c.max_position_drift = c.max_position_drift.max(drift);
+                }
+                if drift <= c.position_tol * if it == 0 { 1.0 } else { 1e-2 } {
+                    break;
+                }
+                min_norm_step(lv.jac_q, lv.phi, &c.active, nq, &ones, &mut dq).map_err(|row| Fault::Constraints { row })?;
+                y[..nq].iter_mut().zip(&dq).for_each(|(q, d)| *q += d);
+                self.normalize_quaternions(y);
+                changed = true;
+            }
+            // Velocities at the (projected) positions: G u + Φ_t = 0.
+            self.set_state(t, y);
+            self.eval_kernel(K_POSITION, &mut pos);
+            let lv = split(&pos, nc, nq, nu);
+            let res: Vec<f64> = (0..nc).map(|i| (0..nu).map(|k| lv.jac_u[i * nu + k] * y[nq + k]).sum::<f64>() + lv.phi_t[i]).collect();
+            let drift = (0..nc).filter(|&i| c.active[i]).map(|i| res[i].abs()).fold(0.0, f64::max);
+            c.max_velocity_drift = c.max_velocity_drift.max(drift);
+            if drift > c.velocity_tol {
+                let mut du = vec![0.0; nu];
+                min_norm_step(lv.jac_u, &res, &c.active, nu, &ones, &mut du).map_err(|row| Fault::Constraints { row })?;
+                y[nq..nq + nu].iter_mut().zip(&du).for_each(|(u, d)| *u += d);
+                changed = true;
+            }
+            if changed {
+                c.projections += 1;
+            }
+            c.pos = pos;
+            Ok(())
+        })();
+        self.constrained = Some(c);
+        r.map(|_| changed)
+    }
+
+    /// The position-level quantities at (t, y): Φ, Φ_q, Φ_t, G.
+    fn position_level(&mut self, t: f64, y: &[f64]) -> Vec<f64> {
+        let c = self.constrained.as_ref().expect("constrained model");
+        let mut pos = vec![0.0; c.pos.len()];
+        self.set_state(t, y);
+        self.eval_kernel(K_POSITION, &mut pos);
+        pos
+    }
+}
+
+/// What assembly found.
+#[derive(Clone, Debug, Default)]
+pub struct Assembly {
+    /// Newton iterations of the position solve.
+    pub iterations: usize,
+    /// Largest |Φ| of the independent rows after assembly.
+    pub residual: f64,
+    /// Rows found redundant (dependent on earlier rows) at the assembled configuration.
+    pub redundant: Vec<usize>,
+}
+
+/// Describes a row: "`elbow` (x position)".
+pub fn row_name(c: &Constraints, r: usize) -> String {
+    format!("`{}` ({})", c.rows[r].element, c.rows[r].what)
+}
+
+/// Brings the initial state `y` (t = 0) onto the constraint manifold: Newton with line search
+/// on Φ(q) = 0 by weighted minimum-norm steps (coordinates with a start value given by the
+/// user weigh 10⁶ times more, so the others move), then the velocities onto G u + Φ_t = 0 the
+/// same way; then the rank of Φ_q decides the active rows (redundant ones are dropped, and a
+/// dropped row that is not satisfied is a conflict). Sets `dy`'s active rows.
+pub fn assemble(
+    dy: &mut Dynamics,
+    sys: &System,
+    model: &Model,
+    y: &mut [f64],
+    given_q: &[bool],
+    given_u: &[bool],
+) -> Result<(Assembly, Vec<Diagnostic>), Diagnostic> {
+    let held = |g: &[bool]| -> Vec<f64> { g.iter().map(|&g| if g { 1e-6 } else { 1.0 }).collect() };
+    let y_start = y.to_vec();
+    match assemble_with(dy, sys, model, y, &held(given_q), &held(given_u)) {
+        Ok(r) => Ok(r),
+        Err(_) => {
+            // The start values given cannot all be kept: let every coordinate move.
+            y.copy_from_slice(&y_start);
+            let ones = vec![false; given_q.len().max(given_u.len())];
+            assemble_with(dy, sys, model, y, &held(&ones[..given_q.len()]), &held(&ones[..given_u.len()]))
+        }
+    }
+}
+
+fn assemble_with(
+    dy: &mut Dynamics,
+    sys: &System,
+    model: &Model,
+    y: &mut [f64],
+    wq: &[f64],
+    wu: &[f64],
+) -> Result<(Assembly, Vec<Diagnostic>), Diagnostic> {
+    let (nq, nu) = (sys.nq, sys.nu);
+    let cons = &sys.constraints;
+    let nc = cons.len();
+    let wq = wq.to_vec();
+    let all = vec![true; nc];
+    let norm = |pos: &[f64], active: &[bool]| (0..nc).filter(|&i| active[i]).map(|i| pos[i].abs()).fold(0.0, f64::max);
+    // Scale of the positions for the tolerance: the mechanism's size.
+    let size = {
+        let pos = dy.position_level(0.0, y);
+        let jq = split(&pos, nc, nq, nu).jac_q;
+        jq.iter().fold(1.0_f64, |m, v| m.max(v.abs()))
+    };
+    let tol = 1e-12 * size;
+    let mut out = Assembly::default();
+    let mut pos = dy.position_level(0.0, y);
+    let mut dq = vec![0.0; nq];
+    let mut trial = y.to_vec();
+    let mut active = all.clone();
+    let failure = |pos: &[f64], it: usize, why: &str| {
+        let lv = split(pos, nc, nq, nu);
+        let worst = (0..nc).max_by(|&a, &b| lv.phi[a].abs().total_cmp(&lv.phi[b].abs())).unwrap_or(0);
+        let row = &cons.rows[worst];
+        Diagnostic::error(
+            Code::AssemblyFailed,
+            format!("model `{}` cannot be assembled: {} is off by {} {} after {it} Newton iterations", model.name, row_name(cons, worst), crate::diag::num(lv.phi[worst].abs()), row.unit),
+        )
+        .at(row.span, format!("this joint's {} cannot be closed", row.what))
+        .note(why.to_string())
+        .hint("check the joint positions and the start values: the loop must be closable near the configuration drawn, with the links long enough to meet")
+    };
+    loop {
+        let r = norm(&pos, &active);
+        if r <= tol {
+            break;
+        }
+        if out.iterations >= 50 {
+            return Err(failure(&pos, out.iterations, "Newton's method did not converge"));
+        }
+        out.iterations += 1;
+        let lv = split(&pos, nc, nq, nu);
+        // Rows dependent at this configuration are left out of the step. Redundant rows are
+        // dependent only on the manifold and nearly so near it, hence the looser test here.
+        // Independence in the metric of the step: a row that only held coordinates could
+        // close looks dependent and waits for the unweighted retry.
+        let scaled: Vec<f64> = (0..nc * nq).map(|i| lv.jac_q[i] * wq[i % nq].sqrt()).collect();
+        active = dense::independent_rows(&scaled, nc, nq, 1e-6);
+        if min_norm_step(lv.jac_q, lv.phi, &active, nq, &wq, &mut dq).is_err() {
+            return Err(failure(&pos, out.iterations, "the constraint Jacobian is singular at the start configuration"));
+        }
+        // Line search on the residual of the rows stepped on.
+        let mut alpha = 1.0;
+        loop {
+            for k in 0..nq {
+                trial[k] = y[k] + alpha * dq[k];
+            }
+            dy.normalize_quaternions(&mut trial);
+            let p2 = dy.position_level(0.0, &trial);
+            if norm(&p2, &active) < (1.0 - 1e-4 * alpha) * norm(&pos, &active) || alpha < 1e-3 {
+                y[..nq].copy_from_slice(&trial[..nq]);
+                pos = p2;
+                break;
+            }
+            alpha *= 0.5;
+        }
+    }
+    // Rank at the assembled configuration decides the rows used from now on.
+    let lv = split(&pos, nc, nq, nu);
+    let active = dense::independent_rows(lv.jac_u, nc, nu, 1e-9);
+    out.residual = norm(&pos, &active);
+    for (r, &act) in active.iter().enumerate() {
+        if !act {
+            if lv.phi[r].abs() > 1e3 * tol {
+                let row = &cons.rows[r];
+                return Err(Diagnostic::error(
+                    Code::ConflictingConstraints,
+                    format!(
+                        "the constraints of model `{}` conflict: {} cannot hold while the other joints do (off by {} {})",
+                        model.name,
+                        row_name(cons, r),
+                        crate::diag::num(lv.phi[r].abs()),
+                        row.unit
+                    ),
+                )
+                .at(row.span, "this row repeats other joints' constraints with a different value")
+                .hint("the joints over-constrain the mechanism and disagree: remove or relax one of them (e.g. revolute → spherical), or correct the geometry so that they agree"));
+            }
+            out.redundant.push(r);
+        }
+    }
+    // Velocities.
+    let res: Vec<f64> = (0..nc).map(|i| (0..nu).map(|k| lv.jac_u[i * nu + k] * y[nq + k]).sum::<f64>() + lv.phi_t[i]).collect();
+    let mut du = vec![0.0; nu];
+    if min_norm_step(lv.jac_u, &res, &active, nu, wu, &mut du).is_err() {
+        return Err(failure(&pos, out.iterations, "the velocity constraints are singular at the start configuration"));
+    }
+    y[nq..nq + nu].iter_mut().zip(&du).for_each(|(u, d)| *u += d);
+    if let Some(c) = dy.constrained.as_mut() {
+        c.active = active;
+    }
+    let warnings = redundancy_warnings(sys, model, &out.redundant);
+    Ok((out, warnings))
+}
+
+/// W0501 per joint whose rows are redundant.
+fn redundancy_warnings(sys: &System, model: &Model, redundant: &[usize]) -> Vec<Diagnostic> {
+    let cons = &sys.constraints;
+    let mut by_joint: Vec<(RowOwner, Vec<usize>)> = Vec::new();
+    for &r in redundant {
+        match by_joint.iter_mut().find(|(o, _)| *o == cons.rows[r].owner) {
+            Some((_, v)) => v.push(r),
+            None => by_joint.push((cons.rows[r].owner, vec![r])),
+        }
+    }
+    by_joint
+        .into_iter()
+        .map(|(owner, rows)| {
+            let first = &cons.rows[rows[0]];
+            let whats: Vec<&str> = rows.iter().map(|&r| cons.rows[r].what.as_str()).collect();
+            let rotational = rows.iter().any(|&r| cons.rows[r].unit == "1");
+            let hint = match owner {
+                RowOwner::Drive(_) => "the drive prescribes a coordinate the other joints already fix: remove the drive or free a joint".to_string(),
+                RowOwner::Loop(l) => {
+                    let kind = model.loops[l].kind.name();
+                    let planar = if model.space == crate::sema::hir::Space::Spatial {
+                        "; if the mechanism moves in a plane, write it with `space = planar`"
+                    } else {
+                        ""
+                    };
+                    if rotational {
+                        format!("relax `{}`: a spherical joint instead of this {kind} keeps the position rows and drops the rotation rows{planar}", first.element)
+                    } else {
+                        format!("relax or remove `{}` ({kind}): the other joints already hold these rows{planar}", first.element)
+                    }
+                }
+            };
+            Diagnostic::warning(
+                Code::RedundantConstraints,
+                format!(
+                    "joint `{}`: {} of its constraint rows {} constraints the other joints already impose ({})",
+                    first.element,
+                    rows.len(),
+                    if rows.len() == 1 { "repeats" } else { "repeat" },
+                    whats.join(", ")
+                ),
+            )
+            .at(first.span, "redundant constraints")
+            .note(format!("Grübler's count gives {} degrees of freedom; with the redundant rows dropped the mechanism has {}", model.gruebler, sys.nu as i64 - (cons.len() - redundant.len()) as i64))
+            .note("the solvers drop the redundant rows (their reactions are not unique and are reported as zero)")
+            .hint(hint)
+        })
+        .collect()
+}

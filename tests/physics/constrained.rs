@@ -1,0 +1,165 @@
+//! Closed loops and drives: the four-bar against the peers' minimal-coordinate reference, the
+//! driven slider-crank against its closed-form kinematics and a hand inverse dynamics, a
+//! spatial four-bar with redundant constraints.
+
+use super::common::{col, compile, compile_text, model, run, run_session};
+use mbdc::backend::Backend;
+
+/// shared/peers/RESULTS.md §2 (four-bar, gravity only, 5 s): the scipy DOP853 reference on the
+/// 1-DOF minimal-coordinate equations at rtol 1e-12 ends with the crank at th2(5) =
+/// 5.5955779 rad (7 digits printed; the notes give 5.59557794) and rate −3.757392 rad/s.
+/// mbdc integrates the three joint angles with the loop-closure rows at rtol 1e-12: the crank
+/// must agree to 1e-6 rad (the bound; the reference's printed digits allow ~1e-8) and
+/// the loop must stay closed to 1e-10 m, with the energy (83.268089 J) conserved.
+#[test]
+fn fourbar_matches_the_minimal_coordinate_reference() {
+    let tr = run(&model("benchmarks/fourbar.mbd"), &[], Backend::Interp);
+    let crank = col(&tr, "crank_angle");
+    let rate = col(&tr, "crank_rate");
+    let last = crank.len() - 1;
+    assert!((tr.times[last] - 5.0).abs() < 1e-12);
+    assert!((crank[last] - 5.59557794).abs() < 1e-6, "crank {} vs 5.59557794", crank[last]);
+    assert!((rate[last] + 3.757392).abs() < 1e-5, "rate {}", rate[last]);
+    let e = col(&tr, "total_energy");
+    assert!((e[0] - 83.268089).abs() < 1e-5, "E0 = {}", e[0]);
+    assert!(tr.energy_drift < 1e-8, "energy drift {}", tr.energy_drift);
+}
+
+/// The loop-closure drift reported by the run summary stays below 1e-10 (positions, m).
+#[test]
+fn fourbar_constraint_drift_is_reported_and_small() {
+    let (s, built) = compile(&model("benchmarks/fourbar.mbd"), &[]);
+    let (tr, summary) = mbdc::driver::simulate(&s, &built, 0, Backend::Interp).expect("runs");
+    assert!(tr.error.is_none());
+    let c = summary.constraints.expect("constraint summary");
+    assert_eq!(c.rows, 2);
+    assert!(c.redundant.is_empty());
+    assert!(c.max_position_drift < 1e-10, "drift {}", c.max_position_drift);
+    assert!(c.max_velocity_drift < 1e-9, "velocity drift {}", c.max_velocity_drift);
+}
+
+/// Closed-form slider-crank kinematics for a crank at θ = ω t (θ̇ = ω, θ̈ = 0), crank r, rod
+/// l, piston on the x axis through the crank pivot: sin φ = −(r/l) sin θ for the rod angle
+/// (from +x, crank pin to wrist pin), x_p = r cos θ + l cos φ; rates and accelerations by
+/// differentiating (cos φ φ̇ = −(r/l) cos θ ω, …).
+struct Crank {
+    th: f64,
+    phi: f64,
+    dphi: f64,
+    ddphi: f64,
+    xp: f64,
+    dxp: f64,
+    ddxp: f64,
+}
+
+fn slider_crank(r: f64, l: f64, w: f64, t: f64) -> Crank {
+    let th = w * t;
+    let (s, c) = th.sin_cos();
+    let phi = (-(r / l) * s).asin();
+    let dphi = -(r / l) * c * w / phi.cos();
+    let ddphi = ((r / l) * s * w * w + phi.sin() * dphi * dphi) / phi.cos();
+    let xp = r * c + l * phi.cos();
+    let dxp = -r * s * w - l * phi.sin() * dphi;
+    let ddxp = -r * c * w * w - l * phi.cos() * dphi * dphi - l * phi.sin() * ddphi;
+    Crank { th, phi, dphi, ddphi, xp, dxp, ddxp }
+}
+
+/// models/benchmarks/slider_crank.mbd: r = 0.1 m, l = 0.3 m, ω = 20 rad/s; crank 1 kg and rod
+/// 0.5 kg uniform rods, piston 0.4 kg; g = 9.81 m/s² along −y.
+///
+/// Positions against the closed form to 1e-10 (the integrator runs at rtol 1e-11 and the
+/// drive row holds the crank angle exactly; the loop rows are projected to 1e-10).
+/// Motor torque against a hand inverse dynamics by the principle of virtual power: with
+/// every velocity proportional to ω, τ ω = Σ_i [m_i (a_i − g)·v_i + J_i α_i ω_i] over the
+/// bodies (J_i about the centre of mass), from the closed-form kinematics. The tolerance 1e-7
+/// N·m (of torques ~1 N·m) allows for the accelerations' sensitivity to the 1e-11 state error.
+#[test]
+fn slider_crank_follows_the_closed_form_and_its_drive_torque() {
+    let tr = run(&model("benchmarks/slider_crank.mbd"), &[], Backend::Interp);
+    let (r, l, w, g) = (0.1, 0.3, 20.0, 9.81);
+    let (m1, m2, m3) = (1.0, 0.5, 0.4);
+    let (j1, j2) = (m1 * r * r / 12.0, m2 * l * l / 12.0);
+    let (xp, rod, tau, ax) = (col(&tr, "piston_x"), col(&tr, "rod_angle"), col(&tr, "motor_torque"), col(&tr, "piston_ax"));
+    let crank = col(&tr, "crank_angle");
+    let mut worst = (0.0f64, 0.0f64, 0.0f64);
+    for (i, &t) in tr.times.iter().enumerate() {
+        let k = slider_crank(r, l, w, t);
+        worst.0 = worst.0.max((xp[i] - k.xp).abs()).max((crank[i] - k.th).abs());
+        worst.1 = worst.1.max((rod[i] - k.phi).abs());
+        let (s, c) = k.th.sin_cos();
+        // Crank: centre at r/2, ω constant.
+        let v1 = [-0.5 * r * s * w, 0.5 * r * c * w];
+        let a1 = [-0.5 * r * c * w * w, -0.5 * r * s * w * w];
+        // Rod: centre at B + (l/2) e_φ.
+        let (sp, cp) = k.phi.sin_cos();
+        let v2 = [-r * s * w - 0.5 * l * sp * k.dphi, r * c * w + 0.5 * l * cp * k.dphi];
+        let a2 = [
+            -r * c * w * w - 0.5 * l * (cp * k.dphi * k.dphi + sp * k.ddphi),
+            -r * s * w * w + 0.5 * l * (-sp * k.dphi * k.dphi + cp * k.ddphi),
+        ];
+        let v3 = [k.dxp, 0.0];
+        let a3 = [k.ddxp, 0.0];
+        let power = |m: f64, a: [f64; 2], v: [f64; 2]| m * (a[0] * v[0] + (a[1] + g) * v[1]);
+        let p = power(m1, a1, v1) + power(m2, a2, v2) + power(m3, a3, v3) + j2 * k.ddphi * k.dphi + j1 * 0.0 * w;
+        let expected = p / w;
+        worst.2 = worst.2.max((tau[i] - expected).abs());
+        assert!((ax[i] - k.ddxp).abs() < 1e-6 * (1.0 + k.ddxp.abs()), "t = {t}: piston acceleration {} vs {}", ax[i], k.ddxp);
+    }
+    assert!(worst.0 < 1e-10, "piston/crank position error {}", worst.0);
+    assert!(worst.1 < 1e-10, "rod angle error {}", worst.1);
+    assert!(worst.2 < 1e-7, "drive torque error {}", worst.2);
+}
+
+/// The same slider-crank with the drive written as `speed = ω` (q = q₀ + ω t) gives the same
+/// motion as `driven = ω t`.
+#[test]
+fn a_speed_drive_is_a_linear_drive_law() {
+    let text =
+        std::fs::read_to_string(model("benchmarks/slider_crank.mbd")).unwrap().replace("{ driven = omega * t }", "{ speed = omega }");
+    assert!(text.contains("{ speed = omega }"));
+    let (s, built) = compile_text(&text);
+    let tr = run_session(&s, &built, Backend::Interp);
+    let xp = col(&tr, "piston_x");
+    for (i, &t) in tr.times.iter().enumerate() {
+        assert!((xp[i] - slider_crank(0.1, 0.3, 20.0, t).xp).abs() < 1e-10);
+    }
+}
+
+/// A spatial four-bar whose four revolute axes are all parallel to z, modelled in 3-D: the
+/// cut revolute brings 5 rows of which only 2 are independent (Grübler: 3·6 − 4·5 = −2, the
+/// mechanism moves with 1 degree of freedom, so 3 rows are redundant). mbdc warns, naming the
+/// joint, drops the redundant rows and still simulates: the energy of the frictionless,
+/// gravity-driven mechanism is conserved (to 1e-8 J of 83 J at rtol 1e-12) and the motion is
+/// the planar four-bar's (crank within 1e-6 rad of the planar model at 2 s).
+#[test]
+fn redundant_spatial_fourbar_warns_and_still_conserves_energy() {
+    let planar = std::fs::read_to_string(model("benchmarks/fourbar.mbd")).unwrap();
+    let spatial = planar
+        .replace("space = planar", "space = spatial")
+        .replace("gravity = [0, -9.81] m/s^2", "gravity = [0, -9.81, 0] m/s^2")
+        .replace("joint a_pivot: revolute(ground, crank)", "joint a_pivot: revolute(ground, crank, axis = [0, 0, 1])")
+        .replace("joint d_pivot: revolute(ground, rocker)", "joint d_pivot: revolute(ground, rocker, axis = [0, 0, 1])")
+        .replace("joint b_pin: revolute(crank, coupler)", "joint b_pin: revolute(crank, coupler, axis = [0, 0, 1])")
+        .replace("at = [cx, cy])", "at = [cx, cy, 0 m], axis = [0, 0, 1])")
+        .replace("at = [bx, by]", "at = [bx, by, 0 m]")
+        .replace("at = [l1, 0 m]", "at = [l1, 0 m, 0 m]")
+        .replace("com = [l2 / 2, 0]", "com = [l2 / 2, 0, 0]")
+        .replace("com = [l3 / 2, 0]", "com = [l3 / 2, 0, 0]")
+        .replace("com = [l4 / 2, 0]", "com = [l4 / 2, 0, 0]")
+        .replace("duration = 5 s", "duration = 2 s");
+    let mut s = mbdc::driver::load_text("spatial_fourbar.mbd", &spatial, &[]);
+    assert!(!s.diags.has_errors(), "{}", mbdc::diag::render::to_string(&s.sources, &s.diags.list));
+    let built = mbdc::driver::build_all(&mut s);
+    let (tr, summary) = mbdc::driver::simulate(&s, &built, 0, Backend::Interp).expect("runs");
+    assert!(tr.error.is_none());
+    let w: Vec<_> = tr.warnings.iter().filter(|d| d.code == mbdc::Code::RedundantConstraints).collect();
+    assert_eq!(w.len(), 1, "{:?}", tr.warnings);
+    assert!(w[0].message.contains("`c_pin`") && w[0].message.contains("3 of its constraint rows"), "{}", w[0].message);
+    assert_eq!(summary.constraints.unwrap().redundant.len(), 3);
+    assert!(tr.energy_drift < 1e-8, "energy drift {}", tr.energy_drift);
+    let planar_text = planar.replace("duration = 5 s", "duration = 2 s");
+    let (ps, pb) = compile_text(&planar_text);
+    let ptr = run_session(&ps, &pb, Backend::Interp);
+    let (a, b) = (col(&tr, "crank_angle"), col(&ptr, "crank_angle"));
+    assert!((a[a.len() - 1] - b[b.len() - 1]).abs() < 1e-6, "{} vs {}", a[a.len() - 1], b[b.len() - 1]);
+}
