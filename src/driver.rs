@@ -129,14 +129,8 @@ pub fn check(session: &mut Session) -> Vec<ModelReport> {
     for (i, hm) in program.models.iter().enumerate() {
         let Some(b) = &built[i] else { continue };
         let runs: Vec<(&[hir::ParamSet], &[hir::InitialOverride])> = {
-            let mut v: Vec<(&[hir::ParamSet], &[hir::InitialOverride])> = program
-                .analyses
-                .iter()
-                .filter(|a| a.model == i)
-                .map(|a| match &a.kind {
-                    AnalysisKind::Simulate(s) => (s.sets.as_slice(), s.initial.as_slice()),
-                })
-                .collect();
+            let mut v: Vec<(&[hir::ParamSet], &[hir::InitialOverride])> =
+                program.analyses.iter().filter(|a| a.model == i).map(|a| (a.kind.sets(), a.kind.initial())).collect();
             if v.is_empty() {
                 v.push((&[], &[]));
             }
@@ -161,8 +155,62 @@ pub fn check(session: &mut Session) -> Vec<ModelReport> {
             }
         }
     }
+    // Analyses whose set-up goes beyond the start state: equilibria are solved, integrators
+    // checked against the model.
+    if !session.diags.has_errors() {
+        let session_ro: &Session = session;
+        let mut more = Vec::new();
+        for (ai, a) in program.analyses.iter().enumerate() {
+            let Some(b) = &built[a.model] else { continue };
+            let equilibrium_needed = match &a.kind {
+                AnalysisKind::Equilibrium(_) => true,
+                AnalysisKind::Simulate(sim) => {
+                    if sim.solver.method == hir::Method::GenAlpha {
+                        if let Some(d) = crate::solve::gen_alpha::unsupported(&b.system, &b.model) {
+                            more.push(d.also(a.span, "in this analysis"));
+                            continue;
+                        }
+                    }
+                    sim.start == hir::Start::Equilibrium
+                }
+            };
+            if equilibrium_needed {
+                let r = match &a.kind {
+                    AnalysisKind::Equilibrium(_) => equilibrium(session_ro, &built, ai).map(|_| ()),
+                    AnalysisKind::Simulate(sim) => start_equilibrium(program, &program.models[a.model], b, sim).map(|_| ()),
+                };
+                if let Err(d) = r {
+                    let own_span = matches!(a.kind, AnalysisKind::Equilibrium(_));
+                    more.extend(d.list.into_iter().map(|d| if own_span { d } else { d.also(a.span, "in this analysis") }));
+                }
+            }
+        }
+        for d in more {
+            session.diags.push(d);
+        }
+    }
     session.diags.suppress_lints_after_errors();
     reports
+}
+
+/// The equilibrium start of a simulation (for `mbdc check`).
+fn start_equilibrium(
+    program: &Program,
+    hm: &hir::Model,
+    b: &Built,
+    sim: &hir::Simulate,
+) -> Result<crate::solve::equilibrium::Equilibrium, Diagnostics> {
+    let one = |d: Diagnostic| {
+        let mut ds = Diagnostics::new();
+        ds.push(d);
+        ds
+    };
+    let pr = prepare(program, hm, b, &sim.sets, &sim.initial)?;
+    let mut tapes = b.tapes.clone();
+    tapes.add_implicit(&b.model);
+    let mut dy = Dynamics::new(&b.system, &tapes, Backend::Interp, &b.model.name, &pr.p).expect("the interpreter needs no compiler");
+    pr.configure(&mut dy);
+    crate::solve::equilibrium::solve(&mut dy, &b.system, &b.model, &pr.y0[..b.system.nq], &Default::default()).map_err(one)
 }
 
 /// Parameters and the assembled initial state of a run.
@@ -285,15 +333,32 @@ pub fn simulate(
     };
     let program = session.program.as_ref().expect("compiled program");
     let a = &program.analyses[analysis];
-    let AnalysisKind::Simulate(sim) = &a.kind;
+    let AnalysisKind::Simulate(sim) = &a.kind else {
+        return Err(one(Diagnostic::error(Code::NothingToRun, format!("analysis `{}` is not a simulation", a.name)).at(a.span, "here")));
+    };
     let hm = &program.models[a.model];
     let b = built[a.model].as_ref().expect("model built");
+    let gen_alpha = sim.solver.method == hir::Method::GenAlpha;
+    if gen_alpha {
+        if let Some(d) = crate::solve::gen_alpha::unsupported(&b.system, &b.model) {
+            return Err(one(d.also(a.span, "in this analysis")));
+        }
+    }
     let pr = prepare(program, hm, b, &sim.sets, &sim.initial)?;
     if let Some(d) = initial_check(b, &pr) {
         return Err(one(d));
     }
-    let (p, y0) = (pr.p.clone(), pr.y0.clone());
-    let mut dy = Dynamics::new(&b.system, &b.tapes, backend, &b.model.name, &p).map_err(|e| {
+    let (p, mut y0) = (pr.p.clone(), pr.y0.clone());
+    let implicit_tapes;
+    let tapes = if gen_alpha || sim.start == hir::Start::Equilibrium {
+        let mut t = b.tapes.clone();
+        t.add_implicit(&b.model);
+        implicit_tapes = t;
+        &implicit_tapes
+    } else {
+        &b.tapes
+    };
+    let mut dy = Dynamics::new(&b.system, tapes, backend, &b.model.name, &p).map_err(|e| {
         let hint = match &e {
             crate::backend::jit::JitError::RustcMissing(_) => {
                 "install a Rust toolchain (rustc on PATH, or its path in $RUSTC), or run with `--backend interp`"
@@ -310,6 +375,19 @@ pub fn simulate(
             .hint(hint))
     })?;
     pr.configure(&mut dy);
+    if sim.start == hir::Start::Equilibrium {
+        let nq = b.system.nq;
+        let eq = crate::solve::equilibrium::solve(&mut dy, &b.system, &b.model, &y0[..nq], &Default::default()).map_err(one)?;
+        y0[..nq].copy_from_slice(&eq.q);
+        y0[nq..].iter_mut().for_each(|u| *u = 0.0);
+        if !b.system.constraints.is_empty() {
+            // Velocities of the drives at t = 0 (the rest state satisfies the loops).
+            let (_, w) =
+                crate::solve::constrained::assemble(&mut dy, &b.system, &b.model, &mut y0, &vec![true; nq], &vec![false; b.system.nu])
+                    .map_err(one)?;
+            let _ = w;
+        }
+    }
     let columns: Vec<usize> = match &sim.record {
         None => (0..b.system.columns.len()).collect(),
         Some(outs) => outs
@@ -332,7 +410,21 @@ pub fn simulate(
     };
     let spec = RunSpec { settings, every: sim.record_every.unwrap_or(sim.duration / 1000.0), columns, params: p.clone() };
     let start = std::time::Instant::now();
-    let mut tr = crate::solve::simulate(&mut dy, &b.system, &b.model, &y0, &spec);
+    let mut tr = if gen_alpha {
+        let ga = crate::solve::gen_alpha::Settings {
+            rho_inf: sim.solver.rho_inf,
+            step: sim.solver.step,
+            rtol: sim.solver.rtol,
+            atol: sim.solver.atol,
+            t_end: sim.duration,
+            max_step: sim.solver.max_step.unwrap_or(sim.duration),
+            first_step: sim.solver.first_step,
+            max_steps: sim.solver.max_steps,
+        };
+        crate::solve::simulate_gen_alpha(&mut dy, &b.system, &b.model, &y0, &spec, &ga)
+    } else {
+        crate::solve::simulate(&mut dy, &b.system, &b.model, &y0, &spec)
+    };
     let wall = start.elapsed().as_secs_f64();
     tr.warnings = pr.warnings.clone();
     let constraints = match (&dy.constrained, &pr.assembly) {
@@ -394,6 +486,105 @@ pub fn run_analysis(
         ds
     })?;
     Ok(SimOutcome { trajectory, summary, csv, json })
+}
+
+/// Solves an equilibrium analysis in memory.
+pub fn equilibrium(session: &Session, built: &[Option<Built>], analysis: usize) -> Result<crate::post::EquilibriumReport, Diagnostics> {
+    let one = |d: Diagnostic| {
+        let mut ds = Diagnostics::new();
+        ds.push(d);
+        ds
+    };
+    let program = session.program.as_ref().expect("compiled program");
+    let a = &program.analyses[analysis];
+    let AnalysisKind::Equilibrium(eqa) = &a.kind else {
+        return Err(one(Diagnostic::error(Code::NothingToRun, format!("analysis `{}` is not an equilibrium", a.name)).at(a.span, "here")));
+    };
+    let hm = &program.models[a.model];
+    let b = built[a.model].as_ref().expect("model built");
+    let start = std::time::Instant::now();
+    let pr = prepare(program, hm, b, &eqa.sets, &eqa.initial)?;
+    let mut tapes = b.tapes.clone();
+    tapes.add_implicit(&b.model);
+    let mut dy = Dynamics::new(&b.system, &tapes, Backend::Interp, &b.model.name, &pr.p).expect("the interpreter needs no compiler");
+    pr.configure(&mut dy);
+    let nq = b.system.nq;
+    let settings = crate::solve::equilibrium::Settings { time: eqa.time, tolerance: eqa.tolerance, max_iterations: eqa.max_iterations };
+    let eq = crate::solve::equilibrium::solve(&mut dy, &b.system, &b.model, &pr.y0[..nq], &settings)
+        .map_err(|d| one(d.also(a.span, "in this analysis")))?;
+    let sys = &b.system;
+    let model = &b.model;
+    let mut y = eq.q.clone();
+    y.extend(vec![0.0; sys.nu]);
+    let zeros = vec![0.0; sys.nu];
+    let mut outs = vec![0.0; sys.columns.len()];
+    dy.outputs_with(eqa.time, &y, &zeros, &eq.lambda, &mut outs);
+    let var = |v: crate::eqn::Var| match v {
+        crate::eqn::Var::Q(i) => eq.q[i as usize],
+        crate::eqn::Var::P(i) => pr.p[i as usize],
+        crate::eqn::Var::Time => eqa.time,
+        crate::eqn::Var::Lambda(i) => eq.lambda[i as usize],
+        _ => 0.0,
+    };
+    let coordinates = model
+        .coordinates
+        .iter()
+        .zip(&eq.q)
+        .map(|(c, v)| crate::post::Quantity { name: c.name.clone(), value: *v, unit: c.unit.clone() })
+        .collect();
+    let constraint_forces = sys
+        .constraints
+        .rows
+        .iter()
+        .zip(&eq.lambda)
+        .map(|(r, l)| {
+            let unit = match (r.unit, r.owner) {
+                ("m", crate::formulate::constraints::RowOwner::Loop(_)) | ("m", crate::formulate::constraints::RowOwner::Drive(_)) => "N",
+                _ => "N*m",
+            };
+            // Drives report the force they apply (−λ); loop rows their multiplier.
+            let value = if matches!(r.owner, crate::formulate::constraints::RowOwner::Drive(_)) { -l } else { *l };
+            crate::post::Quantity { name: format!("{} ({})", r.element, r.what), value, unit: unit.into() }
+        })
+        .collect();
+    let mut spring_forces = Vec::new();
+    for (i, (name, len, force)) in sys.springs.iter().enumerate() {
+        let v = sys.dag.eval(&[*len, *force], var);
+        let rot = matches!(&model.springs[i].kind, crate::model::SpringKind::Joint { joint, .. } if model.joints[*joint].kind == hir::JointKind::Revolute);
+        spring_forces.push(crate::post::Quantity {
+            name: format!("{name}.force"),
+            value: v[1],
+            unit: if rot { "N*m" } else { "N" }.into(),
+        });
+        spring_forces.push(crate::post::Quantity {
+            name: format!("{name}.length"),
+            value: v[0],
+            unit: if rot { "rad" } else { "m" }.into(),
+        });
+    }
+    let outputs = sys
+        .columns
+        .iter()
+        .zip(&outs)
+        .map(|(c, v)| crate::post::Quantity { name: c.name.clone(), value: *v, unit: c.unit.clone() })
+        .collect();
+    Ok(crate::post::EquilibriumReport {
+        analysis: a.name.clone(),
+        model: hm.name.clone(),
+        file: session.root.map(|r| session.sources.get(r).name.clone()).unwrap_or_default(),
+        status: crate::solve::Status::Ok,
+        iterations: eq.iterations,
+        residual: eq.residual,
+        constraint_residual: eq.constraint_residual,
+        stable: eq.stable,
+        time: eqa.time,
+        params: hm.params.iter().map(|pr| pr.name.clone()).zip(pr.p.iter().copied()).collect(),
+        coordinates,
+        constraint_forces,
+        spring_forces,
+        outputs,
+        wall_time_s: start.elapsed().as_secs_f64(),
+    })
 }
 
 /// Builds every model of a compiled program (diagnostics of failures go to the session).

@@ -162,6 +162,39 @@ fn main() -> ExitCode {
             }
             let mut failed = false;
             for a in selected {
+                if matches!(program.analyses[a].kind, mbdc::sema::hir::AnalysisKind::Equilibrium(_)) {
+                    let name = program.analyses[a].name.clone();
+                    match driver::equilibrium(&s, &built, a) {
+                        Ok(rep) => match mbdc::post::write_equilibrium(&output, &name, &rep) {
+                            Ok((csv, _)) => {
+                                if !quiet {
+                                    eprintln!(
+                                        "{name}: equilibrium in {} iterations ({}), largest unbalanced load {:.1e} -> {}",
+                                        rep.iterations,
+                                        if rep.stable { "stable" } else { "unstable" },
+                                        rep.residual,
+                                        csv.display()
+                                    );
+                                }
+                            }
+                            Err(e) => {
+                                let d = mbdc::Diagnostic::error(
+                                    mbdc::Code::OutputWriteFailed,
+                                    format!("cannot write results to `{}`: {e}", output.display()),
+                                )
+                                .at(program.analyses[a].span, "results of this analysis")
+                                .hint("choose another directory with `-o DIR`");
+                                render::emit_stderr(&s.sources, &[d]);
+                                failed = true;
+                            }
+                        },
+                        Err(d) => {
+                            render::emit_stderr(&s.sources, &d.list);
+                            failed = true;
+                        }
+                    }
+                    continue;
+                }
                 match driver::run_analysis(&s, &built, a, backend, &output) {
                     Ok(out) => {
                         if !quiet && !out.trajectory.warnings.is_empty() {

@@ -99,6 +99,10 @@ codes! {
     TooManySteps = "E0604", "step limit reached";
     SpringCollapsed = "E0605", "spring-damper collapsed to zero length";
     ConstraintsSingular = "E0606", "constraint Jacobian lost rank during the run";
+    NoEquilibrium = "E0607", "mechanism has no static equilibrium";
+    EquilibriumStalled = "E0608", "equilibrium iteration stalled";
+    SolverUnsupported = "E0609", "integrator cannot run this model";
+    NewtonFailed = "E0610", "implicit step failed to converge";
     OutputWriteFailed = "E0701", "result file cannot be written";
     JitFailed = "E0702", "compiled back end unavailable";
     UnusedParameter = "W0201", "parameter is never used";

@@ -3,6 +3,7 @@
 pub mod aba;
 pub mod constraints;
 pub mod dynamics;
+pub mod implicit;
 pub mod kinematics;
 pub mod newton_euler;
 
@@ -66,6 +67,9 @@ pub struct System {
     pub constraints: constraints::Constraints,
     /// Outputs read the multipliers `Var::Lambda` (reactions, drive forces).
     pub outputs_need_lambda: bool,
+    /// Per spring-damper (model order): its name, length or coordinate \[m or rad\] and force
+    /// \[N or N·m\], for result files.
+    pub springs: Vec<(String, NodeId, NodeId)>,
 }
 
 impl System {
@@ -156,6 +160,7 @@ pub fn formulate(model: &Model) -> System {
         guards,
         constraints: cons,
         outputs_need_lambda,
+        springs: model.springs.iter().zip(&dy.spring_state).map(|(s, (l, f))| (s.name.clone(), *l, *f)).collect(),
         dag,
     }
 }

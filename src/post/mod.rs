@@ -119,6 +119,59 @@ pub fn write_results(dir: &Path, name: &str, tr: &Trajectory, summary: &Summary)
     Ok((csv, json))
 }
 
+/// A named value with its unit, for result files.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Quantity {
+    pub name: String,
+    pub value: f64,
+    pub unit: String,
+}
+
+/// The result of an equilibrium analysis (`DIR/NAME.json`; `DIR/NAME.csv` lists the same
+/// quantities as `group,name,value,unit`).
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct EquilibriumReport {
+    pub analysis: String,
+    pub model: String,
+    pub file: String,
+    pub status: Status,
+    pub iterations: usize,
+    /// Largest unbalanced generalized force \[N or N·m\] and constraint residual at the solution.
+    pub residual: f64,
+    pub constraint_residual: f64,
+    /// Positive definite stiffness on the motions the constraints allow.
+    pub stable: bool,
+    /// Time at which loads and drives were evaluated \[s\].
+    pub time: f64,
+    pub params: Vec<(String, f64)>,
+    pub coordinates: Vec<Quantity>,
+    /// Multipliers of the constraint rows, as forces (m rows) or moments (rotation rows).
+    pub constraint_forces: Vec<Quantity>,
+    /// Spring-damper forces (tension positive) and lengths.
+    pub spring_forces: Vec<Quantity>,
+    pub outputs: Vec<Quantity>,
+    pub wall_time_s: f64,
+}
+
+/// Writes an equilibrium report whole (JSON and CSV).
+pub fn write_equilibrium(dir: &Path, name: &str, r: &EquilibriumReport) -> std::io::Result<(PathBuf, PathBuf)> {
+    std::fs::create_dir_all(dir)?;
+    let csv = dir.join(format!("{name}.csv"));
+    let json = dir.join(format!("{name}.json"));
+    let mut text = String::from("group,name,value,unit\n");
+    for (group, list) in
+        [("coordinate", &r.coordinates), ("constraint_force", &r.constraint_forces), ("spring", &r.spring_forces), ("output", &r.outputs)]
+    {
+        for q in list {
+            text.push_str(&format!("{group},{},{},{}\n", q.name, fmt_f64(q.value), q.unit));
+        }
+    }
+    write_atomic(&csv, &text)?;
+    let j = serde_json::to_string_pretty(r).map_err(std::io::Error::other)?;
+    write_atomic(&json, &(j + "\n"))?;
+    Ok((csv, json))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -10,8 +10,8 @@ use crate::source::Span;
 use crate::syntax::ast::{self, ExprKind, RecordItem, StmtKind};
 
 /// Analysis kinds this version runs, and those it knows of but cannot run yet.
-const SUPPORTED: &[&str] = &["simulate"];
-const PLANNED: &[&str] = &["equilibrium", "linearize", "modes", "campbell", "sweep"];
+const SUPPORTED: &[&str] = &["simulate", "equilibrium"];
+const PLANNED: &[&str] = &["linearize", "modes", "campbell", "sweep"];
 
 /// A `--set NAME=VALUE` given on the command line (VALUE already registered as a file).
 #[derive(Clone, Debug)]
@@ -29,13 +29,13 @@ impl<'a> Elaborator<'a> {
             let d = if PLANNED.contains(&kind) {
                 Diagnostic::error(Code::UnknownAnalysis, format!("`{kind}` analyses are not supported by this version of mbdc"))
                     .at(a.kind.span, "unsupported analysis")
-                    .note("supported analyses: simulate")
+                    .note("supported analyses: simulate, equilibrium")
             } else {
                 let mut all: Vec<&str> = SUPPORTED.to_vec();
                 all.extend(PLANNED);
                 Diagnostic::error(Code::UnknownAnalysis, format!("unknown analysis kind `{kind}`"))
                     .at(a.kind.span, "not an analysis")
-                    .note("supported analyses: simulate")
+                    .note("supported analyses: simulate, equilibrium")
                     .maybe_hint(did_you_mean(kind, all.iter().copied()).map(|s| format!("did you mean `{s}`?")))
             };
             self.error(d);
@@ -61,16 +61,68 @@ impl<'a> Elaborator<'a> {
         let Ok(m) = self.model_index(mm, mi) else { return };
         let saved = self.planar;
         self.planar = self.models[m].space == Space::Planar;
-        let r = self.simulate(m, module, a);
+        let r = if kind == "equilibrium" {
+            self.equilibrium(m, module, a).map(hir::AnalysisKind::Equilibrium)
+        } else {
+            self.simulate(m, module, a).map(hir::AnalysisKind::Simulate)
+        };
         self.planar = saved;
-        if let Ok(sim) = r {
-            self.analyses.push(hir::Analysis {
-                name: a.name.name.clone(),
-                span: a.name.span,
-                model: m,
-                kind: hir::AnalysisKind::Simulate(sim),
-            });
+        if let Ok(kind) = r {
+            self.analyses.push(hir::Analysis { name: a.name.name.clone(), span: a.name.span, model: m, kind });
         }
+    }
+
+    fn equilibrium(&mut self, m: usize, module: usize, a: &'a ast::AnalysisDecl) -> R<hir::EquilibriumAnalysis> {
+        let cx = Cx { module, model: Some(m), measure_model: None, env: Vec::new() };
+        let props = self.props("an equilibrium analysis", &a.body.stmts, &[], &["tolerance", "max_iterations", "time"]);
+        let mut failed = false;
+        let mut out = hir::EquilibriumAnalysis { sets: Vec::new(), initial: Vec::new(), tolerance: 1e-10, max_iterations: 50, time: 0.0 };
+        if let Some((k, e)) = props.get("tolerance") {
+            match self.tolerance(e, &cx, k.span) {
+                Ok(v) => out.tolerance = v,
+                Err(_) => failed = true,
+            }
+        }
+        if let Some((k, e)) = props.get("max_iterations") {
+            match self.positive_constant(e, &cx, Dim::NONE, k.span, "the iteration limit") {
+                Ok(v) if v.fract() == 0.0 => out.max_iterations = v as usize,
+                Ok(_) => {
+                    self.error(Diagnostic::error(Code::BadTolerance, "`max_iterations` is a whole number").at(e.span, "not an integer"));
+                    failed = true;
+                }
+                Err(_) => failed = true,
+            }
+        }
+        if let Some((k, e)) = props.get("time") {
+            let v = self.eval(e, &cx)?;
+            let n = self.expect_scalar(v, Dim::TIME, e.span, Some(k.span))?;
+            out.time = self.expect_constant(&[n], e.span, "the time of an equilibrium")?[0];
+        }
+        for s in &a.body.stmts {
+            match &s.kind {
+                StmtKind::Property { .. } => {}
+                StmtKind::Set { name, value } => match self.param_set(m, &name.name, name.span, value, &cx) {
+                    Ok(ps) => out.sets.push(ps),
+                    Err(_) => failed = true,
+                },
+                StmtKind::Initial { target, value } => match self.initial_override(m, target, value, &cx) {
+                    Ok(io) => out.initial.push(io),
+                    Err(_) => failed = true,
+                },
+                _ => {
+                    self.error(
+                        Diagnostic::error(Code::NotAllowedHere, "an equilibrium analysis holds properties, `set` and `initial`")
+                            .at(s.span, "not allowed in an equilibrium analysis")
+                            .hint("the result file holds every coordinate, output, constraint and spring force: no `record` needed"),
+                    );
+                    failed = true;
+                }
+            }
+        }
+        if failed {
+            return Err(Reported);
+        }
+        Ok(out)
     }
 
     fn simulate(&mut self, m: usize, module: usize, a: &'a ast::AnalysisDecl) -> R<hir::Simulate> {
@@ -80,8 +132,23 @@ impl<'a> Elaborator<'a> {
             "a simulate analysis",
             &a.body.stmts,
             &[],
-            &["duration", "solver", "rtol", "atol", "max_step", "first_step", "max_steps"],
+            &["duration", "solver", "rtol", "atol", "max_step", "first_step", "max_steps", "start"],
         );
+        let mut start = hir::Start::Given;
+        if let Some((_, e)) = props.get("start") {
+            match &e.kind {
+                ExprKind::Path(p) if p.len() == 1 && p[0].name == "equilibrium" => start = hir::Start::Equilibrium,
+                ExprKind::Path(p) if p.len() == 1 && p[0].name == "given" => {}
+                _ => {
+                    self.error(
+                        Diagnostic::error(Code::TypeMismatch, "`start` is `equilibrium` or `given`")
+                            .at(e.span, "not a start")
+                            .hint("`start = equilibrium` starts from the static equilibrium nearest the given state"),
+                    );
+                    return Err(Reported);
+                }
+            }
+        }
         let mut failed = false;
         let mut solver = SolverSettings::default();
         let duration = match props.get("duration") {
@@ -209,7 +276,7 @@ impl<'a> Elaborator<'a> {
         if failed {
             return Err(Reported);
         }
-        Ok(hir::Simulate { duration, sets, initial, solver, record_every, record })
+        Ok(hir::Simulate { duration, sets, initial, solver, record_every, record, start })
     }
 
     /// A positive compile-time value; a value that is not positive is `code` (E0407 for
@@ -261,19 +328,20 @@ impl<'a> Elaborator<'a> {
         out.method = match name.name.as_str() {
             "dop853" => Method::Dop853,
             "dopri5" => Method::Dopri5,
-            "gen_alpha" | "radau" | "bdf" => {
+            "gen_alpha" => Method::GenAlpha,
+            "radau" | "bdf" => {
                 return Err(self.error(
                     Diagnostic::error(Code::UnknownKind, format!("the `{}` integrator is not available in this version", name.name))
                         .at(name.span, "unsupported integrator")
-                        .note("integrators: dop853 (default), dopri5"),
+                        .note("integrators: dop853 (default), dopri5, gen_alpha"),
                 ));
             }
             other => {
                 return Err(self.error(
                     Diagnostic::error(Code::UnknownKind, format!("unknown integrator `{other}`"))
                         .at(name.span, "not an integrator")
-                        .note("integrators: dop853 (default), dopri5")
-                        .maybe_hint(did_you_mean(other, ["dop853", "dopri5"]).map(|s| format!("did you mean `{s}`?"))),
+                        .note("integrators: dop853 (default), dopri5, gen_alpha")
+                        .maybe_hint(did_you_mean(other, ["dop853", "dopri5", "gen_alpha"]).map(|s| format!("did you mean `{s}`?"))),
                 ));
             }
         };
@@ -289,13 +357,34 @@ impl<'a> Elaborator<'a> {
                 "atol" => out.atol = self.tolerance(&a.value, cx, n.span)?,
                 "max_step" => out.max_step = Some(self.positive_constant(&a.value, cx, Dim::TIME, n.span, "a step size")?),
                 "first_step" => out.first_step = Some(self.positive_constant(&a.value, cx, Dim::TIME, n.span, "a step size")?),
+                "step" if out.method == Method::GenAlpha => {
+                    out.step = Some(self.positive_constant(&a.value, cx, Dim::TIME, n.span, "a step size")?)
+                }
+                "rho_inf" if out.method == Method::GenAlpha => {
+                    let v = self.eval(&a.value, cx)?;
+                    let x = self.expect_scalar(v, Dim::NONE, a.value.span, Some(n.span))?;
+                    let x = self.expect_constant(&[x], a.value.span, "ρ∞")?[0];
+                    if !(0.0..=1.0).contains(&x) {
+                        return Err(self.error(
+                            Diagnostic::error(Code::BadTolerance, format!("ρ∞ lies between 0 and 1, found {x}"))
+                                .at(a.value.span, "out of range")
+                                .hint("ρ∞ = 1 keeps all frequencies (no numerical damping); smaller values damp high frequencies, 0 most strongly"),
+                        ));
+                    }
+                    out.rho_inf = x;
+                }
                 other => {
                     return Err(self.error(
                         Diagnostic::error(Code::BadArguments, format!("the integrator has no setting `{other}`"))
                             .at(n.span, "unknown setting")
-                            .note("settings: rtol, atol, max_step, first_step")
+                            .note(if out.method == Method::GenAlpha {
+                                "settings: rho_inf, step, rtol, atol, max_step, first_step"
+                            } else {
+                                "settings: rtol, atol, max_step, first_step"
+                            })
                             .maybe_hint(
-                                did_you_mean(other, ["rtol", "atol", "max_step", "first_step"]).map(|s| format!("did you mean `{s}`?")),
+                                did_you_mean(other, ["rtol", "atol", "max_step", "first_step", "rho_inf", "step"])
+                                    .map(|s| format!("did you mean `{s}`?")),
                             ),
                     ));
                 }
@@ -489,10 +578,10 @@ impl<'a> Elaborator<'a> {
                 let r = self.param_set(m, &o.name, span, &expr, &cx);
                 self.planar = saved;
                 match r {
-                    Ok(ps) => {
-                        let hir::AnalysisKind::Simulate(sim) = &mut self.analyses[ai].kind;
-                        sim.sets.push(ps);
-                    }
+                    Ok(ps) => match &mut self.analyses[ai].kind {
+                        hir::AnalysisKind::Simulate(sim) => sim.sets.push(ps),
+                        hir::AnalysisKind::Equilibrium(eq) => eq.sets.push(ps),
+                    },
                     // One report per value is enough.
                     Err(_) => break,
                 }

@@ -331,6 +331,9 @@ pub enum Method {
     Dopri5,
     /// Dormand–Prince 8(5,3), 12 stages, 7th-order dense output.
     Dop853,
+    /// Generalized-α (Chung–Hulbert; Arnold–Brüls for index-3 constraints), implicit,
+    /// second order, numerical damping set by ρ∞.
+    GenAlpha,
 }
 
 #[derive(Clone, Debug)]
@@ -343,11 +346,24 @@ pub struct SolverSettings {
     /// First step \[s\] (`None`: chosen automatically).
     pub first_step: Option<f64>,
     pub max_steps: u64,
+    /// Spectral radius at infinite frequency of generalized-α, in \[0, 1\].
+    pub rho_inf: f64,
+    /// Fixed step of generalized-α \[s\] (`None`: step-size control by rtol/atol).
+    pub step: Option<f64>,
 }
 
 impl Default for SolverSettings {
     fn default() -> Self {
-        SolverSettings { method: Method::Dop853, rtol: 1e-8, atol: 1e-10, max_step: None, first_step: None, max_steps: 10_000_000 }
+        SolverSettings {
+            method: Method::Dop853,
+            rtol: 1e-8,
+            atol: 1e-10,
+            max_step: None,
+            first_step: None,
+            max_steps: 10_000_000,
+            rho_inf: 0.9,
+            step: None,
+        }
     }
 }
 
@@ -391,11 +407,49 @@ pub struct Simulate {
     pub record_every: Option<f64>,
     /// Indices of the recorded outputs (`None`: all outputs).
     pub record: Option<Vec<usize>>,
+    /// Start from the given state, or from the static equilibrium nearest to it.
+    pub start: Start,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Start {
+    Given,
+    Equilibrium,
+}
+
+/// `equilibrium NAME on MODEL { … }`: the configuration at rest where the loads balance.
+#[derive(Clone, Debug)]
+pub struct EquilibriumAnalysis {
+    pub sets: Vec<ParamSet>,
+    /// Start values: the first guess.
+    pub initial: Vec<InitialOverride>,
+    /// Relative tolerance of the Newton iteration.
+    pub tolerance: f64,
+    pub max_iterations: usize,
+    /// Time at which drives and time-dependent loads are evaluated \[s\].
+    pub time: f64,
 }
 
 #[derive(Clone, Debug)]
 pub enum AnalysisKind {
     Simulate(Simulate),
+    Equilibrium(EquilibriumAnalysis),
+}
+
+impl AnalysisKind {
+    pub fn sets(&self) -> &[ParamSet] {
+        match self {
+            AnalysisKind::Simulate(s) => &s.sets,
+            AnalysisKind::Equilibrium(e) => &e.sets,
+        }
+    }
+
+    pub fn initial(&self) -> &[InitialOverride] {
+        match self {
+            AnalysisKind::Simulate(s) => &s.initial,
+            AnalysisKind::Equilibrium(e) => &e.initial,
+        }
+    }
 }
 
 #[derive(Clone, Debug)]

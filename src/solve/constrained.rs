@@ -13,8 +13,11 @@
 //! (minimum-norm Newton corrections, Eich 1993; Hairer & Wanner, *Solving ODEs II*, §VII.2)
 //! when the drift exceeds the tolerance, and the largest drift is reported.
 
+// Index loops over several arrays at once read like the formulas they implement.
+#![allow(clippy::needless_range_loop)]
+
 use super::dense;
-use super::dynamics::{Dynamics, Fault, K_ACCEL, K_POSITION};
+use super::dynamics::{Dynamics, Fault};
 use crate::diag::{Code, Diagnostic};
 use crate::formulate::constraints::{Constraints, RowOwner};
 use crate::formulate::System;
@@ -113,7 +116,7 @@ impl Dynamics {
         let r = (|| {
             let nc = c.nc;
             let mut acc = std::mem::take(&mut c.acc);
-            self.eval_kernel(K_ACCEL, &mut acc);
+            self.eval_kernel(self.k_accel, &mut acc);
             c.acc = acc;
             self.eval_mass();
             let packed = self.mass_packed();
@@ -167,7 +170,7 @@ impl Dynamics {
             let mut dq = vec![0.0; nq];
             for it in 0..4 {
                 self.set_state(t, y);
-                self.eval_kernel(K_POSITION, &mut pos);
+                self.eval_kernel(self.k_accel + 1, &mut pos);
                 let lv = split(&pos, nc, nq, nu);
                 let drift = (0..nc).filter(|&i| c.active[i]).map(|i| lv.phi[i].abs()).fold(0.0, f64::max);
                 if it == 0 {
@@ -183,7 +186,7 @@ impl Dynamics {
             }
             // Velocities at the (projected) positions: G u + Φ_t = 0.
             self.set_state(t, y);
-            self.eval_kernel(K_POSITION, &mut pos);
+            self.eval_kernel(self.k_accel + 1, &mut pos);
             let lv = split(&pos, nc, nq, nu);
             let res: Vec<f64> = (0..nc).map(|i| (0..nu).map(|k| lv.jac_u[i * nu + k] * y[nq + k]).sum::<f64>() + lv.phi_t[i]).collect();
             let drift = (0..nc).filter(|&i| c.active[i]).map(|i| res[i].abs()).fold(0.0, f64::max);
@@ -204,12 +207,19 @@ impl Dynamics {
         r.map(|_| changed)
     }
 
+    /// Largest |Φ| of the active rows at (t, y).
+    pub fn constraint_violation(&mut self, t: f64, y: &[f64]) -> f64 {
+        let pos = self.position_level(t, y);
+        let c = self.constrained.as_ref().expect("constrained model");
+        (0..c.nc).filter(|&i| c.active[i]).map(|i| pos[i].abs()).fold(0.0, f64::max)
+    }
+
     /// The position-level quantities at (t, y): Φ, Φ_q, Φ_t, G.
     fn position_level(&mut self, t: f64, y: &[f64]) -> Vec<f64> {
         let c = self.constrained.as_ref().expect("constrained model");
         let mut pos = vec![0.0; c.pos.len()];
         self.set_state(t, y);
-        self.eval_kernel(K_POSITION, &mut pos);
+        self.eval_kernel(self.k_accel + 1, &mut pos);
         pos
     }
 }

@@ -6,6 +6,9 @@
 //! slices and never allocate, which the dynamic-size types of both crates do on creation.
 //! System-size problems (FE models, eigenanalysis) use faer.
 
+// Index loops over several arrays at once read like the formulas they implement.
+#![allow(clippy::needless_range_loop)]
+
 /// In-place Cholesky factorisation A = L Lᵀ of the symmetric positive definite n × n row-major
 /// `a` (lower triangle read; L written there). `Err(k)`: the pivot of row k is not positive
 /// (not above `tol` times the largest diagonal entry).

@@ -37,6 +37,18 @@ pub struct Tapes {
     pub mass: Tape,
     /// Tapes of the constraint rows, when there are any.
     pub constraints: Option<ConstraintTapes>,
+    /// Residual-form tapes for the implicit integrator and equilibrium (built on demand,
+    /// [`Tapes::add_implicit`]).
+    pub implicit: Option<ImplicitTapes>,
+}
+
+/// The residual r(t, q, u, u̇, λ) and its Jacobians (see `formulate::implicit`).
+#[derive(Clone, Debug)]
+pub struct ImplicitTapes {
+    /// \[r (nu)\].
+    pub residual: Tape,
+    /// \[r (nu) | K (nu × nu) | C (nu × nu)\].
+    pub jacobian: Tape,
 }
 
 /// Tapes of the constraint rows (nc rows; see `formulate::constraints`).
@@ -74,6 +86,15 @@ impl Tapes {
             energy: Tape::build("energy", &sys.dag, layout, &[sys.kinetic, sys.potential]),
             mass: Tape::build("mass", &sys.dag, layout, &sys.mass),
             constraints,
+            implicit: None,
+        }
+    }
+
+    /// Adds the residual-form tapes (for equilibrium and implicit integration).
+    pub fn add_implicit(&mut self, model: &crate::model::Model) {
+        if self.implicit.is_none() {
+            let (residual, jacobian) = crate::formulate::implicit::implicit_tapes(model);
+            self.implicit = Some(ImplicitTapes { residual, jacobian });
         }
     }
 
@@ -83,6 +104,10 @@ impl Tapes {
         if let Some(c) = &self.constraints {
             v.push(&c.acceleration);
             v.push(&c.position);
+        }
+        if let Some(i) = &self.implicit {
+            v.push(&i.residual);
+            v.push(&i.jacobian);
         }
         v
     }
@@ -120,15 +145,18 @@ pub struct Dynamics {
     guard_min: Vec<f64>,
     /// Constraint solution state (`None` for an unconstrained tree).
     pub constrained: Option<super::constrained::Constrained>,
+    /// Kernel index of the constraint tapes (acceleration; position follows).
+    pub(super) k_accel: usize,
+    /// Kernel index of the residual tape (jacobian follows), when built.
+    pub(super) k_residual: Option<usize>,
 }
 
-/// Kernel indices.
+/// Kernel indices (the optional constraint and residual kernels follow, see
+/// [`Dynamics::k_accel`] and [`Dynamics::k_residual`]).
 const K_DYNAMICS: usize = 0;
 const K_OUTPUTS: usize = 1;
 const K_ENERGY: usize = 2;
 const K_MASS: usize = 3;
-pub(super) const K_ACCEL: usize = 4;
-pub(super) const K_POSITION: usize = 5;
 
 impl Dynamics {
     /// Builds the evaluator; with `Backend::Jit` this compiles (or loads from the cache).
@@ -175,7 +203,28 @@ impl Dynamics {
             mass_buf: vec![0.0; n_mass],
             guard_min: vec![f64::NEG_INFINITY; sys.guards.len()],
             constrained: (!sys.constraints.is_empty()).then(|| super::constrained::Constrained::new(sys)),
+            k_accel: 4,
+            k_residual: tapes.implicit.as_ref().map(|_| if tapes.constraints.is_some() { 6 } else { 4 }),
         })
+    }
+
+    /// Sets the whole input: time, coordinates, speeds, their derivatives and the multipliers.
+    pub(super) fn set_input(&mut self, t: f64, q: &[f64], u: &[f64], udot: &[f64], lambda: &[f64]) {
+        let (nq, nu) = (self.nq, self.nu);
+        self.input[0] = t;
+        self.input[1..1 + nq].copy_from_slice(q);
+        self.input[1 + nq..1 + nq + nu].copy_from_slice(u);
+        self.input[1 + nq + nu..1 + nq + 2 * nu].copy_from_slice(udot);
+        let l0 = self.input.len() - lambda.len();
+        self.input[l0..].copy_from_slice(lambda);
+    }
+
+    /// q̇ = N(q) u at (t, y), without checks.
+    pub(super) fn kinematic_rates(&mut self, t: f64, y: &[f64]) -> Vec<f64> {
+        let (nq, nu) = (self.nq, self.nu);
+        self.set_state(t, y);
+        self.kernels[K_DYNAMICS].eval(&self.input, &mut self.work[K_DYNAMICS], &mut self.buf);
+        self.buf[nu..nu + nq].to_vec()
     }
 
     /// Evaluates kernel `k` at the state in `input` into `out`.
@@ -291,6 +340,13 @@ impl Dynamics {
             let l0 = self.input.len() - c.lambda.len();
             self.input[l0..].copy_from_slice(&c.lambda);
         }
+        self.kernels[K_OUTPUTS].eval(&self.input, &mut self.work[K_OUTPUTS], out);
+    }
+
+    /// Outputs at (t, y) with the given u̇ and multipliers.
+    pub fn outputs_with(&mut self, t: f64, y: &[f64], udot: &[f64], lambda: &[f64], out: &mut [f64]) {
+        let nq = self.nq;
+        self.set_input(t, &y[..nq], &y[nq..], udot, lambda);
         self.kernels[K_OUTPUTS].eval(&self.input, &mut self.work[K_OUTPUTS], out);
     }
 

@@ -5,6 +5,8 @@
 pub mod constrained;
 pub mod dense;
 pub mod dynamics;
+pub mod equilibrium;
+pub mod gen_alpha;
 pub mod rk;
 
 use crate::diag::{Code, Diagnostic};
@@ -134,6 +136,69 @@ pub fn simulate(dy: &mut Dynamics, sys: &System, model: &Model, y0: &[f64], spec
         Err(reason) => {
             let st = if rec_t.is_empty() { Status::Failed } else { Status::Partial };
             (st, Some(stop_diagnostic(sys, model, &reason)))
+        }
+    };
+    Trajectory {
+        columns,
+        times: rec_t,
+        values: rec_v,
+        stats,
+        status,
+        error,
+        t_end,
+        energy: energy0.map(|e| (e, energy_last)),
+        energy_drift: drift,
+        warnings: Vec::new(),
+    }
+}
+
+/// Integrates the model from `y0` with generalized-α (`spec.settings` gives the end time,
+/// tolerances and limits; `ga` the method's own settings).
+pub fn simulate_gen_alpha(
+    dy: &mut Dynamics,
+    sys: &System,
+    model: &Model,
+    y0: &[f64],
+    spec: &RunSpec,
+    ga: &gen_alpha::Settings,
+) -> Trajectory {
+    dy.arm_guards(sys, &spec.params, y0);
+    let times = sample_times(spec.settings.t_end, spec.every);
+    let nc = spec.columns.len();
+    let mut rec_t = Vec::with_capacity(times.len());
+    let mut rec_v = Vec::with_capacity(times.len() * nc);
+    let mut outs = vec![0.0; sys.columns.len()];
+    let mut energy0: Option<f64> = None;
+    let mut energy_last = 0.0;
+    let mut drift: f64 = 0.0;
+    let mut max_phi: f64 = 0.0;
+    let (stats, result) = gen_alpha::integrate(dy, sys, y0, ga, &times, |dy, smp| {
+        dy.outputs_with(smp.t, smp.y, smp.udot, smp.lambda, &mut outs);
+        rec_t.push(smp.t);
+        rec_v.extend(spec.columns.iter().map(|&c| outs[c]));
+        let (k, p) = dy.energy(smp.t, smp.y);
+        let e = k + p;
+        let e0 = *energy0.get_or_insert(e);
+        drift = drift.max((e - e0).abs());
+        energy_last = e;
+        if dy.constrained.is_some() {
+            max_phi = max_phi.max(dy.constraint_violation(smp.t, smp.y));
+        }
+    });
+    if let Some(c) = dy.constrained.as_mut() {
+        c.max_position_drift = max_phi;
+    }
+    let columns = spec.columns.iter().map(|&c| sys.columns[c].clone()).collect();
+    let t_end = rec_t.last().copied().unwrap_or(0.0);
+    let (status, error) = match result {
+        Ok(()) => (Status::Ok, None),
+        Err((reason, worst)) => {
+            let st = if rec_t.is_empty() { Status::Failed } else { Status::Partial };
+            let d = match (&reason, worst) {
+                (StopReason::StepTooSmall { t, h, .. }, Some(w)) => gen_alpha::newton_failure(sys, model, *t, *h, &w),
+                _ => stop_diagnostic(sys, model, &reason),
+            };
+            (st, Some(d))
         }
     };
     Trajectory {

@@ -6,4 +6,5 @@ mod common;
 
 mod constrained;
 mod elements;
+mod implicit;
 mod rigid;

@@ -41,7 +41,7 @@ fn pendulum_period_matches_elliptic_integral() {
         let (mut s, _) = super::common::compile(&path, &sets);
         // Tighter tolerance and finer sampling than the bundled analysis.
         let program = s.program.as_mut().unwrap();
-        let mbdc::sema::hir::AnalysisKind::Simulate(sim) = &mut program.analyses[0].kind;
+        let mbdc::sema::hir::AnalysisKind::Simulate(sim) = &mut program.analyses[0].kind else { panic!("a simulation") };
         sim.solver.rtol = 1e-12;
         sim.solver.atol = 1e-12;
         sim.record_every = Some(1e-3);

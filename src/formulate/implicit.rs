@@ -1,0 +1,55 @@
+//! The equations of motion in residual form, for the implicit integrator and static
+//! equilibrium:
+//!
+//!   r(t, q, u, u̇, λ) = M(q) u̇ + c(q, u) − Q(t, q, u) + Gᵀ λ = 0,   Φ(q, t) = 0,
+//!
+//! with r from the Newton–Euler algorithm ([`super::newton_euler`]) and its exact Jacobians
+//! by symbolic differentiation on the DAG (no finite differences):
+//!
+//! - K = ∂r/∂q · N(q) — the tangent stiffness per increment of the speeds' coordinates
+//!   (a directional derivative along q̇ = N(q) e_k, so rotations parametrised by quaternions
+//!   are differentiated along their body-axis increments; for q̇ = u it is ∂r/∂q);
+//! - C = ∂r/∂u — the tangent damping (gyroscopic, velocity-product and damper terms);
+//! - ∂r/∂u̇ = M and ∂r/∂λ = Gᵀ come from the mass and constraint tapes.
+//!
+//! At u = 0, u̇ = 0 the same tape gives the static residual −Q + Gᵀλ and its stiffness.
+//! These tapes are built only for the analyses that need them, from a fresh formulation, so
+//! that plain simulation pays nothing for them.
+
+use super::{constraints, dynamics, kinematics, newton_euler};
+use crate::backend::tape::{Layout, Tape};
+use crate::eqn::{deriv, Dag, NodeId, Var};
+use crate::model::Model;
+
+/// Builds the residual tapes of a model (same input layout as the model's other tapes):
+/// \[r (nu)\] and \[r (nu) | K (nu × nu, row-major) | C (nu × nu)\] over t, q, u, u̇, p, λ.
+pub fn implicit_tapes(model: &Model) -> (Tape, Tape) {
+    let mut dag: Dag = model.dag.clone();
+    let (kin, _) = kinematics::kinematics(model, &mut dag);
+    let dy = dynamics::dynamics(model, &mut dag, &kin);
+    let cons = constraints::constraints(model, &mut dag, &kin);
+    let id = newton_euler::inverse_dynamics(model, &mut dag, &kin, &dy, &cons, newton_euler::Motion::Dynamic);
+    let (nq, nu) = (model.nq(), model.nu());
+    let r = id.residual;
+    let mut k = vec![Dag::ZERO; nu * nu];
+    let mut c = vec![Dag::ZERO; nu * nu];
+    for j in 0..nu {
+        // Tangent of q along the j-th speed: ∂q̇/∂u_j (q̇ is linear in u).
+        let dir: Vec<NodeId> = deriv::partial(&mut dag, &kin.qdot, Var::U(j as u32));
+        let dk = deriv::directional(&mut dag, &r, |v| match v {
+            Var::Q(i) => Some(dir[i as usize]),
+            _ => None,
+        });
+        let dc = deriv::partial(&mut dag, &r, Var::U(j as u32));
+        for i in 0..nu {
+            k[i * nu + j] = dk[i];
+            c[i * nu + j] = dc[i];
+        }
+    }
+    let layout = Layout { nq, nu, np: model.params.len(), nl: cons.len() };
+    let residual = Tape::build("residual", &dag, layout, &r);
+    let mut roots = r;
+    roots.extend(k);
+    roots.extend(c);
+    (residual, Tape::build("jacobian", &dag, layout, &roots))
+}

@@ -1,0 +1,235 @@
+//! Static equilibrium: the configuration at rest where the applied loads balance.
+//!
+//! Unknowns are the coordinates q and the multipliers λ of the active constraint rows; the
+//! equations are the static residual and the constraints,
+//!
+//!   r(t, q, 0, 0, λ) = −Q(t, q) + Gᵀ λ = 0,   Φ(q, t) = 0,
+//!
+//! solved by Newton's method with the exact Jacobian [[K, Gᵀ], [G, 0]] (K the symbolic tangent
+//! stiffness of `formulate::implicit`) and a backtracking line search on the scaled residual
+//! norm. Coordinates move by q ← q + N(q) Δu (Δu in the speeds' directions), so rotations
+//! given by quaternions stay on the unit sphere. A Jacobian that is singular at the start is a
+//! mechanism with a free rigid motion (no static equilibrium); a Newton iteration that no
+//! longer reduces the residual stalls, and both are reported with the coordinate to blame.
+
+// Index loops over several arrays at once read like the formulas they implement.
+#![allow(clippy::needless_range_loop)]
+
+use super::dense;
+use super::dynamics::Dynamics;
+use crate::diag::{Code, Diagnostic};
+use crate::formulate::System;
+use crate::model::Model;
+
+/// Settings of an equilibrium solve.
+#[derive(Clone, Copy, Debug)]
+pub struct Settings {
+    /// Time at which the loads and drives are evaluated \[s\].
+    pub time: f64,
+    /// Relative tolerance on the step and the residual.
+    pub tolerance: f64,
+    pub max_iterations: usize,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings { time: 0.0, tolerance: 1e-10, max_iterations: 50 }
+    }
+}
+
+/// The equilibrium found.
+#[derive(Clone, Debug)]
+pub struct Equilibrium {
+    pub q: Vec<f64>,
+    /// Multipliers of all constraint rows (0 for inactive rows).
+    pub lambda: Vec<f64>,
+    pub iterations: usize,
+    /// Largest |r| \[N or N·m\] and |Φ| at the solution.
+    pub residual: f64,
+    pub constraint_residual: f64,
+    /// Whether the stiffness is positive definite on the motions the constraints allow
+    /// (a stable equilibrium), from the reduced tangent stiffness.
+    pub stable: bool,
+}
+
+struct Eval {
+    r: Vec<f64>,
+    k: Vec<f64>,
+    phi: Vec<f64>,
+    g: Vec<f64>,
+}
+
+fn evaluate(dy: &mut Dynamics, t: f64, q: &[f64], lambda: &[f64], with_jacobian: bool) -> Eval {
+    let (nq, nu) = (dy.nq, dy.nu);
+    let zeros = vec![0.0; nu];
+    dy.set_input(t, q, &zeros, &zeros, lambda);
+    let kr = dy.k_residual.expect("residual tapes built");
+    let mut out = vec![0.0; if with_jacobian { nu + 2 * nu * nu } else { nu }];
+    dy.eval_kernel(if with_jacobian { kr + 1 } else { kr }, &mut out);
+    let r = out[..nu].to_vec();
+    let k = if with_jacobian { out[nu..nu + nu * nu].to_vec() } else { Vec::new() };
+    let (phi, g) = match dy.constrained.as_ref().map(|c| c.nc) {
+        Some(nc) => {
+            let mut pos = vec![0.0; nc + nc * nq + nc + nc * nu];
+            dy.eval_kernel(dy.k_accel + 1, &mut pos);
+            (pos[..nc].to_vec(), pos[nc + nc * nq + nc..].to_vec())
+        }
+        None => (Vec::new(), Vec::new()),
+    };
+    Eval { r, k, phi, g }
+}
+
+/// q + N(q) Δu: the coordinates moved along speed increments (quaternions renormalised).
+fn advance(dy: &mut Dynamics, t: f64, q: &[f64], du: &[f64], out: &mut [f64]) {
+    let (nq, nu) = (dy.nq, dy.nu);
+    let mut y = q.to_vec();
+    y.extend_from_slice(du);
+    let qdot = dy.kinematic_rates(t, &y);
+    for i in 0..nq {
+        out[i] = q[i] + qdot[i];
+    }
+    let _ = nu;
+    let mut full = out[..nq].to_vec();
+    full.extend(vec![0.0; nu]);
+    dy.normalize_quaternions(&mut full);
+    out[..nq].copy_from_slice(&full[..nq]);
+}
+
+/// Solves for the static equilibrium from the (assembled) start coordinates `q0`.
+pub fn solve(dy: &mut Dynamics, sys: &System, model: &Model, q0: &[f64], s: &Settings) -> Result<Equilibrium, Diagnostic> {
+    let (nq, nu) = (sys.nq, sys.nu);
+    let nc = sys.constraints.len();
+    let active: Vec<usize> = match &dy.constrained {
+        Some(c) => (0..nc).filter(|&i| c.active[i]).collect(),
+        None => Vec::new(),
+    };
+    let na = active.len();
+    let n = nu + na;
+    let t = s.time;
+    let mut q = q0.to_vec();
+    let mut lambda = vec![0.0; nc];
+    let mut e = evaluate(dy, t, &q, &lambda, true);
+    // Scales: the largest load at the start (or 1 N) and the mechanism's size (1 m).
+    let force_scale = e.r.iter().fold(1e-300_f64, |m, v| m.max(v.abs())).max(1e-12);
+    let merit = |e: &Eval| {
+        let rf = e.r.iter().fold(0.0_f64, |m, v| m.max(v.abs())) / force_scale;
+        let rp = active.iter().fold(0.0_f64, |m, &i| m.max(e.phi[i].abs()));
+        rf.max(rp)
+    };
+    let mut jac = vec![0.0; n * n];
+    let mut perm = vec![0; n];
+    let mut rhs = vec![0.0; n];
+    let mut step = vec![0.0; n];
+    let mut trial = vec![0.0; nq];
+    for it in 0..=s.max_iterations {
+        let m0 = merit(&e);
+        // Newton matrix [[K, Gᵀ], [G, 0]] over the active rows.
+        jac.iter_mut().for_each(|x| *x = 0.0);
+        for i in 0..nu {
+            for j in 0..nu {
+                jac[i * n + j] = e.k[i * nu + j];
+            }
+        }
+        for (p, &ri) in active.iter().enumerate() {
+            for j in 0..nu {
+                let gv = e.g[ri * nu + j];
+                jac[(nu + p) * n + j] = gv;
+                jac[j * n + nu + p] = gv;
+            }
+        }
+        let mut lu = jac.clone();
+        if let Err(col) = dense::lu(&mut lu, n, &mut perm, 1e-12) {
+            return Err(no_equilibrium(sys, model, col.min(nu.saturating_sub(1)), it));
+        }
+        for i in 0..nu {
+            rhs[i] = -e.r[i];
+        }
+        for (p, &ri) in active.iter().enumerate() {
+            rhs[nu + p] = -e.phi[ri];
+        }
+        dense::lu_solve(&lu, n, &perm, &rhs, &mut step);
+        let small = step[..nu].iter().zip(&q).all(|(d, qi)| d.abs() <= s.tolerance * (1.0 + qi.abs()));
+        if small && m0 <= 1e3 * s.tolerance {
+            let stable = is_stable(&e.k, &e.g, &active, nu);
+            let residual = e.r.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+            let constraint_residual = active.iter().fold(0.0_f64, |m, &i| m.max(e.phi[i].abs()));
+            return Ok(Equilibrium { q, lambda, iterations: it, residual, constraint_residual, stable });
+        }
+        if it == s.max_iterations {
+            break;
+        }
+        // Backtracking line search on the scaled residual.
+        let mut alpha = 1.0;
+        let mut accepted = false;
+        for _ in 0..30 {
+            let du: Vec<f64> = step[..nu].iter().map(|d| alpha * d).collect();
+            advance(dy, t, &q, &du, &mut trial);
+            let mut lam = lambda.clone();
+            for (p, &ri) in active.iter().enumerate() {
+                lam[ri] += alpha * step[nu + p];
+            }
+            let e2 = evaluate(dy, t, &trial, &lam, true);
+            if merit(&e2) <= (1.0 - 1e-4 * alpha) * m0 || (small && merit(&e2) <= m0) {
+                q.copy_from_slice(&trial);
+                lambda = lam;
+                e = e2;
+                accepted = true;
+                break;
+            }
+            alpha *= 0.5;
+        }
+        if !accepted {
+            return Err(stalled(sys, model, &e, it + 1, force_scale));
+        }
+    }
+    Err(stalled(sys, model, &e, s.max_iterations, force_scale))
+}
+
+/// Positive definiteness of K on the null space of the active constraint rows, by a
+/// Cholesky factorisation of Zᵀ K Z (Z an orthonormal null-space basis from faer's SVD).
+fn is_stable(k: &[f64], g: &[f64], active: &[usize], nu: usize) -> bool {
+    let z: faer::Mat<f64> = if active.is_empty() {
+        faer::Mat::identity(nu, nu)
+    } else {
+        let gm = faer::Mat::<f64>::from_fn(active.len(), nu, |i, j| g[active[i] * nu + j]);
+        let Ok(svd) = gm.svd() else { return false };
+        let sv = svd.S().column_vector();
+        let rank = (0..sv.nrows()).filter(|&i| sv[i] > 1e-10 * sv[0].max(1e-300)).count();
+        let v = svd.V();
+        faer::Mat::from_fn(nu, nu - rank, |i, j| v[(i, rank + j)])
+    };
+    let km = faer::Mat::<f64>::from_fn(nu, nu, |i, j| 0.5 * (k[i * nu + j] + k[j * nu + i]));
+    let red = z.transpose() * &km * &z;
+    let m = red.nrows();
+    let mut a: Vec<f64> = (0..m * m).map(|i| red[(i / m, i % m)]).collect();
+    m == 0 || dense::cholesky(&mut a, m, 1e-12).is_ok()
+}
+
+fn no_equilibrium(sys: &System, model: &Model, speed: usize, it: usize) -> Diagnostic {
+    let j = &model.joints[model.speeds[speed].joint];
+    let _ = sys;
+    let at = if it == 0 { "at the start configuration".to_string() } else { format!("after {it} Newton iterations") };
+    Diagnostic::error(Code::NoEquilibrium, format!("model `{}` has no static equilibrium: nothing holds joint `{}` ({at})", model.name, j.name))
+        .at(j.span, "this joint's motion meets no restoring load")
+        .note("the stiffness matrix is singular: the mechanism has a free rigid motion (a joint without spring, stop or drive that gravity does not hold either, or a free body)")
+        .hint("add a spring-damper or a drive on this joint, or start a simulation from the given state instead of `start = equilibrium`")
+}
+
+fn stalled(sys: &System, model: &Model, e: &Eval, it: usize, force_scale: f64) -> Diagnostic {
+    let _ = sys;
+    let worst = (0..e.r.len()).max_by(|&a, &b| e.r[a].abs().total_cmp(&e.r[b].abs())).unwrap_or(0);
+    let j = &model.joints[model.speeds[worst].joint];
+    Diagnostic::error(
+        Code::EquilibriumStalled,
+        format!(
+            "the equilibrium iteration of model `{}` stalled after {it} iterations: the load along `{}` is still {} (of {} at the start)",
+            model.name,
+            model.speeds[worst].name,
+            crate::diag::num(e.r[worst].abs()),
+            crate::diag::num(force_scale)
+        ),
+    )
+    .at(j.span, "unbalanced here")
+    .note("Newton's method with line search could not reduce the residual further: the equilibrium may not exist near the start configuration (a load beyond what a spring can hold, a buckling-like snap)")
+    .hint("start closer to the expected equilibrium (`initial` values), or check the loads and stiffnesses")
+}

@@ -1,0 +1,419 @@
+//! Generalized-α for the index-3 constrained equations of motion.
+//!
+//! Chung & Hulbert (1993), in the form of Arnold & Brüls (2007, *Multibody Syst. Dyn.* 18,
+//! 185–202) for constrained systems: with the true accelerations u̇ and the algorithmic
+//! accelerations a,
+//!
+//!   r(t_{n+1}, q_{n+1}, u_{n+1}, u̇_{n+1}, λ_{n+1}) = 0,   Φ(q_{n+1}, t_{n+1}) = 0,
+//!   (1 − α_m) a_{n+1} + α_m a_n = (1 − α_f) u̇_{n+1} + α_f u̇_n,
+//!   u_{n+1} = u_n + h (1 − γ) a_n + h γ a_{n+1},
+//!   q_{n+1} = q_n + h u_n + h² (½ − β) a_n + h² β a_{n+1},
+//!
+//! α_m = (2ρ∞ − 1)/(ρ∞ + 1), α_f = ρ∞/(ρ∞ + 1), γ = ½ + α_f − α_m, β = ¼ (γ + ½)²: second
+//! order, unconditionally stable for linear problems, spectral radius ρ∞ at h ω → ∞.
+//! Newton's method solves for (u̇_{n+1}, λ_{n+1}) with the exact iteration matrix
+//!
+//!   [ M + γ' C + β' K   Gᵀ ]    γ' = h γ c, β' = h² β c, c = (1 − α_f)/(1 − α_m),
+//!   [ G                 0  ]
+//!
+//! (M, C, K symbolic, `formulate::implicit`; the constraint rows are scaled by 1/β' so that
+//! the matrix stays well conditioned as h → 0, Bottasso, Bauchau & Cardona 2007). The
+//! iteration matrix is factorised once per step (modified Newton); a step that does not
+//! converge climbs a retry ladder: half the step, then a fresh matrix every iteration, then
+//! more iterations; then the run stops with E0610 naming time, step and the coordinate or
+//! constraint with the largest residual. Step-size control, when no fixed step is given,
+//! uses the local error estimate h² |β − 1/6| |u̇_{n+1} − u̇_n| of the positions (the leading
+//! term of q's truncation error for these second-order schemes, Géradin & Cardona 2001,
+//! §5.4) against rtol/atol. The method needs q̇ = u (every coordinate its own speed): models
+//! with quaternions (spherical and free joints) are refused with E0609.
+
+// Index loops over several arrays at once read like the formulas they implement.
+#![allow(clippy::needless_range_loop)]
+
+use super::dense;
+use super::dynamics::Dynamics;
+use super::rk::{Stats, StopReason};
+use crate::diag::{Code, Diagnostic};
+use crate::eqn::{Node, Var};
+use crate::formulate::System;
+use crate::model::Model;
+
+/// Settings of a generalized-α run.
+#[derive(Clone, Copy, Debug)]
+pub struct Settings {
+    pub rho_inf: f64,
+    /// Fixed step \[s\], or `None` for step-size control.
+    pub step: Option<f64>,
+    pub rtol: f64,
+    pub atol: f64,
+    pub t_end: f64,
+    pub max_step: f64,
+    pub first_step: Option<f64>,
+    pub max_steps: u64,
+}
+
+/// The coefficients of the method for a given ρ∞.
+#[derive(Clone, Copy, Debug)]
+pub struct Coefficients {
+    pub alpha_m: f64,
+    pub alpha_f: f64,
+    pub gamma: f64,
+    pub beta: f64,
+}
+
+impl Coefficients {
+    pub fn new(rho_inf: f64) -> Coefficients {
+        let alpha_m = (2.0 * rho_inf - 1.0) / (rho_inf + 1.0);
+        let alpha_f = rho_inf / (rho_inf + 1.0);
+        let gamma = 0.5 + alpha_f - alpha_m;
+        let beta = 0.25 * (gamma + 0.5) * (gamma + 0.5);
+        Coefficients { alpha_m, alpha_f, gamma, beta }
+    }
+}
+
+/// Why the method cannot run a model (E0609), if it cannot.
+pub fn unsupported(sys: &System, model: &Model) -> Option<Diagnostic> {
+    let identity =
+        sys.nq == sys.nu && sys.qdot.iter().enumerate().all(|(i, &n)| matches!(sys.dag.node(n), Node::Var(Var::U(k)) if k as usize == i));
+    if identity {
+        return None;
+    }
+    let j = model.joints.iter().find(|j| j.nq != j.nu || matches!(j.kind, crate::sema::hir::JointKind::Free)).unwrap_or(&model.joints[0]);
+    Some(
+        Diagnostic::error(Code::SolverUnsupported, format!("gen_alpha cannot integrate model `{}`: joint `{}` ({}) has coordinates that are not the integrals of its speeds", model.name, j.name, j.kind.name()))
+            .at(j.span, "its rotation is a quaternion (or its speeds are in body axes)")
+            .note("this generalized-α integrates q̇ = u; rotations of spherical and free joints need a Lie-group update that this version does not have")
+            .hint("use `solver = dop853` for this model, or replace the joint by revolute joints"),
+    )
+}
+
+/// One recorded state: t, q, u, u̇, λ.
+pub struct Sample<'a> {
+    pub t: f64,
+    pub y: &'a [f64],
+    pub udot: &'a [f64],
+    pub lambda: &'a [f64],
+}
+
+struct State {
+    q: Vec<f64>,
+    u: Vec<f64>,
+    udot: Vec<f64>,
+    a: Vec<f64>,
+    lambda: Vec<f64>,
+}
+
+/// Result of one attempted step.
+enum StepResult {
+    Converged { iterations: usize },
+    Failed { worst: Worst },
+}
+
+/// The largest residual of a failed step: a speed (`Ok`) or a constraint row (`Err`).
+#[derive(Clone, Copy, Debug)]
+pub struct Worst {
+    pub index: Result<usize, usize>,
+    pub value: f64,
+}
+
+struct Work {
+    jac: Vec<f64>,
+    perm: Vec<usize>,
+    rhs: Vec<f64>,
+    dx: Vec<f64>,
+    out: Vec<f64>,
+    pos: Vec<f64>,
+    mass: Vec<f64>,
+}
+
+/// Integrates from the consistent state `y0` (positions and velocities on the constraints).
+/// `sample` is called at each of `samples` (cubic Hermite interpolation of q, linear of u, u̇
+/// and λ between steps).
+pub fn integrate(
+    dy: &mut Dynamics,
+    sys: &System,
+    y0: &[f64],
+    s: &Settings,
+    samples: &[f64],
+    mut sample: impl FnMut(&mut Dynamics, Sample),
+) -> (Stats, Result<(), (StopReason, Option<Worst>)>) {
+    let (nq, nu) = (sys.nq, sys.nu);
+    let nc = sys.constraints.len();
+    let co = Coefficients::new(s.rho_inf);
+    let active: Vec<usize> = match &dy.constrained {
+        Some(c) => (0..nc).filter(|&i| c.active[i]).collect(),
+        None => Vec::new(),
+    };
+    let n = nu + active.len();
+    let mut stats = Stats::default();
+    let evals0 = dy.evals;
+    // Consistent start accelerations and multipliers from the index-1 equations.
+    let mut ydot = vec![0.0; nq + nu];
+    if let Err(f) = dy.rhs(0.0, y0, &mut ydot) {
+        return (stats, Err((StopReason::InitialFault(f), None)));
+    }
+    let lambda0 = dy.constrained.as_ref().map(|c| c.lambda.clone()).unwrap_or_default();
+    let mut st = State { q: y0[..nq].to_vec(), u: y0[nq..].to_vec(), udot: ydot[nq..].to_vec(), a: ydot[nq..].to_vec(), lambda: lambda0 };
+    let mut w = Work {
+        jac: vec![0.0; n * n],
+        perm: vec![0; n],
+        rhs: vec![0.0; n],
+        dx: vec![0.0; n],
+        out: vec![0.0; nu + 2 * nu * nu],
+        pos: vec![0.0; nc + nc * nq + nc + nc * nu],
+        mass: vec![0.0; nu * (nu + 1) / 2],
+    };
+    let mut next = 0;
+    let mut y = y0.to_vec();
+    while next < samples.len() && samples[next] <= 0.0 {
+        sample(dy, Sample { t: 0.0, y: &y, udot: &st.udot, lambda: &st.lambda });
+        next += 1;
+    }
+    let adaptive = s.step.is_none();
+    let mut h = s.step.or(s.first_step).unwrap_or((s.t_end * 1e-3).min(s.max_step)).min(s.max_step);
+    let mut t = 0.0;
+    let mut trial = State { q: st.q.clone(), u: st.u.clone(), udot: st.udot.clone(), a: st.a.clone(), lambda: st.lambda.clone() };
+    let mut ys = vec![0.0; nq + nu];
+    let mut uds = vec![0.0; nu];
+    let mut ls = vec![0.0; nc];
+    while t < s.t_end * (1.0 - 1e-14) {
+        if stats.steps >= s.max_steps {
+            stats.function_evaluations = dy.evals - evals0;
+            return (stats, Err((StopReason::TooManySteps { t, steps: stats.steps }, None)));
+        }
+        let mut hs = h.min(s.t_end - t);
+        // Do not leave a sliver of a step before the end.
+        if s.t_end - t - hs < 1e-9 * hs {
+            hs = s.t_end - t;
+        }
+        // The retry ladder: (modified Newton, 8 iterations), half steps, fresh matrix each
+        // iteration, 25 iterations.
+        let mut rung = 0;
+        let mut h_try = hs;
+        let outcome = loop {
+            let (fresh, iters) = match rung {
+                0 | 1 => (false, 8),
+                2 => (true, 12),
+                _ => (true, 25),
+            };
+            match step(dy, sys, &active, &co, t, h_try, &st, &mut trial, &mut w, fresh, iters, s) {
+                StepResult::Converged { iterations } => break Ok(iterations),
+                StepResult::Failed { worst } => {
+                    stats.rejected_steps += 1;
+                    rung += 1;
+                    if rung == 1 {
+                        h_try *= 0.5;
+                    }
+                    if rung > 3 {
+                        break Err(worst);
+                    }
+                }
+            }
+        };
+        let worst = outcome.err();
+        if let Some(wr) = worst {
+            if adaptive && h_try > 1e-12 * t.max(1.0) {
+                h = h_try * 0.25;
+                continue;
+            }
+            stats.function_evaluations = dy.evals - evals0;
+            return (stats, Err((StopReason::StepTooSmall { t, h: h_try, fault: None, y: y.clone() }, Some(wr))));
+        }
+        // Error estimate and step-size control.
+        if adaptive {
+            let c = (co.beta - 1.0 / 6.0).abs().max(1.0 / 24.0);
+            let mut e2 = 0.0;
+            for i in 0..nq {
+                let e = h_try * h_try * c * (trial.udot[i] - st.udot[i]);
+                let sc = s.atol + s.rtol * trial.q[i].abs().max(st.q[i].abs());
+                e2 += (e / sc) * (e / sc);
+            }
+            let err = (e2 / nq.max(1) as f64).sqrt();
+            let fac = (0.9 * err.max(1e-10).powf(-1.0 / 3.0)).clamp(0.2, 2.0);
+            if err > 1.0 {
+                stats.rejected_steps += 1;
+                h = h_try * fac;
+                continue;
+            }
+            h = (h_try * fac).min(s.max_step);
+        }
+        let tnew = t + h_try;
+        // Samples inside (t, tnew]: cubic Hermite for q (from q, u at both ends).
+        while next < samples.len() && samples[next] <= tnew * (1.0 + 1e-14) {
+            let ts = samples[next].min(tnew);
+            let th = (ts - t) / h_try;
+            let (h00, h10, h01, h11) = (
+                2.0 * th.powi(3) - 3.0 * th * th + 1.0,
+                th.powi(3) - 2.0 * th * th + th,
+                -2.0 * th.powi(3) + 3.0 * th * th,
+                th.powi(3) - th * th,
+            );
+            for i in 0..nq {
+                ys[i] = h00 * st.q[i] + h10 * h_try * st.u[i] + h01 * trial.q[i] + h11 * h_try * trial.u[i];
+            }
+            for i in 0..nu {
+                ys[nq + i] = (1.0 - th) * st.u[i] + th * trial.u[i];
+                uds[i] = (1.0 - th) * st.udot[i] + th * trial.udot[i];
+            }
+            for i in 0..nc {
+                ls[i] = (1.0 - th) * st.lambda[i] + th * trial.lambda[i];
+            }
+            sample(dy, Sample { t: ts, y: &ys, udot: &uds, lambda: &ls });
+            next += 1;
+        }
+        std::mem::swap(&mut st, &mut trial);
+        t = if (tnew - s.t_end).abs() < 1e-9 * h_try { s.t_end } else { tnew };
+        if t == s.t_end {
+            // Samples at the end time that round-off left out.
+            while next < samples.len() && samples[next] <= s.t_end * (1.0 + 1e-12) {
+                let yl: Vec<f64> = st.q.iter().chain(&st.u).copied().collect();
+                sample(dy, Sample { t: samples[next], y: &yl, udot: &st.udot, lambda: &st.lambda });
+                next += 1;
+            }
+        }
+        y[..nq].copy_from_slice(&st.q);
+        y[nq..].copy_from_slice(&st.u);
+        stats.steps += 1;
+        if !adaptive {
+            h = s.step.expect("fixed step");
+        }
+    }
+    stats.function_evaluations = dy.evals - evals0;
+    (stats, Ok(()))
+}
+
+/// Newton on (u̇_{n+1}, λ_{n+1}) for one step of size h from `st` into `out`.
+#[allow(clippy::too_many_arguments)]
+fn step(
+    dy: &mut Dynamics,
+    sys: &System,
+    active: &[usize],
+    co: &Coefficients,
+    t: f64,
+    h: f64,
+    st: &State,
+    out: &mut State,
+    w: &mut Work,
+    fresh: bool,
+    iters: usize,
+    s: &Settings,
+) -> StepResult {
+    let (nq, nu) = (sys.nq, sys.nu);
+    let nc = sys.constraints.len();
+    let n = nu + active.len();
+    let c = (1.0 - co.alpha_f) / (1.0 - co.alpha_m);
+    let gp = h * co.gamma * c;
+    let bp = h * h * co.beta * c;
+    let tn = t + h;
+    let kr = dy.k_residual.expect("residual tapes built");
+    // Predictor: the same true acceleration and multipliers.
+    out.udot.copy_from_slice(&st.udot);
+    out.lambda.copy_from_slice(&st.lambda);
+    let mut worst = Worst { index: Ok(0), value: f64::INFINITY };
+    for it in 0..iters {
+        for i in 0..nu {
+            out.a[i] = (co.alpha_f * st.udot[i] - co.alpha_m * st.a[i] + (1.0 - co.alpha_f) * out.udot[i]) / (1.0 - co.alpha_m);
+            out.u[i] = st.u[i] + h * (1.0 - co.gamma) * st.a[i] + h * co.gamma * out.a[i];
+        }
+        for i in 0..nq {
+            out.q[i] = st.q[i] + h * st.u[i] + h * h * (0.5 - co.beta) * st.a[i] + h * h * co.beta * out.a[i];
+        }
+        dy.evals += 1;
+        dy.set_input(tn, &out.q, &out.u, &out.udot, &out.lambda);
+        let build = it == 0 || fresh;
+        if build {
+            dy.eval_kernel(kr + 1, &mut w.out);
+        } else {
+            dy.eval_kernel(kr, &mut w.out[..nu]);
+        }
+        if nc > 0 {
+            dy.eval_kernel(dy.k_accel + 1, &mut w.pos);
+        }
+        // Residual vector: r and Φ/β'.
+        for i in 0..nu {
+            w.rhs[i] = -w.out[i];
+        }
+        for (p, &ri) in active.iter().enumerate() {
+            w.rhs[nu + p] = -w.pos[ri] / bp;
+        }
+        if w.rhs.iter().any(|v| !v.is_finite()) {
+            return StepResult::Failed { worst: Worst { index: Ok(0), value: f64::NAN } };
+        }
+        if build {
+            dy.eval_mass_into(&mut w.mass);
+            let kk = &w.out[nu..nu + nu * nu];
+            let cc = &w.out[nu + nu * nu..nu + 2 * nu * nu];
+            for i in 0..nu {
+                for j in 0..nu {
+                    w.jac[i * n + j] = w.mass[System::mass_index(i, j)] + gp * cc[i * nu + j] + bp * kk[i * nu + j];
+                }
+            }
+            let g0 = nc + nc * nq + nc;
+            for (p, &ri) in active.iter().enumerate() {
+                for j in 0..nu {
+                    let gv = w.pos[g0 + ri * nu + j];
+                    w.jac[(nu + p) * n + j] = gv;
+                    w.jac[j * n + nu + p] = gv;
+                }
+                for (q2, _) in active.iter().enumerate() {
+                    w.jac[(nu + p) * n + nu + q2] = 0.0;
+                }
+            }
+            if dense::lu(&mut w.jac, n, &mut w.perm, 1e-14).is_err() {
+                return StepResult::Failed { worst };
+            }
+        }
+        dense::lu_solve(&w.jac, n, &w.perm, &w.rhs, &mut w.dx);
+        for i in 0..nu {
+            out.udot[i] += w.dx[i];
+        }
+        for (p, &ri) in active.iter().enumerate() {
+            out.lambda[ri] += w.dx[nu + p];
+        }
+        // Convergence on the position increment β' Δu̇ and the constraint residual.
+        let mut e2 = 0.0;
+        for i in 0..nq.min(nu) {
+            let dq = bp * w.dx[i];
+            let sc = s.atol + s.rtol * out.q[i].abs();
+            e2 += (dq / sc) * (dq / sc);
+        }
+        let dnorm = (e2 / nu.max(1) as f64).sqrt();
+        let (wi, wv) = (0..nu)
+            .map(|i| (Ok(i), w.out[i].abs()))
+            .chain(active.iter().map(|&ri| (Err(ri), w.pos[ri].abs())))
+            .fold((Ok(0), 0.0), |m, x| if x.1 > m.1 { x } else { m });
+        worst = Worst { index: wi, value: wv };
+        if dnorm <= 1e-3 {
+            // Final update of the kinematic variables with the converged u̇.
+            for i in 0..nu {
+                out.a[i] = (co.alpha_f * st.udot[i] - co.alpha_m * st.a[i] + (1.0 - co.alpha_f) * out.udot[i]) / (1.0 - co.alpha_m);
+                out.u[i] = st.u[i] + h * (1.0 - co.gamma) * st.a[i] + h * co.gamma * out.a[i];
+            }
+            for i in 0..nq {
+                out.q[i] = st.q[i] + h * st.u[i] + h * h * (0.5 - co.beta) * st.a[i] + h * h * co.beta * out.a[i];
+            }
+            return StepResult::Converged { iterations: it + 1 };
+        }
+    }
+    StepResult::Failed { worst }
+}
+
+/// E0610: the step could not converge even at the last rung of the ladder.
+pub fn newton_failure(sys: &System, model: &Model, t: f64, h: f64, worst: &Worst) -> Diagnostic {
+    let (what, span) = match worst.index {
+        Ok(i) => (format!("the equation of motion of `{}`", model.speeds[i].name), model.joints[model.speeds[i].joint].span),
+        Err(r) => (format!("constraint {}", super::constrained::row_name(&sys.constraints, r)), sys.constraints.rows[r].span),
+    };
+    Diagnostic::error(Code::NewtonFailed, format!("the gen_alpha step at t = {t:.6} s (h = {h:.3e} s) did not converge: {what} has the largest residual, {}", crate::diag::num(worst.value)))
+        .at(span, "largest residual here")
+        .note("tried: half the step, a fresh iteration matrix every iteration, 25 iterations; the samples up to this time are kept and the result is marked partial")
+        .hint("use a smaller `step` (or none, for step-size control), or look for a load that changes abruptly here")
+}
+
+impl Dynamics {
+    /// M at the state in `input`, lower triangle packed, into `out`.
+    pub(super) fn eval_mass_into(&mut self, out: &mut [f64]) {
+        self.eval_mass();
+        out.copy_from_slice(self.mass_packed());
+    }
+}

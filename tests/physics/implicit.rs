@@ -1,0 +1,261 @@
+//! Static equilibrium and generalized-α: analytic equilibria, the method's energy behaviour
+//! and numerical damping on a linear oscillator against its amplification matrix, and a stiff
+//! system run with large implicit steps.
+
+use super::common::{col, compile_text, run_session};
+use mbdc::backend::Backend;
+
+fn equilibrium_of(text: &str) -> mbdc::post::EquilibriumReport {
+    let (s, built) = compile_text(text);
+    let i =
+        s.program.as_ref().unwrap().analyses.iter().position(|a| matches!(a.kind, mbdc::sema::hir::AnalysisKind::Equilibrium(_))).unwrap();
+    match mbdc::driver::equilibrium(&s, &built, i) {
+        Ok(r) => r,
+        Err(d) => panic!("{}", mbdc::diag::render::to_string(&s.sources, &d.list)),
+    }
+}
+
+fn value(list: &[mbdc::post::Quantity], name: &str) -> f64 {
+    list.iter().find(|q| q.name == name).unwrap_or_else(|| panic!("no {name} in {list:?}")).value
+}
+
+/// A mass on a vertical slide held by a spring: the static deflection is m g / k exactly
+/// (2 kg · 9.81 m/s² / 400 N/m = 0.04905 m below the free length). Newton converges to
+/// round-off, so 1e-12 m.
+#[test]
+fn spring_supported_mass_sags_by_mg_over_k() {
+    let r = equilibrium_of(
+        "model Sag {
+            space = planar
+            gravity = [0, -9.81] m/s^2
+            body m: rigid { mass = 2 kg, inertia = 0.1 kg*m^2 }
+            joint slide: prismatic(ground, m, axis = [0, 1]) { spring = 400 N/m }
+            output y = position(m).y
+        }
+        equilibrium rest on Sag {}",
+    );
+    assert!((value(&r.coordinates, "slide") + 2.0 * 9.81 / 400.0).abs() < 1e-12, "{:?}", r.coordinates);
+    assert!((value(&r.spring_forces, "slide.spring.force") + 2.0 * 9.81).abs() < 1e-10);
+    assert!(r.stable);
+}
+
+/// A parallelogram linkage (two 1 m, 0.2 kg uniform links pinned to the ground 2 m apart, a
+/// 3 kg top bar) with a torsional spring k at the left pivot: the top translates, and the
+/// potential V(θ) = g L (M + m) cos θ + ½ k θ² (θ: link tilt, L = 1 m, M = 3 kg, m = 0.2 kg)
+/// is stationary where k θ = g L (M + m) sin θ. With k = 30 N·m/rad below g L (M + m) =
+/// 31.39 N·m the upright position is unstable and the buckled one stable. The root is found
+/// here by bisection; mbdc solves the closed-loop statics (one loop of two rows) and must
+/// agree to 1e-10 rad, carry half the top's weight in the cut pin by symmetry, and call it
+/// stable.
+#[test]
+fn closed_loop_equilibrium_matches_the_stationary_potential() {
+    let r = equilibrium_of(
+        "use std::shapes::rod
+        model Parallelogram {
+            space = planar
+            gravity = [0, -9.81] m/s^2
+            body left: rigid { shape = rod(length = 1 m, mass = 0.2 kg), com = [0, 0.5] m }
+            body right: rigid { shape = rod(length = 1 m, mass = 0.2 kg), com = [0, 0.5] m, at = [2, 0] m }
+            body top: rigid { mass = 3 kg, inertia = 1 kg*m^2, at = [0, 1] m, com = [1, 0] m }
+            joint l0: revolute(ground, left) { spring = 30 N*m/rad }
+            joint r0: revolute(ground, right)
+            joint l1: revolute(left, top, at = [0, 1] m)
+            joint r1: revolute(top, right, at = [2, 1] m)
+            output pin = reaction(r1)
+        }
+        equilibrium rest on Parallelogram { initial l0 = 30 deg }",
+    );
+    let (g, k, w) = (9.81, 30.0, 3.2);
+    let f = |th: f64| k * th - g * w * th.sin();
+    let (mut a, mut b) = (0.1, 1.5);
+    for _ in 0..200 {
+        let m = 0.5 * (a + b);
+        if f(a) * f(m) <= 0.0 {
+            b = m
+        } else {
+            a = m
+        }
+    }
+    let theta = 0.5 * (a + b);
+    assert!((value(&r.coordinates, "l0") - theta).abs() < 1e-10, "{} vs {theta}", value(&r.coordinates, "l0"));
+    assert!((value(&r.outputs, "pin.y") + 1.5 * g).abs() < 1e-9, "{:?}", r.outputs);
+    assert!(r.stable);
+}
+
+/// A slider under gravity along its slide, with nothing to hold it, has no static
+/// equilibrium: E0607 naming the slide.
+#[test]
+fn a_free_slider_has_no_equilibrium() {
+    let (s, built) = compile_text(
+        "model Drop {
+            space = planar
+            gravity = [0, -9.81] m/s^2
+            body m: rigid { mass = 2 kg, inertia = 0.1 kg*m^2 }
+            joint slide: prismatic(ground, m, axis = [0, 1])
+            output y = position(m).y
+        }
+        equilibrium rest on Drop {}",
+    );
+    let e = mbdc::driver::equilibrium(&s, &built, 0).expect_err("no equilibrium");
+    assert_eq!(e.list[0].code, mbdc::Code::NoEquilibrium);
+    assert!(e.list[0].message.contains("`slide.rate`") || e.list[0].message.contains("slide"), "{}", e.list[0].message);
+}
+
+/// The generalized-α amplification matrix for the undamped oscillator ẍ + ω² x = 0 at
+/// Ω = ω h, acting on (x, h v, h² a) (Chung & Hulbert 1993, *J. Appl. Mech.* 60, 371–375,
+/// §3), built column by column from the method's recurrence with the true acceleration
+/// −ω² x.
+fn amplification(rho_inf: f64, big_omega: f64) -> nalgebra::Matrix3<f64> {
+    let am = (2.0 * rho_inf - 1.0) / (rho_inf + 1.0);
+    let af = rho_inf / (rho_inf + 1.0);
+    let g = 0.5 + af - am;
+    let b = 0.25 * (g + 0.5) * (g + 0.5);
+    let w2 = big_omega * big_omega;
+    // x1 = x0 + v0 + (½ − β) a0 + β a1 and (1 − αm) a1 + αm a0 = −Ω² ((1 − αf) x1 + αf x0)
+    // give a1; then v1 = v0 + (1 − γ) a0 + γ a1 (all scaled by h).
+    let step = |x0: f64, v0: f64, a0: f64| -> [f64; 3] {
+        let a1 = (-am * a0 - w2 * ((1.0 - af) * (x0 + v0 + (0.5 - b) * a0) + af * x0)) / (1.0 - am + (1.0 - af) * w2 * b);
+        let x1 = x0 + v0 + (0.5 - b) * a0 + b * a1;
+        let v1 = v0 + (1.0 - g) * a0 + g * a1;
+        [x1, v1, a1]
+    };
+    let cols = [step(1.0, 0.0, 0.0), step(0.0, 1.0, 0.0), step(0.0, 0.0, 1.0)];
+    nalgebra::Matrix3::from_fn(|i, j| cols[j][i])
+}
+
+fn oscillator(rho: f64, k: f64, step: &str, duration: &str) -> mbdc::solve::Trajectory {
+    let text = format!(
+        "model Osc {{
+            space = planar
+            gravity = [0, 0] m/s^2
+            body m: rigid {{ mass = 1 kg, inertia = 1 kg*m^2 }}
+            joint slide: prismatic(ground, m, axis = [1, 0]) {{ spring = {k} N/m, initial = 0.1 m }}
+            output x = coordinate(slide)
+            output e = energy()
+        }}
+        simulate ring on Osc {{
+            duration = {duration}
+            solver = gen_alpha(rho_inf = {rho}, step = {step})
+            record every {step}
+        }}"
+    );
+    let (s, built) = compile_text(&text);
+    run_session(&s, &built, Backend::Interp)
+}
+
+/// ρ∞ = 1 is the trapezoidal rule (average acceleration), which conserves the energy of a
+/// linear oscillator exactly; mbdc's Newton iteration converges each step to ~1e-13 of the
+/// position, so the energy ½ k x² + ½ m v² (0.05 J) holds to 1e-10 J over 1000 steps of
+/// ω h = 0.1.
+#[test]
+fn gen_alpha_with_rho_one_conserves_oscillator_energy() {
+    let tr = oscillator(1.0, 100.0, "0.01 s", "10 s");
+    let e = col(&tr, "e");
+    assert!((e[0] - 0.5).abs() < 1e-12, "E0 = {}", e[0]);
+    let drift = e.iter().map(|v| (v - e[0]).abs()).fold(0.0, f64::max);
+    assert!(drift < 1e-10, "drift {drift}");
+}
+
+/// With ρ∞ < 1 a mode far above the step's resolution (ω h = 100) is damped by the theory's
+/// amount: mbdc's positions over the first 8 steps equal those of the amplification matrix
+/// applied to the start state (x0 = 0.1 m, v0 = 0, a0 = −ω² x0, the consistent start) to
+/// 1e-9 of x0 (the Newton tolerance), and the matrix's spectral radius tends to ρ∞ (checked
+/// at ω h = 1e6 to 1e-3).
+#[test]
+fn gen_alpha_damps_high_frequencies_by_the_theoretical_amount() {
+    for rho in [0.0, 0.5, 0.8] {
+        // ω = 1e4 rad/s, h = 1e-2 s: Ω = 100.
+        let tr = oscillator(rho, 1e8, "0.01 s", "0.08 s");
+        let x = col(&tr, "x");
+        let a = amplification(rho, 100.0);
+        let mut s = nalgebra::Vector3::new(0.1, 0.0, -100.0 * 100.0 * 0.1);
+        for (n, xn) in x.iter().enumerate().skip(1) {
+            s = a * s;
+            assert!((xn - s[0]).abs() < 1e-9 * 0.1, "ρ∞ = {rho}, step {n}: x = {xn} vs theory {}", s[0]);
+        }
+        let radius = amplification(rho, 1e6).complex_eigenvalues().iter().map(|z| z.norm()).fold(0.0, f64::max);
+        assert!((radius - rho).abs() < 1e-3, "spectral radius {radius} vs ρ∞ = {rho}");
+    }
+}
+
+/// A stiff spring (ω = 2000 rad/s) carries a 0.5 kg bob along a slow pendulum (ω ≈ 3 rad/s).
+/// Generalized-α with ρ∞ = 0.8 and h = 5 ms (ω_stiff h = 10) runs in 400 steps and the
+/// pendulum angle agrees with DOP853 at rtol 1e-10 (tens of thousands of steps) to 5e-3 rad:
+/// the gen-α phase error of the slow mode is ~ ω t (ω h)²/12 ≈ 6 · (0.015)²/12 ≈ 1e-4 rad,
+/// and the stiff mode's start transient, damped by the method, moves the slow one by ~ g/ω²
+/// of the stiff spring ≈ 2.5e-6 m.
+#[test]
+fn stiff_system_runs_with_large_implicit_steps() {
+    let model = |solver: &str| {
+        format!(
+            "model Stiff {{
+                space = planar
+                gravity = [0, -9.81] m/s^2
+                body arm: rigid {{ mass = 0.1 kg, inertia = 0.01 kg*m^2, com = [0.5, 0] m }}
+                body bob: rigid {{ mass = 0.5 kg, inertia = 1e-3 kg*m^2, at = [1, 0] m }}
+                joint pivot: revolute(ground, arm) {{ initial = -30 deg }}
+                joint spring: prismatic(arm, bob, axis = [1, 0]) {{ spring = 2e6 N/m }}
+                output angle = coordinate(pivot)
+            }}
+            simulate swing on Stiff {{
+                duration = 2 s
+                solver = {solver}
+                record every 10 ms
+            }}"
+        )
+    };
+    let (s, b) = compile_text(&model("gen_alpha(rho_inf = 0.8, step = 5 ms)"));
+    let ga = run_session(&s, &b, Backend::Interp);
+    let (s, b) = compile_text(&model("dop853(rtol = 1e-10, atol = 1e-12)"));
+    let ex = run_session(&s, &b, Backend::Interp);
+    assert_eq!(ga.stats.steps, 400);
+    assert!(ex.stats.steps > 10 * ga.stats.steps, "explicit took {} steps", ex.stats.steps);
+    let (a, b) = (col(&ga, "angle"), col(&ex, "angle"));
+    let worst = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+    assert!(worst < 5e-3, "largest angle difference {worst}");
+}
+
+/// The four-bar under generalized-α at h = 1 ms: the loop stays closed to round-off (index-3
+/// constraints are solved exactly each step) and the crank converges at second order to the
+/// minimal-coordinate reference 5.59557794 rad (shared/peers RESULTS.md §2): the error ratio
+/// between h = 1 ms and 0.5 ms is 4 ± 10 %.
+#[test]
+fn fourbar_under_gen_alpha_is_second_order_with_closed_loop() {
+    let base = std::fs::read_to_string(super::common::model("benchmarks/fourbar.mbd")).unwrap();
+    let mut errs = Vec::new();
+    for h in ["1 ms", "0.5 ms"] {
+        let text = base.replace("solver = dop853(rtol = 1e-12, atol = 1e-12)", &format!("solver = gen_alpha(rho_inf = 0.9, step = {h})"));
+        let (s, b) = compile_text(&text);
+        let (tr, summary) = mbdc::driver::simulate(&s, &b, 0, Backend::Interp).expect("runs");
+        assert!(tr.error.is_none());
+        assert!(summary.constraints.unwrap().max_position_drift < 1e-12);
+        let c = col(&tr, "crank_angle");
+        assert_eq!(tr.times[tr.times.len() - 1], 5.0);
+        errs.push((c[c.len() - 1] - 5.59557794).abs());
+    }
+    let ratio = errs[0] / errs[1];
+    assert!((ratio - 4.0).abs() < 0.4, "errors {errs:?}, ratio {ratio}");
+}
+
+/// `start = equilibrium` starts a simulation at rest in the static equilibrium: the
+/// spring-supported mass then stays where it is (to the integrator's 1e-10 tolerance), under
+/// both integrators.
+#[test]
+fn a_run_started_in_equilibrium_stays_at_rest() {
+    for solver in ["dop853(rtol = 1e-10, atol = 1e-12)", "gen_alpha(step = 10 ms)"] {
+        let (s, b) = compile_text(&format!(
+            "model Sag {{
+                space = planar
+                gravity = [0, -9.81] m/s^2
+                body m: rigid {{ mass = 2 kg, inertia = 0.1 kg*m^2 }}
+                joint slide: prismatic(ground, m, axis = [0, 1]) {{ spring = 400 N/m, initial = 0.3 m }}
+                output y = coordinate(slide)
+            }}
+            simulate hold on Sag {{ duration = 1 s, start = equilibrium, solver = {solver} }}"
+        ));
+        let tr = run_session(&s, &b, Backend::Interp);
+        for y in col(&tr, "y") {
+            assert!((y + 2.0 * 9.81 / 400.0).abs() < 1e-9, "{solver}: y = {y}");
+        }
+    }
+}
