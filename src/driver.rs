@@ -19,6 +19,9 @@ pub struct Session {
     pub diags: Diagnostics,
     pub program: Option<Program>,
     pub root: Option<FileId>,
+    /// Show progress bars for long runs (the command line sets it unless `--quiet`; they
+    /// appear only on a terminal).
+    pub progress: bool,
 }
 
 /// Reads and compiles a model file; `sets` are `--set NAME=VALUE` pairs.
@@ -34,7 +37,7 @@ pub fn load_for(path: &Path, sets: &[(String, String)], analysis: Option<&str>) 
         Ok(t) => t,
         Err(d) => {
             diags.push(d);
-            return Session { sources, diags, program: None, root: None };
+            return Session { sources, diags, program: None, root: None, progress: false };
         }
     };
     let canon = path.canonicalize().unwrap_or_else(|_| path.to_path_buf());
@@ -65,7 +68,7 @@ fn compile_into(
         .collect();
     let program = crate::sema::compile(&mut sources, root, &overrides, &mut diags);
     diags.suppress_lints_after_errors();
-    Session { sources, diags, program, root: Some(root) }
+    Session { sources, diags, program, root: Some(root), progress: false }
 }
 
 /// A model's tree, equations and tapes.
@@ -408,7 +411,13 @@ pub fn simulate(
         first_step: sim.solver.first_step,
         max_steps: sim.solver.max_steps,
     };
-    let spec = RunSpec { settings, every: sim.record_every.unwrap_or(sim.duration / 1000.0), columns, params: p.clone() };
+    let spec = RunSpec {
+        settings,
+        every: sim.record_every.unwrap_or(sim.duration / 1000.0),
+        columns,
+        params: p.clone(),
+        progress: session.progress,
+    };
     let start = std::time::Instant::now();
     let mut tr = if gen_alpha {
         let ga = crate::solve::gen_alpha::Settings {

@@ -132,6 +132,7 @@ fn main() -> ExitCode {
                 Err(e) => return usage_error(&e),
             };
             let mut s = driver::load_for(&file, &sets, analysis.as_deref());
+            s.progress = !quiet;
             let built = if s.diags.has_errors() { Vec::new() } else { driver::build_all(&mut s) };
             if s.diags.has_errors() {
                 render::emit_stderr(&s.sources, &s.diags.list);

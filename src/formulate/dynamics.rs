@@ -238,6 +238,10 @@ pub fn dynamics(model: &Model, dag: &mut Dag, kin: &Kinematics) -> Dynamics {
                 let ks = dag.mul(s.stiffness, stretch);
                 let cu = dag.mul(s.damping, u);
                 let torque = dag.add(ks, cu);
+                let torque = match s.law {
+                    Some(l) => dag.add(torque, l),
+                    None => torque,
+                };
                 gen_force[j.u_offset] = dag.sub(gen_force[j.u_offset], torque);
                 let s2 = dag.square(stretch);
                 let ks2 = dag.mul(s.stiffness, s2);

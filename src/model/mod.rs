@@ -13,7 +13,7 @@ pub mod initial;
 pub mod validate;
 
 use crate::diag::{Code, Diagnostic, Diagnostics};
-use crate::eqn::{Dag, NodeId};
+use crate::eqn::{Dag, NodeId, Var};
 use crate::sema::builtins::{cross, mat_vec};
 use crate::sema::hir::{self, BodyRef, InitialValue, JointKind, Mat3, Measure, PointRef, Space, Vec3};
 use crate::sema::units::Dim;
@@ -118,6 +118,9 @@ pub struct Spring {
     pub damping: NodeId,
     pub stiffness_span: Option<Span>,
     pub damping_span: Option<Span>,
+    /// Nonlinear load along the joint \[N or N·m\], over `Var::Q`, `Var::U`, `Var::P`,
+    /// `Var::Time` (see `hir::SpringDamper::law`).
+    pub law: Option<NodeId>,
 }
 
 /// A point on a tree body (`None`: the ground, offset in world coordinates).
@@ -494,9 +497,48 @@ pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics>
                 SpringKind::Joint { joint: joint_of_hir[*joint], offset: imp.node(&mut dag, *offset) }
             }
         };
+        let law = match s.law {
+            None => None,
+            Some(n) => {
+                let n = imp.node(&mut dag, n);
+                // Joint coordinates and rates are the tree's q and u.
+                let mut map: rustc_hash::FxHashMap<u32, NodeId> = rustc_hash::FxHashMap::default();
+                for id in dag.cone(&[n]) {
+                    let crate::eqn::Node::Var(Var::Measure(k)) = dag.node(id) else { continue };
+                    let (joint, rate) = match h.measures[k as usize] {
+                        Measure::Coordinate { joint } => (joint, false),
+                        Measure::Rate { joint } => (joint, true),
+                        _ => continue,
+                    };
+                    let ti = joint_of_hir[joint];
+                    if ti == usize::MAX {
+                        let j = &h.joints[joint];
+                        diags.push(
+                            Diagnostic::error(
+                                Code::UnsupportedJointForce,
+                                format!("the load of `{}` uses joint `{}`, which closes a kinematic loop", s.name, j.name),
+                            )
+                            .at(s.span, "this load")
+                            .also(j.span, "a loop-closing joint has no coordinate of its own")
+                            .hint("write the load with coordinates of tree joints"),
+                        );
+                        continue;
+                    }
+                    let v = if rate { Var::U(joints[ti].u_offset as u32) } else { Var::Q(joints[ti].q_offset as u32) };
+                    map.insert(k, dag.var(v));
+                }
+                Some(
+                    dag.substitute(&[n], |v| match v {
+                        Var::Measure(k) => map.get(&k).copied(),
+                        _ => None,
+                    })[0],
+                )
+            }
+        };
         springs.push(Spring {
             name: s.name.clone(),
             span: s.span,
+            law,
             kind,
             stiffness: imp.node(&mut dag, s.stiffness),
             damping: imp.node(&mut dag, s.damping),

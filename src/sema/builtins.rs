@@ -48,6 +48,7 @@ pub const BUILTIN_FUNCTIONS: &[&str] = &[
     "reaction",
     "reaction_torque",
     "drive",
+    "interpolate",
 ];
 
 /// The `'static` spelling of a built-in function name.
@@ -306,6 +307,60 @@ impl Elaborator<'_> {
                 let m = self.dag.bin(BinOp::Max, xn, ln);
                 Ok(Value::Num(self.dag.bin(BinOp::Min, m, hn), d))
             }
+            "interpolate" => {
+                // Piecewise-linear through the table (xs, ys), linear beyond its ends.
+                let x = self.need(a, "x", 0)?;
+                let xs = self.need(a, "xs", 1)?;
+                let ys = self.need(a, "ys", 2)?;
+                let (xn, xd) = self.num(&x, name)?;
+                let (xv, xsd) = self.vector(&xs, name)?;
+                let (yv, yd) = self.vector(&ys, name)?;
+                if !xd.compatible(xsd) {
+                    return Err(self.dim_pair(name, &x, &xs));
+                }
+                let xc = self.expect_constant(&xv, xs.span, "an interpolation table")?;
+                self.expect_static(&yv, ys.span, "an interpolation table")?;
+                if xc.len() != yv.len() || xc.len() < 2 {
+                    return Err(self.error(
+                        Diagnostic::error(
+                            Code::BadFunctionArgument,
+                            format!(
+                                "`interpolate` needs two tables of the same length, at least 2 points (found {} and {})",
+                                xc.len(),
+                                yv.len()
+                            ),
+                        )
+                        .at(ys.span, "values")
+                        .also(xs.span, "abscissae"),
+                    ));
+                }
+                if let Some(i) = (1..xc.len()).find(|&i| xc[i] <= xc[i - 1]) {
+                    return Err(self.error(
+                        Diagnostic::error(Code::BadFunctionArgument, "the abscissae of an interpolation table must increase")
+                            .at(xs.span, format!("entry {} is not above entry {}", i + 1, i))
+                            .hint("sort the table by its first column; repeated abscissae are not allowed"),
+                    ));
+                }
+                // Segment k covers [x_k, x_{k+1}]; the first and last extend outwards.
+                let n = xc.len();
+                let seg = |el: &mut Self, k: usize| {
+                    let x0 = el.dag.constant(xc[k]);
+                    let slope_den = el.dag.constant(xc[k + 1] - xc[k]);
+                    let dy = el.dag.sub(yv[k + 1], yv[k]);
+                    let slope = el.dag.div(dy, slope_den);
+                    let dx = el.dag.sub(xn, x0);
+                    let t = el.dag.mul(slope, dx);
+                    el.dag.add(yv[k], t)
+                };
+                let mut out = seg(self, n - 2);
+                for k in (0..n - 2).rev() {
+                    let xk1 = self.dag.constant(xc[k + 1]);
+                    let below = self.dag.bin(BinOp::Lt, xn, xk1);
+                    let here = seg(self, k);
+                    out = self.dag.select(below, here, out);
+                }
+                Ok(Value::Num(out, yd))
+            }
             "norm" => {
                 let v = self.need(a, "v", 0)?;
                 let (e, d) = self.vector(&v, name)?;
@@ -525,6 +580,7 @@ fn builtin_params(name: &str) -> &'static [&'static str] {
         "atan2" => &["y", "x"],
         "min" | "max" | "dot" | "cross" => &["a", "b"],
         "clamp" => &["x", "lo", "hi"],
+        "interpolate" => &["x", "xs", "ys"],
         "norm" => &["v"],
         "diag" => &["a", "b", "c"],
         "transpose" => &["m"],

@@ -195,6 +195,10 @@ pub struct SpringDamper {
     pub damping: NodeId,
     pub stiffness_span: Option<Span>,
     pub damping_span: Option<Span>,
+    /// A nonlinear load along the joint coordinate \[N or N·m\] (joint springs only), added to
+    /// k (q − q₀) + c q̇ with the same sign: over parameters, `Var::Time` and
+    /// `Var::Measure` of joint coordinates and rates.
+    pub law: Option<NodeId>,
 }
 
 /// A measurement used by an output expression; the formulation replaces each

@@ -7,7 +7,7 @@ use super::model::{Decl, Props, Slot};
 use super::units::Dim;
 use super::value::{Entity, Value};
 use crate::diag::{did_you_mean, Code, Diagnostic};
-use crate::eqn::{Dag, NodeId, Var};
+use crate::eqn::{BinOp, Dag, NodeId, Var};
 use crate::source::Span;
 use crate::syntax::ast::{self, Stmt, StmtKind};
 
@@ -45,9 +45,23 @@ impl<'a> Elaborator<'a> {
         }
         let allowed: &[&str] = match jk {
             JointKind::Fixed => &["at"],
-            JointKind::Revolute | JointKind::Prismatic => {
-                &["at", "axis", "initial", "rate", "spring", "damper", "offset", "driven", "speed"]
-            }
+            JointKind::Revolute | JointKind::Prismatic => &[
+                "at",
+                "axis",
+                "initial",
+                "rate",
+                "spring",
+                "damper",
+                "offset",
+                "torque",
+                "force",
+                "driven",
+                "speed",
+                "limits",
+                "stop_stiffness",
+                "stop_damping",
+                "stop",
+            ],
             JointKind::Spherical => &["at", "initial", "rate"],
             JointKind::Free => &["initial", "rate", "velocity"],
         };
@@ -157,8 +171,10 @@ impl<'a> Elaborator<'a> {
             velocity = Some((vel, e.span));
         }
         let driven = self.drive_law(jk, &props, &initial, &rate, &cx)?;
+        let law = self.force_law(m, ji, jk, &props, &cx)?;
+        self.joint_stop(m, ji, jk, decl, &props, &cx)?;
         // Inline joint spring-damper.
-        if props.get("spring").is_some() || props.get("damper").is_some() || props.get("offset").is_some() {
+        if props.get("spring").is_some() || props.get("damper").is_some() || props.get("offset").is_some() || law.is_some() {
             let (kd, cd, od) = spring_dims(jk);
             let get = |el: &mut Self, key: &str, dim: Dim| -> R<Option<(NodeId, Span)>> {
                 match props.get(key) {
@@ -174,7 +190,7 @@ impl<'a> Elaborator<'a> {
             let k = get(self, "spring", kd)?;
             let c = get(self, "damper", cd)?;
             let o = get(self, "offset", od)?;
-            if k.is_none() && c.is_none() {
+            if k.is_none() && c.is_none() && law.is_none() {
                 let (ok, _) = props.get("offset").expect("offset given");
                 return Err(self.error(
                     Diagnostic::error(
@@ -194,6 +210,7 @@ impl<'a> Elaborator<'a> {
                 damping: c.map_or(Dag::ZERO, |x| x.0),
                 stiffness_span: k.map(|x| x.1),
                 damping_span: c.map(|x| x.1),
+                law,
             };
             if let Some((_, ds)) = driven {
                 self.diags.push(spring_on_drive(&decl.name, decl.name_span, ds));
@@ -218,6 +235,164 @@ impl<'a> Elaborator<'a> {
             coincident: candidates,
             driven,
         })
+    }
+
+    /// `torque = …` (revolute) or `force = …` (prismatic): the load of a nonlinear joint
+    /// spring-damper, positive when it resists positive motion like k (q − q₀) + c q̇, an
+    /// expression of parameters, `t`, and the coordinates and rates of joints (e.g. a table:
+    /// `interpolate(coordinate(yaw), [...] deg, [...] N*m)`).
+    fn force_law(&mut self, m: usize, ji: usize, jk: JointKind, props: &Props<'a>, cx: &Cx) -> R<Option<NodeId>> {
+        let _ = ji;
+        let (right, wrong, dim) =
+            if jk == JointKind::Prismatic { ("force", "torque", Dim::FORCE) } else { ("torque", "force", Dim::TORQUE) };
+        if let Some((k, _)) = props.get(wrong) {
+            return Err(self.error(
+                Diagnostic::error(Code::UnknownProperty, format!("a {} joint's load is a `{right}`, not a `{wrong}`", jk.name()))
+                    .at(k.span, format!("write `{right} = …`")),
+            ));
+        }
+        let Some((k, e)) = props.get(right) else { return Ok(None) };
+        let mut lcx = cx.clone();
+        lcx.measure_model = Some(m);
+        let v = self.eval(e, &lcx)?;
+        let n = self.expect_scalar(v, dim, e.span, Some(k.span))?;
+        self.expect_joint_state_only(m, n, e.span)?;
+        Ok(Some(n))
+    }
+
+    /// A law may use parameters, `t`, and joint coordinates and rates — nothing else of the
+    /// motion (E0310).
+    fn expect_joint_state_only(&mut self, m: usize, n: NodeId, span: Span) -> R<()> {
+        let measures = self.models[m].measures.clone();
+        let ok = !self.dag.depends_on(&[n], |v| match v {
+            Var::Measure(k) => !matches!(measures[k as usize], Measure::Coordinate { .. } | Measure::Rate { .. }),
+            _ => false,
+        });
+        if !ok {
+            return Err(self.error(
+                Diagnostic::error(Code::StateDependent, "a joint load may depend only on joint coordinates and rates")
+                    .at(span, "uses another measurement of the motion")
+                    .hint("write it with `coordinate(J)` and `rate(J)` of tree joints, `t` and parameters"),
+            ));
+        }
+        Ok(())
+    }
+
+    /// `limits = [lo, hi]`: stops at the ends of the joint's travel, as a stiff one-sided
+    /// spring-damper `J.stop` (k = `stop_stiffness`, c = `stop_damping`): beyond `hi` the load
+    /// is max(0, k (q − hi) + c q̇), beyond `lo` min(0, k (q − lo) + c q̇), zero in between
+    /// (the clipping keeps a stop from pulling the joint back as it leaves).
+    fn joint_stop(&mut self, m: usize, ji: usize, jk: JointKind, decl: &Decl<'a>, props: &Props<'a>, cx: &Cx) -> R<()> {
+        let Some((lk, le)) = props.get("limits") else {
+            for key in ["stop_stiffness", "stop_damping", "stop"] {
+                if let Some((k, _)) = props.get(key) {
+                    return Err(self.error(
+                        Diagnostic::error(Code::MissingProperty, format!("`{key}` without `limits`"))
+                            .at(k.span, "a stop needs the joint's limits")
+                            .hint("add `limits = [lo, hi]` in the joint's units"),
+                    ));
+                }
+            }
+            return Ok(());
+        };
+        if let Some((k, e)) = props.get("stop") {
+            let is = |name: &str| matches!(&e.kind, ast::ExprKind::Path(p) if p.len() == 1 && p[0].name == name);
+            if is("constraint") {
+                return Err(self.error(
+                    Diagnostic::error(Code::UnknownKind, "stops as unilateral constraints are not available in this version")
+                        .at(e.span, "unsupported stop")
+                        .also(k.span, "here")
+                        .hint(
+                            "use `stop = spring` (the default): a stiff one-sided spring-damper with `stop_stiffness` and `stop_damping`",
+                        ),
+                ));
+            }
+            if !is("spring") {
+                return Err(
+                    self.error(Diagnostic::error(Code::TypeMismatch, "`stop` is `spring` or `constraint`").at(e.span, "not a stop kind"))
+                );
+            }
+        }
+        let (coord, kd, cd) = if jk == JointKind::Prismatic {
+            (Dim::LENGTH, Dim::STIFFNESS, Dim::DAMPING)
+        } else {
+            let (k, c, _) = spring_dims(jk);
+            (Dim::ANGLE, k, c)
+        };
+        let v = self.eval(le, cx)?;
+        let (lim, d) = match v {
+            Value::Vector(e, d) if e.len() == 2 => (e, d),
+            other => {
+                return Err(self.error(
+                    Diagnostic::error(Code::TypeMismatch, format!("`limits` is a pair [lo, hi], found {}", other.describe()))
+                        .at(le.span, "not a pair")
+                        .also(lk.span, "here"),
+                ));
+            }
+        };
+        if !d.compatible(coord) {
+            return Err(self.error(
+                Diagnostic::error(
+                    Code::DimensionMismatch,
+                    format!("the limits of a {} joint are {}, found {}", jk.name(), coord.describe(), d.describe()),
+                )
+                .at(le.span, format!("this is {}", d.describe())),
+            ));
+        }
+        self.expect_static(&lim, le.span, "joint limits")?;
+        let stiffness = match props.get("stop_stiffness") {
+            Some((k, e)) => {
+                let v = self.eval(e, cx)?;
+                self.expect_scalar(v, kd, e.span, Some(k.span))?
+            }
+            None => {
+                return Err(self.error(
+                    Diagnostic::error(Code::MissingProperty, format!("joint `{}` has `limits` but no `stop_stiffness`", decl.name))
+                        .at(lk.span, "how stiff are the stops?")
+                        .hint(if jk == JointKind::Prismatic {
+                            "add e.g. `stop_stiffness = 1e7 N/m`"
+                        } else {
+                            "add e.g. `stop_stiffness = 1e6 N*m/rad`"
+                        }),
+                ));
+            }
+        };
+        let damping = match props.get("stop_damping") {
+            Some((k, e)) => {
+                let v = self.eval(e, cx)?;
+                self.expect_scalar(v, cd, e.span, Some(k.span))?
+            }
+            None => Dag::ZERO,
+        };
+        let q = self.measure_var(m, Measure::Coordinate { joint: ji });
+        let u = self.measure_var(m, Measure::Rate { joint: ji });
+        let side = |el: &mut Self, bound: NodeId, upper: bool| {
+            let pen = el.dag.sub(q, bound);
+            let kp = el.dag.mul(stiffness, pen);
+            let cu = el.dag.mul(damping, u);
+            let f = el.dag.add(kp, cu);
+            let (inside, clipped) = if upper {
+                (el.dag.bin(BinOp::Lt, bound, q), el.dag.bin(BinOp::Max, f, Dag::ZERO))
+            } else {
+                (el.dag.bin(BinOp::Lt, q, bound), el.dag.bin(BinOp::Min, f, Dag::ZERO))
+            };
+            el.dag.select(inside, clipped, Dag::ZERO)
+        };
+        let hi = side(self, lim[1], true);
+        let lo = side(self, lim[0], false);
+        let law = self.dag.add(hi, lo);
+        let sd = hir::SpringDamper {
+            name: format!("{}.stop", decl.name),
+            span: lk.span,
+            kind: hir::SpringKind::Joint { joint: ji, offset: Dag::ZERO },
+            stiffness: Dag::ZERO,
+            damping: Dag::ZERO,
+            stiffness_span: None,
+            damping_span: None,
+            law: Some(law),
+        };
+        self.models[m].springs.push(Slot { decl: decl.clone(), state: Lazy::Done(sd) });
+        Ok(())
     }
 
     /// The prescribed coordinate of a driven joint: `driven = q(t)`, or `speed = ω` for
@@ -372,10 +547,11 @@ impl<'a> Elaborator<'a> {
                 if let Some((_, ds)) = self.joint(m, j)?.driven {
                     self.diags.push(spring_on_drive(&decl.name, decl.name_span, ds));
                 }
-                let props = self.props("a joint spring-damper", stmts, args, &["k", "c", "offset"]);
+                let props = self.props("a joint spring-damper", stmts, args, &["k", "c", "offset", "torque", "force"]);
                 let (kd, cd, od) = spring_dims(jk.unwrap());
                 let offset = self.opt_scalar(&props, "offset", od, &cx)?;
-                (SpringDraft::Joint { joint: j, offset: offset.map_or(Dag::ZERO, |x| x.0) }, (props, kd, cd))
+                let law = self.force_law(m, j, jk.unwrap(), &props, &cx)?;
+                (SpringDraft::Joint { joint: j, offset: offset.map_or(Dag::ZERO, |x| x.0), law }, (props, kd, cd))
             }
             None => {
                 let positional: Vec<&ast::Arg> = args.iter().filter(|a| a.name.is_none()).collect();
@@ -415,7 +591,11 @@ impl<'a> Elaborator<'a> {
         let (props, kd, cd) = dims;
         let k = self.opt_scalar(&props, "k", kd, &cx)?;
         let c = self.opt_scalar(&props, "c", cd, &cx)?;
-        if k.is_none() && c.is_none() {
+        let law = match &kind {
+            SpringDraft::Joint { law, .. } => *law,
+            _ => None,
+        };
+        if k.is_none() && c.is_none() && law.is_none() {
             self.error(
                 Diagnostic::error(Code::MissingProperty, format!("spring-damper `{}` has neither `k` nor `c`", decl.name))
                     .at(decl.name_span, "no stiffness or damping")
@@ -424,7 +604,7 @@ impl<'a> Elaborator<'a> {
             return Err(Reported);
         }
         let kind = match kind {
-            SpringDraft::Joint { joint, offset } => hir::SpringKind::Joint { joint, offset },
+            SpringDraft::Joint { joint, offset, .. } => hir::SpringKind::Joint { joint, offset },
             SpringDraft::Points { a, b, free_length } => hir::SpringKind::PointToPoint { a, b, free_length },
         };
         Ok(hir::SpringDamper {
@@ -435,6 +615,7 @@ impl<'a> Elaborator<'a> {
             damping: c.map_or(Dag::ZERO, |x| x.0),
             stiffness_span: k.map(|x| x.1),
             damping_span: c.map(|x| x.1),
+            law,
         })
     }
 
@@ -511,7 +692,7 @@ fn spring_on_drive(name: &str, span: Span, drive: Span) -> Diagnostic {
 }
 
 enum SpringDraft {
-    Joint { joint: usize, offset: NodeId },
+    Joint { joint: usize, offset: NodeId, law: Option<NodeId> },
     Points { a: PointRef, b: PointRef, free_length: Option<NodeId> },
 }
 

@@ -344,6 +344,7 @@ impl<'a> Elaborator<'a> {
                     }
                     hir::SpringKind::Joint { offset, .. } => roots.push(*offset),
                 }
+                roots.extend(s.law);
             }
         }
         for o in &st.outputs {

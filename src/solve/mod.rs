@@ -7,6 +7,7 @@ pub mod dense;
 pub mod dynamics;
 pub mod equilibrium;
 pub mod gen_alpha;
+pub mod progress;
 pub mod rk;
 
 use crate::diag::{Code, Diagnostic};
@@ -67,6 +68,8 @@ pub struct RunSpec {
     pub columns: Vec<usize>,
     /// Parameter values of the run.
     pub params: Vec<f64>,
+    /// Show a progress bar for long runs (on a terminal).
+    pub progress: bool,
 }
 
 /// Sample times 0, Δ, 2Δ, … up to and including the end time.
@@ -116,7 +119,9 @@ pub fn simulate(dy: &mut Dynamics, sys: &System, model: &Model, y0: &[f64], spec
     let mut drift: f64 = 0.0;
     let need_udot = sys.outputs_need_udot || sys.outputs_need_lambda;
     let nq = sys.nq;
+    let mut bar = progress::Progress::new(spec.progress, spec.settings.t_end, "simulate");
     let (stats, result) = rk::integrate(dy, y0, &spec.settings, &times, |dy, t, y| {
+        bar.update(t);
         if need_udot && dy.rhs(t, y, &mut ydot).is_err() {
             ydot.iter_mut().for_each(|v| *v = f64::NAN);
         }
@@ -172,7 +177,9 @@ pub fn simulate_gen_alpha(
     let mut energy_last = 0.0;
     let mut drift: f64 = 0.0;
     let mut max_phi: f64 = 0.0;
+    let mut bar = progress::Progress::new(spec.progress, spec.settings.t_end, "simulate");
     let (stats, result) = gen_alpha::integrate(dy, sys, y0, ga, &times, |dy, smp| {
+        bar.update(smp.t);
         dy.outputs_with(smp.t, smp.y, smp.udot, smp.lambda, &mut outs);
         rec_t.push(smp.t);
         rec_v.extend(spec.columns.iter().map(|&c| outs[c]));

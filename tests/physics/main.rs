@@ -7,4 +7,5 @@ mod common;
 mod constrained;
 mod elements;
 mod implicit;
+mod joint_loads;
 mod rigid;
