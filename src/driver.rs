@@ -559,7 +559,8 @@ pub fn equilibrium(session: &Session, built: &[Option<Built>], analysis: usize) 
     let mut spring_forces = Vec::new();
     for (i, (name, len, force)) in sys.springs.iter().enumerate() {
         let v = sys.dag.eval(&[*len, *force], var);
-        let rot = matches!(&model.springs[i].kind, crate::model::SpringKind::Joint { joint, .. } if model.joints[*joint].kind == hir::JointKind::Revolute);
+        let rot =
+            matches!(&model.springs[i].kind, crate::model::SpringKind::Joint { joint, .. } if model.joints[*joint].kind.is_rotational());
         spring_forces.push(crate::post::Quantity {
             name: format!("{name}.force"),
             value: v[1],

@@ -243,7 +243,7 @@ pub struct Solved {
 /// The articulated-body algorithm. `motions` are the joints' relative motions (tree order);
 /// `ext` the external force on each body in its own frame about its origin; `tau` the
 /// generalized joint forces (springs, dampers) per speed.
-pub fn solve(model: &Model, dag: &mut Dag, motions: &[JointMotion], ext: &[Spatial], tau: &[NodeId]) -> Solved {
+pub fn solve(model: &Model, dag: &mut Dag, motions: &[JointMotion], ext: &[Spatial], tau: &[NodeId], qdot: &[NodeId]) -> Solved {
     let nb = model.bodies.len();
     let nu = model.nu();
     let uvar = |dag: &mut Dag, k: usize| dag.var(crate::eqn::Var::U(k as u32));
@@ -267,8 +267,15 @@ pub fn solve(model: &Model, dag: &mut Dag, motions: &[JointMotion], ext: &[Spati
             });
         }
         let v: Spatial = std::array::from_fn(|c| dag.add(vp[c], vj[c]));
-        // The columns are constant in the child frame, so c = v ×m (S u).
-        cbias.push(cross_motion(dag, &v, &vj));
+        // For columns constant in the child frame c = v ×m (S u); columns that turn with the
+        // joint's coordinates (universal, planar) add Ṡ u, their rate of change at fixed u.
+        let mut c = cross_motion(dag, &v, &vj);
+        let moving = m.columns.iter().any(|(_, s)| dag.depends_on(s, |x| matches!(x, crate::eqn::Var::Q(_))));
+        if moving {
+            let sdu = crate::eqn::deriv::time_derivative(dag, &vj, qdot, false);
+            c = std::array::from_fn(|k| dag.add(c[k], sdu[k]));
+        }
+        cbias.push(c);
         let b = &model.bodies[i];
         let inertia = rigid_inertia(dag, b.mass, &b.com, &b.inertia);
         let iv = m6v(dag, &inertia, &v);

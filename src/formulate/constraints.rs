@@ -9,6 +9,9 @@
 //! | revolute | p_a − p_b = 0 (3); (R_a e_i)·(R_b ā) = 0, i = 1, 2 (2) |
 //! | prismatic | (R_a e_i)·(p_b − p_a) = 0, i = 1, 2 (2); orientation locked (3) |
 //! | fixed | p_a − p_b = 0 (3); orientation locked (3) |
+//! | cylindrical | (R_a e_i)·(p_b − p_a) = 0 (2); (R_a e_i)·(R_b ā) = 0 (2) |
+//! | universal | p_a − p_b = 0 (3); (R_a a₁)·(R_b ā₂) = a₁·a₂ (1) |
+//! | planar | (R_a n)·(p_b − p_a) = 0 (1); (R_a e_i)·(R_b n̄) = 0 (2) |
 //!
 //! with p = r + R s the joint point of each end, e_1, e_2 ⟂ the axis a in a's frame, ā = c0ᵀ a
 //! the axis in b's frame, and the orientation lock (R_a x)·(R_b c0ᵀ y) = 0 for the pairs
@@ -143,7 +146,7 @@ pub fn constraints(model: &Model, dag: &mut Dag, kin: &Kinematics) -> Constraint
         let neg = |dag: &mut Dag, v: &Vec3| v.map(|x| dag.neg(x));
         // Point coincidence p_a − p_b = 0: Φ̇ = v_a(p_a) − v_b(p_b), so the row's force is +λ
         // on b at p_b and −λ on a at p_a (moment (p_a − p_b) × f about p_b).
-        let point_rows = matches!(l.kind, JointKind::Revolute | JointKind::Spherical | JointKind::Fixed);
+        let point_rows = matches!(l.kind, JointKind::Revolute | JointKind::Spherical | JointKind::Fixed | JointKind::Universal);
         if point_rows {
             let d = sub3(dag, &pa, &pb);
             for c in 0..if planar { 2 } else { 3 } {
@@ -153,7 +156,15 @@ pub fn constraints(model: &Model, dag: &mut Dag, kin: &Kinematics) -> Constraint
                 push(&mut rows, &mut phi, format!("{} position", ["x", "y", "z"][c]), "m", d[c], [e, [Dag::ZERO; 3]], [fa, ma]);
             }
         }
-        if l.kind == JointKind::Prismatic {
+        if l.kind == JointKind::Planar {
+            // n_w·(p_b − p_a) = 0: the point stays in the plane (force −λ n_w on b at p_b).
+            let d = sub3(dag, &pb, &pa);
+            let nw = mat_vec(dag, &ra, &l.axis);
+            let v = dot3(dag, &nw, &d);
+            let fb = neg(dag, &nw);
+            push(&mut rows, &mut phi, "offset from the plane".into(), "m", v, [fb, [Dag::ZERO; 3]], [nw, [Dag::ZERO; 3]]);
+        }
+        if matches!(l.kind, JointKind::Prismatic | JointKind::Cylindrical) {
             // (R_a n)·(p_b − p_a) = 0 for n ⟂ axis: Φ̇ = n_w·(v_b − v_a) at p_b, so the force
             // is −λ n_w on b and +λ n_w on a, both at p_b.
             let d = sub3(dag, &pb, &pa);
@@ -183,7 +194,20 @@ pub fn constraints(model: &Model, dag: &mut Dag, kin: &Kinematics) -> Constraint
             push(rows, phi, what, "1", v, [[Dag::ZERO; 3], m], [[Dag::ZERO; 3], mn]);
         };
         match (l.kind, planar) {
-            (JointKind::Revolute, false) => {
+            (JointKind::Universal, false) => {
+                // The two axes stay perpendicular: (R_a a1)·(R_b ā2) = 0 with ā2 in b's frame.
+                let x = mat_vec(dag, &ra, &l.axis);
+                let yb = mat_vec(dag, &c0t, &l.axis2);
+                let y = mat_vec(dag, &rb, &yb);
+                let v = dot3(dag, &x, &y);
+                // Less the reference value, for axes drawn not quite perpendicular.
+                let c = dot3(dag, &l.axis, &l.axis2);
+                let v = dag.sub(v, c);
+                let m = cross3(dag, &x, &y);
+                let mn = m.map(|c| dag.neg(c));
+                push(&mut rows, &mut phi, "cross alignment".into(), "1", v, [[Dag::ZERO; 3], m], [[Dag::ZERO; 3], mn]);
+            }
+            (JointKind::Revolute | JointKind::Cylindrical | JointKind::Planar, false) => {
                 let (e1, e2) = perpendiculars(dag, &l.axis, &defaults);
                 orient(dag, &mut rows, &mut phi, "axis alignment 1".into(), &e1, &l.axis);
                 orient(dag, &mut rows, &mut phi, "axis alignment 2".into(), &e2, &l.axis);

@@ -128,7 +128,9 @@ pub struct JointMotion {
     /// The child origin in the parent's frame \[m\].
     pub rel_pos: Vec3,
     /// Motion columns in the child's frame, about the child's origin: (speed index, S). They
-    /// are constant in that frame for every joint kind (free joints use body-axis speeds).
+    /// are constant in that frame for most joint kinds (free joints use body-axis speeds);
+    /// those of universal and planar joints turn with the joint's own coordinates, and the
+    /// articulated-body algorithm adds Ṡ u for them.
     pub columns: Vec<(usize, Spatial)>,
 }
 
@@ -162,6 +164,70 @@ pub fn joint_motion(model: &Model, j: &crate::model::Joint, dag: &mut Dag, qdot:
             let a = mat_vec(dag, &crate::model::transpose(&j.c0), &j.axis);
             qdot[j.q_offset] = uv[0];
             JointMotion { rel_rot, rel_pos: origin(dag, &rel_rot, &j.s_parent), columns: vec![(j.u_offset, rotation(dag, a))] }
+        }
+        (JointKind::Screw, _) => {
+            let rel = rot_axis(dag, j.axis, qv[0]);
+            let rel_rot = mat_mul(dag, &rel, &j.c0);
+            let lq = dag.mul(j.lead, qv[0]);
+            let slide = crate::model::scale3(dag, lq, &j.axis);
+            let at = add3(dag, &j.s_parent, &slide);
+            let a = mat_vec(dag, &crate::model::transpose(&j.c0), &j.axis);
+            qdot[j.q_offset] = uv[0];
+            // Turning by dθ slides by lead·dθ along the axis.
+            let mut col = rotation(dag, a);
+            for c in 0..3 {
+                let t = dag.mul(j.lead, a[c]);
+                col[3 + c] = dag.add(col[3 + c], t);
+            }
+            JointMotion { rel_rot, rel_pos: origin(dag, &rel_rot, &at), columns: vec![(j.u_offset, col)] }
+        }
+        (JointKind::Cylindrical, _) => {
+            let rel = rot_axis(dag, j.axis, qv[0]);
+            let rel_rot = mat_mul(dag, &rel, &j.c0);
+            let slide = crate::model::scale3(dag, qv[1], &j.axis);
+            let at = add3(dag, &j.s_parent, &slide);
+            let a = mat_vec(dag, &crate::model::transpose(&j.c0), &j.axis);
+            qdot[j.q_offset] = uv[0];
+            qdot[j.q_offset + 1] = uv[1];
+            let columns = vec![(j.u_offset, rotation(dag, a)), (j.u_offset + 1, sliding(a))];
+            JointMotion { rel_rot, rel_pos: origin(dag, &rel_rot, &at), columns }
+        }
+        (JointKind::Universal, _) => {
+            // R_rel = R(a1, θ1) R(a2, θ2) C0: a1 turns with the parent, a2 with the child.
+            let r1 = rot_axis(dag, j.axis, qv[0]);
+            let r2 = rot_axis(dag, j.axis2, qv[1]);
+            let r12 = mat_mul(dag, &r1, &r2);
+            let rel_rot = mat_mul(dag, &r12, &j.c0);
+            qdot[j.q_offset] = uv[0];
+            qdot[j.q_offset + 1] = uv[1];
+            // In the child frame: ω = C0ᵀ R(a2, θ2)ᵀ a1 θ̇1 + C0ᵀ a2 θ̇2 (the first column turns
+            // with θ2; the articulated-body algorithm adds its rate of change).
+            let c0t = crate::model::transpose(&j.c0);
+            let r2t = crate::model::transpose(&r2);
+            let a1r = mat_vec(dag, &r2t, &j.axis);
+            let a1 = mat_vec(dag, &c0t, &a1r);
+            let a2 = mat_vec(dag, &c0t, &j.axis2);
+            let columns = vec![(j.u_offset, rotation(dag, a1)), (j.u_offset + 1, rotation(dag, a2))];
+            JointMotion { rel_rot, rel_pos: origin(dag, &rel_rot, &j.s_parent), columns }
+        }
+        (JointKind::Planar, _) => {
+            // x, y along the in-plane axes e1, e2 (parent frame), θ about the normal n.
+            let n = j.axis;
+            let e1 = j.axis2;
+            let e2 = cross3(dag, &n, &e1);
+            let rel = rot_axis(dag, n, qv[2]);
+            let rel_rot = mat_mul(dag, &rel, &j.c0);
+            let dx = crate::model::scale3(dag, qv[0], &e1);
+            let dy = crate::model::scale3(dag, qv[1], &e2);
+            let d = add3(dag, &dx, &dy);
+            let at = add3(dag, &j.s_parent, &d);
+            qdot[j.q_offset..j.q_offset + 3].copy_from_slice(&uv[..3]);
+            let rt = crate::model::transpose(&rel_rot);
+            let s1 = mat_vec(dag, &rt, &e1);
+            let s2 = mat_vec(dag, &rt, &e2);
+            let a = mat_vec(dag, &crate::model::transpose(&j.c0), &n);
+            let columns = vec![(j.u_offset, sliding(s1)), (j.u_offset + 1, sliding(s2)), (j.u_offset + 2, rotation(dag, a))];
+            JointMotion { rel_rot, rel_pos: origin(dag, &rel_rot, &at), columns }
         }
         (JointKind::Prismatic, _) => {
             let slide = crate::model::scale3(dag, qv[0], &j.axis);

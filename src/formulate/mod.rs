@@ -129,7 +129,7 @@ pub fn formulate(model: &Model) -> System {
     }
     let outputs_need_udot = dag.depends_on(&outputs, |v| matches!(v, Var::Ud(_)));
     let outputs_need_lambda = dag.depends_on(&outputs, |v| matches!(v, Var::Lambda(_)));
-    let solved = aba::solve(model, &mut dag, &motions, &ext, &dy.joint_force);
+    let solved = aba::solve(model, &mut dag, &motions, &ext, &dy.joint_force, &kin.qdot);
     let guards = dy
         .guards
         .iter()

@@ -135,9 +135,48 @@ pub fn initial_state(
             };
             q[qo] = model.dag.eval(&[f], t0)[0];
         }
+        let slide = hj.slide.as_ref().map(|(n, _)| eval_p(&program.dag, n, p));
+        let slide_rate = hj.slide_rate.as_ref().map(|(n, _)| eval_p(&program.dag, n, p));
         match (j.kind, model.space) {
             (JointKind::Fixed, _) => {}
-            (JointKind::Revolute | JointKind::Prismatic, _) => {
+            (JointKind::Cylindrical | JointKind::Planar, _) => {
+                let at = if j.kind == JointKind::Planar { qo + 2 } else { qo };
+                let ns = if j.kind == JointKind::Planar { 2 } else { 1 };
+                let s0 = if j.kind == JointKind::Planar { qo } else { qo + 1 };
+                if let Some((v, _)) = &init {
+                    q[at] = ev(v)[0];
+                }
+                if let Some((v, _)) = &rate {
+                    u[at] = ev(v)[0];
+                    given_u[at] = true;
+                }
+                if let Some(sv) = &slide {
+                    q[s0..s0 + ns].copy_from_slice(&sv[..ns]);
+                    given_q[s0..s0 + ns].iter_mut().for_each(|g| *g = true);
+                }
+                if let Some(sv) = &slide_rate {
+                    u[s0..s0 + ns].copy_from_slice(&sv[..ns]);
+                    given_u[s0..s0 + ns].iter_mut().for_each(|g| *g = true);
+                }
+                // Only the parts given count as given.
+                if init.is_none() {
+                    given_q[at] = false;
+                }
+                if rate.is_none() {
+                    given_u[at] = false;
+                }
+            }
+            (JointKind::Universal, _) => {
+                if let Some((v, _)) = &init {
+                    let a = ev(v);
+                    q[qo..qo + 2].copy_from_slice(&a[..2]);
+                }
+                if let Some((v, _)) = &rate {
+                    let a = ev(v);
+                    u[uo..uo + 2].copy_from_slice(&a[..2]);
+                }
+            }
+            (JointKind::Revolute | JointKind::Prismatic | JointKind::Screw, _) => {
                 if let Some((v, _)) = &init {
                     q[qo] = ev(v)[0];
                 }

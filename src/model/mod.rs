@@ -53,8 +53,14 @@ pub struct Joint {
     pub s_parent: Vec3,
     /// Joint point in the child's body frame \[m\] (zero for free joints: the child origin).
     pub s_child: Vec3,
-    /// Unit axis in the parent's body frame (revolute, prismatic; zero otherwise).
+    /// Unit axis in the parent's body frame (revolute, prismatic, screw, cylindrical; the
+    /// first axis of a universal joint; the normal of a planar joint; zero otherwise).
     pub axis: Vec3,
+    /// Second unit axis, parent frame in the reference configuration: a universal joint's
+    /// child axis, a planar joint's first in-plane direction (zero otherwise).
+    pub axis2: Vec3,
+    /// Slide per radian of a screw, pitch/(2π) \[m/rad\] (zero otherwise).
+    pub lead: NodeId,
     /// Child orientation relative to the parent in the reference configuration, R_p0ᵀ R_c0.
     pub c0: Mat3,
     /// First generalized coordinate and speed of this joint.
@@ -88,8 +94,12 @@ pub struct LoopJoint {
     /// Joint point in `a`'s and in `b`'s frame \[m\].
     pub s_a: Vec3,
     pub s_b: Vec3,
-    /// Unit axis in `a`'s frame (revolute, prismatic; zero otherwise).
+    /// Unit axis in `a`'s frame (revolute, prismatic, cylindrical; a universal joint's first
+    /// axis; a planar joint's normal; zero otherwise).
     pub axis: Vec3,
+    /// A universal joint's second axis, in `a`'s frame in the reference configuration (zero
+    /// otherwise).
+    pub axis2: Vec3,
     pub c0: Mat3,
 }
 
@@ -355,19 +365,62 @@ pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics>
         };
         let g = joint_geometry(&mut dag, &mut imp, j, reversed, (rp0, cp0), (ref_pos[ti], ref_rot[ti]));
         let (s_parent, s_child, axis, c0) = (g.s_a, g.s_b, g.axis, g.c0);
+        let axis2 = match j.kind {
+            JointKind::Universal => {
+                let a = imp.vec(&mut dag, &j.axis2.expect("universal joints have axis2"));
+                let ap = mat_vec(&mut dag, &transpose(&cp0), &a);
+                let n = norm(&mut dag, &ap);
+                ap.map(|x| dag.div(x, n))
+            }
+            JointKind::Planar => in_plane_axis(&mut dag, &axis, &program.dag, &h.params),
+            _ => [Dag::ZERO; 3],
+        };
+        let lead = match j.pitch {
+            Some(p) => {
+                let p = imp.node(&mut dag, p);
+                let tau = dag.constant(std::f64::consts::TAU);
+                dag.div(p, tau)
+            }
+            None => Dag::ZERO,
+        };
         let (nq, nu) = match (j.kind, h.space) {
             (JointKind::Fixed, _) => (0, 0),
             (JointKind::Revolute | JointKind::Prismatic, _) => (1, 1),
             (JointKind::Spherical, _) => (4, 3),
             (JointKind::Free, Space::Planar) => (3, 3),
             (JointKind::Free, Space::Spatial) => (7, 6),
+            (JointKind::Screw, _) => (1, 1),
+            (JointKind::Cylindrical | JointKind::Universal, _) => (2, 2),
+            (JointKind::Planar, _) => (3, 3),
         };
         let name = &j.name;
         match (j.kind, h.space) {
             (JointKind::Fixed, _) => {}
-            (JointKind::Revolute, _) => {
+            (JointKind::Revolute | JointKind::Screw, _) => {
                 coordinates.push(StateInfo { name: name.clone(), unit: "rad".into(), joint: ti });
                 speeds.push(StateInfo { name: format!("{name}.rate"), unit: "rad/s".into(), joint: ti });
+            }
+            (JointKind::Cylindrical, _) => {
+                coordinates.push(StateInfo { name: format!("{name}.angle"), unit: "rad".into(), joint: ti });
+                coordinates.push(StateInfo { name: format!("{name}.slide"), unit: "m".into(), joint: ti });
+                speeds.push(StateInfo { name: format!("{name}.rate"), unit: "rad/s".into(), joint: ti });
+                speeds.push(StateInfo { name: format!("{name}.slide_rate"), unit: "m/s".into(), joint: ti });
+            }
+            (JointKind::Universal, _) => {
+                for k in 1..=2 {
+                    coordinates.push(StateInfo { name: format!("{name}.angle{k}"), unit: "rad".into(), joint: ti });
+                }
+                for k in 1..=2 {
+                    speeds.push(StateInfo { name: format!("{name}.rate{k}"), unit: "rad/s".into(), joint: ti });
+                }
+            }
+            (JointKind::Planar, _) => {
+                for (c, u) in [("x", "m"), ("y", "m"), ("angle", "rad")] {
+                    coordinates.push(StateInfo { name: format!("{name}.{c}"), unit: u.into(), joint: ti });
+                }
+                for (c, u) in [("vx", "m/s"), ("vy", "m/s"), ("rate", "rad/s")] {
+                    speeds.push(StateInfo { name: format!("{name}.{c}"), unit: u.into(), joint: ti });
+                }
             }
             (JointKind::Prismatic, _) => {
                 coordinates.push(StateInfo { name: name.clone(), unit: "m".into(), joint: ti });
@@ -413,6 +466,8 @@ pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics>
             s_parent,
             s_child,
             axis,
+            axis2,
+            lead,
             c0,
             q_offset: qo,
             u_offset: uo,
@@ -440,6 +495,15 @@ pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics>
             Some(p) => (ref_pos[p], ref_rot[p]),
         };
         let g = joint_geometry(&mut dag, &mut imp, j, false, frame(a), frame(b));
+        let axis2 = match j.axis2 {
+            Some(a2) => {
+                let w = imp.vec(&mut dag, &a2);
+                let ap = mat_vec(&mut dag, &transpose(&frame(a).1), &w);
+                let n = norm(&mut dag, &ap);
+                ap.map(|x| dag.div(x, n))
+            }
+            None => [Dag::ZERO; 3],
+        };
         loop_of_hir[ji] = loops.len();
         loops.push(LoopJoint {
             name: j.name.clone(),
@@ -451,6 +515,7 @@ pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics>
             s_a: g.s_a,
             s_b: g.s_b,
             axis: g.axis,
+            axis2,
             c0: g.c0,
         });
     }
@@ -667,6 +732,26 @@ fn joint_geometry(dag: &mut Dag, imp: &mut Importer, j: &hir::Joint, reversed: b
     Geometry { s_a, s_b, axis, c0 }
 }
 
+/// The first in-plane axis of a planar joint with unit normal `n`: the coordinate axis least
+/// aligned with `n` (at the parameters' defaults; the first of equals) projected into the
+/// plane — x for a plane with normal z, so that `slide = [x, y]` reads naturally; the second
+/// is n × this.
+fn in_plane_axis(dag: &mut Dag, n: &Vec3, hdag: &Dag, params: &[hir::Param]) -> Vec3 {
+    let defaults: Vec<f64> = params.iter().map(|p| hdag.eval(&[p.default], |_| 0.0)[0]).collect();
+    let a = dag.eval(n, |v| match v {
+        Var::P(i) => defaults[i as usize],
+        _ => 0.0,
+    });
+    let k = (0..3).min_by(|&i, &j| a[i].abs().total_cmp(&a[j].abs())).unwrap_or(0);
+    let mut helper = [Dag::ZERO; 3];
+    helper[k] = Dag::ONE;
+    let hn = dot3(dag, &helper, n);
+    let along = scale3(dag, hn, n);
+    let c = sub3(dag, &helper, &along);
+    let l = norm(dag, &c);
+    c.map(|x| dag.div(x, l))
+}
+
 /// Why joint `ji` cannot close a loop, if it cannot.
 fn loop_kind_error(h: &hir::Model, ji: usize) -> Option<Diagnostic> {
     let j = &h.joints[ji];
@@ -682,6 +767,9 @@ fn loop_kind_error(h: &hir::Model, ji: usize) -> Option<Diagnostic> {
     }
     match j.kind {
         JointKind::Free => Some(base("a free joint constrains nothing".into()).hint("remove it: the bodies are already connected")),
+        JointKind::Screw => Some(base("a screw joint cannot close a loop in this version".into()).hint(
+            "declare the joints so that the screw is met first from the ground (it then belongs to the spanning tree), and close the loop with another joint",
+        )),
         _ => None,
     }
 }

@@ -106,6 +106,24 @@ pub fn validate(dag: &Dag, hm: &hir::Model, p: &[f64]) -> Diagnostics {
                 );
             }
         }
+        if let Some(a2) = j.axis2 {
+            let v = eval_p(dag, &a2, p);
+            let n2 = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+            let v1 = j.axis.map(|a| eval_p(dag, &a, p)).unwrap_or_else(|| vec![0.0; 3]);
+            let n1 = (v1[0] * v1[0] + v1[1] * v1[1] + v1[2] * v1[2]).sqrt();
+            let cross = [v1[1] * v[2] - v1[2] * v[1], v1[2] * v[0] - v1[0] * v[2], v1[0] * v[1] - v1[1] * v[0]];
+            let nc = (cross[0] * cross[0] + cross[1] * cross[1] + cross[2] * cross[2]).sqrt();
+            if n2.is_nan() || n2 <= 1e-12 || nc <= 1e-6 * n1 * n2 {
+                d.push(
+                    Diagnostic::error(
+                        Code::ZeroAxis,
+                        format!("universal joint `{}` has a zero-length `axis2`, or one parallel to `axis`", j.name),
+                    )
+                    .at(j.span, "degenerate cross")
+                    .hint("give two perpendicular directions, e.g. `axis = x, axis2 = y`"),
+                );
+            }
+        }
         if let Some(a) = j.axis {
             let v = eval_p(dag, &a, p);
             let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
@@ -150,7 +168,7 @@ pub fn validate(dag: &Dag, hm: &hir::Model, p: &[f64]) -> Diagnostics {
     }
     for s in &hm.springs {
         let vals = eval_p(dag, &[s.stiffness, s.damping], p);
-        let rotational = matches!(&s.kind, SpringKind::Joint { joint, .. } if hm.joints[*joint].kind == hir::JointKind::Revolute);
+        let rotational = matches!(&s.kind, SpringKind::Joint { joint, .. } if hm.joints[*joint].kind.is_rotational());
         let units = if rotational { ["N*m/rad", "N*m*s/rad"] } else { ["N/m", "N*s/m"] };
         for (v, sp, what, unit) in [(vals[0], s.stiffness_span, "stiffness", units[0]), (vals[1], s.damping_span, "damping", units[1])] {
             if v < 0.0 {

@@ -378,7 +378,7 @@ impl<'a> Elaborator<'a> {
                 let kind = self.models[m].joint_kinds[*joint];
                 let rate = matches!(meas, Measure::Rate { .. });
                 match kind {
-                    Some(JointKind::Revolute) => {
+                    Some(JointKind::Revolute | JointKind::Screw) => {
                         if rate {
                             Dim::ANGULAR_VELOCITY
                         } else {
@@ -420,7 +420,7 @@ impl<'a> Elaborator<'a> {
     fn spring_is_rotational(&mut self, m: usize, s: usize) -> R<bool> {
         let sp = self.spring(m, s)?;
         Ok(match sp.kind {
-            hir::SpringKind::Joint { joint, .. } => self.models[m].joint_kinds[joint] == Some(JointKind::Revolute),
+            hir::SpringKind::Joint { joint, .. } => self.models[m].joint_kinds[joint].is_some_and(|k| k.is_rotational()),
             _ => false,
         })
     }

@@ -104,6 +104,15 @@ pub enum JointKind {
     Prismatic,
     Spherical,
     Free,
+    /// Rotation about and sliding along one axis (angle, slide).
+    Cylindrical,
+    /// Two rotations about perpendicular axes: the first fixed in the parent, the second in
+    /// the child (angle 1, angle 2).
+    Universal,
+    /// Sliding in a plane and turning about its normal (x, y, angle).
+    Planar,
+    /// Rotation about an axis with the slide pitch/(2π) per radian along it (angle).
+    Screw,
 }
 
 impl JointKind {
@@ -114,6 +123,10 @@ impl JointKind {
             JointKind::Prismatic => "prismatic",
             JointKind::Spherical => "spherical",
             JointKind::Free => "free",
+            JointKind::Cylindrical => "cylindrical",
+            JointKind::Universal => "universal",
+            JointKind::Planar => "planar",
+            JointKind::Screw => "screw",
         }
     }
 
@@ -125,12 +138,20 @@ impl JointKind {
             (JointKind::Spherical, _) => 3,
             (JointKind::Free, Space::Planar) => 3,
             (JointKind::Free, Space::Spatial) => 6,
+            (JointKind::Cylindrical | JointKind::Universal, _) => 2,
+            (JointKind::Planar, _) => 3,
+            (JointKind::Screw, _) => 1,
         }
     }
 
-    /// One coordinate: revolute or prismatic.
+    /// One coordinate: revolute, prismatic or screw.
     pub fn is_single(self) -> bool {
-        matches!(self, JointKind::Revolute | JointKind::Prismatic)
+        matches!(self, JointKind::Revolute | JointKind::Prismatic | JointKind::Screw)
+    }
+
+    /// Its single coordinate is an angle (revolute, screw).
+    pub fn is_rotational(self) -> bool {
+        matches!(self, JointKind::Revolute | JointKind::Screw)
     }
 }
 
@@ -169,6 +190,15 @@ pub struct Joint {
     /// The world points that must coincide in the reference configuration (`at` and points
     /// given as the joint's ends), where each was written; validated for each parameter set.
     pub coincident: Vec<(Vec3, Span)>,
+    /// Second axis (universal: fixed in the child), world frame of the reference
+    /// configuration, not normalised.
+    pub axis2: Option<Vec3>,
+    /// Slide per revolution of a screw \[m\].
+    pub pitch: Option<NodeId>,
+    /// Start slide: cylindrical \[m\] (one component), planar \[m\] (in-plane x, y), and its
+    /// rate \[m/s\].
+    pub slide: Option<(Vec<NodeId>, Span)>,
+    pub slide_rate: Option<(Vec<NodeId>, Span)>,
     /// A prescribed coordinate q(t) (`driven = …`, or `speed = ω` meaning initial + ω t)
     /// \[rad\] or \[m\], a node over `Var::Time` and the parameters, and where it is written.
     pub driven: Option<(NodeId, Span)>,

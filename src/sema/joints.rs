@@ -20,15 +20,11 @@ impl<'a> Elaborator<'a> {
     fn joint_inner(&mut self, m: usize, ji: usize, decl: &Decl<'a>) -> R<hir::Joint> {
         let StmtKind::Joint { kind, args, args_span, body, .. } = &decl.stmt.kind else { unreachable!() };
         let Some(jk) = self.models[m].joint_kinds[ji] else {
-            let future = ["cylindrical", "universal", "planar", "screw"];
+            const KINDS: [&str; 9] = ["fixed", "revolute", "prismatic", "spherical", "free", "cylindrical", "universal", "planar", "screw"];
             let mut d = Diagnostic::error(Code::UnknownKind, format!("unknown joint kind `{}`", kind.name))
                 .at(kind.span, "not a joint kind")
-                .note("joint kinds: fixed, revolute, prismatic, spherical, free");
-            if future.contains(&kind.name.as_str()) {
-                d = Diagnostic::error(Code::UnknownKind, format!("`{}` joints are not supported by this version of mbdc", kind.name))
-                    .at(kind.span, "unsupported joint kind")
-                    .note("joint kinds: fixed, revolute, prismatic, spherical, free");
-            } else if let Some(s) = did_you_mean(&kind.name, ["fixed", "revolute", "prismatic", "spherical", "free"]) {
+                .note(format!("joint kinds: {}", KINDS.join(", ")));
+            if let Some(s) = did_you_mean(&kind.name, KINDS) {
                 d = d.hint(format!("did you mean `{s}`?"));
             }
             return Err(self.error(d));
@@ -64,7 +60,18 @@ impl<'a> Elaborator<'a> {
             ],
             JointKind::Spherical => &["at", "initial", "rate"],
             JointKind::Free => &["initial", "rate", "velocity"],
+            JointKind::Screw => &["at", "axis", "pitch", "initial", "rate", "spring", "damper", "offset", "torque", "driven", "speed"],
+            JointKind::Cylindrical => &["at", "axis", "initial", "rate", "slide", "slide_rate"],
+            JointKind::Universal => &["at", "axis", "axis2", "initial", "rate"],
+            JointKind::Planar => &["at", "axis", "initial", "rate", "slide", "slide_rate"],
         };
+        if planar && matches!(jk, JointKind::Cylindrical | JointKind::Universal | JointKind::Planar | JointKind::Screw) {
+            return Err(self.error(
+                Diagnostic::error(Code::NotPlanar, format!("a {} joint does not fit a planar model", jk.name()))
+                    .at(kind.span, "moves out of the plane")
+                    .hint("in a planar model use revolute (about z), prismatic (in the plane) or free joints; or remove `space = planar`"),
+            ));
+        }
         let what = format!("a {} joint", jk.name());
         let props = self.props(&what, stmts, args, allowed);
         let positional: Vec<&ast::Arg> = args.iter().filter(|a| a.name.is_none()).collect();
@@ -126,6 +133,85 @@ impl<'a> Elaborator<'a> {
         };
         let mut axis = None;
         let mut axis_span = None;
+        let mut axis2 = None;
+        if jk == JointKind::Universal {
+            for key in ["axis", "axis2"] {
+                let Some((k, e)) = props.get(key) else {
+                    return Err(self.error(
+                        Diagnostic::error(Code::MissingProperty, format!("universal joint `{}` needs `axis` and `axis2`", decl.name))
+                            .at(decl.name_span, format!("no `{key}`"))
+                            .hint("`axis` turns with the parent, `axis2` with the child; give two perpendicular directions, e.g. `axis = x, axis2 = y`"),
+                    ));
+                };
+                let v = self.eval(e, &cx)?;
+                let a = self.expect_vec3(v, Dim::NONE, e.span, Some(k.span))?;
+                self.expect_static(&a, e.span, "a joint axis")?;
+                if key == "axis" {
+                    axis = Some(a);
+                    axis_span = Some(e.span);
+                } else {
+                    axis2 = Some(a);
+                }
+            }
+        }
+        if matches!(jk, JointKind::Cylindrical | JointKind::Planar) {
+            match props.get("axis") {
+                Some((k, e)) => {
+                    let v = self.eval(e, &cx)?;
+                    let a = self.expect_vec3(v, Dim::NONE, e.span, Some(k.span))?;
+                    self.expect_static(&a, e.span, "a joint axis")?;
+                    axis = Some(a);
+                    axis_span = Some(e.span);
+                }
+                None => axis = Some([Dag::ZERO, Dag::ZERO, Dag::ONE]),
+            }
+        }
+        let pitch = match props.get("pitch") {
+            Some((k, e)) => {
+                let v = self.eval(e, &cx)?;
+                let n = self.expect_scalar(v, Dim::LENGTH, e.span, Some(k.span))?;
+                self.expect_static(&[n], e.span, "a screw pitch")?;
+                Some(n)
+            }
+            None if jk == JointKind::Screw => {
+                return Err(self.error(
+                    Diagnostic::error(Code::MissingProperty, format!("screw joint `{}` needs a `pitch`", decl.name))
+                        .at(decl.name_span, "no pitch")
+                        .hint("add the slide per revolution, e.g. `pitch = 5 mm` (negative for a left-hand thread)"),
+                ));
+            }
+            None => None,
+        };
+        let mut slides = [None, None];
+        for (i, (key, dim)) in [("slide", Dim::LENGTH), ("slide_rate", Dim::VELOCITY)].into_iter().enumerate() {
+            if let Some((k, e)) = props.get(key) {
+                let v = self.eval(e, &cx)?;
+                let nodes = if jk == JointKind::Cylindrical {
+                    vec![self.expect_scalar(v, dim, e.span, Some(k.span))?]
+                } else {
+                    match v {
+                        Value::Vector(e2, d) if e2.len() == 2 && d.compatible(dim) => e2,
+                        other => {
+                            return Err(self.error(
+                                Diagnostic::error(
+                                    Code::TypeMismatch,
+                                    format!(
+                                        "`{key}` of a planar joint is an in-plane pair [x, y] of {}, found {}",
+                                        dim.describe(),
+                                        other.describe()
+                                    ),
+                                )
+                                .at(e.span, "not an in-plane pair")
+                                .also(k.span, "here"),
+                            ));
+                        }
+                    }
+                };
+                self.expect_static(&nodes, e.span, "a start value")?;
+                slides[i] = Some((nodes, e.span));
+            }
+        }
+        let [slide, slide_rate] = slides;
         if jk.is_single() {
             match props.get("axis") {
                 Some((k, e)) => {
@@ -234,6 +320,10 @@ impl<'a> Elaborator<'a> {
             velocity,
             coincident: candidates,
             driven,
+            axis2,
+            pitch,
+            slide,
+            slide_rate,
         })
     }
 
@@ -471,8 +561,28 @@ impl<'a> Elaborator<'a> {
         scalar_dim: Dim,
     ) -> R<InitialValue> {
         let iv = match (jk, planar, rate) {
-            (JointKind::Revolute | JointKind::Prismatic, _, _) | (JointKind::Free, true, _) => {
-                InitialValue::Scalar(self.expect_scalar(v, scalar_dim, span, Some(key))?)
+            (JointKind::Revolute | JointKind::Prismatic | JointKind::Screw | JointKind::Cylindrical | JointKind::Planar, _, _)
+            | (JointKind::Free, true, _) => InitialValue::Scalar(self.expect_scalar(v, scalar_dim, span, Some(key))?),
+            (JointKind::Universal, _, _) => {
+                let dim = if rate { Dim::ANGULAR_VELOCITY } else { Dim::ANGLE };
+                match v {
+                    Value::Vector(e, d) if e.len() == 2 && d.compatible(dim) => InitialValue::Vector([e[0], e[1], Dag::ZERO]),
+                    other => {
+                        return Err(self.error(
+                            Diagnostic::error(
+                                Code::TypeMismatch,
+                                format!(
+                                    "a universal joint's start {} is a pair [about axis, about axis2] of {}, found {}",
+                                    if rate { "rate" } else { "value" },
+                                    dim.describe(),
+                                    other.describe()
+                                ),
+                            )
+                            .at(span, "not a pair")
+                            .also(key, "here"),
+                        ));
+                    }
+                }
             }
             (JointKind::Spherical | JointKind::Free, false, false) => InitialValue::Rotation(self.rotation_value(v, false, span, key)?),
             (JointKind::Spherical | JointKind::Free, false, true) => {

@@ -643,6 +643,10 @@ pub(super) fn joint_kind_of(name: &str) -> Option<JointKind> {
         "prismatic" => JointKind::Prismatic,
         "spherical" => JointKind::Spherical,
         "free" => JointKind::Free,
+        "cylindrical" => JointKind::Cylindrical,
+        "universal" => JointKind::Universal,
+        "planar" => JointKind::Planar,
+        "screw" => JointKind::Screw,
         _ => return None,
     })
 }

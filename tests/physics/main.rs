@@ -8,4 +8,5 @@ mod constrained;
 mod elements;
 mod implicit;
 mod joint_loads;
+mod joints;
 mod rigid;
