@@ -233,7 +233,7 @@ impl Prepared {
     /// Sets the assembled active rows on an evaluator of the same model.
     pub fn configure(&self, dy: &mut Dynamics) {
         if let (Some(c), Some((active, _))) = (dy.constrained.as_mut(), &self.assembly) {
-            c.active = active.clone();
+            c.set_active(active.clone());
         }
     }
 }

@@ -27,8 +27,10 @@ use crate::model::Model;
 #[derive(Clone, Debug)]
 pub struct Constrained {
     pub nc: usize,
-    /// Rows taking part (independent at assembly).
+    /// Rows taking part (independent at assembly); set with [`Constrained::set_active`].
     pub active: Vec<bool>,
+    /// Indices of the active rows.
+    rows: Vec<usize>,
     /// Multipliers of the last derivative evaluation (0 for inactive rows).
     pub lambda: Vec<f64>,
     /// Position drift |Φ|∞ and velocity drift |Φ̇|∞ above which a step is projected.
@@ -48,11 +50,18 @@ pub struct Constrained {
 }
 
 impl Constrained {
+    /// Sets the rows taking part.
+    pub fn set_active(&mut self, active: Vec<bool>) {
+        self.rows = (0..active.len()).filter(|&i| active[i]).collect();
+        self.active = active;
+    }
+
     pub fn new(sys: &System) -> Constrained {
         let (nc, nq, nu) = (sys.constraints.len(), sys.nq, sys.nu);
         Constrained {
             nc,
             active: vec![true; nc],
+            rows: (0..nc).collect(),
             lambda: vec![0.0; nc],
             position_tol: 1e-10,
             velocity_tol: 1e-10,
@@ -128,7 +137,7 @@ impl Dynamics {
                 }
             }
             dense::cholesky(&mut c.m, nu, 1e-14).map_err(|pivot| Fault::MassMatrix { pivot })?;
-            let rows: Vec<usize> = (0..nc).filter(|&i| c.active[i]).collect();
+            let rows = std::mem::take(&mut c.rows);
             let na = rows.len();
             // Y = M⁻¹ Gᵀ, column by column (stored row p = column p).
             for (p, &ri) in rows.iter().enumerate() {
@@ -143,7 +152,12 @@ impl Dynamics {
                 }
                 c.b[p] = (0..nu).map(|k| g[k] * udot[k]).sum::<f64>() - c.acc[nc * nu + ri];
             }
-            dense::cholesky(&mut c.a[..na * na], na, 1e-13).map_err(|k| Fault::Constraints { row: rows[k] })?;
+            let factored = dense::cholesky(&mut c.a[..na * na], na, 1e-13);
+            if let Err(k) = factored {
+                let row = rows[k];
+                c.rows = rows;
+                return Err(Fault::Constraints { row });
+            }
             dense::cholesky_solve(&c.a[..na * na], na, &mut c.b[..na]);
             c.lambda.iter_mut().for_each(|l| *l = 0.0);
             for (p, &ri) in rows.iter().enumerate() {
@@ -152,6 +166,7 @@ impl Dynamics {
                     *a -= c.y[p * nu + k] * c.b[p];
                 }
             }
+            c.rows = rows;
             Ok(())
         })();
         self.constrained = Some(c);
@@ -371,7 +386,7 @@ fn assemble_with(
     }
     y[nq..nq + nu].iter_mut().zip(&du).for_each(|(u, d)| *u += d);
     if let Some(c) = dy.constrained.as_mut() {
-        c.active = active;
+        c.set_active(active);
     }
     let warnings = redundancy_warnings(sys, model, &out.redundant);
     Ok((out, warnings))
