@@ -168,8 +168,8 @@ pub fn check(session: &mut Session) -> Vec<ModelReport> {
             let equilibrium_needed = match &a.kind {
                 AnalysisKind::Equilibrium(_) => true,
                 AnalysisKind::Simulate(sim) => {
-                    if sim.solver.method == hir::Method::GenAlpha {
-                        if let Some(d) = crate::solve::gen_alpha::unsupported(&b.system, &b.model) {
+                    if sim.solver.method.is_implicit() {
+                        if let Some(d) = crate::solve::gen_alpha::unsupported(&b.system, &b.model, sim.solver.method.name()) {
                             more.push(d.also(a.span, "in this analysis"));
                             continue;
                         }
@@ -341,9 +341,9 @@ pub fn simulate(
     };
     let hm = &program.models[a.model];
     let b = built[a.model].as_ref().expect("model built");
-    let gen_alpha = sim.solver.method == hir::Method::GenAlpha;
+    let gen_alpha = sim.solver.method.is_implicit();
     if gen_alpha {
-        if let Some(d) = crate::solve::gen_alpha::unsupported(&b.system, &b.model) {
+        if let Some(d) = crate::solve::gen_alpha::unsupported(&b.system, &b.model, sim.solver.method.name()) {
             return Err(one(d.also(a.span, "in this analysis")));
         }
     }
@@ -420,17 +420,31 @@ pub fn simulate(
     };
     let start = std::time::Instant::now();
     let mut tr = if gen_alpha {
-        let ga = crate::solve::gen_alpha::Settings {
-            rho_inf: sim.solver.rho_inf,
-            step: sim.solver.step,
-            rtol: sim.solver.rtol,
-            atol: sim.solver.atol,
-            t_end: sim.duration,
-            max_step: sim.solver.max_step.unwrap_or(sim.duration),
-            first_step: sim.solver.first_step,
-            max_steps: sim.solver.max_steps,
+        let sv = &sim.solver;
+        let max_step = sv.max_step.unwrap_or(sim.duration);
+        let method = if sv.method == hir::Method::Bdf {
+            crate::solve::Implicit::Bdf(crate::solve::bdf::Settings {
+                step: sv.step,
+                rtol: sv.rtol,
+                atol: sv.atol,
+                t_end: sim.duration,
+                max_step,
+                first_step: sv.first_step,
+                max_steps: sv.max_steps,
+            })
+        } else {
+            crate::solve::Implicit::GenAlpha(crate::solve::gen_alpha::Settings {
+                rho_inf: sv.rho_inf,
+                step: sv.step,
+                rtol: sv.rtol,
+                atol: sv.atol,
+                t_end: sim.duration,
+                max_step,
+                first_step: sv.first_step,
+                max_steps: sv.max_steps,
+            })
         };
-        crate::solve::simulate_gen_alpha(&mut dy, &b.system, &b.model, &y0, &spec, &ga)
+        crate::solve::simulate_implicit(&mut dy, &b.system, &b.model, &y0, &spec, &method)
     } else {
         crate::solve::simulate(&mut dy, &b.system, &b.model, &y0, &spec)
     };

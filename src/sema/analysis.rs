@@ -329,19 +329,20 @@ impl<'a> Elaborator<'a> {
             "dop853" => Method::Dop853,
             "dopri5" => Method::Dopri5,
             "gen_alpha" => Method::GenAlpha,
-            "radau" | "bdf" => {
+            "bdf" => Method::Bdf,
+            "radau" => {
                 return Err(self.error(
                     Diagnostic::error(Code::UnknownKind, format!("the `{}` integrator is not available in this version", name.name))
                         .at(name.span, "unsupported integrator")
-                        .note("integrators: dop853 (default), dopri5, gen_alpha"),
+                        .note("integrators: dop853 (default), dopri5, gen_alpha, bdf"),
                 ));
             }
             other => {
                 return Err(self.error(
                     Diagnostic::error(Code::UnknownKind, format!("unknown integrator `{other}`"))
                         .at(name.span, "not an integrator")
-                        .note("integrators: dop853 (default), dopri5, gen_alpha")
-                        .maybe_hint(did_you_mean(other, ["dop853", "dopri5", "gen_alpha"]).map(|s| format!("did you mean `{s}`?"))),
+                        .note("integrators: dop853 (default), dopri5, gen_alpha, bdf")
+                        .maybe_hint(did_you_mean(other, ["dop853", "dopri5", "gen_alpha", "bdf"]).map(|s| format!("did you mean `{s}`?"))),
                 ));
             }
         };
@@ -357,7 +358,7 @@ impl<'a> Elaborator<'a> {
                 "atol" => out.atol = self.tolerance(&a.value, cx, n.span)?,
                 "max_step" => out.max_step = Some(self.positive_constant(&a.value, cx, Dim::TIME, n.span, "a step size")?),
                 "first_step" => out.first_step = Some(self.positive_constant(&a.value, cx, Dim::TIME, n.span, "a step size")?),
-                "step" if out.method == Method::GenAlpha => {
+                "step" if out.method.is_implicit() => {
                     out.step = Some(self.positive_constant(&a.value, cx, Dim::TIME, n.span, "a step size")?)
                 }
                 "rho_inf" if out.method == Method::GenAlpha => {
@@ -379,6 +380,8 @@ impl<'a> Elaborator<'a> {
                             .at(n.span, "unknown setting")
                             .note(if out.method == Method::GenAlpha {
                                 "settings: rho_inf, step, rtol, atol, max_step, first_step"
+                            } else if out.method == Method::Bdf {
+                                "settings: step, rtol, atol, max_step, first_step"
                             } else {
                                 "settings: rtol, atol, max_step, first_step"
                             })

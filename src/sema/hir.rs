@@ -368,6 +368,24 @@ pub enum Method {
     /// Generalized-α (Chung–Hulbert; Arnold–Brüls for index-3 constraints), implicit,
     /// second order, numerical damping set by ρ∞.
     GenAlpha,
+    /// Variable-step BDF2 (backward Euler start), implicit, L-stable, stiffly accurate.
+    Bdf,
+}
+
+impl Method {
+    /// The implicit methods, which integrate the index-3 residual form.
+    pub fn is_implicit(self) -> bool {
+        matches!(self, Method::GenAlpha | Method::Bdf)
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Dopri5 => "dopri5",
+            Method::Dop853 => "dop853",
+            Method::GenAlpha => "gen_alpha",
+            Method::Bdf => "bdf",
+        }
+    }
 }
 
 #[derive(Clone, Debug)]

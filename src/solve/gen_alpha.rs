@@ -71,8 +71,8 @@ impl Coefficients {
     }
 }
 
-/// Why the method cannot run a model (E0609), if it cannot.
-pub fn unsupported(sys: &System, model: &Model) -> Option<Diagnostic> {
+/// Why an implicit method (`method`: its name) cannot run a model (E0609), if it cannot.
+pub fn unsupported(sys: &System, model: &Model, method: &str) -> Option<Diagnostic> {
     let identity =
         sys.nq == sys.nu && sys.qdot.iter().enumerate().all(|(i, &n)| matches!(sys.dag.node(n), Node::Var(Var::U(k)) if k as usize == i));
     if identity {
@@ -80,9 +80,9 @@ pub fn unsupported(sys: &System, model: &Model) -> Option<Diagnostic> {
     }
     let j = model.joints.iter().find(|j| j.nq != j.nu || matches!(j.kind, crate::sema::hir::JointKind::Free)).unwrap_or(&model.joints[0]);
     Some(
-        Diagnostic::error(Code::SolverUnsupported, format!("gen_alpha cannot integrate model `{}`: joint `{}` ({}) has coordinates that are not the integrals of its speeds", model.name, j.name, j.kind.name()))
+        Diagnostic::error(Code::SolverUnsupported, format!("{method} cannot integrate model `{}`: joint `{}` ({}) has coordinates that are not the integrals of its speeds", model.name, j.name, j.kind.name()))
             .at(j.span, "its rotation is a quaternion (or its speeds are in body axes)")
-            .note("this generalized-α integrates q̇ = u; rotations of spherical and free joints need a Lie-group update that this version does not have")
+            .note("the implicit integrators of this version integrate q̇ = u; rotations of spherical and free joints need a Lie-group update that they do not have")
             .hint("use `solver = dop853` for this model, or replace the joint by revolute joints"),
     )
 }
@@ -399,12 +399,12 @@ fn step(
 }
 
 /// E0610: the step could not converge even at the last rung of the ladder.
-pub fn newton_failure(sys: &System, model: &Model, t: f64, h: f64, worst: &Worst) -> Diagnostic {
+pub fn newton_failure(sys: &System, model: &Model, method: &str, t: f64, h: f64, worst: &Worst) -> Diagnostic {
     let (what, span) = match worst.index {
         Ok(i) => (format!("the equation of motion of `{}`", model.speeds[i].name), model.joints[model.speeds[i].joint].span),
         Err(r) => (format!("constraint {}", super::constrained::row_name(&sys.constraints, r)), sys.constraints.rows[r].span),
     };
-    Diagnostic::error(Code::NewtonFailed, format!("the gen_alpha step at t = {t:.6} s (h = {h:.3e} s) did not converge: {what} has the largest residual, {}", crate::diag::num(worst.value)))
+    Diagnostic::error(Code::NewtonFailed, format!("the {method} step at t = {t:.6} s (h = {h:.3e} s) did not converge: {what} has the largest residual, {}", crate::diag::num(worst.value)))
         .at(span, "largest residual here")
         .note("tried: half the step, a fresh iteration matrix every iteration, 25 iterations; the samples up to this time are kept and the result is marked partial")
         .hint("use a smaller `step` (or none, for step-size control), or look for a load that changes abruptly here")

@@ -2,6 +2,7 @@
 //! [`Trajectory`]: the recorded samples, the counters, and — when the run stopped early — the
 //! diagnostic saying where and why (the samples up to that point are kept).
 
+pub mod bdf;
 pub mod constrained;
 pub mod dense;
 pub mod dynamics;
@@ -157,16 +158,16 @@ pub fn simulate(dy: &mut Dynamics, sys: &System, model: &Model, y0: &[f64], spec
     }
 }
 
-/// Integrates the model from `y0` with generalized-α (`spec.settings` gives the end time,
-/// tolerances and limits; `ga` the method's own settings).
-pub fn simulate_gen_alpha(
-    dy: &mut Dynamics,
-    sys: &System,
-    model: &Model,
-    y0: &[f64],
-    spec: &RunSpec,
-    ga: &gen_alpha::Settings,
-) -> Trajectory {
+/// An implicit integrator and its settings.
+#[derive(Clone, Copy, Debug)]
+pub enum Implicit {
+    GenAlpha(gen_alpha::Settings),
+    Bdf(bdf::Settings),
+}
+
+/// Integrates the model from `y0` with an implicit method (`spec.settings` gives the end
+/// time; `method` the method's own settings).
+pub fn simulate_implicit(dy: &mut Dynamics, sys: &System, model: &Model, y0: &[f64], spec: &RunSpec, method: &Implicit) -> Trajectory {
     dy.arm_guards(sys, &spec.params, y0);
     let times = sample_times(spec.settings.t_end, spec.every);
     let nc = spec.columns.len();
@@ -178,7 +179,7 @@ pub fn simulate_gen_alpha(
     let mut drift: f64 = 0.0;
     let mut max_phi: f64 = 0.0;
     let mut bar = progress::Progress::new(spec.progress, spec.settings.t_end, "simulate");
-    let (stats, result) = gen_alpha::integrate(dy, sys, y0, ga, &times, |dy, smp| {
+    let mut record = |dy: &mut Dynamics, smp: gen_alpha::Sample| {
         bar.update(smp.t);
         dy.outputs_with(smp.t, smp.y, smp.udot, smp.lambda, &mut outs);
         rec_t.push(smp.t);
@@ -191,7 +192,11 @@ pub fn simulate_gen_alpha(
         if dy.constrained.is_some() {
             max_phi = max_phi.max(dy.constraint_violation(smp.t, smp.y));
         }
-    });
+    };
+    let (name, (stats, result)) = match method {
+        Implicit::GenAlpha(ga) => ("gen_alpha", gen_alpha::integrate(dy, sys, y0, ga, &times, &mut record)),
+        Implicit::Bdf(b) => ("bdf", bdf::integrate(dy, sys, y0, b, &times, &mut record)),
+    };
     if let Some(c) = dy.constrained.as_mut() {
         c.max_position_drift = max_phi;
     }
@@ -202,7 +207,7 @@ pub fn simulate_gen_alpha(
         Err((reason, worst)) => {
             let st = if rec_t.is_empty() { Status::Failed } else { Status::Partial };
             let d = match (&reason, worst) {
-                (StopReason::StepTooSmall { t, h, .. }, Some(w)) => gen_alpha::newton_failure(sys, model, *t, *h, &w),
+                (StopReason::StepTooSmall { t, h, .. }, Some(w)) => gen_alpha::newton_failure(sys, model, name, *t, *h, &w),
                 _ => stop_diagnostic(sys, model, &reason),
             };
             (st, Some(d))

@@ -375,7 +375,7 @@ pub fn integrate(
         }
         let attempt = match s.method {
             Method::Dop853 => step853(dy, t, &y, h, &mut k, &mut ynew, &mut ytmp, &mut err_a, &mut err_b, s),
-            Method::Dopri5 | Method::GenAlpha => step5(dy, t, &y, h, &mut k, &mut ynew, &mut ytmp, &mut err_a, s),
+            Method::Dopri5 | Method::GenAlpha | Method::Bdf => step5(dy, t, &y, h, &mut k, &mut ynew, &mut ytmp, &mut err_a, s),
         };
         let err = match attempt {
             Ok(e) => e,
@@ -412,7 +412,7 @@ pub fn integrate(
             if next < samples.len() && samples[next] <= tnew {
                 let ok = match s.method {
                     Method::Dop853 => dense853(dy, t, &y, &ynew, h, &mut k, &knew, &mut ytmp, &mut dense),
-                    Method::Dopri5 | Method::GenAlpha => {
+                    Method::Dopri5 | Method::GenAlpha | Method::Bdf => {
                         dense5(&y, &ynew, h, &k, &mut dense);
                         dense.t0 = t;
                         Ok(())

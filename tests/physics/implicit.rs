@@ -204,15 +204,57 @@ fn stiff_system_runs_with_large_implicit_steps() {
             }}"
         )
     };
-    let (s, b) = compile_text(&model("gen_alpha(rho_inf = 0.8, step = 5 ms)"));
-    let ga = run_session(&s, &b, Backend::Interp);
     let (s, b) = compile_text(&model("dop853(rtol = 1e-10, atol = 1e-12)"));
     let ex = run_session(&s, &b, Backend::Interp);
-    assert_eq!(ga.stats.steps, 400);
-    assert!(ex.stats.steps > 10 * ga.stats.steps, "explicit took {} steps", ex.stats.steps);
-    let (a, b) = (col(&ga, "angle"), col(&ex, "angle"));
-    let worst = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
-    assert!(worst < 5e-3, "largest angle difference {worst}");
+    // BDF2's phase error of the slow mode is ~ ω t (ω h)²/3 ≈ 6 · (0.015)²/3 ≈ 5e-4 rad.
+    for (solver, tol) in [("gen_alpha(rho_inf = 0.8, step = 5 ms)", 5e-3), ("bdf(step = 5 ms)", 5e-3)] {
+        let (s, b) = compile_text(&model(solver));
+        let ga = run_session(&s, &b, Backend::Interp);
+        assert_eq!(ga.stats.steps, 400);
+        assert!(ex.stats.steps > 10 * ga.stats.steps, "explicit took {} steps", ex.stats.steps);
+        let (a, b) = (col(&ga, "angle"), col(&ex, "angle"));
+        let worst = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+        assert!(worst < tol, "{solver}: largest angle difference {worst}");
+    }
+}
+
+/// BDF is L-stable: a mode with ω h = 100 is annihilated, not just damped — after 6 steps
+/// of the 1e4 rad/s oscillator at h = 10 ms the amplitude is below 1e-6 of the start (the
+/// amplification of BDF2 at Ω = ω h is O(1/Ω)).
+#[test]
+fn bdf_annihilates_unresolved_stiff_modes() {
+    let text = "model Osc {
+            space = planar
+            gravity = [0, 0] m/s^2
+            body m: rigid { mass = 1 kg, inertia = 1 kg*m^2 }
+            joint slide: prismatic(ground, m, axis = [1, 0]) { spring = 1e8 N/m, initial = 0.1 m }
+            output x = coordinate(slide)
+        }
+        simulate ring on Osc { duration = 0.1 s, solver = bdf(step = 10 ms), record every 10 ms }";
+    let (s, b) = compile_text(text);
+    let tr = run_session(&s, &b, Backend::Interp);
+    let x = col(&tr, "x");
+    assert!(x[6..].iter().all(|v| v.abs() < 1e-6 * 0.1), "{x:?}");
+}
+
+/// BDF on the four-bar at fixed steps: the loop stays closed at the steps and the crank
+/// error against the reference converges at second order (ratio 4 ± 15 % from 1 to 0.5 ms;
+/// the backward-Euler start step adds a little first-order error).
+#[test]
+fn fourbar_under_bdf_is_second_order_with_closed_loop() {
+    let base = std::fs::read_to_string(super::common::model("benchmarks/fourbar.mbd")).unwrap();
+    let mut errs = Vec::new();
+    for h in ["1 ms", "0.5 ms"] {
+        let text = base.replace("solver = dop853(rtol = 1e-12, atol = 1e-12)", &format!("solver = bdf(step = {h})"));
+        let (s, b) = compile_text(&text);
+        let (tr, summary) = mbdc::driver::simulate(&s, &b, 0, Backend::Interp).expect("runs");
+        assert!(tr.error.is_none());
+        assert!(summary.constraints.unwrap().max_position_drift < 1e-12);
+        let c = col(&tr, "crank_angle");
+        errs.push((c[c.len() - 1] - 5.59557794).abs());
+    }
+    let ratio = errs[0] / errs[1];
+    assert!((ratio - 4.0).abs() < 0.6, "errors {errs:?}, ratio {ratio}");
 }
 
 /// The four-bar under generalized-α at h = 1 ms: the loop stays closed to round-off (index-3
