@@ -224,3 +224,61 @@ fn jit_backend_from_the_command_line() {
         1
     );
 }
+
+/// A pendulum whose joint load stops being defined past 0.5 rad (the log of a negative
+/// number): generalized-α climbs its retry ladder and stops with E0610 at the time the bob
+/// gets there, keeping the samples before it.
+#[test]
+fn an_implicit_step_that_cannot_converge_stops_with_e0610() {
+    let d = tmpdir("newton");
+    let model = d.join("log.mbd");
+    std::fs::write(
+        &model,
+        "model Swing {
+    space = planar
+    gravity = [0, -9.81] m/s^2
+    body bob: rigid { mass = 1 kg, inertia = 0.01 kg*m^2, com = [1, 0] m }
+    joint pivot: revolute(ground, bob) { initial = 0.3 rad, rate = 2 rad/s, torque = 1e-3 N*m * ln(0.5 - coordinate(pivot) / 1 rad) }
+    output angle = coordinate(pivot)
+}
+simulate swing on Swing { duration = 1 s, solver = gen_alpha(step = 1 ms) }
+",
+    )
+    .unwrap();
+    let out = mbdc(&["sim", model.to_str().unwrap(), "-o", d.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("E0610") && err.contains("gen_alpha step at t ="), "{err}");
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("swing.json")).unwrap()).unwrap();
+    assert_eq!(json["status"], "partial");
+}
+
+/// `mbdc sim` on an equilibrium analysis writes its report (JSON and CSV) whole.
+#[test]
+fn an_equilibrium_analysis_writes_its_report() {
+    let d = tmpdir("equilibrium");
+    let model = d.join("sag.mbd");
+    std::fs::write(
+        &model,
+        "model Sag {
+    space = planar
+    gravity = [0, -9.81] m/s^2
+    body m: rigid { mass = 2 kg, inertia = 0.1 kg*m^2 }
+    joint slide: prismatic(ground, m, axis = [0, 1]) { spring = 400 N/m }
+    output height = position(m).y
+}
+equilibrium rest on Sag {}
+",
+    )
+    .unwrap();
+    let out = mbdc(&["sim", model.to_str().unwrap(), "-o", d.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("rest.json")).unwrap()).unwrap();
+    assert_eq!(json["status"], "ok");
+    assert_eq!(json["stable"], true);
+    let csv = std::fs::read_to_string(d.join("rest.csv")).unwrap();
+    assert!(csv.starts_with("group,name,value,unit\n"));
+    let row = csv.lines().find(|l| l.starts_with("coordinate,slide,")).expect("the slide's row");
+    let v: f64 = row.split(',').nth(2).unwrap().parse().unwrap();
+    assert!((v + 2.0 * 9.81 / 400.0).abs() < 1e-12);
+}

@@ -373,7 +373,11 @@ fn assemble_with(
                     ),
                 )
                 .at(row.span, "this row repeats other joints' constraints with a different value")
-                .hint("the joints over-constrain the mechanism and disagree: remove or relax one of them (e.g. revolute → spherical), or correct the geometry so that they agree"));
+                .hint(if matches!(row.owner, RowOwner::Drive(_)) {
+                    "the other joints and drives already fix this coordinate: a mechanism takes at most as many drives as it has degrees of freedom; remove this drive or free a joint"
+                } else {
+                    "the joints over-constrain the mechanism and disagree: remove or relax one of them (e.g. revolute → spherical), or correct the geometry so that they agree"
+                }));
             }
             out.redundant.push(r);
         }

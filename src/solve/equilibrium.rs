@@ -222,9 +222,9 @@ fn stalled(sys: &System, model: &Model, e: &Eval, it: usize, force_scale: f64) -
     Diagnostic::error(
         Code::EquilibriumStalled,
         format!(
-            "the equilibrium iteration of model `{}` stalled after {it} iterations: the load along `{}` is still {} (of {} at the start)",
+            "the equilibrium iteration of model `{}` stalled after {it} iterations: the load at joint `{}` is still {} (of {} at the start)",
             model.name,
-            model.speeds[worst].name,
+            j.name,
             crate::diag::num(e.r[worst].abs()),
             crate::diag::num(force_scale)
         ),
