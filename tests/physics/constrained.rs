@@ -163,3 +163,35 @@ fn redundant_spatial_fourbar_warns_and_still_conserves_energy() {
     let (a, b) = (col(&tr, "crank_angle"), col(&ptr, "crank_angle"));
     assert!((a[a.len() - 1] - b[b.len() - 1]).abs() < 1e-6, "{} vs {}", a[a.len() - 1], b[b.len() - 1]);
 }
+
+/// Joint reactions of a tree joint: a uniform rod (m = 2 kg, L = 1.5 m) pinned at one end and
+/// released horizontal. At release the centre of mass accelerates down at 3g/4, so the pin
+/// carries m g/4 upward (and nothing sideways); passing the bottom, ω² = 3 g/L and the pin
+/// carries m g + m ω² L/2 = 5 m g/2 (textbook rigid-body dynamics, e.g. Meriam & Kraige,
+/// *Dynamics*, §6/4). The pin transmits no moment about its axis. Sampled at 0.1 ms; the
+/// bottom is found by interpolating the angle's crossing of −90° (1e-6 relative).
+#[test]
+fn pin_reaction_of_a_falling_rod_matches_rigid_body_dynamics() {
+    let text = "use std::shapes::rod
+        model Rod {
+            space = planar
+            gravity = [0, -9.81] m/s^2
+            body bar: rigid { shape = rod(length = 1.5 m, mass = 2 kg), com = [0.75, 0] m }
+            joint pin: revolute(ground, bar)
+            output angle = coordinate(pin)
+            output f = reaction(pin)
+            output moment = reaction_torque(pin)
+        }
+        simulate fall on Rod { duration = 0.8 s, solver = dop853(rtol = 1e-12, atol = 1e-12), record every 0.1 ms }";
+    let (s, b) = compile_text(text);
+    let tr = run_session(&s, &b, Backend::Interp);
+    let (m, g) = (2.0, 9.81);
+    let (q, fx, fy, mz) = (col(&tr, "angle"), col(&tr, "f.x"), col(&tr, "f.y"), col(&tr, "moment"));
+    assert!((fy[0] - m * g / 4.0).abs() < 1e-9 * m * g, "{}", fy[0]);
+    assert!(fx[0].abs() < 1e-9);
+    assert!(mz.iter().all(|v| v.abs() < 1e-9));
+    let i = q.iter().position(|v| *v < -std::f64::consts::FRAC_PI_2).expect("reaches the bottom");
+    let f = (-std::f64::consts::FRAC_PI_2 - q[i - 1]) / (q[i] - q[i - 1]);
+    let at_bottom = fy[i - 1] + f * (fy[i] - fy[i - 1]);
+    assert!((at_bottom - 2.5 * m * g).abs() < 1e-6 * m * g, "{at_bottom} vs {}", 2.5 * m * g);
+}
