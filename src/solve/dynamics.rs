@@ -149,6 +149,8 @@ pub struct Dynamics {
     pub(super) k_accel: usize,
     /// Kernel index of the residual tape (jacobian follows), when built.
     pub(super) k_residual: Option<usize>,
+    /// q̇ = u for every coordinate (no quaternions, no body-axis speeds).
+    pub identity_kinematics: bool,
 }
 
 /// Kernel indices (the optional constraint and residual kernels follow, see
@@ -205,6 +207,7 @@ impl Dynamics {
             constrained: (!sys.constraints.is_empty()).then(|| super::constrained::Constrained::new(sys)),
             k_accel: 4,
             k_residual: tapes.implicit.as_ref().map(|_| if tapes.constraints.is_some() { 6 } else { 4 }),
+            identity_kinematics: super::gen_alpha::identity_kinematics(sys),
         })
     }
 

@@ -71,8 +71,17 @@ impl Coefficients {
     }
 }
 
-/// Why an implicit method (`method`: its name) cannot run a model (E0609), if it cannot.
+/// Whether q̇ = u (every coordinate the integral of its own speed).
+pub fn identity_kinematics(sys: &System) -> bool {
+    sys.nq == sys.nu && sys.qdot.iter().enumerate().all(|(i, &n)| matches!(sys.dag.node(n), Node::Var(Var::U(k)) if k as usize == i))
+}
+
+/// Why an implicit method (`method`: its name) cannot run a model (E0609), if it cannot:
+/// BDF needs q̇ = u; generalized-α runs every model.
 pub fn unsupported(sys: &System, model: &Model, method: &str) -> Option<Diagnostic> {
+    if method == "gen_alpha" {
+        return None;
+    }
     let identity =
         sys.nq == sys.nu && sys.qdot.iter().enumerate().all(|(i, &n)| matches!(sys.dag.node(n), Node::Var(Var::U(k)) if k as usize == i));
     if identity {
@@ -80,10 +89,18 @@ pub fn unsupported(sys: &System, model: &Model, method: &str) -> Option<Diagnost
     }
     let j = model.joints.iter().find(|j| j.nq != j.nu || matches!(j.kind, crate::sema::hir::JointKind::Free)).unwrap_or(&model.joints[0]);
     Some(
-        Diagnostic::error(Code::SolverUnsupported, format!("{method} cannot integrate model `{}`: joint `{}` ({}) has coordinates that are not the integrals of its speeds", model.name, j.name, j.kind.name()))
-            .at(j.span, "its rotation is a quaternion (or its speeds are in body axes)")
-            .note("the implicit integrators of this version integrate q̇ = u; rotations of spherical and free joints need a Lie-group update that they do not have")
-            .hint("use `solver = dop853` for this model, or replace the joint by revolute joints"),
+        Diagnostic::error(
+            Code::SolverUnsupported,
+            format!(
+                "{method} cannot integrate model `{}`: joint `{}` ({}) has coordinates that are not the integrals of its speeds",
+                model.name,
+                j.name,
+                j.kind.name()
+            ),
+        )
+        .at(j.span, "its rotation is a quaternion (or its speeds are in body axes)")
+        .note("this BDF integrates q̇ = u: its history of coordinates has no meaning for quaternions or body-axis speeds")
+        .hint("use `solver = gen_alpha` (it updates rotations on their manifold) or `solver = dop853` for this model"),
     )
 }
 
@@ -223,12 +240,12 @@ pub fn integrate(
         if adaptive {
             let c = (co.beta - 1.0 / 6.0).abs().max(1.0 / 24.0);
             let mut e2 = 0.0;
-            for i in 0..nq {
+            for i in 0..nu {
                 let e = h_try * h_try * c * (trial.udot[i] - st.udot[i]);
-                let sc = s.atol + s.rtol * trial.q[i].abs().max(st.q[i].abs());
+                let sc = s.atol + s.rtol * if dy.identity_kinematics { trial.q[i].abs().max(st.q[i].abs()) } else { 1.0 };
                 e2 += (e / sc) * (e / sc);
             }
-            let err = (e2 / nq.max(1) as f64).sqrt();
+            let err = (e2 / nu.max(1) as f64).sqrt();
             let fac = (0.9 * err.max(1e-10).powf(-1.0 / 3.0)).clamp(0.2, 2.0);
             if err > 1.0 {
                 stats.rejected_steps += 1;
@@ -239,6 +256,11 @@ pub fn integrate(
         }
         let tnew = t + h_try;
         // Samples inside (t, tnew]: cubic Hermite for q (from q, u at both ends).
+        let (qd0, qd1) = if next < samples.len() && samples[next] <= tnew * (1.0 + 1e-14) {
+            (coordinate_rates(dy, t, &st.q, &st.u), coordinate_rates(dy, tnew, &trial.q, &trial.u))
+        } else {
+            (Vec::new(), Vec::new())
+        };
         while next < samples.len() && samples[next] <= tnew * (1.0 + 1e-14) {
             let ts = samples[next].min(tnew);
             let th = (ts - t) / h_try;
@@ -249,8 +271,9 @@ pub fn integrate(
                 th.powi(3) - th * th,
             );
             for i in 0..nq {
-                ys[i] = h00 * st.q[i] + h10 * h_try * st.u[i] + h01 * trial.q[i] + h11 * h_try * trial.u[i];
+                ys[i] = h00 * st.q[i] + h10 * h_try * qd0[i] + h01 * trial.q[i] + h11 * h_try * qd1[i];
             }
+            dy.normalize_quaternions(&mut ys);
             for i in 0..nu {
                 ys[nq + i] = (1.0 - th) * st.u[i] + th * trial.u[i];
                 uds[i] = (1.0 - th) * st.udot[i] + th * trial.udot[i];
@@ -280,6 +303,42 @@ pub fn integrate(
     }
     stats.function_evaluations = dy.evals - evals0;
     (stats, Ok(()))
+}
+
+/// q̇ = N(q) u.
+fn coordinate_rates(dy: &mut Dynamics, t: f64, q: &[f64], u: &[f64]) -> Vec<f64> {
+    if dy.identity_kinematics {
+        return u.to_vec();
+    }
+    let y: Vec<f64> = q.iter().chain(u).copied().collect();
+    dy.kinematic_rates(t, &y)
+}
+
+/// q_{n+1} from the increment Δ = h u_n + h² (½ − β) a_n + h² β a_{n+1} in the speeds'
+/// directions: q_n + Δ when q̇ = u; otherwise the midpoint rule on the coordinates'
+/// manifold, q_n + N(q_m) Δ with q_m = q_n + ½ N(q_n) Δ (quaternions renormalised), which
+/// keeps the update second order for rotations whose speeds are body-axis angular
+/// velocities (spherical and free joints) or translations in body axes (free joints).
+#[allow(clippy::too_many_arguments)]
+fn position_update(dy: &mut Dynamics, t: f64, q0: &[f64], u0: &[f64], a0: &[f64], a1: &[f64], h: f64, co: &Coefficients, out: &mut [f64]) {
+    let nu = u0.len();
+    let delta: Vec<f64> = (0..nu).map(|i| h * u0[i] + h * h * (0.5 - co.beta) * a0[i] + h * h * co.beta * a1[i]).collect();
+    if dy.identity_kinematics {
+        for i in 0..nu {
+            out[i] = q0[i] + delta[i];
+        }
+        return;
+    }
+    let nq = q0.len();
+    let n0 = coordinate_rates(dy, t, q0, &delta);
+    let mut ym: Vec<f64> = (0..nq).map(|i| q0[i] + 0.5 * n0[i]).collect();
+    ym.extend(vec![0.0; nu]);
+    dy.normalize_quaternions(&mut ym);
+    let nm = coordinate_rates(dy, t, &ym[..nq], &delta);
+    let mut y1: Vec<f64> = (0..nq).map(|i| q0[i] + nm[i]).collect();
+    y1.extend(vec![0.0; nu]);
+    dy.normalize_quaternions(&mut y1);
+    out.copy_from_slice(&y1[..nq]);
 }
 
 /// Newton on (u̇_{n+1}, λ_{n+1}) for one step of size h from `st` into `out`.
@@ -315,9 +374,7 @@ fn step(
             out.a[i] = (co.alpha_f * st.udot[i] - co.alpha_m * st.a[i] + (1.0 - co.alpha_f) * out.udot[i]) / (1.0 - co.alpha_m);
             out.u[i] = st.u[i] + h * (1.0 - co.gamma) * st.a[i] + h * co.gamma * out.a[i];
         }
-        for i in 0..nq {
-            out.q[i] = st.q[i] + h * st.u[i] + h * h * (0.5 - co.beta) * st.a[i] + h * h * co.beta * out.a[i];
-        }
+        position_update(dy, tn, &st.q, &st.u, &st.a, &out.a, h, co, &mut out.q);
         dy.evals += 1;
         dy.set_input(tn, &out.q, &out.u, &out.udot, &out.lambda);
         let build = it == 0 || fresh;
@@ -372,9 +429,9 @@ fn step(
         }
         // Convergence on the position increment β' Δu̇ and the constraint residual.
         let mut e2 = 0.0;
-        for i in 0..nq.min(nu) {
+        for i in 0..nu {
             let dq = bp * w.dx[i];
-            let sc = s.atol + s.rtol * out.q[i].abs();
+            let sc = s.atol + s.rtol * if dy.identity_kinematics { out.q[i].abs() } else { 1.0 };
             e2 += (dq / sc) * (dq / sc);
         }
         let dnorm = (e2 / nu.max(1) as f64).sqrt();
@@ -389,9 +446,7 @@ fn step(
                 out.a[i] = (co.alpha_f * st.udot[i] - co.alpha_m * st.a[i] + (1.0 - co.alpha_f) * out.udot[i]) / (1.0 - co.alpha_m);
                 out.u[i] = st.u[i] + h * (1.0 - co.gamma) * st.a[i] + h * co.gamma * out.a[i];
             }
-            for i in 0..nq {
-                out.q[i] = st.q[i] + h * st.u[i] + h * h * (0.5 - co.beta) * st.a[i] + h * h * co.beta * out.a[i];
-            }
+            position_update(dy, tn, &st.q, &st.u, &st.a, &out.a, h, co, &mut out.q);
             return StepResult::Converged { iterations: it + 1 };
         }
     }

@@ -301,3 +301,35 @@ fn a_run_started_in_equilibrium_stays_at_rest() {
         }
     }
 }
+
+/// Generalized-α on a quaternion joint (the heavy top of models/benchmarks/top.mbd, spin
+/// 60 rad/s): rotations are updated on their manifold (midpoint rule in the body-axis
+/// increments), so the method stays second order — the crown position's error against DOP853
+/// at rtol 1e-12 falls 4× (± 15 %) from h = 1 ms to 0.5 ms — and with ρ∞ = 1 the energy is
+/// conserved to 1e-6 of its value.
+#[test]
+fn gen_alpha_integrates_rotations_at_second_order() {
+    let base = std::fs::read_to_string(super::common::model("benchmarks/top.mbd")).unwrap();
+    assert!(base.contains("solver = dop853(rtol = 1e-12, atol = 1e-12)"));
+    let run = |solver: &str| {
+        let (s, b) = compile_text(&base.replace("solver = dop853(rtol = 1e-12, atol = 1e-12)", solver));
+        run_session(&s, &b, Backend::Interp)
+    };
+    let reference = run("solver = dop853(rtol = 1e-12, atol = 1e-12)");
+    let last = |tr: &mbdc::solve::Trajectory| {
+        let (x, y) = (col(tr, "crown_position.x"), col(tr, "crown_position.y"));
+        (x[x.len() - 1], y[y.len() - 1])
+    };
+    let r = last(&reference);
+    let mut errs = Vec::new();
+    for h in ["1 ms", "0.5 ms"] {
+        let tr = run(&format!("solver = gen_alpha(rho_inf = 1, step = {h})"));
+        let e = col(&tr, "total_energy");
+        let drift = e.iter().map(|v| (v - e[0]).abs()).fold(0.0, f64::max);
+        assert!(drift < 1e-6 * e[0].abs(), "energy drift {drift} of {}", e[0]);
+        let p = last(&tr);
+        errs.push(((p.0 - r.0).powi(2) + (p.1 - r.1).powi(2)).sqrt());
+    }
+    let ratio = errs[0] / errs[1];
+    assert!((ratio - 4.0).abs() < 0.6, "errors {errs:?}, ratio {ratio}");
+}
