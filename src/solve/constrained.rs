@@ -124,11 +124,12 @@ impl Dynamics {
         let mut c = self.constrained.take().expect("constrained model");
         let r = (|| {
             let nc = c.nc;
-            let mut acc = std::mem::take(&mut c.acc);
-            self.eval_kernel(self.k_accel, &mut acc);
-            c.acc = acc;
-            self.eval_mass();
-            let packed = self.mass_packed();
+            // The dynamics tape of a constrained model also computes M and [G | γ] (one
+            // pass shares the kinematics and the trigonometry).
+            let (m0, a0) = self.fused_offsets();
+            let n_mass = nu * (nu + 1) / 2;
+            c.acc.copy_from_slice(&self.fused_buffer()[a0..a0 + nc * nu + nc]);
+            let packed = &self.fused_buffer()[m0..m0 + n_mass];
             for i in 0..nu {
                 for j in 0..=i {
                     let v = packed[System::mass_index(i, j)];

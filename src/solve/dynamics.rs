@@ -28,7 +28,8 @@ pub enum Fault {
 /// The tapes of a system.
 #[derive(Clone, Debug)]
 pub struct Tapes {
-    /// \[u̇ (nu) | q̇ (nq) | articulated-body pivots (nu) | guarded lengths\].
+    /// \[u̇ (nu) | q̇ (nq) | articulated-body pivots (nu) | guarded lengths\], and for a
+    /// model with constraint rows also \[M (lower triangle) | G | γ\] (fused: one pass).
     pub dynamics: Tape,
     pub outputs: Tape,
     /// Kinetic and potential energy, for run summaries.
@@ -68,6 +69,11 @@ impl Tapes {
         roots.extend(&sys.pivots);
         roots.extend(sys.guards.iter().map(|g| g.node));
         let c = &sys.constraints;
+        if !c.is_empty() {
+            roots.extend(&sys.mass);
+            roots.extend(&c.jac_u);
+            roots.extend(&c.gamma);
+        }
         let constraints = (!c.is_empty()).then(|| {
             let mut acc = c.jac_u.clone();
             acc.extend(&c.gamma);
@@ -220,6 +226,17 @@ impl Dynamics {
         self.input[1 + nq + nu..1 + nq + 2 * nu].copy_from_slice(udot);
         let l0 = self.input.len() - lambda.len();
         self.input[l0..].copy_from_slice(lambda);
+    }
+
+    /// Offsets in the dynamics output of M and of \[G | γ\] (constrained models).
+    pub(super) fn fused_offsets(&self) -> (usize, usize) {
+        let m0 = 2 * self.nu + self.nq + self.guard_min.len();
+        (m0, m0 + self.n_mass)
+    }
+
+    /// The output of the last dynamics evaluation.
+    pub(super) fn fused_buffer(&self) -> &[f64] {
+        &self.buf
     }
 
     /// q̇ = N(q) u at (t, y), without checks.
