@@ -206,7 +206,13 @@ fn is_stable(k: &[f64], g: &[f64], active: &[usize], nu: usize) -> bool {
 }
 
 fn no_equilibrium(sys: &System, model: &Model, speed: usize, it: usize) -> Diagnostic {
-    let j = &model.joints[model.speeds[speed].joint];
+    if model.speeds.is_empty() {
+        // Nothing moves, yet the constraints cannot be met: report it on the model.
+        return Diagnostic::error(Code::NoEquilibrium, format!("model `{}` has no static equilibrium: its constraints cannot be met", model.name))
+            .at(model.span, "no coordinate can move")
+            .hint("check the drives and loop-closing joints");
+    }
+    let j = &model.joints[model.speeds[speed.min(model.speeds.len() - 1)].joint];
     let _ = sys;
     let at = if it == 0 { "at the start configuration".to_string() } else { format!("after {it} Newton iterations") };
     Diagnostic::error(Code::NoEquilibrium, format!("model `{}` has no static equilibrium: nothing holds joint `{}` ({at})", model.name, j.name))
@@ -217,7 +223,9 @@ fn no_equilibrium(sys: &System, model: &Model, speed: usize, it: usize) -> Diagn
 
 fn stalled(sys: &System, model: &Model, e: &Eval, it: usize, force_scale: f64) -> Diagnostic {
     let _ = sys;
-    let worst = (0..e.r.len()).max_by(|&a, &b| e.r[a].abs().total_cmp(&e.r[b].abs())).unwrap_or(0);
+    let Some(worst) = (0..e.r.len()).max_by(|&a, &b| e.r[a].abs().total_cmp(&e.r[b].abs())) else {
+        return no_equilibrium(sys, model, 0, it);
+    };
     let j = &model.joints[model.speeds[worst].joint];
     Diagnostic::error(
         Code::EquilibriumStalled,

@@ -87,7 +87,7 @@ pub fn unsupported(sys: &System, model: &Model, method: &str) -> Option<Diagnost
     if identity {
         return None;
     }
-    let j = model.joints.iter().find(|j| j.nq != j.nu || matches!(j.kind, crate::sema::hir::JointKind::Free)).unwrap_or(&model.joints[0]);
+    let j = model.joints.iter().find(|j| j.nq != j.nu || matches!(j.kind, crate::sema::hir::JointKind::Free)).or(model.joints.first())?;
     Some(
         Diagnostic::error(
             Code::SolverUnsupported,
@@ -456,7 +456,8 @@ fn step(
 /// E0610: the step could not converge even at the last rung of the ladder.
 pub fn newton_failure(sys: &System, model: &Model, method: &str, t: f64, h: f64, worst: &Worst) -> Diagnostic {
     let (what, span) = match worst.index {
-        Ok(i) => (format!("the equation of motion of `{}`", model.speeds[i].name), model.joints[model.speeds[i].joint].span),
+        Ok(i) if i < model.speeds.len() => (format!("the equation of motion of `{}`", model.speeds[i].name), model.joints[model.speeds[i].joint].span),
+        Ok(_) => ("the equations of motion".to_string(), model.span),
         Err(r) => (format!("constraint {}", super::constrained::row_name(&sys.constraints, r)), sys.constraints.rows[r].span),
     };
     Diagnostic::error(Code::NewtonFailed, format!("the {method} step at t = {t:.6} s (h = {h:.3e} s) did not converge: {what} has the largest residual, {}", crate::diag::num(worst.value)))
