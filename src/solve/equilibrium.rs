@@ -208,9 +208,12 @@ fn is_stable(k: &[f64], g: &[f64], active: &[usize], nu: usize) -> bool {
 fn no_equilibrium(sys: &System, model: &Model, speed: usize, it: usize) -> Diagnostic {
     if model.speeds.is_empty() {
         // Nothing moves, yet the constraints cannot be met: report it on the model.
-        return Diagnostic::error(Code::NoEquilibrium, format!("model `{}` has no static equilibrium: its constraints cannot be met", model.name))
-            .at(model.span, "no coordinate can move")
-            .hint("check the drives and loop-closing joints");
+        return Diagnostic::error(
+            Code::NoEquilibrium,
+            format!("model `{}` has no static equilibrium: its constraints cannot be met", model.name),
+        )
+        .at(model.span, "no coordinate can move")
+        .hint("check the drives and loop-closing joints");
     }
     let j = &model.joints[model.speeds[speed.min(model.speeds.len() - 1)].joint];
     let _ = sys;

@@ -456,7 +456,9 @@ fn step(
 /// E0610: the step could not converge even at the last rung of the ladder.
 pub fn newton_failure(sys: &System, model: &Model, method: &str, t: f64, h: f64, worst: &Worst) -> Diagnostic {
     let (what, span) = match worst.index {
-        Ok(i) if i < model.speeds.len() => (format!("the equation of motion of `{}`", model.speeds[i].name), model.joints[model.speeds[i].joint].span),
+        Ok(i) if i < model.speeds.len() => {
+            (format!("the equation of motion of `{}`", model.speeds[i].name), model.joints[model.speeds[i].joint].span)
+        }
         Ok(_) => ("the equations of motion".to_string(), model.span),
         Err(r) => (format!("constraint {}", super::constrained::row_name(&sys.constraints, r)), sys.constraints.rows[r].span),
     };

@@ -106,3 +106,50 @@ fn universal_joint_conserves_energy_and_reduces_to_a_pendulum() {
     let worst = a.iter().zip(&b).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max);
     assert!(worst < 1e-9, "universal vs revolute: {worst}");
 }
+
+/// Every joint kind as a loop-closing constraint gives the motion of the same joint in the
+/// tree: a body hung from the ground by joint K (tree), against the same body with a free
+/// joint to the ground (six coordinates) and K closing the loop (K's constraint rows). From
+/// rest under gravity with the centre of mass off every axis, the tracked point must agree
+/// to 1e-7 m over 1 s (both at rtol 1e-11; the loop version's drift is projected to 1e-10).
+#[test]
+fn loop_closing_joints_move_like_tree_joints() {
+    let cases = [
+        ("revolute", "axis = [1, 0, 0]"),
+        ("prismatic", "axis = [1, 0, 1]"),
+        ("spherical", ""),
+        ("cylindrical", "axis = [0, 1, 0]"),
+        ("universal", "axis = [1, 0, 0], axis2 = [0, 1, 0]"),
+        ("planar", "axis = [0, 1, 1]"),
+    ];
+    for (kind, props) in cases {
+        let sep = if props.is_empty() { "" } else { ", " };
+        let model = |joints: &str| {
+            format!(
+                "model Hang {{
+                    gravity = [0, 0, -9.81] m/s^2
+                    body b: rigid {{ mass = 2 kg, inertia = [0.05, 0.07, 0.09] kg*m^2, com = [0.3, 0.2, -0.5] m, at = [0, 0, 1] m }}
+                    {joints}
+                    output p = position(b @ [0.1, -0.2, 0.3] m)
+                }}
+                simulate fall on Hang {{ duration = 1 s, solver = dop853(rtol = 1e-11, atol = 1e-12), record every 10 ms }}"
+            )
+        };
+        let tree = model(&format!("joint k: {kind}(ground, b, at = [0, 0, 1] m{sep}{props})"));
+        let looped =
+            model(&format!("joint f: free(ground, b)\n                    joint k: {kind}(ground, b, at = [0, 0, 1] m{sep}{props})"));
+        let a = run(&tree);
+        let b = run(&looped);
+        let mut worst: f64 = 0.0;
+        for c in ["p.x", "p.y", "p.z"] {
+            let (x, y) = (col(&a, c), col(&b, c));
+            worst = worst.max(x.iter().zip(&y).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max));
+        }
+        let moved = {
+            let z = col(&a, "p.z");
+            (z[z.len() - 1] - z[0]).abs()
+        };
+        assert!(moved > 1e-3, "{kind}: the body hardly moves ({moved} m)");
+        assert!(worst < 1e-7, "{kind}: tree and loop versions differ by {worst} m");
+    }
+}
