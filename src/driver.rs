@@ -646,10 +646,25 @@ pub fn equations_text(b: &Built, rust: bool) -> String {
     for (i, f) in b.system.udot.iter().enumerate() {
         roots.push((format!("udot[{i}]"), *f));
     }
+    let cons = &b.system.constraints;
+    for (r, n) in cons.phi.iter().enumerate() {
+        roots.push((format!("phi[{r}]"), *n));
+    }
+    for r in 0..cons.len() {
+        for k in 0..nu {
+            roots.push((format!("G[{r},{k}]"), cons.jac_u[r * nu + k]));
+        }
+    }
+    for (r, n) in cons.gamma.iter().enumerate() {
+        roots.push((format!("gamma[{r}]"), *n));
+    }
     for (c, n) in b.system.columns.iter().zip(&b.system.outputs) {
         roots.push((format!("y[{}]", c.name), *n));
     }
     let mut s = format!("# model {}: {} coordinates, {} speeds, {} parameters\n", b.model.name, b.system.nq, nu, b.system.np);
+    for (r, row) in cons.rows.iter().enumerate() {
+        s.push_str(&format!("# phi{r} = {} ({}) [{}]; lambda[{r}] its multiplier\n", row.element, row.what, row.unit));
+    }
     for (i, c) in b.model.coordinates.iter().enumerate() {
         s.push_str(&format!("# q{i} = {} [{}]\n", c.name, c.unit));
     }

@@ -38,3 +38,15 @@ fn double_pendulum_equations() {
         insta::assert_snapshot!("double_pendulum_rust", driver::equations_text(&b, true));
     });
 }
+
+/// A closed loop with a drive: the dump adds the constraint rows Φ, the Jacobian G and the
+/// acceleration right-hand side γ; the Rust adds the fused dynamics tape (u̇_f, M, G, γ) and
+/// the position-level tape.
+#[test]
+fn slider_crank_equations() {
+    let b = built("benchmarks/slider_crank.mbd");
+    settings().bind(|| {
+        insta::assert_snapshot!("slider_crank_dump", driver::equations_text(&b, false));
+        insta::assert_snapshot!("slider_crank_rust", driver::equations_text(&b, true));
+    });
+}
