@@ -16,7 +16,7 @@
 #
 # Configurations (the solver line of a temporary copy of the model is replaced, nothing else):
 # * four-bar, 5 s: dop853(rtol = atol = 1e-7, 1e-8, 1e-9, 1e-10, 1e-12) and
-#   gen_alpha(rho_inf = 0.9, step = 1 ms / 0.1 ms);
+#   gen_alpha(rho_inf = 0.9, step = 1 ms / 0.1 ms, and 0.5 ms to show the order of accuracy);
 # * chain N = 8, 10 s: gen_alpha(rho_inf = 0.9, step = 1 ms) and dop853(rtol = atol = 5e-13).
 #
 # Environment: MBDC_CACHE_DIR is set to a fresh directory under the temporary directory, so
@@ -39,6 +39,7 @@ CONFIGS=(
     $'fourbar\tmodels/benchmarks/fourbar.mbd\tdop853 rtol 1e-10\tdop853(rtol = 1e-10, atol = 1e-10)'
     $'fourbar\tmodels/benchmarks/fourbar.mbd\tdop853 rtol 1e-12\tdop853(rtol = 1e-12, atol = 1e-12)'
     $'fourbar\tmodels/benchmarks/fourbar.mbd\tgen_alpha h 1 ms\tgen_alpha(rho_inf = 0.9, step = 1 ms)'
+    $'fourbar\tmodels/benchmarks/fourbar.mbd\tgen_alpha h 0.5 ms\tgen_alpha(rho_inf = 0.9, step = 0.5 ms)'
     $'fourbar\tmodels/benchmarks/fourbar.mbd\tgen_alpha h 0.1 ms\tgen_alpha(rho_inf = 0.9, step = 0.1 ms)'
     $'chain8\tmodels/benchmarks/chain.mbd\tgen_alpha h 1 ms\tgen_alpha(rho_inf = 0.9, step = 1 ms)'
     $'chain8\tmodels/benchmarks/chain.mbd\tdop853 rtol 5e-13\tdop853(rtol = 5e-13, atol = 5e-13)'
@@ -194,6 +195,18 @@ print("| case | peer | median solve s | error rad | closure max m |")
 print("|---|---|---|---|---|")
 for name, case, t, e, cl in PEERS:
     print(f"| {case} | {name} | {t} | {e:.2e} | {fmt(cl, '.2e')} |")
+
+
+# Order of accuracy of mbdc's gen_alpha on the four-bar (same on both back ends), and its
+# error against Exudyn's at the same step.
+ga = {r["label"]: r["err"] for r in rows if r["case"] == "fourbar" and r["be"] == "interp"}
+if all(f"gen_alpha h {h} ms" in ga for h in ("1", "0.5", "0.1")):
+    e1, e05, e01 = (ga[f"gen_alpha h {h} ms"] for h in ("1", "0.5", "0.1"))
+    print()
+    print(f"four-bar gen_alpha: error(1 ms) / error(0.5 ms) = {e1 / e05:.2f} (second order: 4), "
+          f"error(1 ms) / error(0.1 ms) = {e1 / e01:.1f} (second order: 100)")
+    print(f"four-bar gen_alpha error / Exudyn redundant GA error at the same step: "
+          f"{e1 / PEERS[0][3]:.0f}x at 1 ms, {e01 / PEERS[1][3]:.0f}x at 0.1 ms")
 
 print()
 print("Ratios: for each Exudyn row, the fastest mbdc configuration whose error is equal or better")
