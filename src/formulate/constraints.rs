@@ -39,6 +39,9 @@ pub enum RowOwner {
     Loop(usize),
     /// The drive of tree joint `Model::joints[i]`.
     Drive(usize),
+    /// A rigid stop of tree joint `joint` (`upper`: q ≤ hi, else q ≥ lo): a unilateral row,
+    /// active only while the joint rests against the stop.
+    Stop { joint: usize, upper: bool },
 }
 
 /// One constraint row, for diagnostics and reactions.
@@ -57,6 +60,8 @@ pub struct Row {
     /// these wrenches times λ. \[force/λ, moment/λ\] on b, then on a.
     pub wrench_b: [Vec3; 2],
     pub wrench_a: [Vec3; 2],
+    /// Coefficient of restitution of a stop row (0 for the others).
+    pub restitution: f64,
 }
 
 /// The constraints of a model. Invariant: `phi`, `jac_q`, `jac_u`, `phi_t`, `gamma` are over
@@ -140,7 +145,16 @@ pub fn constraints(model: &Model, dag: &mut Dag, kin: &Kinematics) -> Constraint
     for (li, l) in model.loops.iter().enumerate() {
         let (pa, pb, ra, rb) = loop_points(dag, kin, l);
         let push = |rows: &mut Vec<Row>, phi: &mut Vec<NodeId>, what: String, unit, value, wb: [Vec3; 2], wa: [Vec3; 2]| {
-            rows.push(Row { owner: RowOwner::Loop(li), element: l.name.clone(), span: l.span, what, unit, wrench_b: wb, wrench_a: wa });
+            rows.push(Row {
+                owner: RowOwner::Loop(li),
+                element: l.name.clone(),
+                span: l.span,
+                what,
+                unit,
+                wrench_b: wb,
+                wrench_a: wa,
+                restitution: 0.0,
+            });
             phi.push(value);
         };
         let neg = |dag: &mut Dag, v: &Vec3| v.map(|x| dag.neg(x));
@@ -236,8 +250,29 @@ pub fn constraints(model: &Model, dag: &mut Dag, kin: &Kinematics) -> Constraint
                 unit,
                 wrench_b: NO_WRENCH,
                 wrench_a: NO_WRENCH,
+                restitution: 0.0,
             });
             phi.push(v);
+        }
+    }
+    // Stops: q − hi (upper) and lo − q (lower), ≤ 0 where the motion is free.
+    for (ji, j) in model.joints.iter().enumerate() {
+        if let Some((lo, hi, e, span)) = j.stop {
+            let q = dag.var(Var::Q(j.q_offset as u32));
+            let unit = if j.kind == JointKind::Prismatic { "m" } else { "rad" };
+            for (upper, v) in [(true, dag.sub(q, hi)), (false, dag.sub(lo, q))] {
+                rows.push(Row {
+                    owner: RowOwner::Stop { joint: ji, upper },
+                    element: j.name.clone(),
+                    span,
+                    what: if upper { "upper stop".into() } else { "lower stop".into() },
+                    unit,
+                    wrench_b: NO_WRENCH,
+                    wrench_a: NO_WRENCH,
+                    restitution: e,
+                });
+                phi.push(v);
+            }
         }
     }
     if rows.is_empty() {

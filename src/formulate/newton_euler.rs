@@ -83,8 +83,19 @@ pub fn inverse_dynamics(
     // Drives act along their coordinate: r_k gains +λ (Gᵀλ with G = e_k).
     let mut drive_force = vec![Dag::ZERO; model.nu()];
     for (r, row) in cons.rows.iter().enumerate() {
-        if let RowOwner::Drive(j) = row.owner {
-            drive_force[model.joints[j].u_offset] = dag.var(Var::Lambda(r as u32));
+        match row.owner {
+            RowOwner::Drive(j) => {
+                let k = model.joints[j].u_offset;
+                let l = dag.var(Var::Lambda(r as u32));
+                drive_force[k] = dag.add(drive_force[k], l);
+            }
+            // Stops: G = +e_k for q − hi, −e_k for lo − q.
+            RowOwner::Stop { joint, upper } => {
+                let k = model.joints[joint].u_offset;
+                let l = dag.var(Var::Lambda(r as u32));
+                drive_force[k] = if upper { dag.add(drive_force[k], l) } else { dag.sub(drive_force[k], l) };
+            }
+            RowOwner::Loop(_) => {}
         }
     }
     let acc: Vec<NodeId> = match motion {

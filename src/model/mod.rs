@@ -72,6 +72,8 @@ pub struct Joint {
     pub driven: Option<NodeId>,
     /// Where the drive is written.
     pub driven_span: Option<Span>,
+    /// Rigid stops (unilateral constraints): limits (over parameters), restitution, span.
+    pub stop: Option<(NodeId, NodeId, f64, Span)>,
 }
 
 /// A joint that closes a kinematic loop: not part of the tree, it becomes loop-closure
@@ -475,6 +477,7 @@ pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics>
             nu,
             driven: j.driven.map(|(n, _)| imp.node(&mut dag, n)),
             driven_span: j.driven.map(|(_, s)| s),
+            stop: j.stop.map(|st| (imp.node(&mut dag, st.lo), imp.node(&mut dag, st.hi), st.restitution, st.span)),
         });
         qo += nq;
         uo += nu;
@@ -760,6 +763,12 @@ fn loop_kind_error(h: &hir::Model, ji: usize) -> Option<Diagnostic> {
             .at(j.span, "this joint closes a loop")
             .note(format!("`{}` and `{}` are already connected through other joints", h.body_name(j.parent), h.body_name(j.child)))
     };
+    if j.stop.is_some() {
+        return Some(
+            base("has stops".into())
+                .hint("stops act on a coordinate of the spanning tree: declare this joint before the joints that close the loop"),
+        );
+    }
     if j.driven.is_some() {
         return Some(base("is driven".into()).hint(
             "a drive must be on a joint of the spanning tree: declare this joint before the joints that close the loop, or drive another joint of the loop",

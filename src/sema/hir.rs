@@ -199,9 +199,23 @@ pub struct Joint {
     /// rate \[m/s\].
     pub slide: Option<(Vec<NodeId>, Span)>,
     pub slide_rate: Option<(Vec<NodeId>, Span)>,
+    /// Stops as unilateral constraints (`limits` with `stop = constraint`).
+    pub stop: Option<StopConstraint>,
     /// A prescribed coordinate q(t) (`driven = …`, or `speed = ω` meaning initial + ω t)
     /// \[rad\] or \[m\], a node over `Var::Time` and the parameters, and where it is written.
     pub driven: Option<(NodeId, Span)>,
+}
+
+/// Rigid stops at the ends of a joint's travel: unilateral constraints lo ≤ q ≤ hi with an
+/// impact of Newton's restitution on arrival.
+#[derive(Clone, Copy, Debug)]
+pub struct StopConstraint {
+    /// Limits \[rad or m\] (over parameters).
+    pub lo: NodeId,
+    pub hi: NodeId,
+    /// Coefficient of restitution in \[0, 1\].
+    pub restitution: f64,
+    pub span: Span,
 }
 
 #[derive(Clone, Debug)]

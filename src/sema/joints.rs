@@ -57,6 +57,7 @@ impl<'a> Elaborator<'a> {
                 "stop_stiffness",
                 "stop_damping",
                 "stop",
+                "restitution",
             ],
             JointKind::Spherical => &["at", "initial", "rate"],
             JointKind::Free => &["initial", "rate", "velocity"],
@@ -258,7 +259,7 @@ impl<'a> Elaborator<'a> {
         }
         let driven = self.drive_law(jk, &props, &initial, &rate, &cx)?;
         let law = self.force_law(m, ji, jk, &props, &cx)?;
-        self.joint_stop(m, ji, jk, decl, &props, &cx)?;
+        let stop = self.joint_stop(m, ji, jk, decl, &props, &cx)?;
         // Inline joint spring-damper.
         if props.get("spring").is_some() || props.get("damper").is_some() || props.get("offset").is_some() || law.is_some() {
             let (kd, cd, od) = spring_dims(jk);
@@ -324,6 +325,7 @@ impl<'a> Elaborator<'a> {
             pitch,
             slide,
             slide_rate,
+            stop,
         })
     }
 
@@ -372,9 +374,17 @@ impl<'a> Elaborator<'a> {
     /// spring-damper `J.stop` (k = `stop_stiffness`, c = `stop_damping`): beyond `hi` the load
     /// is max(0, k (q − hi) + c q̇), beyond `lo` min(0, k (q − lo) + c q̇), zero in between
     /// (the clipping keeps a stop from pulling the joint back as it leaves).
-    fn joint_stop(&mut self, m: usize, ji: usize, jk: JointKind, decl: &Decl<'a>, props: &Props<'a>, cx: &Cx) -> R<()> {
+    fn joint_stop(
+        &mut self,
+        m: usize,
+        ji: usize,
+        jk: JointKind,
+        decl: &Decl<'a>,
+        props: &Props<'a>,
+        cx: &Cx,
+    ) -> R<Option<hir::StopConstraint>> {
         let Some((lk, le)) = props.get("limits") else {
-            for key in ["stop_stiffness", "stop_damping", "stop"] {
+            for key in ["stop_stiffness", "stop_damping", "stop", "restitution"] {
                 if let Some((k, _)) = props.get(key) {
                     return Err(self.error(
                         Diagnostic::error(Code::MissingProperty, format!("`{key}` without `limits`"))
@@ -383,21 +393,14 @@ impl<'a> Elaborator<'a> {
                     ));
                 }
             }
-            return Ok(());
+            return Ok(None);
         };
-        if let Some((k, e)) = props.get("stop") {
+        let mut as_constraint = false;
+        if let Some((_, e)) = props.get("stop") {
             let is = |name: &str| matches!(&e.kind, ast::ExprKind::Path(p) if p.len() == 1 && p[0].name == name);
             if is("constraint") {
-                return Err(self.error(
-                    Diagnostic::error(Code::UnknownKind, "stops as unilateral constraints are not available in this version")
-                        .at(e.span, "unsupported stop")
-                        .also(k.span, "here")
-                        .hint(
-                            "use `stop = spring` (the default): a stiff one-sided spring-damper with `stop_stiffness` and `stop_damping`",
-                        ),
-                ));
-            }
-            if !is("spring") {
+                as_constraint = true;
+            } else if !is("spring") {
                 return Err(
                     self.error(Diagnostic::error(Code::TypeMismatch, "`stop` is `spring` or `constraint`").at(e.span, "not a stop kind"))
                 );
@@ -430,6 +433,41 @@ impl<'a> Elaborator<'a> {
             ));
         }
         self.expect_static(&lim, le.span, "joint limits")?;
+        if as_constraint {
+            for key in ["stop_stiffness", "stop_damping"] {
+                if let Some((k, _)) = props.get(key) {
+                    return Err(self.error(
+                        Diagnostic::error(Code::NotAllowedHere, format!("`{key}` belongs to a spring stop, not to `stop = constraint`"))
+                            .at(k.span, "a constraint stop is rigid")
+                            .hint("remove it, or write `stop = spring`"),
+                    ));
+                }
+            }
+            let restitution = match props.get("restitution") {
+                Some((k, e)) => {
+                    let v = self.eval(e, cx)?;
+                    let n = self.expect_scalar(v, Dim::NONE, e.span, Some(k.span))?;
+                    let x = self.expect_constant(&[n], e.span, "a coefficient of restitution")?[0];
+                    if !(0.0..=1.0).contains(&x) {
+                        return Err(self.error(
+                            Diagnostic::error(Code::NegativeCoefficient, format!("a coefficient of restitution lies in [0, 1], found {x}"))
+                                .at(e.span, "out of range")
+                                .hint("0: the joint stays at the stop; 1: it bounces back at the speed it came"),
+                        ));
+                    }
+                    x
+                }
+                None => 0.0,
+            };
+            return Ok(Some(hir::StopConstraint { lo: lim[0], hi: lim[1], restitution, span: lk.span }));
+        }
+        if let Some((k, _)) = props.get("restitution") {
+            return Err(self.error(
+                Diagnostic::error(Code::NotAllowedHere, "`restitution` belongs to `stop = constraint`")
+                    .at(k.span, "a spring stop's rebound follows from its damping")
+                    .hint("write `stop = constraint` for an impact with restitution, or use `stop_damping`"),
+            ));
+        }
         let stiffness = match props.get("stop_stiffness") {
             Some((k, e)) => {
                 let v = self.eval(e, cx)?;
@@ -482,7 +520,7 @@ impl<'a> Elaborator<'a> {
             law: Some(law),
         };
         self.models[m].springs.push(Slot { decl: decl.clone(), state: Lazy::Done(sd) });
-        Ok(())
+        Ok(None)
     }
 
     /// The prescribed coordinate of a driven joint: `driven = q(t)`, or `speed = ω` for

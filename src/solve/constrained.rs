@@ -41,6 +41,12 @@ pub struct Constrained {
     pub max_velocity_drift: f64,
     /// Number of projections.
     pub projections: u64,
+    /// Per row: the coefficient of restitution of a stop row (`None`: an equality row).
+    pub stops: Vec<Option<f64>>,
+    /// Impacts at stops during the run.
+    pub impacts: u64,
+    /// Whether any row is a stop.
+    any_stop: bool,
     acc: Vec<f64>,
     pos: Vec<f64>,
     m: Vec<f64>,
@@ -58,16 +64,29 @@ impl Constrained {
 
     pub fn new(sys: &System) -> Constrained {
         let (nc, nq, nu) = (sys.constraints.len(), sys.nq, sys.nu);
+        // Stop rows start inactive: they take part only while a joint rests on its stop.
+        let is_stop: Vec<bool> = sys.constraints.rows.iter().map(|r| matches!(r.owner, RowOwner::Stop { .. })).collect();
         Constrained {
             nc,
-            active: vec![true; nc],
-            rows: (0..nc).collect(),
+            active: is_stop.iter().map(|s| !s).collect(),
+            rows: (0..nc).filter(|&i| !is_stop[i]).collect(),
             lambda: vec![0.0; nc],
             position_tol: 1e-10,
             velocity_tol: 1e-10,
             max_position_drift: 0.0,
             max_velocity_drift: 0.0,
             projections: 0,
+            stops: sys
+                .constraints
+                .rows
+                .iter()
+                .map(|r| match r.owner {
+                    RowOwner::Stop { .. } => Some(r.restitution),
+                    _ => None,
+                })
+                .collect(),
+            impacts: 0,
+            any_stop: is_stop.iter().any(|s| *s),
             acc: vec![0.0; nc * nu + nc],
             pos: vec![0.0; nc + nc * nq + nc + nc * nu],
             m: vec![0.0; nu * nu],
@@ -223,6 +242,111 @@ impl Dynamics {
         r.map(|_| changed)
     }
 
+    /// Whether the model has stop rows (unilateral constraints).
+    pub fn has_stops(&self) -> bool {
+        self.constrained.as_ref().is_some_and(|c| c.any_stop)
+    }
+
+    /// The first inactive stop row that (t, y) violates (Φ > 0), if any.
+    pub fn stop_crossed(&mut self, t: f64, y: &[f64]) -> Option<usize> {
+        if !self.constrained.as_ref()?.any_stop {
+            return None;
+        }
+        let pos = self.position_level(t, y);
+        let c = self.constrained.as_ref()?;
+        (0..c.nc).filter(|&r| c.stops[r].is_some() && !c.active[r]).max_by(|&a, &b| pos[a].total_cmp(&pos[b])).filter(|&r| pos[r] > 0.0)
+    }
+
+    /// Φ of row `r` at (t, y).
+    pub fn row_value(&mut self, t: f64, y: &[f64], r: usize) -> f64 {
+        self.position_level(t, y)[r]
+    }
+
+    /// The impact of a joint arriving at stop row `row` at (t, y): a generalized impulse
+    /// along the row and along the active rows (the impulse–momentum balance
+    /// M Δu = Gᵀ Λ, with G u⁺ = −e G u⁻ for the stop and G u⁺ = −Φ_t for the others: Newton's
+    /// restitution with the other constraints kept). With e = 0, or a rebound slower than
+    /// 1e-6, the joint stays at the stop: the row becomes active.
+    pub fn impact(&mut self, t: f64, y: &mut [f64], row: usize) -> Result<(), Fault> {
+        let (nq, nu) = (self.nq, self.nu);
+        let pos = self.position_level(t, y);
+        let mut c = self.constrained.take().expect("constrained model");
+        let r = (|| {
+            let nc = c.nc;
+            let lv = split(&pos, nc, nq, nu);
+            let e = c.stops[row].unwrap_or(0.0);
+            let mut rows: Vec<usize> = c.rows.clone();
+            rows.push(row);
+            let na = rows.len();
+            self.set_state(t, y);
+            self.eval_mass();
+            let packed = self.mass_packed().to_vec();
+            let mut m = vec![0.0; nu * nu];
+            for i in 0..nu {
+                for j in 0..=i {
+                    let v = packed[System::mass_index(i, j)];
+                    m[i * nu + j] = v;
+                    m[j * nu + i] = v;
+                }
+            }
+            dense::cholesky(&mut m, nu, 1e-14).map_err(|pivot| Fault::MassMatrix { pivot })?;
+            let gu = |i: usize| (0..nu).map(|k| lv.jac_u[i * nu + k] * y[nq + k]).sum::<f64>();
+            let approach = gu(row) + lv.phi_t[row];
+            let mut ycols = vec![0.0; na * nu];
+            for (p, &ri) in rows.iter().enumerate() {
+                let col = &mut ycols[p * nu..(p + 1) * nu];
+                col.copy_from_slice(&lv.jac_u[ri * nu..(ri + 1) * nu]);
+                dense::cholesky_solve(&m, nu, col);
+            }
+            let mut a = vec![0.0; na * na];
+            let mut b = vec![0.0; na];
+            for (p, &ri) in rows.iter().enumerate() {
+                for q in 0..na {
+                    a[p * na + q] = (0..nu).map(|k| lv.jac_u[ri * nu + k] * ycols[q * nu + k]).sum();
+                }
+                let target = if ri == row { -e * approach } else { 0.0 };
+                b[p] = target - (gu(ri) + lv.phi_t[ri]);
+            }
+            dense::cholesky(&mut a, na, 1e-13).map_err(|k| Fault::Constraints { row: rows[k] })?;
+            dense::cholesky_solve(&a, na, &mut b);
+            for (p, _) in rows.iter().enumerate() {
+                for k in 0..nu {
+                    y[nq + k] += ycols[p * nu + k] * b[p];
+                }
+            }
+            c.impacts += 1;
+            if e * approach.abs() < 1e-6 {
+                let mut act = c.active.clone();
+                act[row] = true;
+                c.set_active(act);
+            }
+            Ok(())
+        })();
+        self.constrained = Some(c);
+        r
+    }
+
+    /// Releases the active stop rows whose multiplier pulls the joint back onto the stop
+    /// (λ < 0 after the last derivative evaluation); whether any was released.
+    pub fn release_stops(&mut self) -> bool {
+        let Some(c) = self.constrained.as_mut() else { return false };
+        if !c.any_stop {
+            return false;
+        }
+        let mut act = c.active.clone();
+        let mut changed = false;
+        for r in 0..c.nc {
+            if c.stops[r].is_some() && act[r] && c.lambda[r] < 0.0 {
+                act[r] = false;
+                changed = true;
+            }
+        }
+        if changed {
+            c.set_active(act);
+        }
+        changed
+    }
+
     /// Largest |Φ| of the active rows at (t, y).
     pub fn constraint_violation(&mut self, t: f64, y: &[f64]) -> f64 {
         let pos = self.position_level(t, y);
@@ -294,7 +418,8 @@ fn assemble_with(
     let cons = &sys.constraints;
     let nc = cons.len();
     let wq = wq.to_vec();
-    let all = vec![true; nc];
+    let is_stop: Vec<bool> = cons.rows.iter().map(|r| matches!(r.owner, RowOwner::Stop { .. })).collect();
+    let all: Vec<bool> = is_stop.iter().map(|s| !s).collect();
     let norm = |pos: &[f64], active: &[bool]| (0..nc).filter(|&i| active[i]).map(|i| pos[i].abs()).fold(0.0, f64::max);
     // Scale of the positions for the tolerance: the mechanism's size.
     let size = {
@@ -310,7 +435,7 @@ fn assemble_with(
     let mut active = all.clone();
     let failure = |pos: &[f64], it: usize, why: &str| {
         let lv = split(pos, nc, nq, nu);
-        let worst = (0..nc).max_by(|&a, &b| lv.phi[a].abs().total_cmp(&lv.phi[b].abs())).unwrap_or(0);
+        let worst = (0..nc).filter(|&r| !is_stop[r]).max_by(|&a, &b| lv.phi[a].abs().total_cmp(&lv.phi[b].abs())).unwrap_or(0);
         let row = &cons.rows[worst];
         Diagnostic::error(
             Code::AssemblyFailed,
@@ -336,6 +461,9 @@ fn assemble_with(
         // close looks dependent and waits for the unweighted retry.
         let scaled: Vec<f64> = (0..nc * nq).map(|i| lv.jac_q[i] * wq[i % nq].sqrt()).collect();
         active = dense::independent_rows(&scaled, nc, nq, 1e-6);
+        for r in 0..nc {
+            active[r] &= !is_stop[r];
+        }
         if min_norm_step(lv.jac_q, lv.phi, &active, nq, &wq, &mut dq).is_err() {
             return Err(failure(&pos, out.iterations, "the constraint Jacobian is singular at the start configuration"));
         }
@@ -357,9 +485,26 @@ fn assemble_with(
     }
     // Rank at the assembled configuration decides the rows used from now on.
     let lv = split(&pos, nc, nq, nu);
-    let active = dense::independent_rows(lv.jac_u, nc, nu, 1e-9);
+    let mut active = dense::independent_rows(lv.jac_u, nc, nu, 1e-9);
+    for r in 0..nc {
+        if is_stop[r] {
+            active[r] = false;
+            if lv.phi[r] > 1e3 * tol {
+                let row = &cons.rows[r];
+                return Err(Diagnostic::error(
+                    Code::AssemblyFailed,
+                    format!("joint `{}` starts beyond its {} by {} {}", row.element, row.what, crate::diag::num(lv.phi[r]), row.unit),
+                )
+                .at(row.span, "the limits")
+                .hint("start the joint inside its limits (`initial`)"));
+            }
+        }
+    }
     out.residual = norm(&pos, &active);
     for (r, &act) in active.iter().enumerate() {
+        if is_stop[r] {
+            continue;
+        }
         if !act {
             if lv.phi[r].abs() > 1e3 * tol {
                 let row = &cons.rows[r];
@@ -414,6 +559,7 @@ fn redundancy_warnings(sys: &System, model: &Model, redundant: &[usize]) -> Vec<
             let whats: Vec<&str> = rows.iter().map(|&r| cons.rows[r].what.as_str()).collect();
             let rotational = rows.iter().any(|&r| cons.rows[r].unit == "1");
             let hint = match owner {
+                RowOwner::Stop { .. } => "a stop repeats the other constraints".to_string(),
                 RowOwner::Drive(_) => "the drive prescribes a coordinate the other joints already fix: remove the drive or free a joint".to_string(),
                 RowOwner::Loop(l) => {
                     let kind = model.loops[l].kind.name();

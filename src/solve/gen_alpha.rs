@@ -79,6 +79,17 @@ pub fn identity_kinematics(sys: &System) -> bool {
 /// Why an implicit method (`method`: its name) cannot run a model (E0609), if it cannot:
 /// BDF needs q̇ = u; generalized-α runs every model.
 pub fn unsupported(sys: &System, model: &Model, method: &str) -> Option<Diagnostic> {
+    if let Some(row) = sys.constraints.rows.iter().find(|r| matches!(r.owner, crate::formulate::constraints::RowOwner::Stop { .. })) {
+        return Some(
+            Diagnostic::error(
+                Code::SolverUnsupported,
+                format!("{method} cannot integrate model `{}`: joint `{}` has rigid stops (`stop = constraint`)", model.name, row.element),
+            )
+            .at(row.span, "unilateral constraints with impacts")
+            .note("in this version impacts at rigid stops are located and applied by the explicit integrators only")
+            .hint("use `solver = dop853` (or dopri5), or make the stops stiff springs (`stop = spring`, the default)"),
+        );
+    }
     if method == "gen_alpha" {
         return None;
     }

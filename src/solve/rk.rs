@@ -389,6 +389,69 @@ pub fn integrate(
         };
         if err <= 1.0 {
             let tnew = if last { s.t_end } else { t + h };
+            // A joint reaching a rigid stop within the step: locate the contact on the dense
+            // output, keep the samples before it, apply the impact and restart from there.
+            if let Some(row) = dy.stop_crossed(tnew, &ynew) {
+                if let Err(f) = dy.rhs(tnew, &ynew, &mut knew) {
+                    last_fault = Some(f);
+                    stats.rejected_steps += 1;
+                    h *= 0.25;
+                    continue;
+                }
+                let ok = match s.method {
+                    Method::Dop853 => dense853(dy, t, &y, &ynew, h, &mut k, &knew, &mut ytmp, &mut dense),
+                    _ => {
+                        dense5(&y, &ynew, h, &k, &mut dense);
+                        dense.t0 = t;
+                        Ok(())
+                    }
+                };
+                if let Err(f) = ok {
+                    last_fault = Some(f);
+                    stats.rejected_steps += 1;
+                    h *= 0.25;
+                    continue;
+                }
+                // Bisection on the row's value: ≤ 0 at t, > 0 at tnew.
+                let (mut a, mut b) = (t, tnew);
+                for _ in 0..60 {
+                    let m = 0.5 * (a + b);
+                    dense.eval(m, &mut ytmp);
+                    if dy.row_value(m, &ytmp, row) > 0.0 {
+                        b = m;
+                    } else {
+                        a = m;
+                    }
+                    if b - a <= 4.0 * f64::EPSILON * b.abs().max(1.0) {
+                        break;
+                    }
+                }
+                let tc = a;
+                while next < samples.len() && samples[next] <= tc {
+                    dense.eval(samples[next], &mut ytmp);
+                    sample(dy, samples[next], &ytmp);
+                    next += 1;
+                }
+                dense.eval(tc, &mut ynew);
+                if let Err(f) = dy.impact(tc, &mut ynew, row) {
+                    return (finish(dy, stats), Err(StopReason::StepTooSmall { t: tc, h, fault: Some(f), y }));
+                }
+                let _ = dy.normalize(tc, &mut ynew);
+                if let Err(f) = dy.rhs(tc, &ynew, &mut k[0]) {
+                    return (finish(dy, stats), Err(StopReason::StepTooSmall { t: tc, h, fault: Some(f), y }));
+                }
+                std::mem::swap(&mut y, &mut ynew);
+                // A sample at the contact time itself sees the state after the impact.
+                while next < samples.len() && samples[next] <= tc {
+                    sample(dy, samples[next], &y);
+                    next += 1;
+                }
+                t = tc;
+                stats.steps += 1;
+                h = (h * 0.5).max(1e-6 * (s.t_end - t).max(f64::EPSILON));
+                rejected_last = false;
+                continue;
+            }
             let changed = match dy.normalize(tnew, &mut ynew) {
                 Ok(c) => c,
                 Err(f) => {
@@ -408,6 +471,16 @@ pub fn integrate(
                 rejected_last = true;
                 h *= 0.25;
                 continue;
+            }
+            // A joint resting on a stop whose reaction now pulls leaves it.
+            if dy.release_stops() {
+                if let Err(f) = dy.rhs(tnew, &ynew, &mut knew) {
+                    last_fault = Some(f);
+                    stats.rejected_steps += 1;
+                    rejected_last = true;
+                    h *= 0.25;
+                    continue;
+                }
             }
             if next < samples.len() && samples[next] <= tnew {
                 let ok = match s.method {

@@ -97,3 +97,59 @@ fn elastic_stops_return_the_energy_and_penetrate_as_the_energy_balance_says() {
     assert!((deepest - expected).abs() < 0.02 * expected, "penetration {deepest} vs {expected}");
     assert!(q.iter().any(|v| *v < -lim), "the bob reaches both stops");
 }
+
+fn swing(gravity: &str, stop: &str) -> mbdc::solve::Trajectory {
+    let text = format!(
+        "model Swing {{
+            space = planar
+            gravity = {gravity}
+            body bob: rigid {{ mass = 1 kg, inertia = 1e-6 kg*m^2, com = [0, -1] m }}
+            joint pivot: revolute(ground, bob) {{ rate = 3 rad/s, limits = [-30, 30] deg, {stop} }}
+            output angle = coordinate(pivot)
+            output w = rate(pivot)
+            output e = energy()
+            output torque = reaction_torque(pivot)
+        }}
+        simulate hit on Swing {{ duration = 1.5 s, solver = dop853(rtol = 1e-11, atol = 1e-12), record every 1 ms }}"
+    );
+    let (s, b) = compile_text(&text);
+    run_session(&s, &b, Backend::Interp)
+}
+
+/// Rigid stops with restitution (`stop = constraint`): the impact is located on the dense
+/// output and Newton's law reverses the rate at the stop times e. For the pendulum (1 kg at
+/// 1 m) thrown at 3 rad/s into stops at ±30°, each impact therefore leaves e² of the kinetic
+/// energy at the stop: E_after = V(30°) + e² (E_before − V(30°)), to 1e-8 J; the joint never
+/// passes its limits.
+#[test]
+fn rigid_stops_bounce_by_the_coefficient_of_restitution() {
+    let tr = swing("[0, -9.81] m/s^2", "stop = constraint, restitution = 0.5");
+    let (q, e) = (col(&tr, "angle"), col(&tr, "e"));
+    let lim = 30f64.to_radians();
+    assert!(q.iter().all(|v| v.abs() <= lim + 1e-12), "the joint passes its limits");
+    let v_stop = -9.81 * lim.cos();
+    let mut impacts = 0;
+    for i in 1..e.len() {
+        if (e[i] - e[i - 1]).abs() > 1e-3 {
+            let expected = v_stop + 0.25 * (e[i - 1] - v_stop);
+            assert!((e[i] - expected).abs() < 1e-8, "impact {impacts}: E {} → {} (expected {expected})", e[i - 1], e[i]);
+            impacts += 1;
+        }
+    }
+    assert_eq!(impacts, 2, "two impacts in 1.5 s");
+}
+
+/// With e = 0 and gravity pulling the bob into the upper stop (gravity along +x), the joint
+/// arrives, stays at 30° at rest, and the stop carries the gravity moment about the pivot:
+/// the joint's reaction torque is −m g L cos 30° (the stop's multiplier is part of the load
+/// the joint transmits), to 1e-9.
+#[test]
+fn a_plastic_stop_holds_the_joint_and_carries_the_load() {
+    let tr = swing("[9.81, 0] m/s^2", "stop = constraint");
+    let (q, w, tq) = (col(&tr, "angle"), col(&tr, "w"), col(&tr, "torque"));
+    let lim = 30f64.to_radians();
+    let last = q.len() - 1;
+    assert!((q[last] - lim).abs() < 1e-9, "angle {}", q[last]);
+    assert!(w[last].abs() < 1e-9, "rate {}", w[last]);
+    assert!((tq[last] + 9.81 * lim.cos()).abs() < 1e-9, "torque {} vs {}", tq[last], -9.81 * lim.cos());
+}
