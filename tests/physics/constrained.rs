@@ -195,3 +195,47 @@ fn pin_reaction_of_a_falling_rod_matches_rigid_body_dynamics() {
     let at_bottom = fy[i - 1] + f * (fy[i] - fy[i - 1]);
     assert!((at_bottom - 2.5 * m * g).abs() < 1e-6 * m * g, "{at_bottom} vs {}", 2.5 * m * g);
 }
+
+/// E0606: a slider-crank with rod = crank (0.1 m) at the position where the crank points up
+/// (90°) and the rod straight back down (absolute −90°), wrist and piston on the crank
+/// pivot: the rod is perpendicular to the slide, the loop rows no longer determine the
+/// motion, G M⁻¹ Gᵀ is singular, the derivative fails with a constraint fault, and its
+/// diagnostic is E0606 naming the loop joint. (A run driven into this position reaches it
+/// only asymptotically, after many shrinking steps; the state is set here directly.)
+#[test]
+fn constraint_rows_losing_rank_are_e0606() {
+    let text = "model LockUp {
+            space = planar
+            gravity = [0, -9.81] m/s^2
+            body crank: rigid { mass = 1 kg, inertia = 0.01 kg*m^2, com = [0.05, 0] m }
+            body rod: rigid { mass = 0.5 kg, inertia = 0.005 kg*m^2, com = [0.05, 0] m, at = [0.1, 0] m }
+            body piston: rigid { mass = 0.4 kg, inertia = 1e-4 kg*m^2, at = [0.2, 0] m }
+            joint crank_pivot: revolute(ground, crank)
+            joint crank_pin: revolute(crank, rod, at = [0.1, 0] m)
+            joint slide: prismatic(ground, piston, axis = [1, 0])
+            joint wrist: revolute(rod, piston, at = [0.2, 0] m)
+            output px = position(piston).x
+        }";
+    let (s, built) = compile_text(text);
+    let b = built[0].as_ref().unwrap();
+    let mut dy = mbdc::solve::dynamics::Dynamics::new(&b.system, &b.tapes, Backend::Interp, "LockUp", &[]).unwrap();
+    // Tree coordinates: crank 90°, rod turned by −180° relative to the crank (absolute −90°),
+    // piston at the pivot (slide −0.2 m from its reference at x = 0.2 m).
+    let half_pi = std::f64::consts::FRAC_PI_2;
+    let nq = b.system.nq;
+    let names: Vec<&str> = b.model.coordinates.iter().map(|c| c.name.as_str()).collect();
+    let mut y = vec![0.0; 2 * nq];
+    for (i, n) in names.iter().enumerate() {
+        y[i] = match *n {
+            "crank_pivot" => half_pi,
+            "crank_pin" => -std::f64::consts::PI,
+            "slide" => -0.2,
+            _ => 0.0,
+        };
+    }
+    let mut ydot = vec![0.0; 2 * nq];
+    let fault = dy.rhs(0.0, &y, &mut ydot).expect_err("singular constraint rows");
+    let d = mbdc::solve::fault_diagnostic(&b.system, &b.model, &fault, Some(0.5));
+    assert_eq!(d.code, mbdc::Code::ConstraintsSingular, "{}", mbdc::diag::render::to_string(&s.sources, &[d.clone()]));
+    assert!(d.message.contains("`wrist`"), "{}", d.message);
+}
