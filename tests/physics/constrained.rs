@@ -236,6 +236,6 @@ fn constraint_rows_losing_rank_are_e0606() {
     let mut ydot = vec![0.0; 2 * nq];
     let fault = dy.rhs(0.0, &y, &mut ydot).expect_err("singular constraint rows");
     let d = mbdc::solve::fault_diagnostic(&b.system, &b.model, &fault, Some(0.5));
-    assert_eq!(d.code, mbdc::Code::ConstraintsSingular, "{}", mbdc::diag::render::to_string(&s.sources, &[d.clone()]));
+    assert_eq!(d.code, mbdc::Code::ConstraintsSingular, "{}", mbdc::diag::render::to_string(&s.sources, std::slice::from_ref(&d)));
     assert!(d.message.contains("`wrist`"), "{}", d.message);
 }
