@@ -433,6 +433,15 @@ impl<'a> Elaborator<'a> {
             ));
         }
         self.expect_static(&lim, le.span, "joint limits")?;
+        if let (Some(lo), Some(hi)) = (self.dag.as_const(lim[0]), self.dag.as_const(lim[1])) {
+            if lo >= hi {
+                return Err(self.error(
+                    Diagnostic::error(Code::NegativeCoefficient, "joint limits are [lo, hi] with lo below hi")
+                        .at(le.span, "the lower limit is not below the upper one")
+                        .hint("write the smaller limit first, e.g. `limits = [-30, 30] deg`"),
+                ));
+            }
+        }
         if as_constraint {
             for key in ["stop_stiffness", "stop_damping"] {
                 if let Some((k, _)) = props.get(key) {
