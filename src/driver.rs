@@ -561,11 +561,10 @@ pub fn equilibrium(session: &Session, built: &[Option<Built>], analysis: usize) 
         .iter()
         .zip(&eq.lambda)
         .map(|(r, l)| {
-            let unit = match (r.unit, r.owner) {
-                ("m", crate::formulate::constraints::RowOwner::Loop(_)) | ("m", crate::formulate::constraints::RowOwner::Drive(_)) => "N",
-                _ => "N*m",
-            };
-            // Drives report the force they apply (−λ); loop rows their multiplier.
+            // Rows of a length carry a force, rows of an angle or a direction a moment.
+            let unit = if r.unit == "m" { "N" } else { "N*m" };
+            // Drives report the force they apply (−λ); loop rows their multiplier; stops
+            // their contact force (≥ 0).
             let value = if matches!(r.owner, crate::formulate::constraints::RowOwner::Drive(_)) { -l } else { *l };
             crate::post::Quantity { name: format!("{} ({})", r.element, r.what), value, unit: unit.into() }
         })

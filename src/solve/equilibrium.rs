@@ -96,7 +96,48 @@ fn advance(dy: &mut Dynamics, t: f64, q: &[f64], du: &[f64], out: &mut [f64]) {
 }
 
 /// Solves for the static equilibrium from the (assembled) start coordinates `q0`.
+///
+/// Rigid stops (`stop = constraint`) are an active set: a stop the solution passes becomes an
+/// equality row and the solve is repeated; a held stop whose multiplier pulls is released.
 pub fn solve(dy: &mut Dynamics, sys: &System, model: &Model, q0: &[f64], s: &Settings) -> Result<Equilibrium, Diagnostic> {
+    let mut q = q0.to_vec();
+    let nc = sys.constraints.len();
+    for _ in 0..=2 * nc {
+        let eq = solve_once(dy, sys, model, &q, s)?;
+        let Some(c) = dy.constrained.as_mut() else { return Ok(eq) };
+        if !c.stops.iter().any(|x| x.is_some()) {
+            return Ok(eq);
+        }
+        // Stop rows at the solution: q − hi or lo − q.
+        let mut y = eq.q.clone();
+        y.extend(vec![0.0; sys.nu]);
+        let phi: Vec<f64> = (0..nc).map(|r| dy.row_value(s.time, &y, r)).collect();
+        let c = dy.constrained.as_mut().expect("constrained");
+        let mut act = c.active.clone();
+        let mut changed = false;
+        for r in 0..nc {
+            if c.stops[r].is_none() {
+                continue;
+            }
+            if !act[r] && phi[r] > 1e-12 {
+                act[r] = true;
+                changed = true;
+            } else if act[r] && eq.lambda[r] < 0.0 {
+                act[r] = false;
+                changed = true;
+            }
+        }
+        if !changed {
+            return Ok(eq);
+        }
+        c.set_active(act);
+        q = eq.q;
+        // Start the next solve from inside the limits where a stop was passed.
+    }
+    solve_once(dy, sys, model, &q, s)
+}
+
+fn solve_once(dy: &mut Dynamics, sys: &System, model: &Model, q0: &[f64], s: &Settings) -> Result<Equilibrium, Diagnostic> {
     let (nq, nu) = (sys.nq, sys.nu);
     let nc = sys.constraints.len();
     let active: Vec<usize> = match &dy.constrained {

@@ -333,3 +333,23 @@ fn gen_alpha_integrates_rotations_at_second_order() {
     let ratio = errs[0] / errs[1];
     assert!((ratio - 4.0).abs() < 0.6, "errors {errs:?}, ratio {ratio}");
 }
+
+/// Static equilibrium with a rigid stop: a 2 kg mass on a 100 N/m spring would sag 0.196 m,
+/// but its strut bottoms out at −0.1 m; the equilibrium rests on the stop, whose contact force
+/// is the weight less the spring's 10 N (19.62 − 10 = 9.62 N), exactly.
+#[test]
+fn equilibrium_rests_on_a_rigid_stop() {
+    let r = equilibrium_of(
+        "model Gear {
+            space = planar
+            gravity = [0, -9.81] m/s^2
+            body m: rigid { mass = 2 kg, inertia = 0.1 kg*m^2 }
+            joint strut: prismatic(ground, m, axis = [0, 1]) { spring = 100 N/m, limits = [-0.1, 0.1] m, stop = constraint }
+            output height = coordinate(strut)
+        }
+        equilibrium rest on Gear {}",
+    );
+    assert!((value(&r.coordinates, "strut") + 0.1).abs() < 1e-12);
+    let f = r.constraint_forces.iter().find(|q| q.name == "strut (lower stop)").unwrap();
+    assert!((f.value - (2.0 * 9.81 - 10.0)).abs() < 1e-9 && f.unit == "N", "{f:?}");
+}
