@@ -131,15 +131,27 @@ pub fn check(session: &mut Session) -> Vec<ModelReport> {
     }
     for (i, hm) in program.models.iter().enumerate() {
         let Some(b) = &built[i] else { continue };
-        let runs: Vec<(&[hir::ParamSet], &[hir::InitialOverride])> = {
-            let mut v: Vec<(&[hir::ParamSet], &[hir::InitialOverride])> =
-                program.analyses.iter().filter(|a| a.model == i).map(|a| (a.kind.sets(), a.kind.initial())).collect();
+        // (sets, start values, whether the analysis integrates the index-3 form)
+        type Run<'r> = (&'r [hir::ParamSet], &'r [hir::InitialOverride], bool);
+        let runs: Vec<Run> = {
+            let mut v: Vec<Run> = program
+                .analyses
+                .iter()
+                .filter(|a| a.model == i)
+                .map(|a| {
+                    let index3 = match &a.kind {
+                        AnalysisKind::Simulate(sim) => sim.solver.method == hir::Method::GenAlpha,
+                        AnalysisKind::Equilibrium(_) => false,
+                    };
+                    (a.kind.sets(), a.kind.initial(), index3)
+                })
+                .collect();
             if v.is_empty() {
-                v.push((&[], &[]));
+                v.push((&[], &[], false));
             }
             v
         };
-        for (sets, initial) in runs {
+        for (sets, initial, index3) in runs {
             match prepare(program, hm, b, sets, initial) {
                 Ok(pr) => {
                     if let Some((active, _)) = &pr.assembly {
@@ -150,7 +162,7 @@ pub fn check(session: &mut Session) -> Vec<ModelReport> {
                     for w in pr.warnings.iter().cloned() {
                         session.diags.push(w);
                     }
-                    if let Some(d) = initial_check(b, &pr) {
+                    if let Some(d) = initial_check(b, &pr, index3) {
                         session.diags.push(d);
                     }
                 }
@@ -271,14 +283,36 @@ pub fn prepare(
     Ok(Prepared { p, y0, warnings, assembly })
 }
 
-/// The equations at the initial state: finite, with a positive definite mass matrix.
-fn initial_check(b: &Built, pr: &Prepared) -> Option<Diagnostic> {
+/// The equations at the initial state: finite, with a positive definite mass matrix — or,
+/// for a constrained model, a singular mass matrix whose motion the constraints fix (the
+/// augmented matrix [[M, Gᵀ], [G, 0]] regular): such a model needs the index-3 form, which
+/// generalized-α (`index3`) integrates and the explicit methods refuse (E0609).
+fn initial_check(b: &Built, pr: &Prepared, index3: bool) -> Option<Diagnostic> {
     let (p, y0) = (&pr.p, &pr.y0);
     let mut dy = Dynamics::new(&b.system, &b.tapes, Backend::Interp, &b.model.name, p).ok()?;
     pr.configure(&mut dy);
     dy.arm_guards(&b.system, p, y0);
     let mut d = vec![0.0; y0.len()];
     let f = dy.rhs(0.0, y0, &mut d).err()?;
+    if let crate::solve::dynamics::Fault::MassMatrix { pivot } = f {
+        if dy.augmented_regular(0.0, y0) {
+            if index3 {
+                return None;
+            }
+            let j = &b.model.joints[b.model.speeds[pivot].joint];
+            let null = null_motion(&mut dy, b, y0);
+            return Some(
+                Diagnostic::error(
+                    Code::SolverUnsupported,
+                    format!("model `{}` needs an index-3 solver: its mass matrix is singular (at speed `{}`), and only the constraints fix that motion", b.model.name, b.model.speeds[pivot].name),
+                )
+                .at(j.span, "this joint's motion meets no inertia, but the loop closures hold it")
+                .note("the explicit integrators solve M u̇ = Q − Gᵀλ through M⁻¹; generalized-α solves the augmented equations [[M, Gᵀ], [G, 0]], which are regular here")
+                .maybe_note(null)
+                .hint("use `solver = gen_alpha(…)` for this model, or give the bodies the inertia they have"),
+            );
+        }
+    }
     let mut diag = crate::solve::fault_diagnostic(&b.system, &b.model, &f, None);
     if let crate::solve::dynamics::Fault::MassMatrix { .. } = f {
         if let Some(null) = null_motion(&mut dy, b, y0) {
@@ -348,7 +382,7 @@ pub fn simulate(
         }
     }
     let pr = prepare(program, hm, b, &sim.sets, &sim.initial)?;
-    if let Some(d) = initial_check(b, &pr) {
+    if let Some(d) = initial_check(b, &pr, sim.solver.method == hir::Method::GenAlpha) {
         return Err(one(d));
     }
     let (p, mut y0) = (pr.p.clone(), pr.y0.clone());

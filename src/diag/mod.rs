@@ -83,6 +83,14 @@ impl Diagnostic {
         }
     }
 
+    /// Adds a note only when there is one.
+    pub fn maybe_note(self, note: Option<String>) -> Diagnostic {
+        match note {
+            Some(n) => self.note(n),
+            None => self,
+        }
+    }
+
     pub fn is_error(&self) -> bool {
         self.severity == Severity::Error
     }

@@ -242,6 +242,77 @@ impl Dynamics {
         r.map(|_| changed)
     }
 
+    /// Whether [[M, Gᵀ], [G, 0]] over the active rows is regular at (t, y).
+    pub fn augmented_regular(&mut self, t: f64, y: &[f64]) -> bool {
+        let Some(c) = self.constrained.as_ref() else { return false };
+        let rows = c.rows.clone();
+        let (nq, nu, nc) = (self.nq, self.nu, c.nc);
+        let pos = self.position_level(t, y);
+        let g = &split(&pos, nc, nq, nu).jac_u.to_vec();
+        self.set_state(t, y);
+        self.eval_mass();
+        let packed = self.mass_packed().to_vec();
+        let n = nu + rows.len();
+        let mut a = vec![0.0; n * n];
+        for i in 0..nu {
+            for j in 0..nu {
+                a[i * n + j] = packed[System::mass_index(i, j)];
+            }
+        }
+        for (p, &r) in rows.iter().enumerate() {
+            for k in 0..nu {
+                a[(nu + p) * n + k] = g[r * nu + k];
+                a[k * n + nu + p] = g[r * nu + k];
+            }
+        }
+        let mut perm = vec![0; n];
+        dense::lu(&mut a, n, &mut perm, 1e-10).is_ok()
+    }
+
+    /// Consistent u̇ and λ at (t, y) from the augmented equations [[M, Gᵀ], [G, 0]] [u̇; λ] =
+    /// [Q − c; γ], with Q − c = −r(t, q, u, 0, 0) from the residual tape: the start of the
+    /// implicit integrators where M alone is singular.
+    pub fn augmented_start(&mut self, t: f64, y: &[f64]) -> Result<(Vec<f64>, Vec<f64>), Fault> {
+        let (nq, nu) = (self.nq, self.nu);
+        let Some(c) = self.constrained.as_ref() else { return Err(Fault::MassMatrix { pivot: 0 }) };
+        let (nc, rows) = (c.nc, c.rows.clone());
+        let kr = self.k_residual.ok_or(Fault::MassMatrix { pivot: 0 })?;
+        let zeros_u = vec![0.0; nu];
+        let zeros_l = vec![0.0; nc];
+        self.set_input(t, &y[..nq], &y[nq..], &zeros_u, &zeros_l);
+        let mut r0 = vec![0.0; nu];
+        self.eval_kernel(kr, &mut r0);
+        let mut acc = vec![0.0; nc * nu + nc];
+        self.eval_kernel(self.k_accel, &mut acc);
+        self.eval_mass();
+        let packed = self.mass_packed().to_vec();
+        let n = nu + rows.len();
+        let mut a = vec![0.0; n * n];
+        let mut b = vec![0.0; n];
+        for i in 0..nu {
+            for j in 0..nu {
+                a[i * n + j] = packed[System::mass_index(i, j)];
+            }
+            b[i] = -r0[i];
+        }
+        for (p, &r) in rows.iter().enumerate() {
+            for k in 0..nu {
+                a[(nu + p) * n + k] = acc[r * nu + k];
+                a[k * n + nu + p] = acc[r * nu + k];
+            }
+            b[nu + p] = acc[nc * nu + r];
+        }
+        let mut perm = vec![0; n];
+        dense::lu(&mut a, n, &mut perm, 1e-12).map_err(|k| Fault::MassMatrix { pivot: k.min(nu.saturating_sub(1)) })?;
+        let mut x = vec![0.0; n];
+        dense::lu_solve(&a, n, &perm, &b, &mut x);
+        let mut lambda = vec![0.0; nc];
+        for (p, &r) in rows.iter().enumerate() {
+            lambda[r] = x[nu + p];
+        }
+        Ok((x[..nu].to_vec(), lambda))
+    }
+
     /// Whether the model has stop rows (unilateral constraints).
     pub fn has_stops(&self) -> bool {
         self.constrained.as_ref().is_some_and(|c| c.any_stop)

@@ -177,11 +177,16 @@ pub fn integrate(
     let evals0 = dy.evals;
     // Consistent start accelerations and multipliers from the index-1 equations.
     let mut ydot = vec![0.0; nq + nu];
-    if let Err(f) = dy.rhs(0.0, y0, &mut ydot) {
-        return (stats, Err((StopReason::InitialFault(f), None)));
-    }
-    let lambda0 = dy.constrained.as_ref().map(|c| c.lambda.clone()).unwrap_or_default();
-    let mut st = State { q: y0[..nq].to_vec(), u: y0[nq..].to_vec(), udot: ydot[nq..].to_vec(), a: ydot[nq..].to_vec(), lambda: lambda0 };
+    let (udot0, lambda0) = match dy.rhs(0.0, y0, &mut ydot) {
+        Ok(()) => (ydot[nq..].to_vec(), dy.constrained.as_ref().map(|c| c.lambda.clone()).unwrap_or_default()),
+        // M singular, the constraints fixing the motion: the augmented equations (index 3).
+        Err(super::dynamics::Fault::MassMatrix { .. }) if dy.constrained.is_some() => match dy.augmented_start(0.0, y0) {
+            Ok(v) => v,
+            Err(f) => return (stats, Err((StopReason::InitialFault(f), None))),
+        },
+        Err(f) => return (stats, Err((StopReason::InitialFault(f), None))),
+    };
+    let mut st = State { q: y0[..nq].to_vec(), u: y0[nq..].to_vec(), udot: udot0.clone(), a: udot0, lambda: lambda0 };
     let mut w = Work {
         jac: vec![0.0; n * n],
         perm: vec![0; n],

@@ -353,3 +353,50 @@ fn equilibrium_rests_on_a_rigid_stop() {
     let f = r.constraint_forces.iter().find(|q| q.name == "strut (lower stop)").unwrap();
     assert!((f.value - (2.0 * 9.81 - 10.0)).abs() < 1e-9 && f.unit == "N", "{f:?}");
 }
+
+/// A four-bar whose coupler is a point mass (4 kg) on the crank pin: M is singular (turning
+/// the coupler about the pin costs nothing) but the loop closure fixes that motion, so the
+/// explicit methods refuse it (E0609, tests/ui) and generalized-α integrates the augmented
+/// equations, started from the consistent accelerations of [[M, Gᵀ], [G, 0]]. Truth: the
+/// physically equivalent mechanism with the 4 kg lumped onto the crank's tip (crank 5 kg,
+/// centre of mass at 0.9 m, inertia 0.1 + 1·0.4² + 4·0.1² = 0.3 kg·m² about it) and a
+/// nearly weightless coupler (1e-6 kg, 1e-4 kg·m²), whose mass matrix is regular, under
+/// DOP853 at rtol 1e-12. They must agree to 1e-5 rad over 2 s at h = 0.5 ms (gen-α's own
+/// error on this smooth motion is ~1e-8; the weightless coupler changes it by ~1e-6).
+#[test]
+fn gen_alpha_runs_a_mechanism_whose_mass_matrix_is_singular() {
+    let model = |crank: &str, coupler: &str, solver: &str| {
+        format!(
+            "model FourBar {{
+                space = planar
+                gravity = [0, -9.81] m/s^2
+                body crank: rigid {{ {crank}, point b = [0, 1] m }}
+                body rocker: rigid {{ mass = 2 kg, inertia = 0.7 kg*m^2, at = [4, 0] m, com = [0, 1] m, point c = [0, 2] m }}
+                body coupler: rigid {{ {coupler}, at = [0, 1] m }}
+                joint a: revolute(ground, crank) {{ initial = -20 deg }}
+                joint d: revolute(ground, rocker)
+                joint b: revolute(crank.b, coupler)
+                joint c: revolute(coupler, rocker.c, at = [4, 2] m)
+                output crank_angle = coordinate(a)
+            }}
+            simulate run on FourBar {{ duration = 2 s, solver = {solver}, record every 10 ms }}"
+        )
+    };
+    let (s, b) = compile_text(&model(
+        "mass = 5 kg, inertia = 0.3 kg*m^2, com = [0, 0.9] m",
+        "mass = 1e-6 kg, inertia = 1e-4 kg*m^2",
+        "dop853(rtol = 1e-12, atol = 1e-12)",
+    ));
+    let reference = run_session(&s, &b, Backend::Interp);
+    let (s, b) = compile_text(&model(
+        "mass = 1 kg, inertia = 0.1 kg*m^2, com = [0, 0.5] m",
+        "mass = 4 kg",
+        "gen_alpha(rho_inf = 0.9, step = 0.5 ms)",
+    ));
+    let tr = run_session(&s, &b, Backend::Interp);
+    let (c, r) = (col(&tr, "crank_angle"), col(&reference, "crank_angle"));
+    let worst = c.iter().zip(&r).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+    let swing = r.iter().fold(0.0f64, |m, v| m.max((v - r[0]).abs()));
+    assert!(swing > 1.0, "the crank swings ({swing} rad)");
+    assert!(worst < 1e-5, "largest difference {worst} rad");
+}
