@@ -140,7 +140,7 @@ pub fn check(session: &mut Session) -> Vec<ModelReport> {
                 .filter(|a| a.model == i)
                 .map(|a| {
                     let index3 = match &a.kind {
-                        AnalysisKind::Simulate(sim) => sim.solver.method == hir::Method::GenAlpha,
+                        AnalysisKind::Simulate(sim) => sim.solver.method.is_implicit(),
                         AnalysisKind::Equilibrium(_) => false,
                     };
                     (a.kind.sets(), a.kind.initial(), index3)
@@ -215,17 +215,32 @@ fn start_equilibrium(
     b: &Built,
     sim: &hir::Simulate,
 ) -> Result<crate::solve::equilibrium::Equilibrium, Diagnostics> {
-    let one = |d: Diagnostic| {
-        let mut ds = Diagnostics::new();
-        ds.push(d);
-        ds
-    };
-    let pr = prepare(program, hm, b, &sim.sets, &sim.initial)?;
+    solve_equilibrium(program, hm, b, &sim.sets, &sim.initial, &Default::default()).map(|(_, _, eq)| eq)
+}
+
+/// The static equilibrium of a model from the start values of a run, with the evaluator
+/// (interpreter, residual tapes added) and the prepared run it used.
+fn solve_equilibrium(
+    program: &Program,
+    hm: &hir::Model,
+    b: &Built,
+    sets: &[hir::ParamSet],
+    initial: &[hir::InitialOverride],
+    settings: &crate::solve::equilibrium::Settings,
+) -> Result<(Prepared, Dynamics, crate::solve::equilibrium::Equilibrium), Diagnostics> {
+    let pr = prepare(program, hm, b, sets, initial)?;
     let mut tapes = b.tapes.clone();
     tapes.add_implicit(&b.model);
     let mut dy = Dynamics::new(&b.system, &tapes, Backend::Interp, &b.model.name, &pr.p).expect("the interpreter needs no compiler");
     pr.configure(&mut dy);
-    crate::solve::equilibrium::solve(&mut dy, &b.system, &b.model, &pr.y0[..b.system.nq], &Default::default()).map_err(one)
+    match crate::solve::equilibrium::solve(&mut dy, &b.system, &b.model, &pr.y0[..b.system.nq], settings) {
+        Ok(eq) => Ok((pr, dy, eq)),
+        Err(d) => {
+            let mut ds = Diagnostics::new();
+            ds.push(d);
+            Err(ds)
+        }
+    }
 }
 
 /// Parameters and the assembled initial state of a run.
@@ -286,7 +301,7 @@ pub fn prepare(
 /// The equations at the initial state: finite, with a positive definite mass matrix — or,
 /// for a constrained model, a singular mass matrix whose motion the constraints fix (the
 /// augmented matrix [[M, Gᵀ], [G, 0]] regular): such a model needs the index-3 form, which
-/// generalized-α (`index3`) integrates and the explicit methods refuse (E0609).
+/// the implicit integrators (`index3`) integrate and the explicit methods refuse (E0609).
 fn initial_check(b: &Built, pr: &Prepared, index3: bool) -> Option<Diagnostic> {
     let (p, y0) = (&pr.p, &pr.y0);
     let mut dy = Dynamics::new(&b.system, &b.tapes, Backend::Interp, &b.model.name, p).ok()?;
@@ -309,7 +324,7 @@ fn initial_check(b: &Built, pr: &Prepared, index3: bool) -> Option<Diagnostic> {
                 .at(j.span, "this joint's motion meets no inertia, but the loop closures hold it")
                 .note("the explicit integrators solve M u̇ = Q − Gᵀλ through M⁻¹; generalized-α solves the augmented equations [[M, Gᵀ], [G, 0]], which are regular here")
                 .maybe_note(null)
-                .hint("use `solver = gen_alpha(…)` for this model, or give the bodies the inertia they have"),
+                .hint("use `solver = gen_alpha(…)` (or `bdf`) for this model, or give the bodies the inertia they have"),
             );
         }
     }
@@ -382,7 +397,7 @@ pub fn simulate(
         }
     }
     let pr = prepare(program, hm, b, &sim.sets, &sim.initial)?;
-    if let Some(d) = initial_check(b, &pr, sim.solver.method == hir::Method::GenAlpha) {
+    if let Some(d) = initial_check(b, &pr, sim.solver.method.is_implicit()) {
         return Err(one(d));
     }
     let (p, mut y0) = (pr.p.clone(), pr.y0.clone());
@@ -560,15 +575,11 @@ pub fn equilibrium(session: &Session, built: &[Option<Built>], analysis: usize) 
     let hm = &program.models[a.model];
     let b = built[a.model].as_ref().expect("model built");
     let start = std::time::Instant::now();
-    let pr = prepare(program, hm, b, &eqa.sets, &eqa.initial)?;
-    let mut tapes = b.tapes.clone();
-    tapes.add_implicit(&b.model);
-    let mut dy = Dynamics::new(&b.system, &tapes, Backend::Interp, &b.model.name, &pr.p).expect("the interpreter needs no compiler");
-    pr.configure(&mut dy);
-    let nq = b.system.nq;
     let settings = crate::solve::equilibrium::Settings { time: eqa.time, tolerance: eqa.tolerance, max_iterations: eqa.max_iterations };
-    let eq = crate::solve::equilibrium::solve(&mut dy, &b.system, &b.model, &pr.y0[..nq], &settings)
-        .map_err(|d| one(d.also(a.span, "in this analysis")))?;
+    let (pr, mut dy, eq) = solve_equilibrium(program, hm, b, &eqa.sets, &eqa.initial, &settings).map_err(|mut ds| {
+        ds.list = ds.list.into_iter().map(|d| if d.is_error() { d.also(a.span, "in this analysis") } else { d }).collect();
+        ds
+    })?;
     let sys = &b.system;
     let model = &b.model;
     let mut y = eq.q.clone();

@@ -132,40 +132,46 @@ impl<'a> Elaborator<'a> {
                 },
             },
         };
+        // Axes: required for universal (both) and prismatic joints, z by default otherwise.
         let mut axis = None;
         let mut axis_span = None;
         let mut axis2 = None;
-        if jk == JointKind::Universal {
-            for key in ["axis", "axis2"] {
-                let Some((k, e)) = props.get(key) else {
-                    return Err(self.error(
-                        Diagnostic::error(Code::MissingProperty, format!("universal joint `{}` needs `axis` and `axis2`", decl.name))
-                            .at(decl.name_span, format!("no `{key}`"))
-                            .hint("`axis` turns with the parent, `axis2` with the child; give two perpendicular directions, e.g. `axis = x, axis2 = y`"),
-                    ));
-                };
-                let v = self.eval(e, &cx)?;
-                let a = self.expect_vec3(v, Dim::NONE, e.span, Some(k.span))?;
-                self.expect_static(&a, e.span, "a joint axis")?;
-                if key == "axis" {
-                    axis = Some(a);
-                    axis_span = Some(e.span);
-                } else {
-                    axis2 = Some(a);
+        let z = [Dag::ZERO, Dag::ZERO, Dag::ONE];
+        match jk {
+            JointKind::Universal => {
+                for key in ["axis", "axis2"] {
+                    let Some(given) = self.joint_axis(&props, key, &cx)? else {
+                        return Err(self.error(
+                            Diagnostic::error(Code::MissingProperty, format!("universal joint `{}` needs `axis` and `axis2`", decl.name))
+                                .at(decl.name_span, format!("no `{key}`"))
+                                .hint("`axis` turns with the parent, `axis2` with the child; give two perpendicular directions, e.g. `axis = x, axis2 = y`"),
+                        ));
+                    };
+                    if key == "axis" {
+                        axis = Some(given.0);
+                        axis_span = Some(given.1);
+                    } else {
+                        axis2 = Some(given.0);
+                    }
                 }
             }
-        }
-        if matches!(jk, JointKind::Cylindrical | JointKind::Planar) {
-            match props.get("axis") {
-                Some((k, e)) => {
-                    let v = self.eval(e, &cx)?;
-                    let a = self.expect_vec3(v, Dim::NONE, e.span, Some(k.span))?;
-                    self.expect_static(&a, e.span, "a joint axis")?;
-                    axis = Some(a);
-                    axis_span = Some(e.span);
+            JointKind::Revolute | JointKind::Screw | JointKind::Cylindrical | JointKind::Planar | JointKind::Prismatic => {
+                match self.joint_axis(&props, "axis", &cx)? {
+                    Some((a, sp)) => {
+                        axis = Some(a);
+                        axis_span = Some(sp);
+                    }
+                    None if jk != JointKind::Prismatic => axis = Some(z),
+                    None => {
+                        return Err(self.error(
+                            Diagnostic::error(Code::MissingProperty, format!("prismatic joint `{}` needs an `axis`", decl.name))
+                                .at(decl.name_span, "no axis")
+                                .hint("add e.g. `axis = [0, 1]` (the direction of sliding, world frame)"),
+                        ));
+                    }
                 }
-                None => axis = Some([Dag::ZERO, Dag::ZERO, Dag::ONE]),
             }
+            JointKind::Fixed | JointKind::Spherical | JointKind::Free => {}
         }
         let pitch = match props.get("pitch") {
             Some((k, e)) => {
@@ -213,25 +219,6 @@ impl<'a> Elaborator<'a> {
             }
         }
         let [slide, slide_rate] = slides;
-        if jk.is_single() {
-            match props.get("axis") {
-                Some((k, e)) => {
-                    let v = self.eval(e, &cx)?;
-                    let a = self.expect_vec3(v, Dim::NONE, e.span, Some(k.span))?;
-                    self.expect_static(&a, e.span, "a joint axis")?;
-                    axis = Some(a);
-                    axis_span = Some(e.span);
-                }
-                None if jk == JointKind::Revolute => axis = Some([Dag::ZERO, Dag::ZERO, Dag::ONE]),
-                None => {
-                    return Err(self.error(
-                        Diagnostic::error(Code::MissingProperty, format!("prismatic joint `{}` needs an `axis`", decl.name))
-                            .at(decl.name_span, "no axis")
-                            .hint("add e.g. `axis = [0, 1]` (the direction of sliding, world frame)"),
-                    ));
-                }
-            }
-        }
         let scalar_dims = |rate: bool| match (jk, rate) {
             (JointKind::Prismatic, false) => Dim::LENGTH,
             (JointKind::Prismatic, true) => Dim::VELOCITY,
@@ -329,7 +316,16 @@ impl<'a> Elaborator<'a> {
         })
     }
 
-    /// `torque = …` (revolute) or `force = …` (prismatic): the load of a nonlinear joint
+    /// A joint axis property: a constant direction (parameters allowed), where written.
+    fn joint_axis(&mut self, props: &Props<'a>, key: &str, cx: &Cx) -> R<Option<(Vec3, Span)>> {
+        let Some((k, e)) = props.get(key) else { return Ok(None) };
+        let v = self.eval(e, cx)?;
+        let a = self.expect_vec3(v, Dim::NONE, e.span, Some(k.span))?;
+        self.expect_static(&a, e.span, "a joint axis")?;
+        Ok(Some((a, e.span)))
+    }
+
+    /// `torque = …` (revolute, screw) or `force = …` (prismatic): the load of a nonlinear joint
     /// spring-damper, positive when it resists positive motion like k (q − q₀) + c q̇, an
     /// expression of parameters, `t`, and the coordinates and rates of joints (e.g. a table:
     /// `interpolate(coordinate(yaw), [...] deg, [...] N*m)`).

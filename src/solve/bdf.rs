@@ -23,7 +23,7 @@
 
 use super::dense;
 use super::dynamics::Dynamics;
-use super::gen_alpha::{Sample, Worst};
+use super::gen_alpha::{active_rows, consistent_start, PointRef, Sample, Work, Worst};
 use super::rk::{Stats, StopReason};
 use crate::formulate::System;
 
@@ -48,14 +48,10 @@ struct Point {
     lambda: Vec<f64>,
 }
 
-struct Work {
-    jac: Vec<f64>,
-    perm: Vec<usize>,
-    rhs: Vec<f64>,
-    dx: Vec<f64>,
-    out: Vec<f64>,
-    pos: Vec<f64>,
-    mass: Vec<f64>,
+impl Point {
+    fn point(&self) -> PointRef<'_> {
+        PointRef { q: &self.q, u: &self.u, udot: &self.udot, lambda: &self.lambda }
+    }
 }
 
 /// Integrates from the consistent state `y0`; `sample` as for generalized-α.
@@ -69,33 +65,22 @@ pub fn integrate(
 ) -> (Stats, Result<(), (StopReason, Option<Worst>)>) {
     let (nq, nu) = (sys.nq, sys.nu);
     let nc = sys.constraints.len();
-    let active: Vec<usize> = match &dy.constrained {
-        Some(c) => (0..nc).filter(|&i| c.active[i]).collect(),
-        None => Vec::new(),
-    };
-    let n = nu + active.len();
+    let active = active_rows(dy, nc);
     let mut stats = Stats::default();
     let evals0 = dy.evals;
-    let mut ydot = vec![0.0; nq + nu];
-    if let Err(f) = dy.rhs(0.0, y0, &mut ydot) {
-        return (stats, Err((StopReason::InitialFault(f), None)));
-    }
-    let lambda0 = dy.constrained.as_ref().map(|c| c.lambda.clone()).unwrap_or_default();
-    let mut cur = Point { q: y0[..nq].to_vec(), u: y0[nq..].to_vec(), udot: ydot[nq..].to_vec(), lambda: lambda0 };
-    let mut prev: Option<(Point, f64)> = None; // the point before, and the step that led to cur
-    let mut w = Work {
-        jac: vec![0.0; n * n],
-        perm: vec![0; n],
-        rhs: vec![0.0; n],
-        dx: vec![0.0; n],
-        out: vec![0.0; nu + 2 * nu * nu],
-        pos: vec![0.0; nc + nc * nq + nc + nc * nu],
-        mass: vec![0.0; nu * (nu + 1) / 2],
+    let (udot0, lambda0) = match consistent_start(dy, y0) {
+        Ok(v) => v,
+        Err(f) => return (stats, Err((StopReason::InitialFault(f), None))),
     };
+    let mut cur = Point { q: y0[..nq].to_vec(), u: y0[nq..].to_vec(), udot: udot0, lambda: lambda0 };
+    // The point before `cur` and the step that led from it (none before the first step);
+    // the three buffers rotate, so no step allocates.
+    let mut prev = cur.clone();
+    let mut h_prev: Option<f64> = None;
+    let mut w = Work::new(sys, nu + active.len());
     let mut next = 0;
     while next < samples.len() && samples[next] <= 0.0 {
-        let y: Vec<f64> = cur.q.iter().chain(&cur.u).copied().collect();
-        sample(dy, Sample { t: 0.0, y: &y, udot: &cur.udot, lambda: &cur.lambda });
+        sample(dy, Sample { t: 0.0, y: y0, udot: &cur.udot, lambda: &cur.lambda });
         next += 1;
     }
     let adaptive = s.step.is_none();
@@ -103,9 +88,6 @@ pub fn integrate(
     let mut h = s.step.or(s.first_step).unwrap_or((s.t_end * 1e-4).min(s.max_step)).min(s.max_step);
     let mut t = 0.0;
     let mut trial = cur.clone();
-    let mut ys = vec![0.0; nq + nu];
-    let mut uds = vec![0.0; nu];
-    let mut ls = vec![0.0; nc];
     while t < s.t_end * (1.0 - 1e-14) {
         if stats.steps >= s.max_steps {
             stats.function_evaluations = dy.evals - evals0;
@@ -123,7 +105,8 @@ pub fn integrate(
                 2 => (true, 12),
                 _ => (true, 25),
             };
-            match step(dy, sys, &active, t, h_try, &cur, prev.as_ref(), &mut trial, &mut w, fresh, iters, s) {
+            let before = h_prev.map(|hp| (&prev, hp));
+            match step(dy, sys, &active, t, h_try, &cur, before, &mut trial, &mut w, fresh, iters, s) {
                 Ok(()) => break Ok(()),
                 Err(worst) => {
                     stats.rejected_steps += 1;
@@ -147,8 +130,8 @@ pub fn integrate(
             return (stats, Err((StopReason::StepTooSmall { t, h: h_try, fault: None, y }, Some(wr))));
         }
         if adaptive {
-            let order = if prev.is_some() { 2.0 } else { 1.0 };
-            let factor = if prev.is_some() { 4.0 / 7.0 } else { 1.0 };
+            let order = if h_prev.is_some() { 2.0 } else { 1.0 };
+            let factor = if h_prev.is_some() { 4.0 / 7.0 } else { 1.0 };
             let mut e2 = 0.0;
             for i in 0..nq {
                 let pred = cur.q[i] + h_try * cur.u[i] + 0.5 * h_try * h_try * cur.udot[i];
@@ -166,38 +149,11 @@ pub fn integrate(
             h = (h_try * fac).min(s.max_step);
         }
         let tnew = t + h_try;
-        while next < samples.len() && samples[next] <= tnew * (1.0 + 1e-14) {
-            let ts = samples[next].min(tnew);
-            let th = (ts - t) / h_try;
-            let (h00, h10, h01, h11) = (
-                2.0 * th.powi(3) - 3.0 * th * th + 1.0,
-                th.powi(3) - 2.0 * th * th + th,
-                -2.0 * th.powi(3) + 3.0 * th * th,
-                th.powi(3) - th * th,
-            );
-            for i in 0..nq {
-                ys[i] = h00 * cur.q[i] + h10 * h_try * cur.u[i] + h01 * trial.q[i] + h11 * h_try * trial.u[i];
-            }
-            for i in 0..nu {
-                ys[nq + i] = (1.0 - th) * cur.u[i] + th * trial.u[i];
-                uds[i] = (1.0 - th) * cur.udot[i] + th * trial.udot[i];
-            }
-            for i in 0..nc {
-                ls[i] = (1.0 - th) * cur.lambda[i] + th * trial.lambda[i];
-            }
-            sample(dy, Sample { t: ts, y: &ys, udot: &uds, lambda: &ls });
-            next += 1;
-        }
-        let old = std::mem::replace(&mut cur, trial.clone());
-        prev = Some((old, h_try));
+        w.sample_between(dy, t, h_try, cur.point(), trial.point(), samples, &mut next, s.t_end, &mut sample);
+        std::mem::swap(&mut prev, &mut cur);
+        std::mem::swap(&mut cur, &mut trial);
+        h_prev = Some(h_try);
         t = if (tnew - s.t_end).abs() < 1e-9 * h_try { s.t_end } else { tnew };
-        if t == s.t_end {
-            while next < samples.len() && samples[next] <= s.t_end * (1.0 + 1e-12) {
-                let y: Vec<f64> = cur.q.iter().chain(&cur.u).copied().collect();
-                sample(dy, Sample { t: samples[next], y: &y, udot: &cur.udot, lambda: &cur.lambda });
-                next += 1;
-            }
-        }
         stats.steps += 1;
         if !adaptive {
             h = s.step.expect("fixed step");
@@ -217,7 +173,7 @@ fn step(
     t: f64,
     h: f64,
     cur: &Point,
-    prev: Option<&(Point, f64)>,
+    prev: Option<(&Point, f64)>,
     out: &mut Point,
     w: &mut Work,
     fresh: bool,
@@ -225,7 +181,6 @@ fn step(
     s: &Settings,
 ) -> Result<(), Worst> {
     let (nq, nu) = (sys.nq, sys.nu);
-    let nc = sys.constraints.len();
     let n = nu + active.len();
     let (a0, a1, a2) = match prev {
         Some((_, hp)) => {
@@ -235,7 +190,6 @@ fn step(
         None => (1.0 / h, -1.0 / h, 0.0),
     };
     let tn = t + h;
-    let kr = dy.k_residual.expect("residual tapes built");
     // History parts of u and u̇: u = a0 q + hist_q, u̇ = a0 u + hist_u.
     let hist = |i: usize, cur_v: &[f64], prev_v: Option<&[f64]>| a1 * cur_v[i] + prev_v.map_or(0.0, |p| a2 * p[i]);
     let hq: Vec<f64> = (0..nq).map(|i| hist(i, &cur.q, prev.map(|p| p.0.q.as_slice()))).collect();
@@ -251,17 +205,9 @@ fn step(
             out.u[i] = a0 * out.q[i] + hq[i];
             out.udot[i] = a0 * out.u[i] + hu[i];
         }
-        dy.evals += 1;
         dy.set_input(tn, &out.q, &out.u, &out.udot, &out.lambda);
         let build = it == 0 || fresh;
-        if build {
-            dy.eval_kernel(kr + 1, &mut w.out);
-        } else {
-            dy.eval_kernel(kr, &mut w.out[..nu]);
-        }
-        if nc > 0 {
-            dy.eval_kernel(dy.k_accel + 1, &mut w.pos);
-        }
+        w.evaluate(dy, build);
         let scale = 1.0 / (a0 * a0);
         for i in 0..nu {
             w.rhs[i] = -w.out[i] * scale;
@@ -272,29 +218,8 @@ fn step(
         if w.rhs.iter().any(|v| !v.is_finite()) {
             return Err(Worst { index: Ok(0), value: f64::NAN });
         }
-        if build {
-            dy.eval_mass_into(&mut w.mass);
-            let kk = &w.out[nu..nu + nu * nu];
-            let cc = &w.out[nu + nu * nu..nu + 2 * nu * nu];
-            for i in 0..nu {
-                for j in 0..nu {
-                    w.jac[i * n + j] = w.mass[System::mass_index(i, j)] + cc[i * nu + j] / a0 + kk[i * nu + j] * scale;
-                }
-            }
-            let g0 = nc + nc * nq + nc;
-            for (p, &ri) in active.iter().enumerate() {
-                for j in 0..nu {
-                    let gv = w.pos[g0 + ri * nu + j];
-                    w.jac[(nu + p) * n + j] = gv;
-                    w.jac[j * n + nu + p] = gv;
-                }
-                for q2 in 0..active.len() {
-                    w.jac[(nu + p) * n + nu + q2] = 0.0;
-                }
-            }
-            if dense::lu(&mut w.jac, n, &mut w.perm, 1e-14).is_err() {
-                return Err(worst);
-            }
+        if build && w.factor(dy, active, 1.0 / a0, scale).is_err() {
+            return Err(worst);
         }
         dense::lu_solve(&w.jac, n, &w.perm, &w.rhs, &mut w.dx);
         for i in 0..nq {
@@ -310,11 +235,7 @@ fn step(
             e2 += (w.dx[i] / sc) * (w.dx[i] / sc);
         }
         let dnorm = (e2 / nq.max(1) as f64).sqrt();
-        let (wi, wv) = (0..nu)
-            .map(|i| (Ok(i), w.out[i].abs()))
-            .chain(active.iter().map(|&ri| (Err(ri), w.pos[ri].abs())))
-            .fold((Ok(0), 0.0), |m, x| if x.1 > m.1 { x } else { m });
-        worst = Worst { index: wi, value: wv };
+        worst = w.worst(nu, active);
         if dnorm <= 1e-3 {
             for i in 0..nu {
                 out.u[i] = a0 * out.q[i] + hq[i];

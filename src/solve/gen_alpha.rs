@@ -131,6 +131,12 @@ struct State {
     lambda: Vec<f64>,
 }
 
+impl State {
+    fn point(&self) -> PointRef<'_> {
+        PointRef { q: &self.q, u: &self.u, udot: &self.udot, lambda: &self.lambda }
+    }
+}
+
 /// Result of one attempted step.
 enum StepResult {
     Converged { iterations: usize },
@@ -144,14 +150,171 @@ pub struct Worst {
     pub value: f64,
 }
 
-struct Work {
-    jac: Vec<f64>,
-    perm: Vec<usize>,
-    rhs: Vec<f64>,
-    dx: Vec<f64>,
-    out: Vec<f64>,
-    pos: Vec<f64>,
-    mass: Vec<f64>,
+/// Scratch of the implicit integrators (generalized-α and BDF), sized once per run.
+pub(super) struct Work {
+    pub jac: Vec<f64>,
+    pub perm: Vec<usize>,
+    pub rhs: Vec<f64>,
+    pub dx: Vec<f64>,
+    /// \[r | K | C\] from the residual tapes.
+    pub out: Vec<f64>,
+    /// \[Φ | Φ_q | Φ_t | G\] from the position tape.
+    pub pos: Vec<f64>,
+    pub mass: Vec<f64>,
+    /// The interpolated sample: state, u̇, λ.
+    ys: Vec<f64>,
+    uds: Vec<f64>,
+    ls: Vec<f64>,
+}
+
+/// The active constraint rows of a run.
+pub(super) fn active_rows(dy: &Dynamics, nc: usize) -> Vec<usize> {
+    match &dy.constrained {
+        Some(c) => (0..nc).filter(|&i| c.active[i]).collect(),
+        None => Vec::new(),
+    }
+}
+
+/// A point of an implicit integration.
+#[derive(Clone, Copy)]
+pub(super) struct PointRef<'a> {
+    pub q: &'a [f64],
+    pub u: &'a [f64],
+    pub udot: &'a [f64],
+    pub lambda: &'a [f64],
+}
+
+impl Work {
+    pub(super) fn new(sys: &System, n: usize) -> Work {
+        let (nq, nu, nc) = (sys.nq, sys.nu, sys.constraints.len());
+        Work {
+            jac: vec![0.0; n * n],
+            perm: vec![0; n],
+            rhs: vec![0.0; n],
+            dx: vec![0.0; n],
+            out: vec![0.0; nu + 2 * nu * nu],
+            pos: vec![0.0; nc + nc * nq + nc + nc * nu],
+            mass: vec![0.0; nu * (nu + 1) / 2],
+            ys: vec![0.0; nq + nu],
+            uds: vec![0.0; nu],
+            ls: vec![0.0; nc],
+        }
+    }
+
+    /// Evaluates r (with `jacobian`: and K, C) and, with constraints, the position level at
+    /// the input already set in `dy`.
+    pub(super) fn evaluate(&mut self, dy: &mut Dynamics, jacobian: bool) {
+        let nu = dy.nu;
+        let kr = dy.k_residual.expect("residual tapes built");
+        dy.evals += 1;
+        if jacobian {
+            dy.eval_kernel(kr + 1, &mut self.out);
+        } else {
+            dy.eval_kernel(kr, &mut self.out[..nu]);
+        }
+        if !self.pos.is_empty() {
+            dy.eval_kernel(dy.k_accel + 1, &mut self.pos);
+        }
+    }
+
+    /// Factorises the Newton matrix [[M + cc C + ck K, Gᵀ], [G, 0]] over the `active` rows
+    /// (M at the input set in `dy`, K and C from the last [`Work::evaluate`] with the
+    /// Jacobian); `Err` when it is singular.
+    pub(super) fn factor(&mut self, dy: &mut Dynamics, active: &[usize], cc: f64, ck: f64) -> Result<(), ()> {
+        let (nq, nu) = (dy.nq, dy.nu);
+        let nc = self.ls.len();
+        let n = nu + active.len();
+        dy.eval_mass_into(&mut self.mass);
+        let kk = &self.out[nu..nu + nu * nu];
+        let cm = &self.out[nu + nu * nu..nu + 2 * nu * nu];
+        for i in 0..nu {
+            for j in 0..nu {
+                self.jac[i * n + j] = self.mass[System::mass_index(i, j)] + cc * cm[i * nu + j] + ck * kk[i * nu + j];
+            }
+        }
+        let g0 = nc + nc * nq + nc;
+        for (p, &ri) in active.iter().enumerate() {
+            for j in 0..nu {
+                let gv = self.pos[g0 + ri * nu + j];
+                self.jac[(nu + p) * n + j] = gv;
+                self.jac[j * n + nu + p] = gv;
+            }
+            for q2 in 0..active.len() {
+                self.jac[(nu + p) * n + nu + q2] = 0.0;
+            }
+        }
+        dense::lu(&mut self.jac, n, &mut self.perm, 1e-14).map_err(|_| ())
+    }
+
+    /// The equation with the largest residual in the last evaluation.
+    pub(super) fn worst(&self, nu: usize, active: &[usize]) -> Worst {
+        let (index, value) = (0..nu)
+            .map(|i| (Ok(i), self.out[i].abs()))
+            .chain(active.iter().map(|&ri| (Err(ri), self.pos[ri].abs())))
+            .fold((Ok(0), 0.0), |m, x| if x.1 > m.1 { x } else { m });
+        Worst { index, value }
+    }
+
+    /// Calls `sample` at each of `samples[*next..]` in (t, t + h] (and, when t + h is the end
+    /// time `t_end`, at any left at it by round-off): cubic Hermite interpolation of q from the
+    /// rates q̇ = N(q) u at both ends, linear of u, u̇ and λ.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn sample_between(
+        &mut self,
+        dy: &mut Dynamics,
+        t: f64,
+        h: f64,
+        a: PointRef,
+        b: PointRef,
+        samples: &[f64],
+        next: &mut usize,
+        t_end: f64,
+        sample: &mut impl FnMut(&mut Dynamics, Sample),
+    ) {
+        let tnew = t + h;
+        let (nq, nu, nc) = (a.q.len(), a.u.len(), a.lambda.len());
+        let within = |ts: f64| ts <= tnew * (1.0 + 1e-14) || ((tnew - t_end).abs() < 1e-9 * h && ts <= t_end * (1.0 + 1e-12));
+        if *next >= samples.len() || !within(samples[*next]) {
+            return;
+        }
+        let qd0 = coordinate_rates(dy, t, a.q, a.u);
+        let qd1 = coordinate_rates(dy, tnew, b.q, b.u);
+        while *next < samples.len() && within(samples[*next]) {
+            let ts = samples[*next];
+            let th = ((ts - t) / h).min(1.0);
+            let (h00, h10, h01, h11) = (
+                2.0 * th.powi(3) - 3.0 * th * th + 1.0,
+                th.powi(3) - 2.0 * th * th + th,
+                -2.0 * th.powi(3) + 3.0 * th * th,
+                th.powi(3) - th * th,
+            );
+            for i in 0..nq {
+                self.ys[i] = h00 * a.q[i] + h10 * h * qd0[i] + h01 * b.q[i] + h11 * h * qd1[i];
+            }
+            dy.normalize_quaternions(&mut self.ys);
+            for i in 0..nu {
+                self.ys[nq + i] = (1.0 - th) * a.u[i] + th * b.u[i];
+                self.uds[i] = (1.0 - th) * a.udot[i] + th * b.udot[i];
+            }
+            for i in 0..nc {
+                self.ls[i] = (1.0 - th) * a.lambda[i] + th * b.lambda[i];
+            }
+            sample(dy, Sample { t: ts, y: &self.ys, udot: &self.uds, lambda: &self.ls });
+            *next += 1;
+        }
+    }
+}
+
+/// Consistent start of an implicit run at (0, y0): u̇ and λ of the index-1 equations, or,
+/// where M is singular and the constraints fix the motion, of the augmented equations.
+pub(super) fn consistent_start(dy: &mut Dynamics, y0: &[f64]) -> Result<(Vec<f64>, Vec<f64>), super::dynamics::Fault> {
+    let nq = dy.nq;
+    let mut ydot = vec![0.0; y0.len()];
+    match dy.rhs(0.0, y0, &mut ydot) {
+        Ok(()) => Ok((ydot[nq..].to_vec(), dy.constrained.as_ref().map(|c| c.lambda.clone()).unwrap_or_default())),
+        Err(super::dynamics::Fault::MassMatrix { .. }) if dy.constrained.is_some() => dy.augmented_start(0.0, y0),
+        Err(f) => Err(f),
+    }
 }
 
 /// Integrates from the consistent state `y0` (positions and velocities on the constraints).
@@ -168,34 +331,15 @@ pub fn integrate(
     let (nq, nu) = (sys.nq, sys.nu);
     let nc = sys.constraints.len();
     let co = Coefficients::new(s.rho_inf);
-    let active: Vec<usize> = match &dy.constrained {
-        Some(c) => (0..nc).filter(|&i| c.active[i]).collect(),
-        None => Vec::new(),
-    };
-    let n = nu + active.len();
+    let active = active_rows(dy, nc);
     let mut stats = Stats::default();
     let evals0 = dy.evals;
-    // Consistent start accelerations and multipliers from the index-1 equations.
-    let mut ydot = vec![0.0; nq + nu];
-    let (udot0, lambda0) = match dy.rhs(0.0, y0, &mut ydot) {
-        Ok(()) => (ydot[nq..].to_vec(), dy.constrained.as_ref().map(|c| c.lambda.clone()).unwrap_or_default()),
-        // M singular, the constraints fixing the motion: the augmented equations (index 3).
-        Err(super::dynamics::Fault::MassMatrix { .. }) if dy.constrained.is_some() => match dy.augmented_start(0.0, y0) {
-            Ok(v) => v,
-            Err(f) => return (stats, Err((StopReason::InitialFault(f), None))),
-        },
+    let (udot0, lambda0) = match consistent_start(dy, y0) {
+        Ok(v) => v,
         Err(f) => return (stats, Err((StopReason::InitialFault(f), None))),
     };
     let mut st = State { q: y0[..nq].to_vec(), u: y0[nq..].to_vec(), udot: udot0.clone(), a: udot0, lambda: lambda0 };
-    let mut w = Work {
-        jac: vec![0.0; n * n],
-        perm: vec![0; n],
-        rhs: vec![0.0; n],
-        dx: vec![0.0; n],
-        out: vec![0.0; nu + 2 * nu * nu],
-        pos: vec![0.0; nc + nc * nq + nc + nc * nu],
-        mass: vec![0.0; nu * (nu + 1) / 2],
-    };
+    let mut w = Work::new(sys, nu + active.len());
     let mut next = 0;
     let mut y = y0.to_vec();
     while next < samples.len() && samples[next] <= 0.0 {
@@ -206,9 +350,6 @@ pub fn integrate(
     let mut h = s.step.or(s.first_step).unwrap_or((s.t_end * 1e-3).min(s.max_step)).min(s.max_step);
     let mut t = 0.0;
     let mut trial = State { q: st.q.clone(), u: st.u.clone(), udot: st.udot.clone(), a: st.a.clone(), lambda: st.lambda.clone() };
-    let mut ys = vec![0.0; nq + nu];
-    let mut uds = vec![0.0; nu];
-    let mut ls = vec![0.0; nc];
     while t < s.t_end * (1.0 - 1e-14) {
         if stats.steps >= s.max_steps {
             stats.function_evaluations = dy.evals - evals0;
@@ -271,45 +412,10 @@ pub fn integrate(
             h = (h_try * fac).min(s.max_step);
         }
         let tnew = t + h_try;
-        // Samples inside (t, tnew]: cubic Hermite for q (from q, u at both ends).
-        let (qd0, qd1) = if next < samples.len() && samples[next] <= tnew * (1.0 + 1e-14) {
-            (coordinate_rates(dy, t, &st.q, &st.u), coordinate_rates(dy, tnew, &trial.q, &trial.u))
-        } else {
-            (Vec::new(), Vec::new())
-        };
-        while next < samples.len() && samples[next] <= tnew * (1.0 + 1e-14) {
-            let ts = samples[next].min(tnew);
-            let th = (ts - t) / h_try;
-            let (h00, h10, h01, h11) = (
-                2.0 * th.powi(3) - 3.0 * th * th + 1.0,
-                th.powi(3) - 2.0 * th * th + th,
-                -2.0 * th.powi(3) + 3.0 * th * th,
-                th.powi(3) - th * th,
-            );
-            for i in 0..nq {
-                ys[i] = h00 * st.q[i] + h10 * h_try * qd0[i] + h01 * trial.q[i] + h11 * h_try * qd1[i];
-            }
-            dy.normalize_quaternions(&mut ys);
-            for i in 0..nu {
-                ys[nq + i] = (1.0 - th) * st.u[i] + th * trial.u[i];
-                uds[i] = (1.0 - th) * st.udot[i] + th * trial.udot[i];
-            }
-            for i in 0..nc {
-                ls[i] = (1.0 - th) * st.lambda[i] + th * trial.lambda[i];
-            }
-            sample(dy, Sample { t: ts, y: &ys, udot: &uds, lambda: &ls });
-            next += 1;
-        }
+        let (pa, pb) = (st.point(), trial.point());
+        w.sample_between(dy, t, h_try, pa, pb, samples, &mut next, s.t_end, &mut sample);
         std::mem::swap(&mut st, &mut trial);
         t = if (tnew - s.t_end).abs() < 1e-9 * h_try { s.t_end } else { tnew };
-        if t == s.t_end {
-            // Samples at the end time that round-off left out.
-            while next < samples.len() && samples[next] <= s.t_end * (1.0 + 1e-12) {
-                let yl: Vec<f64> = st.q.iter().chain(&st.u).copied().collect();
-                sample(dy, Sample { t: samples[next], y: &yl, udot: &st.udot, lambda: &st.lambda });
-                next += 1;
-            }
-        }
         y[..nq].copy_from_slice(&st.q);
         y[nq..].copy_from_slice(&st.u);
         stats.steps += 1;
@@ -373,14 +479,12 @@ fn step(
     iters: usize,
     s: &Settings,
 ) -> StepResult {
-    let (nq, nu) = (sys.nq, sys.nu);
-    let nc = sys.constraints.len();
+    let nu = sys.nu;
     let n = nu + active.len();
     let c = (1.0 - co.alpha_f) / (1.0 - co.alpha_m);
     let gp = h * co.gamma * c;
     let bp = h * h * co.beta * c;
     let tn = t + h;
-    let kr = dy.k_residual.expect("residual tapes built");
     // Predictor: the same true acceleration and multipliers.
     out.udot.copy_from_slice(&st.udot);
     out.lambda.copy_from_slice(&st.lambda);
@@ -391,17 +495,9 @@ fn step(
             out.u[i] = st.u[i] + h * (1.0 - co.gamma) * st.a[i] + h * co.gamma * out.a[i];
         }
         position_update(dy, tn, &st.q, &st.u, &st.a, &out.a, h, co, &mut out.q);
-        dy.evals += 1;
         dy.set_input(tn, &out.q, &out.u, &out.udot, &out.lambda);
         let build = it == 0 || fresh;
-        if build {
-            dy.eval_kernel(kr + 1, &mut w.out);
-        } else {
-            dy.eval_kernel(kr, &mut w.out[..nu]);
-        }
-        if nc > 0 {
-            dy.eval_kernel(dy.k_accel + 1, &mut w.pos);
-        }
+        w.evaluate(dy, build);
         // Residual vector: r and Φ/β'.
         for i in 0..nu {
             w.rhs[i] = -w.out[i];
@@ -412,29 +508,8 @@ fn step(
         if w.rhs.iter().any(|v| !v.is_finite()) {
             return StepResult::Failed { worst: Worst { index: Ok(0), value: f64::NAN } };
         }
-        if build {
-            dy.eval_mass_into(&mut w.mass);
-            let kk = &w.out[nu..nu + nu * nu];
-            let cc = &w.out[nu + nu * nu..nu + 2 * nu * nu];
-            for i in 0..nu {
-                for j in 0..nu {
-                    w.jac[i * n + j] = w.mass[System::mass_index(i, j)] + gp * cc[i * nu + j] + bp * kk[i * nu + j];
-                }
-            }
-            let g0 = nc + nc * nq + nc;
-            for (p, &ri) in active.iter().enumerate() {
-                for j in 0..nu {
-                    let gv = w.pos[g0 + ri * nu + j];
-                    w.jac[(nu + p) * n + j] = gv;
-                    w.jac[j * n + nu + p] = gv;
-                }
-                for (q2, _) in active.iter().enumerate() {
-                    w.jac[(nu + p) * n + nu + q2] = 0.0;
-                }
-            }
-            if dense::lu(&mut w.jac, n, &mut w.perm, 1e-14).is_err() {
-                return StepResult::Failed { worst };
-            }
+        if build && w.factor(dy, active, gp, bp).is_err() {
+            return StepResult::Failed { worst };
         }
         dense::lu_solve(&w.jac, n, &w.perm, &w.rhs, &mut w.dx);
         for i in 0..nu {
@@ -451,11 +526,7 @@ fn step(
             e2 += (dq / sc) * (dq / sc);
         }
         let dnorm = (e2 / nu.max(1) as f64).sqrt();
-        let (wi, wv) = (0..nu)
-            .map(|i| (Ok(i), w.out[i].abs()))
-            .chain(active.iter().map(|&ri| (Err(ri), w.pos[ri].abs())))
-            .fold((Ok(0), 0.0), |m, x| if x.1 > m.1 { x } else { m });
-        worst = Worst { index: wi, value: wv };
+        worst = w.worst(nu, active);
         if dnorm <= 1e-3 {
             // Final update of the kinematic variables with the converged u̇.
             for i in 0..nu {

@@ -106,56 +106,83 @@ pub fn sample_times(t_end: f64, every: f64) -> Vec<f64> {
     v
 }
 
+/// The samples of a run and the energy they show, shared by the integrators' drivers.
+struct Recorder<'s> {
+    spec: &'s RunSpec,
+    times: Vec<f64>,
+    values: Vec<f64>,
+    outs: Vec<f64>,
+    energy0: Option<f64>,
+    energy_last: f64,
+    drift: f64,
+    bar: progress::Progress,
+}
+
+impl<'s> Recorder<'s> {
+    fn new(sys: &System, spec: &'s RunSpec, n_samples: usize) -> Recorder<'s> {
+        Recorder {
+            spec,
+            times: Vec::with_capacity(n_samples),
+            values: Vec::with_capacity(n_samples * spec.columns.len()),
+            outs: vec![0.0; sys.columns.len()],
+            energy0: None,
+            energy_last: 0.0,
+            drift: 0.0,
+            bar: progress::Progress::new(spec.progress, spec.settings.t_end, "simulate"),
+        }
+    }
+
+    /// Records the outputs (already evaluated into `self.outs`) and the energy at (t, y).
+    fn record(&mut self, dy: &mut Dynamics, t: f64, y: &[f64]) {
+        self.bar.update(t);
+        self.times.push(t);
+        self.values.extend(self.spec.columns.iter().map(|&c| self.outs[c]));
+        let (k, p) = dy.energy(t, y);
+        let e = k + p;
+        let e0 = *self.energy0.get_or_insert(e);
+        self.drift = self.drift.max((e - e0).abs());
+        self.energy_last = e;
+    }
+
+    /// The trajectory, with the diagnostic of an early stop.
+    fn finish(self, sys: &System, stats: Stats, error: Option<Diagnostic>) -> Trajectory {
+        let status = match (&error, self.times.is_empty()) {
+            (None, _) => Status::Ok,
+            (Some(_), true) => Status::Failed,
+            (Some(_), false) => Status::Partial,
+        };
+        Trajectory {
+            columns: self.spec.columns.iter().map(|&c| sys.columns[c].clone()).collect(),
+            t_end: self.times.last().copied().unwrap_or(0.0),
+            times: self.times,
+            values: self.values,
+            stats,
+            status,
+            error,
+            energy: self.energy0.map(|e| (e, self.energy_last)),
+            energy_drift: self.drift,
+            warnings: Vec::new(),
+        }
+    }
+}
+
 /// Integrates the model from `y0`.
 pub fn simulate(dy: &mut Dynamics, sys: &System, model: &Model, y0: &[f64], spec: &RunSpec) -> Trajectory {
     dy.arm_guards(sys, &spec.params, y0);
     let times = sample_times(spec.settings.t_end, spec.every);
-    let nc = spec.columns.len();
-    let mut rec_t = Vec::with_capacity(times.len());
-    let mut rec_v = Vec::with_capacity(times.len() * nc);
-    let mut outs = vec![0.0; sys.columns.len()];
+    let mut rec = Recorder::new(sys, spec, times.len());
     let mut ydot = vec![0.0; sys.nq + sys.nu];
-    let mut energy0: Option<f64> = None;
-    let mut energy_last = 0.0;
-    let mut drift: f64 = 0.0;
     let need_udot = sys.outputs_need_udot || sys.outputs_need_lambda;
     let nq = sys.nq;
-    let mut bar = progress::Progress::new(spec.progress, spec.settings.t_end, "simulate");
     let (stats, result) = rk::integrate(dy, y0, &spec.settings, &times, |dy, t, y| {
-        bar.update(t);
         if need_udot && dy.rhs(t, y, &mut ydot).is_err() {
             ydot.iter_mut().for_each(|v| *v = f64::NAN);
         }
-        dy.outputs(t, y, &ydot[nq..], &mut outs);
-        rec_t.push(t);
-        rec_v.extend(spec.columns.iter().map(|&c| outs[c]));
-        let (k, p) = dy.energy(t, y);
-        let e = k + p;
-        let e0 = *energy0.get_or_insert(e);
-        drift = drift.max((e - e0).abs());
-        energy_last = e;
+        dy.outputs(t, y, &ydot[nq..], &mut rec.outs);
+        rec.record(dy, t, y);
     });
-    let columns = spec.columns.iter().map(|&c| sys.columns[c].clone()).collect();
-    let t_end = rec_t.last().copied().unwrap_or(0.0);
-    let (status, error) = match result {
-        Ok(()) => (Status::Ok, None),
-        Err(reason) => {
-            let st = if rec_t.is_empty() { Status::Failed } else { Status::Partial };
-            (st, Some(stop_diagnostic(sys, model, &reason)))
-        }
-    };
-    Trajectory {
-        columns,
-        times: rec_t,
-        values: rec_v,
-        stats,
-        status,
-        error,
-        t_end,
-        energy: energy0.map(|e| (e, energy_last)),
-        energy_drift: drift,
-        warnings: Vec::new(),
-    }
+    let error = result.err().map(|reason| stop_diagnostic(sys, model, &reason));
+    rec.finish(sys, stats, error)
 }
 
 /// An implicit integrator and its settings.
@@ -170,25 +197,11 @@ pub enum Implicit {
 pub fn simulate_implicit(dy: &mut Dynamics, sys: &System, model: &Model, y0: &[f64], spec: &RunSpec, method: &Implicit) -> Trajectory {
     dy.arm_guards(sys, &spec.params, y0);
     let times = sample_times(spec.settings.t_end, spec.every);
-    let nc = spec.columns.len();
-    let mut rec_t = Vec::with_capacity(times.len());
-    let mut rec_v = Vec::with_capacity(times.len() * nc);
-    let mut outs = vec![0.0; sys.columns.len()];
-    let mut energy0: Option<f64> = None;
-    let mut energy_last = 0.0;
-    let mut drift: f64 = 0.0;
+    let mut rec = Recorder::new(sys, spec, times.len());
     let mut max_phi: f64 = 0.0;
-    let mut bar = progress::Progress::new(spec.progress, spec.settings.t_end, "simulate");
     let mut record = |dy: &mut Dynamics, smp: gen_alpha::Sample| {
-        bar.update(smp.t);
-        dy.outputs_with(smp.t, smp.y, smp.udot, smp.lambda, &mut outs);
-        rec_t.push(smp.t);
-        rec_v.extend(spec.columns.iter().map(|&c| outs[c]));
-        let (k, p) = dy.energy(smp.t, smp.y);
-        let e = k + p;
-        let e0 = *energy0.get_or_insert(e);
-        drift = drift.max((e - e0).abs());
-        energy_last = e;
+        dy.outputs_with(smp.t, smp.y, smp.udot, smp.lambda, &mut rec.outs);
+        rec.record(dy, smp.t, smp.y);
         if dy.constrained.is_some() {
             max_phi = max_phi.max(dy.constraint_violation(smp.t, smp.y));
         }
@@ -200,31 +213,11 @@ pub fn simulate_implicit(dy: &mut Dynamics, sys: &System, model: &Model, y0: &[f
     if let Some(c) = dy.constrained.as_mut() {
         c.max_position_drift = max_phi;
     }
-    let columns = spec.columns.iter().map(|&c| sys.columns[c].clone()).collect();
-    let t_end = rec_t.last().copied().unwrap_or(0.0);
-    let (status, error) = match result {
-        Ok(()) => (Status::Ok, None),
-        Err((reason, worst)) => {
-            let st = if rec_t.is_empty() { Status::Failed } else { Status::Partial };
-            let d = match (&reason, worst) {
-                (StopReason::StepTooSmall { t, h, .. }, Some(w)) => gen_alpha::newton_failure(sys, model, name, *t, *h, &w),
-                _ => stop_diagnostic(sys, model, &reason),
-            };
-            (st, Some(d))
-        }
-    };
-    Trajectory {
-        columns,
-        times: rec_t,
-        values: rec_v,
-        stats,
-        status,
-        error,
-        t_end,
-        energy: energy0.map(|e| (e, energy_last)),
-        energy_drift: drift,
-        warnings: Vec::new(),
-    }
+    let error = result.err().map(|(reason, worst)| match (&reason, worst) {
+        (StopReason::StepTooSmall { t, h, .. }, Some(w)) => gen_alpha::newton_failure(sys, model, name, *t, *h, &w),
+        _ => stop_diagnostic(sys, model, &reason),
+    });
+    rec.finish(sys, stats, error)
 }
 
 /// Names a state component.

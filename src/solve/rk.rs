@@ -398,14 +398,7 @@ pub fn integrate(
                     h *= 0.25;
                     continue;
                 }
-                let ok = match s.method {
-                    Method::Dop853 => dense853(dy, t, &y, &ynew, h, &mut k, &knew, &mut ytmp, &mut dense),
-                    _ => {
-                        dense5(&y, &ynew, h, &k, &mut dense);
-                        dense.t0 = t;
-                        Ok(())
-                    }
-                };
+                let ok = dense_output(dy, s.method, t, &y, &ynew, h, &mut k, &knew, &mut ytmp, &mut dense);
                 if let Err(f) = ok {
                     last_fault = Some(f);
                     stats.rejected_steps += 1;
@@ -483,14 +476,7 @@ pub fn integrate(
                 }
             }
             if next < samples.len() && samples[next] <= tnew {
-                let ok = match s.method {
-                    Method::Dop853 => dense853(dy, t, &y, &ynew, h, &mut k, &knew, &mut ytmp, &mut dense),
-                    Method::Dopri5 | Method::GenAlpha | Method::Bdf => {
-                        dense5(&y, &ynew, h, &k, &mut dense);
-                        dense.t0 = t;
-                        Ok(())
-                    }
-                };
+                let ok = dense_output(dy, s.method, t, &y, &ynew, h, &mut k, &knew, &mut ytmp, &mut dense);
                 if let Err(f) = ok {
                     last_fault = Some(f);
                     stats.rejected_steps += 1;
@@ -537,6 +523,30 @@ pub fn integrate(
         }
     }
     (finish(dy, stats), Ok(()))
+}
+
+/// The continuous extension of the step from (t, y) to (t + h, ynew), into `dense`.
+#[allow(clippy::too_many_arguments)]
+fn dense_output(
+    dy: &mut Dynamics,
+    method: Method,
+    t: f64,
+    y: &[f64],
+    ynew: &[f64],
+    h: f64,
+    k: &mut [Vec<f64>],
+    knew: &[f64],
+    ytmp: &mut [f64],
+    dense: &mut Dense,
+) -> Result<(), Fault> {
+    match method {
+        Method::Dop853 => dense853(dy, t, y, ynew, h, k, knew, ytmp, dense),
+        _ => {
+            dense5(y, ynew, h, k, dense);
+            dense.t0 = t;
+            Ok(())
+        }
+    }
 }
 
 /// Starting step (Hairer's HINIT).
