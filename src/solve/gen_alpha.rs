@@ -444,13 +444,15 @@ fn coordinate_rates(dy: &mut Dynamics, t: f64, q: &[f64], u: &[f64]) -> Vec<f64>
 #[allow(clippy::too_many_arguments)]
 fn position_update(dy: &mut Dynamics, t: f64, q0: &[f64], u0: &[f64], a0: &[f64], a1: &[f64], h: f64, co: &Coefficients, out: &mut [f64]) {
     let nu = u0.len();
-    let delta: Vec<f64> = (0..nu).map(|i| h * u0[i] + h * h * (0.5 - co.beta) * a0[i] + h * h * co.beta * a1[i]).collect();
+    let increment = |i: usize| h * u0[i] + h * h * (0.5 - co.beta) * a0[i] + h * h * co.beta * a1[i];
     if dy.identity_kinematics {
+        // The common case, inside every Newton iteration: no scratch needed.
         for i in 0..nu {
-            out[i] = q0[i] + delta[i];
+            out[i] = q0[i] + increment(i);
         }
         return;
     }
+    let delta: Vec<f64> = (0..nu).map(increment).collect();
     let nq = q0.len();
     let n0 = coordinate_rates(dy, t, q0, &delta);
     let mut ym: Vec<f64> = (0..nq).map(|i| q0[i] + 0.5 * n0[i]).collect();

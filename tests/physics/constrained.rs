@@ -78,7 +78,7 @@ fn slider_crank_follows_the_closed_form_and_its_drive_torque() {
     let tr = run(&model("benchmarks/slider_crank.mbd"), &[], Backend::Interp);
     let (r, l, w, g) = (0.1, 0.3, 20.0, 9.81);
     let (m1, m2, m3) = (1.0, 0.5, 0.4);
-    let (j1, j2) = (m1 * r * r / 12.0, m2 * l * l / 12.0);
+    let j2 = m2 * l * l / 12.0;
     let (xp, rod, tau, ax) = (col(&tr, "piston_x"), col(&tr, "rod_angle"), col(&tr, "motor_torque"), col(&tr, "piston_ax"));
     let crank = col(&tr, "crank_angle");
     let mut worst = (0.0f64, 0.0f64, 0.0f64);
@@ -100,7 +100,8 @@ fn slider_crank_follows_the_closed_form_and_its_drive_torque() {
         let v3 = [k.dxp, 0.0];
         let a3 = [k.ddxp, 0.0];
         let power = |m: f64, a: [f64; 2], v: [f64; 2]| m * (a[0] * v[0] + (a[1] + g) * v[1]);
-        let p = power(m1, a1, v1) + power(m2, a2, v2) + power(m3, a3, v3) + j2 * k.ddphi * k.dphi + j1 * 0.0 * w;
+        // The crank turns at constant rate: its rotational inertia j1 takes no power.
+        let p = power(m1, a1, v1) + power(m2, a2, v2) + power(m3, a3, v3) + j2 * k.ddphi * k.dphi;
         let expected = p / w;
         worst.2 = worst.2.max((tau[i] - expected).abs());
         assert!((ax[i] - k.ddxp).abs() < 1e-6 * (1.0 + k.ddxp.abs()), "t = {t}: piston acceleration {} vs {}", ax[i], k.ddxp);

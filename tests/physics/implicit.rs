@@ -98,7 +98,7 @@ fn a_free_slider_has_no_equilibrium() {
     );
     let e = mbdc::driver::equilibrium(&s, &built, 0).expect_err("no equilibrium");
     assert_eq!(e.list[0].code, mbdc::Code::NoEquilibrium);
-    assert!(e.list[0].message.contains("`slide.rate`") || e.list[0].message.contains("slide"), "{}", e.list[0].message);
+    assert!(e.list[0].message.contains("joint `slide`"), "{}", e.list[0].message);
 }
 
 /// The generalized-α amplification matrix for the undamped oscillator ẍ + ω² x = 0 at
