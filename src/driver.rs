@@ -108,6 +108,10 @@ pub fn check(session: &mut Session) -> Vec<ModelReport> {
     let mut built = Vec::new();
     let mut report_of = vec![usize::MAX; program.models.len()];
     for (i, hm) in program.models.iter().enumerate() {
+        if !needs_equations(program, i) {
+            built.push(None);
+            continue;
+        }
         match build(program, i) {
             Ok(b) => {
                 report_of[i] = reports.len();
@@ -141,7 +145,7 @@ pub fn check(session: &mut Session) -> Vec<ModelReport> {
                 .map(|a| {
                     let index3 = match &a.kind {
                         AnalysisKind::Simulate(sim) => sim.solver.method.is_implicit(),
-                        AnalysisKind::Equilibrium(_) => false,
+                        AnalysisKind::Equilibrium(_) | AnalysisKind::Modes(_) => false,
                     };
                     (a.kind.sets(), a.kind.initial(), index3)
                 })
@@ -179,6 +183,12 @@ pub fn check(session: &mut Session) -> Vec<ModelReport> {
             let Some(b) = &built[a.model] else { continue };
             let equilibrium_needed = match &a.kind {
                 AnalysisKind::Equilibrium(_) => true,
+                AnalysisKind::Modes(_) => {
+                    if let Err(d) = modes(session_ro, ai) {
+                        more.extend(d.list);
+                    }
+                    false
+                }
                 AnalysisKind::Simulate(sim) => {
                     if sim.solver.method.is_implicit() {
                         if let Some(d) = crate::solve::gen_alpha::unsupported(&b.system, &b.model, sim.solver.method.name()) {
@@ -193,6 +203,7 @@ pub fn check(session: &mut Session) -> Vec<ModelReport> {
                 let r = match &a.kind {
                     AnalysisKind::Equilibrium(_) => equilibrium(session_ro, &built, ai).map(|_| ()),
                     AnalysisKind::Simulate(sim) => start_equilibrium(program, &program.models[a.model], b, sim).map(|_| ()),
+                    AnalysisKind::Modes(_) => Ok(()),
                 };
                 if let Err(d) = r {
                     let own_span = matches!(a.kind, AnalysisKind::Equilibrium(_));
@@ -560,6 +571,24 @@ pub fn run_analysis(
     Ok(SimOutcome { trajectory, summary, csv, json })
 }
 
+/// Runs a modes analysis in memory: the body's mode set, or (with a rotation) the normal
+/// modes of the rotating structure, with the modal kinetic energy by region.
+pub fn modes(session: &Session, analysis: usize) -> Result<crate::post::modes::ModesReport, Diagnostics> {
+    let program = session.program.as_ref().expect("compiled program");
+    let a = &program.analyses[analysis];
+    let AnalysisKind::Modes(ma) = &a.kind else {
+        panic!("analysis {analysis} is not a modes analysis");
+    };
+    let hm = &program.models[a.model];
+    let body = &hm.bodies[ma.body];
+    let flex = body.flexible.as_ref().expect("checked by sema");
+    crate::post::modes::report(&a.name, &hm.name, &body.name, flex, ma.count, ma.rotation.as_ref()).map_err(|msg| {
+        let mut ds = Diagnostics::new();
+        ds.push(Diagnostic::error(Code::BadMesh, msg).at(a.span, "in this analysis").also(flex.mesh_span, "the mesh"));
+        ds
+    })
+}
+
 /// Solves an equilibrium analysis in memory.
 pub fn equilibrium(session: &Session, built: &[Option<Built>], analysis: usize) -> Result<crate::post::EquilibriumReport, Diagnostics> {
     let one = |d: Diagnostic| {
@@ -655,11 +684,22 @@ pub fn equilibrium(session: &Session, built: &[Option<Built>], analysis: usize) 
     })
 }
 
+/// Whether model `i` needs its equations of motion: it does unless it has flexible bodies and
+/// only `modes` analyses use it (those need the finite-element models alone).
+pub fn needs_equations(program: &Program, i: usize) -> bool {
+    let flexible = program.models[i].bodies.iter().any(|b| b.flexible.is_some());
+    !flexible || program.analyses.iter().any(|a| a.model == i && !matches!(a.kind, AnalysisKind::Modes(_)))
+}
+
 /// Builds every model of a compiled program (diagnostics of failures go to the session).
 pub fn build_all(session: &mut Session) -> Vec<Option<Built>> {
     let Some(program) = &session.program else { return Vec::new() };
     let mut out = Vec::new();
     for i in 0..program.models.len() {
+        if !needs_equations(program, i) {
+            out.push(None);
+            continue;
+        }
         match build(program, i) {
             Ok(b) => out.push(Some(b)),
             Err(d) => {

@@ -26,6 +26,7 @@ pub mod backend;
 pub mod diag;
 pub mod driver;
 pub mod eqn;
+pub mod fem;
 pub mod formulate;
 pub mod model;
 pub mod post;

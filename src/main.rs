@@ -61,6 +61,18 @@ enum Command {
         #[arg(short, long)]
         quiet: bool,
     },
+    /// Natural frequencies and mode shapes of the flexible bodies: runs the file's `modes`
+    /// analyses (or, without any, each flexible body's own mode set), prints the table and
+    /// writes DIR/NAME.json and DIR/NAME_shapes.csv.
+    Modes {
+        file: PathBuf,
+        /// Run only this analysis.
+        #[arg(long)]
+        analysis: Option<String>,
+        /// Directory for results.
+        #[arg(short, long, default_value = "out")]
+        output: PathBuf,
+    },
     /// Print the generated equations of a model.
     Eqs {
         file: PathBuf,
@@ -84,6 +96,36 @@ fn parse_sets(sets: &[String]) -> Result<Vec<(String, String)>, String> {
 fn usage_error(msg: &str) -> ExitCode {
     eprintln!("error: {msg}");
     ExitCode::from(2)
+}
+
+/// Prints a modes report and writes its files; false on failure.
+fn write_modes(r: &mbdc::post::modes::ModesReport, output: &std::path::Path, quiet: bool) -> bool {
+    if !quiet {
+        print!("{}", mbdc::post::modes::table(r));
+    }
+    match mbdc::post::modes::write(output, r) {
+        Ok((json, csv)) => {
+            if !quiet {
+                eprintln!("{}: {} modes -> {}, {}", r.analysis, r.modes.len(), json.display(), csv.display());
+            }
+            true
+        }
+        Err(e) => {
+            eprintln!("error[E0701]: cannot write results to `{}`: {e}", output.display());
+            false
+        }
+    }
+}
+
+/// Runs one modes analysis of a compiled session; false on failure.
+fn run_modes(s: &driver::Session, a: usize, output: &std::path::Path, quiet: bool) -> bool {
+    match driver::modes(s, a) {
+        Ok(r) => write_modes(&r, output, quiet),
+        Err(d) => {
+            render::emit_stderr(&s.sources, &d.list);
+            false
+        }
+    }
 }
 
 fn main() -> ExitCode {
@@ -163,6 +205,10 @@ fn main() -> ExitCode {
             }
             let mut failed = false;
             for a in selected {
+                if matches!(program.analyses[a].kind, mbdc::sema::hir::AnalysisKind::Modes(_)) {
+                    failed |= !run_modes(&s, a, &output, quiet);
+                    continue;
+                }
                 if matches!(program.analyses[a].kind, mbdc::sema::hir::AnalysisKind::Equilibrium(_)) {
                     let name = program.analyses[a].name.clone();
                     match driver::equilibrium(&s, &built, a) {
@@ -239,6 +285,62 @@ fn main() -> ExitCode {
                         failed = true;
                     }
                 }
+            }
+            if failed {
+                ExitCode::from(1)
+            } else {
+                ExitCode::SUCCESS
+            }
+        }
+        Command::Modes { file, analysis, output } => {
+            let s = driver::load_for(&file, &[], analysis.as_deref());
+            if s.diags.has_errors() {
+                render::emit_stderr(&s.sources, &s.diags.list);
+                return ExitCode::from(1);
+            }
+            if !s.diags.is_empty() {
+                render::emit_stderr(&s.sources, &s.diags.list);
+            }
+            let program = s.program.as_ref().expect("compiled");
+            let modes: Vec<usize> =
+                (0..program.analyses.len()).filter(|&i| matches!(program.analyses[i].kind, mbdc::sema::hir::AnalysisKind::Modes(_))).collect();
+            let selected: Vec<usize> = match &analysis {
+                Some(name) => match modes.iter().copied().find(|&i| &program.analyses[i].name == name) {
+                    Some(i) => vec![i],
+                    None => {
+                        let names: Vec<&str> = modes.iter().map(|&i| program.analyses[i].name.as_str()).collect();
+                        return usage_error(&format!("no modes analysis `{name}` in {}; modes analyses: {}", file.display(), names.join(", ")));
+                    }
+                },
+                None => modes,
+            };
+            let mut failed = false;
+            if selected.is_empty() {
+                // Each flexible body's own mode set.
+                let mut any = false;
+                for hm in &program.models {
+                    for b in &hm.bodies {
+                        let Some(flex) = &b.flexible else { continue };
+                        any = true;
+                        let name = format!("{}_modes", b.name);
+                        match mbdc::post::modes::report(&name, &hm.name, &b.name, flex, None, None) {
+                            Ok(r) => failed |= !write_modes(&r, &output, false),
+                            Err(e) => {
+                                eprintln!("error: {e}");
+                                failed = true;
+                            }
+                        }
+                    }
+                }
+                if !any {
+                    let d = mbdc::Diagnostic::error(mbdc::Code::NothingToRun, format!("`{}` has no flexible body", file.display()))
+                        .hint("declare `body NAME: flexible { mesh = …, modes = … }`");
+                    render::emit_stderr(&s.sources, &[d]);
+                    return ExitCode::from(1);
+                }
+            }
+            for a in selected {
+                failed |= !run_modes(&s, a, &output, false);
             }
             if failed {
                 ExitCode::from(1)

@@ -60,6 +60,7 @@ codes! {
     NotAllowedHere = "E0215", "declaration not allowed here";
     UnknownField = "E0216", "unknown field";
     UnknownKind = "E0217", "unknown body or joint kind";
+    NoSuchNode = "E0218", "mesh has no such node";
     DimensionMismatch = "E0301", "dimension mismatch";
     TypeMismatch = "E0302", "value of the wrong type";
     LengthMismatch = "E0303", "vector or matrix of the wrong size";
@@ -82,6 +83,10 @@ codes! {
     NotPlanar = "E0409", "element does not fit a planar model";
     AsymmetricInertia = "E0410", "inertia tensor is not symmetric";
     BadRotation = "E0411", "orientation is not a rotation matrix";
+    NonPositiveStructure = "E0412", "beam stiffness, density or section property is not positive";
+    SpanNotIncreasing = "E0413", "distributed-property stations do not increase";
+    TooManyModes = "E0414", "more modes requested than the mesh has degrees of freedom";
+    BadMesh = "E0415", "mesh cannot be reduced to modes";
     NotConnected = "E0501", "body is not connected to ground";
     ClosedLoop = "E0502", "joint cannot close a kinematic loop";
     SelfJoint = "E0503", "joint connects a body to itself";
@@ -103,6 +108,7 @@ codes! {
     EquilibriumStalled = "E0608", "equilibrium iteration stalled";
     SolverUnsupported = "E0609", "integrator cannot run this model";
     NewtonFailed = "E0610", "implicit step failed to converge";
+    FlexibleNotSolvable = "E0611", "analysis cannot run a model with flexible bodies yet";
     OutputWriteFailed = "E0701", "result file cannot be written";
     JitFailed = "E0702", "compiled back end unavailable";
     UnusedParameter = "W0201", "parameter is never used";
@@ -110,6 +116,7 @@ codes! {
     NoOutputs = "W0203", "model has no outputs";
     UnitShadowsName = "W0301", "name read as a unit";
     UnitlessZero = "W0302", "value declared as a bare 0";
+    NoDamping = "W0401", "flexible body without structural damping";
     NoGravity = "W0402", "model without gravity";
     RedundantConstraints = "W0501", "redundant constraints";
     SpringOnDrivenJoint = "W0502", "spring-damper on a driven joint";

@@ -262,6 +262,17 @@ impl Model {
 pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics> {
     let h = &program.models[index];
     let mut diags = Diagnostics::new();
+    // The floating-frame formulation of flexible bodies in the equations of motion is not in
+    // this build: their finite-element models serve `modes` analyses only.
+    if let Some(b) = h.bodies.iter().find(|b| b.flexible.is_some()) {
+        diags.push(
+            Diagnostic::error(Code::FlexibleNotSolvable, format!("flexible body `{}` cannot be part of the equations of motion yet", b.name))
+                .at(b.span, "a flexible body")
+                .note("this version computes the modes of flexible bodies (`modes` analyses, `mbdc modes`); simulation, equilibrium and `mbdc eqs` of models with flexible bodies come with the floating-frame formulation")
+                .hint("run `mbdc modes FILE`, or model the part as a rigid body for now"),
+        );
+        return Err(diags);
+    }
     let nb = h.bodies.len();
     // Breadth-first from the ground over joints as undirected edges.
     let mut order: Vec<usize> = Vec::new(); // hir body indices in tree order

@@ -2,6 +2,8 @@
 //! `DIR/NAME.json` (status, counters, settings). Each file is written to a temporary name and
 //! renamed, so a reader never sees half a file.
 
+pub mod modes;
+
 use crate::solve::{Status, Trajectory};
 use std::io::Write;
 use std::path::{Path, PathBuf};

@@ -10,8 +10,8 @@ use crate::source::Span;
 use crate::syntax::ast::{self, ExprKind, RecordItem, StmtKind};
 
 /// Analysis kinds this version runs, and those it knows of but cannot run yet.
-const SUPPORTED: &[&str] = &["simulate", "equilibrium"];
-const PLANNED: &[&str] = &["linearize", "modes", "campbell", "sweep"];
+const SUPPORTED: &[&str] = &["simulate", "equilibrium", "modes"];
+const PLANNED: &[&str] = &["linearize", "campbell", "sweep"];
 
 /// A `--set NAME=VALUE` given on the command line (VALUE already registered as a file).
 #[derive(Clone, Debug)]
@@ -29,13 +29,13 @@ impl<'a> Elaborator<'a> {
             let d = if PLANNED.contains(&kind) {
                 Diagnostic::error(Code::UnknownAnalysis, format!("`{kind}` analyses are not supported by this version of mbdc"))
                     .at(a.kind.span, "unsupported analysis")
-                    .note("supported analyses: simulate, equilibrium")
+                    .note("supported analyses: simulate, equilibrium, modes")
             } else {
                 let mut all: Vec<&str> = SUPPORTED.to_vec();
                 all.extend(PLANNED);
                 Diagnostic::error(Code::UnknownAnalysis, format!("unknown analysis kind `{kind}`"))
                     .at(a.kind.span, "not an analysis")
-                    .note("supported analyses: simulate, equilibrium")
+                    .note("supported analyses: simulate, equilibrium, modes")
                     .maybe_hint(did_you_mean(kind, all.iter().copied()).map(|s| format!("did you mean `{s}`?")))
             };
             self.error(d);
@@ -63,6 +63,8 @@ impl<'a> Elaborator<'a> {
         self.planar = self.models[m].space == Space::Planar;
         let r = if kind == "equilibrium" {
             self.equilibrium(m, module, a).map(hir::AnalysisKind::Equilibrium)
+        } else if kind == "modes" {
+            self.modes_analysis(m, module, a).map(hir::AnalysisKind::Modes)
         } else {
             self.simulate(m, module, a).map(hir::AnalysisKind::Simulate)
         };
@@ -70,6 +72,90 @@ impl<'a> Elaborator<'a> {
         if let Ok(kind) = r {
             self.analyses.push(hir::Analysis { name: a.name.name.clone(), span: a.name.span, model: m, kind });
         }
+    }
+
+    fn modes_analysis(&mut self, m: usize, module: usize, a: &'a ast::AnalysisDecl) -> R<hir::ModesAnalysis> {
+        let cx = Cx { module, model: Some(m), measure_model: None, env: Vec::new() };
+        let props = self.props("a modes analysis", &a.body.stmts, &[], &["body", "count", "rotation", "axis"]);
+        for s in &a.body.stmts {
+            if !matches!(s.kind, StmtKind::Property { .. }) {
+                self.error(Diagnostic::error(Code::NotAllowedHere, "a modes analysis holds properties only").at(s.span, "not allowed here"));
+                return Err(super::eval::Reported);
+            }
+        }
+        // The flexible bodies of the model, elaborated.
+        let nb = self.models[m].bodies.len();
+        let mut flexible = Vec::new();
+        for b in 0..nb {
+            if let Ok(body) = self.body(m, b) {
+                if body.flexible.is_some() {
+                    flexible.push((b, body.name.clone()));
+                }
+            }
+        }
+        let body = match props.get("body") {
+            Some((_, e)) => {
+                let v = self.eval(e, &cx)?;
+                match v {
+                    Value::Entity(super::value::Entity::Body(hir::BodyRef::Body(b))) if flexible.iter().any(|f| f.0 == b) => b,
+                    _ => {
+                        return Err(self.error(
+                            Diagnostic::error(Code::WrongKind, "`body` of a modes analysis is a flexible body")
+                                .at(e.span, "not a flexible body")
+                                .note(format!("flexible bodies of this model: {}", flexible.iter().map(|f| f.1.as_str()).collect::<Vec<_>>().join(", "))),
+                        ))
+                    }
+                }
+            }
+            None => match flexible.as_slice() {
+                [(b, _)] => *b,
+                [] => {
+                    return Err(self.error(
+                        Diagnostic::error(Code::WrongKind, "a modes analysis needs a flexible body, and this model has none").at(a.name.span, "here"),
+                    ))
+                }
+                _ => {
+                    return Err(self.error(
+                        Diagnostic::error(Code::MissingProperty, "this model has several flexible bodies: say which with `body = …`")
+                            .at(a.name.span, "here")
+                            .note(format!("flexible bodies: {}", flexible.iter().map(|f| f.1.as_str()).collect::<Vec<_>>().join(", "))),
+                    ))
+                }
+            },
+        };
+        let count = match props.get("count") {
+            Some((k, e)) => {
+                let v = self.positive_constant(e, &cx, Dim::NONE, k.span, "the number of modes")?;
+                if v.fract() != 0.0 {
+                    return Err(self.error(Diagnostic::error(Code::BadFunctionArgument, "`count` is a whole number").at(e.span, "not an integer")));
+                }
+                Some(v as usize)
+            }
+            None => None,
+        };
+        let rotation = match props.get("rotation") {
+            Some((_, e)) => {
+                let v = self.eval(e, &cx)?;
+                let arg = super::eval::CallArg { name: None, value: v, span: e.span };
+                let (w, _) = self.angular_frequency(&arg)?;
+                let axis = match props.get("axis") {
+                    Some((k, ax)) => {
+                        let v = self.eval(ax, &cx)?;
+                        let p = self.expect_vec3(v, Dim::NONE, ax.span, Some(k.span))?;
+                        let c = self.expect_constant(&p, ax.span, "the rotation axis")?;
+                        let n = (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt();
+                        if n == 0.0 {
+                            return Err(self.error(Diagnostic::error(Code::ZeroAxis, "the rotation axis has zero length").at(ax.span, "here")));
+                        }
+                        [c[0] / n, c[1] / n, c[2] / n]
+                    }
+                    None => [0.0, 0.0, 1.0],
+                };
+                Some(crate::fem::modal::Rotation { speed: w, axis })
+            }
+            None => None,
+        };
+        Ok(hir::ModesAnalysis { body, count, rotation })
     }
 
     fn equilibrium(&mut self, m: usize, module: usize, a: &'a ast::AnalysisDecl) -> R<hir::EquilibriumAnalysis> {
@@ -584,6 +670,8 @@ impl<'a> Elaborator<'a> {
                     Ok(ps) => match &mut self.analyses[ai].kind {
                         hir::AnalysisKind::Simulate(sim) => sim.sets.push(ps),
                         hir::AnalysisKind::Equilibrium(eq) => eq.sets.push(ps),
+                        // Finite-element data are constants; a parameter cannot change them.
+                        hir::AnalysisKind::Modes(_) => {}
                     },
                     // One report per value is enough.
                     Err(_) => break,

@@ -22,18 +22,15 @@ impl<'a> Elaborator<'a> {
         match kind.name.as_str() {
             "rigid" => {}
             "flexible" => {
-                return Err(self.error(
-                    Diagnostic::error(Code::UnknownKind, "flexible bodies are not supported by this version of mbdc")
-                        .at(kind.span, "body kind")
-                        .note("supported body kinds: rigid"),
-                ));
+                let stmts: &'a [Stmt] = body.as_ref().map_or(&[], |b| &b.stmts);
+                return self.flexible_body(m, decl, stmts);
             }
             other => {
                 let hint = did_you_mean(other, ["rigid", "flexible"]).map(|s| format!("did you mean `{s}`?"));
                 return Err(self.error(
                     Diagnostic::error(Code::UnknownKind, format!("unknown body kind `{other}`"))
                         .at(kind.span, "not a body kind")
-                        .note("supported body kinds: rigid")
+                        .note("supported body kinds: rigid, flexible")
                         .maybe_hint(hint),
                 ));
             }
@@ -101,7 +98,15 @@ impl<'a> Elaborator<'a> {
         };
         let mut points = Vec::new();
         for s in stmts {
-            if let StmtKind::Point { name, value } = &s.kind {
+            if let StmtKind::Point { name, value, body } = &s.kind {
+                if let Some(b) = body {
+                    self.error(
+                        Diagnostic::error(Code::NotAllowedHere, "only a node of a flexible body carries a lumped mass")
+                            .at(b.span, "properties of a point")
+                            .hint("give a rigid body's mass in the body itself"),
+                    );
+                    failed = true;
+                }
                 let Ok(pname) = self.decl_name(m, name, &cx) else {
                     failed = true;
                     continue;
@@ -128,7 +133,7 @@ impl<'a> Elaborator<'a> {
                         if self.expect_static(&off, value.span, "a point").is_err() {
                             failed = true;
                         }
-                        points.push(hir::NamedPoint { name: pname, offset: off, span: name.span })
+                        points.push(hir::NamedPoint { name: pname, offset: off, span: name.span, node: None })
                     }
                     Err(_) => failed = true,
                 }
@@ -183,6 +188,7 @@ impl<'a> Elaborator<'a> {
             orientation,
             orientation_span,
             points,
+            flexible: None,
         })
     }
 
@@ -206,7 +212,7 @@ impl<'a> Elaborator<'a> {
         Ok((mass, inertia, span))
     }
 
-    fn inertia_value(&mut self, v: Value, planar: bool, span: Span, key: Span) -> R<Mat3> {
+    pub fn inertia_value(&mut self, v: Value, planar: bool, span: Span, key: Span) -> R<Mat3> {
         match v {
             Value::Num(n, d) if planar => {
                 self.expect_scalar(Value::Num(n, d), Dim::INERTIA, span, Some(key))?;

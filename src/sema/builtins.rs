@@ -49,6 +49,15 @@ pub const BUILTIN_FUNCTIONS: &[&str] = &[
     "reaction_torque",
     "drive",
     "interpolate",
+    "material",
+    "section",
+    "distributed",
+    "csv_column",
+    "beam2d",
+    "beam3d",
+    "component",
+    "node",
+    "rayleigh",
 ];
 
 /// The `'static` spelling of a built-in function name.
@@ -115,6 +124,12 @@ pub fn mat_vec(dag: &mut Dag, m: &Mat3, v: &Vec3) -> Vec3 {
 impl Elaborator<'_> {
     pub fn call_builtin(&mut self, name: &'static str, args: Vec<CallArg>, cx: &Cx, span: Span, fspan: Span) -> R<Value> {
         let mut a = Args::new(args, name.to_string(), span);
+        if let Some(r) = self.structural_builtin(name, &mut a, cx, span) {
+            let v = r?;
+            let params = super::structure::params(name).unwrap_or(&[]);
+            a.finish(self, &params.iter().map(|s| s.to_string()).collect::<Vec<_>>())?;
+            return Ok(v);
+        }
         let v = self.builtin_body(name, &mut a, cx, span, fspan)?;
         let params = builtin_params(name);
         a.finish(self, &params.iter().map(|s| s.to_string()).collect::<Vec<_>>())?;

@@ -72,6 +72,8 @@ pub struct NamedPoint {
     /// Body-frame coordinates \[m\].
     pub offset: Vec3,
     pub span: Span,
+    /// The mesh node of a point on a flexible body.
+    pub node: Option<usize>,
 }
 
 #[derive(Clone, Debug)]
@@ -94,6 +96,27 @@ pub struct Body {
     pub orientation: Mat3,
     pub orientation_span: Option<Span>,
     pub points: Vec<NamedPoint>,
+    /// The structure of a flexible body (`None`: rigid). Its undeformed mesh gives `mass`,
+    /// `com` and `inertia` above.
+    pub flexible: Option<Box<Flexible>>,
+}
+
+/// A flexible body: its beam mesh in the body frame, reduced to modes.
+///
+/// Invariants: `basis` is the reduction of `mesh` (lumped masses of the body's points
+/// included) by `spec`; `damping` has one ratio per mode of `basis`.
+#[derive(Clone, Debug)]
+pub struct Flexible {
+    pub mesh: crate::fem::Mesh,
+    pub spec: crate::fem::modal::ModalSpec,
+    pub basis: crate::fem::modal::ModalBasis,
+    /// Modal damping ratio ζ per mode (fraction of critical).
+    pub damping: Vec<f64>,
+    /// Geometric (centrifugal and gravity) stiffening of the modes in time-domain analyses.
+    pub stiffening: bool,
+    /// Where the mesh and the mode set were written.
+    pub mesh_span: Span,
+    pub modes_span: Span,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
@@ -496,10 +519,23 @@ pub struct EquilibriumAnalysis {
     pub time: f64,
 }
 
+/// `modes NAME on MODEL { body = …, rotation = …, axis = … }`: the normal modes of a
+/// flexible body's finite-element model.
+#[derive(Clone, Debug)]
+pub struct ModesAnalysis {
+    /// The flexible body (index in the model's bodies).
+    pub body: usize,
+    /// Number of modes to report (default: the body's mode set).
+    pub count: Option<usize>,
+    /// Constant rotation of the body about an axis through its frame origin.
+    pub rotation: Option<crate::fem::modal::Rotation>,
+}
+
 #[derive(Clone, Debug)]
 pub enum AnalysisKind {
     Simulate(Simulate),
     Equilibrium(EquilibriumAnalysis),
+    Modes(ModesAnalysis),
 }
 
 impl AnalysisKind {
@@ -507,6 +543,7 @@ impl AnalysisKind {
         match self {
             AnalysisKind::Simulate(s) => &s.sets,
             AnalysisKind::Equilibrium(e) => &e.sets,
+            AnalysisKind::Modes(_) => &[],
         }
     }
 
@@ -514,6 +551,7 @@ impl AnalysisKind {
         match self {
             AnalysisKind::Simulate(s) => &s.initial,
             AnalysisKind::Equilibrium(e) => &e.initial,
+            AnalysisKind::Modes(_) => &[],
         }
     }
 }

@@ -12,9 +12,11 @@ pub mod builtins;
 pub mod eval;
 pub mod expect;
 pub mod expr;
+pub mod flexible;
 pub mod hir;
 pub mod joints;
 pub mod model;
+pub mod structure;
 pub mod units;
 pub mod value;
 

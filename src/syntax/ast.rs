@@ -184,6 +184,8 @@ pub enum StmtKind {
     Point {
         name: DeclName,
         value: Expr,
+        /// Properties of the point (a lumped mass at a node of a flexible body).
+        body: Option<Block>,
     },
     For {
         var: Ident,

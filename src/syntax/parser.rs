@@ -356,7 +356,8 @@ impl Cx {
                 it.next();
                 let name = self.decl_name(it.next().unwrap());
                 let value = self.expr(it.next().unwrap());
-                StmtKind::Point { name, value }
+                let body = it.next().map(|b| self.block(b));
+                StmtKind::Point { name, value, body }
             }
             Rule::for_stmt => {
                 let mut it = p.into_inner();

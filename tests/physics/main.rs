@@ -4,6 +4,7 @@
 #[path = "../common/mod.rs"]
 mod common;
 
+mod beams;
 mod constrained;
 mod elements;
 mod implicit;

@@ -1,0 +1,149 @@
+//! The modes report: frequencies, damping, modal kinetic energy by region (seed 001, Table 2),
+//! written as `DIR/NAME.json` and the mode shapes as `DIR/NAME_shapes.csv`.
+
+use super::{fmt_f64, write_atomic};
+use crate::fem::modal::{self, ModalBasis, Rotation};
+use crate::sema::hir::Flexible;
+use std::path::{Path, PathBuf};
+
+/// One mode.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Mode {
+    /// 1-based.
+    pub mode: usize,
+    pub frequency_hz: f64,
+    pub omega_rad_s: f64,
+    /// Modal damping ratio of the body's mode set (absent for rotating modes).
+    pub damping_ratio: Option<f64>,
+    /// Share of the mode's kinetic energy per region, then `rest` (the elements in no region).
+    pub kinetic_energy: Vec<(String, f64)>,
+}
+
+/// What `mbdc modes` reports for one analysis.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct ModesReport {
+    pub analysis: String,
+    pub model: String,
+    pub body: String,
+    pub nodes: usize,
+    pub elements: usize,
+    pub dofs_per_node: usize,
+    /// Rotation speed \[rad/s\] and axis of a rotating-structure analysis.
+    pub rotation: Option<(f64, [f64; 3])>,
+    pub clamped: Vec<usize>,
+    pub interface: Vec<usize>,
+    pub rigid_body_fields_removed: usize,
+    pub modes: Vec<Mode>,
+    #[serde(skip)]
+    pub basis: ModalBasis,
+    #[serde(skip)]
+    pub node_positions: Vec<[f64; 3]>,
+}
+
+/// Computes the report of a flexible body.
+pub fn report(analysis: &str, model: &str, body: &str, flex: &Flexible, count: Option<usize>, rotation: Option<&Rotation>) -> Result<ModesReport, String> {
+    let mesh = &flex.mesh;
+    let (basis, damped) = match (rotation, count) {
+        (Some(r), _) => {
+            let n = count.unwrap_or(flex.basis.frequencies.len());
+            let mut held = flex.spec.clamped.clone();
+            held.extend(flex.spec.interface.iter().copied());
+            (modal::normal_modes(mesh, &held, n, Some(r)).map_err(|e| format!("the rotating modes cannot be computed: {e:?}"))?, false)
+        }
+        (None, Some(n)) if n != flex.basis.frequencies.len() => {
+            let spec = modal::ModalSpec { count: Some(n), cutoff: None, ..flex.spec.clone() };
+            (modal::reduce(mesh, &spec).map_err(|e| format!("the modes cannot be computed: {e:?}"))?, false)
+        }
+        _ => (flex.basis.clone(), true),
+    };
+    let ke = modal::kinetic_energy_by_region(mesh, &basis);
+    let mut names: Vec<String> = mesh.regions.clone();
+    names.push("rest".into());
+    let modes = basis
+        .frequencies
+        .iter()
+        .enumerate()
+        .map(|(i, w)| Mode {
+            mode: i + 1,
+            frequency_hz: w / (2.0 * std::f64::consts::PI),
+            omega_rad_s: *w,
+            damping_ratio: damped.then(|| flex.damping[i]),
+            kinetic_energy: names.iter().cloned().zip(ke[i].iter().copied()).collect(),
+        })
+        .collect();
+    Ok(ModesReport {
+        analysis: analysis.into(),
+        model: model.into(),
+        body: body.into(),
+        nodes: mesh.nodes.len(),
+        elements: mesh.elements.len(),
+        dofs_per_node: mesh.per_node(),
+        rotation: rotation.map(|r| (r.speed, r.axis)),
+        clamped: flex.spec.clamped.clone(),
+        interface: flex.spec.interface.clone(),
+        rigid_body_fields_removed: basis.rigid_removed,
+        modes,
+        basis,
+        node_positions: mesh.nodes.clone(),
+    })
+}
+
+/// The table printed on stdout.
+pub fn table(r: &ModesReport) -> String {
+    let mut s = format!("{}: modes of `{}` ({} nodes, {} elements)", r.analysis, r.body, r.nodes, r.elements);
+    if let Some((w, a)) = r.rotation {
+        s.push_str(&format!(", rotating at {w} rad/s about [{}, {}, {}]", a[0], a[1], a[2]));
+    }
+    s.push('\n');
+    let regions: Vec<&str> = r.modes.first().map(|m| m.kinetic_energy.iter().map(|(n, _)| n.as_str()).collect()).unwrap_or_default();
+    s.push_str(&format!("{:>5} {:>14} {:>14} {:>8}", "mode", "f [Hz]", "ω [rad/s]", "ζ"));
+    let show_ke = regions.len() > 1;
+    if show_ke {
+        for n in &regions {
+            s.push_str(&format!(" {:>9}", format!("KE {n}")));
+        }
+    }
+    s.push('\n');
+    for m in &r.modes {
+        let z = m.damping_ratio.map_or("-".to_string(), |z| format!("{z:.4}"));
+        s.push_str(&format!("{:>5} {:>14.6} {:>14.6} {:>8}", m.mode, m.frequency_hz, m.omega_rad_s, z));
+        if show_ke {
+            for (_, e) in &m.kinetic_energy {
+                s.push_str(&format!(" {:>8.1}%", 100.0 * e));
+            }
+        }
+        s.push('\n');
+    }
+    s
+}
+
+/// Writes `DIR/NAME.json` and `DIR/NAME_shapes.csv` (one row per node: its position, then
+/// each mode's nodal displacements and rotations, mass-normalised).
+pub fn write(dir: &Path, r: &ModesReport) -> std::io::Result<(PathBuf, PathBuf)> {
+    std::fs::create_dir_all(dir)?;
+    let json = dir.join(format!("{}.json", r.analysis));
+    let csv = dir.join(format!("{}_shapes.csv", r.analysis));
+    let comps: &[&str] = if r.dofs_per_node == 3 { &["ux [m]", "uy [m]", "rz [rad]"] } else { &["ux [m]", "uy [m]", "uz [m]", "rx [rad]", "ry [rad]", "rz [rad]"] };
+    let mut text = String::from("node,x [m],y [m],z [m]");
+    for m in 1..=r.modes.len() {
+        for c in comps {
+            text.push_str(&format!(",mode{m} {c}"));
+        }
+    }
+    text.push('\n');
+    let p = r.dofs_per_node;
+    for (i, x) in r.node_positions.iter().enumerate() {
+        text.push_str(&format!("{i},{},{},{}", fmt_f64(x[0]), fmt_f64(x[1]), fmt_f64(x[2])));
+        for shape in &r.basis.shapes {
+            for c in 0..p {
+                text.push(',');
+                text.push_str(&fmt_f64(shape[i * p + c]));
+            }
+        }
+        text.push('\n');
+    }
+    write_atomic(&csv, &text)?;
+    let j = serde_json::to_string_pretty(r).map_err(std::io::Error::other)?;
+    write_atomic(&json, &(j + "\n"))?;
+    Ok((json, csv))
+}

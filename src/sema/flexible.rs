@@ -1,0 +1,557 @@
+//! Elaboration of flexible bodies: the beam mesh (from `beam2d`/`beam3d` records), its nodes
+//! and lumped masses, the mode set, modal damping; the modal reduction runs here, so that
+//! `mbdc check` reports a mode set the mesh cannot give.
+
+use super::eval::{Elaborator, Reported, R};
+use super::hir::{self, Space};
+use super::model::{identity, Decl};
+use super::units::Dim;
+use super::value::Value;
+use crate::diag::{Code, Diagnostic};
+use crate::eqn::{Dag, NodeId};
+use crate::fem::modal::{self, ModalError, ModalSpec};
+use crate::fem::{element_axes, normalize, Element, Lumped, Mesh, SectionProps};
+use crate::source::Span;
+use crate::syntax::ast::{Stmt, StmtKind};
+
+fn field<'v>(fields: &'v [(String, Value)], k: &str) -> Option<&'v Value> {
+    fields.iter().find(|(n, _)| n == k).map(|(_, v)| v)
+}
+
+/// A record built by one of the structural built-ins, with its kind.
+fn record_kind(v: &Value) -> Option<(&str, &[(String, Value)])> {
+    match v {
+        Value::Record(f) => match field(f, "kind") {
+            Some(Value::Str(k)) => Some((k.as_str(), f.as_slice())),
+            _ => None,
+        },
+        _ => None,
+    }
+}
+
+/// Distributed properties along the span (all SI, one entry per station).
+struct Distributed {
+    span: Vec<f64>,
+    columns: Vec<(String, Vec<f64>)>,
+}
+
+impl Distributed {
+    fn at(&self, k: &str, s: f64) -> Option<f64> {
+        let (_, v) = self.columns.iter().find(|(n, _)| n == k)?;
+        let i = self.span.partition_point(|&x| x <= s).clamp(1, self.span.len() - 1);
+        let (x0, x1) = (self.span[i - 1], self.span[i]);
+        let t = ((s - x0) / (x1 - x0)).clamp(0.0, 1.0);
+        Some(v[i - 1] + t * (v[i] - v[i - 1]))
+    }
+}
+
+impl<'a> Elaborator<'a> {
+    fn consts(&mut self, v: &Value) -> Option<Vec<f64>> {
+        let nodes: Vec<NodeId> = match v {
+            Value::Num(n, _) => vec![*n],
+            Value::Vector(v, _) => v.clone(),
+            _ => return None,
+        };
+        nodes.iter().map(|n| self.dag.as_const(*n)).collect()
+    }
+
+    fn structure_error(&mut self, span: Span, msg: impl Into<String>, label: &str) -> Reported {
+        self.error(Diagnostic::error(Code::TypeMismatch, msg).at(span, label.to_string()))
+    }
+
+    /// A section record as element properties for a planar or spatial beam.
+    fn section_props(&mut self, f: &[(String, Value)], span: Span, planar: bool, timoshenko: bool) -> R<SectionProps> {
+        let get = |el: &mut Self, k: &str| field(f, k).and_then(|v| el.consts(v)).map_or(0.0, |v| v[0]);
+        let s = SectionProps {
+            ea: get(self, "EA"),
+            ei_y: get(self, "EIy"),
+            ei_z: get(self, "EIz"),
+            gj: get(self, "GJ"),
+            ga: timoshenko.then(|| [get(self, "GAy"), get(self, "GAz")]),
+            mass: get(self, "mass"),
+            inertia: [get(self, "Jx"), get(self, "Jy"), get(self, "Jz")],
+        };
+        self.check_section(&s, span, planar)?;
+        Ok(s)
+    }
+
+    fn check_section(&mut self, s: &SectionProps, span: Span, planar: bool) -> R<()> {
+        let mut need: Vec<(&str, f64)> = vec![("EA (axial stiffness)", s.ea), ("EIz (in-plane bending stiffness)", s.ei_z), ("the mass per length", s.mass)];
+        if !planar {
+            need.push(("EIy (bending stiffness about y)", s.ei_y));
+            need.push(("GJ (torsional stiffness)", s.gj));
+        }
+        if let Some(g) = s.ga {
+            need.push(("GAy (shear stiffness along y)", g[0]));
+            if !planar {
+                need.push(("GAz (shear stiffness along z)", g[1]));
+            }
+        }
+        for (what, v) in need {
+            if !(v > 0.0) {
+                return Err(self.error(
+                    Diagnostic::error(Code::NonPositiveStructure, format!("the beam's {what} is not positive"))
+                        .at(span, format!("{what} = {v}"))
+                        .hint(if planar {
+                            "a `beam2d` section needs A and Iz (with a material) or EA, EIz and mass"
+                        } else {
+                            "a `beam3d` section needs A, Iy, Iz, J (with a material) or EA, EIy, EIz, GJ and mass"
+                        }),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Builds the mesh of `mesh = beam2d(…)` / `beam3d(…)` (nodes in the body frame).
+    fn build_mesh(&mut self, v: Value, span: Span, planar: bool) -> R<Mesh> {
+        let Some((kind, f)) = record_kind(&v) else {
+            return Err(self.structure_error(span, "`mesh` is a beam mesh", "expected `beam2d(…)` or `beam3d(…)`"));
+        };
+        let f = f.to_vec();
+        let want = if planar { "beam2d" } else { "beam3d" };
+        if kind != "beam2d" && kind != "beam3d" {
+            return Err(self.structure_error(span, "`mesh` is a beam mesh", "expected `beam2d(…)` or `beam3d(…)`"));
+        }
+        if kind != want {
+            return Err(self.error(
+                Diagnostic::error(Code::NotPlanar, format!("a {} model takes `{want}` meshes", if planar { "planar" } else { "spatial" }))
+                    .at(span, format!("`{kind}` here"))
+                    .hint(if planar { "use `beam2d` (in-plane bending and axial)" } else { "use `beam3d`, or `space = planar` for a planar model" }),
+            ));
+        }
+        let timoshenko = match field(&f, "timoshenko") {
+            Some(Value::Bool(n)) => self.dag.as_const(*n) == Some(1.0),
+            None => false,
+            Some(_) => return Err(self.structure_error(span, "`timoshenko` is `true` or `false`", "here")),
+        };
+        // Node positions: from/to/elements, or an explicit list.
+        let nodes: Vec<[f64; 3]> = match (field(&f, "nodes"), field(&f, "from"), field(&f, "to")) {
+            (Some(Value::Matrix(rows, d)), None, None) if d.compatible(Dim::LENGTH) || rows.iter().flatten().all(|n| self.dag.as_const(*n) == Some(0.0)) => {
+                let mut out = Vec::new();
+                for r in rows.clone() {
+                    let c: Option<Vec<f64>> = r.iter().map(|n| self.dag.as_const(*n)).collect();
+                    let Some(c) = c.filter(|c| c.len() == if planar { 2 } else { 3 }) else {
+                        return Err(self.structure_error(span, "`nodes` are constant points of the body frame", "here"));
+                    };
+                    out.push([c[0], c[1], c.get(2).copied().unwrap_or(0.0)]);
+                }
+                out
+            }
+            (None, Some(a), Some(b)) => {
+                let pa = self.expect_vec3(a.clone(), Dim::LENGTH, span, None)?;
+                let pb = self.expect_vec3(b.clone(), Dim::LENGTH, span, None)?;
+                let ca = self.expect_constant(&pa, span, "the ends of a mesh")?;
+                let cb = self.expect_constant(&pb, span, "the ends of a mesh")?;
+                let Some(n) = field(&f, "elements").and_then(|v| self.consts(v)).map(|v| v[0] as usize) else {
+                    return Err(self.error(
+                        Diagnostic::error(Code::MissingProperty, "a mesh from `from` to `to` needs its number of `elements`").at(span, "e.g. `elements = 10`"),
+                    ));
+                };
+                (0..=n).map(|i| [0, 1, 2].map(|c| ca[c] + (cb[c] - ca[c]) * i as f64 / n as f64)).collect()
+            }
+            _ => {
+                return Err(self.error(
+                    Diagnostic::error(Code::MissingProperty, "a mesh needs `from`, `to` and `elements`, or the list of `nodes`")
+                        .at(span, "here")
+                        .hint("e.g. `beam2d(from = [0, 0] m, to = [10, 0] m, elements = 10, section = s)`"),
+                ))
+            }
+        };
+        if nodes.len() < 2 {
+            return Err(self.error(Diagnostic::error(Code::BadMesh, "a mesh needs at least two nodes").at(span, "here")));
+        }
+        let normal = match field(&f, "normal") {
+            Some(v) => {
+                let n = self.expect_vec3(v.clone(), Dim::NONE, span, None)?;
+                let c = self.expect_constant(&n, span, "the section normal of a mesh")?;
+                [c[0], c[1], c[2]]
+            }
+            None => [0.0, 0.0, 1.0],
+        };
+        // Arc length along the mesh (for distributed properties).
+        let seg: Vec<f64> = nodes.windows(2).map(|w| (0..3).map(|c| (w[1][c] - w[0][c]).powi(2)).sum::<f64>().sqrt()).collect();
+        if let Some(i) = seg.iter().position(|l| !(*l > 0.0)) {
+            return Err(self.error(Diagnostic::error(Code::BadMesh, format!("nodes {i} and {} of the mesh coincide", i + 1)).at(span, "here")));
+        }
+        let total: f64 = seg.iter().sum();
+        let section = field(&f, "section").cloned();
+        let dist = field(&f, "span").cloned();
+        let uniform = match (&section, &dist) {
+            (Some(s), None) => match record_kind(s) {
+                Some(("section", sf)) => Some(self.section_props(&sf.to_vec(), span, planar, timoshenko)?),
+                _ => return Err(self.structure_error(span, "`section` of a mesh is a section", "expected `section(…)`")),
+            },
+            (None, Some(d)) => {
+                if !matches!(record_kind(d), Some(("distributed", _))) {
+                    return Err(self.structure_error(span, "`span` of a mesh is a distributed-property table", "expected `distributed(…)`"));
+                }
+                None
+            }
+            (Some(_), Some(_)) => {
+                return Err(self.error(
+                    Diagnostic::error(Code::BadArguments, "a mesh takes either one `section` or distributed properties `span`, not both").at(span, "here"),
+                ))
+            }
+            (None, None) => {
+                return Err(self.error(
+                    Diagnostic::error(Code::MissingProperty, "a mesh needs a `section` or distributed properties `span`").at(span, "here"),
+                ))
+            }
+        };
+        let table = match &dist {
+            Some(Value::Record(df)) => {
+                let mut cols = Vec::new();
+                let mut sp = Vec::new();
+                for (k, v) in df {
+                    if let Some(c) = self.consts(v) {
+                        if k == "span" {
+                            sp = c;
+                        } else {
+                            cols.push((k.clone(), c));
+                        }
+                    }
+                }
+                Some(Distributed { span: sp, columns: cols })
+            }
+            _ => None,
+        };
+        let mut elements = Vec::with_capacity(nodes.len() - 1);
+        let mut s0 = 0.0;
+        for (i, w) in nodes.windows(2).enumerate() {
+            let x = normalize([0, 1, 2].map(|c| w[1][c] - w[0][c]));
+            let mid = (s0 + seg[i] / 2.0) / total;
+            s0 += seg[i];
+            let (props, twist) = match (&uniform, &table) {
+                (Some(p), _) => (*p, 0.0),
+                (None, Some(t)) => {
+                    let g = |k: &str| t.at(k, mid).unwrap_or(0.0);
+                    let (ei_in, ei_out) = (g("EI_flap"), g("EI_edge"));
+                    let p = SectionProps {
+                        ea: g("EA"),
+                        // Planar: the model's plane is the flap plane (deflection in y).
+                        ei_y: if planar { 0.0 } else { ei_in },
+                        ei_z: if planar { ei_in } else { ei_out },
+                        gj: g("GJ"),
+                        ga: None,
+                        mass: g("mass"),
+                        inertia: [g("inertia"), 0.0, 0.0],
+                    };
+                    if timoshenko {
+                        return Err(self.error(
+                            Diagnostic::error(Code::BadArguments, "the Timoshenko option needs shear stiffnesses: give a `section` with GAy, GAz")
+                                .at(span, "distributed properties have no shear stiffness"),
+                        ));
+                    }
+                    self.check_section(&p, span, planar)?;
+                    (p, g("twist"))
+                }
+                _ => unreachable!("checked above"),
+            };
+            let n = if planar { [0.0, 0.0, 1.0] } else if (x[0] * normal[0] + x[1] * normal[1] + x[2] * normal[2]).abs() > 1.0 - 1e-9 {
+                // Along the normal: take the body x axis (or y) as the section's z.
+                if x[0].abs() < 0.9 { [1.0, 0.0, 0.0] } else { [0.0, 1.0, 0.0] }
+            } else {
+                normal
+            };
+            elements.push(Element { nodes: [i, i + 1], section: props, axes: element_axes(x, n, twist), region: None });
+        }
+        Ok(Mesh { planar, nodes, elements, lumped: Vec::new(), regions: Vec::new() })
+    }
+
+    /// Node indices from `node(k)`, a number, or a list of numbers.
+    fn node_list(&mut self, v: &Value, span: Span, mesh: &Mesh, what: &str) -> R<Vec<usize>> {
+        let list: Vec<f64> = match record_kind(v) {
+            Some(("node", f)) => field(f, "index").and_then(|x| self.consts(x)).unwrap_or_default(),
+            _ => match self.consts(v) {
+                Some(c) => c,
+                None => return Err(self.structure_error(span, format!("{what} are nodes: `node(k)` or a list of node indices"), "here")),
+            },
+        };
+        let mut out = Vec::new();
+        for k in list {
+            if k < 0.0 || k.fract() != 0.0 || k as usize >= mesh.nodes.len() {
+                return Err(self.no_such_node(k, span, mesh));
+            }
+            out.push(k as usize);
+        }
+        Ok(out)
+    }
+
+    fn no_such_node(&mut self, k: f64, span: Span, mesh: &Mesh) -> Reported {
+        self.error(
+            Diagnostic::error(Code::NoSuchNode, format!("the mesh has no node {k}"))
+                .at(span, format!("nodes are numbered 0 to {}", mesh.nodes.len() - 1))
+                .hint("a mesh of n elements has nodes 0 … n along it"),
+        )
+    }
+
+    /// The elaborated flexible body of declaration `decl`.
+    pub fn flexible_body(&mut self, m: usize, decl: &Decl<'a>, stmts: &'a [Stmt]) -> R<hir::Body> {
+        let planar = self.models[m].space == Space::Planar;
+        let props = self.props("a flexible body", stmts, &[], &["at", "orientation", "mesh", "modes", "damping", "stiffening", "regions"]);
+        let cx = self.cx_for(m, &decl.env);
+        let at = match props.get("at") {
+            Some((k, e)) => {
+                let v = self.eval(e, &cx)?;
+                let p = self.expect_vec3(v, Dim::LENGTH, e.span, Some(k.span))?;
+                self.expect_static(&p, e.span, "the position of a body")?;
+                p
+            }
+            None => [Dag::ZERO; 3],
+        };
+        let (orientation, orientation_span) = match props.get("orientation") {
+            Some((k, e)) => {
+                let v = self.eval(e, &cx)?;
+                let r = self.rotation_value(v, planar, e.span, k.span)?;
+                self.expect_static(&r.iter().flatten().copied().collect::<Vec<_>>(), e.span, "the orientation of a body")?;
+                (r, Some(e.span))
+            }
+            None => (identity(), None),
+        };
+        let Some((_, mesh_e)) = props.get("mesh") else {
+            return Err(self.error(
+                Diagnostic::error(Code::MissingProperty, format!("flexible body `{}` has no `mesh`", decl.name))
+                    .at(decl.name_span, "needs a mesh")
+                    .hint("add `mesh = beam2d(from = …, to = …, elements = 10, section = …)`"),
+            ));
+        };
+        let mesh_span = mesh_e.span;
+        let mv = self.eval(mesh_e, &cx)?;
+        let mut mesh = self.build_mesh(mv, mesh_span, planar)?;
+        // Points: nodes, with lumped masses.
+        let mut points = Vec::new();
+        let mut failed = false;
+        for s in stmts {
+            let StmtKind::Point { name, value, body } = &s.kind else {
+                if !matches!(s.kind, StmtKind::Property { .. }) {
+                    self.error(
+                        Diagnostic::error(Code::NotAllowedHere, "only properties and `point` declarations belong in a body block")
+                            .at(s.span, "not allowed in a body"),
+                    );
+                    failed = true;
+                }
+                continue;
+            };
+            let Ok(pname) = self.decl_name(m, name, &cx) else {
+                failed = true;
+                continue;
+            };
+            if ["com", "origin"].contains(&pname.as_str()) || points.iter().any(|p: &hir::NamedPoint| p.name == pname) {
+                self.error(Diagnostic::error(Code::DuplicateName, format!("point `{pname}` is declared twice or reserved")).at(name.span, "here"));
+                failed = true;
+                continue;
+            }
+            let v = self.eval(value, &cx)?;
+            let node = match record_kind(&v) {
+                Some(("node", f)) => {
+                    let k = field(f, "index").and_then(|x| self.consts(x)).map_or(0.0, |c| c[0]);
+                    if k as usize >= mesh.nodes.len() {
+                        self.no_such_node(k, value.span, &mesh);
+                        failed = true;
+                        continue;
+                    }
+                    k as usize
+                }
+                _ => {
+                    self.error(
+                        Diagnostic::error(Code::TypeMismatch, "a point on a flexible body is one of its mesh nodes")
+                            .at(value.span, "not a node")
+                            .hint("write `point tip = node(10)`; the nodes of `elements = n` are 0 … n"),
+                    );
+                    failed = true;
+                    continue;
+                }
+            };
+            if let Some(b) = body {
+                let pp = self.props("a node point", &b.stmts, &[], &["mass", "inertia"]);
+                let mut lm = Lumped { node, mass: 0.0, inertia: [[0.0; 3]; 3] };
+                if let Some((k, e)) = pp.get("mass") {
+                    let v = self.eval(e, &cx)?;
+                    let n = self.expect_scalar(v, Dim::MASS, e.span, Some(k.span))?;
+                    lm.mass = self.expect_constant(&[n], e.span, "a lumped mass")?[0];
+                    if !(lm.mass >= 0.0) {
+                        self.error(Diagnostic::error(Code::NonPositiveMass, "a lumped mass must not be negative").at(e.span, "here"));
+                        failed = true;
+                    }
+                }
+                if let Some((k, e)) = pp.get("inertia") {
+                    let v = self.eval(e, &cx)?;
+                    let i = self.inertia_value(v, planar, e.span, k.span)?;
+                    let c = self.expect_constant(&i.iter().flatten().copied().collect::<Vec<_>>(), e.span, "a lumped inertia")?;
+                    lm.inertia = [[c[0], c[1], c[2]], [c[3], c[4], c[5]], [c[6], c[7], c[8]]];
+                }
+                mesh.lumped.push(lm);
+            }
+            let x = mesh.nodes[node];
+            let offset = x.map(|c| self.dag.constant(c));
+            points.push(hir::NamedPoint { name: pname, offset, span: name.span, node: Some(node) });
+        }
+        if failed {
+            return Err(Reported);
+        }
+        // Regions: `{ name = [first, end], … }` element ranges.
+        if let Some((_, e)) = props.get("regions") {
+            let v = self.eval(e, &cx)?;
+            let Value::Record(rf) = v else {
+                return Err(self.structure_error(e.span, "`regions` is a record of element ranges", "e.g. `{ root = [0, 4], tip = [4, 10] }`"));
+            };
+            for (name, r) in rf {
+                let idx = mesh.regions.len();
+                let c = self.consts(&r).filter(|c| c.len() == 2 && c[0] < c[1] && c[1] as usize <= mesh.elements.len() && c[0] >= 0.0);
+                let Some(c) = c else {
+                    return Err(self.error(
+                        Diagnostic::error(Code::BadIndex, format!("region `{name}` is not a range [first, end) of the {} elements", mesh.elements.len()))
+                            .at(e.span, "here"),
+                    ));
+                };
+                for el in &mut mesh.elements[c[0] as usize..c[1] as usize] {
+                    if el.region.is_some() {
+                        return Err(self.error(
+                            Diagnostic::error(Code::BadIndex, format!("region `{name}` overlaps another region")).at(e.span, "element ranges must not overlap"),
+                        ));
+                    }
+                    el.region = Some(idx);
+                }
+                mesh.regions.push(name);
+            }
+        }
+        // The mode set.
+        let Some((_, modes_e)) = props.get("modes") else {
+            return Err(self.error(
+                Diagnostic::error(Code::MissingProperty, format!("flexible body `{}` has no `modes`", decl.name))
+                    .at(decl.name_span, "needs a mode set")
+                    .hint("add `modes = component(6, clamped = node(0))`"),
+            ));
+        };
+        let modes_span = modes_e.span;
+        let v = self.eval(modes_e, &cx)?;
+        let Some(("component", cf)) = record_kind(&v) else {
+            return Err(self.structure_error(modes_span, "`modes` is a mode set", "expected `component(count, clamped = node(k))`"));
+        };
+        let cf = cf.to_vec();
+        let count = field(&cf, "count").and_then(|x| self.consts(x)).map(|c| c[0] as usize);
+        let cutoff = field(&cf, "cutoff").and_then(|x| self.consts(x)).map(|c| c[0]);
+        if count.is_none() && cutoff.is_none() {
+            return Err(self.error(
+                Diagnostic::error(Code::MissingProperty, "a mode set needs the number of modes or a `cutoff` frequency")
+                    .at(modes_span, "e.g. `component(6, clamped = node(0))`"),
+            ));
+        }
+        let clamped = match field(&cf, "clamped") {
+            Some(v) => self.node_list(&v.clone(), modes_span, &mesh, "`clamped`")?,
+            None => Vec::new(),
+        };
+        let interface = match field(&cf, "interface") {
+            Some(v) => self.node_list(&v.clone(), modes_span, &mesh, "`interface`")?,
+            None => Vec::new(),
+        };
+        let spec = ModalSpec { count, cutoff, clamped, interface };
+        let basis = match modal::reduce(&mesh, &spec) {
+            Ok(b) => b,
+            Err(e) => {
+                let d = match e {
+                    ModalError::TooManyModes { requested, available } => Diagnostic::error(
+                        Code::TooManyModes,
+                        format!("{requested} modes requested, but the held mesh has {available} degrees of freedom"),
+                    )
+                    .at(modes_span, "too many modes")
+                    .hint("ask for fewer modes or refine the mesh (more `elements`)"),
+                    ModalError::NotHeld => Diagnostic::error(Code::BadMesh, "the mesh's stiffness is singular on its free degrees of freedom")
+                        .at(mesh_span, "a mesh in pieces, or a mechanism")
+                        .hint("check that the nodes form one connected beam"),
+                    ModalError::NotConverged { iterations } => {
+                        Diagnostic::error(Code::BadMesh, format!("the eigensolver did not converge in {iterations} iterations")).at(mesh_span, "this mesh")
+                    }
+                    ModalError::Unstable { mode } => Diagnostic::error(Code::BadMesh, format!("mode {} has no positive stiffness", mode + 1)).at(mesh_span, "this mesh"),
+                };
+                return Err(self.error(d));
+            }
+        };
+        // Modal damping.
+        let nm = basis.frequencies.len();
+        let damping = match props.get("damping") {
+            None => {
+                self.error(
+                    Diagnostic::warning(Code::NoDamping, format!("flexible body `{}` has no structural damping", decl.name))
+                        .at(decl.name_span, "undamped modes")
+                        .hint("add `damping = 0.01` (1 % of critical on every mode), a list per mode, or `rayleigh(alpha = …, beta = …)`; `damping = 0` says undamped on purpose"),
+                );
+                vec![0.0; nm]
+            }
+            Some((_, e)) => {
+                let v = self.eval(e, &cx)?;
+                match (&v, record_kind(&v)) {
+                    (_, Some(("rayleigh", rf))) => {
+                        let a = field(rf, "alpha").and_then(|x| self.consts(x)).map_or(0.0, |c| c[0]);
+                        let b = field(rf, "beta").and_then(|x| self.consts(x)).map_or(0.0, |c| c[0]);
+                        basis.frequencies.iter().map(|w| a / (2.0 * w) + b * w / 2.0).collect()
+                    }
+                    (Value::Num(..), _) | (Value::Vector(..), _) if v.dim().is_some_and(|d| d.is_dimensionless()) => {
+                        let c = self.consts(&v).ok_or_else(|| self.structure_error(e.span, "damping ratios are constants", "here"))?;
+                        let z = if c.len() == 1 && matches!(v, Value::Num(..)) { vec![c[0]; nm] } else { c };
+                        if z.len() != nm {
+                            return Err(self.error(
+                                Diagnostic::error(Code::LengthMismatch, format!("{} damping ratios for {nm} modes", z.len())).at(e.span, "one ratio per mode"),
+                            ));
+                        }
+                        if z.iter().any(|x| !(*x >= 0.0)) {
+                            return Err(self.error(Diagnostic::error(Code::NegativeCoefficient, "damping ratios must not be negative").at(e.span, "here")));
+                        }
+                        z
+                    }
+                    _ => {
+                        return Err(self.structure_error(e.span, "`damping` is a ratio, a list of ratios or `rayleigh(…)`", "here"));
+                    }
+                }
+            }
+        };
+        let stiffening = match props.get("stiffening") {
+            Some((_, e)) => match self.eval(e, &cx)? {
+                Value::Bool(n) => self.dag.as_const(n) == Some(1.0),
+                _ => return Err(self.structure_error(e.span, "`stiffening` is `true` or `false`", "here")),
+            },
+            None => true,
+        };
+        // Rigid properties of the undeformed mesh, from its mass matrix: Rᵀ M R over the
+        // rigid-body fields gives the mass, first moment and inertia about the frame origin.
+        let (_, mt) = mesh.assemble();
+        let r = mesh.rigid_modes();
+        let rr = |a: usize, b: usize| mt.iter().map(|&(i, j, v)| r[a][i] * v * r[b][j]).sum::<f64>();
+        let mass = rr(0, 0);
+        let (com, inertia) = if planar {
+            // (t_x, r_z) = −m c_y, (t_y, r_z) = m c_x.
+            let c = [rr(1, 2) / mass, -rr(0, 2) / mass];
+            let jo = rr(2, 2);
+            let jc = jo - mass * (c[0] * c[0] + c[1] * c[1]);
+            ([c[0], c[1], 0.0], [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, jc]])
+        } else {
+            // (t_a, r_b) = (e_b × m c)_a.
+            let s = [rr(1, 5), rr(2, 3), rr(0, 4)];
+            let c = s.map(|x| x / mass);
+            let mut j = [[0.0; 3]; 3];
+            let cc = c[0] * c[0] + c[1] * c[1] + c[2] * c[2];
+            for a in 0..3 {
+                for b in 0..3 {
+                    j[a][b] = rr(3 + a, 3 + b) - mass * ((if a == b { cc } else { 0.0 }) - c[a] * c[b]);
+                }
+            }
+            (c, j)
+        };
+        let k = |x: f64| if x.abs() < 1e-12 * mass.max(1.0) { 0.0 } else { x };
+        Ok(hir::Body {
+            name: decl.name.clone(),
+            span: decl.name_span,
+            mass: self.dag.constant(mass),
+            mass_span: mesh_span,
+            inertia: inertia.map(|row| row.map(|x| self.dag.constant(k(x)))),
+            inertia_span: Some(mesh_span),
+            com: com.map(|x| self.dag.constant(k(x))),
+            position: at,
+            orientation,
+            orientation_span,
+            points,
+            flexible: Some(Box::new(hir::Flexible { mesh, spec, basis, damping, stiffening, mesh_span, modes_span })),
+        })
+    }
+}

@@ -1,0 +1,168 @@
+//! Finite-element beam modes against exact Euler–Bernoulli and Timoshenko results
+//! (`../shared/data/*.csv`; Blevins 1979, *Formulas for Natural Frequency and Mode Shape*,
+//! Table 8-1; Wright et al. 1982 as tabulated by Bir 2009).
+
+use mbdc::fem::modal::{self, ModalSpec, Rotation};
+use mbdc::fem::{Lumped, Mesh, SectionProps};
+use std::path::PathBuf;
+
+fn shared(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data").join(name)
+}
+
+/// Rows of a reference CSV (comment lines start with `#`; first other line is the header).
+fn csv(name: &str) -> Vec<Vec<f64>> {
+    let text = std::fs::read_to_string(shared(name)).expect("reference data beside the clone");
+    text.lines().filter(|l| !l.starts_with('#')).skip(1).map(|l| l.split(',').map(|v| v.trim().parse().unwrap()).collect()).collect()
+}
+
+/// The seed/peer beam: L = 10 m, EI = 1.4e4 N·m², ρA = 1.08 kg/m (E = 70 GPa, I = 2e-7 m⁴,
+/// ρ = 2700 kg/m³, A = 4e-4 m²).
+fn section() -> SectionProps {
+    SectionProps { ea: 70e9 * 4e-4, ei_y: 1.4e4, ei_z: 1.4e4, gj: 1.0e4, ga: None, mass: 2700.0 * 4e-4, inertia: [2700.0 * 4e-7, 0.0, 0.0] }
+}
+
+const L: f64 = 10.0;
+
+fn omega_exact(beta_l: f64, s: &SectionProps) -> f64 {
+    beta_l * beta_l * (s.ei_z / (s.mass * L.powi(4))).sqrt()
+}
+
+fn bending_modes(planar: bool, elements: usize, clamped: bool, count: usize) -> Vec<f64> {
+    let mesh = Mesh::straight(planar, [0.0; 3], [L, 0.0, 0.0], elements, section(), [0.0, 0.0, 1.0]);
+    let spec = ModalSpec { count: Some(count), cutoff: None, clamped: if clamped { vec![0] } else { vec![] }, interface: vec![] };
+    modal::reduce(&mesh, &spec).unwrap().frequencies
+}
+
+/// Cantilever, 100 planar elements: the first 6 bending frequencies against
+/// ω_n = (β_n L)² √(EI/(ρA L⁴)). The planar mesh also has axial modes, far above (EA/EI is
+/// 2000 m⁻²), so the first 6 are bending. Tolerance 1e-4 (the issue's); the Hermite element's
+/// error at 100 elements is ~1e-9 on f₁ and ~1e-6 on f₆ (h⁴ convergence).
+#[test]
+fn cantilever_frequencies_match_exact_roots() {
+    let roots = csv("euler-bernoulli-beta-L.csv");
+    let s = section();
+    let f = bending_modes(true, 100, true, 6);
+    for (n, row) in roots.iter().enumerate() {
+        let exact = omega_exact(row[1], &s);
+        let rel = (f[n] - exact).abs() / exact;
+        assert!(rel < 1e-4, "mode {}: {} vs {exact} ({rel:e})", n + 1, f[n]);
+    }
+    // The first to round-off level: the energy Rayleigh quotient keeps it exact to 1e-8.
+    assert!((f[0] - omega_exact(roots[0][1], &s)).abs() / f[0] < 1e-8);
+}
+
+/// Free-free, 100 spatial elements with equal stiffness in both planes: every bending
+/// frequency is double and the three rigid translations and rotations are removed; so the
+/// first 12 elastic modes are the 6 bending pairs (torsion: GJ/ρJ gives ω ≥ π/L·√(GJ/ρJ) ≈
+/// 95 rad/s, axial higher still, while ω₆ of bending is 31 rad/s... checked by pairs).
+#[test]
+fn free_free_frequencies_match_exact_roots_in_pairs() {
+    let roots = csv("euler-bernoulli-beta-L.csv");
+    let s = section();
+    let f = bending_modes(false, 100, false, 12);
+    for (n, row) in roots.iter().enumerate() {
+        let exact = omega_exact(row[2], &s);
+        for k in 0..2 {
+            let rel = (f[2 * n + k] - exact).abs() / exact;
+            assert!(rel < 1e-4, "mode {} ({k}): {} vs {exact} ({rel:e})", n + 1, f[2 * n + k]);
+        }
+    }
+}
+
+/// Convergence with refinement: the Hermite element converges like h⁴ in frequency
+/// (Strang & Fix, *An Analysis of the Finite Element Method*, §6.3: eigenvalue error
+/// O(h^{2(k+1−m)}) with cubic k = 3 and m = 2). The observed order from 8 → 16 → 32 elements
+/// on f₃ must lie within 3.8…4.2.
+#[test]
+fn cantilever_converges_at_fourth_order() {
+    let roots = csv("euler-bernoulli-beta-L.csv");
+    let exact = omega_exact(roots[2][1], &section());
+    let err: Vec<f64> = [8, 16, 32].iter().map(|&n| (bending_modes(true, n, true, 3)[2] - exact).abs()).collect();
+    for w in err.windows(2) {
+        let order = (w[0] / w[1]).log2();
+        assert!((3.8..4.2).contains(&order), "observed order {order} (errors {err:?})");
+    }
+}
+
+/// Cantilever with a tip point mass M = μ ρA L: first root of 1 + cos βL cosh βL −
+/// μ βL (sin βL cosh βL − cos βL sinh βL) = 0 (`cantilever-tip-mass-first-root.csv`). The
+/// lumped mass enters only the translations (no rotary inertia, as in the table). 50
+/// elements; tolerance 1e-6 (discretisation error ~1e-9).
+#[test]
+fn cantilever_with_tip_mass() {
+    let s = section();
+    for row in csv("cantilever-tip-mass-first-root.csv") {
+        let (mu, beta) = (row[0], row[1]);
+        let mut mesh = Mesh::straight(true, [0.0; 3], [L, 0.0, 0.0], 50, s, [0.0, 0.0, 1.0]);
+        mesh.lumped.push(Lumped { node: 50, mass: mu * s.mass * L, inertia: [[0.0; 3]; 3] });
+        let spec = ModalSpec { count: Some(1), cutoff: None, clamped: vec![0], interface: vec![] };
+        let f = modal::reduce(&mesh, &spec).unwrap().frequencies[0];
+        let exact = omega_exact(beta, &s);
+        assert!((f - exact).abs() / exact < 1e-6, "mu {mu}: {f} vs {exact}");
+    }
+}
+
+/// Rotating uniform cantilever, flap frequencies for λ = Ω/√(EI/(mL⁴)) = 0…12 against Wright
+/// et al. (1982) as tabulated by Bir (2009), Table 3a (`rotating-uniform-beam-flap-wright1982.csv`:
+/// L = 31.623 m, m = 100 kg/m, EI_flap = 1e8 N·m², so √(EI/(mL⁴)) = 1 rad/s). The beam lies
+/// along x, rotates about z, flaps along z; the centrifugal axial force comes from the static
+/// solution under the consistent centrifugal loads. Tolerance 0.5 % (the issue's); the table
+/// has 4 digits, so 1e-3 relative is its own resolution — measured agreement is better than 2e-4.
+#[test]
+fn rotating_cantilever_flap_frequencies_match_wright() {
+    let s = SectionProps { ea: 1e13, ei_y: 1e8, ei_z: 1e9, gj: 1e5, ga: None, mass: 100.0, inertia: [0.0; 3] };
+    let mesh = Mesh::straight(false, [0.0; 3], [31.623, 0.0, 0.0], 60, s, [0.0, 0.0, 1.0]);
+    for row in csv("rotating-uniform-beam-flap-wright1982.csv") {
+        let rot = Rotation { speed: row[0], axis: [0.0, 0.0, 1.0] };
+        let b = modal::normal_modes(&mesh, &[0], 12, Some(&rot)).unwrap();
+        // Flap modes: shapes dominated by w (DOF 2 of each node).
+        let flap: Vec<f64> = b
+            .frequencies
+            .iter()
+            .zip(&b.shapes)
+            .filter(|(_, x)| {
+                let w: f64 = x.iter().skip(2).step_by(6).map(|v| v * v).sum();
+                let v: f64 = x.iter().skip(1).step_by(6).map(|v| v * v).sum();
+                w > v
+            })
+            .map(|(f, _)| *f)
+            .collect();
+        for k in 0..3 {
+            let rel = (flap[k] - row[1 + k]).abs() / row[1 + k];
+            assert!(rel < 5e-3, "Ω = {}: flap {} = {} vs {} ({rel:e})", row[0], k + 1, flap[k], row[1 + k]);
+        }
+    }
+}
+
+/// Timoshenko option: the shear-deformable element (Friedman & Kosmatka 1993) is exact for a
+/// uniform cantilever under a tip load, δ = P L³/(3EI) + P L/(κGA) (Timoshenko & Gere), even
+/// with 4 elements; a stocky steel beam (L/h = 3.3) where shear adds 10 % to the deflection.
+/// Tolerance 1e-12 (round-off only).
+#[test]
+fn timoshenko_cantilever_tip_deflection() {
+    let (e, g, rho, b, h, len): (f64, f64, f64, f64, f64, f64) = (200e9, 77e9, 7850.0, 0.1, 0.3, 1.0);
+    let (area, i) = (b * h, b * h.powi(3) / 12.0);
+    let kappa = 5.0 / 6.0;
+    let s = SectionProps {
+        ea: e * area,
+        ei_y: e * b.powi(3) * h / 12.0,
+        ei_z: e * i,
+        gj: 1e9,
+        ga: Some([kappa * g * area, kappa * g * area]),
+        mass: rho * area,
+        inertia: [0.0, rho * b.powi(3) * h / 12.0, rho * i],
+    };
+    let mesh = Mesh::straight(true, [0.0; 3], [len, 0.0, 0.0], 4, s, [0.0, 0.0, 1.0]);
+    let (kt, _) = mesh.assemble();
+    let n = mesh.ndof() - 3;
+    let map: Vec<Option<usize>> = (0..mesh.ndof()).map(|g| g.checked_sub(3)).collect();
+    let k = mbdc::fem::restrict(&kt, &map, n);
+    let mut rhs = vec![0.0; n];
+    let p = 1e5;
+    rhs[n - 2] = p;
+    k.cholesky().unwrap().solve_block(&mut rhs, 1);
+    let exact = p * len.powi(3) / (3.0 * e * i) + p * len / (kappa * g * area);
+    assert!(p * len / (kappa * g * area) > 0.05 * exact, "shear matters in this beam");
+    assert!((rhs[n - 2] - exact).abs() / exact < 1e-12, "{} vs {exact}", rhs[n - 2]);
+}
