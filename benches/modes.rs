@@ -18,7 +18,8 @@ use std::time::Instant;
 const SCIPY_SPARSE_S: f64 = 0.00646;
 
 fn mesh(elements: usize) -> Mesh {
-    let s = SectionProps { ea: 70e9 * 4e-4, ei_y: 70e9 * 2e-7, ei_z: 70e9 * 2e-7, gj: 1.0, ga: None, mass: 2700.0 * 4e-4, inertia: [0.0; 3] };
+    let s =
+        SectionProps { ea: 70e9 * 4e-4, ei_y: 70e9 * 2e-7, ei_z: 70e9 * 2e-7, gj: 1.0, ga: None, mass: 2700.0 * 4e-4, inertia: [0.0; 3] };
     Mesh::straight(true, [0.0; 3], [10.0, 0.0, 0.0], elements, s, [0.0, 0.0, 1.0])
 }
 
@@ -43,7 +44,7 @@ fn main() {
     let med = t[t.len() / 2];
     let f = solve(1000);
     let beta = 1.875104068712_f64;
-    let exact = beta * beta / 100.0 * (70e9 * 2e-7 / (2700.0 * 4e-4) as f64).sqrt();
+    let exact = beta * beta / 100.0 * (70e9 * 2e-7 / (2700.0 * 4e-4_f64)).sqrt();
     println!("\n| case | mbdc median | scipy eigsh shift-invert | ratio | f₁ rel. error |");
     println!("|---|---|---|---|---|");
     println!(

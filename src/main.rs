@@ -302,14 +302,19 @@ fn main() -> ExitCode {
                 render::emit_stderr(&s.sources, &s.diags.list);
             }
             let program = s.program.as_ref().expect("compiled");
-            let modes: Vec<usize> =
-                (0..program.analyses.len()).filter(|&i| matches!(program.analyses[i].kind, mbdc::sema::hir::AnalysisKind::Modes(_))).collect();
+            let modes: Vec<usize> = (0..program.analyses.len())
+                .filter(|&i| matches!(program.analyses[i].kind, mbdc::sema::hir::AnalysisKind::Modes(_)))
+                .collect();
             let selected: Vec<usize> = match &analysis {
                 Some(name) => match modes.iter().copied().find(|&i| &program.analyses[i].name == name) {
                     Some(i) => vec![i],
                     None => {
                         let names: Vec<&str> = modes.iter().map(|&i| program.analyses[i].name.as_str()).collect();
-                        return usage_error(&format!("no modes analysis `{name}` in {}; modes analyses: {}", file.display(), names.join(", ")));
+                        return usage_error(&format!(
+                            "no modes analysis `{name}` in {}; modes analyses: {}",
+                            file.display(),
+                            names.join(", ")
+                        ));
                     }
                 },
                 None => modes,

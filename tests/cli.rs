@@ -282,3 +282,29 @@ equilibrium rest on Sag {}
     let v: f64 = row.split(',').nth(2).unwrap().parse().unwrap();
     assert!((v + 2.0 * 9.81 / 400.0).abs() < 1e-12);
 }
+
+/// `mbdc modes` prints the frequency table and writes NAME.json and NAME_shapes.csv for each
+/// modes analysis of the file (the seed-000 wing: 2 and 6 modes).
+#[test]
+fn modes_writes_table_json_and_shapes() {
+    let dir = tmpdir("modes");
+    let out = mbdc(&["modes", "models/changizi1986/wing.mbd", "-o", dir.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let table = String::from_utf8_lossy(&out.stdout);
+    assert!(table.contains("two_modes: modes of `wing`") && table.contains("six_modes"), "{table}");
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("six_modes.json")).unwrap()).unwrap();
+    let modes = json["modes"].as_array().unwrap();
+    assert_eq!(modes.len(), 6);
+    // Kinetic-energy shares of a mode sum to 1 over the regions and the rest.
+    for m in modes {
+        let total: f64 = m["kinetic_energy"].as_array().unwrap().iter().map(|p| p[1].as_f64().unwrap()).sum();
+        assert!((total - 1.0).abs() < 1e-12, "{total}");
+    }
+    let csv = std::fs::read_to_string(dir.join("two_modes_shapes.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 11, "header and one row per node");
+    assert!(csv.lines().next().unwrap().ends_with("mode2 rz [rad]"));
+    // A file without flexible bodies has nothing to report.
+    let none = mbdc(&["modes", "models/benchmarks/pendulum.mbd", "-o", dir.to_str().unwrap()]);
+    assert_eq!(none.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&none.stderr).contains("E0504"));
+}

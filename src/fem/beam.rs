@@ -236,14 +236,14 @@ mod tests {
         let l = 2.0;
         let (k, m) = element_matrices(&s, l, false);
         // Rotation about z by a small angle: v = θ x, θz = θ.
-        let mut d = vec![0.0; 12];
+        let mut d = [0.0; 12];
         d[5] = 1.0;
         d[11] = 1.0;
         d[7] = l;
         let kd: f64 = (0..12).map(|i| (0..12).map(|j| k[i * 12 + j] * d[j]).sum::<f64>().abs()).sum();
         assert!(kd < 1e-9);
         // Translation along y: kinetic mass = ρA L.
-        let mut t = vec![0.0; 12];
+        let mut t = [0.0; 12];
         t[1] = 1.0;
         t[7] = 1.0;
         let mass: f64 = (0..12).map(|i| (0..12).map(|j| t[i] * m[i * 12 + j] * t[j]).sum::<f64>()).sum();

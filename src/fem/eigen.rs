@@ -155,8 +155,8 @@ pub fn lowest(k: &Skyline, m: &Skyline, count: usize, shift: f64, deflate: &[Vec
         // Error estimate: the change δ_k times the observed contraction δ_k/δ_{k−1} (the
         // iteration converges geometrically, so what is left after this step is about that).
         let delta: Vec<f64> = (0..p).map(|i| (mu[i] - prev[i]).abs()).collect();
-        let converged = it > 2
-            && (0..count).all(|i| delta[i] * (delta[i] / prev_delta[i]).min(1.0) <= tol * mu[i].abs().max(f64::MIN_POSITIVE));
+        let converged =
+            it > 2 && (0..count).all(|i| delta[i] * (delta[i] / prev_delta[i]).min(1.0) <= tol * mu[i].abs().max(f64::MIN_POSITIVE));
         prev = mu;
         prev_delta = delta;
         if converged {

@@ -14,6 +14,9 @@ pub mod skyline;
 pub use beam::SectionProps;
 use skyline::Skyline;
 
+/// Matrix entries (row, column, value); repeated entries add up.
+pub type Triplets = Vec<(usize, usize, f64)>;
+
 /// One beam element.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Element {
@@ -127,7 +130,7 @@ impl Mesh {
     }
 
     /// Global stiffness and mass as triplets (lumped masses included), upper and lower parts.
-    pub fn assemble(&self) -> (Vec<(usize, usize, f64)>, Vec<(usize, usize, f64)>) {
+    pub fn assemble(&self) -> (Triplets, Triplets) {
         let nd = 2 * self.per_node();
         let mut kt = Vec::with_capacity(self.elements.len() * nd * nd);
         let mut mt = Vec::with_capacity(self.elements.len() * nd * nd + 36 * self.lumped.len());
@@ -305,10 +308,15 @@ impl Mesh {
     /// Axial force of every element \[N\] for global displacements `x`.
     pub fn axial_forces(&self, x: &[f64]) -> Vec<f64> {
         let per = self.per_node();
-        self.elements.iter().map(|e| e.section.ea / self.length(e) * {
-            let d = self.local(e, x);
-            d[per] - d[0]
-        }).collect()
+        self.elements
+            .iter()
+            .map(|e| {
+                e.section.ea / self.length(e) * {
+                    let d = self.local(e, x);
+                    d[per] - d[0]
+                }
+            })
+            .collect()
     }
 
     /// Strain energy ½ xᵀ K x, summed element by element from the strains (see
@@ -387,8 +395,7 @@ impl Mesh {
     /// A straight mesh of `elements` equal elements from `a` to `b` with one section (a
     /// planar mesh lies in the x–y plane; its section z axis is the plane's normal).
     pub fn straight(planar: bool, a: [f64; 3], b: [f64; 3], elements: usize, section: SectionProps, normal: [f64; 3]) -> Mesh {
-        let nodes: Vec<[f64; 3]> =
-            (0..=elements).map(|i| [0, 1, 2].map(|c| a[c] + (b[c] - a[c]) * i as f64 / elements as f64)).collect();
+        let nodes: Vec<[f64; 3]> = (0..=elements).map(|i| [0, 1, 2].map(|c| a[c] + (b[c] - a[c]) * i as f64 / elements as f64)).collect();
         let x = normalize([0, 1, 2].map(|c| b[c] - a[c]));
         let normal = if planar { [0.0, 0.0, 1.0] } else { normal };
         let axes = element_axes(x, normal, 0.0);

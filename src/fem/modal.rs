@@ -58,12 +58,19 @@ pub struct ModalBasis {
 #[derive(Clone, Debug, PartialEq)]
 pub enum ModalError {
     /// More modes requested than the held mesh has DOFs.
-    TooManyModes { requested: usize, available: usize },
+    TooManyModes {
+        requested: usize,
+        available: usize,
+    },
     /// The stiffness matrix is singular on the held DOFs (a mesh in pieces).
     NotHeld,
-    NotConverged { iterations: usize },
+    NotConverged {
+        iterations: usize,
+    },
     /// Under rotation the structure lost stiffness (a mode with ω² ≤ 0: it buckles).
-    Unstable { mode: usize },
+    Unstable {
+        mode: usize,
+    },
 }
 
 /// DOF map keeping the DOFs of nodes not in `held`.

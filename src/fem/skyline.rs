@@ -167,7 +167,8 @@ impl Skyline {
                 let v = l.values[si + k - fi];
                 d -= v * v;
             }
-            if !(d > 1e-13 * a.abs()) || !d.is_finite() {
+            // (Written to be true for NaN as well.)
+            if d.is_nan() || d <= 1e-13 * a.abs() || !d.is_finite() {
                 return None;
             }
             l.values[si + i - fi] = d.sqrt();

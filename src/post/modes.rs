@@ -41,7 +41,14 @@ pub struct ModesReport {
 }
 
 /// Computes the report of a flexible body.
-pub fn report(analysis: &str, model: &str, body: &str, flex: &Flexible, count: Option<usize>, rotation: Option<&Rotation>) -> Result<ModesReport, String> {
+pub fn report(
+    analysis: &str,
+    model: &str,
+    body: &str,
+    flex: &Flexible,
+    count: Option<usize>,
+    rotation: Option<&Rotation>,
+) -> Result<ModesReport, String> {
     let mesh = &flex.mesh;
     let (basis, damped) = match (rotation, count) {
         (Some(r), _) => {
@@ -50,7 +57,13 @@ pub fn report(analysis: &str, model: &str, body: &str, flex: &Flexible, count: O
             held.extend(flex.spec.interface.iter().copied());
             (modal::normal_modes(mesh, &held, n, Some(r)).map_err(|e| format!("the rotating modes cannot be computed: {e:?}"))?, false)
         }
-        (None, Some(n)) if n != flex.basis.frequencies.len() => {
+        (None, Some(n)) if n <= flex.basis.frequencies.len() => {
+            let mut b = flex.basis.clone();
+            b.frequencies.truncate(n);
+            b.shapes.truncate(n);
+            (b, true)
+        }
+        (None, Some(n)) => {
             let spec = modal::ModalSpec { count: Some(n), cutoff: None, ..flex.spec.clone() };
             (modal::reduce(mesh, &spec).map_err(|e| format!("the modes cannot be computed: {e:?}"))?, false)
         }
@@ -123,7 +136,11 @@ pub fn write(dir: &Path, r: &ModesReport) -> std::io::Result<(PathBuf, PathBuf)>
     std::fs::create_dir_all(dir)?;
     let json = dir.join(format!("{}.json", r.analysis));
     let csv = dir.join(format!("{}_shapes.csv", r.analysis));
-    let comps: &[&str] = if r.dofs_per_node == 3 { &["ux [m]", "uy [m]", "rz [rad]"] } else { &["ux [m]", "uy [m]", "uz [m]", "rx [rad]", "ry [rad]", "rz [rad]"] };
+    let comps: &[&str] = if r.dofs_per_node == 3 {
+        &["ux [m]", "uy [m]", "rz [rad]"]
+    } else {
+        &["ux [m]", "uy [m]", "uz [m]", "rx [rad]", "ry [rad]", "rz [rad]"]
+    };
     let mut text = String::from("node,x [m],y [m],z [m]");
     for m in 1..=r.modes.len() {
         for c in comps {

@@ -79,19 +79,26 @@ impl<'a> Elaborator<'a> {
         let props = self.props("a modes analysis", &a.body.stmts, &[], &["body", "count", "rotation", "axis"]);
         for s in &a.body.stmts {
             if !matches!(s.kind, StmtKind::Property { .. }) {
-                self.error(Diagnostic::error(Code::NotAllowedHere, "a modes analysis holds properties only").at(s.span, "not allowed here"));
+                self.error(
+                    Diagnostic::error(Code::NotAllowedHere, "a modes analysis holds properties only").at(s.span, "not allowed here"),
+                );
                 return Err(super::eval::Reported);
             }
         }
         // The flexible bodies of the model, elaborated.
         let nb = self.models[m].bodies.len();
         let mut flexible = Vec::new();
+        let mut broken = false;
         for b in 0..nb {
-            if let Ok(body) = self.body(m, b) {
-                if body.flexible.is_some() {
-                    flexible.push((b, body.name.clone()));
-                }
+            match self.body(m, b) {
+                Ok(body) if body.flexible.is_some() => flexible.push((b, body.name.clone())),
+                Ok(_) => {}
+                // Already reported; the analysis cannot say more.
+                Err(_) => broken = true,
             }
+        }
+        if broken {
+            return Err(super::eval::Reported);
         }
         let body = match props.get("body") {
             Some((_, e)) => {
@@ -102,7 +109,10 @@ impl<'a> Elaborator<'a> {
                         return Err(self.error(
                             Diagnostic::error(Code::WrongKind, "`body` of a modes analysis is a flexible body")
                                 .at(e.span, "not a flexible body")
-                                .note(format!("flexible bodies of this model: {}", flexible.iter().map(|f| f.1.as_str()).collect::<Vec<_>>().join(", "))),
+                                .note(format!(
+                                    "flexible bodies of this model: {}",
+                                    flexible.iter().map(|f| f.1.as_str()).collect::<Vec<_>>().join(", ")
+                                )),
                         ))
                     }
                 }
@@ -111,7 +121,8 @@ impl<'a> Elaborator<'a> {
                 [(b, _)] => *b,
                 [] => {
                     return Err(self.error(
-                        Diagnostic::error(Code::WrongKind, "a modes analysis needs a flexible body, and this model has none").at(a.name.span, "here"),
+                        Diagnostic::error(Code::WrongKind, "a modes analysis needs a flexible body, and this model has none")
+                            .at(a.name.span, "here"),
                     ))
                 }
                 _ => {
@@ -127,7 +138,9 @@ impl<'a> Elaborator<'a> {
             Some((k, e)) => {
                 let v = self.positive_constant(e, &cx, Dim::NONE, k.span, "the number of modes")?;
                 if v.fract() != 0.0 {
-                    return Err(self.error(Diagnostic::error(Code::BadFunctionArgument, "`count` is a whole number").at(e.span, "not an integer")));
+                    return Err(
+                        self.error(Diagnostic::error(Code::BadFunctionArgument, "`count` is a whole number").at(e.span, "not an integer"))
+                    );
                 }
                 Some(v as usize)
             }
@@ -145,7 +158,9 @@ impl<'a> Elaborator<'a> {
                         let c = self.expect_constant(&p, ax.span, "the rotation axis")?;
                         let n = (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt();
                         if n == 0.0 {
-                            return Err(self.error(Diagnostic::error(Code::ZeroAxis, "the rotation axis has zero length").at(ax.span, "here")));
+                            return Err(
+                                self.error(Diagnostic::error(Code::ZeroAxis, "the rotation axis has zero length").at(ax.span, "here"))
+                            );
                         }
                         [c[0] / n, c[1] / n, c[2] / n]
                     }

@@ -14,6 +14,11 @@ use crate::fem::{element_axes, normalize, Element, Lumped, Mesh, SectionProps};
 use crate::source::Span;
 use crate::syntax::ast::{Stmt, StmtKind};
 
+/// Positive and finite (false for NaN).
+fn positive(x: f64) -> bool {
+    x > 0.0 && x.is_finite()
+}
+
 fn field<'v>(fields: &'v [(String, Value)], k: &str) -> Option<&'v Value> {
     fields.iter().find(|(n, _)| n == k).map(|(_, v)| v)
 }
@@ -76,7 +81,8 @@ impl<'a> Elaborator<'a> {
     }
 
     fn check_section(&mut self, s: &SectionProps, span: Span, planar: bool) -> R<()> {
-        let mut need: Vec<(&str, f64)> = vec![("EA (axial stiffness)", s.ea), ("EIz (in-plane bending stiffness)", s.ei_z), ("the mass per length", s.mass)];
+        let mut need: Vec<(&str, f64)> =
+            vec![("EA (axial stiffness)", s.ea), ("EIz (in-plane bending stiffness)", s.ei_z), ("the mass per length", s.mass)];
         if !planar {
             need.push(("EIy (bending stiffness about y)", s.ei_y));
             need.push(("GJ (torsional stiffness)", s.gj));
@@ -88,7 +94,7 @@ impl<'a> Elaborator<'a> {
             }
         }
         for (what, v) in need {
-            if !(v > 0.0) {
+            if !positive(v) {
                 return Err(self.error(
                     Diagnostic::error(Code::NonPositiveStructure, format!("the beam's {what} is not positive"))
                         .at(span, format!("{what} = {v}"))
@@ -117,7 +123,11 @@ impl<'a> Elaborator<'a> {
             return Err(self.error(
                 Diagnostic::error(Code::NotPlanar, format!("a {} model takes `{want}` meshes", if planar { "planar" } else { "spatial" }))
                     .at(span, format!("`{kind}` here"))
-                    .hint(if planar { "use `beam2d` (in-plane bending and axial)" } else { "use `beam3d`, or `space = planar` for a planar model" }),
+                    .hint(if planar {
+                        "use `beam2d` (in-plane bending and axial)"
+                    } else {
+                        "use `beam3d`, or `space = planar` for a planar model"
+                    }),
             ));
         }
         let timoshenko = match field(&f, "timoshenko") {
@@ -127,7 +137,9 @@ impl<'a> Elaborator<'a> {
         };
         // Node positions: from/to/elements, or an explicit list.
         let nodes: Vec<[f64; 3]> = match (field(&f, "nodes"), field(&f, "from"), field(&f, "to")) {
-            (Some(Value::Matrix(rows, d)), None, None) if d.compatible(Dim::LENGTH) || rows.iter().flatten().all(|n| self.dag.as_const(*n) == Some(0.0)) => {
+            (Some(Value::Matrix(rows, d)), None, None)
+                if d.compatible(Dim::LENGTH) || rows.iter().flatten().all(|n| self.dag.as_const(*n) == Some(0.0)) =>
+            {
                 let mut out = Vec::new();
                 for r in rows.clone() {
                     let c: Option<Vec<f64>> = r.iter().map(|n| self.dag.as_const(*n)).collect();
@@ -145,7 +157,8 @@ impl<'a> Elaborator<'a> {
                 let cb = self.expect_constant(&pb, span, "the ends of a mesh")?;
                 let Some(n) = field(&f, "elements").and_then(|v| self.consts(v)).map(|v| v[0] as usize) else {
                     return Err(self.error(
-                        Diagnostic::error(Code::MissingProperty, "a mesh from `from` to `to` needs its number of `elements`").at(span, "e.g. `elements = 10`"),
+                        Diagnostic::error(Code::MissingProperty, "a mesh from `from` to `to` needs its number of `elements`")
+                            .at(span, "e.g. `elements = 10`"),
                     ));
                 };
                 (0..=n).map(|i| [0, 1, 2].map(|c| ca[c] + (cb[c] - ca[c]) * i as f64 / n as f64)).collect()
@@ -171,26 +184,33 @@ impl<'a> Elaborator<'a> {
         };
         // Arc length along the mesh (for distributed properties).
         let seg: Vec<f64> = nodes.windows(2).map(|w| (0..3).map(|c| (w[1][c] - w[0][c]).powi(2)).sum::<f64>().sqrt()).collect();
-        if let Some(i) = seg.iter().position(|l| !(*l > 0.0)) {
-            return Err(self.error(Diagnostic::error(Code::BadMesh, format!("nodes {i} and {} of the mesh coincide", i + 1)).at(span, "here")));
+        if let Some(i) = seg.iter().position(|l| !positive(*l)) {
+            return Err(
+                self.error(Diagnostic::error(Code::BadMesh, format!("nodes {i} and {} of the mesh coincide", i + 1)).at(span, "here"))
+            );
         }
         let total: f64 = seg.iter().sum();
         let section = field(&f, "section").cloned();
         let dist = field(&f, "span").cloned();
         let uniform = match (&section, &dist) {
             (Some(s), None) => match record_kind(s) {
-                Some(("section", sf)) => Some(self.section_props(&sf.to_vec(), span, planar, timoshenko)?),
+                Some(("section", sf)) => Some(self.section_props(sf, span, planar, timoshenko)?),
                 _ => return Err(self.structure_error(span, "`section` of a mesh is a section", "expected `section(…)`")),
             },
             (None, Some(d)) => {
                 if !matches!(record_kind(d), Some(("distributed", _))) {
-                    return Err(self.structure_error(span, "`span` of a mesh is a distributed-property table", "expected `distributed(…)`"));
+                    return Err(self.structure_error(
+                        span,
+                        "`span` of a mesh is a distributed-property table",
+                        "expected `distributed(…)`",
+                    ));
                 }
                 None
             }
             (Some(_), Some(_)) => {
                 return Err(self.error(
-                    Diagnostic::error(Code::BadArguments, "a mesh takes either one `section` or distributed properties `span`, not both").at(span, "here"),
+                    Diagnostic::error(Code::BadArguments, "a mesh takes either one `section` or distributed properties `span`, not both")
+                        .at(span, "here"),
                 ))
             }
             (None, None) => {
@@ -239,8 +259,11 @@ impl<'a> Elaborator<'a> {
                     };
                     if timoshenko {
                         return Err(self.error(
-                            Diagnostic::error(Code::BadArguments, "the Timoshenko option needs shear stiffnesses: give a `section` with GAy, GAz")
-                                .at(span, "distributed properties have no shear stiffness"),
+                            Diagnostic::error(
+                                Code::BadArguments,
+                                "the Timoshenko option needs shear stiffnesses: give a `section` with GAy, GAz",
+                            )
+                            .at(span, "distributed properties have no shear stiffness"),
                         ));
                     }
                     self.check_section(&p, span, planar)?;
@@ -248,9 +271,15 @@ impl<'a> Elaborator<'a> {
                 }
                 _ => unreachable!("checked above"),
             };
-            let n = if planar { [0.0, 0.0, 1.0] } else if (x[0] * normal[0] + x[1] * normal[1] + x[2] * normal[2]).abs() > 1.0 - 1e-9 {
+            let n = if planar {
+                [0.0, 0.0, 1.0]
+            } else if (x[0] * normal[0] + x[1] * normal[1] + x[2] * normal[2]).abs() > 1.0 - 1e-9 {
                 // Along the normal: take the body x axis (or y) as the section's z.
-                if x[0].abs() < 0.9 { [1.0, 0.0, 0.0] } else { [0.0, 1.0, 0.0] }
+                if x[0].abs() < 0.9 {
+                    [1.0, 0.0, 0.0]
+                } else {
+                    [0.0, 1.0, 0.0]
+                }
             } else {
                 normal
             };
@@ -338,7 +367,9 @@ impl<'a> Elaborator<'a> {
                 continue;
             };
             if ["com", "origin"].contains(&pname.as_str()) || points.iter().any(|p: &hir::NamedPoint| p.name == pname) {
-                self.error(Diagnostic::error(Code::DuplicateName, format!("point `{pname}` is declared twice or reserved")).at(name.span, "here"));
+                self.error(
+                    Diagnostic::error(Code::DuplicateName, format!("point `{pname}` is declared twice or reserved")).at(name.span, "here"),
+                );
                 failed = true;
                 continue;
             }
@@ -370,7 +401,7 @@ impl<'a> Elaborator<'a> {
                     let v = self.eval(e, &cx)?;
                     let n = self.expect_scalar(v, Dim::MASS, e.span, Some(k.span))?;
                     lm.mass = self.expect_constant(&[n], e.span, "a lumped mass")?[0];
-                    if !(lm.mass >= 0.0) {
+                    if lm.mass.is_nan() || lm.mass < 0.0 {
                         self.error(Diagnostic::error(Code::NonPositiveMass, "a lumped mass must not be negative").at(e.span, "here"));
                         failed = true;
                     }
@@ -394,21 +425,29 @@ impl<'a> Elaborator<'a> {
         if let Some((_, e)) = props.get("regions") {
             let v = self.eval(e, &cx)?;
             let Value::Record(rf) = v else {
-                return Err(self.structure_error(e.span, "`regions` is a record of element ranges", "e.g. `{ root = [0, 4], tip = [4, 10] }`"));
+                return Err(self.structure_error(
+                    e.span,
+                    "`regions` is a record of element ranges",
+                    "e.g. `{ root = [0, 4], tip = [4, 10] }`",
+                ));
             };
             for (name, r) in rf {
                 let idx = mesh.regions.len();
                 let c = self.consts(&r).filter(|c| c.len() == 2 && c[0] < c[1] && c[1] as usize <= mesh.elements.len() && c[0] >= 0.0);
                 let Some(c) = c else {
                     return Err(self.error(
-                        Diagnostic::error(Code::BadIndex, format!("region `{name}` is not a range [first, end) of the {} elements", mesh.elements.len()))
-                            .at(e.span, "here"),
+                        Diagnostic::error(
+                            Code::BadIndex,
+                            format!("region `{name}` is not a range [first, end) of the {} elements", mesh.elements.len()),
+                        )
+                        .at(e.span, "here"),
                     ));
                 };
                 for el in &mut mesh.elements[c[0] as usize..c[1] as usize] {
                     if el.region.is_some() {
                         return Err(self.error(
-                            Diagnostic::error(Code::BadIndex, format!("region `{name}` overlaps another region")).at(e.span, "element ranges must not overlap"),
+                            Diagnostic::error(Code::BadIndex, format!("region `{name}` overlaps another region"))
+                                .at(e.span, "element ranges must not overlap"),
                         ));
                     }
                     el.region = Some(idx);
@@ -457,13 +496,18 @@ impl<'a> Elaborator<'a> {
                     )
                     .at(modes_span, "too many modes")
                     .hint("ask for fewer modes or refine the mesh (more `elements`)"),
-                    ModalError::NotHeld => Diagnostic::error(Code::BadMesh, "the mesh's stiffness is singular on its free degrees of freedom")
-                        .at(mesh_span, "a mesh in pieces, or a mechanism")
-                        .hint("check that the nodes form one connected beam"),
-                    ModalError::NotConverged { iterations } => {
-                        Diagnostic::error(Code::BadMesh, format!("the eigensolver did not converge in {iterations} iterations")).at(mesh_span, "this mesh")
+                    ModalError::NotHeld => {
+                        Diagnostic::error(Code::BadMesh, "the mesh's stiffness is singular on its free degrees of freedom")
+                            .at(mesh_span, "a mesh in pieces, or a mechanism")
+                            .hint("check that the nodes form one connected beam")
                     }
-                    ModalError::Unstable { mode } => Diagnostic::error(Code::BadMesh, format!("mode {} has no positive stiffness", mode + 1)).at(mesh_span, "this mesh"),
+                    ModalError::NotConverged { iterations } => {
+                        Diagnostic::error(Code::BadMesh, format!("the eigensolver did not converge in {iterations} iterations"))
+                            .at(mesh_span, "this mesh")
+                    }
+                    ModalError::Unstable { mode } => {
+                        Diagnostic::error(Code::BadMesh, format!("mode {} has no positive stiffness", mode + 1)).at(mesh_span, "this mesh")
+                    }
                 };
                 return Err(self.error(d));
             }
@@ -492,11 +536,14 @@ impl<'a> Elaborator<'a> {
                         let z = if c.len() == 1 && matches!(v, Value::Num(..)) { vec![c[0]; nm] } else { c };
                         if z.len() != nm {
                             return Err(self.error(
-                                Diagnostic::error(Code::LengthMismatch, format!("{} damping ratios for {nm} modes", z.len())).at(e.span, "one ratio per mode"),
+                                Diagnostic::error(Code::LengthMismatch, format!("{} damping ratios for {nm} modes", z.len()))
+                                    .at(e.span, "one ratio per mode"),
                             ));
                         }
-                        if z.iter().any(|x| !(*x >= 0.0)) {
-                            return Err(self.error(Diagnostic::error(Code::NegativeCoefficient, "damping ratios must not be negative").at(e.span, "here")));
+                        if z.iter().any(|x| x.is_nan() || *x < 0.0) {
+                            return Err(self.error(
+                                Diagnostic::error(Code::NegativeCoefficient, "damping ratios must not be negative").at(e.span, "here"),
+                            ));
                         }
                         z
                     }

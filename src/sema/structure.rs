@@ -163,7 +163,9 @@ impl<'a> Elaborator<'a> {
         let nu = self.const_arg(a, "nu", 99, Dim::NONE)?;
         let rho = self.const_arg(a, "rho", 99, DENSITY)?;
         let Some((e, es)) = e else {
-            return Err(self.error(Diagnostic::error(Code::BadArguments, "`material` needs Young's modulus `E`").at(span, "e.g. `E = 70 GPa`")));
+            return Err(
+                self.error(Diagnostic::error(Code::BadArguments, "`material` needs Young's modulus `E`").at(span, "e.g. `E = 70 GPa`"))
+            );
         };
         self.positive(e, es, "Young's modulus")?;
         let g = match (g, nu) {
@@ -195,7 +197,8 @@ impl<'a> Elaborator<'a> {
             }
         };
         let Some((rho, rs)) = rho else {
-            return Err(self.error(Diagnostic::error(Code::BadArguments, "`material` needs the density `rho`").at(span, "e.g. `rho = 2700 kg/m^3`")));
+            return Err(self
+                .error(Diagnostic::error(Code::BadArguments, "`material` needs the density `rho`").at(span, "e.g. `rho = 2700 kg/m^3`")));
         };
         self.positive(rho, rs, "the density")?;
         let (ve, vg, vr) = (self.num_const(e, PRESSURE), self.num_const(g, PRESSURE), self.num_const(rho, DENSITY));
@@ -252,13 +255,18 @@ impl<'a> Elaborator<'a> {
             Some((e, g, rho)) => {
                 if let Some((k, (_, s))) = direct.iter().next() {
                     return Err(self.error(
-                        Diagnostic::error(Code::BadArguments, format!("`{k}` is computed from the material; give the geometry (A, Iy, Iz, J)"))
-                            .at(*s, "not with `material`")
-                            .hint("either `material` with A, Iy, Iz, J, Ay, Az, or EA, EIy, EIz, GJ, GAy, GAz with `mass`"),
+                        Diagnostic::error(
+                            Code::BadArguments,
+                            format!("`{k}` is computed from the material; give the geometry (A, Iy, Iz, J)"),
+                        )
+                        .at(*s, "not with `material`")
+                        .hint("either `material` with A, Iy, Iz, J, Ay, Az, or EA, EIy, EIz, GJ, GAy, GAz with `mass`"),
                     ));
                 }
                 let Some(&(area, _)) = geo.get("A") else {
-                    return Err(self.error(Diagnostic::error(Code::BadArguments, "a section needs its area `A`").at(span, "e.g. `A = 4e-4 m^2`")));
+                    return Err(
+                        self.error(Diagnostic::error(Code::BadArguments, "a section needs its area `A`").at(span, "e.g. `A = 4e-4 m^2`"))
+                    );
                 };
                 let gv = |k: &str| geo.get(k).map_or(0.0, |v| v.0);
                 out.push(("EA", e * area, Dim::FORCE));
@@ -350,7 +358,7 @@ impl<'a> Elaborator<'a> {
                         ));
                     }
                     if k != "twist" && k != "inertia" {
-                        if let Some(i) = v.iter().position(|x| !(*x > 0.0)) {
+                        if let Some(i) = v.iter().position(|x| !(*x > 0.0 && x.is_finite())) {
                             return Err(self.error(
                                 Diagnostic::error(Code::NonPositiveStructure, format!("`{k}` must be positive at every station"))
                                     .at(s, format!("station {} is {}", i + 1, v[i])),
@@ -371,11 +379,14 @@ impl<'a> Elaborator<'a> {
     fn csv_column(&mut self, a: &mut Args, cx: &Cx, span: Span) -> R<Value> {
         let (Some(f), Some(c)) = (a.take("file", 0), a.take("column", 1)) else {
             return Err(self.error(
-                Diagnostic::error(Code::BadArguments, "`csv_column` needs a file and a column name").at(span, "e.g. `csv_column(\"blade.csv\", \"BMassDen\")`"),
+                Diagnostic::error(Code::BadArguments, "`csv_column` needs a file and a column name")
+                    .at(span, "e.g. `csv_column(\"blade.csv\", \"BMassDen\")`"),
             ));
         };
         let (Value::Str(file), Value::Str(col)) = (&f.value, &c.value) else {
-            return Err(self.error(Diagnostic::error(Code::TypeMismatch, "`csv_column` takes two strings").at(span, "file and column name")));
+            return Err(
+                self.error(Diagnostic::error(Code::TypeMismatch, "`csv_column` takes two strings").at(span, "file and column name"))
+            );
         };
         let here = &self.sources.get(self.modules[cx.module].file).name;
         let path = std::path::Path::new(here).parent().unwrap_or(std::path::Path::new(".")).join(file);
@@ -418,11 +429,14 @@ impl<'a> Elaborator<'a> {
     fn mesh_builtin(&mut self, name: &str, a: &mut Args, span: Span) -> R<Value> {
         let mut fields: Vec<(&str, Value)> = Vec::new();
         for k in ["from", "to", "nodes", "normal"] {
-            if let Some(x) = a.take(k, match k {
-                "from" => 0,
-                "to" => 1,
-                _ => 99,
-            }) {
+            if let Some(x) = a.take(
+                k,
+                match k {
+                    "from" => 0,
+                    "to" => 1,
+                    _ => 99,
+                },
+            ) {
                 fields.push((k, x.value));
             }
         }

@@ -166,3 +166,120 @@ fn timoshenko_cantilever_tip_deflection() {
     assert!(p * len / (kappa * g * area) > 0.05 * exact, "shear matters in this beam");
     assert!((rhs[n - 2] - exact).abs() / exact < 1e-12, "{} vs {exact}", rhs[n - 2]);
 }
+
+/// The bundled seed-000 wing (`models/changizi1986/wing.mbd`): its mass and inertia about the
+/// root are Table 1's (0.295E+05 kg, 0.471E+07 kg·m²) to the 3 digits the file's data carry,
+/// the first frequency is the seed's 19.45 rad/s (to 0.1 %: 10 elements and the rounded EI),
+/// and the second is the uniform cantilever's ratio (β₂L/β₁L)² = 6.2669 above it (10 Hermite
+/// elements: 2e-4 high).
+#[test]
+fn seed_wing_model() {
+    let (s, _) = common_compile(&PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models/changizi1986/wing.mbd"));
+    let program = s.program.as_ref().unwrap();
+    let body = &program.models[0].bodies[0];
+    let c = |n| program.dag.as_const(n).unwrap();
+    let m = c(body.mass);
+    let com = body.com.map(c);
+    let i_root = c(body.inertia[2][2]) + m * (com[0] * com[0] + com[1] * com[1]);
+    assert!((m - 2.95e4).abs() / 2.95e4 < 1e-3, "mass {m}");
+    assert!((i_root - 4.71e6).abs() / 4.71e6 < 1e-3, "inertia about the root {i_root}");
+    let f = &body.flexible.as_ref().unwrap().basis.frequencies;
+    assert!((f[0] - 19.45).abs() / 19.45 < 1e-3, "{}", f[0]);
+    let ratio = (4.694091132974_f64 / 1.875104068712).powi(2);
+    assert!((f[1] / f[0] - ratio).abs() / ratio < 5e-4, "{}", f[1] / f[0]);
+    for a in 0..2 {
+        let r = mbdc::driver::modes(&s, a).unwrap();
+        assert_eq!(r.modes.len(), [2, 6][a]);
+        assert!(r.modes.iter().all(|m| m.damping_ratio == Some(0.02)));
+    }
+}
+
+fn common_compile(path: &std::path::Path) -> (mbdc::driver::Session, ()) {
+    let s = mbdc::driver::load(path, &[]);
+    assert!(!s.diags.has_errors(), "{}", mbdc::diag::render::to_string(&s.sources, &s.diags.list));
+    (s, ())
+}
+
+/// The rotating cantilever through the language: a `modes` analysis with `rotation` gives the
+/// same Wright et al. (1982) flap frequencies (λ = 12: 13.170, 37.603, 79.615 rad/s) to 0.5 %.
+#[test]
+fn rotating_modes_analysis_in_the_language() {
+    let text = r#"
+        model Rotor {
+            gravity = [0, 0, 0] m/s^2
+            const s = section(EA = 1e13 N, EIy = 1e8 N*m^2, EIz = 1e9 N*m^2, GJ = 1e5 N*m^2, mass = 100 kg/m)
+            body blade: flexible {
+                mesh = beam3d(from = [0, 0, 0] m, to = [31.623, 0, 0] m, elements = 60, section = s)
+                modes = component(12, clamped = node(0))
+                damping = 0
+                point tip = node(60)
+            }
+            joint hub: fixed(ground, blade)
+            output tip = position(blade.tip)
+        }
+        modes spinning on Rotor { rotation = 12 rad/s, axis = [0, 0, 1], count = 12 }
+    "#;
+    let s = mbdc::driver::load_text("rotor.mbd", text, &[]);
+    assert!(!s.diags.has_errors(), "{}", mbdc::diag::render::to_string(&s.sources, &s.diags.list));
+    let r = mbdc::driver::modes(&s, 0).unwrap();
+    let flap: Vec<f64> = r
+        .modes
+        .iter()
+        .zip(&r.basis.shapes)
+        .filter(|(_, x)| x.iter().skip(2).step_by(6).map(|v| v * v).sum::<f64>() > x.iter().skip(1).step_by(6).map(|v| v * v).sum::<f64>())
+        .map(|(m, _)| m.omega_rad_s)
+        .collect();
+    for (f, w) in flap.iter().zip([13.170, 37.603, 79.615]) {
+        assert!((f - w).abs() / w < 5e-3, "{f} vs {w}");
+    }
+}
+
+/// Distributed properties read from a CSV file (`csv_column`) in the blade-file style give
+/// the same modes as the equivalent uniform section: a uniform table, so the interpolation
+/// is exact and the frequencies agree to round-off (1e-9).
+#[test]
+fn distributed_properties_from_csv() {
+    let dir = std::env::temp_dir().join(format!("mbdc-csv-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(
+        dir.join("blade.csv"),
+        "# a uniform blade\nfrac,mass_kg_m,flap_Nm2,edge_Nm2,gj_Nm2,ea_N\n0,1.2,1.4e4,2.8e4,1e4,2.8e7\n0.3,1.2,1.4e4,2.8e4,1e4,2.8e7\n1,1.2,1.4e4,2.8e4,1e4,2.8e7\n",
+    )
+    .unwrap();
+    let model = |mesh: &str| {
+        format!(
+            r#"
+            model B {{
+                gravity = [0, 0, -9.81] m/s^2
+                const props = distributed(span = csv_column("blade.csv", "frac"),
+                    mass = csv_column("blade.csv", "mass_kg_m") * 1 kg/m,
+                    EI_flap = csv_column("blade.csv", "flap_Nm2") * 1 N*m^2,
+                    EI_edge = csv_column("blade.csv", "edge_Nm2") * 1 N*m^2,
+                    GJ = csv_column("blade.csv", "gj_Nm2") * 1 N*m^2,
+                    EA = csv_column("blade.csv", "ea_N") * 1 N)
+                const s = section(EA = 2.8e7 N, EIy = 1.4e4 N*m^2, EIz = 2.8e4 N*m^2, GJ = 1e4 N*m^2, mass = 1.2 kg/m)
+                body b: flexible {{
+                    mesh = beam3d(from = [0, 0, 0] m, to = [10, 0, 0] m, elements = 20, {mesh})
+                    modes = component(4, clamped = node(0))
+                    damping = 0.01
+                }}
+                joint j: fixed(ground, b)
+            }}"#
+        )
+    };
+    let freqs = |mesh: &str| {
+        let path = dir.join("model.mbd");
+        std::fs::write(&path, model(mesh)).unwrap();
+        let s = mbdc::driver::load(&path, &[]);
+        assert!(!s.diags.has_errors(), "{}", mbdc::diag::render::to_string(&s.sources, &s.diags.list));
+        s.program.as_ref().unwrap().models[0].bodies[0].flexible.as_ref().unwrap().basis.frequencies.clone()
+    };
+    let (a, b) = (freqs("span = props"), freqs("section = s"));
+    for (x, y) in a.iter().zip(&b) {
+        assert!((x - y).abs() < 1e-9 * y, "{x} vs {y}");
+    }
+    // Flap (EI 1.4e4) below edge (2.8e4): the first mode is the flap mode at the exact
+    // cantilever value (β₁L)² √(EI/(ρA L⁴)).
+    let exact = 1.875104068712_f64.powi(2) * (1.4e4_f64 / (1.2 * 1e4)).sqrt();
+    assert!((a[0] - exact).abs() / exact < 1e-6, "{} vs {exact}", a[0]);
+}
