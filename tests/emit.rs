@@ -50,3 +50,14 @@ fn slider_crank_equations() {
         insta::assert_snapshot!("slider_crank_rust", driver::equations_text(&b, true));
     });
 }
+
+/// A flexible body (the flexible pendulum: a pin and 3 cantilever modes): the dump shows the
+/// coupled mass matrix M = ∂r/∂u̇ of the floating-frame residual (modal block the identity,
+/// rigid–elastic coupling in the first column) and u̇ by the symbolic LDLᵀ.
+#[test]
+fn flexible_pendulum_equations() {
+    let b = built("benchmarks/flexible_pendulum.mbd");
+    settings().bind(|| {
+        insta::assert_snapshot!("flexible_pendulum_dump", driver::equations_text(&b, false));
+    });
+}

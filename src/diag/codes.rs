@@ -108,7 +108,7 @@ codes! {
     EquilibriumStalled = "E0608", "equilibrium iteration stalled";
     SolverUnsupported = "E0609", "integrator cannot run this model";
     NewtonFailed = "E0610", "implicit step failed to converge";
-    FlexibleNotSolvable = "E0611", "analysis cannot run a model with flexible bodies yet";
+    FlexibleNotSolvable = "E0611", "element attached where a flexible body deforms";
     OutputWriteFailed = "E0701", "result file cannot be written";
     JitFailed = "E0702", "compiled back end unavailable";
     UnusedParameter = "W0201", "parameter is never used";

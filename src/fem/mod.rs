@@ -8,6 +8,7 @@
 
 pub mod beam;
 pub mod eigen;
+pub mod ffrf;
 pub mod modal;
 pub mod skyline;
 

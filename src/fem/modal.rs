@@ -73,8 +73,8 @@ pub enum ModalError {
     },
 }
 
-/// DOF map keeping the DOFs of nodes not in `held`.
-fn keep_map(mesh: &Mesh, held: &[usize]) -> (Vec<Option<usize>>, usize) {
+/// DOF map keeping the DOFs of nodes not in `held`: (kept index per global DOF, count).
+pub fn keep_map(mesh: &Mesh, held: &[usize]) -> (Vec<Option<usize>>, usize) {
     let p = mesh.per_node();
     let mut map = vec![None; mesh.ndof()];
     let mut n = 0;
@@ -216,9 +216,17 @@ pub fn normal_modes(mesh: &Mesh, held: &[usize], count: usize, rotation: Option<
             return Err(ModalError::Unstable { mode: i });
         }
         frequencies.push(lam.sqrt());
-        shapes.push(full);
+        shapes.push(clean_shape(full));
     }
     Ok(ModalBasis { frequencies, shapes, rigid_removed: rigid.len(), iterations: e.iterations })
+}
+
+/// Entries below 1e-13 of a shape's largest are round-off of the eigensolver (the axial part
+/// of a straight beam's bending mode): exact zeros keep the equations free of noise terms.
+fn clean_shape(mut x: Vec<f64>) -> Vec<f64> {
+    let m = x.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+    x.iter_mut().filter(|v| v.abs() < 1e-13 * m).for_each(|v| *v = 0.0);
+    x
 }
 
 /// The modal basis of a flexible body by its specification: normal modes (count or cutoff)
@@ -301,7 +309,7 @@ pub fn reduce(mesh: &Mesh, spec: &ModalSpec) -> Result<ModalBasis, ModalError> {
                 let w = z[(src, o)];
                 v.iter_mut().zip(col).for_each(|(a, b)| *a += w * b);
             }
-            v
+            clean_shape(v)
         })
         .collect();
     Ok(basis)

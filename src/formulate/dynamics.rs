@@ -195,6 +195,11 @@ pub fn dynamics(model: &Model, dag: &mut Dag, kin: &Kinematics) -> Dynamics {
         let gh = dot3(dag, &g, &mc);
         potential = dag.sub(potential, gh);
     }
+    // Flexible bodies: the deformation's gravity potential and strain energy.
+    for f in &model.flexible {
+        let e = super::ffrf::potential_correction(dag, f, &kin.bodies[f.body], &g);
+        potential = dag.add(potential, e);
+    }
     let mut spring_state = Vec::new();
     let mut guards = Vec::new();
     let half = dag.constant(0.5);
@@ -256,6 +261,13 @@ pub fn dynamics(model: &Model, dag: &mut Dag, kin: &Kinematics) -> Dynamics {
     let mut lin_mom = [Dag::ZERO; 3];
     let mut ang_mom = [Dag::ZERO; 3];
     for (b, body) in model.bodies.iter().enumerate() {
+        if let Some(fi) = body.flex {
+            // Kinetic energy of models with flexible bodies is ½ uᵀ M u (`formulate`).
+            let mom = super::ffrf::momentum(dag, &model.flexible[fi], &kin.bodies[b]);
+            lin_mom = add3(dag, &lin_mom, &[mom[3], mom[4], mom[5]]);
+            ang_mom = add3(dag, &ang_mom, &[mom[0], mom[1], mom[2]]);
+            continue;
+        }
         let w = kin.bodies[b].omega();
         let l = mat_vec(dag, &inertia_c[b], &w);
         let mv = scale3(dag, body.mass, &vcom[b]);

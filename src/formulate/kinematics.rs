@@ -327,5 +327,11 @@ pub fn kinematics(model: &Model, dag: &mut Dag) -> (Kinematics, Vec<JointMotion>
         bodies.push(BodyKin { rot, pos, point, vel, columns });
         motions.push(jm);
     }
+    // Modal coordinates of flexible bodies: η̇ = u.
+    for f in &model.flexible {
+        for k in 0..f.n {
+            qdot[f.q_offset + k] = dag.var(Var::U((f.u_offset + k) as u32));
+        }
+    }
     (Kinematics { bodies, qdot }, motions)
 }

@@ -3,12 +3,13 @@
 pub mod aba;
 pub mod constraints;
 pub mod dynamics;
+pub mod ffrf;
 pub mod implicit;
 pub mod kinematics;
 pub mod newton_euler;
 
 use crate::eqn::{deriv, Dag, NodeId, Var};
-use crate::model::{mat_vec_t, sub3, JointRef, Model, TreeMeasure};
+use crate::model::{add3, mat_vec_t, sub3, JointRef, Model, TreeMeasure};
 use crate::sema::hir::Vec3;
 use kinematics::Kinematics;
 
@@ -87,7 +88,7 @@ pub fn formulate(model: &Model) -> System {
     // the node table is not rehashed a dozen times on the way.
     dag.reserve(400 * model.bodies.len() + 256);
     let (kin, motions) = kinematics::kinematics(model, &mut dag);
-    let dy = dynamics::dynamics(model, &mut dag, &kin);
+    let mut dy = dynamics::dynamics(model, &mut dag, &kin);
     let cons = constraints::constraints(model, &mut dag, &kin);
     // Spring-damper forces in each body's frame, about its origin, for the articulated-body
     // algorithm: f = Rᵀ F, n = Rᵀ N_c + c × f (c: centre of mass in the body frame).
@@ -101,6 +102,41 @@ pub fn formulate(model: &Model) -> System {
             [n[0], n[1], n[2], f[0], f[1], f[2]]
         })
         .collect();
+    // Flexible bodies: M = ∂r/∂u̇ of the Newton–Euler residual (without the constraint
+    // reactions), h = r at u̇ = 0, u̇ = −M⁻¹h by a symbolic LDLᵀ (the articulated-body
+    // algorithm covers rigid bodies only), and T = ½ uᵀ M u.
+    let mut flexible_solved = None;
+    if !model.flexible.is_empty() {
+        let id =
+            newton_euler::inverse_dynamics(model, &mut dag, &kin, &dy, &constraints::Constraints::default(), newton_euler::Motion::Dynamic);
+        let nu = model.nu();
+        let mut mass = vec![Dag::ZERO; nu * (nu + 1) / 2];
+        for j in 0..nu {
+            let col = deriv::partial(&mut dag, &id.residual, Var::Ud(j as u32));
+            for i in j..nu {
+                mass[System::mass_index(i, j)] = col[i];
+            }
+        }
+        let h = dag.substitute(&id.residual, |v| match v {
+            Var::Ud(_) => Some(Dag::ZERO),
+            _ => None,
+        });
+        let rhs: Vec<NodeId> = h.iter().map(|x| dag.neg(*x)).collect();
+        let (udot, pivots) = ffrf::ldl_solve(&mut dag, &mass, &rhs);
+        flexible_solved = Some(aba::Solved { udot, pivots });
+        let u: Vec<NodeId> = (0..nu).map(|i| dag.var(Var::U(i as u32))).collect();
+        let mut t = Vec::new();
+        for i in 0..nu {
+            for j in 0..nu {
+                let x = dag.mul(u[i], mass[System::mass_index(i, j)]);
+                t.push(dag.mul(x, u[j]));
+            }
+        }
+        let s = dag.sum(t);
+        let half = dag.constant(0.5);
+        dy.kinetic = dag.mul(half, s);
+        dy.mass = mass;
+    }
     // Measurements used by outputs.
     let mut meas_nodes = Vec::with_capacity(model.measures.len());
     let mut lazy = Lazy { reactions: None, defaults: None };
@@ -129,7 +165,10 @@ pub fn formulate(model: &Model) -> System {
     }
     let outputs_need_udot = dag.depends_on(&outputs, |v| matches!(v, Var::Ud(_)));
     let outputs_need_lambda = dag.depends_on(&outputs, |v| matches!(v, Var::Lambda(_)));
-    let solved = aba::solve(model, &mut dag, &motions, &ext, &dy.joint_force, &kin.qdot);
+    let solved = match flexible_solved.take() {
+        None => aba::solve(model, &mut dag, &motions, &ext, &dy.joint_force, &kin.qdot),
+        Some(sv) => sv,
+    };
     let guards = dy
         .guards
         .iter()
@@ -166,8 +205,20 @@ pub fn formulate(model: &Model) -> System {
 }
 
 /// Position of a point relative to a body, in that body's frame (world frame for the ground).
-fn relative_position(dag: &mut Dag, kin: &Kinematics, p: &crate::model::TreePoint, rel: Option<usize>) -> Vec3 {
-    let (pos, _) = dynamics::point_motion(dag, kin, p);
+fn relative_position(dag: &mut Dag, model: &Model, kin: &Kinematics, p: &crate::model::TreePoint, rel: Option<usize>) -> Vec3 {
+    let pos = match (p.body, p.node) {
+        (Some(b), Some(node)) => {
+            // A node of a flexible body: O + R (x + Σ φ_k η_k).
+            let f = &model.flexible[model.bodies[b].flex.expect("nodes are on flexible bodies")];
+            let (eta, _) = ffrf::coordinates(dag, f);
+            let d = ffrf::node_displacement(dag, f, node, &eta);
+            let x = add3(dag, &p.offset, &d);
+            let k = &kin.bodies[b];
+            let r = crate::sema::builtins::mat_vec(dag, &k.rot, &x);
+            add3(dag, &k.pos, &r)
+        }
+        _ => dynamics::point_motion(dag, kin, p).0,
+    };
     match rel {
         None => pos,
         Some(b) => {
@@ -232,13 +283,13 @@ fn measure(
             let lam = dag.var(Var::Lambda(r as u32));
             dag.neg(lam)
         }
-        TreeMeasure::Position { point, relative_to, comp } => relative_position(dag, kin, &point, relative_to)[comp as usize],
+        TreeMeasure::Position { point, relative_to, comp } => relative_position(dag, model, kin, &point, relative_to)[comp as usize],
         TreeMeasure::Velocity { point, relative_to, comp } => {
-            let p = relative_position(dag, kin, &point, relative_to)[comp as usize];
+            let p = relative_position(dag, model, kin, &point, relative_to)[comp as usize];
             deriv::time_derivative(dag, &[p], &kin.qdot, false)[0]
         }
         TreeMeasure::Acceleration { point, relative_to, comp } => {
-            let p = relative_position(dag, kin, &point, relative_to)[comp as usize];
+            let p = relative_position(dag, model, kin, &point, relative_to)[comp as usize];
             let v = deriv::time_derivative(dag, &[p], &kin.qdot, false)[0];
             deriv::time_derivative(dag, &[v], &kin.qdot, true)[0]
         }
@@ -263,5 +314,29 @@ fn measure(
         TreeMeasure::PotentialEnergy => dy.potential,
         TreeMeasure::LinearMomentum { comp } => dy.momentum[3 + comp as usize],
         TreeMeasure::AngularMomentum { comp } => dy.momentum[comp as usize],
+        TreeMeasure::ModalCoordinate { flex, mode } => dag.var(Var::Q((model.flexible[flex].q_offset + mode) as u32)),
+        TreeMeasure::ElasticRotation { point, comp } | TreeMeasure::SectionLoad { point, comp, .. } => {
+            let b = point.body.expect("on a flexible body");
+            let f = &model.flexible[model.bodies[b].flex.expect("on a flexible body")];
+            let node = point.node.expect("matched to a node");
+            let coef: Vec<f64> = match m {
+                TreeMeasure::ElasticRotation { .. } => f.node_rotations[node].iter().map(|r| r[comp as usize]).collect(),
+                TreeMeasure::SectionLoad { moment, .. } => {
+                    f.section_loads[node].iter().map(|l| l[comp as usize + if *moment { 3 } else { 0 }]).collect()
+                }
+                _ => unreachable!(),
+            };
+            let (eta, _) = ffrf::coordinates(dag, f);
+            let t: Vec<NodeId> = coef
+                .iter()
+                .zip(&eta)
+                .filter(|(c, _)| **c != 0.0)
+                .map(|(c, e)| {
+                    let c = dag.constant(*c);
+                    dag.mul(c, *e)
+                })
+                .collect();
+            dag.sum(t)
+        }
     }
 }

@@ -58,6 +58,10 @@ pub fn inverse_dynamics(
     let mut f_app: Vec<Vec3> = dy.applied_force.clone();
     let mut n_app: Vec<Vec3> = dy.applied_moment.clone();
     for (b, body) in model.bodies.iter().enumerate() {
+        // A flexible body takes gravity as a field over its mass points (`ffrf`).
+        if body.flex.is_some() {
+            continue;
+        }
         let mg = scale3(dag, body.mass, &model.gravity);
         f_app[b] = add3(dag, &f_app[b], &mg);
     }
@@ -103,16 +107,31 @@ pub fn inverse_dynamics(
             let mut roots = Vec::with_capacity(6 * nb);
             for (b, k) in kin.bodies.iter().enumerate() {
                 roots.extend(k.omega());
-                roots.extend(k.point_velocity(dag, &dy.com[b]));
+                // Flexible bodies: the acceleration of the frame origin.
+                let at = if model.bodies[b].flex.is_some() { k.pos } else { dy.com[b] };
+                roots.extend(k.point_velocity(dag, &at));
             }
             deriv::time_derivative(dag, &roots, &kin.qdot, true)
         }
         Motion::Static => vec![Dag::ZERO; 6 * nb],
     };
     let mut wrench: Vec<Spatial> = Vec::with_capacity(nb);
+    let mut modal: Vec<(usize, Vec<NodeId>)> = Vec::new();
     for (b, body) in model.bodies.iter().enumerate() {
         let alpha: Vec3 = std::array::from_fn(|c| acc[6 * b + c]);
         let ac: Vec3 = std::array::from_fn(|c| acc[6 * b + 3 + c]);
+        if let Some(fi) = body.flex {
+            let f = &model.flexible[fi];
+            let (w_in, r) = super::ffrf::inertial_loads(dag, f, &kin.bodies[b], &ac, &alpha, &model.gravity, motion);
+            // Less the applied loads (moment about the undeformed centre of mass → about P).
+            let lever = sub3(dag, &dy.com[b], &kin.bodies[b].point);
+            let rf = cross3(dag, &lever, &f_app[b]);
+            let na = add3(dag, &n_app[b], &rf);
+            let w: Spatial = std::array::from_fn(|c| if c < 3 { dag.sub(w_in[c], na[c]) } else { dag.sub(w_in[c], f_app[b][c - 3]) });
+            wrench.push(w);
+            modal.push((f.u_offset, r));
+            continue;
+        }
         let ma = scale3(dag, body.mass, &ac);
         let f = sub3(dag, &ma, &f_app[b]);
         let nc = match motion {
@@ -144,6 +163,11 @@ pub fn inverse_dynamics(
             let tau = dot6(dag, &sk, w);
             let tau = dag.sub(tau, dy.joint_force[k]);
             residual[k] = dag.add(tau, drive_force[k]);
+        }
+    }
+    for (uo, r) in modal {
+        for (k, x) in r.into_iter().enumerate() {
+            residual[uo + k] = x;
         }
     }
     InverseDynamics { joint_wrench: wrench, residual }

@@ -19,6 +19,8 @@ use crate::sema::hir::{self, BodyRef, InitialValue, JointKind, Mat3, Measure, Po
 use crate::sema::units::Dim;
 use crate::source::Span;
 
+pub mod flexible;
+
 pub use initial::{initial_state, param_values, InitialState};
 pub use validate::validate;
 
@@ -35,6 +37,9 @@ pub struct Body {
     pub inertia: Mat3,
     /// Centre of mass, body frame \[m\].
     pub com: Vec3,
+    /// Index in `Model::flexible` of a flexible body (its mass, com and inertia above are
+    /// those of the undeformed mesh).
+    pub flex: Option<usize>,
 }
 
 /// A joint connecting a body to its parent in the tree.
@@ -140,6 +145,8 @@ pub struct Spring {
 pub struct TreePoint {
     pub body: Option<usize>,
     pub offset: Vec3,
+    /// The mesh node of a point on a flexible body (it moves with the modes).
+    pub node: Option<usize>,
 }
 
 /// A joint of the compiled model: in the tree (`Model::joints`) or closing a loop
@@ -208,6 +215,20 @@ pub enum TreeMeasure {
     AngularMomentum {
         comp: u8,
     },
+    ModalCoordinate {
+        /// Index in `Model::flexible`.
+        flex: usize,
+        mode: usize,
+    },
+    ElasticRotation {
+        point: TreePoint,
+        comp: u8,
+    },
+    SectionLoad {
+        point: TreePoint,
+        moment: bool,
+        comp: u8,
+    },
 }
 
 #[derive(Clone, Debug)]
@@ -241,8 +262,10 @@ pub struct Model {
     pub loop_of_hir: Vec<usize>,
     pub body_of_hir: Vec<usize>,
     /// Mobility by the Grübler–Kutzbach count: 6 per body (3 in planar models) minus the
-    /// constraints of every joint, minus one per drive.
+    /// constraints of every joint, minus one per drive (plus the modal coordinates).
     pub gruebler: i64,
+    /// Flexible bodies, in tree order.
+    pub flexible: Vec<flexible::FlexBody>,
 }
 
 impl Model {
@@ -262,17 +285,6 @@ impl Model {
 pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics> {
     let h = &program.models[index];
     let mut diags = Diagnostics::new();
-    // The floating-frame formulation of flexible bodies in the equations of motion is not in
-    // this build: their finite-element models serve `modes` analyses only.
-    if let Some(b) = h.bodies.iter().find(|b| b.flexible.is_some()) {
-        diags.push(
-            Diagnostic::error(Code::FlexibleNotSolvable, format!("flexible body `{}` cannot be part of the equations of motion yet", b.name))
-                .at(b.span, "a flexible body")
-                .note("this version computes the modes of flexible bodies (`modes` analyses, `mbdc modes`); simulation, equilibrium and `mbdc eqs` of models with flexible bodies come with the floating-frame formulation")
-                .hint("run `mbdc modes FILE`, or model the part as a rigid body for now"),
-        );
-        return Err(diags);
-    }
     let nb = h.bodies.len();
     // Breadth-first from the ground over joints as undirected edges.
     let mut order: Vec<usize> = Vec::new(); // hir body indices in tree order
@@ -353,6 +365,7 @@ pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics>
             mass: imp.node(&mut dag, b.mass),
             inertia: imp.mat(&mut dag, &b.inertia),
             com: imp.vec(&mut dag, &b.com),
+            flex: None,
         });
         ref_pos.push(imp.vec(&mut dag, &b.position));
         ref_rot.push(imp.mat(&mut dag, &b.orientation));
@@ -493,6 +506,10 @@ pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics>
         qo += nq;
         uo += nu;
     }
+    let flexible = flexible::lower_flexible(h, &order, &mut coordinates, &mut speeds, &mut diags);
+    for (i, f) in flexible.iter().enumerate() {
+        bodies[f.body].flex = Some(i);
+    }
     // Loop joints, with the geometry of tree joints (`a` as the parent, `b` as the child).
     let mut loops = Vec::new();
     let mut loop_of_hir = vec![usize::MAX; h.joints.len()];
@@ -539,6 +556,7 @@ pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics>
             BodyRef::Body(b) => Some(body_of_hir[b]),
         },
         offset: imp.vec(dag, &p.offset),
+        node: None,
     };
     let tb = |b: BodyRef| match b {
         BodyRef::Ground => None,
@@ -626,10 +644,11 @@ pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics>
         });
     }
     let jr = |j: usize| if joint_of_hir[j] != usize::MAX { JointRef::Tree(joint_of_hir[j]) } else { JointRef::Loop(loop_of_hir[j]) };
+    flexible::check_attachments(&dag, &bodies, &flexible, &joints, &loops, &springs, &mut diags);
     if diags.has_errors() {
         return Err(diags);
     }
-    let measures = h
+    let measures: Vec<TreeMeasure> = h
         .measures
         .iter()
         .map(|m| match *m {
@@ -656,8 +675,43 @@ pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics>
             Measure::PotentialEnergy => TreeMeasure::PotentialEnergy,
             Measure::LinearMomentum { comp } => TreeMeasure::LinearMomentum { comp },
             Measure::AngularMomentum { comp } => TreeMeasure::AngularMomentum { comp },
+            Measure::ModalCoordinate { body, mode } => {
+                TreeMeasure::ModalCoordinate { flex: bodies[body_of_hir[body]].flex.expect("checked by sema"), mode: mode as usize }
+            }
+            Measure::ElasticRotation { point, comp } => TreeMeasure::ElasticRotation { point: tp(&mut imp, &mut dag, &point), comp },
+            Measure::SectionLoad { point, moment, comp } => {
+                TreeMeasure::SectionLoad { point: tp(&mut imp, &mut dag, &point), moment, comp }
+            }
         })
         .collect();
+    // Points of outputs on flexible bodies are nodes: they move with the modes.
+    let mut measures = measures;
+    for m in &mut measures {
+        if let TreeMeasure::Position { point, .. }
+        | TreeMeasure::Velocity { point, .. }
+        | TreeMeasure::Acceleration { point, .. }
+        | TreeMeasure::ElasticRotation { point, .. }
+        | TreeMeasure::SectionLoad { point, .. } = m
+        {
+            match flexible::point_node(&dag, &bodies, &flexible, point) {
+                Ok(n) => point.node = n,
+                Err(flexible::NotANode) => {
+                    let b = point.body.expect("flexible points are on bodies");
+                    diags.push(
+                        Diagnostic::error(
+                            Code::NoSuchNode,
+                            format!("a point on flexible body `{}` is not at one of its nodes", bodies[b].name),
+                        )
+                        .at(bodies[b].span, "this body")
+                        .hint("measure at a node: `point tip = node(10)` in the body, then `position(body.tip)`"),
+                    );
+                }
+            }
+        }
+    }
+    if diags.has_errors() {
+        return Err(diags);
+    }
     let outputs = h
         .outputs
         .iter()
@@ -680,7 +734,8 @@ pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics>
     let per_body = if h.space == Space::Planar { 3 } else { 6 };
     // Each drive prescribes one coordinate.
     let drives = h.joints.iter().filter(|j| j.driven.is_some()).count() as i64;
-    let gruebler = h.joints.iter().map(|j| j.kind.dof(h.space) as i64 - per_body).sum::<i64>() + per_body * nb as i64 - drives;
+    let modal: i64 = flexible.iter().map(|f| f.n as i64).sum();
+    let gruebler = h.joints.iter().map(|j| j.kind.dof(h.space) as i64 - per_body).sum::<i64>() + per_body * nb as i64 - drives + modal;
     Ok(Model {
         name: h.name.clone(),
         span: h.span,
@@ -703,6 +758,7 @@ pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics>
         loop_of_hir,
         body_of_hir,
         gruebler,
+        flexible,
     })
 }
 

@@ -58,6 +58,10 @@ pub const BUILTIN_FUNCTIONS: &[&str] = &[
     "component",
     "node",
     "rayleigh",
+    "modal_coordinate",
+    "elastic_rotation",
+    "section_force",
+    "section_moment",
 ];
 
 /// The `'static` spelling of a built-in function name.
@@ -527,6 +531,61 @@ impl Elaborator<'_> {
                     comp,
                 })
             }
+            "modal_coordinate" | "elastic_rotation" | "section_force" | "section_moment" => {
+                let Some(m) = cx.measure_model else {
+                    return Err(self.error(
+                        Diagnostic::error(Code::StateDependent, format!("`{name}` is only available in outputs"))
+                            .at(span, "measures the motion"),
+                    ));
+                };
+                // The body must be flexible.
+                let (x, body) = if name == "modal_coordinate" {
+                    let x = self.need(a, "body", 0)?;
+                    let b = self.body_arg(&x, name)?;
+                    (x, b)
+                } else {
+                    let x = self.need(a, "point", 0)?;
+                    let p = self.point_arg(&x, name)?;
+                    (x, p.body)
+                };
+                let flex = match body {
+                    BodyRef::Body(b) => self.body(m, b)?.flexible.map(|f| (b, f.basis.shapes.len())),
+                    BodyRef::Ground => None,
+                };
+                let Some((b, nmodes)) = flex else {
+                    return Err(self.error(
+                        Diagnostic::error(Code::WrongKind, format!("`{name}` measures a flexible body"))
+                            .at(x.span, "not on a flexible body")
+                            .hint("flexible bodies are `body NAME: flexible { … }`"),
+                    ));
+                };
+                match name {
+                    "modal_coordinate" => {
+                        let k = self.need(a, "mode", 1)?;
+                        let kn = self.expect_scalar(k.value.clone(), Dim::NONE, k.span, None)?;
+                        let kv = self.expect_constant(&[kn], k.span, "a mode number")?[0];
+                        if kv < 1.0 || kv.fract() != 0.0 || kv as usize > nmodes {
+                            return Err(self.error(
+                                Diagnostic::error(Code::BadIndex, format!("the body has modes 1 to {nmodes}"))
+                                    .at(k.span, format!("mode {kv}")),
+                            ));
+                        }
+                        Ok(Value::Num(self.measure_var(m, Measure::ModalCoordinate { body: b, mode: kv as u32 - 1 }), Dim::NONE))
+                    }
+                    "elastic_rotation" => {
+                        let point = self.point_arg(&x, name)?;
+                        self.measure_vector(cx, span, Dim::ANGLE, true, |comp| Measure::ElasticRotation { point, comp })
+                    }
+                    _ => {
+                        let point = self.point_arg(&x, name)?;
+                        let moment = name == "section_moment";
+                        let dim = if moment { Dim::TORQUE } else { Dim::FORCE };
+                        // Planar: the force has axial and shear components, the moment is the
+                        // bending moment about z.
+                        self.measure_vector(cx, span, dim, moment, |comp| Measure::SectionLoad { point, moment, comp })
+                    }
+                }
+            }
             "kinetic_energy" | "potential_energy" | "energy" => {
                 let Some(m) = cx.measure_model else {
                     return Err(self.error(
@@ -604,6 +663,8 @@ fn builtin_params(name: &str) -> &'static [&'static str] {
         "coordinate" | "rate" | "reaction" | "reaction_torque" | "drive" => &["joint"],
         "position" | "velocity" | "acceleration" => &["point", "relative_to"],
         "angular_velocity" => &["body", "relative_to", "frame"],
+        "modal_coordinate" => &["body", "mode"],
+        "elastic_rotation" | "section_force" | "section_moment" => &["point"],
         "kinetic_energy" | "potential_energy" | "energy" | "linear_momentum" | "angular_momentum" => &[],
         _ => &["x"],
     }

@@ -337,6 +337,23 @@ pub enum Measure {
     AngularMomentum {
         comp: u8,
     },
+    /// Modal coordinate `mode` (0-based) of a flexible body \[1\].
+    ModalCoordinate {
+        body: usize,
+        mode: u32,
+    },
+    /// Elastic rotation of a node of a flexible body, Σ ψ_k η_k, body axes \[rad\].
+    ElasticRotation {
+        point: PointRef,
+        comp: u8,
+    },
+    /// Internal force (`moment = false`, \[N\]) or moment (\[N·m\]) of a flexible body's
+    /// section at a node, element axes, from the modes.
+    SectionLoad {
+        point: PointRef,
+        moment: bool,
+        comp: u8,
+    },
 }
 
 #[derive(Clone, Debug)]

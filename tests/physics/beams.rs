@@ -187,9 +187,10 @@ fn seed_wing_model() {
     assert!((f[0] - 19.45).abs() / 19.45 < 1e-3, "{}", f[0]);
     let ratio = (4.694091132974_f64 / 1.875104068712).powi(2);
     assert!((f[1] / f[0] - ratio).abs() / ratio < 5e-4, "{}", f[1] / f[0]);
-    for a in 0..2 {
+    for (name, count) in [("two_modes", 2), ("six_modes", 6)] {
+        let a = program.analyses.iter().position(|a| a.name == name).unwrap();
         let r = mbdc::driver::modes(&s, a).unwrap();
-        assert_eq!(r.modes.len(), [2, 6][a]);
+        assert_eq!(r.modes.len(), count);
         assert!(r.modes.iter().all(|m| m.damping_ratio == Some(0.02)));
     }
 }

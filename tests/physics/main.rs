@@ -7,6 +7,7 @@ mod common;
 mod beams;
 mod constrained;
 mod elements;
+mod flexible;
 mod implicit;
 mod joint_loads;
 mod joints;
