@@ -34,6 +34,7 @@ fn interpreter_and_compiled_code_agree_bit_for_bit() {
         "benchmarks/chain.mbd",
         "benchmarks/top.mbd",
         "benchmarks/tumbling.mbd",
+        "benchmarks/flexible_pendulum.mbd",
     ] {
         let (s, built) = common::compile(&common::model(rel), &[]);
         let b = built[0].as_ref().unwrap();

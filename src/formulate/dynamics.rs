@@ -123,9 +123,21 @@ pub fn point_motion(dag: &mut Dag, kin: &Kinematics, p: &TreePoint) -> (Vec3, Ve
         None => (p.offset, [Dag::ZERO; 3]),
         Some(b) => {
             let k = &kin.bodies[b];
-            let r = mat_vec(dag, &k.rot, &p.offset);
+            // A node of a flexible body moves with the modes: x + d, and v gains R ḋ.
+            let (x, elastic_rate) = match (p.node, &kin.flex[b]) {
+                (Some(node), Some(nm)) => {
+                    let (d, dd) = nm.displacement(dag, node);
+                    (add3(dag, &p.offset, &d), Some(dd))
+                }
+                _ => (p.offset, None),
+            };
+            let r = mat_vec(dag, &k.rot, &x);
             let pos = add3(dag, &k.pos, &r);
-            let v = k.point_velocity(dag, &pos);
+            let mut v = k.point_velocity(dag, &pos);
+            if let Some(dd) = elastic_rate {
+                let rd = mat_vec(dag, &k.rot, &dd);
+                v = add3(dag, &v, &rd);
+            }
             (pos, v)
         }
     }
@@ -220,12 +232,23 @@ pub fn dynamics(model: &Model, dag: &mut Dag, kin: &Kinematics) -> Dynamics {
                 let per_len = dag.div(tension, len);
                 // Tension pulls each end towards the other.
                 let fa = scale3(dag, per_len, &d);
-                for (end, pos, f) in [(a.body, ra, fa), (b.body, rb, fa.map(|x| dag.neg(x)))] {
-                    if let Some(bi) = end {
+                for (end, pos, f) in [(a, ra, fa), (b, rb, fa.map(|x| dag.neg(x)))] {
+                    if let Some(bi) = end.body {
                         let arm = sub3(dag, &pos, &com[bi]);
                         let n = cross3(dag, &arm, &f);
                         ext_f[bi] = add3(dag, &ext_f[bi], &f);
                         ext_n[bi] = add3(dag, &ext_n[bi], &n);
+                        // At a node of a flexible body the force also loads the modes:
+                        // Q_k = (R φ_k)·F (seed 000, eqs 13–22).
+                        if let (Some(node), Some(fi)) = (end.node, model.bodies[bi].flex) {
+                            let fl = &model.flexible[fi];
+                            let fb = crate::model::mat_vec_t(dag, &kin.bodies[bi].rot, &f);
+                            for k in 0..fl.n {
+                                let phi = fl.node_shapes[node][k].map(|x| dag.constant(x));
+                                let q = dot3(dag, &phi, &fb);
+                                gen_force[fl.u_offset + k] = dag.add(gen_force[fl.u_offset + k], q);
+                            }
+                        }
                     }
                 }
                 let s2 = dag.square(stretch);

@@ -54,6 +54,82 @@ pub struct Kinematics {
     pub bodies: Vec<BodyKin>,
     /// q̇ = N(q) u.
     pub qdot: Vec<NodeId>,
+    /// Per body: the elastic motion of a flexible body's nodes.
+    pub flex: Vec<Option<NodeMotion>>,
+}
+
+/// Modal coordinates and node shapes of a flexible body, for points on its nodes.
+#[derive(Clone, Debug)]
+pub struct NodeMotion {
+    pub eta: Vec<NodeId>,
+    pub rate: Vec<NodeId>,
+    /// Per node and mode: translation and rotation (body axes, per unit η).
+    pub translation: Vec<Vec<[f64; 3]>>,
+    pub rotation: Vec<Vec<[f64; 3]>>,
+}
+
+impl NodeMotion {
+    fn combine(dag: &mut Dag, shapes: &[[f64; 3]], x: &[NodeId]) -> Vec3 {
+        std::array::from_fn(|c| {
+            let t: Vec<NodeId> = shapes
+                .iter()
+                .zip(x)
+                .filter(|(s, _)| s[c] != 0.0)
+                .map(|(s, e)| {
+                    let k = dag.constant(s[c]);
+                    dag.mul(k, *e)
+                })
+                .collect();
+            dag.sum(t)
+        })
+    }
+
+    /// Elastic displacement of a node and its rate, body axes.
+    pub fn displacement(&self, dag: &mut Dag, node: usize) -> (Vec3, Vec3) {
+        (Self::combine(dag, &self.translation[node], &self.eta), Self::combine(dag, &self.translation[node], &self.rate))
+    }
+
+    /// Elastic rotation vector θ of a node and its rate, body axes.
+    pub fn rotation(&self, dag: &mut Dag, node: usize) -> (Vec3, Vec3) {
+        (Self::combine(dag, &self.rotation[node], &self.eta), Self::combine(dag, &self.rotation[node], &self.rate))
+    }
+}
+
+/// g̃, the cross-product matrix (g̃ x = g × x).
+fn skew(dag: &mut Dag, g: &Vec3) -> Mat3 {
+    let n = |dag: &mut Dag, x: NodeId| dag.neg(x);
+    [[Dag::ZERO, n(dag, g[2]), g[1]], [g[2], Dag::ZERO, n(dag, g[0])], [n(dag, g[1]), g[0], Dag::ZERO]]
+}
+
+/// The rotation of a node by the rotation vector θ, parametrised by g = θ/2 (Gibbs–Rodrigues):
+/// R = 1 + 2/(1 + g·g) (g̃ + g̃²), exact for any θ and rational, with the angular velocity
+/// (in the axes R acts from) ω = 2/(1 + g·g) (ġ + g × ġ) — consistent with R to all orders, so
+/// that positions and velocities of what rides on the node agree exactly.
+pub fn node_rotation(dag: &mut Dag, theta: &Vec3, rate: &Vec3) -> (Mat3, Vec3) {
+    let half = dag.constant(0.5);
+    let g = crate::model::scale3(dag, half, theta);
+    let gd = crate::model::scale3(dag, half, rate);
+    let gg = crate::model::dot3(dag, &g, &g);
+    let one_gg = dag.add(Dag::ONE, gg);
+    let two = dag.constant(2.0);
+    let f = dag.div(two, one_gg);
+    let gt = skew(dag, &g);
+    let gt2 = mat_mul(dag, &gt, &gt);
+    let r = std::array::from_fn(|i| {
+        std::array::from_fn(|j| {
+            let s = dag.add(gt[i][j], gt2[i][j]);
+            let fs = dag.mul(f, s);
+            if i == j {
+                dag.add(Dag::ONE, fs)
+            } else {
+                fs
+            }
+        })
+    });
+    let gxgd = cross3(dag, &g, &gd);
+    let sum = add3(dag, &gd, &gxgd);
+    let w = crate::model::scale3(dag, f, &sum);
+    (r, w)
 }
 
 fn identity() -> Mat3 {
@@ -283,12 +359,45 @@ pub fn kinematics(model: &Model, dag: &mut Dag) -> (Kinematics, Vec<JointMotion>
     let mut bodies: Vec<BodyKin> = Vec::with_capacity(model.bodies.len());
     let mut motions = Vec::with_capacity(model.joints.len());
     let mut qdot = vec![Dag::ZERO; model.nq()];
+    let flex: Vec<Option<NodeMotion>> = model
+        .bodies
+        .iter()
+        .map(|b| {
+            b.flex.map(|fi| {
+                let f = &model.flexible[fi];
+                NodeMotion {
+                    eta: (0..f.n).map(|k| dag.var(Var::Q((f.q_offset + k) as u32))).collect(),
+                    rate: (0..f.n).map(|k| dag.var(Var::U((f.u_offset + k) as u32))).collect(),
+                    translation: f.node_shapes.clone(),
+                    rotation: f.node_rotations.clone(),
+                }
+            })
+        })
+        .collect();
     for j in &model.joints {
         let (rp, pp) = match j.parent {
             None => (identity(), [Dag::ZERO; 3]),
             Some(p) => (bodies[p].rot, bodies[p].pos),
         };
-        let jm = joint_motion(model, j, dag, &mut qdot);
+        let mut jm = joint_motion(model, j, dag, &mut qdot);
+        // A joint on a node of a flexible parent rides on the node: its frame is displaced by
+        // d and turned by R(θ) about the node (the joint's geometry is in the parent frame at
+        // rest, where the node is at s_parent).
+        let mut elastic: Option<(Vec3, Vec3, Vec3)> = None; // (node point world, ω_e, v_e of the node) world
+        if let (Some(p), Some(node)) = (j.parent, j.parent_node) {
+            let nm = flex[p].as_ref().expect("a node joint has a flexible parent");
+            let (d, dd) = nm.displacement(dag, node);
+            let (th, thd) = nm.rotation(dag, node);
+            let (rn, wn) = node_rotation(dag, &th, &thd);
+            let local = crate::model::sub3(dag, &jm.rel_pos, &j.s_parent);
+            let turned = mat_vec(dag, &rn, &local);
+            let moved = add3(dag, &j.s_parent, &d);
+            jm.rel_pos = add3(dag, &moved, &turned);
+            jm.rel_rot = mat_mul(dag, &rn, &jm.rel_rot);
+            let xw = mat_vec(dag, &rp, &moved);
+            let node_world = add3(dag, &pp, &xw);
+            elastic = Some((node_world, mat_vec(dag, &rp, &wn), mat_vec(dag, &rp, &dd)));
+        }
         let rot = mat_mul(dag, &rp, &jm.rel_rot);
         let off = mat_vec(dag, &rp, &jm.rel_pos);
         let pos = add3(dag, &pp, &off);
@@ -317,6 +426,16 @@ pub fn kinematics(model: &Model, dag: &mut Dag) -> (Kinematics, Vec<JointMotion>
                 [w[0], w[1], w[2], v[0], v[1], v[2]]
             }
         };
+        // The node's elastic motion: ω_e, and v_e + ω_e × (P − node) at the joint point.
+        if let Some((node_world, we, ve)) = elastic {
+            let r = crate::model::sub3(dag, &point, &node_world);
+            let wr = cross3(dag, &we, &r);
+            let v = add3(dag, &ve, &wr);
+            for c in 0..3 {
+                vel[c] = dag.add(vel[c], we[c]);
+                vel[3 + c] = dag.add(vel[3 + c], v[c]);
+            }
+        }
         for (k, s) in &columns {
             let uk = dag.var(Var::U(*k as u32));
             for c in 0..6 {
@@ -333,5 +452,5 @@ pub fn kinematics(model: &Model, dag: &mut Dag) -> (Kinematics, Vec<JointMotion>
             qdot[f.q_offset + k] = dag.var(Var::U((f.u_offset + k) as u32));
         }
     }
-    (Kinematics { bodies, qdot }, motions)
+    (Kinematics { bodies, qdot, flex }, motions)
 }

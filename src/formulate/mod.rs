@@ -9,7 +9,7 @@ pub mod kinematics;
 pub mod newton_euler;
 
 use crate::eqn::{deriv, Dag, NodeId, Var};
-use crate::model::{add3, mat_vec_t, sub3, JointRef, Model, TreeMeasure};
+use crate::model::{mat_vec_t, sub3, JointRef, Model, TreeMeasure};
 use crate::sema::hir::Vec3;
 use kinematics::Kinematics;
 
@@ -205,20 +205,9 @@ pub fn formulate(model: &Model) -> System {
 }
 
 /// Position of a point relative to a body, in that body's frame (world frame for the ground).
-fn relative_position(dag: &mut Dag, model: &Model, kin: &Kinematics, p: &crate::model::TreePoint, rel: Option<usize>) -> Vec3 {
-    let pos = match (p.body, p.node) {
-        (Some(b), Some(node)) => {
-            // A node of a flexible body: O + R (x + Σ φ_k η_k).
-            let f = &model.flexible[model.bodies[b].flex.expect("nodes are on flexible bodies")];
-            let (eta, _) = ffrf::coordinates(dag, f);
-            let d = ffrf::node_displacement(dag, f, node, &eta);
-            let x = add3(dag, &p.offset, &d);
-            let k = &kin.bodies[b];
-            let r = crate::sema::builtins::mat_vec(dag, &k.rot, &x);
-            add3(dag, &k.pos, &r)
-        }
-        _ => dynamics::point_motion(dag, kin, p).0,
-    };
+fn relative_position(dag: &mut Dag, kin: &Kinematics, p: &crate::model::TreePoint, rel: Option<usize>) -> Vec3 {
+    // (A node of a flexible body moves with the modes: `point_motion` adds its displacement.)
+    let (pos, _) = dynamics::point_motion(dag, kin, p);
     match rel {
         None => pos,
         Some(b) => {
@@ -283,13 +272,13 @@ fn measure(
             let lam = dag.var(Var::Lambda(r as u32));
             dag.neg(lam)
         }
-        TreeMeasure::Position { point, relative_to, comp } => relative_position(dag, model, kin, &point, relative_to)[comp as usize],
+        TreeMeasure::Position { point, relative_to, comp } => relative_position(dag, kin, &point, relative_to)[comp as usize],
         TreeMeasure::Velocity { point, relative_to, comp } => {
-            let p = relative_position(dag, model, kin, &point, relative_to)[comp as usize];
+            let p = relative_position(dag, kin, &point, relative_to)[comp as usize];
             deriv::time_derivative(dag, &[p], &kin.qdot, false)[0]
         }
         TreeMeasure::Acceleration { point, relative_to, comp } => {
-            let p = relative_position(dag, model, kin, &point, relative_to)[comp as usize];
+            let p = relative_position(dag, kin, &point, relative_to)[comp as usize];
             let v = deriv::time_derivative(dag, &[p], &kin.qdot, false)[0];
             deriv::time_derivative(dag, &[v], &kin.qdot, true)[0]
         }

@@ -167,7 +167,22 @@ pub fn inverse_dynamics(
     }
     for (uo, r) in modal {
         for (k, x) in r.into_iter().enumerate() {
-            residual[uo + k] = x;
+            // Less the modal loads of spring-dampers at the body's nodes.
+            residual[uo + k] = dag.sub(x, dy.joint_force[uo + k]);
+        }
+    }
+    // A joint riding on a node of a flexible parent loads the parent's modes with its whole
+    // subtree's wrench: r_k += (∂V_c/∂u_k)·W_c (the child's velocity is linear in the modal
+    // rates through the node's motion; deeper bodies follow through W_c).
+    for (c, j) in model.joints.iter().enumerate() {
+        let (Some(p), Some(_)) = (j.parent, j.parent_node) else { continue };
+        let f = &model.flexible[model.bodies[p].flex.expect("flexible parent")];
+        for k in 0..f.n {
+            let u = Var::U((f.u_offset + k) as u32);
+            let col = deriv::partial(dag, &kin.bodies[c].vel, u);
+            let col: Spatial = std::array::from_fn(|i| col[i]);
+            let t = dot6(dag, &col, &wrench[c]);
+            residual[f.u_offset + k] = dag.add(residual[f.u_offset + k], t);
         }
     }
     InverseDynamics { joint_wrench: wrench, residual }

@@ -148,18 +148,19 @@ fn section_loads(mesh: &crate::fem::Mesh, basis: &crate::fem::modal::ModalBasis)
         .collect()
 }
 
-/// Joints and spring-dampers may attach to a flexible body only at nodes the modes do not
-/// move (the clamped ones): elsewhere the attachment would ride on the elastic motion, which
-/// this version's kinematics do not carry into joints and forces. Points used by outputs are
-/// matched to nodes. Reports what does not fit.
+/// Where joints and spring-dampers attach to flexible bodies: a tree joint whose parent is
+/// flexible sits on a node (it rides on the node's elastic motion: `Joint::parent_node`); a
+/// spring-damper end on a node (`TreePoint::node`); a flexible body's own joint, and loop
+/// joints, at nodes the modes do not move (the clamped ones: the frame follows them). Reports
+/// what does not fit.
 #[allow(clippy::too_many_arguments)]
 pub fn check_attachments(
     dag: &Dag,
     bodies: &[super::Body],
     flex: &[FlexBody],
-    joints: &[Joint],
+    joints: &mut [Joint],
     loops: &[LoopJoint],
-    springs: &[super::Spring],
+    springs: &mut [super::Spring],
     diags: &mut Diagnostics,
 ) {
     let fb = |b: usize| bodies[b].flex.map(|i| &flex[i]);
@@ -174,19 +175,24 @@ pub fn check_attachments(
         let ok = at(offset).and_then(|x| f.node_at(x)).is_some_and(|k| !f.elastic[k]);
         if !ok {
             diags.push(
-                Diagnostic::error(
-                    Code::FlexibleNotSolvable,
-                    format!("{what} attaches to flexible body `{}` away from its clamped nodes", bodies[b].name),
-                )
-                .at(span, "attached here")
-                .note("this version moves joints and spring-dampers with a flexible body's frame only; at a node the modes move, they would need the node's elastic motion")
-                .hint("attach at a clamped node (e.g. the root, `node(0)` with `clamped = node(0)`), or model the part as a rigid body for now"),
+                Diagnostic::error(Code::FlexibleNotSolvable, format!("{what} attaches to flexible body `{}` where its modes move it", bodies[b].name))
+                    .at(span, "attached here")
+                    .note("a flexible body's frame follows the node of its own joint, which must be clamped in its mode set; loop-closing joints attach at clamped nodes too in this version")
+                    .hint("clamp that node (`modes = component(n, clamped = node(k))`), or let the flexible body be the parent of this joint"),
             );
         }
     };
-    for j in joints {
-        if let Some(p) = j.parent {
-            check(Some(p), &j.s_parent, &format!("joint `{}`", j.name), j.span);
+    let mut later_nodes: Vec<(usize, Option<usize>)> = Vec::new();
+    for (ji, j) in joints.iter().enumerate() {
+        let Some(p) = j.parent else { continue };
+        let Some(f) = fb(p) else { continue };
+        match at(&j.s_parent).and_then(|x| f.node_at(x)) {
+            Some(k) => later_nodes.push((ji, f.elastic[k].then_some(k))),
+            None => later.push(
+                Diagnostic::error(Code::NoSuchNode, format!("joint `{}` is not at a node of flexible body `{}`", j.name, bodies[p].name))
+                    .at(j.span, "attached here")
+                    .hint("attach joints to a flexible body at its nodes: declare `point NAME = node(k)` and join `body.NAME`"),
+            ),
         }
     }
     for (b, j) in joints.iter().enumerate() {
@@ -211,11 +217,27 @@ pub fn check_attachments(
         check(l.a, &l.s_a, &format!("joint `{}`", l.name), l.span);
         check(l.b, &l.s_b, &format!("joint `{}`", l.name), l.span);
     }
-    for s in springs {
-        if let super::SpringKind::PointToPoint { a, b, .. } = &s.kind {
-            check(a.body, &a.offset, &format!("spring-damper `{}`", s.name), s.span);
-            check(b.body, &b.offset, &format!("spring-damper `{}`", s.name), s.span);
+    for s in springs.iter_mut() {
+        if let super::SpringKind::PointToPoint { a, b, .. } = &mut s.kind {
+            for end in [a, b] {
+                let Some(body) = end.body else { continue };
+                let Some(f) = fb(body) else { continue };
+                match at(&end.offset).and_then(|x| f.node_at(x)) {
+                    Some(k) => end.node = f.elastic[k].then_some(k),
+                    None => later.push(
+                        Diagnostic::error(
+                            Code::NoSuchNode,
+                            format!("spring-damper `{}` is not at a node of flexible body `{}`", s.name, bodies[body].name),
+                        )
+                        .at(s.span, "attached here")
+                        .hint("attach it at a node: declare `point NAME = node(k)` and use `body.NAME`"),
+                    ),
+                }
+            }
         }
+    }
+    for (ji, node) in later_nodes {
+        joints[ji].parent_node = node;
     }
     for d in later {
         diags.push(d);

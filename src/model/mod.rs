@@ -79,6 +79,9 @@ pub struct Joint {
     pub driven_span: Option<Span>,
     /// Rigid stops (unilateral constraints): limits (over parameters), restitution, span.
     pub stop: Option<(NodeId, NodeId, f64, Span)>,
+    /// The node of a flexible parent the joint sits on, when the modes move it: the joint
+    /// frame then rides on the node's elastic displacement and rotation.
+    pub parent_node: Option<usize>,
 }
 
 /// A joint that closes a kinematic loop: not part of the tree, it becomes loop-closure
@@ -502,6 +505,7 @@ pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics>
             driven: j.driven.map(|(n, _)| imp.node(&mut dag, n)),
             driven_span: j.driven.map(|(_, s)| s),
             stop: j.stop.map(|st| (imp.node(&mut dag, st.lo), imp.node(&mut dag, st.hi), st.restitution, st.span)),
+            parent_node: None,
         });
         qo += nq;
         uo += nu;
@@ -644,7 +648,7 @@ pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics>
         });
     }
     let jr = |j: usize| if joint_of_hir[j] != usize::MAX { JointRef::Tree(joint_of_hir[j]) } else { JointRef::Loop(loop_of_hir[j]) };
-    flexible::check_attachments(&dag, &bodies, &flexible, &joints, &loops, &springs, &mut diags);
+    flexible::check_attachments(&dag, &bodies, &flexible, &mut joints, &loops, &mut springs, &mut diags);
     if diags.has_errors() {
         return Err(diags);
     }

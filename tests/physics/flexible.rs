@@ -108,3 +108,147 @@ fn wing_sags_as_beam_theory_says() {
     // The modal coordinates are outputs too (the first carries most of the sag).
     assert!(out("eta1") != 0.0);
 }
+
+/// Attachments at a node the modes move (seed 000 eqs 13–22): a rigid body fixed on the tip
+/// of a cantilever and a vertical spring from the tip to the ground. At rest the tip deflection
+/// is beam theory's superposition with the spring in series, δ = (q L⁴/8EI + P L³/3EI) /
+/// (1 + k L³/3EI), P the body's weight. 8 cantilever modes of 40 elements: the modal static
+/// solution is within 2e-5 of it (measured 1.1e-5: tip loads converge slower in modes than
+/// distributed ones).
+#[test]
+fn body_and_spring_on_a_deforming_node() {
+    let text = r#"
+        model TipBody {
+            space = planar
+            gravity = [0, -9.81] m/s^2
+            const s = section(EA = 2.8e7 N, EIz = 1.4e4 N*m^2, mass = 1.2 kg/m)
+            body beam: flexible {
+                mesh = beam2d(from = [0, 0] m, to = [10, 0] m, elements = 40, section = s)
+                modes = component(8, clamped = node(0))
+                damping = 0.05
+                point tip = node(40)
+            }
+            joint root: fixed(ground, beam)
+            body weight: rigid { mass = 3 kg, inertia = 0.5 kg*m^2, at = [10, 0] m }
+            joint glue: fixed(beam.tip, weight)
+            spring_damper prop(beam.tip, ground @ [10, -2] m) { k = 50 N/m }
+            output v = position(beam.tip).y
+            output w = position(weight).y
+        }
+        equilibrium rest on TipBody { }"#;
+    let (s, built) = common::compile_text(text);
+    let rep = mbdc::driver::equilibrium(&s, &built, 0).unwrap();
+    let out = |n: &str| rep.outputs.iter().find(|o| o.name == n).unwrap().value;
+    let (ei, l, q, p, k) = (1.4e4, 10.0_f64, 1.2 * 9.81, 3.0 * 9.81, 50.0);
+    let exact = -(q * l.powi(4) / (8.0 * ei) + p * l.powi(3) / (3.0 * ei)) / (1.0 + k * l.powi(3) / (3.0 * ei));
+    assert!((out("v") - exact).abs() < 2e-5 * exact.abs(), "{} vs {exact}", out("v"));
+    assert_eq!(out("v"), out("w"), "the body rides on the node");
+}
+
+/// Energy with bodies riding on a deforming node: the flexible pendulum with a rigid bob fixed
+/// on its tip and a second pendulum hinged there. The node's displacement and rotation (a
+/// Gibbs–Rodrigues rotation of the modal rotation vector, with its exact angular velocity)
+/// carry both, and the node loads the modes with their whole wrench, so the equations still
+/// come from one Lagrangian: undamped, the energy drifts by the integrator's error only
+/// (DOP853, rtol 1e-10: below 1e-9 of the 0.43 J in play).
+#[test]
+fn bodies_on_a_deforming_node_conserve_energy() {
+    let text = r#"
+        model FlexPendulumTip {
+            space = planar
+            gravity = [0, -9.81] m/s^2
+            const s = section(EA = 2.8e7 N, EIz = 1.4e3 N*m^2, mass = 1.2 kg/m)
+            body beam: flexible {
+                mesh = beam2d(from = [0, 0] m, to = [2, 0] m, elements = 10, section = s)
+                modes = component(3, clamped = node(0))
+                damping = 0
+                stiffening = false
+                point tip = node(10)
+            }
+            joint pivot: revolute(ground, beam, at = [0, 0] m)
+            body bob: rigid { mass = 0.5 kg, inertia = 0.02 kg*m^2, at = [2.2, 0] m }
+            joint glue: fixed(beam.tip, bob)
+            body arm: rigid { mass = 0.3 kg, inertia = 0.01 kg*m^2, at = [2.5, 0] m }
+            joint hinge: revolute(beam.tip, arm) { initial = 0.3 rad }
+            output e = energy()
+            output v = position(beam.tip, relative_to = beam).y
+        }
+        simulate swing on FlexPendulumTip { duration = 2 s, rtol = 1e-10, record every 10 ms { * } }"#;
+    let (s, built) = common::compile_text(text);
+    let tr = common::run_session(&s, &built, Backend::Interp);
+    let e = common::col(&tr, "e");
+    let drift = e.iter().map(|x| (x - e[0]).abs()).fold(0.0, f64::max);
+    assert!(drift < 1e-9 * 0.43, "energy drift {drift} J");
+    let v = common::col(&tr, "v");
+    assert!(v.iter().map(|x| x.abs()).fold(0.0, f64::max) > 1e-3, "the tip deflects");
+}
+
+/// The spatial formulation (beam3d, 6 DOF per node, torsion inertia) against the planar one:
+/// the spin-up beam as a `beam3d` in a spatial model, 8 modes (the 4 bending pairs; equal
+/// stiffness in both planes), no gravity. The in-plane modes and their equations are the
+/// planar model's, so the in-plane tip deflection agrees to the integrators' tolerance and the
+/// out-of-plane one stays at round-off.
+#[test]
+fn spatial_spin_up_matches_planar() {
+    let planar = spin_up(true);
+    let spatial = r#"
+        model SpinUp3D {
+            gravity = [0, 0, 0] m/s^2
+            const Ts = 15 s
+            const Ws = 6 rad/s
+            const s = section(EA = 2.8e7 N, EIy = 1.4e4 N*m^2, EIz = 1.4e4 N*m^2, GJ = 1e4 N*m^2, mass = 1.2 kg/m, inertia = [1e-4, 0, 0] kg*m)
+            body beam: flexible {
+                mesh = beam3d(from = [0, 0, 0] m, to = [10, 0, 0] m, elements = 40, section = s)
+                modes = component(8, clamped = node(0))
+                damping = 0
+                point tip = node(40)
+            }
+            joint hub: revolute(ground, beam, at = [0, 0, 0] m, axis = z) {
+                driven = if t < Ts { Ws / Ts * (t^2 / 2 + (Ts / (2 * pi))^2 * (cos(2 * pi * t / Ts) - 1)) } else { Ws * (t - Ts / 2) }
+            }
+            output v = position(beam.tip, relative_to = beam).y
+            output w = position(beam.tip, relative_to = beam).z
+        }
+        simulate spin on SpinUp3D { duration = 20 s, rtol = 1e-8, record every 10 ms { v, w } }"#;
+    let run = |text: &str| {
+        let (s, built) = common::compile_text(text);
+        common::run_session(&s, &built, Backend::Interp)
+    };
+    let (a, b) = (run(&planar), run(spatial));
+    let (va, vb) = (common::col(&a, "v"), common::col(&b, "v"));
+    let dev = va.iter().zip(&vb).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+    assert!(dev < 1e-5, "in-plane deflections differ by {dev} m");
+    let w = common::col(&b, "w").iter().map(|x| x.abs()).fold(0.0, f64::max);
+    // (Not exactly zero: the eigenvectors mix the planes at the 1e-10 level of their
+    // convergence; 8e-10 m measured against the 0.57 m in plane.)
+    assert!(w < 1e-7, "out-of-plane deflection {w} m");
+}
+
+/// A spatial flexible pendulum on a ball joint (quaternion coordinates), with bending in both
+/// planes of different stiffness and torsional inertia, launched spinning about all three
+/// axes: undamped and without stiffening, its energy is conserved to the integrator's error
+/// (DOP853, rtol 1e-10: below 1e-9 of the 6.8 J).
+#[test]
+fn spatial_flexible_pendulum_conserves_energy() {
+    let text = r#"
+        model Flex3D {
+            gravity = [0, 0, -9.81] m/s^2
+            const s = section(EA = 2.8e7 N, EIy = 2.0e3 N*m^2, EIz = 1.4e3 N*m^2, GJ = 1e3 N*m^2, mass = 1.2 kg/m, inertia = [1e-3, 0, 0] kg*m)
+            body beam: flexible {
+                mesh = beam3d(from = [0, 0, 0] m, to = [2, 0, 0] m, elements = 10, section = s)
+                modes = component(5, clamped = node(0))
+                damping = 0
+                stiffening = false
+                point tip = node(10)
+            }
+            joint ball: spherical(ground, beam, at = [0, 0, 0] m) { rate = [1, 0.5, 2] rad/s }
+            output e = energy()
+            output v = position(beam.tip, relative_to = beam)
+        }
+        simulate swing on Flex3D { duration = 1 s, rtol = 1e-10, record every 10 ms { * } }"#;
+    let (s, built) = common::compile_text(text);
+    let tr = common::run_session(&s, &built, Backend::Interp);
+    let e = common::col(&tr, "e");
+    let drift = e.iter().map(|x| (x - e[0]).abs()).fold(0.0, f64::max);
+    assert!(drift < 1e-9 * 6.8, "energy drift {drift} J");
+}
