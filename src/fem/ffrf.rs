@@ -113,10 +113,13 @@ fn points(mesh: &Mesh, basis: &ModalBasis) -> (Vec<(f64, [f64; 3], Vec<[f64; 3]>
     let mut rotary = Vec::new();
     for e in &mesh.elements {
         let l = mesh.length(e);
-        let local: Vec<Vec<f64>> = basis.shapes.iter().map(|s| mesh.local(e, s)).collect();
+        // The section's mass sits at its centre of mass, offset from the reference line, and
+        // moves with the rigid link from it (`Element::offset_link`), as in the mass matrix.
+        let local: Vec<Vec<f64>> = basis.shapes.iter().map(|s| mesh.local_mass(e, s)).collect();
         let [n0, n1] = e.nodes;
+        let cb = to_body(&e.axes, [0.0, e.mass_offset[0], e.mass_offset[1]]);
         for (xi, w) in gauss {
-            let x = [0, 1, 2].map(|c| (1.0 - xi) * mesh.nodes[n0][c] + xi * mesh.nodes[n1][c]);
+            let x = [0, 1, 2].map(|k| (1.0 - xi) * mesh.nodes[n0][k] + xi * mesh.nodes[n1][k] + cb[k]);
             let phi: Vec<[f64; 3]> = local.iter().map(|d| to_body(&e.axes, translation(d, l, xi, mesh.planar))).collect();
             mass_points.push((e.section.mass * l * w, x, phi));
         }

@@ -28,6 +28,78 @@ pub struct Element {
     pub axes: [[f64; 3]; 3],
     /// Index of the region the element belongs to (for per-region reports), if any.
     pub region: Option<usize>,
+    /// Offsets from the reference line (the nodes) in the element's y, z axes \[m\]: of the
+    /// elastic axis (where the stiffness acts) and of the centre of mass of the section.
+    pub elastic_offset: [f64; 2],
+    pub mass_offset: [f64; 2],
+}
+
+impl Element {
+    /// The rigid offset link from the reference line to a point at `off` (element y, z), on
+    /// the element's local DOFs: u' = u + θ × c, θ' = θ (nd × nd, row-major).
+    pub fn offset_link(planar: bool, off: [f64; 2]) -> Option<Vec<f64>> {
+        if off == [0.0, 0.0] {
+            return None;
+        }
+        let per = if planar { 3 } else { 6 };
+        let nd = 2 * per;
+        let mut t = vec![0.0; nd * nd];
+        for i in 0..nd {
+            t[i * nd + i] = 1.0;
+        }
+        let (cy, cz) = (off[0], off[1]);
+        for n in 0..2 {
+            let o = n * per;
+            if planar {
+                // θz × (0, c_y, 0) = (−c_y θz, 0).
+                t[o * nd + o + 2] = -cy;
+            } else {
+                // θ × c with c = (0, c_y, c_z): (θy c_z − θz c_y, −θx c_z, θx c_y).
+                t[o * nd + o + 4] = cz;
+                t[o * nd + o + 5] = -cy;
+                t[(o + 1) * nd + o + 3] = -cz;
+                t[(o + 2) * nd + o + 3] = cy;
+            }
+        }
+        Some(t)
+    }
+}
+
+/// Tᵀ A T (nd × nd, row-major).
+fn congruence(a: &[f64], t: &[f64], nd: usize) -> Vec<f64> {
+    let mut at = vec![0.0; nd * nd];
+    for i in 0..nd {
+        for k in 0..nd {
+            let v = a[i * nd + k];
+            if v != 0.0 {
+                for j in 0..nd {
+                    at[i * nd + j] += v * t[k * nd + j];
+                }
+            }
+        }
+    }
+    let mut out = vec![0.0; nd * nd];
+    for k in 0..nd {
+        for i in 0..nd {
+            let v = t[k * nd + i];
+            if v != 0.0 {
+                for j in 0..nd {
+                    out[i * nd + j] += v * at[k * nd + j];
+                }
+            }
+        }
+    }
+    out
+}
+
+fn apply(t: &Option<Vec<f64>>, d: Vec<f64>) -> Vec<f64> {
+    match t {
+        None => d,
+        Some(t) => {
+            let nd = d.len();
+            (0..nd).map(|i| (0..nd).map(|j| t[i * nd + j] * d[j]).sum()).collect()
+        }
+    }
 }
 
 /// A lumped mass at a node.
@@ -126,8 +198,26 @@ impl Mesh {
 
     /// Element stiffness and mass in global DOFs.
     pub fn element_global(&self, e: &Element) -> (Vec<f64>, Vec<f64>) {
-        let (k, m) = beam::element_matrices(&e.section, self.length(e), self.planar);
+        let (mut k, mut m) = beam::element_matrices(&e.section, self.length(e), self.planar);
+        let nd = 2 * self.per_node();
+        // Offset axes: the stiffness acts on the elastic axis, the mass at the centre of mass.
+        if let Some(t) = Element::offset_link(self.planar, e.elastic_offset) {
+            k = congruence(&k, &t, nd);
+        }
+        if let Some(t) = Element::offset_link(self.planar, e.mass_offset) {
+            m = congruence(&m, &t, nd);
+        }
         (self.to_global(e, &k), self.to_global(e, &m))
+    }
+
+    /// Element DOFs of a global vector moved to the elastic axis (element axes).
+    pub fn local_elastic(&self, e: &Element, x: &[f64]) -> Vec<f64> {
+        apply(&Element::offset_link(self.planar, e.elastic_offset), self.local(e, x))
+    }
+
+    /// Element DOFs of a global vector moved to the section's centre of mass (element axes).
+    pub fn local_mass(&self, e: &Element, x: &[f64]) -> Vec<f64> {
+        apply(&Element::offset_link(self.planar, e.mass_offset), self.local(e, x))
     }
 
     /// Global stiffness and mass as triplets (lumped masses included), upper and lower parts.
@@ -140,7 +230,13 @@ impl Mesh {
         for e in &self.elements {
             let dofs = self.element_dofs(e);
             let l = self.length(e);
-            let same = last.as_ref().is_some_and(|(p, pl, _, _)| p.section == e.section && p.axes == e.axes && *pl == l);
+            let same = last.as_ref().is_some_and(|(p, pl, _, _)| {
+                p.section == e.section
+                    && p.axes == e.axes
+                    && p.elastic_offset == e.elastic_offset
+                    && p.mass_offset == e.mass_offset
+                    && *pl == l
+            });
             if !same {
                 let (k, m) = self.element_global(e);
                 last = Some((e, l, k, m));
@@ -190,7 +286,13 @@ impl Mesh {
         for e in &self.elements {
             let dofs = self.element_dofs(e);
             let l = self.length(e);
-            let same = last.as_ref().is_some_and(|(p, pl, _, _)| p.section == e.section && p.axes == e.axes && *pl == l);
+            let same = last.as_ref().is_some_and(|(p, pl, _, _)| {
+                p.section == e.section
+                    && p.axes == e.axes
+                    && p.elastic_offset == e.elastic_offset
+                    && p.mass_offset == e.mass_offset
+                    && *pl == l
+            });
             if !same {
                 let (ke, me) = self.element_global(e);
                 last = Some((e, l, ke, me));
@@ -277,7 +379,11 @@ impl Mesh {
             if ne == 0.0 {
                 continue;
             }
-            let g = self.to_global(e, &beam::element_geometric(ne, self.length(e), self.planar));
+            let mut gl = beam::element_geometric(ne, self.length(e), self.planar);
+            if let Some(t) = Element::offset_link(self.planar, e.elastic_offset) {
+                gl = congruence(&gl, &t, nd);
+            }
+            let g = self.to_global(e, &gl);
             let dofs = self.element_dofs(e);
             for i in 0..nd {
                 for j in 0..nd {
@@ -313,7 +419,7 @@ impl Mesh {
             .iter()
             .map(|e| {
                 e.section.ea / self.length(e) * {
-                    let d = self.local(e, x);
+                    let d = self.local_elastic(e, x);
                     d[per] - d[0]
                 }
             })
@@ -323,7 +429,7 @@ impl Mesh {
     /// Strain energy ½ xᵀ K x, summed element by element from the strains (see
     /// [`beam::strain_energy`]).
     pub fn strain_energy(&self, x: &[f64]) -> f64 {
-        self.elements.iter().map(|e| beam::strain_energy(&e.section, self.length(e), self.planar, &self.local(e, x))).sum()
+        self.elements.iter().map(|e| beam::strain_energy(&e.section, self.length(e), self.planar, &self.local_elastic(e, x))).sum()
     }
 
     /// Total mass \[kg\].
@@ -400,7 +506,9 @@ impl Mesh {
         let x = normalize([0, 1, 2].map(|c| b[c] - a[c]));
         let normal = if planar { [0.0, 0.0, 1.0] } else { normal };
         let axes = element_axes(x, normal, 0.0);
-        let elements = (0..elements).map(|i| Element { nodes: [i, i + 1], section, axes, region: None }).collect();
+        let elements = (0..elements)
+            .map(|i| Element { nodes: [i, i + 1], section, axes, region: None, elastic_offset: [0.0; 2], mass_offset: [0.0; 2] })
+            .collect();
         Mesh { planar, nodes, elements, lumped: vec![], regions: vec![] }
     }
 }

@@ -135,7 +135,7 @@ fn section_loads(mesh: &crate::fem::Mesh, basis: &crate::fem::modal::ModalBasis)
                 .shapes
                 .iter()
                 .map(|s| {
-                    let d = mesh.local(e, s);
+                    let d = mesh.local_elastic(e, s);
                     let f: Vec<f64> = (0..p).map(|i| sign * (0..nd).map(|j| k[(off + i) * nd + j] * d[j]).sum::<f64>()).collect();
                     if mesh.planar {
                         [f[0], f[1], 0.0, 0.0, 0.0, f[2]]

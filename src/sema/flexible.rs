@@ -192,9 +192,17 @@ impl<'a> Elaborator<'a> {
         let total: f64 = seg.iter().sum();
         let section = field(&f, "section").cloned();
         let dist = field(&f, "span").cloned();
+        let offsets_of = |el: &mut Self, sf: &[(String, Value)]| -> ([f64; 2], [f64; 2]) {
+            let get = |el: &mut Self, k: &str| field(sf, k).and_then(|v| el.consts(v)).map_or([0.0; 2], |c| [c[0], c[1]]);
+            (get(el, "elastic_offset"), get(el, "mass_offset"))
+        };
+        let mut uniform_offsets = ([0.0; 2], [0.0; 2]);
         let uniform = match (&section, &dist) {
             (Some(s), None) => match record_kind(s) {
-                Some(("section", sf)) => Some(self.section_props(sf, span, planar, timoshenko)?),
+                Some(("section", sf)) => {
+                    uniform_offsets = offsets_of(self, sf);
+                    Some(self.section_props(sf, span, planar, timoshenko)?)
+                }
                 _ => return Err(self.structure_error(span, "`section` of a mesh is a section", "expected `section(…)`")),
             },
             (None, Some(d)) => {
@@ -242,8 +250,8 @@ impl<'a> Elaborator<'a> {
             let x = normalize([0, 1, 2].map(|c| w[1][c] - w[0][c]));
             let mid = (s0 + seg[i] / 2.0) / total;
             s0 += seg[i];
-            let (props, twist) = match (&uniform, &table) {
-                (Some(p), _) => (*p, 0.0),
+            let (props, twist, elastic_offset, mass_offset) = match (&uniform, &table) {
+                (Some(p), _) => (*p, 0.0, uniform_offsets.0, uniform_offsets.1),
                 (None, Some(t)) => {
                     let g = |k: &str| t.at(k, mid).unwrap_or(0.0);
                     let (ei_in, ei_out) = (g("EI_flap"), g("EI_edge"));
@@ -267,10 +275,19 @@ impl<'a> Elaborator<'a> {
                         ));
                     }
                     self.check_section(&p, span, planar)?;
-                    (p, g("twist"))
+                    (p, g("twist"), [g("elastic_offset_y"), g("elastic_offset_z")], [g("mass_offset_y"), g("mass_offset_z")])
                 }
                 _ => unreachable!("checked above"),
             };
+            if planar && (elastic_offset[1] != 0.0 || mass_offset[1] != 0.0) {
+                return Err(self.error(
+                    Diagnostic::error(
+                        Code::NotPlanar,
+                        "a `beam2d` section's offsets lie in the model's plane: their z component must be 0",
+                    )
+                    .at(span, "offset out of the plane"),
+                ));
+            }
             let n = if planar {
                 [0.0, 0.0, 1.0]
             } else if (x[0] * normal[0] + x[1] * normal[1] + x[2] * normal[2]).abs() > 1.0 - 1e-9 {
@@ -283,7 +300,14 @@ impl<'a> Elaborator<'a> {
             } else {
                 normal
             };
-            elements.push(Element { nodes: [i, i + 1], section: props, axes: element_axes(x, n, twist), region: None });
+            elements.push(Element {
+                nodes: [i, i + 1],
+                section: props,
+                axes: element_axes(x, n, twist),
+                region: None,
+                elastic_offset,
+                mass_offset,
+            });
         }
         Ok(Mesh { planar, nodes, elements, lumped: Vec::new(), regions: Vec::new() })
     }

@@ -28,8 +28,39 @@ pub const LINE_INERTIA: Dim = Dim { length: 1, mass: 1, ..Dim::NONE };
 pub fn params(name: &str) -> Option<&'static [&'static str]> {
     Some(match name {
         "material" => &["E", "G", "nu", "rho"],
-        "section" => &["material", "A", "Iy", "Iz", "J", "Ay", "Az", "EA", "EIy", "EIz", "GJ", "GAy", "GAz", "mass", "inertia"],
-        "distributed" => &["span", "mass", "EI_flap", "EI_edge", "GJ", "EA", "twist", "inertia"],
+        "section" => &[
+            "material",
+            "A",
+            "Iy",
+            "Iz",
+            "J",
+            "Ay",
+            "Az",
+            "EA",
+            "EIy",
+            "EIz",
+            "GJ",
+            "GAy",
+            "GAz",
+            "mass",
+            "inertia",
+            "elastic_offset",
+            "mass_offset",
+        ],
+        "distributed" => &[
+            "span",
+            "mass",
+            "EI_flap",
+            "EI_edge",
+            "GJ",
+            "EA",
+            "twist",
+            "inertia",
+            "elastic_offset_y",
+            "elastic_offset_z",
+            "mass_offset_y",
+            "mass_offset_z",
+        ],
         "csv_column" => &["file", "column"],
         "beam2d" | "beam3d" => &["from", "to", "elements", "section", "span", "nodes", "normal", "timoshenko"],
         "component" => &["count", "clamped", "interface", "cutoff"],
@@ -251,6 +282,19 @@ impl<'a> Elaborator<'a> {
         }
         let mass = self.const_arg(a, "mass", 99, LINE_MASS)?;
         let inertia = self.const_vec_arg(a, "inertia", 99, LINE_INERTIA)?;
+        // Offsets of the elastic axis and the centre of mass from the reference line, in the
+        // section's y, z axes.
+        let mut offsets = Vec::new();
+        for k in ["elastic_offset", "mass_offset"] {
+            if let Some((v, s)) = self.const_vec_arg(a, k, 99, Dim::LENGTH)? {
+                if v.len() != 2 {
+                    return Err(self.error(
+                        Diagnostic::error(Code::LengthMismatch, format!("`{k}` is [y, z] in the section's axes")).at(s, "two values"),
+                    ));
+                }
+                offsets.push((k, v));
+            }
+        }
         match material {
             Some((e, g, rho)) => {
                 if let Some((k, (_, s))) = direct.iter().next() {
@@ -313,7 +357,10 @@ impl<'a> Elaborator<'a> {
                 out.push(("Jz", j.get(2).copied().unwrap_or(0.0), LINE_INERTIA));
             }
         }
-        let fields = out.into_iter().map(|(k, v, d)| (k, self.num_const(v, d))).collect();
+        let mut fields: Vec<(&str, Value)> = out.into_iter().map(|(k, v, d)| (k, self.num_const(v, d))).collect();
+        for (k, v) in offsets {
+            fields.push((k, Value::Vector(v.iter().map(|x| self.dag.constant(*x)).collect(), Dim::LENGTH)));
+        }
         Ok(rec("section", fields))
     }
 
@@ -346,6 +393,10 @@ impl<'a> Elaborator<'a> {
             ("EA", Dim::FORCE, false),
             ("twist", Dim::ANGLE, false),
             ("inertia", LINE_INERTIA, false),
+            ("elastic_offset_y", Dim::LENGTH, false),
+            ("elastic_offset_z", Dim::LENGTH, false),
+            ("mass_offset_y", Dim::LENGTH, false),
+            ("mass_offset_z", Dim::LENGTH, false),
         ];
         for (k, d, required) in cols {
             match self.const_vec_arg(a, k, 99, d)? {
@@ -357,7 +408,7 @@ impl<'a> Elaborator<'a> {
                                 .also(sps, "the stations"),
                         ));
                     }
-                    if k != "twist" && k != "inertia" {
+                    if !(k == "twist" || k == "inertia" || k.contains("offset")) {
                         if let Some(i) = v.iter().position(|x| !(*x > 0.0 && x.is_finite())) {
                             return Err(self.error(
                                 Diagnostic::error(Code::NonPositiveStructure, format!("`{k}` must be positive at every station"))

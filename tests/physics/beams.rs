@@ -284,3 +284,132 @@ fn distributed_properties_from_csv() {
     let exact = 1.875104068712_f64.powi(2) * (1.4e4_f64 / (1.2 * 1e4)).sqrt();
     assert!((a[0] - exact).abs() / exact < 1e-6, "{} vs {exact}", a[0]);
 }
+
+/// Craig–Bampton interface modes: a cantilever with an interface node at its tip keeps 4
+/// fixed-interface normal modes plus one static constraint mode per tip DOF (3 in a planar
+/// mesh). The constraint modes are the exact static shapes of unit tip displacements, so the
+/// reduced basis reproduces the static tip deflection under a tip load exactly:
+/// Σ_k φ_k(tip)² P / ω_k² = P L³/(3 EI) (to round-off; 1e-9), and its lowest frequency is the
+/// cantilever's first to 1e-5 (Rayleigh–Ritz from above: 5e-6 measured).
+#[test]
+fn craig_bampton_interface_modes() {
+    let s = section();
+    let mesh = Mesh::straight(true, [0.0; 3], [L, 0.0, 0.0], 20, s, [0.0, 0.0, 1.0]);
+    let spec = ModalSpec { count: Some(4), cutoff: None, clamped: vec![0], interface: vec![20] };
+    let b = modal::reduce(&mesh, &spec).unwrap();
+    assert_eq!(b.frequencies.len(), 4 + 3);
+    let tip_v = 20 * 3 + 1;
+    let flex: f64 = b.shapes.iter().zip(&b.frequencies).map(|(x, w)| x[tip_v] * x[tip_v] / (w * w)).sum();
+    let exact = L.powi(3) / (3.0 * s.ei_z);
+    assert!((flex - exact).abs() < 1e-9 * exact, "{flex} vs {exact}");
+    let roots = csv("euler-bernoulli-beta-L.csv");
+    let w1 = omega_exact(roots[0][1], &s);
+    assert!((b.frequencies[0] - w1).abs() / w1 < 1e-5, "{} vs {w1}", b.frequencies[0]);
+}
+
+/// Selection by a frequency cutoff keeps exactly the modes below it: with the cutoff between
+/// the exact third and fourth cantilever frequencies, three modes.
+#[test]
+fn frequency_cutoff_selects_modes() {
+    let s = section();
+    let roots = csv("euler-bernoulli-beta-L.csv");
+    let cutoff = 0.5 * (omega_exact(roots[2][1], &s) + omega_exact(roots[3][1], &s));
+    let mesh = Mesh::straight(true, [0.0; 3], [L, 0.0, 0.0], 50, s, [0.0, 0.0, 1.0]);
+    let b = modal::reduce(&mesh, &ModalSpec { count: None, cutoff: Some(cutoff), clamped: vec![0], interface: vec![] }).unwrap();
+    assert_eq!(b.frequencies.len(), 3, "{:?}", b.frequencies);
+}
+
+/// Rayleigh damping gives each mode ζ = α/(2ω) + βω/2, and `damping = [..]` one ratio per
+/// mode (the language path; exact formula, so to round-off).
+#[test]
+fn modal_damping_ratios() {
+    let text = |damping: &str| {
+        format!(
+            r#"
+            model B {{
+                space = planar
+                gravity = [0, -9.81] m/s^2
+                const s = section(EA = 2.8e7 N, EIz = 1.4e4 N*m^2, mass = 1.08 kg/m)
+                body b: flexible {{
+                    mesh = beam2d(from = [0, 0] m, to = [10, 0] m, elements = 20, section = s)
+                    modes = component(3, clamped = node(0))
+                    damping = {damping}
+                }}
+                joint j: fixed(ground, b)
+            }}"#
+        )
+    };
+    let body = |d: &str| {
+        let s = mbdc::driver::load_text("b.mbd", &text(d), &[]);
+        assert!(!s.diags.has_errors(), "{}", mbdc::diag::render::to_string(&s.sources, &s.diags.list));
+        s.program.as_ref().unwrap().models[0].bodies[0].flexible.as_ref().unwrap().as_ref().clone()
+    };
+    let f = body("rayleigh(alpha = 0.2 Hz, beta = 1e-3 s)");
+    for (z, w) in f.damping.iter().zip(&f.basis.frequencies) {
+        let want = 0.2 / (2.0 * w) + 1e-3 * w / 2.0;
+        assert!((z - want).abs() < 1e-15, "{z} vs {want}");
+    }
+    assert_eq!(body("[0.01, 0.02, 0.03]").damping, vec![0.01, 0.02, 0.03]);
+}
+
+/// Offsets of the elastic axis and of the centre of mass (blade-file style): a beam whose
+/// reference line (the nodes) lies 0.3 m beside its elastic and mass axes, with both offsets
+/// 0.3 m back onto them, is the same physical beam, so its frequencies are those of the beam
+/// meshed on its axis (to the eigensolver's 1e-9), in a planar and a spatial mesh, and its
+/// centre of mass is on the axis. (The offset link u′ = u + θ × c on the element DOFs carries
+/// the stiffness to the elastic axis and the mass to the centre of mass.)
+#[test]
+fn section_offsets_move_the_axes() {
+    let text = |planar: bool, offset: bool, along_z: bool| {
+        let space = if planar { "space = planar" } else { "" };
+        let sec = if planar {
+            "EA = 2.8e7 N, EIz = 1.4e4 N*m^2"
+        } else {
+            "EA = 2.8e7 N, EIy = 2.0e4 N*m^2, EIz = 1.4e4 N*m^2, GJ = 1e4 N*m^2, inertia = [1e-3, 0, 0] kg*m"
+        };
+        // The section's y axis is the body's y, its z the body's z (beam along x).
+        let point = |x: f64, y: f64| match (planar, along_z) {
+            (true, _) => format!("[{x}, {y}] m"),
+            (false, false) => format!("[{x}, {y}, 0] m"),
+            (false, true) => format!("[{x}, 0, {y}] m"),
+        };
+        let y0 = if offset { -0.3 } else { 0.0 };
+        let (from, to) = (point(0.0, y0), point(10.0, y0));
+        let off = match (offset, along_z) {
+            (false, _) => "",
+            (true, false) => ", elastic_offset = [0.3, 0] m, mass_offset = [0.3, 0] m",
+            (true, true) => ", elastic_offset = [0, 0.3] m, mass_offset = [0, 0.3] m",
+        };
+        format!(
+            r#"
+            model B {{
+                {space}
+                gravity = {g}
+                const s = section({sec}, mass = 1.2 kg/m{off})
+                body b: flexible {{
+                    mesh = beam{d}d(from = {from}, to = {to}, elements = 20, section = s)
+                    modes = component(6, clamped = node(0))
+                    damping = 0
+                }}
+                joint j: fixed(ground, b)
+            }}"#,
+            g = if planar { "[0, -9.81] m/s^2" } else { "[0, 0, -9.81] m/s^2" },
+            d = if planar { 2 } else { 3 },
+        )
+    };
+    for (planar, along_z) in [(true, false), (false, false), (false, true)] {
+        let body = |offset: bool| {
+            let s = mbdc::driver::load_text("b.mbd", &text(planar, offset, along_z), &[]);
+            assert!(!s.diags.has_errors(), "{}", mbdc::diag::render::to_string(&s.sources, &s.diags.list));
+            let p = s.program.as_ref().unwrap();
+            let b = &p.models[0].bodies[0];
+            let com: Vec<f64> = b.com.iter().map(|n| p.dag.as_const(*n).unwrap()).collect();
+            (b.flexible.as_ref().unwrap().basis.frequencies.clone(), com)
+        };
+        let ((fa, ca), (fb, cb)) = (body(false), body(true));
+        for (x, y) in fa.iter().zip(&fb) {
+            assert!((x - y).abs() < 1e-9 * x, "planar {planar}: {x} vs {y}");
+        }
+        assert!((0..3).all(|c| (ca[c] - cb[c]).abs() < 1e-12), "{ca:?} vs {cb:?}");
+    }
+}
