@@ -413,3 +413,76 @@ fn section_offsets_move_the_axes() {
         assert!((0..3).all(|c| (ca[c] - cb[c]).abs() < 1e-12), "{ca:?} vs {cb:?}");
     }
 }
+
+/// `std::sections` against published constants: a square steel bar's torsion constant is
+/// 0.1406 a⁴ (Young & Budynas, *Roark's Formulas*, 7th ed., Table 10.7), so the first torsion
+/// frequency of a cantilever of it is (π/2L)√(G J/(ρ I_p)) with I_p = a⁴/6 (to 0.2 %: the
+/// Roark expression J = a b³[1/3 − 0.21 (b/a)(1 − b⁴/12a⁴)] gives 0.1408 a⁴ for a square; 100
+/// elements); a tube's bending frequency uses I = π(r₀⁴ − rᵢ⁴)/4 and A = π(r₀² − rᵢ²)
+/// (Roark Table A.1; to 1e-6); a box's area and second moments are those of the outer
+/// rectangle less the inner one.
+#[test]
+fn standard_sections() {
+    let text = r#"
+        use std::sections
+        model S {
+            gravity = [0, 0, -9.81] m/s^2
+            const steel = material(E = 200 GPa, nu = 0.3, rho = 7850 kg/m^3)
+            body bar: flexible {
+                mesh = beam3d(from = [0, 0, 0] m, to = [2, 0, 0] m, elements = 100,
+                              section = sections::rect(steel, width = 0.05 m, height = 0.05 m))
+                modes = component(12, clamped = node(0))
+                damping = 0.01
+            }
+            joint a: fixed(ground, bar)
+            body pipe: flexible {
+                mesh = beam3d(from = [0, 1, 0] m, to = [10, 1, 0] m, elements = 100,
+                              section = sections::tube(steel, outer_radius = 0.5 m, inner_radius = 0.45 m))
+                modes = component(2, clamped = node(0))
+                damping = 0.01
+            }
+            joint b: fixed(ground @ [0, 1, 0] m, pipe)
+            body tray: flexible {
+                mesh = beam3d(from = [0, 2, 0] m, to = [10, 2, 0] m, elements = 100,
+                              section = sections::box(steel, width = 0.4 m, height = 0.2 m, wall = 0.01 m))
+                modes = component(1, clamped = node(0))
+                damping = 0.01
+            }
+            joint c: fixed(ground @ [0, 2, 0] m, tray)
+        }"#;
+    let s = mbdc::driver::load_text("s.mbd", text, &[]);
+    assert!(!s.diags.has_errors(), "{}", mbdc::diag::render::to_string(&s.sources, &s.diags.list));
+    let p = s.program.as_ref().unwrap();
+    let flex = |i: usize| p.models[0].bodies[i].flexible.as_ref().unwrap();
+    let (e, nu, rho) = (200e9_f64, 0.3, 7850.0);
+    let g = e / (2.0 * (1.0 + nu));
+    // Torsion: the mode whose shape is mostly θx (DOF 3 of each node).
+    let bar = flex(0);
+    let torsion = bar
+        .basis
+        .frequencies
+        .iter()
+        .zip(&bar.basis.shapes)
+        .find(|(_, x)| {
+            let t: f64 = x.iter().skip(3).step_by(6).map(|v| v * v).sum();
+            let all: f64 = x.iter().map(|v| v * v).sum();
+            t > 0.9 * all
+        })
+        .map(|(w, _)| *w)
+        .expect("a torsion mode among the first 12");
+    let a = 0.05_f64;
+    let exact = std::f64::consts::PI / 4.0 * (g * 0.1406 * a.powi(4) / (rho * a.powi(4) / 6.0)).sqrt();
+    assert!((torsion - exact).abs() / exact < 2e-3, "torsion {torsion} vs {exact}");
+    // Tube bending.
+    let (ro, ri) = (0.5_f64, 0.45_f64);
+    let (area, i) = (std::f64::consts::PI * (ro * ro - ri * ri), std::f64::consts::PI / 4.0 * (ro.powi(4) - ri.powi(4)));
+    let w1 = 1.875104068712_f64.powi(2) * (e * i / (rho * area * 1e4)).sqrt();
+    let f = flex(1).basis.frequencies[0];
+    assert!((f - w1).abs() / w1 < 1e-6, "tube {f} vs {w1}");
+    // Box: the weaker plane (height 0.2 m) bends first: Iy = (w h³ − (w − 2t)(h − 2t)³)/12.
+    let (w, h, t) = (0.4_f64, 0.2, 0.01);
+    let (abox, iy) = (w * h - (w - 2.0 * t) * (h - 2.0 * t), (w * h.powi(3) - (w - 2.0 * t) * (h - 2.0 * t).powi(3)) / 12.0);
+    let wb = 1.875104068712_f64.powi(2) * (e * iy / (rho * abox * 1e4)).sqrt();
+    let fb = flex(2).basis.frequencies[0];
+    assert!((fb - wb).abs() / wb < 1e-6, "box {fb} vs {wb}");
+}
