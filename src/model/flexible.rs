@@ -51,13 +51,7 @@ impl FlexBody {
 }
 
 /// Builds the flexible bodies (tree order), appending their coordinates and speeds.
-pub fn lower_flexible(
-    h: &hir::Model,
-    order: &[usize],
-    coordinates: &mut Vec<StateInfo>,
-    speeds: &mut Vec<StateInfo>,
-    _diags: &mut Diagnostics,
-) -> Vec<FlexBody> {
+pub fn lower_flexible(h: &hir::Model, order: &[usize], coordinates: &mut Vec<StateInfo>, speeds: &mut Vec<StateInfo>) -> Vec<FlexBody> {
     let mut out = Vec::new();
     for (ti, &hb) in order.iter().enumerate() {
         let b = &h.bodies[hb];

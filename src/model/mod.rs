@@ -510,7 +510,7 @@ pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics>
         qo += nq;
         uo += nu;
     }
-    let flexible = flexible::lower_flexible(h, &order, &mut coordinates, &mut speeds, &mut diags);
+    let flexible = flexible::lower_flexible(h, &order, &mut coordinates, &mut speeds);
     for (i, f) in flexible.iter().enumerate() {
         bodies[f.body].flex = Some(i);
     }
