@@ -145,7 +145,7 @@ pub fn check(session: &mut Session) -> Vec<ModelReport> {
                 .map(|a| {
                     let index3 = match &a.kind {
                         AnalysisKind::Simulate(sim) => sim.solver.method.is_implicit(),
-                        AnalysisKind::Equilibrium(_) | AnalysisKind::Modes(_) => false,
+                        AnalysisKind::Equilibrium(_) | AnalysisKind::Modes(_) | AnalysisKind::Linearize(_) => false,
                     };
                     (a.kind.sets(), a.kind.initial(), index3)
                 })
@@ -189,6 +189,12 @@ pub fn check(session: &mut Session) -> Vec<ModelReport> {
                     }
                     false
                 }
+                AnalysisKind::Linearize(_) => {
+                    if let Err(d) = linearize(session_ro, &built, ai) {
+                        more.extend(d.list);
+                    }
+                    false
+                }
                 AnalysisKind::Simulate(sim) => {
                     if sim.solver.method.is_implicit() {
                         if let Some(d) = crate::solve::gen_alpha::unsupported(&b.system, &b.model, sim.solver.method.name()) {
@@ -203,7 +209,7 @@ pub fn check(session: &mut Session) -> Vec<ModelReport> {
                 let r = match &a.kind {
                     AnalysisKind::Equilibrium(_) => equilibrium(session_ro, &built, ai).map(|_| ()),
                     AnalysisKind::Simulate(sim) => start_equilibrium(program, &program.models[a.model], b, sim).map(|_| ()),
-                    AnalysisKind::Modes(_) => Ok(()),
+                    AnalysisKind::Modes(_) | AnalysisKind::Linearize(_) => Ok(()),
                 };
                 if let Err(d) = r {
                     let own_span = matches!(a.kind, AnalysisKind::Equilibrium(_));
@@ -587,6 +593,74 @@ pub fn modes(session: &Session, analysis: usize) -> Result<crate::post::modes::M
         ds.push(Diagnostic::error(Code::BadMesh, msg).at(a.span, "in this analysis").also(flex.mesh_span, "the mesh"));
         ds
     })
+}
+
+/// Runs a linearize analysis in memory: the operating point (the static equilibrium, or the
+/// start state as given), the exact linear model there and its eigenvalues.
+pub fn linearize(session: &Session, built: &[Option<Built>], analysis: usize) -> Result<crate::post::linear::LinearReport, Diagnostics> {
+    let one = |d: Diagnostic| {
+        let mut ds = Diagnostics::new();
+        ds.push(d);
+        ds
+    };
+    let program = session.program.as_ref().expect("compiled program");
+    let a = &program.analyses[analysis];
+    let AnalysisKind::Linearize(la) = &a.kind else {
+        return Err(one(Diagnostic::error(Code::NothingToRun, format!("analysis `{}` is not a linearization", a.name)).at(a.span, "here")));
+    };
+    let hm = &program.models[a.model];
+    let b = built[a.model].as_ref().expect("model built");
+    let in_analysis = |mut ds: Diagnostics| {
+        ds.list = ds.list.into_iter().map(|d| if d.is_error() { d.also(a.span, "in this analysis") } else { d }).collect();
+        ds
+    };
+    let (mut dy, y) = match la.about {
+        hir::Start::Equilibrium => {
+            let settings = crate::solve::equilibrium::Settings { time: la.time, ..Default::default() };
+            let (_, dy, eq) = solve_equilibrium(program, hm, b, &la.sets, &la.initial, &settings).map_err(in_analysis)?;
+            let mut y = eq.q.clone();
+            y.extend(vec![0.0; b.system.nu]);
+            (dy, y)
+        }
+        hir::Start::Given => {
+            let pr = prepare(program, hm, b, &la.sets, &la.initial).map_err(in_analysis)?;
+            let mut tapes = b.tapes.clone();
+            tapes.add_implicit(&b.model);
+            let mut dy =
+                Dynamics::new(&b.system, &tapes, Backend::Interp, &b.model.name, &pr.p).expect("the interpreter needs no compiler");
+            pr.configure(&mut dy);
+            (dy, pr.y0)
+        }
+    };
+    let lin = crate::solve::linear::linearize(&mut dy, &b.system, &b.model, la.time, &y).map_err(|e| {
+        let msg = match e {
+            crate::solve::linear::LinearError::Accelerations => {
+                "the accelerations at the operating point cannot be found (the constraints are singular there)"
+            }
+            crate::solve::linear::LinearError::SingularMass => {
+                "the mass matrix of the independent coordinates is singular at the operating point"
+            }
+            crate::solve::linear::LinearError::MovingLoop => {
+                "linearizing a moving closed loop is not supported: the operating point must be at rest when loop rows are active"
+            }
+            crate::solve::linear::LinearError::Eigen => "the eigenvalues of the linear model could not be computed",
+        };
+        one(Diagnostic::error(Code::NotAnEquilibrium, msg).at(a.span, "this analysis"))
+    })?;
+    // A linear model about a point that is not a steady state misleads: report it.
+    let scale = b.system.nu.max(1) as f64;
+    let _ = scale;
+    if lin.udot.iter().any(|v| v.abs() > 1e-6) {
+        let worst = (0..lin.udot.len()).max_by(|i, j| lin.udot[*i].abs().total_cmp(&lin.udot[*j].abs())).unwrap_or(0);
+        return Err(one(Diagnostic::error(
+            Code::NotAnEquilibrium,
+            "the operating point is not a steady state: the model accelerates there",
+        )
+        .at(a.span, "this analysis")
+        .note(format!("`{}` accelerates at {:.4} {} per second", b.model.speeds[worst].name, lin.udot[worst], b.model.speeds[worst].unit))
+        .hint("linearize about a static equilibrium (`about = equilibrium`, the default) or a state of constant speed")));
+    }
+    Ok(crate::post::linear::report(&a.name, &b.model, la.time, &y, &lin))
 }
 
 /// Solves an equilibrium analysis in memory.

@@ -73,6 +73,17 @@ enum Command {
         #[arg(short, long, default_value = "out")]
         output: PathBuf,
     },
+    /// Linear models about operating points: runs the file's `linearize` analyses, prints
+    /// the eigenvalue table and writes DIR/NAME.json, DIR/NAME_A.csv and DIR/NAME.m.
+    Linearize {
+        file: PathBuf,
+        /// Run only this analysis.
+        #[arg(long)]
+        analysis: Option<String>,
+        /// Directory for results.
+        #[arg(short, long, default_value = "out")]
+        output: PathBuf,
+    },
     /// Print the generated equations of a model.
     Eqs {
         file: PathBuf,
@@ -112,6 +123,33 @@ fn write_modes(r: &mbdc::post::modes::ModesReport, output: &std::path::Path, qui
         }
         Err(e) => {
             eprintln!("error[E0701]: cannot write results to `{}`: {e}", output.display());
+            false
+        }
+    }
+}
+
+/// Runs one linearize analysis; false on failure.
+fn run_linearize(s: &driver::Session, built: &[Option<driver::Built>], a: usize, output: &std::path::Path, quiet: bool) -> bool {
+    match driver::linearize(s, built, a) {
+        Ok(r) => {
+            if !quiet {
+                print!("{}", mbdc::post::linear::table(&r));
+            }
+            match mbdc::post::linear::write(output, &r) {
+                Ok((json, csv, m)) => {
+                    if !quiet {
+                        eprintln!("{}: {} states -> {}, {}, {}", r.analysis, r.states.len(), json.display(), csv.display(), m.display());
+                    }
+                    true
+                }
+                Err(e) => {
+                    eprintln!("error[E0701]: cannot write results to `{}`: {e}", output.display());
+                    false
+                }
+            }
+        }
+        Err(d) => {
+            render::emit_stderr(&s.sources, &d.list);
             false
         }
     }
@@ -207,6 +245,10 @@ fn main() -> ExitCode {
             for a in selected {
                 if matches!(program.analyses[a].kind, mbdc::sema::hir::AnalysisKind::Modes(_)) {
                     failed |= !run_modes(&s, a, &output, quiet);
+                    continue;
+                }
+                if matches!(program.analyses[a].kind, mbdc::sema::hir::AnalysisKind::Linearize(_)) {
+                    failed |= !run_linearize(&s, &built, a, &output, quiet);
                     continue;
                 }
                 if matches!(program.analyses[a].kind, mbdc::sema::hir::AnalysisKind::Equilibrium(_)) {
@@ -346,6 +388,34 @@ fn main() -> ExitCode {
             }
             for a in selected {
                 failed |= !run_modes(&s, a, &output, false);
+            }
+            if failed {
+                ExitCode::from(1)
+            } else {
+                ExitCode::SUCCESS
+            }
+        }
+        Command::Linearize { file, analysis, output } => {
+            let mut s = driver::load_for(&file, &[], analysis.as_deref());
+            let built = if s.diags.has_errors() { Vec::new() } else { driver::build_all(&mut s) };
+            if s.diags.has_errors() {
+                render::emit_stderr(&s.sources, &s.diags.list);
+                return ExitCode::from(1);
+            }
+            let program = s.program.as_ref().expect("compiled");
+            let selected: Vec<usize> = (0..program.analyses.len())
+                .filter(|&i| matches!(program.analyses[i].kind, mbdc::sema::hir::AnalysisKind::Linearize(_)))
+                .filter(|&i| analysis.as_ref().is_none_or(|n| &program.analyses[i].name == n))
+                .collect();
+            if selected.is_empty() {
+                let d = mbdc::Diagnostic::error(mbdc::Code::NothingToRun, format!("`{}` has no linearize analysis to run", file.display()))
+                    .hint("add `linearize NAME on MODEL { }` (about the static equilibrium) to the file");
+                render::emit_stderr(&s.sources, &[d]);
+                return ExitCode::from(1);
+            }
+            let mut failed = false;
+            for a in selected {
+                failed |= !run_linearize(&s, &built, a, &output, false);
             }
             if failed {
                 ExitCode::from(1)

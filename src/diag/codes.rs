@@ -109,6 +109,7 @@ codes! {
     SolverUnsupported = "E0609", "integrator cannot run this model";
     NewtonFailed = "E0610", "implicit step failed to converge";
     FlexibleNotSolvable = "E0611", "element attached where a flexible body deforms";
+    NotAnEquilibrium = "E0612", "operating point of a linearization is not a steady state";
     OutputWriteFailed = "E0701", "result file cannot be written";
     JitFailed = "E0702", "compiled back end unavailable";
     UnusedParameter = "W0201", "parameter is never used";

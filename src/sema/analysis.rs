@@ -10,8 +10,8 @@ use crate::source::Span;
 use crate::syntax::ast::{self, ExprKind, RecordItem, StmtKind};
 
 /// Analysis kinds this version runs, and those it knows of but cannot run yet.
-const SUPPORTED: &[&str] = &["simulate", "equilibrium", "modes"];
-const PLANNED: &[&str] = &["linearize", "campbell", "sweep"];
+const SUPPORTED: &[&str] = &["simulate", "equilibrium", "modes", "linearize"];
+const PLANNED: &[&str] = &["campbell", "sweep"];
 
 /// A `--set NAME=VALUE` given on the command line (VALUE already registered as a file).
 #[derive(Clone, Debug)]
@@ -29,13 +29,13 @@ impl<'a> Elaborator<'a> {
             let d = if PLANNED.contains(&kind) {
                 Diagnostic::error(Code::UnknownAnalysis, format!("`{kind}` analyses are not supported by this version of mbdc"))
                     .at(a.kind.span, "unsupported analysis")
-                    .note("supported analyses: simulate, equilibrium, modes")
+                    .note("supported analyses: simulate, equilibrium, modes, linearize")
             } else {
                 let mut all: Vec<&str> = SUPPORTED.to_vec();
                 all.extend(PLANNED);
                 Diagnostic::error(Code::UnknownAnalysis, format!("unknown analysis kind `{kind}`"))
                     .at(a.kind.span, "not an analysis")
-                    .note("supported analyses: simulate, equilibrium, modes")
+                    .note("supported analyses: simulate, equilibrium, modes, linearize")
                     .maybe_hint(did_you_mean(kind, all.iter().copied()).map(|s| format!("did you mean `{s}`?")))
             };
             self.error(d);
@@ -65,6 +65,8 @@ impl<'a> Elaborator<'a> {
             self.equilibrium(m, module, a).map(hir::AnalysisKind::Equilibrium)
         } else if kind == "modes" {
             self.modes_analysis(m, module, a).map(hir::AnalysisKind::Modes)
+        } else if kind == "linearize" {
+            self.linearize_analysis(m, module, a).map(hir::AnalysisKind::Linearize)
         } else {
             self.simulate(m, module, a).map(hir::AnalysisKind::Simulate)
         };
@@ -72,6 +74,55 @@ impl<'a> Elaborator<'a> {
         if let Ok(kind) = r {
             self.analyses.push(hir::Analysis { name: a.name.name.clone(), span: a.name.span, model: m, kind });
         }
+    }
+
+    fn linearize_analysis(&mut self, m: usize, module: usize, a: &'a ast::AnalysisDecl) -> R<hir::LinearizeAnalysis> {
+        let cx = Cx { module, model: Some(m), measure_model: None, env: Vec::new() };
+        let props = self.props("a linearize analysis", &a.body.stmts, &[], &["about", "time"]);
+        let mut out = hir::LinearizeAnalysis { sets: Vec::new(), initial: Vec::new(), about: hir::Start::Equilibrium, time: 0.0 };
+        if let Some((_, e)) = props.get("about") {
+            match &e.kind {
+                ExprKind::Path(p) if p.len() == 1 && p[0].name == "equilibrium" => {}
+                ExprKind::Path(p) if p.len() == 1 && p[0].name == "given" => out.about = hir::Start::Given,
+                _ => {
+                    return Err(self.error(
+                        Diagnostic::error(Code::TypeMismatch, "`about` is `equilibrium` or `given`")
+                            .at(e.span, "not an operating point")
+                            .hint("`about = equilibrium` (the default) solves the static equilibrium first; `about = given` takes the start values as they are, e.g. a rotor at constant speed"),
+                    ))
+                }
+            }
+        }
+        if let Some((k, e)) = props.get("time") {
+            let v = self.eval(e, &cx)?;
+            let n = self.expect_scalar(v, Dim::TIME, e.span, Some(k.span))?;
+            out.time = self.expect_constant(&[n], e.span, "the time of an operating point")?[0];
+        }
+        let mut failed = false;
+        for s in &a.body.stmts {
+            match &s.kind {
+                StmtKind::Property { .. } => {}
+                StmtKind::Set { name, value } => match self.param_set(m, &name.name, name.span, value, &cx) {
+                    Ok(ps) => out.sets.push(ps),
+                    Err(_) => failed = true,
+                },
+                StmtKind::Initial { target, value } => match self.initial_override(m, target, value, &cx) {
+                    Ok(io) => out.initial.push(io),
+                    Err(_) => failed = true,
+                },
+                _ => {
+                    self.error(
+                        Diagnostic::error(Code::NotAllowedHere, "a linearize analysis holds properties, `set` and `initial`")
+                            .at(s.span, "not allowed here"),
+                    );
+                    failed = true;
+                }
+            }
+        }
+        if failed {
+            return Err(Reported);
+        }
+        Ok(out)
     }
 
     fn modes_analysis(&mut self, m: usize, module: usize, a: &'a ast::AnalysisDecl) -> R<hir::ModesAnalysis> {
@@ -687,6 +738,7 @@ impl<'a> Elaborator<'a> {
                         hir::AnalysisKind::Equilibrium(eq) => eq.sets.push(ps),
                         // Finite-element data are constants; a parameter cannot change them.
                         hir::AnalysisKind::Modes(_) => {}
+                        hir::AnalysisKind::Linearize(l) => l.sets.push(ps),
                     },
                     // One report per value is enough.
                     Err(_) => break,

@@ -548,11 +548,25 @@ pub struct ModesAnalysis {
     pub rotation: Option<crate::fem::modal::Rotation>,
 }
 
+/// `linearize NAME on MODEL { about = equilibrium | given, … }`: the linear model about an
+/// operating point.
+#[derive(Clone, Debug)]
+pub struct LinearizeAnalysis {
+    pub sets: Vec<ParamSet>,
+    pub initial: Vec<InitialOverride>,
+    /// The operating point: the static equilibrium nearest the start values, or the start
+    /// state as given (e.g. a rotor driven at constant speed).
+    pub about: Start,
+    /// Time of the operating point \[s\].
+    pub time: f64,
+}
+
 #[derive(Clone, Debug)]
 pub enum AnalysisKind {
     Simulate(Simulate),
     Equilibrium(EquilibriumAnalysis),
     Modes(ModesAnalysis),
+    Linearize(LinearizeAnalysis),
 }
 
 impl AnalysisKind {
@@ -561,6 +575,7 @@ impl AnalysisKind {
             AnalysisKind::Simulate(s) => &s.sets,
             AnalysisKind::Equilibrium(e) => &e.sets,
             AnalysisKind::Modes(_) => &[],
+            AnalysisKind::Linearize(l) => &l.sets,
         }
     }
 
@@ -569,6 +584,7 @@ impl AnalysisKind {
             AnalysisKind::Simulate(s) => &s.initial,
             AnalysisKind::Equilibrium(e) => &e.initial,
             AnalysisKind::Modes(_) => &[],
+            AnalysisKind::Linearize(l) => &l.initial,
         }
     }
 }

@@ -8,6 +8,7 @@ pub mod dense;
 pub mod dynamics;
 pub mod equilibrium;
 pub mod gen_alpha;
+pub mod linear;
 pub mod progress;
 pub mod rk;
 

@@ -11,4 +11,5 @@ mod flexible;
 mod implicit;
 mod joint_loads;
 mod joints;
+mod linear;
 mod rigid;

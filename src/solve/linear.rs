@@ -1,0 +1,234 @@
+//! Linearization about an operating point, and eigenanalysis of the linear model.
+//!
+//! At (t, q, u) with the consistent u̇ and λ, the exact Jacobians of the residual
+//! r = M u̇ + c − Q + Gᵀλ (symbolic, `formulate::implicit`) give the tangent stiffness K (per
+//! increment δx of the coordinates along the speeds' directions), damping C (gyroscopic,
+//! velocity-product and damper terms) and M. With constraint rows active, the independent
+//! speeds are chosen by coordinate partitioning (Gaussian elimination with column pivoting on
+//! G: the pivot columns are dependent) and δx = Z δx_i, δu = Z δu_i with
+//! Z = [1; −G_d⁻¹ G_i]; Zᵀ removes the multipliers. Then M_r δẍ + C_r δẋ + K_r δx = 0 with
+//! M_r = Zᵀ M Z etc., and the first-order form ẋ = A x, x = [δx_i; δu_i],
+//! A = [[0, 1], [−M_r⁻¹ K_r, −M_r⁻¹ C_r]]. Its eigenvalues λ give ω_n = |λ|, ζ = −Re λ/|λ|.
+//!
+//! The operating point must be an equilibrium of the linearized coordinates (a static one, or
+//! a steady state such as a rotor at constant speed in its own frame); with rows other than
+//! drives active, only points at rest are accepted (the velocity-level constraint then has no
+//! curvature term).
+
+#![allow(clippy::needless_range_loop)]
+
+use super::dynamics::Dynamics;
+use crate::formulate::System;
+use crate::model::Model;
+use nalgebra::DMatrix;
+
+/// The linear model.
+#[derive(Clone, Debug)]
+pub struct Linear {
+    /// Independent speeds (indices into the model's speeds) and the dependent ones.
+    pub independent: Vec<usize>,
+    pub dependent: Vec<usize>,
+    /// Reduced M, C, K (n × n, row-major) and A (2n × 2n).
+    pub m: Vec<f64>,
+    pub c: Vec<f64>,
+    pub k: Vec<f64>,
+    pub a: Vec<f64>,
+    /// Z (nu × n), row-major: full increments from independent ones.
+    pub z: Vec<f64>,
+    /// Largest |r| at the operating point with its accelerations \[N or N·m\].
+    pub residual: f64,
+    pub udot: Vec<f64>,
+    pub lambda: Vec<f64>,
+    pub eigen: Vec<EigenMode>,
+}
+
+/// One eigenvalue (with Im ≥ 0 of a conjugate pair) and its shape.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct EigenMode {
+    pub real: f64,
+    pub imag: f64,
+    /// Undamped natural frequency |λ|/2π \[Hz\] and damped frequency Im λ/2π \[Hz\].
+    pub natural_frequency_hz: f64,
+    pub damped_frequency_hz: f64,
+    /// −Re λ/|λ| (negative: unstable).
+    pub damping_ratio: f64,
+    /// Position part of the eigenvector, scaled so its largest entry is 1: (re, im) per
+    /// independent coordinate.
+    pub shape: Vec<(f64, f64)>,
+}
+
+#[derive(Clone, Debug)]
+pub enum LinearError {
+    /// The constrained accelerations could not be found (singular KKT).
+    Accelerations,
+    /// M_r is singular.
+    SingularMass,
+    /// Moving state with closed loops.
+    MovingLoop,
+    Eigen,
+}
+
+/// Linearizes at (t, y) (y = \[q; u\]) with the implicit tapes built and the active rows set.
+pub fn linearize(dy: &mut Dynamics, sys: &System, model: &Model, t: f64, y: &[f64]) -> Result<Linear, LinearError> {
+    let (nq, nu) = (sys.nq, sys.nu);
+    let q = &y[..nq];
+    let u = &y[nq..];
+    // Consistent accelerations and multipliers.
+    let (udot, lambda) = if dy.constrained.is_some() {
+        dy.augmented_start(t, y).map_err(|_| LinearError::Accelerations)?
+    } else {
+        let mut d = vec![0.0; nq + nu];
+        dy.rhs(t, y, &mut d).map_err(|_| LinearError::Accelerations)?;
+        (d[nq..].to_vec(), Vec::new())
+    };
+    let nl = sys.constraints.len();
+    let mut lam = vec![0.0; nl];
+    lam[..lambda.len().min(nl)].copy_from_slice(&lambda[..lambda.len().min(nl)]);
+    dy.set_input(t, q, u, &udot, &lam);
+    let kr = dy.k_residual.expect("residual tapes built");
+    let mut out = vec![0.0; nu + 2 * nu * nu];
+    dy.eval_kernel(kr + 1, &mut out);
+    let residual = out[..nu].iter().fold(0.0f64, |a, b| a.max(b.abs()));
+    let kfull = DMatrix::from_fn(nu, nu, |i, j| out[nu + i * nu + j]);
+    let cfull = DMatrix::from_fn(nu, nu, |i, j| out[nu + nu * nu + i * nu + j]);
+    let packed = dy.mass_matrix(t, y);
+    let mfull = DMatrix::from_fn(nu, nu, |i, j| packed[System::mass_index(i, j)]);
+    // Active constraint rows' G.
+    let (g_rows, moving_loop) = match dy.constrained.as_ref() {
+        None => (Vec::new(), false),
+        Some(cst) => {
+            let nc = cst.nc;
+            let active = cst.active.clone();
+            let mut pos = vec![0.0; nc + nc * nq + nc + nc * nu];
+            dy.set_input(t, q, u, &udot, &lam);
+            dy.eval_kernel(dy.k_accel + 1, &mut pos);
+            let g0 = nc + nc * nq + nc;
+            let moving = u.iter().any(|v| *v != 0.0)
+                && (0..nc)
+                    .any(|r| active[r] && !matches!(sys.constraints.rows[r].owner, crate::formulate::constraints::RowOwner::Drive(_)));
+            ((0..nc).filter(|r| active[*r]).map(|r| pos[g0 + r * nu..g0 + (r + 1) * nu].to_vec()).collect::<Vec<_>>(), moving)
+        }
+    };
+    if moving_loop {
+        return Err(LinearError::MovingLoop);
+    }
+    // Coordinate partitioning: Gaussian elimination with column pivoting.
+    let mut g: Vec<Vec<f64>> = g_rows.clone();
+    let mut dependent = Vec::new();
+    let scale = g.iter().flatten().fold(0.0f64, |a, b| a.max(b.abs())).max(1e-300);
+    for r in 0..g.len() {
+        let Some((c, v)) = (0..nu).filter(|c| !dependent.contains(c)).map(|c| (c, g[r][c])).max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
+        else {
+            break;
+        };
+        if v.abs() <= 1e-10 * scale {
+            continue; // a redundant row
+        }
+        dependent.push(c);
+        for r2 in 0..g.len() {
+            if r2 != r {
+                let f = g[r2][c] / v;
+                if f != 0.0 {
+                    for cc in 0..nu {
+                        g[r2][cc] -= f * g[r][cc];
+                    }
+                }
+            }
+        }
+    }
+    let independent: Vec<usize> = (0..nu).filter(|c| !dependent.contains(c)).collect();
+    let n = independent.len();
+    // Z: rows of independent speeds the identity, of dependent ones −G_d⁻¹ G_i.
+    let mut z = DMatrix::<f64>::zeros(nu, n);
+    for (k, &i) in independent.iter().enumerate() {
+        z[(i, k)] = 1.0;
+    }
+    if !dependent.is_empty() {
+        let rows: Vec<&Vec<f64>> = g_rows.iter().collect();
+        let gd = DMatrix::from_fn(rows.len(), dependent.len(), |r, c| rows[r][dependent[c]]);
+        let gi = DMatrix::from_fn(rows.len(), n, |r, c| rows[r][independent[c]]);
+        // Least squares (redundant rows allowed): G_d X = −G_i.
+        let sol = gd.clone().svd(true, true).solve(&(-gi), 1e-12).map_err(|_| LinearError::SingularMass)?;
+        for (k, &d) in dependent.iter().enumerate() {
+            for c in 0..n {
+                z[(d, c)] = sol[(k, c)];
+            }
+        }
+    }
+    let zt = z.transpose();
+    let mr = &zt * &mfull * &z;
+    let cr = &zt * &cfull * &z;
+    let krr = &zt * &kfull * &z;
+    let mr = (&mr + mr.transpose()) * 0.5;
+    let minv = mr.clone().cholesky().ok_or(LinearError::SingularMass)?.inverse();
+    let mut a = DMatrix::<f64>::zeros(2 * n, 2 * n);
+    for i in 0..n {
+        a[(i, n + i)] = 1.0;
+    }
+    let mk = -(&minv * &krr);
+    let mc = -(&minv * &cr);
+    for i in 0..n {
+        for j in 0..n {
+            a[(n + i, j)] = mk[(i, j)];
+            a[(n + i, n + j)] = mc[(i, j)];
+        }
+    }
+    let eigen = eigen_modes(&a, n)?;
+    let flat =
+        |m: &DMatrix<f64>| (0..m.nrows()).flat_map(|i| (0..m.ncols()).map(move |j| (i, j))).map(|(i, j)| m[(i, j)]).collect::<Vec<f64>>();
+    let _ = model;
+    Ok(Linear {
+        independent,
+        dependent,
+        m: flat(&mr),
+        c: flat(&cr),
+        k: flat(&krr),
+        a: flat(&a),
+        z: flat(&z),
+        residual,
+        udot,
+        lambda: lam,
+        eigen,
+    })
+}
+
+/// Eigenvalues and position shapes of A (faer's real non-symmetric eigensolver), one per
+/// conjugate pair, sorted by natural frequency.
+fn eigen_modes(a: &DMatrix<f64>, n: usize) -> Result<Vec<EigenMode>, LinearError> {
+    let m = 2 * n;
+    if m == 0 {
+        return Ok(Vec::new());
+    }
+    let fa = faer::Mat::<f64>::from_fn(m, m, |i, j| a[(i, j)]);
+    let e = fa.eigen().map_err(|_| LinearError::Eigen)?;
+    let s = e.S().column_vector();
+    let u = e.U();
+    let mut out = Vec::new();
+    let scale = (0..m).map(|i| s[i].norm()).fold(0.0f64, f64::max).max(1.0);
+    for k in 0..m {
+        let (re, im) = (s[k].re, s[k].im);
+        if im < -1e-12 * scale {
+            continue;
+        }
+        let wn = (re * re + im * im).sqrt();
+        let mut shape: Vec<(f64, f64)> = (0..n).map(|i| (u[(i, k)].re, u[(i, k)].im)).collect();
+        let big = shape.iter().map(|(a, b)| (a * a + b * b).sqrt()).fold(0.0f64, f64::max);
+        if big > 0.0 {
+            // Scale so that the largest entry is 1 + 0i.
+            let (br, bi) = shape.iter().copied().max_by(|x, y| (x.0 * x.0 + x.1 * x.1).total_cmp(&(y.0 * y.0 + y.1 * y.1))).unwrap();
+            let d = br * br + bi * bi;
+            shape = shape.iter().map(|(a, b)| ((a * br + b * bi) / d, (b * br - a * bi) / d)).collect();
+        }
+        out.push(EigenMode {
+            real: re,
+            imag: im.max(0.0),
+            natural_frequency_hz: wn / (2.0 * std::f64::consts::PI),
+            damped_frequency_hz: im.max(0.0) / (2.0 * std::f64::consts::PI),
+            // (+ 0.0 turns a −0.0 of an undamped mode into 0.)
+            damping_ratio: if wn > 0.0 { -re / wn + 0.0 } else { 0.0 },
+            shape,
+        });
+    }
+    out.sort_by(|a, b| a.natural_frequency_hz.total_cmp(&b.natural_frequency_hz).then(a.real.total_cmp(&b.real)));
+    Ok(out)
+}

@@ -1,0 +1,161 @@
+//! Linearization and eigenanalysis against hand-derived matrices, exact pendulum frequencies
+//! and the rotating-beam table (the proof that the centrifugal terms linearize correctly).
+
+// Index loops follow the matrices' indices.
+#![allow(clippy::needless_range_loop)]
+
+use crate::common;
+
+fn linear(text: &str, analysis: usize) -> mbdc::post::linear::LinearReport {
+    let (s, built) = common::compile_text(text);
+    match mbdc::driver::linearize(&s, &built, analysis) {
+        Ok(r) => r,
+        Err(d) => panic!("{}", mbdc::diag::render::to_string(&s.sources, &d.list)),
+    }
+}
+
+/// Two masses in series on prismatic joints with springs and dampers on the joints (relative
+/// coordinates q₁ = x₁, q₂ = x₂ − x₁). By hand, T = ½ m₁ q̇₁² + ½ m₂ (q̇₁ + q̇₂)²:
+/// M = [[m₁ + m₂, m₂], [m₂, m₂]], K = diag(k₁, k₂), C = diag(c₁, c₂), A = [[0, 1], [−M⁻¹K,
+/// −M⁻¹C]]; the undamped eigenvalues solve det(K − ω² M) = 0. Exact to round-off (1e-12).
+#[test]
+fn two_masses_against_hand_matrices() {
+    let (m1, m2, k1, k2, c1, c2) = (2.0, 1.0, 300.0, 200.0, 3.0, 1.0);
+    let text = format!(
+        r#"
+        model Two {{
+            gravity = [0, 0, 0] m/s^2
+            body a: rigid {{ mass = {m1} kg, inertia = [1, 1, 1] kg*m^2 }}
+            body b: rigid {{ mass = {m2} kg, inertia = [1, 1, 1] kg*m^2 }}
+            joint s1: prismatic(ground, a, axis = x)
+            joint s2: prismatic(a, b, axis = x)
+            spring_damper k1 on s1 {{ k = {k1} N/m, c = {c1} N*s/m }}
+            spring_damper k2 on s2 {{ k = {k2} N/m, c = {c2} N*s/m }}
+        }}
+        linearize rest on Two {{ }}"#
+    );
+    let r = linear(&text, 0);
+    let mass = [[m1 + m2, m2], [m2, m2]];
+    for i in 0..2 {
+        for j in 0..2 {
+            assert!((r.mass[i][j] - mass[i][j]).abs() < 1e-12, "M {:?}", r.mass);
+            let kk = if i == j { [k1, k2][i] } else { 0.0 };
+            assert!((r.stiffness[i][j] - kk).abs() < 1e-12 * k1, "K {:?}", r.stiffness);
+            let cc = if i == j { [c1, c2][i] } else { 0.0 };
+            assert!((r.damping[i][j] - cc).abs() < 1e-12 * c1, "C {:?}", r.damping);
+        }
+    }
+    // A's lower blocks: −M⁻¹K and −M⁻¹C with M⁻¹ = [[1, −1], [−1, (m₁+m₂)/m₂]] / m₁.
+    let minv = [[1.0 / m1, -1.0 / m1], [-1.0 / m1, (m1 + m2) / (m1 * m2)]];
+    for i in 0..2 {
+        for j in 0..2 {
+            let want_k = -minv[i][j] * [k1, k2][j];
+            let want_c = -minv[i][j] * [c1, c2][j];
+            assert!((r.a[2 + i][j] - want_k).abs() < 1e-10, "A {:?}", r.a);
+            assert!((r.a[2 + i][2 + j] - want_c).abs() < 1e-12, "A {:?}", r.a);
+            assert_eq!(r.a[i][2 + j], if i == j { 1.0 } else { 0.0 });
+        }
+    }
+    assert_eq!(r.states.iter().map(|s| s.name.as_str()).collect::<Vec<_>>(), ["s1", "s2", "s1.rate", "s2.rate"]);
+    // Undamped check: det(K − ω²M) = 0 → m₁m₂ ω⁴ − (k₁m₂ + k₂(m₁+m₂)) ω² + k₁k₂ = 0; the damped
+    // eigenvalues satisfy det(λ²M + λC + K) = 0, checked on each computed one.
+    for m in &r.modes {
+        let (re, im) = (m.real, m.imag);
+        // λ² = (re² − im²) + 2 re im i.
+        let (l2r, l2i) = (re * re - im * im, 2.0 * re * im);
+        let entry = |i: usize, j: usize| {
+            let (kk, cc) = if i == j { ([k1, k2][i], [c1, c2][i]) } else { (0.0, 0.0) };
+            (l2r * mass[i][j] + re * cc + kk, l2i * mass[i][j] + im * cc)
+        };
+        let (a, b, c, d) = (entry(0, 0), entry(0, 1), entry(1, 0), entry(1, 1));
+        let det = (a.0 * d.0 - a.1 * d.1 - (b.0 * c.0 - b.1 * c.1), a.0 * d.1 + a.1 * d.0 - (b.0 * c.1 + b.1 * c.0));
+        assert!((det.0.powi(2) + det.1.powi(2)).sqrt() < 1e-8 * k1 * k2, "det {det:?} at {re} + {im}i");
+    }
+}
+
+/// The pendulum about its stable and inverted equilibria: ±i√(g/L) and ±√(g/L) exactly (the
+/// inverted pair real, one unstable: damping ratio −1).
+#[test]
+fn pendulum_stable_and_inverted() {
+    let text = r#"
+        model Pend {
+            space = planar
+            gravity = [0, -9.81] m/s^2
+            body bob: rigid { mass = 1 kg, at = [0, -2 m] }
+            joint pivot: revolute(ground, bob, at = [0, 0] m) { initial = 0.1 rad }
+        }
+        linearize hanging on Pend { }
+        linearize inverted on Pend { initial pivot = 3.1 rad }"#;
+    let w = (9.81_f64 / 2.0).sqrt();
+    let r = linear(text, 0);
+    assert_eq!(r.modes.len(), 1);
+    assert!((r.modes[0].imag - w).abs() < 1e-12 && r.modes[0].real.abs() < 1e-12, "{:?}", r.modes[0]);
+    let r = linear(text, 1);
+    assert_eq!(r.modes.len(), 2);
+    let mut re: Vec<f64> = r.modes.iter().map(|m| m.real).collect();
+    re.sort_by(f64::total_cmp);
+    assert!((re[0] + w).abs() < 1e-12 && (re[1] - w).abs() < 1e-12, "{re:?}");
+    assert!(r.modes.iter().any(|m| m.damping_ratio == -1.0), "one unstable root");
+}
+
+/// The rotating uniform cantilever through the multibody model: a hub driven at constant
+/// speed (`driven = W t`, a constraint row) carries the flexible blade (12 cantilever modes
+/// of 40 `beam3d` elements; flap along the spin axis), and the linear model about the
+/// constant-speed state (`about = given`) has the flap frequencies of Wright et al. (1982) as
+/// tabulated by Bir (2009), Table 3a (`rotating-uniform-beam-flap-wright1982.csv`), for
+/// λ = 0 … 12, within 0.5 % (the issue's tolerance; measured ≤ 0.1 %): the centrifugal
+/// stiffening and softening and the Coriolis coupling all come from the exact Jacobians of
+/// the floating-frame residual. Flap modes are picked by their dominant modal coordinate
+/// being a flap (z) mode of the blade.
+#[test]
+fn rotating_cantilever_by_linearization_matches_wright() {
+    let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data/rotating-uniform-beam-flap-wright1982.csv");
+    let table: Vec<Vec<f64>> = std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    for row in table.iter().step_by(3) {
+        let text = format!(
+            r#"
+            model Rotor {{
+                gravity = [0, 0, 0] m/s^2
+                const s = section(EA = 1e13 N, EIy = 1e8 N*m^2, EIz = 1e9 N*m^2, GJ = 1e5 N*m^2, mass = 100 kg/m)
+                body blade: flexible {{
+                    mesh = beam3d(from = [0, 0, 0] m, to = [31.623, 0, 0] m, elements = 40, section = s)
+                    modes = component(12, clamped = node(0))
+                    damping = 0
+                }}
+                joint hub: revolute(ground, blade, axis = z) {{ driven = {w} rad/s * t }}
+            }}
+            linearize spinning on Rotor {{ about = given }}"#,
+            w = row[0]
+        );
+        let (s, built) = common::compile_text(&text);
+        let basis = s.program.as_ref().unwrap().models[0].bodies[0].flexible.as_ref().unwrap().basis.clone();
+        let is_flap = |k: usize| {
+            let x = &basis.shapes[k];
+            let w: f64 = x.iter().skip(2).step_by(6).map(|v| v * v).sum();
+            let v: f64 = x.iter().skip(1).step_by(6).map(|v| v * v).sum();
+            w > v
+        };
+        let r = mbdc::driver::linearize(&s, &built, 0).unwrap();
+        let flap: Vec<f64> = r
+            .modes
+            .iter()
+            .filter(|m| {
+                let k = (0..m.shape.len())
+                    .max_by(|&a, &b| m.shape[a].0.hypot(m.shape[a].1).total_cmp(&m.shape[b].0.hypot(m.shape[b].1)))
+                    .unwrap();
+                is_flap(k)
+            })
+            .map(|m| m.natural_frequency_hz * 2.0 * std::f64::consts::PI)
+            .collect();
+        for k in 0..3 {
+            let rel = (flap[k] - row[1 + k]).abs() / row[1 + k];
+            assert!(rel < 5e-3, "Ω = {}: flap {} = {} vs {} ({rel:e})", row[0], k + 1, flap[k], row[1 + k]);
+        }
+    }
+}
