@@ -308,3 +308,27 @@ fn modes_writes_table_json_and_shapes() {
     assert_eq!(none.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&none.stderr).contains("E0504"));
 }
+
+/// `mbdc linearize` prints the eigenvalue table and writes NAME.json, NAME_A.csv and a
+/// MATLAB/Octave script whose numbers round-trip (full precision).
+#[test]
+fn linearize_writes_json_csv_and_script() {
+    let dir = tmpdir("linearize");
+    let model = dir.join("pend.mbd");
+    std::fs::write(
+        &model,
+        "model P {\n space = planar\n gravity = [0, -9.81] m/s^2\n body bob: rigid { mass = 1 kg, at = [0, -1 m] }\n joint pivot: revolute(ground, bob, at = [0, 0] m)\n output theta = coordinate(pivot)\n}\nlinearize hanging on P { }\n",
+    )
+    .unwrap();
+    let out = mbdc(&["linearize", model.to_str().unwrap(), "-o", dir.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let table = String::from_utf8_lossy(&out.stdout);
+    assert!(table.contains("hanging: linear model of `P` with 2 states (pivot)"), "{table}");
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("hanging.json")).unwrap()).unwrap();
+    let a = json["a"].as_array().unwrap();
+    assert_eq!(a[1][0].as_f64().unwrap(), -9.81, "A = [[0, 1], [−g/L, 0]]");
+    let script = std::fs::read_to_string(dir.join("hanging.m")).unwrap();
+    assert!(script.contains("A = [0 1; -9.81 0];") && script.contains("states = {'pivot', 'pivot.rate'};"), "{script}");
+    let csv = std::fs::read_to_string(dir.join("hanging_A.csv")).unwrap();
+    assert_eq!(csv.lines().next().unwrap(), "state,pivot [rad],pivot.rate [rad/s]");
+}
