@@ -632,7 +632,8 @@ pub fn linearize(session: &Session, built: &[Option<Built>], analysis: usize) ->
             (dy, pr.y0)
         }
     };
-    let lin = crate::solve::linear::linearize(&mut dy, &b.system, &b.model, la.time, &y).map_err(|e| {
+    let out_tape = crate::formulate::implicit::output_jacobian_tape(&b.system);
+    let lin = crate::solve::linear::linearize(&mut dy, &b.system, &b.model, la.time, &y, Some(&out_tape)).map_err(|e| {
         let msg = match e {
             crate::solve::linear::LinearError::Accelerations => {
                 "the accelerations at the operating point cannot be found (the constraints are singular there)"
@@ -660,7 +661,7 @@ pub fn linearize(session: &Session, built: &[Option<Built>], analysis: usize) ->
         .note(format!("`{}` accelerates at {:.4} {} per second", b.model.speeds[worst].name, lin.udot[worst], b.model.speeds[worst].unit))
         .hint("linearize about a static equilibrium (`about = equilibrium`, the default) or a state of constant speed")));
     }
-    Ok(crate::post::linear::report(&a.name, &b.model, la.time, &y, &lin))
+    Ok(crate::post::linear::report(&a.name, &b.model, &b.system, la.time, &y, &lin))
 }
 
 /// Solves an equilibrium analysis in memory.

@@ -53,3 +53,33 @@ pub fn implicit_tapes(model: &Model) -> (Tape, Tape) {
     roots.extend(c);
     (residual, Tape::build("jacobian", &dag, layout, &roots))
 }
+
+/// The Jacobians of the outputs for a linear model: \[Y_x | Y_u | Y_u̇\], each (outputs × nu)
+/// row-major, with Y_x = ∂y/∂q·N (per increment along the speeds, as K) — over the same inputs
+/// as the other tapes. Outputs that read the multipliers are differentiated with λ held.
+pub fn output_jacobian_tape(sys: &crate::formulate::System) -> Tape {
+    let mut dag: Dag = sys.dag.clone();
+    let (ny, nu) = (sys.outputs.len(), sys.nu);
+    let mut yx = vec![Dag::ZERO; ny * nu];
+    let mut yu = vec![Dag::ZERO; ny * nu];
+    let mut yud = vec![Dag::ZERO; ny * nu];
+    for j in 0..nu {
+        let dir: Vec<NodeId> = deriv::partial(&mut dag, &sys.qdot, Var::U(j as u32));
+        let dx = deriv::directional(&mut dag, &sys.outputs, |v| match v {
+            Var::Q(i) => Some(dir[i as usize]),
+            _ => None,
+        });
+        let du = deriv::partial(&mut dag, &sys.outputs, Var::U(j as u32));
+        let dud = deriv::partial(&mut dag, &sys.outputs, Var::Ud(j as u32));
+        for i in 0..ny {
+            yx[i * nu + j] = dx[i];
+            yu[i * nu + j] = du[i];
+            yud[i * nu + j] = dud[i];
+        }
+    }
+    let layout = Layout { nq: sys.nq, nu, np: sys.np, nl: sys.constraints.len() };
+    let mut roots = yx;
+    roots.extend(yu);
+    roots.extend(yud);
+    Tape::build("output_jacobian", &dag, layout, &roots)
+}

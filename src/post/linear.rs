@@ -31,6 +31,10 @@ pub struct LinearReport {
     pub damping: Vec<Vec<f64>>,
     pub stiffness: Vec<Vec<f64>>,
     pub a: Vec<Vec<f64>>,
+    /// The model's outputs (display units) and y = C x (outputs × states; no inputs yet, so
+    /// no B and D).
+    pub outputs: Vec<State>,
+    pub c: Vec<Vec<f64>>,
     pub modes: Vec<EigenMode>,
 }
 
@@ -58,7 +62,14 @@ fn position_state(speed: &str, unit: &str) -> (String, String) {
     (name, unit)
 }
 
-pub fn report(analysis: &str, model: &crate::model::Model, time: f64, y: &[f64], lin: &Linear) -> LinearReport {
+pub fn report(
+    analysis: &str,
+    model: &crate::model::Model,
+    sys: &crate::formulate::System,
+    time: f64,
+    y: &[f64],
+    lin: &Linear,
+) -> LinearReport {
     let n = lin.independent.len();
     let coordinates: Vec<State> = lin
         .independent
@@ -86,6 +97,8 @@ pub fn report(analysis: &str, model: &crate::model::Model, time: f64, y: &[f64],
         damping: rows(&lin.c, n),
         stiffness: rows(&lin.k, n),
         a: rows(&lin.a, 2 * n),
+        outputs: sys.columns.iter().map(|c| State { name: c.name.clone(), unit: c.unit.clone() }).collect(),
+        c: rows(&lin.c_out, 2 * n),
         modes: lin.eigen.clone(),
     }
 }
@@ -151,9 +164,12 @@ pub fn write(dir: &Path, r: &LinearReport) -> std::io::Result<(PathBuf, PathBuf,
     script.push_str(&mat("C", &r.damping));
     script.push_str(&mat("K", &r.stiffness));
     script.push_str(&mat("A", &r.a));
+    script.push_str(&mat("Cy", &r.c));
     script.push_str(&format!("coordinates = {{{}}};\n", names(&r.coordinates)));
     script.push_str(&format!("states = {{{}}};\n", names(&r.states)));
-    script.push_str("% With the Control System Toolbox / control package: sys = ss(A, zeros(size(A, 1), 0), eye(size(A, 1)), [], 'StateName', states);\n");
+    script.push_str(&format!("outputs = {{{}}};\n", names(&r.outputs)));
+    script.push_str("% With the Control System Toolbox / control package:\n");
+    script.push_str("% sys = ss(A, zeros(size(A, 1), 0), Cy, zeros(size(Cy, 1), 0), 'StateName', states, 'OutputName', outputs);\n");
     write_atomic(&m, &script)?;
     Ok((json, csv, m))
 }

@@ -228,6 +228,11 @@ impl Dynamics {
         self.input[l0..].copy_from_slice(lambda);
     }
 
+    /// The input vector as last set (t, q, u, u̇, p, λ).
+    pub(super) fn input(&self) -> &[f64] {
+        &self.input
+    }
+
     /// Offsets in the dynamics output of M and of \[G | γ\] (constrained models).
     pub(super) fn fused_offsets(&self) -> (usize, usize) {
         let m0 = 2 * self.nu + self.nq + self.guard_min.len();

@@ -35,6 +35,8 @@ pub struct Linear {
     pub a: Vec<f64>,
     /// Z (nu × n), row-major: full increments from independent ones.
     pub z: Vec<f64>,
+    /// Output matrix (outputs × 2n, row-major) of y = C x: outputs in display units.
+    pub c_out: Vec<f64>,
     /// Largest |r| at the operating point with its accelerations \[N or N·m\].
     pub residual: f64,
     pub udot: Vec<f64>,
@@ -69,7 +71,14 @@ pub enum LinearError {
 }
 
 /// Linearizes at (t, y) (y = \[q; u\]) with the implicit tapes built and the active rows set.
-pub fn linearize(dy: &mut Dynamics, sys: &System, model: &Model, t: f64, y: &[f64]) -> Result<Linear, LinearError> {
+pub fn linearize(
+    dy: &mut Dynamics,
+    sys: &System,
+    model: &Model,
+    t: f64,
+    y: &[f64],
+    outputs: Option<&crate::backend::tape::Tape>,
+) -> Result<Linear, LinearError> {
     let (nq, nu) = (sys.nq, sys.nu);
     let q = &y[..nq];
     let u = &y[nq..];
@@ -174,6 +183,33 @@ pub fn linearize(dy: &mut Dynamics, sys: &System, model: &Model, t: f64, y: &[f6
         }
     }
     let eigen = eigen_modes(&a, n)?;
+    // Outputs: δy = Y_x δx + Y_u δu + Y_u̇ δu̇ with δx = Z x₁, δu = Z x₂ and δu̇ = Z (A₂₁ x₁ +
+    // A₂₂ x₂), so C = [Y_x Z + Y_u̇ Z A₂₁, Y_u Z + Y_u̇ Z A₂₂] (no inputs: D = 0).
+    let mut c_out = Vec::new();
+    if let Some(tape) = outputs {
+        use crate::backend::Kernel;
+        let kern = crate::backend::Interpreted(tape.clone());
+        let mut work = vec![0.0; kern.work_len()];
+        kern.init_work(&mut work);
+        let mut jy = vec![0.0; kern.n_outputs()];
+        dy.set_input(t, q, u, &udot, &lam);
+        kern.eval(dy.input(), &mut work, &mut jy);
+        let ny = jy.len() / (3 * nu.max(1));
+        let blk = |b: usize| DMatrix::from_fn(ny, nu, |i, j| jy[b * ny * nu + i * nu + j]);
+        let (yx, yu, yud) = (blk(0), blk(1), blk(2));
+        let a21 = a.view((n, 0), (n, n)).into_owned();
+        let a22 = a.view((n, n), (n, n)).into_owned();
+        let c1 = &yx * &z + &yud * &z * &a21;
+        let c2 = &yu * &z + &yud * &z * &a22;
+        for i in 0..ny {
+            for j in 0..n {
+                c_out.push(c1[(i, j)]);
+            }
+            for j in 0..n {
+                c_out.push(c2[(i, j)]);
+            }
+        }
+    }
     let flat =
         |m: &DMatrix<f64>| (0..m.nrows()).flat_map(|i| (0..m.ncols()).map(move |j| (i, j))).map(|(i, j)| m[(i, j)]).collect::<Vec<f64>>();
     let _ = model;
@@ -185,6 +221,7 @@ pub fn linearize(dy: &mut Dynamics, sys: &System, model: &Model, t: f64, y: &[f6
         k: flat(&krr),
         a: flat(&a),
         z: flat(&z),
+        c_out,
         residual,
         udot,
         lambda: lam,

@@ -74,7 +74,9 @@ fn two_masses_against_hand_matrices() {
 }
 
 /// The pendulum about its stable and inverted equilibria: ±i√(g/L) and ±√(g/L) exactly (the
-/// inverted pair real, one unstable: damping ratio −1).
+/// inverted pair real, one unstable: damping ratio −1). The output matrix about the hanging
+/// position: θ → [1, 0]; x = L sin θ → [L, 0]; the acceleration a_x = L θ̈ = −g θ → [−g, 0]
+/// (an acceleration output goes through A's lower rows).
 #[test]
 fn pendulum_stable_and_inverted() {
     let text = r#"
@@ -83,12 +85,19 @@ fn pendulum_stable_and_inverted() {
             gravity = [0, -9.81] m/s^2
             body bob: rigid { mass = 1 kg, at = [0, -2 m] }
             joint pivot: revolute(ground, bob, at = [0, 0] m) { initial = 0.1 rad }
+            output theta = coordinate(pivot)
+            output x = position(bob).x
+            output ax = acceleration(bob).x
         }
         linearize hanging on Pend { }
         linearize inverted on Pend { initial pivot = 3.1 rad }"#;
     let w = (9.81_f64 / 2.0).sqrt();
     let r = linear(text, 0);
     assert_eq!(r.modes.len(), 1);
+    let want = [[1.0, 0.0], [2.0, 0.0], [-9.81, 0.0]];
+    for (row, w) in r.c.iter().zip(want) {
+        assert!((row[0] - w[0]).abs() < 1e-12 && (row[1] - w[1]).abs() < 1e-12, "C = {:?}", r.c);
+    }
     assert!((r.modes[0].imag - w).abs() < 1e-12 && r.modes[0].real.abs() < 1e-12, "{:?}", r.modes[0]);
     let r = linear(text, 1);
     assert_eq!(r.modes.len(), 2);
