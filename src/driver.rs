@@ -145,7 +145,9 @@ pub fn check(session: &mut Session) -> Vec<ModelReport> {
                 .map(|a| {
                     let index3 = match &a.kind {
                         AnalysisKind::Simulate(sim) => sim.solver.method.is_implicit(),
-                        AnalysisKind::Equilibrium(_) | AnalysisKind::Modes(_) | AnalysisKind::Linearize(_) => false,
+                        AnalysisKind::Equilibrium(_) | AnalysisKind::Modes(_) | AnalysisKind::Linearize(_) | AnalysisKind::Campbell(_) => {
+                            false
+                        }
                     };
                     (a.kind.sets(), a.kind.initial(), index3)
                 })
@@ -195,6 +197,12 @@ pub fn check(session: &mut Session) -> Vec<ModelReport> {
                     }
                     false
                 }
+                AnalysisKind::Campbell(_) => {
+                    if let Err(d) = campbell(session_ro, &built, ai) {
+                        more.extend(d.list);
+                    }
+                    false
+                }
                 AnalysisKind::Simulate(sim) => {
                     if sim.solver.method.is_implicit() {
                         if let Some(d) = crate::solve::gen_alpha::unsupported(&b.system, &b.model, sim.solver.method.name()) {
@@ -209,7 +217,7 @@ pub fn check(session: &mut Session) -> Vec<ModelReport> {
                 let r = match &a.kind {
                     AnalysisKind::Equilibrium(_) => equilibrium(session_ro, &built, ai).map(|_| ()),
                     AnalysisKind::Simulate(sim) => start_equilibrium(program, &program.models[a.model], b, sim).map(|_| ()),
-                    AnalysisKind::Modes(_) | AnalysisKind::Linearize(_) => Ok(()),
+                    AnalysisKind::Modes(_) | AnalysisKind::Linearize(_) | AnalysisKind::Campbell(_) => Ok(()),
                 };
                 if let Err(d) = r {
                     let own_span = matches!(a.kind, AnalysisKind::Equilibrium(_));
@@ -608,6 +616,44 @@ pub fn linearize(session: &Session, built: &[Option<Built>], analysis: usize) ->
     let AnalysisKind::Linearize(la) = &a.kind else {
         return Err(one(Diagnostic::error(Code::NothingToRun, format!("analysis `{}` is not a linearization", a.name)).at(a.span, "here")));
     };
+    linear_model(session, built, analysis, la, &[])
+}
+
+/// Runs a campbell analysis: the linear model at every speed, modes tracked by MAC.
+pub fn campbell(session: &Session, built: &[Option<Built>], analysis: usize) -> Result<crate::post::campbell::CampbellReport, Diagnostics> {
+    let program = session.program.as_ref().expect("compiled program");
+    let a = &program.analyses[analysis];
+    let AnalysisKind::Campbell(ca) = &a.kind else {
+        let mut ds = Diagnostics::new();
+        ds.push(Diagnostic::error(Code::NothingToRun, format!("analysis `{}` is not a Campbell diagram", a.name)).at(a.span, "here"));
+        return Err(ds);
+    };
+    let mut points = Vec::new();
+    for &v in &ca.speeds {
+        let set = hir::ParamSet { param: ca.param, value: v, span: a.span };
+        let r = linear_model(session, built, analysis, &ca.linearize, &[set])?;
+        points.push((program.dag.as_const(v).unwrap_or(f64::NAN), r));
+    }
+    Ok(crate::post::campbell::track(&a.name, &program.models[a.model].name, &ca.param_name, ca.speed_unit.clone(), points))
+}
+
+/// The linear model of a linearize (or Campbell) analysis, with extra parameter values.
+fn linear_model(
+    session: &Session,
+    built: &[Option<Built>],
+    analysis: usize,
+    la: &hir::LinearizeAnalysis,
+    extra: &[hir::ParamSet],
+) -> Result<crate::post::linear::LinearReport, Diagnostics> {
+    let one = |d: Diagnostic| {
+        let mut ds = Diagnostics::new();
+        ds.push(d);
+        ds
+    };
+    let program = session.program.as_ref().expect("compiled program");
+    let a = &program.analyses[analysis];
+    let mut sets = la.sets.clone();
+    sets.extend(extra.iter().cloned());
     let hm = &program.models[a.model];
     let b = built[a.model].as_ref().expect("model built");
     let in_analysis = |mut ds: Diagnostics| {
@@ -617,13 +663,13 @@ pub fn linearize(session: &Session, built: &[Option<Built>], analysis: usize) ->
     let (mut dy, y) = match la.about {
         hir::Start::Equilibrium => {
             let settings = crate::solve::equilibrium::Settings { time: la.time, ..Default::default() };
-            let (_, dy, eq) = solve_equilibrium(program, hm, b, &la.sets, &la.initial, &settings).map_err(in_analysis)?;
+            let (_, dy, eq) = solve_equilibrium(program, hm, b, &sets, &la.initial, &settings).map_err(in_analysis)?;
             let mut y = eq.q.clone();
             y.extend(vec![0.0; b.system.nu]);
             (dy, y)
         }
         hir::Start::Given => {
-            let pr = prepare(program, hm, b, &la.sets, &la.initial).map_err(in_analysis)?;
+            let pr = prepare(program, hm, b, &sets, &la.initial).map_err(in_analysis)?;
             let mut tapes = b.tapes.clone();
             tapes.add_implicit(&b.model);
             let mut dy =

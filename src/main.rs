@@ -73,8 +73,9 @@ enum Command {
         #[arg(short, long, default_value = "out")]
         output: PathBuf,
     },
-    /// Linear models about operating points: runs the file's `linearize` analyses, prints
-    /// the eigenvalue table and writes DIR/NAME.json, DIR/NAME_A.csv and DIR/NAME.m.
+    /// Linear models about operating points: runs the file's `linearize` analyses (eigenvalue
+    /// table; DIR/NAME.json, DIR/NAME_A.csv, DIR/NAME.m) and `campbell` analyses (frequency
+    /// table; DIR/NAME.csv, DIR/NAME.json, DIR/NAME.svg).
     Linearize {
         file: PathBuf,
         /// Run only this analysis.
@@ -139,6 +140,33 @@ fn run_linearize(s: &driver::Session, built: &[Option<driver::Built>], a: usize,
                 Ok((json, csv, m)) => {
                     if !quiet {
                         eprintln!("{}: {} states -> {}, {}, {}", r.analysis, r.states.len(), json.display(), csv.display(), m.display());
+                    }
+                    true
+                }
+                Err(e) => {
+                    eprintln!("error[E0701]: cannot write results to `{}`: {e}", output.display());
+                    false
+                }
+            }
+        }
+        Err(d) => {
+            render::emit_stderr(&s.sources, &d.list);
+            false
+        }
+    }
+}
+
+/// Runs one campbell analysis; false on failure.
+fn run_campbell(s: &driver::Session, built: &[Option<driver::Built>], a: usize, output: &std::path::Path, quiet: bool) -> bool {
+    match driver::campbell(s, built, a) {
+        Ok(r) => {
+            if !quiet {
+                print!("{}", mbdc::post::campbell::table(&r));
+            }
+            match mbdc::post::campbell::write(output, &r) {
+                Ok((csv, json, svg)) => {
+                    if !quiet {
+                        eprintln!("{}: {} speeds -> {}, {}, {}", r.analysis, r.speeds.len(), csv.display(), json.display(), svg.display());
                     }
                     true
                 }
@@ -249,6 +277,10 @@ fn main() -> ExitCode {
                 }
                 if matches!(program.analyses[a].kind, mbdc::sema::hir::AnalysisKind::Linearize(_)) {
                     failed |= !run_linearize(&s, &built, a, &output, quiet);
+                    continue;
+                }
+                if matches!(program.analyses[a].kind, mbdc::sema::hir::AnalysisKind::Campbell(_)) {
+                    failed |= !run_campbell(&s, &built, a, &output, quiet);
                     continue;
                 }
                 if matches!(program.analyses[a].kind, mbdc::sema::hir::AnalysisKind::Equilibrium(_)) {
@@ -404,7 +436,12 @@ fn main() -> ExitCode {
             }
             let program = s.program.as_ref().expect("compiled");
             let selected: Vec<usize> = (0..program.analyses.len())
-                .filter(|&i| matches!(program.analyses[i].kind, mbdc::sema::hir::AnalysisKind::Linearize(_)))
+                .filter(|&i| {
+                    matches!(
+                        program.analyses[i].kind,
+                        mbdc::sema::hir::AnalysisKind::Linearize(_) | mbdc::sema::hir::AnalysisKind::Campbell(_)
+                    )
+                })
                 .filter(|&i| analysis.as_ref().is_none_or(|n| &program.analyses[i].name == n))
                 .collect();
             if selected.is_empty() {
@@ -415,7 +452,11 @@ fn main() -> ExitCode {
             }
             let mut failed = false;
             for a in selected {
-                failed |= !run_linearize(&s, &built, a, &output, false);
+                failed |= if matches!(program.analyses[a].kind, mbdc::sema::hir::AnalysisKind::Campbell(_)) {
+                    !run_campbell(&s, &built, a, &output, false)
+                } else {
+                    !run_linearize(&s, &built, a, &output, false)
+                };
             }
             if failed {
                 ExitCode::from(1)

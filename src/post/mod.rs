@@ -2,6 +2,7 @@
 //! `DIR/NAME.json` (status, counters, settings). Each file is written to a temporary name and
 //! renamed, so a reader never sees half a file.
 
+pub mod campbell;
 pub mod linear;
 pub mod modes;
 

@@ -10,8 +10,8 @@ use crate::source::Span;
 use crate::syntax::ast::{self, ExprKind, RecordItem, StmtKind};
 
 /// Analysis kinds this version runs, and those it knows of but cannot run yet.
-const SUPPORTED: &[&str] = &["simulate", "equilibrium", "modes", "linearize"];
-const PLANNED: &[&str] = &["campbell", "sweep"];
+const SUPPORTED: &[&str] = &["simulate", "equilibrium", "modes", "linearize", "campbell"];
+const PLANNED: &[&str] = &["sweep"];
 
 /// A `--set NAME=VALUE` given on the command line (VALUE already registered as a file).
 #[derive(Clone, Debug)]
@@ -29,13 +29,13 @@ impl<'a> Elaborator<'a> {
             let d = if PLANNED.contains(&kind) {
                 Diagnostic::error(Code::UnknownAnalysis, format!("`{kind}` analyses are not supported by this version of mbdc"))
                     .at(a.kind.span, "unsupported analysis")
-                    .note("supported analyses: simulate, equilibrium, modes, linearize")
+                    .note("supported analyses: simulate, equilibrium, modes, linearize, campbell")
             } else {
                 let mut all: Vec<&str> = SUPPORTED.to_vec();
                 all.extend(PLANNED);
                 Diagnostic::error(Code::UnknownAnalysis, format!("unknown analysis kind `{kind}`"))
                     .at(a.kind.span, "not an analysis")
-                    .note("supported analyses: simulate, equilibrium, modes, linearize")
+                    .note("supported analyses: simulate, equilibrium, modes, linearize, campbell")
                     .maybe_hint(did_you_mean(kind, all.iter().copied()).map(|s| format!("did you mean `{s}`?")))
             };
             self.error(d);
@@ -66,7 +66,9 @@ impl<'a> Elaborator<'a> {
         } else if kind == "modes" {
             self.modes_analysis(m, module, a).map(hir::AnalysisKind::Modes)
         } else if kind == "linearize" {
-            self.linearize_analysis(m, module, a).map(hir::AnalysisKind::Linearize)
+            self.linearize_analysis(m, module, a, &[]).map(hir::AnalysisKind::Linearize)
+        } else if kind == "campbell" {
+            self.campbell_analysis(m, module, a).map(hir::AnalysisKind::Campbell)
         } else {
             self.simulate(m, module, a).map(hir::AnalysisKind::Simulate)
         };
@@ -76,9 +78,79 @@ impl<'a> Elaborator<'a> {
         }
     }
 
-    fn linearize_analysis(&mut self, m: usize, module: usize, a: &'a ast::AnalysisDecl) -> R<hir::LinearizeAnalysis> {
+    fn campbell_analysis(&mut self, m: usize, module: usize, a: &'a ast::AnalysisDecl) -> R<hir::CampbellAnalysis> {
         let cx = Cx { module, model: Some(m), measure_model: None, env: Vec::new() };
-        let props = self.props("a linearize analysis", &a.body.stmts, &[], &["about", "time"]);
+        let linearize = self.linearize_analysis(m, module, a, &["rotor_speed", "speeds"])?;
+        // (`linearize_analysis` checked the properties; here only the two of the diagram.)
+        let find = |k: &str| {
+            a.body.stmts.iter().find_map(|s| match &s.kind {
+                StmtKind::Property { key, value } if key.name == k => Some((key, value)),
+                _ => None,
+            })
+        };
+        let Some((pk, pe)) = find("rotor_speed") else {
+            return Err(self.error(
+                Diagnostic::error(
+                    Code::MissingProperty,
+                    "a campbell analysis needs `rotor_speed`, the parameter that sets the rotor speed",
+                )
+                .at(a.name.span, "here")
+                .hint("e.g. `rotor_speed = W` with `driven = W * t` on the rotor's joint"),
+            ));
+        };
+        let ExprKind::Path(p) = &pe.kind else {
+            return Err(
+                self.error(Diagnostic::error(Code::TypeMismatch, "`rotor_speed` names a parameter of the model").at(pe.span, "not a name"))
+            );
+        };
+        let name = p[0].name.clone();
+        let idx = match self.models[m].names.get(&name) {
+            Some((super::model::MName::Param(i), _)) => *i,
+            _ => {
+                return Err(self.error(
+                    Diagnostic::error(Code::BadSetValue, format!("model `{}` has no parameter `{name}`", self.models[m].decl.name.name))
+                        .at(pe.span, "not a parameter")
+                        .also(pk.span, "the speed parameter"),
+                ))
+            }
+        };
+        let (dim, _) = self.param(m, idx)?;
+        let Some((sk, se)) = find("speeds") else {
+            return Err(self.error(
+                Diagnostic::error(Code::MissingProperty, "a campbell analysis needs its `speeds`")
+                    .at(a.name.span, "here")
+                    .hint("e.g. `speeds = [0, 2, 4, 6, 8, 10, 12] rpm`"),
+            ));
+        };
+        let v = self.eval(se, &cx)?;
+        let (nodes, d) = match v {
+            Value::Vector(n, d) => (n, d),
+            Value::Num(n, d) => (vec![n], d),
+            other => {
+                let got = other.describe();
+                return Err(
+                    self.error(Diagnostic::error(Code::TypeMismatch, "`speeds` is a list of values").at(se.span, format!("this is {got}")))
+                );
+            }
+        };
+        if !d.compatible(dim) {
+            return Err(self.dim_error(dim, d, se.span, Some(sk.span)));
+        }
+        let vals = self.expect_constant(&nodes, se.span, "the speeds of a Campbell diagram")?;
+        if vals.is_empty() {
+            return Err(self.error(Diagnostic::error(Code::BadFunctionArgument, "`speeds` is empty").at(se.span, "no speed")));
+        }
+        // The display unit: rpm when the speeds were written so, else SI.
+        let src = self.sources.get(se.span.file).text[se.span.start as usize..se.span.end as usize].to_string();
+        let unit = if src.contains("rpm") { ("rpm".to_string(), 60.0 / (2.0 * std::f64::consts::PI)) } else { (dim.si_unit(), 1.0) };
+        Ok(hir::CampbellAnalysis { linearize, param: idx, param_name: name, speeds: nodes, speed_unit: unit })
+    }
+
+    fn linearize_analysis(&mut self, m: usize, module: usize, a: &'a ast::AnalysisDecl, extra: &[&str]) -> R<hir::LinearizeAnalysis> {
+        let cx = Cx { module, model: Some(m), measure_model: None, env: Vec::new() };
+        let mut allowed = vec!["about", "time"];
+        allowed.extend_from_slice(extra);
+        let props = self.props("a linearize analysis", &a.body.stmts, &[], &allowed);
         let mut out = hir::LinearizeAnalysis { sets: Vec::new(), initial: Vec::new(), about: hir::Start::Equilibrium, time: 0.0 };
         if let Some((_, e)) = props.get("about") {
             match &e.kind {
@@ -739,6 +811,7 @@ impl<'a> Elaborator<'a> {
                         // Finite-element data are constants; a parameter cannot change them.
                         hir::AnalysisKind::Modes(_) => {}
                         hir::AnalysisKind::Linearize(l) => l.sets.push(ps),
+                        hir::AnalysisKind::Campbell(c) => c.linearize.sets.push(ps),
                     },
                     // One report per value is enough.
                     Err(_) => break,

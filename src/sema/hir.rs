@@ -561,12 +561,26 @@ pub struct LinearizeAnalysis {
     pub time: f64,
 }
 
+/// `campbell NAME on MODEL { param = W, speeds = [..] rpm, … }`: linear models over a range
+/// of rotor speeds, the modes tracked from one speed to the next.
+#[derive(Clone, Debug)]
+pub struct CampbellAnalysis {
+    /// The linearization at every speed (its `sets` get the speed's value).
+    pub linearize: LinearizeAnalysis,
+    /// The parameter that sets the speed, its name and the values \[SI\] and their display.
+    pub param: usize,
+    pub param_name: String,
+    pub speeds: Vec<NodeId>,
+    pub speed_unit: (String, f64),
+}
+
 #[derive(Clone, Debug)]
 pub enum AnalysisKind {
     Simulate(Simulate),
     Equilibrium(EquilibriumAnalysis),
     Modes(ModesAnalysis),
     Linearize(LinearizeAnalysis),
+    Campbell(CampbellAnalysis),
 }
 
 impl AnalysisKind {
@@ -576,6 +590,7 @@ impl AnalysisKind {
             AnalysisKind::Equilibrium(e) => &e.sets,
             AnalysisKind::Modes(_) => &[],
             AnalysisKind::Linearize(l) => &l.sets,
+            AnalysisKind::Campbell(c) => &c.linearize.sets,
         }
     }
 
@@ -585,6 +600,7 @@ impl AnalysisKind {
             AnalysisKind::Equilibrium(e) => &e.initial,
             AnalysisKind::Modes(_) => &[],
             AnalysisKind::Linearize(l) => &l.initial,
+            AnalysisKind::Campbell(c) => &c.linearize.initial,
         }
     }
 }

@@ -168,3 +168,36 @@ fn rotating_cantilever_by_linearization_matches_wright() {
         }
     }
 }
+
+/// The Campbell diagram of the rotating cantilever over λ = 0, 2, …, 12: the tracked first
+/// flap mode follows Wright et al. (1982)'s flap-1 column within 0.5 % at every speed, through
+/// its crossing with the first lag mode between λ = 10 and 12 (lag 1.90 → 1.95 Hz, flap
+/// 1.78 → 2.10 Hz): the modal assurance criterion keeps the identity where a sort by
+/// frequency would swap them.
+#[test]
+fn campbell_tracks_flap_through_a_crossing() {
+    let text = r#"
+        model Rotor {
+            gravity = [0, 0, 0] m/s^2
+            param W = 0 rad/s
+            const s = section(EA = 1e13 N, EIy = 1e8 N*m^2, EIz = 1e9 N*m^2, GJ = 1e5 N*m^2, mass = 100 kg/m)
+            body blade: flexible {
+                mesh = beam3d(from = [0, 0, 0] m, to = [31.623, 0, 0] m, elements = 40, section = s)
+                modes = component(6, clamped = node(0))
+                damping = 0
+            }
+            joint hub: revolute(ground, blade, axis = z) { driven = W * t }
+        }
+        campbell diagram on Rotor { about = given, rotor_speed = W, speeds = [0, 2, 4, 6, 8, 10, 12] rad/s }"#;
+    let (s, built) = common::compile_text(text);
+    let r = mbdc::driver::campbell(&s, &built, 0).unwrap();
+    let wright = [3.516, 4.137, 5.585, 7.360, 9.257, 11.202, 13.170];
+    let flap1 = &r.modes[0];
+    for (i, w) in wright.iter().enumerate() {
+        let f = flap1.frequency_hz[i] * 2.0 * std::f64::consts::PI;
+        assert!((f - w).abs() / w < 5e-3, "λ = {}: {f} vs {w}", r.speeds[i]);
+    }
+    // The crossing: at λ = 12 the tracked flap mode is above the tracked lag mode.
+    let lag1 = &r.modes[1];
+    assert!(flap1.frequency_hz[5] < lag1.frequency_hz[5] && flap1.frequency_hz[6] > lag1.frequency_hz[6]);
+}
