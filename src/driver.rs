@@ -260,12 +260,15 @@ fn solve_equilibrium(
     pr.configure(&mut dy);
     match crate::solve::equilibrium::solve(&mut dy, &b.system, &b.model, &pr.y0[..b.system.nq], settings) {
         Ok(eq) => Ok((pr, dy, eq)),
-        Err(d) => {
-            let mut ds = Diagnostics::new();
-            ds.push(d);
-            Err(ds)
-        }
+        Err(d) => Err(one(d)),
     }
+}
+
+/// A single diagnostic as a list.
+fn one(d: Diagnostic) -> Diagnostics {
+    let mut ds = Diagnostics::new();
+    ds.push(d);
+    ds
 }
 
 /// Parameters and the assembled initial state of a run.
@@ -298,11 +301,6 @@ pub fn prepare(
     sets: &[hir::ParamSet],
     initial: &[hir::InitialOverride],
 ) -> Result<Prepared, Diagnostics> {
-    let one = |d: Diagnostic| {
-        let mut ds = Diagnostics::new();
-        ds.push(d);
-        ds
-    };
     let p = model::param_values(&program.dag, &hm.params, sets).map_err(one)?;
     let v = model::validate(&program.dag, hm, &p);
     if v.has_errors() {
@@ -403,11 +401,6 @@ pub fn simulate(
     analysis: usize,
     backend: Backend,
 ) -> Result<(Trajectory, Summary), Diagnostics> {
-    let one = |d: Diagnostic| {
-        let mut ds = Diagnostics::new();
-        ds.push(d);
-        ds
-    };
     let program = session.program.as_ref().expect("compiled program");
     let a = &program.analyses[analysis];
     let AnalysisKind::Simulate(sim) = &a.kind else {
@@ -596,21 +589,13 @@ pub fn modes(session: &Session, analysis: usize) -> Result<crate::post::modes::M
     let hm = &program.models[a.model];
     let body = &hm.bodies[ma.body];
     let flex = body.flexible.as_ref().expect("checked by sema");
-    crate::post::modes::report(&a.name, &hm.name, &body.name, flex, ma.count, ma.rotation.as_ref()).map_err(|msg| {
-        let mut ds = Diagnostics::new();
-        ds.push(Diagnostic::error(Code::BadMesh, msg).at(a.span, "in this analysis").also(flex.mesh_span, "the mesh"));
-        ds
-    })
+    crate::post::modes::report(&a.name, &hm.name, &body.name, flex, ma.count, ma.rotation.as_ref())
+        .map_err(|msg| one(Diagnostic::error(Code::BadMesh, msg).at(a.span, "in this analysis").also(flex.mesh_span, "the mesh")))
 }
 
 /// Runs a linearize analysis in memory: the operating point (the static equilibrium, or the
 /// start state as given), the exact linear model there and its eigenvalues.
 pub fn linearize(session: &Session, built: &[Option<Built>], analysis: usize) -> Result<crate::post::linear::LinearReport, Diagnostics> {
-    let one = |d: Diagnostic| {
-        let mut ds = Diagnostics::new();
-        ds.push(d);
-        ds
-    };
     let program = session.program.as_ref().expect("compiled program");
     let a = &program.analyses[analysis];
     let AnalysisKind::Linearize(la) = &a.kind else {
@@ -624,9 +609,9 @@ pub fn campbell(session: &Session, built: &[Option<Built>], analysis: usize) -> 
     let program = session.program.as_ref().expect("compiled program");
     let a = &program.analyses[analysis];
     let AnalysisKind::Campbell(ca) = &a.kind else {
-        let mut ds = Diagnostics::new();
-        ds.push(Diagnostic::error(Code::NothingToRun, format!("analysis `{}` is not a Campbell diagram", a.name)).at(a.span, "here"));
-        return Err(ds);
+        return Err(one(
+            Diagnostic::error(Code::NothingToRun, format!("analysis `{}` is not a Campbell diagram", a.name)).at(a.span, "here")
+        ));
     };
     let mut points = Vec::new();
     for &v in &ca.speeds {
@@ -645,11 +630,6 @@ fn linear_model(
     la: &hir::LinearizeAnalysis,
     extra: &[hir::ParamSet],
 ) -> Result<crate::post::linear::LinearReport, Diagnostics> {
-    let one = |d: Diagnostic| {
-        let mut ds = Diagnostics::new();
-        ds.push(d);
-        ds
-    };
     let program = session.program.as_ref().expect("compiled program");
     let a = &program.analyses[analysis];
     let mut sets = la.sets.clone();
@@ -679,7 +659,7 @@ fn linear_model(
         }
     };
     let out_tape = crate::formulate::implicit::output_jacobian_tape(&b.system);
-    let lin = crate::solve::linear::linearize(&mut dy, &b.system, &b.model, la.time, &y, Some(&out_tape)).map_err(|e| {
+    let lin = crate::solve::linear::linearize(&mut dy, &b.system, la.time, &y, Some(&out_tape)).map_err(|e| {
         let msg = match e {
             crate::solve::linear::LinearError::Accelerations => {
                 "the accelerations at the operating point cannot be found (the constraints are singular there)"
@@ -695,8 +675,6 @@ fn linear_model(
         one(Diagnostic::error(Code::NotAnEquilibrium, msg).at(a.span, "this analysis"))
     })?;
     // A linear model about a point that is not a steady state misleads: report it.
-    let scale = b.system.nu.max(1) as f64;
-    let _ = scale;
     if lin.udot.iter().any(|v| v.abs() > 1e-6) {
         let worst = (0..lin.udot.len()).max_by(|i, j| lin.udot[*i].abs().total_cmp(&lin.udot[*j].abs())).unwrap_or(0);
         return Err(one(Diagnostic::error(
@@ -712,11 +690,6 @@ fn linear_model(
 
 /// Solves an equilibrium analysis in memory.
 pub fn equilibrium(session: &Session, built: &[Option<Built>], analysis: usize) -> Result<crate::post::EquilibriumReport, Diagnostics> {
-    let one = |d: Diagnostic| {
-        let mut ds = Diagnostics::new();
-        ds.push(d);
-        ds
-    };
     let program = session.program.as_ref().expect("compiled program");
     let a = &program.analyses[analysis];
     let AnalysisKind::Equilibrium(eqa) = &a.kind else {

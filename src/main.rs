@@ -110,15 +110,24 @@ fn usage_error(msg: &str) -> ExitCode {
     ExitCode::from(2)
 }
 
-/// Prints a modes report and writes its files; false on failure.
-fn write_modes(r: &mbdc::post::modes::ModesReport, output: &std::path::Path, quiet: bool) -> bool {
+/// Prints a report's table on stdout, writes its files and says where they went; false when
+/// they cannot be written. (Modes, linear models and Campbell diagrams all end this way.)
+fn write_report<R>(
+    r: &R,
+    output: &std::path::Path,
+    quiet: bool,
+    table: fn(&R) -> String,
+    write: impl Fn(&std::path::Path, &R) -> std::io::Result<Vec<std::path::PathBuf>>,
+    summary: impl Fn(&R) -> String,
+) -> bool {
     if !quiet {
-        print!("{}", mbdc::post::modes::table(r));
+        print!("{}", table(r));
     }
-    match mbdc::post::modes::write(output, r) {
-        Ok((json, csv)) => {
+    match write(output, r) {
+        Ok(files) => {
             if !quiet {
-                eprintln!("{}: {} modes -> {}, {}", r.analysis, r.modes.len(), json.display(), csv.display());
+                let names: Vec<String> = files.iter().map(|f| f.display().to_string()).collect();
+                eprintln!("{} -> {}", summary(r), names.join(", "));
             }
             true
         }
@@ -129,64 +138,50 @@ fn write_modes(r: &mbdc::post::modes::ModesReport, output: &std::path::Path, qui
     }
 }
 
-/// Runs one linearize analysis; false on failure.
-fn run_linearize(s: &driver::Session, built: &[Option<driver::Built>], a: usize, output: &std::path::Path, quiet: bool) -> bool {
-    match driver::linearize(s, built, a) {
-        Ok(r) => {
-            if !quiet {
-                print!("{}", mbdc::post::linear::table(&r));
-            }
-            match mbdc::post::linear::write(output, &r) {
-                Ok((json, csv, m)) => {
-                    if !quiet {
-                        eprintln!("{}: {} states -> {}, {}, {}", r.analysis, r.states.len(), json.display(), csv.display(), m.display());
-                    }
-                    true
-                }
-                Err(e) => {
-                    eprintln!("error[E0701]: cannot write results to `{}`: {e}", output.display());
-                    false
-                }
-            }
-        }
-        Err(d) => {
-            render::emit_stderr(&s.sources, &d.list);
-            false
-        }
-    }
+/// Prints a modes report and writes its files; false on failure.
+fn write_modes(r: &mbdc::post::modes::ModesReport, output: &std::path::Path, quiet: bool) -> bool {
+    use mbdc::post::modes;
+    write_report(
+        r,
+        output,
+        quiet,
+        modes::table,
+        |d, r| modes::write(d, r).map(|(a, b)| vec![a, b]),
+        |r| format!("{}: {} modes", r.analysis, r.modes.len()),
+    )
 }
 
-/// Runs one campbell analysis; false on failure.
-fn run_campbell(s: &driver::Session, built: &[Option<driver::Built>], a: usize, output: &std::path::Path, quiet: bool) -> bool {
-    match driver::campbell(s, built, a) {
-        Ok(r) => {
-            if !quiet {
-                print!("{}", mbdc::post::campbell::table(&r));
-            }
-            match mbdc::post::campbell::write(output, &r) {
-                Ok((csv, json, svg)) => {
-                    if !quiet {
-                        eprintln!("{}: {} speeds -> {}, {}, {}", r.analysis, r.speeds.len(), csv.display(), json.display(), svg.display());
-                    }
-                    true
-                }
-                Err(e) => {
-                    eprintln!("error[E0701]: cannot write results to `{}`: {e}", output.display());
-                    false
-                }
-            }
-        }
-        Err(d) => {
-            render::emit_stderr(&s.sources, &d.list);
-            false
-        }
-    }
-}
-
-/// Runs one modes analysis of a compiled session; false on failure.
-fn run_modes(s: &driver::Session, a: usize, output: &std::path::Path, quiet: bool) -> bool {
-    match driver::modes(s, a) {
-        Ok(r) => write_modes(&r, output, quiet),
+/// Runs one modes, linearize or campbell analysis of a compiled session; false on failure.
+fn run_report(s: &driver::Session, built: &[Option<driver::Built>], a: usize, output: &std::path::Path, quiet: bool) -> bool {
+    use mbdc::post::{campbell, linear};
+    use mbdc::sema::hir::AnalysisKind;
+    let program = s.program.as_ref().expect("compiled");
+    let done = match &program.analyses[a].kind {
+        AnalysisKind::Modes(_) => driver::modes(s, a).map(|r| write_modes(&r, output, quiet)),
+        AnalysisKind::Linearize(_) => driver::linearize(s, built, a).map(|r| {
+            write_report(
+                &r,
+                output,
+                quiet,
+                linear::table,
+                |d, r| linear::write(d, r).map(|(a, b, c)| vec![a, b, c]),
+                |r| format!("{}: {} states", r.analysis, r.states.len()),
+            )
+        }),
+        AnalysisKind::Campbell(_) => driver::campbell(s, built, a).map(|r| {
+            write_report(
+                &r,
+                output,
+                quiet,
+                campbell::table,
+                |d, r| campbell::write(d, r).map(|(a, b, c)| vec![a, b, c]),
+                |r| format!("{}: {} speeds", r.analysis, r.speeds.len()),
+            )
+        }),
+        _ => unreachable!("only report analyses come here"),
+    };
+    match done {
+        Ok(ok) => ok,
         Err(d) => {
             render::emit_stderr(&s.sources, &d.list);
             false
@@ -271,16 +266,13 @@ fn main() -> ExitCode {
             }
             let mut failed = false;
             for a in selected {
-                if matches!(program.analyses[a].kind, mbdc::sema::hir::AnalysisKind::Modes(_)) {
-                    failed |= !run_modes(&s, a, &output, quiet);
-                    continue;
-                }
-                if matches!(program.analyses[a].kind, mbdc::sema::hir::AnalysisKind::Linearize(_)) {
-                    failed |= !run_linearize(&s, &built, a, &output, quiet);
-                    continue;
-                }
-                if matches!(program.analyses[a].kind, mbdc::sema::hir::AnalysisKind::Campbell(_)) {
-                    failed |= !run_campbell(&s, &built, a, &output, quiet);
+                if matches!(
+                    program.analyses[a].kind,
+                    mbdc::sema::hir::AnalysisKind::Modes(_)
+                        | mbdc::sema::hir::AnalysisKind::Linearize(_)
+                        | mbdc::sema::hir::AnalysisKind::Campbell(_)
+                ) {
+                    failed |= !run_report(&s, &built, a, &output, quiet);
                     continue;
                 }
                 if matches!(program.analyses[a].kind, mbdc::sema::hir::AnalysisKind::Equilibrium(_)) {
@@ -419,7 +411,7 @@ fn main() -> ExitCode {
                 }
             }
             for a in selected {
-                failed |= !run_modes(&s, a, &output, false);
+                failed |= !run_report(&s, &[], a, &output, false);
             }
             if failed {
                 ExitCode::from(1)
@@ -452,11 +444,7 @@ fn main() -> ExitCode {
             }
             let mut failed = false;
             for a in selected {
-                failed |= if matches!(program.analyses[a].kind, mbdc::sema::hir::AnalysisKind::Campbell(_)) {
-                    !run_campbell(&s, &built, a, &output, false)
-                } else {
-                    !run_linearize(&s, &built, a, &output, false)
-                };
+                failed |= !run_report(&s, &built, a, &output, false);
             }
             if failed {
                 ExitCode::from(1)

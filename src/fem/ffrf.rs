@@ -253,11 +253,7 @@ fn rotary_sums(inv: &mut Invariants, rotary: &[(M3, Vec<[f64; 3]>)]) {
 /// static solutions.
 pub fn stiffening(mesh: &Mesh, basis: &ModalBasis, held: &[usize]) -> Option<Stiffening> {
     let n = basis.shapes.len();
-    let p = mesh.per_node();
-    let dims = if mesh.planar { 2 } else { 3 };
-    let (map, nk) = super::modal::keep_map(mesh, held);
-    let (k, m) = mesh.assemble_kept(&map, nk);
-    let factor = k.cholesky()?;
+    let statics = super::modal::HeldStatics::new(mesh, held).ok()?;
     let project = |forces: &[f64]| -> Vec<f64> {
         let g = mesh.geometric(forces);
         let mut out = vec![0.0; n * n];
@@ -268,22 +264,7 @@ pub fn stiffening(mesh: &Mesh, basis: &ModalBasis, held: &[usize]) -> Option<Sti
         }
         out
     };
-    let solve = |field: &dyn Fn(&[f64; 3]) -> [f64; 3]| -> Vec<f64> {
-        let mut acc = vec![0.0; nk];
-        for (node, x) in mesh.nodes.iter().enumerate() {
-            let f = field(x);
-            for c in 0..dims {
-                if let Some(i) = map[node * p + c] {
-                    acc[i] = f[c];
-                }
-            }
-        }
-        let mut u = vec![0.0; nk];
-        m.mul_block(&acc, 1, &mut u);
-        factor.solve_block(&mut u, 1);
-        let full: Vec<f64> = map.iter().map(|m| m.map_or(0.0, |i| u[i])).collect();
-        project(&mesh.axial_forces(&full))
-    };
+    let solve = |field: &dyn Fn(&[f64; 3]) -> [f64; 3]| project(&statics.axial_forces(field));
     let gravity = [0, 1, 2].map(|j| {
         let mut e = [0.0; 3];
         e[j] = 1.0;

@@ -220,15 +220,11 @@ impl Mesh {
         apply(&Element::offset_link(self.planar, e.mass_offset), self.local(e, x))
     }
 
-    /// Global stiffness and mass as triplets (lumped masses included), upper and lower parts.
-    pub fn assemble(&self) -> (Triplets, Triplets) {
-        let nd = 2 * self.per_node();
-        let mut kt = Vec::with_capacity(self.elements.len() * nd * nd);
-        let mut mt = Vec::with_capacity(self.elements.len() * nd * nd + 36 * self.lumped.len());
-        // Consecutive equal elements (uniform meshes) share their matrices.
+    /// Calls `f(element, its DOFs, stiffness, mass)` with each element's matrices in global
+    /// DOFs; consecutive equal elements (uniform meshes) share their matrices.
+    fn each_element_global(&self, mut f: impl FnMut(&Element, &[usize], &[f64], &[f64])) {
         let mut last: Option<(&Element, f64, Vec<f64>, Vec<f64>)> = None;
         for e in &self.elements {
-            let dofs = self.element_dofs(e);
             let l = self.length(e);
             let same = last.as_ref().is_some_and(|(p, pl, _, _)| {
                 p.section == e.section
@@ -242,6 +238,16 @@ impl Mesh {
                 last = Some((e, l, k, m));
             }
             let (_, _, k, m) = last.as_ref().expect("set above");
+            f(e, &self.element_dofs(e), k, m);
+        }
+    }
+
+    /// Global stiffness and mass as triplets (lumped masses included), upper and lower parts.
+    pub fn assemble(&self) -> (Triplets, Triplets) {
+        let nd = 2 * self.per_node();
+        let mut kt = Vec::with_capacity(self.elements.len() * nd * nd);
+        let mut mt = Vec::with_capacity(self.elements.len() * nd * nd + 36 * self.lumped.len());
+        self.each_element_global(|_, dofs, k, m| {
             for i in 0..nd {
                 for j in 0..nd {
                     if k[i * nd + j] != 0.0 {
@@ -252,7 +258,7 @@ impl Mesh {
                     }
                 }
             }
-        }
+        });
         self.lumped_triplets(&mut mt, None);
         (kt, mt)
     }
@@ -282,22 +288,7 @@ impl Mesh {
         let mut k = Skyline::with_profile(first.clone());
         let mut m = Skyline::with_profile(first);
         let nd = 2 * self.per_node();
-        let mut last: Option<(&Element, f64, Vec<f64>, Vec<f64>)> = None;
-        for e in &self.elements {
-            let dofs = self.element_dofs(e);
-            let l = self.length(e);
-            let same = last.as_ref().is_some_and(|(p, pl, _, _)| {
-                p.section == e.section
-                    && p.axes == e.axes
-                    && p.elastic_offset == e.elastic_offset
-                    && p.mass_offset == e.mass_offset
-                    && *pl == l
-            });
-            if !same {
-                let (ke, me) = self.element_global(e);
-                last = Some((e, l, ke, me));
-            }
-            let (_, _, ke, me) = last.as_ref().expect("set above");
+        self.each_element_global(|_, dofs, ke, me| {
             for a in 0..nd {
                 let Some(i) = map[dofs[a]] else { continue };
                 for b in 0..nd {
@@ -308,7 +299,7 @@ impl Mesh {
                     }
                 }
             }
-        }
+        });
         let mut lt = Vec::new();
         self.lumped_triplets(&mut lt, None);
         for (i, j, v) in lt {

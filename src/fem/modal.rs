@@ -108,26 +108,47 @@ fn expand(map: &[Option<usize>], x: &[f64]) -> Vec<f64> {
 /// Axial forces of the elements under a centrifugal field (Ω² × distance from the axis, with
 /// the consistent loads M a), from the static solution with the held nodes fixed.
 pub fn centrifugal_axial_forces(mesh: &Mesh, held: &[usize], rot: &Rotation) -> Result<Vec<f64>, ModalError> {
-    let (map, n) = keep_map(mesh, held);
-    let (kt, mt) = mesh.assemble();
-    let k = restrict(&kt, &map, n);
-    let m = restrict(&mt, &map, n);
-    // Nodal acceleration field (translations): Ω² (x − (x·e)e).
-    let p = mesh.per_node();
-    let mut a = vec![0.0; mesh.ndof()];
-    let e = rot.axis;
-    for (i, x) in mesh.nodes.iter().enumerate() {
+    let (w2, e) = (rot.speed * rot.speed, rot.axis);
+    // Ω² (x − (x·e)e).
+    Ok(HeldStatics::new(mesh, held)?.axial_forces(&|x| {
         let d = x[0] * e[0] + x[1] * e[1] + x[2] * e[2];
-        let dims = if mesh.planar { 2 } else { 3 };
-        for c in 0..dims {
-            a[i * p + c] = rot.speed * rot.speed * (x[c] - d * e[c]);
-        }
+        [0, 1, 2].map(|c| w2 * (x[c] - d * e[c]))
+    }))
+}
+
+/// Static solutions of a mesh with nodes held, under body-force fields: the factor of the
+/// held stiffness, kept for several load cases.
+pub struct HeldStatics<'m> {
+    mesh: &'m Mesh,
+    map: Vec<Option<usize>>,
+    m: Skyline,
+    factor: Skyline,
+}
+
+impl<'m> HeldStatics<'m> {
+    pub fn new(mesh: &'m Mesh, held: &[usize]) -> Result<HeldStatics<'m>, ModalError> {
+        let (map, n) = keep_map(mesh, held);
+        let (k, m) = mesh.assemble_kept(&map, n);
+        let factor = k.cholesky().ok_or(ModalError::NotHeld)?;
+        Ok(HeldStatics { mesh, map, m, factor })
     }
-    let ar = gather(&map, n, &a);
-    let mut u = vec![0.0; n];
-    m.mul_block(&ar, 1, &mut u);
-    k.cholesky().ok_or(ModalError::NotHeld)?.solve_block(&mut u, 1);
-    Ok(mesh.axial_forces(&expand(&map, &u)))
+
+    /// Element axial forces \[N\] under the acceleration field `field(x)` \[m/s²\] (a body
+    /// force per unit mass), from the consistent loads M a.
+    pub fn axial_forces(&self, field: &dyn Fn(&[f64; 3]) -> [f64; 3]) -> Vec<f64> {
+        let mesh = self.mesh;
+        let (p, dims) = (mesh.per_node(), if mesh.planar { 2 } else { 3 });
+        let mut a = vec![0.0; mesh.ndof()];
+        for (node, x) in mesh.nodes.iter().enumerate() {
+            let f = field(x);
+            a[node * p..node * p + dims].copy_from_slice(&f[..dims]);
+        }
+        let ar = gather(&self.map, self.m.n, &a);
+        let mut u = vec![0.0; self.m.n];
+        self.m.mul_block(&ar, 1, &mut u);
+        self.factor.solve_block(&mut u, 1);
+        mesh.axial_forces(&expand(&self.map, &u))
+    }
 }
 
 /// Centrifugal softening −Ω² M⊥: the mass matrix on the translations normal to the axis.

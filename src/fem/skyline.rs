@@ -40,22 +40,15 @@ impl Skyline {
                 }
             }
         }
-        let mut start = Vec::with_capacity(n + 1);
-        let mut s = 0;
-        for (i, f) in first.iter().enumerate() {
-            start.push(s);
-            s += i - f + 1;
-        }
-        start.push(s);
-        let mut values = vec![0.0; s];
+        let mut a = Skyline::with_profile(first);
         for &(i, j, v) in triplets {
             if let (Some(i), Some(j)) = (map[i], map[j]) {
                 if j <= i {
-                    values[start[i] + j - first[i]] += v;
+                    a.add(i, j, v);
                 }
             }
         }
-        Skyline { n, first, start, values }
+        a
     }
 
     /// A zero matrix with the given profile (`first[i] <= i`).

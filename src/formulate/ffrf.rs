@@ -56,12 +56,6 @@ pub fn coordinates(dag: &mut Dag, f: &FlexBody) -> (Vec<NodeId>, Vec<NodeId>) {
     (eta, rate)
 }
 
-/// Displacement of a node in body axes: Σ φ_k η_k \[m\].
-pub fn node_displacement(dag: &mut Dag, f: &FlexBody, node: usize, eta: &[NodeId]) -> Vec3 {
-    let terms: Vec<(NodeId, Vec3)> = (0..f.n).map(|k| (eta[k], c3(dag, &f.node_shapes[node][k]))).collect();
-    lin_comb(dag, &terms)
-}
-
 /// The first moment c(η) = ∫ρ p \[kg·m\], body axes.
 pub fn first_moment(dag: &mut Dag, f: &FlexBody, eta: &[NodeId]) -> Vec3 {
     let mut terms: Vec<(NodeId, Vec3)> = vec![(Dag::ONE, c3(dag, &f.inv.first))];

@@ -166,35 +166,58 @@ impl<'a> Elaborator<'a> {
             }
         }
         if let Some((k, e)) = props.get("time") {
-            let v = self.eval(e, &cx)?;
-            let n = self.expect_scalar(v, Dim::TIME, e.span, Some(k.span))?;
-            out.time = self.expect_constant(&[n], e.span, "the time of an operating point")?[0];
+            out.time = self.time_of(e, k.span, &cx, "the time of an operating point")?;
         }
+        let failed = self.sets_and_initials(m, a, &cx, &mut out.sets, &mut out.initial, ("a linearize analysis", "not allowed here", None));
+        if failed {
+            return Err(Reported);
+        }
+        Ok(out)
+    }
+
+    /// A constant time \[s\] of an analysis property.
+    fn time_of(&mut self, e: &'a ast::Expr, key: Span, cx: &Cx, what: &str) -> R<f64> {
+        let v = self.eval(e, cx)?;
+        let n = self.expect_scalar(v, Dim::TIME, e.span, Some(key))?;
+        Ok(self.expect_constant(&[n], e.span, what)?[0])
+    }
+
+    /// The `set` and `initial` statements of an analysis that holds nothing else but
+    /// properties; other statements are reported with (the analysis, the label, a hint).
+    /// True if any failed.
+    fn sets_and_initials(
+        &mut self,
+        m: usize,
+        a: &'a ast::AnalysisDecl,
+        cx: &Cx,
+        sets: &mut Vec<hir::ParamSet>,
+        initial: &mut Vec<hir::InitialOverride>,
+        not_allowed: (&str, &str, Option<&str>),
+    ) -> bool {
         let mut failed = false;
         for s in &a.body.stmts {
             match &s.kind {
                 StmtKind::Property { .. } => {}
-                StmtKind::Set { name, value } => match self.param_set(m, &name.name, name.span, value, &cx) {
-                    Ok(ps) => out.sets.push(ps),
+                StmtKind::Set { name, value } => match self.param_set(m, &name.name, name.span, value, cx) {
+                    Ok(ps) => sets.push(ps),
                     Err(_) => failed = true,
                 },
-                StmtKind::Initial { target, value } => match self.initial_override(m, target, value, &cx) {
-                    Ok(io) => out.initial.push(io),
+                StmtKind::Initial { target, value } => match self.initial_override(m, target, value, cx) {
+                    Ok(io) => initial.push(io),
                     Err(_) => failed = true,
                 },
                 _ => {
+                    let (what, label, hint) = not_allowed;
                     self.error(
-                        Diagnostic::error(Code::NotAllowedHere, "a linearize analysis holds properties, `set` and `initial`")
-                            .at(s.span, "not allowed here"),
+                        Diagnostic::error(Code::NotAllowedHere, format!("{what} holds properties, `set` and `initial`"))
+                            .at(s.span, label)
+                            .maybe_hint(hint.map(str::to_string)),
                     );
                     failed = true;
                 }
             }
         }
-        if failed {
-            return Err(Reported);
-        }
-        Ok(out)
+        failed
     }
 
     fn modes_analysis(&mut self, m: usize, module: usize, a: &'a ast::AnalysisDecl) -> R<hir::ModesAnalysis> {
@@ -318,31 +341,20 @@ impl<'a> Elaborator<'a> {
             }
         }
         if let Some((k, e)) = props.get("time") {
-            let v = self.eval(e, &cx)?;
-            let n = self.expect_scalar(v, Dim::TIME, e.span, Some(k.span))?;
-            out.time = self.expect_constant(&[n], e.span, "the time of an equilibrium")?[0];
+            out.time = self.time_of(e, k.span, &cx, "the time of an equilibrium")?;
         }
-        for s in &a.body.stmts {
-            match &s.kind {
-                StmtKind::Property { .. } => {}
-                StmtKind::Set { name, value } => match self.param_set(m, &name.name, name.span, value, &cx) {
-                    Ok(ps) => out.sets.push(ps),
-                    Err(_) => failed = true,
-                },
-                StmtKind::Initial { target, value } => match self.initial_override(m, target, value, &cx) {
-                    Ok(io) => out.initial.push(io),
-                    Err(_) => failed = true,
-                },
-                _ => {
-                    self.error(
-                        Diagnostic::error(Code::NotAllowedHere, "an equilibrium analysis holds properties, `set` and `initial`")
-                            .at(s.span, "not allowed in an equilibrium analysis")
-                            .hint("the result file holds every coordinate, output, constraint and spring force: no `record` needed"),
-                    );
-                    failed = true;
-                }
-            }
-        }
+        failed |= self.sets_and_initials(
+            m,
+            a,
+            &cx,
+            &mut out.sets,
+            &mut out.initial,
+            (
+                "an equilibrium analysis",
+                "not allowed in an equilibrium analysis",
+                Some("the result file holds every coordinate, output, constraint and spring force: no `record` needed"),
+            ),
+        );
         if failed {
             return Err(Reported);
         }

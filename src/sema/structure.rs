@@ -153,7 +153,7 @@ impl<'a> Elaborator<'a> {
             "section" => self.section(a, span),
             "distributed" => self.distributed(a, span),
             "csv_column" => self.csv_column(a, cx, span),
-            "beam2d" | "beam3d" => self.mesh_builtin(name, a, span),
+            "beam2d" | "beam3d" => self.mesh_builtin(name, a),
             "component" => self.component(a),
             "node" => (|| {
                 let x = a.take("index", 0).ok_or_else(|| {
@@ -477,7 +477,7 @@ impl<'a> Elaborator<'a> {
         Ok(Value::Vector(values, Dim::NONE))
     }
 
-    fn mesh_builtin(&mut self, name: &str, a: &mut Args, span: Span) -> R<Value> {
+    fn mesh_builtin(&mut self, name: &str, a: &mut Args) -> R<Value> {
         let mut fields: Vec<(&str, Value)> = Vec::new();
         for k in ["from", "to", "nodes", "normal"] {
             if let Some(x) = a.take(
@@ -504,7 +504,6 @@ impl<'a> Elaborator<'a> {
                 fields.push((k, x.value));
             }
         }
-        let _ = span;
         Ok(rec(name, fields))
     }
 

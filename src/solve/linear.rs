@@ -19,7 +19,6 @@
 
 use super::dynamics::Dynamics;
 use crate::formulate::System;
-use crate::model::Model;
 use nalgebra::DMatrix;
 
 /// The linear model.
@@ -33,14 +32,12 @@ pub struct Linear {
     pub c: Vec<f64>,
     pub k: Vec<f64>,
     pub a: Vec<f64>,
-    /// Z (nu × n), row-major: full increments from independent ones.
-    pub z: Vec<f64>,
     /// Output matrix (outputs × 2n, row-major) of y = C x: outputs in display units.
     pub c_out: Vec<f64>,
     /// Largest |r| at the operating point with its accelerations \[N or N·m\].
     pub residual: f64,
+    /// The accelerations at the operating point (zero at a steady state).
     pub udot: Vec<f64>,
-    pub lambda: Vec<f64>,
     pub eigen: Vec<EigenMode>,
 }
 
@@ -74,7 +71,6 @@ pub enum LinearError {
 pub fn linearize(
     dy: &mut Dynamics,
     sys: &System,
-    model: &Model,
     t: f64,
     y: &[f64],
     outputs: Option<&crate::backend::tape::Tape>,
@@ -212,21 +208,7 @@ pub fn linearize(
     }
     let flat =
         |m: &DMatrix<f64>| (0..m.nrows()).flat_map(|i| (0..m.ncols()).map(move |j| (i, j))).map(|(i, j)| m[(i, j)]).collect::<Vec<f64>>();
-    let _ = model;
-    Ok(Linear {
-        independent,
-        dependent,
-        m: flat(&mr),
-        c: flat(&cr),
-        k: flat(&krr),
-        a: flat(&a),
-        z: flat(&z),
-        c_out,
-        residual,
-        udot,
-        lambda: lam,
-        eigen,
-    })
+    Ok(Linear { independent, dependent, m: flat(&mr), c: flat(&cr), k: flat(&krr), a: flat(&a), c_out, residual, udot, eigen })
 }
 
 /// Eigenvalues and position shapes of A (faer's real non-symmetric eigensolver), one per
