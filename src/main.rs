@@ -324,6 +324,20 @@ fn main() -> ExitCode {
                             if let Some(e) = &sm.energy {
                                 eprintln!("    energy: {:.9e} J at start, largest change {:.3e} J", e.initial, e.max_drift);
                             }
+                            let impacts = &out.trajectory.stats.impacts;
+                            if !impacts.is_empty() {
+                                let first: Vec<String> = impacts
+                                    .iter()
+                                    .take(4)
+                                    .map(|i| format!("{} at t = {:.9} s (impulse {:.4e})", i.element, i.time, i.impulse))
+                                    .collect();
+                                eprintln!(
+                                    "    impacts: {}: {}{}",
+                                    impacts.len(),
+                                    first.join(", "),
+                                    if impacts.len() > 4 { ", …" } else { "" }
+                                );
+                            }
                             if let Some((r, files)) = &out.report {
                                 print!("{}", mbdc::post::report::table(r));
                                 let names: Vec<String> = files.iter().map(|f| f.display().to_string()).collect();

@@ -6,7 +6,7 @@
 //! into functions of at most [`CHUNK`] statements so that rustc's compile time stays bounded.
 
 use super::tape::{Op, Tape};
-use crate::eqn::op::RUST_PRELUDE;
+use crate::eqn::op::{PPOLY_SOURCE, RUST_PRELUDE};
 use std::fmt::Write;
 
 /// Statements per emitted function.
@@ -44,13 +44,17 @@ fn operand(t: &Tape, slot: u32) -> String {
     }
 }
 
-/// The statement of one instruction.
-fn statement(t: &Tape, ins: &super::tape::Instr) -> String {
+/// The statement of one instruction; `tables[k]` is the emitted name of the tape's table k.
+fn statement(t: &Tape, ins: &super::tape::Instr, tables: &[usize]) -> String {
     let a = operand(t, ins.a);
     let rhs = match ins.op {
         Op::Un(op) => op.rust(&a),
         Op::Bin(op) => op.rust(&a, &operand(t, ins.b)),
         Op::Select => format!("select({a}, {}, {})", operand(t, ins.b), operand(t, ins.c)),
+        Op::Table(k) => {
+            let g = tables[k as usize];
+            format!("ppoly_eval({a}, &TB{g}, &TC{g}, {})", rust_f64(t.tables[k as usize].period))
+        }
     };
     format!("w[{}] = {rhs};", ins.dst)
 }
@@ -66,8 +70,32 @@ pub fn emit(model_name: &str, tapes: &[&Tape]) -> String {
     let _ = writeln!(s);
     s.push_str(RUST_PRELUDE);
     let _ = writeln!(s);
-    let _ = writeln!(s, "#[no_mangle]\npub extern \"C\" fn mbdc_abi_version() -> u32 {{\n    {ABI_VERSION}\n}}");
+    s.push_str(PPOLY_SOURCE);
+    let _ = writeln!(s);
+    // Tables (runway profiles, roughness, speed profiles) once each, as static data.
+    let mut unique: Vec<&std::sync::Arc<crate::eqn::PPoly>> = Vec::new();
+    let mut names: Vec<Vec<usize>> = Vec::new();
     for t in tapes {
+        let mut local = Vec::new();
+        for tb in &t.tables {
+            let g = match unique.iter().position(|u| std::sync::Arc::ptr_eq(u, tb) || ***u == **tb) {
+                Some(g) => g,
+                None => {
+                    unique.push(tb);
+                    let g = unique.len() - 1;
+                    let b: Vec<String> = tb.breaks.iter().map(|x| rust_f64(*x)).collect();
+                    let c: Vec<String> = tb.coefs.iter().map(|c| format!("[{}]", c.map(rust_f64).join(", "))).collect();
+                    let _ = writeln!(s, "static TB{g}: [f64; {}] = [{}];", b.len(), b.join(", "));
+                    let _ = writeln!(s, "static TC{g}: [[f64; 4]; {}] = [{}];", c.len(), c.join(", "));
+                    g
+                }
+            };
+            local.push(g);
+        }
+        names.push(local);
+    }
+    let _ = writeln!(s, "#[no_mangle]\npub extern \"C\" fn mbdc_abi_version() -> u32 {{\n    {ABI_VERSION}\n}}");
+    for (t, tnames) in tapes.iter().zip(&names) {
         let ni = t.n_inputs();
         let nw = t.n_slots;
         let no = t.outputs.len();
@@ -77,7 +105,7 @@ pub fn emit(model_name: &str, tapes: &[&Tape]) -> String {
         for (k, ch) in chunks.iter().enumerate() {
             let _ = writeln!(s, "#[inline(never)]\nfn {}_{k}(i: &[f64; {ni}], w: &mut [f64; {nw}]) {{", t.name);
             for ins in ch.iter() {
-                let _ = writeln!(s, "    {}", statement(t, ins));
+                let _ = writeln!(s, "    {}", statement(t, ins, tnames));
             }
             let _ = writeln!(s, "}}");
         }

@@ -4,7 +4,8 @@
 //! constants, the rest temporaries. Temporaries are reused once their last reader has run, so
 //! the work array stays small (and in cache). Instructions appear in topological order.
 
-use crate::eqn::{BinOp, Dag, Node, NodeId, UnOp, Var};
+use crate::eqn::{BinOp, Dag, Node, NodeId, PPoly, UnOp, Var};
+use std::sync::Arc;
 use rustc_hash::FxHashMap;
 
 /// Sizes of the input vector `[t | q (nq) | u (nu) | u̇ (nu) | p (np) | λ (nl)]`.
@@ -43,6 +44,8 @@ pub enum Op {
     Bin(BinOp),
     /// `if w[a] != 0 { w[b] } else { w[c] }`
     Select,
+    /// `Tape::tables[k]` at `w[a]`.
+    Table(u32),
 }
 
 /// `w[dst] = op(w[a], w[b], w[c])` (unused operands are 0).
@@ -65,6 +68,8 @@ pub struct Tape {
     pub n_slots: usize,
     /// Slot of each output.
     pub outputs: Vec<u32>,
+    /// The tables read by `Op::Table` (shared with the DAG).
+    pub tables: Vec<Arc<PPoly>>,
 }
 
 impl Tape {
@@ -107,12 +112,21 @@ impl Tape {
         let mut free: Vec<u32> = Vec::new();
         let mut next = base;
         let mut instrs = Vec::with_capacity(ops.len());
+        let mut tables: Vec<Arc<PPoly>> = Vec::new();
+        let mut table_index: FxHashMap<u32, u32> = FxHashMap::default();
         for (i, &id) in ops.iter().enumerate() {
             let node = dag.node(id);
             let (op, a, b, c) = match node {
                 Node::Un(op, a) => (Op::Un(op), slot[a.index()], 0, 0),
                 Node::Bin(op, a, b) => (Op::Bin(op), slot[a.index()], slot[b.index()], 0),
                 Node::Select(c, a, b) => (Op::Select, slot[c.index()], slot[a.index()], slot[b.index()]),
+                Node::Table(k, a) => {
+                    let local = *table_index.entry(k).or_insert_with(|| {
+                        tables.push(dag.tables()[k as usize].clone());
+                        (tables.len() - 1) as u32
+                    });
+                    (Op::Table(local), slot[a.index()], 0, 0)
+                }
                 _ => unreachable!(),
             };
             // Operation operands whose last use is this instruction free their slots (in node
@@ -143,7 +157,7 @@ impl Tape {
             instrs.push(Instr { op, dst, a, b, c });
         }
         let outputs = roots.iter().map(|r| slot[r.index()]).collect();
-        let t = Tape { name: name.to_string(), layout, consts, instrs, n_slots: next as usize, outputs };
+        let t = Tape { name: name.to_string(), layout, consts, instrs, n_slots: next as usize, outputs, tables };
         assert!(t.slots_in_range(), "tape slot out of range");
         t
     }
@@ -185,6 +199,7 @@ impl Tape {
                     Op::Un(op) => op.eval(a),
                     Op::Bin(op) => op.eval(a, *w.add(ins.b as usize)),
                     Op::Select => crate::eqn::op::select(a, *w.add(ins.b as usize), *w.add(ins.c as usize)),
+                    Op::Table(k) => self.tables.get_unchecked(k as usize).eval(a),
                 };
                 *w.add(ins.dst as usize) = v;
             }
@@ -201,6 +216,7 @@ fn operands(n: Node) -> [Option<NodeId>; 3] {
         Node::Un(_, a) => [Some(a), None, None],
         Node::Bin(_, a, b) => [Some(a), Some(b), None],
         Node::Select(c, a, b) => [Some(c), Some(a), Some(b)],
+        Node::Table(_, a) => [Some(a), None, None],
         _ => [None; 3],
     }
 }

@@ -87,6 +87,10 @@ codes! {
     SpanNotIncreasing = "E0413", "distributed-property stations do not increase";
     TooManyModes = "E0414", "more modes requested than the mesh has degrees of freedom";
     BadMesh = "E0415", "mesh cannot be reduced to modes";
+    TableNotIncreasing = "E0416", "runway profile does not increase in distance";
+    GroundSpeedBackwards = "E0417", "ground-speed profile runs backwards";
+    ContactUnreachable = "E0418", "contact cannot reach the runway";
+    RunwayGeometry = "E0419", "runway direction or periodic profile is inconsistent";
     NotConnected = "E0501", "body is not connected to ground";
     ClosedLoop = "E0502", "joint cannot close a kinematic loop";
     SelfJoint = "E0503", "joint connects a body to itself";

@@ -13,7 +13,9 @@
 //!   state and derivative for finiteness, so such values cannot pass unnoticed.
 
 use super::op::{select, BinOp, UnOp};
+use super::table::PPoly;
 use rustc_hash::FxHashMap;
+use std::sync::Arc;
 
 /// A node of the DAG.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -56,6 +58,8 @@ pub enum Node {
     Bin(BinOp, NodeId, NodeId),
     /// `if c != 0 { a } else { b }`.
     Select(NodeId, NodeId, NodeId),
+    /// The table `Dag::tables[k]` (a piecewise polynomial) at the operand.
+    Table(u32, NodeId),
 }
 
 /// The arena of nodes.
@@ -63,6 +67,10 @@ pub enum Node {
 pub struct Dag {
     nodes: Vec<Node>,
     index: FxHashMap<Node, NodeId>,
+    /// Tables read by `Node::Table` (shared, never mutated).
+    tables: Vec<Arc<PPoly>>,
+    /// Index of each table's derivative table, once made.
+    table_derivative: FxHashMap<u32, u32>,
 }
 
 impl Default for Dag {
@@ -74,7 +82,7 @@ impl Default for Dag {
 impl Dag {
     /// A new DAG whose first two nodes are the constants 0 and 1.
     pub fn new() -> Dag {
-        let mut d = Dag { nodes: Vec::new(), index: FxHashMap::default() };
+        let mut d = Dag { nodes: Vec::new(), index: FxHashMap::default(), tables: Vec::new(), table_derivative: FxHashMap::default() };
         d.intern(Node::Const(0f64.to_bits()));
         d.intern(Node::Const(1f64.to_bits()));
         d
@@ -326,6 +334,39 @@ impl Dag {
         self.intern(Node::Select(c, a, b))
     }
 
+    /// Registers a table (the same `Arc` or an equal table gives the same index).
+    pub fn table(&mut self, t: Arc<PPoly>) -> u32 {
+        if let Some(k) = self.tables.iter().position(|x| Arc::ptr_eq(x, &t) || **x == *t) {
+            return k as u32;
+        }
+        self.tables.push(t);
+        (self.tables.len() - 1) as u32
+    }
+
+    /// The registered tables.
+    pub fn tables(&self) -> &[Arc<PPoly>] {
+        &self.tables
+    }
+
+    /// Table `k` at `x` (folded when `x` is constant).
+    pub fn lookup(&mut self, k: u32, x: NodeId) -> NodeId {
+        if let Some(v) = self.as_const(x) {
+            return self.constant(self.tables[k as usize].eval(v));
+        }
+        self.intern(Node::Table(k, x))
+    }
+
+    /// The index of the derivative of table `k`.
+    pub fn derivative_table(&mut self, k: u32) -> u32 {
+        if let Some(&d) = self.table_derivative.get(&k) {
+            return d;
+        }
+        let d = self.tables[k as usize].derivative();
+        let id = self.table(Arc::new(d));
+        self.table_derivative.insert(k, id);
+        id
+    }
+
     pub fn add(&mut self, a: NodeId, b: NodeId) -> NodeId {
         self.bin(BinOp::Add, a, b)
     }
@@ -383,6 +424,7 @@ impl Dag {
                     stack.push(a);
                     stack.push(b);
                 }
+                Node::Table(_, a) => stack.push(a),
                 _ => {}
             }
         }
@@ -405,6 +447,7 @@ impl Dag {
                 Node::Un(op, a) => op.eval(val[&a]),
                 Node::Bin(op, a, b) => op.eval(val[&a], val[&b]),
                 Node::Select(c, a, b) => select(val[&c], val[&a], val[&b]),
+                Node::Table(k, a) => self.tables[k as usize].eval(val[&a]),
             };
             val.insert(id, v);
         }
@@ -415,7 +458,7 @@ impl Dag {
     /// the variable. Folding applies again, so substituting constants simplifies.
     pub fn substitute(&mut self, roots: &[NodeId], map: impl Fn(Var) -> Option<NodeId>) -> Vec<NodeId> {
         let nodes: Vec<(NodeId, Node)> = self.cone(roots).into_iter().map(|id| (id, self.node(id))).collect();
-        self.rebuild(nodes, roots, |dag, n| match n {
+        self.rebuild(nodes, roots, |_, k| k, |dag, n| match n {
             Node::Var(v) => map(v).unwrap_or_else(|| dag.var(v)),
             Node::Const(b) => dag.constant(f64::from_bits(b)),
             _ => unreachable!("leaves only"),
@@ -425,7 +468,7 @@ impl Dag {
     /// Copies roots from another DAG into this one.
     pub fn import(&mut self, other: &Dag, roots: &[NodeId]) -> Vec<NodeId> {
         let nodes: Vec<(NodeId, Node)> = other.cone(roots).into_iter().map(|id| (id, other.node(id))).collect();
-        self.rebuild(nodes, roots, |dag, n| match n {
+        self.rebuild(nodes, roots, |dag, k| dag.table(other.tables[k as usize].clone()), |dag, n| match n {
             Node::Var(v) => dag.var(v),
             Node::Const(b) => dag.constant(f64::from_bits(b)),
             _ => unreachable!("leaves only"),
@@ -433,8 +476,15 @@ impl Dag {
     }
 
     /// Re-creates `nodes` (a topologically ordered cone, possibly of another DAG) in this DAG
-    /// through the folding constructors; `leaf` makes each constant and variable.
-    fn rebuild(&mut self, nodes: Vec<(NodeId, Node)>, roots: &[NodeId], mut leaf: impl FnMut(&mut Dag, Node) -> NodeId) -> Vec<NodeId> {
+    /// through the folding constructors; `leaf` makes each constant and variable, `table` maps
+    /// a table index of the source DAG to one of this DAG.
+    fn rebuild(
+        &mut self,
+        nodes: Vec<(NodeId, Node)>,
+        roots: &[NodeId],
+        mut table: impl FnMut(&mut Dag, u32) -> u32,
+        mut leaf: impl FnMut(&mut Dag, Node) -> NodeId,
+    ) -> Vec<NodeId> {
         let mut new: FxHashMap<NodeId, NodeId> = FxHashMap::default();
         for (id, node) in nodes {
             let n = match node {
@@ -442,6 +492,10 @@ impl Dag {
                 Node::Un(op, a) => self.un(op, new[&a]),
                 Node::Bin(op, a, b) => self.bin(op, new[&a], new[&b]),
                 Node::Select(c, a, b) => self.select(new[&c], new[&a], new[&b]),
+                Node::Table(k, a) => {
+                    let k = table(self, k);
+                    self.lookup(k, new[&a])
+                }
             };
             new.insert(id, n);
         }

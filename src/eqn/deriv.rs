@@ -40,6 +40,16 @@ pub fn directional(dag: &mut Dag, roots: &[NodeId], tangent: impl Fn(Var) -> Opt
                 let (da, db) = (d[&a], d[&b]);
                 dag.select(c, da, db)
             }
+            Node::Table(k, a) => {
+                let da = d[&a];
+                if da == Dag::ZERO {
+                    Dag::ZERO
+                } else {
+                    let dk = dag.derivative_table(k);
+                    let f = dag.lookup(dk, a);
+                    dag.mul(f, da)
+                }
+            }
         };
         d.insert(id, dn);
     }

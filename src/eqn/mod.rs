@@ -6,6 +6,8 @@ pub mod dag;
 pub mod deriv;
 pub mod op;
 pub mod print;
+pub mod table;
 
 pub use dag::{Dag, Node, NodeId, Var};
 pub use op::{BinOp, UnOp};
+pub use table::PPoly;

@@ -268,3 +268,8 @@ fn select(c: f64, a: f64, b: f64) -> f64 {
     }
 }
 ";
+
+include!("ppoly_eval.rs");
+
+/// The source of [`ppoly_eval`], copied into the emitted code.
+pub const PPOLY_SOURCE: &str = include_str!("ppoly_eval.rs");

@@ -65,6 +65,7 @@ pub fn dump(dag: &Dag, roots: &[(String, NodeId)]) -> String {
                     *uses.entry(x).or_default() += 1;
                 }
             }
+            Node::Table(_, a) => *uses.entry(a).or_default() += 1,
             _ => {}
         }
     }
@@ -90,6 +91,10 @@ pub fn dump(dag: &Dag, roots: &[(String, NodeId)]) -> String {
                 }
             }
             Node::Select(c, a, b) => format!("if({}, {}, {})", text[&c], text[&a], text[&b]),
+            Node::Table(k, a) => {
+                let t = &dag.tables()[k as usize];
+                format!("table{k}[{} pieces]({})", t.coefs.len(), text[&a])
+            }
         };
         let is_op = !matches!(dag.node(id), Node::Const(_) | Node::Var(_));
         let is_root = ids.contains(&id);

@@ -42,6 +42,16 @@ pub enum RowOwner {
     /// A rigid stop of tree joint `joint` (`upper`: q ≤ hi, else q ≥ lo): a unilateral row,
     /// active only while the joint rests against the stop.
     Stop { joint: usize, upper: bool },
+    /// The touch-down impact row of contact `Model::contacts[i]`: Φ = δ, the wheel's
+    /// penetration of the runway (≤ 0 in the air).
+    Contact(usize),
+}
+
+impl RowOwner {
+    /// Unilateral rows (stops, contacts) take part only at impacts or while held.
+    pub fn is_unilateral(&self) -> bool {
+        matches!(self, RowOwner::Stop { .. } | RowOwner::Contact(_))
+    }
 }
 
 /// One constraint row, for diagnostics and reactions.
@@ -60,8 +70,12 @@ pub struct Row {
     /// these wrenches times λ. \[force/λ, moment/λ\] on b, then on a.
     pub wrench_b: [Vec3; 2],
     pub wrench_a: [Vec3; 2],
-    /// Coefficient of restitution of a stop row (0 for the others).
+    /// Coefficient of restitution of a stop or contact row (0 for the others).
     pub restitution: f64,
+    /// A unilateral row that holds (becomes an active constraint) when an impact leaves no
+    /// rebound: stops and rigid contacts; a compliant contact's row only takes impulses (its
+    /// tire force carries the load after touch-down).
+    pub hold: bool,
 }
 
 /// The constraints of a model. Invariant: `phi`, `jac_q`, `jac_u`, `phi_t`, `gamma` are over
@@ -134,7 +148,7 @@ fn unit(k: usize) -> Vec3 {
 const NO_WRENCH: [Vec3; 2] = [[Dag::ZERO; 3]; 2];
 
 /// Builds the constraint rows of the model.
-pub fn constraints(model: &Model, dag: &mut Dag, kin: &Kinematics) -> Constraints {
+pub fn constraints(model: &Model, dag: &mut Dag, kin: &Kinematics, contacts: &[super::dynamics::ContactState]) -> Constraints {
     let defaults: Vec<f64> = {
         let nodes: Vec<NodeId> = model.params.iter().map(|p| p.default).collect();
         dag.eval(&nodes, |_| 0.0)
@@ -154,6 +168,7 @@ pub fn constraints(model: &Model, dag: &mut Dag, kin: &Kinematics) -> Constraint
                 wrench_b: wb,
                 wrench_a: wa,
                 restitution: 0.0,
+                hold: false,
             });
             phi.push(value);
         };
@@ -251,6 +266,7 @@ pub fn constraints(model: &Model, dag: &mut Dag, kin: &Kinematics) -> Constraint
                 wrench_b: NO_WRENCH,
                 wrench_a: NO_WRENCH,
                 restitution: 0.0,
+                hold: false,
             });
             phi.push(v);
         }
@@ -270,10 +286,27 @@ pub fn constraints(model: &Model, dag: &mut Dag, kin: &Kinematics) -> Constraint
                     wrench_b: NO_WRENCH,
                     wrench_a: NO_WRENCH,
                     restitution: e,
+                    hold: true,
                 });
                 phi.push(v);
             }
         }
+    }
+    // Contacts with a restitution: δ ≤ 0 in the air; the impact row of the touch-down.
+    for (ci, c) in model.contacts.iter().enumerate() {
+        let Some(e) = c.restitution else { continue };
+        rows.push(Row {
+            owner: RowOwner::Contact(ci),
+            element: c.name.clone(),
+            span: c.span,
+            what: "contact".into(),
+            unit: "m",
+            wrench_b: NO_WRENCH,
+            wrench_a: NO_WRENCH,
+            restitution: e,
+            hold: c.law.is_none(),
+        });
+        phi.push(contacts[ci].deflection);
     }
     if rows.is_empty() {
         return Constraints::default();

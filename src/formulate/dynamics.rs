@@ -13,7 +13,7 @@
 use super::kinematics::{Kinematics, Spatial};
 use crate::eqn::{Dag, NodeId, Var};
 use crate::model::inputs::InputLoad;
-use crate::model::{add3, cross3, dot3, mat_mul, norm, scale3, sub3, transpose, Model, SpringKind, TreePoint};
+use crate::model::{add3, cross3, dot3, mat_mul, norm, scale3, sub3, transpose, Model, SpringKind, TreeMeasure, TreePoint};
 use crate::sema::builtins::mat_vec;
 use crate::sema::hir::{Mat3, Vec3};
 
@@ -114,8 +114,21 @@ pub struct Dynamics {
     pub joint_force: Vec<NodeId>,
     /// Centre of mass of each body, world \[m\].
     pub com: Vec<Vec3>,
+    /// Per contact (model order): penetration δ \[m\], its rate \[m/s\] and the normal force
+    /// \[N\] (≥ 0, zero off the runway).
+    pub contact_state: Vec<ContactState>,
     /// Rotational inertia of each body about its centre of mass, world axes \[kg·m²\].
     pub inertia_c: Vec<Mat3>,
+}
+
+/// The state of one wheel contact, as nodes.
+#[derive(Clone, Copy, Debug)]
+pub struct ContactState {
+    pub deflection: NodeId,
+    pub rate: NodeId,
+    pub force: NodeId,
+    /// Unit runway normal at the wheel, world.
+    pub normal: Vec3,
 }
 
 /// World position and velocity of a point on a body.
@@ -343,6 +356,8 @@ pub fn dynamics(model: &Model, dag: &mut Dag, kin: &Kinematics) -> Dynamics {
             }
         }
     }
+    // Wheel contacts: the tire force along the runway normal at the wheel centre.
+    let contact_state = contacts(model, dag, kin, &mut Loads { model, kin, com: &com, force: &mut ext_f, moment: &mut ext_n, generalized: &mut gen_force });
     // Energy and momentum: T = ½ Σ (m v_c² + ω·Ī ω), p = Σ m v_c, L_O = Σ (Ī ω + c × m v_c).
     let mut kinetic = Dag::ZERO;
     let mut lin_mom = [Dag::ZERO; 3];
@@ -381,5 +396,57 @@ pub fn dynamics(model: &Model, dag: &mut Dag, kin: &Kinematics) -> Dynamics {
         joint_force: gen_force,
         com,
         inertia_c,
+        contact_state,
     }
+}
+
+/// Deflection, rate and force of every contact, the forces added to `loads`.
+///
+/// δ and n come from [`crate::model::ground::contact_geometry`] at a placeholder wheel
+/// position X; δ̇ = ∇_X δ · v + ∂δ/∂t exactly (the explicit time is the runway's motion S(t)).
+/// The force f(δ, δ̇) acts only in contact and never pulls: F = max(f, 0) for δ > 0, else 0.
+fn contacts(model: &Model, dag: &mut Dag, kin: &Kinematics, loads: &mut Loads) -> Vec<ContactState> {
+    const X: u32 = crate::model::ground::STATION_PLACEHOLDER + 1;
+    let mut states = Vec::new();
+    for c in &model.contacts {
+        let (pos, vel) = point_motion(dag, kin, &c.wheel);
+        let xs: Vec3 = [0, 1, 2].map(|i| dag.var(Var::Measure(X + i)));
+        let (delta_x, n_x) = crate::model::ground::contact_geometry(dag, &model.runways[c.runway], c.radius, &xs);
+        let mut rate_terms = Vec::new();
+        for i in 0..3 {
+            let d = crate::eqn::deriv::partial(dag, &[delta_x], Var::Measure(X + i as u32))[0];
+            rate_terms.push(dag.mul(d, vel[i]));
+        }
+        rate_terms.push(crate::eqn::deriv::partial(dag, &[delta_x], Var::Time)[0]);
+        let rate_x = dag.sum(rate_terms);
+        let mut roots = vec![delta_x, rate_x];
+        roots.extend(n_x);
+        let put = dag.substitute(&roots, |v| match v {
+            Var::Measure(k) if (X..X + 3).contains(&k) => Some(pos[(k - X) as usize]),
+            _ => None,
+        });
+        let (delta, rate, n) = (put[0], put[1], [put[2], put[3], put[4]]);
+        states.push(ContactState { deflection: delta, rate, force: Dag::ZERO, normal: n });
+    }
+    // The laws may read any contact's deflection (placeholders of the model's measurements).
+    for (ci, c) in model.contacts.iter().enumerate() {
+        let Some(law) = c.law else { continue };
+        let f = dag.substitute(&[law], |v| match v {
+            Var::Measure(k) => match model.measures.get(k as usize) {
+                Some(TreeMeasure::ContactDeflection { contact }) => Some(states[*contact].deflection),
+                Some(TreeMeasure::ContactDeflectionRate { contact }) => Some(states[*contact].rate),
+                _ => None,
+            },
+            _ => None,
+        })[0];
+        let pushing = dag.bin(crate::eqn::BinOp::Max, f, Dag::ZERO);
+        let touching = dag.bin(crate::eqn::BinOp::Lt, Dag::ZERO, states[ci].deflection);
+        let force = dag.select(touching, pushing, Dag::ZERO);
+        states[ci].force = force;
+        let (pos, _) = point_motion(dag, kin, &c.wheel);
+        let n = states[ci].normal;
+        let fv = [0, 1, 2].map(|i| dag.mul(force, n[i]));
+        loads.point_force(dag, &c.wheel, &pos, &fv);
+    }
+    states
 }

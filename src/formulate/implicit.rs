@@ -54,7 +54,7 @@ fn residual(model: &Model) -> (Dag, Vec<NodeId>, Vec<NodeId>, Layout) {
     let mut dag: Dag = model.dag.clone();
     let (kin, _) = kinematics::kinematics(model, &mut dag);
     let dy = dynamics::dynamics(model, &mut dag, &kin);
-    let cons = constraints::constraints(model, &mut dag, &kin);
+    let cons = constraints::constraints(model, &mut dag, &kin, &dy.contact_state);
     let id = newton_euler::inverse_dynamics(model, &mut dag, &kin, &dy, &cons, newton_euler::Motion::Dynamic);
     let layout = Layout { nq: model.nq(), nu: model.nu(), np: model.params.len(), nl: cons.len() };
     (dag, id.residual, kin.qdot, layout)

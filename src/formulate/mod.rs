@@ -89,7 +89,7 @@ pub fn formulate(model: &Model) -> System {
     dag.reserve(400 * model.bodies.len() + 256);
     let (kin, motions) = kinematics::kinematics(model, &mut dag);
     let mut dy = dynamics::dynamics(model, &mut dag, &kin);
-    let cons = constraints::constraints(model, &mut dag, &kin);
+    let cons = constraints::constraints(model, &mut dag, &kin, &dy.contact_state);
     // Spring-damper forces in each body's frame, about its origin, for the articulated-body
     // algorithm: f = Rᵀ F, n = Rᵀ N_c + c × f (c: centre of mass in the body frame).
     let ext: Vec<kinematics::Spatial> = (0..model.bodies.len())
@@ -303,6 +303,9 @@ fn measure(
         TreeMeasure::PotentialEnergy => dy.potential,
         TreeMeasure::LinearMomentum { comp } => dy.momentum[3 + comp as usize],
         TreeMeasure::AngularMomentum { comp } => dy.momentum[comp as usize],
+        TreeMeasure::ContactDeflection { contact } => dy.contact_state[contact].deflection,
+        TreeMeasure::ContactDeflectionRate { contact } => dy.contact_state[contact].rate,
+        TreeMeasure::ContactForce { contact } => dy.contact_state[contact].force,
         TreeMeasure::ModalCoordinate { flex, mode } => dag.var(Var::Q((model.flexible[flex].q_offset + mode) as u32)),
         TreeMeasure::ElasticRotation { point, comp } | TreeMeasure::SectionLoad { point, comp, .. } => {
             let b = point.body.expect("on a flexible body");

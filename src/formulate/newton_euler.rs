@@ -99,6 +99,18 @@ pub fn inverse_dynamics(
                 let l = dag.var(Var::Lambda(r as u32));
                 drive_force[k] = if upper { dag.add(drive_force[k], l) } else { dag.sub(drive_force[k], l) };
             }
+            // Contacts: Gᵀλ with G the row of the constraint Jacobian in speeds.
+            RowOwner::Contact(_) => {
+                let nu = model.nu();
+                let l = dag.var(Var::Lambda(r as u32));
+                for k in 0..nu {
+                    let g = cons.jac_u[r * nu + k];
+                    if g != Dag::ZERO {
+                        let gl = dag.mul(g, l);
+                        drive_force[k] = dag.add(drive_force[k], gl);
+                    }
+                }
+            }
             RowOwner::Loop(_) => {}
         }
     }

@@ -9,6 +9,7 @@
 //! Invariant of [`Model`]: `joints[i]` connects `bodies[i]` to `joints[i].parent` (an earlier
 //! body or the ground); every body is reachable from the ground; the tree has no loop.
 
+pub mod ground;
 pub mod initial;
 pub mod inputs;
 pub mod validate;
@@ -233,6 +234,17 @@ pub enum TreeMeasure {
         moment: bool,
         comp: u8,
     },
+    /// Penetration δ of contact `Model::contacts[i]` \[m\] (negative: clearance).
+    ContactDeflection {
+        contact: usize,
+    },
+    ContactDeflectionRate {
+        contact: usize,
+    },
+    /// Normal force of the contact \[N\].
+    ContactForce {
+        contact: usize,
+    },
 }
 
 #[derive(Clone, Debug)]
@@ -253,6 +265,9 @@ pub struct Model {
     pub outputs: Vec<hir::Output>,
     /// Loads that are inputs of the linear model; each has a parameter of its own.
     pub inputs: Vec<inputs::Input>,
+    /// Runways and the wheel contacts on them.
+    pub runways: Vec<ground::Runway>,
+    pub contacts: Vec<ground::Contact>,
     pub measures: Vec<TreeMeasure>,
     /// Reference configuration of each body (tree order): origin \[m\] and orientation.
     pub reference_position: Vec<Vec3>,
@@ -673,6 +688,9 @@ pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics>
             Measure::SectionLoad { point, moment, comp } => {
                 TreeMeasure::SectionLoad { point: tp(&mut imp, &mut dag, &point), moment, comp }
             }
+            Measure::ContactDeflection { contact } => TreeMeasure::ContactDeflection { contact },
+            Measure::ContactDeflectionRate { contact } => TreeMeasure::ContactDeflectionRate { contact },
+            Measure::ContactForce { contact } => TreeMeasure::ContactForce { contact },
         })
         .collect();
     // Points of outputs on flexible bodies are nodes: they move with the modes.
@@ -724,6 +742,9 @@ pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics>
     let mut params = params;
     let inputs =
         inputs::lower(h, &mut imp, &mut dag, &joint_of_hir, &body_of_hir, &mut joints, &bodies, &flexible, &mut params, &mut diags);
+    let runways = ground::lower_runways(h, &mut imp, &mut dag);
+    let contacts =
+        ground::lower_contacts(h, &mut imp, &mut dag, &joint_of_hir, &body_of_hir, &joints, &bodies, &flexible, &mut diags);
     if diags.has_errors() {
         return Err(diags);
     }
@@ -746,6 +767,8 @@ pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics>
         springs,
         outputs,
         inputs,
+        runways,
+        contacts,
         measures,
         reference_position: ref_pos,
         reference_orientation: ref_rot,

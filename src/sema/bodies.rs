@@ -343,6 +343,12 @@ impl<'a> Elaborator<'a> {
                         .hint("fields: force, length"),
                 )),
             },
+            Entity::Contact(c) => super::ground::contact_field(self, c, field, cx),
+            Entity::Runway(_) => Err(self.error(
+                Diagnostic::error(Code::UnknownField, format!("a runway has no field `{f}`"))
+                    .at(field.span, "unknown field")
+                    .hint("measure a contact instead: `tire.force`, `tire.deflection`"),
+            )),
             Entity::Output(_) => {
                 Err(self
                     .error(Diagnostic::error(Code::UnknownField, format!("an output has no field `{f}`")).at(field.span, "unknown field")))
@@ -419,6 +425,9 @@ impl<'a> Elaborator<'a> {
                     (false, true) => Dim::ANGLE,
                 }
             }
+            Measure::ContactDeflection { .. } => Dim::LENGTH,
+            Measure::ContactDeflectionRate { .. } => Dim::VELOCITY,
+            Measure::ContactForce { .. } => Dim::FORCE,
             _ => unreachable!("dimension of vector measurements is set by their builtins"),
         })
     }

@@ -347,6 +347,19 @@ pub enum Measure {
         point: PointRef,
         comp: u8,
     },
+    /// Deflection of a contact (penetration of the wheel into the runway, positive in
+    /// contact) \[m\].
+    ContactDeflection {
+        contact: usize,
+    },
+    /// Its rate \[m/s\].
+    ContactDeflectionRate {
+        contact: usize,
+    },
+    /// Normal force of a contact \[N\] (≥ 0).
+    ContactForce {
+        contact: usize,
+    },
     /// Internal force (`moment = false`, \[N\]) or moment (\[N·m\]) of a flexible body's
     /// section at a node, element axes, from the modes.
     SectionLoad {
@@ -354,6 +367,100 @@ pub enum Measure {
         moment: bool,
         comp: u8,
     },
+}
+
+/// A runway: the ground surface that contacts roll on, moving under the model at the ground
+/// speed.
+///
+/// Invariant: `direction` and `up` are perpendicular unit vectors (world axes); a table
+/// profile's distances increase strictly and a periodic one starts and ends at the same
+/// elevation; a speed profile's times start at 0 and increase, its speeds are ≥ 0.
+#[derive(Clone, Debug)]
+pub struct Runway {
+    pub name: String,
+    pub span: Span,
+    /// Along-track unit vector (world axes): stations grow this way.
+    pub direction: [f64; 3],
+    /// Unit vector up (against gravity): elevations grow this way.
+    pub up: [f64; 3],
+    /// World point of station 0 at elevation 0 \[m\].
+    pub origin: [f64; 3],
+    pub profile: Profile,
+    pub features: Vec<Feature>,
+    pub roughness: Option<crate::ground::roughness::RoughnessSpec>,
+    /// How fast the runway moves under the model (the aircraft's ground speed).
+    pub speed: GroundSpeed,
+}
+
+/// The elevation profile of a runway.
+#[derive(Clone, Debug)]
+pub enum Profile {
+    Flat,
+    /// Elevation \[m\] vs distance \[m\]: a C² cubic spline with zero end slopes, level
+    /// beyond the ends; `periodic`: repeated (periodic spline).
+    Table { distance: Vec<f64>, elevation: Vec<f64>, periodic: bool },
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FeatureKind {
+    /// Rises by `height` at `start` (a discontinuity; `length` unused).
+    Step,
+    /// Rises linearly by `height` over `length`.
+    Ramp,
+    /// Cycloidal rise over `length`/2 and mirrored fall (zero slope at both ends, seed 000).
+    CycloidBump,
+    /// Cycloidal rise by `height` over `length`, level after (zero slope at both ends).
+    CycloidRamp,
+    /// `height`·(1 − cos 2πξ)/2 over `length`.
+    OneCosine,
+}
+
+impl FeatureKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            FeatureKind::Step => "step",
+            FeatureKind::Ramp => "ramp",
+            FeatureKind::CycloidBump => "cycloid_bump",
+            FeatureKind::CycloidRamp => "cycloid_ramp",
+            FeatureKind::OneCosine => "one_cosine",
+        }
+    }
+}
+
+/// A feature placed along a runway: start station, length and height \[m\] (parameters allowed).
+#[derive(Clone, Debug)]
+pub struct Feature {
+    pub kind: FeatureKind,
+    pub start: NodeId,
+    pub length: NodeId,
+    pub height: NodeId,
+}
+
+/// The ground speed: a constant \[m/s\] (parameters allowed) or piecewise linear in time.
+#[derive(Clone, Debug)]
+pub enum GroundSpeed {
+    Constant(NodeId),
+    /// Times \[s\] (from 0, increasing) and speeds \[m/s\] (≥ 0); held after the last.
+    Profile { time: Vec<f64>, speed: Vec<f64> },
+}
+
+/// A wheel (or point) contact on a runway.
+#[derive(Clone, Debug)]
+pub struct Contact {
+    pub name: String,
+    pub span: Span,
+    /// The wheel centre.
+    pub wheel: PointRef,
+    pub runway: usize,
+    /// Rolling radius \[m\] (0 for a point contact).
+    pub radius: NodeId,
+    /// Normal force \[N\] as a function of the deflection placeholders
+    /// (`Measure::ContactDeflection`, `ContactDeflectionRate`), parameters, `t` and joint
+    /// states; `None` for a rigid contact.
+    pub law: Option<NodeId>,
+    /// Coefficient of restitution of the touch-down impact, in \[0, 1\]; `None`: no impact
+    /// (compliant only).
+    pub restitution: Option<f64>,
 }
 
 /// What an `input` acts on.
@@ -426,6 +533,8 @@ pub struct Model {
     pub springs: Vec<SpringDamper>,
     pub outputs: Vec<Output>,
     pub inputs: Vec<Input>,
+    pub runways: Vec<Runway>,
+    pub contacts: Vec<Contact>,
     pub measures: Vec<Measure>,
 }
 

@@ -14,6 +14,7 @@ pub mod expect;
 pub mod expr;
 pub mod flexible;
 pub mod hir;
+pub mod ground;
 pub mod inputs;
 pub mod joints;
 pub mod model;

@@ -24,6 +24,8 @@ pub enum MName {
     Spring(usize),
     Output(usize),
     Input(usize),
+    Runway(usize),
+    Contact(usize),
 }
 
 /// A declaration found while collecting, with the loop variables it was declared under.
@@ -61,6 +63,8 @@ pub struct ModelState<'a> {
     pub joint_springs: HashMap<usize, usize>,
     pub outputs: Vec<Slot<'a, hir::Output>>,
     pub inputs: Vec<Slot<'a, hir::Input>>,
+    pub runways: Vec<Slot<'a, hir::Runway>>,
+    pub contacts: Vec<Slot<'a, hir::Contact>>,
     pub measures: Vec<Measure>,
     pub(super) measure_index: HashMap<Measure, u32>,
     pub gravity: Option<(Vec3, Span)>,
@@ -105,6 +109,8 @@ impl<'a> ModelState<'a> {
             springs: done(&self.springs),
             outputs: done(&self.outputs),
             inputs: done(&self.inputs),
+            runways: done(&self.runways),
+            contacts: done(&self.contacts),
             measures: self.measures,
         }
     }
@@ -190,6 +196,8 @@ impl<'a> Elaborator<'a> {
             joint_springs: HashMap::new(),
             outputs: Vec::new(),
             inputs: Vec::new(),
+            runways: Vec::new(),
+            contacts: Vec::new(),
             measures: Vec::new(),
             measure_index: HashMap::new(),
             gravity: None,
@@ -285,6 +293,12 @@ impl<'a> Elaborator<'a> {
         }
         for i in 0..self.models[m].inputs.len() {
             let _ = self.input(m, i);
+        }
+        for i in 0..self.models[m].runways.len() {
+            let _ = self.runway(m, i);
+        }
+        for i in 0..self.models[m].contacts.len() {
+            let _ = self.contact(m, i);
         }
         self.model_warnings(m);
     }
@@ -457,7 +471,9 @@ impl<'a> Elaborator<'a> {
                 | StmtKind::Joint { name, .. }
                 | StmtKind::Spring { name, .. }
                 | StmtKind::Output { name, .. }
-                | StmtKind::Input { name, .. } => {
+                | StmtKind::Input { name, .. }
+                | StmtKind::Runway { name, .. }
+                | StmtKind::Contact { name, .. } => {
                     let Ok(full) = self.decl_name(m, name, cx) else { continue };
                     let decl = Decl { stmt: s, name: full.clone(), name_span: name.span, env: cx.env.clone() };
                     let st = &mut self.models[m];
@@ -466,6 +482,8 @@ impl<'a> Elaborator<'a> {
                         StmtKind::Joint { .. } => MName::Joint(st.joints.len()),
                         StmtKind::Spring { .. } => MName::Spring(st.springs.len()),
                         StmtKind::Input { .. } => MName::Input(st.inputs.len()),
+                        StmtKind::Runway { .. } => MName::Runway(st.runways.len()),
+                        StmtKind::Contact { .. } => MName::Contact(st.contacts.len()),
                         _ => MName::Output(st.outputs.len()),
                     };
                     if full == "ground" {
@@ -487,6 +505,8 @@ impl<'a> Elaborator<'a> {
                         }
                         StmtKind::Spring { .. } => st.springs.push(Slot { decl, state: Lazy::Todo }),
                         StmtKind::Input { .. } => st.inputs.push(Slot { decl, state: Lazy::Todo }),
+                        StmtKind::Runway { .. } => st.runways.push(Slot { decl, state: Lazy::Todo }),
+                        StmtKind::Contact { .. } => st.contacts.push(Slot { decl, state: Lazy::Todo }),
                         _ => st.outputs.push(Slot { decl, state: Lazy::Todo }),
                     }
                 }
@@ -560,6 +580,8 @@ impl<'a> Elaborator<'a> {
                 let _ = span;
                 Value::Entity(Entity::Output(i))
             }
+            MName::Runway(i) => Value::Entity(Entity::Runway(i)),
+            MName::Contact(i) => Value::Entity(Entity::Contact(i)),
             MName::Input(_) => {
                 return Err(self.error(
                     Diagnostic::error(Code::WrongKind, format!("input `{name}` is not a value"))

@@ -15,6 +15,8 @@ pub enum Entity {
     Joint(usize),
     Spring(usize),
     Output(usize),
+    Runway(usize),
+    Contact(usize),
 }
 
 /// A function value.
@@ -61,6 +63,8 @@ impl Value {
             Value::Entity(Entity::Joint(_)) => "a joint".into(),
             Value::Entity(Entity::Spring(_)) => "a spring-damper".into(),
             Value::Entity(Entity::Output(_)) => "an output".into(),
+            Value::Entity(Entity::Runway(_)) => "a runway".into(),
+            Value::Entity(Entity::Contact(_)) => "a contact".into(),
             Value::Point(_) => "a point".into(),
             Value::Func(_) => "a function".into(),
             Value::Module(..) => "a module".into(),

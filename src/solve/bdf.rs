@@ -91,7 +91,8 @@ pub fn integrate(
     while t < s.t_end * (1.0 - 1e-14) {
         if stats.steps >= s.max_steps {
             stats.function_evaluations = dy.evals - evals0;
-            return (stats, Err((StopReason::TooManySteps { t, steps: stats.steps }, None)));
+            let steps = stats.steps;
+            return (stats, Err((StopReason::TooManySteps { t, steps }, None)));
         }
         let mut hs = h.min(s.t_end - t);
         if s.t_end - t - hs < 1e-9 * hs {

@@ -41,10 +41,23 @@ pub struct Constrained {
     pub max_velocity_drift: f64,
     /// Number of projections.
     pub projections: u64,
-    /// Per row: the coefficient of restitution of a stop row (`None`: an equality row).
+    /// Per row: the coefficient of restitution of a unilateral row (stop or contact; `None`:
+    /// an equality row).
     pub stops: Vec<Option<f64>>,
-    /// Impacts at stops during the run.
+    /// Per row: a unilateral row that holds after an impact without rebound (stops, rigid
+    /// contacts); the others (compliant contacts) only take the impulse.
+    pub hold: Vec<bool>,
+    /// Per row: a non-holding unilateral row is armed while its wheel is off the runway
+    /// (Φ < 0); the touch-down impact disarms it until the next lift-off.
+    pub armed: Vec<bool>,
+    /// Impacts at stops and contacts during the run.
     pub impacts: u64,
+    /// The impulses \[N·s or N·m·s\] of the last impact on `last_impulse_rows` (the rows
+    /// taking part: the held ones and the impacting one, last).
+    pub last_impulse: Vec<f64>,
+    pub last_impulse_rows: Vec<usize>,
+    /// The element (joint or contact) of each row.
+    pub row_names: Vec<String>,
     /// Whether any row is a stop.
     any_stop: bool,
     acc: Vec<f64>,
@@ -65,7 +78,7 @@ impl Constrained {
     pub fn new(sys: &System) -> Constrained {
         let (nc, nq, nu) = (sys.constraints.len(), sys.nq, sys.nu);
         // Stop rows start inactive: they take part only while a joint rests on its stop.
-        let is_stop: Vec<bool> = sys.constraints.rows.iter().map(|r| matches!(r.owner, RowOwner::Stop { .. })).collect();
+        let is_stop: Vec<bool> = sys.constraints.rows.iter().map(|r| r.owner.is_unilateral()).collect();
         Constrained {
             nc,
             active: is_stop.iter().map(|s| !s).collect(),
@@ -80,12 +93,14 @@ impl Constrained {
                 .constraints
                 .rows
                 .iter()
-                .map(|r| match r.owner {
-                    RowOwner::Stop { .. } => Some(r.restitution),
-                    _ => None,
-                })
+                .map(|r| r.owner.is_unilateral().then_some(r.restitution))
                 .collect(),
+            hold: sys.constraints.rows.iter().map(|r| r.hold).collect(),
+            armed: sys.constraints.rows.iter().map(|r| r.hold).collect(),
             impacts: 0,
+            last_impulse: Vec::new(),
+            last_impulse_rows: Vec::new(),
+            row_names: sys.constraints.rows.iter().map(|r| r.element.clone()).collect(),
             any_stop: is_stop.iter().any(|s| *s),
             acc: vec![0.0; nc * nu + nc],
             pos: vec![0.0; nc + nc * nq + nc + nc * nu],
@@ -318,14 +333,60 @@ impl Dynamics {
         self.constrained.as_ref().is_some_and(|c| c.any_stop)
     }
 
-    /// The first inactive stop row that (t, y) violates (Φ > 0), if any.
+    /// The first inactive, armed unilateral row that (t, y) violates (Φ > 0), if any; arms
+    /// the contact rows whose wheel is off the runway at (t, y).
     pub fn stop_crossed(&mut self, t: f64, y: &[f64]) -> Option<usize> {
         if !self.constrained.as_ref()?.any_stop {
             return None;
         }
         let pos = self.position_level(t, y);
         let c = self.constrained.as_ref()?;
-        (0..c.nc).filter(|&r| c.stops[r].is_some() && !c.active[r]).max_by(|&a, &b| pos[a].total_cmp(&pos[b])).filter(|&r| pos[r] > 0.0)
+        let hit = (0..c.nc)
+            .filter(|&r| c.stops[r].is_some() && !c.active[r] && c.armed[r])
+            .max_by(|&a, &b| pos[a].total_cmp(&pos[b]))
+            .filter(|&r| pos[r] > 0.0);
+        if hit.is_none() {
+            self.arm_contacts_at(&pos);
+        }
+        hit
+    }
+
+    /// Arms the contact rows whose wheel is off the runway at (t, y) (call at the start of a
+    /// run: a wheel starting on the runway is in compliant contact, not at an impact).
+    pub fn arm_contacts(&mut self, t: f64, y: &[f64]) {
+        if self.constrained.as_ref().is_some_and(|c| c.any_stop) {
+            let pos = self.position_level(t, y);
+            self.arm_contacts_at(&pos);
+        }
+    }
+
+    fn arm_contacts_at(&mut self, pos: &[f64]) {
+        let Some(c) = self.constrained.as_mut() else { return };
+        for r in 0..c.nc {
+            if c.stops[r].is_some() && !c.hold[r] && pos[r] < 0.0 {
+                c.armed[r] = true;
+            }
+        }
+    }
+
+    /// Φ̇ of row `r` at (t, y): G u + Φ_t.
+    pub fn row_rate(&mut self, t: f64, y: &[f64], r: usize) -> f64 {
+        let (nq, nu) = (self.nq, self.nu);
+        let pos = self.position_level(t, y);
+        let nc = self.constrained.as_ref().map_or(0, |c| c.nc);
+        let lv = split(&pos, nc, nq, nu);
+        (0..nu).map(|k| lv.jac_u[r * nu + k] * y[nq + k]).sum::<f64>() + lv.phi_t[r]
+    }
+
+    /// The name of the element of constraint row `r`.
+    pub fn row_element(&self, r: usize) -> String {
+        self.constrained.as_ref().and_then(|c| c.row_names.get(r).cloned()).unwrap_or_default()
+    }
+
+    /// The impulse of the impacting row of the last impact, positive pushing the wheel (or
+    /// joint) back out of the runway (stop): −Λ, since the constraint impulse is −GᵀΛ.
+    pub fn last_impulse(&self) -> f64 {
+        -self.constrained.as_ref().and_then(|c| c.last_impulse.last().copied()).unwrap_or(0.0)
     }
 
     /// Φ of row `r` at (t, y).
@@ -386,7 +447,12 @@ impl Dynamics {
                 }
             }
             c.impacts += 1;
-            if e * approach.abs() < 1e-6 {
+            c.last_impulse = b.clone();
+            c.last_impulse_rows = rows.clone();
+            if !c.hold[row] {
+                // A compliant contact: its tire takes the load from here on.
+                c.armed[row] = false;
+            } else if e * approach.abs() < 1e-6 {
                 let mut act = c.active.clone();
                 act[row] = true;
                 c.set_active(act);
@@ -407,7 +473,7 @@ impl Dynamics {
         let mut act = c.active.clone();
         let mut changed = false;
         for r in 0..c.nc {
-            if c.stops[r].is_some() && act[r] && c.lambda[r] < 0.0 {
+            if c.stops[r].is_some() && c.hold[r] && act[r] && c.lambda[r] < 0.0 {
                 act[r] = false;
                 changed = true;
             }
@@ -489,7 +555,7 @@ fn assemble_with(
     let cons = &sys.constraints;
     let nc = cons.len();
     let wq = wq.to_vec();
-    let is_stop: Vec<bool> = cons.rows.iter().map(|r| matches!(r.owner, RowOwner::Stop { .. })).collect();
+    let is_stop: Vec<bool> = cons.rows.iter().map(|r| r.owner.is_unilateral()).collect();
     let all: Vec<bool> = is_stop.iter().map(|s| !s).collect();
     let norm = |pos: &[f64], active: &[bool]| (0..nc).filter(|&i| active[i]).map(|i| pos[i].abs()).fold(0.0, f64::max);
     // Scale of the positions for the tolerance: the mechanism's size.
@@ -560,8 +626,16 @@ fn assemble_with(
     for r in 0..nc {
         if is_stop[r] {
             active[r] = false;
-            if lv.phi[r] > 1e3 * tol {
+            if lv.phi[r] > 1e3 * tol && cons.rows[r].hold {
                 let row = &cons.rows[r];
+                if let RowOwner::Contact(_) = row.owner {
+                    return Err(Diagnostic::error(
+                        Code::AssemblyFailed,
+                        format!("rigid contact `{}` starts {} m below the runway", row.element, crate::diag::num(lv.phi[r])),
+                    )
+                    .at(row.span, "this contact")
+                    .hint("start the wheel on or above the runway, or give the contact a `stiffness`"));
+                }
                 return Err(Diagnostic::error(
                     Code::AssemblyFailed,
                     format!("joint `{}` starts beyond its {} by {} {}", row.element, row.what, crate::diag::num(lv.phi[r]), row.unit),
@@ -631,6 +705,7 @@ fn redundancy_warnings(sys: &System, model: &Model, redundant: &[usize]) -> Vec<
             let rotational = rows.iter().any(|&r| cons.rows[r].unit == "1");
             let hint = match owner {
                 RowOwner::Stop { .. } => "a stop repeats the other constraints".to_string(),
+                RowOwner::Contact(_) => "the contact repeats the other constraints".to_string(),
                 RowOwner::Drive(_) => "the drive prescribes a coordinate the other joints already fix: remove the drive or free a joint".to_string(),
                 RowOwner::Loop(l) => {
                     let kind = model.loops[l].kind.name();

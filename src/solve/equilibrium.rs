@@ -131,7 +131,7 @@ pub fn solve_steady(
         let mut act = c.active.clone();
         let mut changed = false;
         for r in 0..nc {
-            if c.stops[r].is_none() {
+            if c.stops[r].is_none() || !c.hold[r] {
                 continue;
             }
             if !act[r] && phi[r] > 1e-12 {

@@ -79,15 +79,24 @@ pub fn identity_kinematics(sys: &System) -> bool {
 /// Why an implicit method (`method`: its name) cannot run a model (E0609), if it cannot:
 /// BDF needs q̇ = u; generalized-α runs every model.
 pub fn unsupported(sys: &System, model: &Model, method: &str) -> Option<Diagnostic> {
-    if let Some(row) = sys.constraints.rows.iter().find(|r| matches!(r.owner, crate::formulate::constraints::RowOwner::Stop { .. })) {
+    if let Some(row) = sys.constraints.rows.iter().find(|r| r.owner.is_unilateral()) {
+        let contact = matches!(row.owner, crate::formulate::constraints::RowOwner::Contact(_));
         return Some(
             Diagnostic::error(
                 Code::SolverUnsupported,
-                format!("{method} cannot integrate model `{}`: joint `{}` has rigid stops (`stop = constraint`)", model.name, row.element),
+                if contact {
+                    format!("{method} cannot integrate model `{}`: contact `{}` has a touch-down impact (`restitution`)", model.name, row.element)
+                } else {
+                    format!("{method} cannot integrate model `{}`: joint `{}` has rigid stops (`stop = constraint`)", model.name, row.element)
+                },
             )
             .at(row.span, "unilateral constraints with impacts")
-            .note("in this version impacts at rigid stops are located and applied by the explicit integrators only")
-            .hint("use `solver = dop853` (or dopri5), or make the stops stiff springs (`stop = spring`, the default)"),
+            .note("in this version impacts are located and applied by the explicit integrators only")
+            .hint(if contact {
+                "use `solver = dop853` (or dopri5), or leave out `restitution` (a compliant tire only)"
+            } else {
+                "use `solver = dop853` (or dopri5), or make the stops stiff springs (`stop = spring`, the default)"
+            }),
         );
     }
     if method == "gen_alpha" {
@@ -353,7 +362,8 @@ pub fn integrate(
     while t < s.t_end * (1.0 - 1e-14) {
         if stats.steps >= s.max_steps {
             stats.function_evaluations = dy.evals - evals0;
-            return (stats, Err((StopReason::TooManySteps { t, steps: stats.steps }, None)));
+            let steps = stats.steps;
+            return (stats, Err((StopReason::TooManySteps { t, steps }, None)));
         }
         let mut hs = h.min(s.t_end - t);
         // Do not leave a sliver of a step before the end.

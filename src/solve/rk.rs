@@ -32,11 +32,28 @@ pub struct Settings {
 }
 
 /// Counters of a run.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
 pub struct Stats {
     pub steps: u64,
     pub rejected_steps: u64,
     pub function_evaluations: u64,
+    /// The impacts at rigid stops and touch-downs, in time order.
+    pub impacts: Vec<Impact>,
+}
+
+/// One impact: when, at which constraint row, and the impulse of that row.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Impact {
+    /// Time of contact \[s\], located on the dense output.
+    pub time: f64,
+    /// The stop or contact (its element name).
+    pub element: String,
+    /// The row's impulse \[N·s for a contact or a slide's stop, N·m·s for a rotation's stop\].
+    pub impulse: f64,
+    /// The rate of the row's residual before and after \[m/s or rad/s\]: approach (> 0) and
+    /// rebound (≤ 0).
+    pub approach: f64,
+    pub rebound: f64,
 }
 
 /// Why integration stopped early.
@@ -347,6 +364,8 @@ pub fn integrate(
     if let Err(f) = dy.rhs(t, &y, &mut k[0]) {
         return (finish(dy, stats), Err(StopReason::InitialFault(f)));
     }
+    // Wheels off the runway at the start touch down with an impact; those on it roll.
+    dy.arm_contacts(t, &y);
     let mut next = 0;
     while next < samples.len() && samples[next] <= t {
         sample(dy, samples[next], &y);
@@ -363,7 +382,8 @@ pub fn integrate(
     let mut rejected_last = false;
     while t < s.t_end {
         if stats.steps >= s.max_steps {
-            return (finish(dy, stats), Err(StopReason::TooManySteps { t, steps: stats.steps }));
+            let steps = stats.steps;
+            return (finish(dy, stats), Err(StopReason::TooManySteps { t, steps }));
         }
         if h <= 16.0 * f64::EPSILON * t.abs().max(1.0) {
             return (finish(dy, stats), Err(StopReason::StepTooSmall { t, h, fault: last_fault, y }));
@@ -426,9 +446,12 @@ pub fn integrate(
                     next += 1;
                 }
                 dense.eval(tc, &mut ynew);
+                let approach = dy.row_rate(tc, &ynew, row);
                 if let Err(f) = dy.impact(tc, &mut ynew, row) {
                     return (finish(dy, stats), Err(StopReason::StepTooSmall { t: tc, h, fault: Some(f), y }));
                 }
+                let rebound = dy.row_rate(tc, &ynew, row);
+                stats.impacts.push(Impact { time: tc, element: dy.row_element(row), impulse: dy.last_impulse(), approach, rebound });
                 let _ = dy.normalize(tc, &mut ynew);
                 if let Err(f) = dy.rhs(tc, &ynew, &mut k[0]) {
                     return (finish(dy, stats), Err(StopReason::StepTooSmall { t: tc, h, fault: Some(f), y }));

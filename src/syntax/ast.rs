@@ -187,6 +187,19 @@ pub enum StmtKind {
         target: Expr,
         body: Option<Block>,
     },
+    /// `runway NAME { … }`.
+    Runway {
+        name: DeclName,
+        body: Block,
+    },
+    /// `contact NAME: wheel(…) { … }`.
+    Contact {
+        name: DeclName,
+        kind: Ident,
+        args: Vec<Arg>,
+        args_span: Span,
+        body: Option<Block>,
+    },
     Point {
         name: DeclName,
         value: Expr,

@@ -359,6 +359,24 @@ impl Cx {
                 let body = it.next().map(|b| self.block(b));
                 StmtKind::Input { name, target, body }
             }
+            Rule::runway_decl => {
+                let mut it = p.into_inner();
+                it.next();
+                let name = self.decl_name(it.next().unwrap());
+                let body = self.block(it.next().unwrap());
+                StmtKind::Runway { name, body }
+            }
+            Rule::contact_decl => {
+                let mut it = p.into_inner();
+                it.next();
+                let name = self.decl_name(it.next().unwrap());
+                let kind = self.ident(it.next().unwrap());
+                let a = it.next().unwrap();
+                let args_span = self.span(&a);
+                let args = self.args(a);
+                let body = it.next().map(|b| self.block(b));
+                StmtKind::Contact { name, kind, args, args_span, body }
+            }
             Rule::report_stmt => {
                 let mut it = p.into_inner();
                 it.next();
@@ -674,6 +692,8 @@ fn rule_name(r: Rule) -> Option<&'static str> {
         Rule::joint_decl => "`joint`",
         Rule::spring_decl => "`spring_damper`",
         Rule::output_decl => "`output`",
+        Rule::runway_decl => "`runway`",
+        Rule::contact_decl => "`contact`",
         Rule::point_decl => "`point`",
         Rule::for_stmt => "`for`",
         Rule::set_stmt => "`set`",
@@ -728,11 +748,11 @@ fn syntax_error(file: FileId, text: &str, e: pest::error::Error<Rule>) -> Diagno
     };
     let span = Span::new(file, pos, end.max(pos));
     // Declarations of the full language that this version does not read yet.
-    const PLANNED: &[&str] = &["component", "contact", "runway", "table", "material", "section", "force", "instance", "port", "sweep"];
+    const PLANNED: &[&str] = &["component", "table", "material", "section", "force", "instance", "port", "sweep"];
     let planned = |tok: &str, span: Span| {
         Diagnostic::error(Code::SyntaxError, format!("`{tok}` declarations are not supported by this version of mbdc"))
             .at(span, "not available yet")
-            .note("this version reads: use, const, fn, model, param, body, joint, spring_damper, point, output, input, for, and the analyses simulate, equilibrium, modes, linearize, campbell")
+            .note("this version reads: use, const, fn, model, param, body, joint, spring_damper, point, output, input, runway, contact, for, and the analyses simulate, equilibrium, modes, linearize, campbell")
     };
     if let Some(tok) = found.as_deref().filter(|t| PLANNED.contains(t)) {
         if expected.iter().any(|e| e.starts_with("a statement") || e.contains("`model`") || e.contains("property")) {

@@ -1,0 +1,275 @@
+//! Runways and contacts of the compiled model, and the runway geometry in the equations.
+//!
+//! A runway moves under the model along its `direction` at the ground speed: the wheel at
+//! world position p sees the station s = S(t) + d·(p − o) and the elevation h(s) above the
+//! datum through o, measured along `up`. The profile (a table) and the roughness (sampled
+//! from its harmonic sum) are [`PPoly`] tables of the DAG; features are expressions.
+
+use super::{flexible, Body, Importer, Joint, TreePoint};
+use crate::diag::{Code, Diagnostic, Diagnostics};
+use crate::eqn::{Dag, NodeId, PPoly, Var};
+use crate::ground::roughness::Roughness;
+use crate::sema::hir::{self, BodyRef, FeatureKind, GroundSpeed, JointKind, Profile, Vec3};
+use crate::source::Span;
+use std::sync::Arc;
+
+/// A runway in the model's DAG.
+#[derive(Clone, Debug)]
+pub struct Runway {
+    pub name: String,
+    pub span: Span,
+    /// Along-track and up unit vectors, world axes (perpendicular).
+    pub direction: [f64; 3],
+    pub up: [f64; 3],
+    /// Station 0, elevation 0 \[m\], world.
+    pub origin: [f64; 3],
+    /// Table of the elevation profile \[m\] over station \[m\] (`Dag::tables` index).
+    pub profile: Option<u32>,
+    /// Table of the roughness \[m\] over station \[m\].
+    pub roughness: Option<u32>,
+    /// (kind, start \[m\], length \[m\], height \[m\]).
+    pub features: Vec<(FeatureKind, NodeId, NodeId, NodeId)>,
+    /// S(t) \[m\]: the distance the runway has moved, over `Var::Time` and parameters.
+    pub station: NodeId,
+}
+
+/// A wheel contact.
+#[derive(Clone, Debug)]
+pub struct Contact {
+    pub name: String,
+    pub span: Span,
+    pub wheel: TreePoint,
+    pub runway: usize,
+    /// Rolling radius \[m\].
+    pub radius: NodeId,
+    /// Normal force \[N\] over the deflection placeholders (`Var::Measure` of
+    /// `TreeMeasure::ContactDeflection`/`ContactDeflectionRate`), q, u, t, p; `None`: rigid.
+    pub law: Option<NodeId>,
+    /// Touch-down restitution, `None` for a compliant-only contact.
+    pub restitution: Option<f64>,
+}
+
+/// Spacing of the roughness samples: 16 per shortest wavelength (the cubic spline's error is
+/// then below 1e-4 of the shortest harmonic's amplitude, (π/16)⁴/24·5).
+const ROUGHNESS_SAMPLES_PER_WAVELENGTH: f64 = 16.0;
+
+pub(super) fn lower_runways(h: &hir::Model, imp: &mut Importer, dag: &mut Dag) -> Vec<Runway> {
+    h.runways
+        .iter()
+        .map(|r| {
+            let profile = match &r.profile {
+                Profile::Flat => None,
+                Profile::Table { distance, elevation, periodic } => Some(dag.table(Arc::new(if *periodic {
+                    PPoly::periodic_spline(distance, elevation)
+                } else {
+                    PPoly::clamped_spline(distance, elevation)
+                }))),
+            };
+            let roughness = r.roughness.map(|spec| {
+                let rough = Roughness::new(spec).expect("checked by sema");
+                let dx = 1.0 / (ROUGHNESS_SAMPLES_PER_WAVELENGTH * spec.n_max);
+                let n = (spec.length / dx).ceil() as usize + 1;
+                let xs: Vec<f64> = (0..n).map(|i| i as f64 * dx).collect();
+                let zs = rough.sample(dx, n).expect("checked by sema");
+                dag.table(Arc::new(PPoly::clamped_spline(&xs, &zs)))
+            });
+            let features = r
+                .features
+                .iter()
+                .map(|f| (f.kind, imp.node(dag, f.start), imp.node(dag, f.length), imp.node(dag, f.height)))
+                .collect();
+            let t = dag.var(Var::Time);
+            let station = match &r.speed {
+                GroundSpeed::Constant(v) => {
+                    let v = imp.node(dag, *v);
+                    dag.mul(v, t)
+                }
+                GroundSpeed::Profile { time, speed } => {
+                    let k = dag.table(Arc::new(PPoly::integral_of_linear(time, speed)));
+                    dag.lookup(k, t)
+                }
+            };
+            Runway { name: r.name.clone(), span: r.span, direction: r.direction, up: r.up, origin: r.origin, profile, roughness, features, station }
+        })
+        .collect()
+}
+
+#[allow(clippy::too_many_arguments)]
+pub(super) fn lower_contacts(
+    h: &hir::Model,
+    imp: &mut Importer,
+    dag: &mut Dag,
+    joint_of_hir: &[usize],
+    body_of_hir: &[usize],
+    joints: &[Joint],
+    bodies: &[Body],
+    flex: &[flexible::FlexBody],
+    diags: &mut Diagnostics,
+) -> Vec<Contact> {
+    let mut out = Vec::new();
+    for c in &h.contacts {
+        let BodyRef::Body(hb) = c.wheel.body else { continue };
+        let b = body_of_hir[hb];
+        // The wheel must be able to move: some joint between it and the ground is free.
+        let mut a = Some(b);
+        let mut free = false;
+        while let Some(k) = a {
+            let j = &joints[k];
+            if j.kind != JointKind::Fixed && j.driven.is_none() {
+                free = true;
+            }
+            a = j.parent;
+        }
+        if !free {
+            diags.push(
+                Diagnostic::error(Code::ContactUnreachable, format!("contact `{}` cannot reach the runway: body `{}` cannot move", c.name, bodies[b].name))
+                    .at(c.span, "this contact")
+                    .also(bodies[b].span, "fixed or driven all the way to the ground")
+                    .hint("carry the wheel on a body that is free to move (e.g. on the gear's strut)"),
+            );
+            continue;
+        }
+        let mut wheel = TreePoint { body: Some(b), offset: imp.vec(dag, &c.wheel.offset), node: None };
+        match flexible::point_node(dag, bodies, flex, &wheel) {
+            Ok(n) => wheel.node = n,
+            Err(flexible::NotANode) => {
+                diags.push(
+                    Diagnostic::error(Code::NoSuchNode, format!("contact `{}` is on flexible body `{}` away from its nodes", c.name, bodies[b].name))
+                        .at(c.span, "this contact")
+                        .hint("put the wheel at a node: `point axle = node(10)` in the body, then `wheel(body.axle, runway)`"),
+                );
+                continue;
+            }
+        }
+        let law = match c.law {
+            None => None,
+            Some(n) => {
+                let n = imp.node(dag, n);
+                match super::joint_state_law(dag, n, h, joint_of_hir, joints) {
+                    Ok(n) => Some(n),
+                    Err(j) => {
+                        diags.push(
+                            Diagnostic::error(Code::UnsupportedJointForce, format!("the force of contact `{}` uses joint `{}`, which closes a kinematic loop", c.name, h.joints[j].name))
+                                .at(c.span, "this contact")
+                                .hint("write the force with coordinates of tree joints"),
+                        );
+                        continue;
+                    }
+                }
+            }
+        };
+        out.push(Contact { name: c.name.clone(), span: c.span, wheel, runway: c.runway, radius: imp.node(dag, c.radius), law, restitution: c.restitution });
+    }
+    out
+}
+
+/// The elevation h(s) \[m\] of a runway at station `s`.
+pub fn elevation(dag: &mut Dag, r: &Runway, s: NodeId) -> NodeId {
+    let mut terms = Vec::new();
+    if let Some(k) = r.profile {
+        terms.push(dag.lookup(k, s));
+    }
+    if let Some(k) = r.roughness {
+        terms.push(dag.lookup(k, s));
+    }
+    let two_pi = dag.constant(std::f64::consts::TAU);
+    for &(kind, start, length, height) in &r.features {
+        let d = dag.sub(s, start);
+        let xi = dag.div(d, length);
+        let clamp01 = |dag: &mut Dag, x: NodeId| {
+            let lo = dag.bin(crate::eqn::BinOp::Max, x, Dag::ZERO);
+            dag.bin(crate::eqn::BinOp::Min, lo, Dag::ONE)
+        };
+        // The cycloid c(η) = η − sin(2πη)/(2π) on [0, 1]: slope and curvature 0 at both ends.
+        let cycloid = |dag: &mut Dag, eta: NodeId| {
+            let a = dag.mul(two_pi, eta);
+            let sn = dag.sin(a);
+            let q = dag.div(sn, two_pi);
+            dag.sub(eta, q)
+        };
+        let shape = match kind {
+            FeatureKind::Step => dag.bin(crate::eqn::BinOp::Le, start, s),
+            FeatureKind::Ramp => clamp01(dag, xi),
+            FeatureKind::CycloidRamp => {
+                let e = clamp01(dag, xi);
+                cycloid(dag, e)
+            }
+            FeatureKind::CycloidBump => {
+                // η = 1 − |2ξ − 1| rises 0 → 1 → 0 over the length.
+                let two = dag.constant(2.0);
+                let x2 = dag.mul(two, xi);
+                let x2m = dag.sub(x2, Dag::ONE);
+                let ab = dag.un(crate::eqn::UnOp::Abs, x2m);
+                let eta = dag.sub(Dag::ONE, ab);
+                let e = dag.bin(crate::eqn::BinOp::Max, eta, Dag::ZERO);
+                cycloid(dag, e)
+            }
+            FeatureKind::OneCosine => {
+                let e = clamp01(dag, xi);
+                let a = dag.mul(two_pi, e);
+                let c = dag.cos(a);
+                let one_minus = dag.sub(Dag::ONE, c);
+                let half = dag.constant(0.5);
+                dag.mul(half, one_minus)
+            }
+        };
+        terms.push(dag.mul(height, shape));
+    }
+    dag.sum(terms)
+}
+
+/// The geometry of a contact at wheel position `x` (world, m): penetration δ \[m\] (positive in
+/// contact), and the runway normal n (unit, world).
+///
+/// With z = up·(x − o) the height above the datum, s = S(t) + d·(x − o), h = h(s), h' = dh/ds
+/// and cos α = 1/√(1 + h'²): n = (up − h' d) cos α and δ = r − (z − h) cos α, the distance of
+/// the wheel centre from the runway's tangent line less the radius (seeds 000 and 001 take
+/// the vertical through the wheel centre; on level ground the two agree).
+pub fn contact_geometry(dag: &mut Dag, r: &Runway, radius: NodeId, x: &Vec3) -> (NodeId, Vec3) {
+    let c = |dag: &mut Dag, v: f64| dag.constant(v);
+    let rel: Vec<NodeId> = (0..3)
+        .map(|i| {
+            let o = c(dag, r.origin[i]);
+            dag.sub(x[i], o)
+        })
+        .collect();
+    let dot = |dag: &mut Dag, u: &[f64; 3]| {
+        let t: Vec<NodeId> = (0..3)
+            .filter(|&i| u[i] != 0.0)
+            .map(|i| {
+                let k = dag.constant(u[i]);
+                dag.mul(k, rel[i])
+            })
+            .collect();
+        dag.sum(t)
+    };
+    let z = dot(dag, &r.up);
+    let along = dot(dag, &r.direction);
+    let s = dag.add(r.station, along);
+    // h and h' through a placeholder station, so that h' is the exact derivative.
+    let ps = dag.var(Var::Measure(STATION_PLACEHOLDER));
+    let hs = elevation(dag, r, ps);
+    let dhs = crate::eqn::deriv::partial(dag, &[hs], Var::Measure(STATION_PLACEHOLDER))[0];
+    let put = |dag: &mut Dag, n: NodeId| dag.substitute(&[n], |v| (v == Var::Measure(STATION_PLACEHOLDER)).then_some(s))[0];
+    let h = put(dag, hs);
+    let hp = put(dag, dhs);
+    let hp2 = dag.square(hp);
+    let one_plus = dag.add(Dag::ONE, hp2);
+    let sq = dag.sqrt(one_plus);
+    let cos = dag.div(Dag::ONE, sq);
+    let gap = dag.sub(z, h);
+    let gc = dag.mul(gap, cos);
+    let delta = dag.sub(radius, gc);
+    let n: Vec3 = [0, 1, 2].map(|i| {
+        let u = c(dag, r.up[i]);
+        let d = c(dag, r.direction[i]);
+        let hd = dag.mul(hp, d);
+        let v = dag.sub(u, hd);
+        dag.mul(v, cos)
+    });
+    (delta, n)
+}
+
+/// A placeholder variable index no model measurement reaches (measurements are numbered from
+/// 0 and far fewer).
+pub const STATION_PLACEHOLDER: u32 = u32::MAX - 7;
