@@ -404,7 +404,7 @@ pub fn dynamics(model: &Model, dag: &mut Dag, kin: &Kinematics) -> Dynamics {
 ///
 /// δ and n come from [`crate::model::ground::contact_geometry`] at a placeholder wheel
 /// position X; δ̇ = ∇_X δ · v + ∂δ/∂t exactly (the explicit time is the runway's motion S(t)).
-/// The force f(δ, δ̇) acts only in contact and never pulls: F = max(f, 0) for δ > 0, else 0.
+/// The force f(δ, δ̇) acts only in contact and never pulls: F = max(f, 0) for δ ≥ 0, else 0.
 fn contacts(model: &Model, dag: &mut Dag, kin: &Kinematics, loads: &mut Loads) -> Vec<ContactState> {
     const X: u32 = crate::model::ground::STATION_PLACEHOLDER + 1;
     let mut states = Vec::new();
@@ -439,8 +439,14 @@ fn contacts(model: &Model, dag: &mut Dag, kin: &Kinematics, loads: &mut Loads) -
             },
             _ => None,
         })[0];
-        let pushing = dag.bin(crate::eqn::BinOp::Max, f, Dag::ZERO);
-        let touching = dag.bin(crate::eqn::BinOp::Lt, Dag::ZERO, states[ci].deflection);
+        // max(f, 0) written as a select so that at f = 0 the derivative is f's (hash-consing
+        // may swap the operands of the commutative `max`, which would pick the zero side).
+        let positive = dag.bin(crate::eqn::BinOp::Le, Dag::ZERO, f);
+        let pushing = dag.select(positive, f, Dag::ZERO);
+        // δ ≥ 0 (not > 0): the force is 0 at δ = 0 either way, and the derivative there is
+        // then the tire's stiffness, so that a static solve from a wheel just touching the
+        // runway sees what holds it.
+        let touching = dag.bin(crate::eqn::BinOp::Le, Dag::ZERO, states[ci].deflection);
         let force = dag.select(touching, pushing, Dag::ZERO);
         states[ci].force = force;
         let (pos, _) = point_motion(dag, kin, &c.wheel);

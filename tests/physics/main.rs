@@ -9,6 +9,7 @@ mod constrained;
 mod elements;
 mod flexible;
 mod floquet;
+mod ground;
 mod implicit;
 mod joint_loads;
 mod joints;

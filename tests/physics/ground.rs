@@ -1,0 +1,251 @@
+//! Ground operations against exact results: touch-down time and impulse of a dropped
+//! aircraft-like pair of bodies (seed 000, section 6.2), a bouncing ball (rebound heights
+//! e²ʰh), an impact on a welded pair of bodies (the closed-form impulse of a rigid body struck
+//! at a point), a quarter-car over a sinusoidal runway (the linear transfer function), and
+//! static tire and gear deflections.
+
+use crate::common;
+use mbdc::backend::Backend;
+
+const G: f64 = 9.81;
+
+fn run(text: &str) -> mbdc::solve::Trajectory {
+    let (s, built) = common::compile_text(text);
+    let tr = common::run_session(&s, &built, Backend::Interp);
+    assert!(tr.error.is_none(), "{:?}", tr.error);
+    tr
+}
+
+fn col(tr: &mbdc::solve::Trajectory, name: &str) -> Vec<f64> {
+    tr.column(name).unwrap_or_else(|| panic!("no column {name}"))
+}
+
+/// Seed 000 drops the aircraft so that the gear touches at t = 0.5087 s. In free fall nothing
+/// deflects, so the tire meets the runway when g t²/2 equals the gap h: with h = g·0.5087²/2
+/// the event located on the dense output must be 0.5087 s to 1e-9 (bisection on the
+/// 7th-order dense output, exact for the quadratic fall). With a spring strut only the gear
+/// is stopped: the impulse is m_gear·g·t·(1 + e) (seed 000 eqs. 34–40 with the strut force
+/// finite at the instant), to round-off.
+#[test]
+fn drop_touches_down_at_the_seed_time_with_the_gear_impulse() {
+    let t_c: f64 = 0.5087;
+    let h = 0.5 * G * t_c * t_c;
+    let e = 0.3;
+    let text = format!(
+        r#"
+        model Drop {{
+            space = planar
+            gravity = [0, -9.81] m/s^2
+            body fuselage: rigid {{ mass = 1.135e5 kg, inertia = 4.35e6 kg*m^2, at = [0, 3.6 m + {h:.15} m] }}
+            body gear: rigid {{ mass = 1.9e4 kg, inertia = 1.11e4 kg*m^2, at = [0, 0.6 m + {h:.15} m] }}
+            joint heave: prismatic(ground, fuselage, axis = y)
+            joint strut: prismatic(fuselage, gear, axis = y) {{ spring = 1.5e7 N/m, damper = 3.2e5 N*s/m }}
+            runway strip {{ }}
+            contact tire: wheel(gear, strip) {{ radius = 0.6 m, stiffness = 2.0e7 N/m, restitution = {e} }}
+            output gear_v = velocity(gear).y
+            output tire_force = tire.force
+        }}
+        simulate drop on Drop {{ duration = 0.8 s, record every 1 ms }}"#
+    );
+    let tr = run(&text);
+    let first = &tr.stats.impacts[0];
+    assert_eq!(first.element, "tire");
+    assert!((first.time - t_c).abs() < 1e-9, "impact at {} s", first.time);
+    let v = G * t_c;
+    let p = 1.9e4 * v * (1.0 + e);
+    assert!((first.impulse - p).abs() < 1e-9 * p, "impulse {} vs {p}", first.impulse);
+    assert!((first.approach - v).abs() < 1e-9 * v && (first.rebound + e * v).abs() < 1e-9 * v);
+    // The wheel leaves at e·v (the strut spring and gravity change that by (k_s δ/m + g)·0.3 ms
+    // ≈ 3 mm/s by the next sample); it comes down again on its compliant tire.
+    // Right after the impact the damper (c = 3.2e5 N·s/m at the relative speed (1 + e) v) and
+    // gravity decelerate the gear: over dt = 0.3 ms, Δv ≈ −(c (1 + e) v / m_gear + g) dt.
+    let gv = col(&tr, "gear_v");
+    let dt = 0.509 - t_c;
+    let want = e * v - (3.2e5 * (1.0 + e) * v / 1.9e4 + G) * dt;
+    assert!((gv[509] - want).abs() < 2e-3, "gear rebounds at {} (expected {want})", gv[509]);
+    assert!(tr.stats.impacts.len() >= 2, "the wheel touches down again");
+    let f = col(&tr, "tire_force");
+    assert!(f.iter().any(|x| *x > 1e5), "the tire carries the landing");
+}
+
+/// A ball dropped from h on a rigid runway (no stiffness: a rigid contact) with restitution
+/// e rebounds to e²h, e⁴h, …: the flight times between impacts are 2eᵏv₁/g with v₁ = √(2gh),
+/// to 1e-9 relative (events), and the sampled apex heights match e^{2k} h to the sampling
+/// (0.1 ms: g·dt²/8 ≈ 1e-8 m).
+#[test]
+fn bouncing_ball_rebounds_to_e_squared_h() {
+    let (h, e, r): (f64, f64, f64) = (0.9, 0.8, 0.1);
+    let text = format!(
+        r#"
+        model Ball {{
+            space = planar
+            gravity = [0, -9.81] m/s^2
+            body ball: rigid {{ mass = 2 kg, inertia = 0.01 kg*m^2, at = [0, {top} m] }}
+            joint drop: prismatic(ground, ball, axis = y)
+            runway floor {{ }}
+            contact hit: wheel(ball, floor) {{ radius = {r} m, restitution = {e} }}
+            output height = position(ball).y
+        }}
+        simulate bounce on Ball {{ duration = 2.4 s, record every 0.1 ms }}"#,
+        top = h + r
+    );
+    let tr = run(&text);
+    let imp = &tr.stats.impacts;
+    assert!(imp.len() >= 4, "{} impacts", imp.len());
+    let v1 = (2.0 * G * h).sqrt();
+    assert!((imp[0].time - v1 / G).abs() < 1e-9);
+    for k in 1..4 {
+        let flight = imp[k].time - imp[k - 1].time;
+        let want = 2.0 * e.powi(k as i32) * v1 / G;
+        assert!((flight - want).abs() < 1e-9 * want, "flight {k}: {flight} vs {want}");
+        assert!((imp[k].rebound + e * imp[k].approach).abs() < 1e-9 * imp[k].approach);
+    }
+    let y = col(&tr, "height");
+    for k in 1..4 {
+        let apex = 0.5 * (imp[k - 1].time + imp[k].time);
+        let i = (apex / 1e-4).round() as usize;
+        let top = y[i - 50..i + 50].iter().cloned().fold(f64::MIN, f64::max) - r;
+        let want = e.powi(2 * k as i32) * h;
+        assert!((top - want).abs() < 1e-7, "bounce {k}: {top} vs {want}");
+    }
+}
+
+/// Two bodies welded by a loop-closing fixed joint (three constraint rows), floating without
+/// gravity at speed v towards the runway, struck at a point of one of them at horizontal
+/// distance ρ from the pair's centre of mass C. The impact with restitution e on a rigid body
+/// of mass M and inertia I_C about C: P = (1 + e) v / (1/M + ρ²/I_C); linear momentum gains P,
+/// angular momentum about the world origin gains x_P·P, and the kinetic energy falls by
+/// ½ (1 − e²) v² / (1/M + ρ²/I_C) (e.g. Brach, *Mechanical Impact Dynamics*, ch. 3). To 1e-9.
+#[test]
+fn impact_on_welded_bodies_matches_the_rigid_body_impulse() {
+    let (m1, i1, m2, i2) = (3.0, 0.2, 1.0, 0.05);
+    let (v, e) = (2.0, 0.5);
+    // a at (0, 1), b at (1.2, 1): the contact on b's point at (1.5, 0.8), radius 0.3.
+    let text = format!(
+        r#"
+        model Pair {{
+            space = planar
+            gravity = [0, 0] m/s^2
+            body a: rigid {{ mass = {m1} kg, inertia = {i1} kg*m^2, at = [0, 1] m }}
+            body b: rigid {{ mass = {m2} kg, inertia = {i2} kg*m^2, at = [1.2, 1] m
+                            point tip = [0.3, -0.2] m }}
+            joint fa: free(ground, a) {{ velocity = [0, -{v}] m/s }}
+            joint fb: free(ground, b) {{ velocity = [0, -{v}] m/s }}
+            joint weld: fixed(a, b, at = [0.6, 1] m)
+            runway floor {{ }}
+            contact hit: wheel(b.tip, floor) {{ radius = 0.3 m, restitution = {e} }}
+            output p = linear_momentum()
+            output l = angular_momentum()
+            output ke = kinetic_energy()
+        }}
+        simulate strike on Pair {{ duration = 0.5 s, record every 1 ms }}"#
+    );
+    let tr = run(&text);
+    let imp = &tr.stats.impacts[0];
+    // The tip starts 0.8 − 0.3 = 0.5 m above the runway.
+    assert!((imp.time - 0.5 / v).abs() < 1e-9, "{}", imp.time);
+    let m = m1 + m2;
+    let xc = m2 * 1.2 / m;
+    let ic = i1 + i2 + m1 * xc * xc + m2 * (1.2 - xc) * (1.2 - xc);
+    let rho = 1.5 - xc;
+    let meff = 1.0 / (1.0 / m + rho * rho / ic);
+    let p = (1.0 + e) * v * meff;
+    assert!((imp.impulse - p).abs() < 1e-9 * p, "impulse {} vs {p}", imp.impulse);
+    let (py, l, ke) = (col(&tr, "p.y"), col(&tr, "l"), col(&tr, "ke"));
+    let (before, after) = (200, 300); // t = 0.2 s and 0.3 s, either side of the impact at 0.25 s
+    assert!((py[after] - py[before] - p).abs() < 1e-9 * p);
+    assert!((l[after] - l[before] - 1.5 * p).abs() < 1e-9 * p, "{} {}", l[after] - l[before], 1.5 * p);
+    let loss = 0.5 * (1.0 - e * e) * v * v * meff;
+    assert!((ke[before] - ke[after] - loss).abs() < 1e-9 * ke[before], "{} vs {loss}", ke[before] - ke[after]);
+}
+
+/// The steady-state amplitude of a sprung mass on a strut over a tire rolling at speed V over
+/// a runway z = A sin(2πs/λ) is |X_s/A| of the linear two-mass model at ω = 2πV/λ:
+/// [k_s + iωc_s − ω²m_s, −(k_s + iωc_s); −(k_s + iωc_s), k_s + iωc_s + k_t − ω²m_u] X = [0; k_t A].
+/// The runway is a periodic table of 201 points; the tire stays compressed (linear). The
+/// response is read over the last 3 s of 12 s (transients decay as e^{−ζωt}, ζ ≈ 0.3):
+/// tolerance 0.2 %, for the 1 ms sampling of the peaks and the slope terms (h'² ≈ 1e-5).
+#[test]
+fn quarter_car_follows_the_linear_transfer_function() {
+    let (ms, mu, ks, cs, kt) = (400.0_f64, 40.0_f64, 2.0e4_f64, 1.5e3_f64, 2.0e5_f64);
+    let (amp, lambda, speed) = (0.005_f64, 10.0_f64, 15.0_f64);
+    let n = 200;
+    let xs: Vec<String> = (0..=n).map(|i| format!("{}", i as f64 * lambda / n as f64)).collect();
+    let zs: Vec<String> = (0..=n)
+        .map(|i| format!("{:.17}", if i == n { 0.0 } else { amp * (2.0 * std::f64::consts::PI * i as f64 / n as f64).sin() }))
+        .collect();
+    let text = format!(
+        r#"
+        model QuarterCar {{
+            space = planar
+            gravity = [0, -9.81] m/s^2
+            body sprung: rigid {{ mass = {ms} kg, inertia = 1 kg*m^2, at = [0, 0.8] m }}
+            body wheel: rigid {{ mass = {mu} kg, inertia = 1 kg*m^2, at = [0, 0.3] m }}
+            joint heave: prismatic(ground, sprung, axis = y)
+            joint strut: prismatic(sprung, wheel, axis = y) {{ spring = {ks} N/m, damper = {cs} N*s/m }}
+            runway road {{
+                profile = table([{x}] m, [{z}] m, periodic = true)
+                speed = {speed} m/s
+            }}
+            contact tire: wheel(wheel, road) {{ radius = 0.3 m, stiffness = {kt} N/m }}
+            output ys = position(sprung).y
+        }}
+        simulate ride on QuarterCar {{ duration = 12 s, start = equilibrium, record every 1 ms }}"#,
+        x = xs.join(", "),
+        z = zs.join(", ")
+    );
+    let tr = run(&text);
+    let y = col(&tr, "ys");
+    let tail = &y[9000..];
+    let got = (tail.iter().cloned().fold(f64::MIN, f64::max) - tail.iter().cloned().fold(f64::MAX, f64::min)) / 2.0;
+    // |X_s| from the 2×2 complex system, by Cramer's rule.
+    let w = 2.0 * std::f64::consts::PI * speed / lambda;
+    type C = (f64, f64);
+    let mul = |a: C, b: C| (a.0 * b.0 - a.1 * b.1, a.0 * b.1 + a.1 * b.0);
+    let sub = |a: C, b: C| (a.0 - b.0, a.1 - b.1);
+    let s: C = (ks, w * cs);
+    let a11 = (ks - w * w * ms, w * cs);
+    let a22 = (ks + kt - w * w * mu, w * cs);
+    let det = sub(mul(a11, a22), mul(s, s));
+    let num = mul(s, (kt * amp, 0.0));
+    let want = (num.0.hypot(num.1)) / det.0.hypot(det.1);
+    assert!((got - want).abs() < 2e-3 * want, "amplitude {got} vs {want}");
+}
+
+/// Static deflections by the equilibrium analysis: a tire of stiffness k under weight W
+/// deflects W/k; a gear whose air spring is a table F(stroke) comes to rest at the stroke
+/// where the table gives the weight it carries (linear interpolation within a segment:
+/// exact), with the tire deflection (W_s + W_u)/k_t beneath it.
+#[test]
+fn static_tire_and_gear_deflections() {
+    let text = r#"
+        model Gear {
+            space = planar
+            gravity = [0, -9.81] m/s^2
+            body sprung: rigid { mass = 1000 kg, inertia = 1 kg*m^2, at = [0, 1.5] m }
+            body wheel: rigid { mass = 100 kg, inertia = 1 kg*m^2, at = [0, 0.5] m }
+            joint heave: prismatic(ground, sprung, axis = y)
+            // The strut compresses as the wheel moves up relative to the body (stroke = q); its
+            // load resists compression (positive against positive q, like a spring).
+            joint strut: prismatic(sprung, wheel, axis = y) {
+                force = interpolate(coordinate(strut), [0, 0.1, 0.2, 0.3] m, [0, 4000, 12000, 40000] N)
+                      + 2000 N*s/m * rate(strut)
+            }
+            runway floor { }
+            contact tire: wheel(wheel, floor) { radius = 0.5 m, stiffness = 1e6 N/m }
+            output stroke = coordinate(strut)
+            output deflection = tire.deflection
+            output load = tire.force
+        }
+        equilibrium rest on Gear { }"#;
+    let (s, built) = common::compile_text(text);
+    let r = mbdc::driver::equilibrium(&s, &built, 0).unwrap_or_else(|d| panic!("{}", mbdc::diag::render::to_string(&s.sources, &d.list)));
+    let out = |n: &str| r.outputs.iter().find(|q| q.name == n).unwrap_or_else(|| panic!("{n}")).value;
+    let ws = 1000.0 * G;
+    let wt = 1100.0 * G;
+    // 9810 N lies in the 0.1–0.2 m segment (4000 → 12000 N).
+    let stroke = 0.1 + (ws - 4000.0) / 8000.0 * 0.1;
+    assert!((out("stroke") - stroke).abs() < 1e-9, "stroke {}", out("stroke"));
+    assert!((out("deflection") - wt / 1e6).abs() < 1e-12, "deflection {}", out("deflection"));
+    assert!((out("load") - wt).abs() < 1e-6, "load {}", out("load"));
+}
