@@ -433,7 +433,19 @@ pub fn simulate(
         return Err(one(Diagnostic::error(Code::NothingToRun, format!("analysis `{}` is not a simulation", a.name)).at(a.span, "here")));
     };
     let hm = &program.models[a.model];
-    let b = built[a.model].as_ref().expect("model built");
+    // `ground_speed` in the analysis: the model built again with that speed on its runways.
+    let variant;
+    let b = match &sim.ground_speed {
+        None => built[a.model].as_ref().expect("model built"),
+        Some(gs) => {
+            let mut p2 = program.clone();
+            for r in &mut p2.models[a.model].runways {
+                r.speed = gs.clone();
+            }
+            variant = build(&p2, a.model)?;
+            &variant
+        }
+    };
     let gen_alpha = sim.solver.method.is_implicit();
     if gen_alpha {
         if let Some(d) = crate::solve::gen_alpha::unsupported(&b.system, &b.model, sim.solver.method.name()) {

@@ -70,8 +70,10 @@ pub fn emit(model_name: &str, tapes: &[&Tape]) -> String {
     let _ = writeln!(s);
     s.push_str(RUST_PRELUDE);
     let _ = writeln!(s);
-    s.push_str(PPOLY_SOURCE);
-    let _ = writeln!(s);
+    if tapes.iter().any(|t| !t.tables.is_empty()) {
+        s.push_str(PPOLY_SOURCE);
+        let _ = writeln!(s);
+    }
     // Tables (runway profiles, roughness, speed profiles) once each, as static data.
     let mut unique: Vec<&std::sync::Arc<crate::eqn::PPoly>> = Vec::new();
     let mut names: Vec<Vec<usize>> = Vec::new();

@@ -129,6 +129,9 @@ pub struct ContactState {
     pub force: NodeId,
     /// Unit runway normal at the wheel, world.
     pub normal: Vec3,
+    /// Station \[m\] and runway elevation \[m\] under the wheel.
+    pub station: NodeId,
+    pub elevation: NodeId,
 }
 
 /// World position and velocity of a point on a body.
@@ -411,7 +414,8 @@ fn contacts(model: &Model, dag: &mut Dag, kin: &Kinematics, loads: &mut Loads) -
     for c in &model.contacts {
         let (pos, vel) = point_motion(dag, kin, &c.wheel);
         let xs: Vec3 = [0, 1, 2].map(|i| dag.var(Var::Measure(X + i)));
-        let (delta_x, n_x) = crate::model::ground::contact_geometry(dag, &model.runways[c.runway], c.radius, &xs);
+        let geo = crate::model::ground::contact_geometry(dag, &model.runways[c.runway], c.radius, &xs);
+        let (delta_x, n_x) = (geo.deflection, geo.normal);
         let mut rate_terms = Vec::new();
         for i in 0..3 {
             let d = crate::eqn::deriv::partial(dag, &[delta_x], Var::Measure(X + i as u32))[0];
@@ -421,12 +425,13 @@ fn contacts(model: &Model, dag: &mut Dag, kin: &Kinematics, loads: &mut Loads) -
         let rate_x = dag.sum(rate_terms);
         let mut roots = vec![delta_x, rate_x];
         roots.extend(n_x);
+        roots.extend([geo.station, geo.elevation]);
         let put = dag.substitute(&roots, |v| match v {
             Var::Measure(k) if (X..X + 3).contains(&k) => Some(pos[(k - X) as usize]),
             _ => None,
         });
         let (delta, rate, n) = (put[0], put[1], [put[2], put[3], put[4]]);
-        states.push(ContactState { deflection: delta, rate, force: Dag::ZERO, normal: n });
+        states.push(ContactState { deflection: delta, rate, force: Dag::ZERO, normal: n, station: put[5], elevation: put[6] });
     }
     // The laws may read any contact's deflection (placeholders of the model's measurements).
     for (ci, c) in model.contacts.iter().enumerate() {

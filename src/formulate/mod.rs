@@ -306,6 +306,8 @@ fn measure(
         TreeMeasure::ContactDeflection { contact } => dy.contact_state[contact].deflection,
         TreeMeasure::ContactDeflectionRate { contact } => dy.contact_state[contact].rate,
         TreeMeasure::ContactForce { contact } => dy.contact_state[contact].force,
+        TreeMeasure::ContactStation { contact } => dy.contact_state[contact].station,
+        TreeMeasure::ContactElevation { contact } => dy.contact_state[contact].elevation,
         TreeMeasure::ModalCoordinate { flex, mode } => dag.var(Var::Q((model.flexible[flex].q_offset + mode) as u32)),
         TreeMeasure::ElasticRotation { point, comp } | TreeMeasure::SectionLoad { point, comp, .. } => {
             let b = point.body.expect("on a flexible body");

@@ -218,14 +218,24 @@ pub fn elevation(dag: &mut Dag, r: &Runway, s: NodeId) -> NodeId {
     dag.sum(terms)
 }
 
-/// The geometry of a contact at wheel position `x` (world, m): penetration δ \[m\] (positive in
-/// contact), and the runway normal n (unit, world).
+/// The geometry of a contact at one wheel position.
+pub struct ContactGeometry {
+    /// Penetration δ \[m\] (positive in contact).
+    pub deflection: NodeId,
+    /// Unit runway normal, world.
+    pub normal: Vec3,
+    /// Station s \[m\] and elevation h(s) \[m\] under the wheel.
+    pub station: NodeId,
+    pub elevation: NodeId,
+}
+
+/// The geometry of a contact at wheel position `x` (world, m).
 ///
 /// With z = up·(x − o) the height above the datum, s = S(t) + d·(x − o), h = h(s), h' = dh/ds
 /// and cos α = 1/√(1 + h'²): n = (up − h' d) cos α and δ = r − (z − h) cos α, the distance of
 /// the wheel centre from the runway's tangent line less the radius (seeds 000 and 001 take
 /// the vertical through the wheel centre; on level ground the two agree).
-pub fn contact_geometry(dag: &mut Dag, r: &Runway, radius: NodeId, x: &Vec3) -> (NodeId, Vec3) {
+pub fn contact_geometry(dag: &mut Dag, r: &Runway, radius: NodeId, x: &Vec3) -> ContactGeometry {
     let c = |dag: &mut Dag, v: f64| dag.constant(v);
     let rel: Vec<NodeId> = (0..3)
         .map(|i| {
@@ -267,7 +277,7 @@ pub fn contact_geometry(dag: &mut Dag, r: &Runway, radius: NodeId, x: &Vec3) -> 
         let v = dag.sub(u, hd);
         dag.mul(v, cos)
     });
-    (delta, n)
+    ContactGeometry { deflection: delta, normal: n, station: s, elevation: h }
 }
 
 /// A placeholder variable index no model measurement reaches (measurements are numbered from

@@ -245,6 +245,13 @@ pub enum TreeMeasure {
     ContactForce {
         contact: usize,
     },
+    /// Station \[m\] and runway elevation \[m\] under the wheel.
+    ContactStation {
+        contact: usize,
+    },
+    ContactElevation {
+        contact: usize,
+    },
 }
 
 #[derive(Clone, Debug)]
@@ -691,6 +698,8 @@ pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics>
             Measure::ContactDeflection { contact } => TreeMeasure::ContactDeflection { contact },
             Measure::ContactDeflectionRate { contact } => TreeMeasure::ContactDeflectionRate { contact },
             Measure::ContactForce { contact } => TreeMeasure::ContactForce { contact },
+            Measure::ContactStation { contact } => TreeMeasure::ContactStation { contact },
+            Measure::ContactElevation { contact } => TreeMeasure::ContactElevation { contact },
         })
         .collect();
     // Points of outputs on flexible bodies are nodes: they move with the modes.

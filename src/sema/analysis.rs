@@ -613,7 +613,7 @@ impl<'a> Elaborator<'a> {
             "a simulate analysis",
             &a.body.stmts,
             &[],
-            &["duration", "solver", "rtol", "atol", "max_step", "first_step", "max_steps", "start"],
+            &["duration", "solver", "rtol", "atol", "max_step", "first_step", "max_steps", "start", "ground_speed"],
         );
         let mut start = hir::Start::Given;
         if let Some((_, e)) = props.get("start") {
@@ -769,7 +769,19 @@ impl<'a> Elaborator<'a> {
                 report = Some(self.report(m, body, s.span, &cx, duration)?);
             }
         }
-        Ok(hir::Simulate { duration, sets, initial, solver, record_every, record, start, report })
+        let mut ground_speed = None;
+        if let Some((k, e)) = props.get("ground_speed") {
+            if self.models[m].runways.is_empty() {
+                self.error(
+                    Diagnostic::error(Code::UnknownProperty, format!("`ground_speed` in `{}`, but its model has no runway", a.name.name))
+                        .at(k.span, "nothing rolls")
+                        .hint("declare `runway NAME { … }` and a `contact` on it in the model"),
+                );
+                return Err(Reported);
+            }
+            ground_speed = Some(self.ground_speed(e, k.span, &cx)?);
+        }
+        Ok(hir::Simulate { duration, sets, initial, solver, record_every, record, start, report, ground_speed })
     }
 
     /// A positive compile-time value; a value that is not positive is `code` (E0407 for

@@ -428,6 +428,7 @@ impl<'a> Elaborator<'a> {
             Measure::ContactDeflection { .. } => Dim::LENGTH,
             Measure::ContactDeflectionRate { .. } => Dim::VELOCITY,
             Measure::ContactForce { .. } => Dim::FORCE,
+            Measure::ContactStation { .. } | Measure::ContactElevation { .. } => Dim::LENGTH,
             _ => unreachable!("dimension of vector measurements is set by their builtins"),
         })
     }

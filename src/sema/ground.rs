@@ -343,7 +343,7 @@ impl<'a> Elaborator<'a> {
         Ok(spec)
     }
 
-    fn ground_speed(&mut self, e: &ast::Expr, key: Span, cx: &Cx) -> R<GroundSpeed> {
+    pub(super) fn ground_speed(&mut self, e: &ast::Expr, key: Span, cx: &Cx) -> R<GroundSpeed> {
         if let Some(("profile", fspan, args)) = call_of(e) {
             let mut a = self.call_args("profile", args, fspan, cx)?;
             let (Some(ts), Some(vs)) = (a.take("time", 0), a.take("speed", 1)) else {
@@ -531,15 +531,17 @@ impl<'a> Elaborator<'a> {
     }
 }
 
-/// Fields of a contact: `force` \[N\], `deflection` \[m\].
+/// Fields of a contact: `force` \[N\], `deflection` \[m\], `station` \[m\], `elevation` \[m\].
 pub(super) fn contact_field(el: &mut Elaborator, ci: usize, field: &ast::Ident, cx: &Cx) -> R<Value> {
     match field.name.as_str() {
         "force" => el.measure_value(Measure::ContactForce { contact: ci }, field.span, cx),
         "deflection" => el.measure_value(Measure::ContactDeflection { contact: ci }, field.span, cx),
+        "station" => el.measure_value(Measure::ContactStation { contact: ci }, field.span, cx),
+        "elevation" => el.measure_value(Measure::ContactElevation { contact: ci }, field.span, cx),
         f => Err(el.error(
             Diagnostic::error(Code::UnknownField, format!("a contact has no field `{f}`"))
                 .at(field.span, "unknown field")
-                .hint("contact fields: force, deflection"),
+                .hint("contact fields: force, deflection, station, elevation"),
         )),
     }
 }

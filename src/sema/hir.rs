@@ -360,6 +360,13 @@ pub enum Measure {
     ContactForce {
         contact: usize,
     },
+    /// Station \[m\] of the wheel along its runway, and the runway elevation \[m\] there.
+    ContactStation {
+        contact: usize,
+    },
+    ContactElevation {
+        contact: usize,
+    },
     /// Internal force (`moment = false`, \[N\]) or moment (\[N·m\]) of a flexible body's
     /// section at a node, element axes, from the modes.
     SectionLoad {
@@ -657,6 +664,8 @@ pub struct Simulate {
     pub start: Start,
     /// `report { … }`: spectra, band RMS, ride comfort and plots of the recorded outputs.
     pub report: Option<Report>,
+    /// `ground_speed = …`: replaces the `speed` of every runway of the model for this run.
+    pub ground_speed: Option<GroundSpeed>,
 }
 
 /// Third-octave or octave bands.

@@ -249,3 +249,85 @@ fn static_tire_and_gear_deflections() {
     assert!((out("deflection") - wt / 1e6).abs() < 1e-12, "deflection {}", out("deflection"));
     assert!((out("load") - wt).abs() < 1e-6, "load {}", out("load"));
 }
+
+/// The runway moves under the wheel at the ground speed of the analysis (which replaces the
+/// runway's own `speed`): 0 → 10 m/s in 5 s, then constant, gives S(t) = t² up to 5 s and
+/// 25 + 10 (t − 5) m after; the wheel 2 m ahead of the origin sees station S + 2. Its
+/// elevation over a cycloidal bump of height H and length L starting at 30 m is
+/// H (η − sin 2πη / 2π), η = 1 − |2ξ − 1|, ξ = (s − 30)/L (seed 000's cycloid). Exact to
+/// round-off.
+#[test]
+fn ground_speed_profile_and_bump_shape() {
+    let text = r#"
+        model Roll {
+            space = planar
+            gravity = [0, -9.81] m/s^2
+            body wheel: rigid { mass = 50 kg, inertia = 1 kg*m^2, at = [2, 0.5] m }
+            joint hop: prismatic(ground, wheel, axis = y) { spring = 1e4 N/m }
+            runway strip {
+                features = [cycloid_bump(start = 30 m, length = 4 m, height = 5 cm)]
+                speed = 1 m/s
+            }
+            contact tire: wheel(wheel, strip) { radius = 0.5 m, stiffness = 1e5 N/m }
+            output s = tire.station
+            output h = tire.elevation
+        }
+        simulate go on Roll {
+            duration = 8 s
+            record every 10 ms
+            ground_speed = profile([0, 5, 10] s, [0, 10, 10] m/s)
+        }"#;
+    let tr = run(text);
+    let (s, h) = (col(&tr, "s"), col(&tr, "h"));
+    for (i, t) in tr.times.iter().enumerate() {
+        let want = 2.0 + if *t <= 5.0 { t * t } else { 25.0 + 10.0 * (t - 5.0) };
+        assert!((s[i] - want).abs() < 1e-9, "t = {t}: station {} vs {want}", s[i]);
+        let xi = (s[i] - 30.0) / 4.0;
+        let eta = (1.0 - (2.0 * xi - 1.0).abs()).max(0.0);
+        let tau = std::f64::consts::TAU;
+        let hw = 0.05 * (eta - (tau * eta).sin() / tau);
+        assert!((h[i] - hw).abs() < 1e-12, "t = {t}: elevation {} vs {hw}", h[i]);
+    }
+    assert!(h.iter().cloned().fold(0.0, f64::max) > 0.049, "the wheel crosses the bump top");
+}
+
+/// Random roughness from a power-law PSD (ISO 8608 form S(n) = S₀ (n/n₀)^(−w)), as the
+/// rolling wheel sees it at V = 20 m/s: the temporal PSD is S(f/V)/V. Welch estimates with 10 s
+/// segments (19 averaged, 50 % overlap) integrated over octave bands of 1.6–25.6 Hz hold each
+/// ≥ 16 bins: their relative standard error is below 1/√(19·16/2) ≈ 8 %; the tolerance 30 %
+/// is four of those. The variance of the recorded elevation matches Σ S(n_k) Δn of the
+/// synthesized harmonics within 5 % (the record covers the synthesized 2000 m once).
+#[test]
+fn runway_roughness_has_its_target_psd() {
+    let text = r#"
+        model Rough {
+            space = planar
+            gravity = [0, -9.81] m/s^2
+            body wheel: rigid { mass = 50 kg, inertia = 1 kg*m^2, at = [0, 1] m }
+            joint hop: prismatic(ground, wheel, axis = y) { spring = 1e4 N/m }
+            runway strip {
+                roughness = psd(s0 = 4e-6 m^3, length = 2000 m, n_min = 0.05 m^-1, n_max = 2 m^-1, waviness = 2, seed = 3)
+                speed = 20 m/s
+            }
+            contact tire: wheel(wheel, strip) { radius = 0.2 m, stiffness = 1e5 N/m }
+            output h = tire.elevation
+        }
+        simulate go on Rough { duration = 100 s, record every 2.5 ms, max_step = 2.5 ms }"#;
+    let tr = run(text);
+    let h = col(&tr, "h");
+    let (v, s0, n0) = (20.0, 4e-6, 0.1);
+    let psd = mbdc::post::spectra::welch(&h, 2.5e-3, 4000, 0.5, mbdc::post::spectra::Window::Hann).unwrap();
+    let mut f = 1.6;
+    while f < 25.0 {
+        let got = psd.integrate(f, 2.0 * f).unwrap();
+        // ∫ S(f/V)/V df over [f, 2f] = ∫ S(n) dn over [f/V, 2f/V] with S = s0 (n/n0)^-2.
+        let (a, b) = (f / v, 2.0 * f / v);
+        let want = s0 * n0 * n0 * (1.0 / a - 1.0 / b);
+        assert!((got / want - 1.0).abs() < 0.3, "band {f}–{} Hz: {got} vs {want}", 2.0 * f);
+        f *= 2.0;
+    }
+    let mean = h.iter().sum::<f64>() / h.len() as f64;
+    let var = h.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / h.len() as f64;
+    let want = s0 * n0 * n0 * (1.0 / 0.05 - 1.0 / 2.0);
+    assert!((var / want - 1.0).abs() < 0.05, "variance {var} vs {want}");
+}
