@@ -340,8 +340,9 @@ pub fn dynamics(model: &Model, dag: &mut Dag, kin: &Kinematics) -> Dynamics {
         };
         let mut loads = Loads { model, kin, com: &com, force: &mut ext_f, moment: &mut ext_n, generalized: &mut gen_force };
         match &inp.load {
-            // (A motion input acts through its joint's drive row.)
-            InputLoad::Motion(_) => {}
+            // (A motion input acts through its joint's drive row, an elevation input through
+            // its contact's geometry.)
+            InputLoad::Motion(_) | InputLoad::Elevation(_) => {}
             InputLoad::Joint(j) => {
                 let k = model.joints[*j].u_offset;
                 loads.generalized[k] = dag.add(loads.generalized[k], w);
@@ -403,18 +404,34 @@ pub fn dynamics(model: &Model, dag: &mut Dag, kin: &Kinematics) -> Dynamics {
     }
 }
 
+/// Half-width \[m\] of the band about the runway surface where a tire law is followed
+/// without clipping (see [`contacts`]).
+pub const CONTACT_BAND: f64 = 1e-9;
+
 /// Deflection, rate and force of every contact, the forces added to `loads`.
 ///
 /// δ and n come from [`crate::model::ground::contact_geometry`] at a placeholder wheel
 /// position X; δ̇ = ∇_X δ · v + ∂δ/∂t exactly (the explicit time is the runway's motion S(t)).
-/// The force f(δ, δ̇) acts only in contact and never pulls: F = max(f, 0) for δ ≥ 0, else 0.
+/// The force f(δ, δ̇) acts only in contact and never pulls: F = max(f, 0) for δ ≥ 0, else 0
+/// (but for a band of ±1 nm, below).
 fn contacts(model: &Model, dag: &mut Dag, kin: &Kinematics, loads: &mut Loads) -> Vec<ContactState> {
     const X: u32 = crate::model::ground::STATION_PLACEHOLDER + 1;
     let mut states = Vec::new();
-    for c in &model.contacts {
+    for (ci, c) in model.contacts.iter().enumerate() {
         let (pos, vel) = point_motion(dag, kin, &c.wheel);
         let xs: Vec3 = [0, 1, 2].map(|i| dag.var(Var::Measure(X + i)));
-        let geo = crate::model::ground::contact_geometry(dag, &model.runways[c.runway], c.radius, &xs);
+        // Elevation inputs on this contact raise the runway under it.
+        let rises: Vec<NodeId> = model
+            .inputs
+            .iter()
+            .filter(|i| matches!(i.load, crate::model::inputs::InputLoad::Elevation(k) if k == ci))
+            .map(|i| {
+                let p = dag.var(Var::P(i.param as u32));
+                dag.add(i.value, p)
+            })
+            .collect();
+        let rise = dag.sum(rises);
+        let geo = crate::model::ground::contact_geometry(dag, &model.runways[c.runway], c.radius, rise, &xs);
         let (delta_x, n_x) = (geo.deflection, geo.normal);
         let mut rate_terms = Vec::new();
         for i in 0..3 {
@@ -444,14 +461,20 @@ fn contacts(model: &Model, dag: &mut Dag, kin: &Kinematics, loads: &mut Loads) -
             },
             _ => None,
         })[0];
-        // max(f, 0) written as a select so that at f = 0 the derivative is f's (hash-consing
-        // may swap the operands of the commutative `max`, which would pick the zero side).
+        // Within 1 nm of the surface the law is followed unclipped (its value there is at most
+        // k·1 nm): a wheel drawn on the runway sits at δ = 0 only to round-off (0.8 − 0.5 ≠
+        // 0.3), and a static solve must see the tire's stiffness there, not zero. Elsewhere
+        // F = max(f, 0) in contact (δ ≥ 0) and 0 in the air. (`max` is written as a select:
+        // hash-consing may swap the operands of the commutative `max`, and its derivative at a
+        // tie would then pick the zero side.)
+        let band = dag.constant(CONTACT_BAND);
+        let neg_band = dag.constant(-CONTACT_BAND);
+        let d = states[ci].deflection;
         let positive = dag.bin(crate::eqn::BinOp::Le, Dag::ZERO, f);
-        let pushing = dag.select(positive, f, Dag::ZERO);
-        // δ ≥ 0 (not > 0): the force is 0 at δ = 0 either way, and the derivative there is
-        // then the tire's stiffness, so that a static solve from a wheel just touching the
-        // runway sees what holds it.
-        let touching = dag.bin(crate::eqn::BinOp::Le, Dag::ZERO, states[ci].deflection);
+        let near = dag.bin(crate::eqn::BinOp::Lt, d, band);
+        let follow = dag.bin(crate::eqn::BinOp::Or, positive, near);
+        let pushing = dag.select(follow, f, Dag::ZERO);
+        let touching = dag.bin(crate::eqn::BinOp::Le, neg_band, d);
         let force = dag.select(touching, pushing, Dag::ZERO);
         states[ci].force = force;
         let (pos, _) = point_motion(dag, kin, &c.wheel);

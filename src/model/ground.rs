@@ -229,13 +229,14 @@ pub struct ContactGeometry {
     pub elevation: NodeId,
 }
 
-/// The geometry of a contact at wheel position `x` (world, m).
+/// The geometry of a contact at wheel position `x` (world, m), with the runway raised by
+/// `rise` \[m\] under it (elevation inputs).
 ///
 /// With z = up·(x − o) the height above the datum, s = S(t) + d·(x − o), h = h(s), h' = dh/ds
 /// and cos α = 1/√(1 + h'²): n = (up − h' d) cos α and δ = r − (z − h) cos α, the distance of
 /// the wheel centre from the runway's tangent line less the radius (seeds 000 and 001 take
 /// the vertical through the wheel centre; on level ground the two agree).
-pub fn contact_geometry(dag: &mut Dag, r: &Runway, radius: NodeId, x: &Vec3) -> ContactGeometry {
+pub fn contact_geometry(dag: &mut Dag, r: &Runway, radius: NodeId, rise: NodeId, x: &Vec3) -> ContactGeometry {
     let c = |dag: &mut Dag, v: f64| dag.constant(v);
     let rel: Vec<NodeId> = (0..3)
         .map(|i| {
@@ -261,7 +262,8 @@ pub fn contact_geometry(dag: &mut Dag, r: &Runway, radius: NodeId, x: &Vec3) -> 
     let hs = elevation(dag, r, ps);
     let dhs = crate::eqn::deriv::partial(dag, &[hs], Var::Measure(STATION_PLACEHOLDER))[0];
     let put = |dag: &mut Dag, n: NodeId| dag.substitute(&[n], |v| (v == Var::Measure(STATION_PLACEHOLDER)).then_some(s))[0];
-    let h = put(dag, hs);
+    let h0 = put(dag, hs);
+    let h = dag.add(h0, rise);
     let hp = put(dag, dhs);
     let hp2 = dag.square(hp);
     let one_plus = dag.add(Dag::ONE, hp2);

@@ -23,6 +23,9 @@ pub enum InputLoad {
     /// An increment of the prescribed coordinate of a driven tree joint: `value + p` is part of
     /// the joint's drive law (`Joint::driven`), so the input acts through the drive row.
     Motion(usize),
+    /// A rise \[m\] of the runway under contact `Model::contacts[i]`: `value + p` adds to the
+    /// elevation the contact sees.
+    Elevation(usize),
 }
 
 /// An input (`input NAME = …`).
@@ -136,6 +139,7 @@ pub(super) fn lower(
                 let Some(p) = point_of(point, dag, diags) else { continue };
                 InputLoad::Force { point: p, direction: imp.vec(dag, direction), frame: body(*frame) }
             }
+            hir::InputTarget::Elevation(c) => InputLoad::Elevation(*c),
             hir::InputTarget::Torque { point, axis, frame } => {
                 let Some(p) = point_of(point, dag, diags) else { continue };
                 InputLoad::Torque { point: p, axis: imp.vec(dag, axis), frame: body(*frame) }

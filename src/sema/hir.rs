@@ -484,6 +484,8 @@ pub enum InputTarget {
     /// An increment of a driven joint's prescribed coordinate (`motion(JOINT)`), e.g. blade
     /// pitch: the value adds to the drive law.
     Motion(usize),
+    /// A rise of the runway under contact `i` (`elevation(CONTACT)`) \[m\].
+    Elevation(usize),
 }
 
 /// `input NAME = …`: a load whose value the model gives (`value = …`, zero by default) and

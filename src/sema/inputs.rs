@@ -37,10 +37,10 @@ impl<'a> Elaborator<'a> {
                 );
             }
         }
-        let hint = "write `torque(JOINT)`, `force(JOINT)`, `force(POINT, [x, y, z])`, `torque(BODY, [x, y, z])` or `motion(DRIVEN_JOINT)`";
+        let hint = "write `torque(JOINT)`, `force(JOINT)`, `force(POINT, [x, y, z])`, `torque(BODY, [x, y, z])`, `motion(DRIVEN_JOINT)` or `elevation(CONTACT)`";
         let (word, args) = match &target.kind {
             ast::ExprKind::Call { callee, args } => match &callee.kind {
-                ast::ExprKind::Path(p) if p.len() == 1 && ["force", "torque", "motion"].contains(&p[0].name.as_str()) => {
+                ast::ExprKind::Path(p) if p.len() == 1 && ["force", "torque", "motion", "elevation"].contains(&p[0].name.as_str()) => {
                     (p[0].name.as_str(), args)
                 }
                 _ => {
@@ -92,6 +92,23 @@ impl<'a> Elaborator<'a> {
         let on = self.eval(&first.value, &cx)?;
         let planar = self.models[m].space == Space::Planar;
         let target = match on {
+            Value::Entity(Entity::Contact(c)) if word == "elevation" => {
+                if positional.len() > 1 || args.iter().any(|a| a.name.is_some()) {
+                    return Err(self.error(
+                        Diagnostic::error(Code::BadArguments, "`elevation(CONTACT)` takes only the contact").at(target.span, "extra arguments"),
+                    ));
+                }
+                self.contact(m, c)?;
+                dim = Dim::LENGTH;
+                InputTarget::Elevation(c)
+            }
+            _ if word == "elevation" => {
+                return Err(self.error(
+                    Diagnostic::error(Code::WrongKind, format!("`elevation(…)` raises the runway under a contact, found {}", on.describe()))
+                        .at(first.value.span, "not a contact")
+                        .hint("name a `contact`: `input bump = elevation(tire_l)`"),
+                ))
+            }
             Value::Entity(Entity::Joint(j)) => {
                 if positional.len() > 1 || args.iter().any(|a| a.name.is_some()) {
                     return Err(self.error(

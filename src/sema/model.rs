@@ -377,7 +377,7 @@ impl<'a> Elaborator<'a> {
             if let Lazy::Done(i) = &i.state {
                 roots.push(i.value);
                 match &i.target {
-                    hir::InputTarget::Joint(_) | hir::InputTarget::Motion(_) => {}
+                    hir::InputTarget::Joint(_) | hir::InputTarget::Motion(_) | hir::InputTarget::Elevation(_) => {}
                     hir::InputTarget::Force { point, direction: d, .. } | hir::InputTarget::Torque { point, axis: d, .. } => {
                         roots.extend(point.offset);
                         roots.extend(d);

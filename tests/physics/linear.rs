@@ -416,3 +416,65 @@ fn spinning_free_body_by_hand() {
     }
     assert!(r.modes.iter().all(|m| m.real.abs() < 1e-6 * w0), "undamped: {:?}", r.modes);
 }
+
+/// Runway elevation under a tire as an input (seed 001's excitation): a quarter car on a
+/// compliant tire, linearized about its static equilibrium on the runway. Only the tire
+/// force k_t (r − y_wheel) depends on the rise r; it acts on both coordinates (heave q₁ moves
+/// the wheel too, strut q₂ relative), so the input forces are F = [k_t, k_t] and with
+/// M = [[m_s + m_u, m_u], [m_u, m_u]] the B column is [0, 0, 0, k_t/m_u]. K gains the tire's
+/// k_t in every entry. The output `ys` (sprung height) has static gain −C A⁻¹ B = 1: raising
+/// the runway raises the car. Exact to round-off.
+#[test]
+fn runway_elevation_input_by_hand() {
+    let (ms, mu, ks, kt) = (400.0, 40.0, 2.0e4, 2.0e5);
+    let text = format!(
+        r#"
+        model QuarterCar {{
+            space = planar
+            gravity = [0, -9.81] m/s^2
+            body sprung: rigid {{ mass = {ms} kg, inertia = 1 kg*m^2, at = [0, 0.8] m }}
+            body wheel: rigid {{ mass = {mu} kg, inertia = 1 kg*m^2, at = [0, 0.3] m }}
+            joint heave: prismatic(ground, sprung, axis = y)
+            joint strut: prismatic(sprung, wheel, axis = y) {{ spring = {ks} N/m, damper = 1500 N*s/m }}
+            runway road {{ }}
+            contact tire: wheel(wheel, road) {{ radius = 0.3 m, stiffness = {kt} N/m }}
+            input rise = elevation(tire)
+            output ys = position(sprung).y
+        }}
+        linearize ride on QuarterCar {{ }}"#
+    );
+    let r = linear(&text, 0);
+    assert_eq!((r.inputs[0].name.as_str(), r.inputs[0].unit.as_str()), ("rise", "m"));
+    for i in 0..2 {
+        assert!((r.input_forces[i][0] - kt).abs() < 1e-9 * kt, "F {:?}", r.input_forces);
+    }
+    let want_b = [0.0, 0.0, 0.0, kt / mu];
+    for i in 0..4 {
+        assert!((r.b[i][0] - want_b[i]).abs() < 1e-12 * kt / mu, "B {:?}", r.b);
+    }
+    let kk = [[kt, kt], [kt, kt + ks]];
+    for i in 0..2 {
+        for j in 0..2 {
+            assert!((r.stiffness[i][j] - kk[i][j]).abs() < 1e-9 * kt, "K {:?}", r.stiffness);
+        }
+    }
+    // Static gain −C A⁻¹ B: solve A x = B (4×4, Gaussian elimination), gain = −C x.
+    let n = 4;
+    let mut a: Vec<Vec<f64>> = (0..n).map(|i| { let mut row = r.a[i].clone(); row.push(r.b[i][0]); row }).collect();
+    for k in 0..n {
+        let p = (k..n).max_by(|&x, &y| a[x][k].abs().total_cmp(&a[y][k].abs())).unwrap();
+        a.swap(k, p);
+        for i in k + 1..n {
+            let f = a[i][k] / a[k][k];
+            for j in k..=n {
+                a[i][j] -= f * a[k][j];
+            }
+        }
+    }
+    let mut x = vec![0.0; n];
+    for i in (0..n).rev() {
+        x[i] = (a[i][n] - (i + 1..n).map(|j| a[i][j] * x[j]).sum::<f64>()) / a[i][i];
+    }
+    let gain = -(0..n).map(|j| r.c[0][j] * x[j]).sum::<f64>();
+    assert!((gain - 1.0).abs() < 1e-9, "static gain {gain}");
+}
