@@ -43,7 +43,8 @@ fn call_of(e: &ast::Expr) -> Option<(&str, Span, &[ast::Arg])> {
 
 fn normalize(v: [f64; 3]) -> Option<[f64; 3]> {
     let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-    (n > 0.0 && n.is_finite()).then(|| v.map(|x| x / n))
+    // (+ 0.0 turns −0 into 0, for the messages.)
+    (n > 0.0 && n.is_finite()).then(|| v.map(|x| x / n + 0.0))
 }
 
 impl<'a> Elaborator<'a> {
@@ -140,7 +141,7 @@ impl<'a> Elaborator<'a> {
         if dot.abs() > 1e-9 {
             let span = props.get("direction").map_or(decl.name_span, |(_, e)| e.span);
             return Err(self.error(
-                Diagnostic::error(Code::RunwayGeometry, format!("runway `{}` runs along [{}, {}, {}], which is not level", decl.name, direction[0], direction[1], direction[2]))
+                Diagnostic::error(Code::RunwayGeometry, format!("runway `{}` runs along [{:.4}, {:.4}, {:.4}], which is not level", decl.name, direction[0], direction[1], direction[2]))
                     .at(span, "not perpendicular to the vertical")
                     .note(format!("up (against gravity) is [{}, {}, {}]", up[0], up[1], up[2]))
                     .hint(if planar {
