@@ -34,6 +34,7 @@ pub const STDLIB: &[(&str, &str)] = &[
     ("std::constants", include_str!("../../stdlib/std/constants.mbd")),
     ("std::shapes", include_str!("../../stdlib/std/shapes.mbd")),
     ("std::sections", include_str!("../../stdlib/std/sections.mbd")),
+    ("std::gear", include_str!("../../stdlib/std/gear.mbd")),
 ];
 
 /// The stdlib modules' syntax trees, parsed once per process (they are part of the binary).

@@ -168,6 +168,11 @@ fn solve_once(dy: &mut Dynamics, sys: &System, model: &Model, q0: &[f64], u: &[f
     // Scales: the largest load at the start (or 1 N) and the mechanism's size (1 m).
     let force_scale = e.r.iter().fold(1e-300_f64, |m, v| m.max(v.abs())).max(1e-12);
     let merit = |e: &Eval| {
+        // A trial where a load is not finite (a stiffening spring stepped past its asymptote:
+        // an oleo's air volume below zero) is no improvement; `f64::max` would skip the NaN.
+        if e.r.iter().chain(e.phi.iter()).any(|v| !v.is_finite()) {
+            return f64::INFINITY;
+        }
         let rf = e.r.iter().fold(0.0_f64, |m, v| m.max(v.abs())) / force_scale;
         let rp = active.iter().fold(0.0_f64, |m, &i| m.max(e.phi[i].abs()));
         rf.max(rp)

@@ -331,3 +331,38 @@ fn runway_roughness_has_its_target_psd() {
     let want = s0 * n0 * n0 * (1.0 / 0.05 - 1.0 / 2.0);
     assert!((var / want - 1.0).abs() < 0.05, "variance {var} vs {want}");
 }
+
+/// The oleo of `std::gear` at rest under a load W: A (p₀ (V₀/(V₀ − A s))ⁿ − p_atm) = W gives
+/// s = V₀/A · (1 − (p₀/(W/A + p_atm))^{1/n}) (the damping term vanishes at rest). Here W is the
+/// sprung weight the strut carries. To 1e-9 m (Newton's tolerance on the equilibrium).
+#[test]
+fn oleo_static_stroke() {
+    let (m, area, p0, v0, n, patm) = (5000.0_f64, 0.01_f64, 1.5e6_f64, 0.004_f64, 1.1_f64, 101325.0_f64);
+    let text = format!(
+        r#"
+        use std::gear::{{oleo, orifice}}
+        model Oleo {{
+            space = planar
+            gravity = [0, -9.81] m/s^2
+            body airframe: rigid {{ mass = {m} kg, inertia = 1 kg*m^2, at = [0, 1.5] m }}
+            body axle: rigid {{ mass = 200 kg, inertia = 1 kg*m^2, at = [0, 0.5] m }}
+            joint heave: prismatic(ground, airframe, axis = y)
+            joint strut: prismatic(airframe, axle, axis = y) {{
+                force = oleo(coordinate(strut), rate(strut), area = {area} m^2, p0 = {p0} Pa, v0 = {v0} m^3, n = {n},
+                             damping = orifice(area = {area} m^2, orifice = 1e-4 m^2))
+                limits = [0, 0.35] m
+                stop_stiffness = 1e8 N/m
+            }}
+            runway floor {{ }}
+            contact tire: wheel(axle, floor) {{ radius = 0.5 m, stiffness = 2e6 N/m }}
+            output stroke = coordinate(strut)
+        }}
+        equilibrium rest on Oleo {{ }}"#
+    );
+    let (s, built) = common::compile_text(&text);
+    let r = mbdc::driver::equilibrium(&s, &built, 0).unwrap_or_else(|d| panic!("{}", mbdc::diag::render::to_string(&s.sources, &d.list)));
+    let stroke = r.outputs.iter().find(|q| q.name == "stroke").unwrap().value;
+    let w = m * G;
+    let want = v0 / area * (1.0 - (p0 / (w / area + patm)).powf(1.0 / n));
+    assert!((stroke - want).abs() < 1e-9, "stroke {stroke} vs {want}");
+}
