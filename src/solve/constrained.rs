@@ -52,10 +52,10 @@ pub struct Constrained {
     pub armed: Vec<bool>,
     /// Impacts at stops and contacts during the run.
     pub impacts: u64,
-    /// The impulses \[N·s or N·m·s\] of the last impact on `last_impulse_rows` (the rows
-    /// taking part: the held ones and the impacting one, last).
-    pub last_impulse: Vec<f64>,
-    pub last_impulse_rows: Vec<usize>,
+    /// The rows of the last impact with their impulse \[N·s or N·m·s; positive pushing back
+    /// out of the runway or stop: −Λ, the constraint impulse being −GᵀΛ\] and their approach
+    /// rate Φ̇⁻ \[m/s or rad/s\].
+    pub last_impacts: Vec<(usize, f64, f64)>,
     /// The element (joint or contact) of each row.
     pub row_names: Vec<String>,
     /// Whether any row is a stop.
@@ -98,8 +98,7 @@ impl Constrained {
             hold: sys.constraints.rows.iter().map(|r| r.hold).collect(),
             armed: sys.constraints.rows.iter().map(|r| r.hold).collect(),
             impacts: 0,
-            last_impulse: Vec::new(),
-            last_impulse_rows: Vec::new(),
+            last_impacts: Vec::new(),
             row_names: sys.constraints.rows.iter().map(|r| r.element.clone()).collect(),
             any_stop: is_stop.iter().any(|s| *s),
             acc: vec![0.0; nc * nu + nc],
@@ -383,10 +382,9 @@ impl Dynamics {
         self.constrained.as_ref().and_then(|c| c.row_names.get(r).cloned()).unwrap_or_default()
     }
 
-    /// The impulse of the impacting row of the last impact, positive pushing the wheel (or
-    /// joint) back out of the runway (stop): −Λ, since the constraint impulse is −GᵀΛ.
-    pub fn last_impulse(&self) -> f64 {
-        -self.constrained.as_ref().and_then(|c| c.last_impulse.last().copied()).unwrap_or(0.0)
+    /// The rows that took part in the last impact: (row, impulse, approach rate).
+    pub fn last_impacts(&self) -> Vec<(usize, f64, f64)> {
+        self.constrained.as_ref().map(|c| c.last_impacts.clone()).unwrap_or_default()
     }
 
     /// Φ of row `r` at (t, y).
@@ -394,11 +392,15 @@ impl Dynamics {
         self.position_level(t, y)[r]
     }
 
-    /// The impact of a joint arriving at stop row `row` at (t, y): a generalized impulse
-    /// along the row and along the active rows (the impulse–momentum balance
-    /// M Δu = Gᵀ Λ, with G u⁺ = −e G u⁻ for the stop and G u⁺ = −Φ_t for the others: Newton's
-    /// restitution with the other constraints kept). With e = 0, or a rebound slower than
-    /// 1e-6, the joint stays at the stop: the row becomes active.
+    /// The impact of a joint arriving at stop row `row` (or a wheel touching down on contact
+    /// row `row`) at (t, y): a generalized impulse along the impacting rows and the active
+    /// rows (the impulse–momentum balance M Δu = Gᵀ Λ, seed 000 eqs. 34–40, with
+    /// G u⁺ = −e G u⁻ for each impacting row and G u⁺ = −Φ_t for the held ones: Newton's
+    /// restitution with the other constraints kept). Every other armed unilateral row at the
+    /// same instant (|Φ| ≤ 1e-9) and approaching takes part in the same solve: simultaneous
+    /// impacts (both gears of a level drop) are one impact, not a sequence. A stop (or rigid
+    /// contact) with e = 0, or a rebound slower than 1e-6, then holds: its row becomes active;
+    /// a compliant contact is disarmed until its wheel leaves the runway.
     pub fn impact(&mut self, t: f64, y: &mut [f64], row: usize) -> Result<(), Fault> {
         let (nq, nu) = (self.nq, self.nu);
         let pos = self.position_level(t, y);
@@ -406,9 +408,15 @@ impl Dynamics {
         let r = (|| {
             let nc = c.nc;
             let lv = split(&pos, nc, nq, nu);
-            let e = c.stops[row].unwrap_or(0.0);
+            let gu = |i: usize| (0..nu).map(|k| lv.jac_u[i * nu + k] * y[nq + k]).sum::<f64>() + lv.phi_t[i];
+            let mut hits = vec![row];
+            for r in 0..nc {
+                if r != row && c.stops[r].is_some() && !c.active[r] && c.armed[r] && lv.phi[r].abs() <= 1e-9 && gu(r) > 0.0 {
+                    hits.push(r);
+                }
+            }
             let mut rows: Vec<usize> = c.rows.clone();
-            rows.push(row);
+            rows.extend(&hits);
             let na = rows.len();
             self.set_state(t, y);
             self.eval_mass();
@@ -422,8 +430,7 @@ impl Dynamics {
                 }
             }
             dense::cholesky(&mut m, nu, 1e-14).map_err(|pivot| Fault::MassMatrix { pivot })?;
-            let gu = |i: usize| (0..nu).map(|k| lv.jac_u[i * nu + k] * y[nq + k]).sum::<f64>();
-            let approach = gu(row) + lv.phi_t[row];
+            let approach: Vec<f64> = rows.iter().map(|&r| gu(r)).collect();
             let mut ycols = vec![0.0; na * nu];
             for (p, &ri) in rows.iter().enumerate() {
                 let col = &mut ycols[p * nu..(p + 1) * nu];
@@ -436,8 +443,8 @@ impl Dynamics {
                 for q in 0..na {
                     a[p * na + q] = (0..nu).map(|k| lv.jac_u[ri * nu + k] * ycols[q * nu + k]).sum();
                 }
-                let target = if ri == row { -e * approach } else { 0.0 };
-                b[p] = target - (gu(ri) + lv.phi_t[ri]);
+                let target = if hits.contains(&ri) { -c.stops[ri].unwrap_or(0.0) * approach[p] } else { 0.0 };
+                b[p] = target - approach[p];
             }
             dense::cholesky(&mut a, na, 1e-13).map_err(|k| Fault::Constraints { row: rows[k] })?;
             dense::cholesky_solve(&a, na, &mut b);
@@ -447,16 +454,19 @@ impl Dynamics {
                 }
             }
             c.impacts += 1;
-            c.last_impulse = b.clone();
-            c.last_impulse_rows = rows.clone();
-            if !c.hold[row] {
-                // A compliant contact: its tire takes the load from here on.
-                c.armed[row] = false;
-            } else if e * approach.abs() < 1e-6 {
-                let mut act = c.active.clone();
-                act[row] = true;
-                c.set_active(act);
+            let first_hit = na - hits.len();
+            c.last_impacts = hits.iter().enumerate().map(|(k, &r)| (r, -b[first_hit + k], approach[first_hit + k])).collect();
+            let mut act = c.active.clone();
+            for (k, &r) in hits.iter().enumerate() {
+                let e = c.stops[r].unwrap_or(0.0);
+                if !c.hold[r] {
+                    // A compliant contact: its tire takes the load from here on.
+                    c.armed[r] = false;
+                } else if e * approach[first_hit + k].abs() < 1e-6 {
+                    act[r] = true;
+                }
             }
+            c.set_active(act);
             Ok(())
         })();
         self.constrained = Some(c);

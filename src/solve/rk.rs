@@ -446,12 +446,13 @@ pub fn integrate(
                     next += 1;
                 }
                 dense.eval(tc, &mut ynew);
-                let approach = dy.row_rate(tc, &ynew, row);
                 if let Err(f) = dy.impact(tc, &mut ynew, row) {
                     return (finish(dy, stats), Err(StopReason::StepTooSmall { t: tc, h, fault: Some(f), y }));
                 }
-                let rebound = dy.row_rate(tc, &ynew, row);
-                stats.impacts.push(Impact { time: tc, element: dy.row_element(row), impulse: dy.last_impulse(), approach, rebound });
+                for (r, impulse, approach) in dy.last_impacts() {
+                    let rebound = dy.row_rate(tc, &ynew, r);
+                    stats.impacts.push(Impact { time: tc, element: dy.row_element(r), impulse, approach, rebound });
+                }
                 let _ = dy.normalize(tc, &mut ynew);
                 if let Err(f) = dy.rhs(tc, &ynew, &mut k[0]) {
                     return (finish(dy, stats), Err(StopReason::StepTooSmall { t: tc, h, fault: Some(f), y }));

@@ -366,3 +366,40 @@ fn oleo_static_stroke() {
     let want = v0 / area * (1.0 - (p0 / (w / area + patm)).powf(1.0 / n));
     assert!((stroke - want).abs() < 1e-9, "stroke {stroke} vs {want}");
 }
+
+/// A bar falling flat onto two rigid contacts, one at each end, touches down with both at the
+/// same instant: one simultaneous impact, in which both ends rebound at e·v and the bar does
+/// not turn (one end after the other would set it spinning: after the first impact alone the
+/// bar would rotate at ω = (1 + e) v ρ m/(I + m ρ²)). To 1e-9.
+#[test]
+fn simultaneous_impacts_are_one_impact() {
+    let (v, e) = (3.0, 0.5);
+    let text = format!(
+        r#"
+        model Bar {{
+            space = planar
+            gravity = [0, 0] m/s^2
+            body bar: rigid {{ mass = 10 kg, inertia = 2 kg*m^2, at = [0, 1] m
+                              point left = [-1, 0] m
+                              point right = [1, 0] m }}
+            joint fly: free(ground, bar) {{ velocity = [0, -{v}] m/s }}
+            runway floor {{ }}
+            contact l: wheel(bar.left, floor) {{ radius = 0.1 m, restitution = {e} }}
+            contact r: wheel(bar.right, floor) {{ radius = 0.1 m, restitution = {e} }}
+            output w = angular_velocity(bar)
+            output vy = velocity(bar).y
+        }}
+        simulate land on Bar {{ duration = 0.5 s, record every 1 ms }}"#
+    );
+    let tr = run(&text);
+    let imp = &tr.stats.impacts;
+    assert_eq!(imp.len(), 2, "{imp:?}");
+    assert_eq!(imp[0].time, imp[1].time);
+    assert!((imp[0].time - 0.9 / v).abs() < 1e-9);
+    let (w, vy) = (col(&tr, "w"), col(&tr, "vy"));
+    assert!(w[400].abs() < 1e-9, "the bar turns at {}", w[400]);
+    assert!((vy[400] - e * v).abs() < 1e-9, "rebound {}", vy[400]);
+    for i in imp {
+        assert!((i.impulse - 0.5 * 10.0 * (1.0 + e) * v).abs() < 1e-9, "{i:?}");
+    }
+}
