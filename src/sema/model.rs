@@ -388,6 +388,21 @@ impl<'a> Elaborator<'a> {
         if let Some((g, _)) = &st.gravity {
             roots.extend(g);
         }
+        for r in &st.runways {
+            if let Lazy::Done(r) = &r.state {
+                roots.extend(r.features.iter().flat_map(|f| [f.start, f.length, f.height]));
+                if let hir::GroundSpeed::Constant(v) = r.speed {
+                    roots.push(v);
+                }
+            }
+        }
+        for c in &st.contacts {
+            if let Lazy::Done(c) = &c.state {
+                roots.push(c.radius);
+                roots.extend(c.law);
+                roots.extend(c.wheel.offset);
+            }
+        }
         let defaults: Vec<Option<NodeId>> =
             st.params.iter().map(|p| if let Lazy::Done((_, d)) = p.state { Some(d) } else { None }).collect();
         let mut used = vec![false; defaults.len()];

@@ -198,17 +198,23 @@ fn solve_once(dy: &mut Dynamics, sys: &System, model: &Model, q0: &[f64], u: &[f
                 jac[j * n + nu + p] = gv;
             }
         }
-        let mut lu = jac.clone();
-        if let Err(col) = dense::lu(&mut lu, n, &mut perm, 1e-12) {
-            return Err(no_equilibrium(sys, model, col.min(nu.saturating_sub(1)), it));
-        }
         for i in 0..nu {
             rhs[i] = -e.r[i];
         }
         for (p, &ri) in active.iter().enumerate() {
             rhs[nu + p] = -e.phi[ri];
         }
-        dense::lu_solve(&lu, n, &perm, &rhs, &mut step);
+        let mut lu = jac.clone();
+        if let Err(col) = dense::lu(&mut lu, n, &mut perm, 1e-12) {
+            // A singular Newton matrix may still have a consistent step: a neutral motion no
+            // load acts along (a free aircraft's lateral translation on frictionless tires)
+            // is left where it is by the minimum-norm step. An unbalanced free motion has none.
+            if !neutral_step(&jac, &rhs, n, &mut step) {
+                return Err(no_equilibrium(sys, model, col.min(nu.saturating_sub(1)), it));
+            }
+        } else {
+            dense::lu_solve(&lu, n, &perm, &rhs, &mut step);
+        }
         let small = step[..nu].iter().zip(&q).all(|(d, qi)| d.abs() <= s.tolerance * (1.0 + qi.abs()));
         if small && m0 <= 1e3 * s.tolerance {
             let stable = is_stable(&e.k, &e.g, &active, nu);
@@ -246,8 +252,30 @@ fn solve_once(dy: &mut Dynamics, sys: &System, model: &Model, q0: &[f64], u: &[f
     Err(stalled(sys, model, &e, s.max_iterations, force_scale))
 }
 
-/// Positive definiteness of K on the null space of the active constraint rows, by a
-/// Cholesky factorisation of Zᵀ K Z (Z an orthonormal null-space basis from faer's SVD).
+/// The minimum-norm solution of J x = b (n × n) by faer's SVD, if the system is consistent
+/// (the residual of the least-squares solution below 1e-9 of |b|, or 1e-12 absolute).
+fn neutral_step(jac: &[f64], b: &[f64], n: usize, x: &mut [f64]) -> bool {
+    let jm = faer::Mat::<f64>::from_fn(n, n, |i, j| jac[i * n + j]);
+    let Ok(svd) = jm.svd() else { return false };
+    let sv = svd.S().column_vector();
+    let smax = (0..n).map(|i| sv[i]).fold(0.0_f64, f64::max);
+    let (u, v) = (svd.U(), svd.V());
+    x.iter_mut().for_each(|xi| *xi = 0.0);
+    for k in 0..n {
+        if sv[k] > 1e-12 * smax {
+            let c: f64 = (0..n).map(|i| u[(i, k)] * b[i]).sum::<f64>() / sv[k];
+            for i in 0..n {
+                x[i] += c * v[(i, k)];
+            }
+        }
+    }
+    let bnorm = b.iter().map(|v| v * v).sum::<f64>().sqrt();
+    let res: f64 = (0..n).map(|i| ((0..n).map(|j| jac[i * n + j] * x[j]).sum::<f64>() - b[i]).powi(2)).sum::<f64>().sqrt();
+    x.iter().all(|v| v.is_finite()) && res <= 1e-9 * bnorm + 1e-12
+}
+
+/// Positive semi-definiteness of K on the null space of the active constraint rows (its
+/// eigenvalues, Zᵀ K Z with Z an orthonormal null-space basis from faer's SVD).
 fn is_stable(k: &[f64], g: &[f64], active: &[usize], nu: usize) -> bool {
     let z: faer::Mat<f64> = if active.is_empty() {
         faer::Mat::identity(nu, nu)
@@ -261,9 +289,15 @@ fn is_stable(k: &[f64], g: &[f64], active: &[usize], nu: usize) -> bool {
     };
     let km = faer::Mat::<f64>::from_fn(nu, nu, |i, j| 0.5 * (k[i * nu + j] + k[j * nu + i]));
     let red = z.transpose() * &km * &z;
+    // Stable: no direction of negative stiffness. Neutral directions (zero stiffness, no load
+    // along them: a free translation) do not count against it.
     let m = red.nrows();
-    let mut a: Vec<f64> = (0..m * m).map(|i| red[(i / m, i % m)]).collect();
-    m == 0 || dense::cholesky(&mut a, m, 1e-12).is_ok()
+    if m == 0 {
+        return true;
+    }
+    let Ok(eig) = red.self_adjoint_eigenvalues(faer::Side::Lower) else { return false };
+    let big = eig.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+    eig.iter().all(|&l| l > -1e-9 * big) && eig.iter().any(|&l| l > 1e-9 * big)
 }
 
 fn no_equilibrium(sys: &System, model: &Model, speed: usize, it: usize) -> Diagnostic {

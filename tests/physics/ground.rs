@@ -403,3 +403,34 @@ fn simultaneous_impacts_are_one_impact() {
         assert!((i.impulse - 0.5 * 10.0 * (1.0 + e) * v).abs() < 1e-9, "{i:?}");
     }
 }
+
+/// The seed-000 aircraft (`models/changizi1986/aircraft2d.mbd`) against the seed's text
+/// (section 7; docs/ground-operations-data.md §1.8): the tapered wing's cantilever frequencies
+/// 19.45, 78, 190, 356, 382.29 (axial), 579.29 rad/s within 0.5 % (the seed prints 2–5
+/// digits; the taper was fitted to ω₁ and the ratios, §1.4); both gears touch together at
+/// 0.5087 s (the seed's four digits: ±5e-5 s) in one impact; the wing tips peak near −35 cm
+/// and are "reduced to −6.5 cm" at 0.85 s — values read off the seed's lost figures through
+/// its text, with a damper and a restitution the seed does not give, so the tolerance is the
+/// dossier's 20 %; the drop is symmetric (tips A and B agree to 1e-6 cm).
+#[test]
+fn seed_000_aircraft_drop_and_wing_modes() {
+    let path = common::model("changizi1986/aircraft2d.mbd");
+    let (s, built) = common::compile(&path, &[]);
+    let program = s.program.as_ref().unwrap();
+    let idx = |name: &str| program.analyses.iter().position(|a| a.name == name).unwrap();
+    let modes = mbdc::driver::modes(&s, idx("wing_modes")).unwrap();
+    let seed = [19.45, 78.0, 190.0, 356.0, 382.29, 579.29];
+    for (m, w) in modes.modes.iter().zip(seed) {
+        assert!((m.omega_rad_s / w - 1.0).abs() < 5e-3, "ω = {} vs {w}", m.omega_rad_s);
+    }
+    let (tr, _) = mbdc::driver::simulate(&s, &built, idx("drop"), Backend::Interp).unwrap();
+    assert!(tr.error.is_none());
+    let imp = &tr.stats.impacts;
+    assert_eq!(imp.len(), 2, "{imp:?}");
+    assert!(imp.iter().all(|i| (i.time - 0.5087).abs() < 5e-5 && i.time == imp[0].time));
+    let (a, b) = (col(&tr, "tip_l_dy"), col(&tr, "tip_r_dy"));
+    let peak = a.iter().cloned().fold(f64::MAX, f64::min);
+    assert!((peak / -35.0 - 1.0).abs() < 0.2, "tip peak {peak} cm");
+    assert!((a[850] / -6.5 - 1.0).abs() < 0.2, "tip at 0.85 s {} cm", a[850]);
+    assert!(a.iter().zip(&b).all(|(x, y)| (x - y).abs() < 1e-6));
+}
