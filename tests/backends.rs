@@ -35,6 +35,7 @@ fn interpreter_and_compiled_code_agree_bit_for_bit() {
         "benchmarks/top.mbd",
         "benchmarks/tumbling.mbd",
         "benchmarks/flexible_pendulum.mbd",
+        "benchmarks/quarter_car.mbd",
     ] {
         let (s, built) = common::compile(&common::model(rel), &[]);
         let b = built[0].as_ref().unwrap();
@@ -71,12 +72,16 @@ fn interpreter_and_compiled_code_agree_bit_for_bit() {
 
 #[test]
 fn simulations_are_identical_on_both_back_ends() {
-    let path = common::model("benchmarks/double_pendulum.mbd");
-    let a = common::run(&path, &[], Backend::Interp);
-    let b = common::run(&path, &[], Backend::Jit);
-    assert_eq!(a.stats, b.stats, "same steps, rejections and evaluations");
-    assert_eq!(a.times.len(), b.times.len());
-    for (x, y) in a.values.iter().zip(&b.values) {
-        assert_eq!(x.to_bits(), y.to_bits());
+    // A rigid chain, and a quarter car over runway tables (profile, roughness) with impacts
+    // off: the tables are evaluated by the same source in both back ends.
+    for rel in ["benchmarks/double_pendulum.mbd", "benchmarks/quarter_car.mbd"] {
+        let path = common::model(rel);
+        let a = common::run(&path, &[], Backend::Interp);
+        let b = common::run(&path, &[], Backend::Jit);
+        assert_eq!(a.stats, b.stats, "{rel}: same steps, rejections and evaluations");
+        assert_eq!(a.times.len(), b.times.len());
+        for (x, y) in a.values.iter().zip(&b.values) {
+            assert_eq!(x.to_bits(), y.to_bits(), "{rel}");
+        }
     }
 }

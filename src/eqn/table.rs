@@ -62,6 +62,37 @@ impl PPoly {
         PPoly { breaks: xs.to_vec(), coefs, period: 0.0 }
     }
 
+    /// The natural C² cubic spline through (xs, ys) (zero curvature at both ends), continued
+    /// linearly beyond them (so the extension is C² too). At least 2 points.
+    pub fn natural_spline(xs: &[f64], ys: &[f64]) -> PPoly {
+        let n = xs.len();
+        assert!(n >= 2 && ys.len() == n);
+        let h: Vec<f64> = xs.windows(2).map(|w| w[1] - w[0]).collect();
+        let delta: Vec<f64> = (0..n - 1).map(|i| (ys[i + 1] - ys[i]) / h[i]).collect();
+        // Slopes m with the natural end rows 2m₀ + m₁ = 3δ₀ and mₙ₋₂ + 2mₙ₋₁ = 3δₙ₋₂.
+        let (mut a, mut b, mut c, mut r) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        b[0] = 2.0;
+        c[0] = 1.0;
+        r[0] = 3.0 * delta[0];
+        for i in 1..n - 1 {
+            a[i] = h[i];
+            b[i] = 2.0 * (h[i - 1] + h[i]);
+            c[i] = h[i - 1];
+            r[i] = 3.0 * (h[i] * delta[i - 1] + h[i - 1] * delta[i]);
+        }
+        a[n - 1] = 1.0;
+        b[n - 1] = 2.0;
+        r[n - 1] = 3.0 * delta[n - 2];
+        let m = thomas(&a, &b, &c, &r);
+        let mut coefs = Vec::with_capacity(n + 1);
+        coefs.push([ys[0], m[0], 0.0, 0.0]);
+        for i in 0..n - 1 {
+            coefs.push(hermite(ys[i], m[i], m[i + 1], delta[i], h[i]));
+        }
+        coefs.push([ys[n - 1], m[n - 1], 0.0, 0.0]);
+        PPoly { breaks: xs.to_vec(), coefs, period: 0.0 }
+    }
+
     /// The periodic C² cubic spline through (xs, ys), repeated with period xₙ₋₁ − x₀; needs
     /// ys[0] = ys[n−1] and at least 3 points.
     pub fn periodic_spline(xs: &[f64], ys: &[f64]) -> PPoly {
@@ -203,6 +234,28 @@ mod tests {
         };
         let (e1, e2) = (err(16), err(32));
         assert!(e1 < 2e-4 && e1 / e2 > 14.0 && e1 / e2 < 18.0, "{e1} {e2}");
+    }
+
+    #[test]
+    fn natural_spline_is_c2_with_linear_ends() {
+        let xs = [0.0, 0.1, 0.25, 0.4];
+        let ys = [0.0, 1.0, 4.0, 12.0];
+        let p = PPoly::natural_spline(&xs, &ys);
+        let (d, dd) = (p.derivative(), p.derivative().derivative());
+        for (x, y) in xs.iter().zip(&ys) {
+            assert!((p.eval(*x) - y).abs() < 1e-13);
+        }
+        for &x in &xs {
+            let e = 1e-9;
+            assert!((d.eval(x - e) - d.eval(x + e)).abs() < 1e-6, "C1 at {x}");
+            assert!((dd.eval(x - e) - dd.eval(x + e)).abs() < 1e-4, "C2 at {x}");
+        }
+        assert!(dd.eval(0.0).abs() < 1e-9 && dd.eval(0.4).abs() < 1e-9);
+        // Linear beyond the ends with the end slopes.
+        assert!((p.eval(0.5) - (12.0 + 0.1 * d.eval(0.4))).abs() < 1e-12);
+        // Two points: the straight line.
+        let l = PPoly::natural_spline(&[1.0, 3.0], &[2.0, 6.0]);
+        assert!((l.eval(2.0) - 4.0).abs() < 1e-14 && (l.eval(5.0) - 10.0).abs() < 1e-14);
     }
 
     #[test]

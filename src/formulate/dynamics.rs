@@ -431,7 +431,7 @@ fn contacts(model: &Model, dag: &mut Dag, kin: &Kinematics, loads: &mut Loads) -
             })
             .collect();
         let rise = dag.sum(rises);
-        let geo = crate::model::ground::contact_geometry(dag, &model.runways[c.runway], c.radius, rise, &xs);
+        let geo = crate::model::ground::contact_geometry(dag, &model.runways[c.runway], c.radius, rise, c.vertical, &xs);
         let (delta_x, n_x) = (geo.deflection, geo.normal);
         let mut rate_terms = Vec::new();
         for i in 0..3 {

@@ -47,6 +47,8 @@ pub struct Contact {
     pub law: Option<NodeId>,
     /// Touch-down restitution, `None` for a compliant-only contact.
     pub restitution: Option<f64>,
+    /// The force along the vertical (`along = vertical`) instead of the runway normal.
+    pub vertical: bool,
 }
 
 /// Spacing of the roughness samples: 16 per shortest wavelength (the cubic spline's error is
@@ -158,7 +160,16 @@ pub(super) fn lower_contacts(
                 }
             }
         };
-        out.push(Contact { name: c.name.clone(), span: c.span, wheel, runway: c.runway, radius: imp.node(dag, c.radius), law, restitution: c.restitution });
+        out.push(Contact {
+            name: c.name.clone(),
+            span: c.span,
+            wheel,
+            runway: c.runway,
+            radius: imp.node(dag, c.radius),
+            law,
+            restitution: c.restitution,
+            vertical: c.vertical,
+        });
     }
     out
 }
@@ -234,9 +245,10 @@ pub struct ContactGeometry {
 ///
 /// With z = up·(x − o) the height above the datum, s = S(t) + d·(x − o), h = h(s), h' = dh/ds
 /// and cos α = 1/√(1 + h'²): n = (up − h' d) cos α and δ = r − (z − h) cos α, the distance of
-/// the wheel centre from the runway's tangent line less the radius (seeds 000 and 001 take
-/// the vertical through the wheel centre; on level ground the two agree).
-pub fn contact_geometry(dag: &mut Dag, r: &Runway, radius: NodeId, rise: NodeId, x: &Vec3) -> ContactGeometry {
+/// the wheel centre from the runway's tangent line less the radius. With `vertical` (seeds
+/// 000 and 001: the vertical through the wheel centre) n = up and δ = r − (z − h); on level
+/// ground the two agree.
+pub fn contact_geometry(dag: &mut Dag, r: &Runway, radius: NodeId, rise: NodeId, vertical: bool, x: &Vec3) -> ContactGeometry {
     let c = |dag: &mut Dag, v: f64| dag.constant(v);
     let rel: Vec<NodeId> = (0..3)
         .map(|i| {
@@ -265,10 +277,16 @@ pub fn contact_geometry(dag: &mut Dag, r: &Runway, radius: NodeId, rise: NodeId,
     let h0 = put(dag, hs);
     let h = dag.add(h0, rise);
     let hp = put(dag, dhs);
-    let hp2 = dag.square(hp);
-    let one_plus = dag.add(Dag::ONE, hp2);
-    let sq = dag.sqrt(one_plus);
-    let cos = dag.div(Dag::ONE, sq);
+    // Along the vertical (seeds 000, 001): cos α = 1 in both the penetration and the force.
+    let cos = if vertical {
+        Dag::ONE
+    } else {
+        let hp2 = dag.square(hp);
+        let one_plus = dag.add(Dag::ONE, hp2);
+        let sq = dag.sqrt(one_plus);
+        dag.div(Dag::ONE, sq)
+    };
+    let hp = if vertical { Dag::ZERO } else { hp };
     let gap = dag.sub(z, h);
     let gc = dag.mul(gap, cos);
     let delta = dag.sub(radius, gc);

@@ -49,6 +49,7 @@ pub const BUILTIN_FUNCTIONS: &[&str] = &[
     "reaction_torque",
     "drive",
     "interpolate",
+    "spline",
     "material",
     "section",
     "distributed",
@@ -325,6 +326,40 @@ impl Elaborator<'_> {
                 }
                 let m = self.dag.bin(BinOp::Max, xn, ln);
                 Ok(Value::Num(self.dag.bin(BinOp::Min, m, hn), d))
+            }
+            "spline" => {
+                // The natural cubic spline through (xs, ys), linear beyond its ends (C² everywhere):
+                // one table operation (`eqn::table`), O(log n) per evaluation.
+                let x = self.need(a, "x", 0)?;
+                let xs = self.need(a, "xs", 1)?;
+                let ys = self.need(a, "ys", 2)?;
+                let (xn, xd) = self.num(&x, name)?;
+                let (xv, xsd) = self.vector(&xs, name)?;
+                let (yv, yd) = self.vector(&ys, name)?;
+                if !xd.compatible(xsd) {
+                    return Err(self.dim_pair(name, &x, &xs));
+                }
+                let xc = self.expect_constant(&xv, xs.span, "a spline table")?;
+                let yc = self.expect_constant(&yv, ys.span, "a spline table")?;
+                if xc.len() != yc.len() || xc.len() < 2 {
+                    return Err(self.error(
+                        Diagnostic::error(
+                            Code::BadFunctionArgument,
+                            format!("`spline` needs two tables of the same length, at least 2 points (found {} and {})", xc.len(), yc.len()),
+                        )
+                        .at(ys.span, "values")
+                        .also(xs.span, "abscissae"),
+                    ));
+                }
+                if let Some(i) = (1..xc.len()).find(|&i| xc[i] <= xc[i - 1]) {
+                    return Err(self.error(
+                        Diagnostic::error(Code::BadFunctionArgument, "the abscissae of a spline table must increase")
+                            .at(xs.span, format!("entry {} is not above entry {}", i + 1, i))
+                            .hint("sort the table by its first column; repeated abscissae are not allowed"),
+                    ));
+                }
+                let k = self.dag.table(std::sync::Arc::new(crate::eqn::PPoly::natural_spline(&xc, &yc)));
+                Ok(Value::Num(self.dag.lookup(k, xn), yd))
             }
             "interpolate" => {
                 // Piecewise-linear through the table (xs, ys), linear beyond its ends.
@@ -654,7 +689,7 @@ fn builtin_params(name: &str) -> &'static [&'static str] {
         "atan2" => &["y", "x"],
         "min" | "max" | "dot" | "cross" => &["a", "b"],
         "clamp" => &["x", "lo", "hi"],
-        "interpolate" => &["x", "xs", "ys"],
+        "interpolate" | "spline" => &["x", "xs", "ys"],
         "norm" => &["v"],
         "diag" => &["a", "b", "c"],
         "transpose" => &["m"],

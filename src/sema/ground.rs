@@ -446,7 +446,21 @@ impl<'a> Elaborator<'a> {
             }
         };
         self.runway(m, runway)?;
-        let props = self.props("a contact", stmts, &[], &["radius", "stiffness", "damping", "force", "restitution"]);
+        let props = self.props("a contact", stmts, &[], &["radius", "stiffness", "damping", "force", "restitution", "along"]);
+        let vertical = match props.get("along") {
+            None => false,
+            Some((_, e)) => match &e.kind {
+                ast::ExprKind::Path(p) if p.len() == 1 && p[0].name == "normal" => false,
+                ast::ExprKind::Path(p) if p.len() == 1 && p[0].name == "vertical" => true,
+                _ => {
+                    return Err(self.error(
+                        Diagnostic::error(Code::TypeMismatch, "`along` is `normal` or `vertical`")
+                            .at(e.span, "not a direction")
+                            .hint("`normal`: the force along the runway's normal (default); `vertical`: along the vertical through the wheel centre, as seeds 000 and 001"),
+                    ))
+                }
+            },
+        };
         let scalar = |el: &mut Self, key: &str, dim: Dim| -> R<Option<(NodeId, Span)>> {
             let Some((k, e)) = props.get(key) else { return Ok(None) };
             let v = el.eval(e, &cx)?;
@@ -528,7 +542,7 @@ impl<'a> Elaborator<'a> {
                     .hint("give the tire's `stiffness` (and `damping`) or `force = …` for a compliant contact, `restitution` for an impulsive one, or both"),
             ));
         }
-        Ok(hir::Contact { name: decl.name.clone(), span: decl.name_span, wheel, runway, radius, law, restitution })
+        Ok(hir::Contact { name: decl.name.clone(), span: decl.name_span, wheel, runway, radius, law, restitution, vertical })
     }
 }
 

@@ -468,6 +468,9 @@ pub struct Contact {
     /// Coefficient of restitution of the touch-down impact, in \[0, 1\]; `None`: no impact
     /// (compliant only).
     pub restitution: Option<f64>,
+    /// The force acts along the vertical through the wheel centre (seeds 000 and 001) rather
+    /// than along the runway's normal.
+    pub vertical: bool,
 }
 
 /// What an `input` acts on.

@@ -209,7 +209,7 @@ fn solve_once(dy: &mut Dynamics, sys: &System, model: &Model, q0: &[f64], u: &[f
             // A singular Newton matrix may still have a consistent step: a neutral motion no
             // load acts along (a free aircraft's lateral translation on frictionless tires)
             // is left where it is by the minimum-norm step. An unbalanced free motion has none.
-            if !neutral_step(&jac, &rhs, n, &mut step) {
+            if !neutral_step(&jac, &rhs, n, 1e-12 * force_scale, &mut step) {
                 return Err(no_equilibrium(sys, model, col.min(nu.saturating_sub(1)), it));
             }
         } else {
@@ -253,8 +253,9 @@ fn solve_once(dy: &mut Dynamics, sys: &System, model: &Model, q0: &[f64], u: &[f
 }
 
 /// The minimum-norm solution of J x = b (n × n) by faer's SVD, if the system is consistent
-/// (the residual of the least-squares solution below 1e-9 of |b|, or 1e-12 absolute).
-fn neutral_step(jac: &[f64], b: &[f64], n: usize, x: &mut [f64]) -> bool {
+/// (the residual of the least-squares solution below 1e-9 of |b|, or `abs_tol`: round-off
+/// of the loads, 1e-12 of the largest load at the start).
+fn neutral_step(jac: &[f64], b: &[f64], n: usize, abs_tol: f64, x: &mut [f64]) -> bool {
     let jm = faer::Mat::<f64>::from_fn(n, n, |i, j| jac[i * n + j]);
     let Ok(svd) = jm.svd() else { return false };
     let sv = svd.S().column_vector();
@@ -271,12 +272,22 @@ fn neutral_step(jac: &[f64], b: &[f64], n: usize, x: &mut [f64]) -> bool {
     }
     let bnorm = b.iter().map(|v| v * v).sum::<f64>().sqrt();
     let res: f64 = (0..n).map(|i| ((0..n).map(|j| jac[i * n + j] * x[j]).sum::<f64>() - b[i]).powi(2)).sum::<f64>().sqrt();
-    x.iter().all(|v| v.is_finite()) && res <= 1e-9 * bnorm + 1e-12
+    x.iter().all(|v| v.is_finite()) && res <= 1e-9 * bnorm + abs_tol
 }
 
 /// Positive semi-definiteness of K on the null space of the active constraint rows (its
 /// eigenvalues, Zᵀ K Z with Z an orthonormal null-space basis from faer's SVD).
 fn is_stable(k: &[f64], g: &[f64], active: &[usize], nu: usize) -> bool {
+    // A speed no load depends on and no constraint holds (its row of K and its column of G
+    // zero: a free fore-aft roll on frictionless tires) is neutral and left out.
+    let neutral: Vec<usize> =
+        (0..nu).filter(|&i| (0..nu).all(|j| k[i * nu + j] == 0.0) && active.iter().all(|&r| g[r * nu + i] == 0.0)).collect();
+    if !neutral.is_empty() && neutral.len() < nu {
+        let keep: Vec<usize> = (0..nu).filter(|i| !neutral.contains(i)).collect();
+        let k2: Vec<f64> = keep.iter().flat_map(|&i| keep.iter().map(move |&j| k[i * nu + j])).collect();
+        let g2: Vec<f64> = (0..g.len() / nu).flat_map(|r| keep.iter().map(move |&j| g[r * nu + j])).collect();
+        return is_stable(&k2, &g2, active, keep.len());
+    }
     let z: faer::Mat<f64> = if active.is_empty() {
         faer::Mat::identity(nu, nu)
     } else {

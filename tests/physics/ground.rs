@@ -434,3 +434,39 @@ fn seed_000_aircraft_drop_and_wing_modes() {
     assert!((a[850] / -6.5 - 1.0).abs() < 0.2, "tip at 0.85 s {} cm", a[850]);
     assert!(a.iter().zip(&b).all(|(x, y)| (x - y).abs() < 1e-6));
 }
+
+/// The seed-001 style transport (`models/transport/transport.mbd`): the static trim carries
+/// the M05 weight 293 227 kg · g on the three tires (to 1e-9: an equilibrium), with the nose
+/// share in the 6–10 % usual for transports (docs/ground-operations-data.md §2.4); the first
+/// flexible symmetric mode (forward and aft fuselage bending on the gear) lies within 3 % of
+/// the seed's 1.308 Hz (the stick model was tuned to it: this guards the tuning). The 80 s
+/// taxi at 30 kn gives a cockpit peak within ±50 % of the seed's 0.38 g (the dossier's honest
+/// band for a synthetic airframe, gear and runway) and an ISO 2631-1 verdict.
+#[test]
+fn seed_001_transport_trim_mode_and_taxi() {
+    let path = common::model("transport/transport.mbd");
+    let (s, built) = common::compile(&path, &[]);
+    let program = s.program.as_ref().unwrap();
+    let idx = |name: &str| program.analyses.iter().position(|a| a.name == name).unwrap();
+    let eq = mbdc::driver::equilibrium(&s, &built, idx("parked")).unwrap();
+    let out = |n: &str| eq.outputs.iter().find(|q| q.name == n).unwrap().value;
+    let w = 293227.0 * G;
+    let total = out("nose_load") + 2.0 * out("main_load");
+    assert!((total / w - 1.0).abs() < 1e-9, "tire loads {total} vs weight {w}");
+    let share = out("nose_load") / w;
+    assert!((0.06..0.10).contains(&share), "nose share {share}");
+    let lin = mbdc::driver::linearize(&s, &built, idx("on_gear")).unwrap();
+    let bending = lin
+        .modes
+        .iter()
+        .find(|m| m.natural_frequency_hz > 1.0 && m.natural_frequency_hz < 2.0)
+        .expect("a mode between 1 and 2 Hz");
+    assert!((bending.natural_frequency_hz / 1.308 - 1.0).abs() < 0.03, "first bending {} Hz", bending.natural_frequency_hz);
+    let (tr, _) = mbdc::driver::simulate(&s, &built, idx("taxi"), Backend::Interp).unwrap();
+    assert!(tr.error.is_none());
+    let az = col(&tr, "cockpit_az");
+    let peak = az.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    assert!((peak / 0.38 - 1.0).abs() < 0.5, "cockpit peak {peak} g");
+    let r = mbdc::driver::sim_report(&s, idx("taxi"), &tr).unwrap().unwrap();
+    assert!(r.comfort_reaction.is_some() && r.vibration_total.is_some_and(|a| a > 0.1 && a < 3.0));
+}
