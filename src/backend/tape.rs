@@ -5,8 +5,8 @@
 //! the work array stays small (and in cache). Instructions appear in topological order.
 
 use crate::eqn::{BinOp, Dag, Node, NodeId, PPoly, UnOp, Var};
-use std::sync::Arc;
 use rustc_hash::FxHashMap;
+use std::sync::Arc;
 
 /// Sizes of the input vector `[t | q (nq) | u (nu) | u̇ (nu) | p (np) | λ (nl)]`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]

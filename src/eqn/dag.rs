@@ -458,21 +458,31 @@ impl Dag {
     /// the variable. Folding applies again, so substituting constants simplifies.
     pub fn substitute(&mut self, roots: &[NodeId], map: impl Fn(Var) -> Option<NodeId>) -> Vec<NodeId> {
         let nodes: Vec<(NodeId, Node)> = self.cone(roots).into_iter().map(|id| (id, self.node(id))).collect();
-        self.rebuild(nodes, roots, |_, k| k, |dag, n| match n {
-            Node::Var(v) => map(v).unwrap_or_else(|| dag.var(v)),
-            Node::Const(b) => dag.constant(f64::from_bits(b)),
-            _ => unreachable!("leaves only"),
-        })
+        self.rebuild(
+            nodes,
+            roots,
+            |_, k| k,
+            |dag, n| match n {
+                Node::Var(v) => map(v).unwrap_or_else(|| dag.var(v)),
+                Node::Const(b) => dag.constant(f64::from_bits(b)),
+                _ => unreachable!("leaves only"),
+            },
+        )
     }
 
     /// Copies roots from another DAG into this one.
     pub fn import(&mut self, other: &Dag, roots: &[NodeId]) -> Vec<NodeId> {
         let nodes: Vec<(NodeId, Node)> = other.cone(roots).into_iter().map(|id| (id, other.node(id))).collect();
-        self.rebuild(nodes, roots, |dag, k| dag.table(other.tables[k as usize].clone()), |dag, n| match n {
-            Node::Var(v) => dag.var(v),
-            Node::Const(b) => dag.constant(f64::from_bits(b)),
-            _ => unreachable!("leaves only"),
-        })
+        self.rebuild(
+            nodes,
+            roots,
+            |dag, k| dag.table(other.tables[k as usize].clone()),
+            |dag, n| match n {
+                Node::Var(v) => dag.var(v),
+                Node::Const(b) => dag.constant(f64::from_bits(b)),
+                _ => unreachable!("leaves only"),
+            },
+        )
     }
 
     /// Re-creates `nodes` (a topologically ordered cone, possibly of another DAG) in this DAG

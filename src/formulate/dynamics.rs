@@ -361,7 +361,8 @@ pub fn dynamics(model: &Model, dag: &mut Dag, kin: &Kinematics) -> Dynamics {
         }
     }
     // Wheel contacts: the tire force along the runway normal at the wheel centre.
-    let contact_state = contacts(model, dag, kin, &mut Loads { model, kin, com: &com, force: &mut ext_f, moment: &mut ext_n, generalized: &mut gen_force });
+    let contact_state =
+        contacts(model, dag, kin, &mut Loads { model, kin, com: &com, force: &mut ext_f, moment: &mut ext_n, generalized: &mut gen_force });
     // Energy and momentum: T = ½ Σ (m v_c² + ω·Ī ω), p = Σ m v_c, L_O = Σ (Ī ω + c × m v_c).
     let mut kinetic = Dag::ZERO;
     let mut lin_mom = [Dag::ZERO; 3];
@@ -434,9 +435,9 @@ fn contacts(model: &Model, dag: &mut Dag, kin: &Kinematics, loads: &mut Loads) -
         let geo = crate::model::ground::contact_geometry(dag, &model.runways[c.runway], c.radius, rise, c.vertical, &xs);
         let (delta_x, n_x) = (geo.deflection, geo.normal);
         let mut rate_terms = Vec::new();
-        for i in 0..3 {
+        for (i, v) in vel.iter().enumerate() {
             let d = crate::eqn::deriv::partial(dag, &[delta_x], Var::Measure(X + i as u32))[0];
-            rate_terms.push(dag.mul(d, vel[i]));
+            rate_terms.push(dag.mul(d, *v));
         }
         rate_terms.push(crate::eqn::deriv::partial(dag, &[delta_x], Var::Time)[0]);
         let rate_x = dag.sum(rate_terms);

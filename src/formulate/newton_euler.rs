@@ -103,11 +103,11 @@ pub fn inverse_dynamics(
             RowOwner::Contact(_) => {
                 let nu = model.nu();
                 let l = dag.var(Var::Lambda(r as u32));
-                for k in 0..nu {
+                for (k, f) in drive_force.iter_mut().enumerate() {
                     let g = cons.jac_u[r * nu + k];
                     if g != Dag::ZERO {
                         let gl = dag.mul(g, l);
-                        drive_force[k] = dag.add(drive_force[k], gl);
+                        *f = dag.add(*f, gl);
                     }
                 }
             }

@@ -75,11 +75,8 @@ pub(super) fn lower_runways(h: &hir::Model, imp: &mut Importer, dag: &mut Dag) -
                 let zs = rough.sample(dx, n).expect("checked by sema");
                 dag.table(Arc::new(PPoly::clamped_spline(&xs, &zs)))
             });
-            let features = r
-                .features
-                .iter()
-                .map(|f| (f.kind, imp.node(dag, f.start), imp.node(dag, f.length), imp.node(dag, f.height)))
-                .collect();
+            let features =
+                r.features.iter().map(|f| (f.kind, imp.node(dag, f.start), imp.node(dag, f.length), imp.node(dag, f.height))).collect();
             let t = dag.var(Var::Time);
             let station = match &r.speed {
                 GroundSpeed::Constant(v) => {
@@ -91,7 +88,17 @@ pub(super) fn lower_runways(h: &hir::Model, imp: &mut Importer, dag: &mut Dag) -
                     dag.lookup(k, t)
                 }
             };
-            Runway { name: r.name.clone(), span: r.span, direction: r.direction, up: r.up, origin: r.origin, profile, roughness, features, station }
+            Runway {
+                name: r.name.clone(),
+                span: r.span,
+                direction: r.direction,
+                up: r.up,
+                origin: r.origin,
+                profile,
+                roughness,
+                features,
+                station,
+            }
         })
         .collect()
 }
@@ -124,10 +131,13 @@ pub(super) fn lower_contacts(
         }
         if !free {
             diags.push(
-                Diagnostic::error(Code::ContactUnreachable, format!("contact `{}` cannot reach the runway: body `{}` cannot move", c.name, bodies[b].name))
-                    .at(c.span, "this contact")
-                    .also(bodies[b].span, "fixed or driven all the way to the ground")
-                    .hint("carry the wheel on a body that is free to move (e.g. on the gear's strut)"),
+                Diagnostic::error(
+                    Code::ContactUnreachable,
+                    format!("contact `{}` cannot reach the runway: body `{}` cannot move", c.name, bodies[b].name),
+                )
+                .at(c.span, "this contact")
+                .also(bodies[b].span, "fixed or driven all the way to the ground")
+                .hint("carry the wheel on a body that is free to move (e.g. on the gear's strut)"),
             );
             continue;
         }
@@ -136,9 +146,12 @@ pub(super) fn lower_contacts(
             Ok(n) => wheel.node = n,
             Err(flexible::NotANode) => {
                 diags.push(
-                    Diagnostic::error(Code::NoSuchNode, format!("contact `{}` is on flexible body `{}` away from its nodes", c.name, bodies[b].name))
-                        .at(c.span, "this contact")
-                        .hint("put the wheel at a node: `point axle = node(10)` in the body, then `wheel(body.axle, runway)`"),
+                    Diagnostic::error(
+                        Code::NoSuchNode,
+                        format!("contact `{}` is on flexible body `{}` away from its nodes", c.name, bodies[b].name),
+                    )
+                    .at(c.span, "this contact")
+                    .hint("put the wheel at a node: `point axle = node(10)` in the body, then `wheel(body.axle, runway)`"),
                 );
                 continue;
             }
@@ -151,9 +164,15 @@ pub(super) fn lower_contacts(
                     Ok(n) => Some(n),
                     Err(j) => {
                         diags.push(
-                            Diagnostic::error(Code::UnsupportedJointForce, format!("the force of contact `{}` uses joint `{}`, which closes a kinematic loop", c.name, h.joints[j].name))
-                                .at(c.span, "this contact")
-                                .hint("write the force with coordinates of tree joints"),
+                            Diagnostic::error(
+                                Code::UnsupportedJointForce,
+                                format!(
+                                    "the force of contact `{}` uses joint `{}`, which closes a kinematic loop",
+                                    c.name, h.joints[j].name
+                                ),
+                            )
+                            .at(c.span, "this contact")
+                            .hint("write the force with coordinates of tree joints"),
                         );
                         continue;
                     }

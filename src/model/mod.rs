@@ -752,8 +752,7 @@ pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics>
     let inputs =
         inputs::lower(h, &mut imp, &mut dag, &joint_of_hir, &body_of_hir, &mut joints, &bodies, &flexible, &mut params, &mut diags);
     let runways = ground::lower_runways(h, &mut imp, &mut dag);
-    let contacts =
-        ground::lower_contacts(h, &mut imp, &mut dag, &joint_of_hir, &body_of_hir, &joints, &bodies, &flexible, &mut diags);
+    let contacts = ground::lower_contacts(h, &mut imp, &mut dag, &joint_of_hir, &body_of_hir, &joints, &bodies, &flexible, &mut diags);
     if diags.has_errors() {
         return Err(diags);
     }

@@ -345,7 +345,11 @@ impl Elaborator<'_> {
                     return Err(self.error(
                         Diagnostic::error(
                             Code::BadFunctionArgument,
-                            format!("`spline` needs two tables of the same length, at least 2 points (found {} and {})", xc.len(), yc.len()),
+                            format!(
+                                "`spline` needs two tables of the same length, at least 2 points (found {} and {})",
+                                xc.len(),
+                                yc.len()
+                            ),
                         )
                         .at(ys.span, "values")
                         .also(xs.span, "abscissae"),

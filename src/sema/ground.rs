@@ -62,7 +62,8 @@ impl<'a> Elaborator<'a> {
         for s in stmts {
             if !matches!(s.kind, StmtKind::Property { .. }) {
                 self.error(
-                    Diagnostic::error(Code::NotAllowedHere, format!("only properties belong in a {what} block")).at(s.span, "not allowed here"),
+                    Diagnostic::error(Code::NotAllowedHere, format!("only properties belong in a {what} block"))
+                        .at(s.span, "not allowed here"),
                 );
             }
         }
@@ -90,7 +91,8 @@ impl<'a> Elaborator<'a> {
     fn constant_list(&mut self, v: CallArg, dim: Dim, what: &str) -> R<Vec<f64>> {
         let Value::Vector(e, d) = v.value else {
             return Err(self.error(
-                Diagnostic::error(Code::TypeMismatch, format!("{what} is a list of values, found {}", v.value.describe())).at(v.span, "not a list"),
+                Diagnostic::error(Code::TypeMismatch, format!("{what} is a list of values, found {}", v.value.describe()))
+                    .at(v.span, "not a list"),
             ));
         };
         if !d.compatible(dim) {
@@ -103,9 +105,12 @@ impl<'a> Elaborator<'a> {
     fn expect_increasing(&mut self, xs: &[f64], span: Span, what: &str, hint: &str) -> R<()> {
         if let Some(k) = (1..xs.len()).find(|&k| xs[k] <= xs[k - 1]) {
             return Err(self.error(
-                Diagnostic::error(Code::TableNotIncreasing, format!("{what} do not increase: entry {} ({}) follows {}", k + 1, xs[k], xs[k - 1]))
-                    .at(span, "not strictly increasing")
-                    .hint(hint.to_string()),
+                Diagnostic::error(
+                    Code::TableNotIncreasing,
+                    format!("{what} do not increase: entry {} ({}) follows {}", k + 1, xs[k], xs[k - 1]),
+                )
+                .at(span, "not strictly increasing")
+                .hint(hint.to_string()),
             ));
         }
         Ok(())
@@ -166,7 +171,8 @@ impl<'a> Elaborator<'a> {
         if let Some((_, e)) = props.get("features") {
             let ast::ExprKind::Vector { elems, unit: None } = &e.kind else {
                 return Err(self.error(
-                    Diagnostic::error(Code::TypeMismatch, "`features` is a list: `[step(at = 10 m, height = 2 cm), …]`").at(e.span, "not a list"),
+                    Diagnostic::error(Code::TypeMismatch, "`features` is a list: `[step(at = 10 m, height = 2 cm), …]`")
+                        .at(e.span, "not a list"),
                 ));
             };
             for f in elems {
@@ -207,7 +213,11 @@ impl<'a> Elaborator<'a> {
             None => false,
             Some(v) => match v.value {
                 Value::Bool(b) if self.dag.as_const(b).is_some() => self.dag.as_const(b) == Some(1.0),
-                _ => return Err(self.error(Diagnostic::error(Code::TypeMismatch, "`periodic` is `true` or `false`").at(v.span, "not a boolean"))),
+                _ => {
+                    return Err(
+                        self.error(Diagnostic::error(Code::TypeMismatch, "`periodic` is `true` or `false`").at(v.span, "not a boolean"))
+                    )
+                }
             },
         };
         a.finish(self, &["distance".into(), "elevation".into(), "periodic".into()])?;
@@ -216,9 +226,12 @@ impl<'a> Elaborator<'a> {
         let y = self.constant_list(ys, Dim::LENGTH, "the profile's elevations")?;
         if x.len() != y.len() || x.len() < 2 {
             return Err(self.error(
-                Diagnostic::error(Code::LengthMismatch, format!("a profile needs as many elevations as distances, at least 2 (found {} and {})", x.len(), y.len()))
-                    .at(ys_span, "elevations")
-                    .also(xs_span, "distances"),
+                Diagnostic::error(
+                    Code::LengthMismatch,
+                    format!("a profile needs as many elevations as distances, at least 2 (found {} and {})", x.len(), y.len()),
+                )
+                .at(ys_span, "elevations")
+                .also(xs_span, "distances"),
             ));
         }
         self.expect_increasing(&x, xs_span, "the runway profile's distances", "list the stations in order along the runway, each once")?;
@@ -226,9 +239,12 @@ impl<'a> Elaborator<'a> {
             let (first, last) = (y[0], y[y.len() - 1]);
             if x.len() < 3 || (first - last).abs() > 1e-9 * (1.0 + first.abs()) {
                 return Err(self.error(
-                    Diagnostic::error(Code::RunwayGeometry, format!("a periodic profile must end at the elevation it starts at ({first} m and {last} m)"))
-                        .at(ys_span, "first and last elevations differ")
-                        .hint("repeat the first elevation at the end: the last distance is one period from the first (at least 3 points)"),
+                    Diagnostic::error(
+                        Code::RunwayGeometry,
+                        format!("a periodic profile must end at the elevation it starts at ({first} m and {last} m)"),
+                    )
+                    .at(ys_span, "first and last elevations differ")
+                    .hint("repeat the first elevation at the end: the last distance is one period from the first (at least 3 points)"),
                 ));
             }
         }
@@ -239,9 +255,12 @@ impl<'a> Elaborator<'a> {
         let kinds = ["step", "ramp", "cycloid_bump", "cycloid_ramp", "one_cosine"];
         let Some((name, fspan, args)) = call_of(e) else {
             return Err(self.error(
-                Diagnostic::error(Code::TypeMismatch, "a runway feature is a call such as `cycloid_bump(start = 40 m, length = 2 m, height = 10 cm)`")
-                    .at(e.span, "not a feature")
-                    .note(format!("features: {}", kinds.join(", "))),
+                Diagnostic::error(
+                    Code::TypeMismatch,
+                    "a runway feature is a call such as `cycloid_bump(start = 40 m, length = 2 m, height = 10 cm)`",
+                )
+                .at(e.span, "not a feature")
+                .note(format!("features: {}", kinds.join(", "))),
             ));
         };
         let kind = match name {
@@ -275,14 +294,19 @@ impl<'a> Elaborator<'a> {
             return Err(self.error(
                 Diagnostic::error(Code::BadArguments, format!("`{name}` needs {}", params.join(", ")))
                     .at(e.span, "missing arguments")
-                    .hint(if step { "e.g. `step(at = 40 m, height = 2 cm)`" } else { "e.g. `cycloid_bump(start = 40 m, length = 2 m, height = 10 cm)`" }),
+                    .hint(if step {
+                        "e.g. `step(at = 40 m, height = 2 cm)`"
+                    } else {
+                        "e.g. `cycloid_bump(start = 40 m, length = 2 m, height = 10 cm)`"
+                    }),
             ));
         };
         let length = match length {
             Some((l, ls)) => {
                 if self.dag.as_const(l).is_some_and(|v| v <= 0.0) {
                     return Err(self.error(
-                        Diagnostic::error(Code::NegativeCoefficient, format!("the length of a `{name}` must be positive")).at(ls, "not positive"),
+                        Diagnostic::error(Code::NegativeCoefficient, format!("the length of a `{name}` must be positive"))
+                            .at(ls, "not positive"),
                     ));
                 }
                 l
@@ -331,14 +355,19 @@ impl<'a> Elaborator<'a> {
         }
         let spec = RoughnessSpec { s0, n0, waviness, n_min, n_max, length, seed: seed as u64 };
         if let Err(err) = Roughness::new(spec) {
-            return Err(self.error(Diagnostic::error(Code::BadFunctionArgument, format!("invalid roughness: {err}")).at(e.span, "this PSD")));
+            return Err(
+                self.error(Diagnostic::error(Code::BadFunctionArgument, format!("invalid roughness: {err}")).at(e.span, "this PSD"))
+            );
         }
         let samples = length * 16.0 * n_max;
         if samples > 4.0e6 {
             return Err(self.error(
-                Diagnostic::error(Code::BadFunctionArgument, format!("the roughness needs {samples:.0} samples (16 per shortest wavelength over its length)"))
-                    .at(e.span, "too fine or too long")
-                    .hint("the limit is 4 million: shorten `length` or lower `n_max`"),
+                Diagnostic::error(
+                    Code::BadFunctionArgument,
+                    format!("the roughness needs {samples:.0} samples (16 per shortest wavelength over its length)"),
+                )
+                .at(e.span, "too fine or too long")
+                .hint("the limit is 4 million: shorten `length` or lower `n_max`"),
             ));
         }
         Ok(spec)
@@ -349,7 +378,8 @@ impl<'a> Elaborator<'a> {
             let mut a = self.call_args("profile", args, fspan, cx)?;
             let (Some(ts), Some(vs)) = (a.take("time", 0), a.take("speed", 1)) else {
                 return Err(self.error(
-                    Diagnostic::error(Code::BadArguments, "`profile` needs times and speeds").at(e.span, "e.g. `profile([0, 35, 55] s, [0, 170, 0] kn)`"),
+                    Diagnostic::error(Code::BadArguments, "`profile` needs times and speeds")
+                        .at(e.span, "e.g. `profile([0, 35, 55] s, [0, 170, 0] kn)`"),
                 ));
             };
             a.finish(self, &["time".into(), "speed".into()])?;
@@ -358,9 +388,12 @@ impl<'a> Elaborator<'a> {
             let v = self.constant_list(vs, Dim::VELOCITY, "the speed profile's speeds")?;
             if t.len() != v.len() || t.is_empty() {
                 return Err(self.error(
-                    Diagnostic::error(Code::LengthMismatch, format!("a speed profile needs as many speeds as times (found {} and {})", t.len(), v.len()))
-                        .at(vs_span, "speeds")
-                        .also(ts_span, "times"),
+                    Diagnostic::error(
+                        Code::LengthMismatch,
+                        format!("a speed profile needs as many speeds as times (found {} and {})", t.len(), v.len()),
+                    )
+                    .at(vs_span, "speeds")
+                    .also(ts_span, "times"),
                 ));
             }
             if t[0] != 0.0 {
@@ -372,16 +405,22 @@ impl<'a> Elaborator<'a> {
             }
             if let Some(k) = (1..t.len()).find(|&k| t[k] <= t[k - 1]) {
                 return Err(self.error(
-                    Diagnostic::error(Code::GroundSpeedBackwards, format!("the speed profile runs backwards in time: {} s follows {} s", t[k], t[k - 1]))
-                        .at(ts_span, "times must increase")
-                        .hint("list the times in increasing order, each once"),
+                    Diagnostic::error(
+                        Code::GroundSpeedBackwards,
+                        format!("the speed profile runs backwards in time: {} s follows {} s", t[k], t[k - 1]),
+                    )
+                    .at(ts_span, "times must increase")
+                    .hint("list the times in increasing order, each once"),
                 ));
             }
             if let Some(k) = v.iter().position(|x| *x < 0.0) {
                 return Err(self.error(
-                    Diagnostic::error(Code::GroundSpeedBackwards, format!("the ground speed {} m/s at {} s is negative: the runway would run backwards", v[k], t[k]))
-                        .at(vs_span, "negative speed")
-                        .hint("ground speeds are ≥ 0; turn the runway round with `direction` to roll the other way"),
+                    Diagnostic::error(
+                        Code::GroundSpeedBackwards,
+                        format!("the ground speed {} m/s at {} s is negative: the runway would run backwards", v[k], t[k]),
+                    )
+                    .at(vs_span, "negative speed")
+                    .hint("ground speeds are ≥ 0; turn the runway round with `direction` to roll the other way"),
                 ));
             }
             return Ok(GroundSpeed::Profile { time: t, speed: v });
@@ -430,9 +469,12 @@ impl<'a> Elaborator<'a> {
         };
         if wheel.body == BodyRef::Ground {
             return Err(self.error(
-                Diagnostic::error(Code::ContactUnreachable, format!("contact `{}` is on the ground, which cannot reach the runway", decl.name))
-                    .at(positional[0].value.span, "a point of the ground")
-                    .hint("put the wheel on the body that carries it (the gear's wheel body)"),
+                Diagnostic::error(
+                    Code::ContactUnreachable,
+                    format!("contact `{}` is on the ground, which cannot reach the runway", decl.name),
+                )
+                .at(positional[0].value.span, "a point of the ground")
+                .hint("put the wheel on the body that carries it (the gear's wheel body)"),
             ));
         }
         let runway = match self.eval(&positional[1].value, &cx)? {
@@ -468,7 +510,8 @@ impl<'a> Elaborator<'a> {
             el.expect_static(&[n], e.span, &format!("a contact's `{key}`"))?;
             if el.dag.as_const(n).is_some_and(|x| x < 0.0) {
                 return Err(el.error(
-                    Diagnostic::error(Code::NegativeCoefficient, format!("`{key}` of contact `{}` is negative", decl.name)).at(e.span, "negative"),
+                    Diagnostic::error(Code::NegativeCoefficient, format!("`{key}` of contact `{}` is negative", decl.name))
+                        .at(e.span, "negative"),
                 ));
             }
             Ok(Some((n, e.span)))
@@ -497,7 +540,10 @@ impl<'a> Elaborator<'a> {
                 let ok = !self.dag.depends_on(&[n], |v| match v {
                     crate::eqn::Var::Measure(k) => !matches!(
                         measures[k as usize],
-                        Measure::Coordinate { .. } | Measure::Rate { .. } | Measure::ContactDeflection { .. } | Measure::ContactDeflectionRate { .. }
+                        Measure::Coordinate { .. }
+                            | Measure::Rate { .. }
+                            | Measure::ContactDeflection { .. }
+                            | Measure::ContactDeflectionRate { .. }
                     ),
                     _ => false,
                 });

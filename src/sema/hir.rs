@@ -405,7 +405,11 @@ pub enum Profile {
     Flat,
     /// Elevation \[m\] vs distance \[m\]: a C² cubic spline with zero end slopes, level
     /// beyond the ends; `periodic`: repeated (periodic spline).
-    Table { distance: Vec<f64>, elevation: Vec<f64>, periodic: bool },
+    Table {
+        distance: Vec<f64>,
+        elevation: Vec<f64>,
+        periodic: bool,
+    },
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -448,7 +452,10 @@ pub struct Feature {
 pub enum GroundSpeed {
     Constant(NodeId),
     /// Times \[s\] (from 0, increasing) and speeds \[m/s\] (≥ 0); held after the last.
-    Profile { time: Vec<f64>, speed: Vec<f64> },
+    Profile {
+        time: Vec<f64>,
+        speed: Vec<f64>,
+    },
 }
 
 /// A wheel (or point) contact on a runway.
@@ -780,6 +787,8 @@ pub struct FloquetAnalysis {
     pub blades_span: Option<Span>,
 }
 
+// A file holds a handful of analyses: the size of the largest kind does not matter.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug)]
 pub enum AnalysisKind {
     Simulate(Simulate),

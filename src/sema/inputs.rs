@@ -95,7 +95,8 @@ impl<'a> Elaborator<'a> {
             Value::Entity(Entity::Contact(c)) if word == "elevation" => {
                 if positional.len() > 1 || args.iter().any(|a| a.name.is_some()) {
                     return Err(self.error(
-                        Diagnostic::error(Code::BadArguments, "`elevation(CONTACT)` takes only the contact").at(target.span, "extra arguments"),
+                        Diagnostic::error(Code::BadArguments, "`elevation(CONTACT)` takes only the contact")
+                            .at(target.span, "extra arguments"),
                     ));
                 }
                 self.contact(m, c)?;
@@ -104,9 +105,12 @@ impl<'a> Elaborator<'a> {
             }
             _ if word == "elevation" => {
                 return Err(self.error(
-                    Diagnostic::error(Code::WrongKind, format!("`elevation(…)` raises the runway under a contact, found {}", on.describe()))
-                        .at(first.value.span, "not a contact")
-                        .hint("name a `contact`: `input bump = elevation(tire_l)`"),
+                    Diagnostic::error(
+                        Code::WrongKind,
+                        format!("`elevation(…)` raises the runway under a contact, found {}", on.describe()),
+                    )
+                    .at(first.value.span, "not a contact")
+                    .hint("name a `contact`: `input bump = elevation(tire_l)`"),
                 ))
             }
             Value::Entity(Entity::Joint(j)) => {

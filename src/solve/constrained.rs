@@ -89,12 +89,7 @@ impl Constrained {
             max_position_drift: 0.0,
             max_velocity_drift: 0.0,
             projections: 0,
-            stops: sys
-                .constraints
-                .rows
-                .iter()
-                .map(|r| r.owner.is_unilateral().then_some(r.restitution))
-                .collect(),
+            stops: sys.constraints.rows.iter().map(|r| r.owner.is_unilateral().then_some(r.restitution)).collect(),
             hold: sys.constraints.rows.iter().map(|r| r.hold).collect(),
             armed: sys.constraints.rows.iter().map(|r| r.hold).collect(),
             impacts: 0,

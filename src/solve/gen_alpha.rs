@@ -85,9 +85,15 @@ pub fn unsupported(sys: &System, model: &Model, method: &str) -> Option<Diagnost
             Diagnostic::error(
                 Code::SolverUnsupported,
                 if contact {
-                    format!("{method} cannot integrate model `{}`: contact `{}` has a touch-down impact (`restitution`)", model.name, row.element)
+                    format!(
+                        "{method} cannot integrate model `{}`: contact `{}` has a touch-down impact (`restitution`)",
+                        model.name, row.element
+                    )
                 } else {
-                    format!("{method} cannot integrate model `{}`: joint `{}` has rigid stops (`stop = constraint`)", model.name, row.element)
+                    format!(
+                        "{method} cannot integrate model `{}`: joint `{}` has rigid stops (`stop = constraint`)",
+                        model.name, row.element
+                    )
                 },
             )
             .at(row.span, "unilateral constraints with impacts")

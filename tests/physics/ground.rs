@@ -456,11 +456,8 @@ fn seed_001_transport_trim_mode_and_taxi() {
     let share = out("nose_load") / w;
     assert!((0.06..0.10).contains(&share), "nose share {share}");
     let lin = mbdc::driver::linearize(&s, &built, idx("on_gear")).unwrap();
-    let bending = lin
-        .modes
-        .iter()
-        .find(|m| m.natural_frequency_hz > 1.0 && m.natural_frequency_hz < 2.0)
-        .expect("a mode between 1 and 2 Hz");
+    let bending =
+        lin.modes.iter().find(|m| m.natural_frequency_hz > 1.0 && m.natural_frequency_hz < 2.0).expect("a mode between 1 and 2 Hz");
     assert!((bending.natural_frequency_hz / 1.308 - 1.0).abs() < 0.03, "first bending {} Hz", bending.natural_frequency_hz);
     let (tr, _) = mbdc::driver::simulate(&s, &built, idx("taxi"), Backend::Interp).unwrap();
     assert!(tr.error.is_none());

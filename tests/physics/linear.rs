@@ -460,7 +460,13 @@ fn runway_elevation_input_by_hand() {
     }
     // Static gain −C A⁻¹ B: solve A x = B (4×4, Gaussian elimination), gain = −C x.
     let n = 4;
-    let mut a: Vec<Vec<f64>> = (0..n).map(|i| { let mut row = r.a[i].clone(); row.push(r.b[i][0]); row }).collect();
+    let mut a: Vec<Vec<f64>> = (0..n)
+        .map(|i| {
+            let mut row = r.a[i].clone();
+            row.push(r.b[i][0]);
+            row
+        })
+        .collect();
     for k in 0..n {
         let p = (k..n).max_by(|&x, &y| a[x][k].abs().total_cmp(&a[y][k].abs())).unwrap();
         a.swap(k, p);
