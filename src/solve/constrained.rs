@@ -56,6 +56,10 @@ pub struct Constrained {
     /// out of the runway or stop: −Λ, the constraint impulse being −GᵀΛ\] and their approach
     /// rate Φ̇⁻ \[m/s or rad/s\].
     pub last_impacts: Vec<(usize, f64, f64)>,
+    /// The held rows of the last impact and their impulses Λ.
+    pub last_held: Vec<(usize, f64)>,
+    /// What each row holds (e.g. "y position").
+    pub row_whats: Vec<String>,
     /// The element (joint or contact) of each row.
     pub row_names: Vec<String>,
     /// Whether any row is a stop.
@@ -94,6 +98,8 @@ impl Constrained {
             armed: sys.constraints.rows.iter().map(|r| r.hold).collect(),
             impacts: 0,
             last_impacts: Vec::new(),
+            last_held: Vec::new(),
+            row_whats: sys.constraints.rows.iter().map(|r| r.what.clone()).collect(),
             row_names: sys.constraints.rows.iter().map(|r| r.element.clone()).collect(),
             any_stop: is_stop.iter().any(|s| *s),
             acc: vec![0.0; nc * nu + nc],
@@ -377,6 +383,12 @@ impl Dynamics {
         self.constrained.as_ref().and_then(|c| c.row_names.get(r).cloned()).unwrap_or_default()
     }
 
+    /// The held rows of the last impact: (element, what, Λ).
+    pub fn last_held_impulses(&self) -> Vec<(String, String, f64)> {
+        let Some(c) = self.constrained.as_ref() else { return Vec::new() };
+        c.last_held.iter().map(|&(r, l)| (c.row_names[r].clone(), c.row_whats[r].clone(), l)).collect()
+    }
+
     /// The rows that took part in the last impact: (row, impulse, approach rate).
     pub fn last_impacts(&self) -> Vec<(usize, f64, f64)> {
         self.constrained.as_ref().map(|c| c.last_impacts.clone()).unwrap_or_default()
@@ -451,6 +463,7 @@ impl Dynamics {
             c.impacts += 1;
             let first_hit = na - hits.len();
             c.last_impacts = hits.iter().enumerate().map(|(k, &r)| (r, -b[first_hit + k], approach[first_hit + k])).collect();
+            c.last_held = rows[..first_hit].iter().zip(&b).map(|(&r, &l)| (r, l)).collect();
             let mut act = c.active.clone();
             for (k, &r) in hits.iter().enumerate() {
                 let e = c.stops[r].unwrap_or(0.0);

@@ -54,6 +54,10 @@ pub struct Impact {
     /// rebound (≤ 0).
     pub approach: f64,
     pub rebound: f64,
+    /// The impulses Λ of the constraint rows held through the impact (loops, drives, held
+    /// stops): (element, what the row holds, Λ) \[N·s for rows in m, N·m·s for rows in rad or
+    /// 1\]; the generalized impulse of a row is +G_rowᵀ Λ (docs/physics.md).
+    pub constraint_impulses: Vec<(String, String, f64)>,
 }
 
 /// Why integration stopped early.
@@ -449,9 +453,17 @@ pub fn integrate(
                 if let Err(f) = dy.impact(tc, &mut ynew, row) {
                     return (finish(dy, stats), Err(StopReason::StepTooSmall { t: tc, h, fault: Some(f), y }));
                 }
+                let held = dy.last_held_impulses();
                 for (r, impulse, approach) in dy.last_impacts() {
                     let rebound = dy.row_rate(tc, &ynew, r);
-                    stats.impacts.push(Impact { time: tc, element: dy.row_element(r), impulse, approach, rebound });
+                    stats.impacts.push(Impact {
+                        time: tc,
+                        element: dy.row_element(r),
+                        impulse,
+                        approach,
+                        rebound,
+                        constraint_impulses: held.clone(),
+                    });
                 }
                 let _ = dy.normalize(tc, &mut ynew);
                 if let Err(f) = dy.rhs(tc, &ynew, &mut k[0]) {

@@ -157,6 +157,12 @@ fn impact_on_welded_bodies_matches_the_rigid_body_impulse() {
     assert!((l[after] - l[before] - 1.5 * p).abs() < 1e-9 * p, "{} {}", l[after] - l[before], 1.5 * p);
     let loss = 0.5 * (1.0 - e * e) * v * v * meff;
     assert!((ke[before] - ke[after] - loss).abs() < 1e-9 * ke[before], "{} vs {loss}", ke[before] - ke[after]);
+    // The weld's impulse: what stops body a, which the runway does not touch. Its vertical
+    // row carries m₁ Δv_a with Δv_a = P/M − ρ P x_C / I_C (a at x = 0, the pair turning at
+    // ω⁺ = ρ P / I_C about C).
+    let weld_y = imp.constraint_impulses.iter().find(|(el, what, _)| el == "weld" && what == "y position").expect("the weld's y row");
+    let dva = p / m - rho * p * xc / ic;
+    assert!((weld_y.2.abs() - m1 * dva.abs()).abs() < 1e-9 * p, "weld impulse {} vs {}", weld_y.2, m1 * dva);
 }
 
 /// The steady-state amplitude of a sprung mass on a strut over a tire rolling at speed V over
@@ -296,7 +302,8 @@ fn ground_speed_profile_and_bump_shape() {
 /// segments (19 averaged, 50 % overlap) integrated over octave bands of 1.6–25.6 Hz hold each
 /// ≥ 16 bins: their relative standard error is below 1/√(19·16/2) ≈ 8 %; the tolerance 30 %
 /// is four of those. The variance of the recorded elevation matches Σ S(n_k) Δn of the
-/// synthesized harmonics within 5 % (the record covers the synthesized 2000 m once).
+/// synthesized harmonics within 5 % (the record covers the synthesized 2000 m once), and the
+/// octave bands' mean squares add up to that variance (Parseval).
 #[test]
 fn runway_roughness_has_its_target_psd() {
     let text = r#"
@@ -330,6 +337,18 @@ fn runway_roughness_has_its_target_psd() {
     let var = h.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / h.len() as f64;
     let want = s0 * n0 * n0 * (1.0 / 0.05 - 1.0 / 2.0);
     assert!((var / want - 1.0).abs() < 0.05, "variance {var} vs {want}");
+    // Parseval: the octave bands' mean squares (the PSD integrated band by band, from the
+    // lowest bin to Nyquist) add up to the record's variance. Welch removes each segment's mean
+    // and the Hann window leaks a little of the 100 m waves below the first bin: 5 %.
+    let mut f = 0.0_f64;
+    let mut sum = 0.0_f64;
+    let mut hi = 0.1_f64;
+    while f < 200.0 {
+        sum += psd.integrate(f, hi.min(200.0)).unwrap();
+        f = hi;
+        hi *= 2.0;
+    }
+    assert!((sum / var - 1.0).abs() < 0.05, "bands {sum} vs variance {var}");
 }
 
 /// The oleo of `std::gear` at rest under a load W: A (p₀ (V₀/(V₀ − A s))ⁿ − p_atm) = W gives
