@@ -486,3 +486,58 @@ fn seed_001_transport_trim_mode_and_taxi() {
     let r = mbdc::driver::sim_report(&s, idx("taxi"), &tr).unwrap().unwrap();
     assert!(r.comfort_reaction.is_some() && r.vibration_total.is_some_and(|a| a > 0.1 && a < 3.0));
 }
+
+/// A measured profile from a CSV file in feet and inches equals the same profile written
+/// inline in metres (the table is the same spline), and the features have their closed forms:
+/// a step of H at its station, a ramp H·ξ, a 1-cosine H(1 − cos 2πξ)/2 and a cycloidal ramp
+/// H(ξ − sin 2πξ/2π), ξ the fraction of the feature's length covered. To round-off.
+#[test]
+fn csv_profile_and_feature_shapes() {
+    let dir = std::env::temp_dir().join(format!("mbdc-csv-profile-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("strip.csv"), "# station [ft], elevation [in]\nstation,elevation\n0,0\n100,1.2\n200,-0.6\n300,0.3\n400,0\n")
+        .unwrap();
+    let model = |profile: &str| {
+        format!(
+            r#"
+            model Roll {{
+                space = planar
+                gravity = [0, -9.81] m/s^2
+                body wheel: rigid {{ mass = 50 kg, inertia = 1 kg*m^2, at = [0, 0.5] m }}
+                joint hop: prismatic(ground, wheel, axis = y) {{ spring = 1e4 N/m }}
+                runway strip {{
+                    profile = {profile}
+                    features = [step(at = 150 m, height = 1 cm), ramp(start = 160 m, length = 4 m, height = 2 cm),
+                                one_cosine(start = 170 m, length = 5 m, height = 3 cm), cycloid_ramp(start = 180 m, length = 6 m, height = 4 cm)]
+                    speed = 10 m/s
+                }}
+                contact tire: wheel(wheel, strip) {{ radius = 0.5 m, stiffness = 1e5 N/m }}
+                output h = tire.elevation
+                output s = tire.station
+            }}
+            simulate go on Roll {{ duration = 12.1 s, record every 10 ms }}"#
+        )
+    };
+    let file = dir.join("roll.mbd");
+    std::fs::write(&file, model(r#"table(csv_column("strip.csv", "station") * 1 ft, csv_column("strip.csv", "elevation") * 1 in)"#))
+        .unwrap();
+    let a = common::run(&file, &[], Backend::Interp);
+    let inline = model("table([0, 30.48, 60.96, 91.44, 121.92] m, [0, 30.48, -15.24, 7.62, 0] mm)");
+    let b = run(&inline);
+    let (ha, hb, s) = (col(&a, "h"), col(&b, "h"), col(&b, "s"));
+    for i in 0..ha.len() {
+        assert!((ha[i] - hb[i]).abs() < 1e-12, "sample {i}: {} vs {}", ha[i], hb[i]);
+    }
+    // Beyond the table (121.92 m) the profile is level at 0: the features alone remain.
+    let tau = std::f64::consts::TAU;
+    for (i, &st) in s.iter().enumerate().filter(|(_, st)| **st > 125.0) {
+        let xi = |a: f64, l: f64| ((st - a) / l).clamp(0.0, 1.0);
+        let mut want = if st >= 150.0 { 0.01 } else { 0.0 };
+        want += 0.02 * xi(160.0, 4.0);
+        want += 0.03 * 0.5 * (1.0 - (tau * xi(170.0, 5.0)).cos());
+        let x = xi(180.0, 6.0);
+        want += 0.04 * (x - (tau * x).sin() / tau);
+        assert!((hb[i] - want).abs() < 1e-12, "station {st}: {} vs {want}", hb[i]);
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
