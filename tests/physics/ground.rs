@@ -430,7 +430,8 @@ fn simultaneous_impacts_are_one_impact() {
 /// 0.5087 s (the seed's four digits: ±5e-5 s) in one impact; the wing tips peak near −35 cm
 /// and are "reduced to −6.5 cm" at 0.85 s — values read off the seed's lost figures through
 /// its text, with a damper and a restitution the seed does not give, so the tolerance is the
-/// dossier's 20 %; the drop is symmetric (tips A and B agree to 1e-6 cm).
+/// dossier's 20 %; the drop is symmetric (tips A and B agree to 1e-6 cm). At rest the strut
+/// strokes and tire deflections are W/k to 1e-9 m.
 #[test]
 fn seed_000_aircraft_drop_and_wing_modes() {
     let path = common::model("changizi1986/aircraft2d.mbd");
@@ -452,6 +453,21 @@ fn seed_000_aircraft_drop_and_wing_modes() {
     assert!((peak / -35.0 - 1.0).abs() < 0.2, "tip peak {peak} cm");
     assert!((a[850] / -6.5 - 1.0).abs() < 0.2, "tip at 0.85 s {} cm", a[850]);
     assert!(a.iter().zip(&b).all(|(x, y)| (x - y).abs() < 1e-6));
+    // At rest on the gear (seed §4 constants; docs/ground-operations-data.md §3): each strut
+    // carries half the fuselage and one wing, (84 000 + 29 500) kg · 9.81 m/s² over
+    // k_s = 1.5e7 N/m is 0.074229 m, and each tire that plus the gear, W/k_t = 0.064991 m.
+    // (The wings' weight reaches the struts through the fuselage whatever they bend.) The
+    // wing's mesh mass is the sum of its ten elements' midpoint masses, 29 500.97 kg (the
+    // file's ρA values are rounded), not Table 1's 29 500 kg.
+    let eq = mbdc::driver::equilibrium(&s, &built, idx("rest")).unwrap();
+    let out = |n: &str| eq.outputs.iter().find(|q| q.name == n).unwrap().value;
+    let rho_a = [1716.04, 1589.72, 1463.39, 1337.07, 1210.75, 1084.42, 958.10, 831.78, 705.45, 579.13];
+    let wing = rho_a.iter().sum::<f64>() * 25.707 / 10.0;
+    let strut = (84_000.0 + wing) * G / 1.5e7;
+    let tire = (84_000.0 + wing + 19_000.0) * G / 2.0e7;
+    assert!((strut - 0.074229).abs() < 1e-6 && (tire - 0.064991).abs() < 1e-6);
+    assert!((out("stroke_l") - strut).abs() < 1e-9 && (out("stroke_r") - strut).abs() < 1e-9, "stroke {}", out("stroke_l"));
+    assert!((out("tire_l_force") / 2.0e7 - tire).abs() < 1e-9, "tire deflection {}", out("tire_l_force") / 2.0e7);
 }
 
 /// The seed-001 style transport (`models/transport/transport.mbd`): the static trim carries
