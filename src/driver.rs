@@ -682,6 +682,7 @@ struct LinearSetup {
     outputs: Option<crate::backend::tape::Tape>,
     inputs: Option<crate::backend::tape::Tape>,
     kinematics: Option<crate::backend::tape::Tape>,
+    curvature: Option<crate::backend::tape::Tape>,
     n_loads: usize,
     columns: Vec<crate::solve::linear::InputColumn>,
 }
@@ -696,6 +697,13 @@ impl LinearSetup {
             outputs: with_outputs.then(|| crate::formulate::implicit::output_jacobian_tape(&b.system, &load_params)),
             inputs: (!load_params.is_empty()).then(|| crate::formulate::implicit::input_jacobian_tape(&b.model, &load_params)),
             kinematics: moving_rotations(&b.system).then(|| crate::formulate::implicit::kinematic_tape(&b.system)),
+            curvature: b
+                .system
+                .constraints
+                .rows
+                .iter()
+                .any(|r| matches!(r.owner, crate::formulate::constraints::RowOwner::Loop(_)))
+                .then(|| crate::formulate::implicit::curvature_tape(&b.system)),
             n_loads: load_params.len(),
             columns,
         }
@@ -708,6 +716,7 @@ impl LinearSetup {
             n_loads: self.n_loads,
             columns: self.columns.clone(),
             kinematics: self.kinematics.as_ref(),
+            curvature: self.curvature.as_ref(),
         }
     }
 
@@ -905,7 +914,7 @@ fn linear_model(
                 "the mass matrix of the independent coordinates is singular at the operating point"
             }
             crate::solve::linear::LinearError::MovingLoop => {
-                "linearizing a closed loop that moves or accelerates is not supported: with loop rows active the operating point must be a static equilibrium"
+                "linearizing a moving closed loop is not supported together with ball or free joints (their rotation increments' kinematic term) or with a motion input: linearize at rest, model the rotations with revolute joints, or load the joint with `torque(…)`/`force(…)` inputs"
             }
             crate::solve::linear::LinearError::MovingRotation => {
                 "linearizing a moving ball or free joint together with constraint rows is not supported: the kinematic terms of their rotation increments are formed only for models without drives and closed loops; linearize at rest, or model the rotation with revolute joints"

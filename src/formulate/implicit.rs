@@ -110,6 +110,58 @@ pub fn kinematic_tape(sys: &crate::formulate::System) -> Tape {
     Tape::build("kinematics", &dag, layout, &roots)
 }
 
+/// The curvature of the constraint rows for linearizing a moving constrained model:
+/// A_q = ∂(G u̇ − γ)/∂q and A_u = ∂(G u̇ − γ)/∂u (the acceleration-level rows, at the u̇ of the
+/// input), and H_q = ∂(G u + Φ_t)/∂q (the velocity-level rows). Roots: \[A_q | A_u | H_q\],
+/// nc × nq, nc × nu, nc × nq, row-major.
+pub fn curvature_tape(sys: &crate::formulate::System) -> Tape {
+    let mut dag: Dag = sys.dag.clone();
+    let (nq, nu) = (sys.nq, sys.nu);
+    let c = &sys.constraints;
+    let nc = c.len();
+    let mut acc = Vec::with_capacity(nc);
+    let mut vel = Vec::with_capacity(nc);
+    for r in 0..nc {
+        let mut ta = Vec::with_capacity(nu + 1);
+        let mut tv = Vec::with_capacity(nu + 1);
+        for k in 0..nu {
+            let g = c.jac_u[r * nu + k];
+            if g != Dag::ZERO {
+                let ud = dag.var(Var::Ud(k as u32));
+                let u = dag.var(Var::U(k as u32));
+                ta.push(dag.mul(g, ud));
+                tv.push(dag.mul(g, u));
+            }
+        }
+        let gud = dag.sum(ta);
+        acc.push(dag.sub(gud, c.gamma[r]));
+        let gu = dag.sum(tv);
+        vel.push(dag.add(gu, c.phi_t[r]));
+    }
+    let mut aq = vec![Dag::ZERO; nc * nq];
+    let mut hq = vec![Dag::ZERO; nc * nq];
+    for k in 0..nq {
+        let da = deriv::partial(&mut dag, &acc, Var::Q(k as u32));
+        let dh = deriv::partial(&mut dag, &vel, Var::Q(k as u32));
+        for r in 0..nc {
+            aq[r * nq + k] = da[r];
+            hq[r * nq + k] = dh[r];
+        }
+    }
+    let mut au = vec![Dag::ZERO; nc * nu];
+    for k in 0..nu {
+        let da = deriv::partial(&mut dag, &acc, Var::U(k as u32));
+        for r in 0..nc {
+            au[r * nu + k] = da[r];
+        }
+    }
+    let layout = Layout { nq, nu, np: sys.np, nl: nc };
+    let mut roots = aq;
+    roots.extend(au);
+    roots.extend(hq);
+    Tape::build("curvature", &dag, layout, &roots)
+}
+
 /// The Jacobians of the outputs for a linear model: \[Y_x | Y_u | Y_u̇\], each (outputs × nu)
 /// row-major, then Y_w (outputs × inputs, the derivatives with respect to the inputs'
 /// parameters `input_params`), with Y_x = ∂y/∂q·N (per increment along the speeds, as K) — over the same inputs

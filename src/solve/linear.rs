@@ -91,6 +91,9 @@ pub struct LinearTapes<'t> {
     /// `formulate::implicit::kinematic_tape`, for moving states of ball and free joints
     /// (`None`: such states are refused, `LinearError::MovingRotation`).
     pub kinematics: Option<&'t crate::backend::tape::Tape>,
+    /// `formulate::implicit::curvature_tape`, for moving states of closed loops (`None`:
+    /// refused, `LinearError::MovingLoop`).
+    pub curvature: Option<&'t crate::backend::tape::Tape>,
 }
 
 /// How one input enters the linear model.
@@ -190,7 +193,11 @@ pub fn matrices(dy: &mut Dynamics, sys: &System, t: f64, y: &[f64], tapes: &Line
             (active_rows.iter().map(|&r| pos[g0 + r * nu..g0 + (r + 1) * nu].to_vec()).collect::<Vec<_>>(), moving)
         }
     };
-    if moving_loop {
+    // A moving closed loop is linearized with the constraints' curvature (below); with the
+    // kinematic term of ball and free joints, or a motion input, it is refused.
+    if moving_loop
+        && (tapes.curvature.is_none() || kinematic || nq != nu || tapes.columns.iter().any(|c| matches!(c, InputColumn::Motion(_))))
+    {
         return Err(LinearError::MovingLoop);
     }
     // Coordinate partitioning: Gaussian elimination with column pivoting.
@@ -267,6 +274,10 @@ pub fn matrices(dy: &mut Dynamics, sys: &System, t: f64, y: &[f64], tapes: &Line
                 a[(i, j)] = bk[(independent[i], independent[j])];
             }
         }
+    }
+    if moving_loop {
+        let ctx = MovingLoop { t, q, u, udot: &udot, lam: &lam, active_rows: &active_rows, g_rows: &g_rows, dependent: &dependent };
+        return moving_loop_matrices(dy, sys, tapes, &ctx, &z, &mfull, &cfull, &kfull, residual);
     }
     let eigen = Vec::new();
     // Inputs. A load w enters the residual: M_r δẍ + C_r δẋ + K_r δx + Zᵀ R_w w = 0 with
@@ -383,6 +394,151 @@ pub fn matrices(dy: &mut Dynamics, sys: &System, t: f64, y: &[f64], tapes: &Line
         residual,
         udot,
         eigen,
+    })
+}
+
+/// The operating point of a moving closed loop, for [`moving_loop_matrices`].
+struct MovingLoop<'a> {
+    t: f64,
+    q: &'a [f64],
+    u: &'a [f64],
+    udot: &'a [f64],
+    lam: &'a [f64],
+    active_rows: &'a [usize],
+    g_rows: &'a [Vec<f64>],
+    dependent: &'a [usize],
+}
+
+/// The exact linear model of a closed loop at a moving state (q̇ = u). The linearized DAE
+///
+///   M δu̇ + C δu + K δq + Gᵀ δλ = −R_w w,   G δu̇ + A_u δu + A_q δq = 0,
+///
+/// (A_q, A_u the acceleration rows' curvature, `formulate::implicit::curvature_tape`) is
+/// reduced to the independent coordinates: consistent increments are δq = Z δx (positions on
+/// the constraints) and δu = Z δẋ + Y δx, where Y = −E_d G_d⁻¹ H_q Z keeps the velocity rows
+/// G u + Φ_t = 0 (H_q their derivative along q); the KKT system then gives δu̇ for each state
+/// and input column, and its independent rows are A's second block row and B. M_r = ZᵀMZ is
+/// reported with C_r = −M_r A₂₂ and K_r = −M_r A₂₁, the second-order form of the same A (at
+/// rest they are the projections ZᵀCZ and ZᵀKZ).
+#[allow(clippy::too_many_arguments)]
+fn moving_loop_matrices(
+    dy: &mut Dynamics,
+    sys: &System,
+    tapes: &LinearTapes,
+    p: &MovingLoop,
+    z: &DMatrix<f64>,
+    mfull: &DMatrix<f64>,
+    cfull: &DMatrix<f64>,
+    kfull: &DMatrix<f64>,
+    residual: f64,
+) -> Result<Linear, LinearError> {
+    let (nq, nu) = (sys.nq, sys.nu);
+    let n = z.ncols();
+    let na = p.active_rows.len();
+    let nc = sys.constraints.len();
+    let independent: Vec<usize> = (0..nu).filter(|c| !p.dependent.contains(c)).collect();
+    dy.set_input(p.t, p.q, p.u, p.udot, p.lam);
+    let cv = eval_tape(dy, tapes.curvature.ok_or(LinearError::MovingLoop)?);
+    let aq = DMatrix::from_fn(na, nq, |i, k| cv[p.active_rows[i] * nq + k]);
+    let au = DMatrix::from_fn(na, nu, |i, k| cv[nc * nq + p.active_rows[i] * nu + k]);
+    let hq = DMatrix::from_fn(na, nq, |i, k| cv[nc * nq + nc * nu + p.active_rows[i] * nq + k]);
+    let g = DMatrix::from_fn(na, nu, |i, k| p.g_rows[i][k]);
+    // Y: δu_d = −G_d⁻¹ (G_i δẋ + H_q Z δx), the δx part.
+    let mut y = DMatrix::<f64>::zeros(nu, n);
+    if !p.dependent.is_empty() {
+        let gd = DMatrix::from_fn(na, p.dependent.len(), |r, c| g[(r, p.dependent[c])]);
+        let sol = gd.svd(true, true).solve(&(-(&hq * z)), 1e-12).map_err(|_| LinearError::SingularMass)?;
+        for (k, &d) in p.dependent.iter().enumerate() {
+            for c in 0..n {
+                y[(d, c)] = sol[(k, c)];
+            }
+        }
+    }
+    // The KKT matrix [M Gᵀ; G 0] and the columns: n position states, n speed states, inputs.
+    let m = nu + na;
+    let mut kkt = DMatrix::<f64>::zeros(m, m);
+    kkt.view_mut((0, 0), (nu, nu)).copy_from(mfull);
+    kkt.view_mut((0, nu), (nu, na)).copy_from(&g.transpose());
+    kkt.view_mut((nu, 0), (na, nu)).copy_from(&g);
+    let lu = kkt.lu();
+    let nl = tapes.n_loads;
+    let rw = match (tapes.inputs, nl > 0) {
+        (Some(tape), true) => {
+            dy.set_input(p.t, p.q, p.u, p.udot, p.lam);
+            let v = eval_tape(dy, tape);
+            DMatrix::from_fn(nu, nl, |i, k| v[i * nl + k])
+        }
+        _ => DMatrix::<f64>::zeros(nu, 0),
+    };
+    let nw = nl;
+    let mut rhs = DMatrix::<f64>::zeros(m, 2 * n + nw);
+    let top_x = -(kfull * z + cfull * &y);
+    let bot_x = -(&aq * z + &au * &y);
+    let top_v = -(cfull * z);
+    let bot_v = -(&au * z);
+    rhs.view_mut((0, 0), (nu, n)).copy_from(&top_x);
+    rhs.view_mut((nu, 0), (na, n)).copy_from(&bot_x);
+    rhs.view_mut((0, n), (nu, n)).copy_from(&top_v);
+    rhs.view_mut((nu, n), (na, n)).copy_from(&bot_v);
+    rhs.view_mut((0, 2 * n), (nu, nw)).copy_from(&(-&rw));
+    let sol = lu.solve(&rhs).ok_or(LinearError::Accelerations)?;
+    let udot_cols = sol.rows(0, nu).into_owned(); // δu̇ per column
+    let mut a = DMatrix::<f64>::zeros(2 * n, 2 * n);
+    for i in 0..n {
+        a[(i, n + i)] = 1.0;
+        for j in 0..2 * n {
+            a[(n + i, j)] = udot_cols[(independent[i], j)];
+        }
+    }
+    let mut bmat = DMatrix::<f64>::zeros(2 * n, nw);
+    for i in 0..n {
+        for k in 0..nw {
+            bmat[(n + i, k)] = udot_cols[(independent[i], 2 * n + k)];
+        }
+    }
+    let zt = z.transpose();
+    let mr = &zt * mfull * z;
+    let mr = (&mr + mr.transpose()) * 0.5;
+    let a21 = a.view((n, 0), (n, n)).into_owned();
+    let a22 = a.view((n, n), (n, n)).into_owned();
+    let kr = -(&mr * &a21);
+    let cr = -(&mr * &a22);
+    let fmat = -(&zt * &rw);
+    // Outputs: δy = Y_x δq + Y_u δu + Y_u̇ δu̇ + Y_w w, with δq = Z x₁, δu = Y x₁ + Z x₂.
+    let mut c_out = Vec::new();
+    let mut d_out = Vec::new();
+    if let Some(tape) = tapes.outputs {
+        dy.set_input(p.t, p.q, p.u, p.udot, p.lam);
+        let jy = eval_tape(dy, tape);
+        let ny = jy.len() / (3 * nu + nl).max(1);
+        let blk = |b: usize| DMatrix::from_fn(ny, nu, |i, j| jy[b * ny * nu + i * nu + j]);
+        let (yx, yu, yud) = (blk(0), blk(1), blk(2));
+        let yw = DMatrix::from_fn(ny, nl, |i, k| jy[3 * ny * nu + i * nl + k]);
+        let c1 = &yx * z + &yu * &y + &yud * udot_cols.columns(0, n);
+        let c2 = &yu * z + &yud * udot_cols.columns(n, n);
+        let dm = &yud * udot_cols.columns(2 * n, nw) + &yw;
+        for i in 0..ny {
+            c_out.extend((0..n).map(|j| c1[(i, j)]));
+            c_out.extend((0..n).map(|j| c2[(i, j)]));
+            d_out.extend((0..nw).map(|k| dm[(i, k)]));
+        }
+    }
+    let flat =
+        |m: &DMatrix<f64>| (0..m.nrows()).flat_map(|i| (0..m.ncols()).map(move |j| (i, j))).map(|(i, j)| m[(i, j)]).collect::<Vec<f64>>();
+    Ok(Linear {
+        independent,
+        dependent: p.dependent.to_vec(),
+        m: flat(&mr),
+        c: flat(&cr),
+        k: flat(&kr),
+        a: flat(&a),
+        b: flat(&bmat),
+        c_out,
+        d: d_out,
+        f: flat(&fmat),
+        residual,
+        udot: p.udot.to_vec(),
+        eigen: Vec::new(),
     })
 }
 

@@ -484,3 +484,51 @@ fn runway_elevation_input_by_hand() {
     let gain = -(0..n).map(|j| r.c[0][j] * x[j]).sum::<f64>();
     assert!((gain - 1.0).abs() < 1e-9, "static gain {gain}");
 }
+
+/// A closed loop linearized while it moves (the constraints' curvature in the linear model): a
+/// pendulum b (angle θ about the origin) whose tip carries a pin into a block d that slides
+/// vertically in a carriage c sliding horizontally (a Scotch yoke). With θ independent,
+/// T = ½ J(θ) θ̇², J = I_b + (m_b + m_d) L² + m_c L² cos²θ, V = −(m_b + m_d) g L cos θ, so
+/// θ̈ = f(θ, θ̇) = [m_c L² cos θ sin θ θ̇² − (m_b + m_d) g L sin θ] / J(θ) by Lagrange's
+/// equations. At a point of the swing A₂₁ = ∂f/∂θ (central difference of the closed form,
+/// step 1e-5: error ~1e-10) and A₂₂ = ∂f/∂θ̇ = 2 m_c L² cos θ sin θ θ̇ / J, against the
+/// linearization through the loop's KKT system (tolerance 1e-7 relative), at the operating
+/// point the report gives. The energy integral checks that point is on the trajectory (to the
+/// integration's 1e-5: rtol 1e-8 with projections onto the loop).
+#[test]
+fn moving_closed_loop_by_lagrange() {
+    let (mb, ib, mc, md, l, g) = (1.0_f64, 0.02_f64, 2.0_f64, 0.5_f64, 0.5_f64, 9.81_f64);
+    let text = format!(
+        r#"
+        model Yoke {{
+            space = planar
+            gravity = [0, -9.81] m/s^2
+            body b: rigid {{ mass = {mb} kg, inertia = {ib} kg*m^2, at = [0, -{l}] m }}
+            body c: rigid {{ mass = {mc} kg, inertia = 0.01 kg*m^2, at = [0, -{l}] m }}
+            body d: rigid {{ mass = {md} kg, inertia = 0.01 kg*m^2, at = [0, -{l}] m }}
+            joint pivot: revolute(ground, b, at = [0, 0] m) {{ initial = 60 deg }}
+            joint slide: prismatic(ground, c, axis = x)
+            joint slot: prismatic(c, d, axis = y)
+            joint pin: revolute(d, b, at = [0, -{l}] m)
+            output theta = coordinate(pivot)
+        }}
+        linearize swinging on Yoke {{ about = trajectory, time = 0.25 s }}"#
+    );
+    let r = linear(&text, 0);
+    assert_eq!(r.states.len(), 2, "θ is the independent coordinate: {:?}", r.states.iter().map(|s| &s.name).collect::<Vec<_>>());
+    assert_eq!(r.states[0].name, "pivot");
+    let theta = r.operating_point.iter().find(|(n, _)| n == "pivot").unwrap().1;
+    let rate = r.operating_point.iter().find(|(n, _)| n == "pivot.rate").unwrap().1;
+    let j = |th: f64| ib + (mb + md) * l * l + mc * l * l * th.cos().powi(2);
+    let e = 0.5 * j(theta) * rate * rate - (mb + md) * g * l * theta.cos();
+    let e0 = -(mb + md) * g * l * (60f64).to_radians().cos();
+    assert!((e - e0).abs() < 1e-5 * e0.abs(), "energy {e} vs {e0}");
+    assert!(rate.abs() > 0.5, "the loop moves: θ̇ = {rate}");
+    let f = |th: f64, w: f64| (mc * l * l * th.cos() * th.sin() * w * w - (mb + md) * g * l * th.sin()) / j(th);
+    let h = 1e-5;
+    let a21 = (f(theta + h, rate) - f(theta - h, rate)) / (2.0 * h);
+    let a22 = 2.0 * mc * l * l * theta.cos() * theta.sin() * rate / j(theta);
+    assert_eq!((r.a[0][0], r.a[0][1]), (0.0, 1.0));
+    assert!((r.a[1][0] - a21).abs() < 1e-7 * a21.abs(), "A₂₁ {} vs {a21}", r.a[1][0]);
+    assert!((r.a[1][1] - a22).abs() < 1e-7 * a22.abs().max(1e-3), "A₂₂ {} vs {a22}", r.a[1][1]);
+}
