@@ -697,13 +697,11 @@ impl LinearSetup {
             outputs: with_outputs.then(|| crate::formulate::implicit::output_jacobian_tape(&b.system, &load_params)),
             inputs: (!load_params.is_empty()).then(|| crate::formulate::implicit::input_jacobian_tape(&b.model, &load_params)),
             kinematics: moving_rotations(&b.system).then(|| crate::formulate::implicit::kinematic_tape(&b.system)),
-            curvature: b
-                .system
-                .constraints
-                .rows
-                .iter()
-                .any(|r| matches!(r.owner, crate::formulate::constraints::RowOwner::Loop(_)))
-                .then(|| crate::formulate::implicit::curvature_tape(&b.system)),
+            // Moving loops, and moving ball or free joints with any constraint rows, need the
+            // rows' curvature.
+            curvature: (b.system.constraints.rows.iter().any(|r| matches!(r.owner, crate::formulate::constraints::RowOwner::Loop(_)))
+                || (moving_rotations(&b.system) && !b.system.constraints.is_empty()))
+            .then(|| crate::formulate::implicit::curvature_tape(&b.system)),
             n_loads: load_params.len(),
             columns,
         }
@@ -914,10 +912,10 @@ fn linear_model(
                 "the mass matrix of the independent coordinates is singular at the operating point"
             }
             crate::solve::linear::LinearError::MovingLoop => {
-                "linearizing a moving closed loop is not supported together with ball or free joints (their rotation increments' kinematic term) or with a motion input: linearize at rest, model the rotations with revolute joints, or load the joint with `torque(…)`/`force(…)` inputs"
+                "a motion input cannot be linearized through a closed loop that moves: its rate and acceleration columns are formed only at rest or in open trees; linearize at rest, or load the joint with a `torque(…)`/`force(…)` input instead"
             }
             crate::solve::linear::LinearError::MovingRotation => {
-                "linearizing a moving ball or free joint together with constraint rows is not supported: the kinematic terms of their rotation increments are formed only for models without drives and closed loops; linearize at rest, or model the rotation with revolute joints"
+                "a motion input cannot be linearized with moving ball or free joints and constraint rows: its rate and acceleration columns are formed only at rest or without constraints; linearize at rest, or use a `torque(…)`/`force(…)` input instead"
             }
             crate::solve::linear::LinearError::Eigen => "the eigenvalues of the linear model could not be computed",
         };

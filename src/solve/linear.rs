@@ -149,7 +149,7 @@ pub fn matrices(dy: &mut Dynamics, sys: &System, t: f64, y: &[f64], tapes: &Line
     // term δẋ = δu + N⁺(D − Ṅ) δx (`formulate::implicit::kinematic_tape`), formed here for
     // models without active constraint rows.
     let kinematic = u.iter().any(|v| *v != 0.0) && sys.dag.depends_on(&sys.qdot, |v| matches!(v, crate::eqn::Var::Q(_)));
-    if kinematic && (tapes.kinematics.is_none() || !sys.constraints.is_empty()) {
+    if kinematic && tapes.kinematics.is_none() {
         return Err(LinearError::MovingRotation);
     }
     // Consistent accelerations and multipliers.
@@ -193,12 +193,11 @@ pub fn matrices(dy: &mut Dynamics, sys: &System, t: f64, y: &[f64], tapes: &Line
             (active_rows.iter().map(|&r| pos[g0 + r * nu..g0 + (r + 1) * nu].to_vec()).collect::<Vec<_>>(), moving)
         }
     };
-    // A moving closed loop is linearized with the constraints' curvature (below); with the
-    // kinematic term of ball and free joints, or a motion input, it is refused.
-    if moving_loop
-        && (tapes.curvature.is_none() || kinematic || nq != nu || tapes.columns.iter().any(|c| matches!(c, InputColumn::Motion(_))))
-    {
-        return Err(LinearError::MovingLoop);
+    // A moving closed loop, or moving ball and free joints with active constraint rows, are
+    // linearized with the constraints' curvature (below); with a motion input they are refused.
+    let kkt = moving_loop || (kinematic && !active_rows.is_empty());
+    if kkt && (tapes.curvature.is_none() || tapes.columns.iter().any(|c| matches!(c, InputColumn::Motion(_)))) {
+        return Err(if moving_loop { LinearError::MovingLoop } else { LinearError::MovingRotation });
     }
     // Coordinate partitioning: Gaussian elimination with column pivoting.
     let mut g: Vec<Vec<f64>> = g_rows.clone();
@@ -275,8 +274,9 @@ pub fn matrices(dy: &mut Dynamics, sys: &System, t: f64, y: &[f64], tapes: &Line
             }
         }
     }
-    if moving_loop {
-        let ctx = MovingLoop { t, q, u, udot: &udot, lam: &lam, active_rows: &active_rows, g_rows: &g_rows, dependent: &dependent };
+    if kkt {
+        let ctx =
+            MovingLoop { t, q, u, udot: &udot, lam: &lam, active_rows: &active_rows, g_rows: &g_rows, dependent: &dependent, kinematic };
         return moving_loop_matrices(dy, sys, tapes, &ctx, &z, &mfull, &cfull, &kfull, residual);
     }
     let eigen = Vec::new();
@@ -407,6 +407,8 @@ struct MovingLoop<'a> {
     active_rows: &'a [usize],
     g_rows: &'a [Vec<f64>],
     dependent: &'a [usize],
+    /// Ball or free joints move (q̇ = N(q) u with N depending on q).
+    kinematic: bool,
 }
 
 /// The exact linear model of a closed loop at a moving state (q̇ = u). The linearized DAE
@@ -442,6 +444,22 @@ fn moving_loop_matrices(
     let aq = DMatrix::from_fn(na, nq, |i, k| cv[p.active_rows[i] * nq + k]);
     let au = DMatrix::from_fn(na, nu, |i, k| cv[nc * nq + p.active_rows[i] * nu + k]);
     let hq = DMatrix::from_fn(na, nq, |i, k| cv[nc * nq + nc * nu + p.active_rows[i] * nq + k]);
+    // Increments along the speeds, δq = N δx (N = 1 unless ball or free joints move): the
+    // curvature per increment is A_q N, H_q N, and δẋ = δu + N⁺(D − Ṅ) δx (as `matrices`).
+    let (nmat, bk) = match (p.kinematic, tapes.kinematics) {
+        (true, Some(tape)) => {
+            dy.set_input(p.t, p.q, p.u, p.udot, p.lam);
+            let kt = eval_tape(dy, tape);
+            let blk = |b: usize| DMatrix::from_fn(nq, nu, |i, j| kt[b * nq * nu + i * nu + j]);
+            let (nm, dm, ndot) = (blk(0), blk(1), blk(2));
+            let bk = nm.clone().svd(true, true).solve(&(dm - ndot), 1e-12).map_err(|_| LinearError::SingularMass)?;
+            (nm, bk)
+        }
+        (true, None) => return Err(LinearError::MovingRotation),
+        (false, _) => (DMatrix::<f64>::identity(nq, nu), DMatrix::<f64>::zeros(nu, nu)),
+    };
+    let aq = &aq * &nmat;
+    let hq = &hq * &nmat;
     let g = DMatrix::from_fn(na, nu, |i, k| p.g_rows[i][k]);
     // Y: δu_d = −G_d⁻¹ (G_i δẋ + H_q Z δx), the δx part.
     let mut y = DMatrix::<f64>::zeros(nu, n);
@@ -483,9 +501,15 @@ fn moving_loop_matrices(
     rhs.view_mut((0, 2 * n), (nu, nw)).copy_from(&(-&rw));
     let sol = lu.solve(&rhs).ok_or(LinearError::Accelerations)?;
     let udot_cols = sol.rows(0, nu).into_owned(); // δu̇ per column
+                                                  // δẋ_i = δu_i + (N⁺(D − Ṅ) Z δx + Y δx)_i: the top block row (Y vanishes on the
+                                                  // independent speeds; the kinematic term only for moving ball and free joints).
+    let top = &bk * z + &y;
     let mut a = DMatrix::<f64>::zeros(2 * n, 2 * n);
     for i in 0..n {
         a[(i, n + i)] = 1.0;
+        for j in 0..n {
+            a[(i, j)] = top[(independent[i], j)];
+        }
         for j in 0..2 * n {
             a[(n + i, j)] = udot_cols[(independent[i], j)];
         }

@@ -417,6 +417,37 @@ fn spinning_free_body_by_hand() {
     assert!(r.modes.iter().all(|m| m.real.abs() < 1e-6 * w0), "undamped: {:?}", r.modes);
 }
 
+/// The same spinning body in a model with a constraint row (a cart on a slide driven at
+/// 1 m/s, no coordinate of its own in the linear model): the kinematic term and the KKT
+/// reduction together give the free body's frequencies unchanged — 0 (four times), λ and ω₀
+/// (three times), as in `spinning_free_body_by_hand` — and the cart adds no state.
+#[test]
+fn spinning_free_body_beside_a_driven_slide() {
+    let w0 = 10.0_f64;
+    let text = format!(
+        r#"
+        model Spin {{
+            gravity = [0, 0, 0] m/s^2
+            body rotor: rigid {{ mass = 10 kg, inertia = [1, 1.5, 2] kg*m^2 }}
+            joint fly: free(ground, rotor) {{ rate = [0, 0, {w0}] rad/s }}
+            body cart: rigid {{ mass = 1 kg, inertia = [1, 1, 1] kg*m^2 }}
+            joint track: prismatic(ground, cart, axis = x) {{ speed = 1 m/s }}
+            output spin = angular_velocity(rotor).z
+        }}
+        linearize spinning on Spin {{ about = given }}"#
+    );
+    let r = linear(&text, 0);
+    assert_eq!(r.states.len(), 12, "the rotor's six increments and their rates");
+    let lambda = w0 * ((2.0 - 1.0) * (2.0 - 1.5) / (1.0 * 1.5_f64)).sqrt();
+    let mut im: Vec<f64> = r.modes.iter().map(|m| m.imag).collect();
+    im.sort_by(f64::total_cmp);
+    let want = [0.0, 0.0, 0.0, 0.0, lambda, w0, w0, w0];
+    assert_eq!(im.len(), want.len(), "{:?}", r.modes);
+    for (x, y) in im.iter().zip(want) {
+        assert!((x - y).abs() < 1e-6 * w0, "frequencies {im:?}, want {want:?}");
+    }
+}
+
 /// Runway elevation under a tire as an input (seed 001's excitation): a quarter car on a
 /// compliant tire, linearized about its static equilibrium on the runway. Only the tire
 /// force k_t (r − y_wheel) depends on the rise r; it acts on both coordinates (heave q₁ moves
@@ -531,4 +562,72 @@ fn moving_closed_loop_by_lagrange() {
     assert_eq!((r.a[0][0], r.a[0][1]), (0.0, 1.0));
     assert!((r.a[1][0] - a21).abs() < 1e-7 * a21.abs(), "A₂₁ {} vs {a21}", r.a[1][0]);
     assert!((r.a[1][1] - a22).abs() < 1e-7 * a22.abs().max(1e-3), "A₂₂ {} vs {a22}", r.a[1][1]);
+}
+
+/// A moving closed loop through a free joint (child-axes speeds: the kinematic term of its
+/// increments together with the loop's curvature): link a on a revolute to the ground, link b
+/// flying free and pinned to a at a's centre of mass — a double pendulum. In the absolute
+/// angles φ₁ (a) and φ₂ (b), with c the pin's offset from the pivot and d b's centre of mass
+/// from the pin (both turned by their link's angle), Lagrange's equations are
+/// [I₁ + (m₁ + m₂)|c|², m₂ c·d; m₂ c·d, I₂ + m₂|d|²] φ̈ = [m₂ (c × d) φ̇₂²; −m₂ (c × d) φ̇₁²]
+/// − g [(m₁ + m₂) c_x; m₂ d_x] (c × d the scalar cross product; with c, d hanging from the
+/// vertical at θ₁, θ₂ the first row is the classic m₂ l₁ l₂ θ̇₂² sin(θ₁ − θ₂) term). A₂₁ and
+/// A₂₂ by central differences of that closed form (step 1e-5) against the linearization
+/// (1e-7 relative).
+#[test]
+fn moving_loop_with_a_free_joint_by_lagrange() {
+    let (m1, i1, m2, i2, g) = (1.0_f64, 0.05_f64, 1.5_f64, 0.08_f64, 9.81_f64);
+    let text = r#"
+        model Loop {
+            space = planar
+            gravity = [0, -9.81] m/s^2
+            body a: rigid { mass = 1 kg, inertia = 0.05 kg*m^2, at = [0.7, -0.7] m }
+            joint j1: revolute(ground, a, at = [0, 0] m)
+            body b: rigid { mass = 1.5 kg, inertia = 0.08 kg*m^2, at = [1.6, -1.2] m }
+            joint fly: free(ground, b)
+            joint pin: revolute(a, b, at = [0.7, -0.7] m)
+            output swing = coordinate(j1)
+        }
+        linearize swinging on Loop { about = trajectory, time = 0.4 s }"#;
+    let r = linear(text, 0);
+    let names: Vec<&str> = r.states.iter().map(|s| s.name.as_str()).collect();
+    assert_eq!(names.len(), 4, "{names:?}");
+    let op = |n: &str| r.operating_point.iter().find(|(k, _)| k == n).unwrap_or_else(|| panic!("{n} in {:?}", r.operating_point)).1;
+    // The independent coordinates: j1's angle and the free joint's angle (its slides depend).
+    assert_eq!(names, ["j1", "fly", "j1.rate", "fly.rate"]);
+    let (p1, p2) = (op("j1"), op("fly.angle"));
+    let (w1, w2) = (op("j1.rate"), op("fly.rate"));
+    let (c0, d0) = ([0.7_f64, -0.7_f64], [0.9_f64, -0.5_f64]);
+    let rot = |v: [f64; 2], a: f64| [a.cos() * v[0] - a.sin() * v[1], a.sin() * v[0] + a.cos() * v[1]];
+    let f = |p1: f64, p2: f64, w1: f64, w2: f64| {
+        let (c, d) = (rot(c0, p1), rot(d0, p2));
+        let cd = c[0] * d[0] + c[1] * d[1];
+        let cx = c[0] * d[1] - c[1] * d[0];
+        let m11 = i1 + (m1 + m2) * (c0[0] * c0[0] + c0[1] * c0[1]);
+        let m22 = i2 + m2 * (d0[0] * d0[0] + d0[1] * d0[1]);
+        let m12 = m2 * cd;
+        let r1 = m2 * cx * w2 * w2 - g * (m1 + m2) * c[0];
+        let r2 = -m2 * cx * w1 * w1 - g * m2 * d[0];
+        let det = m11 * m22 - m12 * m12;
+        [(m22 * r1 - m12 * r2) / det, (m11 * r2 - m12 * r1) / det]
+    };
+    let h = 1e-5;
+    let x = [p1, p2, w1, w2];
+    for col in 0..4 {
+        let (mut xp, mut xm) = (x, x);
+        xp[col] += h;
+        xm[col] -= h;
+        let (fp, fm) = (f(xp[0], xp[1], xp[2], xp[3]), f(xm[0], xm[1], xm[2], xm[3]));
+        for row in 0..2 {
+            let want = (fp[row] - fm[row]) / (2.0 * h);
+            let got = r.a[2 + row][col];
+            assert!((got - want).abs() < 1e-7 * want.abs().max(1.0), "A[{}][{col}] = {got} vs {want}", 2 + row);
+        }
+    }
+    // The top block row: the angles' rates are the speeds.
+    for i in 0..2 {
+        for j in 0..4 {
+            assert!((r.a[i][j] - if j == i + 2 { 1.0 } else { 0.0 }).abs() < 1e-12, "A[{i}][{j}] = {}", r.a[i][j]);
+        }
+    }
 }
