@@ -406,6 +406,12 @@ fn spinning_free_body_by_hand() {
         linearize spinning on Spin {{ about = given }}"#
     );
     let r = linear(&text, 0);
+    assert_spinning_body_frequencies(&r, w0);
+}
+
+/// The frequencies of the torque-free body of I = diag(1, 1.5, 2) kg·m² spinning at ω₀ about
+/// axis 3: 0 (four times), λ = ω₀ √((I₃ − I₁)(I₃ − I₂)/(I₁ I₂)) and ω₀ (three times), undamped.
+fn assert_spinning_body_frequencies(r: &mbdc::post::linear::LinearReport, w0: f64) {
     let lambda = w0 * ((2.0 - 1.0) * (2.0 - 1.5) / (1.0 * 1.5_f64)).sqrt();
     let mut im: Vec<f64> = r.modes.iter().map(|m| m.imag).collect();
     im.sort_by(f64::total_cmp);
@@ -438,14 +444,7 @@ fn spinning_free_body_beside_a_driven_slide() {
     );
     let r = linear(&text, 0);
     assert_eq!(r.states.len(), 12, "the rotor's six increments and their rates");
-    let lambda = w0 * ((2.0 - 1.0) * (2.0 - 1.5) / (1.0 * 1.5_f64)).sqrt();
-    let mut im: Vec<f64> = r.modes.iter().map(|m| m.imag).collect();
-    im.sort_by(f64::total_cmp);
-    let want = [0.0, 0.0, 0.0, 0.0, lambda, w0, w0, w0];
-    assert_eq!(im.len(), want.len(), "{:?}", r.modes);
-    for (x, y) in im.iter().zip(want) {
-        assert!((x - y).abs() < 1e-6 * w0, "frequencies {im:?}, want {want:?}");
-    }
+    assert_spinning_body_frequencies(&r, w0);
 }
 
 /// Runway elevation under a tire as an input (seed 001's excitation): a quarter car on a
