@@ -587,6 +587,7 @@ pub fn simulate(
         params: hm.params.iter().map(|pr| pr.name.clone()).zip(p.iter().copied()).collect(),
         energy: tr.energy.map(|(e0, e1)| EnergySummary { initial: e0, r#final: e1, max_drift: tr.energy_drift }),
         constraints,
+        impacts: tr.stats.impacts.clone(),
         csv: format!("{}.csv", a.name),
     };
     Ok((tr, summary))

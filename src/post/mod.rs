@@ -38,6 +38,9 @@ pub struct Summary {
     pub energy: Option<EnergySummary>,
     /// Loop-closure and drive constraints, when the model has any.
     pub constraints: Option<ConstraintSummary>,
+    /// Impacts at rigid stops and touch-downs (time, element, impulse, approach and rebound
+    /// rates, the held constraints' impulses), in time order.
+    pub impacts: Vec<crate::solve::rk::Impact>,
     pub csv: String,
 }
 
