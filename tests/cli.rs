@@ -412,3 +412,25 @@ simulate ride on Shaker {
     let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("ride_report.json")).unwrap()).unwrap();
     assert_eq!(json["comfort"][0]["weighting"], "Wk");
 }
+
+/// A ground run from the command line: the seed-000 drop prints its touch-downs and writes them
+/// to the JSON summary (both gears at 0.5087 s, one impact each with the gear's impulse
+/// m v = 1.9e4 kg × 9.81 m/s² × 0.5087 s, restitution 0), with the report's plots.
+#[test]
+fn a_drop_reports_its_impacts() {
+    let d = tmpdir("drop");
+    let out = mbdc(&["sim", "models/changizi1986/aircraft2d.mbd", "--analysis", "drop_2modes", "-o", d.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("impacts: 2: tire_l at t = 0.50869"), "{err}");
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("drop_2modes.json")).unwrap()).unwrap();
+    let impacts = json["impacts"].as_array().unwrap();
+    assert_eq!(impacts.len(), 2);
+    let p = 1.9e4 * 9.81 * 0.5087;
+    for i in impacts {
+        assert!((i["time"].as_f64().unwrap() - 0.5087).abs() < 5e-5);
+        assert!((i["impulse"].as_f64().unwrap() / p - 1.0).abs() < 1e-3, "{i}");
+        assert!(i["rebound"].as_f64().unwrap().abs() < 1e-9, "{i}");
+    }
+    assert!(d.join("drop_2modes_time.png").exists() && d.join("drop_2modes_time.svg").exists());
+}
