@@ -73,6 +73,31 @@ const COLOURS: [RGBColor; 8] = [
 
 type DrawResult = Result<(), String>;
 
+/// An axis label: plain decimals between 1e-3 and 1e4, else `1e-7` style (plotters' own
+/// labels for log axes print `0.0000001e-7`-like strings).
+fn tick(v: f64) -> String {
+    let a = v.abs();
+    if v == 0.0 {
+        "0".into()
+    } else if (1e-3..1e4).contains(&a) {
+        let s = format!("{v:.6}");
+        let s = s.trim_end_matches('0').trim_end_matches('.');
+        s.to_string()
+    } else {
+        // Mantissa to three decimals, renormalised when rounding reaches 10 (9.99999e-5).
+        let mut e = a.log10().floor() as i32;
+        let mut m = v / 10f64.powi(e);
+        m = (m * 1000.0).round() / 1000.0;
+        if m.abs() >= 10.0 {
+            m /= 10.0;
+            e += 1;
+        }
+        let m = format!("{m:.3}");
+        let m = m.trim_end_matches('0').trim_end_matches('.');
+        format!("{m}e{e}")
+    }
+}
+
 fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, c: &Chart) -> DrawResult {
     let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
     root.fill(&WHITE).map_err(err)?;
@@ -83,7 +108,15 @@ fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, c: &Chart) -> DrawResu
     macro_rules! body {
         ($chart:expr) => {{
             let mut chart = $chart;
-            chart.configure_mesh().x_desc(&c.x_label).y_desc(&c.y_label).label_style(("sans-serif", 13)).draw().map_err(err)?;
+            chart
+                .configure_mesh()
+                .x_desc(&c.x_label)
+                .y_desc(&c.y_label)
+                .x_label_formatter(&|v: &f64| tick(*v))
+                .y_label_formatter(&|v: &f64| tick(*v))
+                .label_style(("sans-serif", 13))
+                .draw()
+                .map_err(err)?;
             for (k, s) in c.series.iter().enumerate() {
                 let colour = COLOURS[k % COLOURS.len()];
                 let pts: Vec<(f64, f64)> =
@@ -195,5 +228,18 @@ mod tests {
         c.series[0].x = vec![0.0, 1.0, 10.0, 100.0];
         c.series[0].y = vec![1.0, 1e-3, 0.0, 1e-6];
         assert!(c.svg().is_ok() && c.png().is_ok());
+    }
+
+    #[test]
+    fn tick_labels_are_short() {
+        assert_eq!(tick(0.0), "0");
+        assert_eq!(tick(0.001), "0.001");
+        assert_eq!(tick(2.5), "2.5");
+        assert_eq!(tick(100.0), "100");
+        assert_eq!(tick(1e-7), "1e-7");
+        assert_eq!(tick(1e-11), "1e-11");
+        assert_eq!(tick(2.5e6), "2.5e6");
+        assert_eq!(tick(-3e-5), "-3e-5");
+        assert_eq!(tick(9.9999999e-6), "1e-5");
     }
 }
