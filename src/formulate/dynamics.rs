@@ -418,8 +418,10 @@ pub const CONTACT_BAND: f64 = 1e-9;
 fn contacts(model: &Model, dag: &mut Dag, kin: &Kinematics, loads: &mut Loads) -> Vec<ContactState> {
     const X: u32 = crate::model::ground::STATION_PLACEHOLDER + 1;
     let mut states = Vec::new();
+    let mut wheels = Vec::new();
     for (ci, c) in model.contacts.iter().enumerate() {
         let (pos, vel) = point_motion(dag, kin, &c.wheel);
+        wheels.push(pos);
         let xs: Vec3 = [0, 1, 2].map(|i| dag.var(Var::Measure(X + i)));
         // Elevation inputs on this contact raise the runway under it.
         let rises: Vec<NodeId> = model
@@ -478,10 +480,9 @@ fn contacts(model: &Model, dag: &mut Dag, kin: &Kinematics, loads: &mut Loads) -
         let touching = dag.bin(crate::eqn::BinOp::Le, neg_band, d);
         let force = dag.select(touching, pushing, Dag::ZERO);
         states[ci].force = force;
-        let (pos, _) = point_motion(dag, kin, &c.wheel);
         let n = states[ci].normal;
         let fv = [0, 1, 2].map(|i| dag.mul(force, n[i]));
-        loads.point_force(dag, &c.wheel, &pos, &fv);
+        loads.point_force(dag, &c.wheel, &wheels[ci], &fv);
     }
     states
 }

@@ -330,75 +330,15 @@ impl Elaborator<'_> {
             "spline" => {
                 // The natural cubic spline through (xs, ys), linear beyond its ends (C² everywhere):
                 // one table operation (`eqn::table`), O(log n) per evaluation.
-                let x = self.need(a, "x", 0)?;
-                let xs = self.need(a, "xs", 1)?;
-                let ys = self.need(a, "ys", 2)?;
-                let (xn, xd) = self.num(&x, name)?;
-                let (xv, xsd) = self.vector(&xs, name)?;
-                let (yv, yd) = self.vector(&ys, name)?;
-                if !xd.compatible(xsd) {
-                    return Err(self.dim_pair(name, &x, &xs));
-                }
-                let xc = self.expect_constant(&xv, xs.span, "a spline table")?;
-                let yc = self.expect_constant(&yv, ys.span, "a spline table")?;
-                if xc.len() != yc.len() || xc.len() < 2 {
-                    return Err(self.error(
-                        Diagnostic::error(
-                            Code::BadFunctionArgument,
-                            format!(
-                                "`spline` needs two tables of the same length, at least 2 points (found {} and {})",
-                                xc.len(),
-                                yc.len()
-                            ),
-                        )
-                        .at(ys.span, "values")
-                        .also(xs.span, "abscissae"),
-                    ));
-                }
-                if let Some(i) = (1..xc.len()).find(|&i| xc[i] <= xc[i - 1]) {
-                    return Err(self.error(
-                        Diagnostic::error(Code::BadFunctionArgument, "the abscissae of a spline table must increase")
-                            .at(xs.span, format!("entry {} is not above entry {}", i + 1, i))
-                            .hint("sort the table by its first column; repeated abscissae are not allowed"),
-                    ));
-                }
+                let (xn, xc, yv, yd, ys_span) = self.table_args(a, name, "a spline table")?;
+                let yc = self.expect_constant(&yv, ys_span, "a spline table")?;
                 let k = self.dag.table(std::sync::Arc::new(crate::eqn::PPoly::natural_spline(&xc, &yc)));
                 Ok(Value::Num(self.dag.lookup(k, xn), yd))
             }
             "interpolate" => {
                 // Piecewise-linear through the table (xs, ys), linear beyond its ends.
-                let x = self.need(a, "x", 0)?;
-                let xs = self.need(a, "xs", 1)?;
-                let ys = self.need(a, "ys", 2)?;
-                let (xn, xd) = self.num(&x, name)?;
-                let (xv, xsd) = self.vector(&xs, name)?;
-                let (yv, yd) = self.vector(&ys, name)?;
-                if !xd.compatible(xsd) {
-                    return Err(self.dim_pair(name, &x, &xs));
-                }
-                let xc = self.expect_constant(&xv, xs.span, "an interpolation table")?;
-                self.expect_static(&yv, ys.span, "an interpolation table")?;
-                if xc.len() != yv.len() || xc.len() < 2 {
-                    return Err(self.error(
-                        Diagnostic::error(
-                            Code::BadFunctionArgument,
-                            format!(
-                                "`interpolate` needs two tables of the same length, at least 2 points (found {} and {})",
-                                xc.len(),
-                                yv.len()
-                            ),
-                        )
-                        .at(ys.span, "values")
-                        .also(xs.span, "abscissae"),
-                    ));
-                }
-                if let Some(i) = (1..xc.len()).find(|&i| xc[i] <= xc[i - 1]) {
-                    return Err(self.error(
-                        Diagnostic::error(Code::BadFunctionArgument, "the abscissae of an interpolation table must increase")
-                            .at(xs.span, format!("entry {} is not above entry {}", i + 1, i))
-                            .hint("sort the table by its first column; repeated abscissae are not allowed"),
-                    ));
-                }
+                let (xn, xc, yv, yd, ys_span) = self.table_args(a, name, "an interpolation table")?;
+                self.expect_static(&yv, ys_span, "an interpolation table")?;
                 // Segment k covers [x_k, x_{k+1}]; the first and last extend outwards.
                 let n = xc.len();
                 let seg = |el: &mut Self, k: usize| {
@@ -675,6 +615,41 @@ impl Elaborator<'_> {
             "angular_momentum" => self.measure_vector(cx, span, Dim::ANGULAR_MOMENTUM, true, |comp| Measure::AngularMomentum { comp }),
             _ => Err(Reported),
         }
+    }
+
+    /// The arguments `(x, xs, ys)` of a table function (`interpolate`, `spline`): x, the
+    /// abscissae as constants (the dimension of x, strictly increasing, at least 2, as many as
+    /// the values: E0307), the values with their dimension and span.
+    #[allow(clippy::type_complexity)]
+    fn table_args(&mut self, a: &mut Args, name: &str, what: &str) -> R<(NodeId, Vec<f64>, Vec<NodeId>, Dim, Span)> {
+        let x = self.need(a, "x", 0)?;
+        let xs = self.need(a, "xs", 1)?;
+        let ys = self.need(a, "ys", 2)?;
+        let (xn, xd) = self.num(&x, name)?;
+        let (xv, xsd) = self.vector(&xs, name)?;
+        let (yv, yd) = self.vector(&ys, name)?;
+        if !xd.compatible(xsd) {
+            return Err(self.dim_pair(name, &x, &xs));
+        }
+        let xc = self.expect_constant(&xv, xs.span, what)?;
+        if xc.len() != yv.len() || xc.len() < 2 {
+            return Err(self.error(
+                Diagnostic::error(
+                    Code::BadFunctionArgument,
+                    format!("`{name}` needs two tables of the same length, at least 2 points (found {} and {})", xc.len(), yv.len()),
+                )
+                .at(ys.span, "values")
+                .also(xs.span, "abscissae"),
+            ));
+        }
+        if let Some(i) = (1..xc.len()).find(|&i| xc[i] <= xc[i - 1]) {
+            return Err(self.error(
+                Diagnostic::error(Code::BadFunctionArgument, format!("the abscissae of {what} must increase"))
+                    .at(xs.span, format!("entry {} is not above entry {}", i + 1, i))
+                    .hint("sort the table by its first column; repeated abscissae are not allowed"),
+            ));
+        }
+        Ok((xn, xc, yv, yd, ys.span))
     }
 
     fn dim_pair(&mut self, fname: &str, x: &CallArg, y: &CallArg) -> Reported {

@@ -58,7 +58,8 @@ impl<'a> Elaborator<'a> {
         self.lazily(m, i, |st| &mut st.contacts, |el, decl| el.contact_inner(m, i, decl))
     }
 
-    fn only_properties(&mut self, stmts: &[Stmt], what: &str) {
+    /// Reports every statement of a block that is not a property (E0215).
+    pub(super) fn only_properties(&mut self, stmts: &[Stmt], what: &str) {
         for s in stmts {
             if !matches!(s.kind, StmtKind::Property { .. }) {
                 self.error(

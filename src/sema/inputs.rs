@@ -30,13 +30,7 @@ impl<'a> Elaborator<'a> {
         let StmtKind::Input { target, body, .. } = &decl.stmt.kind else { unreachable!() };
         let cx = self.cx_for(m, &decl.env);
         let stmts: &'a [Stmt] = body.as_ref().map_or(&[], |b| &b.stmts);
-        for s in stmts {
-            if !matches!(s.kind, StmtKind::Property { .. }) {
-                self.error(
-                    Diagnostic::error(Code::NotAllowedHere, "only properties belong in an input block").at(s.span, "not allowed here"),
-                );
-            }
-        }
+        self.only_properties(stmts, "input");
         let hint = "write `torque(JOINT)`, `force(JOINT)`, `force(POINT, [x, y, z])`, `torque(BODY, [x, y, z])`, `motion(DRIVEN_JOINT)` or `elevation(CONTACT)`";
         let (word, args) = match &target.kind {
             ast::ExprKind::Call { callee, args } => match &callee.kind {

@@ -121,6 +121,41 @@ impl LinearTapes<'_> {
     }
 }
 
+/// A matrix's entries row by row.
+fn flat(m: &DMatrix<f64>) -> Vec<f64> {
+    (0..m.nrows()).flat_map(|i| (0..m.ncols()).map(move |j| m[(i, j)])).collect()
+}
+
+/// N (nq × nu) and the kinematic term N⁺(D − Ṅ) (nu × nu) of the increments along the speeds
+/// (`formulate::implicit::kinematic_tape`), at the input the dynamics holds.
+fn kinematic_term(
+    dy: &Dynamics,
+    tape: &crate::backend::tape::Tape,
+    nq: usize,
+    nu: usize,
+) -> Result<(DMatrix<f64>, DMatrix<f64>), LinearError> {
+    let kt = eval_tape(dy, tape);
+    let blk = |b: usize| DMatrix::from_fn(nq, nu, |i, j| kt[b * nq * nu + i * nu + j]);
+    let (nm, dm, ndot) = (blk(0), blk(1), blk(2));
+    let bk = nm.clone().svd(true, true).solve(&(dm - ndot), 1e-12).map_err(|_| LinearError::SingularMass)?;
+    Ok((nm, bk))
+}
+
+/// The output Jacobians Y_x, Y_u, Y_u̇ (outputs × nu) and Y_w (outputs × loads) at the input
+/// the dynamics holds (`formulate::implicit::output_jacobian_tape`).
+fn output_jacobians(
+    dy: &Dynamics,
+    tape: &crate::backend::tape::Tape,
+    nu: usize,
+    nl: usize,
+) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
+    let jy = eval_tape(dy, tape);
+    let ny = jy.len() / (3 * nu + nl).max(1);
+    let blk = |b: usize| DMatrix::from_fn(ny, nu, |i, j| jy[b * ny * nu + i * nu + j]);
+    let yw = DMatrix::from_fn(ny, nl, |i, k| jy[3 * ny * nu + i * nl + k]);
+    (blk(0), blk(1), blk(2), yw)
+}
+
 /// Evaluates one tape at the kernel input the dynamics holds.
 fn eval_tape(dy: &Dynamics, tape: &crate::backend::tape::Tape) -> Vec<f64> {
     let mut work = vec![0.0; tape.n_slots];
@@ -263,10 +298,7 @@ pub fn matrices(dy: &mut Dynamics, sys: &System, t: f64, y: &[f64], tapes: &Line
     if kinematic {
         let tape = tapes.kinematics.ok_or(LinearError::MovingRotation)?;
         dy.set_input(t, q, u, &udot, &lam);
-        let kt = eval_tape(dy, tape);
-        let blk = |b: usize| DMatrix::from_fn(nq, nu, |i, j| kt[b * nq * nu + i * nu + j]);
-        let (nmat, dmat, ndot) = (blk(0), blk(1), blk(2));
-        let bk = nmat.svd(true, true).solve(&(dmat - ndot), 1e-12).map_err(|_| LinearError::SingularMass)?;
+        let (_, bk) = kinematic_term(dy, tape, nq, nu)?;
         // (No constraint rows: the states are all the speeds, Z = 1.)
         for i in 0..n {
             for j in 0..n {
@@ -334,11 +366,8 @@ pub fn matrices(dy: &mut Dynamics, sys: &System, t: f64, y: &[f64], tapes: &Line
     let mut d_out = Vec::new();
     if let Some(tape) = tapes.outputs {
         dy.set_input(t, q, u, &udot, &lam);
-        let jy = eval_tape(dy, tape);
-        let ny = jy.len() / (3 * nu + nl).max(1);
-        let blk = |b: usize| DMatrix::from_fn(ny, nu, |i, j| jy[b * ny * nu + i * nu + j]);
-        let (yx, yu, yud) = (blk(0), blk(1), blk(2));
-        let yw = DMatrix::from_fn(ny, nl, |i, k| jy[3 * ny * nu + i * nl + k]);
+        let (yx, yu, yud, yw) = output_jacobians(dy, tape, nu, nl);
+        let ny = yx.nrows();
         let a21 = a.view((n, 0), (n, n)).into_owned();
         let a22 = a.view((n, n), (n, n)).into_owned();
         let c1 = &yx * &z + &yud * &z * &a21;
@@ -378,8 +407,6 @@ pub fn matrices(dy: &mut Dynamics, sys: &System, t: f64, y: &[f64], tapes: &Line
             }
         }
     }
-    let flat =
-        |m: &DMatrix<f64>| (0..m.nrows()).flat_map(|i| (0..m.ncols()).map(move |j| (i, j))).map(|(i, j)| m[(i, j)]).collect::<Vec<f64>>();
     Ok(Linear {
         independent,
         dependent,
@@ -449,11 +476,7 @@ fn moving_loop_matrices(
     let (nmat, bk) = match (p.kinematic, tapes.kinematics) {
         (true, Some(tape)) => {
             dy.set_input(p.t, p.q, p.u, p.udot, p.lam);
-            let kt = eval_tape(dy, tape);
-            let blk = |b: usize| DMatrix::from_fn(nq, nu, |i, j| kt[b * nq * nu + i * nu + j]);
-            let (nm, dm, ndot) = (blk(0), blk(1), blk(2));
-            let bk = nm.clone().svd(true, true).solve(&(dm - ndot), 1e-12).map_err(|_| LinearError::SingularMass)?;
-            (nm, bk)
+            kinematic_term(dy, tape, nq, nu)?
         }
         (true, None) => return Err(LinearError::MovingRotation),
         (false, _) => (DMatrix::<f64>::identity(nq, nu), DMatrix::<f64>::zeros(nu, nu)),
@@ -533,11 +556,8 @@ fn moving_loop_matrices(
     let mut d_out = Vec::new();
     if let Some(tape) = tapes.outputs {
         dy.set_input(p.t, p.q, p.u, p.udot, p.lam);
-        let jy = eval_tape(dy, tape);
-        let ny = jy.len() / (3 * nu + nl).max(1);
-        let blk = |b: usize| DMatrix::from_fn(ny, nu, |i, j| jy[b * ny * nu + i * nu + j]);
-        let (yx, yu, yud) = (blk(0), blk(1), blk(2));
-        let yw = DMatrix::from_fn(ny, nl, |i, k| jy[3 * ny * nu + i * nl + k]);
+        let (yx, yu, yud, yw) = output_jacobians(dy, tape, nu, nl);
+        let ny = yx.nrows();
         let c1 = &yx * z + &yu * &y + &yud * udot_cols.columns(0, n);
         let c2 = &yu * z + &yud * udot_cols.columns(n, n);
         let dm = &yud * udot_cols.columns(2 * n, nw) + &yw;
@@ -547,8 +567,6 @@ fn moving_loop_matrices(
             d_out.extend((0..nw).map(|k| dm[(i, k)]));
         }
     }
-    let flat =
-        |m: &DMatrix<f64>| (0..m.nrows()).flat_map(|i| (0..m.ncols()).map(move |j| (i, j))).map(|(i, j)| m[(i, j)]).collect::<Vec<f64>>();
     Ok(Linear {
         independent,
         dependent: p.dependent.to_vec(),

@@ -312,7 +312,9 @@ impl Cx {
                 let body = it.next().map(|b| self.block(b));
                 StmtKind::Body { name, kind, body }
             }
-            Rule::joint_decl => {
+            Rule::joint_decl | Rule::contact_decl => {
+                // `joint NAME: kind(args) { … }` and `contact NAME: kind(args) { … }`.
+                let rule = p.as_rule();
                 let mut it = p.into_inner();
                 it.next();
                 let name = self.decl_name(it.next().unwrap());
@@ -321,7 +323,11 @@ impl Cx {
                 let args_span = self.span(&a);
                 let args = self.args(a);
                 let body = it.next().map(|b| self.block(b));
-                StmtKind::Joint { name, kind, args, args_span, body }
+                if rule == Rule::joint_decl {
+                    StmtKind::Joint { name, kind, args, args_span, body }
+                } else {
+                    StmtKind::Contact { name, kind, args, args_span, body }
+                }
             }
             Rule::spring_decl => {
                 let mut it = p.into_inner();
@@ -365,17 +371,6 @@ impl Cx {
                 let name = self.decl_name(it.next().unwrap());
                 let body = self.block(it.next().unwrap());
                 StmtKind::Runway { name, body }
-            }
-            Rule::contact_decl => {
-                let mut it = p.into_inner();
-                it.next();
-                let name = self.decl_name(it.next().unwrap());
-                let kind = self.ident(it.next().unwrap());
-                let a = it.next().unwrap();
-                let args_span = self.span(&a);
-                let args = self.args(a);
-                let body = it.next().map(|b| self.block(b));
-                StmtKind::Contact { name, kind, args, args_span, body }
             }
             Rule::report_stmt => {
                 let mut it = p.into_inner();
