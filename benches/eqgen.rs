@@ -50,21 +50,17 @@ fn chain_text(n: usize) -> String {
     out.join("\n") + "\n"
 }
 
+/// Compiles the chain model; panics with the rendered diagnostics if it does not compile, so
+/// a broken model cannot be "benchmarked" as a fast failure.
 fn load(text: &str) -> Session {
     mbdc::driver::load_text("chain.mbd", text, &[])
+        .unwrap_or_else(|f| panic!("chain model does not compile:\n{}", mbdc::diag::render::to_string(&f.sources, &f.diags.list)))
 }
 
-/// Builds the (only) model of a loaded session; panics with the rendered diagnostics if the
-/// model does not compile, so a broken model cannot be "benchmarked" as a fast failure.
+/// Builds the (only) model of a loaded session (the derivative tapes, as `mbdc eqs`).
 fn build(session: &Session) -> Built {
-    let fail = |list: &[mbdc::diag::Diagnostic]| -> ! {
-        panic!("chain model does not compile:\n{}", mbdc::diag::render::to_string(&session.sources, list))
-    };
-    if session.diags.has_errors() {
-        fail(&session.diags.list);
-    }
-    let program = session.program.as_ref().expect("no errors, so a program");
-    mbdc::driver::build(program, 0).unwrap_or_else(|d| fail(&d.list))
+    mbdc::driver::build(&session.program, 0, mbdc::driver::Needs::EQUATIONS)
+        .unwrap_or_else(|d| panic!("chain model does not build:\n{}", mbdc::diag::render::to_string(&session.sources, &d.list)))
 }
 
 /// Per-iteration times (s) of one criterion batch: total, load_text, build.

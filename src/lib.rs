@@ -22,6 +22,7 @@
 //! [`solve::simulate`], [`post::write_results`]. Stage outputs document their invariants so
 //! later stages do not check again. [`driver`] strings them together for the command line.
 
+pub mod analysis;
 pub mod backend;
 pub mod diag;
 pub mod driver;

@@ -3,6 +3,7 @@
 //! Exit codes: 0 success, 1 errors in a model or a failed run, 2 wrong usage.
 
 use clap::{Parser, Subcommand, ValueEnum};
+use mbdc::analysis::{registry, Command as AnalysisCommand, Compiled, Outcome, RunOptions};
 use mbdc::backend::Backend;
 use mbdc::diag::render;
 use mbdc::driver;
@@ -109,13 +110,13 @@ fn parse_sets(sets: &[String]) -> Result<Vec<(String, String)>, String> {
         .collect()
 }
 
-/// Prints a session's diagnostics, and how many errors were found beyond those kept.
-fn emit_all(s: &driver::Session) {
-    render::emit_stderr(&s.sources, &s.diags.list);
-    if s.diags.dropped_errors > 0 {
+/// Prints a file's diagnostics, and how many errors were found beyond those kept.
+fn emit_all(sources: &mbdc::SourceMap, diags: &mbdc::Diagnostics) {
+    render::emit_stderr(sources, &diags.list);
+    if diags.dropped_errors > 0 {
         eprintln!(
             "note: {} more error(s) not shown: mbdc prints the first {} errors of a file",
-            s.diags.dropped_errors,
+            diags.dropped_errors,
             mbdc::diag::MAX_ERRORS
         );
     }
@@ -126,71 +127,114 @@ fn usage_error(msg: &str) -> ExitCode {
     ExitCode::from(2)
 }
 
-/// Prints a report's table on stdout, writes its files and says where they went; false when
-/// they cannot be written. (Modes, linear models and Campbell diagrams all end this way.)
-fn write_report<R>(
-    r: &R,
-    output: &std::path::Path,
-    quiet: bool,
-    table: fn(&R) -> String,
-    write: impl Fn(&std::path::Path, &R) -> std::io::Result<Vec<std::path::PathBuf>>,
-    summary: impl Fn(&R) -> String,
-) -> bool {
-    if !quiet {
-        print!("{}", table(r));
+/// Prints what a finished run reports: its warnings (unless `quiet`), why it stopped early,
+/// and (unless `quiet`, or when it stopped) its table and summary; false when it stopped.
+fn report_outcome(sources: &mbdc::SourceMap, o: &dyn Outcome, quiet: bool) -> bool {
+    if !quiet && !o.warnings().is_empty() {
+        render::emit_stderr(sources, o.warnings());
     }
-    match write(output, r) {
-        Ok(files) => {
-            if !quiet {
-                let names: Vec<String> = files.iter().map(|f| f.display().to_string()).collect();
-                eprintln!("{} -> {}", summary(r), names.join(", "));
+    if let Some(d) = o.error() {
+        render::emit_stderr(sources, std::slice::from_ref(d));
+    }
+    if !quiet || o.error().is_some() {
+        print!("{}", o.table());
+        for line in o.summary() {
+            eprintln!("{line}");
+        }
+    }
+    o.error().is_none()
+}
+
+/// Runs analyses of a compiled file through their kinds; false if any failed.
+fn run_analyses(c: &Compiled, selected: &[usize], opts: &RunOptions, quiet: bool) -> bool {
+    let mut ok = true;
+    for &a in selected {
+        let kind = registry::of(&c.program.analyses[a].kind);
+        match kind.run(c, a, opts) {
+            Ok(o) => ok &= report_outcome(&c.sources, o.as_ref(), quiet),
+            Err(d) => {
+                render::emit_stderr(&c.sources, &d.list);
+                ok = false;
             }
-            true
         }
-        Err(e) => {
-            eprintln!("error[E0701]: cannot write results to `{}`: {e}", output.display());
-            false
+    }
+    ok
+}
+
+/// The analyses a subcommand runs: those whose kind it runs, or the one named by
+/// `--analysis`; a usage error for a name that is not one of them.
+fn select(c: &Compiled, command: AnalysisCommand, name: Option<&str>, file: &std::path::Path) -> Result<Vec<usize>, ExitCode> {
+    let analyses = &c.program.analyses;
+    let runs: Vec<usize> = (0..analyses.len()).filter(|&i| registry::of(&analyses[i].kind).commands().contains(&command)).collect();
+    let Some(name) = name else { return Ok(runs) };
+    if let Some(&i) = runs.iter().find(|&&i| analyses[i].name == name) {
+        return Ok(vec![i]);
+    }
+    let names: Vec<&str> = runs.iter().map(|&i| analyses[i].name.as_str()).collect();
+    let hint = mbdc::diag::did_you_mean(name, names.iter().copied()).map(|n| format!(" (did you mean `{n}`?)")).unwrap_or_default();
+    let what = match command {
+        AnalysisCommand::Sim => "analysis",
+        AnalysisCommand::Modes => "modes analysis",
+        AnalysisCommand::Linearize => "linearize, campbell or floquet analysis",
+    };
+    Err(usage_error(&format!("no {what} `{name}` in {}{hint}; {what} names: {}", file.display(), names.join(", "))))
+}
+
+/// Loads and builds a file for its analyses, printing its diagnostics (warnings unless
+/// `quiet`); `Err` with the exit code when it has errors.
+fn compile(file: &std::path::Path, sets: &[(String, String)], analysis: Option<&str>, quiet: bool) -> Result<Compiled, ExitCode> {
+    match driver::compile(file, sets, analysis) {
+        Ok(c) => {
+            if !c.diags.is_empty() && !quiet {
+                emit_all(&c.sources, &c.diags);
+            }
+            Ok(c)
+        }
+        Err(f) => {
+            emit_all(&f.sources, &f.diags);
+            Err(ExitCode::from(1))
         }
     }
 }
 
-/// Prints a modes report and writes its files; false on failure.
-fn write_modes(r: &mbdc::post::modes::ModesReport, output: &std::path::Path, quiet: bool) -> bool {
-    use mbdc::post::modes;
-    write_report(
-        r,
-        output,
-        quiet,
-        modes::table,
-        |d, r| modes::write(d, r).map(|(a, b)| vec![a, b]),
-        |r| format!("{}: {} modes", r.analysis, r.modes.len()),
-    )
+/// E0504 for a file without anything the command can run.
+fn nothing_to_run(sources: &mbdc::SourceMap, message: String, hint: &str) -> ExitCode {
+    let d = mbdc::Diagnostic::error(mbdc::Code::NothingToRun, message).hint(hint.to_string());
+    render::emit_stderr(sources, &[d]);
+    ExitCode::from(1)
 }
 
-/// Runs one modes, linearize or campbell analysis of a compiled session; false on failure.
-fn run_report(s: &driver::Session, built: &[Option<driver::Built>], a: usize, output: &std::path::Path, quiet: bool) -> bool {
-    use mbdc::post::{campbell, floquet, linear};
-    use mbdc::sema::hir::AnalysisKind;
-    let program = s.program.as_ref().expect("compiled");
-    let done = match &program.analyses[a].kind {
-        AnalysisKind::Modes(_) => driver::modes(s, a).map(|r| write_modes(&r, output, quiet)),
-        AnalysisKind::Linearize(_) => driver::linearize(s, built, a).map(|r| {
-            write_report(&r, output, quiet, linear::table, linear::write, |r| format!("{}: {} states", r.analysis, r.states.len()))
-        }),
-        AnalysisKind::Campbell(_) => driver::campbell(s, built, a).map(|r| {
-            write_report(&r, output, quiet, campbell::table, campbell::write, |r| format!("{}: {} speeds", r.analysis, r.speeds.len()))
-        }),
-        AnalysisKind::Floquet(_) => driver::floquet(s, built, a).map(|r| {
-            write_report(&r, output, quiet, floquet::table, floquet::write, |r| format!("{}: {} Floquet modes", r.analysis, r.modes.len()))
-        }),
-        _ => unreachable!("only report analyses come here"),
-    };
-    match done {
-        Ok(ok) => ok,
-        Err(d) => {
-            render::emit_stderr(&s.sources, &d.list);
-            false
+/// `mbdc modes` on a file without a `modes` analysis: every flexible body's own mode set.
+fn every_body_modes(c: &Compiled, output: &std::path::Path, file: &std::path::Path) -> ExitCode {
+    let reports = mbdc::analysis::modes::every_body(&c.program);
+    if reports.is_empty() {
+        return nothing_to_run(
+            &c.sources,
+            format!("`{}` has no flexible body", file.display()),
+            "declare `body NAME: flexible { mesh = …, modes = … }`",
+        );
+    }
+    let mut ok = true;
+    for (_, r) in reports {
+        match r.map_err(|e| e.to_string()).and_then(|r| {
+            mbdc::analysis::modes::write(r, output)
+                .map_err(|e| format!("error[E0701]: cannot write results to `{}`: {e}", output.display()))
+        }) {
+            Ok(o) => ok &= report_outcome(&c.sources, &o, false),
+            Err(e) => {
+                eprintln!("{}", if e.starts_with("error") { e } else { format!("error: {e}") });
+                ok = false;
+            }
         }
+    }
+    exit(ok)
+}
+
+fn exit(ok: bool) -> ExitCode {
+    if ok {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
     }
 }
 
@@ -270,315 +314,128 @@ fn run(command: Command) -> ExitCode {
         Command::Check { files, message_format, verbose } => {
             let mut failed = false;
             for f in &files {
-                let mut s = driver::load(f, &[]);
-                let reports = if s.diags.has_errors() { Vec::new() } else { driver::check(&mut s) };
-                match message_format {
-                    MessageFormat::Json => print!("{}", render::to_json_lines(&s.sources, &s.diags.list)),
-                    MessageFormat::Human => emit_all(&s),
-                }
-                if s.diags.has_errors() {
-                    failed = true;
-                    if message_format == MessageFormat::Human {
-                        eprintln!("{}: {} error(s), {} warning(s)", f.display(), s.diags.error_count(), s.diags.warning_count());
-                    }
-                    continue;
-                }
-                if message_format == MessageFormat::Human {
-                    if verbose {
-                        for r in &reports {
-                            eprintln!(
-                                "model {} ({:?}): {} bodies, {} joints, {} degrees of freedom (Grübler count {}), {} coordinates, {} operations per evaluation",
-                                r.name, r.space, r.bodies, r.joints, r.dof, r.gruebler, r.coordinates, r.operations
-                            );
-                        }
-                    }
-                    eprintln!("{}: ok ({} warning(s))", f.display(), s.diags.warning_count());
-                }
+                failed |= !check_one(f, message_format, verbose);
             }
-            if failed {
-                ExitCode::from(1)
-            } else {
-                ExitCode::SUCCESS
-            }
+            exit(!failed)
         }
         Command::Sim { file, analysis, output, backend, sets, quiet } => {
             let sets = match parse_sets(&sets) {
                 Ok(s) => s,
                 Err(e) => return usage_error(&e),
             };
-            let mut s = driver::load_for(&file, &sets, analysis.as_deref());
-            s.progress = !quiet;
-            let built = if s.diags.has_errors() { Vec::new() } else { driver::build_all(&mut s) };
-            if s.diags.has_errors() {
-                emit_all(&s);
-                return ExitCode::from(1);
-            }
-            if !s.diags.is_empty() && !quiet {
-                emit_all(&s);
-            }
-            let program = s.program.as_ref().expect("compiled");
-            let selected: Vec<usize> = match &analysis {
-                Some(name) => match program.analyses.iter().position(|a| &a.name == name) {
-                    Some(i) => vec![i],
-                    None => {
-                        let names: Vec<&str> = program.analyses.iter().map(|a| a.name.as_str()).collect();
-                        let hint = mbdc::diag::did_you_mean(name, names.iter().copied())
-                            .map(|n| format!(" (did you mean `{n}`?)"))
-                            .unwrap_or_default();
-                        return usage_error(&format!("no analysis `{name}` in {}{hint}; analyses: {}", file.display(), names.join(", ")));
-                    }
-                },
-                None => (0..program.analyses.len()).collect(),
+            let c = match compile(&file, &sets, analysis.as_deref(), quiet) {
+                Ok(c) => c,
+                Err(code) => return code,
+            };
+            let selected = match select(&c, AnalysisCommand::Sim, analysis.as_deref(), &file) {
+                Ok(s) => s,
+                Err(code) => return code,
             };
             if selected.is_empty() {
-                let d = mbdc::Diagnostic::error(mbdc::Code::NothingToRun, format!("`{}` has no analysis to run", file.display()))
-                    .hint("add e.g. `simulate run on MODEL { duration = 10 s }` to the file");
-                render::emit_stderr(&s.sources, &[d]);
-                return ExitCode::from(1);
+                return nothing_to_run(
+                    &c.sources,
+                    format!("`{}` has no analysis to run", file.display()),
+                    "add e.g. `simulate run on MODEL { duration = 10 s }` to the file",
+                );
             }
-            let mut failed = false;
-            for a in selected {
-                if matches!(
-                    program.analyses[a].kind,
-                    mbdc::sema::hir::AnalysisKind::Modes(_)
-                        | mbdc::sema::hir::AnalysisKind::Linearize(_)
-                        | mbdc::sema::hir::AnalysisKind::Campbell(_)
-                        | mbdc::sema::hir::AnalysisKind::Floquet(_)
-                ) {
-                    failed |= !run_report(&s, &built, a, &output, quiet);
-                    continue;
-                }
-                if matches!(program.analyses[a].kind, mbdc::sema::hir::AnalysisKind::Equilibrium(_)) {
-                    let name = program.analyses[a].name.clone();
-                    match driver::equilibrium(&s, &built, a) {
-                        Ok(rep) => match mbdc::post::write_equilibrium(&output, &name, &rep) {
-                            Ok((csv, _)) => {
-                                if !quiet {
-                                    eprintln!(
-                                        "{name}: equilibrium in {} iterations ({}), largest unbalanced load {:.1e} -> {}",
-                                        rep.iterations,
-                                        if rep.stable { "stable" } else { "unstable" },
-                                        rep.residual,
-                                        csv.display()
-                                    );
-                                }
-                            }
-                            Err(e) => {
-                                let d = mbdc::Diagnostic::error(
-                                    mbdc::Code::OutputWriteFailed,
-                                    format!("cannot write results to `{}`: {e}", output.display()),
-                                )
-                                .at(program.analyses[a].span, "results of this analysis")
-                                .hint("choose another directory with `-o DIR`");
-                                render::emit_stderr(&s.sources, &[d]);
-                                failed = true;
-                            }
-                        },
-                        Err(d) => {
-                            render::emit_stderr(&s.sources, &d.list);
-                            failed = true;
-                        }
-                    }
-                    continue;
-                }
-                match driver::run_analysis(&s, &built, a, backend, &output) {
-                    Ok(out) => {
-                        if !quiet && !out.trajectory.warnings.is_empty() {
-                            render::emit_stderr(&s.sources, &out.trajectory.warnings);
-                        }
-                        if let Some(d) = &out.trajectory.error {
-                            render::emit_stderr(&s.sources, std::slice::from_ref(d));
-                            failed = true;
-                        }
-                        if !quiet || out.trajectory.error.is_some() {
-                            let sm = &out.summary;
-                            eprintln!(
-                                "{}: {} to t = {} s in {:.3} s ({} steps, {} rejected, {} evaluations, {} backend) -> {}",
-                                sm.analysis,
-                                if out.trajectory.error.is_some() { "stopped early, partial results" } else { "simulated" },
-                                sm.t_end,
-                                sm.wall_time_s,
-                                sm.steps,
-                                sm.rejected_steps,
-                                sm.function_evaluations,
-                                sm.backend,
-                                out.csv.display()
-                            );
-                            if let Some(e) = &sm.energy {
-                                eprintln!("    energy: {}", mbdc::post::energy_line(e));
-                            }
-                            let impacts = &out.trajectory.stats.impacts;
-                            if !impacts.is_empty() {
-                                let first: Vec<String> = impacts
-                                    .iter()
-                                    .take(4)
-                                    .map(|i| format!("{} at t = {:.9} s (impulse {:.4e})", i.element, i.time, i.impulse))
-                                    .collect();
-                                eprintln!(
-                                    "    impacts: {}: {}{}",
-                                    impacts.len(),
-                                    first.join(", "),
-                                    if impacts.len() > 4 { ", …" } else { "" }
-                                );
-                            }
-                            if let Some((r, files)) = &out.report {
-                                print!("{}", mbdc::post::report::table(r));
-                                let names: Vec<String> = files.iter().map(|f| f.display().to_string()).collect();
-                                eprintln!("{}: report -> {}", sm.analysis, names.join(", "));
-                            }
-                            if let Some(c) = &sm.constraints {
-                                eprintln!(
-                                    "    constraints: {} rows ({} redundant), largest drift {:.1e} (position) {:.1e} (velocity) before projection, {} projections",
-                                    c.rows,
-                                    c.redundant.len(),
-                                    c.max_position_drift,
-                                    c.max_velocity_drift,
-                                    c.projections
-                                );
-                            }
-                        }
-                    }
-                    Err(d) => {
-                        render::emit_stderr(&s.sources, &d.list);
-                        failed = true;
-                    }
-                }
-            }
-            if failed {
-                ExitCode::from(1)
-            } else {
-                ExitCode::SUCCESS
-            }
+            exit(run_analyses(&c, &selected, &RunOptions { backend, output, progress: !quiet }, quiet))
         }
         Command::Modes { file, analysis, output } => {
-            let s = driver::load_for(&file, &[], analysis.as_deref());
-            if s.diags.has_errors() {
-                emit_all(&s);
-                return ExitCode::from(1);
-            }
-            if !s.diags.is_empty() {
-                emit_all(&s);
-            }
-            let program = s.program.as_ref().expect("compiled");
-            let modes: Vec<usize> = (0..program.analyses.len())
-                .filter(|&i| matches!(program.analyses[i].kind, mbdc::sema::hir::AnalysisKind::Modes(_)))
-                .collect();
-            let selected: Vec<usize> = match &analysis {
-                Some(name) => match modes.iter().copied().find(|&i| &program.analyses[i].name == name) {
-                    Some(i) => vec![i],
-                    None => {
-                        let names: Vec<&str> = modes.iter().map(|&i| program.analyses[i].name.as_str()).collect();
-                        return usage_error(&format!(
-                            "no modes analysis `{name}` in {}; modes analyses: {}",
-                            file.display(),
-                            names.join(", ")
-                        ));
-                    }
-                },
-                None => modes,
+            let c = match compile(&file, &[], analysis.as_deref(), false) {
+                Ok(c) => c,
+                Err(code) => return code,
             };
-            let mut failed = false;
+            let selected = match select(&c, AnalysisCommand::Modes, analysis.as_deref(), &file) {
+                Ok(s) => s,
+                Err(code) => return code,
+            };
             if selected.is_empty() {
-                // Each flexible body's own mode set.
-                let mut any = false;
-                for hm in &program.models {
-                    for b in &hm.bodies {
-                        let Some(flex) = &b.flexible else { continue };
-                        any = true;
-                        let name = format!("{}_modes", b.name);
-                        match mbdc::post::modes::report(&name, &hm.name, &b.name, flex, None, None) {
-                            Ok(r) => failed |= !write_modes(&r, &output, false),
-                            Err(e) => {
-                                eprintln!("error: {e}");
-                                failed = true;
-                            }
-                        }
-                    }
-                }
-                if !any {
-                    let d = mbdc::Diagnostic::error(mbdc::Code::NothingToRun, format!("`{}` has no flexible body", file.display()))
-                        .hint("declare `body NAME: flexible { mesh = …, modes = … }`");
-                    render::emit_stderr(&s.sources, &[d]);
-                    return ExitCode::from(1);
-                }
+                return every_body_modes(&c, &output, &file);
             }
-            for a in selected {
-                failed |= !run_report(&s, &[], a, &output, false);
-            }
-            if failed {
-                ExitCode::from(1)
-            } else {
-                ExitCode::SUCCESS
-            }
+            exit(run_analyses(&c, &selected, &RunOptions { backend: Backend::Interp, output, progress: false }, false))
         }
         Command::Linearize { file, analysis, output } => {
-            let mut s = driver::load_for(&file, &[], analysis.as_deref());
-            let built = if s.diags.has_errors() { Vec::new() } else { driver::build_all(&mut s) };
-            if s.diags.has_errors() {
-                emit_all(&s);
-                return ExitCode::from(1);
-            }
-            let program = s.program.as_ref().expect("compiled");
-            let selected: Vec<usize> = (0..program.analyses.len())
-                .filter(|&i| {
-                    matches!(
-                        program.analyses[i].kind,
-                        mbdc::sema::hir::AnalysisKind::Linearize(_)
-                            | mbdc::sema::hir::AnalysisKind::Campbell(_)
-                            | mbdc::sema::hir::AnalysisKind::Floquet(_)
-                    )
-                })
-                .filter(|&i| analysis.as_ref().is_none_or(|n| &program.analyses[i].name == n))
-                .collect();
+            let c = match compile(&file, &[], analysis.as_deref(), false) {
+                Ok(c) => c,
+                Err(code) => return code,
+            };
+            let selected = match select(&c, AnalysisCommand::Linearize, analysis.as_deref(), &file) {
+                Ok(s) => s,
+                Err(code) => return code,
+            };
             if selected.is_empty() {
-                let d = mbdc::Diagnostic::error(mbdc::Code::NothingToRun, format!("`{}` has no linearize analysis to run", file.display()))
-                    .hint("add `linearize NAME on MODEL { }` (about the static equilibrium) to the file");
-                render::emit_stderr(&s.sources, &[d]);
-                return ExitCode::from(1);
+                return nothing_to_run(
+                    &c.sources,
+                    format!("`{}` has no linearize analysis to run", file.display()),
+                    "add `linearize NAME on MODEL { }` (about the static equilibrium) to the file",
+                );
             }
-            let mut failed = false;
-            for a in selected {
-                failed |= !run_report(&s, &built, a, &output, false);
-            }
-            if failed {
-                ExitCode::from(1)
-            } else {
-                ExitCode::SUCCESS
+            exit(run_analyses(&c, &selected, &RunOptions { backend: Backend::Interp, output, progress: false }, false))
+        }
+        Command::Eqs { file, model, format } => eqs(&file, model.as_deref(), format),
+    }
+}
+
+/// `mbdc check` of one file; false when it has errors.
+fn check_one(f: &std::path::Path, message_format: MessageFormat, verbose: bool) -> bool {
+    let checked = driver::check_file(f);
+    match message_format {
+        MessageFormat::Json => print!("{}", render::to_json_lines(&checked.sources, &checked.diags.list)),
+        MessageFormat::Human => emit_all(&checked.sources, &checked.diags),
+    }
+    if checked.diags.has_errors() {
+        if message_format == MessageFormat::Human {
+            eprintln!("{}: {} error(s), {} warning(s)", f.display(), checked.diags.error_count(), checked.diags.warning_count());
+        }
+        return false;
+    }
+    if message_format == MessageFormat::Human {
+        if verbose {
+            for r in &checked.models {
+                eprintln!(
+                    "model {} ({:?}): {} bodies, {} joints, {} degrees of freedom (Grübler count {}), {} coordinates, {} operations per evaluation",
+                    r.name, r.space, r.bodies, r.joints, r.dof, r.gruebler, r.coordinates, r.operations
+                );
             }
         }
-        Command::Eqs { file, model, format } => {
-            let mut s = driver::load(&file, &[]);
-            if s.diags.has_errors() {
-                emit_all(&s);
-                return ExitCode::from(1);
+        eprintln!("{}: ok ({} warning(s))", f.display(), checked.diags.warning_count());
+    }
+    true
+}
+
+/// `mbdc eqs`: the emitted Rust or the equation dump of one model.
+fn eqs(file: &std::path::Path, model: Option<&str>, format: EqsFormat) -> ExitCode {
+    let s = match driver::load(file, &[]) {
+        Ok(s) => s,
+        Err(f) => {
+            emit_all(&f.sources, &f.diags);
+            return ExitCode::from(1);
+        }
+    };
+    let program = &s.program;
+    let index = match model {
+        Some(n) => match program.model_index(n) {
+            Some(i) => i,
+            None => {
+                let names: Vec<&str> = program.models.iter().map(|m| m.name.as_str()).collect();
+                return usage_error(&format!("no model `{n}` in {}; models: {}", file.display(), names.join(", ")));
             }
-            let program = s.program.as_ref().expect("compiled");
-            let index = match &model {
-                Some(n) => match program.model_index(n) {
-                    Some(i) => i,
-                    None => {
-                        let names: Vec<&str> = program.models.iter().map(|m| m.name.as_str()).collect();
-                        return usage_error(&format!("no model `{n}` in {}; models: {}", file.display(), names.join(", ")));
-                    }
-                },
-                None if program.models.is_empty() => {
-                    let d = mbdc::Diagnostic::error(mbdc::Code::NothingToRun, format!("`{}` declares no model", file.display()));
-                    render::emit_stderr(&s.sources, &[d]);
-                    return ExitCode::from(1);
-                }
-                None => 0,
-            };
-            match driver::build(program, index) {
-                Ok(b) => {
-                    print!("{}", driver::equations_text(&b, format == EqsFormat::Rust));
-                    ExitCode::SUCCESS
-                }
-                Err(d) => {
-                    s.diags.extend(d);
-                    emit_all(&s);
-                    ExitCode::from(1)
-                }
-            }
+        },
+        None if program.models.is_empty() => {
+            return nothing_to_run(&s.sources, format!("`{}` declares no model", file.display()), "declare `model NAME { … }` in the file");
+        }
+        None => 0,
+    };
+    match driver::build(program, index, driver::Needs::EQUATIONS) {
+        Ok(b) => {
+            print!("{}", driver::equations_text(&b, format == EqsFormat::Rust));
+            ExitCode::SUCCESS
+        }
+        Err(d) => {
+            let mut diags = s.diags;
+            diags.extend(d);
+            emit_all(&s.sources, &diags);
+            ExitCode::from(1)
         }
     }
 }

@@ -37,9 +37,9 @@ fn interpreter_and_compiled_code_agree_bit_for_bit() {
         "benchmarks/flexible_pendulum.mbd",
         "benchmarks/quarter_car.mbd",
     ] {
-        let (s, built) = common::compile(&common::model(rel), &[]);
-        let b = built[0].as_ref().unwrap();
-        let program = s.program.as_ref().unwrap();
+        let s = common::compile(&common::model(rel), &[]);
+        let b = s.model(0).unwrap();
+        let program = &s.program;
         let params = mbdc::model::param_values(&program.dag, &program.models[0].params, &[]).unwrap();
         let lib = jit::compile(&b.tapes.emit(&b.model.name)).unwrap_or_else(|e| panic!("{rel}: {e}"));
         for tape in [&b.tapes.dynamics, &b.tapes.outputs, &b.tapes.energy] {

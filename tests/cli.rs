@@ -620,3 +620,113 @@ fn a_file_size_limit_leaves_no_partial_files() {
     let left: Vec<String> = std::fs::read_dir(&d).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
     assert!(left.is_empty(), "{left:?}");
 }
+
+/// Every kind of analysis in the registry runs from the command line (`mbdc sim --analysis`)
+/// and writes the files its summary names, and has a diagnostic case in `tests/ui`: a kind
+/// added to the registry without both fails here.
+#[test]
+fn every_analysis_kind_has_a_cli_case_and_a_ui_case() {
+    let dir = tmpdir("kinds");
+    let rotor = dir.join("rotor.mbd");
+    std::fs::write(
+        &rotor,
+        r#"model R {
+    gravity = [0, 0, 0] m/s^2
+    param W = 0 rad/s
+    body hub: rigid { mass = 10 kg, inertia = [1, 1, 2] kg*m^2 }
+    joint shaft: revolute(ground, hub, axis = z) { speed = W }
+    body arm: rigid { mass = 1 kg, inertia = [0.01, 0.01, 0.01] kg*m^2, at = [1, 0, 0] m }
+    joint lag: revolute(hub, arm, at = [0.2, 0, 0] m, axis = z) { spring = 40 N*m/rad }
+    output angle = coordinate(lag)
+}
+simulate run on R { duration = 0.2 s, initial lag = 0.1 rad }
+equilibrium rest on R { }
+linearize still on R { }
+campbell sweep on R { rotor_speed = W, speeds = [0, 30] rpm, about = given }
+floquet spin on R { rotor = shaft, steps = 16, set W = 60 rpm }
+"#,
+    )
+    .unwrap();
+    let wing = common::root().join("models/changizi1986/wing.mbd");
+    // (keyword, file, analysis)
+    let cases: [(&str, &std::path::Path, &str); 6] = [
+        ("simulate", &rotor, "run"),
+        ("equilibrium", &rotor, "rest"),
+        ("modes", &wing, "two_modes"),
+        ("linearize", &rotor, "still"),
+        ("campbell", &rotor, "sweep"),
+        ("floquet", &rotor, "spin"),
+    ];
+    let registry: std::collections::BTreeSet<&str> = mbdc::analysis::REGISTRY.iter().map(|k| k.keyword()).collect();
+    let covered: std::collections::BTreeSet<&str> = cases.iter().map(|c| c.0).collect();
+    assert_eq!(registry, covered, "every kind in the registry needs a command-line case here");
+    for (keyword, file, name) in cases {
+        // The analysis is of the kind the case says (the registry maps it to that keyword).
+        let c = mbdc::driver::compile(file, &[], None)
+            .unwrap_or_else(|f| panic!("{}", mbdc::diag::render::to_string(&f.sources, &f.diags.list)));
+        let a = c.program.analyses.iter().find(|a| a.name == name).unwrap_or_else(|| panic!("no analysis {name}"));
+        assert_eq!(mbdc::analysis::registry::of(&a.kind).keyword(), keyword);
+        let out_dir = dir.join(keyword);
+        let out = mbdc(&["sim", file.to_str().unwrap(), "--analysis", name, "-o", out_dir.to_str().unwrap()]);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "{keyword}: {stderr}");
+        let files: Vec<&str> = stderr.lines().filter_map(|l| l.split_once(" -> ")).flat_map(|(_, f)| f.split(", ")).collect();
+        assert!(!files.is_empty(), "{keyword}: no files named in {stderr}");
+        for f in files {
+            let p = std::path::Path::new(f);
+            assert!(p.starts_with(&out_dir) && p.is_file(), "{keyword}: {f} not written");
+            assert!(p.file_name().unwrap().to_string_lossy().starts_with(name), "{keyword}: {f}");
+        }
+    }
+    // A ui case: a file of tests/ui declaring an analysis of the kind, with an expected
+    // diagnostic.
+    let mut ui = Vec::new();
+    let mut stack = vec![common::root().join("tests/ui")];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(d).unwrap().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.extension().is_some_and(|x| x == "mbd") {
+                ui.push(std::fs::read_to_string(&p).unwrap());
+            }
+        }
+    }
+    for keyword in registry {
+        let declares = |text: &String| {
+            text.contains("//~")
+                && text.lines().any(|l| {
+                    let w: Vec<&str> = l.split_whitespace().collect();
+                    w.len() >= 3 && w[0] == keyword && w[2] == "on"
+                })
+        };
+        assert!(ui.iter().any(declares), "no tests/ui case declares a `{keyword}` analysis");
+    }
+}
+
+/// A report that cannot be made (E0617) does not lose the run: its CSV and JSON are written
+/// and `mbdc sim` exits with 1.
+#[test]
+fn a_report_that_cannot_be_made_keeps_the_run_results() {
+    let dir = tmpdir("short-report");
+    let model = dir.join("shaker.mbd");
+    std::fs::write(
+        &model,
+        "model Shaker {
+    gravity = [0, 0, 0] m/s^2
+    body seat: rigid { mass = 80 kg, inertia = [1, 1, 1] kg*m^2 }
+    joint lift: prismatic(ground, seat, axis = z) { driven = 2 mm * sin(2 * pi * 4 / 1 s * t) }
+    output az = acceleration(seat).z
+}
+simulate ride on Shaker { duration = 0.05 s, record every 10 ms, report { signals = [az] } }
+",
+    )
+    .unwrap();
+    let out = mbdc(&["sim", model.to_str().unwrap(), "-o", dir.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("error[E0617]"), "{err}");
+    let csv = std::fs::read_to_string(dir.join("ride.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 7, "header and 6 samples: {csv}");
+    assert!(dir.join("ride.json").is_file());
+}

@@ -10,9 +10,9 @@ mod common;
 use mbdc::driver;
 
 fn built(rel: &str) -> driver::Built {
-    let (s, mut b) = common::compile(&common::model(rel), &[]);
-    drop(s);
-    b.remove(0).expect("built")
+    let s =
+        driver::load(&common::model(rel), &[]).unwrap_or_else(|f| panic!("{}", mbdc::diag::render::to_string(&f.sources, &f.diags.list)));
+    driver::build(&s.program, 0, driver::Needs::EQUATIONS).expect("built")
 }
 
 fn settings() -> insta::Settings {

@@ -292,12 +292,13 @@ mod worker {
         } else {
             String::from_utf8(bytes.to_vec()).expect("the parent sends text cases as UTF-8")
         };
-        let mut s = driver::load_text("fuzz.mbd", &text, &[]);
+        let s = driver::check_text("fuzz.mbd", &text);
         if !s.diags.has_errors() {
-            driver::check(&mut s);
-            for b in driver::build_all(&mut s).iter().flatten() {
-                std::hint::black_box(driver::equations_text(b, true));
-                std::hint::black_box(driver::equations_text(b, false));
+            if let Ok(c) = driver::compile_text("fuzz.mbd", &text, &[]) {
+                for b in c.models() {
+                    std::hint::black_box(driver::equations_text(b, true));
+                    std::hint::black_box(driver::equations_text(b, false));
+                }
             }
         }
         std::hint::black_box(render::to_string(&s.sources, &s.diags.list));

@@ -63,9 +63,9 @@ fn sha256_hex(bytes: &[u8]) -> String {
 
 /// The emitted source of the pendulum and its tapes.
 fn pendulum() -> (String, mbdc::solve::dynamics::Tapes) {
-    let (_, built) = common::compile(&common::model("benchmarks/pendulum.mbd"), &[]);
-    let b = built.into_iter().next().unwrap().unwrap();
-    (b.tapes.emit(&b.model.name), b.tapes)
+    let c = common::compile(&common::model("benchmarks/pendulum.mbd"), &[]);
+    let b = c.model(0).unwrap();
+    (b.tapes.emit(&b.model.name), b.tapes.clone())
 }
 
 /// The loaded library computes what the interpreter computes.

@@ -21,10 +21,7 @@ fn bundled_models_check_clean() {
     mbd_files(&common::root().join("stdlib"), &mut files);
     assert!(files.len() >= 5);
     for f in files {
-        let mut s = mbdc::driver::load(&f, &[]);
-        if !s.diags.has_errors() {
-            mbdc::driver::check(&mut s);
-        }
+        let s = mbdc::driver::check_file(&f);
         assert!(s.diags.is_empty(), "{}:\n{}", f.display(), mbdc::diag::render::to_string(&s.sources, &s.diags.list));
     }
 }
@@ -36,5 +33,24 @@ fn every_code_is_documented() {
     for c in mbdc::Code::ALL {
         let heading = format!("## {} — {}", c.as_str(), c.title());
         assert!(doc.contains(&heading), "docs/diagnostics.md lacks `{heading}`");
+    }
+}
+
+/// The analysis layer and the command line hold no `expect`, `unwrap` or panic on the state of
+/// a compiled program: a missing piece of it is a diagnostic (E0799), not a crash.
+#[test]
+fn no_panics_on_compiled_program_state() {
+    let mut files = vec![common::root().join("src/driver.rs"), common::root().join("src/main.rs")];
+    for e in std::fs::read_dir(common::root().join("src/analysis")).unwrap().flatten() {
+        files.push(e.path());
+    }
+    for f in files {
+        let text = std::fs::read_to_string(&f).unwrap();
+        for (i, line) in text.lines().enumerate() {
+            let code = line.split("//").next().unwrap_or("");
+            for bad in [".expect(", ".unwrap()", "panic!(", "unreachable!("] {
+                assert!(!code.contains(bad), "{}:{}: `{bad}` in {line}", f.display(), i + 1);
+            }
+        }
     }
 }

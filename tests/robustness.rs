@@ -72,10 +72,9 @@ fn mutated_models_never_panic() {
         for _ in 0..60 {
             let m = mutate(&mut rng, &text);
             let r = catch_unwind(AssertUnwindSafe(|| {
-                let mut s = mbdc::driver::load_text("mutated.mbd", &m, &[]);
+                let s = mbdc::driver::check_text("mutated.mbd", &m);
                 if !s.diags.has_errors() {
-                    mbdc::driver::check(&mut s);
-                    let _ = mbdc::driver::build_all(&mut s);
+                    let _ = mbdc::driver::compile_text("mutated.mbd", &m, &[]);
                 }
                 mbdc::diag::render::to_string(&s.sources, &s.diags.list)
             }));
@@ -110,10 +109,7 @@ fn nesting_at_the_limit_fits_a_small_stack() {
         let worker = std::thread::Builder::new()
             .stack_size(2 << 20)
             .spawn(move || {
-                let mut s = mbdc::driver::load_text("deep.mbd", &text, &[]);
-                if !s.diags.has_errors() {
-                    mbdc::driver::check(&mut s);
-                }
+                let s = mbdc::driver::check_text("deep.mbd", &text);
                 let errors: Vec<String> = s.diags.list.iter().filter(|d| d.is_error()).map(|d| d.message.clone()).collect();
                 errors
             })

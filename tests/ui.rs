@@ -32,10 +32,7 @@ fn ui() {
             }
         }
         assert!(!expected.is_empty(), "{}: no //~ annotation", path.display());
-        let mut s = driver::load(path, &[]);
-        if !s.diags.has_errors() {
-            driver::check(&mut s);
-        }
+        let s = driver::check_file(path);
         let root = s.root;
         let mut unmatched = Vec::new();
         for d in &s.diags.list {

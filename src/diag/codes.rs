@@ -120,9 +120,14 @@ codes! {
     BladesDiffer = "E0614", "blades of a multiblade transform are not identical";
     NoPeriodicOrbit = "E0615", "periodic steady state not found";
     NonFiniteOutput = "E0616", "output is not a finite number";
+    ReportUnavailable = "E0617", "simulation report cannot be computed";
+    LinearizationFailed = "E0618", "linear model cannot be formed at the operating point";
+    InputNotLinearizable = "E0619", "motion input cannot be linearized at a moving state";
+    MotionNotIntegrated = "E0620", "motion to an operating point or over a period could not be integrated";
     OutputWriteFailed = "E0701", "result file cannot be written";
     JitFailed = "E0702", "compiled back end unavailable";
     JitCacheRefused = "E0703", "cache directory of compiled equations is not private";
+    InternalError = "E0799", "internal error in mbdc";
     UnusedParameter = "W0201", "parameter is never used";
     ShadowsBuiltin = "W0202", "name hides a built-in";
     NoOutputs = "W0203", "model has no outputs";

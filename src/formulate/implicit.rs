@@ -13,18 +13,37 @@
 //! - ∂r/∂u̇ = M and ∂r/∂λ = Gᵀ come from the mass and constraint tapes.
 //!
 //! At u = 0, u̇ = 0 the same tape gives the static residual −Q + Gᵀλ and its stiffness.
-//! These tapes are built only for the analyses that need them, from a fresh formulation, so
-//! that plain simulation pays nothing for them.
+//! These equations are derived only for the analyses that need them, from a fresh
+//! formulation, so that plain simulation pays nothing for them; the builder of the compiled
+//! model (`analysis::compiled`) schedules them into tapes.
 
 use super::{constraints, dynamics, kinematics, newton_euler};
-use crate::backend::tape::{Layout, Tape};
 use crate::eqn::{deriv, Dag, NodeId, Var};
 use crate::model::Model;
 
-/// Builds the residual tapes of a model (same input layout as the model's other tapes):
-/// \[r (nu)\] and \[r (nu) | K (nu × nu, row-major) | C (nu × nu)\] over t, q, u, u̇, p, λ.
-pub fn implicit_tapes(model: &Model) -> (Tape, Tape) {
-    let (mut dag, r, qdot, layout) = residual(model);
+/// Equations to schedule as one tape: roots on the DAG they were derived on (the system's,
+/// extended), over the system's inputs t, q, u, u̇, p, λ.
+pub struct Roots {
+    /// The tape's name in emitted code.
+    pub name: &'static str,
+    pub dag: Dag,
+    pub roots: Vec<NodeId>,
+}
+
+/// The residual and its Jacobians, on one DAG.
+pub struct Residual {
+    pub dag: Dag,
+    /// \[r (nu)\].
+    pub residual: Vec<NodeId>,
+    /// \[r (nu) | K (nu × nu, row-major) | C (nu × nu)\].
+    pub jacobian: Vec<NodeId>,
+}
+
+/// The residual of a model and its exact Jacobians K and C (same inputs as the model's other
+/// equations): \[r (nu)\] and \[r (nu) | K (nu × nu, row-major) | C (nu × nu)\] over
+/// t, q, u, u̇, p, λ.
+pub fn residual_jacobian(model: &Model) -> Residual {
+    let (mut dag, r, qdot) = residual(model);
     let nu = model.nu();
     let mut k = vec![Dag::ZERO; nu * nu];
     let mut c = vec![Dag::ZERO; nu * nu];
@@ -41,29 +60,26 @@ pub fn implicit_tapes(model: &Model) -> (Tape, Tape) {
             c[i * nu + j] = dc[i];
         }
     }
-    let residual = Tape::build("residual", &dag, layout, &r);
-    let mut roots = r;
-    roots.extend(k);
-    roots.extend(c);
-    (residual, Tape::build("jacobian", &dag, layout, &roots))
+    let mut jacobian = r.clone();
+    jacobian.extend(k);
+    jacobian.extend(c);
+    Residual { dag, residual: r, jacobian }
 }
 
-/// The residual r of the Newton–Euler equations with constraint reactions, q̇ = N(q) u and
-/// the tapes' input layout.
-fn residual(model: &Model) -> (Dag, Vec<NodeId>, Vec<NodeId>, Layout) {
+/// The residual r of the Newton–Euler equations with constraint reactions, and q̇ = N(q) u.
+fn residual(model: &Model) -> (Dag, Vec<NodeId>, Vec<NodeId>) {
     let mut dag: Dag = model.dag.clone();
     let (kin, _) = kinematics::kinematics(model, &mut dag);
     let dy = dynamics::dynamics(model, &mut dag, &kin);
     let cons = constraints::constraints(model, &mut dag, &kin, &dy.contact_state);
     let id = newton_euler::inverse_dynamics(model, &mut dag, &kin, &dy, &cons, newton_euler::Motion::Dynamic);
-    let layout = Layout { nq: model.nq(), nu: model.nu(), np: model.params.len(), nl: cons.len() };
-    (dag, id.residual, kin.qdot, layout)
+    (dag, id.residual, kin.qdot)
 }
 
 /// The input matrix of the residual, ∂r/∂w (nu × loads, row-major): the derivatives with
 /// respect to the parameters that carry the load inputs' increments (`model::inputs`).
-pub fn input_jacobian_tape(model: &Model, load_params: &[usize]) -> Tape {
-    let (mut dag, r, _, layout) = residual(model);
+pub fn input_jacobian(model: &Model, load_params: &[usize]) -> Roots {
+    let (mut dag, r, _) = residual(model);
     let nu = model.nu();
     let nw = load_params.len();
     let mut b = vec![Dag::ZERO; nu * nw];
@@ -73,14 +89,14 @@ pub fn input_jacobian_tape(model: &Model, load_params: &[usize]) -> Tape {
             b[i * nw + k] = col[i];
         }
     }
-    Tape::build("input_jacobian", &dag, layout, &b)
+    Roots { name: "input_jacobian", dag, roots: b }
 }
 
 /// The kinematic terms of the increments along the speeds, for linear models at moving states
 /// of joints whose q̇ = N(q) u has N depending on q (ball and free joints): with
 /// δq = N δx, δq̇ = δ(N u) gives N δẋ = N δu + (D − Ṅ) δx, D e_j = ∂(N u)/∂q · N e_j and
 /// Ṅ e_j = ∂(N e_j)/∂q · N u. Roots: \[N | D | Ṅ\], each nq × nu row-major.
-pub fn kinematic_tape(sys: &crate::formulate::System) -> Tape {
+pub fn kinematic_terms(sys: &crate::formulate::System) -> Roots {
     let mut dag: Dag = sys.dag.clone();
     let (nq, nu) = (sys.nq, sys.nu);
     let cols: Vec<Vec<NodeId>> = (0..nu).map(|j| deriv::partial(&mut dag, &sys.qdot, Var::U(j as u32))).collect();
@@ -103,18 +119,17 @@ pub fn kinematic_tape(sys: &crate::formulate::System) -> Tape {
             nd[i * nu + j] = ndj[i];
         }
     }
-    let layout = Layout { nq, nu, np: sys.np, nl: sys.constraints.len() };
     let mut roots = n;
     roots.extend(d);
     roots.extend(nd);
-    Tape::build("kinematics", &dag, layout, &roots)
+    Roots { name: "kinematics", dag, roots }
 }
 
 /// The curvature of the constraint rows for linearizing a moving constrained model:
 /// A_q = ∂(G u̇ − γ)/∂q and A_u = ∂(G u̇ − γ)/∂u (the acceleration-level rows, at the u̇ of the
 /// input), and H_q = ∂(G u + Φ_t)/∂q (the velocity-level rows). Roots: \[A_q | A_u | H_q\],
 /// nc × nq, nc × nu, nc × nq, row-major.
-pub fn curvature_tape(sys: &crate::formulate::System) -> Tape {
+pub fn curvature(sys: &crate::formulate::System) -> Roots {
     let mut dag: Dag = sys.dag.clone();
     let (nq, nu) = (sys.nq, sys.nu);
     let c = &sys.constraints;
@@ -155,18 +170,17 @@ pub fn curvature_tape(sys: &crate::formulate::System) -> Tape {
             au[r * nu + k] = da[r];
         }
     }
-    let layout = Layout { nq, nu, np: sys.np, nl: nc };
     let mut roots = aq;
     roots.extend(au);
     roots.extend(hq);
-    Tape::build("curvature", &dag, layout, &roots)
+    Roots { name: "curvature", dag, roots }
 }
 
 /// The Jacobians of the outputs for a linear model: \[Y_x | Y_u | Y_u̇\], each (outputs × nu)
 /// row-major, then Y_w (outputs × inputs, the derivatives with respect to the inputs'
 /// parameters `input_params`), with Y_x = ∂y/∂q·N (per increment along the speeds, as K) — over the same inputs
 /// as the other tapes. Outputs that read the multipliers are differentiated with λ held.
-pub fn output_jacobian_tape(sys: &crate::formulate::System, input_params: &[usize]) -> Tape {
+pub fn output_jacobian(sys: &crate::formulate::System, input_params: &[usize]) -> Roots {
     let mut dag: Dag = sys.dag.clone();
     let (ny, nu) = (sys.outputs.len(), sys.nu);
     let mut yx = vec![Dag::ZERO; ny * nu];
@@ -186,7 +200,6 @@ pub fn output_jacobian_tape(sys: &crate::formulate::System, input_params: &[usiz
             yud[i * nu + j] = dud[i];
         }
     }
-    let layout = Layout { nq: sys.nq, nu, np: sys.np, nl: sys.constraints.len() };
     let nw = input_params.len();
     let mut yw = vec![Dag::ZERO; ny * nw];
     for (k, p) in input_params.iter().enumerate() {
@@ -199,5 +212,5 @@ pub fn output_jacobian_tape(sys: &crate::formulate::System, input_params: &[usiz
     roots.extend(yu);
     roots.extend(yud);
     roots.extend(yw);
-    Tape::build("output_jacobian", &dag, layout, &roots)
+    Roots { name: "output_jacobian", dag, roots }
 }

@@ -5,7 +5,7 @@
 //! [`Dynamics`] owns the kernels and all scratch, sized once: evaluating a derivative never
 //! allocates.
 
-use crate::backend::tape::{Layout, Tape};
+use crate::backend::tape::Tape;
 use crate::backend::{jit, Backend, Compiled, Interpreted, Kernel};
 pub use crate::formulate::Guard;
 use crate::formulate::System;
@@ -25,7 +25,7 @@ pub enum Fault {
     Constraints { row: usize },
 }
 
-/// The tapes of a system.
+/// The tapes of a system (scheduled by `analysis::compiled`, the one builder).
 #[derive(Clone, Debug)]
 pub struct Tapes {
     /// \[u̇ (nu) | q̇ (nq) | articulated-body pivots (nu) | guarded lengths\], and for a
@@ -38,8 +38,8 @@ pub struct Tapes {
     pub mass: Tape,
     /// Tapes of the constraint rows, when there are any.
     pub constraints: Option<ConstraintTapes>,
-    /// Residual-form tapes for the implicit integrator and equilibrium (built on demand,
-    /// [`Tapes::add_implicit`]).
+    /// Residual-form tapes for the implicit integrators and equilibrium (built when an
+    /// analysis of the model needs them, `analysis::compiled`).
     pub implicit: Option<ImplicitTapes>,
 }
 
@@ -62,48 +62,6 @@ pub struct ConstraintTapes {
 }
 
 impl Tapes {
-    pub fn build(sys: &System) -> Tapes {
-        let layout = Layout { nq: sys.nq, nu: sys.nu, np: sys.np, nl: sys.constraints.len() };
-        let mut roots = sys.udot.clone();
-        roots.extend(&sys.qdot);
-        roots.extend(&sys.pivots);
-        roots.extend(sys.guards.iter().map(|g| g.node));
-        let c = &sys.constraints;
-        if !c.is_empty() {
-            roots.extend(&sys.mass);
-            roots.extend(&c.jac_u);
-            roots.extend(&c.gamma);
-        }
-        let constraints = (!c.is_empty()).then(|| {
-            let mut acc = c.jac_u.clone();
-            acc.extend(&c.gamma);
-            let mut pos = c.phi.clone();
-            pos.extend(&c.jac_q);
-            pos.extend(&c.phi_t);
-            pos.extend(&c.jac_u);
-            ConstraintTapes {
-                acceleration: Tape::build("constraint_acceleration", &sys.dag, layout, &acc),
-                position: Tape::build("constraint_position", &sys.dag, layout, &pos),
-            }
-        });
-        Tapes {
-            dynamics: Tape::build("dynamics", &sys.dag, layout, &roots),
-            outputs: Tape::build("outputs", &sys.dag, layout, &sys.outputs),
-            energy: Tape::build("energy", &sys.dag, layout, &[sys.kinetic, sys.potential]),
-            mass: Tape::build("mass", &sys.dag, layout, &sys.mass),
-            constraints,
-            implicit: None,
-        }
-    }
-
-    /// Adds the residual-form tapes (for equilibrium and implicit integration).
-    pub fn add_implicit(&mut self, model: &crate::model::Model) {
-        if self.implicit.is_none() {
-            let (residual, jacobian) = crate::formulate::implicit::implicit_tapes(model);
-            self.implicit = Some(ImplicitTapes { residual, jacobian });
-        }
-    }
-
     /// All tapes, in kernel order.
     pub fn all(&self) -> Vec<&Tape> {
         let mut v = vec![&self.dynamics, &self.outputs, &self.energy, &self.mass];
@@ -169,18 +127,27 @@ const K_MASS: usize = 3;
 impl Dynamics {
     /// Builds the evaluator; with `Backend::Jit` this compiles (or loads from the cache).
     pub fn new(sys: &System, tapes: &Tapes, backend: Backend, model_name: &str, p: &[f64]) -> Result<Dynamics, jit::JitError> {
-        let all = tapes.all();
-        let kernels: Vec<Box<dyn Kernel>> = match backend {
-            Backend::Interp => all.iter().map(|t| Box::new(Interpreted((*t).clone())) as Box<dyn Kernel>).collect(),
+        match backend {
+            Backend::Interp => Ok(Dynamics::interpreted(sys, tapes, p)),
             Backend::Jit => {
                 let lib = jit::compile(&tapes.emit(model_name))?;
                 let mut ks = Vec::new();
-                for t in all {
+                for t in tapes.all() {
                     ks.push(Box::new(Compiled::new(lib.clone(), t)?) as Box<dyn Kernel>);
                 }
-                ks
+                Ok(Dynamics::with_kernels(sys, tapes, backend, ks, p))
             }
-        };
+        }
+    }
+
+    /// An interpreting evaluator (which needs no compiler, so it cannot fail to start).
+    pub fn interpreted(sys: &System, tapes: &Tapes, p: &[f64]) -> Dynamics {
+        let kernels = tapes.all().into_iter().map(|t| Box::new(Interpreted(t.clone())) as Box<dyn Kernel>).collect();
+        Dynamics::with_kernels(sys, tapes, Backend::Interp, kernels, p)
+    }
+
+    /// The evaluator over kernels of `tapes.all()`, in that order.
+    fn with_kernels(sys: &System, tapes: &Tapes, backend: Backend, kernels: Vec<Box<dyn Kernel>>, p: &[f64]) -> Dynamics {
         let work = kernels
             .iter()
             .map(|k| {
@@ -195,7 +162,7 @@ impl Dynamics {
         input[p0..p0 + p.len()].copy_from_slice(p);
         let n_mass = sys.nu * (sys.nu + 1) / 2;
         let nbuf = kernels.iter().map(|k| k.n_outputs()).max().unwrap_or(0);
-        Ok(Dynamics {
+        Dynamics {
             nq: sys.nq,
             nu: sys.nu,
             backend,
@@ -214,7 +181,7 @@ impl Dynamics {
             k_accel: 4,
             k_residual: tapes.implicit.as_ref().map(|_| if tapes.constraints.is_some() { 6 } else { 4 }),
             identity_kinematics: super::gen_alpha::identity_kinematics(sys),
-        })
+        }
     }
 
     /// Sets the whole input: time, coordinates, speeds, their derivatives and the multipliers.

@@ -359,7 +359,8 @@ pub fn fault_diagnostic(sys: &System, model: &Model, f: &Fault, t: Option<f64>) 
     }
 }
 
-fn stop_diagnostic(sys: &System, model: &Model, reason: &StopReason) -> Diagnostic {
+/// The diagnostic of an integration that stopped early.
+pub fn stop_diagnostic(sys: &System, model: &Model, reason: &StopReason) -> Diagnostic {
     let partial = "the samples up to this time are kept; the result is marked partial";
     match reason {
         StopReason::InitialFault(f) => fault_diagnostic(sys, model, f, None),

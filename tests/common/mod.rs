@@ -1,6 +1,7 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code)]
 
+use mbdc::analysis::Compiled;
 use mbdc::backend::Backend;
 use mbdc::driver;
 use mbdc::solve::Trajectory;
@@ -17,34 +18,23 @@ pub fn model(rel: &str) -> PathBuf {
 }
 
 /// Compiles a file; panics with the rendered diagnostics if it has errors.
-pub fn compile(path: &Path, sets: &[(&str, &str)]) -> (driver::Session, Vec<Option<driver::Built>>) {
+pub fn compile(path: &Path, sets: &[(&str, &str)]) -> Compiled {
     let sets: Vec<(String, String)> = sets.iter().map(|(a, b)| (a.to_string(), b.to_string())).collect();
-    let mut s = driver::load(path, &sets);
-    let built = if s.diags.has_errors() { Vec::new() } else { driver::build_all(&mut s) };
-    if s.diags.has_errors() {
-        panic!("{}", mbdc::diag::render::to_string(&s.sources, &s.diags.list));
-    }
-    (s, built)
+    driver::compile(path, &sets, None).unwrap_or_else(|f| panic!("{}", mbdc::diag::render::to_string(&f.sources, &f.diags.list)))
 }
 
 /// Compiles a model given as text.
-pub fn compile_text(text: &str) -> (driver::Session, Vec<Option<driver::Built>>) {
-    let mut s = driver::load_text("test.mbd", text, &[]);
-    let built = if s.diags.has_errors() { Vec::new() } else { driver::build_all(&mut s) };
-    if s.diags.has_errors() {
-        panic!("{}", mbdc::diag::render::to_string(&s.sources, &s.diags.list));
-    }
-    (s, built)
+pub fn compile_text(text: &str) -> Compiled {
+    driver::compile_text("test.mbd", text, &[]).unwrap_or_else(|f| panic!("{}", mbdc::diag::render::to_string(&f.sources, &f.diags.list)))
 }
 
 /// Runs the first analysis of a file in memory.
 pub fn run(path: &Path, sets: &[(&str, &str)], backend: Backend) -> Trajectory {
-    let (s, built) = compile(path, sets);
-    run_session(&s, &built, backend)
+    run_session(&compile(path, sets), backend)
 }
 
-pub fn run_session(s: &driver::Session, built: &[Option<driver::Built>], backend: Backend) -> Trajectory {
-    match driver::simulate(s, built, 0, backend) {
+pub fn run_session(s: &Compiled, backend: Backend) -> Trajectory {
+    match mbdc::analysis::simulate(s, 0, backend) {
         Ok((tr, _)) => {
             if let Some(e) = &tr.error {
                 panic!("run stopped: {}", mbdc::diag::render::to_string(&s.sources, std::slice::from_ref(e)));

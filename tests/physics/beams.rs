@@ -174,8 +174,8 @@ fn timoshenko_cantilever_tip_deflection() {
 /// elements: 2e-4 high).
 #[test]
 fn seed_wing_model() {
-    let (s, _) = common_compile(&PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models/changizi1986/wing.mbd"));
-    let program = s.program.as_ref().unwrap();
+    let s = super::common::compile(&PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models/changizi1986/wing.mbd"), &[]);
+    let program = &s.program;
     let body = &program.models[0].bodies[0];
     let c = |n| program.dag.as_const(n).unwrap();
     let m = c(body.mass);
@@ -189,16 +189,10 @@ fn seed_wing_model() {
     assert!((f[1] / f[0] - ratio).abs() / ratio < 5e-4, "{}", f[1] / f[0]);
     for (name, count) in [("two_modes", 2), ("six_modes", 6)] {
         let a = program.analyses.iter().position(|a| a.name == name).unwrap();
-        let r = mbdc::driver::modes(&s, a).unwrap();
+        let r = mbdc::analysis::modes(&s, a).unwrap();
         assert_eq!(r.modes.len(), count);
         assert!(r.modes.iter().all(|m| m.damping_ratio == Some(0.02)));
     }
-}
-
-fn common_compile(path: &std::path::Path) -> (mbdc::driver::Session, ()) {
-    let s = mbdc::driver::load(path, &[]);
-    assert!(!s.diags.has_errors(), "{}", mbdc::diag::render::to_string(&s.sources, &s.diags.list));
-    (s, ())
 }
 
 /// The rotating cantilever through the language: a `modes` analysis with `rotation` gives the
@@ -220,9 +214,9 @@ fn rotating_modes_analysis_in_the_language() {
         }
         modes spinning on Rotor { rotation = 12 rad/s, axis = [0, 0, 1], count = 12 }
     "#;
-    let s = mbdc::driver::load_text("rotor.mbd", text, &[]);
-    assert!(!s.diags.has_errors(), "{}", mbdc::diag::render::to_string(&s.sources, &s.diags.list));
-    let r = mbdc::driver::modes(&s, 0).unwrap();
+    let s = mbdc::driver::compile_text("rotor.mbd", text, &[])
+        .unwrap_or_else(|f| panic!("{}", mbdc::diag::render::to_string(&f.sources, &f.diags.list)));
+    let r = mbdc::analysis::modes(&s, 0).unwrap();
     let flap: Vec<f64> = r
         .modes
         .iter()
@@ -271,9 +265,9 @@ fn distributed_properties_from_csv() {
     let freqs = |mesh: &str| {
         let path = dir.join("model.mbd");
         std::fs::write(&path, model(mesh)).unwrap();
-        let s = mbdc::driver::load(&path, &[]);
-        assert!(!s.diags.has_errors(), "{}", mbdc::diag::render::to_string(&s.sources, &s.diags.list));
-        s.program.as_ref().unwrap().models[0].bodies[0].flexible.as_ref().unwrap().basis.frequencies.clone()
+        let s = mbdc::driver::compile(&path, &[], None)
+            .unwrap_or_else(|f| panic!("{}", mbdc::diag::render::to_string(&f.sources, &f.diags.list)));
+        s.program.models[0].bodies[0].flexible.as_ref().unwrap().basis.frequencies.clone()
     };
     let (a, b) = (freqs("span = props"), freqs("section = s"));
     for (x, y) in a.iter().zip(&b) {
@@ -340,9 +334,9 @@ fn modal_damping_ratios() {
         )
     };
     let body = |d: &str| {
-        let s = mbdc::driver::load_text("b.mbd", &text(d), &[]);
-        assert!(!s.diags.has_errors(), "{}", mbdc::diag::render::to_string(&s.sources, &s.diags.list));
-        s.program.as_ref().unwrap().models[0].bodies[0].flexible.as_ref().unwrap().as_ref().clone()
+        let s = mbdc::driver::compile_text("b.mbd", &text(d), &[])
+            .unwrap_or_else(|f| panic!("{}", mbdc::diag::render::to_string(&f.sources, &f.diags.list)));
+        s.program.models[0].bodies[0].flexible.as_ref().unwrap().as_ref().clone()
     };
     let f = body("rayleigh(alpha = 0.2 Hz, beta = 1e-3 s)");
     for (z, w) in f.damping.iter().zip(&f.basis.frequencies) {
@@ -399,9 +393,9 @@ fn section_offsets_move_the_axes() {
     };
     for (planar, along_z) in [(true, false), (false, false), (false, true)] {
         let body = |offset: bool| {
-            let s = mbdc::driver::load_text("b.mbd", &text(planar, offset, along_z), &[]);
-            assert!(!s.diags.has_errors(), "{}", mbdc::diag::render::to_string(&s.sources, &s.diags.list));
-            let p = s.program.as_ref().unwrap();
+            let s = mbdc::driver::compile_text("b.mbd", &text(planar, offset, along_z), &[])
+                .unwrap_or_else(|f| panic!("{}", mbdc::diag::render::to_string(&f.sources, &f.diags.list)));
+            let p = &s.program;
             let b = &p.models[0].bodies[0];
             let com: Vec<f64> = b.com.iter().map(|n| p.dag.as_const(*n).unwrap()).collect();
             (b.flexible.as_ref().unwrap().basis.frequencies.clone(), com)
@@ -450,9 +444,9 @@ fn standard_sections() {
             }
             joint c: fixed(ground @ [0, 2, 0] m, tray)
         }"#;
-    let s = mbdc::driver::load_text("s.mbd", text, &[]);
-    assert!(!s.diags.has_errors(), "{}", mbdc::diag::render::to_string(&s.sources, &s.diags.list));
-    let p = s.program.as_ref().unwrap();
+    let s = mbdc::driver::compile_text("s.mbd", text, &[])
+        .unwrap_or_else(|f| panic!("{}", mbdc::diag::render::to_string(&f.sources, &f.diags.list)));
+    let p = &s.program;
     let flex = |i: usize| p.models[0].bodies[i].flexible.as_ref().unwrap();
     let (e, nu, rho) = (200e9_f64, 0.3, 7850.0);
     let g = e / (2.0 * (1.0 + nu));

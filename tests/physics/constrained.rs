@@ -28,8 +28,8 @@ fn fourbar_matches_the_minimal_coordinate_reference() {
 /// The loop-closure drift reported by the run summary stays below 1e-10 (positions, m).
 #[test]
 fn fourbar_constraint_drift_is_reported_and_small() {
-    let (s, built) = compile(&model("benchmarks/fourbar.mbd"), &[]);
-    let (tr, summary) = mbdc::driver::simulate(&s, &built, 0, Backend::Interp).expect("runs");
+    let s = compile(&model("benchmarks/fourbar.mbd"), &[]);
+    let (tr, summary) = mbdc::analysis::simulate(&s, 0, Backend::Interp).expect("runs");
     assert!(tr.error.is_none());
     let c = summary.constraints.expect("constraint summary");
     assert_eq!(c.rows, 2);
@@ -118,8 +118,8 @@ fn a_speed_drive_is_a_linear_drive_law() {
     let text =
         std::fs::read_to_string(model("benchmarks/slider_crank.mbd")).unwrap().replace("{ driven = omega * t }", "{ speed = omega }");
     assert!(text.contains("{ speed = omega }"));
-    let (s, built) = compile_text(&text);
-    let tr = run_session(&s, &built, Backend::Interp);
+    let s = compile_text(&text);
+    let tr = run_session(&s, Backend::Interp);
     let xp = col(&tr, "piston_x");
     for (i, &t) in tr.times.iter().enumerate() {
         assert!((xp[i] - slider_crank(0.1, 0.3, 20.0, t).xp).abs() < 1e-10);
@@ -148,10 +148,9 @@ fn redundant_spatial_fourbar_warns_and_still_conserves_energy() {
         .replace("com = [l3 / 2, 0]", "com = [l3 / 2, 0, 0]")
         .replace("com = [l4 / 2, 0]", "com = [l4 / 2, 0, 0]")
         .replace("duration = 5 s", "duration = 2 s");
-    let mut s = mbdc::driver::load_text("spatial_fourbar.mbd", &spatial, &[]);
-    assert!(!s.diags.has_errors(), "{}", mbdc::diag::render::to_string(&s.sources, &s.diags.list));
-    let built = mbdc::driver::build_all(&mut s);
-    let (tr, summary) = mbdc::driver::simulate(&s, &built, 0, Backend::Interp).expect("runs");
+    let s = mbdc::driver::compile_text("spatial_fourbar.mbd", &spatial, &[])
+        .unwrap_or_else(|f| panic!("{}", mbdc::diag::render::to_string(&f.sources, &f.diags.list)));
+    let (tr, summary) = mbdc::analysis::simulate(&s, 0, Backend::Interp).expect("runs");
     assert!(tr.error.is_none());
     let w: Vec<_> = tr.warnings.iter().filter(|d| d.code == mbdc::Code::RedundantConstraints).collect();
     assert_eq!(w.len(), 1, "{:?}", tr.warnings);
@@ -159,8 +158,8 @@ fn redundant_spatial_fourbar_warns_and_still_conserves_energy() {
     assert_eq!(summary.constraints.unwrap().redundant.len(), 3);
     assert!(tr.energy_drift < 1e-8, "energy drift {}", tr.energy_drift);
     let planar_text = planar.replace("duration = 5 s", "duration = 2 s");
-    let (ps, pb) = compile_text(&planar_text);
-    let ptr = run_session(&ps, &pb, Backend::Interp);
+    let ps = compile_text(&planar_text);
+    let ptr = run_session(&ps, Backend::Interp);
     let (a, b) = (col(&tr, "crank_angle"), col(&ptr, "crank_angle"));
     assert!((a[a.len() - 1] - b[b.len() - 1]).abs() < 1e-6, "{} vs {}", a[a.len() - 1], b[b.len() - 1]);
 }
@@ -184,8 +183,8 @@ fn pin_reaction_of_a_falling_rod_matches_rigid_body_dynamics() {
             output moment = reaction_torque(pin)
         }
         simulate fall on Rod { duration = 0.8 s, solver = dop853(rtol = 1e-12, atol = 1e-12), record every 0.1 ms }";
-    let (s, b) = compile_text(text);
-    let tr = run_session(&s, &b, Backend::Interp);
+    let s = compile_text(text);
+    let tr = run_session(&s, Backend::Interp);
     let (m, g) = (2.0, 9.81);
     let (q, fx, fy, mz) = (col(&tr, "angle"), col(&tr, "f.x"), col(&tr, "f.y"), col(&tr, "moment"));
     assert!((fy[0] - m * g / 4.0).abs() < 1e-9 * m * g, "{}", fy[0]);
@@ -217,8 +216,8 @@ fn constraint_rows_losing_rank_are_e0606() {
             joint wrist: revolute(rod, piston, at = [0.2, 0] m)
             output px = position(piston).x
         }";
-    let (s, built) = compile_text(text);
-    let b = built[0].as_ref().unwrap();
+    let s = compile_text(text);
+    let b = s.model(0).unwrap();
     let mut dy = mbdc::solve::dynamics::Dynamics::new(&b.system, &b.tapes, Backend::Interp, "LockUp", &[]).unwrap();
     // Tree coordinates: crank 90°, rod turned by −180° relative to the crank (absolute −90°),
     // piston at the pivot (slide −0.2 m from its reference at x = 0.2 m).
@@ -286,8 +285,8 @@ fn nfourbar_dop853_stops_at_a_singular_position_and_never_changes_branch() {
     let text = std::fs::read_to_string(model("benchmarks/nfourbar.mbd")).unwrap();
     for tol in ["rtol = 1e-10, atol = 1e-12", "rtol = 1e-8, atol = 1e-10", "rtol = 1e-6, atol = 1e-8", "rtol = 1e-12, atol = 1e-12"] {
         let t = text.replace("dop853(rtol = 1e-10, atol = 1e-12)", &format!("dop853({tol})"));
-        let (s, built) = compile_text(&t);
-        let (tr, _) = mbdc::driver::simulate(&s, &built, 0, Backend::Interp).expect("runs");
+        let s = compile_text(&t);
+        let (tr, _) = mbdc::analysis::simulate(&s, 0, Backend::Interp).expect("runs");
         assert!(crank_spread(&tr) < 1e-4, "{tol}: the cranks left the parallelogram branch (spread {})", crank_spread(&tr));
         let e = col(&tr, "total_energy");
         let drift = e.iter().map(|v| (v - e[0]).abs()).fold(0.0, f64::max);
@@ -313,8 +312,8 @@ fn nfourbar_dop853_stops_at_a_singular_position_and_never_changes_branch() {
 /// ρ∞ = 0.9; measured 7e-6 relative).
 #[test]
 fn nfourbar_gen_alpha_steps_through_the_singular_positions() {
-    let (s, built) = compile(&model("benchmarks/nfourbar.mbd"), &[]);
-    let (tr, _) = mbdc::driver::simulate(&s, &built, 1, Backend::Interp).expect("runs");
+    let s = compile(&model("benchmarks/nfourbar.mbd"), &[]);
+    let (tr, _) = mbdc::analysis::simulate(&s, 1, Backend::Interp).expect("runs");
     assert!(tr.error.is_none(), "{:?}", tr.error.as_ref().map(|d| &d.message));
     assert!(crank_spread(&tr) < 1e-8, "spread {}", crank_spread(&tr));
     let crank = col(&tr, "angle[0]");
@@ -339,8 +338,8 @@ fn nfourbar_gen_alpha_steps_through_the_singular_positions() {
 /// ~1e-9 (measured 1.2e-9); the margin covers other platforms' round-off.
 #[test]
 fn squeezer_matches_the_test_set_reference() {
-    let (s, built) = compile(&model("benchmarks/squeezer.mbd"), &[]);
-    let (tr, _) = mbdc::driver::simulate(&s, &built, 1, Backend::Interp).expect("runs");
+    let s = compile(&model("benchmarks/squeezer.mbd"), &[]);
+    let (tr, _) = mbdc::analysis::simulate(&s, 1, Backend::Interp).expect("runs");
     assert!(tr.error.is_none());
     let (beta, theta) = (col(&tr, "beta"), col(&tr, "theta"));
     assert!((beta.last().unwrap() - 15.81077119629904).abs() < 1e-7, "β = {}", beta.last().unwrap());
@@ -360,10 +359,10 @@ fn squeezer_gen_alpha_with_tight_tolerances() {
         .unwrap()
         .replace("duration = 0.03 s", "duration = 0.003 s")
         .replace("dop853(rtol = 1e-10, atol = 1e-12)", "dop853(rtol = 1e-12, atol = 1e-14)");
-    let (s, built) = compile_text(&text);
-    let (ga, _) = mbdc::driver::simulate(&s, &built, 0, Backend::Interp).expect("runs");
+    let s = compile_text(&text);
+    let (ga, _) = mbdc::analysis::simulate(&s, 0, Backend::Interp).expect("runs");
     assert!(ga.error.is_none(), "{:?}", ga.error.as_ref().map(|d| &d.message));
-    let (rk, _) = mbdc::driver::simulate(&s, &built, 1, Backend::Interp).expect("runs");
+    let (rk, _) = mbdc::analysis::simulate(&s, 1, Backend::Interp).expect("runs");
     for name in ["beta", "theta", "gamma", "phi", "delta", "omega", "epsilon"] {
         let (a, b) = (col(&ga, name), col(&rk, name));
         let err = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);

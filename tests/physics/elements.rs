@@ -4,8 +4,8 @@ use super::common::{col, compile_text, run_session};
 use mbdc::backend::Backend;
 
 fn run_text(src: &str) -> mbdc::solve::Trajectory {
-    let (s, b) = compile_text(src);
-    run_session(&s, &b, Backend::Interp)
+    let s = compile_text(src);
+    run_session(&s, Backend::Interp)
 }
 
 fn max_err(a: &[f64], b: impl Fn(usize) -> f64) -> f64 {

@@ -21,8 +21,8 @@ fn spin_up(stiffening: bool) -> String {
 /// returns nearly straight: the peers' largest |v| after 15 s is 3.64–3.67 mm, here within 5 %.
 #[test]
 fn spin_up_beam_matches_nonlinear_peers() {
-    let (s, built) = common::compile_text(&spin_up(true));
-    let tr = common::run_session(&s, &built, Backend::Interp);
+    let s = common::compile_text(&spin_up(true));
+    let tr = common::run_session(&s, Backend::Interp);
     let t = tr.times.clone();
     let v = common::col(&tr, "v");
     let (i, vmin) = v.iter().enumerate().fold((0, f64::INFINITY), |a, (i, x)| if *x < a.1 { (i, *x) } else { a });
@@ -39,8 +39,8 @@ fn spin_up_beam_matches_nonlinear_peers() {
 /// must pass 10 m — the beam's own length — or the run must stop on the blow-up.
 #[test]
 fn spin_up_beam_diverges_without_stiffening() {
-    let (s, built) = common::compile_text(&spin_up(false));
-    let (tr, _) = mbdc::driver::simulate(&s, &built, 0, Backend::Interp).unwrap();
+    let s = common::compile_text(&spin_up(false));
+    let (tr, _) = mbdc::analysis::simulate(&s, 0, Backend::Interp).unwrap();
     let v = tr.column("v").unwrap();
     let worst = v.iter().map(|x| x.abs()).fold(0.0, f64::max);
     assert!(worst > 10.0 || tr.error.is_some(), "largest |v| {worst} m");
@@ -57,8 +57,8 @@ fn spin_up_beam_diverges_without_stiffening() {
 #[test]
 fn flexible_pendulum_conserves_energy() {
     let text = std::fs::read_to_string(common::model("benchmarks/flexible_pendulum.mbd")).unwrap();
-    let (s, built) = common::compile_text(&text);
-    let tr = common::run_session(&s, &built, Backend::Interp);
+    let s = common::compile_text(&text);
+    let tr = common::run_session(&s, Backend::Interp);
     let e = common::col(&tr, "e");
     let drift = e.iter().map(|x| (x - e[0]).abs()).fold(0.0, f64::max);
     assert!(drift < 1e-8 * 23.5, "energy drift {drift} J");
@@ -69,9 +69,8 @@ fn flexible_pendulum_conserves_energy() {
     // exact Jacobians of the flexible residual. Its energy error is second order in the step
     // (measured 5.8e-7, 1.4e-7, 3.6e-8 J at 0.2, 0.1, 0.05 ms), so below 1e-7 J here, and the
     // tip deflection stays within 3 % of its swing of the DOP853 reference.
-    let (s2, built2) =
-        common::compile_text(&text.replace("rtol = 1e-10", "rtol = 1e-10\n    solver = gen_alpha(rho_inf = 1, step = 0.05 ms)"));
-    let tr2 = common::run_session(&s2, &built2, Backend::Interp);
+    let s2 = common::compile_text(&text.replace("rtol = 1e-10", "rtol = 1e-10\n    solver = gen_alpha(rho_inf = 1, step = 0.05 ms)"));
+    let tr2 = common::run_session(&s2, Backend::Interp);
     let v2 = common::col(&tr2, "tip_v");
     let dev = v.iter().zip(&v2).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
     assert!(dev < 0.03 * swing, "generalized-α deviates by {dev} m (swing {swing} m)");
@@ -90,10 +89,10 @@ fn flexible_pendulum_conserves_energy() {
 /// so within 1 %; the shear, slower still, is 8.5 % off and only its sign is checked).
 #[test]
 fn wing_sags_as_beam_theory_says() {
-    let (s, built) = common::compile(&common::model("changizi1986/wing.mbd"), &[]);
-    let program = s.program.as_ref().unwrap();
+    let s = common::compile(&common::model("changizi1986/wing.mbd"), &[]);
+    let program = &s.program;
     let a = program.analyses.iter().position(|a| a.name == "sag").expect("equilibrium `sag`");
-    let rep = mbdc::driver::equilibrium(&s, &built, a).unwrap();
+    let rep = mbdc::analysis::equilibrium(&s, a).unwrap();
     let tip = rep.outputs.iter().find(|o| o.name == "tip_dy").unwrap().value;
     let (q, l, ei) = (1348.0 * 9.81, 21.886_f64, 9.463e9);
     let exact = -q * l.powi(4) / (8.0 * ei);
@@ -136,8 +135,8 @@ fn body_and_spring_on_a_deforming_node() {
             output w = position(weight).y
         }
         equilibrium rest on TipBody { }"#;
-    let (s, built) = common::compile_text(text);
-    let rep = mbdc::driver::equilibrium(&s, &built, 0).unwrap();
+    let s = common::compile_text(text);
+    let rep = mbdc::analysis::equilibrium(&s, 0).unwrap();
     let out = |n: &str| rep.outputs.iter().find(|o| o.name == n).unwrap().value;
     let (ei, l, q, p, k) = (1.4e4, 10.0_f64, 1.2 * 9.81, 3.0 * 9.81, 50.0);
     let exact = -(q * l.powi(4) / (8.0 * ei) + p * l.powi(3) / (3.0 * ei)) / (1.0 + k * l.powi(3) / (3.0 * ei));
@@ -174,8 +173,8 @@ fn bodies_on_a_deforming_node_conserve_energy() {
             output v = position(beam.tip, relative_to = beam).y
         }
         simulate swing on FlexPendulumTip { duration = 2 s, rtol = 1e-10, record every 10 ms { * } }"#;
-    let (s, built) = common::compile_text(text);
-    let tr = common::run_session(&s, &built, Backend::Interp);
+    let s = common::compile_text(text);
+    let tr = common::run_session(&s, Backend::Interp);
     let e = common::col(&tr, "e");
     let drift = e.iter().map(|x| (x - e[0]).abs()).fold(0.0, f64::max);
     assert!(drift < 1e-9 * 0.43, "energy drift {drift} J");
@@ -211,8 +210,8 @@ fn spatial_spin_up_matches_planar() {
         }
         simulate spin on SpinUp3D { duration = 20 s, rtol = 1e-8, record every 10 ms { v, w } }"#;
     let run = |text: &str| {
-        let (s, built) = common::compile_text(text);
-        common::run_session(&s, &built, Backend::Interp)
+        let s = common::compile_text(text);
+        common::run_session(&s, Backend::Interp)
     };
     let (a, b) = (run(&planar), run(spatial));
     let (va, vb) = (common::col(&a, "v"), common::col(&b, "v"));
@@ -246,8 +245,8 @@ fn spatial_flexible_pendulum_conserves_energy() {
             output v = position(beam.tip, relative_to = beam)
         }
         simulate swing on Flex3D { duration = 1 s, rtol = 1e-10, record every 10 ms { * } }"#;
-    let (s, built) = common::compile_text(text);
-    let tr = common::run_session(&s, &built, Backend::Interp);
+    let s = common::compile_text(text);
+    let tr = common::run_session(&s, Backend::Interp);
     let e = common::col(&tr, "e");
     let drift = e.iter().map(|x| (x - e[0]).abs()).fold(0.0, f64::max);
     assert!(drift < 1e-9 * 6.8, "energy drift {drift} J");

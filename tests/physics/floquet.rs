@@ -17,8 +17,8 @@ fn mathieu(a: f64, q: f64, c: f64, steps: usize) -> mbdc::post::floquet::Floquet
         }}
         floquet chart on Mathieu {{ period = pi * 1 s, steps = {steps} }}"#
     );
-    let (s, built) = common::compile_text(&text);
-    mbdc::driver::floquet(&s, &built, 0).unwrap_or_else(|d| panic!("{}", mbdc::diag::render::to_string(&s.sources, &d.list)))
+    let s = common::compile_text(&text);
+    mbdc::analysis::floquet(&s, 0).unwrap_or_else(|d| panic!("{}", mbdc::diag::render::to_string(&s.sources, &d.list)))
 }
 
 fn trace_det(r: &mbdc::post::floquet::FloquetReport) -> (f64, f64) {
@@ -112,8 +112,8 @@ fn multiblade_transform_of_isotropic_rotor() {
 #[test]
 fn multiblade_transform_refuses_different_blades() {
     let text = rotor_text(5.0).replace("body b3: rigid { mass = 5 kg", "body b3: rigid { mass = 6 kg");
-    let (s, built) = common::compile_text(&text);
-    let e = mbdc::driver::floquet(&s, &built, 0).expect_err("different blades");
+    let s = common::compile_text(&text);
+    let e = mbdc::analysis::floquet(&s, 0).expect_err("different blades");
     assert_eq!(e.list[0].code, mbdc::Code::BladesDiffer);
     assert!(e.list[0].message.contains("`b3`"), "{}", e.list[0].message);
 }
@@ -152,6 +152,6 @@ fn rotor_text(lag_damping: f64) -> String {
 }
 
 fn rotor_report(lag_damping: f64) -> mbdc::post::floquet::FloquetReport {
-    let (s, built) = common::compile_text(&rotor_text(lag_damping));
-    mbdc::driver::floquet(&s, &built, 0).unwrap_or_else(|d| panic!("{}", mbdc::diag::render::to_string(&s.sources, &d.list)))
+    let s = common::compile_text(&rotor_text(lag_damping));
+    mbdc::analysis::floquet(&s, 0).unwrap_or_else(|d| panic!("{}", mbdc::diag::render::to_string(&s.sources, &d.list)))
 }

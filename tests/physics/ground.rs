@@ -10,8 +10,8 @@ use mbdc::backend::Backend;
 const G: f64 = 9.81;
 
 fn run(text: &str) -> mbdc::solve::Trajectory {
-    let (s, built) = common::compile_text(text);
-    let tr = common::run_session(&s, &built, Backend::Interp);
+    let s = common::compile_text(text);
+    let tr = common::run_session(&s, Backend::Interp);
     assert!(tr.error.is_none(), "{:?}", tr.error);
     tr
 }
@@ -244,8 +244,8 @@ fn static_tire_and_gear_deflections() {
             output load = tire.force
         }
         equilibrium rest on Gear { }"#;
-    let (s, built) = common::compile_text(text);
-    let r = mbdc::driver::equilibrium(&s, &built, 0).unwrap_or_else(|d| panic!("{}", mbdc::diag::render::to_string(&s.sources, &d.list)));
+    let s = common::compile_text(text);
+    let r = mbdc::analysis::equilibrium(&s, 0).unwrap_or_else(|d| panic!("{}", mbdc::diag::render::to_string(&s.sources, &d.list)));
     let out = |n: &str| r.outputs.iter().find(|q| q.name == n).unwrap_or_else(|| panic!("{n}")).value;
     let ws = 1000.0 * G;
     let wt = 1100.0 * G;
@@ -276,18 +276,18 @@ fn free_chassis_on_frictionless_tires_has_an_equilibrium() {
         }
         equilibrium rest on Cart { }
         simulate settle on Cart { duration = 1 s, start = equilibrium }"#;
-    let (s, built) = common::compile_text(text);
-    let r = mbdc::driver::equilibrium(&s, &built, 0).unwrap_or_else(|d| panic!("{}", mbdc::diag::render::to_string(&s.sources, &d.list)));
+    let s = common::compile_text(text);
+    let r = mbdc::analysis::equilibrium(&s, 0).unwrap_or_else(|d| panic!("{}", mbdc::diag::render::to_string(&s.sources, &d.list)));
     let out = |n: &str| r.outputs.iter().find(|q| q.name == n).unwrap_or_else(|| panic!("{n}")).value;
     assert!((out("x") - 0.3).abs() < 1e-12, "x {}", out("x"));
     assert!((out("deflection") - 1000.0 * G / 4e5).abs() < 1e-9, "deflection {}", out("deflection"));
-    let tr = run_session_text(&s, &built, 1);
+    let tr = run_session_text(&s, 1);
     let x = col(&tr, "x");
     assert!(x.iter().all(|v| (v - 0.3).abs() < 1e-9), "x moves");
 }
 
-fn run_session_text(s: &mbdc::driver::Session, built: &[Option<mbdc::driver::Built>], analysis: usize) -> mbdc::solve::Trajectory {
-    let (tr, _) = mbdc::driver::simulate(s, built, analysis, mbdc::backend::Backend::Interp).unwrap();
+fn run_session_text(s: &mbdc::analysis::Compiled, analysis: usize) -> mbdc::solve::Trajectory {
+    let (tr, _) = mbdc::analysis::simulate(s, analysis, mbdc::backend::Backend::Interp).unwrap();
     assert!(tr.error.is_none());
     tr
 }
@@ -414,8 +414,8 @@ fn oleo_static_stroke() {
         }}
         equilibrium rest on Oleo {{ }}"#
     );
-    let (s, built) = common::compile_text(&text);
-    let r = mbdc::driver::equilibrium(&s, &built, 0).unwrap_or_else(|d| panic!("{}", mbdc::diag::render::to_string(&s.sources, &d.list)));
+    let s = common::compile_text(&text);
+    let r = mbdc::analysis::equilibrium(&s, 0).unwrap_or_else(|d| panic!("{}", mbdc::diag::render::to_string(&s.sources, &d.list)));
     let stroke = r.outputs.iter().find(|q| q.name == "stroke").unwrap().value;
     let w = m * G;
     let want = v0 / area * (1.0 - (p0 / (w / area + patm)).powf(1.0 / n));
@@ -471,15 +471,15 @@ fn simultaneous_impacts_are_one_impact() {
 #[test]
 fn seed_000_aircraft_drop_and_wing_modes() {
     let path = common::model("changizi1986/aircraft2d.mbd");
-    let (s, built) = common::compile(&path, &[]);
-    let program = s.program.as_ref().unwrap();
+    let s = common::compile(&path, &[]);
+    let program = &s.program;
     let idx = |name: &str| program.analyses.iter().position(|a| a.name == name).unwrap();
-    let modes = mbdc::driver::modes(&s, idx("wing_modes")).unwrap();
+    let modes = mbdc::analysis::modes(&s, idx("wing_modes")).unwrap();
     let seed = [19.45, 78.0, 190.0, 356.0, 382.29, 579.29];
     for (m, w) in modes.modes.iter().zip(seed) {
         assert!((m.omega_rad_s / w - 1.0).abs() < 5e-3, "ω = {} vs {w}", m.omega_rad_s);
     }
-    let (tr, _) = mbdc::driver::simulate(&s, &built, idx("drop"), Backend::Interp).unwrap();
+    let (tr, _) = mbdc::analysis::simulate(&s, idx("drop"), Backend::Interp).unwrap();
     assert!(tr.error.is_none());
     let imp = &tr.stats.impacts;
     assert_eq!(imp.len(), 2, "{imp:?}");
@@ -495,7 +495,7 @@ fn seed_000_aircraft_drop_and_wing_modes() {
     // (The wings' weight reaches the struts through the fuselage whatever they bend.) The
     // wing's mesh mass is the sum of its ten elements' midpoint masses, 29 500.97 kg (the
     // file's ρA values are rounded), not Table 1's 29 500 kg.
-    let eq = mbdc::driver::equilibrium(&s, &built, idx("rest")).unwrap();
+    let eq = mbdc::analysis::equilibrium(&s, idx("rest")).unwrap();
     let out = |n: &str| eq.outputs.iter().find(|q| q.name == n).unwrap().value;
     let rho_a = [1716.04, 1589.72, 1463.39, 1337.07, 1210.75, 1084.42, 958.10, 831.78, 705.45, 579.13];
     let wing = rho_a.iter().sum::<f64>() * 25.707 / 10.0;
@@ -516,26 +516,26 @@ fn seed_000_aircraft_drop_and_wing_modes() {
 #[test]
 fn seed_001_transport_trim_mode_and_taxi() {
     let path = common::model("transport/transport.mbd");
-    let (s, built) = common::compile(&path, &[]);
-    let program = s.program.as_ref().unwrap();
+    let s = common::compile(&path, &[]);
+    let program = &s.program;
     let idx = |name: &str| program.analyses.iter().position(|a| a.name == name).unwrap();
-    let eq = mbdc::driver::equilibrium(&s, &built, idx("parked")).unwrap();
+    let eq = mbdc::analysis::equilibrium(&s, idx("parked")).unwrap();
     let out = |n: &str| eq.outputs.iter().find(|q| q.name == n).unwrap().value;
     let w = 293227.0 * G;
     let total = out("nose_load") + 2.0 * out("main_load");
     assert!((total / w - 1.0).abs() < 1e-9, "tire loads {total} vs weight {w}");
     let share = out("nose_load") / w;
     assert!((0.06..0.10).contains(&share), "nose share {share}");
-    let lin = mbdc::driver::linearize(&s, &built, idx("on_gear")).unwrap();
+    let lin = mbdc::analysis::linearize(&s, idx("on_gear")).unwrap();
     let bending =
         lin.modes.iter().find(|m| m.natural_frequency_hz > 1.0 && m.natural_frequency_hz < 2.0).expect("a mode between 1 and 2 Hz");
     assert!((bending.natural_frequency_hz / 1.308 - 1.0).abs() < 0.03, "first bending {} Hz", bending.natural_frequency_hz);
-    let (tr, _) = mbdc::driver::simulate(&s, &built, idx("taxi"), Backend::Interp).unwrap();
+    let (tr, _) = mbdc::analysis::simulate(&s, idx("taxi"), Backend::Interp).unwrap();
     assert!(tr.error.is_none());
     let az = col(&tr, "cockpit_az");
     let peak = az.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
     assert!((peak / 0.38 - 1.0).abs() < 0.5, "cockpit peak {peak} g");
-    let r = mbdc::driver::sim_report(&s, idx("taxi"), &tr).unwrap().unwrap();
+    let r = mbdc::analysis::sim_report(&s, idx("taxi"), &tr).unwrap().unwrap();
     assert!(r.comfort_reaction.is_some() && r.vibration_total.is_some_and(|a| a > 0.1 && a < 3.0));
 }
 

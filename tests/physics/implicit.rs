@@ -6,10 +6,9 @@ use super::common::{col, compile_text, run_session};
 use mbdc::backend::Backend;
 
 fn equilibrium_of(text: &str) -> mbdc::post::EquilibriumReport {
-    let (s, built) = compile_text(text);
-    let i =
-        s.program.as_ref().unwrap().analyses.iter().position(|a| matches!(a.kind, mbdc::sema::hir::AnalysisKind::Equilibrium(_))).unwrap();
-    match mbdc::driver::equilibrium(&s, &built, i) {
+    let s = compile_text(text);
+    let i = s.program.analyses.iter().position(|a| matches!(a.kind, mbdc::sema::hir::AnalysisKind::Equilibrium(_))).unwrap();
+    match mbdc::analysis::equilibrium(&s, i) {
         Ok(r) => r,
         Err(d) => panic!("{}", mbdc::diag::render::to_string(&s.sources, &d.list)),
     }
@@ -86,7 +85,7 @@ fn closed_loop_equilibrium_matches_the_stationary_potential() {
 /// equilibrium: E0607 naming the slide.
 #[test]
 fn a_free_slider_has_no_equilibrium() {
-    let (s, built) = compile_text(
+    let s = compile_text(
         "model Drop {
             space = planar
             gravity = [0, -9.81] m/s^2
@@ -96,7 +95,7 @@ fn a_free_slider_has_no_equilibrium() {
         }
         equilibrium rest on Drop {}",
     );
-    let e = mbdc::driver::equilibrium(&s, &built, 0).expect_err("no equilibrium");
+    let e = mbdc::analysis::equilibrium(&s, 0).expect_err("no equilibrium");
     assert_eq!(e.list[0].code, mbdc::Code::NoEquilibrium);
     assert!(e.list[0].message.contains("joint `slide`"), "{}", e.list[0].message);
 }
@@ -139,8 +138,8 @@ fn oscillator(rho: f64, k: f64, step: &str, duration: &str) -> mbdc::solve::Traj
             record every {step}
         }}"
     );
-    let (s, built) = compile_text(&text);
-    run_session(&s, &built, Backend::Interp)
+    let s = compile_text(&text);
+    run_session(&s, Backend::Interp)
 }
 
 /// ρ∞ = 1 is the trapezoidal rule (average acceleration), which conserves the energy of a
@@ -204,12 +203,12 @@ fn stiff_system_runs_with_large_implicit_steps() {
             }}"
         )
     };
-    let (s, b) = compile_text(&model("dop853(rtol = 1e-10, atol = 1e-12)"));
-    let ex = run_session(&s, &b, Backend::Interp);
+    let s = compile_text(&model("dop853(rtol = 1e-10, atol = 1e-12)"));
+    let ex = run_session(&s, Backend::Interp);
     // BDF2's phase error of the slow mode is ~ ω t (ω h)²/3 ≈ 6 · (0.015)²/3 ≈ 5e-4 rad.
     for (solver, tol) in [("gen_alpha(rho_inf = 0.8, step = 5 ms)", 5e-3), ("bdf(step = 5 ms)", 5e-3)] {
-        let (s, b) = compile_text(&model(solver));
-        let ga = run_session(&s, &b, Backend::Interp);
+        let s = compile_text(&model(solver));
+        let ga = run_session(&s, Backend::Interp);
         assert_eq!(ga.stats.steps, 400);
         assert!(ex.stats.steps > 10 * ga.stats.steps, "explicit took {} steps", ex.stats.steps);
         let (a, b) = (col(&ga, "angle"), col(&ex, "angle"));
@@ -231,8 +230,8 @@ fn bdf_annihilates_unresolved_stiff_modes() {
             output x = coordinate(slide)
         }
         simulate ring on Osc { duration = 0.1 s, solver = bdf(step = 10 ms), record every 10 ms }";
-    let (s, b) = compile_text(text);
-    let tr = run_session(&s, &b, Backend::Interp);
+    let s = compile_text(text);
+    let tr = run_session(&s, Backend::Interp);
     let x = col(&tr, "x");
     assert!(x[6..].iter().all(|v| v.abs() < 1e-6 * 0.1), "{x:?}");
 }
@@ -246,8 +245,8 @@ fn fourbar_under_bdf_is_second_order_with_closed_loop() {
     let mut errs = Vec::new();
     for h in ["1 ms", "0.5 ms"] {
         let text = base.replace("solver = dop853(rtol = 1e-12, atol = 1e-12)", &format!("solver = bdf(step = {h})"));
-        let (s, b) = compile_text(&text);
-        let (tr, summary) = mbdc::driver::simulate(&s, &b, 0, Backend::Interp).expect("runs");
+        let s = compile_text(&text);
+        let (tr, summary) = mbdc::analysis::simulate(&s, 0, Backend::Interp).expect("runs");
         assert!(tr.error.is_none());
         assert!(summary.constraints.unwrap().max_position_drift < 1e-12);
         let c = col(&tr, "crank_angle");
@@ -267,8 +266,8 @@ fn fourbar_under_gen_alpha_is_second_order_with_closed_loop() {
     let mut errs = Vec::new();
     for h in ["1 ms", "0.5 ms"] {
         let text = base.replace("solver = dop853(rtol = 1e-12, atol = 1e-12)", &format!("solver = gen_alpha(rho_inf = 0.9, step = {h})"));
-        let (s, b) = compile_text(&text);
-        let (tr, summary) = mbdc::driver::simulate(&s, &b, 0, Backend::Interp).expect("runs");
+        let s = compile_text(&text);
+        let (tr, summary) = mbdc::analysis::simulate(&s, 0, Backend::Interp).expect("runs");
         assert!(tr.error.is_none());
         assert!(summary.constraints.unwrap().max_position_drift < 1e-12);
         let c = col(&tr, "crank_angle");
@@ -285,7 +284,7 @@ fn fourbar_under_gen_alpha_is_second_order_with_closed_loop() {
 #[test]
 fn a_run_started_in_equilibrium_stays_at_rest() {
     for solver in ["dop853(rtol = 1e-10, atol = 1e-12)", "gen_alpha(step = 10 ms)"] {
-        let (s, b) = compile_text(&format!(
+        let s = compile_text(&format!(
             "model Sag {{
                 space = planar
                 gravity = [0, -9.81] m/s^2
@@ -295,7 +294,7 @@ fn a_run_started_in_equilibrium_stays_at_rest() {
             }}
             simulate hold on Sag {{ duration = 1 s, start = equilibrium, solver = {solver} }}"
         ));
-        let tr = run_session(&s, &b, Backend::Interp);
+        let tr = run_session(&s, Backend::Interp);
         for y in col(&tr, "y") {
             assert!((y + 2.0 * 9.81 / 400.0).abs() < 1e-9, "{solver}: y = {y}");
         }
@@ -312,8 +311,8 @@ fn gen_alpha_integrates_rotations_at_second_order() {
     let base = std::fs::read_to_string(super::common::model("benchmarks/top.mbd")).unwrap();
     assert!(base.contains("solver = dop853(rtol = 1e-12, atol = 1e-12)"));
     let run = |solver: &str| {
-        let (s, b) = compile_text(&base.replace("solver = dop853(rtol = 1e-12, atol = 1e-12)", solver));
-        run_session(&s, &b, Backend::Interp)
+        let s = compile_text(&base.replace("solver = dop853(rtol = 1e-12, atol = 1e-12)", solver));
+        run_session(&s, Backend::Interp)
     };
     let reference = run("solver = dop853(rtol = 1e-12, atol = 1e-12)");
     let last = |tr: &mbdc::solve::Trajectory| {
@@ -382,18 +381,18 @@ fn gen_alpha_runs_a_mechanism_whose_mass_matrix_is_singular() {
             simulate run on FourBar {{ duration = 2 s, solver = {solver}, record every 10 ms }}"
         )
     };
-    let (s, b) = compile_text(&model(
+    let s = compile_text(&model(
         "mass = 5 kg, inertia = 0.3 kg*m^2, com = [0, 0.9] m",
         "mass = 1e-6 kg, inertia = 1e-4 kg*m^2",
         "dop853(rtol = 1e-12, atol = 1e-12)",
     ));
-    let reference = run_session(&s, &b, Backend::Interp);
-    let (s, b) = compile_text(&model(
+    let reference = run_session(&s, Backend::Interp);
+    let s = compile_text(&model(
         "mass = 1 kg, inertia = 0.1 kg*m^2, com = [0, 0.5] m",
         "mass = 4 kg",
         "gen_alpha(rho_inf = 0.9, step = 0.5 ms)",
     ));
-    let tr = run_session(&s, &b, Backend::Interp);
+    let tr = run_session(&s, Backend::Interp);
     let (c, r) = (col(&tr, "crank_angle"), col(&reference, "crank_angle"));
     let worst = c.iter().zip(&r).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
     let swing = r.iter().fold(0.0f64, |m, v| m.max((v - r[0]).abs()));

@@ -23,10 +23,10 @@ fn slider(load: &str, analysis: &str) -> String {
 #[test]
 fn a_linear_table_is_a_linear_spring() {
     let run = "simulate bounce on Slider { duration = 2 s, solver = dop853(rtol = 1e-10, atol = 1e-12), record every 10 ms }";
-    let (s, b) = compile_text(&slider("force = interpolate(coordinate(slide), [-1, 0, 1] m, [-400, 0, 400] N)", run));
-    let a = run_session(&s, &b, Backend::Interp);
-    let (s, b) = compile_text(&slider("spring = 400 N/m", run));
-    let l = run_session(&s, &b, Backend::Interp);
+    let s = compile_text(&slider("force = interpolate(coordinate(slide), [-1, 0, 1] m, [-400, 0, 400] N)", run));
+    let a = run_session(&s, Backend::Interp);
+    let s = compile_text(&slider("spring = 400 N/m", run));
+    let l = run_session(&s, Backend::Interp);
     let (x, y) = (col(&a, "height"), col(&l, "height"));
     let worst = x.iter().zip(&y).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max);
     assert!(worst < 1e-9, "largest difference {worst} m");
@@ -39,11 +39,11 @@ fn a_linear_table_is_a_linear_spring() {
 #[test]
 fn a_tabulated_spring_holds_the_weight_where_the_table_says() {
     let r = {
-        let (s, b) = compile_text(&slider(
+        let s = compile_text(&slider(
             "force = interpolate(coordinate(slide), [-3, -2, -1, 0] cm, [-70, -30, -10, 0] N)",
             "equilibrium rest on Slider { initial slide = -0.5 cm }",
         ));
-        mbdc::driver::equilibrium(&s, &b, 0).unwrap_or_else(|d| panic!("{}", mbdc::diag::render::to_string(&s.sources, &d.list)))
+        mbdc::analysis::equilibrium(&s, 0).unwrap_or_else(|d| panic!("{}", mbdc::diag::render::to_string(&s.sources, &d.list)))
     };
     let q = r.coordinates.iter().find(|c| c.name == "slide").unwrap().value;
     let expected = -(1.0 + (2.0 * 9.81 - 10.0) / 20.0) * 0.01;
@@ -67,8 +67,8 @@ fn elastic_stops_return_the_energy_and_penetrate_as_the_energy_balance_says() {
             output e = energy()
         }
         simulate hit on Swing { duration = 1.5 s, solver = dop853(rtol = 1e-11, atol = 1e-12), record every 0.1 ms }";
-    let (s, b) = compile_text(text);
-    let tr = run_session(&s, &b, Backend::Interp);
+    let s = compile_text(text);
+    let tr = run_session(&s, Backend::Interp);
     let (q, e) = (col(&tr, "angle"), col(&tr, "e"));
     let lim = 30f64.to_radians();
     let mut worst: f64 = 0.0;
@@ -112,8 +112,8 @@ fn swing(gravity: &str, stop: &str) -> mbdc::solve::Trajectory {
         }}
         simulate hit on Swing {{ duration = 1.5 s, solver = dop853(rtol = 1e-11, atol = 1e-12), record every 1 ms }}"
     );
-    let (s, b) = compile_text(&text);
-    run_session(&s, &b, Backend::Interp)
+    let s = compile_text(&text);
+    run_session(&s, Backend::Interp)
 }
 
 /// Rigid stops with restitution (`stop = constraint`): the impact is located on the dense

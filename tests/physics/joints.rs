@@ -4,8 +4,8 @@ use super::common::{col, compile_text, run_session};
 use mbdc::backend::Backend;
 
 fn run(text: &str) -> mbdc::solve::Trajectory {
-    let (s, b) = compile_text(text);
-    run_session(&s, &b, Backend::Interp)
+    let s = compile_text(text);
+    run_session(&s, Backend::Interp)
 }
 
 /// A nut (2 kg, 0.01 kg·m² about the axis) on a vertical screw of 10 mm pitch falls under

@@ -7,8 +7,8 @@
 use crate::common;
 
 fn linear(text: &str, analysis: usize) -> mbdc::post::linear::LinearReport {
-    let (s, built) = common::compile_text(text);
-    match mbdc::driver::linearize(&s, &built, analysis) {
+    let s = common::compile_text(text);
+    match mbdc::analysis::linearize(&s, analysis) {
         Ok(r) => r,
         Err(d) => panic!("{}", mbdc::diag::render::to_string(&s.sources, &d.list)),
     }
@@ -146,15 +146,15 @@ fn rotating_cantilever_by_linearization_matches_wright() {
             linearize spinning on Rotor {{ about = given }}"#,
             w = row[0]
         );
-        let (s, built) = common::compile_text(&text);
-        let basis = s.program.as_ref().unwrap().models[0].bodies[0].flexible.as_ref().unwrap().basis.clone();
+        let s = common::compile_text(&text);
+        let basis = s.program.models[0].bodies[0].flexible.as_ref().unwrap().basis.clone();
         let is_flap = |k: usize| {
             let x = &basis.shapes[k];
             let w: f64 = x.iter().skip(2).step_by(6).map(|v| v * v).sum();
             let v: f64 = x.iter().skip(1).step_by(6).map(|v| v * v).sum();
             w > v
         };
-        let r = mbdc::driver::linearize(&s, &built, 0).unwrap();
+        let r = mbdc::analysis::linearize(&s, 0).unwrap();
         let flap: Vec<f64> = r
             .modes
             .iter()
@@ -193,8 +193,8 @@ fn campbell_tracks_flap_through_a_crossing() {
             joint hub: revolute(ground, blade, axis = z) { driven = W * t }
         }
         campbell diagram on Rotor { about = given, rotor_speed = W, speeds = [0, 2, 4, 6, 8, 10, 12] rad/s }"#;
-    let (s, built) = common::compile_text(text);
-    let r = mbdc::driver::campbell(&s, &built, 0).unwrap();
+    let s = common::compile_text(text);
+    let r = mbdc::analysis::campbell(&s, 0).unwrap();
     let wright = [3.516, 4.137, 5.585, 7.360, 9.257, 11.202, 13.170];
     let flap1 = &r.modes[0];
     for (i, w) in wright.iter().enumerate() {
@@ -284,8 +284,8 @@ fn input_value_loads_the_equilibrium() {
             output x2 = coordinate(s2)
         }
         equilibrium loaded on Two { }"#;
-    let (s, built) = common::compile_text(text);
-    let r = mbdc::driver::equilibrium(&s, &built, 0).unwrap_or_else(|d| panic!("{}", mbdc::diag::render::to_string(&s.sources, &d.list)));
+    let s = common::compile_text(text);
+    let r = mbdc::analysis::equilibrium(&s, 0).unwrap_or_else(|d| panic!("{}", mbdc::diag::render::to_string(&s.sources, &d.list)));
     let x: Vec<f64> = r.coordinates.iter().map(|q| q.value).collect();
     assert!((x[0] - 10.0 / 300.0).abs() < 1e-10 && (x[1] - 10.0 / 200.0).abs() < 1e-10, "{x:?}");
 }
@@ -376,8 +376,8 @@ fn motion_input_value_moves_the_drive() {
             output slide = coordinate(s2)
         }
         equilibrium held on Drive { }"#;
-    let (s, built) = common::compile_text(text);
-    let r = mbdc::driver::equilibrium(&s, &built, 0).unwrap_or_else(|d| panic!("{}", mbdc::diag::render::to_string(&s.sources, &d.list)));
+    let s = common::compile_text(text);
+    let r = mbdc::analysis::equilibrium(&s, 0).unwrap_or_else(|d| panic!("{}", mbdc::diag::render::to_string(&s.sources, &d.list)));
     let x: Vec<f64> = r.coordinates.iter().map(|q| q.value).collect();
     assert!((x[1] - 0.005).abs() < 1e-12, "{x:?}");
     assert!((x[0] + 100.0 * 0.005 / 400.0).abs() < 1e-9, "{x:?}");
@@ -701,20 +701,19 @@ fn equilibrium_of_a_driven_rotor_is_its_steady_state() {
         )
     };
     let eq_of = |rpm: f64| {
-        let (s, built) = common::compile_text(&model(rpm));
-        let eq =
-            mbdc::driver::equilibrium(&s, &built, 0).unwrap_or_else(|d| panic!("{}", mbdc::diag::render::to_string(&s.sources, &d.list)));
-        (s, built, eq)
+        let s = common::compile_text(&model(rpm));
+        let eq = mbdc::analysis::equilibrium(&s, 0).unwrap_or_else(|d| panic!("{}", mbdc::diag::render::to_string(&s.sources, &d.list)));
+        (s, eq)
     };
     let out = |eq: &mbdc::post::EquilibriumReport, n: &str| eq.outputs.iter().find(|o| o.name == n).unwrap().value;
-    let (_, _, rest) = eq_of(0.0);
+    let (_, rest) = eq_of(0.0);
     let sag = out(&rest, "w");
     let static_sag = -100.0 * 9.81 * 31.623f64.powi(4) / (8.0 * 1e8);
     assert!((sag - static_sag).abs() < 1e-2 * static_sag.abs(), "at rest {sag} vs {static_sag}");
-    let (s, built, spin) = eq_of(30.0);
+    let (s, spin) = eq_of(30.0);
     let w = out(&spin, "w");
     assert!(w.abs() < 0.9 * sag.abs(), "centrifugal stiffening: {w} at 30 rpm vs {sag} at rest");
-    let lin = mbdc::driver::linearize(&s, &built, 1).unwrap();
+    let lin = mbdc::analysis::linearize(&s, 1).unwrap();
     for c in &spin.coordinates {
         if c.name == "hub" {
             continue;
@@ -722,7 +721,7 @@ fn equilibrium_of_a_driven_rotor_is_its_steady_state() {
         let l = lin.operating_point.iter().find(|(n, _)| *n == c.name).unwrap().1;
         assert!((c.value - l).abs() <= 1e-9 * (1.0 + l.abs()), "{}: equilibrium {} vs linearize {l}", c.name, c.value);
     }
-    let (tr, _) = mbdc::driver::simulate(&s, &built, 2, mbdc::backend::Backend::Interp).unwrap();
+    let (tr, _) = mbdc::analysis::simulate(&s, 2, mbdc::backend::Backend::Interp).unwrap();
     assert!(tr.error.is_none());
     let tip = common::col(&tr, "w");
     let swing = tip.iter().map(|v| (v - w).abs()).fold(0.0, f64::max);

@@ -54,10 +54,10 @@ struct Mode {
 }
 
 fn modes() -> Vec<Mode> {
-    let (s, built) = common::compile(&common::model("nrel5mw/nrel5mw.mbd"), &[]);
-    let program = s.program.as_ref().unwrap();
+    let s = common::compile(&common::model("nrel5mw/nrel5mw.mbd"), &[]);
+    let program = &s.program;
     let parked = program.analyses.iter().position(|a| a.name == "parked").expect("analysis `parked`");
-    let r = match mbdc::driver::linearize(&s, &built, parked) {
+    let r = match mbdc::analysis::linearize(&s, parked) {
         Ok(r) => r,
         Err(d) => panic!("{}", mbdc::diag::render::to_string(&s.sources, &d.list)),
     };

@@ -20,9 +20,9 @@ fn report(extra_output: &str, report: &str) -> (mbdc::solve::Trajectory, mbdc::p
             {report}
         }}"#
     );
-    let (s, built) = common::compile_text(&text);
-    let tr = common::run_session(&s, &built, mbdc::backend::Backend::Interp);
-    let r = mbdc::driver::sim_report(&s, 0, &tr)
+    let s = common::compile_text(&text);
+    let tr = common::run_session(&s, mbdc::backend::Backend::Interp);
+    let r = mbdc::analysis::sim_report(&s, 0, &tr)
         .unwrap_or_else(|d| panic!("{}", mbdc::diag::render::to_string(&s.sources, &d.list)))
         .expect("a report");
     (tr, r)

@@ -38,16 +38,19 @@ fn pendulum_period_matches_elliptic_integral() {
         let sets = [("theta0", format!("{theta0_deg} deg")), ("length", format!("{length} m"))];
         let sets: Vec<(&str, &str)> = sets.iter().map(|(a, b)| (*a, b.as_str())).collect();
         let path = model("benchmarks/pendulum.mbd");
-        let (mut s, _) = super::common::compile(&path, &sets);
+        let sets: Vec<(String, String)> = sets.iter().map(|(a, b)| (a.to_string(), b.to_string())).collect();
+        let mut s =
+            mbdc::driver::load(&path, &sets).unwrap_or_else(|f| panic!("{}", mbdc::diag::render::to_string(&f.sources, &f.diags.list)));
         // Tighter tolerance and finer sampling than the bundled analysis.
-        let program = s.program.as_mut().unwrap();
+        let program = &mut s.program;
         let mbdc::sema::hir::AnalysisKind::Simulate(sim) = &mut program.analyses[0].kind else { panic!("a simulation") };
         sim.solver.rtol = 1e-12;
         sim.solver.atol = 1e-12;
         sim.record_every = Some(1e-3);
         sim.duration = 12.0;
-        let built = mbdc::driver::build_all(&mut s);
-        let tr = super::common::run_session(&s, &built, Backend::Interp);
+        let s =
+            mbdc::analysis::Compiled::build(s).unwrap_or_else(|f| panic!("{}", mbdc::diag::render::to_string(&f.sources, &f.diags.list)));
+        let tr = super::common::run_session(&s, Backend::Interp);
         let theta = col(&tr, "theta");
         let crossings = upward_crossings(&tr.times, &theta);
         assert!(crossings.len() >= 2, "need two upward crossings, got {crossings:?}");
@@ -97,8 +100,8 @@ fn chain_conserves_energy() {
 #[test]
 fn two_link_chain_matches_peer_reference() {
     let src = std::fs::read_to_string(model("benchmarks/chain.mbd")).unwrap().replace("const N = 8", "const N = 2");
-    let (s, built) = super::common::compile_text(&src);
-    let tr = super::common::run_session(&s, &built, Backend::Interp);
+    let s = super::common::compile_text(&src);
+    let tr = super::common::run_session(&s, Backend::Interp);
     let a0 = *col(&tr, "angle[0]").last().unwrap();
     let a1 = *col(&tr, "angle[1]").last().unwrap();
     assert!((a0 - -2.315203416).abs() < 1e-7, "θ1(10) = {a0}");

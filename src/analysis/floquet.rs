@@ -1,0 +1,150 @@
+//! `floquet`: the periodic orbit of a model with a rotor (by shooting), its monodromy matrix
+//! from exact linearizations along the orbit, the Floquet modes and the multiblade model;
+//! results in NAME.json and NAME.csv.
+
+use super::compiled::{Compiled, Needs};
+use super::linearize::linear_tapes;
+use super::start::{built, prepare, residual_tapes};
+use super::{cannot_write, in_analysis, one, Analysis, Command, Outcome, RunOptions};
+use crate::diag::{Code, Diagnostic, Diagnostics};
+use crate::post::floquet::{self as report, FloquetReport};
+use crate::sema::hir::{self, AnalysisKind};
+use crate::solve::floquet::{FloquetError, Setup};
+use std::path::PathBuf;
+
+/// The `floquet` kind.
+pub struct Floquet;
+
+impl Analysis for Floquet {
+    fn keyword(&self) -> &'static str {
+        "floquet"
+    }
+
+    fn commands(&self) -> &'static [Command] {
+        &[Command::Sim, Command::Linearize]
+    }
+
+    fn needs(&self, _a: &hir::Analysis) -> Needs {
+        Needs { residual: true, linear: true, ..Needs::EQUATIONS }
+    }
+
+    /// The set-up: the start state, the period and the blades, without the orbit (which may
+    /// take seconds).
+    fn check(&self, c: &Compiled, analysis: usize) -> Vec<Diagnostic> {
+        floquet_run(c, analysis, true).err().map(|d| d.list).unwrap_or_default()
+    }
+
+    fn run(&self, c: &Compiled, analysis: usize, opts: &RunOptions) -> Result<Box<dyn Outcome>, Diagnostics> {
+        let a = &c.program.analyses[analysis];
+        let r = floquet(c, analysis)?;
+        let files = report::write(&opts.output, &r).map_err(|e| cannot_write(a, &opts.output, e))?;
+        Ok(Box::new(FloquetOutcome { report: r, files }))
+    }
+}
+
+/// A Floquet analysis and the files it was written to.
+struct FloquetOutcome {
+    report: FloquetReport,
+    files: Vec<PathBuf>,
+}
+
+impl Outcome for FloquetOutcome {
+    fn table(&self) -> String {
+        report::table(&self.report)
+    }
+
+    fn summary(&self) -> Vec<String> {
+        vec![super::files_line(format!("{}: {} Floquet modes", self.report.analysis, self.report.modes.len()), &self.files)]
+    }
+}
+
+/// Runs a floquet analysis in memory: the periodic orbit, the Floquet modes and the
+/// multiblade model.
+pub fn floquet(c: &Compiled, analysis: usize) -> Result<FloquetReport, Diagnostics> {
+    floquet_run(c, analysis, false)?.ok_or_else(|| {
+        let a = &c.program.analyses[analysis];
+        one(Diagnostic::error(Code::InternalError, "the Floquet analysis returned no result").at(a.span, "this analysis"))
+    })
+}
+
+/// The diagnostic of a failed Floquet analysis.
+fn floquet_error(a: &hir::Analysis, fa: &hir::FloquetAnalysis, hm: &hir::Model, e: FloquetError) -> Diagnostic {
+    let blade = |j: usize| fa.blades.get(j).map(|hb| hm.bodies[*hb].name.clone()).unwrap_or_default();
+    match e {
+        FloquetError::BladesDiffer(j) => Diagnostic::error(Code::BladesDiffer, format!("blade `{}` is not identical to blade `{}`", blade(j), blade(0)))
+            .at(fa.blades_span.unwrap_or(a.span), "the blades of the multiblade transform")
+            .note("the transform assumes blades with the same states and the same own mass matrix")
+            .hint("give every blade the same mesh, modes, properties and joint; or leave out `blades` and read the Floquet modes"),
+        FloquetError::BladeState(j) => Diagnostic::error(Code::BladesDiffer, format!("blade `{}` has no coordinates of its own", blade(j)))
+            .at(fa.blades_span.unwrap_or(a.span), "the blades of the multiblade transform")
+            .hint("a blade's states are its joint's free coordinates and its modal coordinates: make it flexible or free its joint"),
+        FloquetError::NoOrbit(r) => Diagnostic::error(Code::NoPeriodicOrbit, "no periodic steady state found: shooting did not converge")
+            .at(a.span, "this analysis")
+            .note(format!("after 12 Newton iterations |x(T) − x(0)| = {r:.3e}"))
+            .hint("start closer to the orbit (`initial …`), add damping, or check that the model is periodic with this period"),
+        FloquetError::Integration(t, why) => {
+            Diagnostic::error(Code::MotionNotIntegrated, format!("the integration over the period stopped near t = {t:.4} s"))
+                .at(a.span, "this analysis")
+                .note(why)
+        }
+        FloquetError::Partition => Diagnostic::error(Code::NoPeriodicOrbit, "the independent coordinates change along the orbit")
+            .at(a.span, "this analysis")
+            .hint("the constraint rows' pivots moved: a closed loop passes near a singular position on this orbit"),
+        FloquetError::Linear(_) => Diagnostic::error(Code::LinearizationFailed, "the linear model along the orbit cannot be formed")
+            .at(a.span, "this analysis")
+            .hint("periodic analyses run models whose active constraint rows are drives (closed loops moving along the orbit are not supported)"),
+    }
+}
+
+/// A floquet analysis in full, or (`check_only`) its set-up: the start state, the period and
+/// the blades, without the orbit (which `mbdc check` leaves to the run: it may take seconds).
+fn floquet_run(c: &Compiled, analysis: usize, check_only: bool) -> Result<Option<FloquetReport>, Diagnostics> {
+    let program = &c.program;
+    let a = &program.analyses[analysis];
+    let AnalysisKind::Floquet(fa) = &a.kind else {
+        return Err(one(
+            Diagnostic::error(Code::NothingToRun, format!("analysis `{}` is not a Floquet analysis", a.name)).at(a.span, "here")
+        ));
+    };
+    let hm = &program.models[a.model];
+    let b = built(c, a)?;
+    let la = &fa.linearize;
+    let pr = prepare(program, hm, b, &la.sets, &la.initial).map_err(|d| in_analysis(a, d))?;
+    let mut dy = pr.interpreter(b, residual_tapes(b)?);
+    let model = &b.model;
+    let rotor = fa.rotor.map(|j| {
+        let tj = &model.joints[model.joint_of_hir[j]];
+        (tj.q_offset, tj.u_offset)
+    });
+    let rotor_speed = rotor.map(|(_, u)| pr.y0[model.nq() + u]);
+    let period = match (fa.period, rotor_speed) {
+        (Some(t), _) => t,
+        (None, Some(w)) if w != 0.0 => 2.0 * std::f64::consts::PI / w.abs(),
+        _ => {
+            return Err(one(Diagnostic::error(Code::NoRotor, "the rotor stands still: a rotor at rest has no period")
+                .at(a.span, "this analysis")
+                .hint("give the rotor a speed (`speed = W` with W ≠ 0), or write `period = T`")))
+        }
+    };
+    // A blade's states: its joint's free speeds and its modal coordinates.
+    let mut blades = Vec::new();
+    for &hb in &fa.blades {
+        let bi = model.body_of_hir[hb];
+        let j = &model.joints[bi];
+        let mut speeds: Vec<usize> = (j.u_offset..j.u_offset + j.kind.dof(model.space)).collect();
+        if let Some(fi) = model.bodies[bi].flex {
+            let f = &model.flexible[fi];
+            speeds.extend(f.u_offset..f.u_offset + f.n);
+        }
+        blades.push(speeds);
+    }
+    let setup = Setup { period, steps: fa.steps, shoot: model.nq() == model.nu(), rotor, blades };
+    let lt = linear_tapes(b, false)?;
+    let result = if check_only {
+        crate::solve::floquet::check(&mut dy, &b.system, &lt, &pr.y0, &setup).map(|_| None)
+    } else {
+        crate::solve::floquet::floquet(&mut dy, &b.system, &lt, &pr.y0, &setup).map(Some)
+    };
+    let f = result.map_err(|e| one(floquet_error(a, fa, hm, e)))?;
+    Ok(f.map(|f| report::report(&a.name, model, &f, period, rotor_speed)))
+}

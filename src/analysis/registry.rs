@@ -1,0 +1,34 @@
+//! The kinds of analysis, in one list: the command line, `mbdc check` and the tests reach
+//! every kind through it.
+
+use super::Analysis;
+use crate::sema::hir::AnalysisKind;
+
+/// Every kind of analysis, in the order the documentation lists them.
+pub static REGISTRY: &[&dyn Analysis] = &[
+    &super::simulate::Simulate,
+    &super::equilibrium::Equilibrium,
+    &super::modes::Modes,
+    &super::linearize::Linearize,
+    &super::campbell::Campbell,
+    &super::floquet::Floquet,
+];
+
+/// The implementation of an elaborated analysis' kind. The match is exhaustive: a new
+/// `AnalysisKind` does not compile until it has an implementation here (and in
+/// [`REGISTRY`], which the tests compare with this function).
+pub fn of(kind: &AnalysisKind) -> &'static dyn Analysis {
+    match kind {
+        AnalysisKind::Simulate(_) => &super::simulate::Simulate,
+        AnalysisKind::Equilibrium(_) => &super::equilibrium::Equilibrium,
+        AnalysisKind::Modes(_) => &super::modes::Modes,
+        AnalysisKind::Linearize(_) => &super::linearize::Linearize,
+        AnalysisKind::Campbell(_) => &super::campbell::Campbell,
+        AnalysisKind::Floquet(_) => &super::floquet::Floquet,
+    }
+}
+
+/// The kind declared by `keyword`.
+pub fn by_keyword(keyword: &str) -> Option<&'static dyn Analysis> {
+    REGISTRY.iter().copied().find(|k| k.keyword() == keyword)
+}

@@ -1,0 +1,445 @@
+//! `simulate`: time integration of the equations of motion from a start state, recorded
+//! outputs, the run's summary and its `report { … }`; results in NAME.csv and NAME.json.
+
+use super::compiled::{Built, Compiled, Needs};
+use super::start::{self, built, drive_speeds, initial_check, prepare, Prepared};
+use super::{cannot_write, one, Analysis, Command, Outcome, RunOptions};
+use crate::backend::jit::JitError;
+use crate::backend::Backend;
+use crate::diag::{Code, Diagnostic, Diagnostics};
+use crate::post::{self, EnergySummary, SolverSummary, Summary};
+use crate::sema::hir::{self, AnalysisKind};
+use crate::solve::dynamics::Dynamics;
+use crate::solve::{rk, RunSpec, Trajectory};
+use std::path::PathBuf;
+
+/// The `simulate` kind.
+pub struct Simulate;
+
+impl Analysis for Simulate {
+    fn keyword(&self) -> &'static str {
+        "simulate"
+    }
+
+    fn commands(&self) -> &'static [Command] {
+        &[Command::Sim]
+    }
+
+    fn needs(&self, a: &hir::Analysis) -> Needs {
+        let AnalysisKind::Simulate(sim) = &a.kind else { return Needs::EQUATIONS };
+        Needs { residual: sim.solver.method.is_implicit() || sim.start == hir::Start::Equilibrium, ..Needs::EQUATIONS }
+    }
+
+    fn index3(&self, a: &hir::Analysis) -> bool {
+        matches!(&a.kind, AnalysisKind::Simulate(sim) if sim.solver.method.is_implicit())
+    }
+
+    fn check(&self, c: &Compiled, analysis: usize) -> Vec<Diagnostic> {
+        let a = &c.program.analyses[analysis];
+        let (AnalysisKind::Simulate(sim), Some(b)) = (&a.kind, c.model(a.model)) else { return Vec::new() };
+        let mut found: Vec<Diagnostic> =
+            large_output(a, sim, record_columns(b, &c.program.models[a.model], sim).len()).into_iter().collect();
+        if sim.solver.method.is_implicit() {
+            if let Some(d) = crate::solve::gen_alpha::unsupported(&b.system, &b.model, sim.solver.method.name()) {
+                found.push(d.also(a.span, "in this analysis"));
+                return found;
+            }
+        }
+        if sim.start == hir::Start::Equilibrium {
+            let hm = &c.program.models[a.model];
+            if let Err(d) = start::solve_equilibrium(&c.program, hm, b, &sim.sets, &sim.initial, &Default::default()) {
+                found.extend(d.list.into_iter().map(|d| d.also(a.span, "in this analysis")));
+            }
+        }
+        found
+    }
+
+    fn run(&self, c: &Compiled, analysis: usize, opts: &RunOptions) -> Result<Box<dyn Outcome>, Diagnostics> {
+        run_and_write(c, analysis, opts).map(|o| Box::new(o) as Box<dyn Outcome>)
+    }
+}
+
+/// A finished simulation and the files it wrote.
+pub struct SimOutcome {
+    pub trajectory: Trajectory,
+    pub summary: Summary,
+    pub csv: PathBuf,
+    pub json: PathBuf,
+    /// The `report { … }` of the analysis and the files it wrote.
+    pub report: Option<(crate::post::report::SimReport, Vec<PathBuf>)>,
+    /// Why the `report { … }` could not be made (the run's own results are written).
+    pub report_error: Option<Diagnostic>,
+}
+
+impl Outcome for SimOutcome {
+    fn table(&self) -> String {
+        self.report.as_ref().map(|(r, _)| post::report::table(r)).unwrap_or_default()
+    }
+
+    fn summary(&self) -> Vec<String> {
+        let sm = &self.summary;
+        let tr = &self.trajectory;
+        let mut lines = vec![format!(
+            "{}: {} to t = {} s in {:.3} s ({} steps, {} rejected, {} evaluations, {} backend) -> {}",
+            sm.analysis,
+            if tr.error.is_some() { "stopped early, partial results" } else { "simulated" },
+            sm.t_end,
+            sm.wall_time_s,
+            sm.steps,
+            sm.rejected_steps,
+            sm.function_evaluations,
+            sm.backend,
+            self.csv.display()
+        )];
+        if let Some(e) = &sm.energy {
+            lines.push(format!("    energy: {}", post::energy_line(e)));
+        }
+        let impacts = &tr.stats.impacts;
+        if !impacts.is_empty() {
+            let first: Vec<String> =
+                impacts.iter().take(4).map(|i| format!("{} at t = {:.9} s (impulse {:.4e})", i.element, i.time, i.impulse)).collect();
+            lines.push(format!("    impacts: {}: {}{}", impacts.len(), first.join(", "), if impacts.len() > 4 { ", …" } else { "" }));
+        }
+        if let Some((_, files)) = &self.report {
+            lines.push(super::files_line(format!("{}: report", sm.analysis), files));
+        }
+        if let Some(c) = &sm.constraints {
+            lines.push(format!(
+                "    constraints: {} rows ({} redundant), largest drift {:.1e} (position) {:.1e} (velocity) before projection, {} projections",
+                c.rows,
+                c.redundant.len(),
+                c.max_position_drift,
+                c.max_velocity_drift,
+                c.projections
+            ));
+        }
+        lines
+    }
+
+    fn warnings(&self) -> &[Diagnostic] {
+        &self.trajectory.warnings
+    }
+
+    fn error(&self) -> Option<&Diagnostic> {
+        self.trajectory.error.as_ref().or(self.report_error.as_ref())
+    }
+}
+
+/// The simulation settings of an analysis.
+fn simulation(c: &Compiled, analysis: usize) -> Result<(&hir::Analysis, &hir::Simulate), Diagnostics> {
+    let a = &c.program.analyses[analysis];
+    match &a.kind {
+        AnalysisKind::Simulate(sim) => Ok((a, sim)),
+        _ => Err(one(Diagnostic::error(Code::NothingToRun, format!("analysis `{}` is not a simulation", a.name)).at(a.span, "here"))),
+    }
+}
+
+/// The report of a simulation's trajectory (`report { … }`), in memory.
+pub fn sim_report(c: &Compiled, analysis: usize, tr: &Trajectory) -> Result<Option<crate::post::report::SimReport>, Diagnostics> {
+    let (a, sim) = simulation(c, analysis)?;
+    let Some(r) = &sim.report else { return Ok(None) };
+    let hm = &c.program.models[a.model];
+    // Display unit → SI for a column: the output's scale (SI × scale = shown).
+    let si = |col: &str| hm.outputs.iter().find(|o| o.columns().iter().any(|c| c == col)).map_or(1.0, |o| 1.0 / o.scale);
+    crate::post::report::compute(&a.name, r, tr, si).map(Some).map_err(|msg| {
+        one(Diagnostic::error(Code::ReportUnavailable, format!("the report of `{}` cannot be made: {msg}", a.name))
+            .at(r.span, "this report")
+            .hint("record often enough and long enough: the window after `from` needs samples for several Welch segments"))
+    })
+}
+
+/// E0702 (or E0703 for a refused cache) when the compiled back end cannot start.
+fn jit_diagnostic(a: &hir::Analysis, e: JitError) -> Diagnostics {
+    let hint = match &e {
+        JitError::RustcMissing(_) => {
+            "install a Rust toolchain (rustc on PATH, or its path in $RUSTC), or run with `--backend interp`".to_string()
+        }
+        JitError::Io(_) => {
+            "the cache directory is not writable: set MBDC_CACHE_DIR to a writable directory, or run with `--backend interp`".to_string()
+        }
+        JitError::CompileFailed(_) | JitError::LoadFailed(_) => {
+            "this is a bug in mbdc's code generator: please report it with the model; `--backend interp` runs the same equations"
+                .to_string()
+        }
+        JitError::CacheRefused { path, problem } => problem.hint(path),
+    };
+    // A refused cache is not a failure of the back end but a decision not to trust it.
+    let (code, message) = match &e {
+        JitError::CacheRefused { .. } => (Code::JitCacheRefused, e.to_string()),
+        _ => (Code::JitFailed, format!("the compiled back end is unavailable: {e}")),
+    };
+    one(Diagnostic::error(code, message).at(a.span, "in this analysis").hint(hint))
+}
+
+/// The start of an `start = equilibrium` run: the steady state (at rest, but for driven
+/// joints turning at their rate), with the drives' velocities assembled at t = 0.
+fn equilibrium_start(dy: &mut Dynamics, b: &Built, y0: &mut [f64]) -> Result<(), Diagnostics> {
+    let nq = b.system.nq;
+    let u = drive_speeds(b, y0);
+    let eq = crate::solve::equilibrium::solve_steady(dy, &b.system, &b.model, &y0[..nq], &u, &Default::default()).map_err(one)?;
+    y0[..nq].copy_from_slice(&eq.q);
+    y0[nq..].copy_from_slice(&u);
+    if !b.system.constraints.is_empty() {
+        // The rest state satisfies the loops; the assembly gives the drives' velocities.
+        let mut y = y0.to_vec();
+        crate::solve::constrained::assemble(dy, &b.system, &b.model, &mut y, &vec![true; nq], &vec![false; b.system.nu]).map_err(one)?;
+        y0.copy_from_slice(&y);
+    }
+    Ok(())
+}
+
+/// The integrator of a simulation: explicit Runge–Kutta settings, or an implicit method.
+fn integrator(sim: &hir::Simulate) -> (rk::Settings, Option<crate::solve::Implicit>) {
+    let sv = &sim.solver;
+    let max_step = sv.max_step.unwrap_or(sim.duration);
+    let explicit = rk::Settings {
+        method: sv.method,
+        rtol: sv.rtol,
+        atol: sv.atol,
+        t_end: sim.duration,
+        max_step,
+        first_step: sv.first_step,
+        max_steps: sv.max_steps,
+    };
+    let implicit = match sv.method {
+        hir::Method::Bdf => Some(crate::solve::Implicit::Bdf(crate::solve::bdf::Settings {
+            step: sv.step,
+            rtol: sv.rtol,
+            atol: sv.atol,
+            t_end: sim.duration,
+            max_step,
+            first_step: sv.first_step,
+            max_steps: sv.max_steps,
+        })),
+        m if m.is_implicit() => Some(crate::solve::Implicit::GenAlpha(crate::solve::gen_alpha::Settings {
+            rho_inf: sv.rho_inf,
+            step: sv.step,
+            rtol: sv.rtol,
+            atol: sv.atol,
+            t_end: sim.duration,
+            max_step,
+            first_step: sv.first_step,
+            max_steps: sv.max_steps,
+        })),
+        _ => None,
+    };
+    (explicit, implicit)
+}
+
+/// Runs one simulation in memory. `Err` holds the diagnostics of a run that could not start;
+/// a run that stopped early returns `Ok` with a partial trajectory and its diagnostic in
+/// `trajectory.error`.
+pub fn simulate(c: &Compiled, analysis: usize, backend: Backend) -> Result<(Trajectory, Summary), Diagnostics> {
+    simulate_with(c, analysis, backend, false)
+}
+
+/// [`simulate`], with progress bars on a terminal when `progress`.
+fn simulate_with(c: &Compiled, analysis: usize, backend: Backend, progress: bool) -> Result<(Trajectory, Summary), Diagnostics> {
+    let (a, sim) = simulation(c, analysis)?;
+    let program = &c.program;
+    let hm = &program.models[a.model];
+    // `ground_speed` in the analysis: the model built again with that speed on its runways.
+    let variant;
+    let b = match &sim.ground_speed {
+        None => built(c, a)?,
+        Some(gs) => {
+            let mut p2 = program.clone();
+            for r in &mut p2.models[a.model].runways {
+                r.speed = gs.clone();
+            }
+            variant = super::compiled::build(&p2, a.model, Simulate.needs(a))?;
+            &variant
+        }
+    };
+    let implicit_method = sim.solver.method.is_implicit();
+    if implicit_method {
+        if let Some(d) = crate::solve::gen_alpha::unsupported(&b.system, &b.model, sim.solver.method.name()) {
+            return Err(one(d.also(a.span, "in this analysis")));
+        }
+    }
+    let pr = prepare(program, hm, b, &sim.sets, &sim.initial)?;
+    if let Some(d) = initial_check(b, &pr, implicit_method) {
+        return Err(one(d));
+    }
+    let tapes = if Simulate.needs(a).residual { start::residual_tapes(b)? } else { &b.tapes };
+    let mut dy = Dynamics::new(&b.system, tapes, backend, &b.model.name, &pr.p).map_err(|e| jit_diagnostic(a, e))?;
+    pr.configure(&mut dy);
+    let mut y0 = pr.y0.clone();
+    if sim.start == hir::Start::Equilibrium {
+        equilibrium_start(&mut dy, b, &mut y0)?;
+    }
+    let (settings, implicit) = integrator(sim);
+    let spec = RunSpec {
+        settings,
+        every: sim.record_every.unwrap_or(sim.duration / 1000.0),
+        columns: record_columns(b, hm, sim),
+        params: pr.p.clone(),
+        progress,
+    };
+    let start = std::time::Instant::now();
+    let mut tr = match &implicit {
+        Some(method) => crate::solve::simulate_implicit(&mut dy, &b.system, &b.model, &y0, &spec, method),
+        None => crate::solve::simulate(&mut dy, &b.system, &b.model, &y0, &spec),
+    };
+    let wall = start.elapsed().as_secs_f64();
+    stop_at_non_finite_output(&mut tr, &spec.columns, b, hm);
+    tr.warnings = pr.warnings.clone();
+    tr.warnings.extend(large_output(a, sim, spec.columns.len()));
+    let summary = summary(c, a, sim, b, &pr, &dy, &tr, wall, backend);
+    Ok((tr, summary))
+}
+
+/// The JSON summary of a finished (or stopped) run.
+#[allow(clippy::too_many_arguments)]
+fn summary(
+    c: &Compiled,
+    a: &hir::Analysis,
+    sim: &hir::Simulate,
+    b: &Built,
+    pr: &Prepared,
+    dy: &Dynamics,
+    tr: &Trajectory,
+    wall: f64,
+    backend: Backend,
+) -> Summary {
+    let hm = &c.program.models[a.model];
+    let constraints = match (&dy.constrained, &pr.assembly) {
+        (Some(cs), Some((_, asm))) => Some(crate::post::ConstraintSummary {
+            rows: cs.nc,
+            redundant: asm.redundant.iter().map(|&r| crate::solve::constrained::row_name(&b.system.constraints, r)).collect(),
+            assembly_iterations: asm.iterations,
+            max_position_drift: cs.max_position_drift,
+            max_velocity_drift: cs.max_velocity_drift,
+            position_tolerance: cs.position_tol,
+            velocity_tolerance: cs.velocity_tol,
+            projections: cs.projections,
+        }),
+        _ => None,
+    };
+    Summary {
+        analysis: a.name.clone(),
+        model: hm.name.clone(),
+        file: c.file_name(),
+        status: tr.status,
+        partial: tr.error.is_some(),
+        message: tr.error.as_ref().map(|d| d.message.clone()),
+        t_end: tr.t_end,
+        duration: sim.duration,
+        steps: tr.stats.steps,
+        rejected_steps: tr.stats.rejected_steps,
+        function_evaluations: tr.stats.function_evaluations,
+        wall_time_s: wall,
+        backend: backend.name(),
+        solver: SolverSummary { method: sim.solver.method, rtol: sim.solver.rtol, atol: sim.solver.atol },
+        samples: tr.times.len(),
+        columns: tr.columns.clone(),
+        params: hm.params.iter().map(|p| p.name.clone()).zip(pr.p.iter().copied()).collect(),
+        energy: tr.energy.map(|(e0, e1)| EnergySummary {
+            initial: e0,
+            r#final: e1,
+            max_drift: tr.energy_drift,
+            nonconservative_work: tr.energy_balance.map(|b| b.0),
+            balance_error: tr.energy_balance.map(|b| b.1),
+        }),
+        constraints,
+        impacts: tr.stats.impacts.clone(),
+        csv: format!("{}.csv", a.name),
+    }
+}
+
+/// The result columns a simulation records (indices into `System::columns`): all, or the
+/// components of the outputs of its `record` list.
+pub(super) fn record_columns(b: &Built, hm: &hir::Model, sim: &hir::Simulate) -> Vec<usize> {
+    match &sim.record {
+        None => (0..b.system.columns.len()).collect(),
+        Some(outs) => outs
+            .iter()
+            .flat_map(|&o| {
+                let first = b.system.output_first_column[o];
+                first..first + hm.outputs[o].components.len()
+            })
+            .collect(),
+    }
+}
+
+/// Result files above this size (bytes, estimated at 24 per value) are worth a warning.
+const LARGE_OUTPUT_BYTES: f64 = 1e9;
+
+/// W0701 when a simulation's CSV file will be larger than [`LARGE_OUTPUT_BYTES`].
+fn large_output(a: &hir::Analysis, sim: &hir::Simulate, columns: usize) -> Option<Diagnostic> {
+    let samples = (sim.duration / sim.record_every.unwrap_or(sim.duration / 1000.0)).floor() + 1.0;
+    let bytes = samples * (columns + 1) as f64 * 24.0;
+    (bytes > LARGE_OUTPUT_BYTES).then(|| {
+        Diagnostic::warning(Code::LargeOutput, format!("`{}` will write about {:.1} GB of results", a.name, bytes / 1e9))
+            .at(a.span, "this analysis")
+            .note(format!("{samples:.0} samples of {columns} columns, about 24 bytes per value in the CSV file"))
+            .hint("record less often (`record every …`) or fewer outputs (`record every 1 ms { a, b }`)")
+    })
+}
+
+/// Ends a trajectory before its first sample with a non-finite output (NaN or ±∞: `acos` of
+/// a value beyond ±1, a logarithm of a negative number, an overflowing `exp`): the samples
+/// before it are kept, the run is marked partial and the error names the output and the time,
+/// so no result file holds a NaN that reads as a number.
+fn stop_at_non_finite_output(tr: &mut Trajectory, columns: &[usize], b: &Built, hm: &hir::Model) {
+    let n = columns.len();
+    if n == 0 {
+        return;
+    }
+    let Some(bad) = tr.values.iter().position(|v| !v.is_finite()) else { return };
+    let (row, col) = (bad / n, bad % n);
+    let (t, v) = (tr.times[row], tr.values[bad]);
+    let column = &tr.columns[col].name;
+    let output = (0..hm.outputs.len()).find(|&o| {
+        let first = b.system.output_first_column[o];
+        (first..first + hm.outputs[o].components.len()).contains(&columns[col])
+    });
+    let what = if v.is_nan() { "NaN (not a number)" } else { "infinite" };
+    let mut d = Diagnostic::error(Code::NonFiniteOutput, format!("output `{column}` is {what} at t = {t:.6} s"));
+    d = match output {
+        Some(o) => d.at(hm.outputs[o].span, "this output"),
+        None => d.at(hm.span, "in this model"),
+    };
+    let d = d
+        .note(if row == 0 {
+            "the output is not finite at the start: no sample is kept; the result is marked failed".to_string()
+        } else {
+            format!("the {row} samples before t = {t:.6} s are kept; the result is marked partial")
+        })
+        .hint("check the output's expression for values outside a function's domain (acos or asin beyond ±1, ln or a fractional power of a negative number, exp overflowing)");
+    tr.times.truncate(row);
+    tr.values.truncate(row * n);
+    tr.t_end = tr.times.last().copied().unwrap_or(0.0);
+    tr.status = if row == 0 { crate::solve::Status::Failed } else { crate::solve::Status::Partial };
+    // An earlier stop of the solver happened after this sample: the output's error is the first.
+    tr.error = Some(d);
+}
+
+/// Runs one simulation and writes `NAME.csv` and `NAME.json` (also for a run that stopped
+/// early: its samples are kept and the summary says `partial`), with its report's files.
+pub fn run_and_write(c: &Compiled, analysis: usize, opts: &RunOptions) -> Result<SimOutcome, Diagnostics> {
+    let (a, sim) = simulation(c, analysis)?;
+    let out_dir = &opts.output;
+    // The output directory is checked before the run: a long simulation must not end unable
+    // to save what it computed.
+    post::files::preflight(out_dir, &post::result_names(&a.name)).map_err(|e| cannot_write(a, out_dir, e))?;
+    let (trajectory, summary) = simulate_with(c, analysis, opts.backend, opts.progress)?;
+    // A run that stopped early is written too: its summary says `"partial": true` and why.
+    // A report that cannot be made does not lose the run's results.
+    let (report, report_error) = match sim_report(c, analysis, &trajectory) {
+        Ok(r) => (r, None),
+        Err(mut d) => (None, d.list.pop()),
+    };
+    let mut batch = post::files::Batch::new(out_dir).map_err(|e| cannot_write(a, out_dir, e))?;
+    let (csv, json) = post::write_results(&mut batch, &a.name, &trajectory, &summary).map_err(|e| cannot_write(a, out_dir, e))?;
+    let report = match report {
+        None => None,
+        Some(r) => {
+            let plot = sim.report.as_ref().is_some_and(|r| r.plot);
+            let files = post::report::write(&mut batch, &r, &trajectory, plot).map_err(|e| cannot_write(a, out_dir, e))?;
+            Some((r, files))
+        }
+    };
+    batch.commit().map_err(|e| cannot_write(a, out_dir, e))?;
+    Ok(SimOutcome { trajectory, summary, csv, json, report, report_error })
+}

@@ -1,0 +1,192 @@
+//! The start of every run: parameter values, the assembled initial state, the checks of the
+//! equations there, and the steady state the equilibrium starts and linearizations use.
+
+use super::compiled::Built;
+use super::one;
+use crate::diag::{Code, Diagnostic, Diagnostics};
+use crate::model;
+use crate::sema::hir::{self, Program};
+use crate::solve::dynamics::{Dynamics, Fault};
+use crate::solve::equilibrium::{self, Equilibrium};
+
+/// Parameters and the assembled initial state of a run.
+#[derive(Clone, Debug)]
+pub struct Prepared {
+    /// Parameter values, in the model's parameter order (SI).
+    pub p: Vec<f64>,
+    /// \[q; u\] on the constraint manifold.
+    pub y0: Vec<f64>,
+    /// Warnings of assembly (redundant constraints).
+    pub warnings: Vec<Diagnostic>,
+    /// Constraint rows in use (independent at the assembled configuration), and what assembly
+    /// found; `None` without constraints.
+    pub assembly: Option<(Vec<bool>, crate::solve::constrained::Assembly)>,
+}
+
+impl Prepared {
+    /// Sets the assembled active rows on an evaluator of the same model.
+    pub fn configure(&self, dy: &mut Dynamics) {
+        if let (Some(c), Some((active, _))) = (dy.constrained.as_mut(), &self.assembly) {
+            c.set_active(active.clone());
+        }
+    }
+
+    /// An interpreting evaluator over `tapes` (of the same model), set up for this run.
+    pub fn interpreter(&self, b: &Built, tapes: &crate::solve::dynamics::Tapes) -> Dynamics {
+        let mut dy = Dynamics::interpreted(&b.system, tapes, &self.p);
+        self.configure(&mut dy);
+        dy
+    }
+}
+
+/// Parameter values and initial state for a run, validated and assembled.
+pub fn prepare(
+    program: &Program,
+    hm: &hir::Model,
+    b: &Built,
+    sets: &[hir::ParamSet],
+    initial: &[hir::InitialOverride],
+) -> Result<Prepared, Diagnostics> {
+    let p = model::param_values(&program.dag, &hm.params, sets).map_err(one)?;
+    let v = model::validate(&program.dag, hm, &p);
+    if v.has_errors() {
+        return Err(v);
+    }
+    let st = model::initial_state(program, hm, &b.model, initial, &p).map_err(one)?;
+    let mut y0 = st.q;
+    y0.extend(st.u);
+    let mut warnings = Vec::new();
+    let mut assembly = None;
+    if !b.system.constraints.is_empty() {
+        let mut dy = Dynamics::interpreted(&b.system, &b.tapes, &p);
+        let (a, w) = crate::solve::constrained::assemble(&mut dy, &b.system, &b.model, &mut y0, &st.given_q, &st.given_u).map_err(one)?;
+        warnings = w;
+        let active = dy.constrained.as_ref().map(|c| c.active.clone()).unwrap_or_default();
+        assembly = Some((active, a));
+    }
+    Ok(Prepared { p, y0, warnings, assembly })
+}
+
+/// The speeds of a steady state: the rates of the joints driven at a constant speed
+/// (`driven = W t`, `speed = W`: a drive row whose Φ_t does not change with time) in the
+/// assembled start `y0`, every other speed 0. The equilibrium of a model with a rotor driven
+/// at constant speed is the relative equilibrium in the rotating frame (centrifugal
+/// stiffening included), found by the same solve as `linearize`'s `about = equilibrium`;
+/// without such drives (or with a drive whose rate varies: a positioning law) this is the
+/// state at rest.
+pub fn drive_speeds(b: &Built, y0: &[f64]) -> Vec<f64> {
+    let nq = b.system.nq;
+    let cons = &b.system.constraints;
+    let mut u = vec![0.0; b.system.nu];
+    for (i, s) in b.model.speeds.iter().enumerate() {
+        // A drive's Φ_t is −ḟ(t): constant exactly when it does not involve the time.
+        let constant = cons.rows.iter().enumerate().any(|(r, row)| {
+            matches!(row.owner, crate::formulate::constraints::RowOwner::Drive(j) if j == s.joint)
+                && !b.system.dag.depends_on(&[cons.phi_t[r]], |v| v == crate::eqn::Var::Time)
+        });
+        if constant {
+            u[i] = y0[nq + i];
+        }
+    }
+    u
+}
+
+/// The residual tapes of a model, which every analysis needing them states
+/// (`Needs::residual`); an internal error, not a panic, if one did not.
+pub fn residual_tapes(b: &Built) -> Result<&crate::solve::dynamics::Tapes, Diagnostics> {
+    b.tapes_for(true).ok_or_else(|| {
+        one(Diagnostic::error(Code::InternalError, format!("model `{}` was built without its residual equations", b.model.name))
+            .hint("this is a bug in mbdc: an analysis did not state that it needs the residual form; please report it with the model"))
+    })
+}
+
+/// The static (or steady) equilibrium of a model from the start values of a run, with the
+/// interpreting evaluator it used and the prepared run.
+pub fn solve_equilibrium(
+    program: &Program,
+    hm: &hir::Model,
+    b: &Built,
+    sets: &[hir::ParamSet],
+    initial: &[hir::InitialOverride],
+    settings: &equilibrium::Settings,
+) -> Result<(Prepared, Dynamics, Equilibrium), Diagnostics> {
+    let pr = prepare(program, hm, b, sets, initial)?;
+    let mut dy = pr.interpreter(b, residual_tapes(b)?);
+    let u = drive_speeds(b, &pr.y0);
+    match equilibrium::solve_steady(&mut dy, &b.system, &b.model, &pr.y0[..b.system.nq], &u, settings) {
+        Ok(eq) => Ok((pr, dy, eq)),
+        Err(d) => Err(one(d)),
+    }
+}
+
+/// The equations at the initial state: finite, with a positive definite mass matrix — or,
+/// for a constrained model, a singular mass matrix whose motion the constraints fix (the
+/// augmented matrix [[M, Gᵀ], [G, 0]] regular): such a model needs the index-3 form, which
+/// the implicit integrators (`index3`) integrate and the explicit methods refuse (E0609).
+pub fn initial_check(b: &Built, pr: &Prepared, index3: bool) -> Option<Diagnostic> {
+    let y0 = &pr.y0;
+    let mut dy = pr.interpreter(b, &b.tapes);
+    dy.arm_guards(&b.system, &pr.p, y0);
+    let mut d = vec![0.0; y0.len()];
+    let f = dy.rhs(0.0, y0, &mut d).err()?;
+    if let Fault::MassMatrix { pivot } = f {
+        if dy.augmented_regular(0.0, y0) {
+            if index3 {
+                return None;
+            }
+            let j = &b.model.joints[b.model.speeds[pivot].joint];
+            let null = null_motion(&mut dy, b, y0);
+            return Some(
+                Diagnostic::error(
+                    Code::SolverUnsupported,
+                    format!("model `{}` needs an index-3 solver: its mass matrix is singular (at speed `{}`), and only the constraints fix that motion", b.model.name, b.model.speeds[pivot].name),
+                )
+                .at(j.span, "this joint's motion meets no inertia, but the loop closures hold it")
+                .note("the explicit integrators solve M u̇ = Q − Gᵀλ through M⁻¹; generalized-α solves the augmented equations [[M, Gᵀ], [G, 0]], which are regular here")
+                .maybe_note(null)
+                .hint("use `solver = gen_alpha(…)` (or `bdf`) for this model, or give the bodies the inertia they have"),
+            );
+        }
+    }
+    let mut diag = crate::solve::fault_diagnostic(&b.system, &b.model, &f, None);
+    if let Fault::MassMatrix { .. } = f {
+        if let Some(null) = null_motion(&mut dy, b, y0) {
+            diag = diag.note(null);
+        }
+    }
+    Some(diag)
+}
+
+/// The speeds taking part in the motions without inertia, for E0506: the eigenvectors of M
+/// (faer's symmetric eigensolver) whose eigenvalues are zero to working precision — or the
+/// smallest one — name the motion no mass resists.
+fn null_motion(dy: &mut Dynamics, b: &Built, y0: &[f64]) -> Option<String> {
+    let n = b.model.nu();
+    let packed = dy.mass_matrix(0.0, y0);
+    let m = faer::Mat::<f64>::from_fn(n, n, |i, j| packed[crate::formulate::System::mass_index(i, j)]);
+    let eig = m.self_adjoint_eigen(faer::Side::Lower).ok()?;
+    let s = eig.S().column_vector();
+    let largest = (0..n).map(|i| s[i].abs()).fold(0.0, f64::max);
+    let null: Vec<usize> = (0..n).filter(|&k| k == 0 || s[k] <= 1e-12 * largest).collect();
+    let mut involved = vec![false; n];
+    for &k in &null {
+        let v = eig.U().col(k);
+        let big = (0..n).map(|i| v[i].abs()).fold(0.0, f64::max);
+        for i in 0..n {
+            involved[i] |= v[i].abs() > 0.1 * big;
+        }
+    }
+    let names: Vec<String> = (0..n).filter(|&i| involved[i]).map(|i| format!("`{}`", b.model.speeds[i].name)).collect();
+    let dirs = if null.len() == 1 { "1 direction".to_string() } else { format!("{} directions", null.len()) };
+    (!names.is_empty()).then(|| format!("no inertia resists motion in {dirs}, involving {}", names.join(", ")))
+}
+
+/// The model an analysis runs: built once in the compiled artefact, or `None` when it was not
+/// (an internal error: every analysis that runs a model states that it needs equations).
+pub fn built<'c>(c: &'c super::Compiled, a: &hir::Analysis) -> Result<&'c Built, Diagnostics> {
+    c.model(a.model).ok_or_else(|| {
+        one(Diagnostic::error(Code::InternalError, format!("the equations of model `{}` were not built", c.program.models[a.model].name))
+            .at(a.span, "for this analysis")
+            .hint("this is a bug in mbdc: the analysis did not state that it needs equations; please report it with the model"))
+    })
+}
