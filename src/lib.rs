@@ -7,7 +7,7 @@
 //!                                   │
 //!                                   ▼
 //!                            eqn::System (M(q,p), f(t,q,u,p), q̇ = N(q)u, outputs y)
-//!                                   │ backend::tape::Tape::build
+//!                                   │ analysis::compiled::build (schedules the tapes)
 //!                                   ▼
 //!                  Tape ──▶ interpreter ┐ same op table,
 //!                       └─▶ Rust emitter ─rustc─▶ cdylib ┘ bit-identical results
@@ -20,7 +20,9 @@
 //! [`syntax::parser::parse_file`], [`sema::compile`], [`model::lower`],
 //! [`formulate::formulate`], [`backend::tape::Tape::build`], [`backend::jit::compile`],
 //! [`solve::simulate`], [`post::write_results`]. Stage outputs document their invariants so
-//! later stages do not check again. [`driver`] strings them together for the command line.
+//! later stages do not check again. [`driver`] loads a file; [`analysis`] builds it once
+//! ([`analysis::Compiled`]) and runs its analyses, each kind behind the
+//! [`analysis::Analysis`] trait of [`analysis::registry`].
 
 pub mod analysis;
 pub mod backend;

@@ -46,7 +46,9 @@ fn no_panics_on_compiled_program_state() {
     }
     for f in files {
         let text = std::fs::read_to_string(&f).unwrap();
-        for (i, line) in text.lines().enumerate() {
+        // Unit tests at the bottom of a file may unwrap.
+        let code = text.split("#[cfg(test)]").next().unwrap_or("");
+        for (i, line) in code.lines().enumerate() {
             let code = line.split("//").next().unwrap_or("");
             for bad in [".expect(", ".unwrap()", "panic!(", "unreachable!("] {
                 assert!(!code.contains(bad), "{}:{}: `{bad}` in {line}", f.display(), i + 1);

@@ -32,3 +32,17 @@ pub fn of(kind: &AnalysisKind) -> &'static dyn Analysis {
 pub fn by_keyword(keyword: &str) -> Option<&'static dyn Analysis> {
     REGISTRY.iter().copied().find(|k| k.keyword() == keyword)
 }
+
+#[cfg(test)]
+mod tests {
+    /// The registry runs exactly the kinds the elaborator accepts, in its order, and finds
+    /// each by its keyword.
+    #[test]
+    fn registry_matches_the_language() {
+        let keywords: Vec<&str> = super::REGISTRY.iter().map(|k| k.keyword()).collect();
+        assert_eq!(keywords, crate::sema::analysis::SUPPORTED);
+        for k in super::REGISTRY {
+            assert!(std::ptr::addr_eq(*k, super::by_keyword(k.keyword()).unwrap()), "{}", k.keyword());
+        }
+    }
+}
