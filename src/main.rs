@@ -180,10 +180,26 @@ fn select(c: &Compiled, command: AnalysisCommand, name: Option<&str>, file: &std
     Err(usage_error(&format!("no {what} `{name}` in {}{hint}; {what} names: {}", file.display(), names.join(", "))))
 }
 
-/// Loads and builds a file for its analyses, printing its diagnostics (warnings unless
-/// `quiet`); `Err` with the exit code when it has errors.
-fn compile(file: &std::path::Path, sets: &[(String, String)], analysis: Option<&str>, quiet: bool) -> Result<Compiled, ExitCode> {
-    match driver::compile(file, sets, analysis) {
+/// Loads and builds a file for the analyses a subcommand runs (all of `mbdc sim` without
+/// `--analysis`: every model is built, as `mbdc check` builds them; otherwise only what the
+/// selected analyses need), printing its diagnostics (warnings unless `quiet`); `Err` with the
+/// exit code when it has errors.
+fn compile(
+    file: &std::path::Path,
+    sets: &[(String, String)],
+    command: AnalysisCommand,
+    analysis: Option<&str>,
+    quiet: bool,
+) -> Result<Compiled, ExitCode> {
+    let built = driver::load_for(file, sets, analysis).and_then(|s| {
+        let named = analysis.filter(|n| s.program.analyses.iter().any(|a| a.name == *n));
+        if command == AnalysisCommand::Sim && named.is_none() {
+            Compiled::build(s)
+        } else {
+            Compiled::build_selected(s, &|a| registry::of(&a.kind).commands().contains(&command) && named.is_none_or(|n| a.name == n))
+        }
+    });
+    match built {
         Ok(c) => {
             if !c.diags.is_empty() && !quiet {
                 emit_all(&c.sources, &c.diags);
@@ -323,7 +339,7 @@ fn run(command: Command) -> ExitCode {
                 Ok(s) => s,
                 Err(e) => return usage_error(&e),
             };
-            let c = match compile(&file, &sets, analysis.as_deref(), quiet) {
+            let c = match compile(&file, &sets, AnalysisCommand::Sim, analysis.as_deref(), quiet) {
                 Ok(c) => c,
                 Err(code) => return code,
             };
@@ -341,7 +357,7 @@ fn run(command: Command) -> ExitCode {
             exit(run_analyses(&c, &selected, &RunOptions { backend, output, progress: !quiet }, quiet))
         }
         Command::Modes { file, analysis, output } => {
-            let c = match compile(&file, &[], analysis.as_deref(), false) {
+            let c = match compile(&file, &[], AnalysisCommand::Modes, analysis.as_deref(), false) {
                 Ok(c) => c,
                 Err(code) => return code,
             };
@@ -355,7 +371,7 @@ fn run(command: Command) -> ExitCode {
             exit(run_analyses(&c, &selected, &RunOptions { backend: Backend::Interp, output, progress: false }, false))
         }
         Command::Linearize { file, analysis, output } => {
-            let c = match compile(&file, &[], analysis.as_deref(), false) {
+            let c = match compile(&file, &[], AnalysisCommand::Linearize, analysis.as_deref(), false) {
                 Ok(c) => c,
                 Err(code) => return code,
             };

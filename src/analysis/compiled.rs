@@ -9,7 +9,7 @@ use crate::diag::Diagnostics;
 use crate::formulate::implicit::{self, Roots};
 use crate::formulate::{formulate, System};
 use crate::model::{self, Model};
-use crate::sema::hir::Program;
+use crate::sema::hir::{self, Program};
 use crate::solve::dynamics::{ConstraintTapes, ImplicitTapes, Tapes};
 use crate::solve::linear::{InputColumn, LinearTapes};
 use crate::source::{FileId, SourceMap};
@@ -201,8 +201,9 @@ pub struct Failed {
 /// A compiled program with the equations of every model its analyses run: the immutable
 /// artefact the analyses take by reference.
 ///
-/// Invariant: `built[i]` is `Some` exactly for the models whose analyses need equations
-/// ([`needs_of_model`]), built with the union of those needs.
+/// Invariant: `built[i]` is `Some` exactly for the models whose (selected) analyses need
+/// equations ([`needs_of_model`]), built with the union of those needs; an analysis that runs
+/// finds its model built for it (E0799 otherwise).
 pub struct Compiled {
     pub sources: SourceMap,
     /// Warnings of compiling and building.
@@ -230,13 +231,29 @@ pub fn needs_of_model(program: &Program, i: usize) -> Needs {
 }
 
 impl Compiled {
-    /// Builds every model the analyses need; the errors of any model that cannot be built
-    /// fail the whole file.
+    /// Builds every model the analyses need, and the models without analyses (as `mbdc
+    /// check` does); the errors of any model that cannot be built fail the whole file.
     pub fn build(session: Session) -> Result<Compiled, Failed> {
+        Compiled::build_with(session, needs_of_model)
+    }
+
+    /// Builds what the analyses `keep` selects need, and nothing else (a subcommand that runs
+    /// some kinds, `--analysis NAME`).
+    pub fn build_selected(session: Session, keep: &dyn Fn(&hir::Analysis) -> bool) -> Result<Compiled, Failed> {
+        Compiled::build_with(session, |program, i| {
+            program
+                .analyses
+                .iter()
+                .filter(|a| a.model == i && keep(a))
+                .fold(Needs::default(), |n, a| n.union(super::registry::of(&a.kind).needs(a)))
+        })
+    }
+
+    fn build_with(session: Session, needs_of: impl Fn(&Program, usize) -> Needs) -> Result<Compiled, Failed> {
         let Session { sources, mut diags, root, program } = session;
         let mut built = Vec::new();
         for i in 0..program.models.len() {
-            let needs = needs_of_model(&program, i);
+            let needs = needs_of(&program, i);
             if !needs.equations {
                 built.push(None);
                 continue;
