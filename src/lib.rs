@@ -29,6 +29,7 @@ pub mod eqn;
 pub mod fem;
 pub mod formulate;
 pub mod ground;
+pub mod kinds;
 pub mod limits;
 pub mod model;
 pub mod post;

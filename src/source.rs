@@ -72,10 +72,19 @@ impl SourceFile {
     }
 }
 
+/// The bundled standard library: module path → source text. It lives with the source map,
+/// which registers these texts first in every compilation.
+pub const STDLIB: &[(&str, &str)] = &[
+    ("std::constants", include_str!("../stdlib/std/constants.mbd")),
+    ("std::shapes", include_str!("../stdlib/std/shapes.mbd")),
+    ("std::sections", include_str!("../stdlib/std/sections.mbd")),
+    ("std::gear", include_str!("../stdlib/std/gear.mbd")),
+];
+
 /// All source texts of one compilation.
 ///
 /// Invariant: the bundled standard library modules are registered first, module k of
-/// [`crate::sema::STDLIB`] at `FileId(k)`, so their parsed syntax trees (whose spans name the
+/// [`STDLIB`] at `FileId(k)`, so their parsed syntax trees (whose spans name the
 /// file) can be parsed once per process and shared by every compilation.
 #[derive(Clone, Debug)]
 pub struct SourceMap {
@@ -91,7 +100,7 @@ impl Default for SourceMap {
 impl SourceMap {
     pub fn new() -> SourceMap {
         let mut map = SourceMap { files: Vec::new() };
-        for (module, text) in crate::sema::STDLIB {
+        for (module, text) in STDLIB {
             map.add(*module, Origin::Stdlib(module.to_string()), *text);
         }
         map

@@ -12,6 +12,7 @@ pub mod ffrf;
 pub mod modal;
 pub mod skyline;
 
+use crate::kinds::num::{cross, dot, normalize};
 pub use beam::SectionProps;
 use skyline::Skyline;
 
@@ -126,10 +127,6 @@ pub struct Mesh {
     pub lumped: Vec<Lumped>,
     /// Names of the regions of `Element::region`.
     pub regions: Vec<String>,
-}
-
-fn dot(a: &[f64; 3], b: &[f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
 impl Mesh {
@@ -470,16 +467,9 @@ pub fn restrict(triplets: &[(usize, usize, f64)], map: &[Option<usize>], n: usiz
     Skyline::from_mapped(n, triplets, map)
 }
 
-/// Unit vector.
-pub fn normalize(v: [f64; 3]) -> [f64; 3] {
-    let n = dot(&v, &v).sqrt();
-    v.map(|x| x / n)
-}
-
 /// Element axes for an element along `x` (unit), with the section's z axis as close to
 /// `normal` as the element allows and a structural twist about x \[rad\].
 pub fn element_axes(x: [f64; 3], normal: [f64; 3], twist: f64) -> [[f64; 3]; 3] {
-    let cross = |a: &[f64; 3], b: &[f64; 3]| [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
     let d = dot(&normal, &x);
     let z0 = normalize([normal[0] - d * x[0], normal[1] - d * x[1], normal[2] - d * x[2]]);
     let y0 = cross(&z0, &x);

@@ -14,9 +14,9 @@
 
 use super::kinematics::{JointMotion, Spatial};
 use crate::eqn::{Dag, NodeId};
-use crate::model::{add3, cross3, scale3, sub3, transpose, Model};
-use crate::sema::builtins::mat_vec;
-use crate::sema::hir::{Mat3, Vec3};
+use crate::kinds::sym::{add3, cross3, mat_vec, scale3, sub3, transpose};
+use crate::kinds::{Mat3, Vec3};
+use crate::model::Model;
 
 type M6 = [[NodeId; 6]; 6];
 
@@ -50,7 +50,7 @@ fn force_to_parent(dag: &mut Dag, m: &JointMotion, f: &Spatial) -> Spatial {
 }
 
 fn mat3(dag: &mut Dag, a: &Mat3, b: &Mat3) -> Mat3 {
-    crate::model::mat_mul(dag, a, b)
+    crate::kinds::sym::mat_mul(dag, a, b)
 }
 
 /// t× · M (each column crossed with t).
@@ -130,7 +130,7 @@ fn symmetric(mut f: impl FnMut(usize, usize) -> NodeId) -> Mat3 {
 }
 
 fn dot3_rows(dag: &mut Dag, a: &Vec3, b: &Vec3) -> NodeId {
-    crate::model::dot3(dag, a, b)
+    crate::kinds::sym::dot3(dag, a, b)
 }
 
 /// M v, one row at a time (no temporaries: this runs for every body and column).
@@ -168,7 +168,7 @@ fn cross_force(dag: &mut Dag, v: &Spatial, f: &Spatial) -> Spatial {
 /// Rigid-body inertia about the body origin from mass, centre of mass c and inertia about it
 /// (body axes): \[\[Ī + m(|c|² − c cᵀ), m c×\], \[−m c×, m 1\]\].
 fn rigid_inertia(dag: &mut Dag, m: NodeId, c: &Vec3, ic: &Mat3) -> M6 {
-    let cc = crate::model::dot3(dag, c, c);
+    let cc = crate::kinds::sym::dot3(dag, c, c);
     let a: Mat3 = std::array::from_fn(|r| {
         std::array::from_fn(|k| {
             let crk = dag.mul(c[r], c[k]);

@@ -27,9 +27,9 @@
 
 use super::kinematics::Kinematics;
 use crate::eqn::{deriv, Dag, NodeId, Var};
-use crate::model::{add3, cross3, dot3, mat_vec_t, scale3, sub3, transpose, LoopJoint, Model};
-use crate::sema::builtins::mat_vec;
-use crate::sema::hir::{JointKind, Mat3, Space, Vec3};
+use crate::kinds::sym::{add3, cross3, dot3, mat_vec, mat_vec_t, scale3, sub3, transpose};
+use crate::kinds::{JointKind, Mat3, Space, Vec3};
+use crate::model::{LoopJoint, Model};
 use crate::source::Span;
 
 /// What a constraint row belongs to.
@@ -106,7 +106,7 @@ impl Constraints {
 /// World frame of one end of a loop joint: rotation, origin.
 fn end_frame(kin: &Kinematics, b: Option<usize>) -> (Mat3, Vec3) {
     match b {
-        None => (crate::sema::model::identity(), [Dag::ZERO; 3]),
+        None => (crate::kinds::sym::identity(), [Dag::ZERO; 3]),
         Some(b) => (kin.bodies[b].rot, kin.bodies[b].pos),
     }
 }
@@ -133,7 +133,7 @@ fn perpendiculars(dag: &mut Dag, axis: &Vec3, defaults: &[f64]) -> (Vec3, Vec3) 
     let mut helper = [Dag::ZERO; 3];
     helper[k] = Dag::ONE;
     let c = cross3(dag, axis, &helper);
-    let n = crate::model::norm(dag, &c);
+    let n = crate::kinds::sym::norm(dag, &c);
     let e1 = c.map(|x| dag.div(x, n));
     let e2 = cross3(dag, axis, &e1);
     (e1, e2)

@@ -12,10 +12,10 @@
 
 use super::kinematics::{Kinematics, Spatial};
 use crate::eqn::{Dag, NodeId, Var};
+use crate::kinds::sym::{add3, cross3, dot3, mat_mul, mat_vec, norm, scale3, sub3, transpose};
+use crate::kinds::{Mat3, Vec3};
 use crate::model::inputs::InputLoad;
-use crate::model::{add3, cross3, dot3, mat_mul, norm, scale3, sub3, transpose, Model, SpringKind, TreeMeasure, TreePoint};
-use crate::sema::builtins::mat_vec;
-use crate::sema::hir::{Mat3, Vec3};
+use crate::model::{Model, SpringKind, TreeMeasure, TreePoint};
 
 /// Spatial inertia about a point P: mass \[kg\], first moment h = m (c − P) \[kg·m\],
 /// rotational inertia J_P about P \[kg·m²\], world axes.
@@ -183,7 +183,7 @@ impl Loads<'_> {
         // Q_k = (R φ_k)·F (seed 000, eqs 13–22).
         if let (Some(node), Some(fi)) = (p.node, self.model.bodies[bi].flex) {
             let fl = &self.model.flexible[fi];
-            let fb = crate::model::mat_vec_t(dag, &self.kin.bodies[bi].rot, f);
+            let fb = crate::kinds::sym::mat_vec_t(dag, &self.kin.bodies[bi].rot, f);
             for k in 0..fl.n {
                 let phi = fl.node_shapes[node][k].map(|x| dag.constant(x));
                 let q = dot3(dag, &phi, &fb);
@@ -199,7 +199,7 @@ impl Loads<'_> {
         self.moment[bi] = add3(dag, &self.moment[bi], n);
         if let (Some(node), Some(fi)) = (p.node, self.model.bodies[bi].flex) {
             let fl = &self.model.flexible[fi];
-            let nb = crate::model::mat_vec_t(dag, &self.kin.bodies[bi].rot, n);
+            let nb = crate::kinds::sym::mat_vec_t(dag, &self.kin.bodies[bi].rot, n);
             for k in 0..fl.n {
                 let psi = fl.node_rotations[node][k].map(|x| dag.constant(x));
                 let q = dot3(dag, &psi, &nb);

@@ -24,10 +24,9 @@ use super::kinematics::{BodyKin, Spatial};
 use super::newton_euler::Motion;
 use crate::eqn::{Dag, NodeId, Var};
 use crate::fem::ffrf::PAIRS;
+use crate::kinds::sym::{add3, cross3, dot3, mat_vec, mat_vec_t, scale3, sub3};
+use crate::kinds::{Mat3, Vec3};
 use crate::model::flexible::FlexBody;
-use crate::model::{add3, cross3, dot3, mat_vec_t, scale3, sub3};
-use crate::sema::builtins::mat_vec;
-use crate::sema::hir::{Mat3, Vec3};
 
 fn c3(dag: &mut Dag, v: &[f64; 3]) -> Vec3 {
     v.map(|x| dag.constant(x))

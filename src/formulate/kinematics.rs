@@ -12,9 +12,9 @@
 //! carries terms of 900 m² that cancel to O(1) in the mass matrix and lose three digits.
 
 use crate::eqn::{Dag, NodeId, Var};
-use crate::model::{add3, cross3, mat_mul, Model};
-use crate::sema::builtins::{mat_vec, rot_axis, rot_z};
-use crate::sema::hir::{JointKind, Mat3, Space, Vec3};
+use crate::kinds::sym::{add3, cross3, mat_mul, mat_vec, rot_axis, rot_z};
+use crate::kinds::{JointKind, Mat3, Space, Vec3};
+use crate::model::Model;
 
 /// A spatial vector \[angular; linear\].
 pub type Spatial = [NodeId; 6];
@@ -41,7 +41,7 @@ impl BodyKin {
 
     /// Velocity of the body point at world position `x`: v_P + ω × (x − P).
     pub fn point_velocity(&self, dag: &mut Dag, x: &Vec3) -> Vec3 {
-        let r = crate::model::sub3(dag, x, &self.point);
+        let r = crate::kinds::sym::sub3(dag, x, &self.point);
         let w = self.omega();
         let wr = cross3(dag, &w, &r);
         let vp = [self.vel[3], self.vel[4], self.vel[5]];
@@ -107,9 +107,9 @@ fn skew(dag: &mut Dag, g: &Vec3) -> Mat3 {
 /// that positions and velocities of what rides on the node agree exactly.
 pub fn node_rotation(dag: &mut Dag, theta: &Vec3, rate: &Vec3) -> (Mat3, Vec3) {
     let half = dag.constant(0.5);
-    let g = crate::model::scale3(dag, half, theta);
-    let gd = crate::model::scale3(dag, half, rate);
-    let gg = crate::model::dot3(dag, &g, &g);
+    let g = crate::kinds::sym::scale3(dag, half, theta);
+    let gd = crate::kinds::sym::scale3(dag, half, rate);
+    let gg = crate::kinds::sym::dot3(dag, &g, &g);
     let one_gg = dag.add(Dag::ONE, gg);
     let two = dag.constant(2.0);
     let f = dag.div(two, one_gg);
@@ -128,12 +128,12 @@ pub fn node_rotation(dag: &mut Dag, theta: &Vec3, rate: &Vec3) -> (Mat3, Vec3) {
     });
     let gxgd = cross3(dag, &g, &gd);
     let sum = add3(dag, &gd, &gxgd);
-    let w = crate::model::scale3(dag, f, &sum);
+    let w = crate::kinds::sym::scale3(dag, f, &sum);
     (r, w)
 }
 
 fn identity() -> Mat3 {
-    crate::sema::model::identity()
+    crate::kinds::sym::identity()
 }
 
 /// Rotation matrix of a quaternion (w, x, y, z), divided by |q|² so that it is orthogonal for
@@ -223,7 +223,7 @@ pub fn joint_motion(model: &Model, j: &crate::model::Joint, dag: &mut Dag, qdot:
     // Origin of the child in the parent frame when the joint point is s_p (parent) = s_c (child).
     let origin = |dag: &mut Dag, rel: &Mat3, at_parent: &Vec3| {
         let sc = mat_vec(dag, rel, &j.s_child);
-        crate::model::sub3(dag, at_parent, &sc)
+        crate::kinds::sym::sub3(dag, at_parent, &sc)
     };
     // A rotation column about the joint point (child frame): [a; s_c × a].
     let rotation = |dag: &mut Dag, a: Vec3| -> Spatial {
@@ -237,7 +237,7 @@ pub fn joint_motion(model: &Model, j: &crate::model::Joint, dag: &mut Dag, qdot:
             let rel = rot_axis(dag, j.axis, qv[0]);
             let rel_rot = mat_mul(dag, &rel, &j.c0);
             // The axis in the child frame: rotating about it leaves it fixed, so Cᵀ a.
-            let a = mat_vec(dag, &crate::model::transpose(&j.c0), &j.axis);
+            let a = mat_vec(dag, &crate::kinds::sym::transpose(&j.c0), &j.axis);
             qdot[j.q_offset] = uv[0];
             JointMotion { rel_rot, rel_pos: origin(dag, &rel_rot, &j.s_parent), columns: vec![(j.u_offset, rotation(dag, a))] }
         }
@@ -245,9 +245,9 @@ pub fn joint_motion(model: &Model, j: &crate::model::Joint, dag: &mut Dag, qdot:
             let rel = rot_axis(dag, j.axis, qv[0]);
             let rel_rot = mat_mul(dag, &rel, &j.c0);
             let lq = dag.mul(j.lead, qv[0]);
-            let slide = crate::model::scale3(dag, lq, &j.axis);
+            let slide = crate::kinds::sym::scale3(dag, lq, &j.axis);
             let at = add3(dag, &j.s_parent, &slide);
-            let a = mat_vec(dag, &crate::model::transpose(&j.c0), &j.axis);
+            let a = mat_vec(dag, &crate::kinds::sym::transpose(&j.c0), &j.axis);
             qdot[j.q_offset] = uv[0];
             // Turning by dθ slides by lead·dθ along the axis.
             let mut col = rotation(dag, a);
@@ -260,9 +260,9 @@ pub fn joint_motion(model: &Model, j: &crate::model::Joint, dag: &mut Dag, qdot:
         (JointKind::Cylindrical, _) => {
             let rel = rot_axis(dag, j.axis, qv[0]);
             let rel_rot = mat_mul(dag, &rel, &j.c0);
-            let slide = crate::model::scale3(dag, qv[1], &j.axis);
+            let slide = crate::kinds::sym::scale3(dag, qv[1], &j.axis);
             let at = add3(dag, &j.s_parent, &slide);
-            let a = mat_vec(dag, &crate::model::transpose(&j.c0), &j.axis);
+            let a = mat_vec(dag, &crate::kinds::sym::transpose(&j.c0), &j.axis);
             qdot[j.q_offset] = uv[0];
             qdot[j.q_offset + 1] = uv[1];
             let columns = vec![(j.u_offset, rotation(dag, a)), (j.u_offset + 1, sliding(a))];
@@ -278,8 +278,8 @@ pub fn joint_motion(model: &Model, j: &crate::model::Joint, dag: &mut Dag, qdot:
             qdot[j.q_offset + 1] = uv[1];
             // In the child frame: ω = C0ᵀ R(a2, θ2)ᵀ a1 θ̇1 + C0ᵀ a2 θ̇2 (the first column turns
             // with θ2; the articulated-body algorithm adds its rate of change).
-            let c0t = crate::model::transpose(&j.c0);
-            let r2t = crate::model::transpose(&r2);
+            let c0t = crate::kinds::sym::transpose(&j.c0);
+            let r2t = crate::kinds::sym::transpose(&r2);
             let a1r = mat_vec(dag, &r2t, &j.axis);
             let a1 = mat_vec(dag, &c0t, &a1r);
             let a2 = mat_vec(dag, &c0t, &j.axis2);
@@ -293,22 +293,22 @@ pub fn joint_motion(model: &Model, j: &crate::model::Joint, dag: &mut Dag, qdot:
             let e2 = cross3(dag, &n, &e1);
             let rel = rot_axis(dag, n, qv[2]);
             let rel_rot = mat_mul(dag, &rel, &j.c0);
-            let dx = crate::model::scale3(dag, qv[0], &e1);
-            let dy = crate::model::scale3(dag, qv[1], &e2);
+            let dx = crate::kinds::sym::scale3(dag, qv[0], &e1);
+            let dy = crate::kinds::sym::scale3(dag, qv[1], &e2);
             let d = add3(dag, &dx, &dy);
             let at = add3(dag, &j.s_parent, &d);
             qdot[j.q_offset..j.q_offset + 3].copy_from_slice(&uv[..3]);
-            let rt = crate::model::transpose(&rel_rot);
+            let rt = crate::kinds::sym::transpose(&rel_rot);
             let s1 = mat_vec(dag, &rt, &e1);
             let s2 = mat_vec(dag, &rt, &e2);
-            let a = mat_vec(dag, &crate::model::transpose(&j.c0), &n);
+            let a = mat_vec(dag, &crate::kinds::sym::transpose(&j.c0), &n);
             let columns = vec![(j.u_offset, sliding(s1)), (j.u_offset + 1, sliding(s2)), (j.u_offset + 2, rotation(dag, a))];
             JointMotion { rel_rot, rel_pos: origin(dag, &rel_rot, &at), columns }
         }
         (JointKind::Prismatic, _) => {
-            let slide = crate::model::scale3(dag, qv[0], &j.axis);
+            let slide = crate::kinds::sym::scale3(dag, qv[0], &j.axis);
             let at = add3(dag, &j.s_parent, &slide);
-            let a = mat_vec(dag, &crate::model::transpose(&j.c0), &j.axis);
+            let a = mat_vec(dag, &crate::kinds::sym::transpose(&j.c0), &j.axis);
             qdot[j.q_offset] = uv[0];
             JointMotion { rel_rot: j.c0, rel_pos: origin(dag, &j.c0, &at), columns: vec![(j.u_offset, sliding(a))] }
         }
@@ -389,7 +389,7 @@ pub fn kinematics(model: &Model, dag: &mut Dag) -> (Kinematics, Vec<JointMotion>
             let (d, dd) = nm.displacement(dag, node);
             let (th, thd) = nm.rotation(dag, node);
             let (rn, wn) = node_rotation(dag, &th, &thd);
-            let local = crate::model::sub3(dag, &jm.rel_pos, &j.s_parent);
+            let local = crate::kinds::sym::sub3(dag, &jm.rel_pos, &j.s_parent);
             let turned = mat_vec(dag, &rn, &local);
             let moved = add3(dag, &j.s_parent, &d);
             jm.rel_pos = add3(dag, &moved, &turned);
@@ -428,7 +428,7 @@ pub fn kinematics(model: &Model, dag: &mut Dag) -> (Kinematics, Vec<JointMotion>
         };
         // The node's elastic motion: ω_e, and v_e + ω_e × (P − node) at the joint point.
         if let Some((node_world, we, ve)) = elastic {
-            let r = crate::model::sub3(dag, &point, &node_world);
+            let r = crate::kinds::sym::sub3(dag, &point, &node_world);
             let wr = cross3(dag, &we, &r);
             let v = add3(dag, &ve, &wr);
             for c in 0..3 {

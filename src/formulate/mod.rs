@@ -9,8 +9,9 @@ pub mod kinematics;
 pub mod newton_euler;
 
 use crate::eqn::{deriv, Dag, NodeId, Var};
-use crate::model::{mat_vec_t, sub3, JointRef, Model, TreeMeasure};
-use crate::sema::hir::Vec3;
+use crate::kinds::sym::{mat_vec_t, sub3};
+use crate::kinds::Vec3;
+use crate::model::{JointRef, Model, TreeMeasure};
 use kinematics::Kinematics;
 
 /// One column of the results.
@@ -94,11 +95,11 @@ pub fn formulate(model: &Model) -> System {
     // algorithm: f = Rᵀ F, n = Rᵀ N_c + c × f (c: centre of mass in the body frame).
     let ext: Vec<kinematics::Spatial> = (0..model.bodies.len())
         .map(|b| {
-            let rt = crate::model::transpose(&kin.bodies[b].rot);
-            let f = crate::sema::builtins::mat_vec(&mut dag, &rt, &dy.applied_force[b]);
-            let nc = crate::sema::builtins::mat_vec(&mut dag, &rt, &dy.applied_moment[b]);
-            let cf = crate::model::cross3(&mut dag, &model.bodies[b].com, &f);
-            let n = crate::model::add3(&mut dag, &nc, &cf);
+            let rt = crate::kinds::sym::transpose(&kin.bodies[b].rot);
+            let f = crate::kinds::sym::mat_vec(&mut dag, &rt, &dy.applied_force[b]);
+            let nc = crate::kinds::sym::mat_vec(&mut dag, &rt, &dy.applied_moment[b]);
+            let cf = crate::kinds::sym::cross3(&mut dag, &model.bodies[b].com, &f);
+            let n = crate::kinds::sym::add3(&mut dag, &nc, &cf);
             [n[0], n[1], n[2], f[0], f[1], f[2]]
         })
         .collect();

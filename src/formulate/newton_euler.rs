@@ -18,9 +18,9 @@ use super::constraints::{Constraints, RowOwner};
 use super::dynamics::{shift_wrench, Dynamics};
 use super::kinematics::{Kinematics, Spatial};
 use crate::eqn::{deriv, Dag, NodeId, Var};
-use crate::model::{add3, cross3, scale3, sub3, Model};
-use crate::sema::builtins::mat_vec;
-use crate::sema::hir::Vec3;
+use crate::kinds::sym::{add3, cross3, mat_vec, scale3, sub3};
+use crate::kinds::Vec3;
+use crate::model::Model;
 
 /// Whether inertia enters the residual.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -196,7 +196,7 @@ pub fn check_attachments(
         }
     }
     for (b, j) in joints.iter().enumerate() {
-        if j.kind != hir::JointKind::Free {
+        if j.kind != crate::kinds::JointKind::Free {
             check(Some(b), &j.s_child, &format!("joint `{}`", j.name), j.span, true);
         } else if fb(b).is_some() {
             // A free flexible body: its frame needs reference conditions a clamped node gives.

@@ -9,7 +9,8 @@ use super::{flexible, Body, Importer, Joint, TreePoint};
 use crate::diag::{Code, Diagnostic, Diagnostics};
 use crate::eqn::{Dag, NodeId, PPoly, Var};
 use crate::ground::roughness::Roughness;
-use crate::sema::hir::{self, BodyRef, FeatureKind, GroundSpeed, JointKind, Profile, Vec3};
+use crate::kinds::{JointKind, Vec3};
+use crate::sema::hir::{self, BodyRef, FeatureKind, GroundSpeed, Profile};
 use crate::source::Span;
 use std::sync::Arc;
 

@@ -3,7 +3,8 @@
 use super::Model;
 use crate::diag::{Code, Diagnostic};
 use crate::eqn::{Dag, NodeId, Var};
-use crate::sema::hir::{self, InitialValue, InitialWhich, JointKind, ParamSet, Space};
+use crate::kinds::{JointKind, Space};
+use crate::sema::hir::{self, InitialValue, InitialWhich, ParamSet};
 
 /// Values of all parameters: each is its override (the last `set` or `--set` wins) or its
 /// default, evaluated in dependency order (a value may use other parameters).
@@ -120,7 +121,7 @@ pub fn initial_state(
         let init = pick(InitialWhich::Coordinate, hj.initial.clone());
         let rate = pick(InitialWhich::Rate, hj.rate.clone());
         let vel = pick(InitialWhich::Velocity, hj.velocity.map(|(v, s)| (InitialValue::Vector(v), s)));
-        let ev = |v: &InitialValue| eval_p(&program.dag, &super::initial_nodes(v), p);
+        let ev = |v: &InitialValue| eval_p(&program.dag, &v.nodes(), p);
         let (qo, uo) = (j.q_offset, j.u_offset);
         if init.is_some() {
             given_q[qo..qo + j.nq].iter_mut().for_each(|g| *g = true);

@@ -8,7 +8,8 @@
 use super::{flexible, joint_state_law, Body, Importer, Joint, TreePoint};
 use crate::diag::{Code, Diagnostic, Diagnostics};
 use crate::eqn::{Dag, NodeId};
-use crate::sema::hir::{self, BodyRef, Vec3};
+use crate::kinds::Vec3;
+use crate::sema::hir::{self, BodyRef};
 
 /// What an input loads.
 #[derive(Clone, Debug)]

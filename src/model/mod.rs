@@ -16,9 +16,9 @@ pub mod validate;
 
 use crate::diag::{Code, Diagnostic, Diagnostics};
 use crate::eqn::{Dag, NodeId, Var};
-use crate::sema::builtins::{cross, mat_vec};
-use crate::sema::hir::{self, BodyRef, InitialValue, JointKind, Mat3, Measure, PointRef, Space, Vec3};
-use crate::sema::units::Dim;
+use crate::kinds::sym::{add3, dot3, identity, mat_mul, mat_vec, normalize, scale3, sub3, transpose};
+use crate::kinds::{JointKind, Mat3, Space, Vec3};
+use crate::sema::hir::{self, BodyRef, Measure, PointRef};
 use crate::source::Span;
 
 pub mod flexible;
@@ -414,7 +414,7 @@ pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics>
             BodyRef::Body(p) => Some(body_of_hir[p]),
         };
         let (rp0, cp0) = match parent {
-            None => ([Dag::ZERO; 3], crate::sema::model::identity()),
+            None => ([Dag::ZERO; 3], identity()),
             Some(p) => (ref_pos[p], ref_rot[p]),
         };
         let g = joint_geometry(&mut dag, &mut imp, j, reversed, (rp0, cp0), (ref_pos[ti], ref_rot[ti]));
@@ -423,8 +423,7 @@ pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics>
             JointKind::Universal => {
                 let a = imp.vec(&mut dag, &j.axis2.expect("universal joints have axis2"));
                 let ap = mat_vec(&mut dag, &transpose(&cp0), &a);
-                let n = norm(&mut dag, &ap);
-                ap.map(|x| dag.div(x, n))
+                normalize(&mut dag, &ap)
             }
             JointKind::Planar => in_plane_axis(&mut dag, &axis, &program.dag, &h.params),
             _ => [Dag::ZERO; 3],
@@ -437,79 +436,11 @@ pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics>
             }
             None => Dag::ZERO,
         };
-        let (nq, nu) = match (j.kind, h.space) {
-            (JointKind::Fixed, _) => (0, 0),
-            (JointKind::Revolute | JointKind::Prismatic, _) => (1, 1),
-            (JointKind::Spherical, _) => (4, 3),
-            (JointKind::Free, Space::Planar) => (3, 3),
-            (JointKind::Free, Space::Spatial) => (7, 6),
-            (JointKind::Screw, _) => (1, 1),
-            (JointKind::Cylindrical | JointKind::Universal, _) => (2, 2),
-            (JointKind::Planar, _) => (3, 3),
-        };
+        let (nq, nu) = (j.kind.coordinates(h.space).len(), j.kind.dof(h.space));
         let name = &j.name;
-        match (j.kind, h.space) {
-            (JointKind::Fixed, _) => {}
-            (JointKind::Revolute | JointKind::Screw, _) => {
-                coordinates.push(StateInfo { name: name.clone(), unit: "rad".into(), joint: ti });
-                speeds.push(StateInfo { name: format!("{name}.rate"), unit: "rad/s".into(), joint: ti });
-            }
-            (JointKind::Cylindrical, _) => {
-                coordinates.push(StateInfo { name: format!("{name}.angle"), unit: "rad".into(), joint: ti });
-                coordinates.push(StateInfo { name: format!("{name}.slide"), unit: "m".into(), joint: ti });
-                speeds.push(StateInfo { name: format!("{name}.rate"), unit: "rad/s".into(), joint: ti });
-                speeds.push(StateInfo { name: format!("{name}.slide_rate"), unit: "m/s".into(), joint: ti });
-            }
-            (JointKind::Universal, _) => {
-                for k in 1..=2 {
-                    coordinates.push(StateInfo { name: format!("{name}.angle{k}"), unit: "rad".into(), joint: ti });
-                }
-                for k in 1..=2 {
-                    speeds.push(StateInfo { name: format!("{name}.rate{k}"), unit: "rad/s".into(), joint: ti });
-                }
-            }
-            (JointKind::Planar, _) => {
-                for (c, u) in [("x", "m"), ("y", "m"), ("angle", "rad")] {
-                    coordinates.push(StateInfo { name: format!("{name}.{c}"), unit: u.into(), joint: ti });
-                }
-                for (c, u) in [("vx", "m/s"), ("vy", "m/s"), ("rate", "rad/s")] {
-                    speeds.push(StateInfo { name: format!("{name}.{c}"), unit: u.into(), joint: ti });
-                }
-            }
-            (JointKind::Prismatic, _) => {
-                coordinates.push(StateInfo { name: name.clone(), unit: "m".into(), joint: ti });
-                speeds.push(StateInfo { name: format!("{name}.rate"), unit: "m/s".into(), joint: ti });
-            }
-            (JointKind::Spherical, _) => {
-                quaternions.push(qo);
-                for c in ["qw", "qx", "qy", "qz"] {
-                    coordinates.push(StateInfo { name: format!("{name}.{c}"), unit: "1".into(), joint: ti });
-                }
-                for c in ["wx", "wy", "wz"] {
-                    speeds.push(StateInfo { name: format!("{name}.{c}"), unit: "rad/s".into(), joint: ti });
-                }
-            }
-            (JointKind::Free, Space::Planar) => {
-                for (c, u) in [("x", "m"), ("y", "m"), ("angle", "rad")] {
-                    coordinates.push(StateInfo { name: format!("{name}.{c}"), unit: u.into(), joint: ti });
-                }
-                for (c, u) in [("vx", "m/s"), ("vy", "m/s"), ("rate", "rad/s")] {
-                    speeds.push(StateInfo { name: format!("{name}.{c}"), unit: u.into(), joint: ti });
-                }
-            }
-            (JointKind::Free, Space::Spatial) => {
-                for c in ["x", "y", "z"] {
-                    coordinates.push(StateInfo { name: format!("{name}.{c}"), unit: "m".into(), joint: ti });
-                }
-                quaternions.push(qo + 3);
-                for c in ["qw", "qx", "qy", "qz"] {
-                    coordinates.push(StateInfo { name: format!("{name}.{c}"), unit: "1".into(), joint: ti });
-                }
-                for (c, u) in [("vx", "m/s"), ("vy", "m/s"), ("vz", "m/s"), ("wx", "rad/s"), ("wy", "rad/s"), ("wz", "rad/s")] {
-                    speeds.push(StateInfo { name: format!("{name}.{c}"), unit: u.into(), joint: ti });
-                }
-            }
-        }
+        coordinates.extend(j.kind.coordinates(h.space).iter().map(|c| StateInfo { name: c.name(name), unit: c.unit.into(), joint: ti }));
+        speeds.extend(j.kind.speeds(h.space).iter().map(|c| StateInfo { name: c.name(name), unit: c.unit.into(), joint: ti }));
+        quaternions.extend(j.kind.quaternion(h.space).map(|k| qo + k));
         joints.push(Joint {
             name: name.clone(),
             span: j.span,
@@ -551,7 +482,7 @@ pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics>
         };
         let (a, b) = (end(j.parent), end(j.child));
         let frame = |e: Option<usize>| match e {
-            None => ([Dag::ZERO; 3], crate::sema::model::identity()),
+            None => ([Dag::ZERO; 3], identity()),
             Some(p) => (ref_pos[p], ref_rot[p]),
         };
         let g = joint_geometry(&mut dag, &mut imp, j, false, frame(a), frame(b));
@@ -559,8 +490,7 @@ pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics>
             Some(a2) => {
                 let w = imp.vec(&mut dag, &a2);
                 let ap = mat_vec(&mut dag, &transpose(&frame(a).1), &w);
-                let n = norm(&mut dag, &ap);
-                ap.map(|x| dag.div(x, n))
+                normalize(&mut dag, &ap)
             }
             None => [Dag::ZERO; 3],
         };
@@ -603,7 +533,7 @@ pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics>
                         let wa = world_reference(&mut dag, &ref_pos, &ref_rot, &ta);
                         let wb = world_reference(&mut dag, &ref_pos, &ref_rot, &tbp);
                         let d = sub3(&mut dag, &wb, &wa);
-                        norm(&mut dag, &d)
+                        crate::kinds::sym::norm(&mut dag, &d)
                     }
                 };
                 SpringKind::PointToPoint { a: ta, b: tbp, free_length }
@@ -757,7 +687,7 @@ pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics>
         return Err(diags);
     }
     let gravity = imp.vec(&mut dag, &h.gravity);
-    let per_body = if h.space == Space::Planar { 3 } else { 6 };
+    let per_body = h.space.body_dof() as i64;
     // Each drive prescribes one coordinate.
     let drives = h.joints.iter().filter(|j| j.driven.is_some()).count() as i64;
     let modal: i64 = flexible.iter().map(|f| f.n as i64).sum();
@@ -820,10 +750,7 @@ fn joint_geometry(dag: &mut Dag, imp: &mut Importer, j: &hir::Joint, reversed: b
             let aw = imp.vec(dag, &a);
             let aw = if reversed { aw.map(|x| dag.neg(x)) } else { aw };
             let ap = mat_vec(dag, &cpt, &aw);
-            let sq: Vec<NodeId> = ap.iter().map(|x| dag.square(*x)).collect();
-            let s = dag.sum(sq);
-            let len = dag.sqrt(s);
-            ap.map(|x| dag.div(x, len))
+            normalize(dag, &ap)
         }
         None => [Dag::ZERO; 3],
     };
@@ -847,8 +774,7 @@ fn in_plane_axis(dag: &mut Dag, n: &Vec3, hdag: &Dag, params: &[hir::Param]) -> 
     let hn = dot3(dag, &helper, n);
     let along = scale3(dag, hn, n);
     let c = sub3(dag, &helper, &along);
-    let l = norm(dag, &c);
-    c.map(|x| dag.div(x, l))
+    normalize(dag, &c)
 }
 
 /// Why joint `ji` cannot close a loop, if it cannot.
@@ -934,71 +860,5 @@ pub fn world_reference(dag: &mut Dag, pos: &[Vec3], rot: &[Mat3], p: &TreePoint)
             let r = mat_vec(dag, &rot[b], &p.offset);
             add3(dag, &pos[b], &r)
         }
-    }
-}
-
-pub fn transpose(m: &Mat3) -> Mat3 {
-    [[m[0][0], m[1][0], m[2][0]], [m[0][1], m[1][1], m[2][1]], [m[0][2], m[1][2], m[2][2]]]
-}
-
-pub fn mat_mul(dag: &mut Dag, a: &Mat3, b: &Mat3) -> Mat3 {
-    let mut r = [[Dag::ZERO; 3]; 3];
-    for i in 0..3 {
-        for j in 0..3 {
-            let t: Vec<NodeId> = (0..3).map(|k| dag.mul(a[i][k], b[k][j])).collect();
-            r[i][j] = dag.sum(t);
-        }
-    }
-    r
-}
-
-/// Rᵀ v.
-pub fn mat_vec_t(dag: &mut Dag, m: &Mat3, v: &Vec3) -> Vec3 {
-    let t = transpose(m);
-    mat_vec(dag, &t, v)
-}
-
-pub fn add3(dag: &mut Dag, a: &Vec3, b: &Vec3) -> Vec3 {
-    [0, 1, 2].map(|i| dag.add(a[i], b[i]))
-}
-
-pub fn sub3(dag: &mut Dag, a: &Vec3, b: &Vec3) -> Vec3 {
-    [0, 1, 2].map(|i| dag.sub(a[i], b[i]))
-}
-
-pub fn dot3(dag: &mut Dag, a: &Vec3, b: &Vec3) -> NodeId {
-    let t: Vec<NodeId> = (0..3).map(|i| dag.mul(a[i], b[i])).collect();
-    dag.sum(t)
-}
-
-pub fn norm(dag: &mut Dag, a: &Vec3) -> NodeId {
-    let d = dot3(dag, a, a);
-    dag.sqrt(d)
-}
-
-pub fn scale3(dag: &mut Dag, s: NodeId, a: &Vec3) -> Vec3 {
-    a.map(|x| dag.mul(s, x))
-}
-
-pub fn cross3(dag: &mut Dag, a: &Vec3, b: &Vec3) -> Vec3 {
-    cross(dag, a, b)
-}
-
-/// Kind of value a start value is expected to be (used by `initial`).
-pub fn initial_dim(kind: JointKind, rate: bool) -> Dim {
-    match (kind, rate) {
-        (JointKind::Prismatic, false) => Dim::LENGTH,
-        (JointKind::Prismatic, true) => Dim::VELOCITY,
-        (_, false) => Dim::ANGLE,
-        (_, true) => Dim::ANGULAR_VELOCITY,
-    }
-}
-
-/// The value nodes of a start value.
-pub fn initial_nodes(v: &InitialValue) -> Vec<NodeId> {
-    match v {
-        InitialValue::Scalar(n) => vec![*n],
-        InitialValue::Rotation(r) => r.iter().flatten().copied().collect(),
-        InitialValue::Vector(v) => v.to_vec(),
     }
 }

@@ -9,7 +9,8 @@
 use super::initial::{check_rotation, eval_p};
 use crate::diag::{num, Code, Diagnostic, Diagnostics};
 use crate::eqn::Dag;
-use crate::sema::hir::{self, Space, SpringKind};
+use crate::kinds::Space;
+use crate::sema::hir::{self, SpringKind};
 
 pub fn validate(dag: &Dag, hm: &hir::Model, p: &[f64]) -> Diagnostics {
     let mut d = Diagnostics::new();
@@ -136,12 +137,12 @@ pub fn validate(dag: &Dag, hm: &hir::Model, p: &[f64]) -> Diagnostics {
                 );
             } else if planar {
                 let ok = match j.kind {
-                    hir::JointKind::Revolute => v[0].abs() < 1e-12 * n && v[1].abs() < 1e-12 * n,
-                    hir::JointKind::Prismatic => v[2].abs() < 1e-12 * n,
+                    crate::kinds::JointKind::Revolute => v[0].abs() < 1e-12 * n && v[1].abs() < 1e-12 * n,
+                    crate::kinds::JointKind::Prismatic => v[2].abs() < 1e-12 * n,
                     _ => true,
                 };
                 if !ok {
-                    let what = if j.kind == hir::JointKind::Revolute {
+                    let what = if j.kind == crate::kinds::JointKind::Revolute {
                         "a revolute axis must be along z"
                     } else {
                         "a sliding axis must lie in the x–y plane"
@@ -149,7 +150,7 @@ pub fn validate(dag: &Dag, hm: &hir::Model, p: &[f64]) -> Diagnostics {
                     d.push(
                         Diagnostic::error(Code::NotPlanar, format!("joint `{}` leaves the plane: {what}", j.name))
                             .at(span, "out of plane")
-                            .hint(if j.kind == hir::JointKind::Revolute {
+                            .hint(if j.kind == crate::kinds::JointKind::Revolute {
                                 "in a planar model a revolute turns about z: write `axis = z` (or leave the axis out)"
                             } else {
                                 "give the sliding direction in the x–y plane, e.g. `axis = [1, 0]`; or remove `space = planar` to build a spatial model"
@@ -158,7 +159,7 @@ pub fn validate(dag: &Dag, hm: &hir::Model, p: &[f64]) -> Diagnostics {
                 }
             }
         }
-        if planar && j.kind == hir::JointKind::Spherical {
+        if planar && j.kind == crate::kinds::JointKind::Spherical {
             d.push(
                 Diagnostic::error(Code::NotPlanar, format!("spherical joint `{}` in a planar model", j.name))
                     .at(j.span, "rotates out of the plane")

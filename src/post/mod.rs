@@ -67,7 +67,7 @@ pub struct ConstraintSummary {
 
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct SolverSummary {
-    pub method: crate::sema::hir::Method,
+    pub method: crate::kinds::Method,
     pub rtol: f64,
     pub atol: f64,
 }

@@ -3,11 +3,12 @@
 
 use super::eval::{Cx, Elaborator, Reported, R};
 use super::hir::{self, BodyRef, JointKind, Mat3, Measure, PointRef, Space, Vec3};
-use super::model::{identity, Decl};
+use super::model::Decl;
 use super::units::Dim;
 use super::value::{Entity, Value};
 use crate::diag::{did_you_mean, Code, Diagnostic};
 use crate::eqn::{Dag, NodeId, Var};
+use crate::kinds::sym::{identity, mat_vec, rot_z};
 use crate::source::Span;
 use crate::syntax::ast::{Ident, Stmt, StmtKind};
 
@@ -247,7 +248,7 @@ impl<'a> Elaborator<'a> {
         match v {
             Value::Num(n, d) if planar => {
                 self.expect_scalar(Value::Num(n, d), Dim::ANGLE, span, Some(key))?;
-                Ok(super::builtins::rot_z(&mut self.dag, n))
+                Ok(rot_z(&mut self.dag, n))
             }
             Value::Matrix(..) => self.expect_mat3(v, Dim::NONE, span, Some(key)),
             other => Err(self.error(
@@ -265,7 +266,7 @@ impl<'a> Elaborator<'a> {
             BodyRef::Ground => Ok(p.offset),
             BodyRef::Body(i) => {
                 let b = self.body(m, i)?;
-                let rotated = super::builtins::mat_vec(&mut self.dag, &b.orientation, &p.offset);
+                let rotated = mat_vec(&mut self.dag, &b.orientation, &p.offset);
                 Ok([0, 1, 2].map(|k| self.dag.add(b.position[k], rotated[k])))
             }
         }

@@ -1,11 +1,12 @@
 //! Built-in functions: mathematics, vectors and rotations, and the measurements outputs use.
 
 use super::eval::{Args, CallArg, Cx, Elaborator, Reported, R};
-use super::hir::{BodyRef, JointKind, Mat3, Measure, PointRef, Space, Vec3};
+use super::hir::{BodyRef, JointKind, Measure, PointRef, Space};
 use super::units::Dim;
 use super::value::{unify, Entity, Value};
 use crate::diag::{Code, Diagnostic};
 use crate::eqn::{BinOp, Dag, NodeId, UnOp};
+use crate::kinds::sym::{cross3, rot_axis};
 use crate::source::Span;
 
 /// Names of the built-in functions.
@@ -68,62 +69,6 @@ pub const BUILTIN_FUNCTIONS: &[&str] = &[
 /// The `'static` spelling of a built-in function name.
 pub fn builtin_name(name: &str) -> &'static str {
     BUILTIN_FUNCTIONS.iter().find(|n| **n == name).copied().unwrap_or("?")
-}
-
-/// Rotation by `angle` about z.
-pub fn rot_z(dag: &mut Dag, angle: NodeId) -> Mat3 {
-    let (c, s) = (dag.cos(angle), dag.sin(angle));
-    let ns = dag.neg(s);
-    [[c, ns, Dag::ZERO], [s, c, Dag::ZERO], [Dag::ZERO, Dag::ZERO, Dag::ONE]]
-}
-
-/// Rotation by `angle` about the unit vector `a` (Rodrigues' formula).
-pub fn rot_axis(dag: &mut Dag, a: Vec3, angle: NodeId) -> Mat3 {
-    let (c, s) = (dag.cos(angle), dag.sin(angle));
-    // About a coordinate axis the matrix is exact: Rodrigues' c + (1 − c)·1 would leave a
-    // cos θ + (1 − cos θ) that is 1 only up to rounding.
-    let consts: Option<Vec<f64>> = a.iter().map(|n| dag.as_const(*n)).collect();
-    if let Some(v) = consts {
-        if let Some(k) = (0..3).find(|&k| v[k].abs() == 1.0 && (0..3).all(|j| j == k || v[j] == 0.0)) {
-            let s = if v[k] < 0.0 { dag.neg(s) } else { s };
-            let ns = dag.neg(s);
-            let (i, j) = ((k + 1) % 3, (k + 2) % 3);
-            let mut r = [[Dag::ZERO; 3]; 3];
-            r[k][k] = Dag::ONE;
-            r[i][i] = c;
-            r[j][j] = c;
-            r[i][j] = ns;
-            r[j][i] = s;
-            return r;
-        }
-    }
-    let omc = dag.sub(Dag::ONE, c);
-    let mut r = [[Dag::ZERO; 3]; 3];
-    for i in 0..3 {
-        for j in 0..3 {
-            let aa = dag.mul(a[i], a[j]);
-            let mut v = dag.mul(omc, aa);
-            if i == j {
-                v = dag.add(v, c);
-            } else {
-                // + s [a]× : (i, j) entry of the cross-product matrix.
-                let k = 3 - i - j;
-                let sign = if (i + 1) % 3 == j { -1.0 } else { 1.0 };
-                let sa = dag.mul(s, a[k]);
-                let term = if sign < 0.0 { dag.neg(sa) } else { sa };
-                v = dag.add(v, term);
-            }
-            r[i][j] = v;
-        }
-    }
-    r
-}
-
-pub fn mat_vec(dag: &mut Dag, m: &Mat3, v: &Vec3) -> Vec3 {
-    [0, 1, 2].map(|i| {
-        let t: Vec<NodeId> = (0..3).map(|j| dag.mul(m[i][j], v[j])).collect();
-        dag.sum(t)
-    })
 }
 
 impl Elaborator<'_> {
@@ -390,7 +335,7 @@ impl Elaborator<'_> {
                         .error(Diagnostic::error(Code::LengthMismatch, "`cross` takes 3-vectors (or planar 2-vectors)").at(span, "here")));
                 }
                 let (u, v) = (pad(u), pad(v));
-                let c = cross(&mut self.dag, &[u[0], u[1], u[2]], &[v[0], v[1], v[2]]);
+                let c = cross3(&mut self.dag, &[u[0], u[1], u[2]], &[v[0], v[1], v[2]]);
                 Ok(Value::Vector(c.to_vec(), d))
             }
             "diag" => {
@@ -682,13 +627,4 @@ fn builtin_params(name: &str) -> &'static [&'static str] {
         "kinetic_energy" | "potential_energy" | "energy" | "linear_momentum" | "angular_momentum" => &[],
         _ => &["x"],
     }
-}
-
-pub fn cross(dag: &mut Dag, a: &Vec3, b: &Vec3) -> Vec3 {
-    let t = |dag: &mut Dag, i: usize, j: usize| {
-        let p = dag.mul(a[i], b[j]);
-        let q = dag.mul(a[j], b[i]);
-        dag.sub(p, q)
-    };
-    [t(dag, 1, 2), t(dag, 2, 0), t(dag, 0, 1)]
 }

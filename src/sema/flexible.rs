@@ -4,13 +4,15 @@
 
 use super::eval::{Elaborator, Reported, R};
 use super::hir::{self, Space};
-use super::model::{identity, Decl};
+use super::model::Decl;
 use super::units::Dim;
 use super::value::Value;
 use crate::diag::{Code, Diagnostic};
 use crate::eqn::{Dag, NodeId};
 use crate::fem::modal::{self, ModalError, ModalSpec};
-use crate::fem::{element_axes, normalize, Element, Lumped, Mesh, SectionProps};
+use crate::fem::{element_axes, Element, Lumped, Mesh, SectionProps};
+use crate::kinds::num::normalize;
+use crate::kinds::sym::identity;
 use crate::source::Span;
 use crate::syntax::ast::{Stmt, StmtKind};
 

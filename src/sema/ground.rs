@@ -23,6 +23,7 @@ use super::units::Dim;
 use super::value::{Entity, Value};
 use crate::diag::{Code, Diagnostic};
 use crate::eqn::{Dag, NodeId};
+use crate::kinds::num::{dot, try_normalize};
 use crate::source::Span;
 use crate::syntax::ast::{self, Stmt, StmtKind};
 
@@ -39,12 +40,6 @@ fn call_of(e: &ast::Expr) -> Option<(&str, Span, &[ast::Arg])> {
         },
         _ => None,
     }
-}
-
-fn normalize(v: [f64; 3]) -> Option<[f64; 3]> {
-    let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-    // (+ 0.0 turns −0 into 0, for the messages.)
-    (n > 0.0 && n.is_finite()).then(|| v.map(|x| x / n + 0.0))
 }
 
 impl<'a> Elaborator<'a> {
@@ -128,7 +123,7 @@ impl<'a> Elaborator<'a> {
         if let Some((g, _)) = self.models[m].gravity {
             let gv: Vec<Option<f64>> = g.iter().map(|n| self.dag.as_const(*n)).collect();
             if let (Some(x), Some(y), Some(z)) = (gv[0], gv[1], gv[2]) {
-                if let Some(u) = normalize([-x, -y, -z]) {
+                if let Some(u) = try_normalize([-x, -y, -z]) {
                     up = u;
                 }
             }
@@ -138,12 +133,12 @@ impl<'a> Elaborator<'a> {
             let v = self.eval(e, &cx)?;
             let d = self.expect_vec3(v, Dim::NONE, e.span, Some(k.span))?;
             let d = self.expect_constant(&d, e.span, "a runway direction")?;
-            let Some(d) = normalize([d[0], d[1], d[2]]) else {
+            let Some(d) = try_normalize([d[0], d[1], d[2]]) else {
                 return Err(self.error(Diagnostic::error(Code::ZeroAxis, "the runway direction has zero length").at(e.span, "zero vector")));
             };
             direction = d;
         }
-        let dot = direction[0] * up[0] + direction[1] * up[1] + direction[2] * up[2];
+        let dot = dot(&direction, &up);
         if dot.abs() > 1e-9 {
             let span = props.get("direction").map_or(decl.name_span, |(_, e)| e.span);
             return Err(self.error(

@@ -14,10 +14,7 @@ use crate::eqn::{Dag, NodeId};
 use crate::sema::units::Dim;
 use crate::source::Span;
 
-/// A 3-vector of nodes.
-pub type Vec3 = [NodeId; 3];
-/// A 3×3 matrix of nodes, row-major.
-pub type Mat3 = [[NodeId; 3]; 3];
+pub use crate::kinds::{JointKind, Mat3, Method, Space, Vec3};
 
 /// Everything one compilation produced.
 #[derive(Clone, Debug)]
@@ -31,15 +28,6 @@ impl Program {
     pub fn model_index(&self, name: &str) -> Option<usize> {
         self.models.iter().position(|m| m.name == name)
     }
-}
-
-/// Planar models move in the x–y plane (revolutes about z, prismatics in the plane); they are
-/// 3-D models whose out-of-plane terms fold away in the equations.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Space {
-    Planar,
-    Spatial,
 }
 
 #[derive(Clone, Debug)]
@@ -119,65 +107,6 @@ pub struct Flexible {
     pub modes_span: Span,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum JointKind {
-    Fixed,
-    Revolute,
-    Prismatic,
-    Spherical,
-    Free,
-    /// Rotation about and sliding along one axis (angle, slide).
-    Cylindrical,
-    /// Two rotations about perpendicular axes: the first fixed in the parent, the second in
-    /// the child (angle 1, angle 2).
-    Universal,
-    /// Sliding in a plane and turning about its normal (x, y, angle).
-    Planar,
-    /// Rotation about an axis with the slide pitch/(2π) per radian along it (angle).
-    Screw,
-}
-
-impl JointKind {
-    pub fn name(self) -> &'static str {
-        match self {
-            JointKind::Fixed => "fixed",
-            JointKind::Revolute => "revolute",
-            JointKind::Prismatic => "prismatic",
-            JointKind::Spherical => "spherical",
-            JointKind::Free => "free",
-            JointKind::Cylindrical => "cylindrical",
-            JointKind::Universal => "universal",
-            JointKind::Planar => "planar",
-            JointKind::Screw => "screw",
-        }
-    }
-
-    /// Degrees of freedom the joint leaves (in the given space).
-    pub fn dof(self, space: Space) -> usize {
-        match (self, space) {
-            (JointKind::Fixed, _) => 0,
-            (JointKind::Revolute | JointKind::Prismatic, _) => 1,
-            (JointKind::Spherical, _) => 3,
-            (JointKind::Free, Space::Planar) => 3,
-            (JointKind::Free, Space::Spatial) => 6,
-            (JointKind::Cylindrical | JointKind::Universal, _) => 2,
-            (JointKind::Planar, _) => 3,
-            (JointKind::Screw, _) => 1,
-        }
-    }
-
-    /// One coordinate: revolute, prismatic or screw.
-    pub fn is_single(self) -> bool {
-        matches!(self, JointKind::Revolute | JointKind::Prismatic | JointKind::Screw)
-    }
-
-    /// Its single coordinate is an angle (revolute, screw).
-    pub fn is_rotational(self) -> bool {
-        matches!(self, JointKind::Revolute | JointKind::Screw)
-    }
-}
-
 /// A start value as written.
 #[derive(Clone, Debug, PartialEq)]
 pub enum InitialValue {
@@ -187,6 +116,17 @@ pub enum InitialValue {
     Rotation(Mat3),
     /// An angular velocity \[rad/s\] or a velocity \[m/s\], parent-frame components.
     Vector(Vec3),
+}
+
+impl InitialValue {
+    /// The value's nodes.
+    pub fn nodes(&self) -> Vec<NodeId> {
+        match self {
+            InitialValue::Scalar(n) => vec![*n],
+            InitialValue::Rotation(r) => r.iter().flatten().copied().collect(),
+            InitialValue::Vector(v) => v.to_vec(),
+        }
+    }
 }
 
 #[derive(Clone, Debug)]
@@ -567,37 +507,6 @@ impl Model {
 
     pub fn param_index(&self, name: &str) -> Option<usize> {
         self.params.iter().position(|p| p.name == name)
-    }
-}
-
-/// Explicit Runge–Kutta methods with error control and dense output.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Method {
-    /// Dormand–Prince 5(4), 7 stages (FSAL), 4th-order dense output.
-    Dopri5,
-    /// Dormand–Prince 8(5,3), 12 stages, 7th-order dense output.
-    Dop853,
-    /// Generalized-α (Chung–Hulbert; Arnold–Brüls for index-3 constraints), implicit,
-    /// second order, numerical damping set by ρ∞.
-    GenAlpha,
-    /// Variable-step BDF2 (backward Euler start), implicit, L-stable, stiffly accurate.
-    Bdf,
-}
-
-impl Method {
-    /// The implicit methods, which integrate the index-3 residual form.
-    pub fn is_implicit(self) -> bool {
-        matches!(self, Method::GenAlpha | Method::Bdf)
-    }
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Method::Dopri5 => "dopri5",
-            Method::Dop853 => "dop853",
-            Method::GenAlpha => "gen_alpha",
-            Method::Bdf => "bdf",
-        }
     }
 }
 

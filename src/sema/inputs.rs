@@ -17,7 +17,7 @@ use super::model::Decl;
 use super::units::Dim;
 use super::value::{Entity, Value};
 use crate::diag::{Code, Diagnostic};
-use crate::eqn::{Dag, NodeId};
+use crate::eqn::Dag;
 use crate::syntax::ast::{self, Stmt, StmtKind};
 
 impl<'a> Elaborator<'a> {
@@ -186,7 +186,7 @@ impl<'a> Elaborator<'a> {
                                 Diagnostic::error(Code::ZeroAxis, "the direction of an input is the zero vector").at(a.value.span, "zero"),
                             ));
                         }
-                        normalized(&mut self.dag, d)
+                        crate::kinds::sym::normalize(&mut self.dag, &d)
                     }
                     None if planar && !is_force => [Dag::ZERO, Dag::ZERO, Dag::ONE],
                     None => {
@@ -239,12 +239,4 @@ impl<'a> Elaborator<'a> {
         };
         Ok(hir::Input { name: decl.name.clone(), span: decl.name_span, target, value, dim })
     }
-}
-
-/// d / |d|.
-fn normalized(dag: &mut Dag, d: [NodeId; 3]) -> [NodeId; 3] {
-    let sq: Vec<NodeId> = d.iter().map(|x| dag.square(*x)).collect();
-    let s = dag.sum(sq);
-    let n = dag.sqrt(s);
-    d.map(|x| dag.div(x, n))
 }

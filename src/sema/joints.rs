@@ -20,11 +20,11 @@ impl<'a> Elaborator<'a> {
     fn joint_inner(&mut self, m: usize, ji: usize, decl: &Decl<'a>) -> R<hir::Joint> {
         let StmtKind::Joint { kind, args, args_span, body, .. } = &decl.stmt.kind else { unreachable!() };
         let Some(jk) = self.models[m].joint_kinds[ji] else {
-            const KINDS: [&str; 9] = ["fixed", "revolute", "prismatic", "spherical", "free", "cylindrical", "universal", "planar", "screw"];
+            let kinds = JointKind::ALL.map(JointKind::name);
             let mut d = Diagnostic::error(Code::UnknownKind, format!("unknown joint kind `{}`", kind.name))
                 .at(kind.span, "not a joint kind")
-                .note(format!("joint kinds: {}", KINDS.join(", ")));
-            if let Some(s) = did_you_mean(&kind.name, KINDS) {
+                .note(format!("joint kinds: {}", kinds.join(", ")));
+            if let Some(s) = did_you_mean(&kind.name, kinds) {
                 d = d.hint(format!("did you mean `{s}`?"));
             }
             return Err(self.error(d));
@@ -39,34 +39,8 @@ impl<'a> Elaborator<'a> {
                 );
             }
         }
-        let allowed: &[&str] = match jk {
-            JointKind::Fixed => &["at"],
-            JointKind::Revolute | JointKind::Prismatic => &[
-                "at",
-                "axis",
-                "initial",
-                "rate",
-                "spring",
-                "damper",
-                "offset",
-                "torque",
-                "force",
-                "driven",
-                "speed",
-                "limits",
-                "stop_stiffness",
-                "stop_damping",
-                "stop",
-                "restitution",
-            ],
-            JointKind::Spherical => &["at", "initial", "rate"],
-            JointKind::Free => &["initial", "rate", "velocity"],
-            JointKind::Screw => &["at", "axis", "pitch", "initial", "rate", "spring", "damper", "offset", "torque", "driven", "speed"],
-            JointKind::Cylindrical => &["at", "axis", "initial", "rate", "slide", "slide_rate"],
-            JointKind::Universal => &["at", "axis", "axis2", "initial", "rate"],
-            JointKind::Planar => &["at", "axis", "initial", "rate", "slide", "slide_rate"],
-        };
-        if planar && matches!(jk, JointKind::Cylindrical | JointKind::Universal | JointKind::Planar | JointKind::Screw) {
+        let allowed = jk.keys();
+        if planar && jk.needs_space() {
             return Err(self.error(
                 Diagnostic::error(Code::NotPlanar, format!("a {} joint does not fit a planar model", jk.name()))
                     .at(kind.span, "moves out of the plane")
@@ -219,12 +193,7 @@ impl<'a> Elaborator<'a> {
             }
         }
         let [slide, slide_rate] = slides;
-        let scalar_dims = |rate: bool| match (jk, rate) {
-            (JointKind::Prismatic, false) => Dim::LENGTH,
-            (JointKind::Prismatic, true) => Dim::VELOCITY,
-            (_, false) => Dim::ANGLE,
-            (_, true) => Dim::ANGULAR_VELOCITY,
-        };
+        let scalar_dims = |rate: bool| initial_dim(jk, rate);
         let mut initial = None;
         if let Some((k, e)) = props.get("initial") {
             let v = self.eval(e, &cx)?;
@@ -847,6 +816,17 @@ fn spring_on_drive(name: &str, span: Span, drive: Span) -> Diagnostic {
 enum SpringDraft {
     Joint { joint: usize, offset: NodeId, law: Option<NodeId> },
     Points { a: PointRef, b: PointRef, free_length: Option<NodeId> },
+}
+
+/// Dimension of a scalar start value of a joint of kind `kind`: its coordinate, or (`rate`)
+/// the coordinate's rate.
+pub fn initial_dim(kind: JointKind, rate: bool) -> Dim {
+    match (kind, rate) {
+        (JointKind::Prismatic, false) => Dim::LENGTH,
+        (JointKind::Prismatic, true) => Dim::VELOCITY,
+        (_, false) => Dim::ANGLE,
+        (_, true) => Dim::ANGULAR_VELOCITY,
+    }
 }
 
 /// Dimensions of a joint spring's stiffness, damping and offset.

@@ -29,13 +29,7 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, OnceLock};
 
-/// The bundled standard library: module path → source text.
-pub const STDLIB: &[(&str, &str)] = &[
-    ("std::constants", include_str!("../../stdlib/std/constants.mbd")),
-    ("std::shapes", include_str!("../../stdlib/std/shapes.mbd")),
-    ("std::sections", include_str!("../../stdlib/std/sections.mbd")),
-    ("std::gear", include_str!("../../stdlib/std/gear.mbd")),
-];
+pub use crate::source::STDLIB;
 
 /// The stdlib modules' syntax trees, parsed once per process (they are part of the binary).
 /// Module k is parsed as `FileId(k)`, where every [`SourceMap`] registers it.

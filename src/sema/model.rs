@@ -3,7 +3,7 @@
 //! joint may use a body declared below it.
 
 use super::eval::{Cx, Elaborator, Lazy, Reported, R};
-use super::hir::{self, BodyRef, JointKind, Mat3, Measure, Space, Vec3};
+use super::hir::{self, BodyRef, JointKind, Measure, Space, Vec3};
 use super::units::Dim;
 use super::value::{Entity, Value};
 use crate::diag::{did_you_mean, Code, Diagnostic};
@@ -348,7 +348,7 @@ impl<'a> Elaborator<'a> {
                 roots.extend(j.position);
                 roots.extend(j.axis.iter().flatten());
                 for v in [&j.initial, &j.rate].into_iter().flatten() {
-                    roots.extend(crate::model::initial_nodes(&v.0));
+                    roots.extend(v.0.nodes());
                 }
                 roots.extend(j.velocity.iter().flat_map(|v| v.0));
                 roots.extend(j.driven.map(|d| d.0));
@@ -515,7 +515,7 @@ impl<'a> Elaborator<'a> {
                     match &s.kind {
                         StmtKind::Body { .. } => st.bodies.push(Slot { decl, state: Lazy::Todo }),
                         StmtKind::Joint { kind, .. } => {
-                            st.joint_kinds.push(joint_kind_of(&kind.name));
+                            st.joint_kinds.push(JointKind::from_name(&kind.name));
                             st.joints.push(Slot { decl, state: Lazy::Todo })
                         }
                         StmtKind::Spring { .. } => st.springs.push(Slot { decl, state: Lazy::Todo }),
@@ -711,23 +711,4 @@ impl<'a> Elaborator<'a> {
         }
         Ok(v)
     }
-}
-
-pub(super) fn joint_kind_of(name: &str) -> Option<JointKind> {
-    Some(match name {
-        "fixed" => JointKind::Fixed,
-        "revolute" => JointKind::Revolute,
-        "prismatic" => JointKind::Prismatic,
-        "spherical" => JointKind::Spherical,
-        "free" => JointKind::Free,
-        "cylindrical" => JointKind::Cylindrical,
-        "universal" => JointKind::Universal,
-        "planar" => JointKind::Planar,
-        "screw" => JointKind::Screw,
-        _ => return None,
-    })
-}
-
-pub fn identity() -> Mat3 {
-    [[Dag::ONE, Dag::ZERO, Dag::ZERO], [Dag::ZERO, Dag::ONE, Dag::ZERO], [Dag::ZERO, Dag::ZERO, Dag::ONE]]
 }

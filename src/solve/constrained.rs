@@ -787,7 +787,7 @@ fn redundancy_warnings(sys: &System, model: &Model, redundant: &[usize], jac_u: 
                 RowOwner::Drive(_) => "the drive prescribes a coordinate the other joints already fix: remove the drive or free a joint".to_string(),
                 RowOwner::Loop(l) => {
                     let kind = model.loops[l].kind.name();
-                    let planar = if model.space == crate::sema::hir::Space::Spatial {
+                    let planar = if model.space == crate::kinds::Space::Spatial {
                         "; if the mechanism moves in a plane, write it with `space = planar`"
                     } else {
                         ""

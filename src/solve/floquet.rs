@@ -115,7 +115,7 @@ impl From<linear::LinearError> for FloquetError {
 /// The orbit's states at `times` (ascending, within [0, T]) from y0.
 fn orbit(dy: &mut Dynamics, y0: &[f64], period: f64, steps: usize, times: &[f64]) -> Result<Vec<Vec<f64>>, FloquetError> {
     let settings = super::rk::Settings {
-        method: crate::sema::hir::Method::Dop853,
+        method: crate::kinds::Method::Dop853,
         rtol: 1e-11,
         atol: 1e-12,
         t_end: period,

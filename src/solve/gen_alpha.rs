@@ -113,7 +113,7 @@ pub fn unsupported(sys: &System, model: &Model, method: &str) -> Option<Diagnost
     if identity {
         return None;
     }
-    let j = model.joints.iter().find(|j| j.nq != j.nu || matches!(j.kind, crate::sema::hir::JointKind::Free)).or(model.joints.first())?;
+    let j = model.joints.iter().find(|j| j.nq != j.nu || matches!(j.kind, crate::kinds::JointKind::Free)).or(model.joints.first())?;
     Some(
         Diagnostic::error(
             Code::SolverUnsupported,

@@ -17,7 +17,7 @@
 #![allow(clippy::excessive_precision)]
 
 use super::dynamics::{Dynamics, Fault};
-use crate::sema::hir::Method;
+use crate::kinds::Method;
 
 /// Integration settings.
 #[derive(Clone, Debug)]
