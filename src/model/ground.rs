@@ -34,23 +34,10 @@ pub struct Runway {
     pub station: NodeId,
 }
 
-/// A wheel contact.
-#[derive(Clone, Debug)]
-pub struct Contact {
-    pub name: String,
-    pub span: Span,
-    pub wheel: TreePoint,
-    pub runway: usize,
-    /// Rolling radius \[m\].
-    pub radius: NodeId,
-    /// Normal force \[N\] over the deflection placeholders (`Var::Measure` of
-    /// `TreeMeasure::ContactDeflection`/`ContactDeflectionRate`), q, u, t, p; `None`: rigid.
-    pub law: Option<NodeId>,
-    /// Touch-down restitution, `None` for a compliant-only contact.
-    pub restitution: Option<f64>,
-    /// The force along the vertical (`along = vertical`) instead of the runway normal.
-    pub vertical: bool,
-}
+/// A wheel contact: the program's contact with the wheel on a tree body and its nodes in the
+/// model's DAG; `law` is over the deflection placeholders (`Var::Measure` of
+/// `TreeMeasure::ContactDeflection`/`ContactDeflectionRate`), q, u, t, p.
+pub type Contact = hir::Contact<TreePoint>;
 
 /// Spacing of the roughness samples: 16 per shortest wavelength (the cubic spline's error is
 /// then below 1e-4 of the shortest harmonic's amplitude, (π/16)⁴/24·5).

@@ -162,7 +162,10 @@ pub enum JointRef {
     Loop(usize),
 }
 
-/// A measurement with tree indices.
+/// A measurement with tree indices: `hir::Measure` after the tree is built. It is a type of
+/// its own because its joints may close loops (`JointRef`), its points carry the mesh node
+/// and offsets in the model's DAG, and a modal coordinate names an index of
+/// `Model::flexible`; the variants otherwise follow `hir::Measure` one to one.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum TreeMeasure {
     Coordinate {
@@ -313,11 +316,119 @@ impl Model {
 pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics> {
     let h = &program.models[index];
     let mut diags = Diagnostics::new();
+    let tree = spanning_tree(h, &mut diags);
+    if diags.has_errors() {
+        return Err(diags);
+    }
+    // Bring every hir quantity of this model into the model's own DAG.
+    let imp = Importer { from: &program.dag, cache: rustc_hash::FxHashMap::default() };
+    let mut lw = Lowering { program, h, tree, dag: Dag::new(), imp, ref_pos: Vec::new(), ref_rot: Vec::new() };
+    let mut bodies = lw.bodies();
+    let TreeJoints { mut joints, mut coordinates, mut speeds, quaternions, joint_of_hir } = lw.tree_joints();
+    let flexible = flexible::lower_flexible(h, &lw.tree.order, &mut coordinates, &mut speeds);
+    for (i, f) in flexible.iter().enumerate() {
+        bodies[f.body].flex = Some(i);
+    }
+    let (loops, loop_of_hir) = lw.loop_joints();
+    let mut springs = lw.springs(&joint_of_hir, &joints, &mut diags);
+    flexible::check_attachments(&lw.dag, &bodies, &flexible, &mut joints, &loops, &mut springs, &mut diags);
+    if diags.has_errors() {
+        return Err(diags);
+    }
+    let mut measures = lw.measures(&joint_of_hir, &loop_of_hir, &bodies);
+    place_on_nodes(&lw.dag, &bodies, &flexible, &mut measures, &mut diags);
+    if diags.has_errors() {
+        return Err(diags);
+    }
+    let Lowering { mut dag, mut imp, tree, ref_pos, ref_rot, .. } = lw;
+    let body_of_hir = tree.body_of_hir;
+    let outputs = h
+        .outputs
+        .iter()
+        .map(|o| {
+            let mut o = o.clone();
+            o.components = o.components.iter().map(|n| imp.node(&mut dag, *n)).collect();
+            o
+        })
+        .collect();
+    let mut params: Vec<hir::Param> = h
+        .params
+        .iter()
+        .map(|p| {
+            let mut p = p.clone();
+            p.default = imp.node(&mut dag, p.default);
+            p
+        })
+        .collect();
+    let inputs =
+        inputs::lower(h, &mut imp, &mut dag, &joint_of_hir, &body_of_hir, &mut joints, &bodies, &flexible, &mut params, &mut diags);
+    let runways = ground::lower_runways(h, &mut imp, &mut dag);
+    let contacts = ground::lower_contacts(h, &mut imp, &mut dag, &joint_of_hir, &body_of_hir, &joints, &bodies, &flexible, &mut diags);
+    if diags.has_errors() {
+        return Err(diags);
+    }
+    let gravity = imp.vec(&mut dag, &h.gravity);
+    let gruebler = gruebler(h, &flexible);
+    Ok(Model {
+        name: h.name.clone(),
+        span: h.span,
+        space: h.space,
+        dag,
+        params,
+        gravity,
+        bodies,
+        joints,
+        loops,
+        springs,
+        outputs,
+        inputs,
+        runways,
+        contacts,
+        measures,
+        reference_position: ref_pos,
+        reference_orientation: ref_rot,
+        coordinates,
+        speeds,
+        quaternions,
+        joint_of_hir,
+        loop_of_hir,
+        body_of_hir,
+        gruebler,
+        flexible,
+    })
+}
+
+/// The spanning tree of a model's bodies, found breadth-first from the ground.
+struct Tree {
+    /// hir body indices in tree order.
+    order: Vec<usize>,
+    /// Tree index of each hir body.
+    body_of_hir: Vec<usize>,
+    /// The joint to its parent of each hir body: (hir joint, reversed).
+    tree_joint: Vec<Option<(usize, bool)>>,
+    /// hir joints that close loops.
+    cut: Vec<usize>,
+}
+
+impl Tree {
+    /// The tree index of a body (`None`: the ground).
+    fn body(&self, b: BodyRef) -> Option<usize> {
+        match b {
+            BodyRef::Ground => None,
+            BodyRef::Body(b) => Some(self.body_of_hir[b]),
+        }
+    }
+}
+
+/// Searches the joints breadth-first from the ground as undirected edges: a joint that reaches
+/// a new body is its tree joint, one that reaches a body met before closes a loop. Reports
+/// ground-to-ground joints, loop joints that cannot close loops, multi-axis joints written
+/// child first and bodies the search does not reach.
+fn spanning_tree(h: &hir::Model, diags: &mut Diagnostics) -> Tree {
     let nb = h.bodies.len();
-    // Breadth-first from the ground over joints as undirected edges.
-    let mut order: Vec<usize> = Vec::new(); // hir body indices in tree order
+    let mut order: Vec<usize> = Vec::new();
     let mut body_of_hir = vec![usize::MAX; nb];
-    let mut tree_joint: Vec<Option<(usize, bool)>> = vec![None; nb]; // (hir joint, reversed) per hir body
+    let mut tree_joint: Vec<Option<(usize, bool)>> = vec![None; nb];
     let mut used = vec![false; h.joints.len()];
     let mut cut: Vec<usize> = Vec::new();
     let mut frontier = vec![BodyRef::Ground];
@@ -375,273 +486,322 @@ pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics>
             );
         }
     }
-    if diags.has_errors() {
-        return Err(diags);
-    }
-    let mut dag = Dag::new();
-    // Bring every hir quantity of this model into the model's own DAG.
-    let mut imp = Importer { from: &program.dag, cache: rustc_hash::FxHashMap::default() };
-    let mut bodies = Vec::new();
-    let mut ref_pos = Vec::new();
-    let mut ref_rot = Vec::new();
-    for &hb in &order {
-        let b = &h.bodies[hb];
-        bodies.push(Body {
-            name: b.name.clone(),
-            span: b.span,
-            hir: hb,
-            mass: imp.node(&mut dag, b.mass),
-            inertia: imp.mat(&mut dag, &b.inertia),
-            com: imp.vec(&mut dag, &b.com),
-            flex: None,
-        });
-        ref_pos.push(imp.vec(&mut dag, &b.position));
-        ref_rot.push(imp.mat(&mut dag, &b.orientation));
-    }
-    let mut joints = Vec::new();
-    let mut coordinates = Vec::new();
-    let mut speeds = Vec::new();
-    let mut quaternions = Vec::new();
-    let mut joint_of_hir = vec![usize::MAX; h.joints.len()];
-    let (mut qo, mut uo) = (0, 0);
-    for (ti, &hb) in order.iter().enumerate() {
-        let (hj, reversed) = tree_joint[hb].expect("every tree body has a joint");
-        let j = &h.joints[hj];
-        joint_of_hir[hj] = ti;
-        let parent_ref = if reversed { j.child } else { j.parent };
-        let parent = match parent_ref {
-            BodyRef::Ground => None,
-            BodyRef::Body(p) => Some(body_of_hir[p]),
-        };
-        let (rp0, cp0) = match parent {
+    Tree { order, body_of_hir, tree_joint, cut }
+}
+
+/// One model being lowered: its tree, the model's DAG with the importer of hir nodes, and the
+/// reference frames of the tree bodies once [`Lowering::bodies`] has run.
+struct Lowering<'p> {
+    program: &'p hir::Program,
+    h: &'p hir::Model,
+    tree: Tree,
+    dag: Dag,
+    imp: Importer<'p>,
+    ref_pos: Vec<Vec3>,
+    ref_rot: Vec<Mat3>,
+}
+
+/// The tree joints and the generalized coordinates and speeds they define.
+struct TreeJoints {
+    joints: Vec<Joint>,
+    coordinates: Vec<StateInfo>,
+    speeds: Vec<StateInfo>,
+    quaternions: Vec<usize>,
+    joint_of_hir: Vec<usize>,
+}
+
+impl Lowering<'_> {
+    /// The reference frame of a tree body, or the world's (`None`: the ground).
+    fn frame(&self, b: Option<usize>) -> (Vec3, Mat3) {
+        match b {
             None => ([Dag::ZERO; 3], identity()),
-            Some(p) => (ref_pos[p], ref_rot[p]),
+            Some(p) => (self.ref_pos[p], self.ref_rot[p]),
+        }
+    }
+
+    /// A point with tree indices, its offset in the model's DAG (node not yet known).
+    fn tree_point(&mut self, p: &PointRef) -> TreePoint {
+        TreePoint { body: self.tree.body(p.body), offset: self.imp.vec(&mut self.dag, &p.offset), node: None }
+    }
+
+    /// The bodies in tree order, and their reference frames.
+    fn bodies(&mut self) -> Vec<Body> {
+        let (h, dag, imp) = (self.h, &mut self.dag, &mut self.imp);
+        let mut bodies = Vec::new();
+        for &hb in &self.tree.order {
+            let b = &h.bodies[hb];
+            bodies.push(Body {
+                name: b.name.clone(),
+                span: b.span,
+                hir: hb,
+                mass: imp.node(dag, b.mass),
+                inertia: imp.mat(dag, &b.inertia),
+                com: imp.vec(dag, &b.com),
+                flex: None,
+            });
+            self.ref_pos.push(imp.vec(dag, &b.position));
+            self.ref_rot.push(imp.mat(dag, &b.orientation));
+        }
+        bodies
+    }
+
+    /// One joint per tree body, its coordinates and speeds laid out in tree order.
+    fn tree_joints(&mut self) -> TreeJoints {
+        let h = self.h;
+        let mut out = TreeJoints {
+            joints: Vec::new(),
+            coordinates: Vec::new(),
+            speeds: Vec::new(),
+            quaternions: Vec::new(),
+            joint_of_hir: vec![usize::MAX; h.joints.len()],
         };
-        let g = joint_geometry(&mut dag, &mut imp, j, reversed, (rp0, cp0), (ref_pos[ti], ref_rot[ti]));
-        let (s_parent, s_child, axis, c0) = (g.s_a, g.s_b, g.axis, g.c0);
+        let (mut qo, mut uo) = (0, 0);
+        for ti in 0..self.tree.order.len() {
+            let (hj, reversed) = self.tree.tree_joint[self.tree.order[ti]].expect("every tree body has a joint");
+            let j = &h.joints[hj];
+            out.joint_of_hir[hj] = ti;
+            let state = |c: &crate::kinds::State| StateInfo { name: c.name(&j.name), unit: c.unit.into(), joint: ti };
+            out.coordinates.extend(j.kind.coordinates(h.space).iter().map(state));
+            out.speeds.extend(j.kind.speeds(h.space).iter().map(state));
+            out.quaternions.extend(j.kind.quaternion(h.space).map(|k| qo + k));
+            let joint = self.tree_joint(ti, hj, reversed, qo, uo);
+            qo += joint.nq;
+            uo += joint.nu;
+            out.joints.push(joint);
+        }
+        out
+    }
+
+    /// The joint of tree body `ti` (hir joint `hj`), its geometry in the parent's and the
+    /// child's frames, its first coordinate `qo` and speed `uo`.
+    fn tree_joint(&mut self, ti: usize, hj: usize, reversed: bool, qo: usize, uo: usize) -> Joint {
+        let h = self.h;
+        let j = &h.joints[hj];
+        let parent = self.tree.body(if reversed { j.child } else { j.parent });
+        let (rp0, cp0) = self.frame(parent);
+        let child = (self.ref_pos[ti], self.ref_rot[ti]);
+        let (dag, imp) = (&mut self.dag, &mut self.imp);
+        let g = joint_geometry(dag, imp, j, reversed, (rp0, cp0), child);
         let axis2 = match j.kind {
             JointKind::Universal => {
-                let a = imp.vec(&mut dag, &j.axis2.expect("universal joints have axis2"));
-                let ap = mat_vec(&mut dag, &transpose(&cp0), &a);
-                normalize(&mut dag, &ap)
+                let a = imp.vec(dag, &j.axis2.expect("universal joints have axis2"));
+                let ap = mat_vec(dag, &transpose(&cp0), &a);
+                normalize(dag, &ap)
             }
-            JointKind::Planar => in_plane_axis(&mut dag, &axis, &program.dag, &h.params),
+            JointKind::Planar => in_plane_axis(dag, &g.axis, &self.program.dag, &h.params),
             _ => [Dag::ZERO; 3],
         };
         let lead = match j.pitch {
             Some(p) => {
-                let p = imp.node(&mut dag, p);
+                let p = imp.node(dag, p);
                 let tau = dag.constant(std::f64::consts::TAU);
                 dag.div(p, tau)
             }
             None => Dag::ZERO,
         };
-        let (nq, nu) = (j.kind.coordinates(h.space).len(), j.kind.dof(h.space));
-        let name = &j.name;
-        coordinates.extend(j.kind.coordinates(h.space).iter().map(|c| StateInfo { name: c.name(name), unit: c.unit.into(), joint: ti }));
-        speeds.extend(j.kind.speeds(h.space).iter().map(|c| StateInfo { name: c.name(name), unit: c.unit.into(), joint: ti }));
-        quaternions.extend(j.kind.quaternion(h.space).map(|k| qo + k));
-        joints.push(Joint {
-            name: name.clone(),
+        Joint {
+            name: j.name.clone(),
             span: j.span,
             hir: hj,
             kind: j.kind,
             parent,
             reversed,
-            s_parent,
-            s_child,
-            axis,
-            axis2,
-            lead,
-            c0,
-            q_offset: qo,
-            u_offset: uo,
-            nq,
-            nu,
-            driven: j.driven.map(|(n, _)| imp.node(&mut dag, n)),
-            driven_span: j.driven.map(|(_, s)| s),
-            stop: j.stop.map(|st| (imp.node(&mut dag, st.lo), imp.node(&mut dag, st.hi), st.restitution, st.span)),
-            parent_node: None,
-        });
-        qo += nq;
-        uo += nu;
-    }
-    let flexible = flexible::lower_flexible(h, &order, &mut coordinates, &mut speeds);
-    for (i, f) in flexible.iter().enumerate() {
-        bodies[f.body].flex = Some(i);
-    }
-    // Loop joints, with the geometry of tree joints (`a` as the parent, `b` as the child).
-    let mut loops = Vec::new();
-    let mut loop_of_hir = vec![usize::MAX; h.joints.len()];
-    cut.sort_unstable();
-    for &ji in &cut {
-        let j = &h.joints[ji];
-        let end = |b: BodyRef| match b {
-            BodyRef::Ground => None,
-            BodyRef::Body(b) => Some(body_of_hir[b]),
-        };
-        let (a, b) = (end(j.parent), end(j.child));
-        let frame = |e: Option<usize>| match e {
-            None => ([Dag::ZERO; 3], identity()),
-            Some(p) => (ref_pos[p], ref_rot[p]),
-        };
-        let g = joint_geometry(&mut dag, &mut imp, j, false, frame(a), frame(b));
-        let axis2 = match j.axis2 {
-            Some(a2) => {
-                let w = imp.vec(&mut dag, &a2);
-                let ap = mat_vec(&mut dag, &transpose(&frame(a).1), &w);
-                normalize(&mut dag, &ap)
-            }
-            None => [Dag::ZERO; 3],
-        };
-        loop_of_hir[ji] = loops.len();
-        loops.push(LoopJoint {
-            name: j.name.clone(),
-            span: j.span,
-            hir: ji,
-            kind: j.kind,
-            a,
-            b,
-            s_a: g.s_a,
-            s_b: g.s_b,
+            s_parent: g.s_a,
+            s_child: g.s_b,
             axis: g.axis,
             axis2,
+            lead,
             c0: g.c0,
-        });
+            q_offset: qo,
+            u_offset: uo,
+            nq: j.kind.coordinates(h.space).len(),
+            nu: j.kind.dof(h.space),
+            driven: j.driven.map(|(n, _)| imp.node(dag, n)),
+            driven_span: j.driven.map(|(_, s)| s),
+            stop: j.stop.map(|st| (imp.node(dag, st.lo), imp.node(dag, st.hi), st.restitution, st.span)),
+            parent_node: None,
+        }
     }
-    let tp = |imp: &mut Importer, dag: &mut Dag, p: &PointRef| TreePoint {
-        body: match p.body {
-            BodyRef::Ground => None,
-            BodyRef::Body(b) => Some(body_of_hir[b]),
-        },
-        offset: imp.vec(dag, &p.offset),
-        node: None,
-    };
-    let tb = |b: BodyRef| match b {
-        BodyRef::Ground => None,
-        BodyRef::Body(b) => Some(body_of_hir[b]),
-    };
-    let mut springs = Vec::new();
-    for s in &h.springs {
-        let kind = match &s.kind {
-            hir::SpringKind::PointToPoint { a, b, free_length } => {
-                let (ta, tbp) = (tp(&mut imp, &mut dag, a), tp(&mut imp, &mut dag, b));
-                let free_length = match free_length {
-                    Some(l) => imp.node(&mut dag, *l),
-                    None => {
-                        // Default free length: the distance in the reference configuration.
-                        let wa = world_reference(&mut dag, &ref_pos, &ref_rot, &ta);
-                        let wb = world_reference(&mut dag, &ref_pos, &ref_rot, &tbp);
-                        let d = sub3(&mut dag, &wb, &wa);
-                        crate::kinds::sym::norm(&mut dag, &d)
-                    }
-                };
-                SpringKind::PointToPoint { a: ta, b: tbp, free_length }
-            }
-            hir::SpringKind::Joint { joint, offset } => {
-                if joint_of_hir[*joint] == usize::MAX {
-                    let j = &h.joints[*joint];
-                    diags.push(
-                        Diagnostic::error(Code::UnsupportedJointForce, format!("spring-damper `{}` acts on joint `{}`, which closes a kinematic loop", s.name, j.name))
-                            .at(s.span, "a spring-damper on a loop-closing joint")
-                            .also(j.span, "this joint closes a loop: it is a constraint, not a coordinate")
-                            .note("joint spring-dampers act on coordinates of the spanning tree (the joints met first from the ground)")
-                            .hint("declare this joint before the one that now closes the loop, or connect the two bodies with a point-to-point `spring_damper s(a, b)`"),
-                    );
-                    continue;
+
+    /// The loop-closing joints, with the geometry of tree joints (`a` as the parent, `b` as
+    /// the child), and the index in them of each hir joint.
+    fn loop_joints(&mut self) -> (Vec<LoopJoint>, Vec<usize>) {
+        let h = self.h;
+        let mut loops = Vec::new();
+        let mut loop_of_hir = vec![usize::MAX; h.joints.len()];
+        self.tree.cut.sort_unstable();
+        for ci in 0..self.tree.cut.len() {
+            let ji = self.tree.cut[ci];
+            let j = &h.joints[ji];
+            let (a, b) = (self.tree.body(j.parent), self.tree.body(j.child));
+            let (fa, fb) = (self.frame(a), self.frame(b));
+            let (dag, imp) = (&mut self.dag, &mut self.imp);
+            let g = joint_geometry(dag, imp, j, false, fa, fb);
+            let axis2 = match j.axis2 {
+                Some(a2) => {
+                    let w = imp.vec(dag, &a2);
+                    let ap = mat_vec(dag, &transpose(&fa.1), &w);
+                    normalize(dag, &ap)
                 }
-                SpringKind::Joint { joint: joint_of_hir[*joint], offset: imp.node(&mut dag, *offset) }
-            }
-        };
-        let law = match s.law {
-            None => None,
-            Some(n) => {
-                let n = imp.node(&mut dag, n);
-                match joint_state_law(&mut dag, n, h, &joint_of_hir, &joints) {
-                    Ok(n) => Some(n),
-                    Err(joint) => {
-                        let j = &h.joints[joint];
+                None => [Dag::ZERO; 3],
+            };
+            loop_of_hir[ji] = loops.len();
+            loops.push(LoopJoint {
+                name: j.name.clone(),
+                span: j.span,
+                hir: ji,
+                kind: j.kind,
+                a,
+                b,
+                s_a: g.s_a,
+                s_b: g.s_b,
+                axis: g.axis,
+                axis2,
+                c0: g.c0,
+            });
+        }
+        (loops, loop_of_hir)
+    }
+
+    /// The spring-dampers with tree indices; those on loop-closing joints, or with load laws
+    /// of their coordinates, are reported.
+    fn springs(&mut self, joint_of_hir: &[usize], joints: &[Joint], diags: &mut Diagnostics) -> Vec<Spring> {
+        let h = self.h;
+        let mut springs = Vec::new();
+        for s in &h.springs {
+            let kind = match &s.kind {
+                hir::SpringKind::PointToPoint { a, b, free_length } => {
+                    let (ta, tbp) = (self.tree_point(a), self.tree_point(b));
+                    let free_length = match free_length {
+                        Some(l) => self.imp.node(&mut self.dag, *l),
+                        None => {
+                            // Default free length: the distance in the reference configuration.
+                            let dag = &mut self.dag;
+                            let wa = world_reference(dag, &self.ref_pos, &self.ref_rot, &ta);
+                            let wb = world_reference(dag, &self.ref_pos, &self.ref_rot, &tbp);
+                            let d = sub3(dag, &wb, &wa);
+                            crate::kinds::sym::norm(dag, &d)
+                        }
+                    };
+                    SpringKind::PointToPoint { a: ta, b: tbp, free_length }
+                }
+                hir::SpringKind::Joint { joint, offset } => {
+                    if joint_of_hir[*joint] == usize::MAX {
+                        let j = &h.joints[*joint];
                         diags.push(
-                            Diagnostic::error(
-                                Code::UnsupportedJointForce,
-                                format!("the load of `{}` uses joint `{}`, which closes a kinematic loop", s.name, j.name),
-                            )
-                            .at(s.span, "this load")
-                            .also(j.span, "a loop-closing joint has no coordinate of its own")
-                            .hint("write the load with coordinates of tree joints"),
+                            Diagnostic::error(Code::UnsupportedJointForce, format!("spring-damper `{}` acts on joint `{}`, which closes a kinematic loop", s.name, j.name))
+                                .at(s.span, "a spring-damper on a loop-closing joint")
+                                .also(j.span, "this joint closes a loop: it is a constraint, not a coordinate")
+                                .note("joint spring-dampers act on coordinates of the spanning tree (the joints met first from the ground)")
+                                .hint("declare this joint before the one that now closes the loop, or connect the two bodies with a point-to-point `spring_damper s(a, b)`"),
                         );
                         continue;
                     }
+                    SpringKind::Joint { joint: joint_of_hir[*joint], offset: self.imp.node(&mut self.dag, *offset) }
                 }
-            }
-        };
-        springs.push(Spring {
-            name: s.name.clone(),
-            span: s.span,
-            law,
-            kind,
-            stiffness: imp.node(&mut dag, s.stiffness),
-            damping: imp.node(&mut dag, s.damping),
-            stiffness_span: s.stiffness_span,
-            damping_span: s.damping_span,
-        });
+            };
+            let law = match s.law {
+                None => None,
+                Some(n) => {
+                    let n = self.imp.node(&mut self.dag, n);
+                    match joint_state_law(&mut self.dag, n, h, joint_of_hir, joints) {
+                        Ok(n) => Some(n),
+                        Err(joint) => {
+                            let j = &h.joints[joint];
+                            diags.push(
+                                Diagnostic::error(
+                                    Code::UnsupportedJointForce,
+                                    format!("the load of `{}` uses joint `{}`, which closes a kinematic loop", s.name, j.name),
+                                )
+                                .at(s.span, "this load")
+                                .also(j.span, "a loop-closing joint has no coordinate of its own")
+                                .hint("write the load with coordinates of tree joints"),
+                            );
+                            continue;
+                        }
+                    }
+                }
+            };
+            let (stiffness, damping) = (self.imp.node(&mut self.dag, s.stiffness), self.imp.node(&mut self.dag, s.damping));
+            springs.push(Spring {
+                name: s.name.clone(),
+                span: s.span,
+                law,
+                kind,
+                stiffness,
+                damping,
+                stiffness_span: s.stiffness_span,
+                damping_span: s.damping_span,
+            });
+        }
+        springs
     }
-    let jr = |j: usize| if joint_of_hir[j] != usize::MAX { JointRef::Tree(joint_of_hir[j]) } else { JointRef::Loop(loop_of_hir[j]) };
-    flexible::check_attachments(&dag, &bodies, &flexible, &mut joints, &loops, &mut springs, &mut diags);
-    if diags.has_errors() {
-        return Err(diags);
+
+    /// The measurements of the outputs with tree indices (points not yet on their nodes).
+    fn measures(&mut self, joint_of_hir: &[usize], loop_of_hir: &[usize], bodies: &[Body]) -> Vec<TreeMeasure> {
+        let jr = |j: usize| if joint_of_hir[j] != usize::MAX { JointRef::Tree(joint_of_hir[j]) } else { JointRef::Loop(loop_of_hir[j]) };
+        let h = self.h;
+        h.measures
+            .iter()
+            .map(|m| {
+                let tb = |b: BodyRef| self.tree.body(b);
+                match *m {
+                    Measure::Coordinate { joint } => TreeMeasure::Coordinate { joint: jr(joint) },
+                    Measure::Rate { joint } => TreeMeasure::Rate { joint: jr(joint) },
+                    Measure::Reaction { joint, comp } => TreeMeasure::Reaction { joint: jr(joint), comp },
+                    Measure::ReactionTorque { joint, comp } => TreeMeasure::ReactionTorque { joint: jr(joint), comp },
+                    Measure::Drive { joint } => TreeMeasure::Drive { joint: joint_of_hir[joint] },
+                    Measure::Position { point, relative_to, comp } => {
+                        let relative_to = tb(relative_to);
+                        TreeMeasure::Position { point: self.tree_point(&point), relative_to, comp }
+                    }
+                    Measure::Velocity { point, relative_to, comp } => {
+                        let relative_to = tb(relative_to);
+                        TreeMeasure::Velocity { point: self.tree_point(&point), relative_to, comp }
+                    }
+                    Measure::Acceleration { point, relative_to, comp } => {
+                        let relative_to = tb(relative_to);
+                        TreeMeasure::Acceleration { point: self.tree_point(&point), relative_to, comp }
+                    }
+                    Measure::AngularVelocity { body, relative_to, frame, comp } => {
+                        TreeMeasure::AngularVelocity { body: tb(body), relative_to: tb(relative_to), frame: tb(frame), comp }
+                    }
+                    Measure::SpringForce { spring } => TreeMeasure::SpringForce { spring },
+                    Measure::SpringLength { spring } => TreeMeasure::SpringLength { spring },
+                    Measure::KineticEnergy => TreeMeasure::KineticEnergy,
+                    Measure::PotentialEnergy => TreeMeasure::PotentialEnergy,
+                    Measure::LinearMomentum { comp } => TreeMeasure::LinearMomentum { comp },
+                    Measure::AngularMomentum { comp } => TreeMeasure::AngularMomentum { comp },
+                    Measure::ModalCoordinate { body, mode } => TreeMeasure::ModalCoordinate {
+                        flex: bodies[self.tree.body_of_hir[body]].flex.expect("checked by sema"),
+                        mode: mode as usize,
+                    },
+                    Measure::ElasticRotation { point, comp } => TreeMeasure::ElasticRotation { point: self.tree_point(&point), comp },
+                    Measure::SectionLoad { point, moment, comp } => {
+                        TreeMeasure::SectionLoad { point: self.tree_point(&point), moment, comp }
+                    }
+                    Measure::ContactDeflection { contact } => TreeMeasure::ContactDeflection { contact },
+                    Measure::ContactDeflectionRate { contact } => TreeMeasure::ContactDeflectionRate { contact },
+                    Measure::ContactForce { contact } => TreeMeasure::ContactForce { contact },
+                    Measure::ContactStation { contact } => TreeMeasure::ContactStation { contact },
+                    Measure::ContactElevation { contact } => TreeMeasure::ContactElevation { contact },
+                }
+            })
+            .collect()
     }
-    let measures: Vec<TreeMeasure> = h
-        .measures
-        .iter()
-        .map(|m| match *m {
-            Measure::Coordinate { joint } => TreeMeasure::Coordinate { joint: jr(joint) },
-            Measure::Rate { joint } => TreeMeasure::Rate { joint: jr(joint) },
-            Measure::Reaction { joint, comp } => TreeMeasure::Reaction { joint: jr(joint), comp },
-            Measure::ReactionTorque { joint, comp } => TreeMeasure::ReactionTorque { joint: jr(joint), comp },
-            Measure::Drive { joint } => TreeMeasure::Drive { joint: joint_of_hir[joint] },
-            Measure::Position { point, relative_to, comp } => {
-                TreeMeasure::Position { point: tp(&mut imp, &mut dag, &point), relative_to: tb(relative_to), comp }
-            }
-            Measure::Velocity { point, relative_to, comp } => {
-                TreeMeasure::Velocity { point: tp(&mut imp, &mut dag, &point), relative_to: tb(relative_to), comp }
-            }
-            Measure::Acceleration { point, relative_to, comp } => {
-                TreeMeasure::Acceleration { point: tp(&mut imp, &mut dag, &point), relative_to: tb(relative_to), comp }
-            }
-            Measure::AngularVelocity { body, relative_to, frame, comp } => {
-                TreeMeasure::AngularVelocity { body: tb(body), relative_to: tb(relative_to), frame: tb(frame), comp }
-            }
-            Measure::SpringForce { spring } => TreeMeasure::SpringForce { spring },
-            Measure::SpringLength { spring } => TreeMeasure::SpringLength { spring },
-            Measure::KineticEnergy => TreeMeasure::KineticEnergy,
-            Measure::PotentialEnergy => TreeMeasure::PotentialEnergy,
-            Measure::LinearMomentum { comp } => TreeMeasure::LinearMomentum { comp },
-            Measure::AngularMomentum { comp } => TreeMeasure::AngularMomentum { comp },
-            Measure::ModalCoordinate { body, mode } => {
-                TreeMeasure::ModalCoordinate { flex: bodies[body_of_hir[body]].flex.expect("checked by sema"), mode: mode as usize }
-            }
-            Measure::ElasticRotation { point, comp } => TreeMeasure::ElasticRotation { point: tp(&mut imp, &mut dag, &point), comp },
-            Measure::SectionLoad { point, moment, comp } => {
-                TreeMeasure::SectionLoad { point: tp(&mut imp, &mut dag, &point), moment, comp }
-            }
-            Measure::ContactDeflection { contact } => TreeMeasure::ContactDeflection { contact },
-            Measure::ContactDeflectionRate { contact } => TreeMeasure::ContactDeflectionRate { contact },
-            Measure::ContactForce { contact } => TreeMeasure::ContactForce { contact },
-            Measure::ContactStation { contact } => TreeMeasure::ContactStation { contact },
-            Measure::ContactElevation { contact } => TreeMeasure::ContactElevation { contact },
-        })
-        .collect();
-    // Points of outputs on flexible bodies are nodes: they move with the modes.
-    let mut measures = measures;
-    for m in &mut measures {
+}
+
+/// Puts the points of measurements on flexible bodies on their mesh nodes (they move with the
+/// modes); reports points away from the nodes.
+fn place_on_nodes(dag: &Dag, bodies: &[Body], flex: &[flexible::FlexBody], measures: &mut [TreeMeasure], diags: &mut Diagnostics) {
+    for m in measures {
         if let TreeMeasure::Position { point, .. }
         | TreeMeasure::Velocity { point, .. }
         | TreeMeasure::Acceleration { point, .. }
         | TreeMeasure::ElasticRotation { point, .. }
         | TreeMeasure::SectionLoad { point, .. } = m
         {
-            match flexible::point_node(&dag, &bodies, &flexible, point) {
+            match flexible::point_node(dag, bodies, flex, point) {
                 Ok(n) => point.node = n,
                 Err(flexible::NotANode) => {
                     let b = point.body.expect("flexible points are on bodies");
@@ -657,68 +817,16 @@ pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics>
             }
         }
     }
-    if diags.has_errors() {
-        return Err(diags);
-    }
-    let outputs = h
-        .outputs
-        .iter()
-        .map(|o| {
-            let mut o = o.clone();
-            o.components = o.components.iter().map(|n| imp.node(&mut dag, *n)).collect();
-            o
-        })
-        .collect();
-    let params: Vec<hir::Param> = h
-        .params
-        .iter()
-        .map(|p| {
-            let mut p = p.clone();
-            p.default = imp.node(&mut dag, p.default);
-            p
-        })
-        .collect();
-    let mut params = params;
-    let inputs =
-        inputs::lower(h, &mut imp, &mut dag, &joint_of_hir, &body_of_hir, &mut joints, &bodies, &flexible, &mut params, &mut diags);
-    let runways = ground::lower_runways(h, &mut imp, &mut dag);
-    let contacts = ground::lower_contacts(h, &mut imp, &mut dag, &joint_of_hir, &body_of_hir, &joints, &bodies, &flexible, &mut diags);
-    if diags.has_errors() {
-        return Err(diags);
-    }
-    let gravity = imp.vec(&mut dag, &h.gravity);
+}
+
+/// Mobility by the Grübler–Kutzbach count: the body freedoms less what each joint takes,
+/// less one per drive, plus the modal coordinates.
+fn gruebler(h: &hir::Model, flexible: &[flexible::FlexBody]) -> i64 {
     let per_body = h.space.body_dof() as i64;
     // Each drive prescribes one coordinate.
     let drives = h.joints.iter().filter(|j| j.driven.is_some()).count() as i64;
     let modal: i64 = flexible.iter().map(|f| f.n as i64).sum();
-    let gruebler = h.joints.iter().map(|j| j.kind.dof(h.space) as i64 - per_body).sum::<i64>() + per_body * nb as i64 - drives + modal;
-    Ok(Model {
-        name: h.name.clone(),
-        span: h.span,
-        space: h.space,
-        dag,
-        params,
-        gravity,
-        bodies,
-        joints,
-        loops,
-        springs,
-        outputs,
-        inputs,
-        runways,
-        contacts,
-        measures,
-        reference_position: ref_pos,
-        reference_orientation: ref_rot,
-        coordinates,
-        speeds,
-        quaternions,
-        joint_of_hir,
-        loop_of_hir,
-        body_of_hir,
-        gruebler,
-        flexible,
-    })
+    h.joints.iter().map(|j| j.kind.dof(h.space) as i64 - per_body).sum::<i64>() + per_body * h.bodies.len() as i64 - drives + modal
 }
 
 /// Joint geometry in the frames of its two ends.

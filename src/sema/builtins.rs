@@ -181,6 +181,20 @@ impl Elaborator<'_> {
     fn builtin_body(&mut self, name: &'static str, a: &mut Args, cx: &Cx, span: Span, fspan: Span) -> R<Value> {
         let _ = fspan;
         match name {
+            "sin" | "cos" | "tan" | "exp" | "ln" | "asin" | "acos" | "atan" | "atan2" | "sqrt" | "abs" | "sign" | "min" | "max"
+            | "clamp" => self.math_builtin(name, a),
+            "spline" | "interpolate" => self.table_builtin(name, a),
+            "norm" | "dot" | "cross" => self.vector_builtin(name, a, span),
+            "diag" | "transpose" | "rotate_x" | "rotate_y" | "rotate_z" | "rotate" => self.matrix_builtin(name, a),
+            "modal_coordinate" | "elastic_rotation" | "section_force" | "section_moment" => self.flexible_measure(name, a, cx, span),
+            "reaction" | "reaction_torque" | "drive" => self.joint_load_measure(name, a, cx, span),
+            _ => self.measure_builtin(name, a, cx, span),
+        }
+    }
+
+    /// Elementary functions of numbers: trigonometry, roots, exponentials, min, max, clamp.
+    fn math_builtin(&mut self, name: &'static str, a: &mut Args) -> R<Value> {
+        match name {
             "sin" | "cos" | "tan" | "exp" | "ln" => {
                 let x = self.need(a, "x", 0)?;
                 let n = self.dimensionless(&x, name)?;
@@ -272,6 +286,13 @@ impl Elaborator<'_> {
                 let m = self.dag.bin(BinOp::Max, xn, ln);
                 Ok(Value::Num(self.dag.bin(BinOp::Min, m, hn), d))
             }
+            _ => unreachable!("dispatched by `builtin_body`"),
+        }
+    }
+
+    /// Functions of a table: `spline` and `interpolate`.
+    fn table_builtin(&mut self, name: &'static str, a: &mut Args) -> R<Value> {
+        match name {
             "spline" => {
                 // The natural cubic spline through (xs, ys), linear beyond its ends (C² everywhere):
                 // one table operation (`eqn::table`), O(log n) per evaluation.
@@ -304,6 +325,13 @@ impl Elaborator<'_> {
                 }
                 Ok(Value::Num(out, yd))
             }
+            _ => unreachable!("dispatched by `builtin_body`"),
+        }
+    }
+
+    /// Vectors: the norm, and the dot and cross products.
+    fn vector_builtin(&mut self, name: &'static str, a: &mut Args, span: Span) -> R<Value> {
+        match name {
             "norm" => {
                 let v = self.need(a, "v", 0)?;
                 let (e, d) = self.vector(&v, name)?;
@@ -338,6 +366,13 @@ impl Elaborator<'_> {
                 let c = cross3(&mut self.dag, &[u[0], u[1], u[2]], &[v[0], v[1], v[2]]);
                 Ok(Value::Vector(c.to_vec(), d))
             }
+            _ => unreachable!("dispatched by `builtin_body`"),
+        }
+    }
+
+    /// Matrices: `diag`, `transpose` and rotations.
+    fn matrix_builtin(&mut self, name: &'static str, a: &mut Args) -> R<Value> {
+        match name {
             "diag" => {
                 let first = self.need(a, "a", 0)?;
                 let (elems, d) = match &first.value {
@@ -414,6 +449,99 @@ impl Elaborator<'_> {
                 let r = rot_axis(&mut self.dag, unit, n);
                 Ok(Value::Matrix(r.iter().map(|r| r.to_vec()).collect(), Dim::NONE))
             }
+            _ => unreachable!("dispatched by `builtin_body`"),
+        }
+    }
+
+    /// Measurements of a flexible body: modal coordinates, elastic rotations, section loads.
+    fn flexible_measure(&mut self, name: &'static str, a: &mut Args, cx: &Cx, span: Span) -> R<Value> {
+        let Some(m) = cx.measure_model else {
+            return Err(self.error(
+                Diagnostic::error(Code::StateDependent, format!("`{name}` is only available in outputs")).at(span, "measures the motion"),
+            ));
+        };
+        // The body must be flexible.
+        let (x, body) = if name == "modal_coordinate" {
+            let x = self.need(a, "body", 0)?;
+            let b = self.body_arg(&x, name)?;
+            (x, b)
+        } else {
+            let x = self.need(a, "point", 0)?;
+            let p = self.point_arg(&x, name)?;
+            (x, p.body)
+        };
+        let flex = match body {
+            BodyRef::Body(b) => self.body(m, b)?.flexible.map(|f| (b, f.basis.shapes.len())),
+            BodyRef::Ground => None,
+        };
+        let Some((b, nmodes)) = flex else {
+            return Err(self.error(
+                Diagnostic::error(Code::WrongKind, format!("`{name}` measures a flexible body"))
+                    .at(x.span, "not on a flexible body")
+                    .hint("flexible bodies are `body NAME: flexible { … }`"),
+            ));
+        };
+        match name {
+            "modal_coordinate" => {
+                let k = self.need(a, "mode", 1)?;
+                let kn = self.expect_scalar(k.value.clone(), Dim::NONE, k.span, None)?;
+                let kv = self.expect_constant(&[kn], k.span, "a mode number")?[0];
+                if kv < 1.0 || kv.fract() != 0.0 || kv as usize > nmodes {
+                    return Err(self.error(
+                        Diagnostic::error(Code::BadIndex, format!("the body has modes 1 to {nmodes}")).at(k.span, format!("mode {kv}")),
+                    ));
+                }
+                Ok(Value::Num(self.measure_var(m, Measure::ModalCoordinate { body: b, mode: kv as u32 - 1 }), Dim::NONE))
+            }
+            "elastic_rotation" => {
+                let point = self.point_arg(&x, name)?;
+                self.measure_vector(cx, span, Dim::ANGLE, true, |comp| Measure::ElasticRotation { point, comp })
+            }
+            _ => {
+                let point = self.point_arg(&x, name)?;
+                let moment = name == "section_moment";
+                let dim = if moment { Dim::TORQUE } else { Dim::FORCE };
+                // Planar: the force has axial and shear components, the moment is the
+                // bending moment about z.
+                self.measure_vector(cx, span, dim, moment, |comp| Measure::SectionLoad { point, moment, comp })
+            }
+        }
+    }
+
+    /// The loads of a joint: its reaction force and torque, and its drive.
+    fn joint_load_measure(&mut self, name: &'static str, a: &mut Args, cx: &Cx, span: Span) -> R<Value> {
+        let j = self.need(a, "joint", 0)?;
+        let Value::Entity(Entity::Joint(ji)) = j.value else {
+            return Err(self.error(
+                Diagnostic::error(Code::WrongKind, format!("`{name}` takes a joint, found {}", j.value.describe()))
+                    .at(j.span, "not a joint"),
+            ));
+        };
+        match name {
+            "reaction" => self.measure_vector(cx, span, Dim::FORCE, false, |comp| Measure::Reaction { joint: ji, comp }),
+            "reaction_torque" => self.measure_vector(cx, span, Dim::TORQUE, true, |comp| Measure::ReactionTorque { joint: ji, comp }),
+            _ => {
+                let Some(m) = cx.measure_model else {
+                    return self.measure_value(Measure::Drive { joint: ji }, span, cx);
+                };
+                let hj = self.joint(m, ji)?;
+                if hj.driven.is_none() {
+                    return Err(self.error(
+                        Diagnostic::error(Code::NoReaction, format!("joint `{}` is not driven", hj.name))
+                            .at(j.span, "has no drive")
+                            .also(hj.span, "declared here without `driven` or `speed`")
+                            .hint("`drive(J)` is the force or torque of a drive; for the load a joint carries use `reaction(J)` and `reaction_torque(J)`"),
+                    ));
+                }
+                let dim = if hj.kind == JointKind::Prismatic { Dim::FORCE } else { Dim::TORQUE };
+                Ok(Value::Num(self.measure_var(m, Measure::Drive { joint: ji }), dim))
+            }
+        }
+    }
+
+    /// Measurements of the motion: joint states, point kinematics, energies and momenta.
+    fn measure_builtin(&mut self, name: &'static str, a: &mut Args, cx: &Cx, span: Span) -> R<Value> {
+        match name {
             "coordinate" | "rate" => {
                 let j = self.need(a, "joint", 0)?;
                 let Value::Entity(Entity::Joint(ji)) = j.value else {
@@ -455,61 +583,6 @@ impl Elaborator<'_> {
                     comp,
                 })
             }
-            "modal_coordinate" | "elastic_rotation" | "section_force" | "section_moment" => {
-                let Some(m) = cx.measure_model else {
-                    return Err(self.error(
-                        Diagnostic::error(Code::StateDependent, format!("`{name}` is only available in outputs"))
-                            .at(span, "measures the motion"),
-                    ));
-                };
-                // The body must be flexible.
-                let (x, body) = if name == "modal_coordinate" {
-                    let x = self.need(a, "body", 0)?;
-                    let b = self.body_arg(&x, name)?;
-                    (x, b)
-                } else {
-                    let x = self.need(a, "point", 0)?;
-                    let p = self.point_arg(&x, name)?;
-                    (x, p.body)
-                };
-                let flex = match body {
-                    BodyRef::Body(b) => self.body(m, b)?.flexible.map(|f| (b, f.basis.shapes.len())),
-                    BodyRef::Ground => None,
-                };
-                let Some((b, nmodes)) = flex else {
-                    return Err(self.error(
-                        Diagnostic::error(Code::WrongKind, format!("`{name}` measures a flexible body"))
-                            .at(x.span, "not on a flexible body")
-                            .hint("flexible bodies are `body NAME: flexible { … }`"),
-                    ));
-                };
-                match name {
-                    "modal_coordinate" => {
-                        let k = self.need(a, "mode", 1)?;
-                        let kn = self.expect_scalar(k.value.clone(), Dim::NONE, k.span, None)?;
-                        let kv = self.expect_constant(&[kn], k.span, "a mode number")?[0];
-                        if kv < 1.0 || kv.fract() != 0.0 || kv as usize > nmodes {
-                            return Err(self.error(
-                                Diagnostic::error(Code::BadIndex, format!("the body has modes 1 to {nmodes}"))
-                                    .at(k.span, format!("mode {kv}")),
-                            ));
-                        }
-                        Ok(Value::Num(self.measure_var(m, Measure::ModalCoordinate { body: b, mode: kv as u32 - 1 }), Dim::NONE))
-                    }
-                    "elastic_rotation" => {
-                        let point = self.point_arg(&x, name)?;
-                        self.measure_vector(cx, span, Dim::ANGLE, true, |comp| Measure::ElasticRotation { point, comp })
-                    }
-                    _ => {
-                        let point = self.point_arg(&x, name)?;
-                        let moment = name == "section_moment";
-                        let dim = if moment { Dim::TORQUE } else { Dim::FORCE };
-                        // Planar: the force has axial and shear components, the moment is the
-                        // bending moment about z.
-                        self.measure_vector(cx, span, dim, moment, |comp| Measure::SectionLoad { point, moment, comp })
-                    }
-                }
-            }
             "kinetic_energy" | "potential_energy" | "energy" => {
                 let Some(m) = cx.measure_model else {
                     return Err(self.error(
@@ -524,37 +597,6 @@ impl Elaborator<'_> {
                     _ => self.dag.add(k, p),
                 };
                 Ok(Value::Num(n, Dim::ENERGY))
-            }
-            "reaction" | "reaction_torque" | "drive" => {
-                let j = self.need(a, "joint", 0)?;
-                let Value::Entity(Entity::Joint(ji)) = j.value else {
-                    return Err(self.error(
-                        Diagnostic::error(Code::WrongKind, format!("`{name}` takes a joint, found {}", j.value.describe()))
-                            .at(j.span, "not a joint"),
-                    ));
-                };
-                match name {
-                    "reaction" => self.measure_vector(cx, span, Dim::FORCE, false, |comp| Measure::Reaction { joint: ji, comp }),
-                    "reaction_torque" => {
-                        self.measure_vector(cx, span, Dim::TORQUE, true, |comp| Measure::ReactionTorque { joint: ji, comp })
-                    }
-                    _ => {
-                        let Some(m) = cx.measure_model else {
-                            return self.measure_value(Measure::Drive { joint: ji }, span, cx);
-                        };
-                        let hj = self.joint(m, ji)?;
-                        if hj.driven.is_none() {
-                            return Err(self.error(
-                                Diagnostic::error(Code::NoReaction, format!("joint `{}` is not driven", hj.name))
-                                    .at(j.span, "has no drive")
-                                    .also(hj.span, "declared here without `driven` or `speed`")
-                                    .hint("`drive(J)` is the force or torque of a drive; for the load a joint carries use `reaction(J)` and `reaction_torque(J)`"),
-                            ));
-                        }
-                        let dim = if hj.kind == JointKind::Prismatic { Dim::FORCE } else { Dim::TORQUE };
-                        Ok(Value::Num(self.measure_var(m, Measure::Drive { joint: ji }), dim))
-                    }
-                }
             }
             "linear_momentum" => self.measure_vector(cx, span, Dim::MOMENTUM, false, |comp| Measure::LinearMomentum { comp }),
             "angular_momentum" => self.measure_vector(cx, span, Dim::ANGULAR_MOMENTUM, true, |comp| Measure::AngularMomentum { comp }),

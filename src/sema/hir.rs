@@ -210,6 +210,12 @@ pub struct SpringDamper {
 
 /// A measurement used by an output expression; the formulation replaces each
 /// `Var::Measure(i)` by the expression of `measures[i]`.
+///
+/// The compiled model has its own `model::TreeMeasure` rather than this type over other
+/// indices, because lowering does more than renumber: a joint becomes a tree joint or a
+/// loop-closing one (`JointRef`), which only the tree knows; a point's offset moves into the
+/// model's DAG and gains the mesh node it sits on; a modal coordinate names the flexible body
+/// among `Model::flexible`, not among all bodies.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Measure {
     /// Joint coordinate (single-axis joints) \[rad\] or \[m\].
@@ -399,18 +405,23 @@ pub enum GroundSpeed {
 }
 
 /// A wheel (or point) contact on a runway.
+///
+/// One type for the program and the compiled model, generic over how the wheel's point is
+/// named: here a [`PointRef`] with nodes in the program's DAG; the model's
+/// `model::ground::Contact` is `Contact<model::TreePoint>`, with its nodes imported into the
+/// model's DAG and the joint states of `law` written in q and u.
 #[derive(Clone, Debug)]
-pub struct Contact {
+pub struct Contact<P = PointRef> {
     pub name: String,
     pub span: Span,
     /// The wheel centre.
-    pub wheel: PointRef,
+    pub wheel: P,
     pub runway: usize,
     /// Rolling radius \[m\] (0 for a point contact).
     pub radius: NodeId,
     /// Normal force \[N\] as a function of the deflection placeholders
     /// (`Measure::ContactDeflection`, `ContactDeflectionRate`), parameters, `t` and joint
-    /// states; `None` for a rigid contact.
+    /// states (in the model: `Var::Q`, `Var::U`); `None` for a rigid contact.
     pub law: Option<NodeId>,
     /// Coefficient of restitution of the touch-down impact, in \[0, 1\]; `None`: no impact
     /// (compliant only).
