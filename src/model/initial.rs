@@ -5,6 +5,7 @@ use crate::diag::{Code, Diagnostic};
 use crate::eqn::{Dag, NodeId, Var};
 use crate::kinds::{JointKind, Space};
 use crate::sema::hir::{self, InitialValue, InitialWhich, ParamSet};
+use crate::source::Span;
 
 /// Values of all parameters: each is its override (the last `set` or `--set` wins) or its
 /// default, evaluated in dependency order (a value may use other parameters).
@@ -92,10 +93,27 @@ pub fn initial_state(
     overrides: &[hir::InitialOverride],
     p: &[f64],
 ) -> Result<InitialState, Diagnostic> {
-    let mut q = vec![0.0; model.nq()];
-    let mut u = vec![0.0; model.nu()];
-    let mut given_q = vec![false; model.nq()];
-    let mut given_u = vec![false; model.nu()];
+    let mut st = InitialState {
+        q: vec![0.0; model.nq()],
+        u: vec![0.0; model.nu()],
+        given_q: vec![false; model.nq()],
+        given_u: vec![false; model.nu()],
+    };
+    no_loop_starts(hm, model, overrides)?;
+    for j in &model.joints {
+        joint_start(program, hm, model, j, overrides, p, &mut st)?;
+    }
+    let (q, u) = (&st.q, &st.u);
+    if let Some(bad) = q.iter().chain(u).position(|x| !x.is_finite()) {
+        let name = if bad < q.len() { &model.coordinates[bad].name } else { &model.speeds[bad - q.len()].name };
+        return Err(Diagnostic::error(Code::NonFinite, format!("the start value of `{name}` is not a finite number"))
+            .at(model.span, "in this model"));
+    }
+    Ok(st)
+}
+
+/// A loop-closing joint has no start value of its own (its coordinates follow from the tree's).
+fn no_loop_starts(hm: &hir::Model, model: &Model, overrides: &[hir::InitialOverride]) -> Result<(), Diagnostic> {
     for l in &model.loops {
         let hj = &hm.joints[l.hir];
         let own = hj.initial.as_ref().or(hj.rate.as_ref()).map(|x| x.1);
@@ -113,143 +131,181 @@ pub fn initial_state(
             .hint("give the start value to a joint of the tree, e.g. the crank's; assembly then closes the loop"));
         }
     }
-    for j in &model.joints {
-        let hj = &hm.joints[j.hir];
-        let pick = |which: InitialWhich, own: Option<(InitialValue, crate::source::Span)>| {
-            overrides.iter().rev().find(|o| o.joint == j.hir && o.which == which).map(|o| (o.value.clone(), o.span)).or(own)
+    Ok(())
+}
+
+/// The start values of one joint: its own, or an analysis's overrides.
+struct StartValues {
+    init: Option<(InitialValue, Span)>,
+    rate: Option<(InitialValue, Span)>,
+    vel: Option<(InitialValue, Span)>,
+}
+
+/// Writes the start coordinates and speeds of tree joint `j` into `st`, and which of them are
+/// given.
+fn joint_start(
+    program: &hir::Program,
+    hm: &hir::Model,
+    model: &Model,
+    j: &super::Joint,
+    overrides: &[hir::InitialOverride],
+    p: &[f64],
+    st: &mut InitialState,
+) -> Result<(), Diagnostic> {
+    let hj = &hm.joints[j.hir];
+    let pick = |which: InitialWhich, own: Option<(InitialValue, Span)>| {
+        overrides.iter().rev().find(|o| o.joint == j.hir && o.which == which).map(|o| (o.value.clone(), o.span)).or(own)
+    };
+    let sv = StartValues {
+        init: pick(InitialWhich::Coordinate, hj.initial.clone()),
+        rate: pick(InitialWhich::Rate, hj.rate.clone()),
+        vel: pick(InitialWhich::Velocity, hj.velocity.map(|(v, s)| (InitialValue::Vector(v), s))),
+    };
+    let ev = |v: &InitialValue| eval_p(&program.dag, &v.nodes(), p);
+    let (qo, uo) = (j.q_offset, j.u_offset);
+    if sv.init.is_some() {
+        st.given_q[qo..qo + j.nq].iter_mut().for_each(|g| *g = true);
+    }
+    if sv.rate.is_some() || sv.vel.is_some() {
+        st.given_u[uo..uo + j.nu].iter_mut().for_each(|g| *g = true);
+    }
+    if let Some(f) = j.driven {
+        // The drive law at t = 0 (assembly sets the rate from the velocity constraint).
+        let t0 = |v: Var| match v {
+            Var::P(i) => p.get(i as usize).copied().unwrap_or(0.0),
+            _ => 0.0,
         };
-        let init = pick(InitialWhich::Coordinate, hj.initial.clone());
-        let rate = pick(InitialWhich::Rate, hj.rate.clone());
-        let vel = pick(InitialWhich::Velocity, hj.velocity.map(|(v, s)| (InitialValue::Vector(v), s)));
-        let ev = |v: &InitialValue| eval_p(&program.dag, &v.nodes(), p);
-        let (qo, uo) = (j.q_offset, j.u_offset);
-        if init.is_some() {
-            given_q[qo..qo + j.nq].iter_mut().for_each(|g| *g = true);
+        st.q[qo] = model.dag.eval(&[f], t0)[0];
+    }
+    match (j.kind, model.space) {
+        (JointKind::Fixed, _) => {}
+        (JointKind::Cylindrical | JointKind::Planar, _) => slide_joint_start(program, j, hj, &sv, p, st),
+        (JointKind::Universal, _) => {
+            if let Some((v, _)) = &sv.init {
+                let a = ev(v);
+                st.q[qo..qo + 2].copy_from_slice(&a[..2]);
+            }
+            if let Some((v, _)) = &sv.rate {
+                let a = ev(v);
+                st.u[uo..uo + 2].copy_from_slice(&a[..2]);
+            }
         }
-        if rate.is_some() || vel.is_some() {
-            given_u[uo..uo + j.nu].iter_mut().for_each(|g| *g = true);
+        (JointKind::Revolute | JointKind::Prismatic | JointKind::Screw, _) => {
+            if let Some((v, _)) = &sv.init {
+                st.q[qo] = ev(v)[0];
+            }
+            if let Some((v, _)) = &sv.rate {
+                st.u[uo] = ev(v)[0];
+            }
         }
-        if let Some(f) = j.driven {
-            // The drive law at t = 0 (assembly sets the rate from the velocity constraint).
-            let t0 = |v: Var| match v {
-                Var::P(i) => p.get(i as usize).copied().unwrap_or(0.0),
-                _ => 0.0,
-            };
-            q[qo] = model.dag.eval(&[f], t0)[0];
+        (JointKind::Free, Space::Planar) => planar_free_start(program, model, j, &sv, p, st),
+        (JointKind::Spherical | JointKind::Free, _) => rotation_start(program, model, j, &sv, p, st)?,
+    }
+    Ok(())
+}
+
+/// A cylindrical or planar joint: its angle and rate, and its slide and slide rate (one
+/// component, or two in the plane); only the parts given count as given.
+fn slide_joint_start(program: &hir::Program, j: &super::Joint, hj: &hir::Joint, sv: &StartValues, p: &[f64], st: &mut InitialState) {
+    let ev = |v: &InitialValue| eval_p(&program.dag, &v.nodes(), p);
+    let qo = j.q_offset;
+    let slide = hj.slide.as_ref().map(|(n, _)| eval_p(&program.dag, n, p));
+    let slide_rate = hj.slide_rate.as_ref().map(|(n, _)| eval_p(&program.dag, n, p));
+    let at = if j.kind == JointKind::Planar { qo + 2 } else { qo };
+    let ns = if j.kind == JointKind::Planar { 2 } else { 1 };
+    let s0 = if j.kind == JointKind::Planar { qo } else { qo + 1 };
+    if let Some((v, _)) = &sv.init {
+        st.q[at] = ev(v)[0];
+    }
+    if let Some((v, _)) = &sv.rate {
+        st.u[at] = ev(v)[0];
+        st.given_u[at] = true;
+    }
+    if let Some(s) = &slide {
+        st.q[s0..s0 + ns].copy_from_slice(&s[..ns]);
+        st.given_q[s0..s0 + ns].iter_mut().for_each(|g| *g = true);
+    }
+    if let Some(s) = &slide_rate {
+        st.u[s0..s0 + ns].copy_from_slice(&s[..ns]);
+        st.given_u[s0..s0 + ns].iter_mut().for_each(|g| *g = true);
+    }
+    // Only the parts given count as given.
+    if sv.init.is_none() {
+        st.given_q[at] = false;
+    }
+    if sv.rate.is_none() {
+        st.given_u[at] = false;
+    }
+}
+
+/// A free joint of a planar model: its angle, rate, and velocity (given in parent axes).
+fn planar_free_start(program: &hir::Program, model: &Model, j: &super::Joint, sv: &StartValues, p: &[f64], st: &mut InitialState) {
+    let ev = |v: &InitialValue| eval_p(&program.dag, &v.nodes(), p);
+    let (qo, uo) = (j.q_offset, j.u_offset);
+    if let Some((v, _)) = &sv.init {
+        st.q[qo + 2] = ev(v)[0];
+    }
+    if let Some((v, _)) = &sv.vel {
+        // Given in parent axes; the speeds are in the child's axes, turned by
+        // R_rel = Rz(θ0) C0 from the parent's.
+        let v = ev(v);
+        let c0v = eval_p(&model.dag, &j.c0.iter().flatten().copied().collect::<Vec<_>>(), p);
+        let c0 = nalgebra::Matrix3::from_row_slice(&c0v);
+        let rel = nalgebra::Rotation3::from_axis_angle(&nalgebra::Vector3::z_axis(), st.q[qo + 2]).matrix() * c0;
+        let vb = rel.transpose() * nalgebra::Vector3::new(v[0], v[1], 0.0);
+        st.u[uo] = vb[0];
+        st.u[uo + 1] = vb[1];
+    }
+    if let Some((v, _)) = &sv.rate {
+        st.u[uo + 2] = ev(v)[0];
+    }
+}
+
+/// A spherical joint, or a free joint in space: its rotation (as a unit quaternion), angular
+/// velocity and (free joints) velocity, given in parent axes.
+fn rotation_start(
+    program: &hir::Program,
+    model: &Model,
+    j: &super::Joint,
+    sv: &StartValues,
+    p: &[f64],
+    st: &mut InitialState,
+) -> Result<(), Diagnostic> {
+    let ev = |v: &InitialValue| eval_p(&program.dag, &v.nodes(), p);
+    let (qo, uo) = (j.q_offset, j.u_offset);
+    let c0v = eval_p(&model.dag, &j.c0.iter().flatten().copied().collect::<Vec<_>>(), p);
+    let c0 = nalgebra::Matrix3::from_row_slice(&c0v);
+    let rinit = match &sv.init {
+        Some((v, span)) => {
+            let r = nalgebra::Matrix3::from_row_slice(&ev(v));
+            check_rotation(&r).map_err(|msg| {
+                Diagnostic::error(Code::BadRotation, format!("the start rotation of joint `{}` is not a rotation matrix: {msg}", j.name))
+                    .at(*span, "not a rotation")
+                    .hint("build rotations with rotate_x/rotate_y/rotate_z/rotate(axis, angle)")
+            })?;
+            r
         }
-        let slide = hj.slide.as_ref().map(|(n, _)| eval_p(&program.dag, n, p));
-        let slide_rate = hj.slide_rate.as_ref().map(|(n, _)| eval_p(&program.dag, n, p));
-        match (j.kind, model.space) {
-            (JointKind::Fixed, _) => {}
-            (JointKind::Cylindrical | JointKind::Planar, _) => {
-                let at = if j.kind == JointKind::Planar { qo + 2 } else { qo };
-                let ns = if j.kind == JointKind::Planar { 2 } else { 1 };
-                let s0 = if j.kind == JointKind::Planar { qo } else { qo + 1 };
-                if let Some((v, _)) = &init {
-                    q[at] = ev(v)[0];
-                }
-                if let Some((v, _)) = &rate {
-                    u[at] = ev(v)[0];
-                    given_u[at] = true;
-                }
-                if let Some(sv) = &slide {
-                    q[s0..s0 + ns].copy_from_slice(&sv[..ns]);
-                    given_q[s0..s0 + ns].iter_mut().for_each(|g| *g = true);
-                }
-                if let Some(sv) = &slide_rate {
-                    u[s0..s0 + ns].copy_from_slice(&sv[..ns]);
-                    given_u[s0..s0 + ns].iter_mut().for_each(|g| *g = true);
-                }
-                // Only the parts given count as given.
-                if init.is_none() {
-                    given_q[at] = false;
-                }
-                if rate.is_none() {
-                    given_u[at] = false;
-                }
-            }
-            (JointKind::Universal, _) => {
-                if let Some((v, _)) = &init {
-                    let a = ev(v);
-                    q[qo..qo + 2].copy_from_slice(&a[..2]);
-                }
-                if let Some((v, _)) = &rate {
-                    let a = ev(v);
-                    u[uo..uo + 2].copy_from_slice(&a[..2]);
-                }
-            }
-            (JointKind::Revolute | JointKind::Prismatic | JointKind::Screw, _) => {
-                if let Some((v, _)) = &init {
-                    q[qo] = ev(v)[0];
-                }
-                if let Some((v, _)) = &rate {
-                    u[uo] = ev(v)[0];
-                }
-            }
-            (JointKind::Free, Space::Planar) => {
-                if let Some((v, _)) = &init {
-                    q[qo + 2] = ev(v)[0];
-                }
-                if let Some((v, _)) = &vel {
-                    // Given in parent axes; the speeds are in the child's axes, turned by
-                    // R_rel = Rz(θ0) C0 from the parent's.
-                    let v = ev(v);
-                    let c0v = eval_p(&model.dag, &j.c0.iter().flatten().copied().collect::<Vec<_>>(), p);
-                    let c0 = nalgebra::Matrix3::from_row_slice(&c0v);
-                    let rel = nalgebra::Rotation3::from_axis_angle(&nalgebra::Vector3::z_axis(), q[qo + 2]).matrix() * c0;
-                    let vb = rel.transpose() * nalgebra::Vector3::new(v[0], v[1], 0.0);
-                    u[uo] = vb[0];
-                    u[uo + 1] = vb[1];
-                }
-                if let Some((v, _)) = &rate {
-                    u[uo + 2] = ev(v)[0];
-                }
-            }
-            (JointKind::Spherical | JointKind::Free, _) => {
-                let c0v = eval_p(&model.dag, &j.c0.iter().flatten().copied().collect::<Vec<_>>(), p);
-                let c0 = nalgebra::Matrix3::from_row_slice(&c0v);
-                let rinit = match &init {
-                    Some((v, span)) => {
-                        let r = nalgebra::Matrix3::from_row_slice(&ev(v));
-                        check_rotation(&r).map_err(|msg| {
-                            Diagnostic::error(
-                                Code::BadRotation,
-                                format!("the start rotation of joint `{}` is not a rotation matrix: {msg}", j.name),
-                            )
-                            .at(*span, "not a rotation")
-                            .hint("build rotations with rotate_x/rotate_y/rotate_z/rotate(axis, angle)")
-                        })?;
-                        r
-                    }
-                    None => nalgebra::Matrix3::identity(),
-                };
-                let e0 = rinit * c0;
-                let quat = quaternion_from_matrix(&e0);
-                let off = if j.kind == JointKind::Free { qo + 3 } else { qo };
-                q[off..off + 4].copy_from_slice(&quat);
-                let ur = if j.kind == JointKind::Free { uo + 3 } else { uo };
-                if let Some((v, _)) = &rate {
-                    let w = ev(v);
-                    let wb = e0.transpose() * nalgebra::Vector3::new(w[0], w[1], w[2]);
-                    u[ur..ur + 3].copy_from_slice(wb.as_slice());
-                }
-                if j.kind == JointKind::Free {
-                    if let Some((v, _)) = &vel {
-                        // Given in parent axes; the translational speeds are in the child's.
-                        let v = ev(v);
-                        let vb = e0.transpose() * nalgebra::Vector3::new(v[0], v[1], v[2]);
-                        u[uo..uo + 3].copy_from_slice(vb.as_slice());
-                    }
-                }
-            }
+        None => nalgebra::Matrix3::identity(),
+    };
+    let e0 = rinit * c0;
+    let quat = quaternion_from_matrix(&e0);
+    let off = if j.kind == JointKind::Free { qo + 3 } else { qo };
+    st.q[off..off + 4].copy_from_slice(&quat);
+    let ur = if j.kind == JointKind::Free { uo + 3 } else { uo };
+    if let Some((v, _)) = &sv.rate {
+        let w = ev(v);
+        let wb = e0.transpose() * nalgebra::Vector3::new(w[0], w[1], w[2]);
+        st.u[ur..ur + 3].copy_from_slice(wb.as_slice());
+    }
+    if j.kind == JointKind::Free {
+        if let Some((v, _)) = &sv.vel {
+            // Given in parent axes; the translational speeds are in the child's.
+            let v = ev(v);
+            let vb = e0.transpose() * nalgebra::Vector3::new(v[0], v[1], v[2]);
+            st.u[uo..uo + 3].copy_from_slice(vb.as_slice());
         }
     }
-    if let Some(bad) = q.iter().chain(&u).position(|x| !x.is_finite()) {
-        let name = if bad < q.len() { &model.coordinates[bad].name } else { &model.speeds[bad - q.len()].name };
-        return Err(Diagnostic::error(Code::NonFinite, format!("the start value of `{name}` is not a finite number"))
-            .at(model.span, "in this model"));
-    }
-    Ok(InitialState { q, u, given_q, given_u })
+    Ok(())
 }
 
 /// Orthonormal with determinant +1 (to 1e-9).

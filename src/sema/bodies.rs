@@ -3,7 +3,7 @@
 
 use super::eval::{Cx, Elaborator, Reported, R};
 use super::hir::{self, BodyRef, JointKind, Mat3, Measure, PointRef, Space, Vec3};
-use super::model::Decl;
+use super::model::{Decl, Props};
 use super::units::Dim;
 use super::value::{Entity, Value};
 use crate::diag::{did_you_mean, Code, Diagnostic};
@@ -40,30 +40,7 @@ impl<'a> Elaborator<'a> {
         let planar = self.models[m].space == Space::Planar;
         let props = self.props("a rigid body", stmts, &[], &["mass", "inertia", "com", "at", "orientation", "shape"]);
         let cx = self.cx_for(m, &decl.env);
-        let mut failed = false;
-        let mut shape: Option<(NodeId, Mat3, Span)> = None;
-        if let Some((sk, _)) = props.get("shape") {
-            for key in ["mass", "inertia"] {
-                if let Some((k, _)) = props.get(key) {
-                    return Err(self.error(
-                        Diagnostic::error(
-                            Code::DuplicateProperty,
-                            format!("body `{}` gives its {key} twice: by `{key}` and by `shape`", decl.name),
-                        )
-                        .at(k.span, format!("`{key}` here"))
-                        .also(sk.span, format!("the shape also sets the {key}"))
-                        .hint(format!("remove `{key}`, or set mass and inertia without `shape`")),
-                    ));
-                }
-            }
-        }
-        if let Some((k, e)) = props.get("shape") {
-            match self.eval(e, &cx).and_then(|v| self.shape_record(v, e.span, k.span)) {
-                Ok(s) => shape = Some(s),
-                // The shape's own error explains the missing mass.
-                Err(_) => return Err(Reported),
-            }
-        }
+        let shape = self.body_shape(decl, &props, &cx)?;
         let mass = match props.get("mass") {
             Some((k, e)) => self.eval(e, &cx).and_then(|v| self.expect_scalar(v, Dim::MASS, e.span, Some(k.span))).map(|n| (n, e.span)),
             None => match &shape {
@@ -97,6 +74,67 @@ impl<'a> Elaborator<'a> {
             Some((k, e)) => self.eval(e, &cx).and_then(|v| self.rotation_value(v, planar, e.span, k.span)).map(|r| (r, Some(e.span))),
             None => Ok((identity(), None)),
         };
+        let (points, failed) = self.rigid_points(m, decl, stmts, &cx);
+        let (Ok((mass, mass_span)), Ok((inertia, inertia_span)), Ok(com), Ok(at), Ok((orientation, orientation_span))) =
+            (mass, inertia, com, at, orientation)
+        else {
+            return Err(Reported);
+        };
+        if failed {
+            return Err(Reported);
+        }
+        self.rigid_body_static(decl, (mass, mass_span), (&inertia, inertia_span), com, at, (&orientation, orientation_span))?;
+        let com = com.map_or([Dag::ZERO; 3], |c| c.0);
+        let position = at.map_or([Dag::ZERO; 3], |c| c.0);
+        Ok(hir::Body {
+            name: decl.name.clone(),
+            span: decl.name_span,
+            mass,
+            mass_span,
+            inertia,
+            inertia_span,
+            com,
+            position,
+            orientation,
+            orientation_span,
+            points,
+            flexible: None,
+        })
+    }
+
+    /// `shape = …`: the mass and inertia of a standard shape (`None` when not given); a body
+    /// may not give them twice.
+    fn body_shape(&mut self, decl: &Decl<'a>, props: &Props<'a>, cx: &Cx) -> R<Option<(NodeId, Mat3, Span)>> {
+        let mut shape: Option<(NodeId, Mat3, Span)> = None;
+        if let Some((sk, _)) = props.get("shape") {
+            for key in ["mass", "inertia"] {
+                if let Some((k, _)) = props.get(key) {
+                    return Err(self.error(
+                        Diagnostic::error(
+                            Code::DuplicateProperty,
+                            format!("body `{}` gives its {key} twice: by `{key}` and by `shape`", decl.name),
+                        )
+                        .at(k.span, format!("`{key}` here"))
+                        .also(sk.span, format!("the shape also sets the {key}"))
+                        .hint(format!("remove `{key}`, or set mass and inertia without `shape`")),
+                    ));
+                }
+            }
+        }
+        if let Some((k, e)) = props.get("shape") {
+            match self.eval(e, cx).and_then(|v| self.shape_record(v, e.span, k.span)) {
+                Ok(s) => shape = Some(s),
+                // The shape's own error explains the missing mass.
+                Err(_) => return Err(Reported),
+            }
+        }
+        Ok(shape)
+    }
+
+    /// The points of a rigid body (body-frame offsets), and whether any of them, or any other
+    /// statement of the block, failed.
+    fn rigid_points(&mut self, m: usize, decl: &Decl<'a>, stmts: &'a [Stmt], cx: &Cx) -> (Vec<hir::NamedPoint>, bool) {
+        let mut failed = false;
         let mut points = Vec::new();
         for s in stmts {
             if let StmtKind::Point { name, value, body } = &s.kind {
@@ -108,7 +146,7 @@ impl<'a> Elaborator<'a> {
                     );
                     failed = true;
                 }
-                let Ok(pname) = self.decl_name(m, name, &cx) else {
+                let Ok(pname) = self.decl_name(m, name, cx) else {
                     failed = true;
                     continue;
                 };
@@ -129,7 +167,7 @@ impl<'a> Elaborator<'a> {
                     failed = true;
                     continue;
                 }
-                match self.eval(value, &cx).and_then(|v| self.expect_vec3(v, Dim::LENGTH, value.span, Some(name.span))) {
+                match self.eval(value, cx).and_then(|v| self.expect_vec3(v, Dim::LENGTH, value.span, Some(name.span))) {
                     Ok(off) => {
                         if self.expect_static(&off, value.span, "a point").is_err() {
                             failed = true;
@@ -146,15 +184,20 @@ impl<'a> Elaborator<'a> {
                 failed = true;
             }
         }
-        let (Ok((mass, mass_span)), Ok((inertia, inertia_span)), Ok(com), Ok(at), Ok((orientation, orientation_span))) =
-            (mass, inertia, com, at, orientation)
-        else {
-            return Err(Reported);
-        };
-        if failed {
-            return Err(Reported);
-        }
-        // Each property where it was written: none may depend on time or the motion.
+        (points, failed)
+    }
+
+    /// Each property of a rigid body where it was written: none may depend on time or the
+    /// motion.
+    fn rigid_body_static(
+        &mut self,
+        decl: &Decl<'a>,
+        (mass, mass_span): (NodeId, Span),
+        (inertia, inertia_span): (&Mat3, Option<Span>),
+        com: Option<(Vec3, Span)>,
+        at: Option<(Vec3, Span)>,
+        (orientation, orientation_span): (&Mat3, Option<Span>),
+    ) -> R<()> {
         let mut checks: Vec<(Vec<NodeId>, Span, &str)> = vec![(vec![mass], mass_span, "the mass of a body")];
         checks.push((inertia.iter().flatten().copied().collect(), inertia_span.unwrap_or(decl.name_span), "the inertia of a body"));
         if let Some((c, sp)) = com {
@@ -175,22 +218,7 @@ impl<'a> Elaborator<'a> {
         if dynamic {
             return Err(Reported);
         }
-        let com = com.map_or([Dag::ZERO; 3], |c| c.0);
-        let position = at.map_or([Dag::ZERO; 3], |c| c.0);
-        Ok(hir::Body {
-            name: decl.name.clone(),
-            span: decl.name_span,
-            mass,
-            mass_span,
-            inertia,
-            inertia_span,
-            com,
-            position,
-            orientation,
-            orientation_span,
-            points,
-            flexible: None,
-        })
+        Ok(())
     }
 
     fn shape_record(&mut self, v: Value, span: Span, key: Span) -> R<(NodeId, Mat3, Span)> {

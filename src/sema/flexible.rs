@@ -2,14 +2,14 @@
 //! and lumped masses, the mode set, modal damping; the modal reduction runs here, so that
 //! `mbdc check` reports a mode set the mesh cannot give.
 
-use super::eval::{Elaborator, Reported, R};
-use super::hir::{self, Space};
-use super::model::Decl;
+use super::eval::{Cx, Elaborator, Reported, R};
+use super::hir::{self, Mat3, Space, Vec3};
+use super::model::{Decl, Props};
 use super::units::Dim;
 use super::value::Value;
 use crate::diag::{Code, Diagnostic};
 use crate::eqn::{Dag, NodeId};
-use crate::fem::modal::{self, ModalError, ModalSpec};
+use crate::fem::modal::{self, ModalBasis, ModalError, ModalSpec};
 use crate::fem::{element_axes, Element, Lumped, Mesh, SectionProps};
 use crate::kinds::num::normalize;
 use crate::kinds::sym::identity;
@@ -113,7 +113,65 @@ impl<'a> Elaborator<'a> {
 
     /// Builds the mesh of `mesh = beam2d(…)` / `beam3d(…)` (nodes in the body frame).
     fn build_mesh(&mut self, v: Value, span: Span, planar: bool) -> R<Mesh> {
-        let Some((kind, f)) = record_kind(&v) else {
+        let f = self.mesh_fields(&v, span, planar)?;
+        let timoshenko = match field(&f, "timoshenko") {
+            Some(Value::Bool(n)) => self.dag.as_const(*n) == Some(1.0),
+            None => false,
+            Some(_) => return Err(self.structure_error(span, "`timoshenko` is `true` or `false`", "here")),
+        };
+        let nodes = self.mesh_nodes(&f, span, planar)?;
+        if nodes.len() < 2 {
+            return Err(self.error(Diagnostic::error(Code::BadMesh, "a mesh needs at least two nodes").at(span, "here")));
+        }
+        let normal = match field(&f, "normal") {
+            Some(v) => {
+                let n = self.expect_vec3(v.clone(), Dim::NONE, span, None)?;
+                let c = self.expect_constant(&n, span, "the section normal of a mesh")?;
+                [c[0], c[1], c[2]]
+            }
+            None => [0.0, 0.0, 1.0],
+        };
+        // Arc length along the mesh (for distributed properties).
+        let seg: Vec<f64> = nodes.windows(2).map(|w| (0..3).map(|c| (w[1][c] - w[0][c]).powi(2)).sum::<f64>().sqrt()).collect();
+        if let Some(i) = seg.iter().position(|l| !positive(*l)) {
+            return Err(
+                self.error(Diagnostic::error(Code::BadMesh, format!("nodes {i} and {} of the mesh coincide", i + 1)).at(span, "here"))
+            );
+        }
+        let total: f64 = seg.iter().sum();
+        let sections = self.mesh_sections(&f, span, planar, timoshenko)?;
+        let mut elements = Vec::with_capacity(nodes.len() - 1);
+        let mut s0 = 0.0;
+        for (i, w) in nodes.windows(2).enumerate() {
+            let x = normalize([0, 1, 2].map(|c| w[1][c] - w[0][c]));
+            let mid = (s0 + seg[i] / 2.0) / total;
+            s0 += seg[i];
+            let (props, twist, elastic_offset, mass_offset) = self.element_section(&sections, mid, span, planar, timoshenko)?;
+            if planar && (elastic_offset[1] != 0.0 || mass_offset[1] != 0.0) {
+                return Err(self.error(
+                    Diagnostic::error(
+                        Code::NotPlanar,
+                        "a `beam2d` section's offsets lie in the model's plane: their z component must be 0",
+                    )
+                    .at(span, "offset out of the plane"),
+                ));
+            }
+            let n = section_normal(x, normal, planar);
+            elements.push(Element {
+                nodes: [i, i + 1],
+                section: props,
+                axes: element_axes(x, n, twist),
+                region: None,
+                elastic_offset,
+                mass_offset,
+            });
+        }
+        Ok(Mesh { planar, nodes, elements, lumped: Vec::new(), regions: Vec::new() })
+    }
+
+    /// The fields of a `mesh` value: a `beam2d` (planar models) or `beam3d` record.
+    fn mesh_fields(&mut self, v: &Value, span: Span, planar: bool) -> R<Vec<(String, Value)>> {
+        let Some((kind, f)) = record_kind(v) else {
             return Err(self.structure_error(span, "`mesh` is a beam mesh", "expected `beam2d(…)` or `beam3d(…)`"));
         };
         let f = f.to_vec();
@@ -132,13 +190,12 @@ impl<'a> Elaborator<'a> {
                     }),
             ));
         }
-        let timoshenko = match field(&f, "timoshenko") {
-            Some(Value::Bool(n)) => self.dag.as_const(*n) == Some(1.0),
-            None => false,
-            Some(_) => return Err(self.structure_error(span, "`timoshenko` is `true` or `false`", "here")),
-        };
-        // Node positions: from/to/elements, or an explicit list.
-        let nodes: Vec<[f64; 3]> = match (field(&f, "nodes"), field(&f, "from"), field(&f, "to")) {
+        Ok(f)
+    }
+
+    /// The node positions of a mesh: `from`, `to` and `elements`, or the list of `nodes`.
+    fn mesh_nodes(&mut self, f: &[(String, Value)], span: Span, planar: bool) -> R<Vec<[f64; 3]>> {
+        Ok(match (field(f, "nodes"), field(f, "from"), field(f, "to")) {
             (Some(Value::Matrix(rows, d)), None, None)
                 if d.compatible(Dim::LENGTH) || rows.iter().flatten().all(|n| self.dag.as_const(*n) == Some(0.0)) =>
             {
@@ -157,7 +214,7 @@ impl<'a> Elaborator<'a> {
                 let pb = self.expect_vec3(b.clone(), Dim::LENGTH, span, None)?;
                 let ca = self.expect_constant(&pa, span, "the ends of a mesh")?;
                 let cb = self.expect_constant(&pb, span, "the ends of a mesh")?;
-                let Some(n) = field(&f, "elements").and_then(|v| self.consts(v)).map(|v| v[0]) else {
+                let Some(n) = field(f, "elements").and_then(|v| self.consts(v)).map(|v| v[0]) else {
                     return Err(self.error(
                         Diagnostic::error(Code::MissingProperty, "a mesh from `from` to `to` needs its number of `elements`")
                             .at(span, "e.g. `elements = 10`"),
@@ -192,28 +249,14 @@ impl<'a> Elaborator<'a> {
                         .hint("e.g. `beam2d(from = [0, 0] m, to = [10, 0] m, elements = 10, section = s)`"),
                 ))
             }
-        };
-        if nodes.len() < 2 {
-            return Err(self.error(Diagnostic::error(Code::BadMesh, "a mesh needs at least two nodes").at(span, "here")));
-        }
-        let normal = match field(&f, "normal") {
-            Some(v) => {
-                let n = self.expect_vec3(v.clone(), Dim::NONE, span, None)?;
-                let c = self.expect_constant(&n, span, "the section normal of a mesh")?;
-                [c[0], c[1], c[2]]
-            }
-            None => [0.0, 0.0, 1.0],
-        };
-        // Arc length along the mesh (for distributed properties).
-        let seg: Vec<f64> = nodes.windows(2).map(|w| (0..3).map(|c| (w[1][c] - w[0][c]).powi(2)).sum::<f64>().sqrt()).collect();
-        if let Some(i) = seg.iter().position(|l| !positive(*l)) {
-            return Err(
-                self.error(Diagnostic::error(Code::BadMesh, format!("nodes {i} and {} of the mesh coincide", i + 1)).at(span, "here"))
-            );
-        }
-        let total: f64 = seg.iter().sum();
-        let section = field(&f, "section").cloned();
-        let dist = field(&f, "span").cloned();
+        })
+    }
+
+    /// The sections of a mesh: one uniform `section` (with its offsets), or the `span` table
+    /// of distributed properties.
+    fn mesh_sections(&mut self, f: &[(String, Value)], span: Span, planar: bool, timoshenko: bool) -> R<Sections> {
+        let section = field(f, "section").cloned();
+        let dist = field(f, "span").cloned();
         let offsets_of = |el: &mut Self, sf: &[(String, Value)]| -> ([f64; 2], [f64; 2]) {
             let get = |el: &mut Self, k: &str| field(sf, k).and_then(|v| el.consts(v)).map_or([0.0; 2], |c| [c[0], c[1]]);
             (get(el, "elastic_offset"), get(el, "mass_offset"))
@@ -266,72 +309,42 @@ impl<'a> Elaborator<'a> {
             }
             _ => None,
         };
-        let mut elements = Vec::with_capacity(nodes.len() - 1);
-        let mut s0 = 0.0;
-        for (i, w) in nodes.windows(2).enumerate() {
-            let x = normalize([0, 1, 2].map(|c| w[1][c] - w[0][c]));
-            let mid = (s0 + seg[i] / 2.0) / total;
-            s0 += seg[i];
-            let (props, twist, elastic_offset, mass_offset) = match (&uniform, &table) {
-                (Some(p), _) => (*p, 0.0, uniform_offsets.0, uniform_offsets.1),
-                (None, Some(t)) => {
-                    let g = |k: &str| t.at(k, mid).unwrap_or(0.0);
-                    let (ei_in, ei_out) = (g("EI_flap"), g("EI_edge"));
-                    let p = SectionProps {
-                        ea: g("EA"),
-                        // Planar: the model's plane is the flap plane (deflection in y).
-                        ei_y: if planar { 0.0 } else { ei_in },
-                        ei_z: if planar { ei_in } else { ei_out },
-                        gj: g("GJ"),
-                        ga: None,
-                        mass: g("mass"),
-                        inertia: [g("inertia"), 0.0, 0.0],
-                    };
-                    if timoshenko {
-                        return Err(self.error(
-                            Diagnostic::error(
-                                Code::BadArguments,
-                                "the Timoshenko option needs shear stiffnesses: give a `section` with GAy, GAz",
-                            )
-                            .at(span, "distributed properties have no shear stiffness"),
-                        ));
-                    }
-                    self.check_section(&p, span, planar)?;
-                    (p, g("twist"), [g("elastic_offset_y"), g("elastic_offset_z")], [g("mass_offset_y"), g("mass_offset_z")])
+        Ok(Sections { uniform, uniform_offsets, table })
+    }
+
+    /// The section of the element whose middle is at fraction `mid` of the mesh's length: its
+    /// properties, structural twist, and elastic and mass offsets.
+    fn element_section(&mut self, sections: &Sections, mid: f64, span: Span, planar: bool, timoshenko: bool) -> R<ElementSection> {
+        let Sections { uniform, uniform_offsets, table } = sections;
+        Ok(match (uniform, table) {
+            (Some(p), _) => (*p, 0.0, uniform_offsets.0, uniform_offsets.1),
+            (None, Some(t)) => {
+                let g = |k: &str| t.at(k, mid).unwrap_or(0.0);
+                let (ei_in, ei_out) = (g("EI_flap"), g("EI_edge"));
+                let p = SectionProps {
+                    ea: g("EA"),
+                    // Planar: the model's plane is the flap plane (deflection in y).
+                    ei_y: if planar { 0.0 } else { ei_in },
+                    ei_z: if planar { ei_in } else { ei_out },
+                    gj: g("GJ"),
+                    ga: None,
+                    mass: g("mass"),
+                    inertia: [g("inertia"), 0.0, 0.0],
+                };
+                if timoshenko {
+                    return Err(self.error(
+                        Diagnostic::error(
+                            Code::BadArguments,
+                            "the Timoshenko option needs shear stiffnesses: give a `section` with GAy, GAz",
+                        )
+                        .at(span, "distributed properties have no shear stiffness"),
+                    ));
                 }
-                _ => unreachable!("checked above"),
-            };
-            if planar && (elastic_offset[1] != 0.0 || mass_offset[1] != 0.0) {
-                return Err(self.error(
-                    Diagnostic::error(
-                        Code::NotPlanar,
-                        "a `beam2d` section's offsets lie in the model's plane: their z component must be 0",
-                    )
-                    .at(span, "offset out of the plane"),
-                ));
+                self.check_section(&p, span, planar)?;
+                (p, g("twist"), [g("elastic_offset_y"), g("elastic_offset_z")], [g("mass_offset_y"), g("mass_offset_z")])
             }
-            let n = if planar {
-                [0.0, 0.0, 1.0]
-            } else if (x[0] * normal[0] + x[1] * normal[1] + x[2] * normal[2]).abs() > 1.0 - 1e-9 {
-                // Along the normal: take the body x axis (or y) as the section's z.
-                if x[0].abs() < 0.9 {
-                    [1.0, 0.0, 0.0]
-                } else {
-                    [0.0, 1.0, 0.0]
-                }
-            } else {
-                normal
-            };
-            elements.push(Element {
-                nodes: [i, i + 1],
-                section: props,
-                axes: element_axes(x, n, twist),
-                region: None,
-                elastic_offset,
-                mass_offset,
-            });
-        }
-        Ok(Mesh { planar, nodes, elements, lumped: Vec::new(), regions: Vec::new() })
+            _ => unreachable!("checked above"),
+        })
     }
 
     /// Node indices from `node(k)`, a number, or a list of numbers.
@@ -366,24 +379,7 @@ impl<'a> Elaborator<'a> {
         let planar = self.models[m].space == Space::Planar;
         let props = self.props("a flexible body", stmts, &[], &["at", "orientation", "mesh", "modes", "damping", "stiffening", "regions"]);
         let cx = self.cx_for(m, &decl.env);
-        let at = match props.get("at") {
-            Some((k, e)) => {
-                let v = self.eval(e, &cx)?;
-                let p = self.expect_vec3(v, Dim::LENGTH, e.span, Some(k.span))?;
-                self.expect_static(&p, e.span, "the position of a body")?;
-                p
-            }
-            None => [Dag::ZERO; 3],
-        };
-        let (orientation, orientation_span) = match props.get("orientation") {
-            Some((k, e)) => {
-                let v = self.eval(e, &cx)?;
-                let r = self.rotation_value(v, planar, e.span, k.span)?;
-                self.expect_static(&r.iter().flatten().copied().collect::<Vec<_>>(), e.span, "the orientation of a body")?;
-                (r, Some(e.span))
-            }
-            None => (identity(), None),
-        };
+        let (at, orientation, orientation_span) = self.flexible_frame(planar, &props, &cx)?;
         let Some((_, mesh_e)) = props.get("mesh") else {
             return Err(self.error(
                 Diagnostic::error(Code::MissingProperty, format!("flexible body `{}` has no `mesh`", decl.name))
@@ -394,7 +390,61 @@ impl<'a> Elaborator<'a> {
         let mesh_span = mesh_e.span;
         let mv = self.eval(mesh_e, &cx)?;
         let mut mesh = self.build_mesh(mv, mesh_span, planar)?;
-        // Points: nodes, with lumped masses.
+        let points = self.node_points(m, stmts, planar, &mut mesh, &cx)?;
+        self.mesh_regions(&props, &mut mesh, &cx)?;
+        let (spec, basis, modes_span) = self.mode_set(decl, &props, &mesh, mesh_span, &cx)?;
+        let damping = self.modal_damping(decl, &props, &basis, &cx)?;
+        let stiffening = match props.get("stiffening") {
+            Some((_, e)) => match self.eval(e, &cx)? {
+                Value::Bool(n) => self.dag.as_const(n) == Some(1.0),
+                _ => return Err(self.structure_error(e.span, "`stiffening` is `true` or `false`", "here")),
+            },
+            None => true,
+        };
+        let (mass, com, inertia) = rigid_properties(&mesh, planar);
+        let k = |x: f64| if x.abs() < 1e-12 * mass.max(1.0) { 0.0 } else { x };
+        Ok(hir::Body {
+            name: decl.name.clone(),
+            span: decl.name_span,
+            mass: self.dag.constant(mass),
+            mass_span: mesh_span,
+            inertia: inertia.map(|row| row.map(|x| self.dag.constant(k(x)))),
+            inertia_span: Some(mesh_span),
+            com: com.map(|x| self.dag.constant(k(x))),
+            position: at,
+            orientation,
+            orientation_span,
+            points,
+            flexible: Some(Box::new(hir::Flexible { mesh, spec, basis, damping, stiffening, mesh_span, modes_span })),
+        })
+    }
+
+    /// The reference position and orientation of a flexible body's frame (and where the
+    /// orientation is written).
+    fn flexible_frame(&mut self, planar: bool, props: &Props<'a>, cx: &Cx) -> R<(Vec3, Mat3, Option<Span>)> {
+        let at = match props.get("at") {
+            Some((k, e)) => {
+                let v = self.eval(e, cx)?;
+                let p = self.expect_vec3(v, Dim::LENGTH, e.span, Some(k.span))?;
+                self.expect_static(&p, e.span, "the position of a body")?;
+                p
+            }
+            None => [Dag::ZERO; 3],
+        };
+        let (orientation, orientation_span) = match props.get("orientation") {
+            Some((k, e)) => {
+                let v = self.eval(e, cx)?;
+                let r = self.rotation_value(v, planar, e.span, k.span)?;
+                self.expect_static(&r.iter().flatten().copied().collect::<Vec<_>>(), e.span, "the orientation of a body")?;
+                (r, Some(e.span))
+            }
+            None => (identity(), None),
+        };
+        Ok((at, orientation, orientation_span))
+    }
+
+    /// The points of a flexible body: mesh nodes, each with its lumped mass and inertia.
+    fn node_points(&mut self, m: usize, stmts: &'a [Stmt], planar: bool, mesh: &mut Mesh, cx: &Cx) -> R<Vec<hir::NamedPoint>> {
         let mut points = Vec::new();
         let mut failed = false;
         for s in stmts {
@@ -408,7 +458,7 @@ impl<'a> Elaborator<'a> {
                 }
                 continue;
             };
-            let Ok(pname) = self.decl_name(m, name, &cx) else {
+            let Ok(pname) = self.decl_name(m, name, cx) else {
                 failed = true;
                 continue;
             };
@@ -419,12 +469,12 @@ impl<'a> Elaborator<'a> {
                 failed = true;
                 continue;
             }
-            let v = self.eval(value, &cx)?;
+            let v = self.eval(value, cx)?;
             let node = match record_kind(&v) {
                 Some(("node", f)) => {
                     let k = field(f, "index").and_then(|x| self.consts(x)).map_or(0.0, |c| c[0]);
                     if k as usize >= mesh.nodes.len() {
-                        self.no_such_node(k, value.span, &mesh);
+                        self.no_such_node(k, value.span, mesh);
                         failed = true;
                         continue;
                     }
@@ -444,7 +494,7 @@ impl<'a> Elaborator<'a> {
                 let pp = self.props("a node point", &b.stmts, &[], &["mass", "inertia"]);
                 let mut lm = Lumped { node, mass: 0.0, inertia: [[0.0; 3]; 3] };
                 if let Some((k, e)) = pp.get("mass") {
-                    let v = self.eval(e, &cx)?;
+                    let v = self.eval(e, cx)?;
                     let n = self.expect_scalar(v, Dim::MASS, e.span, Some(k.span))?;
                     lm.mass = self.expect_constant(&[n], e.span, "a lumped mass")?[0];
                     if lm.mass.is_nan() || lm.mass < 0.0 {
@@ -453,7 +503,7 @@ impl<'a> Elaborator<'a> {
                     }
                 }
                 if let Some((k, e)) = pp.get("inertia") {
-                    let v = self.eval(e, &cx)?;
+                    let v = self.eval(e, cx)?;
                     let i = self.inertia_value(v, planar, e.span, k.span)?;
                     let c = self.expect_constant(&i.iter().flatten().copied().collect::<Vec<_>>(), e.span, "a lumped inertia")?;
                     lm.inertia = [[c[0], c[1], c[2]], [c[3], c[4], c[5]], [c[6], c[7], c[8]]];
@@ -467,9 +517,13 @@ impl<'a> Elaborator<'a> {
         if failed {
             return Err(Reported);
         }
-        // Regions: `{ name = [first, end], … }` element ranges.
+        Ok(points)
+    }
+
+    /// `regions = { name = [first, end], … }`: named element ranges of the mesh.
+    fn mesh_regions(&mut self, props: &Props<'a>, mesh: &mut Mesh, cx: &Cx) -> R<()> {
         if let Some((_, e)) = props.get("regions") {
-            let v = self.eval(e, &cx)?;
+            let v = self.eval(e, cx)?;
             let Value::Record(rf) = v else {
                 return Err(self.structure_error(
                     e.span,
@@ -501,7 +555,12 @@ impl<'a> Elaborator<'a> {
                 mesh.regions.push(name);
             }
         }
-        // The mode set.
+        Ok(())
+    }
+
+    /// The mode set (`modes = component(…)`) and the modal basis it reduces the mesh to, and
+    /// where the set is written.
+    fn mode_set(&mut self, decl: &Decl<'a>, props: &Props<'a>, mesh: &Mesh, mesh_span: Span, cx: &Cx) -> R<(ModalSpec, ModalBasis, Span)> {
         let Some((_, modes_e)) = props.get("modes") else {
             return Err(self.error(
                 Diagnostic::error(Code::MissingProperty, format!("flexible body `{}` has no `modes`", decl.name))
@@ -510,7 +569,7 @@ impl<'a> Elaborator<'a> {
             ));
         };
         let modes_span = modes_e.span;
-        let v = self.eval(modes_e, &cx)?;
+        let v = self.eval(modes_e, cx)?;
         let Some(("component", cf)) = record_kind(&v) else {
             return Err(self.structure_error(modes_span, "`modes` is a mode set", "expected `component(count, clamped = node(k))`"));
         };
@@ -524,15 +583,15 @@ impl<'a> Elaborator<'a> {
             ));
         }
         let clamped = match field(&cf, "clamped") {
-            Some(v) => self.node_list(&v.clone(), modes_span, &mesh, "`clamped`")?,
+            Some(v) => self.node_list(&v.clone(), modes_span, mesh, "`clamped`")?,
             None => Vec::new(),
         };
         let interface = match field(&cf, "interface") {
-            Some(v) => self.node_list(&v.clone(), modes_span, &mesh, "`interface`")?,
+            Some(v) => self.node_list(&v.clone(), modes_span, mesh, "`interface`")?,
             None => Vec::new(),
         };
         let spec = ModalSpec { count, cutoff, clamped, interface };
-        let basis = match modal::reduce(&mesh, &spec) {
+        let basis = match modal::reduce(mesh, &spec) {
             Ok(b) => b,
             Err(e) => {
                 let d = match e {
@@ -558,9 +617,13 @@ impl<'a> Elaborator<'a> {
                 return Err(self.error(d));
             }
         };
-        // Modal damping.
+        Ok((spec, basis, modes_span))
+    }
+
+    /// The modal damping ratio of every mode: one for all, one per mode, or Rayleigh's.
+    fn modal_damping(&mut self, decl: &Decl<'a>, props: &Props<'a>, basis: &ModalBasis, cx: &Cx) -> R<Vec<f64>> {
         let nm = basis.frequencies.len();
-        let damping = match props.get("damping") {
+        Ok(match props.get("damping") {
             None => {
                 self.error(
                     Diagnostic::warning(Code::NoDamping, format!("flexible body `{}` has no structural damping", decl.name))
@@ -570,7 +633,7 @@ impl<'a> Elaborator<'a> {
                 vec![0.0; nm]
             }
             Some((_, e)) => {
-                let v = self.eval(e, &cx)?;
+                let v = self.eval(e, cx)?;
                 match (&v, record_kind(&v)) {
                     (_, Some(("rayleigh", rf))) => {
                         let a = field(rf, "alpha").and_then(|x| self.consts(x)).map_or(0.0, |c| c[0]);
@@ -598,53 +661,64 @@ impl<'a> Elaborator<'a> {
                     }
                 }
             }
-        };
-        let stiffening = match props.get("stiffening") {
-            Some((_, e)) => match self.eval(e, &cx)? {
-                Value::Bool(n) => self.dag.as_const(n) == Some(1.0),
-                _ => return Err(self.structure_error(e.span, "`stiffening` is `true` or `false`", "here")),
-            },
-            None => true,
-        };
-        // Rigid properties of the undeformed mesh, from its mass matrix: Rᵀ M R over the
-        // rigid-body fields gives the mass, first moment and inertia about the frame origin.
-        let (_, mt) = mesh.assemble();
-        let r = mesh.rigid_modes();
-        let rr = |a: usize, b: usize| mt.iter().map(|&(i, j, v)| r[a][i] * v * r[b][j]).sum::<f64>();
-        let mass = rr(0, 0);
-        let (com, inertia) = if planar {
-            // (t_x, r_z) = −m c_y, (t_y, r_z) = m c_x.
-            let c = [rr(1, 2) / mass, -rr(0, 2) / mass];
-            let jo = rr(2, 2);
-            let jc = jo - mass * (c[0] * c[0] + c[1] * c[1]);
-            ([c[0], c[1], 0.0], [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, jc]])
-        } else {
-            // (t_a, r_b) = (e_b × m c)_a.
-            let s = [rr(1, 5), rr(2, 3), rr(0, 4)];
-            let c = s.map(|x| x / mass);
-            let mut j = [[0.0; 3]; 3];
-            let cc = c[0] * c[0] + c[1] * c[1] + c[2] * c[2];
-            for a in 0..3 {
-                for b in 0..3 {
-                    j[a][b] = rr(3 + a, 3 + b) - mass * ((if a == b { cc } else { 0.0 }) - c[a] * c[b]);
-                }
-            }
-            (c, j)
-        };
-        let k = |x: f64| if x.abs() < 1e-12 * mass.max(1.0) { 0.0 } else { x };
-        Ok(hir::Body {
-            name: decl.name.clone(),
-            span: decl.name_span,
-            mass: self.dag.constant(mass),
-            mass_span: mesh_span,
-            inertia: inertia.map(|row| row.map(|x| self.dag.constant(k(x)))),
-            inertia_span: Some(mesh_span),
-            com: com.map(|x| self.dag.constant(k(x))),
-            position: at,
-            orientation,
-            orientation_span,
-            points,
-            flexible: Some(Box::new(hir::Flexible { mesh, spec, basis, damping, stiffening, mesh_span, modes_span })),
         })
     }
 }
+
+/// Rigid properties of the undeformed mesh, from its mass matrix: Rᵀ M R over the rigid-body
+/// fields gives the mass, first moment and inertia about the frame origin; returns the mass,
+/// the centre of mass and the inertia about it.
+fn rigid_properties(mesh: &Mesh, planar: bool) -> (f64, [f64; 3], [[f64; 3]; 3]) {
+    let (_, mt) = mesh.assemble();
+    let r = mesh.rigid_modes();
+    let rr = |a: usize, b: usize| mt.iter().map(|&(i, j, v)| r[a][i] * v * r[b][j]).sum::<f64>();
+    let mass = rr(0, 0);
+    let (com, inertia) = if planar {
+        // (t_x, r_z) = −m c_y, (t_y, r_z) = m c_x.
+        let c = [rr(1, 2) / mass, -rr(0, 2) / mass];
+        let jo = rr(2, 2);
+        let jc = jo - mass * (c[0] * c[0] + c[1] * c[1]);
+        ([c[0], c[1], 0.0], [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, jc]])
+    } else {
+        // (t_a, r_b) = (e_b × m c)_a.
+        let s = [rr(1, 5), rr(2, 3), rr(0, 4)];
+        let c = s.map(|x| x / mass);
+        let mut j = [[0.0; 3]; 3];
+        let cc = c[0] * c[0] + c[1] * c[1] + c[2] * c[2];
+        for a in 0..3 {
+            for b in 0..3 {
+                j[a][b] = rr(3 + a, 3 + b) - mass * ((if a == b { cc } else { 0.0 }) - c[a] * c[b]);
+            }
+        }
+        (c, j)
+    };
+    (mass, com, inertia)
+}
+
+/// The direction the section's z axis of an element along `x` (unit) is laid out from: the
+/// mesh's `normal`, except for an element along it, where the body's x axis (or y) is taken.
+fn section_normal(x: [f64; 3], normal: [f64; 3], planar: bool) -> [f64; 3] {
+    if planar {
+        [0.0, 0.0, 1.0]
+    } else if (x[0] * normal[0] + x[1] * normal[1] + x[2] * normal[2]).abs() > 1.0 - 1e-9 {
+        // Along the normal: take the body x axis (or y) as the section's z.
+        if x[0].abs() < 0.9 {
+            [1.0, 0.0, 0.0]
+        } else {
+            [0.0, 1.0, 0.0]
+        }
+    } else {
+        normal
+    }
+}
+
+/// The sections of a mesh: a uniform section and its (elastic, mass) offsets, or a table of
+/// distributed properties.
+struct Sections {
+    uniform: Option<SectionProps>,
+    uniform_offsets: ([f64; 2], [f64; 2]),
+    table: Option<Distributed>,
+}
+
+/// An element's section properties, structural twist \[rad\], and elastic and mass offsets \[m\].
+type ElementSection = (SectionProps, f64, [f64; 2], [f64; 2]);

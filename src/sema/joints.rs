@@ -49,6 +49,43 @@ impl<'a> Elaborator<'a> {
         }
         let what = format!("a {} joint", jk.name());
         let props = self.props(&what, stmts, args, allowed);
+        let ends = self.joint_ends(m, jk, decl, args, *args_span, &cx)?;
+        let JointEnds { parent, parent_span, child, child_span, .. } = ends;
+        let (position, candidates) = self.joint_position(m, &ends, &props, &cx)?;
+        let (axis, axis_span, axis2) = self.joint_axes(jk, decl, &props, &cx)?;
+        let pitch = self.joint_pitch(jk, decl, &props, &cx)?;
+        let [slide, slide_rate] = self.joint_slides(jk, &props, &cx)?;
+        let (initial, rate, velocity) = self.joint_start(jk, planar, &props, &cx)?;
+        let driven = self.drive_law(jk, &props, &initial, &rate, &cx)?;
+        let law = self.force_law(m, ji, jk, &props, &cx)?;
+        let stop = self.joint_stop(m, ji, jk, decl, &props, &cx)?;
+        self.inline_spring(m, ji, jk, decl, &props, &cx, law, driven)?;
+        Ok(hir::Joint {
+            name: decl.name.clone(),
+            span: decl.name_span,
+            kind: jk,
+            parent,
+            child,
+            parent_span,
+            child_span,
+            position,
+            axis,
+            axis_span,
+            initial,
+            rate,
+            velocity,
+            coincident: candidates,
+            driven,
+            axis2,
+            pitch,
+            slide,
+            slide_rate,
+            stop,
+        })
+    }
+
+    /// The two ends of a joint, bodies or points on them, and where each is written.
+    fn joint_ends(&mut self, m: usize, jk: JointKind, decl: &Decl<'a>, args: &'a [ast::Arg], args_span: Span, cx: &Cx) -> R<JointEnds> {
         let positional: Vec<&ast::Arg> = args.iter().filter(|a| a.name.is_none()).collect();
         if positional.len() != 2 {
             return Err(self.error(
@@ -56,13 +93,13 @@ impl<'a> Elaborator<'a> {
                     Code::BadArguments,
                     format!("a joint connects two bodies: `{}(parent, child, …)`, found {} bodies", jk.name(), positional.len()),
                 )
-                .at(*args_span, "expected parent and child")
+                .at(args_span, "expected parent and child")
                 .hint("write e.g. `joint pivot: revolute(ground, arm, at = [0, 0] m)`"),
             ));
         }
         let mut ends = Vec::new();
         for a in &positional {
-            let v = self.eval(&a.value, &cx)?;
+            let v = self.eval(&a.value, cx)?;
             let r = match v {
                 Value::Entity(Entity::Body(b)) => (b, None),
                 Value::Point(p) => (p.body, Some(p)),
@@ -85,10 +122,17 @@ impl<'a> Elaborator<'a> {
                     .also(parent_span, "as this one"),
             ));
         }
-        // The joint's position: `at`, else a point given as one end, else the child's origin.
+        Ok(JointEnds { parent, ppoint, parent_span, child, cpoint, child_span })
+    }
+
+    /// The joint's position: `at`, else a point given as one end, else the child's origin (the
+    /// parent's for a joint to the ground written child first); and every point that must
+    /// coincide with it.
+    fn joint_position(&mut self, m: usize, ends: &JointEnds, props: &Props<'a>, cx: &Cx) -> R<(Vec3, Vec<(Vec3, Span)>)> {
+        let JointEnds { parent, ppoint, parent_span, child, cpoint, child_span } = *ends;
         let mut candidates: Vec<(Vec3, Span)> = Vec::new();
         if let Some((k, e)) = props.get("at") {
-            let v = self.eval(e, &cx)?;
+            let v = self.eval(e, cx)?;
             candidates.push((self.expect_vec3(v, Dim::LENGTH, e.span, Some(k.span))?, e.span));
         }
         for (pt, sp) in [(ppoint, parent_span), (cpoint, child_span)] {
@@ -98,15 +142,20 @@ impl<'a> Elaborator<'a> {
         }
         let position = match candidates.first() {
             Some((p, _)) => *p,
-            None => match (child, jk) {
-                (BodyRef::Body(c), _) => self.body(m, c)?.position,
-                (BodyRef::Ground, _) => match parent {
+            None => match child {
+                BodyRef::Body(c) => self.body(m, c)?.position,
+                BodyRef::Ground => match parent {
                     BodyRef::Body(p) => self.body(m, p)?.position,
                     BodyRef::Ground => [Dag::ZERO; 3],
                 },
             },
         };
-        // Axes: required for universal (both) and prismatic joints, z by default otherwise.
+        Ok((position, candidates))
+    }
+
+    /// The joint's axes (and where the first is written): required for universal (both) and
+    /// prismatic joints, z by default otherwise.
+    fn joint_axes(&mut self, jk: JointKind, decl: &Decl<'a>, props: &Props<'a>, cx: &Cx) -> R<(Option<Vec3>, Option<Span>, Option<Vec3>)> {
         let mut axis = None;
         let mut axis_span = None;
         let mut axis2 = None;
@@ -114,7 +163,7 @@ impl<'a> Elaborator<'a> {
         match jk {
             JointKind::Universal => {
                 for key in ["axis", "axis2"] {
-                    let Some(given) = self.joint_axis(&props, key, &cx)? else {
+                    let Some(given) = self.joint_axis(props, key, cx)? else {
                         return Err(self.error(
                             Diagnostic::error(Code::MissingProperty, format!("universal joint `{}` needs `axis` and `axis2`", decl.name))
                                 .at(decl.name_span, format!("no `{key}`"))
@@ -130,7 +179,7 @@ impl<'a> Elaborator<'a> {
                 }
             }
             JointKind::Revolute | JointKind::Screw | JointKind::Cylindrical | JointKind::Planar | JointKind::Prismatic => {
-                match self.joint_axis(&props, "axis", &cx)? {
+                match self.joint_axis(props, "axis", cx)? {
                     Some((a, sp)) => {
                         axis = Some(a);
                         axis_span = Some(sp);
@@ -147,9 +196,14 @@ impl<'a> Elaborator<'a> {
             }
             JointKind::Fixed | JointKind::Spherical | JointKind::Free => {}
         }
-        let pitch = match props.get("pitch") {
+        Ok((axis, axis_span, axis2))
+    }
+
+    /// A screw's pitch (required for screws).
+    fn joint_pitch(&mut self, jk: JointKind, decl: &Decl<'a>, props: &Props<'a>, cx: &Cx) -> R<Option<NodeId>> {
+        Ok(match props.get("pitch") {
             Some((k, e)) => {
-                let v = self.eval(e, &cx)?;
+                let v = self.eval(e, cx)?;
                 let n = self.expect_scalar(v, Dim::LENGTH, e.span, Some(k.span))?;
                 self.expect_static(&[n], e.span, "a screw pitch")?;
                 Some(n)
@@ -162,11 +216,16 @@ impl<'a> Elaborator<'a> {
                 ));
             }
             None => None,
-        };
+        })
+    }
+
+    /// The start slide and slide rate of a cylindrical joint (scalars) or a planar joint
+    /// (in-plane pairs).
+    fn joint_slides(&mut self, jk: JointKind, props: &Props<'a>, cx: &Cx) -> R<[Slide; 2]> {
         let mut slides = [None, None];
         for (i, (key, dim)) in [("slide", Dim::LENGTH), ("slide_rate", Dim::VELOCITY)].into_iter().enumerate() {
             if let Some((k, e)) = props.get(key) {
-                let v = self.eval(e, &cx)?;
+                let v = self.eval(e, cx)?;
                 let nodes = if jk == JointKind::Cylindrical {
                     vec![self.expect_scalar(v, dim, e.span, Some(k.span))?]
                 } else {
@@ -192,37 +251,54 @@ impl<'a> Elaborator<'a> {
                 slides[i] = Some((nodes, e.span));
             }
         }
-        let [slide, slide_rate] = slides;
+        Ok(slides)
+    }
+
+    /// The start values of a joint: `initial`, `rate` and (free joints) `velocity`.
+    fn joint_start(&mut self, jk: JointKind, planar: bool, props: &Props<'a>, cx: &Cx) -> R<JointStart> {
         let scalar_dims = |rate: bool| initial_dim(jk, rate);
         let mut initial = None;
         if let Some((k, e)) = props.get("initial") {
-            let v = self.eval(e, &cx)?;
+            let v = self.eval(e, cx)?;
             let iv = self.initial_value(jk, planar, false, v, e.span, k.span, scalar_dims(false))?;
             initial = Some((iv, e.span));
         }
         let mut rate = None;
         if let Some((k, e)) = props.get("rate") {
-            let v = self.eval(e, &cx)?;
+            let v = self.eval(e, cx)?;
             let iv = self.initial_value(jk, planar, true, v, e.span, k.span, scalar_dims(true))?;
             rate = Some((iv, e.span));
         }
         let mut velocity = None;
         if let Some((k, e)) = props.get("velocity") {
-            let v = self.eval(e, &cx)?;
+            let v = self.eval(e, cx)?;
             let vel = self.expect_vec3(v, Dim::VELOCITY, e.span, Some(k.span))?;
             self.expect_static(&vel, e.span, "a start value")?;
             velocity = Some((vel, e.span));
         }
-        let driven = self.drive_law(jk, &props, &initial, &rate, &cx)?;
-        let law = self.force_law(m, ji, jk, &props, &cx)?;
-        let stop = self.joint_stop(m, ji, jk, decl, &props, &cx)?;
-        // Inline joint spring-damper.
+        Ok((initial, rate, velocity))
+    }
+
+    /// The spring-damper written inline in a joint block (`spring`, `damper`, `offset`, or a
+    /// load law), added to the model's spring-dampers.
+    #[allow(clippy::too_many_arguments)]
+    fn inline_spring(
+        &mut self,
+        m: usize,
+        ji: usize,
+        jk: JointKind,
+        decl: &Decl<'a>,
+        props: &Props<'a>,
+        cx: &Cx,
+        law: Option<NodeId>,
+        driven: Option<(NodeId, Span)>,
+    ) -> R<()> {
         if props.get("spring").is_some() || props.get("damper").is_some() || props.get("offset").is_some() || law.is_some() {
             let (kd, cd, od) = spring_dims(jk);
             let get = |el: &mut Self, key: &str, dim: Dim| -> R<Option<(NodeId, Span)>> {
                 match props.get(key) {
                     Some((k, e)) => {
-                        let v = el.eval(e, &cx)?;
+                        let v = el.eval(e, cx)?;
                         let n = el.expect_scalar(v, dim, e.span, Some(k.span))?;
                         el.expect_static(&[n], e.span, "a spring coefficient")?;
                         Ok(Some((n, e.span)))
@@ -261,28 +337,7 @@ impl<'a> Elaborator<'a> {
             self.models[m].springs.push(Slot { decl: decl.clone(), state: Lazy::Done(sd) });
             self.models[m].joint_springs.insert(ji, idx);
         }
-        Ok(hir::Joint {
-            name: decl.name.clone(),
-            span: decl.name_span,
-            kind: jk,
-            parent,
-            child,
-            parent_span,
-            child_span,
-            position,
-            axis,
-            axis_span,
-            initial,
-            rate,
-            velocity,
-            coincident: candidates,
-            driven,
-            axis2,
-            pitch,
-            slide,
-            slide_rate,
-            stop,
-        })
+        Ok(())
     }
 
     /// A joint axis property: a constant direction (parameters allowed), where written.
@@ -812,6 +867,22 @@ fn spring_on_drive(name: &str, span: Span, drive: Span) -> Diagnostic {
         .note("its force only adds to the force the drive must supply (`drive(J)`)")
         .hint("remove the spring-damper or the drive, or put the spring-damper on a joint that is free to move")
 }
+
+/// The ends of a joint: each a body, the point on it if one was given, and where it is written.
+#[derive(Clone, Copy)]
+struct JointEnds {
+    parent: BodyRef,
+    ppoint: Option<PointRef>,
+    parent_span: Span,
+    child: BodyRef,
+    cpoint: Option<PointRef>,
+    child_span: Span,
+}
+
+/// A start slide or slide rate and where it is written.
+type Slide = Option<(Vec<NodeId>, Span)>;
+/// A joint's `initial`, `rate` and `velocity`.
+type JointStart = (Option<(InitialValue, Span)>, Option<(InitialValue, Span)>, Option<(Vec3, Span)>);
 
 enum SpringDraft {
     Joint { joint: usize, offset: NodeId, law: Option<NodeId> },
