@@ -289,7 +289,7 @@ fn rotation_start(
     };
     let e0 = rinit * c0;
     let quat = quaternion_from_matrix(&e0);
-    let off = if j.kind == JointKind::Free { qo + 3 } else { qo };
+    let off = qo + j.kind.quaternion(model.space).expect("spherical joints and free joints in space have a quaternion");
     st.q[off..off + 4].copy_from_slice(&quat);
     let ur = if j.kind == JointKind::Free { uo + 3 } else { uo };
     if let Some((v, _)) = &sv.rate {
