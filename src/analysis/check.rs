@@ -11,7 +11,7 @@ use crate::source::{FileId, SourceMap};
 #[derive(Clone, Debug)]
 pub struct ModelReport {
     pub name: String,
-    pub space: hir::Space,
+    pub space: crate::kinds::Space,
     pub bodies: usize,
     pub joints: usize,
     /// Degrees of freedom: the speeds less the independent constraint rows.

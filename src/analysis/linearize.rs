@@ -117,7 +117,7 @@ fn operating_point(
         hir::Start::Given if la.trajectory && la.time > 0.0 && mode == Mode::Run => {
             // The motion from the start state up to the operating time (DOP853, tight).
             let settings = crate::solve::rk::Settings {
-                method: hir::Method::Dop853,
+                method: crate::kinds::Method::Dop853,
                 rtol: 1e-10,
                 atol: 1e-12,
                 t_end: la.time,

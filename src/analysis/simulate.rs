@@ -202,7 +202,7 @@ fn integrator(sim: &hir::Simulate) -> (rk::Settings, Option<crate::solve::Implic
         max_steps: sv.max_steps,
     };
     let implicit = match sv.method {
-        hir::Method::Bdf => Some(crate::solve::Implicit::Bdf(crate::solve::bdf::Settings {
+        crate::kinds::Method::Bdf => Some(crate::solve::Implicit::Bdf(crate::solve::bdf::Settings {
             step: sv.step,
             rtol: sv.rtol,
             atol: sv.atol,

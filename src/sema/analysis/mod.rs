@@ -277,12 +277,7 @@ impl<'a> Elaborator<'a> {
                     );
                 }
                 let rate = which == InitialWhich::Rate;
-                let sd = match (joint.kind, rate) {
-                    (JointKind::Prismatic, false) => Dim::LENGTH,
-                    (JointKind::Prismatic, true) => Dim::VELOCITY,
-                    (_, false) => Dim::ANGLE,
-                    (_, true) => Dim::ANGULAR_VELOCITY,
-                };
+                let sd = crate::sema::joints::initial_dim(joint.kind, rate);
                 self.initial_value(joint.kind, planar, rate, iv, value.span, target.span, sd)?
             }
         };
