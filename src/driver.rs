@@ -544,12 +544,14 @@ pub fn simulate(
     let columns = record_columns(b, hm, sim);
     let settings = rk::Settings {
         method: sim.solver.method,
-        rtol: sim.solver.rtol,
-        atol: sim.solver.atol,
-        t_end: sim.duration,
-        max_step: sim.solver.max_step.unwrap_or(sim.duration),
-        first_step: sim.solver.first_step,
-        max_steps: sim.solver.max_steps,
+        control: crate::solve::StepControl {
+            rtol: sim.solver.rtol,
+            atol: sim.solver.atol,
+            t_end: sim.duration,
+            max_step: sim.solver.max_step.unwrap_or(sim.duration),
+            first_step: sim.solver.first_step,
+            max_steps: sim.solver.max_steps,
+        },
     };
     let spec = RunSpec {
         settings,
@@ -565,23 +567,27 @@ pub fn simulate(
         let method = if sv.method == hir::Method::Bdf {
             crate::solve::Implicit::Bdf(crate::solve::bdf::Settings {
                 step: sv.step,
-                rtol: sv.rtol,
-                atol: sv.atol,
-                t_end: sim.duration,
-                max_step,
-                first_step: sv.first_step,
-                max_steps: sv.max_steps,
+                control: crate::solve::StepControl {
+                    rtol: sv.rtol,
+                    atol: sv.atol,
+                    t_end: sim.duration,
+                    max_step,
+                    first_step: sv.first_step,
+                    max_steps: sv.max_steps,
+                },
             })
         } else {
             crate::solve::Implicit::GenAlpha(crate::solve::gen_alpha::Settings {
                 rho_inf: sv.rho_inf,
                 step: sv.step,
-                rtol: sv.rtol,
-                atol: sv.atol,
-                t_end: sim.duration,
-                max_step,
-                first_step: sv.first_step,
-                max_steps: sv.max_steps,
+                control: crate::solve::StepControl {
+                    rtol: sv.rtol,
+                    atol: sv.atol,
+                    t_end: sim.duration,
+                    max_step,
+                    first_step: sv.first_step,
+                    max_steps: sv.max_steps,
+                },
             })
         };
         crate::solve::simulate_implicit(&mut dy, &b.system, &b.model, &y0, &spec, &method)
@@ -1006,12 +1012,14 @@ fn linear_model(
                 // The motion from the start state up to the operating time (DOP853, tight).
                 let settings = crate::solve::rk::Settings {
                     method: hir::Method::Dop853,
-                    rtol: 1e-10,
-                    atol: 1e-12,
-                    t_end: la.time,
-                    max_step: la.time,
-                    first_step: None,
-                    max_steps: 10_000_000,
+                    control: crate::solve::StepControl {
+                        rtol: 1e-10,
+                        atol: 1e-12,
+                        t_end: la.time,
+                        max_step: la.time,
+                        first_step: None,
+                        max_steps: 10_000_000,
+                    },
                 };
                 let mut at = None;
                 let (_, r) = crate::solve::rk::integrate(&mut dy, &pr.y0, &settings, &[la.time], |_, _, y| at = Some(y.to_vec()));

@@ -25,6 +25,7 @@ use super::dense;
 use super::dynamics::Dynamics;
 use super::gen_alpha::{active_rows, consistent_start, PointRef, Sample, Work, Worst};
 use super::rk::{Stats, StopReason};
+use super::StepControl;
 use crate::formulate::System;
 
 /// Settings of a BDF run.
@@ -32,12 +33,7 @@ use crate::formulate::System;
 pub struct Settings {
     /// Fixed step \[s\], or `None` for step-size control.
     pub step: Option<f64>,
-    pub rtol: f64,
-    pub atol: f64,
-    pub t_end: f64,
-    pub max_step: f64,
-    pub first_step: Option<f64>,
-    pub max_steps: u64,
+    pub control: StepControl,
 }
 
 #[derive(Clone)]
@@ -85,18 +81,18 @@ pub fn integrate(
     }
     let adaptive = s.step.is_none();
     // The Euler start is first order: begin small when the step is controlled.
-    let mut h = s.step.or(s.first_step).unwrap_or((s.t_end * 1e-4).min(s.max_step)).min(s.max_step);
+    let mut h = s.step.or(s.control.first_step).unwrap_or((s.control.t_end * 1e-4).min(s.control.max_step)).min(s.control.max_step);
     let mut t = 0.0;
     let mut trial = cur.clone();
-    while t < s.t_end * (1.0 - 1e-14) {
-        if stats.steps >= s.max_steps {
+    while t < s.control.t_end * (1.0 - 1e-14) {
+        if stats.steps >= s.control.max_steps {
             stats.function_evaluations = dy.evals - evals0;
             let steps = stats.steps;
             return (stats, Err((StopReason::TooManySteps { t, steps }, None)));
         }
-        let mut hs = h.min(s.t_end - t);
-        if s.t_end - t - hs < 1e-9 * hs {
-            hs = s.t_end - t;
+        let mut hs = h.min(s.control.t_end - t);
+        if s.control.t_end - t - hs < 1e-9 * hs {
+            hs = s.control.t_end - t;
         }
         let mut rung = 0;
         let mut h_try = hs;
@@ -137,7 +133,7 @@ pub fn integrate(
             for i in 0..nq {
                 let pred = cur.q[i] + h_try * cur.u[i] + 0.5 * h_try * h_try * cur.udot[i];
                 let e = factor * (trial.q[i] - pred);
-                let sc = s.atol + s.rtol * trial.q[i].abs().max(cur.q[i].abs());
+                let sc = s.control.atol + s.control.rtol * trial.q[i].abs().max(cur.q[i].abs());
                 e2 += (e / sc) * (e / sc);
             }
             let err = (e2 / nq.max(1) as f64).sqrt();
@@ -147,14 +143,14 @@ pub fn integrate(
                 h = h_try * fac;
                 continue;
             }
-            h = (h_try * fac).min(s.max_step);
+            h = (h_try * fac).min(s.control.max_step);
         }
         let tnew = t + h_try;
-        w.sample_between(dy, t, h_try, cur.point(), trial.point(), samples, &mut next, s.t_end, &mut sample);
+        w.sample_between(dy, t, h_try, cur.point(), trial.point(), samples, &mut next, s.control.t_end, &mut sample);
         std::mem::swap(&mut prev, &mut cur);
         std::mem::swap(&mut cur, &mut trial);
         h_prev = Some(h_try);
-        t = if (tnew - s.t_end).abs() < 1e-9 * h_try { s.t_end } else { tnew };
+        t = if (tnew - s.control.t_end).abs() < 1e-9 * h_try { s.control.t_end } else { tnew };
         stats.steps += 1;
         if !adaptive {
             h = s.step.expect("fixed step");
@@ -233,7 +229,7 @@ fn step(
         }
         let mut e2 = 0.0;
         for i in 0..nq {
-            let sc = s.atol + s.rtol * out.q[i].abs();
+            let sc = s.control.atol + s.control.rtol * out.q[i].abs();
             e2 += (w.dx[i] / sc) * (w.dx[i] / sc);
         }
         let dnorm = (e2 / nq.max(1) as f64).sqrt();

@@ -116,12 +116,14 @@ impl From<linear::LinearError> for FloquetError {
 fn orbit(dy: &mut Dynamics, y0: &[f64], period: f64, steps: usize, times: &[f64]) -> Result<Vec<Vec<f64>>, FloquetError> {
     let settings = super::rk::Settings {
         method: crate::sema::hir::Method::Dop853,
-        rtol: 1e-11,
-        atol: 1e-12,
-        t_end: period,
-        max_step: period / steps as f64,
-        first_step: None,
-        max_steps: 10_000_000,
+        control: super::StepControl {
+            rtol: 1e-11,
+            atol: 1e-12,
+            t_end: period,
+            max_step: period / steps as f64,
+            first_step: None,
+            max_steps: 10_000_000,
+        },
     };
     let mut out = Vec::with_capacity(times.len());
     let (_, r) = super::rk::integrate(dy, y0, &settings, times, |_, _, y| out.push(y.to_vec()));

@@ -33,6 +33,7 @@
 use super::dense;
 use super::dynamics::Dynamics;
 use super::rk::{Stats, StopReason};
+use super::StepControl;
 use crate::diag::{Code, Diagnostic};
 use crate::eqn::{Node, Var};
 use crate::formulate::System;
@@ -44,12 +45,7 @@ pub struct Settings {
     pub rho_inf: f64,
     /// Fixed step \[s\], or `None` for step-size control.
     pub step: Option<f64>,
-    pub rtol: f64,
-    pub atol: f64,
-    pub t_end: f64,
-    pub max_step: f64,
-    pub first_step: Option<f64>,
-    pub max_steps: u64,
+    pub control: StepControl,
 }
 
 /// The coefficients of the method for a given ρ∞.
@@ -362,19 +358,19 @@ pub fn integrate(
         next += 1;
     }
     let adaptive = s.step.is_none();
-    let mut h = s.step.or(s.first_step).unwrap_or((s.t_end * 1e-3).min(s.max_step)).min(s.max_step);
+    let mut h = s.step.or(s.control.first_step).unwrap_or((s.control.t_end * 1e-3).min(s.control.max_step)).min(s.control.max_step);
     let mut t = 0.0;
     let mut trial = State { q: st.q.clone(), u: st.u.clone(), udot: st.udot.clone(), a: st.a.clone(), lambda: st.lambda.clone() };
-    while t < s.t_end * (1.0 - 1e-14) {
-        if stats.steps >= s.max_steps {
+    while t < s.control.t_end * (1.0 - 1e-14) {
+        if stats.steps >= s.control.max_steps {
             stats.function_evaluations = dy.evals - evals0;
             let steps = stats.steps;
             return (stats, Err((StopReason::TooManySteps { t, steps }, None)));
         }
-        let mut hs = h.min(s.t_end - t);
+        let mut hs = h.min(s.control.t_end - t);
         // Do not leave a sliver of a step before the end.
-        if s.t_end - t - hs < 1e-9 * hs {
-            hs = s.t_end - t;
+        if s.control.t_end - t - hs < 1e-9 * hs {
+            hs = s.control.t_end - t;
         }
         // The retry ladder: (modified Newton, 8 iterations), half steps, fresh matrix each
         // iteration, 25 iterations.
@@ -415,7 +411,7 @@ pub fn integrate(
             let mut e2 = 0.0;
             for i in 0..nu {
                 let e = h_try * h_try * c * (trial.udot[i] - st.udot[i]);
-                let sc = s.atol + s.rtol * if dy.identity_kinematics { trial.q[i].abs().max(st.q[i].abs()) } else { 1.0 };
+                let sc = s.control.atol + s.control.rtol * if dy.identity_kinematics { trial.q[i].abs().max(st.q[i].abs()) } else { 1.0 };
                 e2 += (e / sc) * (e / sc);
             }
             let err = (e2 / nu.max(1) as f64).sqrt();
@@ -425,13 +421,13 @@ pub fn integrate(
                 h = h_try * fac;
                 continue;
             }
-            h = (h_try * fac).min(s.max_step);
+            h = (h_try * fac).min(s.control.max_step);
         }
         let tnew = t + h_try;
         let (pa, pb) = (st.point(), trial.point());
-        w.sample_between(dy, t, h_try, pa, pb, samples, &mut next, s.t_end, &mut sample);
+        w.sample_between(dy, t, h_try, pa, pb, samples, &mut next, s.control.t_end, &mut sample);
         std::mem::swap(&mut st, &mut trial);
-        t = if (tnew - s.t_end).abs() < 1e-9 * h_try { s.t_end } else { tnew };
+        t = if (tnew - s.control.t_end).abs() < 1e-9 * h_try { s.control.t_end } else { tnew };
         y[..nq].copy_from_slice(&st.q);
         y[nq..].copy_from_slice(&st.u);
         stats.steps += 1;
@@ -541,7 +537,7 @@ fn step(
         let mut e2 = 0.0;
         for i in 0..nu {
             let dq = bp * w.dx[i];
-            let sc = s.atol + s.rtol * if dy.identity_kinematics { out.q[i].abs() } else { 1.0 };
+            let sc = s.control.atol + s.control.rtol * if dy.identity_kinematics { out.q[i].abs() } else { 1.0 };
             e2 += (dq / sc) * (dq / sc);
         }
         let dnorm = (e2 / nu.max(1) as f64).sqrt();

@@ -13,6 +13,23 @@ pub mod linear;
 pub mod progress;
 pub mod rk;
 
+/// The step control every integrator shares: tolerances, end time and step limits.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepControl {
+    /// Relative tolerance of the local error \[1\].
+    pub rtol: f64,
+    /// Absolute tolerance of the local error \[units of each state component\].
+    pub atol: f64,
+    /// End time of the run \[s\] (it starts at 0).
+    pub t_end: f64,
+    /// Largest step \[s\].
+    pub max_step: f64,
+    /// First step \[s\], or `None` for the method's own choice.
+    pub first_step: Option<f64>,
+    /// Most accepted steps before the run stops \[1\].
+    pub max_steps: u64,
+}
+
 use crate::diag::{Code, Diagnostic};
 use crate::formulate::{Column, System};
 use crate::model::Model;
@@ -149,7 +166,7 @@ impl<'s> Recorder<'s> {
             balance_drift: 0.0,
             balance_ok: true,
             scratch: Vec::with_capacity(sys.nq + sys.nu),
-            bar: progress::Progress::new(spec.progress, spec.settings.t_end, "simulate"),
+            bar: progress::Progress::new(spec.progress, spec.settings.control.t_end, "simulate"),
         }
     }
 
@@ -222,7 +239,7 @@ impl<'s> Recorder<'s> {
 /// Integrates the model from `y0`.
 pub fn simulate(dy: &mut Dynamics, sys: &System, model: &Model, y0: &[f64], spec: &RunSpec) -> Trajectory {
     dy.arm_guards(sys, &spec.params, y0);
-    let times = sample_times(spec.settings.t_end, spec.every);
+    let times = sample_times(spec.settings.control.t_end, spec.every);
     let mut rec = Recorder::new(sys, spec, times.len());
     let mut ydot = vec![0.0; sys.nq + sys.nu];
     let need_udot = sys.outputs_need_udot || sys.outputs_need_lambda;
@@ -256,7 +273,7 @@ pub enum Implicit {
 /// time; `method` the method's own settings).
 pub fn simulate_implicit(dy: &mut Dynamics, sys: &System, model: &Model, y0: &[f64], spec: &RunSpec, method: &Implicit) -> Trajectory {
     dy.arm_guards(sys, &spec.params, y0);
-    let times = sample_times(spec.settings.t_end, spec.every);
+    let times = sample_times(spec.settings.control.t_end, spec.every);
     let mut rec = Recorder::new(sys, spec, times.len());
     let mut max_phi: f64 = 0.0;
     let nq = sys.nq;

@@ -17,18 +17,14 @@
 #![allow(clippy::excessive_precision)]
 
 use super::dynamics::{Dynamics, Fault};
+use super::StepControl;
 use crate::sema::hir::Method;
 
 /// Integration settings.
 #[derive(Clone, Debug)]
 pub struct Settings {
     pub method: Method,
-    pub rtol: f64,
-    pub atol: f64,
-    pub t_end: f64,
-    pub max_step: f64,
-    pub first_step: Option<f64>,
-    pub max_steps: u64,
+    pub control: StepControl,
 }
 
 /// Counters of a run.
@@ -354,7 +350,7 @@ impl Dense {
     }
 }
 
-/// Integrates from t = 0 to `s.t_end`, calling `sample(dyn, t, y)` at every time of `samples`
+/// Integrates from t = 0 to `s.control.t_end`, calling `sample(dyn, t, y)` at every time of `samples`
 /// (ascending). On an early stop the samples taken so far stay delivered.
 pub fn integrate(
     dy: &mut Dynamics,
@@ -391,16 +387,16 @@ pub fn integrate(
         next += 1;
     }
     let order = if s.method == Method::Dop853 { 8.0 } else { 5.0 };
-    let mut h = match s.first_step {
+    let mut h = match s.control.first_step {
         Some(h) => h,
         None => initial_step(dy, &y, &k[0], s, order, &mut ytmp, &mut knew),
     }
-    .min(s.max_step);
+    .min(s.control.max_step);
     let mut last_fault: Option<Fault> = None;
     let mut facold: f64 = 1e-4;
     let mut rejected_last = false;
-    while t < s.t_end {
-        if stats.steps >= s.max_steps {
+    while t < s.control.t_end {
+        if stats.steps >= s.control.max_steps {
             let steps = stats.steps;
             return (finish(dy, stats), Err(StopReason::TooManySteps { t, steps }));
         }
@@ -408,8 +404,8 @@ pub fn integrate(
             return (finish(dy, stats), Err(StopReason::StepTooSmall { t, h, fault: last_fault, y }));
         }
         let mut last = false;
-        if t + h >= s.t_end * (1.0 - 1e-14) {
-            h = s.t_end - t;
+        if t + h >= s.control.t_end * (1.0 - 1e-14) {
+            h = s.control.t_end - t;
             last = true;
         }
         // Conditioning of the constraint rows is judged over the accepted step's evaluations.
@@ -429,7 +425,7 @@ pub fn integrate(
             }
         };
         if err <= 1.0 {
-            let tnew = if last { s.t_end } else { t + h };
+            let tnew = if last { s.control.t_end } else { t + h };
             // A joint reaching a rigid stop within the step: locate the contact on the dense
             // output, keep the samples before it, apply the impact and restart from there.
             if let Some(row) = dy.stop_crossed(tnew, &ynew) {
@@ -494,7 +490,7 @@ pub fn integrate(
                 }
                 t = tc;
                 stats.steps += 1;
-                h = (h * 0.5).max(1e-6 * (s.t_end - t).max(f64::EPSILON));
+                h = (h * 0.5).max(1e-6 * (s.control.t_end - t).max(f64::EPSILON));
                 rejected_last = false;
                 continue;
             }
@@ -575,7 +571,7 @@ pub fn integrate(
             }
             facold = err.max(1e-4);
             rejected_last = false;
-            h = hnew.min(s.max_step);
+            h = hnew.min(s.control.max_step);
         } else {
             stats.rejected_steps += 1;
             rejected_last = true;
@@ -614,11 +610,11 @@ fn dense_output(
 /// Starting step (Hairer's HINIT).
 fn initial_step(dy: &mut Dynamics, y: &[f64], f0: &[f64], s: &Settings, order: f64, ytmp: &mut [f64], f1: &mut [f64]) -> f64 {
     let n = y.len() as f64;
-    let sk: Vec<f64> = y.iter().map(|v| s.atol + s.rtol * v.abs()).collect();
+    let sk: Vec<f64> = y.iter().map(|v| s.control.atol + s.control.rtol * v.abs()).collect();
     let dnf = f0.iter().zip(&sk).map(|(f, s)| (f / s).powi(2)).sum::<f64>() / n;
     let dny = y.iter().zip(&sk).map(|(v, s)| (v / s).powi(2)).sum::<f64>() / n;
     let mut h = if dnf <= 1e-10 || dny <= 1e-10 { 1e-6 } else { (dny / dnf).sqrt() * 0.01 };
-    h = h.min(s.max_step);
+    h = h.min(s.control.max_step);
     for i in 0..y.len() {
         ytmp[i] = y[i] + h * f0[i];
     }
@@ -628,7 +624,7 @@ fn initial_step(dy: &mut Dynamics, y: &[f64], f0: &[f64], s: &Settings, order: f
     let der2 = (f1.iter().zip(f0).zip(&sk).map(|((a, b), s)| ((a - b) / s).powi(2)).sum::<f64>() / n).sqrt() / h;
     let der12 = der2.abs().max(dnf.sqrt());
     let h1 = if der12 <= 1e-15 { (h * 1e-3).max(1e-6) } else { (0.01 / der12).powf(1.0 / order) };
-    (100.0 * h).min(h1).min(s.max_step)
+    (100.0 * h).min(h1).min(s.control.max_step)
 }
 
 /// ytmp = y + h Σ_j a_j k_j over the non-zero coefficients (stage vectors combined one at a
@@ -676,7 +672,7 @@ fn step5(
     }
     let mut sum = 0.0;
     for i in 0..n {
-        let sk = s.atol + s.rtol * y[i].abs().max(ynew[i].abs());
+        let sk = s.control.atol + s.control.rtol * y[i].abs().max(ynew[i].abs());
         sum += (e[i] / sk).powi(2);
     }
     Ok((sum / n as f64).sqrt())
@@ -738,7 +734,7 @@ fn step853(
             }
         }
         e5[i] = er;
-        let sk = s.atol + s.rtol * y[i].abs().max(ynew[i].abs());
+        let sk = s.control.atol + s.control.rtol * y[i].abs().max(ynew[i].abs());
         err3 += (e3[i] / sk).powi(2);
         err5 += (e5[i] / sk).powi(2);
     }
