@@ -24,6 +24,7 @@
 use super::dense;
 use super::dynamics::Dynamics;
 use super::gen_alpha::{active_rows, consistent_start, PointRef, Sample, Work, Worst};
+use super::implicit_step::{self, Outcome, Stepper};
 use super::rk::{Stats, StopReason};
 use super::StepControl;
 use crate::formulate::System;
@@ -58,106 +59,83 @@ pub fn integrate(
     s: &Settings,
     samples: &[f64],
     mut sample: impl FnMut(&mut Dynamics, Sample),
-) -> (Stats, Result<(), (StopReason, Option<Worst>)>) {
+) -> Outcome {
     let (nq, nu) = (sys.nq, sys.nu);
     let nc = sys.constraints.len();
     let active = active_rows(dy, nc);
-    let mut stats = Stats::default();
     let evals0 = dy.evals;
     let (udot0, lambda0) = match consistent_start(dy, y0) {
         Ok(v) => v,
-        Err(f) => return (stats, Err((StopReason::InitialFault(f), None))),
+        Err(f) => return (Stats::default(), Err((StopReason::InitialFault(f), None))),
     };
-    let mut cur = Point { q: y0[..nq].to_vec(), u: y0[nq..].to_vec(), udot: udot0, lambda: lambda0 };
-    // The point before `cur` and the step that led from it (none before the first step);
-    // the three buffers rotate, so no step allocates.
-    let mut prev = cur.clone();
-    let mut h_prev: Option<f64> = None;
-    let mut w = Work::new(sys, nu + active.len());
+    let cur = Point { q: y0[..nq].to_vec(), u: y0[nq..].to_vec(), udot: udot0, lambda: lambda0 };
     let mut next = 0;
     while next < samples.len() && samples[next] <= 0.0 {
         sample(dy, Sample { t: 0.0, y: y0, udot: &cur.udot, lambda: &cur.lambda });
         next += 1;
     }
-    let adaptive = s.step.is_none();
+    let c = &s.control;
     // The Euler start is first order: begin small when the step is controlled.
-    let mut h = s.step.or(s.control.first_step).unwrap_or((s.control.t_end * 1e-4).min(s.control.max_step)).min(s.control.max_step);
-    let mut t = 0.0;
-    let mut trial = cur.clone();
-    while t < s.control.t_end * (1.0 - 1e-14) {
-        if stats.steps >= s.control.max_steps {
-            stats.function_evaluations = dy.evals - evals0;
-            let steps = stats.steps;
-            return (stats, Err((StopReason::TooManySteps { t, steps }, None)));
-        }
-        let mut hs = h.min(s.control.t_end - t);
-        if s.control.t_end - t - hs < 1e-9 * hs {
-            hs = s.control.t_end - t;
-        }
-        let mut rung = 0;
-        let mut h_try = hs;
-        let outcome = loop {
-            let (fresh, iters) = match rung {
-                0 | 1 => (false, 8),
-                2 => (true, 12),
-                _ => (true, 25),
-            };
-            let before = h_prev.map(|hp| (&prev, hp));
-            match step(dy, sys, &active, t, h_try, &cur, before, &mut trial, &mut w, fresh, iters, s) {
-                Ok(()) => break Ok(()),
-                Err(worst) => {
-                    stats.rejected_steps += 1;
-                    rung += 1;
-                    if rung == 1 {
-                        h_try *= 0.5;
-                    }
-                    if rung > 3 {
-                        break Err(worst);
-                    }
-                }
-            }
-        };
-        if let Err(wr) = outcome {
-            if adaptive && h_try > 1e-12 * t.max(1.0) {
-                h = h_try * 0.25;
-                continue;
-            }
-            stats.function_evaluations = dy.evals - evals0;
-            let y: Vec<f64> = cur.q.iter().chain(&cur.u).copied().collect();
-            return (stats, Err((StopReason::StepTooSmall { t, h: h_try, fault: None, y }, Some(wr))));
-        }
-        if adaptive {
-            let order = if h_prev.is_some() { 2.0 } else { 1.0 };
-            let factor = if h_prev.is_some() { 4.0 / 7.0 } else { 1.0 };
-            let mut e2 = 0.0;
-            for i in 0..nq {
-                let pred = cur.q[i] + h_try * cur.u[i] + 0.5 * h_try * h_try * cur.udot[i];
-                let e = factor * (trial.q[i] - pred);
-                let sc = s.control.atol + s.control.rtol * trial.q[i].abs().max(cur.q[i].abs());
-                e2 += (e / sc) * (e / sc);
-            }
-            let err = (e2 / nq.max(1) as f64).sqrt();
-            let fac = (0.9 * err.max(1e-10).powf(-1.0 / (order + 1.0))).clamp(0.2, 2.0);
-            if err > 1.0 {
-                stats.rejected_steps += 1;
-                h = h_try * fac;
-                continue;
-            }
-            h = (h_try * fac).min(s.control.max_step);
-        }
-        let tnew = t + h_try;
-        w.sample_between(dy, t, h_try, cur.point(), trial.point(), samples, &mut next, s.control.t_end, &mut sample);
-        std::mem::swap(&mut prev, &mut cur);
-        std::mem::swap(&mut cur, &mut trial);
-        h_prev = Some(h_try);
-        t = if (tnew - s.control.t_end).abs() < 1e-9 * h_try { s.control.t_end } else { tnew };
-        stats.steps += 1;
-        if !adaptive {
-            h = s.step.expect("fixed step");
-        }
+    let h = s.step.or(c.first_step).unwrap_or((c.t_end * 1e-4).min(c.max_step)).min(c.max_step);
+    let mut stepper =
+        Bdf { sys, w: Work::new(sys, nu + active.len()), active, prev: cur.clone(), trial: cur.clone(), cur, h_prev: None, control: c };
+    implicit_step::run(dy, &mut stepper, c, s.step, h, samples, next, evals0, sample)
+}
+
+/// A BDF run: the current point, the point before it and the step that led from it (none
+/// before the first step), and the trial step; the three buffers rotate, so no step
+/// allocates.
+struct Bdf<'a> {
+    sys: &'a System,
+    active: Vec<usize>,
+    cur: Point,
+    prev: Point,
+    h_prev: Option<f64>,
+    trial: Point,
+    w: Work,
+    control: &'a StepControl,
+}
+
+impl Stepper for Bdf<'_> {
+    fn attempt(&mut self, dy: &mut Dynamics, t: f64, h: f64, fresh: bool, iters: usize) -> Result<(), Worst> {
+        let before = self.h_prev.map(|hp| (&self.prev, hp));
+        step(dy, self.sys, &self.active, t, h, &self.cur, before, &mut self.trial, &mut self.w, fresh, iters, self.control)
     }
-    stats.function_evaluations = dy.evals - evals0;
-    (stats, Ok(()))
+
+    /// The distance to the Taylor predictor, times 4/7 for BDF2; order 1 for the Euler start.
+    fn error(&self, _dy: &Dynamics, h: f64) -> (f64, f64) {
+        let (nq, s, cur, trial) = (self.sys.nq, self.control, &self.cur, &self.trial);
+        let order = if self.h_prev.is_some() { 2.0 } else { 1.0 };
+        let factor = if self.h_prev.is_some() { 4.0 / 7.0 } else { 1.0 };
+        let mut e2 = 0.0;
+        for i in 0..nq {
+            let pred = cur.q[i] + h * cur.u[i] + 0.5 * h * h * cur.udot[i];
+            let e = factor * (trial.q[i] - pred);
+            let sc = s.atol + s.rtol * trial.q[i].abs().max(cur.q[i].abs());
+            e2 += (e / sc) * (e / sc);
+        }
+        ((e2 / nq.max(1) as f64).sqrt(), order)
+    }
+
+    fn accept(
+        &mut self,
+        dy: &mut Dynamics,
+        t: f64,
+        h: f64,
+        samples: &[f64],
+        next: &mut usize,
+        t_end: f64,
+        sample: &mut impl FnMut(&mut Dynamics, Sample),
+    ) {
+        self.w.sample_between(dy, t, h, self.cur.point(), self.trial.point(), samples, next, t_end, sample);
+        std::mem::swap(&mut self.prev, &mut self.cur);
+        std::mem::swap(&mut self.cur, &mut self.trial);
+        self.h_prev = Some(h);
+    }
+
+    fn state(&self) -> Vec<f64> {
+        self.cur.q.iter().chain(&self.cur.u).copied().collect()
+    }
 }
 
 /// One BDF step of size h from `cur` (and `prev`, the point before, reached with step
@@ -175,7 +153,7 @@ fn step(
     w: &mut Work,
     fresh: bool,
     iters: usize,
-    s: &Settings,
+    s: &StepControl,
 ) -> Result<(), Worst> {
     let (nq, nu) = (sys.nq, sys.nu);
     let n = nu + active.len();
@@ -229,7 +207,7 @@ fn step(
         }
         let mut e2 = 0.0;
         for i in 0..nq {
-            let sc = s.control.atol + s.control.rtol * out.q[i].abs();
+            let sc = s.atol + s.rtol * out.q[i].abs();
             e2 += (w.dx[i] / sc) * (w.dx[i] / sc);
         }
         let dnorm = (e2 / nq.max(1) as f64).sqrt();

@@ -32,6 +32,7 @@
 
 use super::dense;
 use super::dynamics::Dynamics;
+use super::implicit_step::{self, Outcome, Stepper};
 use super::rk::{Stats, StopReason};
 use super::StepControl;
 use crate::diag::{Code, Diagnostic};
@@ -146,12 +147,6 @@ impl State {
     fn point(&self) -> PointRef<'_> {
         PointRef { q: &self.q, u: &self.u, udot: &self.udot, lambda: &self.lambda }
     }
-}
-
-/// Result of one attempted step.
-enum StepResult {
-    Converged { iterations: usize },
-    Failed { worst: Worst },
 }
 
 /// The largest residual of a failed step: a speed (`Ok`) or a constraint row (`Err`).
@@ -338,105 +333,75 @@ pub fn integrate(
     s: &Settings,
     samples: &[f64],
     mut sample: impl FnMut(&mut Dynamics, Sample),
-) -> (Stats, Result<(), (StopReason, Option<Worst>)>) {
+) -> Outcome {
     let (nq, nu) = (sys.nq, sys.nu);
     let nc = sys.constraints.len();
-    let co = Coefficients::new(s.rho_inf);
     let active = active_rows(dy, nc);
-    let mut stats = Stats::default();
     let evals0 = dy.evals;
     let (udot0, lambda0) = match consistent_start(dy, y0) {
         Ok(v) => v,
-        Err(f) => return (stats, Err((StopReason::InitialFault(f), None))),
+        Err(f) => return (Stats::default(), Err((StopReason::InitialFault(f), None))),
     };
-    let mut st = State { q: y0[..nq].to_vec(), u: y0[nq..].to_vec(), udot: udot0.clone(), a: udot0, lambda: lambda0 };
-    let mut w = Work::new(sys, nu + active.len());
+    let st = State { q: y0[..nq].to_vec(), u: y0[nq..].to_vec(), udot: udot0.clone(), a: udot0, lambda: lambda0 };
     let mut next = 0;
-    let mut y = y0.to_vec();
     while next < samples.len() && samples[next] <= 0.0 {
-        sample(dy, Sample { t: 0.0, y: &y, udot: &st.udot, lambda: &st.lambda });
+        sample(dy, Sample { t: 0.0, y: y0, udot: &st.udot, lambda: &st.lambda });
         next += 1;
     }
-    let adaptive = s.step.is_none();
-    let mut h = s.step.or(s.control.first_step).unwrap_or((s.control.t_end * 1e-3).min(s.control.max_step)).min(s.control.max_step);
-    let mut t = 0.0;
-    let mut trial = State { q: st.q.clone(), u: st.u.clone(), udot: st.udot.clone(), a: st.a.clone(), lambda: st.lambda.clone() };
-    while t < s.control.t_end * (1.0 - 1e-14) {
-        if stats.steps >= s.control.max_steps {
-            stats.function_evaluations = dy.evals - evals0;
-            let steps = stats.steps;
-            return (stats, Err((StopReason::TooManySteps { t, steps }, None)));
-        }
-        let mut hs = h.min(s.control.t_end - t);
-        // Do not leave a sliver of a step before the end.
-        if s.control.t_end - t - hs < 1e-9 * hs {
-            hs = s.control.t_end - t;
-        }
-        // The retry ladder: (modified Newton, 8 iterations), half steps, fresh matrix each
-        // iteration, 25 iterations.
-        let mut rung = 0;
-        let mut h_try = hs;
-        let outcome = loop {
-            let (fresh, iters) = match rung {
-                0 | 1 => (false, 8),
-                2 => (true, 12),
-                _ => (true, 25),
-            };
-            match step(dy, sys, &active, &co, t, h_try, &st, &mut trial, &mut w, fresh, iters, s) {
-                StepResult::Converged { iterations } => break Ok(iterations),
-                StepResult::Failed { worst } => {
-                    stats.rejected_steps += 1;
-                    rung += 1;
-                    if rung == 1 {
-                        h_try *= 0.5;
-                    }
-                    if rung > 3 {
-                        break Err(worst);
-                    }
-                }
-            }
-        };
-        let worst = outcome.err();
-        if let Some(wr) = worst {
-            if adaptive && h_try > 1e-12 * t.max(1.0) {
-                h = h_try * 0.25;
-                continue;
-            }
-            stats.function_evaluations = dy.evals - evals0;
-            return (stats, Err((StopReason::StepTooSmall { t, h: h_try, fault: None, y: y.clone() }, Some(wr))));
-        }
-        // Error estimate and step-size control.
-        if adaptive {
-            let c = (co.beta - 1.0 / 6.0).abs().max(1.0 / 24.0);
-            let mut e2 = 0.0;
-            for i in 0..nu {
-                let e = h_try * h_try * c * (trial.udot[i] - st.udot[i]);
-                let sc = s.control.atol + s.control.rtol * if dy.identity_kinematics { trial.q[i].abs().max(st.q[i].abs()) } else { 1.0 };
-                e2 += (e / sc) * (e / sc);
-            }
-            let err = (e2 / nu.max(1) as f64).sqrt();
-            let fac = (0.9 * err.max(1e-10).powf(-1.0 / 3.0)).clamp(0.2, 2.0);
-            if err > 1.0 {
-                stats.rejected_steps += 1;
-                h = h_try * fac;
-                continue;
-            }
-            h = (h_try * fac).min(s.control.max_step);
-        }
-        let tnew = t + h_try;
-        let (pa, pb) = (st.point(), trial.point());
-        w.sample_between(dy, t, h_try, pa, pb, samples, &mut next, s.control.t_end, &mut sample);
-        std::mem::swap(&mut st, &mut trial);
-        t = if (tnew - s.control.t_end).abs() < 1e-9 * h_try { s.control.t_end } else { tnew };
-        y[..nq].copy_from_slice(&st.q);
-        y[nq..].copy_from_slice(&st.u);
-        stats.steps += 1;
-        if !adaptive {
-            h = s.step.expect("fixed step");
-        }
+    let c = &s.control;
+    let h = s.step.or(c.first_step).unwrap_or((c.t_end * 1e-3).min(c.max_step)).min(c.max_step);
+    let trial = State { q: st.q.clone(), u: st.u.clone(), udot: st.udot.clone(), a: st.a.clone(), lambda: st.lambda.clone() };
+    let mut stepper =
+        GenAlpha { sys, co: Coefficients::new(s.rho_inf), w: Work::new(sys, nu + active.len()), active, st, trial, control: c };
+    implicit_step::run(dy, &mut stepper, c, s.step, h, samples, next, evals0, sample)
+}
+
+/// A generalized-α run: the current state and the trial step from it.
+struct GenAlpha<'a> {
+    sys: &'a System,
+    active: Vec<usize>,
+    co: Coefficients,
+    st: State,
+    trial: State,
+    w: Work,
+    control: &'a StepControl,
+}
+
+impl Stepper for GenAlpha<'_> {
+    fn attempt(&mut self, dy: &mut Dynamics, t: f64, h: f64, fresh: bool, iters: usize) -> Result<(), Worst> {
+        step(dy, self.sys, &self.active, &self.co, t, h, &self.st, &mut self.trial, &mut self.w, fresh, iters, self.control)
     }
-    stats.function_evaluations = dy.evals - evals0;
-    (stats, Ok(()))
+
+    /// The local error estimate h² |β − 1/6| |u̇_{n+1} − u̇_n| of the positions; second order.
+    fn error(&self, dy: &Dynamics, h: f64) -> (f64, f64) {
+        let (nu, s, st, trial) = (self.sys.nu, self.control, &self.st, &self.trial);
+        let c = (self.co.beta - 1.0 / 6.0).abs().max(1.0 / 24.0);
+        let mut e2 = 0.0;
+        for i in 0..nu {
+            let e = h * h * c * (trial.udot[i] - st.udot[i]);
+            let sc = s.atol + s.rtol * if dy.identity_kinematics { trial.q[i].abs().max(st.q[i].abs()) } else { 1.0 };
+            e2 += (e / sc) * (e / sc);
+        }
+        ((e2 / nu.max(1) as f64).sqrt(), 2.0)
+    }
+
+    fn accept(
+        &mut self,
+        dy: &mut Dynamics,
+        t: f64,
+        h: f64,
+        samples: &[f64],
+        next: &mut usize,
+        t_end: f64,
+        sample: &mut impl FnMut(&mut Dynamics, Sample),
+    ) {
+        self.w.sample_between(dy, t, h, self.st.point(), self.trial.point(), samples, next, t_end, sample);
+        std::mem::swap(&mut self.st, &mut self.trial);
+    }
+
+    fn state(&self) -> Vec<f64> {
+        self.st.q.iter().chain(&self.st.u).copied().collect()
+    }
 }
 
 /// q̇ = N(q) u.
@@ -491,8 +456,8 @@ fn step(
     w: &mut Work,
     fresh: bool,
     iters: usize,
-    s: &Settings,
-) -> StepResult {
+    s: &StepControl,
+) -> Result<(), Worst> {
     let nu = sys.nu;
     let n = nu + active.len();
     let c = (1.0 - co.alpha_f) / (1.0 - co.alpha_m);
@@ -521,10 +486,10 @@ fn step(
             w.rhs[nu + p] = -w.pos[ri] / bp;
         }
         if w.rhs.iter().any(|v| !v.is_finite()) {
-            return StepResult::Failed { worst: Worst { index: Ok(0), value: f64::NAN } };
+            return Err(Worst { index: Ok(0), value: f64::NAN });
         }
         if build && w.factor(dy, active, gp, bp).is_err() {
-            return StepResult::Failed { worst };
+            return Err(worst);
         }
         dense::lu_solve(&w.jac, n, &w.perm, &w.rhs, &mut w.dx);
         for i in 0..nu {
@@ -537,7 +502,7 @@ fn step(
         let mut e2 = 0.0;
         for i in 0..nu {
             let dq = bp * w.dx[i];
-            let sc = s.control.atol + s.control.rtol * if dy.identity_kinematics { out.q[i].abs() } else { 1.0 };
+            let sc = s.atol + s.rtol * if dy.identity_kinematics { out.q[i].abs() } else { 1.0 };
             e2 += (dq / sc) * (dq / sc);
         }
         let dnorm = (e2 / nu.max(1) as f64).sqrt();
@@ -559,10 +524,10 @@ fn step(
                 out.u[i] = st.u[i] + h * (1.0 - co.gamma) * st.a[i] + h * co.gamma * out.a[i];
             }
             position_update(dy, tn, &st.q, &st.u, &st.a, &out.a, h, co, &mut out.q);
-            return StepResult::Converged { iterations: it + 1 };
+            return Ok(());
         }
     }
-    StepResult::Failed { worst }
+    Err(worst)
 }
 
 /// Whether a Newton iteration of an implicit step has converged: the scaled increment norm

@@ -9,6 +9,7 @@ pub mod dynamics;
 pub mod equilibrium;
 pub mod floquet;
 pub mod gen_alpha;
+mod implicit_step;
 pub mod linear;
 pub mod progress;
 pub mod rk;

@@ -350,8 +350,143 @@ impl Dense {
     }
 }
 
-/// Integrates from t = 0 to `s.control.t_end`, calling `sample(dyn, t, y)` at every time of `samples`
-/// (ascending). On an early stop the samples taken so far stay delivered.
+/// The embedded pair of a run: its stages, error estimator, continuous extension and
+/// step-size controller; the step loop around them is shared.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Pair {
+    Dopri5,
+    Dop853,
+}
+
+impl Pair {
+    /// The pair of `method` (the implicit methods' names fall back to DOPRI5).
+    fn of(method: Method) -> Pair {
+        match method {
+            Method::Dop853 => Pair::Dop853,
+            Method::Dopri5 | Method::GenAlpha | Method::Bdf => Pair::Dopri5,
+        }
+    }
+
+    /// Stage vectors kept: the step's and, for DOP853, those of the continuous extension.
+    fn stages(self) -> usize {
+        match self {
+            Pair::Dopri5 => 7,
+            Pair::Dop853 => 16,
+        }
+    }
+
+    /// Coefficient vectors of the continuous extension.
+    fn dense_rows(self) -> usize {
+        match self {
+            Pair::Dopri5 => 5,
+            Pair::Dop853 => 8,
+        }
+    }
+
+    /// The order the starting step is chosen for.
+    fn order(self) -> f64 {
+        match self {
+            Pair::Dopri5 => 5.0,
+            Pair::Dop853 => 8.0,
+        }
+    }
+
+    /// One step from (t, y) into `ynew`; the scaled error norm.
+    #[allow(clippy::too_many_arguments)]
+    fn step(
+        self,
+        dy: &mut Dynamics,
+        t: f64,
+        y: &[f64],
+        h: f64,
+        k: &mut [Vec<f64>],
+        ynew: &mut [f64],
+        ytmp: &mut [f64],
+        err_a: &mut [f64],
+        err_b: &mut [f64],
+        c: &StepControl,
+    ) -> Result<f64, Fault> {
+        match self {
+            Pair::Dopri5 => step5(dy, t, y, h, k, ynew, ytmp, err_a, c),
+            Pair::Dop853 => step853(dy, t, y, h, k, ynew, ytmp, err_a, err_b, c),
+        }
+    }
+
+    /// The continuous extension of the step from (t, y) to (t + h, ynew), into `dense`.
+    #[allow(clippy::too_many_arguments)]
+    fn dense_output(
+        self,
+        dy: &mut Dynamics,
+        t: f64,
+        y: &[f64],
+        ynew: &[f64],
+        h: f64,
+        k: &mut [Vec<f64>],
+        knew: &[f64],
+        ytmp: &mut [f64],
+        dense: &mut Dense,
+    ) -> Result<(), Fault> {
+        match self {
+            Pair::Dop853 => dense853(dy, t, y, ynew, h, k, knew, ytmp, dense),
+            Pair::Dopri5 => {
+                dense5(y, ynew, h, k, dense);
+                dense.t0 = t;
+                Ok(())
+            }
+        }
+    }
+
+    /// The divisor of the step after an accepted step with error `err` (`facold`: the last
+    /// accepted error); Hairer's codes: PI control for dopri5, I control for dop853.
+    fn accepted_factor(self, err: f64, facold: f64) -> f64 {
+        let (fac, fmin, fmax) = match self {
+            Pair::Dop853 => (err.powf(1.0 / 8.0) / 0.9, 1.0 / 6.0, 1.0 / 0.333),
+            Pair::Dopri5 => {
+                let beta = 0.04;
+                (err.powf(0.2 - beta * 0.75) / facold.powf(beta) / 0.9, 0.1, 5.0)
+            }
+        };
+        fac.clamp(fmin, fmax)
+    }
+
+    /// The divisor of the step after a step rejected with error `err`.
+    fn rejected_factor(self, err: f64) -> f64 {
+        let (expo, fmax) = match self {
+            Pair::Dop853 => (1.0 / 8.0, 1.0 / 0.333),
+            Pair::Dopri5 => (0.2 - 0.04 * 0.75, 5.0),
+        };
+        (err.powf(expo) / 0.9).min(fmax)
+    }
+}
+
+/// The state of an explicit run: the accepted point, the step's stage vectors and buffers,
+/// and the step-size controller's memory.
+struct Run<'s> {
+    s: &'s Settings,
+    pair: Pair,
+    /// DOPRI5's last stage is f(t + h, y_new) (first same as last).
+    fsal: bool,
+    k: Vec<Vec<f64>>,
+    y: Vec<f64>,
+    ynew: Vec<f64>,
+    ytmp: Vec<f64>,
+    knew: Vec<f64>,
+    err_a: Vec<f64>,
+    err_b: Vec<f64>,
+    dense: Dense,
+    stats: Stats,
+    t: f64,
+    h: f64,
+    /// The last failed derivative since the last accepted step.
+    last_fault: Option<Fault>,
+    facold: f64,
+    rejected_last: bool,
+    /// The first sample not yet delivered.
+    next: usize,
+}
+
+/// Integrates from t = 0 to the end time of `s`, calling `sample(dyn, t, y)` at every time
+/// of `samples` (ascending). On an early stop the samples taken so far stay delivered.
 pub fn integrate(
     dy: &mut Dynamics,
     y0: &[f64],
@@ -359,262 +494,280 @@ pub fn integrate(
     samples: &[f64],
     mut sample: impl FnMut(&mut Dynamics, f64, &[f64]),
 ) -> (Stats, Result<(), StopReason>) {
-    let n = y0.len();
-    let nk = if s.method == Method::Dop853 { 16 } else { 7 };
-    let mut k: Vec<Vec<f64>> = vec![vec![0.0; n]; nk];
-    let mut y = y0.to_vec();
-    let mut ynew = vec![0.0; n];
-    let mut ytmp = vec![0.0; n];
-    let mut knew = vec![0.0; n];
-    let mut err_a = vec![0.0; n];
-    let mut err_b = vec![0.0; n];
-    let mut dense = Dense { r: vec![vec![0.0; n]; if s.method == Method::Dop853 { 8 } else { 5 }], t0: 0.0, h: 1.0 };
-    let mut stats = Stats::default();
     let evals0 = dy.evals;
-    let mut t = 0.0;
-    let finish = |dy: &Dynamics, mut st: Stats| {
-        st.function_evaluations = dy.evals - evals0;
-        st
-    };
-    if let Err(f) = dy.rhs(t, &y, &mut k[0]) {
-        return (finish(dy, stats), Err(StopReason::InitialFault(f)));
-    }
-    // Wheels off the runway at the start touch down with an impact; those on it roll.
-    dy.arm_contacts(t, &y);
-    let mut next = 0;
-    while next < samples.len() && samples[next] <= t {
-        sample(dy, samples[next], &y);
-        next += 1;
-    }
-    let order = if s.method == Method::Dop853 { 8.0 } else { 5.0 };
-    let mut h = match s.control.first_step {
-        Some(h) => h,
-        None => initial_step(dy, &y, &k[0], s, order, &mut ytmp, &mut knew),
-    }
-    .min(s.control.max_step);
-    let mut last_fault: Option<Fault> = None;
-    let mut facold: f64 = 1e-4;
-    let mut rejected_last = false;
-    while t < s.control.t_end {
-        if stats.steps >= s.control.max_steps {
-            let steps = stats.steps;
-            return (finish(dy, stats), Err(StopReason::TooManySteps { t, steps }));
-        }
-        if h <= 16.0 * f64::EPSILON * t.abs().max(1.0) {
-            return (finish(dy, stats), Err(StopReason::StepTooSmall { t, h, fault: last_fault, y }));
-        }
-        let mut last = false;
-        if t + h >= s.control.t_end * (1.0 - 1e-14) {
-            h = s.control.t_end - t;
-            last = true;
-        }
-        // Conditioning of the constraint rows is judged over the accepted step's evaluations.
-        let _ = dy.take_conditioning();
-        let attempt = match s.method {
-            Method::Dop853 => step853(dy, t, &y, h, &mut k, &mut ynew, &mut ytmp, &mut err_a, &mut err_b, s),
-            Method::Dopri5 | Method::GenAlpha | Method::Bdf => step5(dy, t, &y, h, &mut k, &mut ynew, &mut ytmp, &mut err_a, s),
-        };
-        let err = match attempt {
-            Ok(e) => e,
-            Err(f) => {
-                last_fault = Some(f);
-                stats.rejected_steps += 1;
-                rejected_last = true;
-                h *= 0.25;
-                continue;
-            }
-        };
-        if err <= 1.0 {
-            let tnew = if last { s.control.t_end } else { t + h };
-            // A joint reaching a rigid stop within the step: locate the contact on the dense
-            // output, keep the samples before it, apply the impact and restart from there.
-            if let Some(row) = dy.stop_crossed(tnew, &ynew) {
-                if let Err(f) = dy.rhs(tnew, &ynew, &mut knew) {
-                    last_fault = Some(f);
-                    stats.rejected_steps += 1;
-                    h *= 0.25;
-                    continue;
-                }
-                let ok = dense_output(dy, s.method, t, &y, &ynew, h, &mut k, &knew, &mut ytmp, &mut dense);
-                if let Err(f) = ok {
-                    last_fault = Some(f);
-                    stats.rejected_steps += 1;
-                    h *= 0.25;
-                    continue;
-                }
-                // Bisection on the row's value: ≤ 0 at t, > 0 at tnew.
-                let (mut a, mut b) = (t, tnew);
-                for _ in 0..60 {
-                    let m = 0.5 * (a + b);
-                    dense.eval(m, &mut ytmp);
-                    if dy.row_value(m, &ytmp, row) > 0.0 {
-                        b = m;
-                    } else {
-                        a = m;
-                    }
-                    if b - a <= 4.0 * f64::EPSILON * b.abs().max(1.0) {
-                        break;
-                    }
-                }
-                let tc = a;
-                while next < samples.len() && samples[next] <= tc {
-                    dense.eval(samples[next], &mut ytmp);
-                    sample(dy, samples[next], &ytmp);
-                    next += 1;
-                }
-                dense.eval(tc, &mut ynew);
-                if let Err(f) = dy.impact(tc, &mut ynew, row) {
-                    return (finish(dy, stats), Err(StopReason::StepTooSmall { t: tc, h, fault: Some(f), y }));
-                }
-                let held = dy.last_held_impulses();
-                for (r, impulse, approach) in dy.last_impacts() {
-                    let rebound = dy.row_rate(tc, &ynew, r);
-                    stats.impacts.push(Impact {
-                        time: tc,
-                        element: dy.row_element(r),
-                        impulse,
-                        approach,
-                        rebound,
-                        constraint_impulses: held.clone(),
-                    });
-                }
-                let _ = dy.normalize(tc, &mut ynew);
-                if let Err(f) = dy.rhs(tc, &ynew, &mut k[0]) {
-                    return (finish(dy, stats), Err(StopReason::StepTooSmall { t: tc, h, fault: Some(f), y }));
-                }
-                std::mem::swap(&mut y, &mut ynew);
-                // A sample at the contact time itself sees the state after the impact.
-                while next < samples.len() && samples[next] <= tc {
-                    sample(dy, samples[next], &y);
-                    next += 1;
-                }
-                t = tc;
-                stats.steps += 1;
-                h = (h * 0.5).max(1e-6 * (s.control.t_end - t).max(f64::EPSILON));
-                rejected_last = false;
-                continue;
-            }
-            let changed = match dy.normalize(tnew, &mut ynew) {
-                Ok(c) => c,
-                Err(f) => {
-                    last_fault = Some(f);
-                    stats.rejected_steps += 1;
-                    rejected_last = true;
-                    h *= 0.25;
-                    continue;
-                }
-            };
-            // DOPRI5's last stage already is f(t + h, y_new) unless the state was projected.
-            if s.method == Method::Dopri5 && !changed {
-                knew.copy_from_slice(&k[6]);
-            } else if let Err(f) = dy.rhs(tnew, &ynew, &mut knew) {
-                last_fault = Some(f);
-                stats.rejected_steps += 1;
-                rejected_last = true;
-                h *= 0.25;
-                continue;
-            }
-            // A joint resting on a stop whose reaction now pulls leaves it.
-            if dy.release_stops() {
-                if let Err(f) = dy.rhs(tnew, &ynew, &mut knew) {
-                    last_fault = Some(f);
-                    stats.rejected_steps += 1;
-                    rejected_last = true;
-                    h *= 0.25;
-                    continue;
-                }
-            }
-            if next < samples.len() && samples[next] <= tnew {
-                let ok = dense_output(dy, s.method, t, &y, &ynew, h, &mut k, &knew, &mut ytmp, &mut dense);
-                if let Err(f) = ok {
-                    last_fault = Some(f);
-                    stats.rejected_steps += 1;
-                    h *= 0.25;
-                    continue;
-                }
-                while next < samples.len() && samples[next] <= tnew {
-                    let ts = samples[next];
-                    if ts == tnew {
-                        sample(dy, ts, &ynew);
-                    } else {
-                        dense.eval(ts, &mut ytmp);
-                        sample(dy, ts, &ytmp);
-                    }
-                    next += 1;
-                }
-            }
-            // Near a singular configuration the index-1 multipliers lose their digits and the
-            // motion can leave its assembly branch without any error estimate noticing (the
-            // other branch satisfies the same constraints): stop on the step that comes within
-            // SINGULAR_PIVOT_RATIO of dependent rows, before the state is taken.
-            if let Some((ratio, row)) = dy.take_conditioning() {
-                if ratio < SINGULAR_PIVOT_RATIO {
-                    return (finish(dy, stats), Err(StopReason::Singular { t, row, ratio }));
-                }
-            }
-            std::mem::swap(&mut y, &mut ynew);
-            std::mem::swap(&mut k[0], &mut knew);
-            t = tnew;
-            stats.steps += 1;
-            last_fault = None;
-            // Step-size control (Hairer's codes: PI control for dopri5, I control for dop853).
-            let (fac, fmin, fmax) = if s.method == Method::Dop853 {
-                (err.powf(1.0 / 8.0) / 0.9, 1.0 / 6.0, 1.0 / 0.333)
-            } else {
-                let beta = 0.04;
-                (err.powf(0.2 - beta * 0.75) / facold.powf(beta) / 0.9, 0.1, 5.0)
-            };
-            let fac = fac.clamp(fmin, fmax);
-            let mut hnew = h / fac;
-            if rejected_last {
-                hnew = hnew.min(h);
-            }
-            facold = err.max(1e-4);
-            rejected_last = false;
-            h = hnew.min(s.control.max_step);
-        } else {
-            stats.rejected_steps += 1;
-            rejected_last = true;
-            let expo = if s.method == Method::Dop853 { 1.0 / 8.0 } else { 0.2 - 0.04 * 0.75 };
-            let fmax = if s.method == Method::Dop853 { 1.0 / 0.333 } else { 5.0 };
-            h /= (err.powf(expo) / 0.9).min(fmax);
-        }
-    }
-    (finish(dy, stats), Ok(()))
+    let mut run = Run::new(s, y0);
+    let result = run.integrate(dy, samples, &mut sample);
+    let mut stats = run.stats;
+    stats.function_evaluations = dy.evals - evals0;
+    (stats, result)
 }
 
-/// The continuous extension of the step from (t, y) to (t + h, ynew), into `dense`.
-#[allow(clippy::too_many_arguments)]
-fn dense_output(
-    dy: &mut Dynamics,
-    method: Method,
-    t: f64,
-    y: &[f64],
-    ynew: &[f64],
-    h: f64,
-    k: &mut [Vec<f64>],
-    knew: &[f64],
-    ytmp: &mut [f64],
-    dense: &mut Dense,
-) -> Result<(), Fault> {
-    match method {
-        Method::Dop853 => dense853(dy, t, y, ynew, h, k, knew, ytmp, dense),
-        _ => {
-            dense5(y, ynew, h, k, dense);
-            dense.t0 = t;
-            Ok(())
+impl<'s> Run<'s> {
+    /// The buffers of a run from `y0` at t = 0.
+    fn new(s: &'s Settings, y0: &[f64]) -> Run<'s> {
+        let n = y0.len();
+        let pair = Pair::of(s.method);
+        Run {
+            s,
+            pair,
+            fsal: s.method == Method::Dopri5,
+            k: vec![vec![0.0; n]; pair.stages()],
+            y: y0.to_vec(),
+            ynew: vec![0.0; n],
+            ytmp: vec![0.0; n],
+            knew: vec![0.0; n],
+            err_a: vec![0.0; n],
+            err_b: vec![0.0; n],
+            dense: Dense { r: vec![vec![0.0; n]; pair.dense_rows()], t0: 0.0, h: 1.0 },
+            stats: Stats::default(),
+            t: 0.0,
+            h: 0.0,
+            last_fault: None,
+            facold: 1e-4,
+            rejected_last: false,
+            next: 0,
         }
+    }
+
+    /// The step loop: attempts, accepted steps (with impacts at rigid stops) and rejections.
+    fn integrate(
+        &mut self,
+        dy: &mut Dynamics,
+        samples: &[f64],
+        sample: &mut impl FnMut(&mut Dynamics, f64, &[f64]),
+    ) -> Result<(), StopReason> {
+        let s = self.s;
+        let c = &s.control;
+        dy.rhs(self.t, &self.y, &mut self.k[0]).map_err(StopReason::InitialFault)?;
+        // Wheels off the runway at the start touch down with an impact; those on it roll.
+        dy.arm_contacts(self.t, &self.y);
+        self.sample_at_state(dy, samples, sample);
+        self.h = match c.first_step {
+            Some(h) => h,
+            None => initial_step(dy, &self.y, &self.k[0], c, self.pair.order(), &mut self.ytmp, &mut self.knew),
+        }
+        .min(c.max_step);
+        while self.t < c.t_end {
+            let t = self.t;
+            if self.stats.steps >= c.max_steps {
+                return Err(StopReason::TooManySteps { t, steps: self.stats.steps });
+            }
+            if self.h <= 16.0 * f64::EPSILON * t.abs().max(1.0) {
+                return Err(StopReason::StepTooSmall { t, h: self.h, fault: self.last_fault.take(), y: std::mem::take(&mut self.y) });
+            }
+            let mut last = false;
+            if t + self.h >= c.t_end * (1.0 - 1e-14) {
+                self.h = c.t_end - t;
+                last = true;
+            }
+            // Conditioning of the constraint rows is judged over the accepted step's evaluations.
+            let _ = dy.take_conditioning();
+            let attempt =
+                self.pair.step(dy, t, &self.y, self.h, &mut self.k, &mut self.ynew, &mut self.ytmp, &mut self.err_a, &mut self.err_b, c);
+            let err = match attempt {
+                Ok(e) => e,
+                Err(f) => {
+                    self.retry(f, true);
+                    continue;
+                }
+            };
+            if err <= 1.0 {
+                let tnew = if last { c.t_end } else { t + self.h };
+                // A joint reaching a rigid stop within the step: locate the contact on the
+                // dense output, keep the samples before it, apply the impact and restart from
+                // there.
+                match dy.stop_crossed(tnew, &self.ynew) {
+                    Some(row) => self.impact_step(dy, row, tnew, samples, sample)?,
+                    None => self.accept(dy, err, tnew, samples, sample)?,
+                }
+            } else {
+                self.stats.rejected_steps += 1;
+                self.rejected_last = true;
+                self.h /= self.pair.rejected_factor(err);
+            }
+        }
+        Ok(())
+    }
+
+    /// A failed derivative rejects the step: retry with a quarter of it (`mark`: the next
+    /// accepted step may not grow).
+    fn retry(&mut self, f: Fault, mark: bool) {
+        self.last_fault = Some(f);
+        self.stats.rejected_steps += 1;
+        if mark {
+            self.rejected_last = true;
+        }
+        self.h *= 0.25;
+    }
+
+    /// Delivers the samples up to the current time at the current state.
+    fn sample_at_state(&mut self, dy: &mut Dynamics, samples: &[f64], sample: &mut impl FnMut(&mut Dynamics, f64, &[f64])) {
+        while self.next < samples.len() && samples[self.next] <= self.t {
+            sample(dy, samples[self.next], &self.y);
+            self.next += 1;
+        }
+    }
+
+    /// Takes the step to `tnew` with error `err`: projection, the rate at the new state,
+    /// samples on the dense output, the singularity check and the next step's size.
+    fn accept(
+        &mut self,
+        dy: &mut Dynamics,
+        err: f64,
+        tnew: f64,
+        samples: &[f64],
+        sample: &mut impl FnMut(&mut Dynamics, f64, &[f64]),
+    ) -> Result<(), StopReason> {
+        let changed = match dy.normalize(tnew, &mut self.ynew) {
+            Ok(c) => c,
+            Err(f) => {
+                self.retry(f, true);
+                return Ok(());
+            }
+        };
+        // DOPRI5's last stage already is f(t + h, y_new) unless the state was projected.
+        if self.fsal && !changed {
+            self.knew.copy_from_slice(&self.k[6]);
+        } else if let Err(f) = dy.rhs(tnew, &self.ynew, &mut self.knew) {
+            self.retry(f, true);
+            return Ok(());
+        }
+        // A joint resting on a stop whose reaction now pulls leaves it.
+        if dy.release_stops() {
+            if let Err(f) = dy.rhs(tnew, &self.ynew, &mut self.knew) {
+                self.retry(f, true);
+                return Ok(());
+            }
+        }
+        if self.next < samples.len() && samples[self.next] <= tnew {
+            if let Err(f) = self.dense_output(dy) {
+                self.retry(f, false);
+                return Ok(());
+            }
+            while self.next < samples.len() && samples[self.next] <= tnew {
+                let ts = samples[self.next];
+                if ts == tnew {
+                    sample(dy, ts, &self.ynew);
+                } else {
+                    self.dense.eval(ts, &mut self.ytmp);
+                    sample(dy, ts, &self.ytmp);
+                }
+                self.next += 1;
+            }
+        }
+        // Near a singular configuration the index-1 multipliers lose their digits and the
+        // motion can leave its assembly branch without any error estimate noticing (the
+        // other branch satisfies the same constraints): stop on the step that comes within
+        // SINGULAR_PIVOT_RATIO of dependent rows, before the state is taken.
+        if let Some((ratio, row)) = dy.take_conditioning() {
+            if ratio < SINGULAR_PIVOT_RATIO {
+                return Err(StopReason::Singular { t: self.t, row, ratio });
+            }
+        }
+        std::mem::swap(&mut self.y, &mut self.ynew);
+        std::mem::swap(&mut self.k[0], &mut self.knew);
+        self.t = tnew;
+        self.stats.steps += 1;
+        self.last_fault = None;
+        let mut hnew = self.h / self.pair.accepted_factor(err, self.facold);
+        if self.rejected_last {
+            hnew = hnew.min(self.h);
+        }
+        self.facold = err.max(1e-4);
+        self.rejected_last = false;
+        self.h = hnew.min(self.s.control.max_step);
+        Ok(())
+    }
+
+    /// The continuous extension of the step from the current point to `ynew`.
+    fn dense_output(&mut self, dy: &mut Dynamics) -> Result<(), Fault> {
+        let Run { pair, t, h, y, ynew, k, knew, ytmp, dense, .. } = self;
+        pair.dense_output(dy, *t, y, ynew, *h, k, knew, ytmp, dense)
+    }
+
+    /// The step to `tnew` crosses rigid stop `row`: locate the contact, sample before it,
+    /// apply the impact, record it and restart from the state after it.
+    fn impact_step(
+        &mut self,
+        dy: &mut Dynamics,
+        row: usize,
+        tnew: f64,
+        samples: &[f64],
+        sample: &mut impl FnMut(&mut Dynamics, f64, &[f64]),
+    ) -> Result<(), StopReason> {
+        if let Err(f) = dy.rhs(tnew, &self.ynew, &mut self.knew) {
+            self.retry(f, false);
+            return Ok(());
+        }
+        if let Err(f) = self.dense_output(dy) {
+            self.retry(f, false);
+            return Ok(());
+        }
+        let tc = self.contact_time(dy, row, tnew);
+        while self.next < samples.len() && samples[self.next] <= tc {
+            self.dense.eval(samples[self.next], &mut self.ytmp);
+            sample(dy, samples[self.next], &self.ytmp);
+            self.next += 1;
+        }
+        self.dense.eval(tc, &mut self.ynew);
+        let h = self.h;
+        if let Err(f) = dy.impact(tc, &mut self.ynew, row) {
+            return Err(StopReason::StepTooSmall { t: tc, h, fault: Some(f), y: std::mem::take(&mut self.y) });
+        }
+        let held = dy.last_held_impulses();
+        for (r, impulse, approach) in dy.last_impacts() {
+            let rebound = dy.row_rate(tc, &self.ynew, r);
+            self.stats.impacts.push(Impact {
+                time: tc,
+                element: dy.row_element(r),
+                impulse,
+                approach,
+                rebound,
+                constraint_impulses: held.clone(),
+            });
+        }
+        let _ = dy.normalize(tc, &mut self.ynew);
+        if let Err(f) = dy.rhs(tc, &self.ynew, &mut self.k[0]) {
+            return Err(StopReason::StepTooSmall { t: tc, h, fault: Some(f), y: std::mem::take(&mut self.y) });
+        }
+        std::mem::swap(&mut self.y, &mut self.ynew);
+        // A sample at the contact time itself sees the state after the impact.
+        self.t = tc;
+        self.sample_at_state(dy, samples, sample);
+        self.stats.steps += 1;
+        self.h = (h * 0.5).max(1e-6 * (self.s.control.t_end - tc).max(f64::EPSILON));
+        self.rejected_last = false;
+        Ok(())
+    }
+
+    /// The time of contact of stop `row` within the step to `tnew`: bisection on the row's
+    /// value on the dense output (≤ 0 at t, > 0 at tnew).
+    fn contact_time(&mut self, dy: &mut Dynamics, row: usize, tnew: f64) -> f64 {
+        let (mut a, mut b) = (self.t, tnew);
+        for _ in 0..60 {
+            let m = 0.5 * (a + b);
+            self.dense.eval(m, &mut self.ytmp);
+            if dy.row_value(m, &self.ytmp, row) > 0.0 {
+                b = m;
+            } else {
+                a = m;
+            }
+            if b - a <= 4.0 * f64::EPSILON * b.abs().max(1.0) {
+                break;
+            }
+        }
+        a
     }
 }
 
 /// Starting step (Hairer's HINIT).
-fn initial_step(dy: &mut Dynamics, y: &[f64], f0: &[f64], s: &Settings, order: f64, ytmp: &mut [f64], f1: &mut [f64]) -> f64 {
+fn initial_step(dy: &mut Dynamics, y: &[f64], f0: &[f64], s: &StepControl, order: f64, ytmp: &mut [f64], f1: &mut [f64]) -> f64 {
     let n = y.len() as f64;
-    let sk: Vec<f64> = y.iter().map(|v| s.control.atol + s.control.rtol * v.abs()).collect();
+    let sk: Vec<f64> = y.iter().map(|v| s.atol + s.rtol * v.abs()).collect();
     let dnf = f0.iter().zip(&sk).map(|(f, s)| (f / s).powi(2)).sum::<f64>() / n;
     let dny = y.iter().zip(&sk).map(|(v, s)| (v / s).powi(2)).sum::<f64>() / n;
     let mut h = if dnf <= 1e-10 || dny <= 1e-10 { 1e-6 } else { (dny / dnf).sqrt() * 0.01 };
-    h = h.min(s.control.max_step);
+    h = h.min(s.max_step);
     for i in 0..y.len() {
         ytmp[i] = y[i] + h * f0[i];
     }
@@ -624,7 +777,12 @@ fn initial_step(dy: &mut Dynamics, y: &[f64], f0: &[f64], s: &Settings, order: f
     let der2 = (f1.iter().zip(f0).zip(&sk).map(|((a, b), s)| ((a - b) / s).powi(2)).sum::<f64>() / n).sqrt() / h;
     let der12 = der2.abs().max(dnf.sqrt());
     let h1 = if der12 <= 1e-15 { (h * 1e-3).max(1e-6) } else { (0.01 / der12).powf(1.0 / order) };
-    (100.0 * h).min(h1).min(s.control.max_step)
+    (100.0 * h).min(h1).min(s.max_step)
+}
+
+/// The scale of a component's local error, from its values before and after the step.
+fn error_scale(c: &StepControl, y: f64, ynew: f64) -> f64 {
+    c.atol + c.rtol * y.abs().max(ynew.abs())
 }
 
 /// ytmp = y + h Σ_j a_j k_j over the non-zero coefficients (stage vectors combined one at a
@@ -654,7 +812,7 @@ fn step5(
     ynew: &mut [f64],
     ytmp: &mut [f64],
     e: &mut [f64],
-    s: &Settings,
+    s: &StepControl,
 ) -> Result<f64, Fault> {
     let n = y.len();
     for st in 1..7 {
@@ -672,7 +830,7 @@ fn step5(
     }
     let mut sum = 0.0;
     for i in 0..n {
-        let sk = s.control.atol + s.control.rtol * y[i].abs().max(ynew[i].abs());
+        let sk = error_scale(s, y[i], ynew[i]);
         sum += (e[i] / sk).powi(2);
     }
     Ok((sum / n as f64).sqrt())
@@ -708,7 +866,7 @@ fn step853(
     ytmp: &mut [f64],
     e3: &mut [f64],
     e5: &mut [f64],
-    s: &Settings,
+    s: &StepControl,
 ) -> Result<f64, Fault> {
     let n = y.len();
     for st in 1..12 {
@@ -734,7 +892,7 @@ fn step853(
             }
         }
         e5[i] = er;
-        let sk = s.control.atol + s.control.rtol * y[i].abs().max(ynew[i].abs());
+        let sk = error_scale(s, y[i], ynew[i]);
         err3 += (e3[i] / sk).powi(2);
         err5 += (e5[i] / sk).powi(2);
     }
