@@ -12,6 +12,7 @@
 //! Gravity enters as an acceleration −g of the ground. Spatial vectors are \[angular; linear\];
 //! inertias are symmetric 6×6 \[\[A, B\], \[Bᵀ, C\]\].
 
+use super::dynamics::dot6;
 use super::kinematics::{JointMotion, Spatial};
 use crate::eqn::{Dag, NodeId};
 use crate::model::{add3, cross3, scale3, sub3, transpose, Model};
@@ -143,10 +144,6 @@ fn m6v(dag: &mut Dag, m: &M6, v: &Spatial) -> Spatial {
         }
         acc
     })
-}
-
-fn dot6(dag: &mut Dag, a: &Spatial, b: &Spatial) -> NodeId {
-    super::dynamics::dot6(dag, a, b)
 }
 
 /// v ×m m = \[ω × m_ω; ω × m_v + v × m_ω\].

@@ -157,101 +157,154 @@ pub fn constraints(model: &Model, dag: &mut Dag, kin: &Kinematics, contacts: &[s
     let mut rows = Vec::new();
     let mut phi = Vec::new();
     for (li, l) in model.loops.iter().enumerate() {
-        let (pa, pb, ra, rb) = loop_points(dag, kin, l);
-        let push = |rows: &mut Vec<Row>, phi: &mut Vec<NodeId>, what: String, unit, value, wb: [Vec3; 2], wa: [Vec3; 2]| {
-            rows.push(Row {
-                owner: RowOwner::Loop(li),
-                element: l.name.clone(),
-                span: l.span,
-                what,
-                unit,
-                wrench_b: wb,
-                wrench_a: wa,
-                restitution: 0.0,
-                hold: false,
-            });
-            phi.push(value);
-        };
-        let neg = |dag: &mut Dag, v: &Vec3| v.map(|x| dag.neg(x));
-        // Point coincidence p_a − p_b = 0: Φ̇ = v_a(p_a) − v_b(p_b), so the row's force is +λ
-        // on b at p_b and −λ on a at p_a (moment (p_a − p_b) × f about p_b).
-        let point_rows = matches!(l.kind, JointKind::Revolute | JointKind::Spherical | JointKind::Fixed | JointKind::Universal);
-        if point_rows {
-            let d = sub3(dag, &pa, &pb);
-            for c in 0..if planar { 2 } else { 3 } {
-                let e = unit(c);
-                let fa = neg(dag, &e);
-                let ma = cross3(dag, &d, &fa);
-                push(&mut rows, &mut phi, format!("{} position", ["x", "y", "z"][c]), "m", d[c], [e, [Dag::ZERO; 3]], [fa, ma]);
-            }
-        }
-        if l.kind == JointKind::Planar {
-            // n_w·(p_b − p_a) = 0: the point stays in the plane (force −λ n_w on b at p_b).
-            let d = sub3(dag, &pb, &pa);
-            let nw = mat_vec(dag, &ra, &l.axis);
-            let v = dot3(dag, &nw, &d);
-            let fb = neg(dag, &nw);
-            push(&mut rows, &mut phi, "offset from the plane".into(), "m", v, [fb, [Dag::ZERO; 3]], [nw, [Dag::ZERO; 3]]);
-        }
-        if matches!(l.kind, JointKind::Prismatic | JointKind::Cylindrical) {
-            // (R_a n)·(p_b − p_a) = 0 for n ⟂ axis: Φ̇ = n_w·(v_b − v_a) at p_b, so the force
-            // is −λ n_w on b and +λ n_w on a, both at p_b.
-            let d = sub3(dag, &pb, &pa);
-            let normals: Vec<Vec3> = if planar {
-                vec![cross3(dag, &unit(2), &l.axis)]
-            } else {
-                let (e1, e2) = perpendiculars(dag, &l.axis, &defaults);
-                vec![e1, e2]
-            };
-            for (i, n) in normals.iter().enumerate() {
-                let nw = mat_vec(dag, &ra, n);
-                let v = dot3(dag, &nw, &d);
-                let fb = neg(dag, &nw);
-                push(&mut rows, &mut phi, format!("sideways offset {}", i + 1), "m", v, [fb, [Dag::ZERO; 3]], [nw, [Dag::ZERO; 3]]);
-            }
-        }
-        // Orientation rows (x on a)·(y on b) = 0: Φ̇ = (ω_a − ω_b)·(x × y), so the moment is
-        // +λ (x × y) on b and −λ (x × y) on a.
-        let c0t = transpose(&l.c0);
-        let orient = |dag: &mut Dag, rows: &mut Vec<Row>, phi: &mut Vec<NodeId>, what: String, xa: &Vec3, ya: &Vec3| {
-            let x = mat_vec(dag, &ra, xa);
-            let yb = mat_vec(dag, &c0t, ya);
-            let y = mat_vec(dag, &rb, &yb);
-            let v = dot3(dag, &x, &y);
-            let m = cross3(dag, &x, &y);
-            let mn = m.map(|c| dag.neg(c));
-            push(rows, phi, what, "1", v, [[Dag::ZERO; 3], m], [[Dag::ZERO; 3], mn]);
-        };
-        match (l.kind, planar) {
-            (JointKind::Universal, false) => {
-                // The two axes stay perpendicular: (R_a a1)·(R_b ā2) = 0 with ā2 in b's frame.
-                let x = mat_vec(dag, &ra, &l.axis);
-                let yb = mat_vec(dag, &c0t, &l.axis2);
-                let y = mat_vec(dag, &rb, &yb);
-                let v = dot3(dag, &x, &y);
-                // Less the reference value, for axes drawn not quite perpendicular.
-                let c = dot3(dag, &l.axis, &l.axis2);
-                let v = dag.sub(v, c);
-                let m = cross3(dag, &x, &y);
-                let mn = m.map(|c| dag.neg(c));
-                push(&mut rows, &mut phi, "cross alignment".into(), "1", v, [[Dag::ZERO; 3], m], [[Dag::ZERO; 3], mn]);
-            }
-            (JointKind::Revolute | JointKind::Cylindrical | JointKind::Planar, false) => {
-                let (e1, e2) = perpendiculars(dag, &l.axis, &defaults);
-                orient(dag, &mut rows, &mut phi, "axis alignment 1".into(), &e1, &l.axis);
-                orient(dag, &mut rows, &mut phi, "axis alignment 2".into(), &e2, &l.axis);
-            }
-            (JointKind::Prismatic | JointKind::Fixed, false) => {
-                for (i, (x, y)) in [(0, 1), (1, 2), (2, 0)].into_iter().enumerate() {
-                    orient(dag, &mut rows, &mut phi, format!("orientation {}", i + 1), &unit(x), &unit(y));
-                }
-            }
-            (JointKind::Prismatic | JointKind::Fixed, true) => {
-                orient(dag, &mut rows, &mut phi, "orientation".into(), &unit(0), &unit(1));
-            }
-            _ => {}
+        loop_rows(dag, kin, li, l, &defaults, planar, &mut rows, &mut phi);
+    }
+    joint_rows(model, dag, &mut rows, &mut phi);
+    // Contacts with a restitution: δ ≤ 0 in the air; the impact row of the touch-down.
+    for (ci, c) in model.contacts.iter().enumerate() {
+        let Some(e) = c.restitution else { continue };
+        rows.push(Row {
+            owner: RowOwner::Contact(ci),
+            element: c.name.clone(),
+            span: c.span,
+            what: "contact".into(),
+            unit: "m",
+            wrench_b: NO_WRENCH,
+            wrench_a: NO_WRENCH,
+            restitution: e,
+            hold: c.law.is_none(),
+        });
+        phi.push(contacts[ci].deflection);
+    }
+    if rows.is_empty() {
+        return Constraints::default();
+    }
+    derivatives(model, dag, kin, rows, phi)
+}
+
+/// A row of loop joint `l` (index `li`) with the wrenches of its multiplier on b and on a.
+fn loop_row(li: usize, l: &LoopJoint, what: String, unit: &'static str, wrench_b: [Vec3; 2], wrench_a: [Vec3; 2]) -> Row {
+    Row { owner: RowOwner::Loop(li), element: l.name.clone(), span: l.span, what, unit, wrench_b, wrench_a, restitution: 0.0, hold: false }
+}
+
+/// The rows of loop joint `l` (index `li`): its positions, then its orientations.
+#[allow(clippy::too_many_arguments)]
+fn loop_rows(
+    dag: &mut Dag,
+    kin: &Kinematics,
+    li: usize,
+    l: &LoopJoint,
+    defaults: &[f64],
+    planar: bool,
+    rows: &mut Vec<Row>,
+    phi: &mut Vec<NodeId>,
+) {
+    let (pa, pb, ra, rb) = loop_points(dag, kin, l);
+    let neg = |dag: &mut Dag, v: &Vec3| v.map(|x| dag.neg(x));
+    // Point coincidence p_a − p_b = 0: Φ̇ = v_a(p_a) − v_b(p_b), so the row's force is +λ
+    // on b at p_b and −λ on a at p_a (moment (p_a − p_b) × f about p_b).
+    let point_rows = matches!(l.kind, JointKind::Revolute | JointKind::Spherical | JointKind::Fixed | JointKind::Universal);
+    if point_rows {
+        let d = sub3(dag, &pa, &pb);
+        for c in 0..if planar { 2 } else { 3 } {
+            let e = unit(c);
+            let fa = neg(dag, &e);
+            let ma = cross3(dag, &d, &fa);
+            rows.push(loop_row(li, l, format!("{} position", ["x", "y", "z"][c]), "m", [e, [Dag::ZERO; 3]], [fa, ma]));
+            phi.push(d[c]);
         }
     }
+    if l.kind == JointKind::Planar {
+        // n_w·(p_b − p_a) = 0: the point stays in the plane (force −λ n_w on b at p_b).
+        let d = sub3(dag, &pb, &pa);
+        let nw = mat_vec(dag, &ra, &l.axis);
+        let v = dot3(dag, &nw, &d);
+        let fb = neg(dag, &nw);
+        rows.push(loop_row(li, l, "offset from the plane".into(), "m", [fb, [Dag::ZERO; 3]], [nw, [Dag::ZERO; 3]]));
+        phi.push(v);
+    }
+    if matches!(l.kind, JointKind::Prismatic | JointKind::Cylindrical) {
+        // (R_a n)·(p_b − p_a) = 0 for n ⟂ axis: Φ̇ = n_w·(v_b − v_a) at p_b, so the force
+        // is −λ n_w on b and +λ n_w on a, both at p_b.
+        let d = sub3(dag, &pb, &pa);
+        let normals: Vec<Vec3> = if planar {
+            vec![cross3(dag, &unit(2), &l.axis)]
+        } else {
+            let (e1, e2) = perpendiculars(dag, &l.axis, defaults);
+            vec![e1, e2]
+        };
+        for (i, n) in normals.iter().enumerate() {
+            let nw = mat_vec(dag, &ra, n);
+            let v = dot3(dag, &nw, &d);
+            let fb = neg(dag, &nw);
+            rows.push(loop_row(li, l, format!("sideways offset {}", i + 1), "m", [fb, [Dag::ZERO; 3]], [nw, [Dag::ZERO; 3]]));
+            phi.push(v);
+        }
+    }
+    orientation_rows(dag, li, l, &ra, &rb, defaults, planar, rows, phi);
+}
+
+/// The orientation rows of loop joint `l` (a's and b's rotations `ra`, `rb`).
+#[allow(clippy::too_many_arguments)]
+fn orientation_rows(
+    dag: &mut Dag,
+    li: usize,
+    l: &LoopJoint,
+    ra: &Mat3,
+    rb: &Mat3,
+    defaults: &[f64],
+    planar: bool,
+    rows: &mut Vec<Row>,
+    phi: &mut Vec<NodeId>,
+) {
+    // Orientation rows (x on a)·(y on b) = 0: Φ̇ = (ω_a − ω_b)·(x × y), so the moment is
+    // +λ (x × y) on b and −λ (x × y) on a.
+    let c0t = transpose(&l.c0);
+    let orient = |dag: &mut Dag, rows: &mut Vec<Row>, phi: &mut Vec<NodeId>, what: String, xa: &Vec3, ya: &Vec3| {
+        let x = mat_vec(dag, ra, xa);
+        let yb = mat_vec(dag, &c0t, ya);
+        let y = mat_vec(dag, rb, &yb);
+        let v = dot3(dag, &x, &y);
+        let m = cross3(dag, &x, &y);
+        let mn = m.map(|c| dag.neg(c));
+        rows.push(loop_row(li, l, what, "1", [[Dag::ZERO; 3], m], [[Dag::ZERO; 3], mn]));
+        phi.push(v);
+    };
+    match (l.kind, planar) {
+        (JointKind::Universal, false) => {
+            // The two axes stay perpendicular: (R_a a1)·(R_b ā2) = 0 with ā2 in b's frame.
+            let x = mat_vec(dag, ra, &l.axis);
+            let yb = mat_vec(dag, &c0t, &l.axis2);
+            let y = mat_vec(dag, rb, &yb);
+            let v = dot3(dag, &x, &y);
+            // Less the reference value, for axes drawn not quite perpendicular.
+            let c = dot3(dag, &l.axis, &l.axis2);
+            let v = dag.sub(v, c);
+            let m = cross3(dag, &x, &y);
+            let mn = m.map(|c| dag.neg(c));
+            rows.push(loop_row(li, l, "cross alignment".into(), "1", [[Dag::ZERO; 3], m], [[Dag::ZERO; 3], mn]));
+            phi.push(v);
+        }
+        (JointKind::Revolute | JointKind::Cylindrical | JointKind::Planar, false) => {
+            let (e1, e2) = perpendiculars(dag, &l.axis, defaults);
+            orient(dag, rows, phi, "axis alignment 1".into(), &e1, &l.axis);
+            orient(dag, rows, phi, "axis alignment 2".into(), &e2, &l.axis);
+        }
+        (JointKind::Prismatic | JointKind::Fixed, false) => {
+            for (i, (x, y)) in [(0, 1), (1, 2), (2, 0)].into_iter().enumerate() {
+                orient(dag, rows, phi, format!("orientation {}", i + 1), &unit(x), &unit(y));
+            }
+        }
+        (JointKind::Prismatic | JointKind::Fixed, true) => {
+            orient(dag, rows, phi, "orientation".into(), &unit(0), &unit(1));
+        }
+        _ => {}
+    }
+}
+
+/// The rows of the tree joints: drives, then stops (q − hi upper and lo − q lower, ≤ 0
+/// where the motion is free).
+fn joint_rows(model: &Model, dag: &mut Dag, rows: &mut Vec<Row>, phi: &mut Vec<NodeId>) {
     for (ji, j) in model.joints.iter().enumerate() {
         if let Some(f) = j.driven {
             let q = dag.var(Var::Q(j.q_offset as u32));
@@ -271,7 +324,6 @@ pub fn constraints(model: &Model, dag: &mut Dag, kin: &Kinematics, contacts: &[s
             phi.push(v);
         }
     }
-    // Stops: q − hi (upper) and lo − q (lower), ≤ 0 where the motion is free.
     for (ji, j) in model.joints.iter().enumerate() {
         if let Some((lo, hi, e, span)) = j.stop {
             let q = dag.var(Var::Q(j.q_offset as u32));
@@ -292,25 +344,10 @@ pub fn constraints(model: &Model, dag: &mut Dag, kin: &Kinematics, contacts: &[s
             }
         }
     }
-    // Contacts with a restitution: δ ≤ 0 in the air; the impact row of the touch-down.
-    for (ci, c) in model.contacts.iter().enumerate() {
-        let Some(e) = c.restitution else { continue };
-        rows.push(Row {
-            owner: RowOwner::Contact(ci),
-            element: c.name.clone(),
-            span: c.span,
-            what: "contact".into(),
-            unit: "m",
-            wrench_b: NO_WRENCH,
-            wrench_a: NO_WRENCH,
-            restitution: e,
-            hold: c.law.is_none(),
-        });
-        phi.push(contacts[ci].deflection);
-    }
-    if rows.is_empty() {
-        return Constraints::default();
-    }
+}
+
+/// Φ's derivatives: G_q, G_u (of Φ̇ in the speeds), Φ_t and γ.
+fn derivatives(model: &Model, dag: &mut Dag, kin: &Kinematics, rows: Vec<Row>, phi: Vec<NodeId>) -> Constraints {
     let (nq, nu) = (model.nq(), model.nu());
     let mut jac_q = vec![Dag::ZERO; rows.len() * nq];
     for k in 0..nq {

@@ -80,6 +80,8 @@ impl SpatialInertia {
     }
 }
 
+/// aᵀb of two spatial vectors (a motion and a force: the power, or a joint's generalized
+/// force), summed in one node.
 pub fn dot6(dag: &mut Dag, a: &Spatial, b: &Spatial) -> NodeId {
     let t: Vec<NodeId> = (0..6).map(|i| dag.mul(a[i], b[i])).collect();
     dag.sum(t)
@@ -209,18 +211,70 @@ impl Loads<'_> {
     }
 }
 
+/// The mass matrix, the applied loads and the energies of the tree.
 pub fn dynamics(model: &Model, dag: &mut Dag, kin: &Kinematics) -> Dynamics {
     let nb = model.bodies.len();
     let nu = model.nu();
-    // Per body: centre of mass (world), lever ρ = c − P, rotational inertia about the CoM
-    // (world axes), spatial inertia about P.
+    let BodyInertias { com, inertia_c, inertia } = body_inertias(model, dag, kin);
+    let mass = mass_matrix(model, dag, kin, &inertia);
+    let vcom: Vec<Vec3> = (0..nb).map(|b| kin.bodies[b].point_velocity(dag, &com[b])).collect();
+    // External forces per body: force and moment about the centre of mass.
+    let g = model.gravity;
+    let mut ext_f: Vec<Vec3> = vec![[Dag::ZERO; 3]; nb];
+    let mut ext_n: Vec<Vec3> = vec![[Dag::ZERO; 3]; nb];
+    let mut gen_force = vec![Dag::ZERO; nu];
+    let mut potential = Dag::ZERO;
+    for (b, c) in model.bodies.iter().zip(&com) {
+        let mc = scale3(dag, b.mass, c);
+        let gh = dot3(dag, &g, &mc);
+        potential = dag.sub(potential, gh);
+    }
+    // Flexible bodies: the deformation's gravity potential and strain energy.
+    for f in &model.flexible {
+        let e = super::ffrf::potential_correction(dag, f, &kin.bodies[f.body], &g);
+        potential = dag.add(potential, e);
+    }
+    let half = dag.constant(0.5);
+    let mut loads = Loads { model, kin, com: &com, force: &mut ext_f, moment: &mut ext_n, generalized: &mut gen_force };
+    let (spring_state, guards) = spring_loads(dag, &mut loads, half, &mut potential);
+    input_loads(dag, &mut loads);
+    // Wheel contacts: the tire force along the runway normal at the wheel centre.
+    let contact_state = contacts(model, dag, kin, &mut loads);
+    let (kinetic, momentum) = energy_momentum(model, dag, kin, &com, &vcom, &inertia_c, half);
+    Dynamics {
+        mass,
+        kinetic,
+        potential,
+        momentum,
+        spring_state,
+        guards,
+        applied_force: ext_f,
+        applied_moment: ext_n,
+        joint_force: gen_force,
+        com,
+        inertia_c,
+        contact_state,
+    }
+}
+
+/// Per body: centre of mass (world), rotational inertia about it (world axes) and the
+/// spatial inertia about the joint point P.
+struct BodyInertias {
+    com: Vec<Vec3>,
+    inertia_c: Vec<Mat3>,
+    inertia: Vec<SpatialInertia>,
+}
+
+/// The bodies' centres of mass and inertias in world axes.
+fn body_inertias(model: &Model, dag: &mut Dag, kin: &Kinematics) -> BodyInertias {
+    let nb = model.bodies.len();
     let mut com = Vec::with_capacity(nb);
-    let mut lever = Vec::with_capacity(nb);
     let mut inertia_c = Vec::with_capacity(nb);
     let mut inertia = Vec::with_capacity(nb);
     for (b, k) in model.bodies.iter().zip(&kin.bodies) {
         let rc = mat_vec(dag, &k.rot, &b.com);
         let c = add3(dag, &k.pos, &rc);
+        // The lever ρ = c − P.
         let rho = sub3(dag, &c, &k.point);
         let ri = mat_mul(dag, &k.rot, &b.inertia);
         let rt = transpose(&k.rot);
@@ -228,11 +282,17 @@ pub fn dynamics(model: &Model, dag: &mut Dag, kin: &Kinematics) -> Dynamics {
         let about_com = SpatialInertia { m: b.mass, h: [Dag::ZERO; 3], j: iw };
         inertia.push(about_com.shifted(dag, &rho));
         com.push(c);
-        lever.push(rho);
         inertia_c.push(iw);
     }
+    BodyInertias { com, inertia_c, inertia }
+}
+
+/// M, lower triangle row-major, by the composite-rigid-body algorithm.
+fn mass_matrix(model: &Model, dag: &mut Dag, kin: &Kinematics, inertia: &[SpatialInertia]) -> Vec<NodeId> {
+    let nb = model.bodies.len();
+    let nu = model.nu();
     // Composite inertias about each joint point, leaves first (children have larger indices).
-    let mut composite = inertia.clone();
+    let mut composite = inertia.to_vec();
     for i in (0..nb).rev() {
         if let Some(p) = model.joints[i].parent {
             let d = sub3(dag, &kin.bodies[i].point, &kin.bodies[p].point);
@@ -261,26 +321,18 @@ pub fn dynamics(model: &Model, dag: &mut Dag, kin: &Kinematics) -> Dynamics {
             }
         }
     }
-    let vcom: Vec<Vec3> = (0..nb).map(|b| kin.bodies[b].point_velocity(dag, &com[b])).collect();
-    // External forces per body: force and moment about the centre of mass.
-    let g = model.gravity;
-    let mut ext_f: Vec<Vec3> = vec![[Dag::ZERO; 3]; nb];
-    let mut ext_n: Vec<Vec3> = vec![[Dag::ZERO; 3]; nb];
-    let mut gen_force = vec![Dag::ZERO; nu];
-    let mut potential = Dag::ZERO;
-    for (b, c) in model.bodies.iter().zip(&com) {
-        let mc = scale3(dag, b.mass, c);
-        let gh = dot3(dag, &g, &mc);
-        potential = dag.sub(potential, gh);
-    }
-    // Flexible bodies: the deformation's gravity potential and strain energy.
-    for f in &model.flexible {
-        let e = super::ffrf::potential_correction(dag, f, &kin.bodies[f.body], &g);
-        potential = dag.add(potential, e);
-    }
+    mass
+}
+
+/// Per spring its (length or coordinate, force) nodes, and the point-to-point lengths that
+/// must stay positive with their spring.
+type SpringNodes = (Vec<(NodeId, NodeId)>, Vec<(NodeId, usize)>);
+
+/// The spring-dampers' loads into `loads` and their energy into `potential`.
+fn spring_loads(dag: &mut Dag, loads: &mut Loads, half: NodeId, potential: &mut NodeId) -> SpringNodes {
+    let (model, kin) = (loads.model, loads.kin);
     let mut spring_state = Vec::new();
     let mut guards = Vec::new();
-    let half = dag.constant(0.5);
     for (si, s) in model.springs.iter().enumerate() {
         match &s.kind {
             SpringKind::PointToPoint { a, b, free_length } => {
@@ -298,14 +350,13 @@ pub fn dynamics(model: &Model, dag: &mut Dag, kin: &Kinematics) -> Dynamics {
                 let per_len = dag.div(tension, len);
                 // Tension pulls each end towards the other.
                 let fa = scale3(dag, per_len, &d);
-                let mut loads = Loads { model, kin, com: &com, force: &mut ext_f, moment: &mut ext_n, generalized: &mut gen_force };
                 loads.point_force(dag, a, &ra, &fa);
                 let fb = fa.map(|x| dag.neg(x));
                 loads.point_force(dag, b, &rb, &fb);
                 let s2 = dag.square(stretch);
                 let ks2 = dag.mul(s.stiffness, s2);
                 let e = dag.mul(half, ks2);
-                potential = dag.add(potential, e);
+                *potential = dag.add(*potential, e);
                 spring_state.push((len, tension));
                 guards.push((len, si));
             }
@@ -321,16 +372,22 @@ pub fn dynamics(model: &Model, dag: &mut Dag, kin: &Kinematics) -> Dynamics {
                     Some(l) => dag.add(torque, l),
                     None => torque,
                 };
-                gen_force[j.u_offset] = dag.sub(gen_force[j.u_offset], torque);
+                loads.generalized[j.u_offset] = dag.sub(loads.generalized[j.u_offset], torque);
                 let s2 = dag.square(stretch);
                 let ks2 = dag.mul(s.stiffness, s2);
                 let e = dag.mul(half, ks2);
-                potential = dag.add(potential, e);
+                *potential = dag.add(*potential, e);
                 spring_state.push((q, torque));
             }
         }
     }
-    // Inputs: their value plus the parameter that carries the increment (`model::inputs`).
+    (spring_state, guards)
+}
+
+/// The input loads into `loads`: their value plus the parameter that carries the increment
+/// (`model::inputs`).
+fn input_loads(dag: &mut Dag, loads: &mut Loads) {
+    let (model, kin) = (loads.model, loads.kin);
     for inp in &model.inputs {
         let p = dag.var(Var::P(inp.param as u32));
         let w = dag.add(inp.value, p);
@@ -338,7 +395,6 @@ pub fn dynamics(model: &Model, dag: &mut Dag, kin: &Kinematics) -> Dynamics {
             None => *d,
             Some(f) => mat_vec(dag, &kin.bodies[f].rot, d),
         };
-        let mut loads = Loads { model, kin, com: &com, force: &mut ext_f, moment: &mut ext_n, generalized: &mut gen_force };
         match &inp.load {
             // (A motion input acts through its joint's drive row, an elevation input through
             // its contact's geometry.)
@@ -360,10 +416,19 @@ pub fn dynamics(model: &Model, dag: &mut Dag, kin: &Kinematics) -> Dynamics {
             }
         }
     }
-    // Wheel contacts: the tire force along the runway normal at the wheel centre.
-    let contact_state =
-        contacts(model, dag, kin, &mut Loads { model, kin, com: &com, force: &mut ext_f, moment: &mut ext_n, generalized: &mut gen_force });
-    // Energy and momentum: T = ½ Σ (m v_c² + ω·Ī ω), p = Σ m v_c, L_O = Σ (Ī ω + c × m v_c).
+}
+
+/// Energy and momentum: T = ½ Σ (m v_c² + ω·Ī ω), p = Σ m v_c, L_O = Σ (Ī ω + c × m v_c);
+/// \[angular; linear\] momentum.
+fn energy_momentum(
+    model: &Model,
+    dag: &mut Dag,
+    kin: &Kinematics,
+    com: &[Vec3],
+    vcom: &[Vec3],
+    inertia_c: &[Mat3],
+    half: NodeId,
+) -> (NodeId, Spatial) {
     let mut kinetic = Dag::ZERO;
     let mut lin_mom = [Dag::ZERO; 3];
     let mut ang_mom = [Dag::ZERO; 3];
@@ -388,21 +453,7 @@ pub fn dynamics(model: &Model, dag: &mut Dag, kin: &Kinematics) -> Dynamics {
         ang_mom = add3(dag, &ang_mom, &lb);
     }
     kinetic = dag.mul(half, kinetic);
-    let momentum = [ang_mom[0], ang_mom[1], ang_mom[2], lin_mom[0], lin_mom[1], lin_mom[2]];
-    Dynamics {
-        mass,
-        kinetic,
-        potential,
-        momentum,
-        spring_state,
-        guards,
-        applied_force: ext_f,
-        applied_moment: ext_n,
-        joint_force: gen_force,
-        com,
-        inertia_c,
-        contact_state,
-    }
+    (kinetic, [ang_mom[0], ang_mom[1], ang_mom[2], lin_mom[0], lin_mom[1], lin_mom[2]])
 }
 
 /// Half-width \[m\] of the band about the runway surface where a tire law is followed

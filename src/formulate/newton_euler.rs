@@ -15,7 +15,7 @@
 //! integrator's residual and exact iteration matrix.
 
 use super::constraints::{Constraints, RowOwner};
-use super::dynamics::{shift_wrench, Dynamics};
+use super::dynamics::{dot6, shift_wrench, Dynamics};
 use super::kinematics::{Kinematics, Spatial};
 use crate::eqn::{deriv, Dag, NodeId, Var};
 use crate::model::{add3, cross3, scale3, sub3, Model};
@@ -37,11 +37,6 @@ pub struct InverseDynamics {
     pub joint_wrench: Vec<Spatial>,
     /// r per speed \[N or N·m\].
     pub residual: Vec<NodeId>,
-}
-
-fn dot6(dag: &mut Dag, a: &Spatial, b: &Spatial) -> NodeId {
-    let t: Vec<NodeId> = (0..6).map(|i| dag.mul(a[i], b[i])).collect();
-    dag.sum(t)
 }
 
 /// Newton–Euler inverse dynamics with the constraint rows' reactions as applied loads.

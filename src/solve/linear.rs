@@ -191,7 +191,76 @@ pub fn matrices(dy: &mut Dynamics, sys: &System, t: f64, y: &[f64], tapes: &Line
     if kinematic && tapes.kinematics.is_none() {
         return Err(LinearError::MovingRotation);
     }
-    // Consistent accelerations and multipliers.
+    let (udot, lam) = operating_point(dy, sys, t, y)?;
+    dy.set_input(t, q, u, &udot, &lam);
+    let kr = dy.k_residual.expect("residual tapes built");
+    let mut out = vec![0.0; nu + 2 * nu * nu];
+    dy.eval_kernel(kr + 1, &mut out);
+    let residual = out[..nu].iter().fold(0.0f64, |a, b| a.max(b.abs()));
+    let kfull = DMatrix::from_fn(nu, nu, |i, j| out[nu + i * nu + j]);
+    let cfull = DMatrix::from_fn(nu, nu, |i, j| out[nu + nu * nu + i * nu + j]);
+    let packed = dy.mass_matrix(t, y);
+    let mfull = DMatrix::from_fn(nu, nu, |i, j| packed[System::mass_index(i, j)]);
+    let (active_rows, g_rows, moving_loop) = constraint_rows(dy, sys, t, q, u, &udot, &lam);
+    // A moving closed loop, or moving ball and free joints with active constraint rows, are
+    // linearized with the constraints' curvature (below); with a motion input they are refused.
+    let kkt = moving_loop || (kinematic && !active_rows.is_empty());
+    if kkt && (tapes.curvature.is_none() || tapes.columns.iter().any(|c| matches!(c, InputColumn::Motion(_)))) {
+        return Err(if moving_loop { LinearError::MovingLoop } else { LinearError::MovingRotation });
+    }
+    let (dependent, independent) = partition(&g_rows, nu);
+    let n = independent.len();
+    let z = tangent_basis(&g_rows, &dependent, &independent, nu)?;
+    let zt = z.transpose();
+    let mr = &zt * &mfull * &z;
+    let cr = &zt * &cfull * &z;
+    let krr = &zt * &kfull * &z;
+    let mr = (&mr + mr.transpose()) * 0.5;
+    let minv = mr.clone().cholesky().ok_or(LinearError::SingularMass)?.inverse();
+    let mut a = state_matrix(&minv, &krr, &cr);
+    if kinematic {
+        let tape = tapes.kinematics.ok_or(LinearError::MovingRotation)?;
+        dy.set_input(t, q, u, &udot, &lam);
+        let (_, bk) = kinematic_term(dy, tape, nq, nu)?;
+        // (No constraint rows: the states are all the speeds, Z = 1.)
+        for i in 0..n {
+            for j in 0..n {
+                a[(i, j)] = bk[(independent[i], independent[j])];
+            }
+        }
+    }
+    if kkt {
+        let ctx =
+            MovingLoop { t, q, u, udot: &udot, lam: &lam, active_rows: &active_rows, g_rows: &g_rows, dependent: &dependent, kinematic };
+        return moving_loop_matrices(dy, sys, tapes, &ctx, &z, &mfull, &cfull, &kfull, residual);
+    }
+    let at = MovingLoop { t, q, u, udot: &udot, lam: &lam, active_rows: &active_rows, g_rows: &g_rows, dependent: &dependent, kinematic };
+    let (fmat, motion_of) = input_matrix(dy, sys, tapes, &at, &zt, [&kfull, &cfull, &mfull])?;
+    let nw = fmat.ncols();
+    let b2 = &minv * &fmat;
+    let mut bmat = DMatrix::<f64>::zeros(2 * n, nw);
+    bmat.view_mut((n, 0), (n, nw)).copy_from(&b2);
+    let (c_out, d_out) = output_matrices(dy, tapes, &at, &z, &a, &b2, &motion_of);
+    Ok(Linear {
+        independent,
+        dependent,
+        m: flat(&mr),
+        c: flat(&cr),
+        k: flat(&krr),
+        a: flat(&a),
+        b: flat(&bmat),
+        c_out,
+        d: d_out,
+        f: flat(&fmat),
+        residual,
+        udot,
+        eigen: Vec::new(),
+    })
+}
+
+/// Consistent accelerations and multipliers at (t, y); the multipliers padded to every row.
+fn operating_point(dy: &mut Dynamics, sys: &System, t: f64, y: &[f64]) -> Result<(Vec<f64>, Vec<f64>), LinearError> {
+    let (nq, nu) = (sys.nq, sys.nu);
     let (udot, lambda) = if dy.constrained.is_some() {
         dy.augmented_start(t, y).map_err(|_| LinearError::Accelerations)?
     } else {
@@ -202,44 +271,43 @@ pub fn matrices(dy: &mut Dynamics, sys: &System, t: f64, y: &[f64], tapes: &Line
     let nl = sys.constraints.len();
     let mut lam = vec![0.0; nl];
     lam[..lambda.len().min(nl)].copy_from_slice(&lambda[..lambda.len().min(nl)]);
-    dy.set_input(t, q, u, &udot, &lam);
-    let kr = dy.k_residual.expect("residual tapes built");
-    let mut out = vec![0.0; nu + 2 * nu * nu];
-    dy.eval_kernel(kr + 1, &mut out);
-    let residual = out[..nu].iter().fold(0.0f64, |a, b| a.max(b.abs()));
-    let kfull = DMatrix::from_fn(nu, nu, |i, j| out[nu + i * nu + j]);
-    let cfull = DMatrix::from_fn(nu, nu, |i, j| out[nu + nu * nu + i * nu + j]);
-    let packed = dy.mass_matrix(t, y);
-    let mfull = DMatrix::from_fn(nu, nu, |i, j| packed[System::mass_index(i, j)]);
-    // Active constraint rows' G.
-    let mut active_rows: Vec<usize> = Vec::new();
-    let (g_rows, moving_loop) = match dy.constrained.as_ref() {
-        None => (Vec::new(), false),
-        Some(cst) => {
-            let nc = cst.nc;
-            let active = cst.active.clone();
-            let mut pos = vec![0.0; nc + nc * nq + nc + nc * nu];
-            dy.set_input(t, q, u, &udot, &lam);
-            dy.eval_kernel(dy.k_accel + 1, &mut pos);
-            let g0 = nc + nc * nq + nc;
-            // A loop moving or accelerating: G(q) changes along the motion, so the linear model
-            // needs the rows' curvature (G δu̇ + ∂(G u̇ − γ)/∂q δq + …), which this version does
-            // not form; refused rather than approximated.
-            let moving = (u.iter().any(|v| *v != 0.0) || udot.iter().any(|v| v.abs() > 1e-6))
-                && (0..nc)
-                    .any(|r| active[r] && !matches!(sys.constraints.rows[r].owner, crate::formulate::constraints::RowOwner::Drive(_)));
-            active_rows = (0..nc).filter(|r| active[*r]).collect();
-            (active_rows.iter().map(|&r| pos[g0 + r * nu..g0 + (r + 1) * nu].to_vec()).collect::<Vec<_>>(), moving)
-        }
+    Ok((udot, lam))
+}
+
+/// The active constraint rows, their G, and whether a loop (a row other than a drive) moves.
+fn constraint_rows(
+    dy: &mut Dynamics,
+    sys: &System,
+    t: f64,
+    q: &[f64],
+    u: &[f64],
+    udot: &[f64],
+    lam: &[f64],
+) -> (Vec<usize>, Vec<Vec<f64>>, bool) {
+    let (nq, nu) = (sys.nq, sys.nu);
+    let Some(cst) = dy.constrained.as_ref() else {
+        return (Vec::new(), Vec::new(), false);
     };
-    // A moving closed loop, or moving ball and free joints with active constraint rows, are
-    // linearized with the constraints' curvature (below); with a motion input they are refused.
-    let kkt = moving_loop || (kinematic && !active_rows.is_empty());
-    if kkt && (tapes.curvature.is_none() || tapes.columns.iter().any(|c| matches!(c, InputColumn::Motion(_)))) {
-        return Err(if moving_loop { LinearError::MovingLoop } else { LinearError::MovingRotation });
-    }
-    // Coordinate partitioning: Gaussian elimination with column pivoting.
-    let mut g: Vec<Vec<f64>> = g_rows.clone();
+    let nc = cst.nc;
+    let active = cst.active.clone();
+    let mut pos = vec![0.0; nc + nc * nq + nc + nc * nu];
+    dy.set_input(t, q, u, udot, lam);
+    dy.eval_kernel(dy.k_accel + 1, &mut pos);
+    let g0 = nc + nc * nq + nc;
+    // A loop moving or accelerating: G(q) changes along the motion, so the linear model
+    // needs the rows' curvature (G δu̇ + ∂(G u̇ − γ)/∂q δq + …), which this version does
+    // not form; refused rather than approximated.
+    let moving = (u.iter().any(|v| *v != 0.0) || udot.iter().any(|v| v.abs() > 1e-6))
+        && (0..nc).any(|r| active[r] && !matches!(sys.constraints.rows[r].owner, crate::formulate::constraints::RowOwner::Drive(_)));
+    let active_rows: Vec<usize> = (0..nc).filter(|r| active[*r]).collect();
+    let g_rows = active_rows.iter().map(|&r| pos[g0 + r * nu..g0 + (r + 1) * nu].to_vec()).collect();
+    (active_rows, g_rows, moving)
+}
+
+/// Coordinate partitioning of the speeds by the rows of G (Gaussian elimination with column
+/// pivoting): the dependent speeds, one per independent row, and the independent ones.
+fn partition(g_rows: &[Vec<f64>], nu: usize) -> (Vec<usize>, Vec<usize>) {
+    let mut g: Vec<Vec<f64>> = g_rows.to_vec();
     let mut dependent = Vec::new();
     let scale = g.iter().flatten().fold(0.0f64, |a, b| a.max(b.abs())).max(1e-300);
     for r in 0..g.len() {
@@ -262,9 +330,14 @@ pub fn matrices(dy: &mut Dynamics, sys: &System, t: f64, y: &[f64], tapes: &Line
             }
         }
     }
-    let independent: Vec<usize> = (0..nu).filter(|c| !dependent.contains(c)).collect();
+    let independent = (0..nu).filter(|c| !dependent.contains(c)).collect();
+    (dependent, independent)
+}
+
+/// Z, the speeds in terms of the independent ones: rows of independent speeds the identity,
+/// of dependent ones −G_d⁻¹ G_i.
+fn tangent_basis(g_rows: &[Vec<f64>], dependent: &[usize], independent: &[usize], nu: usize) -> Result<DMatrix<f64>, LinearError> {
     let n = independent.len();
-    // Z: rows of independent speeds the identity, of dependent ones −G_d⁻¹ G_i.
     let mut z = DMatrix::<f64>::zeros(nu, n);
     for (k, &i) in independent.iter().enumerate() {
         z[(i, k)] = 1.0;
@@ -281,56 +354,56 @@ pub fn matrices(dy: &mut Dynamics, sys: &System, t: f64, y: &[f64], tapes: &Line
             }
         }
     }
-    let zt = z.transpose();
-    let mr = &zt * &mfull * &z;
-    let cr = &zt * &cfull * &z;
-    let krr = &zt * &kfull * &z;
-    let mr = (&mr + mr.transpose()) * 0.5;
-    let minv = mr.clone().cholesky().ok_or(LinearError::SingularMass)?.inverse();
+    Ok(z)
+}
+
+/// A = [0 1; −M_r⁻¹K_r −M_r⁻¹C_r] of the reduced second-order system.
+fn state_matrix(minv: &DMatrix<f64>, krr: &DMatrix<f64>, cr: &DMatrix<f64>) -> DMatrix<f64> {
+    let n = minv.nrows();
     let mut a = DMatrix::<f64>::zeros(2 * n, 2 * n);
     for i in 0..n {
         a[(i, n + i)] = 1.0;
     }
-    let mk = -(&minv * &krr);
-    let mc = -(&minv * &cr);
+    let mk = -(minv * krr);
+    let mc = -(minv * cr);
     for i in 0..n {
         for j in 0..n {
             a[(n + i, j)] = mk[(i, j)];
             a[(n + i, n + j)] = mc[(i, j)];
         }
     }
-    if kinematic {
-        let tape = tapes.kinematics.ok_or(LinearError::MovingRotation)?;
-        dy.set_input(t, q, u, &udot, &lam);
-        let (_, bk) = kinematic_term(dy, tape, nq, nu)?;
-        // (No constraint rows: the states are all the speeds, Z = 1.)
-        for i in 0..n {
-            for j in 0..n {
-                a[(i, j)] = bk[(independent[i], independent[j])];
-            }
-        }
-    }
-    if kkt {
-        let ctx =
-            MovingLoop { t, q, u, udot: &udot, lam: &lam, active_rows: &active_rows, g_rows: &g_rows, dependent: &dependent, kinematic };
-        return moving_loop_matrices(dy, sys, tapes, &ctx, &z, &mfull, &cfull, &kfull, residual);
-    }
-    let eigen = Vec::new();
-    // Inputs. A load w enters the residual: M_r δẍ + C_r δẋ + K_r δx + Zᵀ R_w w = 0 with
-    // R_w = ∂r/∂w. A motion p of a driven coordinate enters through its drive row: δq =
-    // Z δx + z_p p with G z_p = ∂Φ/∂p (zero on the independent speeds), so the residual gains
-    // (K z_p) p + (C z_p) ṗ + (M z_p) p̈: three columns. F = −Zᵀ[…], B = [0; M_r⁻¹ F].
+    a
+}
+
+/// A motion input's full-space z_p and the derivative order of its column (0: p, 1: ṗ, 2: p̈).
+type MotionColumn = Option<(DMatrix<f64>, usize)>;
+
+/// The input matrix F and, per column, its motion's z_p. A load w enters the residual:
+/// M_r δẍ + C_r δẋ + K_r δx + Zᵀ R_w w = 0 with R_w = ∂r/∂w. A motion p of a driven
+/// coordinate enters through its drive row: δq = Z δx + z_p p with G z_p = ∂Φ/∂p (zero on the
+/// independent speeds), so the residual gains (K z_p) p + (C z_p) ṗ + (M z_p) p̈: three
+/// columns. F = −Zᵀ[…] (`kcm`: the full K, C and M).
+fn input_matrix(
+    dy: &mut Dynamics,
+    sys: &System,
+    tapes: &LinearTapes,
+    p: &MovingLoop,
+    zt: &DMatrix<f64>,
+    kcm: [&DMatrix<f64>; 3],
+) -> Result<(DMatrix<f64>, Vec<MotionColumn>), LinearError> {
+    let nu = sys.nu;
+    let n = zt.nrows();
     let nl = tapes.n_loads;
     let mut f_load = DMatrix::<f64>::zeros(n, nl);
     if let (Some(tape), true) = (tapes.inputs, nl > 0) {
-        dy.set_input(t, q, u, &udot, &lam);
+        dy.set_input(p.t, p.q, p.u, p.udot, p.lam);
         let rw = eval_tape(dy, tape);
         let rw = DMatrix::from_fn(nu, nl, |i, k| rw[i * nl + k]);
-        f_load = -(&zt * &rw);
+        f_load = -(zt * &rw);
     }
-    // Per column: F's column, and the full-space z_p with its derivative order (motions).
+    let (g_rows, dependent) = (p.g_rows, p.dependent);
     let mut fcols: Vec<DMatrix<f64>> = Vec::new();
-    let mut motion_of: Vec<Option<(DMatrix<f64>, usize)>> = Vec::new();
+    let mut motion_of: Vec<MotionColumn> = Vec::new();
     for col in &tapes.columns {
         match *col {
             InputColumn::Load(k) => {
@@ -339,7 +412,7 @@ pub fn matrices(dy: &mut Dynamics, sys: &System, t: f64, y: &[f64], tapes: &Line
             }
             InputColumn::Motion(joint) => {
                 let row = sys.constraints.rows.iter().position(|r| r.owner == crate::formulate::constraints::RowOwner::Drive(joint));
-                let k = row.and_then(|r| active_rows.iter().position(|a| *a == r)).ok_or(LinearError::Accelerations)?;
+                let k = row.and_then(|r| p.active_rows.iter().position(|a| *a == r)).ok_or(LinearError::Accelerations)?;
                 // G_d z_d = −∂Φ/∂p = e_k (the drive row is q − law(t) − p).
                 let gd = DMatrix::from_fn(g_rows.len(), dependent.len(), |r, c| g_rows[r][dependent[c]]);
                 let e = DMatrix::from_fn(g_rows.len(), 1, |r, _| if r == k { 1.0 } else { 0.0 });
@@ -348,87 +421,84 @@ pub fn matrices(dy: &mut Dynamics, sys: &System, t: f64, y: &[f64], tapes: &Line
                 for (c, &d) in dependent.iter().enumerate() {
                     zp[(d, 0)] = zd[(c, 0)];
                 }
-                for (order, mat) in [&kfull, &cfull, &mfull].into_iter().enumerate() {
-                    fcols.push(-(&zt * (mat * &zp)));
+                for (order, mat) in kcm.into_iter().enumerate() {
+                    fcols.push(-(zt * (mat * &zp)));
                     motion_of.push(Some((zp.clone(), order)));
                 }
             }
         }
     }
-    let nw = fcols.len();
-    let mut fmat = DMatrix::<f64>::zeros(n, nw);
+    let mut fmat = DMatrix::<f64>::zeros(n, fcols.len());
     for (k, c) in fcols.iter().enumerate() {
         fmat.set_column(k, &c.column(0));
     }
-    let b2 = &minv * &fmat;
-    let mut bmat = DMatrix::<f64>::zeros(2 * n, nw);
-    bmat.view_mut((n, 0), (n, nw)).copy_from(&b2);
-    // Outputs: δy = Y_x δq + Y_u δu + Y_u̇ δu̇ + Y_w w with δq = Z x₁ (+ z_p p), δu = Z x₂
-    // (+ z_p ṗ), δu̇ = Z (A₂₁ x₁ + A₂₂ x₂ + B₂ w) (+ z_p p̈): C = [Y_x Z + Y_u̇ Z A₂₁,
-    // Y_u Z + Y_u̇ Z A₂₂], D = Y_u̇ Z B₂ + Y_w for loads, + Y_x z_p, Y_u z_p, Y_u̇ z_p for motions.
+    Ok((fmat, motion_of))
+}
+
+/// The output matrices C and D, row-major. δy = Y_x δq + Y_u δu + Y_u̇ δu̇ + Y_w w with
+/// δq = Z x₁ (+ z_p p), δu = Z x₂ (+ z_p ṗ), δu̇ = Z (A₂₁ x₁ + A₂₂ x₂ + B₂ w) (+ z_p p̈):
+/// C = [Y_x Z + Y_u̇ Z A₂₁, Y_u Z + Y_u̇ Z A₂₂], D = Y_u̇ Z B₂ + Y_w for loads, + Y_x z_p,
+/// Y_u z_p, Y_u̇ z_p for motions.
+fn output_matrices(
+    dy: &mut Dynamics,
+    tapes: &LinearTapes,
+    p: &MovingLoop,
+    z: &DMatrix<f64>,
+    a: &DMatrix<f64>,
+    b2: &DMatrix<f64>,
+    motion_of: &[MotionColumn],
+) -> (Vec<f64>, Vec<f64>) {
     let mut c_out = Vec::new();
     let mut d_out = Vec::new();
-    if let Some(tape) = tapes.outputs {
-        dy.set_input(t, q, u, &udot, &lam);
-        let (yx, yu, yud, yw) = output_jacobians(dy, tape, nu, nl);
-        let ny = yx.nrows();
-        let a21 = a.view((n, 0), (n, n)).into_owned();
-        let a22 = a.view((n, n), (n, n)).into_owned();
-        let c1 = &yx * &z + &yud * &z * &a21;
-        let c2 = &yu * &z + &yud * &z * &a22;
-        let mut dm = &yud * &z * &b2;
-        let mut k = 0;
-        for col in &tapes.columns {
-            match *col {
-                InputColumn::Load(l) => {
+    let Some(tape) = tapes.outputs else {
+        return (c_out, d_out);
+    };
+    let (nu, n, nl, nw) = (z.nrows(), z.ncols(), tapes.n_loads, b2.ncols());
+    dy.set_input(p.t, p.q, p.u, p.udot, p.lam);
+    let (yx, yu, yud, yw) = output_jacobians(dy, tape, nu, nl);
+    let ny = yx.nrows();
+    let a21 = a.view((n, 0), (n, n)).into_owned();
+    let a22 = a.view((n, n), (n, n)).into_owned();
+    let c1 = &yx * z + &yud * z * &a21;
+    let c2 = &yu * z + &yud * z * &a22;
+    let mut dm = &yud * z * b2;
+    let mut k = 0;
+    for col in &tapes.columns {
+        match *col {
+            InputColumn::Load(l) => {
+                for i in 0..ny {
+                    dm[(i, k)] += yw[(i, l)];
+                }
+                k += 1;
+            }
+            InputColumn::Motion(_) => {
+                for _ in 0..3 {
+                    let (zp, order) = motion_of[k].as_ref().expect("a motion column");
+                    let y = [&yx, &yu, &yud][*order];
+                    let extra = y * zp;
                     for i in 0..ny {
-                        dm[(i, k)] += yw[(i, l)];
+                        dm[(i, k)] += extra[(i, 0)];
                     }
                     k += 1;
                 }
-                InputColumn::Motion(_) => {
-                    for _ in 0..3 {
-                        let (zp, order) = motion_of[k].as_ref().expect("a motion column");
-                        let y = [&yx, &yu, &yud][*order];
-                        let extra = y * zp;
-                        for i in 0..ny {
-                            dm[(i, k)] += extra[(i, 0)];
-                        }
-                        k += 1;
-                    }
-                }
-            }
-        }
-        for i in 0..ny {
-            for j in 0..n {
-                c_out.push(c1[(i, j)]);
-            }
-            for j in 0..n {
-                c_out.push(c2[(i, j)]);
-            }
-            for k in 0..nw {
-                d_out.push(dm[(i, k)]);
             }
         }
     }
-    Ok(Linear {
-        independent,
-        dependent,
-        m: flat(&mr),
-        c: flat(&cr),
-        k: flat(&krr),
-        a: flat(&a),
-        b: flat(&bmat),
-        c_out,
-        d: d_out,
-        f: flat(&fmat),
-        residual,
-        udot,
-        eigen,
-    })
+    for i in 0..ny {
+        for j in 0..n {
+            c_out.push(c1[(i, j)]);
+        }
+        for j in 0..n {
+            c_out.push(c2[(i, j)]);
+        }
+        for k in 0..nw {
+            d_out.push(dm[(i, k)]);
+        }
+    }
+    (c_out, d_out)
 }
 
-/// The operating point of a moving closed loop, for [`moving_loop_matrices`].
+/// The operating point of the linearization and its constraint rows.
 struct MovingLoop<'a> {
     t: f64,
     q: &'a [f64],
@@ -465,40 +535,13 @@ fn moving_loop_matrices(
     kfull: &DMatrix<f64>,
     residual: f64,
 ) -> Result<Linear, LinearError> {
-    let (nq, nu) = (sys.nq, sys.nu);
+    let nu = sys.nu;
     let n = z.ncols();
     let na = p.active_rows.len();
-    let nc = sys.constraints.len();
     let independent: Vec<usize> = (0..nu).filter(|c| !p.dependent.contains(c)).collect();
-    dy.set_input(p.t, p.q, p.u, p.udot, p.lam);
-    let cv = eval_tape(dy, tapes.curvature.ok_or(LinearError::MovingLoop)?);
-    let aq = DMatrix::from_fn(na, nq, |i, k| cv[p.active_rows[i] * nq + k]);
-    let au = DMatrix::from_fn(na, nu, |i, k| cv[nc * nq + p.active_rows[i] * nu + k]);
-    let hq = DMatrix::from_fn(na, nq, |i, k| cv[nc * nq + nc * nu + p.active_rows[i] * nq + k]);
-    // Increments along the speeds, δq = N δx (N = 1 unless ball or free joints move): the
-    // curvature per increment is A_q N, H_q N, and δẋ = δu + N⁺(D − Ṅ) δx (as `matrices`).
-    let (nmat, bk) = match (p.kinematic, tapes.kinematics) {
-        (true, Some(tape)) => {
-            dy.set_input(p.t, p.q, p.u, p.udot, p.lam);
-            kinematic_term(dy, tape, nq, nu)?
-        }
-        (true, None) => return Err(LinearError::MovingRotation),
-        (false, _) => (DMatrix::<f64>::identity(nq, nu), DMatrix::<f64>::zeros(nu, nu)),
-    };
-    let aq = &aq * &nmat;
-    let hq = &hq * &nmat;
+    let Curvature { aq, au, hq, bk } = curvature(dy, sys, tapes, p)?;
     let g = DMatrix::from_fn(na, nu, |i, k| p.g_rows[i][k]);
-    // Y: δu_d = −G_d⁻¹ (G_i δẋ + H_q Z δx), the δx part.
-    let mut y = DMatrix::<f64>::zeros(nu, n);
-    if !p.dependent.is_empty() {
-        let gd = DMatrix::from_fn(na, p.dependent.len(), |r, c| g[(r, p.dependent[c])]);
-        let sol = gd.svd(true, true).solve(&(-(&hq * z)), 1e-12).map_err(|_| LinearError::SingularMass)?;
-        for (k, &d) in p.dependent.iter().enumerate() {
-            for c in 0..n {
-                y[(d, c)] = sol[(k, c)];
-            }
-        }
-    }
+    let y = velocity_correction(&g, &hq, z, p.dependent)?;
     // The KKT matrix [M Gᵀ; G 0] and the columns: n position states, n speed states, inputs.
     let m = nu + na;
     let mut kkt = DMatrix::<f64>::zeros(m, m);
@@ -555,22 +598,7 @@ fn moving_loop_matrices(
     let kr = -(&mr * &a21);
     let cr = -(&mr * &a22);
     let fmat = -(&zt * &rw);
-    // Outputs: δy = Y_x δq + Y_u δu + Y_u̇ δu̇ + Y_w w, with δq = Z x₁, δu = Y x₁ + Z x₂.
-    let mut c_out = Vec::new();
-    let mut d_out = Vec::new();
-    if let Some(tape) = tapes.outputs {
-        dy.set_input(p.t, p.q, p.u, p.udot, p.lam);
-        let (yx, yu, yud, yw) = output_jacobians(dy, tape, nu, nl);
-        let ny = yx.nrows();
-        let c1 = &yx * z + &yu * &y + &yud * udot_cols.columns(0, n);
-        let c2 = &yu * z + &yud * udot_cols.columns(n, n);
-        let dm = &yud * udot_cols.columns(2 * n, nw) + &yw;
-        for i in 0..ny {
-            c_out.extend((0..n).map(|j| c1[(i, j)]));
-            c_out.extend((0..n).map(|j| c2[(i, j)]));
-            d_out.extend((0..nw).map(|k| dm[(i, k)]));
-        }
-    }
+    let (c_out, d_out) = moving_outputs(dy, tapes, p, z, &y, &udot_cols);
     Ok(Linear {
         independent,
         dependent: p.dependent.to_vec(),
@@ -586,6 +614,86 @@ fn moving_loop_matrices(
         udot: p.udot.to_vec(),
         eigen: Vec::new(),
     })
+}
+
+/// The constraint rows' curvature at a moving state, per increment along the speeds.
+struct Curvature {
+    aq: DMatrix<f64>,
+    au: DMatrix<f64>,
+    hq: DMatrix<f64>,
+    /// N⁺(D − Ṅ), the kinematic term of δẋ (zero unless ball or free joints move).
+    bk: DMatrix<f64>,
+}
+
+/// A_q, A_u of the acceleration rows and H_q of the velocity rows at the active rows, with
+/// the increments along the speeds δq = N δx (N = 1 unless ball or free joints move): the
+/// curvature per increment is A_q N, H_q N, and δẋ = δu + N⁺(D − Ṅ) δx (as `matrices`).
+fn curvature(dy: &mut Dynamics, sys: &System, tapes: &LinearTapes, p: &MovingLoop) -> Result<Curvature, LinearError> {
+    let (nq, nu) = (sys.nq, sys.nu);
+    let na = p.active_rows.len();
+    let nc = sys.constraints.len();
+    dy.set_input(p.t, p.q, p.u, p.udot, p.lam);
+    let cv = eval_tape(dy, tapes.curvature.ok_or(LinearError::MovingLoop)?);
+    let aq = DMatrix::from_fn(na, nq, |i, k| cv[p.active_rows[i] * nq + k]);
+    let au = DMatrix::from_fn(na, nu, |i, k| cv[nc * nq + p.active_rows[i] * nu + k]);
+    let hq = DMatrix::from_fn(na, nq, |i, k| cv[nc * nq + nc * nu + p.active_rows[i] * nq + k]);
+    let (nmat, bk) = match (p.kinematic, tapes.kinematics) {
+        (true, Some(tape)) => {
+            dy.set_input(p.t, p.q, p.u, p.udot, p.lam);
+            kinematic_term(dy, tape, nq, nu)?
+        }
+        (true, None) => return Err(LinearError::MovingRotation),
+        (false, _) => (DMatrix::<f64>::identity(nq, nu), DMatrix::<f64>::zeros(nu, nu)),
+    };
+    Ok(Curvature { aq: &aq * &nmat, au, hq: &hq * &nmat, bk })
+}
+
+/// Y, the δx part of the dependent speeds that keeps the velocity rows:
+/// δu_d = −G_d⁻¹ (G_i δẋ + H_q Z δx).
+fn velocity_correction(g: &DMatrix<f64>, hq: &DMatrix<f64>, z: &DMatrix<f64>, dependent: &[usize]) -> Result<DMatrix<f64>, LinearError> {
+    let (nu, n) = (z.nrows(), z.ncols());
+    let mut y = DMatrix::<f64>::zeros(nu, n);
+    if !dependent.is_empty() {
+        let gd = DMatrix::from_fn(g.nrows(), dependent.len(), |r, c| g[(r, dependent[c])]);
+        let sol = gd.svd(true, true).solve(&(-(hq * z)), 1e-12).map_err(|_| LinearError::SingularMass)?;
+        for (k, &d) in dependent.iter().enumerate() {
+            for c in 0..n {
+                y[(d, c)] = sol[(k, c)];
+            }
+        }
+    }
+    Ok(y)
+}
+
+/// The output matrices C and D of a moving loop, row-major: δy = Y_x δq + Y_u δu + Y_u̇ δu̇ +
+/// Y_w w, with δq = Z x₁, δu = Y x₁ + Z x₂ and δu̇ from the KKT solution's columns.
+fn moving_outputs(
+    dy: &mut Dynamics,
+    tapes: &LinearTapes,
+    p: &MovingLoop,
+    z: &DMatrix<f64>,
+    y: &DMatrix<f64>,
+    udot_cols: &DMatrix<f64>,
+) -> (Vec<f64>, Vec<f64>) {
+    let mut c_out = Vec::new();
+    let mut d_out = Vec::new();
+    let Some(tape) = tapes.outputs else {
+        return (c_out, d_out);
+    };
+    let (nu, n, nl) = (z.nrows(), z.ncols(), tapes.n_loads);
+    let nw = udot_cols.ncols() - 2 * n;
+    dy.set_input(p.t, p.q, p.u, p.udot, p.lam);
+    let (yx, yu, yud, yw) = output_jacobians(dy, tape, nu, nl);
+    let ny = yx.nrows();
+    let c1 = &yx * z + &yu * y + &yud * udot_cols.columns(0, n);
+    let c2 = &yu * z + &yud * udot_cols.columns(n, n);
+    let dm = &yud * udot_cols.columns(2 * n, nw) + &yw;
+    for i in 0..ny {
+        c_out.extend((0..n).map(|j| c1[(i, j)]));
+        c_out.extend((0..n).map(|j| c2[(i, j)]));
+        d_out.extend((0..nw).map(|k| dm[(i, k)]));
+    }
+    (c_out, d_out)
 }
 
 /// A complex shape (re, im per coordinate) scaled so that its largest entry is 1 + 0i (a
