@@ -243,8 +243,56 @@ pub struct Solved {
 pub fn solve(model: &Model, dag: &mut Dag, motions: &[JointMotion], ext: &[Spatial], tau: &[NodeId], qdot: &[NodeId]) -> Solved {
     let nb = model.bodies.len();
     let nu = model.nu();
+    let Rigid { cbias, mut ia, mut pa } = rigid_pass(model, dag, motions, ext, qdot);
+    // Pass 2: articulated inertias and bias forces, from the leaves.
+    let mut us: Vec<Vec<Spatial>> = vec![Vec::new(); nb];
+    let mut dl: Vec<Vec<Vec<NodeId>>> = vec![Vec::new(); nb];
+    let mut uu: Vec<Vec<NodeId>> = vec![Vec::new(); nb];
+    let mut pivots = vec![Dag::ONE; nu];
+    for i in (0..nb).rev() {
+        let m = &motions[i];
+        let cols: Vec<Spatial> = m.columns.iter().map(|(_, s)| *s).collect();
+        let u_i: Vec<Spatial> = cols.iter().map(|s| m6v(dag, &ia[i], s)).collect();
+        let d: Vec<Vec<NodeId>> = cols.iter().map(|s| u_i.iter().map(|u| dot6(dag, s, u)).collect()).collect();
+        let small: Vec<NodeId> = m
+            .columns
+            .iter()
+            .zip(&cols)
+            .map(|((k, _), s)| {
+                let sp = dot6(dag, s, &pa[i]);
+                dag.sub(tau[*k], sp)
+            })
+            .collect();
+        let (l, piv) = chol(dag, &d);
+        for (n, (k, _)) in m.columns.iter().enumerate() {
+            pivots[*k] = piv[n];
+        }
+        if let Some(p) = model.joints[i].parent {
+            let body = Articulated { inertia: &ia[i], bias: &pa[i], cbias: &cbias[i], u: &u_i, l: &l, small: &small };
+            let (ip, fp) = to_parent(dag, m, &body);
+            ia[p] = std::array::from_fn(|r| std::array::from_fn(|c| dag.add(ia[p][r][c], ip[r][c])));
+            pa[p] = std::array::from_fn(|c| dag.add(pa[p][c], fp[c]));
+        }
+        us[i] = u_i;
+        dl[i] = l;
+        uu[i] = small;
+    }
+    let udot = accelerations(model, dag, motions, &cbias, &us, &uu, &dl);
+    Solved { udot, pivots }
+}
+
+/// Pass 1's results per body: velocity-product accelerations, rigid inertias and bias forces.
+struct Rigid {
+    cbias: Vec<Spatial>,
+    ia: Vec<M6>,
+    pa: Vec<Spatial>,
+}
+
+/// Pass 1, from the root: velocities, velocity-product accelerations, rigid inertias, bias
+/// forces.
+fn rigid_pass(model: &Model, dag: &mut Dag, motions: &[JointMotion], ext: &[Spatial], qdot: &[NodeId]) -> Rigid {
+    let nb = model.bodies.len();
     let uvar = |dag: &mut Dag, k: usize| dag.var(crate::eqn::Var::U(k as u32));
-    // Pass 1: velocities, velocity-product accelerations, rigid inertias, bias forces.
     let mut vel: Vec<Spatial> = Vec::with_capacity(nb);
     let mut cbias: Vec<Spatial> = Vec::with_capacity(nb);
     let mut ia: Vec<M6> = Vec::with_capacity(nb);
@@ -281,72 +329,70 @@ pub fn solve(model: &Model, dag: &mut Dag, motions: &[JointMotion], ext: &[Spati
         ia.push(inertia);
         vel.push(v);
     }
-    // Pass 2: articulated inertias and bias forces, from the leaves.
-    let mut us: Vec<Vec<Spatial>> = vec![Vec::new(); nb];
-    let mut dl: Vec<Vec<Vec<NodeId>>> = vec![Vec::new(); nb];
-    let mut uu: Vec<Vec<NodeId>> = vec![Vec::new(); nb];
-    let mut pivots = vec![Dag::ONE; nu];
-    for i in (0..nb).rev() {
-        let m = &motions[i];
-        let cols: Vec<Spatial> = m.columns.iter().map(|(_, s)| *s).collect();
-        let u_i: Vec<Spatial> = cols.iter().map(|s| m6v(dag, &ia[i], s)).collect();
-        let d: Vec<Vec<NodeId>> = cols.iter().map(|s| u_i.iter().map(|u| dot6(dag, s, u)).collect()).collect();
-        let small: Vec<NodeId> = m
-            .columns
-            .iter()
-            .zip(&cols)
-            .map(|((k, _), s)| {
-                let sp = dot6(dag, s, &pa[i]);
-                dag.sub(tau[*k], sp)
-            })
-            .collect();
-        let (l, piv) = chol(dag, &d);
-        for (n, (k, _)) in m.columns.iter().enumerate() {
-            pivots[*k] = piv[n];
+    Rigid { cbias, ia, pa }
+}
+
+/// A body's articulated quantities in pass 2: inertia and bias force, velocity-product
+/// acceleration, U = I S, the Cholesky factor of D = Sᵀ U and u = τ − Sᵀ p.
+struct Articulated<'a> {
+    inertia: &'a M6,
+    bias: &'a Spatial,
+    cbias: &'a Spatial,
+    u: &'a [Spatial],
+    l: &'a [Vec<NodeId>],
+    small: &'a [NodeId],
+}
+
+/// The articulated inertia and bias force a body passes to its parent, in the parent's frame.
+fn to_parent(dag: &mut Dag, m: &JointMotion, b: &Articulated) -> (M6, Spatial) {
+    let (u_i, l, small) = (b.u, b.l, b.small);
+    // W = D⁻¹ Uᵀ (one solve per spatial component), Ia = I − U W, pa = p + Ia c + Wᵀ u.
+    let nj = u_i.len();
+    let mut w = vec![[Dag::ZERO; 6]; nj];
+    for comp in 0..6 {
+        let rhs: Vec<NodeId> = u_i.iter().map(|u| u[comp]).collect();
+        let x = chol_solve(dag, l, &rhs);
+        for n in 0..nj {
+            w[n][comp] = x[n];
         }
-        if let Some(p) = model.joints[i].parent {
-            // W = D⁻¹ Uᵀ (one solve per spatial component), Ia = I − U W, pa = p + Ia c + Wᵀ u.
-            let nj = cols.len();
-            let mut w = vec![[Dag::ZERO; 6]; nj];
-            for comp in 0..6 {
-                let rhs: Vec<NodeId> = u_i.iter().map(|u| u[comp]).collect();
-                let x = chol_solve(dag, &l, &rhs);
-                for n in 0..nj {
-                    w[n][comp] = x[n];
-                }
-            }
-            // I − U D⁻¹ Uᵀ is symmetric: the upper triangle, mirrored.
-            let mut iam: M6 = [[Dag::ZERO; 6]; 6];
-            for r in 0..6 {
-                for c in r..6 {
-                    let mut s = Dag::ZERO;
-                    for n in 0..nj {
-                        let t = dag.mul(u_i[n][r], w[n][c]);
-                        s = dag.add(s, t);
-                    }
-                    iam[r][c] = dag.sub(ia[i][r][c], s);
-                    iam[c][r] = iam[r][c];
-                }
-            }
-            let iac = m6v(dag, &iam, &cbias[i]);
-            let wu: Spatial = std::array::from_fn(|c| {
-                let t: Vec<NodeId> = (0..nj).map(|n| dag.mul(w[n][c], small[n])).collect();
-                dag.sum(t)
-            });
-            let pam: Spatial = std::array::from_fn(|c| {
-                let s = dag.add(pa[i][c], iac[c]);
-                dag.add(s, wu[c])
-            });
-            let ip = inertia_to_parent(dag, m, &iam);
-            let fp = force_to_parent(dag, m, &pam);
-            ia[p] = std::array::from_fn(|r| std::array::from_fn(|c| dag.add(ia[p][r][c], ip[r][c])));
-            pa[p] = std::array::from_fn(|c| dag.add(pa[p][c], fp[c]));
-        }
-        us[i] = u_i;
-        dl[i] = l;
-        uu[i] = small;
     }
-    // Pass 3: accelerations outwards; the ground accelerates at −g.
+    // I − U D⁻¹ Uᵀ is symmetric: the upper triangle, mirrored.
+    let mut iam: M6 = [[Dag::ZERO; 6]; 6];
+    for r in 0..6 {
+        for c in r..6 {
+            let mut s = Dag::ZERO;
+            for n in 0..nj {
+                let t = dag.mul(u_i[n][r], w[n][c]);
+                s = dag.add(s, t);
+            }
+            iam[r][c] = dag.sub(b.inertia[r][c], s);
+            iam[c][r] = iam[r][c];
+        }
+    }
+    let iac = m6v(dag, &iam, b.cbias);
+    let wu: Spatial = std::array::from_fn(|c| {
+        let t: Vec<NodeId> = (0..nj).map(|n| dag.mul(w[n][c], small[n])).collect();
+        dag.sum(t)
+    });
+    let pam: Spatial = std::array::from_fn(|c| {
+        let s = dag.add(b.bias[c], iac[c]);
+        dag.add(s, wu[c])
+    });
+    (inertia_to_parent(dag, m, &iam), force_to_parent(dag, m, &pam))
+}
+
+/// Pass 3: accelerations outwards; the ground accelerates at −g. The speeds' rates.
+fn accelerations(
+    model: &Model,
+    dag: &mut Dag,
+    motions: &[JointMotion],
+    cbias: &[Spatial],
+    us: &[Vec<Spatial>],
+    uu: &[Vec<NodeId>],
+    dl: &[Vec<Vec<NodeId>>],
+) -> Vec<NodeId> {
+    let nb = model.bodies.len();
+    let nu = model.nu();
     let g = model.gravity;
     let base = join([Dag::ZERO; 3], g.map(|x| dag.neg(x)));
     let mut acc: Vec<Spatial> = Vec::with_capacity(nb);
@@ -378,5 +424,5 @@ pub fn solve(model: &Model, dag: &mut Dag, motions: &[JointMotion], ext: &[Spati
         }
         acc.push(a);
     }
-    Solved { udot, pivots }
+    udot
 }

@@ -163,14 +163,54 @@ pub fn inertial_loads(
         let t3 = add3(dag, &t2, &cor2);
         add3(dag, &t3, &s_acc)
     };
+    let st = FlexState { eta: &eta, rate: &rate, acc: &acc, w, al, a, two };
     // Moment about the frame origin, body axes.
     let j = inertia(dag, f, &eta);
     let rk: Vec<Mat3> = (0..n).map(|i| r_k(dag, f, i, &eta)).collect();
     let cr: Vec<Vec3> = rk.iter().map(|r| vee_node(dag, r)).collect();
-    let cxa = cross3(dag, &c, &a);
-    let ja = mat_vec(dag, &j, &al);
-    let jw = mat_vec(dag, &j, &w);
-    let wjw = cross3(dag, &w, &jw);
+    let (moment, crot) = frame_moment(dag, f, &st, &c, &j, &rk, &cr);
+    // Modal residuals.
+    let ww = dot3(dag, &w, &w);
+    let kg = geometric_stiffness(dag, f, &w, ww, &g_b);
+    let modal = modal_residuals(dag, f, &st, &Shapes { s: &s, rk: &rk, cr: &cr, crot: &crot }, ww, kg.as_deref());
+    // World axes, about P: N_P = R N_O + (O − P) × R F.
+    let fw = mat_vec(dag, &rot, &force);
+    let nw = mat_vec(dag, &rot, &moment);
+    let op = sub3(dag, &k.pos, &k.point);
+    let arm = cross3(dag, &op, &fw);
+    let np = add3(dag, &nw, &arm);
+    ([np[0], np[1], np[2], fw[0], fw[1], fw[2]], modal)
+}
+
+/// The modal coordinates and the frame's motion of a flexible body, body axes: η, η̇, η̈, ω,
+/// α and the frame's acceleration less gravity a (η̇, η̈, ω, α zero for a static state).
+struct FlexState<'a> {
+    eta: &'a [NodeId],
+    rate: &'a [NodeId],
+    acc: &'a [NodeId],
+    w: Vec3,
+    al: Vec3,
+    a: Vec3,
+    two: NodeId,
+}
+
+/// The shape integrals of the modes: S_k, R_k(η), their vees and the rotational coupling.
+struct Shapes<'a> {
+    s: &'a [Vec3],
+    rk: &'a [Mat3],
+    cr: &'a [Vec3],
+    crot: &'a [Vec3],
+}
+
+/// The inertial moment about the frame origin (body axes) and the modes' rotational
+/// couplings.
+fn frame_moment(dag: &mut Dag, f: &FlexBody, st: &FlexState, c: &Vec3, j: &Mat3, rk: &[Mat3], cr: &[Vec3]) -> (Vec3, Vec<Vec3>) {
+    let n = f.n;
+    let (w, al, a, two, rate, acc) = (&st.w, &st.al, &st.a, st.two, st.rate, st.acc);
+    let cxa = cross3(dag, c, a);
+    let ja = mat_vec(dag, j, al);
+    let jw = mat_vec(dag, j, w);
+    let wjw = cross3(dag, w, &jw);
     // Q = Σ η̇_k R_k; 2 (ω tr Q − Qᵀ ω).
     let q: Mat3 = std::array::from_fn(|r| {
         std::array::from_fn(|cc| {
@@ -179,8 +219,8 @@ pub fn inertial_loads(
         })
     });
     let trq = dag.sum([q[0][0], q[1][1], q[2][2]]);
-    let wtr = scale3(dag, trq, &w);
-    let qtw = mat_vec_t(dag, &q, &w);
+    let wtr = scale3(dag, trq, w);
+    let qtw = mat_vec_t(dag, &q, w);
     let qterm = sub3(dag, &wtr, &qtw);
     let qterm = scale3(dag, two, &qterm);
     let cr_acc = {
@@ -196,7 +236,7 @@ pub fn inertial_loads(
         let t: Vec<(NodeId, Vec3)> = (0..n).map(|i| (rate[i], crot[i])).collect();
         lin_comb(dag, &t)
     };
-    let w_rot = cross3(dag, &w, &rot_rate);
+    let w_rot = cross3(dag, w, &rot_rate);
     let moment = {
         let parts = [cxa, ja, wjw, qterm, cr_acc, rot_acc, w_rot];
         std::array::from_fn(|cc| {
@@ -204,11 +244,14 @@ pub fn inertial_loads(
             dag.sum(t)
         })
     };
-    // Modal residuals.
-    let ww = dot3(dag, &w, &w);
-    let mut modal = Vec::with_capacity(n);
-    // Geometric stiffness matrix of this state: Σ g_j K_G,j + Σ W_ab K_G,ab.
-    let kg: Option<Vec<NodeId>> = f.stiffening.as_ref().map(|st| {
+    (moment, crot)
+}
+
+/// The geometric stiffness matrix of this state, Σ g_j K_G,j + Σ W_ab K_G,ab (row-major;
+/// `None` without stiffening); `ww` = ω·ω, `g_b` gravity in body axes.
+fn geometric_stiffness(dag: &mut Dag, f: &FlexBody, w: &Vec3, ww: NodeId, g_b: &Vec3) -> Option<Vec<NodeId>> {
+    let n = f.n;
+    f.stiffening.as_ref().map(|st| {
         let wab: Vec<NodeId> = PAIRS
             .iter()
             .map(|&(p, r)| {
@@ -240,22 +283,30 @@ pub fn inertial_loads(
                 dag.sum(t)
             })
             .collect()
-    });
+    })
+}
+
+/// The residual of each mode's equation: inertial coupling to the frame, gyroscopic and
+/// centrifugal terms, modal mass, geometric stiffness `kg`, stiffness and damping.
+fn modal_residuals(dag: &mut Dag, f: &FlexBody, st: &FlexState, sh: &Shapes, ww: NodeId, kg: Option<&[NodeId]>) -> Vec<NodeId> {
+    let n = f.n;
+    let (w, al, a, two, eta, rate, acc) = (&st.w, &st.al, &st.a, st.two, st.eta, st.rate, st.acc);
+    let mut modal = Vec::with_capacity(n);
     for i in 0..n {
         let mut t = Vec::new();
-        t.push(dot3(dag, &s[i], &a));
-        let ca = dot3(dag, &cr[i], &al);
+        t.push(dot3(dag, &sh.s[i], a));
+        let ca = dot3(dag, &sh.cr[i], al);
         t.push(ca);
-        let rw = mat_vec(dag, &rk[i], &w);
-        let wrw = dot3(dag, &w, &rw);
-        let trr = dag.sum([rk[i][0][0], rk[i][1][1], rk[i][2][2]]);
+        let rw = mat_vec(dag, &sh.rk[i], w);
+        let wrw = dot3(dag, w, &rw);
+        let trr = dag.sum([sh.rk[i][0][0], sh.rk[i][1][1], sh.rk[i][2][2]]);
         let cen = dag.mul(ww, trr);
         t.push(dag.sub(wrw, cen));
         for l in 0..n {
             let g = vee(&f.inv.n[l][i]);
             if g.iter().any(|v| *v != 0.0) {
                 let gv = c3(dag, &g);
-                let wg = dot3(dag, &w, &gv);
+                let wg = dot3(dag, w, &gv);
                 let x = dag.mul(wg, rate[l]);
                 t.push(dag.mul(two, x));
             }
@@ -264,11 +315,11 @@ pub fn inertial_loads(
                 let cv = dag.constant(mkl);
                 t.push(dag.mul(cv, acc[l]));
             }
-            if let Some(kg) = &kg {
+            if let Some(kg) = kg {
                 t.push(dag.mul(kg[i * n + l], eta[l]));
             }
         }
-        let cra = dot3(dag, &crot[i], &al);
+        let cra = dot3(dag, &sh.crot[i], al);
         t.push(cra);
         let kk = dag.constant(f.stiffness[i]);
         t.push(dag.mul(kk, eta[i]));
@@ -276,13 +327,7 @@ pub fn inertial_loads(
         t.push(dag.mul(dd, rate[i]));
         modal.push(dag.sum(t));
     }
-    // World axes, about P: N_P = R N_O + (O − P) × R F.
-    let fw = mat_vec(dag, &rot, &force);
-    let nw = mat_vec(dag, &rot, &moment);
-    let op = sub3(dag, &k.pos, &k.point);
-    let arm = cross3(dag, &op, &fw);
-    let np = add3(dag, &nw, &arm);
-    ([np[0], np[1], np[2], fw[0], fw[1], fw[2]], modal)
+    modal
 }
 
 /// Gravity potential and strain energy of a flexible body beyond its undeformed rigid part:
