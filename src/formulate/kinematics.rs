@@ -220,26 +220,19 @@ fn unit(k: usize) -> Vec3 {
 pub fn joint_motion(model: &Model, j: &crate::model::Joint, dag: &mut Dag, qdot: &mut [NodeId]) -> JointMotion {
     let qv: Vec<NodeId> = (0..j.nq).map(|k| dag.var(Var::Q((j.q_offset + k) as u32))).collect();
     let uv: Vec<NodeId> = (0..j.nu).map(|k| dag.var(Var::U((j.u_offset + k) as u32))).collect();
-    // Origin of the child in the parent frame when the joint point is s_p (parent) = s_c (child).
-    let origin = |dag: &mut Dag, rel: &Mat3, at_parent: &Vec3| {
-        let sc = mat_vec(dag, rel, &j.s_child);
-        crate::model::sub3(dag, at_parent, &sc)
-    };
-    // A rotation column about the joint point (child frame): [a; s_c × a].
-    let rotation = |dag: &mut Dag, a: Vec3| -> Spatial {
-        let l = cross3(dag, &j.s_child, &a);
-        [a[0], a[1], a[2], l[0], l[1], l[2]]
-    };
-    let sliding = |d: Vec3| -> Spatial { [Dag::ZERO, Dag::ZERO, Dag::ZERO, d[0], d[1], d[2]] };
     match (j.kind, model.space) {
-        (JointKind::Fixed, _) => JointMotion { rel_rot: j.c0, rel_pos: origin(dag, &j.c0, &j.s_parent), columns: vec![] },
+        (JointKind::Fixed, _) => JointMotion { rel_rot: j.c0, rel_pos: joint_origin(dag, j, &j.c0, &j.s_parent), columns: vec![] },
         (JointKind::Revolute, _) => {
             let rel = rot_axis(dag, j.axis, qv[0]);
             let rel_rot = mat_mul(dag, &rel, &j.c0);
             // The axis in the child frame: rotating about it leaves it fixed, so Cᵀ a.
             let a = mat_vec(dag, &crate::model::transpose(&j.c0), &j.axis);
             qdot[j.q_offset] = uv[0];
-            JointMotion { rel_rot, rel_pos: origin(dag, &rel_rot, &j.s_parent), columns: vec![(j.u_offset, rotation(dag, a))] }
+            JointMotion {
+                rel_rot,
+                rel_pos: joint_origin(dag, j, &rel_rot, &j.s_parent),
+                columns: vec![(j.u_offset, rotation_column(dag, j, a))],
+            }
         }
         (JointKind::Screw, _) => {
             let rel = rot_axis(dag, j.axis, qv[0]);
@@ -250,12 +243,12 @@ pub fn joint_motion(model: &Model, j: &crate::model::Joint, dag: &mut Dag, qdot:
             let a = mat_vec(dag, &crate::model::transpose(&j.c0), &j.axis);
             qdot[j.q_offset] = uv[0];
             // Turning by dθ slides by lead·dθ along the axis.
-            let mut col = rotation(dag, a);
+            let mut col = rotation_column(dag, j, a);
             for c in 0..3 {
                 let t = dag.mul(j.lead, a[c]);
                 col[3 + c] = dag.add(col[3 + c], t);
             }
-            JointMotion { rel_rot, rel_pos: origin(dag, &rel_rot, &at), columns: vec![(j.u_offset, col)] }
+            JointMotion { rel_rot, rel_pos: joint_origin(dag, j, &rel_rot, &at), columns: vec![(j.u_offset, col)] }
         }
         (JointKind::Cylindrical, _) => {
             let rel = rot_axis(dag, j.axis, qv[0]);
@@ -265,93 +258,123 @@ pub fn joint_motion(model: &Model, j: &crate::model::Joint, dag: &mut Dag, qdot:
             let a = mat_vec(dag, &crate::model::transpose(&j.c0), &j.axis);
             qdot[j.q_offset] = uv[0];
             qdot[j.q_offset + 1] = uv[1];
-            let columns = vec![(j.u_offset, rotation(dag, a)), (j.u_offset + 1, sliding(a))];
-            JointMotion { rel_rot, rel_pos: origin(dag, &rel_rot, &at), columns }
+            let columns = vec![(j.u_offset, rotation_column(dag, j, a)), (j.u_offset + 1, sliding_column(a))];
+            JointMotion { rel_rot, rel_pos: joint_origin(dag, j, &rel_rot, &at), columns }
         }
-        (JointKind::Universal, _) => {
-            // R_rel = R(a1, θ1) R(a2, θ2) C0: a1 turns with the parent, a2 with the child.
-            let r1 = rot_axis(dag, j.axis, qv[0]);
-            let r2 = rot_axis(dag, j.axis2, qv[1]);
-            let r12 = mat_mul(dag, &r1, &r2);
-            let rel_rot = mat_mul(dag, &r12, &j.c0);
-            qdot[j.q_offset] = uv[0];
-            qdot[j.q_offset + 1] = uv[1];
-            // In the child frame: ω = C0ᵀ R(a2, θ2)ᵀ a1 θ̇1 + C0ᵀ a2 θ̇2 (the first column turns
-            // with θ2; the articulated-body algorithm adds its rate of change).
-            let c0t = crate::model::transpose(&j.c0);
-            let r2t = crate::model::transpose(&r2);
-            let a1r = mat_vec(dag, &r2t, &j.axis);
-            let a1 = mat_vec(dag, &c0t, &a1r);
-            let a2 = mat_vec(dag, &c0t, &j.axis2);
-            let columns = vec![(j.u_offset, rotation(dag, a1)), (j.u_offset + 1, rotation(dag, a2))];
-            JointMotion { rel_rot, rel_pos: origin(dag, &rel_rot, &j.s_parent), columns }
-        }
-        (JointKind::Planar, _) => {
-            // x, y along the in-plane axes e1, e2 (parent frame), θ about the normal n.
-            let n = j.axis;
-            let e1 = j.axis2;
-            let e2 = cross3(dag, &n, &e1);
-            let rel = rot_axis(dag, n, qv[2]);
-            let rel_rot = mat_mul(dag, &rel, &j.c0);
-            let dx = crate::model::scale3(dag, qv[0], &e1);
-            let dy = crate::model::scale3(dag, qv[1], &e2);
-            let d = add3(dag, &dx, &dy);
-            let at = add3(dag, &j.s_parent, &d);
-            qdot[j.q_offset..j.q_offset + 3].copy_from_slice(&uv[..3]);
-            let rt = crate::model::transpose(&rel_rot);
-            let s1 = mat_vec(dag, &rt, &e1);
-            let s2 = mat_vec(dag, &rt, &e2);
-            let a = mat_vec(dag, &crate::model::transpose(&j.c0), &n);
-            let columns = vec![(j.u_offset, sliding(s1)), (j.u_offset + 1, sliding(s2)), (j.u_offset + 2, rotation(dag, a))];
-            JointMotion { rel_rot, rel_pos: origin(dag, &rel_rot, &at), columns }
-        }
+        (JointKind::Universal, _) => universal_motion(dag, j, &qv, &uv, qdot),
+        (JointKind::Planar, _) => planar_motion(dag, j, &qv, &uv, qdot),
         (JointKind::Prismatic, _) => {
             let slide = crate::model::scale3(dag, qv[0], &j.axis);
             let at = add3(dag, &j.s_parent, &slide);
             let a = mat_vec(dag, &crate::model::transpose(&j.c0), &j.axis);
             qdot[j.q_offset] = uv[0];
-            JointMotion { rel_rot: j.c0, rel_pos: origin(dag, &j.c0, &at), columns: vec![(j.u_offset, sliding(a))] }
+            JointMotion { rel_rot: j.c0, rel_pos: joint_origin(dag, j, &j.c0, &at), columns: vec![(j.u_offset, sliding_column(a))] }
         }
         (JointKind::Spherical, _) => {
             let quat = [qv[0], qv[1], qv[2], qv[3]];
             let rel_rot = quaternion_matrix(dag, quat);
             let qd = quaternion_rate(dag, quat, [uv[0], uv[1], uv[2]]);
             qdot[j.q_offset..j.q_offset + 4].copy_from_slice(&qd);
-            let columns = (0..3).map(|k| (j.u_offset + k, rotation(dag, unit(k)))).collect();
-            JointMotion { rel_rot, rel_pos: origin(dag, &rel_rot, &j.s_parent), columns }
+            let columns = (0..3).map(|k| (j.u_offset + k, rotation_column(dag, j, unit(k)))).collect();
+            JointMotion { rel_rot, rel_pos: joint_origin(dag, j, &rel_rot, &j.s_parent), columns }
         }
-        (JointKind::Free, Space::Spatial) => {
-            let quat = [qv[3], qv[4], qv[5], qv[6]];
-            let rel_rot = quaternion_matrix(dag, quat);
-            // Speeds: the child origin's velocity and the angular velocity, both in child axes;
-            // the displacement (parent axes) moves with R_rel times the former.
-            let v = mat_vec(dag, &rel_rot, &[uv[0], uv[1], uv[2]]);
-            qdot[j.q_offset..j.q_offset + 3].copy_from_slice(&v);
-            let qd = quaternion_rate(dag, quat, [uv[3], uv[4], uv[5]]);
-            qdot[j.q_offset + 3..j.q_offset + 7].copy_from_slice(&qd);
-            let x = [qv[0], qv[1], qv[2]];
-            let rel_pos = add3(dag, &j.s_parent, &x);
-            let mut columns: Vec<(usize, Spatial)> = (0..3).map(|k| (j.u_offset + k, sliding(unit(k)))).collect();
-            columns.extend((0..3).map(|k| (j.u_offset + 3 + k, [unit(k)[0], unit(k)[1], unit(k)[2], Dag::ZERO, Dag::ZERO, Dag::ZERO])));
-            JointMotion { rel_rot, rel_pos, columns }
-        }
-        (JointKind::Free, Space::Planar) => {
-            let rz = rot_z(dag, qv[2]);
-            let rel_rot = mat_mul(dag, &rz, &j.c0);
-            let v = mat_vec(dag, &rel_rot, &[uv[0], uv[1], Dag::ZERO]);
-            qdot[j.q_offset] = v[0];
-            qdot[j.q_offset + 1] = v[1];
-            qdot[j.q_offset + 2] = uv[2];
-            let x = [qv[0], qv[1], Dag::ZERO];
-            let rel_pos = add3(dag, &j.s_parent, &x);
-            let columns = vec![
-                (j.u_offset, sliding(unit(0))),
-                (j.u_offset + 1, sliding(unit(1))),
-                (j.u_offset + 2, [Dag::ZERO, Dag::ZERO, Dag::ONE, Dag::ZERO, Dag::ZERO, Dag::ZERO]),
-            ];
-            JointMotion { rel_rot, rel_pos, columns }
-        }
+        (JointKind::Free, Space::Spatial) => free_motion(dag, j, &qv, &uv, qdot),
+        (JointKind::Free, Space::Planar) => planar_free_motion(dag, j, &qv, &uv, qdot),
     }
+}
+
+/// The child's origin in the parent frame when the joint point is s_p (parent) = s_c (child).
+fn joint_origin(dag: &mut Dag, j: &crate::model::Joint, rel: &Mat3, at_parent: &Vec3) -> Vec3 {
+    let sc = mat_vec(dag, rel, &j.s_child);
+    crate::model::sub3(dag, at_parent, &sc)
+}
+
+/// A rotation column about the joint point (child frame): \[a; s_c × a\].
+fn rotation_column(dag: &mut Dag, j: &crate::model::Joint, a: Vec3) -> Spatial {
+    let l = cross3(dag, &j.s_child, &a);
+    [a[0], a[1], a[2], l[0], l[1], l[2]]
+}
+
+/// A sliding column along d (child frame): \[0; d\].
+fn sliding_column(d: Vec3) -> Spatial {
+    [Dag::ZERO, Dag::ZERO, Dag::ZERO, d[0], d[1], d[2]]
+}
+
+/// A universal joint's motion: two turns, about a1 (with the parent) and a2 (with the child).
+fn universal_motion(dag: &mut Dag, j: &crate::model::Joint, qv: &[NodeId], uv: &[NodeId], qdot: &mut [NodeId]) -> JointMotion {
+    // R_rel = R(a1, θ1) R(a2, θ2) C0: a1 turns with the parent, a2 with the child.
+    let r1 = rot_axis(dag, j.axis, qv[0]);
+    let r2 = rot_axis(dag, j.axis2, qv[1]);
+    let r12 = mat_mul(dag, &r1, &r2);
+    let rel_rot = mat_mul(dag, &r12, &j.c0);
+    qdot[j.q_offset] = uv[0];
+    qdot[j.q_offset + 1] = uv[1];
+    // In the child frame: ω = C0ᵀ R(a2, θ2)ᵀ a1 θ̇1 + C0ᵀ a2 θ̇2 (the first column turns
+    // with θ2; the articulated-body algorithm adds its rate of change).
+    let c0t = crate::model::transpose(&j.c0);
+    let r2t = crate::model::transpose(&r2);
+    let a1r = mat_vec(dag, &r2t, &j.axis);
+    let a1 = mat_vec(dag, &c0t, &a1r);
+    let a2 = mat_vec(dag, &c0t, &j.axis2);
+    let columns = vec![(j.u_offset, rotation_column(dag, j, a1)), (j.u_offset + 1, rotation_column(dag, j, a2))];
+    JointMotion { rel_rot, rel_pos: joint_origin(dag, j, &rel_rot, &j.s_parent), columns }
+}
+
+/// A planar joint's motion: x, y along the in-plane axes e1, e2 (parent frame), θ about the
+/// normal n.
+fn planar_motion(dag: &mut Dag, j: &crate::model::Joint, qv: &[NodeId], uv: &[NodeId], qdot: &mut [NodeId]) -> JointMotion {
+    let n = j.axis;
+    let e1 = j.axis2;
+    let e2 = cross3(dag, &n, &e1);
+    let rel = rot_axis(dag, n, qv[2]);
+    let rel_rot = mat_mul(dag, &rel, &j.c0);
+    let dx = crate::model::scale3(dag, qv[0], &e1);
+    let dy = crate::model::scale3(dag, qv[1], &e2);
+    let d = add3(dag, &dx, &dy);
+    let at = add3(dag, &j.s_parent, &d);
+    qdot[j.q_offset..j.q_offset + 3].copy_from_slice(&uv[..3]);
+    let rt = crate::model::transpose(&rel_rot);
+    let s1 = mat_vec(dag, &rt, &e1);
+    let s2 = mat_vec(dag, &rt, &e2);
+    let a = mat_vec(dag, &crate::model::transpose(&j.c0), &n);
+    let columns =
+        vec![(j.u_offset, sliding_column(s1)), (j.u_offset + 1, sliding_column(s2)), (j.u_offset + 2, rotation_column(dag, j, a))];
+    JointMotion { rel_rot, rel_pos: joint_origin(dag, j, &rel_rot, &at), columns }
+}
+
+/// A free joint's motion in space: the child origin's displacement and a quaternion.
+fn free_motion(dag: &mut Dag, j: &crate::model::Joint, qv: &[NodeId], uv: &[NodeId], qdot: &mut [NodeId]) -> JointMotion {
+    let quat = [qv[3], qv[4], qv[5], qv[6]];
+    let rel_rot = quaternion_matrix(dag, quat);
+    // Speeds: the child origin's velocity and the angular velocity, both in child axes;
+    // the displacement (parent axes) moves with R_rel times the former.
+    let v = mat_vec(dag, &rel_rot, &[uv[0], uv[1], uv[2]]);
+    qdot[j.q_offset..j.q_offset + 3].copy_from_slice(&v);
+    let qd = quaternion_rate(dag, quat, [uv[3], uv[4], uv[5]]);
+    qdot[j.q_offset + 3..j.q_offset + 7].copy_from_slice(&qd);
+    let x = [qv[0], qv[1], qv[2]];
+    let rel_pos = add3(dag, &j.s_parent, &x);
+    let mut columns: Vec<(usize, Spatial)> = (0..3).map(|k| (j.u_offset + k, sliding_column(unit(k)))).collect();
+    columns.extend((0..3).map(|k| (j.u_offset + 3 + k, [unit(k)[0], unit(k)[1], unit(k)[2], Dag::ZERO, Dag::ZERO, Dag::ZERO])));
+    JointMotion { rel_rot, rel_pos, columns }
+}
+
+/// A free joint's motion in the plane: x, y and the turn about z.
+fn planar_free_motion(dag: &mut Dag, j: &crate::model::Joint, qv: &[NodeId], uv: &[NodeId], qdot: &mut [NodeId]) -> JointMotion {
+    let rz = rot_z(dag, qv[2]);
+    let rel_rot = mat_mul(dag, &rz, &j.c0);
+    let v = mat_vec(dag, &rel_rot, &[uv[0], uv[1], Dag::ZERO]);
+    qdot[j.q_offset] = v[0];
+    qdot[j.q_offset + 1] = v[1];
+    qdot[j.q_offset + 2] = uv[2];
+    let x = [qv[0], qv[1], Dag::ZERO];
+    let rel_pos = add3(dag, &j.s_parent, &x);
+    let columns = vec![
+        (j.u_offset, sliding_column(unit(0))),
+        (j.u_offset + 1, sliding_column(unit(1))),
+        (j.u_offset + 2, [Dag::ZERO, Dag::ZERO, Dag::ONE, Dag::ZERO, Dag::ZERO, Dag::ZERO]),
+    ];
+    JointMotion { rel_rot, rel_pos, columns }
 }
 
 /// World kinematics of the tree.

@@ -90,97 +90,22 @@ pub fn formulate(model: &Model) -> System {
     let (kin, motions) = kinematics::kinematics(model, &mut dag);
     let mut dy = dynamics::dynamics(model, &mut dag, &kin);
     let cons = constraints::constraints(model, &mut dag, &kin, &dy.contact_state);
-    // Spring-damper forces in each body's frame, about its origin, for the articulated-body
-    // algorithm: f = Rᵀ F, n = Rᵀ N_c + c × f (c: centre of mass in the body frame).
-    let ext: Vec<kinematics::Spatial> = (0..model.bodies.len())
-        .map(|b| {
-            let rt = crate::model::transpose(&kin.bodies[b].rot);
-            let f = crate::sema::builtins::mat_vec(&mut dag, &rt, &dy.applied_force[b]);
-            let nc = crate::sema::builtins::mat_vec(&mut dag, &rt, &dy.applied_moment[b]);
-            let cf = crate::model::cross3(&mut dag, &model.bodies[b].com, &f);
-            let n = crate::model::add3(&mut dag, &nc, &cf);
-            [n[0], n[1], n[2], f[0], f[1], f[2]]
-        })
-        .collect();
-    // Flexible bodies: M = ∂r/∂u̇ of the Newton–Euler residual (without the constraint
-    // reactions), h = r at u̇ = 0, u̇ = −M⁻¹h by a symbolic LDLᵀ (the articulated-body
-    // algorithm covers rigid bodies only), and T = ½ uᵀ M u.
-    let mut flexible_solved = None;
-    if !model.flexible.is_empty() {
-        let id =
-            newton_euler::inverse_dynamics(model, &mut dag, &kin, &dy, &constraints::Constraints::default(), newton_euler::Motion::Dynamic);
-        let nu = model.nu();
-        let mut mass = vec![Dag::ZERO; nu * (nu + 1) / 2];
-        for j in 0..nu {
-            let col = deriv::partial(&mut dag, &id.residual, Var::Ud(j as u32));
-            for i in j..nu {
-                mass[System::mass_index(i, j)] = col[i];
-            }
-        }
-        let h = dag.substitute(&id.residual, |v| match v {
-            Var::Ud(_) => Some(Dag::ZERO),
-            _ => None,
-        });
-        let rhs: Vec<NodeId> = h.iter().map(|x| dag.neg(*x)).collect();
-        let (udot, pivots) = ffrf::ldl_solve(&mut dag, &mass, &rhs);
-        flexible_solved = Some(aba::Solved { udot, pivots });
-        let u: Vec<NodeId> = (0..nu).map(|i| dag.var(Var::U(i as u32))).collect();
-        let mut t = Vec::new();
-        for i in 0..nu {
-            for j in 0..nu {
-                let x = dag.mul(u[i], mass[System::mass_index(i, j)]);
-                t.push(dag.mul(x, u[j]));
-            }
-        }
-        let s = dag.sum(t);
-        let half = dag.constant(0.5);
-        dy.kinetic = dag.mul(half, s);
-        dy.mass = mass;
-    }
+    let ext = body_frame_loads(model, &mut dag, &kin, &dy);
+    let flexible_solved = if model.flexible.is_empty() { None } else { Some(flexible_accelerations(model, &mut dag, &kin, &mut dy)) };
     // Measurements used by outputs.
     let mut meas_nodes = Vec::with_capacity(model.measures.len());
     let mut lazy = Lazy { reactions: None, defaults: None };
     for m in &model.measures {
         meas_nodes.push(measure(model, &mut dag, &kin, &dy, &cons, &mut lazy, m));
     }
-    let mut outputs = Vec::new();
-    let mut columns = Vec::new();
-    let mut first = Vec::new();
-    for o in &model.outputs {
-        first.push(columns.len());
-        let subst = dag.substitute(&o.components, |v| match v {
-            Var::Measure(k) => Some(meas_nodes[k as usize]),
-            _ => None,
-        });
-        for (n, name) in subst.into_iter().zip(o.columns()) {
-            let n = if o.scale != 1.0 {
-                let s = dag.constant(o.scale);
-                dag.mul(n, s)
-            } else {
-                n
-            };
-            outputs.push(n);
-            columns.push(Column { name, unit: o.unit.clone() });
-        }
-    }
+    let (outputs, columns, first) = output_nodes(model, &mut dag, &meas_nodes);
     let outputs_need_udot = dag.depends_on(&outputs, |v| matches!(v, Var::Ud(_)));
     let outputs_need_lambda = dag.depends_on(&outputs, |v| matches!(v, Var::Lambda(_)));
-    let solved = match flexible_solved.take() {
+    let solved = match flexible_solved {
         None => aba::solve(model, &mut dag, &motions, &ext, &dy.joint_force, &kin.qdot),
         Some(sv) => sv,
     };
-    let guards = dy
-        .guards
-        .iter()
-        .map(|(n, s)| {
-            let sp = &model.springs[*s];
-            let active = match &sp.kind {
-                crate::model::SpringKind::PointToPoint { free_length, .. } => dag.add(*free_length, sp.damping),
-                crate::model::SpringKind::Joint { .. } => Dag::ONE,
-            };
-            Guard { node: *n, active, element: sp.name.clone(), span: sp.span }
-        })
-        .collect();
+    let guards = spring_guards(model, &mut dag, &dy);
     System {
         nq: model.nq(),
         nu: model.nu(),
@@ -202,6 +127,96 @@ pub fn formulate(model: &Model) -> System {
         springs: model.springs.iter().zip(&dy.spring_state).map(|(s, (l, f))| (s.name.clone(), *l, *f)).collect(),
         dag,
     }
+}
+
+/// Spring-damper forces in each body's frame, about its origin, for the articulated-body
+/// algorithm: f = Rᵀ F, n = Rᵀ N_c + c × f (c: centre of mass in the body frame).
+fn body_frame_loads(model: &Model, dag: &mut Dag, kin: &kinematics::Kinematics, dy: &dynamics::Dynamics) -> Vec<kinematics::Spatial> {
+    (0..model.bodies.len())
+        .map(|b| {
+            let rt = crate::model::transpose(&kin.bodies[b].rot);
+            let f = crate::sema::builtins::mat_vec(dag, &rt, &dy.applied_force[b]);
+            let nc = crate::sema::builtins::mat_vec(dag, &rt, &dy.applied_moment[b]);
+            let cf = crate::model::cross3(dag, &model.bodies[b].com, &f);
+            let n = crate::model::add3(dag, &nc, &cf);
+            [n[0], n[1], n[2], f[0], f[1], f[2]]
+        })
+        .collect()
+}
+
+/// Flexible bodies: M = ∂r/∂u̇ of the Newton–Euler residual (without the constraint
+/// reactions), h = r at u̇ = 0, u̇ = −M⁻¹h by a symbolic LDLᵀ (the articulated-body algorithm
+/// covers rigid bodies only), and T = ½ uᵀ M u (M and T into `dy`).
+fn flexible_accelerations(model: &Model, dag: &mut Dag, kin: &kinematics::Kinematics, dy: &mut dynamics::Dynamics) -> aba::Solved {
+    let id = newton_euler::inverse_dynamics(model, dag, kin, dy, &constraints::Constraints::default(), newton_euler::Motion::Dynamic);
+    let nu = model.nu();
+    let mut mass = vec![Dag::ZERO; nu * (nu + 1) / 2];
+    for j in 0..nu {
+        let col = deriv::partial(dag, &id.residual, Var::Ud(j as u32));
+        for i in j..nu {
+            mass[System::mass_index(i, j)] = col[i];
+        }
+    }
+    let h = dag.substitute(&id.residual, |v| match v {
+        Var::Ud(_) => Some(Dag::ZERO),
+        _ => None,
+    });
+    let rhs: Vec<NodeId> = h.iter().map(|x| dag.neg(*x)).collect();
+    let (udot, pivots) = ffrf::ldl_solve(dag, &mass, &rhs);
+    let u: Vec<NodeId> = (0..nu).map(|i| dag.var(Var::U(i as u32))).collect();
+    let mut t = Vec::new();
+    for i in 0..nu {
+        for j in 0..nu {
+            let x = dag.mul(u[i], mass[System::mass_index(i, j)]);
+            t.push(dag.mul(x, u[j]));
+        }
+    }
+    let s = dag.sum(t);
+    let half = dag.constant(0.5);
+    dy.kinetic = dag.mul(half, s);
+    dy.mass = mass;
+    aba::Solved { udot, pivots }
+}
+
+/// The output nodes (measurements substituted, scaled to the output's unit), their columns
+/// and each output's first column.
+fn output_nodes(model: &Model, dag: &mut Dag, meas_nodes: &[NodeId]) -> (Vec<NodeId>, Vec<Column>, Vec<usize>) {
+    let mut outputs = Vec::new();
+    let mut columns = Vec::new();
+    let mut first = Vec::new();
+    for o in &model.outputs {
+        first.push(columns.len());
+        let subst = dag.substitute(&o.components, |v| match v {
+            Var::Measure(k) => Some(meas_nodes[k as usize]),
+            _ => None,
+        });
+        for (n, name) in subst.into_iter().zip(o.columns()) {
+            let n = if o.scale != 1.0 {
+                let s = dag.constant(o.scale);
+                dag.mul(n, s)
+            } else {
+                n
+            };
+            outputs.push(n);
+            columns.push(Column { name, unit: o.unit.clone() });
+        }
+    }
+    (outputs, columns, first)
+}
+
+/// The spring lengths that must stay positive, with the node that says when they count.
+fn spring_guards(model: &Model, dag: &mut Dag, dy: &dynamics::Dynamics) -> Vec<Guard> {
+    dy.guards
+        .iter()
+        .map(|(n, s)| {
+            let sp = &model.springs[*s];
+            let active = match &sp.kind {
+                crate::model::SpringKind::PointToPoint { free_length, .. } => dag.add(*free_length, sp.damping),
+                crate::model::SpringKind::Joint { .. } => Dag::ONE,
+            };
+            Guard { node: *n, active, element: sp.name.clone(), span: sp.span }
+        })
+        .collect()
 }
 
 /// Position of a point relative to a body, in that body's frame (world frame for the ground).
