@@ -620,10 +620,7 @@ fn assemble_with(
     let (nq, nu) = (sys.nq, sys.nu);
     let cons = &sys.constraints;
     let nc = cons.len();
-    let wq = wq.to_vec();
     let is_stop: Vec<bool> = cons.rows.iter().map(|r| r.owner.is_unilateral()).collect();
-    let all: Vec<bool> = is_stop.iter().map(|s| !s).collect();
-    let norm = |pos: &[f64], active: &[bool]| (0..nc).filter(|&i| active[i]).map(|i| pos[i].abs()).fold(0.0, f64::max);
     // Scale of the positions for the tolerance: the mechanism's size.
     let size = {
         let pos = dy.position_level(0.0, y);
@@ -632,29 +629,80 @@ fn assemble_with(
     };
     let tol = 1e-12 * size;
     let mut out = Assembly::default();
+    let pos = close_positions(dy, sys, model, y, wq, &is_stop, tol, &mut out)?;
+    let active = assembled_rows(sys, model, &pos, &is_stop, tol, &mut out)?;
+    let lv = split(&pos, nc, nq, nu);
+    // Velocities.
+    let res: Vec<f64> = (0..nc).map(|i| (0..nu).map(|k| lv.jac_u[i * nu + k] * y[nq + k]).sum::<f64>() + lv.phi_t[i]).collect();
+    let mut du = vec![0.0; nu];
+    if min_norm_step(lv.jac_u, &res, &active, nu, wu, &mut du).is_err() {
+        return Err(assembly_failure(
+            sys,
+            model,
+            &pos,
+            out.iterations,
+            &is_stop,
+            "the velocity constraints are singular at the start configuration",
+        ));
+    }
+    y[nq..nq + nu].iter_mut().zip(&du).for_each(|(u, d)| *u += d);
+    if let Some(c) = dy.constrained.as_mut() {
+        c.set_active(active);
+    }
+    let jac_u = split(&pos, nc, nq, nu).jac_u.to_vec();
+    let warnings = redundancy_warnings(sys, model, &out.redundant, &jac_u, &is_stop);
+    Ok((out, warnings))
+}
+
+/// The largest residual |Φ| over the `active` rows of the position level `pos`.
+fn active_norm(pos: &[f64], active: &[bool]) -> f64 {
+    (0..active.len()).filter(|&i| active[i]).map(|i| pos[i].abs()).fold(0.0, f64::max)
+}
+
+/// The diagnostic of a failed assembly: the closed row (not a stop) with the largest
+/// residual at `pos` after `it` iterations, and why.
+fn assembly_failure(sys: &System, model: &Model, pos: &[f64], it: usize, is_stop: &[bool], why: &str) -> Diagnostic {
+    let cons = &sys.constraints;
+    let nc = cons.len();
+    let lv = split(pos, nc, sys.nq, sys.nu);
+    let worst = (0..nc).filter(|&r| !is_stop[r]).max_by(|&a, &b| lv.phi[a].abs().total_cmp(&lv.phi[b].abs())).unwrap_or(0);
+    let row = &cons.rows[worst];
+    Diagnostic::error(
+        Code::AssemblyFailed,
+        format!("model `{}` cannot be assembled: {} is off by {} {} after {it} Newton iterations", model.name, row_name(cons, worst), crate::diag::num(lv.phi[worst].abs()), row.unit),
+    )
+    .at(row.span, format!("this joint's {} cannot be closed", row.what))
+    .note(why.to_string())
+    .hint("check the joint positions and the start values: the loop must be closable near the configuration drawn, with the links long enough to meet")
+}
+
+/// Newton's method with a line search on the coordinates (weights `wq`) until the closed
+/// rows hold to `tol`; the position level at the assembled configuration.
+#[allow(clippy::too_many_arguments)]
+fn close_positions(
+    dy: &mut Dynamics,
+    sys: &System,
+    model: &Model,
+    y: &mut [f64],
+    wq: &[f64],
+    is_stop: &[bool],
+    tol: f64,
+    out: &mut Assembly,
+) -> Result<Vec<f64>, Diagnostic> {
+    let (nq, nu) = (sys.nq, sys.nu);
+    let nc = sys.constraints.len();
+    let wq = wq.to_vec();
     let mut pos = dy.position_level(0.0, y);
     let mut dq = vec![0.0; nq];
     let mut trial = y.to_vec();
-    let mut active = all.clone();
-    let failure = |pos: &[f64], it: usize, why: &str| {
-        let lv = split(pos, nc, nq, nu);
-        let worst = (0..nc).filter(|&r| !is_stop[r]).max_by(|&a, &b| lv.phi[a].abs().total_cmp(&lv.phi[b].abs())).unwrap_or(0);
-        let row = &cons.rows[worst];
-        Diagnostic::error(
-            Code::AssemblyFailed,
-            format!("model `{}` cannot be assembled: {} is off by {} {} after {it} Newton iterations", model.name, row_name(cons, worst), crate::diag::num(lv.phi[worst].abs()), row.unit),
-        )
-        .at(row.span, format!("this joint's {} cannot be closed", row.what))
-        .note(why.to_string())
-        .hint("check the joint positions and the start values: the loop must be closable near the configuration drawn, with the links long enough to meet")
-    };
+    let mut active: Vec<bool> = is_stop.iter().map(|s| !s).collect();
     loop {
-        let r = norm(&pos, &active);
+        let r = active_norm(&pos, &active);
         if r <= tol {
             break;
         }
         if out.iterations >= 50 {
-            return Err(failure(&pos, out.iterations, "Newton's method did not converge"));
+            return Err(assembly_failure(sys, model, &pos, out.iterations, is_stop, "Newton's method did not converge"));
         }
         out.iterations += 1;
         let lv = split(&pos, nc, nq, nu);
@@ -668,7 +716,14 @@ fn assemble_with(
             active[r] &= !is_stop[r];
         }
         if min_norm_step(lv.jac_q, lv.phi, &active, nq, &wq, &mut dq).is_err() {
-            return Err(failure(&pos, out.iterations, "the constraint Jacobian is singular at the start configuration"));
+            return Err(assembly_failure(
+                sys,
+                model,
+                &pos,
+                out.iterations,
+                is_stop,
+                "the constraint Jacobian is singular at the start configuration",
+            ));
         }
         // Line search on the residual of the rows stepped on.
         let mut alpha = 1.0;
@@ -678,7 +733,7 @@ fn assemble_with(
             }
             dy.normalize_quaternions(&mut trial);
             let p2 = dy.position_level(0.0, &trial);
-            if norm(&p2, &active) < (1.0 - 1e-4 * alpha) * norm(&pos, &active) || alpha < 1e-3 {
+            if active_norm(&p2, &active) < (1.0 - 1e-4 * alpha) * active_norm(&pos, &active) || alpha < 1e-3 {
                 y[..nq].copy_from_slice(&trial[..nq]);
                 pos = p2;
                 break;
@@ -686,8 +741,24 @@ fn assemble_with(
             alpha *= 0.5;
         }
     }
-    // Rank at the assembled configuration decides the rows used from now on.
-    let lv = split(&pos, nc, nq, nu);
+    Ok(pos)
+}
+
+/// The rows used from now on, by their rank at the assembled configuration `pos`: stops
+/// inactive (a held one must start inside its limits), rows dependent on the others
+/// redundant (into `out`) when they agree with them, a conflict otherwise.
+fn assembled_rows(
+    sys: &System,
+    model: &Model,
+    pos: &[f64],
+    is_stop: &[bool],
+    tol: f64,
+    out: &mut Assembly,
+) -> Result<Vec<bool>, Diagnostic> {
+    let (nq, nu) = (sys.nq, sys.nu);
+    let cons = &sys.constraints;
+    let nc = cons.len();
+    let lv = split(pos, nc, nq, nu);
     let mut active = dense::independent_rows(lv.jac_u, nc, nu, 1e-9);
     for r in 0..nc {
         if is_stop[r] {
@@ -711,7 +782,7 @@ fn assemble_with(
             }
         }
     }
-    out.residual = norm(&pos, &active);
+    out.residual = active_norm(pos, &active);
     for (r, &act) in active.iter().enumerate() {
         if is_stop[r] {
             continue;
@@ -739,19 +810,7 @@ fn assemble_with(
             out.redundant.push(r);
         }
     }
-    // Velocities.
-    let res: Vec<f64> = (0..nc).map(|i| (0..nu).map(|k| lv.jac_u[i * nu + k] * y[nq + k]).sum::<f64>() + lv.phi_t[i]).collect();
-    let mut du = vec![0.0; nu];
-    if min_norm_step(lv.jac_u, &res, &active, nu, wu, &mut du).is_err() {
-        return Err(failure(&pos, out.iterations, "the velocity constraints are singular at the start configuration"));
-    }
-    y[nq..nq + nu].iter_mut().zip(&du).for_each(|(u, d)| *u += d);
-    if let Some(c) = dy.constrained.as_mut() {
-        c.set_active(active);
-    }
-    let jac_u = split(&pos, nc, nq, nu).jac_u.to_vec();
-    let warnings = redundancy_warnings(sys, model, &out.redundant, &jac_u, &is_stop);
-    Ok((out, warnings))
+    Ok(active)
 }
 
 /// W0501 per joint whose rows are redundant. A relaxation is offered only when it keeps the
