@@ -152,6 +152,31 @@ pub fn solve_steady(
     solve_once(dy, sys, model, &q, u, s)
 }
 
+/// The Newton matrix [[K, Gᵀ], [G, 0]] over the `active` rows and the right-hand side
+/// −[r; Φ] at `e`.
+fn newton_system(e: &Eval, active: &[usize], nu: usize, jac: &mut [f64], rhs: &mut [f64]) {
+    let n = nu + active.len();
+    jac.iter_mut().for_each(|x| *x = 0.0);
+    for i in 0..nu {
+        for j in 0..nu {
+            jac[i * n + j] = e.k[i * nu + j];
+        }
+    }
+    for (p, &ri) in active.iter().enumerate() {
+        for j in 0..nu {
+            let gv = e.g[ri * nu + j];
+            jac[(nu + p) * n + j] = gv;
+            jac[j * n + nu + p] = gv;
+        }
+    }
+    for i in 0..nu {
+        rhs[i] = -e.r[i];
+    }
+    for (p, &ri) in active.iter().enumerate() {
+        rhs[nu + p] = -e.phi[ri];
+    }
+}
+
 fn solve_once(dy: &mut Dynamics, sys: &System, model: &Model, q0: &[f64], u: &[f64], s: &Settings) -> Result<Equilibrium, Diagnostic> {
     let (nq, nu) = (sys.nq, sys.nu);
     let nc = sys.constraints.len();
@@ -184,26 +209,7 @@ fn solve_once(dy: &mut Dynamics, sys: &System, model: &Model, q0: &[f64], u: &[f
     let mut trial = vec![0.0; nq];
     for it in 0..=s.max_iterations {
         let m0 = merit(&e);
-        // Newton matrix [[K, Gᵀ], [G, 0]] over the active rows.
-        jac.iter_mut().for_each(|x| *x = 0.0);
-        for i in 0..nu {
-            for j in 0..nu {
-                jac[i * n + j] = e.k[i * nu + j];
-            }
-        }
-        for (p, &ri) in active.iter().enumerate() {
-            for j in 0..nu {
-                let gv = e.g[ri * nu + j];
-                jac[(nu + p) * n + j] = gv;
-                jac[j * n + nu + p] = gv;
-            }
-        }
-        for i in 0..nu {
-            rhs[i] = -e.r[i];
-        }
-        for (p, &ri) in active.iter().enumerate() {
-            rhs[nu + p] = -e.phi[ri];
-        }
+        newton_system(&e, &active, nu, &mut jac, &mut rhs);
         let mut lu = jac.clone();
         if let Err(col) = dense::lu(&mut lu, n, &mut perm, 1e-12) {
             // A singular Newton matrix may still have a consistent step: a neutral motion no
