@@ -34,6 +34,7 @@ use crate::formulate::System;
 pub struct Settings {
     /// Fixed step \[s\], or `None` for step-size control.
     pub step: Option<f64>,
+    /// Tolerances, end time and step limits.
     pub control: StepControl,
 }
 

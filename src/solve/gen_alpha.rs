@@ -43,9 +43,11 @@ use crate::model::Model;
 /// Settings of a generalized-α run.
 #[derive(Clone, Copy, Debug)]
 pub struct Settings {
+    /// Spectral radius at h ω → ∞ \[1\]: 1 no numerical damping, 0 the most.
     pub rho_inf: f64,
     /// Fixed step \[s\], or `None` for step-size control.
     pub step: Option<f64>,
+    /// Tolerances, end time and step limits.
     pub control: StepControl,
 }
 

@@ -23,7 +23,9 @@ use crate::sema::hir::Method;
 /// Integration settings.
 #[derive(Clone, Debug)]
 pub struct Settings {
+    /// The embedded pair (`dopri5` or `dop853`).
     pub method: Method,
+    /// Tolerances, end time and step limits.
     pub control: StepControl,
 }
 
