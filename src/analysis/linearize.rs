@@ -116,8 +116,7 @@ fn operating_point(
         }
         hir::Start::Given if la.trajectory && la.time > 0.0 && mode == Mode::Run => {
             // The motion from the start state up to the operating time (DOP853, tight).
-            let settings = crate::solve::rk::Settings {
-                method: crate::kinds::Method::Dop853,
+            let control = crate::solve::StepControl {
                 rtol: 1e-10,
                 atol: 1e-12,
                 t_end: la.time,
@@ -125,6 +124,7 @@ fn operating_point(
                 first_step: None,
                 max_steps: 10_000_000,
             };
+            let settings = crate::solve::rk::Settings { method: crate::kinds::Method::Dop853, control };
             let mut at = None;
             let (_, r) = crate::solve::rk::integrate(&mut dy, &pr.y0, &settings, &[la.time], |_, _, y| at = Some(y.to_vec()));
             match (r, at) {

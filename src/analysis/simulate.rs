@@ -7,10 +7,11 @@ use super::{cannot_write, one, Analysis, Command, Outcome, RunOptions};
 use crate::backend::jit::JitError;
 use crate::backend::Backend;
 use crate::diag::{Code, Diagnostic, Diagnostics};
+use crate::kinds::Method;
 use crate::post::{self, EnergySummary, SolverSummary, Summary};
 use crate::sema::hir::{self, AnalysisKind};
 use crate::solve::dynamics::Dynamics;
-use crate::solve::{rk, RunSpec, Trajectory};
+use crate::solve::{rk, RunSpec, StepControl, Trajectory};
 use std::path::PathBuf;
 
 /// The `simulate` kind.
@@ -188,42 +189,26 @@ fn equilibrium_start(dy: &mut Dynamics, b: &Built, y0: &mut [f64]) -> Result<(),
     Ok(())
 }
 
-/// The integrator of a simulation: explicit Runge–Kutta settings, or an implicit method.
+/// The integrator of a simulation: explicit Runge–Kutta settings, or an implicit method; both
+/// on the same step control.
 fn integrator(sim: &hir::Simulate) -> (rk::Settings, Option<crate::solve::Implicit>) {
     let sv = &sim.solver;
-    let max_step = sv.max_step.unwrap_or(sim.duration);
-    let explicit = rk::Settings {
-        method: sv.method,
+    let control = StepControl {
         rtol: sv.rtol,
         atol: sv.atol,
         t_end: sim.duration,
-        max_step,
+        max_step: sv.max_step.unwrap_or(sim.duration),
         first_step: sv.first_step,
         max_steps: sv.max_steps,
     };
     let implicit = match sv.method {
-        crate::kinds::Method::Bdf => Some(crate::solve::Implicit::Bdf(crate::solve::bdf::Settings {
-            step: sv.step,
-            rtol: sv.rtol,
-            atol: sv.atol,
-            t_end: sim.duration,
-            max_step,
-            first_step: sv.first_step,
-            max_steps: sv.max_steps,
-        })),
-        m if m.is_implicit() => Some(crate::solve::Implicit::GenAlpha(crate::solve::gen_alpha::Settings {
-            rho_inf: sv.rho_inf,
-            step: sv.step,
-            rtol: sv.rtol,
-            atol: sv.atol,
-            t_end: sim.duration,
-            max_step,
-            first_step: sv.first_step,
-            max_steps: sv.max_steps,
-        })),
+        Method::Bdf => Some(crate::solve::Implicit::Bdf(crate::solve::bdf::Settings { step: sv.step, control })),
+        m if m.is_implicit() => {
+            Some(crate::solve::Implicit::GenAlpha(crate::solve::gen_alpha::Settings { rho_inf: sv.rho_inf, step: sv.step, control }))
+        }
         _ => None,
     };
-    (explicit, implicit)
+    (rk::Settings { method: sv.method, control }, implicit)
 }
 
 /// Runs one simulation in memory. `Err` holds the diagnostics of a run that could not start;
