@@ -3,11 +3,10 @@
 
 use super::compiled::{Compiled, Needs};
 use super::linearize::{linear_model, Mode};
-use super::{cannot_write, one, Analysis, Command, Outcome, RunOptions};
+use super::{one, written, Analysis, Command, Outcome, RunOptions};
 use crate::diag::{Code, Diagnostic, Diagnostics};
 use crate::post::campbell::{self as report, CampbellReport};
 use crate::sema::hir::{self, AnalysisKind};
-use std::path::PathBuf;
 
 /// The `campbell` kind.
 pub struct Campbell;
@@ -38,24 +37,8 @@ impl Analysis for Campbell {
     fn run(&self, c: &Compiled, analysis: usize, opts: &RunOptions) -> Result<Box<dyn Outcome>, Diagnostics> {
         let a = &c.program.analyses[analysis];
         let r = campbell(c, analysis)?;
-        let files = report::write(&opts.output, &r).map_err(|e| cannot_write(a, &opts.output, e))?;
-        Ok(Box::new(CampbellOutcome { report: r, files }))
-    }
-}
-
-/// A Campbell diagram and the files it was written to.
-struct CampbellOutcome {
-    report: CampbellReport,
-    files: Vec<PathBuf>,
-}
-
-impl Outcome for CampbellOutcome {
-    fn table(&self) -> String {
-        report::table(&self.report)
-    }
-
-    fn summary(&self) -> Vec<String> {
-        vec![super::files_line(format!("{}: {} speeds", self.report.analysis, self.report.speeds.len()), &self.files)]
+        let what = format!("{}: {} speeds", r.analysis, r.speeds.len());
+        Ok(Box::new(written(a, &opts.output, r, what, report::table, report::write)?))
     }
 }
 

@@ -5,12 +5,11 @@
 use super::compiled::{Compiled, Needs};
 use super::linearize::linear_tapes;
 use super::start::{built, prepare, residual_tapes};
-use super::{cannot_write, in_analysis, one, Analysis, Command, Outcome, RunOptions};
+use super::{in_analysis, one, written, Analysis, Command, Outcome, RunOptions};
 use crate::diag::{Code, Diagnostic, Diagnostics};
 use crate::post::floquet::{self as report, FloquetReport};
 use crate::sema::hir::{self, AnalysisKind};
 use crate::solve::floquet::{FloquetError, Setup};
-use std::path::PathBuf;
 
 /// The `floquet` kind.
 pub struct Floquet;
@@ -37,24 +36,8 @@ impl Analysis for Floquet {
     fn run(&self, c: &Compiled, analysis: usize, opts: &RunOptions) -> Result<Box<dyn Outcome>, Diagnostics> {
         let a = &c.program.analyses[analysis];
         let r = floquet(c, analysis)?;
-        let files = report::write(&opts.output, &r).map_err(|e| cannot_write(a, &opts.output, e))?;
-        Ok(Box::new(FloquetOutcome { report: r, files }))
-    }
-}
-
-/// A Floquet analysis and the files it was written to.
-struct FloquetOutcome {
-    report: FloquetReport,
-    files: Vec<PathBuf>,
-}
-
-impl Outcome for FloquetOutcome {
-    fn table(&self) -> String {
-        report::table(&self.report)
-    }
-
-    fn summary(&self) -> Vec<String> {
-        vec![super::files_line(format!("{}: {} Floquet modes", self.report.analysis, self.report.modes.len()), &self.files)]
+        let what = format!("{}: {} Floquet modes", r.analysis, r.modes.len());
+        Ok(Box::new(written(a, &opts.output, r, what, report::table, report::write)?))
     }
 }
 

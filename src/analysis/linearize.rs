@@ -5,13 +5,12 @@
 
 use super::compiled::{Built, Compiled, Needs};
 use super::start::{built, drive_speeds, prepare, residual_tapes, Prepared};
-use super::{cannot_write, in_analysis, one, Analysis, Command, Outcome, RunOptions};
+use super::{in_analysis, one, written, Analysis, Command, Outcome, RunOptions};
 use crate::diag::{Code, Diagnostic, Diagnostics};
 use crate::post::linear::{self as report, LinearReport};
 use crate::sema::hir::{self, AnalysisKind};
 use crate::solve::dynamics::Dynamics;
 use crate::solve::linear::{LinearError, LinearTapes};
-use std::path::PathBuf;
 
 /// The `linearize` kind.
 pub struct Linearize;
@@ -38,24 +37,8 @@ impl Analysis for Linearize {
     fn run(&self, c: &Compiled, analysis: usize, opts: &RunOptions) -> Result<Box<dyn Outcome>, Diagnostics> {
         let a = &c.program.analyses[analysis];
         let r = linearize(c, analysis)?;
-        let files = report::write(&opts.output, &r).map_err(|e| cannot_write(a, &opts.output, e))?;
-        Ok(Box::new(LinearOutcome { report: r, files }))
-    }
-}
-
-/// A linear model and the files it was written to.
-struct LinearOutcome {
-    report: LinearReport,
-    files: Vec<PathBuf>,
-}
-
-impl Outcome for LinearOutcome {
-    fn table(&self) -> String {
-        report::table(&self.report)
-    }
-
-    fn summary(&self) -> Vec<String> {
-        vec![super::files_line(format!("{}: {} states", self.report.analysis, self.report.states.len()), &self.files)]
+        let what = format!("{}: {} states", r.analysis, r.states.len());
+        Ok(Box::new(written(a, &opts.output, r, what, report::table, report::write)?))
     }
 }
 

@@ -130,3 +130,43 @@ pub(crate) fn files_line(what: String, files: &[PathBuf]) -> String {
     let names: Vec<String> = files.iter().map(|f| f.display().to_string()).collect();
     format!("{what} -> {}", names.join(", "))
 }
+
+/// A report written to its files: its table on stdout and one summary line
+/// (`NAME: WHAT -> files`).
+pub struct Written<R> {
+    pub report: R,
+    pub files: Vec<PathBuf>,
+    /// What was computed, for the summary line (`spin: 12 Floquet modes`).
+    what: String,
+    table: fn(&R) -> String,
+}
+
+impl<R> Written<R> {
+    /// A report and the files it was written to.
+    pub(crate) fn new(report: R, files: Vec<PathBuf>, what: String, table: fn(&R) -> String) -> Written<R> {
+        Written { report, files, what, table }
+    }
+}
+
+impl<R> Outcome for Written<R> {
+    fn table(&self) -> String {
+        (self.table)(&self.report)
+    }
+
+    fn summary(&self) -> Vec<String> {
+        vec![files_line(self.what.clone(), &self.files)]
+    }
+}
+
+/// Writes a report of analysis `a` under `dir` with `write`; E0701 when it cannot be written.
+pub(crate) fn written<R>(
+    a: &hir::Analysis,
+    dir: &Path,
+    report: R,
+    what: String,
+    table: fn(&R) -> String,
+    write: impl FnOnce(&Path, &R) -> std::io::Result<Vec<PathBuf>>,
+) -> Result<Written<R>, Diagnostics> {
+    let files = write(dir, &report).map_err(|e| cannot_write(a, dir, e))?;
+    Ok(Written::new(report, files, what, table))
+}

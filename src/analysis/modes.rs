@@ -2,7 +2,7 @@
 //! with the modal kinetic energy by region; results in NAME.json and NAME_shapes.csv.
 
 use super::compiled::{Compiled, Needs};
-use super::{cannot_write, one, Analysis, Command, Outcome, RunOptions};
+use super::{one, written, Analysis, Command, Outcome, RunOptions, Written};
 use crate::diag::{Code, Diagnostic, Diagnostics};
 use crate::post::modes::{self as report, ModesReport};
 use crate::sema::hir::{self, AnalysisKind};
@@ -32,30 +32,27 @@ impl Analysis for Modes {
     fn run(&self, c: &Compiled, analysis: usize, opts: &RunOptions) -> Result<Box<dyn Outcome>, Diagnostics> {
         let a = &c.program.analyses[analysis];
         let r = modes(c, analysis)?;
-        write(r, &opts.output).map_err(|e| cannot_write(a, &opts.output, e)).map(|o| Box::new(o) as Box<dyn Outcome>)
+        let what = summary(&r);
+        Ok(Box::new(written(a, &opts.output, r, what, report::table, files)?))
     }
 }
 
-/// A modes report and the files it was written to.
-pub struct ModesOutcome {
-    pub report: ModesReport,
-    pub files: Vec<PathBuf>,
+/// What a modes report holds, for its summary line.
+fn summary(r: &ModesReport) -> String {
+    format!("{}: {} modes", r.analysis, r.modes.len())
 }
 
-impl Outcome for ModesOutcome {
-    fn table(&self) -> String {
-        report::table(&self.report)
-    }
-
-    fn summary(&self) -> Vec<String> {
-        vec![super::files_line(format!("{}: {} modes", self.report.analysis, self.report.modes.len()), &self.files)]
-    }
+/// Writes a modes report's JSON and mode-shape CSV under `dir`.
+fn files(dir: &Path, r: &ModesReport) -> std::io::Result<Vec<PathBuf>> {
+    let (json, csv) = report::write(dir, r)?;
+    Ok(vec![json, csv])
 }
 
-/// Writes a modes report under `dir`.
-pub fn write(report: ModesReport, dir: &Path) -> std::io::Result<ModesOutcome> {
-    let (json, csv) = report::write(dir, &report)?;
-    Ok(ModesOutcome { report, files: vec![json, csv] })
+/// Writes a modes report under `dir` (for the mode sets of `mbdc modes` without analyses).
+pub fn write(r: ModesReport, dir: &Path) -> std::io::Result<Written<ModesReport>> {
+    let files = files(dir, &r)?;
+    let what = summary(&r);
+    Ok(Written::new(r, files, what, report::table))
 }
 
 /// Runs a modes analysis in memory: the body's mode set, or (with a rotation) the normal
