@@ -165,150 +165,173 @@ impl Dag {
         if let (Some(x), Some(y)) = (ca, cb) {
             return self.constant(op.eval(x, y));
         }
-        match op {
-            BinOp::Add => {
-                if ca == Some(0.0) {
-                    return b;
-                }
-                if cb == Some(0.0) {
-                    return a;
-                }
-                if let Node::Un(UnOp::Neg, y) = self.node(b) {
-                    return self.bin(BinOp::Sub, a, y);
-                }
-                if let Node::Un(UnOp::Neg, x) = self.node(a) {
-                    return self.bin(BinOp::Sub, b, x);
-                }
-                // (x − y) + (y − x) → 0
-                if let (Node::Bin(BinOp::Sub, x, y), Node::Bin(BinOp::Sub, z, w)) = (self.node(a), self.node(b)) {
-                    if x == w && y == z {
-                        return Dag::ZERO;
-                    }
-                }
-                // (x − b) + b → x
-                if let Node::Bin(BinOp::Sub, x, y) = self.node(a) {
-                    if y == b {
-                        return x;
-                    }
-                }
-                if let Node::Bin(BinOp::Sub, x, y) = self.node(b) {
-                    if y == a {
-                        return x;
-                    }
-                }
-            }
-            BinOp::Sub => {
-                if cb == Some(0.0) {
-                    return a;
-                }
-                if ca == Some(0.0) {
-                    return self.un(UnOp::Neg, b);
-                }
-                if a == b {
-                    return Dag::ZERO;
-                }
-                if let Node::Un(UnOp::Neg, y) = self.node(b) {
-                    return self.bin(BinOp::Add, a, y);
-                }
-                // (x + y) − x → y, (x + y) − y → x
-                if let Node::Bin(BinOp::Add, x, y) = self.node(a) {
-                    if x == b {
-                        return y;
-                    }
-                    if y == b {
-                        return x;
-                    }
-                }
-            }
-            BinOp::Mul => {
-                if ca == Some(0.0) || cb == Some(0.0) {
-                    return Dag::ZERO;
-                }
-                if ca == Some(1.0) {
-                    return b;
-                }
-                if cb == Some(1.0) {
-                    return a;
-                }
-                if ca == Some(-1.0) {
-                    return self.un(UnOp::Neg, b);
-                }
-                if cb == Some(-1.0) {
-                    return self.un(UnOp::Neg, a);
-                }
-                if let (Node::Un(UnOp::Neg, x), Node::Un(UnOp::Neg, y)) = (self.node(a), self.node(b)) {
-                    return self.bin(BinOp::Mul, x, y);
-                }
-                // y (x / y) → x: the articulated-body projection D (U / D) of a pivot D.
-                if let Node::Bin(BinOp::Div, x, y) = self.node(b) {
-                    if y == a {
-                        return x;
-                    }
-                }
-                if let Node::Bin(BinOp::Div, x, y) = self.node(a) {
-                    if y == b {
-                        return x;
-                    }
-                }
-                // Pull negations outwards so that `-x * y` and `x * -y` share one node.
-                if let Node::Un(UnOp::Neg, x) = self.node(a) {
-                    let m = self.bin(BinOp::Mul, x, b);
-                    return self.un(UnOp::Neg, m);
-                }
-                if let Node::Un(UnOp::Neg, y) = self.node(b) {
-                    let m = self.bin(BinOp::Mul, a, y);
-                    return self.un(UnOp::Neg, m);
-                }
-            }
-            BinOp::Div => {
-                if cb == Some(1.0) {
-                    return a;
-                }
-                // x / x → 1 and (x y) / y → x, as 0 / x → 0 below: a zero divisor is a singular
-                // pivot, which the solver detects from the pivots themselves, not from a NaN.
-                if a == b {
-                    return Dag::ONE;
-                }
-                if let Node::Bin(BinOp::Mul, x, y) = self.node(a) {
-                    if y == b {
-                        return x;
-                    }
-                    if x == b {
-                        return y;
-                    }
-                }
-                if ca == Some(0.0) && cb.is_none() {
-                    return Dag::ZERO;
-                }
-                if cb == Some(-1.0) {
-                    return self.un(UnOp::Neg, a);
-                }
-                if let Node::Un(UnOp::Neg, x) = self.node(a) {
-                    let d = self.bin(BinOp::Div, x, b);
-                    return self.un(UnOp::Neg, d);
-                }
-            }
-            BinOp::Pow => {
-                if let Some(e) = cb {
-                    if e == 1.0 {
-                        return a;
-                    }
-                    if e == 0.0 {
-                        return Dag::ONE;
-                    }
-                    if e == 0.5 {
-                        return self.un(UnOp::Sqrt, a);
-                    }
-                    if e.fract() == 0.0 && e.abs() <= 8.0 {
-                        let p = self.powi(a, e.abs() as u32);
-                        return if e < 0.0 { self.bin(BinOp::Div, Dag::ONE, p) } else { p };
-                    }
-                }
-            }
-            _ => {}
+        let folded = match op {
+            BinOp::Add => self.fold_add(a, b, ca, cb),
+            BinOp::Sub => self.fold_sub(a, b, ca, cb),
+            BinOp::Mul => self.fold_mul(a, b, ca, cb),
+            BinOp::Div => self.fold_div(a, b, ca, cb),
+            BinOp::Pow => self.fold_pow(a, cb),
+            _ => None,
+        };
+        if let Some(n) = folded {
+            return n;
         }
         let (a, b) = if op.is_commutative() && b < a { (b, a) } else { (a, b) };
         self.intern(Node::Bin(op, a, b))
+    }
+
+    /// Folds `a + b`: zeros, negations and differences that cancel.
+    fn fold_add(&mut self, a: NodeId, b: NodeId, ca: Option<f64>, cb: Option<f64>) -> Option<NodeId> {
+        if ca == Some(0.0) {
+            return Some(b);
+        }
+        if cb == Some(0.0) {
+            return Some(a);
+        }
+        if let Node::Un(UnOp::Neg, y) = self.node(b) {
+            return Some(self.bin(BinOp::Sub, a, y));
+        }
+        if let Node::Un(UnOp::Neg, x) = self.node(a) {
+            return Some(self.bin(BinOp::Sub, b, x));
+        }
+        // (x − y) + (y − x) → 0
+        if let (Node::Bin(BinOp::Sub, x, y), Node::Bin(BinOp::Sub, z, w)) = (self.node(a), self.node(b)) {
+            if x == w && y == z {
+                return Some(Dag::ZERO);
+            }
+        }
+        // (x − b) + b → x
+        if let Node::Bin(BinOp::Sub, x, y) = self.node(a) {
+            if y == b {
+                return Some(x);
+            }
+        }
+        if let Node::Bin(BinOp::Sub, x, y) = self.node(b) {
+            if y == a {
+                return Some(x);
+            }
+        }
+        None
+    }
+
+    /// Folds `a - b`: zeros, `a - a`, negations and sums that cancel.
+    fn fold_sub(&mut self, a: NodeId, b: NodeId, ca: Option<f64>, cb: Option<f64>) -> Option<NodeId> {
+        if cb == Some(0.0) {
+            return Some(a);
+        }
+        if ca == Some(0.0) {
+            return Some(self.un(UnOp::Neg, b));
+        }
+        if a == b {
+            return Some(Dag::ZERO);
+        }
+        if let Node::Un(UnOp::Neg, y) = self.node(b) {
+            return Some(self.bin(BinOp::Add, a, y));
+        }
+        // (x + y) − x → y, (x + y) − y → x
+        if let Node::Bin(BinOp::Add, x, y) = self.node(a) {
+            if x == b {
+                return Some(y);
+            }
+            if y == b {
+                return Some(x);
+            }
+        }
+        None
+    }
+
+    /// Folds `a * b`: zeros, ±1, quotients that cancel, and negations pulled outwards.
+    fn fold_mul(&mut self, a: NodeId, b: NodeId, ca: Option<f64>, cb: Option<f64>) -> Option<NodeId> {
+        if ca == Some(0.0) || cb == Some(0.0) {
+            return Some(Dag::ZERO);
+        }
+        if ca == Some(1.0) {
+            return Some(b);
+        }
+        if cb == Some(1.0) {
+            return Some(a);
+        }
+        if ca == Some(-1.0) {
+            return Some(self.un(UnOp::Neg, b));
+        }
+        if cb == Some(-1.0) {
+            return Some(self.un(UnOp::Neg, a));
+        }
+        if let (Node::Un(UnOp::Neg, x), Node::Un(UnOp::Neg, y)) = (self.node(a), self.node(b)) {
+            return Some(self.bin(BinOp::Mul, x, y));
+        }
+        // y (x / y) → x: the articulated-body projection D (U / D) of a pivot D.
+        if let Node::Bin(BinOp::Div, x, y) = self.node(b) {
+            if y == a {
+                return Some(x);
+            }
+        }
+        if let Node::Bin(BinOp::Div, x, y) = self.node(a) {
+            if y == b {
+                return Some(x);
+            }
+        }
+        // Pull negations outwards so that `-x * y` and `x * -y` share one node.
+        if let Node::Un(UnOp::Neg, x) = self.node(a) {
+            let m = self.bin(BinOp::Mul, x, b);
+            return Some(self.un(UnOp::Neg, m));
+        }
+        if let Node::Un(UnOp::Neg, y) = self.node(b) {
+            let m = self.bin(BinOp::Mul, a, y);
+            return Some(self.un(UnOp::Neg, m));
+        }
+        None
+    }
+
+    /// Folds `a / b`: 1, `a / a`, products that cancel, a zero numerator and negations.
+    fn fold_div(&mut self, a: NodeId, b: NodeId, ca: Option<f64>, cb: Option<f64>) -> Option<NodeId> {
+        if cb == Some(1.0) {
+            return Some(a);
+        }
+        // x / x → 1 and (x y) / y → x, as 0 / x → 0 below: a zero divisor is a singular
+        // pivot, which the solver detects from the pivots themselves, not from a NaN.
+        if a == b {
+            return Some(Dag::ONE);
+        }
+        if let Node::Bin(BinOp::Mul, x, y) = self.node(a) {
+            if y == b {
+                return Some(x);
+            }
+            if x == b {
+                return Some(y);
+            }
+        }
+        if ca == Some(0.0) && cb.is_none() {
+            return Some(Dag::ZERO);
+        }
+        if cb == Some(-1.0) {
+            return Some(self.un(UnOp::Neg, a));
+        }
+        if let Node::Un(UnOp::Neg, x) = self.node(a) {
+            let d = self.bin(BinOp::Div, x, b);
+            return Some(self.un(UnOp::Neg, d));
+        }
+        None
+    }
+
+    /// Folds `a ^ b` for a constant exponent: 0, 1, 1/2 and small integer powers.
+    fn fold_pow(&mut self, a: NodeId, cb: Option<f64>) -> Option<NodeId> {
+        if let Some(e) = cb {
+            if e == 1.0 {
+                return Some(a);
+            }
+            if e == 0.0 {
+                return Some(Dag::ONE);
+            }
+            if e == 0.5 {
+                return Some(self.un(UnOp::Sqrt, a));
+            }
+            if e.fract() == 0.0 && e.abs() <= 8.0 {
+                let p = self.powi(a, e.abs() as u32);
+                return Some(if e < 0.0 { self.bin(BinOp::Div, Dag::ONE, p) } else { p });
+            }
+        }
+        None
     }
 
     /// `a^n` by repeated multiplication (left to right: ((a*a)*a)…, so that the emitted code and

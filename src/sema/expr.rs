@@ -25,63 +25,8 @@ impl Elaborator<'_> {
             ));
         }
         match &e.kind {
-            ExprKind::Number { value, unit } => {
-                if !value.is_finite() {
-                    let (what, label) =
-                        if value.is_nan() { ("too small", "would be read as 0") } else { ("too large", "does not fit a 64-bit float") };
-                    return Err(self.error(
-                        Diagnostic::error(Code::BadNumber, format!("number literal is {what}"))
-                            .at(e.span, label)
-                            .note("64-bit floats hold magnitudes from about 1e-308 to 1e308"),
-                    ));
-                }
-                let (factor, dim) = match unit {
-                    Some(u) => {
-                        self.warn_unit_names(u, e.span, cx);
-                        self.unit(u).inspect_err(|_| self.hint_multiplication(u, cx))?
-                    }
-                    None => (1.0, Dim::NONE),
-                };
-                Ok(Value::Num(self.dag.constant(value * factor), dim))
-            }
-            ExprKind::Vector { elems, unit } => {
-                let mut vals = Vec::new();
-                let mut failed = false;
-                for el in elems {
-                    match self.eval(el, cx) {
-                        Ok(v) => vals.push((v, el.span)),
-                        Err(_) => failed = true,
-                    }
-                }
-                if failed {
-                    return Err(Reported);
-                }
-                if let Some(u) = unit {
-                    if let Some((v, sp)) =
-                        vals.iter().find(|(v, _)| !is_bare_zero(&self.dag, v) && v.dim().is_some_and(|d| !d.is_dimensionless()))
-                    {
-                        let d = v.dim().unwrap_or(Dim::NONE);
-                        return Err(self.error(
-                            Diagnostic::error(
-                                Code::DimensionMismatch,
-                                "a unit after a vector applies to every element, but an element already has a unit",
-                            )
-                            .at(u.span, "unit for the whole vector")
-                            .also(*sp, format!("this element is {}", d.describe()))
-                            .hint("write units either on the elements or after the vector, not both"),
-                        ));
-                    }
-                }
-                let v = self.vector_literal(vals, e.span)?;
-                match unit {
-                    None => Ok(v),
-                    Some(u) => {
-                        let (factor, dim) = self.unit(u)?;
-                        let f = self.dag.constant(factor);
-                        Ok(self.scale(v, f, dim))
-                    }
-                }
-            }
+            ExprKind::Number { value, unit } => self.number(*value, unit.as_ref(), e.span, cx),
+            ExprKind::Vector { elems, unit } => self.vector_expr(elems, unit.as_ref(), e.span, cx),
             ExprKind::Bool(b) => Ok(Value::Bool(if *b { Dag::ONE } else { Dag::ZERO })),
             ExprKind::Str(s) => Ok(Value::Str(s.clone())),
             ExprKind::Path(segs) => self.path(segs, cx),
@@ -100,63 +45,130 @@ impl Elaborator<'_> {
                 let v = self.eval(base, cx)?;
                 self.field(v, field, base.span, cx)
             }
-            ExprKind::Index { base, index } => {
-                // `link[i]`: an element declared in a `for` loop.
-                if let ExprKind::Path(segs) = &base.kind {
-                    let local = cx.env.iter().any(|(n, _)| *n == segs[0].name);
-                    if let (1, Some(m), false) = (segs.len(), cx.model, local) {
-                        if self.models[m].indexed.contains(&segs[0].name) {
-                            let i = self.const_index(index, cx)?;
-                            let name = format!("{}[{i}]", segs[0].name);
-                            return match self.model_lookup(m, &name, e.span)? {
-                                Some(v) => self.output_as_value(v, cx),
-                                None => {
-                                    let range = self.models[m].index_range(&segs[0].name);
-                                    Err(self.error(
-                                        Diagnostic::error(Code::BadIndex, format!("there is no `{name}`"))
-                                            .at(index.span, format!("index {i} is out of range"))
-                                            .maybe_hint(
-                                                range.map(|(lo, hi)| format!("`{}` is declared for indices {lo}..={hi}", segs[0].name)),
-                                            ),
-                                    ))
-                                }
-                            };
-                        }
-                    }
-                }
-                let v = self.eval(base, cx)?;
-                let i = self.const_index(index, cx)?;
-                self.index_value(v, i, base.span, index.span)
+            ExprKind::Index { base, index } => self.index(base, index, e.span, cx),
+            ExprKind::If { cond, then, otherwise } => self.if_expr(cond, then, otherwise, cx),
+            ExprKind::Record(fields) => self.record(fields, cx),
+        }
+    }
+
+    /// Evaluates a number literal, with its unit if it has one.
+    fn number(&mut self, value: f64, unit: Option<&ast::UnitExpr>, span: Span, cx: &Cx) -> R<Value> {
+        if !value.is_finite() {
+            let (what, label) =
+                if value.is_nan() { ("too small", "would be read as 0") } else { ("too large", "does not fit a 64-bit float") };
+            return Err(self.error(
+                Diagnostic::error(Code::BadNumber, format!("number literal is {what}"))
+                    .at(span, label)
+                    .note("64-bit floats hold magnitudes from about 1e-308 to 1e308"),
+            ));
+        }
+        let (factor, dim) = match unit {
+            Some(u) => {
+                self.warn_unit_names(u, span, cx);
+                self.unit(u).inspect_err(|_| self.hint_multiplication(u, cx))?
             }
-            ExprKind::If { cond, then, otherwise } => {
-                let c = self.eval(cond, cx)?;
-                let Value::Bool(cn) = c else {
-                    return Err(self.error(
-                        Diagnostic::error(Code::NotBoolean, format!("the condition is {}, not a boolean", c.describe()))
-                            .at(cond.span, "expected a comparison such as `t < 1 s`"),
-                    ));
-                };
-                if let Some(cv) = self.dag.as_const(cn) {
-                    return if cv != 0.0 { self.eval(then, cx) } else { self.eval(otherwise, cx) };
-                }
-                let a = self.eval(then, cx)?;
-                let b = self.eval(otherwise, cx)?;
-                self.select(cn, a, b, then.span, otherwise.span)
-            }
-            ExprKind::Record(fields) => {
-                let mut out: Vec<(String, Value)> = Vec::new();
-                for (k, v) in fields {
-                    if out.iter().any(|(n, _)| *n == k.name) {
-                        return Err(self.error(
-                            Diagnostic::error(Code::DuplicateProperty, format!("field `{}` given twice", k.name)).at(k.span, "again here"),
-                        ));
-                    }
-                    let v = self.eval(v, cx)?;
-                    out.push((k.name.clone(), v));
-                }
-                Ok(Value::Record(out))
+            None => (1.0, Dim::NONE),
+        };
+        Ok(Value::Num(self.dag.constant(value * factor), dim))
+    }
+
+    /// Evaluates a vector literal, applying a unit written after it to every element.
+    fn vector_expr(&mut self, elems: &[Expr], unit: Option<&ast::UnitExpr>, span: Span, cx: &Cx) -> R<Value> {
+        let mut vals = Vec::new();
+        let mut failed = false;
+        for el in elems {
+            match self.eval(el, cx) {
+                Ok(v) => vals.push((v, el.span)),
+                Err(_) => failed = true,
             }
         }
+        if failed {
+            return Err(Reported);
+        }
+        if let Some(u) = unit {
+            if let Some((v, sp)) = vals.iter().find(|(v, _)| !is_bare_zero(&self.dag, v) && v.dim().is_some_and(|d| !d.is_dimensionless()))
+            {
+                let d = v.dim().unwrap_or(Dim::NONE);
+                return Err(self.error(
+                    Diagnostic::error(
+                        Code::DimensionMismatch,
+                        "a unit after a vector applies to every element, but an element already has a unit",
+                    )
+                    .at(u.span, "unit for the whole vector")
+                    .also(*sp, format!("this element is {}", d.describe()))
+                    .hint("write units either on the elements or after the vector, not both"),
+                ));
+            }
+        }
+        let v = self.vector_literal(vals, span)?;
+        match unit {
+            None => Ok(v),
+            Some(u) => {
+                let (factor, dim) = self.unit(u)?;
+                let f = self.dag.constant(factor);
+                Ok(self.scale(v, f, dim))
+            }
+        }
+    }
+
+    /// Evaluates `base[index]`: an element declared in a `for` loop, or an element of a value.
+    fn index(&mut self, base: &Expr, index: &Expr, span: Span, cx: &Cx) -> R<Value> {
+        // `link[i]`: an element declared in a `for` loop.
+        if let ExprKind::Path(segs) = &base.kind {
+            let local = cx.env.iter().any(|(n, _)| *n == segs[0].name);
+            if let (1, Some(m), false) = (segs.len(), cx.model, local) {
+                if self.models[m].indexed.contains(&segs[0].name) {
+                    let i = self.const_index(index, cx)?;
+                    let name = format!("{}[{i}]", segs[0].name);
+                    return match self.model_lookup(m, &name, span)? {
+                        Some(v) => self.output_as_value(v, cx),
+                        None => {
+                            let range = self.models[m].index_range(&segs[0].name);
+                            Err(self.error(
+                                Diagnostic::error(Code::BadIndex, format!("there is no `{name}`"))
+                                    .at(index.span, format!("index {i} is out of range"))
+                                    .maybe_hint(range.map(|(lo, hi)| format!("`{}` is declared for indices {lo}..={hi}", segs[0].name))),
+                            ))
+                        }
+                    };
+                }
+            }
+        }
+        let v = self.eval(base, cx)?;
+        let i = self.const_index(index, cx)?;
+        self.index_value(v, i, base.span, index.span)
+    }
+
+    /// Evaluates `if`: only the taken branch when the condition is a constant, else both, joined by a select.
+    fn if_expr(&mut self, cond: &Expr, then: &Expr, otherwise: &Expr, cx: &Cx) -> R<Value> {
+        let c = self.eval(cond, cx)?;
+        let Value::Bool(cn) = c else {
+            return Err(self.error(
+                Diagnostic::error(Code::NotBoolean, format!("the condition is {}, not a boolean", c.describe()))
+                    .at(cond.span, "expected a comparison such as `t < 1 s`"),
+            ));
+        };
+        if let Some(cv) = self.dag.as_const(cn) {
+            return if cv != 0.0 { self.eval(then, cx) } else { self.eval(otherwise, cx) };
+        }
+        let a = self.eval(then, cx)?;
+        let b = self.eval(otherwise, cx)?;
+        self.select(cn, a, b, then.span, otherwise.span)
+    }
+
+    /// Evaluates a record literal, refusing a field given twice.
+    fn record(&mut self, fields: &[(Ident, Expr)], cx: &Cx) -> R<Value> {
+        let mut out: Vec<(String, Value)> = Vec::new();
+        for (k, v) in fields {
+            if out.iter().any(|(n, _)| *n == k.name) {
+                return Err(self.error(
+                    Diagnostic::error(Code::DuplicateProperty, format!("field `{}` given twice", k.name)).at(k.span, "again here"),
+                ));
+            }
+            let v = self.eval(v, cx)?;
+            out.push((k.name.clone(), v));
+        }
+        Ok(Value::Record(out))
     }
 
     /// Is `name` defined by the user where `cx` evaluates (a local, a model element, a file
@@ -354,147 +366,10 @@ impl Elaborator<'_> {
     pub fn binary(&mut self, op: ast::BinOp, a: Value, b: Value, sa: Span, sb: Span) -> R<Value> {
         use ast::BinOp as B;
         match op {
-            B::Add | B::Sub => {
-                let bop = if op == B::Add { BinOp::Add } else { BinOp::Sub };
-                let dim = match (&a, &b) {
-                    (Value::Num(..), Value::Num(..)) | (Value::Vector(..), Value::Vector(..)) | (Value::Matrix(..), Value::Matrix(..)) => {
-                        unify(&self.dag, &a, &b).ok_or_else(|| self.mismatch(op, &a, &b, sa, sb))?
-                    }
-                    _ => return Err(self.type_error(op, &a, &b, sa, sb)),
-                };
-                match (a, b) {
-                    (Value::Num(x, _), Value::Num(y, _)) => Ok(Value::Num(self.dag.bin(bop, x, y), dim)),
-                    (Value::Vector(x, _), Value::Vector(y, _)) => {
-                        let (x, y) = self.same_len(x, y, sa, sb)?;
-                        Ok(Value::Vector(x.iter().zip(&y).map(|(p, q)| self.dag.bin(bop, *p, *q)).collect(), dim))
-                    }
-                    (Value::Matrix(x, _), Value::Matrix(y, _)) => {
-                        if x.len() != y.len() || x[0].len() != y[0].len() {
-                            return Err(self.error(
-                                Diagnostic::error(Code::LengthMismatch, "matrices of different sizes")
-                                    .at(sb, "this matrix")
-                                    .also(sa, "and this one"),
-                            ));
-                        }
-                        let m = x.iter().zip(&y).map(|(r, s)| r.iter().zip(s).map(|(p, q)| self.dag.bin(bop, *p, *q)).collect()).collect();
-                        Ok(Value::Matrix(m, dim))
-                    }
-                    _ => unreachable!(),
-                }
-            }
-            B::Mul => {
-                let (Some(da), Some(db)) = (a.dim(), b.dim()) else { return Err(self.type_error(op, &a, &b, sa, sb)) };
-                let dim = da
-                    .times(db)
-                    .ok_or_else(|| self.error(Diagnostic::error(Code::BadPower, "dimension exponent overflow").at(sa.to(sb), "here")))?;
-                match (a, b) {
-                    (Value::Num(x, _), Value::Num(y, _)) => Ok(Value::Num(self.dag.mul(x, y), dim)),
-                    (Value::Num(s, _), v @ (Value::Vector(..) | Value::Matrix(..)))
-                    | (v @ (Value::Vector(..) | Value::Matrix(..)), Value::Num(s, _)) => Ok(self.scale(v, s, dim)),
-                    (Value::Matrix(m, _), Value::Vector(v, _)) => {
-                        if m[0].len() != v.len() {
-                            return Err(self.error(
-                                Diagnostic::error(
-                                    Code::LengthMismatch,
-                                    format!("cannot multiply a {}×{} matrix by a {}-vector", m.len(), m[0].len(), v.len()),
-                                )
-                                .at(sb, "this vector")
-                                .also(sa, "this matrix"),
-                            ));
-                        }
-                        let out = m
-                            .iter()
-                            .map(|row| {
-                                let terms: Vec<NodeId> = row.iter().zip(&v).map(|(p, q)| self.dag.mul(*p, *q)).collect();
-                                self.dag.sum(terms)
-                            })
-                            .collect();
-                        Ok(Value::Vector(out, dim))
-                    }
-                    (Value::Matrix(x, _), Value::Matrix(y, _)) => {
-                        if x[0].len() != y.len() {
-                            return Err(self.error(
-                                Diagnostic::error(Code::LengthMismatch, "matrix sizes do not match for a product")
-                                    .at(sb, "this matrix")
-                                    .also(sa, "and this one"),
-                            ));
-                        }
-                        let cols = y[0].len();
-                        let mut out = Vec::new();
-                        for row in &x {
-                            let mut r = Vec::new();
-                            for j in 0..cols {
-                                let terms: Vec<NodeId> = row.iter().zip(&y).map(|(p, yrow)| self.dag.mul(*p, yrow[j])).collect();
-                                r.push(self.dag.sum(terms));
-                            }
-                            out.push(r);
-                        }
-                        Ok(Value::Matrix(out, dim))
-                    }
-                    (a @ Value::Vector(..), b @ Value::Vector(..)) => Err(self.error(
-                        Diagnostic::error(Code::TypeMismatch, "cannot multiply two vectors with `*`")
-                            .at(sa.to(sb), "vector * vector")
-                            .also(sb, b.describe())
-                            .also(sa, a.describe())
-                            .hint("use `dot(a, b)` or `cross(a, b)`"),
-                    )),
-                    (a, b) => Err(self.type_error(op, &a, &b, sa, sb)),
-                }
-            }
-            B::Div => {
-                let Value::Num(y, db) = b else { return Err(self.type_error(op, &a, &b, sa, sb)) };
-                let Some(da) = a.dim() else { return Err(self.type_error(op, &a, &b, sa, sb)) };
-                if self.dag.as_const(y) == Some(0.0) {
-                    return Err(self.error(Diagnostic::error(Code::NonFinite, "division by zero").at(sb, "this is zero")));
-                }
-                let dim = da
-                    .per(db)
-                    .ok_or_else(|| self.error(Diagnostic::error(Code::BadPower, "dimension exponent overflow").at(sa.to(sb), "here")))?;
-                Ok(match a {
-                    Value::Num(x, _) => Value::Num(self.dag.div(x, y), dim),
-                    v => {
-                        let mut v = self.map_nodes(v, |d, n| d.div(n, y));
-                        if let Value::Vector(_, d) | Value::Matrix(_, d) = &mut v {
-                            *d = dim;
-                        }
-                        v
-                    }
-                })
-            }
-            B::Pow => {
-                let (Value::Num(x, da), Value::Num(e, de)) = (&a, &b) else { return Err(self.type_error(op, &a, &b, sa, sb)) };
-                if !de.is_dimensionless() {
-                    return Err(self.error(
-                        Diagnostic::error(Code::BadPower, format!("an exponent must be dimensionless, found {}", de.describe()))
-                            .at(sb, "exponent with a unit"),
-                    ));
-                }
-                if da.is_dimensionless() {
-                    return Ok(Value::Num(self.dag.bin(BinOp::Pow, *x, *e), *da));
-                }
-                let Some(ev) = self.dag.as_const(*e) else {
-                    return Err(self.error(
-                        Diagnostic::error(Code::BadPower, "the power of a quantity with a unit must be a constant")
-                            .at(sb, "this exponent is not known at compile time")
-                            .also(sa, format!("base is {}", da.describe())),
-                    ));
-                };
-                let dim = if ev.fract() == 0.0 {
-                    da.powi(ev as i32)
-                } else if (ev * 2.0).fract() == 0.0 {
-                    da.root(2).and_then(|r| r.powi((ev * 2.0) as i32))
-                } else {
-                    None
-                };
-                let Some(dim) = dim else {
-                    return Err(self.error(
-                        Diagnostic::error(Code::BadPower, format!("{} cannot be raised to the power {ev}", da.describe()))
-                            .at(sb, "the result would have fractional units")
-                            .also(sa, "this quantity"),
-                    ));
-                };
-                Ok(Value::Num(self.dag.bin(BinOp::Pow, *x, *e), dim))
-            }
+            B::Add | B::Sub => self.add_sub(op, a, b, sa, sb),
+            B::Mul => self.mul(op, a, b, sa, sb),
+            B::Div => self.div(op, a, b, sa, sb),
+            B::Pow => self.pow(op, a, b, sa, sb),
             B::Eq | B::Ne | B::Lt | B::Le | B::Gt | B::Ge => {
                 let (Value::Num(x, _), Value::Num(y, _)) = (&a, &b) else { return Err(self.type_error(op, &a, &b, sa, sb)) };
                 unify(&self.dag, &a, &b).ok_or_else(|| self.mismatch(op, &a, &b, sa, sb))?;
@@ -531,6 +406,155 @@ impl Elaborator<'_> {
                 Ok(Value::Point(PointRef { body, offset }))
             }
         }
+    }
+
+    /// `a + b` and `a - b`: numbers, vectors of one length or matrices of one size, in one dimension.
+    fn add_sub(&mut self, op: ast::BinOp, a: Value, b: Value, sa: Span, sb: Span) -> R<Value> {
+        use ast::BinOp as B;
+        let bop = if op == B::Add { BinOp::Add } else { BinOp::Sub };
+        let dim = match (&a, &b) {
+            (Value::Num(..), Value::Num(..)) | (Value::Vector(..), Value::Vector(..)) | (Value::Matrix(..), Value::Matrix(..)) => {
+                unify(&self.dag, &a, &b).ok_or_else(|| self.mismatch(op, &a, &b, sa, sb))?
+            }
+            _ => return Err(self.type_error(op, &a, &b, sa, sb)),
+        };
+        match (a, b) {
+            (Value::Num(x, _), Value::Num(y, _)) => Ok(Value::Num(self.dag.bin(bop, x, y), dim)),
+            (Value::Vector(x, _), Value::Vector(y, _)) => {
+                let (x, y) = self.same_len(x, y, sa, sb)?;
+                Ok(Value::Vector(x.iter().zip(&y).map(|(p, q)| self.dag.bin(bop, *p, *q)).collect(), dim))
+            }
+            (Value::Matrix(x, _), Value::Matrix(y, _)) => {
+                if x.len() != y.len() || x[0].len() != y[0].len() {
+                    return Err(self.error(
+                        Diagnostic::error(Code::LengthMismatch, "matrices of different sizes")
+                            .at(sb, "this matrix")
+                            .also(sa, "and this one"),
+                    ));
+                }
+                let m = x.iter().zip(&y).map(|(r, s)| r.iter().zip(s).map(|(p, q)| self.dag.bin(bop, *p, *q)).collect()).collect();
+                Ok(Value::Matrix(m, dim))
+            }
+            _ => unreachable!(),
+        }
+    }
+
+    /// `a * b`: scaling, matrix times vector and matrix times matrix, multiplying the dimensions.
+    fn mul(&mut self, op: ast::BinOp, a: Value, b: Value, sa: Span, sb: Span) -> R<Value> {
+        let (Some(da), Some(db)) = (a.dim(), b.dim()) else { return Err(self.type_error(op, &a, &b, sa, sb)) };
+        let dim = da
+            .times(db)
+            .ok_or_else(|| self.error(Diagnostic::error(Code::BadPower, "dimension exponent overflow").at(sa.to(sb), "here")))?;
+        match (a, b) {
+            (Value::Num(x, _), Value::Num(y, _)) => Ok(Value::Num(self.dag.mul(x, y), dim)),
+            (Value::Num(s, _), v @ (Value::Vector(..) | Value::Matrix(..)))
+            | (v @ (Value::Vector(..) | Value::Matrix(..)), Value::Num(s, _)) => Ok(self.scale(v, s, dim)),
+            (Value::Matrix(m, _), Value::Vector(v, _)) => {
+                if m[0].len() != v.len() {
+                    return Err(self.error(
+                        Diagnostic::error(
+                            Code::LengthMismatch,
+                            format!("cannot multiply a {}×{} matrix by a {}-vector", m.len(), m[0].len(), v.len()),
+                        )
+                        .at(sb, "this vector")
+                        .also(sa, "this matrix"),
+                    ));
+                }
+                let out = m
+                    .iter()
+                    .map(|row| {
+                        let terms: Vec<NodeId> = row.iter().zip(&v).map(|(p, q)| self.dag.mul(*p, *q)).collect();
+                        self.dag.sum(terms)
+                    })
+                    .collect();
+                Ok(Value::Vector(out, dim))
+            }
+            (Value::Matrix(x, _), Value::Matrix(y, _)) => {
+                if x[0].len() != y.len() {
+                    return Err(self.error(
+                        Diagnostic::error(Code::LengthMismatch, "matrix sizes do not match for a product")
+                            .at(sb, "this matrix")
+                            .also(sa, "and this one"),
+                    ));
+                }
+                let cols = y[0].len();
+                let mut out = Vec::new();
+                for row in &x {
+                    let mut r = Vec::new();
+                    for j in 0..cols {
+                        let terms: Vec<NodeId> = row.iter().zip(&y).map(|(p, yrow)| self.dag.mul(*p, yrow[j])).collect();
+                        r.push(self.dag.sum(terms));
+                    }
+                    out.push(r);
+                }
+                Ok(Value::Matrix(out, dim))
+            }
+            (a @ Value::Vector(..), b @ Value::Vector(..)) => Err(self.error(
+                Diagnostic::error(Code::TypeMismatch, "cannot multiply two vectors with `*`")
+                    .at(sa.to(sb), "vector * vector")
+                    .also(sb, b.describe())
+                    .also(sa, a.describe())
+                    .hint("use `dot(a, b)` or `cross(a, b)`"),
+            )),
+            (a, b) => Err(self.type_error(op, &a, &b, sa, sb)),
+        }
+    }
+
+    /// `a / b`: a number, vector or matrix divided by a number that is not a constant zero.
+    fn div(&mut self, op: ast::BinOp, a: Value, b: Value, sa: Span, sb: Span) -> R<Value> {
+        let Value::Num(y, db) = b else { return Err(self.type_error(op, &a, &b, sa, sb)) };
+        let Some(da) = a.dim() else { return Err(self.type_error(op, &a, &b, sa, sb)) };
+        if self.dag.as_const(y) == Some(0.0) {
+            return Err(self.error(Diagnostic::error(Code::NonFinite, "division by zero").at(sb, "this is zero")));
+        }
+        let dim =
+            da.per(db).ok_or_else(|| self.error(Diagnostic::error(Code::BadPower, "dimension exponent overflow").at(sa.to(sb), "here")))?;
+        Ok(match a {
+            Value::Num(x, _) => Value::Num(self.dag.div(x, y), dim),
+            v => {
+                let mut v = self.map_nodes(v, |d, n| d.div(n, y));
+                if let Value::Vector(_, d) | Value::Matrix(_, d) = &mut v {
+                    *d = dim;
+                }
+                v
+            }
+        })
+    }
+
+    /// `a ^ b`: a dimensionless exponent, and a constant one when the base has a unit.
+    fn pow(&mut self, op: ast::BinOp, a: Value, b: Value, sa: Span, sb: Span) -> R<Value> {
+        let (Value::Num(x, da), Value::Num(e, de)) = (&a, &b) else { return Err(self.type_error(op, &a, &b, sa, sb)) };
+        if !de.is_dimensionless() {
+            return Err(self.error(
+                Diagnostic::error(Code::BadPower, format!("an exponent must be dimensionless, found {}", de.describe()))
+                    .at(sb, "exponent with a unit"),
+            ));
+        }
+        if da.is_dimensionless() {
+            return Ok(Value::Num(self.dag.bin(BinOp::Pow, *x, *e), *da));
+        }
+        let Some(ev) = self.dag.as_const(*e) else {
+            return Err(self.error(
+                Diagnostic::error(Code::BadPower, "the power of a quantity with a unit must be a constant")
+                    .at(sb, "this exponent is not known at compile time")
+                    .also(sa, format!("base is {}", da.describe())),
+            ));
+        };
+        let dim = if ev.fract() == 0.0 {
+            da.powi(ev as i32)
+        } else if (ev * 2.0).fract() == 0.0 {
+            da.root(2).and_then(|r| r.powi((ev * 2.0) as i32))
+        } else {
+            None
+        };
+        let Some(dim) = dim else {
+            return Err(self.error(
+                Diagnostic::error(Code::BadPower, format!("{} cannot be raised to the power {ev}", da.describe()))
+                    .at(sb, "the result would have fractional units")
+                    .also(sa, "this quantity"),
+            ));
+        };
+        Ok(Value::Num(self.dag.bin(BinOp::Pow, *x, *e), dim))
     }
 
     fn same_len(&mut self, x: Vec<NodeId>, y: Vec<NodeId>, sa: Span, sb: Span) -> R<(Vec<NodeId>, Vec<NodeId>)> {

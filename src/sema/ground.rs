@@ -18,7 +18,7 @@
 
 use super::eval::{Args, CallArg, Cx, Elaborator, R};
 use super::hir::{self, BodyRef, Feature, FeatureKind, GroundSpeed, Measure, PointRef, Profile, Space};
-use super::model::Decl;
+use super::model::{Decl, Props};
 use super::units::Dim;
 use super::value::{Entity, Value};
 use crate::diag::{Code, Diagnostic};
@@ -439,51 +439,7 @@ impl<'a> Elaborator<'a> {
         let cx = self.cx_for(m, &decl.env);
         let stmts: &'a [Stmt] = body.as_ref().map_or(&[], |b| &b.stmts);
         self.only_properties(stmts, "contact");
-        if kind.name != "wheel" {
-            return Err(self.error(
-                Diagnostic::error(Code::UnknownKind, format!("unknown contact kind `{}`", kind.name))
-                    .at(kind.span, "unknown kind")
-                    .hint("write `contact NAME: wheel(BODY_OR_POINT, RUNWAY) { … }` (a point contact is a wheel of radius 0)"),
-            ));
-        }
-        let positional: Vec<&ast::Arg> = args.iter().filter(|a| a.name.is_none()).collect();
-        if positional.len() != 2 || args.iter().any(|a| a.name.is_some()) {
-            return Err(self.error(
-                Diagnostic::error(Code::BadArguments, "`wheel(…)` takes the wheel centre and the runway")
-                    .at(*args_span, "e.g. `wheel(gear_l, strip)` or `wheel(gear_l.axle, strip)`"),
-            ));
-        }
-        let wheel = match self.eval(&positional[0].value, &cx)? {
-            Value::Point(p) => p,
-            Value::Entity(Entity::Body(b)) => PointRef { body: b, offset: [Dag::ZERO; 3] },
-            other => {
-                return Err(self.error(
-                    Diagnostic::error(Code::WrongKind, format!("the wheel centre is a body or a point, found {}", other.describe()))
-                        .at(positional[0].value.span, "not a point"),
-                ))
-            }
-        };
-        if wheel.body == BodyRef::Ground {
-            return Err(self.error(
-                Diagnostic::error(
-                    Code::ContactUnreachable,
-                    format!("contact `{}` is on the ground, which cannot reach the runway", decl.name),
-                )
-                .at(positional[0].value.span, "a point of the ground")
-                .hint("put the wheel on the body that carries it (the gear's wheel body)"),
-            ));
-        }
-        let runway = match self.eval(&positional[1].value, &cx)? {
-            Value::Entity(Entity::Runway(r)) => r,
-            other => {
-                return Err(self.error(
-                    Diagnostic::error(Code::WrongKind, format!("the second argument of `wheel` is a runway, found {}", other.describe()))
-                        .at(positional[1].value.span, "not a runway")
-                        .hint("declare `runway NAME { … }` in the model and name it here"),
-                ))
-            }
-        };
-        self.runway(m, runway)?;
+        let (wheel, runway) = self.contact_ends(m, decl, kind, args, *args_span, &cx)?;
         let props = self.props("a contact", stmts, &[], &["radius", "stiffness", "damping", "force", "restitution", "along"]);
         let vertical = match props.get("along") {
             None => false,
@@ -515,6 +471,86 @@ impl<'a> Elaborator<'a> {
         let radius = scalar(self, "radius", Dim::LENGTH)?.map_or(Dag::ZERO, |x| x.0);
         let stiffness = scalar(self, "stiffness", Dim::STIFFNESS)?;
         let damping = scalar(self, "damping", Dim::DAMPING)?;
+        let law = self.contact_law(m, ci, &props, stiffness, damping, &cx)?;
+        let restitution = self.contact_restitution(&props, &cx)?;
+        if law.is_none() && restitution.is_none() {
+            return Err(self.error(
+                Diagnostic::error(Code::MissingProperty, format!("contact `{}` has neither a force law nor a restitution", decl.name))
+                    .at(decl.name_span, "no `stiffness`, `force` or `restitution`")
+                    .hint("give the tire's `stiffness` (and `damping`) or `force = …` for a compliant contact, `restitution` for an impulsive one, or both"),
+            ));
+        }
+        Ok(hir::Contact { name: decl.name.clone(), span: decl.name_span, wheel, runway, radius, law, restitution, vertical })
+    }
+
+    /// The wheel centre and the runway of `wheel(centre, runway)`: a point off the ground, and a runway of the model.
+    fn contact_ends(
+        &mut self,
+        m: usize,
+        decl: &Decl<'a>,
+        kind: &ast::Ident,
+        args: &[ast::Arg],
+        args_span: Span,
+        cx: &Cx,
+    ) -> R<(PointRef, usize)> {
+        if kind.name != "wheel" {
+            return Err(self.error(
+                Diagnostic::error(Code::UnknownKind, format!("unknown contact kind `{}`", kind.name))
+                    .at(kind.span, "unknown kind")
+                    .hint("write `contact NAME: wheel(BODY_OR_POINT, RUNWAY) { … }` (a point contact is a wheel of radius 0)"),
+            ));
+        }
+        let positional: Vec<&ast::Arg> = args.iter().filter(|a| a.name.is_none()).collect();
+        if positional.len() != 2 || args.iter().any(|a| a.name.is_some()) {
+            return Err(self.error(
+                Diagnostic::error(Code::BadArguments, "`wheel(…)` takes the wheel centre and the runway")
+                    .at(args_span, "e.g. `wheel(gear_l, strip)` or `wheel(gear_l.axle, strip)`"),
+            ));
+        }
+        let wheel = match self.eval(&positional[0].value, cx)? {
+            Value::Point(p) => p,
+            Value::Entity(Entity::Body(b)) => PointRef { body: b, offset: [Dag::ZERO; 3] },
+            other => {
+                return Err(self.error(
+                    Diagnostic::error(Code::WrongKind, format!("the wheel centre is a body or a point, found {}", other.describe()))
+                        .at(positional[0].value.span, "not a point"),
+                ))
+            }
+        };
+        if wheel.body == BodyRef::Ground {
+            return Err(self.error(
+                Diagnostic::error(
+                    Code::ContactUnreachable,
+                    format!("contact `{}` is on the ground, which cannot reach the runway", decl.name),
+                )
+                .at(positional[0].value.span, "a point of the ground")
+                .hint("put the wheel on the body that carries it (the gear's wheel body)"),
+            ));
+        }
+        let runway = match self.eval(&positional[1].value, cx)? {
+            Value::Entity(Entity::Runway(r)) => r,
+            other => {
+                return Err(self.error(
+                    Diagnostic::error(Code::WrongKind, format!("the second argument of `wheel` is a runway, found {}", other.describe()))
+                        .at(positional[1].value.span, "not a runway")
+                        .hint("declare `runway NAME { … }` in the model and name it here"),
+                ))
+            }
+        };
+        self.runway(m, runway)?;
+        Ok((wheel, runway))
+    }
+
+    /// The contact's force law: `force = …` in the deflection and its rate, or the linear `stiffness` and `damping`.
+    fn contact_law(
+        &mut self,
+        m: usize,
+        ci: usize,
+        props: &Props<'a>,
+        stiffness: Option<(NodeId, Span)>,
+        damping: Option<(NodeId, Span)>,
+        cx: &Cx,
+    ) -> R<Option<NodeId>> {
         let delta = self.measure_var(m, Measure::ContactDeflection { contact: ci });
         let rate = self.measure_var(m, Measure::ContactDeflectionRate { contact: ci });
         let law = match props.get("force") {
@@ -561,10 +597,15 @@ impl<'a> Elaborator<'a> {
             }
             None => None,
         };
+        Ok(law)
+    }
+
+    /// The contact's coefficient of restitution, if given: a constant in [0, 1].
+    fn contact_restitution(&mut self, props: &Props<'a>, cx: &Cx) -> R<Option<f64>> {
         let restitution = match props.get("restitution") {
             None => None,
             Some((k, e)) => {
-                let v = self.eval(e, &cx)?;
+                let v = self.eval(e, cx)?;
                 let n = self.expect_scalar(v, Dim::NONE, e.span, Some(k.span))?;
                 let x = self.expect_constant(&[n], e.span, "a coefficient of restitution")?[0];
                 if !(0.0..=1.0).contains(&x) {
@@ -577,14 +618,7 @@ impl<'a> Elaborator<'a> {
                 Some(x)
             }
         };
-        if law.is_none() && restitution.is_none() {
-            return Err(self.error(
-                Diagnostic::error(Code::MissingProperty, format!("contact `{}` has neither a force law nor a restitution", decl.name))
-                    .at(decl.name_span, "no `stiffness`, `force` or `restitution`")
-                    .hint("give the tire's `stiffness` (and `damping`) or `force = …` for a compliant contact, `restitution` for an impulsive one, or both"),
-            ));
-        }
-        Ok(hir::Contact { name: decl.name.clone(), span: decl.name_span, wheel, runway, radius, law, restitution, vertical })
+        Ok(restitution)
     }
 }
 

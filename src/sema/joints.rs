@@ -415,6 +415,29 @@ impl<'a> Elaborator<'a> {
             }
             return Ok(None);
         };
+        let as_constraint = self.stop_kind(props)?;
+        let lim = self.stop_limits(jk, lk, le, cx)?;
+        if as_constraint {
+            return self.constraint_stop(&lim, lk, props, cx).map(Some);
+        }
+        let (stiffness, damping) = self.stop_gains(jk, decl, lk, props, cx)?;
+        let law = self.stop_law(m, ji, stiffness, damping, &lim);
+        let sd = hir::SpringDamper {
+            name: format!("{}.stop", decl.name),
+            span: lk.span,
+            kind: hir::SpringKind::Joint { joint: ji, offset: Dag::ZERO },
+            stiffness: Dag::ZERO,
+            damping: Dag::ZERO,
+            stiffness_span: None,
+            damping_span: None,
+            law: Some(law),
+        };
+        self.models[m].springs.push(Slot { decl: decl.clone(), state: Lazy::Done(sd) });
+        Ok(None)
+    }
+
+    /// Whether `stop` asks for a rigid constraint rather than the default spring.
+    fn stop_kind(&mut self, props: &Props<'a>) -> R<bool> {
         let mut as_constraint = false;
         if let Some((_, e)) = props.get("stop") {
             let is = |name: &str| matches!(&e.kind, ast::ExprKind::Path(p) if p.len() == 1 && p[0].name == name);
@@ -426,12 +449,12 @@ impl<'a> Elaborator<'a> {
                 );
             }
         }
-        let (coord, kd, cd) = if jk == JointKind::Prismatic {
-            (Dim::LENGTH, Dim::STIFFNESS, Dim::DAMPING)
-        } else {
-            let (k, c, _) = spring_dims(jk);
-            (Dim::ANGLE, k, c)
-        };
+        Ok(as_constraint)
+    }
+
+    /// The joint's `limits`: a constant pair [lo, hi] in its coordinate's units, lo below hi.
+    fn stop_limits(&mut self, jk: JointKind, lk: &ast::Ident, le: &ast::Expr, cx: &Cx) -> R<Vec<NodeId>> {
+        let coord = if jk == JointKind::Prismatic { Dim::LENGTH } else { Dim::ANGLE };
         let v = self.eval(le, cx)?;
         let (lim, d) = match v {
             Value::Vector(e, d) if e.len() == 2 => (e, d),
@@ -462,34 +485,47 @@ impl<'a> Elaborator<'a> {
                 ));
             }
         }
-        if as_constraint {
-            for key in ["stop_stiffness", "stop_damping"] {
-                if let Some((k, _)) = props.get(key) {
+        Ok(lim)
+    }
+
+    /// The rigid stop of `stop = constraint`, with its coefficient of restitution (0 unless given).
+    fn constraint_stop(&mut self, lim: &[NodeId], lk: &ast::Ident, props: &Props<'a>, cx: &Cx) -> R<hir::StopConstraint> {
+        for key in ["stop_stiffness", "stop_damping"] {
+            if let Some((k, _)) = props.get(key) {
+                return Err(self.error(
+                    Diagnostic::error(Code::NotAllowedHere, format!("`{key}` belongs to a spring stop, not to `stop = constraint`"))
+                        .at(k.span, "a constraint stop is rigid")
+                        .hint("remove it, or write `stop = spring`"),
+                ));
+            }
+        }
+        let restitution = match props.get("restitution") {
+            Some((k, e)) => {
+                let v = self.eval(e, cx)?;
+                let n = self.expect_scalar(v, Dim::NONE, e.span, Some(k.span))?;
+                let x = self.expect_constant(&[n], e.span, "a coefficient of restitution")?[0];
+                if !(0.0..=1.0).contains(&x) {
                     return Err(self.error(
-                        Diagnostic::error(Code::NotAllowedHere, format!("`{key}` belongs to a spring stop, not to `stop = constraint`"))
-                            .at(k.span, "a constraint stop is rigid")
-                            .hint("remove it, or write `stop = spring`"),
+                        Diagnostic::error(Code::NegativeCoefficient, format!("a coefficient of restitution lies in [0, 1], found {x}"))
+                            .at(e.span, "out of range")
+                            .hint("0: the joint stays at the stop; 1: it bounces back at the speed it came"),
                     ));
                 }
+                x
             }
-            let restitution = match props.get("restitution") {
-                Some((k, e)) => {
-                    let v = self.eval(e, cx)?;
-                    let n = self.expect_scalar(v, Dim::NONE, e.span, Some(k.span))?;
-                    let x = self.expect_constant(&[n], e.span, "a coefficient of restitution")?[0];
-                    if !(0.0..=1.0).contains(&x) {
-                        return Err(self.error(
-                            Diagnostic::error(Code::NegativeCoefficient, format!("a coefficient of restitution lies in [0, 1], found {x}"))
-                                .at(e.span, "out of range")
-                                .hint("0: the joint stays at the stop; 1: it bounces back at the speed it came"),
-                        ));
-                    }
-                    x
-                }
-                None => 0.0,
-            };
-            return Ok(Some(hir::StopConstraint { lo: lim[0], hi: lim[1], restitution, span: lk.span }));
-        }
+            None => 0.0,
+        };
+        Ok(hir::StopConstraint { lo: lim[0], hi: lim[1], restitution, span: lk.span })
+    }
+
+    /// The stiffness and damping of a spring stop; `restitution` belongs to a constraint stop.
+    fn stop_gains(&mut self, jk: JointKind, decl: &Decl<'a>, lk: &ast::Ident, props: &Props<'a>, cx: &Cx) -> R<(NodeId, NodeId)> {
+        let (kd, cd) = if jk == JointKind::Prismatic {
+            (Dim::STIFFNESS, Dim::DAMPING)
+        } else {
+            let (k, c, _) = spring_dims(jk);
+            (k, c)
+        };
         if let Some((k, _)) = props.get("restitution") {
             return Err(self.error(
                 Diagnostic::error(Code::NotAllowedHere, "`restitution` belongs to `stop = constraint`")
@@ -521,6 +557,11 @@ impl<'a> Elaborator<'a> {
             }
             None => Dag::ZERO,
         };
+        Ok((stiffness, damping))
+    }
+
+    /// The force law of both spring stops: each pushes back, only while the joint is past it.
+    fn stop_law(&mut self, m: usize, ji: usize, stiffness: NodeId, damping: NodeId, lim: &[NodeId]) -> NodeId {
         let q = self.measure_var(m, Measure::Coordinate { joint: ji });
         let u = self.measure_var(m, Measure::Rate { joint: ji });
         let side = |el: &mut Self, bound: NodeId, upper: bool| {
@@ -537,19 +578,7 @@ impl<'a> Elaborator<'a> {
         };
         let hi = side(self, lim[1], true);
         let lo = side(self, lim[0], false);
-        let law = self.dag.add(hi, lo);
-        let sd = hir::SpringDamper {
-            name: format!("{}.stop", decl.name),
-            span: lk.span,
-            kind: hir::SpringKind::Joint { joint: ji, offset: Dag::ZERO },
-            stiffness: Dag::ZERO,
-            damping: Dag::ZERO,
-            stiffness_span: None,
-            damping_span: None,
-            law: Some(law),
-        };
-        self.models[m].springs.push(Slot { decl: decl.clone(), state: Lazy::Done(sd) });
-        Ok(None)
+        self.dag.add(hi, lo)
     }
 
     /// The prescribed coordinate of a driven joint: `driven = q(t)`, or `speed = ω` for
@@ -696,74 +725,8 @@ impl<'a> Elaborator<'a> {
             }
         }
         let (kind, dims) = match on {
-            Some(target) => {
-                let v = self.eval(target, &cx)?;
-                let Value::Entity(Entity::Joint(j)) = v else {
-                    return Err(self.error(
-                        Diagnostic::error(Code::WrongKind, format!("`spring_damper … on` takes a joint, found {}", v.describe()))
-                            .at(target.span, "not a joint"),
-                    ));
-                };
-                let jk = self.models[m].joint_kinds[j];
-                match jk {
-                    Some(k) if k.is_single() => {}
-                    Some(k) => {
-                        return Err(self.error(
-                            Diagnostic::error(
-                                Code::UnsupportedJointForce,
-                                format!("a spring-damper on a {} joint is not supported", k.name()),
-                            )
-                            .at(target.span, format!("a {} joint", k.name()))
-                            .hint(
-                                "joint springs act on revolute and prismatic joints; connect points with `spring_damper s(a, b)` instead",
-                            ),
-                        ));
-                    }
-                    None => return Err(Reported),
-                }
-                if let Some((_, ds)) = self.joint(m, j)?.driven {
-                    self.diags.push(spring_on_drive(&decl.name, decl.name_span, ds));
-                }
-                let props = self.props("a joint spring-damper", stmts, args, &["k", "c", "offset", "torque", "force"]);
-                let (kd, cd, od) = spring_dims(jk.unwrap());
-                let offset = self.opt_scalar(&props, "offset", od, &cx)?;
-                let law = self.force_law(m, j, jk.unwrap(), &props, &cx)?;
-                (SpringDraft::Joint { joint: j, offset: offset.map_or(Dag::ZERO, |x| x.0), law }, (props, kd, cd))
-            }
-            None => {
-                let positional: Vec<&ast::Arg> = args.iter().filter(|a| a.name.is_none()).collect();
-                if positional.len() != 2 {
-                    return Err(self.error(
-                        Diagnostic::error(Code::BadArguments, "a spring-damper connects two points: `spring_damper s(a, b) { … }`")
-                            .at(decl.stmt.span, format!("{} points given", positional.len()))
-                            .hint("or put it on a joint: `spring_damper s on joint_name { k = … }`"),
-                    ));
-                }
-                let mut pts = Vec::new();
-                for a in positional {
-                    let v = self.eval(&a.value, &cx)?;
-                    pts.push(match v {
-                        Value::Point(p) => p,
-                        Value::Entity(Entity::Body(b)) => PointRef { body: b, offset: [Dag::ZERO; 3] },
-                        other => {
-                            return Err(self.error(
-                                Diagnostic::error(Code::WrongKind, format!("a spring-damper end is a point, found {}", other.describe()))
-                                    .at(a.value.span, "not a point")
-                                    .hint("name a point such as `arm.tip`, or `ground @ [x, y, z] m`"),
-                            ));
-                        }
-                    });
-                }
-                if pts[0].body == pts[1].body {
-                    return Err(self.error(
-                        Diagnostic::error(Code::SelfJoint, "both ends of the spring-damper are on the same body")
-                            .at(decl.stmt.span, "no relative motion"),
-                    ));
-                }
-                let props = self.props("a spring-damper", stmts, args, &["k", "c", "length"]);
-                let free = self.opt_scalar(&props, "length", Dim::LENGTH, &cx)?;
-                (SpringDraft::Points { a: pts[0], b: pts[1], free_length: free.map(|x| x.0) }, (props, Dim::STIFFNESS, Dim::DAMPING))
-            }
+            Some(target) => self.joint_spring(m, decl, target, stmts, args, &cx)?,
+            None => self.point_spring(decl, stmts, args, &cx)?,
         };
         let (props, kd, cd) = dims;
         let k = self.opt_scalar(&props, "k", kd, &cx)?;
@@ -794,6 +757,87 @@ impl<'a> Elaborator<'a> {
             damping_span: c.map(|x| x.1),
             law,
         })
+    }
+
+    /// The draft of `spring_damper … on joint`, with its properties and the dimensions of `k` and `c`.
+    fn joint_spring(
+        &mut self,
+        m: usize,
+        decl: &Decl<'a>,
+        target: &ast::Expr,
+        stmts: &'a [Stmt],
+        args: &'a [ast::Arg],
+        cx: &Cx,
+    ) -> R<(SpringDraft, (Props<'a>, Dim, Dim))> {
+        let v = self.eval(target, cx)?;
+        let Value::Entity(Entity::Joint(j)) = v else {
+            return Err(self.error(
+                Diagnostic::error(Code::WrongKind, format!("`spring_damper … on` takes a joint, found {}", v.describe()))
+                    .at(target.span, "not a joint"),
+            ));
+        };
+        let jk = self.models[m].joint_kinds[j];
+        match jk {
+            Some(k) if k.is_single() => {}
+            Some(k) => {
+                return Err(self.error(
+                    Diagnostic::error(Code::UnsupportedJointForce, format!("a spring-damper on a {} joint is not supported", k.name()))
+                        .at(target.span, format!("a {} joint", k.name()))
+                        .hint("joint springs act on revolute and prismatic joints; connect points with `spring_damper s(a, b)` instead"),
+                ));
+            }
+            None => return Err(Reported),
+        }
+        if let Some((_, ds)) = self.joint(m, j)?.driven {
+            self.diags.push(spring_on_drive(&decl.name, decl.name_span, ds));
+        }
+        let props = self.props("a joint spring-damper", stmts, args, &["k", "c", "offset", "torque", "force"]);
+        let (kd, cd, od) = spring_dims(jk.unwrap());
+        let offset = self.opt_scalar(&props, "offset", od, cx)?;
+        let law = self.force_law(m, j, jk.unwrap(), &props, cx)?;
+        Ok((SpringDraft::Joint { joint: j, offset: offset.map_or(Dag::ZERO, |x| x.0), law }, (props, kd, cd)))
+    }
+
+    /// The draft of `spring_damper s(a, b)` between two points, with its properties and the dimensions of `k` and `c`.
+    fn point_spring(
+        &mut self,
+        decl: &Decl<'a>,
+        stmts: &'a [Stmt],
+        args: &'a [ast::Arg],
+        cx: &Cx,
+    ) -> R<(SpringDraft, (Props<'a>, Dim, Dim))> {
+        let positional: Vec<&ast::Arg> = args.iter().filter(|a| a.name.is_none()).collect();
+        if positional.len() != 2 {
+            return Err(self.error(
+                Diagnostic::error(Code::BadArguments, "a spring-damper connects two points: `spring_damper s(a, b) { … }`")
+                    .at(decl.stmt.span, format!("{} points given", positional.len()))
+                    .hint("or put it on a joint: `spring_damper s on joint_name { k = … }`"),
+            ));
+        }
+        let mut pts = Vec::new();
+        for a in positional {
+            let v = self.eval(&a.value, cx)?;
+            pts.push(match v {
+                Value::Point(p) => p,
+                Value::Entity(Entity::Body(b)) => PointRef { body: b, offset: [Dag::ZERO; 3] },
+                other => {
+                    return Err(self.error(
+                        Diagnostic::error(Code::WrongKind, format!("a spring-damper end is a point, found {}", other.describe()))
+                            .at(a.value.span, "not a point")
+                            .hint("name a point such as `arm.tip`, or `ground @ [x, y, z] m`"),
+                    ));
+                }
+            });
+        }
+        if pts[0].body == pts[1].body {
+            return Err(self.error(
+                Diagnostic::error(Code::SelfJoint, "both ends of the spring-damper are on the same body")
+                    .at(decl.stmt.span, "no relative motion"),
+            ));
+        }
+        let props = self.props("a spring-damper", stmts, args, &["k", "c", "length"]);
+        let free = self.opt_scalar(&props, "length", Dim::LENGTH, cx)?;
+        Ok((SpringDraft::Points { a: pts[0], b: pts[1], free_length: free.map(|x| x.0) }, (props, Dim::STIFFNESS, Dim::DAMPING)))
     }
 
     fn opt_scalar(&mut self, props: &Props<'a>, key: &str, dim: Dim, cx: &Cx) -> R<Option<(NodeId, Span)>> {
