@@ -67,15 +67,7 @@ pub(super) fn lower(
         let value = match joint_state_law(dag, value, h, joint_of_hir, joints) {
             Ok(v) => v,
             Err(j) => {
-                diags.push(
-                    Diagnostic::error(
-                        Code::UnsupportedJointForce,
-                        format!("the value of input `{}` uses joint `{}`, which closes a kinematic loop", i.name, h.joints[j].name),
-                    )
-                    .at(i.span, "this input")
-                    .also(h.joints[j].span, "a loop-closing joint has no coordinate of its own")
-                    .hint("write the value with coordinates of tree joints"),
-                );
+                diags.push(value_on_loop_joint(h, i, j));
                 continue;
             }
         };
@@ -85,15 +77,7 @@ pub(super) fn lower(
                 Ok(n) => tp.node = n,
                 Err(flexible::NotANode) => {
                     let b = tp.body.expect("flexible points are on bodies");
-                    diags.push(
-                        Diagnostic::error(
-                            Code::NoSuchNode,
-                            format!("input `{}` acts on flexible body `{}` away from its nodes", i.name, bodies[b].name),
-                        )
-                        .at(i.span, "this input")
-                        .also(bodies[b].span, "this body")
-                        .hint("load a node: `point tip = node(10)` in the body, then `force(body.tip, …)`"),
-                    );
+                    diags.push(off_the_nodes(i, &bodies[b]));
                     return None;
                 }
             }
@@ -104,14 +88,7 @@ pub(super) fn lower(
             hir::InputTarget::Motion(j) => {
                 let ti = joint_of_hir[*j];
                 if ti == usize::MAX {
-                    diags.push(
-                        Diagnostic::error(
-                            Code::UnsupportedJointForce,
-                            format!("input `{}` moves joint `{}`, which closes a kinematic loop", i.name, h.joints[*j].name),
-                        )
-                        .at(i.span, "this input")
-                        .hint("drive a joint of the spanning tree"),
-                    );
+                    diags.push(motion_of_loop_joint(h, i, *j));
                     continue;
                 }
                 let p = dag.var(crate::eqn::Var::P(param as u32));
@@ -123,15 +100,7 @@ pub(super) fn lower(
             hir::InputTarget::Joint(j) => {
                 let ti = joint_of_hir[*j];
                 if ti == usize::MAX {
-                    diags.push(
-                        Diagnostic::error(
-                            Code::UnsupportedJointForce,
-                            format!("input `{}` acts on joint `{}`, which closes a kinematic loop", i.name, h.joints[*j].name),
-                        )
-                        .at(i.span, "this input")
-                        .also(h.joints[*j].span, "this joint closes a loop: it is a constraint, not a coordinate")
-                        .hint("declare this joint before the one that now closes the loop, or load a point with `force(POINT, [x, y, z])`"),
-                    );
+                    diags.push(load_on_loop_joint(h, i, *j));
                     continue;
                 }
                 InputLoad::Joint(ti)
@@ -147,13 +116,57 @@ pub(super) fn lower(
             }
         };
         params.push(hir::Param { name: format!("input {}", i.name), dim: i.dim, default: Dag::ZERO, span: i.span });
-        let unit = match i.dim {
-            d if d == crate::sema::units::Dim::FORCE => "N",
-            d if d == crate::sema::units::Dim::LENGTH => "m",
-            d if d == crate::sema::units::Dim::ANGLE => "rad",
-            _ => "N*m",
-        };
-        out.push(Input { name: i.name.clone(), span: i.span, load, value, param, unit: unit.into() });
+        out.push(Input { name: i.name.clone(), span: i.span, load, value, param, unit: input_unit(i.dim).into() });
     }
     out
+}
+
+/// The SI unit an input's value is given in: a force, a length, an angle, else a torque.
+fn input_unit(dim: crate::sema::units::Dim) -> &'static str {
+    match dim {
+        d if d == crate::sema::units::Dim::FORCE => "N",
+        d if d == crate::sema::units::Dim::LENGTH => "m",
+        d if d == crate::sema::units::Dim::ANGLE => "rad",
+        _ => "N*m",
+    }
+}
+
+/// The error for an input whose value uses the coordinate of loop-closing joint `j`.
+fn value_on_loop_joint(h: &hir::Model, i: &hir::Input, j: usize) -> Diagnostic {
+    Diagnostic::error(
+        Code::UnsupportedJointForce,
+        format!("the value of input `{}` uses joint `{}`, which closes a kinematic loop", i.name, h.joints[j].name),
+    )
+    .at(i.span, "this input")
+    .also(h.joints[j].span, "a loop-closing joint has no coordinate of its own")
+    .hint("write the value with coordinates of tree joints")
+}
+
+/// The error for an input on a flexible body at a point that is none of its nodes.
+fn off_the_nodes(i: &hir::Input, body: &Body) -> Diagnostic {
+    Diagnostic::error(Code::NoSuchNode, format!("input `{}` acts on flexible body `{}` away from its nodes", i.name, body.name))
+        .at(i.span, "this input")
+        .also(body.span, "this body")
+        .hint("load a node: `point tip = node(10)` in the body, then `force(body.tip, …)`")
+}
+
+/// The error for a motion input on loop-closing joint `j`.
+fn motion_of_loop_joint(h: &hir::Model, i: &hir::Input, j: usize) -> Diagnostic {
+    Diagnostic::error(
+        Code::UnsupportedJointForce,
+        format!("input `{}` moves joint `{}`, which closes a kinematic loop", i.name, h.joints[j].name),
+    )
+    .at(i.span, "this input")
+    .hint("drive a joint of the spanning tree")
+}
+
+/// The error for a force input on loop-closing joint `j`.
+fn load_on_loop_joint(h: &hir::Model, i: &hir::Input, j: usize) -> Diagnostic {
+    Diagnostic::error(
+        Code::UnsupportedJointForce,
+        format!("input `{}` acts on joint `{}`, which closes a kinematic loop", i.name, h.joints[j].name),
+    )
+    .at(i.span, "this input")
+    .also(h.joints[j].span, "this joint closes a loop: it is a constraint, not a coordinate")
+    .hint("declare this joint before the one that now closes the loop, or load a point with `force(POINT, [x, y, z])`")
 }

@@ -148,39 +148,7 @@ fn load_use(
             let shown: PathBuf = shown_base.join(path).components().filter(|c| !matches!(c, std::path::Component::CurDir)).collect();
             (Origin::Disk(canon), shown.display().to_string(), *span)
         }
-        ast::UseTarget::Path { segments, tail } => {
-            let names: Vec<&str> = segments.iter().map(|s| s.name.as_str()).collect();
-            let span = segments[0].span.to(segments[segments.len() - 1].span);
-            if names[0] != "std" {
-                diags.push(
-                    Diagnostic::error(Code::UnknownModule, format!("unknown module `{}`", names.join("::")))
-                        .at(span, "not a module")
-                        .hint("bundled modules start with `std::`; import a file with `use \"./file.mbd\"`"),
-                );
-                return None;
-            }
-            // The longest prefix that names a stdlib module; the rest names an item.
-            let found = (1..=names.len()).rev().find(|k| STDLIB.iter().any(|(m, _)| *m == names[..*k].join("::")));
-            let Some(k) = found else {
-                let wanted = names[..names.len().min(2)].join("::");
-                let hint = crate::diag::did_you_mean(&wanted, STDLIB.iter().map(|(m, _)| *m))
-                    .map(|s| format!("did you mean `{s}`?"))
-                    .unwrap_or_else(|| format!("bundled modules: {}", STDLIB.iter().map(|(m, _)| *m).collect::<Vec<_>>().join(", ")));
-                diags.push(
-                    Diagnostic::error(Code::UnknownModule, format!("unknown module `{wanted}`")).at(span, "no such module").hint(hint),
-                );
-                return None;
-            };
-            if k + 1 < names.len() || (k < names.len() && !matches!(tail, ast::UseTail::None)) {
-                diags.push(
-                    Diagnostic::error(Code::UnknownModule, format!("`{}` is not a module", names[..k + 1].join("::")))
-                        .at(span, "cannot import from an item"),
-                );
-                return None;
-            }
-            let m = names[..k].join("::");
-            (Origin::Stdlib(m.clone()), m, span)
-        }
+        ast::UseTarget::Path { segments, tail } => stdlib_target(segments, tail, diags)?,
     };
     if let Some(pos) = stack.iter().position(|(f, _)| sources.get(*f).origin == origin) {
         let mut chain: Vec<String> = stack[pos..].iter().map(|(f, _)| sources.get(*f).name.clone()).collect();
@@ -232,6 +200,40 @@ fn load_use(
     let r = load_file(sources, file, display, modules, stack, diags);
     stack.pop();
     r
+}
+
+/// The bundled module that `use std::…` names: the longest prefix of the path that is one, with
+/// at most one item after it.
+fn stdlib_target(segments: &[ast::Ident], tail: &ast::UseTail, diags: &mut Diagnostics) -> Option<(Origin, String, Span)> {
+    let names: Vec<&str> = segments.iter().map(|s| s.name.as_str()).collect();
+    let span = segments[0].span.to(segments[segments.len() - 1].span);
+    if names[0] != "std" {
+        diags.push(
+            Diagnostic::error(Code::UnknownModule, format!("unknown module `{}`", names.join("::")))
+                .at(span, "not a module")
+                .hint("bundled modules start with `std::`; import a file with `use \"./file.mbd\"`"),
+        );
+        return None;
+    }
+    // The longest prefix that names a stdlib module; the rest names an item.
+    let found = (1..=names.len()).rev().find(|k| STDLIB.iter().any(|(m, _)| *m == names[..*k].join("::")));
+    let Some(k) = found else {
+        let wanted = names[..names.len().min(2)].join("::");
+        let hint = crate::diag::did_you_mean(&wanted, STDLIB.iter().map(|(m, _)| *m))
+            .map(|s| format!("did you mean `{s}`?"))
+            .unwrap_or_else(|| format!("bundled modules: {}", STDLIB.iter().map(|(m, _)| *m).collect::<Vec<_>>().join(", ")));
+        diags.push(Diagnostic::error(Code::UnknownModule, format!("unknown module `{wanted}`")).at(span, "no such module").hint(hint));
+        return None;
+    };
+    if k + 1 < names.len() || (k < names.len() && !matches!(tail, ast::UseTail::None)) {
+        diags.push(
+            Diagnostic::error(Code::UnknownModule, format!("`{}` is not a module", names[..k + 1].join("::")))
+                .at(span, "cannot import from an item"),
+        );
+        return None;
+    }
+    let m = names[..k].join("::");
+    Some((Origin::Stdlib(m.clone()), m, span))
 }
 
 /// Parses, loads and elaborates one model file. Diagnostics go to `diags`; the program is

@@ -331,6 +331,39 @@ impl<'a> Elaborator<'a> {
         if self.diags.error_count() > st.errors_before {
             return;
         }
+        let defaults: Vec<Option<NodeId>> =
+            st.params.iter().map(|p| if let Lazy::Done((_, d)) = p.state { Some(d) } else { None }).collect();
+        let mut used = vec![false; defaults.len()];
+        let mut frontier = self.parameter_roots(m);
+        while !frontier.is_empty() {
+            let mut next = Vec::new();
+            for id in self.dag.cone(&frontier) {
+                if let crate::eqn::Node::Var(Var::P(i)) = self.dag.node(id) {
+                    let i = i as usize;
+                    if !used[i] {
+                        used[i] = true;
+                        next.extend(defaults[i]);
+                    }
+                }
+            }
+            frontier = next;
+        }
+        for (i, u) in used.iter().enumerate() {
+            if !u && defaults[i].is_some() {
+                let p = &self.models[m].params[i].decl;
+                let (pn, ps) = (p.name.clone(), p.name_span);
+                self.diags.push(
+                    Diagnostic::warning(Code::UnusedParameter, format!("parameter `{pn}` is never used in model `{name}`"))
+                        .at(ps, "declared here")
+                        .hint("remove it, or use it in the model"),
+                );
+            }
+        }
+    }
+
+    /// The nodes of model `m`'s elaborated elements whose cones hold the parameters they use.
+    fn parameter_roots(&self, m: usize) -> Vec<NodeId> {
+        let st = &self.models[m];
         let mut roots: Vec<NodeId> = Vec::new();
         let done = |s: &Lazy<_>| matches!(s, Lazy::Done(_));
         for b in st.bodies.iter().filter(|b| done(&b.state)) {
@@ -403,34 +436,7 @@ impl<'a> Elaborator<'a> {
                 roots.extend(c.wheel.offset);
             }
         }
-        let defaults: Vec<Option<NodeId>> =
-            st.params.iter().map(|p| if let Lazy::Done((_, d)) = p.state { Some(d) } else { None }).collect();
-        let mut used = vec![false; defaults.len()];
-        let mut frontier = roots;
-        while !frontier.is_empty() {
-            let mut next = Vec::new();
-            for id in self.dag.cone(&frontier) {
-                if let crate::eqn::Node::Var(Var::P(i)) = self.dag.node(id) {
-                    let i = i as usize;
-                    if !used[i] {
-                        used[i] = true;
-                        next.extend(defaults[i]);
-                    }
-                }
-            }
-            frontier = next;
-        }
-        for (i, u) in used.iter().enumerate() {
-            if !u && defaults[i].is_some() {
-                let p = &self.models[m].params[i].decl;
-                let (pn, ps) = (p.name.clone(), p.name_span);
-                self.diags.push(
-                    Diagnostic::warning(Code::UnusedParameter, format!("parameter `{pn}` is never used in model `{name}`"))
-                        .at(ps, "declared here")
-                        .hint("remove it, or use it in the model"),
-                );
-            }
-        }
+        roots
     }
 
     /// Registers a model-level name; reports a duplicate (E0202).

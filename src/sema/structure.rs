@@ -258,6 +258,18 @@ impl<'a> Elaborator<'a> {
         ))
     }
 
+    /// The named constant arguments among `keys` that are given, each checked positive.
+    fn positive_args(&mut self, a: &mut Args, keys: [(&'static str, Dim); 6]) -> R<std::collections::HashMap<&'static str, (f64, Span)>> {
+        let mut given = std::collections::HashMap::new();
+        for (k, d) in keys {
+            if let Some((v, s)) = self.const_arg(a, k, 99, d)? {
+                self.positive(v, s, &format!("`{k}`"))?;
+                given.insert(k, (v, s));
+            }
+        }
+        Ok(given)
+    }
+
     fn section(&mut self, a: &mut Args, span: Span) -> R<Value> {
         let material = match a.take("material", 0) {
             Some(x) => Some(self.material_values(&x)?),
@@ -266,20 +278,8 @@ impl<'a> Elaborator<'a> {
         let mut out: Vec<(&str, f64, Dim)> = Vec::new();
         let props = [("A", AREA), ("Iy", AREA_MOMENT), ("Iz", AREA_MOMENT), ("J", AREA_MOMENT), ("Ay", AREA), ("Az", AREA)];
         let stiff = [("EA", Dim::FORCE), ("EIy", FLEXURAL), ("EIz", FLEXURAL), ("GJ", FLEXURAL), ("GAy", Dim::FORCE), ("GAz", Dim::FORCE)];
-        let mut geo = std::collections::HashMap::new();
-        for (k, d) in props {
-            if let Some((v, s)) = self.const_arg(a, k, 99, d)? {
-                self.positive(v, s, &format!("`{k}`"))?;
-                geo.insert(k, (v, s));
-            }
-        }
-        let mut direct = std::collections::HashMap::new();
-        for (k, d) in stiff {
-            if let Some((v, s)) = self.const_arg(a, k, 99, d)? {
-                self.positive(v, s, &format!("`{k}`"))?;
-                direct.insert(k, (v, s));
-            }
-        }
+        let geo = self.positive_args(a, props)?;
+        let direct = self.positive_args(a, stiff)?;
         let mass = self.const_arg(a, "mass", 99, LINE_MASS)?;
         let inertia = self.const_vec_arg(a, "inertia", 99, LINE_INERTIA)?;
         // Offsets of the elastic axis and the centre of mass from the reference line, in the

@@ -40,129 +40,173 @@ pub fn check(file: FileId, text: &str) -> Result<(), Diagnostic> {
     let mut after_operand = false;
     let mut i = 0;
     while i < b.len() {
+        if let Some((next, string)) = skip_trivia(b, i) {
+            i = next;
+            if string {
+                after_operand = true;
+            }
+            continue;
+        }
         let c = b[i];
         let start = i;
-        match c {
-            b' ' | b'\t' | b'\r' | b'\n' => {
-                i += 1;
-                continue;
-            }
-            b'/' if b.get(i + 1) == Some(&b'/') => {
-                while i < b.len() && b[i] != b'\n' {
-                    i += 1;
-                }
-                continue;
-            }
-            b'/' if b.get(i + 1) == Some(&b'*') => {
-                i += 2;
-                while i < b.len() && !(b[i] == b'*' && b.get(i + 1) == Some(&b'/')) {
-                    i += 1;
-                }
-                i = (i + 2).min(b.len());
-                continue;
-            }
-            b'"' => {
-                i += 1;
-                while i < b.len() && b[i] != b'"' && b[i] != b'\n' {
-                    i += if b[i] == b'\\' { 2 } else { 1 };
-                }
-                i = (i + 1).min(b.len());
-                after_operand = true;
-                continue;
-            }
-            _ => {}
-        }
-        let mut ops = 0;
-        let mut reset = false;
-        let mut operand = false;
-        if c.is_ascii_digit() {
-            i += 1;
-            while i < b.len()
-                && (b[i].is_ascii_alphanumeric() || b[i] == b'_' || (b[i] == b'.' && b.get(i + 1).is_some_and(u8::is_ascii_digit)))
-            {
-                // An exponent's sign belongs to the number: `1e-7`.
-                if (b[i] == b'e' || b[i] == b'E') && matches!(b.get(i + 1), Some(b'+' | b'-')) {
-                    i += 1;
-                }
-                i += 1;
-            }
-            operand = true;
+        let t = if c.is_ascii_digit() {
+            number(b, start)
         } else if c.is_ascii_alphabetic() || c == b'_' || c >= 0x80 {
-            while i < b.len() && (b[i].is_ascii_alphanumeric() || b[i] == b'_' || b[i] >= 0x80) {
-                i += 1;
-            }
-            let word = &text[start..i];
-            if word == "if" {
-                ops = 1;
-            } else if STATEMENT_WORDS.contains(&word) {
-                reset = true;
-            } else {
-                operand = true;
-            }
+            word(text, start)
         } else {
-            i += 1;
-            match c {
-                b'(' | b'[' | b'{' => {
-                    if after_operand && c != b'{' {
-                        // A call or an index: one more level around the operand before it.
-                        *levels.last_mut().expect("file level") += 1;
-                        sum += 1;
-                    }
-                    levels.push(0);
-                }
-                b')' | b']' | b'}' => {
-                    if levels.len() > 1 {
-                        sum -= levels.pop().expect("open level");
-                    }
-                    operand = c != b'}';
-                }
-                b',' | b';' => reset = true,
-                b'=' | b'<' | b'>' | b'!' => {
-                    if b.get(i) == Some(&b'=') {
-                        i += 1;
-                        ops = 1;
-                    } else if c == b'=' {
-                        reset = true;
-                    } else {
-                        ops = 1;
-                    }
-                }
-                b':' => {
-                    if b.get(i) == Some(&b':') {
-                        i += 1;
-                        operand = false;
-                    } else {
-                        reset = true;
-                    }
-                }
-                b'.' => {
-                    if b.get(i) == Some(&b'.') {
-                        // `..` of a range: a separator between the two bounds.
-                        i += 1;
-                        reset = true;
-                    } else {
-                        ops = 1;
-                    }
-                }
-                b'&' | b'|' if b.get(i) == Some(&c) => {
-                    i += 1;
-                    ops = 1;
-                }
-                b'+' | b'-' | b'*' | b'/' | b'^' | b'@' => ops = 1,
-                _ => return Err(stray_character(file, text, start)),
-            }
-        }
-        if reset {
+            punctuation(file, text, start, after_operand, &mut levels, &mut sum)?
+        };
+        i = t.end;
+        if t.reset {
             sum -= std::mem::take(levels.last_mut().expect("file level"));
         }
-        *levels.last_mut().expect("file level") += ops;
-        sum += ops;
+        *levels.last_mut().expect("file level") += t.ops;
+        sum += t.ops;
         if levels.len() - 1 + sum > MAX_NESTING {
             return Err(too_deep(file, text, start, i));
         }
-        after_operand = operand;
+        after_operand = t.operand;
     }
     Ok(())
+}
+
+/// What one token does to the count: where it ends, the operators it adds, whether it
+/// separates siblings and whether it ends an operand.
+struct Token {
+    end: usize,
+    ops: usize,
+    reset: bool,
+    operand: bool,
+}
+
+/// Skips whitespace, a comment or a string at `i`: where it ends and whether it was a string
+/// (an operand); `None` at any other token.
+fn skip_trivia(b: &[u8], mut i: usize) -> Option<(usize, bool)> {
+    match b[i] {
+        b' ' | b'\t' | b'\r' | b'\n' => Some((i + 1, false)),
+        b'/' if b.get(i + 1) == Some(&b'/') => {
+            while i < b.len() && b[i] != b'\n' {
+                i += 1;
+            }
+            Some((i, false))
+        }
+        b'/' if b.get(i + 1) == Some(&b'*') => {
+            i += 2;
+            while i < b.len() && !(b[i] == b'*' && b.get(i + 1) == Some(&b'/')) {
+                i += 1;
+            }
+            Some(((i + 2).min(b.len()), false))
+        }
+        b'"' => {
+            i += 1;
+            while i < b.len() && b[i] != b'"' && b[i] != b'\n' {
+                i += if b[i] == b'\\' { 2 } else { 1 };
+            }
+            Some(((i + 1).min(b.len()), true))
+        }
+        _ => None,
+    }
+}
+
+/// A number literal at `start`, with its exponent and unit letters: an operand.
+fn number(b: &[u8], start: usize) -> Token {
+    let mut i = start + 1;
+    while i < b.len() && (b[i].is_ascii_alphanumeric() || b[i] == b'_' || (b[i] == b'.' && b.get(i + 1).is_some_and(u8::is_ascii_digit))) {
+        // An exponent's sign belongs to the number: `1e-7`.
+        if (b[i] == b'e' || b[i] == b'E') && matches!(b.get(i + 1), Some(b'+' | b'-')) {
+            i += 1;
+        }
+        i += 1;
+    }
+    Token { end: i, ops: 0, reset: false, operand: true }
+}
+
+/// A word at `start`: `if` is an operator, a statement word a separator, any other an operand.
+fn word(text: &str, start: usize) -> Token {
+    let b = text.as_bytes();
+    let mut i = start;
+    while i < b.len() && (b[i].is_ascii_alphanumeric() || b[i] == b'_' || b[i] >= 0x80) {
+        i += 1;
+    }
+    let word = &text[start..i];
+    let mut t = Token { end: i, ops: 0, reset: false, operand: false };
+    if word == "if" {
+        t.ops = 1;
+    } else if STATEMENT_WORDS.contains(&word) {
+        t.reset = true;
+    } else {
+        t.operand = true;
+    }
+    t
+}
+
+/// A bracket, separator or operator at `start`, opening or closing a level of `levels`; a
+/// character that is no part of the language is an error.
+fn punctuation(
+    file: FileId,
+    text: &str,
+    start: usize,
+    after_operand: bool,
+    levels: &mut Vec<usize>,
+    sum: &mut usize,
+) -> Result<Token, Diagnostic> {
+    let b = text.as_bytes();
+    let c = b[start];
+    let mut i = start + 1;
+    let mut ops = 0;
+    let mut reset = false;
+    let mut operand = false;
+    match c {
+        b'(' | b'[' | b'{' => {
+            if after_operand && c != b'{' {
+                // A call or an index: one more level around the operand before it.
+                *levels.last_mut().expect("file level") += 1;
+                *sum += 1;
+            }
+            levels.push(0);
+        }
+        b')' | b']' | b'}' => {
+            if levels.len() > 1 {
+                *sum -= levels.pop().expect("open level");
+            }
+            operand = c != b'}';
+        }
+        b',' | b';' => reset = true,
+        b'=' | b'<' | b'>' | b'!' => {
+            if b.get(i) == Some(&b'=') {
+                i += 1;
+                ops = 1;
+            } else if c == b'=' {
+                reset = true;
+            } else {
+                ops = 1;
+            }
+        }
+        b':' => {
+            if b.get(i) == Some(&b':') {
+                i += 1;
+                operand = false;
+            } else {
+                reset = true;
+            }
+        }
+        b'.' => {
+            if b.get(i) == Some(&b'.') {
+                // `..` of a range: a separator between the two bounds.
+                i += 1;
+                reset = true;
+            } else {
+                ops = 1;
+            }
+        }
+        b'&' | b'|' if b.get(i) == Some(&c) => {
+            i += 1;
+            ops = 1;
+        }
+        b'+' | b'-' | b'*' | b'/' | b'^' | b'@' => ops = 1,
+        _ => return Err(stray_character(file, text, start)),
+    }
+    Ok(Token { end: i, ops, reset, operand })
 }
 
 fn too_deep(file: FileId, text: &str, start: usize, end: usize) -> Diagnostic {

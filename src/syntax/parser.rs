@@ -306,6 +306,59 @@ impl Cx {
                     StmtKind::Const { name, ty, value }
                 }
             }
+            Rule::body_decl
+            | Rule::joint_decl
+            | Rule::contact_decl
+            | Rule::spring_decl
+            | Rule::output_decl
+            | Rule::input_decl
+            | Rule::runway_decl
+            | Rule::point_decl => self.element_decl(p),
+            Rule::report_stmt => {
+                let mut it = p.into_inner();
+                it.next();
+                let body = self.block(it.next().unwrap());
+                StmtKind::Report { body }
+            }
+            Rule::for_stmt => {
+                let mut it = p.into_inner();
+                it.next();
+                let var = self.ident(it.next().unwrap());
+                it.next(); // kw_in
+                let start = self.expr(it.next().unwrap());
+                let end = self.expr(it.next().unwrap());
+                let body = self.block(it.next().unwrap());
+                StmtKind::For { var, start, end, body }
+            }
+            Rule::set_stmt => {
+                let mut it = p.into_inner();
+                it.next();
+                let name = self.ident(it.next().unwrap());
+                let value = self.expr(it.next().unwrap());
+                StmtKind::Set { name, value }
+            }
+            Rule::initial_stmt => {
+                let mut it = p.into_inner();
+                it.next();
+                let target = self.expr(it.next().unwrap());
+                let value = self.expr(it.next().unwrap());
+                StmtKind::Initial { target, value }
+            }
+            Rule::record_stmt => self.record_stmt(p),
+            Rule::property => {
+                let mut it = p.into_inner();
+                let key = self.ident(it.next().unwrap());
+                let value = self.expr(it.next().unwrap());
+                StmtKind::Property { key, value }
+            }
+            r => unreachable!("unexpected statement rule {r:?}"),
+        };
+        Stmt { kind, span }
+    }
+
+    /// Builds the statement of an element declaration: a body, joint, contact, spring-damper, output, input, runway or point.
+    fn element_decl(&self, p: Pair<Rule>) -> StmtKind {
+        match p.as_rule() {
             Rule::body_decl => {
                 let mut it = p.into_inner();
                 it.next();
@@ -374,12 +427,6 @@ impl Cx {
                 let body = self.block(it.next().unwrap());
                 StmtKind::Runway { name, body }
             }
-            Rule::report_stmt => {
-                let mut it = p.into_inner();
-                it.next();
-                let body = self.block(it.next().unwrap());
-                StmtKind::Report { body }
-            }
             Rule::point_decl => {
                 let mut it = p.into_inner();
                 it.next();
@@ -388,60 +435,31 @@ impl Cx {
                 let body = it.next().map(|b| self.block(b));
                 StmtKind::Point { name, value, body }
             }
-            Rule::for_stmt => {
-                let mut it = p.into_inner();
-                it.next();
-                let var = self.ident(it.next().unwrap());
-                it.next(); // kw_in
-                let start = self.expr(it.next().unwrap());
-                let end = self.expr(it.next().unwrap());
-                let body = self.block(it.next().unwrap());
-                StmtKind::For { var, start, end, body }
+            r => unreachable!("unexpected declaration rule {r:?}"),
+        }
+    }
+
+    /// Builds `record [every …] [{ … }]`: `items` is `Some` once braces are written, even empty.
+    fn record_stmt(&self, p: Pair<Rule>) -> StmtKind {
+        let mut every = None;
+        let mut items: Option<Vec<RecordItem>> = None;
+        let mut saw_brace = false;
+        let text = p.as_str();
+        if text.contains('{') {
+            saw_brace = true;
+        }
+        for q in p.into_inner() {
+            match q.as_rule() {
+                Rule::kw_record | Rule::kw_every => {}
+                Rule::expr => every = Some(self.expr(q)),
+                Rule::record_item => items.get_or_insert_with(Vec::new).push(self.record_item(q)),
+                _ => unreachable!(),
             }
-            Rule::set_stmt => {
-                let mut it = p.into_inner();
-                it.next();
-                let name = self.ident(it.next().unwrap());
-                let value = self.expr(it.next().unwrap());
-                StmtKind::Set { name, value }
-            }
-            Rule::initial_stmt => {
-                let mut it = p.into_inner();
-                it.next();
-                let target = self.expr(it.next().unwrap());
-                let value = self.expr(it.next().unwrap());
-                StmtKind::Initial { target, value }
-            }
-            Rule::record_stmt => {
-                let mut every = None;
-                let mut items: Option<Vec<RecordItem>> = None;
-                let mut saw_brace = false;
-                let text = p.as_str();
-                if text.contains('{') {
-                    saw_brace = true;
-                }
-                for q in p.into_inner() {
-                    match q.as_rule() {
-                        Rule::kw_record | Rule::kw_every => {}
-                        Rule::expr => every = Some(self.expr(q)),
-                        Rule::record_item => items.get_or_insert_with(Vec::new).push(self.record_item(q)),
-                        _ => unreachable!(),
-                    }
-                }
-                if saw_brace && items.is_none() {
-                    items = Some(Vec::new());
-                }
-                StmtKind::Record { every, items }
-            }
-            Rule::property => {
-                let mut it = p.into_inner();
-                let key = self.ident(it.next().unwrap());
-                let value = self.expr(it.next().unwrap());
-                StmtKind::Property { key, value }
-            }
-            r => unreachable!("unexpected statement rule {r:?}"),
-        };
-        Stmt { kind, span }
+        }
+        if saw_brace && items.is_none() {
+            items = Some(Vec::new());
+        }
+        StmtKind::Record { every, items }
     }
 
     fn record_item(&self, p: Pair<Rule>) -> RecordItem {
