@@ -2,13 +2,18 @@
 //! operator precedence. Syntax errors become `E0101` diagnostics that say what was expected
 //! and what was found.
 
+mod errors;
+mod expr;
+
 use super::ast::*;
-use crate::diag::{Code, Diagnostic};
+use crate::diag::Diagnostic;
 use crate::source::{FileId, Span};
-use pest::iterators::{Pair, Pairs};
+use pest::iterators::Pair;
 use pest::pratt_parser::{Assoc, Op, PrattParser};
 use pest::Parser;
 use std::sync::OnceLock;
+
+use errors::syntax_error;
 
 #[derive(pest_derive::Parser)]
 #[grammar = "../grammar/mbd.pest"]
@@ -473,200 +478,6 @@ impl Cx {
         let index = it.next().map(|q| if q.as_rule() == Rule::star { None } else { Some(self.expr(q)) });
         RecordItem::Name { name, index, span }
     }
-
-    fn unit_expr(&self, p: Pair<Rule>) -> UnitExpr {
-        let span = self.span(&p);
-        let mut factors = Vec::new();
-        self.unit_into(p, 1, &mut factors);
-        UnitExpr { factors, span }
-    }
-
-    /// Flattens a unit expression into a product of powers; `sign` is -1 under a division.
-    fn unit_into(&self, p: Pair<Rule>, sign: i32, out: &mut Vec<UnitFactor>) {
-        let mut divide = false;
-        let mut it = p.into_inner().peekable();
-        while let Some(q) = it.next() {
-            match q.as_rule() {
-                Rule::unit_op => divide = q.as_str() == "/",
-                Rule::unit_factor_first | Rule::unit_factor => {
-                    let s = if divide { -sign } else { sign };
-                    let inner: Vec<Pair<Rule>> = q.into_inner().collect();
-                    if inner[0].as_rule() == Rule::unit_group {
-                        self.unit_into(inner[0].clone(), s, out);
-                    } else {
-                        self.unit_atom(inner, s, out);
-                    }
-                }
-                // Inside a group the first unit and its exponent stand bare.
-                Rule::known_unit | Rule::unit_name => {
-                    let s = if divide { -sign } else { sign };
-                    let mut inner = vec![q];
-                    if it.peek().is_some_and(|n| n.as_rule() == Rule::unit_exponent) {
-                        inner.push(it.next().unwrap());
-                    }
-                    self.unit_atom(inner, s, out);
-                }
-                Rule::unit_exponent => {}
-                r => unreachable!("unit rule {r:?}"),
-            }
-        }
-    }
-
-    /// A unit name with its optional exponent.
-    fn unit_atom(&self, pairs: Vec<Pair<Rule>>, sign: i32, out: &mut Vec<UnitFactor>) {
-        let mut it = pairs.into_iter();
-        let name = self.ident(it.next().unwrap());
-        let exponent = it.next();
-        let exponent = match exponent {
-            Some(e) => e.into_inner().next().unwrap().as_str().parse::<i32>().unwrap_or(i32::MAX),
-            None => 1,
-        };
-        out.push(UnitFactor { name, exponent: exponent.saturating_mul(sign) });
-    }
-
-    fn expr(&self, p: Pair<Rule>) -> Expr {
-        debug_assert_eq!(p.as_rule(), Rule::expr);
-        self.pratt_expr(p.into_inner())
-    }
-
-    fn pratt_expr(&self, pairs: Pairs<Rule>) -> Expr {
-        pratt()
-            .map_primary(|p| self.postfix_expr(p))
-            .map_prefix(|op, rhs| {
-                let span = self.span(&op).to(rhs.span);
-                let op = if op.as_rule() == Rule::neg { UnOp::Neg } else { UnOp::Not };
-                Expr { kind: ExprKind::Unary { op, operand: Box::new(rhs) }, span }
-            })
-            .map_infix(|lhs, op, rhs| {
-                let op = match op.as_rule() {
-                    Rule::add => BinOp::Add,
-                    Rule::sub => BinOp::Sub,
-                    Rule::mul => BinOp::Mul,
-                    Rule::div => BinOp::Div,
-                    Rule::pow => BinOp::Pow,
-                    Rule::eq => BinOp::Eq,
-                    Rule::ne => BinOp::Ne,
-                    Rule::lt => BinOp::Lt,
-                    Rule::le => BinOp::Le,
-                    Rule::gt => BinOp::Gt,
-                    Rule::ge => BinOp::Ge,
-                    Rule::and => BinOp::And,
-                    Rule::or => BinOp::Or,
-                    Rule::at_op => BinOp::At,
-                    r => unreachable!("infix {r:?}"),
-                };
-                let span = lhs.span.to(rhs.span);
-                Expr { kind: ExprKind::Binary { op, lhs: Box::new(lhs), rhs: Box::new(rhs) }, span }
-            })
-            .parse(pairs)
-    }
-
-    fn postfix_expr(&self, p: Pair<Rule>) -> Expr {
-        debug_assert_eq!(p.as_rule(), Rule::postfix_expr);
-        let mut it = p.into_inner();
-        let mut e = self.primary(it.next().unwrap());
-        for q in it {
-            let qspan = self.span(&q);
-            let span = e.span.to(qspan);
-            e = match q.as_rule() {
-                Rule::field => {
-                    let field = self.ident(q.into_inner().next().unwrap());
-                    Expr { kind: ExprKind::Field { base: Box::new(e), field }, span }
-                }
-                Rule::index => {
-                    let index = self.expr(q.into_inner().next().unwrap());
-                    Expr { kind: ExprKind::Index { base: Box::new(e), index: Box::new(index) }, span }
-                }
-                Rule::call_args => {
-                    let args = self.args(q);
-                    Expr { kind: ExprKind::Call { callee: Box::new(e), args }, span }
-                }
-                r => unreachable!("postfix {r:?}"),
-            };
-        }
-        e
-    }
-
-    fn primary(&self, p: Pair<Rule>) -> Expr {
-        let span = self.span(&p);
-        let kind = match p.as_rule() {
-            Rule::paren_quantity => {
-                let mut it = p.into_inner();
-                let inner = it.next().unwrap();
-                let e = self.expr(inner.into_inner().next().unwrap());
-                return match it.next() {
-                    None => e,
-                    Some(u) => {
-                        // `(expr) unit` is `expr × 1 unit`.
-                        let unit = self.unit_expr(u);
-                        let one = Expr { kind: ExprKind::Number { value: 1.0, unit: Some(unit.clone()) }, span: unit.span };
-                        Expr { kind: ExprKind::Binary { op: BinOp::Mul, lhs: Box::new(e), rhs: Box::new(one) }, span }
-                    }
-                };
-            }
-            Rule::quantity => {
-                let mut it = p.into_inner();
-                let n = it.next().unwrap();
-                let value = parse_number(n.as_str());
-                let unit = it.next().map(|u| self.unit_expr(u));
-                ExprKind::Number { value, unit }
-            }
-            Rule::vector_quantity => {
-                let mut it = p.into_inner();
-                let v = it.next().unwrap();
-                let elems = v.into_inner().map(|e| self.expr(e)).collect();
-                let unit = it.next().map(|u| self.unit_expr(u));
-                ExprKind::Vector { elems, unit }
-            }
-            Rule::boolean => ExprKind::Bool(p.as_str() == "true"),
-            Rule::string => ExprKind::Str(unescape(p.into_inner().next().unwrap().as_str())),
-            Rule::path => ExprKind::Path(p.into_inner().map(|i| self.ident(i)).collect()),
-            Rule::record_lit => {
-                let fields = p
-                    .into_inner()
-                    .map(|f| {
-                        let mut it = f.into_inner();
-                        let k = self.ident(it.next().unwrap());
-                        let v = self.expr(it.next().unwrap());
-                        (k, v)
-                    })
-                    .collect();
-                ExprKind::Record(fields)
-            }
-            Rule::if_expr => {
-                let mut it = p.into_inner();
-                it.next(); // kw_if
-                let cond = self.expr(it.next().unwrap());
-                let then = self.expr(it.next().unwrap());
-                it.next(); // kw_else
-                let o = it.next().unwrap();
-                let otherwise = if o.as_rule() == Rule::if_expr {
-                    let sp = self.span(&o);
-                    let mut e = self.primary(o);
-                    e.span = sp;
-                    e
-                } else {
-                    self.expr(o)
-                };
-                ExprKind::If { cond: Box::new(cond), then: Box::new(then), otherwise: Box::new(otherwise) }
-            }
-            r => unreachable!("primary {r:?}"),
-        };
-        Expr { kind, span }
-    }
-}
-
-/// Parses a number literal; `_` separators are ignored. A literal too large for an `f64`
-/// becomes infinity and one so small that it would read as 0 becomes NaN; `sema` reports both
-/// (E0102).
-fn parse_number(s: &str) -> f64 {
-    let clean: String = s.chars().filter(|c| *c != '_').collect();
-    let v = clean.parse::<f64>().unwrap_or(f64::NAN);
-    let mantissa = clean.split(['e', 'E']).next().unwrap_or("");
-    if v == 0.0 && mantissa.chars().any(|c| c.is_ascii_digit() && c != '0') {
-        return f64::NAN;
-    }
-    v
 }
 
 fn unescape(s: &str) -> String {
@@ -687,138 +498,10 @@ fn unescape(s: &str) -> String {
     out
 }
 
-/// Human names of grammar rules for "expected …" messages.
-fn rule_name(r: Rule) -> Option<&'static str> {
-    Some(match r {
-        Rule::expr | Rule::postfix_expr | Rule::expr_only => "an expression",
-        Rule::ident | Rule::path => "a name",
-        Rule::number | Rule::quantity => "a number",
-        Rule::unit_expr | Rule::unit_factor | Rule::unit_factor_first | Rule::known_unit => "a unit",
-        Rule::string => "a string",
-        Rule::block => "`{`",
-        Rule::call_args => "`(`",
-        Rule::use_decl | Rule::kw_use => "`use`",
-        Rule::const_decl | Rule::kw_const => "`const`",
-        Rule::fn_decl | Rule::kw_fn => "`fn`",
-        Rule::model_decl | Rule::kw_model => "`model`",
-        Rule::analysis_decl => "an analysis such as `simulate NAME on MODEL`",
-        Rule::param_decl => "`param`",
-        Rule::body_decl => "`body`",
-        Rule::joint_decl => "`joint`",
-        Rule::spring_decl => "`spring_damper`",
-        Rule::output_decl => "`output`",
-        Rule::runway_decl => "`runway`",
-        Rule::contact_decl => "`contact`",
-        Rule::point_decl => "`point`",
-        Rule::for_stmt => "`for`",
-        Rule::set_stmt => "`set`",
-        Rule::initial_stmt => "`initial`",
-        Rule::record_stmt => "`record`",
-        Rule::property => "a property `name = value`",
-        Rule::decl_name => "a name",
-        Rule::type_ann => "a unit",
-        Rule::kw_on => "`on`",
-        Rule::kw_in => "`in`",
-        Rule::kw_else => "`else`",
-        Rule::add | Rule::sub | Rule::mul | Rule::div | Rule::pow => "an operator",
-        Rule::EOI => "end of file",
-        Rule::record_item => "an output name",
-        Rule::arg | Rule::named_arg => "an argument",
-        Rule::vector | Rule::vector_quantity => "a vector",
-        _ => return None,
-    })
-}
-
-fn syntax_error(file: FileId, text: &str, e: pest::error::Error<Rule>) -> Diagnostic {
-    use pest::error::{ErrorVariant, InputLocation};
-    let pos = match e.location {
-        InputLocation::Pos(p) => p,
-        InputLocation::Span((s, _)) => s,
-    };
-    let mut expected: Vec<&str> = Vec::new();
-    if let ErrorVariant::ParsingError { positives, .. } = &e.variant {
-        for r in positives {
-            if let Some(n) = rule_name(*r) {
-                if !expected.contains(&n) {
-                    expected.push(n);
-                }
-            }
-        }
-    }
-    // Collapse the long list the parser produces at the start of a statement.
-    let stmt_words = ["`param`", "`body`", "`joint`", "`spring_damper`", "`output`", "`point`", "`for`"];
-    if stmt_words.iter().filter(|w| expected.contains(w)).count() >= 4 {
-        expected.retain(|w| !stmt_words.contains(w) && !["`set`", "`initial`", "`record`", "`const`"].contains(w));
-        expected.insert(0, "a statement (`body`, `joint`, `param`, `output`, … or `name = value`)");
-    }
-    let found = found_token(text, pos);
-    let (end, found_desc) = match &found {
-        Some(tok) => (pos + tok.len(), format!("`{tok}`")),
-        None => (pos, "end of file".to_string()),
-    };
-    let message = if expected.is_empty() {
-        format!("unexpected {found_desc}")
-    } else {
-        format!("expected {}, found {found_desc}", join_or(&expected))
-    };
-    let span = Span::new(file, pos, end.max(pos));
-    // Declarations of the full language that this version does not read yet.
-    const PLANNED: &[&str] = &["component", "table", "material", "section", "force", "instance", "port", "sweep"];
-    let planned = |tok: &str, span: Span| {
-        Diagnostic::error(Code::SyntaxError, format!("`{tok}` declarations are not supported by this version of mbdc"))
-            .at(span, "not available yet")
-            .note("this version reads: use, const, fn, model, param, body, joint, spring_damper, point, output, input, runway, contact, for, and the analyses simulate, equilibrium, modes, linearize, campbell")
-    };
-    if let Some(tok) = found.as_deref().filter(|t| PLANNED.contains(t)) {
-        if expected.iter().any(|e| e.starts_with("a statement") || e.contains("`model`") || e.contains("property")) {
-            return planned(tok, span);
-        }
-    }
-    // At file level `component Wheel { … }` reads like an analysis `KIND NAME on MODEL`: the
-    // parser stops at `{`; blame the word that starts the item.
-    if expected.iter().any(|e| e.contains("`on`")) {
-        let line_start = text[..pos].rfind('\n').map_or(0, |i| i + 1);
-        let line = &text[line_start..];
-        let word: String = line.trim_start().chars().take_while(|c| c.is_alphanumeric() || *c == '_').collect();
-        if PLANNED.contains(&word.as_str()) {
-            let start = line_start + (line.len() - line.trim_start().len());
-            return planned(&word, Span::new(file, start, start + word.len()));
-        }
-    }
-    let mut d = Diagnostic::error(Code::SyntaxError, message).at(span, "unexpected here");
-    if let Some(tok) = &found {
-        if tok == "=" && expected.iter().any(|e| e.contains("operator")) {
-            d = d.hint("use `==` to compare; `=` only gives a property its value");
-        }
-        if ["begin", "end", "set", "structural"].contains(&tok.as_str()) && text.contains("begin:") {
-            d = d.hint("this looks like an MBDyn input file; mbdc reads the .mbd modelling language");
-        }
-    }
-    d
-}
-
-fn found_token(text: &str, pos: usize) -> Option<String> {
-    let rest = text.get(pos..)?;
-    let mut chars = rest.chars();
-    let c = chars.next()?;
-    if c.is_alphanumeric() || c == '_' {
-        Some(rest.chars().take_while(|c| c.is_alphanumeric() || *c == '_' || *c == '.').collect())
-    } else {
-        Some(c.to_string())
-    }
-}
-
-fn join_or(items: &[&str]) -> String {
-    match items.len() {
-        0 => String::new(),
-        1 => items[0].to_string(),
-        _ => format!("{} or {}", items[..items.len() - 1].join(", "), items[items.len() - 1]),
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::diag::Code;
 
     fn parse(s: &str) -> File {
         parse_file(FileId(0), s).unwrap_or_else(|d| panic!("{}", d.message))
