@@ -202,8 +202,7 @@ fn load_use(
     r
 }
 
-/// The bundled module that `use std::…` names: the longest prefix of the path that is one, with
-/// at most one item after it.
+/// The bundled module that `use std::…` names: the longest prefix that is one, then at most an item.
 fn stdlib_target(segments: &[ast::Ident], tail: &ast::UseTail, diags: &mut Diagnostics) -> Option<(Origin, String, Span)> {
     let names: Vec<&str> = segments.iter().map(|s| s.name.as_str()).collect();
     let span = segments[0].span.to(segments[segments.len() - 1].span);

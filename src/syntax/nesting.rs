@@ -70,8 +70,7 @@ pub fn check(file: FileId, text: &str) -> Result<(), Diagnostic> {
     Ok(())
 }
 
-/// What one token does to the count: where it ends, the operators it adds, whether it
-/// separates siblings and whether it ends an operand.
+/// What one token does to the count: its end, its operators, whether it separates and ends an operand.
 struct Token {
     end: usize,
     ops: usize,
@@ -79,8 +78,7 @@ struct Token {
     operand: bool,
 }
 
-/// Skips whitespace, a comment or a string at `i`: where it ends and whether it was a string
-/// (an operand); `None` at any other token.
+/// Skips whitespace, a comment or a string at `i`: its end and whether it was a string (an operand).
 fn skip_trivia(b: &[u8], mut i: usize) -> Option<(usize, bool)> {
     match b[i] {
         b' ' | b'\t' | b'\r' | b'\n' => Some((i + 1, false)),
@@ -140,8 +138,7 @@ fn word(text: &str, start: usize) -> Token {
     t
 }
 
-/// A bracket, separator or operator at `start`, opening or closing a level of `levels`; a
-/// character that is no part of the language is an error.
+/// A bracket (opening or closing a level), separator or operator at `start`; else a stray character.
 fn punctuation(
     file: FileId,
     text: &str,
