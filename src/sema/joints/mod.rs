@@ -1,13 +1,16 @@
-//! Elaboration of joints (ends, position, axis, start values, inline springs), spring-dampers
-//! and outputs.
+//! Elaboration of joints (ends, position, axis, start values, inline springs) and outputs;
+//! the joints' stops are in `stops`, the spring-dampers in `springs`.
 
-use super::eval::{Cx, Elaborator, Lazy, Reported, R};
+mod springs;
+mod stops;
+
+use super::eval::{Cx, Elaborator, Lazy, R};
 use super::hir::{self, BodyRef, InitialValue, JointKind, Measure, PointRef, Space, Vec3};
 use super::model::{Decl, Props, Slot};
 use super::units::Dim;
 use super::value::{Entity, Value};
 use crate::diag::{did_you_mean, Code, Diagnostic};
-use crate::eqn::{BinOp, Dag, NodeId, Var};
+use crate::eqn::{Dag, NodeId, Var};
 use crate::source::Span;
 use crate::syntax::ast::{self, Stmt, StmtKind};
 
@@ -390,168 +393,6 @@ impl<'a> Elaborator<'a> {
         Ok(())
     }
 
-    /// `limits = [lo, hi]`: stops at the ends of the joint's travel, as a stiff one-sided
-    /// spring-damper `J.stop` (k = `stop_stiffness`, c = `stop_damping`): beyond `hi` the load
-    /// is max(0, k (q − hi) + c q̇), beyond `lo` min(0, k (q − lo) + c q̇), zero in between
-    /// (the clipping keeps a stop from pulling the joint back as it leaves).
-    fn joint_stop(
-        &mut self,
-        m: usize,
-        ji: usize,
-        jk: JointKind,
-        decl: &Decl<'a>,
-        props: &Props<'a>,
-        cx: &Cx,
-    ) -> R<Option<hir::StopConstraint>> {
-        let Some((lk, le)) = props.get("limits") else {
-            for key in ["stop_stiffness", "stop_damping", "stop", "restitution"] {
-                if let Some((k, _)) = props.get(key) {
-                    return Err(self.error(
-                        Diagnostic::error(Code::MissingProperty, format!("`{key}` without `limits`"))
-                            .at(k.span, "a stop needs the joint's limits")
-                            .hint("add `limits = [lo, hi]` in the joint's units"),
-                    ));
-                }
-            }
-            return Ok(None);
-        };
-        let mut as_constraint = false;
-        if let Some((_, e)) = props.get("stop") {
-            let is = |name: &str| matches!(&e.kind, ast::ExprKind::Path(p) if p.len() == 1 && p[0].name == name);
-            if is("constraint") {
-                as_constraint = true;
-            } else if !is("spring") {
-                return Err(
-                    self.error(Diagnostic::error(Code::TypeMismatch, "`stop` is `spring` or `constraint`").at(e.span, "not a stop kind"))
-                );
-            }
-        }
-        let (coord, kd, cd) = if jk == JointKind::Prismatic {
-            (Dim::LENGTH, Dim::STIFFNESS, Dim::DAMPING)
-        } else {
-            let (k, c, _) = spring_dims(jk);
-            (Dim::ANGLE, k, c)
-        };
-        let v = self.eval(le, cx)?;
-        let (lim, d) = match v {
-            Value::Vector(e, d) if e.len() == 2 => (e, d),
-            other => {
-                return Err(self.error(
-                    Diagnostic::error(Code::TypeMismatch, format!("`limits` is a pair [lo, hi], found {}", other.describe()))
-                        .at(le.span, "not a pair")
-                        .also(lk.span, "here"),
-                ));
-            }
-        };
-        if !d.compatible(coord) {
-            return Err(self.error(
-                Diagnostic::error(
-                    Code::DimensionMismatch,
-                    format!("the limits of a {} joint are {}, found {}", jk.name(), coord.describe(), d.describe()),
-                )
-                .at(le.span, format!("this is {}", d.describe())),
-            ));
-        }
-        self.expect_static(&lim, le.span, "joint limits")?;
-        if let (Some(lo), Some(hi)) = (self.dag.as_const(lim[0]), self.dag.as_const(lim[1])) {
-            if lo >= hi {
-                return Err(self.error(
-                    Diagnostic::error(Code::NegativeCoefficient, "joint limits are [lo, hi] with lo below hi")
-                        .at(le.span, "the lower limit is not below the upper one")
-                        .hint("write the smaller limit first, e.g. `limits = [-30, 30] deg`"),
-                ));
-            }
-        }
-        if as_constraint {
-            for key in ["stop_stiffness", "stop_damping"] {
-                if let Some((k, _)) = props.get(key) {
-                    return Err(self.error(
-                        Diagnostic::error(Code::NotAllowedHere, format!("`{key}` belongs to a spring stop, not to `stop = constraint`"))
-                            .at(k.span, "a constraint stop is rigid")
-                            .hint("remove it, or write `stop = spring`"),
-                    ));
-                }
-            }
-            let restitution = match props.get("restitution") {
-                Some((k, e)) => {
-                    let v = self.eval(e, cx)?;
-                    let n = self.expect_scalar(v, Dim::NONE, e.span, Some(k.span))?;
-                    let x = self.expect_constant(&[n], e.span, "a coefficient of restitution")?[0];
-                    if !(0.0..=1.0).contains(&x) {
-                        return Err(self.error(
-                            Diagnostic::error(Code::NegativeCoefficient, format!("a coefficient of restitution lies in [0, 1], found {x}"))
-                                .at(e.span, "out of range")
-                                .hint("0: the joint stays at the stop; 1: it bounces back at the speed it came"),
-                        ));
-                    }
-                    x
-                }
-                None => 0.0,
-            };
-            return Ok(Some(hir::StopConstraint { lo: lim[0], hi: lim[1], restitution, span: lk.span }));
-        }
-        if let Some((k, _)) = props.get("restitution") {
-            return Err(self.error(
-                Diagnostic::error(Code::NotAllowedHere, "`restitution` belongs to `stop = constraint`")
-                    .at(k.span, "a spring stop's rebound follows from its damping")
-                    .hint("write `stop = constraint` for an impact with restitution, or use `stop_damping`"),
-            ));
-        }
-        let stiffness = match props.get("stop_stiffness") {
-            Some((k, e)) => {
-                let v = self.eval(e, cx)?;
-                self.expect_scalar(v, kd, e.span, Some(k.span))?
-            }
-            None => {
-                return Err(self.error(
-                    Diagnostic::error(Code::MissingProperty, format!("joint `{}` has `limits` but no `stop_stiffness`", decl.name))
-                        .at(lk.span, "how stiff are the stops?")
-                        .hint(if jk == JointKind::Prismatic {
-                            "add e.g. `stop_stiffness = 1e7 N/m`"
-                        } else {
-                            "add e.g. `stop_stiffness = 1e6 N*m/rad`"
-                        }),
-                ));
-            }
-        };
-        let damping = match props.get("stop_damping") {
-            Some((k, e)) => {
-                let v = self.eval(e, cx)?;
-                self.expect_scalar(v, cd, e.span, Some(k.span))?
-            }
-            None => Dag::ZERO,
-        };
-        let q = self.measure_var(m, Measure::Coordinate { joint: ji });
-        let u = self.measure_var(m, Measure::Rate { joint: ji });
-        let side = |el: &mut Self, bound: NodeId, upper: bool| {
-            let pen = el.dag.sub(q, bound);
-            let kp = el.dag.mul(stiffness, pen);
-            let cu = el.dag.mul(damping, u);
-            let f = el.dag.add(kp, cu);
-            let (inside, clipped) = if upper {
-                (el.dag.bin(BinOp::Lt, bound, q), el.dag.bin(BinOp::Max, f, Dag::ZERO))
-            } else {
-                (el.dag.bin(BinOp::Lt, q, bound), el.dag.bin(BinOp::Min, f, Dag::ZERO))
-            };
-            el.dag.select(inside, clipped, Dag::ZERO)
-        };
-        let hi = side(self, lim[1], true);
-        let lo = side(self, lim[0], false);
-        let law = self.dag.add(hi, lo);
-        let sd = hir::SpringDamper {
-            name: format!("{}.stop", decl.name),
-            span: lk.span,
-            kind: hir::SpringKind::Joint { joint: ji, offset: Dag::ZERO },
-            stiffness: Dag::ZERO,
-            damping: Dag::ZERO,
-            stiffness_span: None,
-            damping_span: None,
-            law: Some(law),
-        };
-        self.models[m].springs.push(Slot { decl: decl.clone(), state: Lazy::Done(sd) });
-        Ok(None)
-    }
-
     /// The prescribed coordinate of a driven joint: `driven = q(t)`, or `speed = ω` for
     /// q = q₀ + ω t (q₀ the `initial` value). A drive fixes the coordinate and its rate, so a
     /// `driven` law excludes `initial` and `rate`, and `speed` excludes `rate`.
@@ -678,136 +519,6 @@ impl<'a> Elaborator<'a> {
         }
     }
 
-    /// The elaborated spring-damper `i`.
-    pub fn spring(&mut self, m: usize, i: usize) -> R<hir::SpringDamper> {
-        self.lazily(m, i, |st| &mut st.springs, |el, decl| el.spring_inner(m, decl))
-    }
-
-    fn spring_inner(&mut self, m: usize, decl: &Decl<'a>) -> R<hir::SpringDamper> {
-        let StmtKind::Spring { on, args, body, .. } = &decl.stmt.kind else { unreachable!() };
-        let cx = self.cx_for(m, &decl.env);
-        let stmts: &'a [Stmt] = body.as_ref().map_or(&[], |b| &b.stmts);
-        for s in stmts {
-            if !matches!(s.kind, StmtKind::Property { .. }) {
-                self.error(
-                    Diagnostic::error(Code::NotAllowedHere, "only properties belong in a spring-damper block")
-                        .at(s.span, "not allowed here"),
-                );
-            }
-        }
-        let (kind, dims) = match on {
-            Some(target) => {
-                let v = self.eval(target, &cx)?;
-                let Value::Entity(Entity::Joint(j)) = v else {
-                    return Err(self.error(
-                        Diagnostic::error(Code::WrongKind, format!("`spring_damper … on` takes a joint, found {}", v.describe()))
-                            .at(target.span, "not a joint"),
-                    ));
-                };
-                let jk = self.models[m].joint_kinds[j];
-                match jk {
-                    Some(k) if k.is_single() => {}
-                    Some(k) => {
-                        return Err(self.error(
-                            Diagnostic::error(
-                                Code::UnsupportedJointForce,
-                                format!("a spring-damper on a {} joint is not supported", k.name()),
-                            )
-                            .at(target.span, format!("a {} joint", k.name()))
-                            .hint(
-                                "joint springs act on revolute and prismatic joints; connect points with `spring_damper s(a, b)` instead",
-                            ),
-                        ));
-                    }
-                    None => return Err(Reported),
-                }
-                if let Some((_, ds)) = self.joint(m, j)?.driven {
-                    self.diags.push(spring_on_drive(&decl.name, decl.name_span, ds));
-                }
-                let props = self.props("a joint spring-damper", stmts, args, &["k", "c", "offset", "torque", "force"]);
-                let (kd, cd, od) = spring_dims(jk.unwrap());
-                let offset = self.opt_scalar(&props, "offset", od, &cx)?;
-                let law = self.force_law(m, j, jk.unwrap(), &props, &cx)?;
-                (SpringDraft::Joint { joint: j, offset: offset.map_or(Dag::ZERO, |x| x.0), law }, (props, kd, cd))
-            }
-            None => {
-                let positional: Vec<&ast::Arg> = args.iter().filter(|a| a.name.is_none()).collect();
-                if positional.len() != 2 {
-                    return Err(self.error(
-                        Diagnostic::error(Code::BadArguments, "a spring-damper connects two points: `spring_damper s(a, b) { … }`")
-                            .at(decl.stmt.span, format!("{} points given", positional.len()))
-                            .hint("or put it on a joint: `spring_damper s on joint_name { k = … }`"),
-                    ));
-                }
-                let mut pts = Vec::new();
-                for a in positional {
-                    let v = self.eval(&a.value, &cx)?;
-                    pts.push(match v {
-                        Value::Point(p) => p,
-                        Value::Entity(Entity::Body(b)) => PointRef { body: b, offset: [Dag::ZERO; 3] },
-                        other => {
-                            return Err(self.error(
-                                Diagnostic::error(Code::WrongKind, format!("a spring-damper end is a point, found {}", other.describe()))
-                                    .at(a.value.span, "not a point")
-                                    .hint("name a point such as `arm.tip`, or `ground @ [x, y, z] m`"),
-                            ));
-                        }
-                    });
-                }
-                if pts[0].body == pts[1].body {
-                    return Err(self.error(
-                        Diagnostic::error(Code::SelfJoint, "both ends of the spring-damper are on the same body")
-                            .at(decl.stmt.span, "no relative motion"),
-                    ));
-                }
-                let props = self.props("a spring-damper", stmts, args, &["k", "c", "length"]);
-                let free = self.opt_scalar(&props, "length", Dim::LENGTH, &cx)?;
-                (SpringDraft::Points { a: pts[0], b: pts[1], free_length: free.map(|x| x.0) }, (props, Dim::STIFFNESS, Dim::DAMPING))
-            }
-        };
-        let (props, kd, cd) = dims;
-        let k = self.opt_scalar(&props, "k", kd, &cx)?;
-        let c = self.opt_scalar(&props, "c", cd, &cx)?;
-        let law = match &kind {
-            SpringDraft::Joint { law, .. } => *law,
-            _ => None,
-        };
-        if k.is_none() && c.is_none() && law.is_none() {
-            self.error(
-                Diagnostic::error(Code::MissingProperty, format!("spring-damper `{}` has neither `k` nor `c`", decl.name))
-                    .at(decl.name_span, "no stiffness or damping")
-                    .hint("add `k = … N/m` and/or `c = … N*s/m`"),
-            );
-            return Err(Reported);
-        }
-        let kind = match kind {
-            SpringDraft::Joint { joint, offset, .. } => hir::SpringKind::Joint { joint, offset },
-            SpringDraft::Points { a, b, free_length } => hir::SpringKind::PointToPoint { a, b, free_length },
-        };
-        Ok(hir::SpringDamper {
-            name: decl.name.clone(),
-            span: decl.name_span,
-            kind,
-            stiffness: k.map_or(Dag::ZERO, |x| x.0),
-            damping: c.map_or(Dag::ZERO, |x| x.0),
-            stiffness_span: k.map(|x| x.1),
-            damping_span: c.map(|x| x.1),
-            law,
-        })
-    }
-
-    fn opt_scalar(&mut self, props: &Props<'a>, key: &str, dim: Dim, cx: &Cx) -> R<Option<(NodeId, Span)>> {
-        match props.get(key) {
-            Some((k, e)) => {
-                let v = self.eval(e, cx)?;
-                let n = self.expect_scalar(v, dim, e.span, Some(k.span))?;
-                self.expect_static(&[n], e.span, "a spring-damper property")?;
-                Ok(Some((n, e.span)))
-            }
-            None => Ok(None),
-        }
-    }
-
     /// The elaborated output `i`.
     pub fn output(&mut self, m: usize, i: usize) -> R<hir::Output> {
         self.lazily(m, i, |st| &mut st.outputs, |el, decl| el.output_inner(m, decl))
@@ -883,11 +594,6 @@ struct JointEnds {
 type Slide = Option<(Vec<NodeId>, Span)>;
 /// A joint's `initial`, `rate` and `velocity`.
 type JointStart = (Option<(InitialValue, Span)>, Option<(InitialValue, Span)>, Option<(Vec3, Span)>);
-
-enum SpringDraft {
-    Joint { joint: usize, offset: NodeId, law: Option<NodeId> },
-    Points { a: PointRef, b: PointRef, free_length: Option<NodeId> },
-}
 
 /// Dimension of a scalar start value of a joint of kind `kind`: its coordinate, or (`rate`)
 /// the coordinate's rate.
