@@ -51,10 +51,11 @@ fn compile_into(
             SetOverride { name: name.clone(), file, analysis: analysis.map(str::to_string) }
         })
         .collect();
-    let program = crate::sema::compile(&mut sources, root, &overrides, &mut diags);
+    let mut timings = crate::timings::Timings::default();
+    let program = crate::sema::compile_timed(&mut sources, root, &overrides, &mut diags, &mut timings);
     diags.suppress_lints_after_errors();
     match program {
-        Some(program) if !diags.has_errors() => Ok(Session { sources, diags, root, program }),
+        Some(program) if !diags.has_errors() => Ok(Session { sources, diags, root, program, timings }),
         _ => Err(Failed { sources, diags, root: Some(root) }),
     }
 }

@@ -40,6 +40,7 @@ pub mod sema;
 pub mod solve;
 pub mod source;
 pub mod syntax;
+pub mod timings;
 
 pub use diag::{Code, Diagnostic, Diagnostics, Severity};
 pub use source::{FileId, SourceMap, Span};

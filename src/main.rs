@@ -19,6 +19,10 @@ struct Cli {
     /// mesh_elements, evaluation_steps, call_depth, source_bytes).
     #[arg(long = "limit", value_name = "NAME=VALUE", global = true)]
     limits: Vec<String>,
+    /// Print the time spent in each stage (parse, check, build, compile, solve, write) on
+    /// stderr; simulations also record it in their JSON summary.
+    #[arg(long, global = true)]
+    timings: bool,
 }
 
 #[derive(Clone, Copy, ValueEnum, PartialEq, Eq)]
@@ -146,12 +150,20 @@ fn report_outcome(sources: &mbdc::SourceMap, o: &dyn Outcome, quiet: bool) -> bo
 }
 
 /// Runs analyses of a compiled file through their kinds; false if any failed.
-fn run_analyses(c: &Compiled, selected: &[usize], opts: &RunOptions, quiet: bool) -> bool {
+fn run_analyses(c: &Compiled, selected: &[usize], opts: &RunOptions, quiet: bool, timings: bool) -> bool {
+    if timings {
+        eprintln!("{}: timings: {}", c.file_name(), c.timings.line());
+    }
     let mut ok = true;
     for &a in selected {
         let kind = registry::of(&c.program.analyses[a].kind);
         match kind.run(c, a, opts) {
-            Ok(o) => ok &= report_outcome(&c.sources, o.as_ref(), quiet),
+            Ok(o) => {
+                ok &= report_outcome(&c.sources, o.as_ref(), quiet);
+                if timings {
+                    eprintln!("{}: timings: {}", c.program.analyses[a].name, o.timings().line());
+                }
+            }
             Err(d) => {
                 render::emit_stderr(&c.sources, &d.list);
                 ok = false;
@@ -221,7 +233,7 @@ fn nothing_to_run(sources: &mbdc::SourceMap, message: String, hint: &str) -> Exi
 }
 
 /// `mbdc modes` on a file without a `modes` analysis: every flexible body's own mode set.
-fn every_body_modes(c: &Compiled, output: &std::path::Path, file: &std::path::Path) -> ExitCode {
+fn every_body_modes(c: &Compiled, output: &std::path::Path, file: &std::path::Path, timings: bool) -> ExitCode {
     let reports = mbdc::analysis::modes::every_body(&c.program);
     if reports.is_empty() {
         return nothing_to_run(
@@ -236,7 +248,12 @@ fn every_body_modes(c: &Compiled, output: &std::path::Path, file: &std::path::Pa
             mbdc::analysis::modes::write(r, output)
                 .map_err(|e| format!("error[E0701]: cannot write results to `{}`: {e}", output.display()))
         }) {
-            Ok(o) => ok &= report_outcome(&c.sources, &o, false),
+            Ok(o) => {
+                ok &= report_outcome(&c.sources, &o, false);
+                if timings {
+                    eprintln!("{}: timings: {}", o.report.analysis, o.timings().line());
+                }
+            }
             Err(e) => {
                 eprintln!("{}", if e.starts_with("error") { e } else { format!("error: {e}") });
                 ok = false;
@@ -289,7 +306,7 @@ fn main() -> ExitCode {
         }
     }
     mbdc::limits::set(limits);
-    match std::thread::Builder::new().stack_size(STACK_BYTES).spawn(move || run(cli.command)) {
+    match std::thread::Builder::new().stack_size(STACK_BYTES).spawn(move || run(cli.command, cli.timings)) {
         // A panic was already reported by the hook; 101 is Rust's exit code for it.
         Ok(worker) => worker.join().unwrap_or(ExitCode::from(101)),
         Err(e) => {
@@ -325,12 +342,12 @@ fn clap_error(e: clap::Error) -> ExitCode {
     ExitCode::from(code.clamp(0, 255) as u8)
 }
 
-fn run(command: Command) -> ExitCode {
+fn run(command: Command, timings: bool) -> ExitCode {
     match command {
         Command::Check { files, message_format, verbose } => {
             let mut failed = false;
             for f in &files {
-                failed |= !check_one(f, message_format, verbose);
+                failed |= !check_one(f, message_format, verbose, timings);
             }
             exit(!failed)
         }
@@ -354,7 +371,7 @@ fn run(command: Command) -> ExitCode {
                     "add e.g. `simulate run on MODEL { duration = 10 s }` to the file",
                 );
             }
-            exit(run_analyses(&c, &selected, &RunOptions { backend, output, progress: !quiet }, quiet))
+            exit(run_analyses(&c, &selected, &RunOptions { backend, output, progress: !quiet }, quiet, timings))
         }
         Command::Modes { file, analysis, output } => {
             let c = match compile(&file, &[], AnalysisCommand::Modes, analysis.as_deref(), false) {
@@ -366,9 +383,9 @@ fn run(command: Command) -> ExitCode {
                 Err(code) => return code,
             };
             if selected.is_empty() {
-                return every_body_modes(&c, &output, &file);
+                return every_body_modes(&c, &output, &file, timings);
             }
-            exit(run_analyses(&c, &selected, &RunOptions { backend: Backend::Interp, output, progress: false }, false))
+            exit(run_analyses(&c, &selected, &RunOptions { backend: Backend::Interp, output, progress: false }, false, timings))
         }
         Command::Linearize { file, analysis, output } => {
             let c = match compile(&file, &[], AnalysisCommand::Linearize, analysis.as_deref(), false) {
@@ -386,15 +403,18 @@ fn run(command: Command) -> ExitCode {
                     "add `linearize NAME on MODEL { }` (about the static equilibrium) to the file",
                 );
             }
-            exit(run_analyses(&c, &selected, &RunOptions { backend: Backend::Interp, output, progress: false }, false))
+            exit(run_analyses(&c, &selected, &RunOptions { backend: Backend::Interp, output, progress: false }, false, timings))
         }
-        Command::Eqs { file, model, format } => eqs(&file, model.as_deref(), format),
+        Command::Eqs { file, model, format } => eqs(&file, model.as_deref(), format, timings),
     }
 }
 
 /// `mbdc check` of one file; false when it has errors.
-fn check_one(f: &std::path::Path, message_format: MessageFormat, verbose: bool) -> bool {
+fn check_one(f: &std::path::Path, message_format: MessageFormat, verbose: bool, timings: bool) -> bool {
     let checked = driver::check_file(f);
+    if timings {
+        eprintln!("{}: timings: {}", f.display(), checked.timings.line());
+    }
     match message_format {
         MessageFormat::Json => print!("{}", render::to_json_lines(&checked.sources, &checked.diags.list)),
         MessageFormat::Human => emit_all(&checked.sources, &checked.diags),
@@ -420,7 +440,7 @@ fn check_one(f: &std::path::Path, message_format: MessageFormat, verbose: bool) 
 }
 
 /// `mbdc eqs`: the emitted Rust or the equation dump of one model.
-fn eqs(file: &std::path::Path, model: Option<&str>, format: EqsFormat) -> ExitCode {
+fn eqs(file: &std::path::Path, model: Option<&str>, format: EqsFormat, timings: bool) -> ExitCode {
     let s = match driver::load(file, &[]) {
         Ok(s) => s,
         Err(f) => {
@@ -442,9 +462,17 @@ fn eqs(file: &std::path::Path, model: Option<&str>, format: EqsFormat) -> ExitCo
         }
         None => 0,
     };
-    match driver::build(program, index, driver::Needs::EQUATIONS) {
+    let clock = std::time::Instant::now();
+    let built = driver::build(program, index, driver::Needs::EQUATIONS);
+    let build = mbdc::timings::since(clock);
+    match built {
         Ok(b) => {
+            let clock = std::time::Instant::now();
             print!("{}", driver::equations_text(&b, format == EqsFormat::Rust));
+            if timings {
+                let t = mbdc::timings::Timings { build, write: mbdc::timings::since(clock), ..s.timings };
+                eprintln!("{}: timings: {}", file.display(), t.line());
+            }
             ExitCode::SUCCESS
         }
         Err(d) => {

@@ -730,3 +730,41 @@ simulate ride on Shaker { duration = 0.05 s, record every 10 ms, report { signal
     assert_eq!(csv.lines().count(), 7, "header and 6 samples: {csv}");
     assert!(dir.join("ride.json").is_file());
 }
+
+/// `--timings` breaks each command down by stage: the file's stages once, each analysis' own
+/// stages, and the simulation's JSON records the stages before its writing; none is negative
+/// and together they are no more than the whole command took.
+#[test]
+fn timings_break_commands_down_by_stage() {
+    let dir = tmpdir("timings");
+    let clock = std::time::Instant::now();
+    let out = mbdc(&["sim", "models/benchmarks/pendulum.mbd", "-o", dir.to_str().unwrap(), "--timings"]);
+    let whole = clock.elapsed().as_secs_f64();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    let lines: Vec<&str> = err.lines().filter(|l| l.contains(": timings: ")).collect();
+    assert_eq!(lines.len(), 2, "{err}");
+    assert!(
+        lines[0].starts_with("models/benchmarks/pendulum.mbd: timings: parse ")
+            && lines[0].contains("check ")
+            && lines[0].contains("build "),
+        "{err}"
+    );
+    assert!(lines[1].contains("solve ") && lines[1].contains("write ") && lines[1].contains("(total "), "{err}");
+    let json = std::fs::read_dir(&dir).unwrap().flatten().map(|e| e.path()).find(|p| p.extension().is_some_and(|x| x == "json")).unwrap();
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(json).unwrap()).unwrap();
+    let t = &summary["timings"];
+    let mut sum = 0.0;
+    for stage in ["parse_s", "check_s", "build_s", "compile_s", "solve_s"] {
+        let v = t[stage].as_f64().unwrap_or_else(|| panic!("{stage} in {t}"));
+        assert!(v >= 0.0, "{stage} = {v}");
+        sum += v;
+    }
+    assert!(t["solve_s"].as_f64().unwrap() > 0.0 && t["parse_s"].as_f64().unwrap() > 0.0, "{t}");
+    assert!(sum <= whole, "stages {sum} s > the whole command {whole} s");
+    for args in [vec!["check", "models/benchmarks/pendulum.mbd", "--timings"], vec!["eqs", "models/benchmarks/pendulum.mbd", "--timings"]] {
+        let out = mbdc(&args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success() && err.contains("pendulum.mbd: timings: parse "), "{args:?}: {err}");
+    }
+}

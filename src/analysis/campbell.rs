@@ -36,9 +36,14 @@ impl Analysis for Campbell {
 
     fn run(&self, c: &Compiled, analysis: usize, opts: &RunOptions) -> Result<Box<dyn Outcome>, Diagnostics> {
         let a = &c.program.analyses[analysis];
-        let r = campbell(c, analysis)?;
-        let what = format!("{}: {} speeds", r.analysis, r.speeds.len());
-        Ok(Box::new(written(a, &opts.output, r, what, report::table, report::write)?))
+        written(
+            a,
+            &opts.output,
+            || campbell(c, analysis),
+            |r| format!("{}: {} speeds", r.analysis, r.speeds.len()),
+            report::table,
+            report::write,
+        )
     }
 }
 

@@ -31,11 +31,13 @@ pub struct Checked {
     pub root: Option<FileId>,
     /// The models that were built, in file order.
     pub models: Vec<ModelReport>,
+    /// Time spent parsing, checking, building and verifying the analyses (as `solve`).
+    pub timings: crate::timings::Timings,
 }
 
 impl From<Failed> for Checked {
     fn from(f: Failed) -> Checked {
-        Checked { sources: f.sources, diags: f.diags, root: f.root, models: Vec::new() }
+        Checked { sources: f.sources, diags: f.diags, root: f.root, models: Vec::new(), timings: Default::default() }
     }
 }
 
@@ -45,7 +47,8 @@ impl From<Failed> for Checked {
 /// its kind ([`super::Analysis::check`]: equilibria solved, integrators checked against the
 /// model, linear models formed at their first operating point).
 pub fn check(session: Session) -> Checked {
-    let Session { sources, mut diags, root, program } = session;
+    let Session { sources, mut diags, root, program, mut timings } = session;
+    let start = std::time::Instant::now();
     // Every model that needs equations is built, even after another failed, so that every
     // model's errors are reported.
     let mut built = Vec::new();
@@ -76,18 +79,22 @@ pub fn check(session: Session) -> Checked {
             }
         }
     }
-    let c = Compiled::from_parts(sources, diags, root, program, built);
+    timings.build = crate::timings::since(start);
+    let start = std::time::Instant::now();
+    let c = Compiled::from_parts(sources, diags, root, program, timings, built);
     let mut found = start_states(&c, &mut reports);
     let has_errors = c.diags.has_errors() || found.iter().any(Diagnostic::is_error);
     if !has_errors {
         found.extend(merged(kind_checks(&c)));
     }
-    let (sources, mut diags) = c.into_sources_and_diags();
+    let (sources, mut diags, mut timings) = c.into_parts();
+    // Verifying the analyses' set-ups is the check's own work.
+    timings.solve = crate::timings::since(start);
     for d in found {
         diags.push(d);
     }
     diags.suppress_lints_after_errors();
-    Checked { sources, diags, root: Some(root), models: reports }
+    Checked { sources, diags, root: Some(root), models: reports, timings }
 }
 
 /// The start state of every analysis of every built model (or the default start of a model

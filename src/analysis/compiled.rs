@@ -13,6 +13,7 @@ use crate::sema::hir::{self, Program};
 use crate::solve::dynamics::{ConstraintTapes, ImplicitTapes, Tapes};
 use crate::solve::linear::{InputColumn, LinearTapes};
 use crate::source::{FileId, SourceMap};
+use crate::timings::Timings;
 
 /// What the analyses of a model need of its equations beyond the derivative tapes every run
 /// uses. Each analysis kind states its own (`Analysis::needs`); a model is built with the
@@ -187,6 +188,8 @@ pub struct Session {
     /// The file that was read.
     pub root: FileId,
     pub program: Program,
+    /// Time spent parsing and checking it.
+    pub timings: Timings,
 }
 
 /// A file whose compilation (or whose models' building) failed: the errors, and the sources
@@ -210,6 +213,8 @@ pub struct Compiled {
     pub diags: Diagnostics,
     pub root: FileId,
     pub program: Program,
+    /// Time spent parsing, checking and building it.
+    pub timings: Timings,
     built: Vec<Option<Built>>,
 }
 
@@ -250,7 +255,8 @@ impl Compiled {
     }
 
     fn build_with(session: Session, needs_of: impl Fn(&Program, usize) -> Needs) -> Result<Compiled, Failed> {
-        let Session { sources, mut diags, root, program } = session;
+        let Session { sources, mut diags, root, program, mut timings } = session;
+        let start = std::time::Instant::now();
         let mut built = Vec::new();
         for i in 0..program.models.len() {
             let needs = needs_of(&program, i);
@@ -266,11 +272,12 @@ impl Compiled {
                 }
             }
         }
+        timings.build = crate::timings::since(start);
         diags.suppress_lints_after_errors();
         if diags.has_errors() {
             return Err(Failed { sources, diags, root: Some(root) });
         }
-        Ok(Compiled { sources, diags, root, program, built })
+        Ok(Compiled { sources, diags, root, program, timings, built })
     }
 
     /// The artefact of a check, where models that failed to build are left out (their errors
@@ -280,14 +287,15 @@ impl Compiled {
         diags: Diagnostics,
         root: FileId,
         program: Program,
+        timings: Timings,
         built: Vec<Option<Built>>,
     ) -> Compiled {
-        Compiled { sources, diags, root, program, built }
+        Compiled { sources, diags, root, program, timings, built }
     }
 
-    /// The sources and diagnostics, for rendering after a check.
-    pub(super) fn into_sources_and_diags(self) -> (SourceMap, Diagnostics) {
-        (self.sources, self.diags)
+    /// The sources, diagnostics and timings, for rendering after a check.
+    pub(super) fn into_parts(self) -> (SourceMap, Diagnostics, Timings) {
+        (self.sources, self.diags, self.timings)
     }
 
     /// The built equations of model `i` (`None` for a model only `modes` analyses use).

@@ -9,6 +9,7 @@ use crate::eqn::Var;
 use crate::formulate::constraints::RowOwner;
 use crate::post::{EquilibriumReport, Quantity};
 use crate::sema::hir::{self, AnalysisKind};
+use crate::timings::Timings;
 use std::path::PathBuf;
 
 /// The `equilibrium` kind.
@@ -36,9 +37,13 @@ impl Analysis for Equilibrium {
 
     fn run(&self, c: &Compiled, analysis: usize, opts: &RunOptions) -> Result<Box<dyn Outcome>, Diagnostics> {
         let a = &c.program.analyses[analysis];
+        let start = std::time::Instant::now();
         let report = equilibrium(c, analysis)?;
+        let solve = crate::timings::since(start);
+        let start = std::time::Instant::now();
         let (csv, _) = crate::post::write_equilibrium(&opts.output, &a.name, &report).map_err(|e| cannot_write(a, &opts.output, e))?;
-        Ok(Box::new(EquilibriumOutcome { report, csv }))
+        let timings = Timings { solve, write: crate::timings::since(start), ..Default::default() };
+        Ok(Box::new(EquilibriumOutcome { report, csv, timings }))
     }
 }
 
@@ -46,9 +51,14 @@ impl Analysis for Equilibrium {
 struct EquilibriumOutcome {
     report: EquilibriumReport,
     csv: PathBuf,
+    timings: Timings,
 }
 
 impl Outcome for EquilibriumOutcome {
+    fn timings(&self) -> Timings {
+        self.timings
+    }
+
     fn summary(&self) -> Vec<String> {
         let r = &self.report;
         vec![format!(

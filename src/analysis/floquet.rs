@@ -35,9 +35,14 @@ impl Analysis for Floquet {
 
     fn run(&self, c: &Compiled, analysis: usize, opts: &RunOptions) -> Result<Box<dyn Outcome>, Diagnostics> {
         let a = &c.program.analyses[analysis];
-        let r = floquet(c, analysis)?;
-        let what = format!("{}: {} Floquet modes", r.analysis, r.modes.len());
-        Ok(Box::new(written(a, &opts.output, r, what, report::table, report::write)?))
+        written(
+            a,
+            &opts.output,
+            || floquet(c, analysis),
+            |r| format!("{}: {} Floquet modes", r.analysis, r.modes.len()),
+            report::table,
+            report::write,
+        )
     }
 }
 

@@ -36,9 +36,14 @@ impl Analysis for Linearize {
 
     fn run(&self, c: &Compiled, analysis: usize, opts: &RunOptions) -> Result<Box<dyn Outcome>, Diagnostics> {
         let a = &c.program.analyses[analysis];
-        let r = linearize(c, analysis)?;
-        let what = format!("{}: {} states", r.analysis, r.states.len());
-        Ok(Box::new(written(a, &opts.output, r, what, report::table, report::write)?))
+        written(
+            a,
+            &opts.output,
+            || linearize(c, analysis),
+            |r| format!("{}: {} states", r.analysis, r.states.len()),
+            report::table,
+            report::write,
+        )
     }
 }
 

@@ -40,6 +40,7 @@ pub use start::{prepare, Prepared};
 use crate::backend::Backend;
 use crate::diag::{Diagnostic, Diagnostics};
 use crate::sema::hir;
+use crate::timings::Timings;
 use std::path::{Path, PathBuf};
 
 /// The command-line subcommands that run analyses. `mbdc sim` runs every kind; the others
@@ -103,6 +104,8 @@ pub trait Outcome {
     fn error(&self) -> Option<&Diagnostic> {
         None
     }
+    /// The run's own stages: compile, solve, write.
+    fn timings(&self) -> Timings;
 }
 
 /// A single diagnostic as a list.
@@ -139,12 +142,14 @@ pub struct Written<R> {
     /// What was computed, for the summary line (`spin: 12 Floquet modes`).
     what: String,
     table: fn(&R) -> String,
+    /// Seconds computing and writing it.
+    timings: Timings,
 }
 
 impl<R> Written<R> {
     /// A report and the files it was written to.
-    pub(crate) fn new(report: R, files: Vec<PathBuf>, what: String, table: fn(&R) -> String) -> Written<R> {
-        Written { report, files, what, table }
+    pub(crate) fn new(report: R, files: Vec<PathBuf>, what: String, table: fn(&R) -> String, timings: Timings) -> Written<R> {
+        Written { report, files, what, table, timings }
     }
 }
 
@@ -156,17 +161,28 @@ impl<R> Outcome for Written<R> {
     fn summary(&self) -> Vec<String> {
         vec![files_line(self.what.clone(), &self.files)]
     }
+
+    fn timings(&self) -> Timings {
+        self.timings
+    }
 }
 
-/// Writes a report of analysis `a` under `dir` with `write`; E0701 when it cannot be written.
-pub(crate) fn written<R>(
+/// Computes a report of analysis `a` with `compute` and writes it under `dir` with `write`;
+/// E0701 when it cannot be written.
+pub(crate) fn written<R: 'static>(
     a: &hir::Analysis,
     dir: &Path,
-    report: R,
-    what: String,
+    compute: impl FnOnce() -> Result<R, Diagnostics>,
+    what: fn(&R) -> String,
     table: fn(&R) -> String,
     write: impl FnOnce(&Path, &R) -> std::io::Result<Vec<PathBuf>>,
-) -> Result<Written<R>, Diagnostics> {
+) -> Result<Box<dyn Outcome>, Diagnostics> {
+    let start = std::time::Instant::now();
+    let report = compute()?;
+    let solve = crate::timings::since(start);
+    let start = std::time::Instant::now();
     let files = write(dir, &report).map_err(|e| cannot_write(a, dir, e))?;
-    Ok(Written::new(report, files, what, table))
+    let timings = Timings { solve, write: crate::timings::since(start), ..Default::default() };
+    let what = what(&report);
+    Ok(Box::new(Written::new(report, files, what, table, timings)))
 }

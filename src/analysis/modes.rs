@@ -31,9 +31,7 @@ impl Analysis for Modes {
 
     fn run(&self, c: &Compiled, analysis: usize, opts: &RunOptions) -> Result<Box<dyn Outcome>, Diagnostics> {
         let a = &c.program.analyses[analysis];
-        let r = modes(c, analysis)?;
-        let what = summary(&r);
-        Ok(Box::new(written(a, &opts.output, r, what, report::table, files)?))
+        written(a, &opts.output, || modes(c, analysis), summary, report::table, files)
     }
 }
 
@@ -50,9 +48,11 @@ fn files(dir: &Path, r: &ModesReport) -> std::io::Result<Vec<PathBuf>> {
 
 /// Writes a modes report under `dir` (for the mode sets of `mbdc modes` without analyses).
 pub fn write(r: ModesReport, dir: &Path) -> std::io::Result<Written<ModesReport>> {
+    let start = std::time::Instant::now();
     let files = files(dir, &r)?;
+    let timings = crate::timings::Timings { write: crate::timings::since(start), ..Default::default() };
     let what = summary(&r);
-    Ok(Written::new(r, files, what, report::table))
+    Ok(Written::new(r, files, what, report::table, timings))
 }
 
 /// Runs a modes analysis in memory: the body's mode set, or (with a rotation) the normal

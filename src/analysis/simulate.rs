@@ -12,6 +12,7 @@ use crate::post::{self, EnergySummary, SolverSummary, Summary};
 use crate::sema::hir::{self, AnalysisKind};
 use crate::solve::dynamics::Dynamics;
 use crate::solve::{rk, RunSpec, StepControl, Trajectory};
+use crate::timings::Timings;
 use std::path::PathBuf;
 
 /// The `simulate` kind.
@@ -70,6 +71,8 @@ pub struct SimOutcome {
     pub report: Option<(crate::post::report::SimReport, Vec<PathBuf>)>,
     /// Why the `report { … }` could not be made (the run's own results are written).
     pub report_error: Option<Diagnostic>,
+    /// Seconds by stage, the writing included.
+    pub timings: Timings,
 }
 
 impl Outcome for SimOutcome {
@@ -123,6 +126,11 @@ impl Outcome for SimOutcome {
 
     fn error(&self) -> Option<&Diagnostic> {
         self.trajectory.error.as_ref().or(self.report_error.as_ref())
+    }
+
+    fn timings(&self) -> Timings {
+        // The run's own stages; the file's are printed once for all its analyses.
+        Timings { compile: self.timings.compile, solve: self.timings.solve, write: self.timings.write, ..Default::default() }
     }
 }
 
@@ -247,7 +255,9 @@ fn simulate_with(c: &Compiled, analysis: usize, backend: Backend, progress: bool
         return Err(one(d));
     }
     let tapes = if Simulate.needs(a).residual { start::residual_tapes(b)? } else { &b.tapes };
+    let clock = std::time::Instant::now();
     let mut dy = Dynamics::new(&b.system, tapes, backend, &b.model.name, &pr.p).map_err(|e| jit_diagnostic(a, e))?;
+    let compile = crate::timings::since(clock);
     pr.configure(&mut dy);
     let mut y0 = pr.y0.clone();
     if sim.start == hir::Start::Equilibrium {
@@ -270,7 +280,8 @@ fn simulate_with(c: &Compiled, analysis: usize, backend: Backend, progress: bool
     stop_at_non_finite_output(&mut tr, &spec.columns, b, hm);
     tr.warnings = pr.warnings.clone();
     tr.warnings.extend(large_output(a, sim, spec.columns.len()));
-    let summary = summary(c, a, sim, b, &pr, &dy, &tr, wall, backend);
+    let mut summary = summary(c, a, sim, b, &pr, &dy, &tr, wall, backend);
+    summary.timings = Timings { compile, solve: wall, ..c.timings };
     Ok((tr, summary))
 }
 
@@ -329,6 +340,7 @@ fn summary(
         constraints,
         impacts: tr.stats.impacts.clone(),
         csv: format!("{}.csv", a.name),
+        timings: Timings::default(),
     }
 }
 
@@ -415,6 +427,7 @@ pub fn run_and_write(c: &Compiled, analysis: usize, opts: &RunOptions) -> Result
         Ok(r) => (r, None),
         Err(mut d) => (None, d.list.pop()),
     };
+    let clock = std::time::Instant::now();
     let mut batch = post::files::Batch::new(out_dir).map_err(|e| cannot_write(a, out_dir, e))?;
     let (csv, json) = post::write_results(&mut batch, &a.name, &trajectory, &summary).map_err(|e| cannot_write(a, out_dir, e))?;
     let report = match report {
@@ -426,5 +439,6 @@ pub fn run_and_write(c: &Compiled, analysis: usize, opts: &RunOptions) -> Result
         }
     };
     batch.commit().map_err(|e| cannot_write(a, out_dir, e))?;
-    Ok(SimOutcome { trajectory, summary, csv, json, report, report_error })
+    let timings = Timings { write: crate::timings::since(clock), ..summary.timings };
+    Ok(SimOutcome { trajectory, summary, csv, json, report, report_error, timings })
 }

@@ -45,6 +45,9 @@ pub struct Summary {
     /// rates, the held constraints' impulses), in time order.
     pub impacts: Vec<crate::solve::rk::Impact>,
     pub csv: String,
+    /// Seconds by stage: parsing, checking and building the file, compiling its equations,
+    /// and this run's solve (the writing of this file is not in it).
+    pub timings: crate::timings::Timings,
 }
 
 /// How the constraints were held.

@@ -243,11 +243,37 @@ pub fn compile(
     overrides: &[analysis::SetOverride],
     diags: &mut Diagnostics,
 ) -> Option<hir::Program> {
+    compile_timed(sources, root, overrides, diags, &mut crate::timings::Timings::default())
+}
+
+/// [`compile`], with the time spent parsing and elaborating added to `times`.
+pub fn compile_timed(
+    sources: &mut SourceMap,
+    root: FileId,
+    overrides: &[analysis::SetOverride],
+    diags: &mut Diagnostics,
+    times: &mut crate::timings::Timings,
+) -> Option<hir::Program> {
+    let start = std::time::Instant::now();
     let modules = load(sources, root, diags);
+    times.parse += crate::timings::since(start);
     if modules.is_empty() {
         return None;
     }
-    let mut el = eval::Elaborator::new(&modules, sources);
+    let start = std::time::Instant::now();
+    let program = elaborate(&modules, sources, overrides, diags);
+    times.check += crate::timings::since(start);
+    program
+}
+
+/// Elaborates loaded modules into the program (`None` with errors).
+fn elaborate(
+    modules: &[Module],
+    sources: &SourceMap,
+    overrides: &[analysis::SetOverride],
+    diags: &mut Diagnostics,
+) -> Option<hir::Program> {
+    let mut el = eval::Elaborator::new(modules, sources);
     el.elaborate_all();
     el.apply_overrides(overrides);
     let (program, d) = el.finish();
