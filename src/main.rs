@@ -244,10 +244,15 @@ fn every_body_modes(c: &Compiled, output: &std::path::Path, file: &std::path::Pa
     }
     let mut ok = true;
     for (_, r) in reports {
-        match r.map_err(|e| e.to_string()).and_then(|r| {
-            mbdc::analysis::modes::write(r, output)
-                .map_err(|e| format!("error[E0701]: cannot write results to `{}`: {e}", output.display()))
-        }) {
+        let r = match r {
+            Ok(r) => r,
+            Err(e) => {
+                eprintln!("error: {e}");
+                ok = false;
+                continue;
+            }
+        };
+        match mbdc::analysis::modes::write(r, output) {
             Ok(o) => {
                 ok &= report_outcome(&c.sources, &o, false);
                 if timings {
@@ -255,7 +260,7 @@ fn every_body_modes(c: &Compiled, output: &std::path::Path, file: &std::path::Pa
                 }
             }
             Err(e) => {
-                eprintln!("{}", if e.starts_with("error") { e } else { format!("error: {e}") });
+                eprintln!("error[E0701]: cannot write results to `{}`: {e}", output.display());
                 ok = false;
             }
         }
