@@ -9,6 +9,21 @@ fn mbdc(args: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_mbdc")).args(args).current_dir(common::root()).output().expect("run mbdc")
 }
 
+/// A hub turning at the speed `W` with a lag arm on a spring, a torque input on the lag and
+/// two outputs: the rotor of the linear, Campbell and Floquet cases.
+const ROTOR: &str = "model R {
+    gravity = [0, 0, 0] m/s^2
+    param W = 0 rad/s
+    body hub: rigid { mass = 10 kg, inertia = [1, 1, 2] kg*m^2 }
+    joint shaft: revolute(ground, hub, axis = z) { speed = W }
+    body arm: rigid { mass = 1 kg, inertia = [0.01, 0.01, 0.01] kg*m^2, at = [1, 0, 0] m }
+    joint lag: revolute(hub, arm, at = [0.2, 0, 0] m, axis = z) { spring = 40 N*m/rad }
+    input kick = torque(lag)
+    output angle = coordinate(lag)
+    output acc = acceleration(arm).y
+}
+";
+
 fn tmpdir(name: &str) -> std::path::PathBuf {
     let d = std::env::temp_dir().join(format!("mbdc-cli-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
@@ -341,21 +356,12 @@ fn campbell_floquet_and_inputs_write_their_files() {
     let model = dir.join("rotor.mbd");
     std::fs::write(
         &model,
-        r#"model R {
-    gravity = [0, 0, 0] m/s^2
-    param W = 0 rad/s
-    body hub: rigid { mass = 10 kg, inertia = [1, 1, 2] kg*m^2 }
-    joint shaft: revolute(ground, hub, axis = z) { speed = W }
-    body arm: rigid { mass = 1 kg, inertia = [0.01, 0.01, 0.01] kg*m^2, at = [1, 0, 0] m }
-    joint lag: revolute(hub, arm, at = [0.2, 0, 0] m, axis = z) { spring = 40 N*m/rad }
-    input kick = torque(lag)
-    output angle = coordinate(lag)
-    output acc = acceleration(arm).y
-}
-linearize still on R { }
-campbell sweep on R { rotor_speed = W, speeds = [0, 30, 60] rpm, about = given }
-floquet spin on R { rotor = shaft, steps = 16, set W = 60 rpm }
-"#,
+        format!(
+            "{ROTOR}linearize still on R {{ }}
+campbell sweep on R {{ rotor_speed = W, speeds = [0, 30, 60] rpm, about = given }}
+floquet spin on R {{ rotor = shaft, steps = 16, set W = 60 rpm }}
+"
+        ),
     )
     .unwrap();
     let out = mbdc(&["linearize", model.to_str().unwrap(), "-o", dir.to_str().unwrap()]);
@@ -630,21 +636,14 @@ fn every_analysis_kind_has_a_cli_case_and_a_ui_case() {
     let rotor = dir.join("rotor.mbd");
     std::fs::write(
         &rotor,
-        r#"model R {
-    gravity = [0, 0, 0] m/s^2
-    param W = 0 rad/s
-    body hub: rigid { mass = 10 kg, inertia = [1, 1, 2] kg*m^2 }
-    joint shaft: revolute(ground, hub, axis = z) { speed = W }
-    body arm: rigid { mass = 1 kg, inertia = [0.01, 0.01, 0.01] kg*m^2, at = [1, 0, 0] m }
-    joint lag: revolute(hub, arm, at = [0.2, 0, 0] m, axis = z) { spring = 40 N*m/rad }
-    output angle = coordinate(lag)
-}
-simulate run on R { duration = 0.2 s, initial lag = 0.1 rad }
-equilibrium rest on R { }
-linearize still on R { }
-campbell sweep on R { rotor_speed = W, speeds = [0, 30] rpm, about = given }
-floquet spin on R { rotor = shaft, steps = 16, set W = 60 rpm }
-"#,
+        format!(
+            "{ROTOR}simulate run on R {{ duration = 0.2 s, initial lag = 0.1 rad }}
+equilibrium rest on R {{ }}
+linearize still on R {{ }}
+campbell sweep on R {{ rotor_speed = W, speeds = [0, 30] rpm, about = given }}
+floquet spin on R {{ rotor = shaft, steps = 16, set W = 60 rpm }}
+"
+        ),
     )
     .unwrap();
     let wing = common::root().join("models/changizi1986/wing.mbd");

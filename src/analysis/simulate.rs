@@ -190,9 +190,7 @@ fn equilibrium_start(dy: &mut Dynamics, b: &Built, y0: &mut [f64]) -> Result<(),
     y0[nq..].copy_from_slice(&u);
     if !b.system.constraints.is_empty() {
         // The rest state satisfies the loops; the assembly gives the drives' velocities.
-        let mut y = y0.to_vec();
-        crate::solve::constrained::assemble(dy, &b.system, &b.model, &mut y, &vec![true; nq], &vec![false; b.system.nu]).map_err(one)?;
-        y0.copy_from_slice(&y);
+        crate::solve::constrained::assemble(dy, &b.system, &b.model, y0, &vec![true; nq], &vec![false; b.system.nu]).map_err(one)?;
     }
     Ok(())
 }
