@@ -53,18 +53,62 @@ pub fn prepare(
         return Err(v);
     }
     let st = model::initial_state(program, hm, &b.model, initial, &p).map_err(one)?;
-    let mut y0 = st.q;
-    y0.extend(st.u);
+    let mut y0 = st.q.clone();
+    y0.extend(&st.u);
     let mut warnings = Vec::new();
     let mut assembly = None;
     if !b.system.constraints.is_empty() {
         let mut dy = Dynamics::interpreted(&b.system, &b.tapes, &p);
         let (a, w) = crate::solve::constrained::assemble(&mut dy, &b.system, &b.model, &mut y0, &st.given_q, &st.given_u).map_err(one)?;
         warnings = w;
+        warnings.extend(changed_start_values(&b.model, &st, &y0));
         let active = dy.constrained.as_ref().map(|c| c.active.clone()).unwrap_or_default();
         assembly = Some((active, a));
     }
     Ok(Prepared { p, y0, warnings, assembly })
+}
+
+/// A start value for a message: in its unit, and in degrees for an angle.
+fn shown(v: f64, unit: &str) -> String {
+    match unit {
+        "rad" => format!("{} rad ({} deg)", crate::diag::num(v), crate::diag::num(v.to_degrees())),
+        "rad/s" => format!("{} rad/s ({} deg/s)", crate::diag::num(v), crate::diag::num(v.to_degrees())),
+        _ => format!("{} {unit}", crate::diag::num(v)),
+    }
+}
+
+/// W0503 for each joint whose start value, as the user gave it, the consistent
+/// initialisation had to change (the constraints could not hold with it): the joint, the
+/// value given and the value used. (Assembly moves the given values last, by 10⁻⁶ of the
+/// others' share, so a change above 10⁻⁶ of the value is a real one, not round-off.)
+fn changed_start_values(model: &crate::model::Model, st: &crate::model::InitialState, y0: &[f64]) -> Vec<Diagnostic> {
+    let nq = st.q.len();
+    let mut out: Vec<Diagnostic> = Vec::new();
+    let mut seen = std::collections::HashSet::new();
+    let levels = [
+        (&st.q, &st.given_q, &st.given_at_q, &model.coordinates, 0, "start value"),
+        (&st.u, &st.given_u, &st.given_at_u, &model.speeds, nq, "start rate"),
+    ];
+    for (given, is_given, at, info, offset, what) in levels {
+        for k in 0..given.len() {
+            let (Some(span), true) = (at[k], is_given[k]) else { continue };
+            let (g, used) = (given[k], y0[offset + k]);
+            if (used - g).abs() <= 1e-6 * g.abs().max(1.0) || !seen.insert((offset == 0, info[k].joint)) {
+                continue;
+            }
+            let s = &info[k];
+            out.push(
+                Diagnostic::warning(
+                    Code::InitialValueChanged,
+                    format!("the {what} of joint `{}` was changed to satisfy the constraints", model.joints[s.joint].name),
+                )
+                .at(span, format!("given {}, used {}", shown(g, &s.unit), shown(used, &s.unit)))
+                .note("the joints of a closed loop or driven joints fix some start values; the given one cannot hold together with them")
+                .hint("give start values only to the joints that the mechanism's degrees of freedom leave free (e.g. the crank of a loop)"),
+            );
+        }
+    }
+    out
 }
 
 /// The speeds of a steady state: the rates of the joints driven at a constant speed

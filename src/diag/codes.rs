@@ -63,6 +63,7 @@ codes! {
     UnknownKind = "E0217", "unknown body or joint kind";
     NoSuchNode = "E0218", "mesh has no such node";
     SizeLimit = "E0219", "model exceeds a size limit";
+    PortMismatch = "E0220", "component argument is the wrong kind of model element";
     DimensionMismatch = "E0301", "dimension mismatch";
     TypeMismatch = "E0302", "value of the wrong type";
     LengthMismatch = "E0303", "vector or matrix of the wrong size";
@@ -137,6 +138,7 @@ codes! {
     NoGravity = "W0402", "model without gravity";
     RedundantConstraints = "W0501", "redundant constraints";
     SpringOnDrivenJoint = "W0502", "spring-damper on a driven joint";
+    InitialValueChanged = "W0503", "start value changed by the consistent initialisation";
     LargeOutput = "W0701", "run writes a large result file";
 }
 

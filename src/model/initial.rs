@@ -73,6 +73,9 @@ pub struct InitialState {
     /// the others first).
     pub given_q: Vec<bool>,
     pub given_u: Vec<bool>,
+    /// Where each coordinate's and speed's start value is written (`None` if not given).
+    pub given_at_q: Vec<Option<Span>>,
+    pub given_at_u: Vec<Option<Span>>,
 }
 
 /// Evaluates nodes of a DAG over parameter values.
@@ -98,6 +101,8 @@ pub fn initial_state(
         u: vec![0.0; model.nu()],
         given_q: vec![false; model.nq()],
         given_u: vec![false; model.nu()],
+        given_at_q: vec![None; model.nq()],
+        given_at_u: vec![None; model.nu()],
     };
     no_loop_starts(hm, model, overrides)?;
     for j in &model.joints {
@@ -163,6 +168,12 @@ fn joint_start(
     };
     let ev = |v: &InitialValue| eval_p(&program.dag, &v.nodes(), p);
     let (qo, uo) = (j.q_offset, j.u_offset);
+    if let Some((_, span)) = &sv.init {
+        st.given_at_q[qo..qo + j.nq].iter_mut().for_each(|g| *g = Some(*span));
+    }
+    if let Some((_, span)) = sv.rate.as_ref().or(sv.vel.as_ref()) {
+        st.given_at_u[uo..uo + j.nu].iter_mut().for_each(|g| *g = Some(*span));
+    }
     if sv.init.is_some() {
         st.given_q[qo..qo + j.nq].iter_mut().for_each(|g| *g = true);
     }

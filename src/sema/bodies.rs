@@ -38,8 +38,8 @@ impl<'a> Elaborator<'a> {
         }
         let stmts: &'a [Stmt] = body.as_ref().map_or(&[], |b| &b.stmts);
         let planar = self.models[m].space == Space::Planar;
-        let props = self.props("a rigid body", stmts, &[], &["mass", "inertia", "com", "at", "orientation", "shape"]);
-        let cx = self.cx_for(m, &decl.env);
+        let cx = self.cx_decl(m, decl);
+        let props = self.props_in("a rigid body", stmts, &[], &["mass", "inertia", "com", "at", "orientation", "shape"], &cx);
         let shape = self.body_shape(decl, &props, &cx)?;
         let mass = match props.get("mass") {
             Some((k, e)) => self.eval(e, &cx).and_then(|v| self.expect_scalar(v, Dim::MASS, e.span, Some(k.span))).map(|n| (n, e.span)),
@@ -146,7 +146,7 @@ impl<'a> Elaborator<'a> {
                     );
                     failed = true;
                 }
-                let Ok(pname) = self.decl_name(m, name, cx) else {
+                let Ok(pname) = self.point_name(m, name, cx) else {
                     failed = true;
                     continue;
                 };
@@ -176,7 +176,7 @@ impl<'a> Elaborator<'a> {
                     }
                     Err(_) => failed = true,
                 }
-            } else if !matches!(s.kind, StmtKind::Property { .. }) {
+            } else if !matches!(s.kind, StmtKind::Property { .. } | StmtKind::If { .. }) {
                 self.error(
                     Diagnostic::error(Code::NotAllowedHere, "only properties and `point` declarations belong in a body block")
                         .at(s.span, "not allowed in a body"),
@@ -309,6 +309,7 @@ impl<'a> Elaborator<'a> {
             ));
         };
         match ent {
+            Entity::Instance(k) => self.instance_field(m, k, field, cx),
             Entity::Body(BodyRef::Ground) => match f {
                 "origin" => Ok(Value::Point(PointRef { body: BodyRef::Ground, offset: [Dag::ZERO; 3] })),
                 _ => Err(self.error(

@@ -35,6 +35,7 @@ pub enum ItemRef {
     Const(usize),
     Fn(usize),
     Model(usize),
+    Component(usize),
     Analysis(usize),
 }
 
@@ -62,13 +63,21 @@ pub struct Cx {
     /// Model that measurement functions (`position`, `rate`, …) refer to; `None` where they
     /// are not allowed (everything but outputs).
     pub measure_model: Option<usize>,
-    /// Local names: loop variables, function parameters.
+    /// Local names: loop variables, function parameters, a component's parameters.
     pub env: Vec<(String, Value)>,
+    /// Inside a component instance (an index into the model's `instances`), whose prefix
+    /// (`main_l.`, `gear[1].wheel.`) makes a name `x` the model element `main_l.x`.
+    pub instance: Option<usize>,
 }
 
 impl Cx {
     pub fn file(module: usize) -> Cx {
-        Cx { module, model: None, measure_model: None, env: Vec::new() }
+        Cx { module, model: None, measure_model: None, env: Vec::new(), instance: None }
+    }
+
+    /// The top level of model `model` (defined in `module`).
+    pub fn model(module: usize, model: usize) -> Cx {
+        Cx { module, model: Some(model), measure_model: None, env: Vec::new(), instance: None }
     }
 }
 
@@ -81,7 +90,12 @@ pub struct Elaborator<'a> {
     consts: HashMap<(usize, usize), Lazy<Value>>,
     pub(super) call_stack: Vec<(usize, usize)>,
     pub models: Vec<ModelState<'a>>,
-    pub model_items: HashMap<(usize, usize), Lazy<usize>>,
+    /// The elaborated model of each (module, item, compile-time arguments): one per variant.
+    pub model_items: HashMap<(usize, usize, String), Lazy<usize>>,
+    /// The component instance whose elements are being elaborated: (model, instance).
+    pub(super) current_instance: Option<(usize, usize)>,
+    /// Components being expanded (module, item), innermost last: one seen again is recursion.
+    pub(super) component_stack: Vec<(usize, usize)>,
     pub analyses: Vec<hir::Analysis>,
     /// Set while a planar model is elaborated: 2-vectors then get z = 0.
     pub planar: bool,
@@ -115,6 +129,8 @@ impl<'a> Elaborator<'a> {
             call_stack: Vec::new(),
             models: Vec::new(),
             model_items: HashMap::new(),
+            current_instance: None,
+            component_stack: Vec::new(),
             analyses: Vec::new(),
             planar: false,
             limits: crate::limits::get(),
@@ -131,8 +147,26 @@ impl<'a> Elaborator<'a> {
     }
 
     pub fn error(&mut self, d: Diagnostic) -> Reported {
-        self.diags.push(d);
+        self.diagnose(d);
         Reported
+    }
+
+    /// Adds a diagnostic; inside a component instance, with a label at each instantiation
+    /// that led there (innermost first), so that an error in a component's text says which
+    /// of its uses it is about.
+    pub fn diagnose(&mut self, mut d: Diagnostic) {
+        let mut at = self.current_instance;
+        while let Some((m, k)) = at {
+            let inst = &self.models[m].instances[k];
+            d = d.also(inst.span, format!("in `{}`, an instance of component `{}`", inst.name, inst.component));
+            at = inst.parent.map(|p| (m, p));
+        }
+        self.diags.push(d);
+    }
+
+    /// The name prefix of the elements of `instance` in model `m` (empty for the model itself).
+    pub fn prefix(&self, m: usize, instance: Option<usize>) -> &str {
+        instance.map_or("", |k| self.models[m].instances[k].prefix.as_str())
     }
 
     /// Reports that the limit `name` (of value `value`) is passed at `span`, once per
@@ -141,7 +175,7 @@ impl<'a> Elaborator<'a> {
         if !self.over_limit {
             self.over_limit = true;
             let (note, hint) = crate::limits::advice(name, value);
-            self.diags.push(Diagnostic::error(Code::SizeLimit, message).at(span, label).note(note).hint(hint));
+            self.diagnose(Diagnostic::error(Code::SizeLimit, message).at(span, label).note(note).hint(hint));
         }
         Reported
     }
@@ -155,6 +189,7 @@ impl<'a> Elaborator<'a> {
                 ast::Item::Const(c) => (&c.name, ItemRef::Const(i)),
                 ast::Item::Fn(f) => (&f.name, ItemRef::Fn(i)),
                 ast::Item::Model(md) => (&md.name, ItemRef::Model(i)),
+                ast::Item::Component(c) => (&c.name, ItemRef::Component(i)),
                 ast::Item::Analysis(a) => (&a.name, ItemRef::Analysis(i)),
                 ast::Item::Use(u) => {
                     let Some(&target) = module.uses.get(&i) else { continue };
@@ -197,7 +232,7 @@ impl<'a> Elaborator<'a> {
             }
             if let Some((_, first)) = scope.items.get(&name.name) {
                 let first = *first;
-                self.diags.push(
+                self.diagnose(
                     Diagnostic::error(Code::DuplicateName, format!("`{}` is defined twice", name.name))
                         .at(name.span, "defined again here")
                         .also(first, "first defined here")
@@ -308,7 +343,7 @@ impl<'a> Elaborator<'a> {
         Ok(Some(match r {
             ItemRef::Const(i) => self.const_value(module, i)?,
             ItemRef::Fn(i) => Value::Func(Callable::User { module, item: i }),
-            ItemRef::Model(_) | ItemRef::Analysis(_) => return Ok(None),
+            ItemRef::Model(_) | ItemRef::Component(_) | ItemRef::Analysis(_) => return Ok(None),
         }))
     }
 
@@ -332,27 +367,35 @@ impl<'a> Elaborator<'a> {
 
     /// Model items (`model`) visible from a module, for `simulate … on MODEL`.
     pub fn find_model(&self, module: usize, path: &[Ident]) -> Option<(usize, usize)> {
+        self.find_item(module, path, |r| if let ItemRef::Model(i) = r { Some(i) } else { None })
+    }
+
+    /// Component items visible from a module, for `instance NAME = COMPONENT(…)`.
+    pub fn find_component(&self, module: usize, path: &[Ident]) -> Option<(usize, usize)> {
+        self.find_item(module, path, |r| if let ItemRef::Component(i) = r { Some(i) } else { None })
+    }
+
+    /// The item `path` names from `module` (its own, imported, glob-imported, or `alias::Name`)
+    /// if `want` accepts its kind: (module, item).
+    fn find_item(&self, module: usize, path: &[Ident], want: impl Fn(ItemRef) -> Option<usize>) -> Option<(usize, usize)> {
         if path.len() == 2 {
             // `alias::Model` through `use "./file.mbd" as alias` or `use std::m`.
             return match self.scopes[module].imports.get(&path[0].name) {
-                Some(Import::Module(m)) => match self.scopes[*m].items.get(&path[1].name) {
-                    Some((ItemRef::Model(i), _)) => Some((*m, *i)),
-                    _ => None,
-                },
+                Some(Import::Module(m)) => self.scopes[*m].items.get(&path[1].name).and_then(|(r, _)| want(*r)).map(|i| (*m, i)),
                 _ => None,
             };
         }
-        let name = path.last()?.name.as_str();
-        let find = |m: usize| match self.scopes[m].items.get(name) {
-            Some((ItemRef::Model(i), _)) => Some((m, *i)),
-            _ => None,
-        };
+        if path.len() != 1 {
+            return None;
+        }
+        let name = path[0].name.as_str();
+        let find = |m: usize| self.scopes[m].items.get(name).and_then(|(r, _)| want(*r)).map(|i| (m, i));
         if let Some(r) = find(module) {
             return Some(r);
         }
         if let Some(Import::Item { module: m, name: n, .. }) = self.scopes[module].imports.get(name) {
-            if let Some((ItemRef::Model(i), _)) = self.scopes[*m].items.get(n) {
-                return Some((*m, *i));
+            if let Some(i) = self.scopes[*m].items.get(n).and_then(|(r, _)| want(*r)) {
+                return Some((*m, i));
             }
         }
         self.scopes[module].globs.iter().find_map(|g| find(*g))
@@ -396,7 +439,13 @@ impl<'a> Elaborator<'a> {
     fn visible_names<'s>(&'s self, cx: &'s Cx) -> Vec<&'s str> {
         let mut v: Vec<&str> = cx.env.iter().map(|(n, _)| n.as_str()).collect();
         if let Some(m) = cx.model {
-            v.extend(self.models[m].names.keys().map(String::as_str));
+            // Inside an instance, its own elements without the prefix.
+            let prefix = self.prefix(m, cx.instance);
+            let own = self.models[m].names.keys().filter_map(move |n| n.strip_prefix(prefix));
+            v.extend(own.filter(|n| !n.contains('.')));
+            if let Some(k) = cx.instance {
+                v.extend(self.models[m].instances[k].args.iter().map(|a| a.param.name.name.as_str()));
+            }
         }
         let s = &self.scopes[cx.module];
         v.extend(s.items.keys().map(String::as_str));
@@ -414,8 +463,20 @@ impl<'a> Elaborator<'a> {
         if let Some((_, v)) = cx.env.iter().rev().find(|(n, _)| n == name) {
             return Ok(v.clone());
         }
+        if let Some(v) = self.instance_parameter(name, cx) {
+            return v;
+        }
         if let Some(m) = cx.model {
-            if let Some(v) = self.model_lookup(m, name, id.span)? {
+            // Inside a component instance only its own elements are visible (and the ground):
+            // the parent's reach it through the component's parameters.
+            let found = match cx.instance {
+                None => self.model_lookup(m, name, id.span)?,
+                Some(_) => {
+                    let full = format!("{}{name}", self.prefix(m, cx.instance));
+                    self.model_lookup(m, &full, id.span)?
+                }
+            };
+            if let Some(v) = found {
                 return self.output_as_value(v, cx);
             }
         }

@@ -377,8 +377,9 @@ impl<'a> Elaborator<'a> {
     /// The elaborated flexible body of declaration `decl`.
     pub fn flexible_body(&mut self, m: usize, decl: &Decl<'a>, stmts: &'a [Stmt]) -> R<hir::Body> {
         let planar = self.models[m].space == Space::Planar;
-        let props = self.props("a flexible body", stmts, &[], &["at", "orientation", "mesh", "modes", "damping", "stiffening", "regions"]);
-        let cx = self.cx_for(m, &decl.env);
+        let cx = self.cx_decl(m, decl);
+        let props =
+            self.props_in("a flexible body", stmts, &[], &["at", "orientation", "mesh", "modes", "damping", "stiffening", "regions"], &cx);
         let (at, orientation, orientation_span) = self.flexible_frame(planar, &props, &cx)?;
         let Some((_, mesh_e)) = props.get("mesh") else {
             return Err(self.error(
@@ -449,7 +450,7 @@ impl<'a> Elaborator<'a> {
         let mut failed = false;
         for s in stmts {
             let StmtKind::Point { name, value, body } = &s.kind else {
-                if !matches!(s.kind, StmtKind::Property { .. }) {
+                if !matches!(s.kind, StmtKind::Property { .. } | StmtKind::If { .. }) {
                     self.error(
                         Diagnostic::error(Code::NotAllowedHere, "only properties and `point` declarations belong in a body block")
                             .at(s.span, "not allowed in a body"),
@@ -458,7 +459,7 @@ impl<'a> Elaborator<'a> {
                 }
                 continue;
             };
-            let Ok(pname) = self.decl_name(m, name, cx) else {
+            let Ok(pname) = self.point_name(m, name, cx) else {
                 failed = true;
                 continue;
             };
@@ -491,7 +492,7 @@ impl<'a> Elaborator<'a> {
                 }
             };
             if let Some(b) = body {
-                let pp = self.props("a node point", &b.stmts, &[], &["mass", "inertia"]);
+                let pp = self.props_in("a node point", &b.stmts, &[], &["mass", "inertia"], cx);
                 let mut lm = Lumped { node, mass: 0.0, inertia: [[0.0; 3]; 3] };
                 if let Some((k, e)) = pp.get("mass") {
                     let v = self.eval(e, cx)?;

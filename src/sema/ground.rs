@@ -56,7 +56,7 @@ impl<'a> Elaborator<'a> {
     /// Reports every statement of a block that is not a property (E0215).
     pub(super) fn only_properties(&mut self, stmts: &[Stmt], what: &str) {
         for s in stmts {
-            if !matches!(s.kind, StmtKind::Property { .. }) {
+            if !matches!(s.kind, StmtKind::Property { .. } | StmtKind::If { .. }) {
                 self.error(
                     Diagnostic::error(Code::NotAllowedHere, format!("only properties belong in a {what} block"))
                         .at(s.span, "not allowed here"),
@@ -114,9 +114,9 @@ impl<'a> Elaborator<'a> {
 
     fn runway_inner(&mut self, m: usize, decl: &Decl<'a>) -> R<hir::Runway> {
         let StmtKind::Runway { body, .. } = &decl.stmt.kind else { unreachable!() };
-        let cx = self.cx_for(m, &decl.env);
+        let cx = self.cx_decl(m, decl);
         self.only_properties(&body.stmts, "runway");
-        let props = self.props("a runway", &body.stmts, &[], &["profile", "features", "roughness", "speed", "direction", "origin"]);
+        let props = self.props_in("a runway", &body.stmts, &[], &["profile", "features", "roughness", "speed", "direction", "origin"], &cx);
         let planar = self.models[m].space == Space::Planar;
         // Up: against gravity (constant), else +y (planar) or +z.
         let mut up = if planar { [0.0, 1.0, 0.0] } else { [0.0, 0.0, 1.0] };
@@ -436,11 +436,11 @@ impl<'a> Elaborator<'a> {
 
     fn contact_inner(&mut self, m: usize, ci: usize, decl: &Decl<'a>) -> R<hir::Contact> {
         let StmtKind::Contact { kind, args, args_span, body, .. } = &decl.stmt.kind else { unreachable!() };
-        let cx = self.cx_for(m, &decl.env);
+        let cx = self.cx_decl(m, decl);
         let stmts: &'a [Stmt] = body.as_ref().map_or(&[], |b| &b.stmts);
         self.only_properties(stmts, "contact");
         let (wheel, runway) = self.contact_ends(m, decl, kind, args, *args_span, &cx)?;
-        let props = self.props("a contact", stmts, &[], &["radius", "stiffness", "damping", "force", "restitution", "along"]);
+        let props = self.props_in("a contact", stmts, &[], &["radius", "stiffness", "damping", "force", "restitution", "along"], &cx);
         let vertical = match props.get("along") {
             None => false,
             Some((_, e)) => match &e.kind {

@@ -29,7 +29,7 @@ impl<'a> Elaborator<'a> {
 
     fn input_inner(&mut self, m: usize, decl: &Decl<'a>) -> R<hir::Input> {
         let StmtKind::Input { target, body, .. } = &decl.stmt.kind else { unreachable!() };
-        let cx = self.cx_for(m, &decl.env);
+        let cx = self.cx_decl(m, decl);
         let stmts: &'a [Stmt] = body.as_ref().map_or(&[], |b| &b.stmts);
         self.only_properties(stmts, "input");
         let (word, args) = self.input_load(target)?;
@@ -251,7 +251,7 @@ impl<'a> Elaborator<'a> {
     /// the state like a joint load; a motion's adds to a drive law, so it is read without
     /// measurements (a function of `t` and parameters).
     fn input_value(&mut self, m: usize, stmts: &'a [Stmt], motion: bool, dim: Dim, cx: &Cx) -> R<NodeId> {
-        let props = self.props("an input", stmts, &[], &["value"]);
+        let props = self.props_in("an input", stmts, &[], &["value"], cx);
         Ok(match props.get("value") {
             None => Dag::ZERO,
             Some((k, e)) => {

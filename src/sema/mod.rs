@@ -9,6 +9,7 @@
 pub mod analysis;
 pub mod bodies;
 pub mod builtins;
+pub mod components;
 pub mod eval;
 pub mod expect;
 pub mod expr;

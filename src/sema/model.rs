@@ -2,6 +2,7 @@
 //! constants, bodies, joints, spring-dampers and outputs evaluated — bodies lazily, so that a
 //! joint may use a body declared below it.
 
+use super::components::Level;
 use super::eval::{Cx, Elaborator, Lazy, Reported, R};
 use super::hir::{self, BodyRef, JointKind, Measure, Space, Vec3};
 use super::units::Dim;
@@ -26,15 +27,54 @@ pub enum MName {
     Input(usize),
     Runway(usize),
     Contact(usize),
+    Instance(usize),
 }
 
-/// A declaration found while collecting, with the loop variables it was declared under.
+/// A declaration found while collecting, with the loop variables (and component parameters)
+/// it was declared under and the scope its text is read in.
 #[derive(Clone, Debug)]
 pub struct Decl<'a> {
     pub stmt: &'a Stmt,
+    /// The full name: `link[2]`, `main_l.strut`.
     pub name: String,
     pub name_span: Span,
     pub env: Vec<(String, Value)>,
+    /// The module whose items the text sees (a component's own module).
+    pub module: usize,
+    /// The component instance it belongs to (`None` in the model itself).
+    pub instance: Option<usize>,
+}
+
+/// One `instance NAME = Component(…)` of a model (nested instances included).
+///
+/// Invariant: every element it declares is named `prefix` + its name in the component.
+#[derive(Clone, Debug)]
+pub struct Instance<'a> {
+    /// `main_l`, `gear[1].wheel`.
+    pub name: String,
+    /// `main_l.`: the prefix of its elements' names.
+    pub prefix: String,
+    /// The component's name.
+    pub component: String,
+    /// The instance's name where it is instantiated.
+    pub span: Span,
+    /// The instance it is declared in.
+    pub parent: Option<usize>,
+    /// The component's module.
+    pub module: usize,
+    /// The component's parameters, each bound to its argument (evaluated on first use, so
+    /// that an argument may name an element declared anywhere in the parent).
+    pub args: Vec<InstanceArg<'a>>,
+}
+
+/// A component parameter of an instance and the value it is bound to.
+#[derive(Clone, Debug)]
+pub struct InstanceArg<'a> {
+    pub param: &'a ast::FnParam,
+    /// The argument written at the instance (read where the instance is written), or `None`
+    /// for the parameter's default (read in the component's scope).
+    pub given: Option<(&'a ast::Expr, Cx)>,
+    pub state: Lazy<Value>,
 }
 
 #[derive(Clone, Debug)]
@@ -47,6 +87,11 @@ pub struct Slot<'a, T> {
 pub struct ModelState<'a> {
     pub module: usize,
     pub decl: &'a ast::ModelDecl,
+    /// The name in results and messages: `Aircraft`, or `Aircraft(modes = 2)` for a variant.
+    pub display: String,
+    /// The model's compile-time arguments with their values (defaults or the analysis's).
+    pub args: Vec<(String, Value)>,
+    pub instances: Vec<Instance<'a>>,
     pub space: Space,
     pub in_progress: bool,
     pub names: HashMap<String, (MName, Span)>,
@@ -97,7 +142,7 @@ impl<'a> ModelState<'a> {
             None => ([Dag::ZERO; 3], false, None),
         };
         hir::Model {
-            name: self.decl.name.name.clone(),
+            name: self.display.clone(),
             span: self.decl.name.span,
             space: self.space,
             gravity,
@@ -129,8 +174,19 @@ impl<'a> Props<'a> {
 
 impl<'a> Elaborator<'a> {
     /// Collects `key = value` properties of a block (plus named call arguments), reporting
-    /// unknown (E0206) and repeated (E0213) keys.
+    /// unknown (E0206) and repeated (E0213) keys. (For analysis blocks, whose callers refuse
+    /// every statement but properties.)
     pub fn props(&mut self, what: &str, stmts: &'a [Stmt], args: &'a [ast::Arg], allowed: &[&str]) -> Props<'a> {
+        self.props_where(what, stmts, args, allowed, None)
+    }
+
+    /// [`Self::props`] of an element's block, read in `cx`: properties inside `if` statements
+    /// count when their compile-time condition holds.
+    pub fn props_in(&mut self, what: &str, stmts: &'a [Stmt], args: &'a [ast::Arg], allowed: &[&str], cx: &Cx) -> Props<'a> {
+        self.props_where(what, stmts, args, allowed, Some(cx))
+    }
+
+    fn props_where(&mut self, what: &str, stmts: &'a [Stmt], args: &'a [ast::Arg], allowed: &[&str], cx: Option<&Cx>) -> Props<'a> {
         let mut map: HashMap<&'a str, (&'a Ident, &'a ast::Expr)> = HashMap::new();
         let mut entries: Vec<(&'a Ident, &'a ast::Expr)> = Vec::new();
         for a in args {
@@ -138,11 +194,7 @@ impl<'a> Elaborator<'a> {
                 entries.push((n, &a.value));
             }
         }
-        for s in stmts {
-            if let StmtKind::Property { key, value } = &s.kind {
-                entries.push((key, value));
-            }
-        }
+        self.property_entries(what, stmts, cx, false, &mut entries);
         for (k, v) in entries {
             if !allowed.contains(&k.name.as_str()) {
                 let hint = did_you_mean(&k.name, allowed.iter().copied()).map(|s| format!("did you mean `{s}`?"));
@@ -168,20 +220,64 @@ impl<'a> Elaborator<'a> {
         Props { map }
     }
 
-    /// Index of the elaborated model for a `model` item (elaborating it on first use).
+    /// The `key = value` statements of a block, with those of the taken branches of `if`
+    /// statements (when `cx` is given); other statements inside an `if` are refused (E0215).
+    fn property_entries(
+        &mut self,
+        what: &str,
+        stmts: &'a [Stmt],
+        cx: Option<&Cx>,
+        nested: bool,
+        out: &mut Vec<(&'a Ident, &'a ast::Expr)>,
+    ) {
+        for s in stmts {
+            match &s.kind {
+                StmtKind::Property { key, value } => out.push((key, value)),
+                StmtKind::If { cond, then, otherwise } => {
+                    let Some(cx) = cx else { continue };
+                    let Ok(taken) = self.static_condition(cond, cx) else { continue };
+                    if let Some(b) = if taken { Some(then) } else { otherwise.as_ref() } {
+                        self.property_entries(what, &b.stmts, Some(cx), true, out);
+                    }
+                }
+                _ if nested => {
+                    self.error(
+                        Diagnostic::error(Code::NotAllowedHere, format!("inside {what}, an `if` holds properties only"))
+                            .at(s.span, "not a property")
+                            .hint("put the `if` around the whole declaration, at the level of the model or component"),
+                    );
+                }
+                _ => {}
+            }
+        }
+    }
+
+    /// Index of the elaborated model for a `model` item with its default arguments
+    /// (elaborating it on first use).
     pub fn model_index(&mut self, module: usize, item: usize) -> R<usize> {
-        match self.model_items.get(&(module, item)) {
+        self.model_variant(module, item, None, module)
+    }
+
+    /// Index of the elaborated model for a `model` item with compile-time arguments `args`
+    /// (written in module `from`; `None`: the defaults). One elaboration per distinct set of
+    /// argument values.
+    pub fn model_variant(&mut self, module: usize, item: usize, args: Option<&'a [ast::Arg]>, from: usize) -> R<usize> {
+        let modules = self.modules;
+        let ast::Item::Model(decl) = &modules[module].ast.items[item] else { unreachable!() };
+        let (env, key, display) = self.model_arguments(decl, module, args, from)?;
+        match self.model_items.get(&(module, item, key.clone())) {
             Some(Lazy::Done(i)) => return Ok(*i),
             Some(Lazy::Failed) | Some(Lazy::Busy) => return Err(Reported),
             _ => {}
         }
-        self.model_items.insert((module, item), Lazy::Busy);
-        let modules = self.modules;
-        let ast::Item::Model(decl) = &modules[module].ast.items[item] else { unreachable!() };
+        self.model_items.insert((module, item, key.clone()), Lazy::Busy);
         let idx = self.models.len();
         self.models.push(ModelState {
             module,
             decl,
+            display,
+            args: env,
+            instances: Vec::new(),
             space: Space::Spatial,
             in_progress: true,
             names: HashMap::new(),
@@ -204,16 +300,19 @@ impl<'a> Elaborator<'a> {
             errors_before: self.diags.error_count(),
         });
         let saved_planar = self.planar;
+        let saved_instance = self.current_instance.take();
         self.elaborate_model(idx, decl);
+        self.current_instance = saved_instance;
         self.planar = saved_planar;
         self.models[idx].in_progress = false;
-        self.model_items.insert((module, item), Lazy::Done(idx));
+        self.model_items.insert((module, item, key), Lazy::Done(idx));
         Ok(idx)
     }
 
     fn elaborate_model(&mut self, m: usize, decl: &'a ast::ModelDecl) {
         let module = self.models[m].module;
-        let cx = Cx { module, model: Some(m), measure_model: None, env: Vec::new() };
+        let mut cx = Cx::model(module, m);
+        cx.env = self.models[m].args.clone();
         // The space decides how 2-vectors read, so it comes first.
         let mut gravity_expr = None;
         for s in &decl.body.stmts {
@@ -249,21 +348,17 @@ impl<'a> Elaborator<'a> {
                 StmtKind::Param { name, .. } => {
                     let i = self.models[m].params.len();
                     if self.declare(m, &name.name, name.span, MName::Param(i)) {
-                        let d = Decl { stmt: s, name: name.name.clone(), name_span: name.span, env: Vec::new() };
+                        let d =
+                            Decl { stmt: s, name: name.name.clone(), name_span: name.span, env: cx.env.clone(), module, instance: None };
                         self.models[m].params.push(Slot { decl: d, state: Lazy::Todo });
                     }
                 }
-                StmtKind::Const { name, .. } => {
-                    let i = self.models[m].consts.len();
-                    if self.declare(m, &name.name, name.span, MName::Const(i)) {
-                        let d = Decl { stmt: s, name: name.name.clone(), name_span: name.span, env: Vec::new() };
-                        self.models[m].consts.push(Slot { decl: d, state: Lazy::Todo });
-                    }
-                }
+                StmtKind::Const { .. } => self.declare_const(m, s, &cx),
                 _ => {}
             }
         }
-        self.collect(m, &decl.body.stmts, &cx, false);
+        self.collect(m, &decl.body.stmts, &cx, Level::Top);
+        self.check_instance_arguments(m);
         for i in 0..self.models[m].params.len() {
             let _ = self.param(m, i);
         }
@@ -469,25 +564,68 @@ impl<'a> Elaborator<'a> {
         } else {
             return;
         };
-        self.diags.push(
+        self.diagnose(
             Diagnostic::warning(Code::ShadowsBuiltin, format!("`{name}` hides {what}"))
                 .at(span, "declared here")
                 .hint(format!("rename it (e.g. `{name}_1`) so that {what} stays usable")),
         );
     }
 
-    /// Collects entity declarations, expanding `for` loops.
-    fn collect(&mut self, m: usize, stmts: &'a [Stmt], cx: &Cx, in_loop: bool) {
+    /// Registers a `const` of a model or component (at the top of its block) as a model slot.
+    pub(super) fn declare_const(&mut self, m: usize, s: &'a Stmt, cx: &Cx) {
+        let StmtKind::Const { name, .. } = &s.kind else { return };
+        let i = self.models[m].consts.len();
+        let full = format!("{}{}", self.prefix(m, cx.instance), name.name);
+        if self.declare(m, &full, name.span, MName::Const(i)) {
+            let d = Decl { stmt: s, name: full, name_span: name.span, env: cx.env.clone(), module: cx.module, instance: cx.instance };
+            self.models[m].consts.push(Slot { decl: d, state: Lazy::Todo });
+        }
+    }
+
+    /// Collects entity declarations, expanding `for` loops, `if` statements and component
+    /// instances.
+    pub(super) fn collect(&mut self, m: usize, stmts: &'a [Stmt], cx: &Cx, level: Level) {
         for s in stmts {
             match &s.kind {
-                StmtKind::Param { name, .. } | StmtKind::Const { name, .. } if in_loop => {
+                StmtKind::Param { name, .. } | StmtKind::Const { name, .. } if level == Level::Nested => {
                     self.error(
-                        Diagnostic::error(Code::NotAllowedHere, format!("`{}` cannot be declared inside `for`", name.name))
-                            .at(s.span, "declared in a loop")
-                            .hint("declare parameters and constants at the top of the model"),
+                        Diagnostic::error(Code::NotAllowedHere, format!("`{}` cannot be declared inside `for` or `if`", name.name))
+                            .at(s.span, "declared in a loop or a condition")
+                            .hint("declare parameters and constants at the top of the model or component"),
+                    );
+                }
+                StmtKind::Param { name, .. } if level == Level::Component => {
+                    self.error(
+                        Diagnostic::error(Code::NotAllowedHere, format!("a component cannot declare the parameter `{}`", name.name))
+                            .at(s.span, "`param` in a component")
+                            .hint(
+                                "make it a parameter of the component, `component NAME(…, k: N/m = …)`, and pass the model's `param` to it",
+                            ),
+                    );
+                }
+                StmtKind::Property { key, .. } if level == Level::Component => {
+                    self.error(
+                        Diagnostic::error(Code::UnknownProperty, format!("a component has no property `{}`", key.name))
+                            .at(key.span, "property of a component")
+                            .hint("`space` and `gravity` belong to the model; a component's values are its parameters"),
+                    );
+                }
+                StmtKind::Property { key, .. } if level == Level::Nested => {
+                    self.error(
+                        Diagnostic::error(Code::NotAllowedHere, format!("`{}` cannot be given inside `for` or `if`", key.name))
+                            .at(key.span, "a model property in a loop or a condition")
+                            .hint("give `space` and `gravity` once, at the top of the model"),
                     );
                 }
                 StmtKind::Param { .. } | StmtKind::Const { .. } | StmtKind::Property { .. } => {}
+                StmtKind::Instance { .. } => self.instantiate(m, s, cx),
+                StmtKind::If { cond, then, otherwise } => {
+                    let Ok(taken) = self.static_condition(cond, cx) else { continue };
+                    let block = if taken { Some(then) } else { otherwise.as_ref() };
+                    if let Some(b) = block {
+                        self.collect(m, &b.stmts, cx, Level::Nested);
+                    }
+                }
                 StmtKind::Body { name, .. }
                 | StmtKind::Joint { name, .. }
                 | StmtKind::Spring { name, .. }
@@ -495,8 +633,18 @@ impl<'a> Elaborator<'a> {
                 | StmtKind::Input { name, .. }
                 | StmtKind::Runway { name, .. }
                 | StmtKind::Contact { name, .. } => {
+                    if self.shadows_parameter(m, &name.ident, cx) {
+                        continue;
+                    }
                     let Ok(full) = self.decl_name(m, name, cx) else { continue };
-                    let decl = Decl { stmt: s, name: full.clone(), name_span: name.span, env: cx.env.clone() };
+                    let decl = Decl {
+                        stmt: s,
+                        name: full.clone(),
+                        name_span: name.span,
+                        env: cx.env.clone(),
+                        module: cx.module,
+                        instance: cx.instance,
+                    };
                     let st = &mut self.models[m];
                     let what = match &s.kind {
                         StmtKind::Body { .. } => MName::Body(st.bodies.len()),
@@ -556,7 +704,7 @@ impl<'a> Elaborator<'a> {
                         let mut icx = cx.clone();
                         let n = self.dag.constant(i as f64);
                         icx.env.push((var.name.clone(), Value::Num(n, Dim::NONE)));
-                        self.collect(m, &body.stmts, &icx, true);
+                        self.collect(m, &body.stmts, &icx, Level::Nested);
                     }
                 }
                 StmtKind::Point { .. } => {
@@ -577,23 +725,33 @@ impl<'a> Elaborator<'a> {
         }
     }
 
+    /// The full name of a declaration: with its index (`link[2]`) and its instance's prefix.
     pub(super) fn decl_name(&mut self, m: usize, name: &ast::DeclName, cx: &Cx) -> R<String> {
+        let base = format!("{}{}", self.prefix(m, cx.instance), name.ident.name);
         match &name.index {
-            None => Ok(name.ident.name.clone()),
+            None => Ok(base),
             Some(e) => {
                 let i = self.const_index(e, cx)?;
                 let st = &mut self.models[m];
-                st.indexed.insert(name.ident.name.clone());
-                let r = st.index_ranges.entry(name.ident.name.clone()).or_insert((i, i));
+                st.indexed.insert(base.clone());
+                let r = st.index_ranges.entry(base.clone()).or_insert((i, i));
                 r.0 = r.0.min(i);
                 r.1 = r.1.max(i);
-                Ok(format!("{}[{i}]", name.ident.name))
+                Ok(format!("{base}[{i}]"))
             }
         }
     }
 
-    pub(super) fn cx_for(&self, m: usize, env: &[(String, Value)]) -> Cx {
-        Cx { module: self.models[m].module, model: Some(m), measure_model: None, env: env.to_vec() }
+    /// The name of a point in its body: with its index, without the instance's prefix (a
+    /// point belongs to its body, `main_l.axle.hub`).
+    pub(super) fn point_name(&mut self, m: usize, name: &ast::DeclName, cx: &Cx) -> R<String> {
+        let full = self.decl_name(m, name, cx)?;
+        Ok(full.strip_prefix(self.prefix(m, cx.instance)).map(str::to_string).unwrap_or(full))
+    }
+
+    /// Where a declaration's text is evaluated: its module, loop variables and instance.
+    pub(super) fn cx_decl(&self, m: usize, decl: &Decl) -> Cx {
+        Cx { module: decl.module, model: Some(m), measure_model: None, env: decl.env.clone(), instance: decl.instance }
     }
 
     /// A name declared in model `m`.
@@ -614,6 +772,7 @@ impl<'a> Elaborator<'a> {
             }
             MName::Runway(i) => Value::Entity(Entity::Runway(i)),
             MName::Contact(i) => Value::Entity(Entity::Contact(i)),
+            MName::Instance(i) => Value::Entity(Entity::Instance(i)),
             MName::Input(_) => {
                 return Err(self.error(
                     Diagnostic::error(Code::WrongKind, format!("input `{name}` is not a value"))
@@ -653,7 +812,10 @@ impl<'a> Elaborator<'a> {
         }
         let decl = slot.decl.clone();
         list(&mut self.models[m])[i].state = Lazy::Busy;
+        // Diagnostics of an element of a component instance name the instance.
+        let saved = std::mem::replace(&mut self.current_instance, decl.instance.map(|k| (m, k)));
         let r = compute(self, &decl);
+        self.current_instance = saved;
         list(&mut self.models[m])[i].state = match &r {
             Ok(x) => Lazy::Done(x.clone()),
             Err(_) => Lazy::Failed,
@@ -675,14 +837,14 @@ impl<'a> Elaborator<'a> {
         };
         if let (ast::ExprKind::Number { value: v, unit: None }, None) = (literal, ty) {
             if *v == 0.0 {
-                self.diags.push(
+                self.diagnose(
                     Diagnostic::warning(Code::UnitlessZero, format!("parameter `{}` is a bare 0, so it is dimensionless", name.name))
                         .at(value.span, "no unit")
                         .hint(format!("write `param {} = 0 m` (or the unit it should have) to give it a dimension", name.name)),
                 );
             }
         }
-        let cx = self.cx_for(m, &[]);
+        let cx = self.cx_decl(m, decl);
         let v = self.eval(value, &cx)?;
         let v = self.check_annotation(v, ty.as_ref(), value.span)?;
         match v {
@@ -704,7 +866,7 @@ impl<'a> Elaborator<'a> {
 
     fn model_const_inner(&mut self, m: usize, decl: &Decl<'a>) -> R<Value> {
         let StmtKind::Const { value, ty, .. } = &decl.stmt.kind else { unreachable!() };
-        let cx = self.cx_for(m, &[]);
+        let cx = self.cx_decl(m, decl);
         let v = self.eval(value, &cx)?;
         let v = self.check_annotation(v, ty.as_ref(), value.span)?;
         let nodes = v.nodes();

@@ -17,6 +17,8 @@ pub enum Entity {
     Output(usize),
     Runway(usize),
     Contact(usize),
+    /// A component instance (index into the model's instances).
+    Instance(usize),
 }
 
 /// A function value.
@@ -65,6 +67,7 @@ impl Value {
             Value::Entity(Entity::Output(_)) => "an output".into(),
             Value::Entity(Entity::Runway(_)) => "a runway".into(),
             Value::Entity(Entity::Contact(_)) => "a contact".into(),
+            Value::Entity(Entity::Instance(_)) => "a component instance".into(),
             Value::Point(_) => "a point".into(),
             Value::Func(_) => "a function".into(),
             Value::Module(..) => "a module".into(),

@@ -26,6 +26,7 @@ pub enum Item {
     Const(ConstDecl),
     Fn(FnDecl),
     Model(ModelDecl),
+    Component(ComponentDecl),
     Analysis(AnalysisDecl),
 }
 
@@ -59,11 +60,33 @@ pub struct UseDecl {
 /// A dimension annotation on a `const`, `param` or function parameter.
 #[derive(Clone, Debug)]
 pub struct TypeAnn {
-    /// `None` for dimensionless (`1`).
+    /// `None` for dimensionless (`1`) and for a model element (`element`).
     pub unit: Option<UnitExpr>,
     /// `[unit]`: a vector.
     pub vector: bool,
+    /// `body`, `point`, `joint`, `runway`: a component parameter that is a model element.
+    pub element: Option<ElementAnn>,
     pub span: Span,
+}
+
+/// The kind of model element a component parameter connects to (a port).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ElementAnn {
+    Body,
+    Point,
+    Joint,
+    Runway,
+}
+
+impl ElementAnn {
+    pub fn word(self) -> &'static str {
+        match self {
+            ElementAnn::Body => "body",
+            ElementAnn::Point => "point",
+            ElementAnn::Joint => "joint",
+            ElementAnn::Runway => "runway",
+        }
+    }
 }
 
 #[derive(Clone, Debug)]
@@ -92,6 +115,17 @@ pub struct FnDecl {
 #[derive(Clone, Debug)]
 pub struct ModelDecl {
     pub name: Ident,
+    /// `model NAME(modes = 6) { … }`: compile-time arguments, each with a default.
+    pub params: Vec<FnParam>,
+    pub body: Block,
+    pub span: Span,
+}
+
+/// `component NAME(params) { … }`.
+#[derive(Clone, Debug)]
+pub struct ComponentDecl {
+    pub name: Ident,
+    pub params: Vec<FnParam>,
     pub body: Block,
     pub span: Span,
 }
@@ -103,6 +137,8 @@ pub struct AnalysisDecl {
     pub name: Ident,
     /// The model, possibly through a module alias: `Pendulum` or `lib::Pendulum`.
     pub model: Vec<Ident>,
+    /// `on Aircraft(modes = 2)`: the model's compile-time arguments (`None` without parentheses).
+    pub model_args: Option<Vec<Arg>>,
     pub body: Block,
     pub span: Span,
 }
@@ -135,8 +171,9 @@ pub struct Arg {
 pub enum RecordItem {
     /// `*`: every output.
     All(Span),
-    /// `name`, `name[3]` or `name[*]` (`index = Some(None)`).
-    Name { name: Ident, index: Option<Option<Expr>>, span: Span },
+    /// `name`, `name[3]` or `name[*]` (`index = Some(None)`), after the instances it belongs
+    /// to (`gear[0].stroke`: `prefix = [(gear, Some(0))]`).
+    Name { prefix: Vec<(Ident, Option<Expr>)>, name: Ident, index: Option<Option<Expr>>, span: Span },
 }
 
 #[derive(Clone, Debug)]
@@ -205,6 +242,20 @@ pub enum StmtKind {
         value: Expr,
         /// Properties of the point (a lumped mass at a node of a flexible body).
         body: Option<Block>,
+    },
+    /// `instance NAME = Component(args)`.
+    Instance {
+        name: DeclName,
+        component: Vec<Ident>,
+        args: Vec<Arg>,
+        args_span: Span,
+    },
+    /// `if cond { … } else { … }`: statements that exist only when the condition holds
+    /// (`otherwise` is empty without `else`; `else if` is a nested `If` in it).
+    If {
+        cond: Expr,
+        then: Block,
+        otherwise: Option<Block>,
     },
     For {
         var: Ident,

@@ -502,8 +502,8 @@ fn seed_000_aircraft_drop_and_wing_modes() {
     let strut = (84_000.0 + wing) * G / 1.5e7;
     let tire = (84_000.0 + wing + 19_000.0) * G / 2.0e7;
     assert!((strut - 0.074229).abs() < 1e-6 && (tire - 0.064991).abs() < 1e-6);
-    assert!((out("stroke_l") - strut).abs() < 1e-9 && (out("stroke_r") - strut).abs() < 1e-9, "stroke {}", out("stroke_l"));
-    assert!((out("tire_l_force") / 2.0e7 - tire).abs() < 1e-9, "tire deflection {}", out("tire_l_force") / 2.0e7);
+    assert!((out("gear_l.stroke") - strut).abs() < 1e-9 && (out("gear_r.stroke") - strut).abs() < 1e-9, "stroke {}", out("gear_l.stroke"));
+    assert!((out("gear_l.tire_force") / 2.0e7 - tire).abs() < 1e-9, "tire deflection {}", out("gear_l.tire_force") / 2.0e7);
 }
 
 /// The seed-001 style transport (`models/transport/transport.mbd`): the static trim carries

@@ -9,7 +9,7 @@ use crate::syntax::ast::{self, ExprKind, StmtKind};
 
 impl<'a> Elaborator<'a> {
     pub(super) fn campbell_analysis(&mut self, m: usize, module: usize, a: &'a ast::AnalysisDecl) -> R<hir::CampbellAnalysis> {
-        let cx = Cx { module, model: Some(m), measure_model: None, env: Vec::new() };
+        let cx = Cx::model(module, m);
         let linearize = self.linearize_analysis(m, module, a, &["rotor_speed", "speeds"])?;
         // (`linearize_analysis` checked the properties; here only the two of the diagram.)
         let find = |k: &str| {
@@ -77,7 +77,7 @@ impl<'a> Elaborator<'a> {
     }
 
     pub(super) fn floquet_analysis(&mut self, m: usize, module: usize, a: &'a ast::AnalysisDecl) -> R<hir::FloquetAnalysis> {
-        let cx = Cx { module, model: Some(m), measure_model: None, env: Vec::new() };
+        let cx = Cx::model(module, m);
         let mut linearize = self.linearize_analysis(m, module, a, &["rotor", "period", "steps", "blades"])?;
         linearize.about = hir::Start::Given;
         let find = |k: &str| {
@@ -179,7 +179,7 @@ impl<'a> Elaborator<'a> {
         a: &'a ast::AnalysisDecl,
         extra: &[&str],
     ) -> R<hir::LinearizeAnalysis> {
-        let cx = Cx { module, model: Some(m), measure_model: None, env: Vec::new() };
+        let cx = Cx::model(module, m);
         let mut allowed = vec!["about", "time"];
         allowed.extend_from_slice(extra);
         let props = self.props("a linearize analysis", &a.body.stmts, &[], &allowed);

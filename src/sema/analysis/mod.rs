@@ -63,7 +63,7 @@ impl<'a> Elaborator<'a> {
             );
             return;
         };
-        let Ok(m) = self.model_index(mm, mi) else { return };
+        let Ok(m) = self.model_variant(mm, mi, a.model_args.as_deref(), module) else { return };
         let saved = self.planar;
         self.planar = self.models[m].space == Space::Planar;
         let r = if kind == "equilibrium" {
@@ -131,7 +131,7 @@ impl<'a> Elaborator<'a> {
     }
 
     fn equilibrium(&mut self, m: usize, module: usize, a: &'a ast::AnalysisDecl) -> R<hir::EquilibriumAnalysis> {
-        let cx = Cx { module, model: Some(m), measure_model: None, env: Vec::new() };
+        let cx = Cx::model(module, m);
         let props = self.props("an equilibrium analysis", &a.body.stmts, &[], &["tolerance", "max_iterations", "time"]);
         let mut failed = false;
         let mut out = hir::EquilibriumAnalysis { sets: Vec::new(), initial: Vec::new(), tolerance: 1e-10, max_iterations: 50, time: 0.0 };
@@ -291,23 +291,34 @@ impl<'a> Elaborator<'a> {
         for it in items {
             match it {
                 RecordItem::All(_) => return Ok(None),
-                RecordItem::Name { name, index, span } => {
+                RecordItem::Name { prefix, name, index, span } => {
+                    // `gear[0].stroke`: the output's full name.
+                    let mut base = String::new();
+                    for (inst, idx) in prefix {
+                        base.push_str(&inst.name);
+                        if let Some(e) = idx {
+                            let Ok(i) = self.const_index(e, cx) else { return Err(Reported) };
+                            base.push_str(&format!("[{i}]"));
+                        }
+                        base.push('.');
+                    }
+                    base.push_str(&name.name);
                     let matches: Vec<usize> = match index {
-                        None => names.iter().position(|n| *n == name.name).into_iter().collect(),
+                        None => names.iter().position(|n| *n == base).into_iter().collect(),
                         Some(None) => {
-                            names.iter().enumerate().filter(|(_, n)| n.starts_with(&format!("{}[", name.name))).map(|(i, _)| i).collect()
+                            names.iter().enumerate().filter(|(_, n)| n.starts_with(&format!("{base}["))).map(|(i, _)| i).collect()
                         }
                         Some(Some(e)) => {
                             let Ok(i) = self.const_index(e, cx) else {
                                 failed = true;
                                 continue;
                             };
-                            let full = format!("{}[{i}]", name.name);
+                            let full = format!("{base}[{i}]");
                             names.iter().position(|n| *n == full).into_iter().collect()
                         }
                     };
                     if matches.is_empty() {
-                        let hint = did_you_mean(&name.name, names.iter().map(|s| s.as_str())).map(|s| format!("did you mean `{s}`?"));
+                        let hint = did_you_mean(&base, names.iter().map(|s| s.as_str())).map(|s| format!("did you mean `{s}`?"));
                         let mut d = Diagnostic::error(
                             Code::UnknownOutput,
                             format!("model `{}` has no output `{}`", self.models[m].decl.name.name, self.sources.snippet(*span)),
@@ -385,7 +396,7 @@ impl<'a> Elaborator<'a> {
             }
             for ai in applicable {
                 let m = self.analyses[ai].model;
-                let cx = Cx { module: 0, model: Some(m), measure_model: None, env: Vec::new() };
+                let cx = Cx::model(0, m);
                 let saved = self.planar;
                 self.planar = self.models[m].space == Space::Planar;
                 let r = self.param_set(m, &o.name, span, &expr, &cx);

@@ -9,7 +9,7 @@ use crate::syntax::ast::{self, StmtKind};
 
 impl<'a> Elaborator<'a> {
     pub(super) fn modes_analysis(&mut self, m: usize, module: usize, a: &'a ast::AnalysisDecl) -> R<hir::ModesAnalysis> {
-        let cx = Cx { module, model: Some(m), measure_model: None, env: Vec::new() };
+        let cx = Cx::model(module, m);
         let props = self.props("a modes analysis", &a.body.stmts, &[], &["body", "count", "rotation", "axis"]);
         for s in &a.body.stmts {
             if !matches!(s.kind, StmtKind::Property { .. }) {

@@ -12,7 +12,7 @@ use crate::syntax::ast::{self, ExprKind, StmtKind};
 impl<'a> Elaborator<'a> {
     pub(super) fn simulate(&mut self, m: usize, module: usize, a: &'a ast::AnalysisDecl) -> R<hir::Simulate> {
         // Names of the model first, then those of the analysis' own file.
-        let cx = Cx { module, model: Some(m), measure_model: None, env: Vec::new() };
+        let cx = Cx::model(module, m);
         let props = self.props(
             "a simulate analysis",
             &a.body.stmts,

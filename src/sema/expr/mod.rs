@@ -114,26 +114,34 @@ impl Elaborator<'_> {
 
     /// Evaluates `base[index]`: an element declared in a `for` loop, or an element of a value.
     fn index(&mut self, base: &Expr, index: &Expr, span: Span, cx: &Cx) -> R<Value> {
-        // `link[i]`: an element declared in a `for` loop.
+        // `link[i]`: an element declared in a `for` loop (of this model or component, or of
+        // an instance: `gear.link[i]`).
+        let mut looped = None;
         if let ExprKind::Path(segs) = &base.kind {
             let local = cx.env.iter().any(|(n, _)| *n == segs[0].name);
             if let (1, Some(m), false) = (segs.len(), cx.model, local) {
-                if self.models[m].indexed.contains(&segs[0].name) {
-                    let i = self.const_index(index, cx)?;
-                    let name = format!("{}[{i}]", segs[0].name);
-                    return match self.model_lookup(m, &name, span)? {
-                        Some(v) => self.output_as_value(v, cx),
-                        None => {
-                            let range = self.models[m].index_range(&segs[0].name);
-                            Err(self.error(
-                                Diagnostic::error(Code::BadIndex, format!("there is no `{name}`"))
-                                    .at(index.span, format!("index {i} is out of range"))
-                                    .maybe_hint(range.map(|(lo, hi)| format!("`{}` is declared for indices {lo}..={hi}", segs[0].name))),
-                            ))
-                        }
-                    };
+                let full = format!("{}{}", self.prefix(m, cx.instance), segs[0].name);
+                if self.models[m].indexed.contains(&full) {
+                    looped = Some(full);
                 }
             }
+        } else if let ExprKind::Field { .. } = &base.kind {
+            looped = self.instance_indexed(base, cx)?;
+        }
+        if let (Some(base_name), Some(m)) = (looped, cx.model) {
+            let i = self.const_index(index, cx)?;
+            let name = format!("{base_name}[{i}]");
+            return match self.model_lookup(m, &name, span)? {
+                Some(v) => self.output_as_value(v, cx),
+                None => {
+                    let range = self.models[m].index_range(&base_name);
+                    Err(self.error(
+                        Diagnostic::error(Code::BadIndex, format!("there is no `{name}`"))
+                            .at(index.span, format!("index {i} is out of range"))
+                            .maybe_hint(range.map(|(lo, hi)| format!("`{base_name}` is declared for indices {lo}..={hi}"))),
+                    ))
+                }
+            };
         }
         let v = self.eval(base, cx)?;
         let i = self.const_index(index, cx)?;
@@ -176,7 +184,8 @@ impl Elaborator<'_> {
     /// item or import)? Looks only; evaluates nothing.
     fn is_user_name(&self, name: &str, cx: &Cx) -> bool {
         cx.env.iter().any(|(n, _)| n == name)
-            || cx.model.is_some_and(|m| self.models[m].names.contains_key(name))
+            || cx.model.is_some_and(|m| self.models[m].names.contains_key(&format!("{}{name}", self.prefix(m, cx.instance))))
+            || cx.model.zip(cx.instance).is_some_and(|(m, k)| self.models[m].instances[k].args.iter().any(|a| a.param.name.name == name))
             || self.scopes[cx.module].items.contains_key(name)
             || self.scopes[cx.module].imports.contains_key(name)
     }
@@ -195,7 +204,7 @@ impl Elaborator<'_> {
                 // The quantity as written up to the unit factor before this one.
                 let before = Span { file: whole.file, start: whole.start, end: u.factors[i - 1].name.span.end };
                 let quantity = self.sources.snippet(before).trim_end().trim_end_matches('(').trim_end().to_string();
-                self.diags.push(
+                self.diagnose(
                     Diagnostic::warning(Code::UnitShadowsName, format!("`{unit}` is read as a unit here, not as your `{unit}`"))
                         .at(f.name.span, format!("the unit `{unit}`"))
                         .note("after a number, `*` and `/` followed by a unit name continue the unit")
@@ -509,7 +518,7 @@ impl Elaborator<'_> {
                 Some(a) => Some((a.value, a.span)),
                 None => match &p.default {
                     Some(d) => {
-                        let dcx = Cx { module, model: None, measure_model: cx.measure_model, env: env.clone() };
+                        let dcx = Cx { module, model: None, measure_model: cx.measure_model, env: env.clone(), instance: None };
                         match self.eval(d, &dcx) {
                             Ok(v) => Some((v, d.span)),
                             Err(_) => {
@@ -552,7 +561,7 @@ impl Elaborator<'_> {
             ));
         }
         self.call_stack.push((module, item));
-        let bcx = Cx { module, model: None, measure_model: cx.measure_model, env };
+        let bcx = Cx { module, model: None, measure_model: cx.measure_model, env, instance: None };
         let r = self.eval(&f.body, &bcx);
         self.call_stack.pop();
         r

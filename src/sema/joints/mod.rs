@@ -33,10 +33,10 @@ impl<'a> Elaborator<'a> {
             return Err(self.error(d));
         };
         let planar = self.models[m].space == Space::Planar;
-        let cx = self.cx_for(m, &decl.env);
+        let cx = self.cx_decl(m, decl);
         let stmts: &'a [Stmt] = body.as_ref().map_or(&[], |b| &b.stmts);
         for s in stmts {
-            if !matches!(s.kind, StmtKind::Property { .. }) {
+            if !matches!(s.kind, StmtKind::Property { .. } | StmtKind::If { .. }) {
                 self.error(
                     Diagnostic::error(Code::NotAllowedHere, "only properties belong in a joint block").at(s.span, "not allowed in a joint"),
                 );
@@ -51,7 +51,7 @@ impl<'a> Elaborator<'a> {
             ));
         }
         let what = format!("a {} joint", jk.name());
-        let props = self.props(&what, stmts, args, allowed);
+        let props = self.props_in(&what, stmts, args, allowed, &cx);
         let ends = self.joint_ends(m, jk, decl, args, *args_span, &cx)?;
         let JointEnds { parent, parent_span, child, child_span, .. } = ends;
         let (position, candidates) = self.joint_position(m, &ends, &props, &cx)?;
@@ -335,7 +335,7 @@ impl<'a> Elaborator<'a> {
                 law,
             };
             if let Some((_, ds)) = driven {
-                self.diags.push(spring_on_drive(&decl.name, decl.name_span, ds));
+                self.diagnose(spring_on_drive(&decl.name, decl.name_span, ds));
             }
             self.models[m].springs.push(Slot { decl: decl.clone(), state: Lazy::Done(sd) });
             self.models[m].joint_springs.insert(ji, idx);
@@ -526,7 +526,7 @@ impl<'a> Elaborator<'a> {
 
     fn output_inner(&mut self, m: usize, decl: &Decl<'a>) -> R<hir::Output> {
         let StmtKind::Output { value, unit, .. } = &decl.stmt.kind else { unreachable!() };
-        let mut cx = self.cx_for(m, &decl.env);
+        let mut cx = self.cx_decl(m, decl);
         cx.measure_model = Some(m);
         let v = self.eval(value, &cx)?;
         let (components, dim) = match v {

@@ -19,10 +19,10 @@ impl<'a> Elaborator<'a> {
 
     fn spring_inner(&mut self, m: usize, decl: &Decl<'a>) -> R<hir::SpringDamper> {
         let StmtKind::Spring { on, args, body, .. } = &decl.stmt.kind else { unreachable!() };
-        let cx = self.cx_for(m, &decl.env);
+        let cx = self.cx_decl(m, decl);
         let stmts: &'a [Stmt] = body.as_ref().map_or(&[], |b| &b.stmts);
         for s in stmts {
-            if !matches!(s.kind, StmtKind::Property { .. }) {
+            if !matches!(s.kind, StmtKind::Property { .. } | StmtKind::If { .. }) {
                 self.error(
                     Diagnostic::error(Code::NotAllowedHere, "only properties belong in a spring-damper block")
                         .at(s.span, "not allowed here"),
@@ -94,9 +94,9 @@ impl<'a> Elaborator<'a> {
             None => return Err(Reported),
         }
         if let Some((_, ds)) = self.joint(m, j)?.driven {
-            self.diags.push(spring_on_drive(&decl.name, decl.name_span, ds));
+            self.diagnose(spring_on_drive(&decl.name, decl.name_span, ds));
         }
-        let props = self.props("a joint spring-damper", stmts, args, &["k", "c", "offset", "torque", "force"]);
+        let props = self.props_in("a joint spring-damper", stmts, args, &["k", "c", "offset", "torque", "force"], cx);
         let (kd, cd, od) = spring_dims(jk.unwrap());
         let offset = self.opt_scalar(&props, "offset", od, cx)?;
         let law = self.force_law(m, j, jk.unwrap(), &props, cx)?;
@@ -140,7 +140,7 @@ impl<'a> Elaborator<'a> {
                     .at(decl.stmt.span, "no relative motion"),
             ));
         }
-        let props = self.props("a spring-damper", stmts, args, &["k", "c", "length"]);
+        let props = self.props_in("a spring-damper", stmts, args, &["k", "c", "length"], cx);
         let free = self.opt_scalar(&props, "length", Dim::LENGTH, cx)?;
         Ok((SpringDraft::Points { a: pts[0], b: pts[1], free_length: free.map(|x| x.0) }, (props, Dim::STIFFNESS, Dim::DAMPING)))
     }

@@ -80,23 +80,33 @@ pub(super) fn syntax_error(file: FileId, text: &str, e: pest::error::Error<Rule>
     };
     let span = Span::new(file, pos, end.max(pos));
     // Declarations of the full language that this version does not read yet.
-    const PLANNED: &[&str] = &["component", "table", "material", "section", "force", "instance", "port", "sweep"];
+    const PLANNED: &[&str] = &["table", "material", "section", "force", "port", "sweep"];
     let planned = |tok: &str, span: Span| {
         Diagnostic::error(Code::SyntaxError, format!("`{tok}` declarations are not supported by this version of mbdc"))
             .at(span, "not available yet")
             .note("this version reads: use, const, fn, model, param, body, joint, spring_damper, point, output, input, runway, contact, for, and the analyses simulate, equilibrium, modes, linearize, campbell")
     };
+    if found.as_deref() == Some("component") && expected.iter().any(|e| e.starts_with("a statement")) {
+        return Diagnostic::error(Code::SyntaxError, "a `component` is declared at file level, not inside a model")
+            .at(span, "inside a block")
+            .hint("declare `component NAME(…) { … }` beside the model and write `instance NAME = COMPONENT(…)` in it");
+    }
     if let Some(tok) = found.as_deref().filter(|t| PLANNED.contains(t)) {
         if expected.iter().any(|e| e.starts_with("a statement") || e.contains("`model`") || e.contains("property")) {
             return planned(tok, span);
         }
     }
-    // At file level `component Wheel { … }` reads like an analysis `KIND NAME on MODEL`: the
-    // parser stops at `{`; blame the word that starts the item.
+    // At file level `table T { … }` reads like an analysis `KIND NAME on MODEL`: the parser
+    // stops at `{`; blame the word that starts the item.
     if expected.iter().any(|e| e.contains("`on`")) {
         let line_start = text[..pos].rfind('\n').map_or(0, |i| i + 1);
         let line = &text[line_start..];
         let word: String = line.trim_start().chars().take_while(|c| c.is_alphanumeric() || *c == '_').collect();
+        if word == "component" {
+            return Diagnostic::error(Code::SyntaxError, message)
+                .at(span, "unexpected here")
+                .hint("a component lists its parameters in parentheses: `component Wheel(mount: body, r: m = 0.5 m) { … }`, or `component Wheel() { … }`");
+        }
         if PLANNED.contains(&word.as_str()) {
             let start = line_start + (line.len() - line.trim_start().len());
             return planned(&word, Span::new(file, start, start + word.len()));

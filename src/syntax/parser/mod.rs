@@ -55,13 +55,26 @@ pub fn parse_file(file: FileId, text: &str) -> Result<File, Diagnostic> {
                 items.push(Item::Const(ConstDecl { name, ty, value, span }))
             }
             Rule::fn_decl => items.push(Item::Fn(cx.fn_decl(p))),
-            Rule::model_decl => {
+            Rule::model_decl | Rule::component_decl => {
                 let span = cx.span(&p);
+                let rule = p.as_rule();
                 let mut it = p.into_inner();
-                it.next(); // kw_model
+                it.next(); // kw_model, kw_component
                 let name = cx.ident(it.next().unwrap());
-                let body = cx.block(it.next().unwrap());
-                items.push(Item::Model(ModelDecl { name, body, span }))
+                let mut params = Vec::new();
+                let mut body = None;
+                for q in it {
+                    match q.as_rule() {
+                        Rule::params => params = q.into_inner().map(|f| cx.fn_param(f)).collect(),
+                        _ => body = Some(cx.block(q)),
+                    }
+                }
+                let body = body.unwrap();
+                items.push(if rule == Rule::model_decl {
+                    Item::Model(ModelDecl { name, params, body, span })
+                } else {
+                    Item::Component(ComponentDecl { name, params, body, span })
+                })
             }
             Rule::analysis_decl => {
                 let span = cx.span(&p);
@@ -70,8 +83,14 @@ pub fn parse_file(file: FileId, text: &str) -> Result<File, Diagnostic> {
                 let name = cx.ident(it.next().unwrap());
                 it.next(); // kw_on
                 let model = it.next().unwrap().into_inner().map(|i| cx.ident(i)).collect();
-                let body = cx.block(it.next().unwrap());
-                items.push(Item::Analysis(AnalysisDecl { kind, name, model, body, span }))
+                let mut q = it.next().unwrap();
+                let mut model_args = None;
+                if q.as_rule() == Rule::call_args {
+                    model_args = Some(cx.args(q));
+                    q = it.next().unwrap();
+                }
+                let body = cx.block(q);
+                items.push(Item::Analysis(AnalysisDecl { kind, name, model, model_args, body, span }))
             }
             Rule::EOI => {}
             r => unreachable!("unexpected top-level rule {r:?}"),
@@ -226,15 +245,40 @@ impl Cx {
         let span = self.span(&p);
         let inner = p.into_inner().next().unwrap();
         match inner.as_rule() {
-            Rule::one_ann => TypeAnn { unit: None, vector: false, span },
-            Rule::unit_expr => TypeAnn { unit: Some(self.unit_expr(inner)), vector: false, span },
+            Rule::entity_ann => {
+                let element = match inner.as_str() {
+                    "body" => ElementAnn::Body,
+                    "point" => ElementAnn::Point,
+                    "joint" => ElementAnn::Joint,
+                    _ => ElementAnn::Runway,
+                };
+                TypeAnn { unit: None, vector: false, element: Some(element), span }
+            }
+            Rule::one_ann => TypeAnn { unit: None, vector: false, element: None, span },
+            Rule::unit_expr => TypeAnn { unit: Some(self.unit_expr(inner)), vector: false, element: None, span },
             Rule::vector_ann => {
                 let q = inner.into_inner().next().unwrap();
                 let unit = if q.as_rule() == Rule::unit_expr { Some(self.unit_expr(q)) } else { None };
-                TypeAnn { unit, vector: true, span }
+                TypeAnn { unit, vector: true, element: None, span }
             }
             _ => unreachable!(),
         }
+    }
+
+    /// One parameter of a function, component or model: name, optional type, optional default.
+    fn fn_param(&self, q: Pair<Rule>) -> FnParam {
+        let mut pi = q.into_inner();
+        let name = self.ident(pi.next().unwrap());
+        let mut ty = None;
+        let mut default = None;
+        for r in pi {
+            match r.as_rule() {
+                Rule::type_ann => ty = Some(self.type_ann(r)),
+                Rule::expr => default = Some(self.expr(r)),
+                _ => unreachable!(),
+            }
+        }
+        FnParam { name, ty, default }
     }
 
     fn fn_decl(&self, p: Pair<Rule>) -> FnDecl {
@@ -246,20 +290,7 @@ impl Cx {
         let mut body = None;
         for q in it {
             match q.as_rule() {
-                Rule::fn_param => {
-                    let mut pi = q.into_inner();
-                    let name = self.ident(pi.next().unwrap());
-                    let mut ty = None;
-                    let mut default = None;
-                    for r in pi {
-                        match r.as_rule() {
-                            Rule::type_ann => ty = Some(self.type_ann(r)),
-                            Rule::expr => default = Some(self.expr(r)),
-                            _ => unreachable!(),
-                        }
-                    }
-                    params.push(FnParam { name, ty, default });
-                }
+                Rule::fn_param => params.push(self.fn_param(q)),
                 Rule::expr => body = Some(self.expr(q)),
                 _ => unreachable!(),
             }
@@ -350,6 +381,17 @@ impl Cx {
                 StmtKind::Initial { target, value }
             }
             Rule::record_stmt => self.record_stmt(p),
+            Rule::instance_decl => {
+                let mut it = p.into_inner();
+                it.next(); // kw_instance
+                let name = self.decl_name(it.next().unwrap());
+                let component = it.next().unwrap().into_inner().map(|i| self.ident(i)).collect();
+                let a = it.next().unwrap();
+                let args_span = self.span(&a);
+                let args = self.args(a);
+                StmtKind::Instance { name, component, args, args_span }
+            }
+            Rule::if_stmt => self.if_stmt(p),
             Rule::property => {
                 let mut it = p.into_inner();
                 let key = self.ident(it.next().unwrap());
@@ -469,14 +511,41 @@ impl Cx {
 
     fn record_item(&self, p: Pair<Rule>) -> RecordItem {
         let span = self.span(&p);
-        let mut it = p.into_inner();
-        let first = it.next().unwrap();
-        if first.as_rule() == Rule::star {
+        let mut it = p.into_inner().peekable();
+        if it.peek().is_some_and(|q| q.as_rule() == Rule::star) {
             return RecordItem::All(span);
         }
-        let name = self.ident(first);
+        let mut prefix = Vec::new();
+        while it.peek().is_some_and(|q| q.as_rule() == Rule::record_prefix) {
+            let mut pi = it.next().unwrap().into_inner();
+            let ident = self.ident(pi.next().unwrap());
+            prefix.push((ident, pi.next().map(|e| self.expr(e))));
+        }
+        let name = self.ident(it.next().unwrap());
         let index = it.next().map(|q| if q.as_rule() == Rule::star { None } else { Some(self.expr(q)) });
-        RecordItem::Name { name, index, span }
+        RecordItem::Name { prefix, name, index, span }
+    }
+
+    /// `if cond { … } [else { … } | else if …]`.
+    fn if_stmt(&self, p: Pair<Rule>) -> StmtKind {
+        let mut it = p.into_inner();
+        it.next(); // kw_if
+        let cond = self.expr(it.next().unwrap());
+        let then = self.block(it.next().unwrap());
+        let mut otherwise = None;
+        for q in it {
+            match q.as_rule() {
+                Rule::kw_else => {}
+                Rule::block => otherwise = Some(self.block(q)),
+                _ => {
+                    // `else if …`: one nested statement in the else branch.
+                    let span = self.span(&q);
+                    let kind = self.if_stmt(q);
+                    otherwise = Some(Block { stmts: vec![Stmt { kind, span }], span });
+                }
+            }
+        }
+        StmtKind::If { cond, then, otherwise }
     }
 }
 
