@@ -80,7 +80,8 @@ fn shown(v: f64, unit: &str) -> String {
 /// W0503 for each joint whose start value, as the user gave it, the consistent
 /// initialisation had to change (the constraints could not hold with it): the joint, the
 /// value given and the value used. (Assembly moves the given values last, by 10⁻⁶ of the
-/// others' share, so a change above 10⁻⁶ of the value is a real one, not round-off.)
+/// others' share, and a change below 10⁻⁴ of the value, or of one unit, is that share, not a
+/// value the constraints refused.)
 fn changed_start_values(model: &crate::model::Model, st: &crate::model::InitialState, y0: &[f64]) -> Vec<Diagnostic> {
     let nq = st.q.len();
     let mut out: Vec<Diagnostic> = Vec::new();
@@ -93,7 +94,7 @@ fn changed_start_values(model: &crate::model::Model, st: &crate::model::InitialS
         for k in 0..given.len() {
             let (Some(span), true) = (at[k], is_given[k]) else { continue };
             let (g, used) = (given[k], y0[offset + k]);
-            if (used - g).abs() <= 1e-6 * g.abs().max(1.0) || !seen.insert((offset == 0, info[k].joint)) {
+            if (used - g).abs() <= 1e-4 * g.abs().max(1.0) || !seen.insert((offset == 0, info[k].joint)) {
                 continue;
             }
             let s = &info[k];
