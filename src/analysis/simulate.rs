@@ -86,7 +86,13 @@ impl Outcome for SimOutcome {
         let mut lines = vec![format!(
             "{}: {} to t = {} s in {:.3} s ({} steps, {} rejected, {} evaluations, {} backend) -> {}",
             sm.analysis,
-            if tr.error.is_some() { "stopped early, partial results" } else { "simulated" },
+            if tr.error.is_some() {
+                "stopped early, partial results".to_string()
+            } else if let Some(f) = &tr.stopped_by {
+                format!("stopped by event `{}` at t = {:.9} s, simulated", f.event, f.time)
+            } else {
+                "simulated".to_string()
+            },
             sm.t_end,
             sm.wall_time_s,
             sm.steps,
@@ -97,6 +103,10 @@ impl Outcome for SimOutcome {
         )];
         if let Some(e) = &sm.energy {
             lines.push(format!("    energy: {}", post::energy_line(e)));
+        }
+        if !tr.event_counts.is_empty() {
+            let counts: Vec<String> = tr.event_counts.iter().map(|(n, c)| format!("`{n}` {c}×")).collect();
+            lines.push(format!("    events: {}", counts.join(", ")));
         }
         let impacts = &tr.stats.impacts;
         if !impacts.is_empty() {
@@ -268,6 +278,7 @@ fn simulate_with(c: &Compiled, analysis: usize, backend: Backend, progress: bool
         columns: record_columns(b, hm, sim),
         params: pr.p.clone(),
         progress,
+        events: sim.events.clone(),
     };
     let start = std::time::Instant::now();
     let mut tr = match &implicit {
@@ -337,6 +348,9 @@ fn summary(
         }),
         constraints,
         impacts: tr.stats.impacts.clone(),
+        events: tr.events.clone(),
+        event_counts: tr.event_counts.iter().map(|(n, c)| post::EventCount { event: n.clone(), count: *c }).collect(),
+        stopped_by: tr.stopped_by.clone(),
         csv: format!("{}.csv", a.name),
         timings: Timings::default(),
     }

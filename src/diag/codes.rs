@@ -74,6 +74,8 @@ codes! {
     BadSetValue = "E0309", "invalid parameter override";
     StateDependent = "E0310", "value must not depend on time or on the motion";
     BadIndex = "E0311", "invalid index";
+    EventNeverCrosses = "E0312", "event condition can never change";
+    EventUnsupported = "E0313", "not supported in an event";
     NonPositiveMass = "E0401", "mass is not positive";
     InertiaNotPositive = "E0402", "inertia tensor is not positive definite";
     InertiaTriangle = "E0403", "principal moments violate the triangle inequality";
@@ -124,6 +126,7 @@ codes! {
     LinearizationFailed = "E0618", "linear model cannot be formed at the operating point";
     InputNotLinearizable = "E0619", "motion input cannot be linearized at a moving state";
     MotionNotIntegrated = "E0620", "motion to an operating point or over a period could not be integrated";
+    EventSetInvalid = "E0621", "event gives a parameter a value that is not finite";
     OutputWriteFailed = "E0701", "result file cannot be written";
     JitFailed = "E0702", "compiled back end unavailable";
     JitCacheRefused = "E0703", "cache directory of compiled equations is not private";

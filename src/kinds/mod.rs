@@ -6,6 +6,7 @@
 //! of the crate but the DAG, so the front end and the later stages can share these tables
 //! without importing one another.
 
+pub mod event;
 pub mod num;
 pub mod sym;
 

@@ -44,10 +44,25 @@ pub struct Summary {
     /// Impacts at rigid stops and touch-downs (time, element, impulse, approach and rebound
     /// rates, the held constraints' impulses), in time order.
     pub impacts: Vec<crate::solve::rk::Impact>,
+    /// Every firing of the events (`when … { … }`), in time order: the event's name, time,
+    /// how many times it had fired, and with `record` the recorded columns' values (in the
+    /// order of `columns`, display units).
+    pub events: Vec<crate::solve::events::Firing>,
+    /// How many times each event fired, in the analysis' order.
+    pub event_counts: Vec<EventCount>,
+    /// The firing whose `stop` ended the run at `t_end` (a success: `status` is `ok`).
+    pub stopped_by: Option<crate::solve::events::Firing>,
     pub csv: String,
     /// Seconds by stage: parsing, checking and building the file, compiling its equations,
     /// and this run's solve (the writing of this file is not in it).
     pub timings: crate::timings::Timings,
+}
+
+/// How many times an event fired.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct EventCount {
+    pub event: String,
+    pub count: u64,
 }
 
 /// How the constraints were held.

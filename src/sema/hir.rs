@@ -598,6 +598,8 @@ pub struct Simulate {
     pub report: Option<Report>,
     /// `ground_speed = …`: replaces the `speed` of every runway of the model for this run.
     pub ground_speed: Option<GroundSpeed>,
+    /// `when CONDITION { ACTIONS }`: events located on the integrator's dense output.
+    pub events: Vec<crate::kinds::event::Event>,
 }
 
 /// Third-octave or octave bands.

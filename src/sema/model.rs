@@ -573,6 +573,13 @@ impl<'a> Elaborator<'a> {
                             .hint("put them in `simulate NAME on MODEL { … }`"),
                     );
                 }
+                StmtKind::When { .. } => {
+                    self.error(
+                        Diagnostic::error(Code::NotAllowedHere, "an event `when …` belongs in a `simulate` analysis")
+                            .at(s.span, "inside a model")
+                            .hint("put it in `simulate NAME on MODEL { … }`: events act on one run"),
+                    );
+                }
             }
         }
     }

@@ -23,6 +23,7 @@
 
 use super::dense;
 use super::dynamics::Dynamics;
+use super::events::Watch;
 use super::gen_alpha::{active_rows, consistent_start, PointRef, Sample, Work, Worst};
 use super::implicit_step::{self, Outcome, Stepper};
 use super::rk::{Stats, StopReason};
@@ -59,17 +60,19 @@ pub fn integrate(
     y0: &[f64],
     s: &Settings,
     samples: &[f64],
+    watch: &mut Watch,
     mut sample: impl FnMut(&mut Dynamics, Sample),
 ) -> Outcome {
     let (nq, nu) = (sys.nq, sys.nu);
     let nc = sys.constraints.len();
     let active = active_rows(dy, nc);
     let evals0 = dy.evals;
-    let (udot0, lambda0) = match consistent_start(dy, y0) {
+    let (udot0, lambda0) = match consistent_start(dy, 0.0, y0) {
         Ok(v) => v,
         Err(f) => return (Stats::default(), Err((StopReason::InitialFault(f), None))),
     };
     let cur = Point { q: y0[..nq].to_vec(), u: y0[nq..].to_vec(), udot: udot0, lambda: lambda0 };
+    watch.arm(dy, 0.0, y0, Some((&cur.udot, &cur.lambda)));
     let mut next = 0;
     while next < samples.len() && samples[next] <= 0.0 {
         sample(dy, Sample { t: 0.0, y: y0, udot: &cur.udot, lambda: &cur.lambda });
@@ -80,7 +83,7 @@ pub fn integrate(
     let h = s.step.or(c.first_step).unwrap_or((c.t_end * 1e-4).min(c.max_step)).min(c.max_step);
     let mut stepper =
         Bdf { sys, w: Work::new(sys, nu + active.len()), active, prev: cur.clone(), trial: cur.clone(), cur, h_prev: None, control: c };
-    implicit_step::run(dy, &mut stepper, c, s.step, h, samples, next, evals0, sample)
+    implicit_step::run(dy, &mut stepper, c, s.step, h, samples, next, evals0, watch, sample)
 }
 
 /// A BDF run: the current point, the point before it and the step that led from it (none
@@ -136,6 +139,23 @@ impl Stepper for Bdf<'_> {
 
     fn state(&self) -> Vec<f64> {
         self.cur.q.iter().chain(&self.cur.u).copied().collect()
+    }
+
+    fn parts(&mut self) -> (&mut Work, PointRef<'_>, PointRef<'_>) {
+        (&mut self.w, self.cur.point(), self.trial.point())
+    }
+
+    /// The history before an event does not carry over the jump: restart with backward
+    /// Euler, as at t = 0.
+    fn restart(&mut self, dy: &mut Dynamics, t: f64, y: &[f64]) -> Result<(), super::dynamics::Fault> {
+        let nq = self.sys.nq;
+        let (udot, lambda) = consistent_start(dy, t, y)?;
+        self.cur.q.copy_from_slice(&y[..nq]);
+        self.cur.u.copy_from_slice(&y[nq..]);
+        self.cur.udot = udot;
+        self.cur.lambda = lambda;
+        self.h_prev = None;
+        Ok(())
     }
 }
 

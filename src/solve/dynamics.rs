@@ -195,6 +195,15 @@ impl Dynamics {
         self.input[l0..].copy_from_slice(lambda);
     }
 
+    /// Sets parameter `i` to `value` for every later evaluation (an event's `set`). Nothing
+    /// is precomputed from the parameters but the screen of the mass matrix's pivots, which
+    /// is refreshed at the next evaluation.
+    pub fn set_param(&mut self, i: usize, value: f64) {
+        let p0 = 1 + self.nq + 2 * self.nu;
+        self.input[p0 + i] = value;
+        self.until_refresh = 0;
+    }
+
     /// The input vector as last set (t, q, u, u̇, p, λ).
     pub(super) fn input(&self) -> &[f64] {
         &self.input

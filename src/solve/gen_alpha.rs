@@ -32,6 +32,7 @@
 
 use super::dense;
 use super::dynamics::Dynamics;
+use super::events::Watch;
 use super::implicit_step::{self, Outcome, Stepper};
 use super::rk::{Stats, StopReason};
 use super::StepControl;
@@ -263,6 +264,44 @@ impl Work {
         Worst { index, value }
     }
 
+    /// The state between the points `a` (at t) and `b` (at t + h) at time `ts`, into the
+    /// sample buffers: as [`Work::sample_between`] interpolates.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn interpolate(&mut self, dy: &mut Dynamics, t: f64, h: f64, a: PointRef, b: PointRef, ts: f64) {
+        let qd0 = coordinate_rates(dy, t, a.q, a.u);
+        let qd1 = coordinate_rates(dy, t + h, b.q, b.u);
+        self.interpolate_with(dy, t, h, a, b, ts, &qd0, &qd1);
+    }
+
+    /// The interpolated state at `ts` from the coordinate rates at both ends.
+    #[allow(clippy::too_many_arguments)]
+    fn interpolate_with(&mut self, dy: &Dynamics, t: f64, h: f64, a: PointRef, b: PointRef, ts: f64, qd0: &[f64], qd1: &[f64]) {
+        let (nq, nu, nc) = (a.q.len(), a.u.len(), a.lambda.len());
+        let th = ((ts - t) / h).min(1.0);
+        let (h00, h10, h01, h11) = (
+            2.0 * th.powi(3) - 3.0 * th * th + 1.0,
+            th.powi(3) - 2.0 * th * th + th,
+            -2.0 * th.powi(3) + 3.0 * th * th,
+            th.powi(3) - th * th,
+        );
+        for i in 0..nq {
+            self.ys[i] = h00 * a.q[i] + h10 * h * qd0[i] + h01 * b.q[i] + h11 * h * qd1[i];
+        }
+        dy.normalize_quaternions(&mut self.ys);
+        for i in 0..nu {
+            self.ys[nq + i] = (1.0 - th) * a.u[i] + th * b.u[i];
+            self.uds[i] = (1.0 - th) * a.udot[i] + th * b.udot[i];
+        }
+        for i in 0..nc {
+            self.ls[i] = (1.0 - th) * a.lambda[i] + th * b.lambda[i];
+        }
+    }
+
+    /// The interpolated state, u̇ and λ (after [`Work::interpolate`]).
+    pub(super) fn interpolated(&self) -> (&[f64], &[f64], &[f64]) {
+        (&self.ys, &self.uds, &self.ls)
+    }
+
     /// Calls `sample` at each of `samples[*next..]` in (t, t + h] (and, when t + h is the end
     /// time `t_end`, at any left at it by round-off): cubic Hermite interpolation of q from the
     /// rates q̇ = N(q) u at both ends, linear of u, u̇ and λ.
@@ -280,7 +319,6 @@ impl Work {
         sample: &mut impl FnMut(&mut Dynamics, Sample),
     ) {
         let tnew = t + h;
-        let (nq, nu, nc) = (a.q.len(), a.u.len(), a.lambda.len());
         let within = |ts: f64| ts <= tnew * (1.0 + 1e-14) || ((tnew - t_end).abs() < 1e-9 * h && ts <= t_end * (1.0 + 1e-12));
         if *next >= samples.len() || !within(samples[*next]) {
             return;
@@ -289,38 +327,21 @@ impl Work {
         let qd1 = coordinate_rates(dy, tnew, b.q, b.u);
         while *next < samples.len() && within(samples[*next]) {
             let ts = samples[*next];
-            let th = ((ts - t) / h).min(1.0);
-            let (h00, h10, h01, h11) = (
-                2.0 * th.powi(3) - 3.0 * th * th + 1.0,
-                th.powi(3) - 2.0 * th * th + th,
-                -2.0 * th.powi(3) + 3.0 * th * th,
-                th.powi(3) - th * th,
-            );
-            for i in 0..nq {
-                self.ys[i] = h00 * a.q[i] + h10 * h * qd0[i] + h01 * b.q[i] + h11 * h * qd1[i];
-            }
-            dy.normalize_quaternions(&mut self.ys);
-            for i in 0..nu {
-                self.ys[nq + i] = (1.0 - th) * a.u[i] + th * b.u[i];
-                self.uds[i] = (1.0 - th) * a.udot[i] + th * b.udot[i];
-            }
-            for i in 0..nc {
-                self.ls[i] = (1.0 - th) * a.lambda[i] + th * b.lambda[i];
-            }
+            self.interpolate_with(dy, t, h, a, b, ts, &qd0, &qd1);
             sample(dy, Sample { t: ts, y: &self.ys, udot: &self.uds, lambda: &self.ls });
             *next += 1;
         }
     }
 }
 
-/// Consistent start of an implicit run at (0, y0): u̇ and λ of the index-1 equations, or,
+/// Consistent start of an implicit run at (t, y0) (t = 0, or an event's time): u̇ and λ of the index-1 equations, or,
 /// where M is singular and the constraints fix the motion, of the augmented equations.
-pub(super) fn consistent_start(dy: &mut Dynamics, y0: &[f64]) -> Result<(Vec<f64>, Vec<f64>), super::dynamics::Fault> {
+pub(super) fn consistent_start(dy: &mut Dynamics, t: f64, y0: &[f64]) -> Result<(Vec<f64>, Vec<f64>), super::dynamics::Fault> {
     let nq = dy.nq;
     let mut ydot = vec![0.0; y0.len()];
-    match dy.rhs(0.0, y0, &mut ydot) {
+    match dy.rhs(t, y0, &mut ydot) {
         Ok(()) => Ok((ydot[nq..].to_vec(), dy.constrained.as_ref().map(|c| c.lambda.clone()).unwrap_or_default())),
-        Err(super::dynamics::Fault::MassMatrix { .. }) if dy.constrained.is_some() => dy.augmented_start(0.0, y0),
+        Err(super::dynamics::Fault::MassMatrix { .. }) if dy.constrained.is_some() => dy.augmented_start(t, y0),
         Err(f) => Err(f),
     }
 }
@@ -334,17 +355,19 @@ pub fn integrate(
     y0: &[f64],
     s: &Settings,
     samples: &[f64],
+    watch: &mut Watch,
     mut sample: impl FnMut(&mut Dynamics, Sample),
 ) -> Outcome {
     let (nq, nu) = (sys.nq, sys.nu);
     let nc = sys.constraints.len();
     let active = active_rows(dy, nc);
     let evals0 = dy.evals;
-    let (udot0, lambda0) = match consistent_start(dy, y0) {
+    let (udot0, lambda0) = match consistent_start(dy, 0.0, y0) {
         Ok(v) => v,
         Err(f) => return (Stats::default(), Err((StopReason::InitialFault(f), None))),
     };
     let st = State { q: y0[..nq].to_vec(), u: y0[nq..].to_vec(), udot: udot0.clone(), a: udot0, lambda: lambda0 };
+    watch.arm(dy, 0.0, y0, Some((&st.udot, &st.lambda)));
     let mut next = 0;
     while next < samples.len() && samples[next] <= 0.0 {
         sample(dy, Sample { t: 0.0, y: y0, udot: &st.udot, lambda: &st.lambda });
@@ -355,7 +378,7 @@ pub fn integrate(
     let trial = State { q: st.q.clone(), u: st.u.clone(), udot: st.udot.clone(), a: st.a.clone(), lambda: st.lambda.clone() };
     let mut stepper =
         GenAlpha { sys, co: Coefficients::new(s.rho_inf), w: Work::new(sys, nu + active.len()), active, st, trial, control: c };
-    implicit_step::run(dy, &mut stepper, c, s.step, h, samples, next, evals0, sample)
+    implicit_step::run(dy, &mut stepper, c, s.step, h, samples, next, evals0, watch, sample)
 }
 
 /// A generalized-α run: the current state and the trial step from it.
@@ -403,6 +426,22 @@ impl Stepper for GenAlpha<'_> {
 
     fn state(&self) -> Vec<f64> {
         self.st.q.iter().chain(&self.st.u).copied().collect()
+    }
+
+    fn parts(&mut self) -> (&mut Work, PointRef<'_>, PointRef<'_>) {
+        (&mut self.w, self.st.point(), self.trial.point())
+    }
+
+    /// The algorithmic acceleration restarts at the true one (as at t = 0).
+    fn restart(&mut self, dy: &mut Dynamics, t: f64, y: &[f64]) -> Result<(), super::dynamics::Fault> {
+        let nq = self.sys.nq;
+        let (udot, lambda) = consistent_start(dy, t, y)?;
+        self.st.q.copy_from_slice(&y[..nq]);
+        self.st.u.copy_from_slice(&y[nq..]);
+        self.st.a.copy_from_slice(&udot);
+        self.st.udot = udot;
+        self.st.lambda = lambda;
+        Ok(())
     }
 }
 

@@ -3,8 +3,9 @@
 //! step-size control on the method's local error estimate, and the failure report. Each
 //! method supplies its Newton solve, its error estimate and how it takes an accepted step.
 
-use super::dynamics::Dynamics;
-use super::gen_alpha::{Sample, Worst};
+use super::dynamics::{Dynamics, Fault};
+use super::events::Watch;
+use super::gen_alpha::{PointRef, Sample, Work, Worst};
 use super::rk::{Stats, StopReason};
 use super::StepControl;
 
@@ -35,6 +36,13 @@ pub(super) trait Stepper {
 
     /// The current state \[q; u\].
     fn state(&self) -> Vec<f64>;
+
+    /// The scratch, the current point and the trial point.
+    fn parts(&mut self) -> (&mut Work, PointRef<'_>, PointRef<'_>);
+
+    /// Restarts from the state `y` = \[q; u\] at time `t` (after an event), with consistent
+    /// accelerations and multipliers and no history before it.
+    fn restart(&mut self, dy: &mut Dynamics, t: f64, y: &[f64]) -> Result<(), Fault>;
 }
 
 /// The outcome of an implicit run: on an early stop, why, and for a step that did not
@@ -82,6 +90,7 @@ pub(super) fn run(
     samples: &[f64],
     mut next: usize,
     evals0: u64,
+    watch: &mut Watch,
     mut sample: impl FnMut(&mut Dynamics, Sample),
 ) -> Outcome {
     let mut stats = Stats::default();
@@ -119,7 +128,29 @@ pub(super) fn run(
             h = (h_try * fac).min(control.max_step);
         }
         let tnew = t + h_try;
+        if watch.active() {
+            match event_in_step(dy, stepper, watch, t, h_try, samples, &mut next, t_end, &mut sample) {
+                Ok(None) => {}
+                Ok(Some(te)) => {
+                    t = te;
+                    stats.steps += 1;
+                    if watch.ended() {
+                        end_at_event(stepper, dy, te, samples, next, &mut sample);
+                        break;
+                    }
+                    if adaptive {
+                        h = (0.5 * h_try).max(1e-6 * (t_end - te));
+                    }
+                    continue;
+                }
+                Err(f) => {
+                    stats.function_evaluations = dy.evals - evals0;
+                    return (stats, Err((StopReason::StepTooSmall { t, h: h_try, fault: Some(f), y: stepper.state() }, None)));
+                }
+            }
+        }
         stepper.accept(dy, t, h_try, samples, &mut next, t_end, &mut sample);
+        watch.advance();
         t = if (tnew - t_end).abs() < 1e-9 * h_try { t_end } else { tnew };
         stats.steps += 1;
         if let Some(fixed) = step {
@@ -128,4 +159,69 @@ pub(super) fn run(
     }
     stats.function_evaluations = dy.evals - evals0;
     (stats, Ok(()))
+}
+
+/// The events of the converged trial step from `t` of `h`: `None` when no condition turns
+/// true in it; otherwise the event time te, located on the step's interpolation (cubic
+/// Hermite in q, linear in u, u̇, λ), with the samples before te delivered, the events fired
+/// and the method restarted from the state at te.
+#[allow(clippy::too_many_arguments)]
+fn event_in_step(
+    dy: &mut Dynamics,
+    stepper: &mut impl Stepper,
+    watch: &mut Watch,
+    t: f64,
+    h: f64,
+    samples: &[f64],
+    next: &mut usize,
+    t_end: f64,
+    sample: &mut impl FnMut(&mut Dynamics, Sample),
+) -> Result<Option<f64>, Fault> {
+    let at = |dy: &mut Dynamics, tau: f64, w: &mut Watch, stepper: &mut _| {
+        let (work, a, b): (&mut Work, PointRef, PointRef) = Stepper::parts(stepper);
+        work.interpolate(dy, t, h, a, b, tau);
+        let (y, udot, lambda) = work.interpolated();
+        w.evaluate(dy, tau, y, Some((udot, lambda)));
+    };
+    at(dy, t + h, watch, stepper);
+    let crossed = watch.crossed();
+    if crossed.is_empty() {
+        return Ok(None);
+    }
+    let (te, fired) = watch.locate(dy, t, t + h, &crossed, |dy, tau, w| at(dy, tau, w, stepper));
+    let before = samples.partition_point(|&s| s < te);
+    {
+        let (work, a, b) = stepper.parts();
+        work.sample_between(dy, t, h, a, b, &samples[..before], next, t_end, sample);
+    }
+    at(dy, te, watch, stepper);
+    watch.fire(dy, te, &fired);
+    let mut y = stepper.parts().0.interpolated().0.to_vec();
+    dy.normalize(te, &mut y)?;
+    stepper.restart(dy, te, &y)?;
+    let (_, a, _) = stepper.parts();
+    watch.arm(dy, te, &y, Some((a.udot, a.lambda)));
+    // A sample at the event time itself sees the state after the actions.
+    while *next < samples.len() && samples[*next] <= te {
+        sample(dy, Sample { t: samples[*next], y: &y, udot: a.udot, lambda: a.lambda });
+        *next += 1;
+    }
+    Ok(Some(te))
+}
+
+/// A run stopped at an event ends with a sample at the event time.
+fn end_at_event(
+    stepper: &mut impl Stepper,
+    dy: &mut Dynamics,
+    te: f64,
+    samples: &[f64],
+    next: usize,
+    sample: &mut impl FnMut(&mut Dynamics, Sample),
+) {
+    if next > 0 && samples[next - 1] == te {
+        return;
+    }
+    let y = stepper.state();
+    let (_, a, _) = stepper.parts();
+    sample(dy, Sample { t: te, y: &y, udot: a.udot, lambda: a.lambda });
 }

@@ -7,6 +7,7 @@ pub mod constrained;
 pub mod dense;
 pub mod dynamics;
 pub mod equilibrium;
+pub mod events;
 pub mod floquet;
 pub mod gen_alpha;
 mod implicit_step;
@@ -75,6 +76,12 @@ pub struct Trajectory {
     pub energy_balance: Option<(f64, f64)>,
     /// Warnings of the run's set-up (e.g. redundant constraints).
     pub warnings: Vec<Diagnostic>,
+    /// The events' firings, in time order.
+    pub events: Vec<events::Firing>,
+    /// How many times each event fired (name, count), in the analysis' order.
+    pub event_counts: Vec<(String, u64)>,
+    /// The firing whose `stop` ended the run (at `t_end`, with status `Ok`).
+    pub stopped_by: Option<events::Firing>,
 }
 
 impl Trajectory {
@@ -97,6 +104,8 @@ pub struct RunSpec {
     pub params: Vec<f64>,
     /// Show a progress bar for long runs (on a terminal).
     pub progress: bool,
+    /// The events watched (`when … { … }`).
+    pub events: Vec<crate::kinds::event::Event>,
 }
 
 /// Sample times 0, Δ, 2Δ, … up to and including the end time.
@@ -233,8 +242,34 @@ impl<'s> Recorder<'s> {
             energy_drift: self.drift,
             energy_balance: (self.balance_ok && self.energy0.is_some()).then_some((self.work, self.balance_drift)),
             warnings: Vec::new(),
+            events: Vec::new(),
+            event_counts: Vec::new(),
+            stopped_by: None,
         }
     }
+}
+
+/// The trajectory of a run with the events of `watch`: their firings, and the diagnostic of a
+/// `set` to a value that is not finite (which stops the run, marked partial).
+fn with_events(mut tr: Trajectory, watch: events::Watch, spec: &RunSpec, model: &Model) -> Trajectory {
+    if let Some((event, param, value)) = &watch.bad_set {
+        let span = spec.events.iter().find(|e| &e.name == event).map_or(model.span, |e| e.span);
+        let name = model.params.get(*param).map_or("?", |p| p.name.as_str());
+        tr.error = Some(
+            Diagnostic::error(
+                Code::EventSetInvalid,
+                format!("event `{event}` at t = {:.6} s sets parameter `{name}` to {}", tr.t_end, crate::diag::num(*value)),
+            )
+            .at(span, "this event")
+            .note("the samples up to the event are kept; the result is marked partial")
+            .hint("check the `set` value for a division by zero or an overflow at the event"),
+        );
+        tr.status = if tr.times.is_empty() { Status::Failed } else { Status::Partial };
+    }
+    tr.stopped_by = watch.stopped.map(|i| watch.firings[i].clone());
+    tr.event_counts = watch.counts();
+    tr.events = watch.firings;
+    tr
 }
 
 /// Integrates the model from `y0`.
@@ -245,7 +280,8 @@ pub fn simulate(dy: &mut Dynamics, sys: &System, model: &Model, y0: &[f64], spec
     let mut ydot = vec![0.0; sys.nq + sys.nu];
     let need_udot = sys.outputs_need_udot || sys.outputs_need_lambda;
     let nq = sys.nq;
-    let (stats, result) = rk::integrate(dy, y0, &spec.settings, &times, |dy, t, y| {
+    let mut watch = events::Watch::new(sys, &spec.events, &spec.params, &spec.columns);
+    let (stats, result) = rk::integrate_watched(dy, y0, &spec.settings, &times, &mut watch, |dy, t, y| {
         // The rate at the sample: accelerations for the outputs, and the power of the
         // energy balance (an evaluation for the balance alone is bookkeeping, not counted
         // as the integrator's).
@@ -260,7 +296,7 @@ pub fn simulate(dy: &mut Dynamics, sys: &System, model: &Model, y0: &[f64], spec
         rec.record(dy, t, y, Some(&ydot));
     });
     let error = result.err().map(|reason| stop_diagnostic(sys, model, &reason));
-    rec.finish(sys, stats, error)
+    with_events(rec.finish(sys, stats, error), watch, spec, model)
 }
 
 /// An implicit integrator and its settings.
@@ -302,9 +338,10 @@ pub fn simulate_implicit(dy: &mut Dynamics, sys: &System, model: &Model, y0: &[f
         Implicit::GenAlpha(ga) => ga.step.is_none(),
         Implicit::Bdf(b) => b.step.is_none(),
     };
+    let mut watch = events::Watch::new(sys, &spec.events, &spec.params, &spec.columns);
     let (name, (stats, result)) = match method {
-        Implicit::GenAlpha(ga) => ("gen_alpha", gen_alpha::integrate(dy, sys, y0, ga, &times, &mut record)),
-        Implicit::Bdf(b) => ("bdf", bdf::integrate(dy, sys, y0, b, &times, &mut record)),
+        Implicit::GenAlpha(ga) => ("gen_alpha", gen_alpha::integrate(dy, sys, y0, ga, &times, &mut watch, &mut record)),
+        Implicit::Bdf(b) => ("bdf", bdf::integrate(dy, sys, y0, b, &times, &mut watch, &mut record)),
     };
     if let Some(c) = dy.constrained.as_mut() {
         c.max_position_drift = max_phi;
@@ -313,7 +350,7 @@ pub fn simulate_implicit(dy: &mut Dynamics, sys: &System, model: &Model, y0: &[f
         (StopReason::StepTooSmall { t, h, .. }, Some(w)) => gen_alpha::newton_failure(sys, model, name, adaptive, *t, *h, &w),
         _ => stop_diagnostic(sys, model, &reason),
     });
-    rec.finish(sys, stats, error)
+    with_events(rec.finish(sys, stats, error), watch, spec, model)
 }
 
 /// Names a state component.

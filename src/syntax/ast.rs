@@ -130,6 +130,17 @@ pub struct Arg {
     pub span: Span,
 }
 
+/// An action of a `when` event, applied at the event time in the order written.
+#[derive(Clone, Debug)]
+pub enum WhenAction {
+    /// `stop`: the run ends at the event.
+    Stop(Span),
+    /// `record`: the event time and every output's value go to the results.
+    Record(Span),
+    /// `set NAME = expr`: a parameter's value from the event on.
+    Set { name: Ident, value: Expr, span: Span },
+}
+
 /// An item of a `record` list.
 #[derive(Clone, Debug)]
 pub enum RecordItem {
@@ -227,6 +238,12 @@ pub enum StmtKind {
     /// `report { … }` of a `simulate` analysis: its properties.
     Report {
         body: Block,
+    },
+    /// `when [NAME:] CONDITION { ACTIONS }`: an event of a `simulate` analysis.
+    When {
+        name: Option<Ident>,
+        condition: Expr,
+        actions: Vec<WhenAction>,
     },
     Property {
         key: Ident,

@@ -7,6 +7,7 @@ mod common;
 mod beams;
 mod constrained;
 mod elements;
+mod events;
 mod flexible;
 mod floquet;
 mod ground;

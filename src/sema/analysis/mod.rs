@@ -1,5 +1,6 @@
 //! Elaboration of analyses (`simulate NAME on MODEL { … }`) and of `--set` overrides.
 
+mod events;
 mod linear;
 mod modes;
 mod simulate;

@@ -41,7 +41,7 @@ impl<'a> Elaborator<'a> {
             }
         };
         failed |= self.step_settings(&props, &cx, &mut solver).is_err();
-        let Statements { sets, initial, record_every, record, record_span } = self.simulation_statements(m, a, &cx, &mut failed);
+        let Statements { sets, initial, record_every, record, record_span, events } = self.simulation_statements(m, a, &cx, &mut failed);
         if let Some(ms) = solver.max_step {
             if ms > duration {
                 solver.max_step = Some(duration);
@@ -92,7 +92,7 @@ impl<'a> Elaborator<'a> {
             }
             ground_speed = Some(self.ground_speed(e, k.span, &cx)?);
         }
-        Ok(hir::Simulate { duration, sets, initial, solver, record_every, record, start, report, ground_speed })
+        Ok(hir::Simulate { duration, sets, initial, solver, record_every, record, start, report, ground_speed, events })
     }
 
     /// `report { signals, from, segment, overlap, bands, comfort, plot }` of a simulation; the
@@ -343,8 +343,13 @@ impl<'a> Elaborator<'a> {
         let mut record_every = None;
         let mut record = None;
         let mut record_span: Option<Span> = None;
+        let mut events = Vec::new();
         for s in &a.body.stmts {
             match &s.kind {
+                StmtKind::When { name, condition, actions } => match self.event(m, events.len(), name, condition, actions, s.span, cx) {
+                    Ok(ev) => events.push(ev),
+                    Err(_) => *failed = true,
+                },
                 StmtKind::Property { .. } => {}
                 StmtKind::Set { name, value } => match self.param_set(m, &name.name, name.span, value, cx) {
                     Ok(ps) => sets.push(ps),
@@ -383,13 +388,13 @@ impl<'a> Elaborator<'a> {
                     self.error(
                         Diagnostic::error(Code::NotAllowedHere, "declarations belong in the model, not in an analysis")
                             .at(s.span, "not allowed in an analysis")
-                            .hint("an analysis holds properties, `set`, `initial` and `record`"),
+                            .hint("a simulation holds properties, `set`, `initial`, `record`, `report` and `when` events"),
                     );
                     *failed = true;
                 }
             }
         }
-        Statements { sets, initial, record_every, record, record_span }
+        Statements { sets, initial, record_every, record, record_span, events }
     }
 
     /// A result column named in a report (`az`, `tip.z`).
@@ -489,4 +494,6 @@ struct Statements {
     record: Option<Vec<usize>>,
     /// Where `record` was written.
     record_span: Option<Span>,
+    /// `when … { … }`, in the order written.
+    events: Vec<crate::kinds::event::Event>,
 }

@@ -16,6 +16,7 @@ mod dop853;
 mod dopri5;
 
 use super::dynamics::{Dynamics, Fault};
+use super::events::Watch;
 use super::StepControl;
 use crate::kinds::Method;
 use dop853::{dense853, step853};
@@ -257,11 +258,24 @@ pub fn integrate(
     y0: &[f64],
     s: &Settings,
     samples: &[f64],
+    sample: impl FnMut(&mut Dynamics, f64, &[f64]),
+) -> (Stats, Result<(), StopReason>) {
+    integrate_watched(dy, y0, s, samples, &mut Watch::none(), sample)
+}
+
+/// [`integrate`] with the events of `watch`: a run that stops at an event ends `Ok` at the
+/// event time, with a sample there.
+pub fn integrate_watched(
+    dy: &mut Dynamics,
+    y0: &[f64],
+    s: &Settings,
+    samples: &[f64],
+    watch: &mut Watch,
     mut sample: impl FnMut(&mut Dynamics, f64, &[f64]),
 ) -> (Stats, Result<(), StopReason>) {
     let evals0 = dy.evals;
     let mut run = Run::new(s, y0);
-    let result = run.integrate(dy, samples, &mut sample);
+    let result = run.integrate(dy, samples, watch, &mut sample);
     let mut stats = run.stats;
     stats.function_evaluations = dy.evals - evals0;
     (stats, result)
@@ -299,6 +313,7 @@ impl<'s> Run<'s> {
         &mut self,
         dy: &mut Dynamics,
         samples: &[f64],
+        watch: &mut Watch,
         sample: &mut impl FnMut(&mut Dynamics, f64, &[f64]),
     ) -> Result<(), StopReason> {
         let s = self.s;
@@ -306,6 +321,8 @@ impl<'s> Run<'s> {
         dy.rhs(self.t, &self.y, &mut self.k[0]).map_err(StopReason::InitialFault)?;
         // Wheels off the runway at the start touch down with an impact; those on it roll.
         dy.arm_contacts(self.t, &self.y);
+        // A condition true at the start does not fire there.
+        watch.arm(dy, self.t, &self.y, None);
         self.sample_at_state(dy, samples, sample);
         self.h = match c.first_step {
             Some(h) => h,
@@ -342,8 +359,28 @@ impl<'s> Run<'s> {
                 // dense output, keep the samples before it, apply the impact and restart from
                 // there.
                 match dy.stop_crossed(tnew, &self.ynew) {
-                    Some(row) => self.impact_step(dy, row, tnew, samples, sample)?,
-                    None => self.accept(dy, err, tnew, samples, sample)?,
+                    Some(row) => self.impact_step(dy, row, tnew, samples, watch, sample)?,
+                    None => {
+                        let crossed = if watch.active() {
+                            watch.evaluate(dy, tnew, &self.ynew, None);
+                            watch.crossed()
+                        } else {
+                            Vec::new()
+                        };
+                        if crossed.is_empty() {
+                            let before = self.t;
+                            self.accept(dy, err, tnew, samples, sample)?;
+                            if self.t != before {
+                                watch.advance();
+                            }
+                        } else {
+                            self.event_step(dy, &crossed, tnew, samples, watch, sample)?;
+                        }
+                    }
+                }
+                if watch.ended() {
+                    self.end_at_event(dy, samples, sample);
+                    return Ok(());
                 }
             } else {
                 self.stats.rejected_steps += 1;
@@ -458,6 +495,7 @@ impl<'s> Run<'s> {
         row: usize,
         tnew: f64,
         samples: &[f64],
+        watch: &mut Watch,
         sample: &mut impl FnMut(&mut Dynamics, f64, &[f64]),
     ) -> Result<(), StopReason> {
         if let Err(f) = dy.rhs(tnew, &self.ynew, &mut self.knew) {
@@ -469,6 +507,16 @@ impl<'s> Run<'s> {
             return Ok(());
         }
         let tc = self.contact_time(dy, row, tnew);
+        // An event before the contact comes first: the step ends there, and the contact is
+        // found again by the next step.
+        if watch.active() {
+            self.dense.eval(tc, &mut self.ytmp);
+            watch.evaluate(dy, tc, &self.ytmp, None);
+            let crossed = watch.crossed();
+            if !crossed.is_empty() {
+                return self.event_at(dy, &crossed, tc, samples, watch, sample);
+            }
+        }
         while self.next < samples.len() && samples[self.next] <= tc {
             self.dense.eval(samples[self.next], &mut self.ytmp);
             sample(dy, samples[self.next], &self.ytmp);
@@ -496,6 +544,19 @@ impl<'s> Run<'s> {
             return Err(StopReason::StepTooSmall { t: tc, h, fault: Some(f), y: std::mem::take(&mut self.y) });
         }
         std::mem::swap(&mut self.y, &mut self.ynew);
+        // A condition that the impact's jump of the speeds makes true fires at the contact
+        // time (e.g. `v > 0 m/s` at a rebound), before the samples there.
+        if watch.active() {
+            watch.evaluate(dy, tc, &self.y, None);
+            let crossed = watch.crossed();
+            if !crossed.is_empty() {
+                watch.fire(dy, tc, &crossed);
+                if let Err(f) = dy.rhs(tc, &self.y, &mut self.k[0]) {
+                    return Err(StopReason::StepTooSmall { t: tc, h, fault: Some(f), y: std::mem::take(&mut self.y) });
+                }
+            }
+            watch.arm(dy, tc, &self.y, None);
+        }
         // A sample at the contact time itself sees the state after the impact.
         self.t = tc;
         self.sample_at_state(dy, samples, sample);
@@ -503,6 +564,82 @@ impl<'s> Run<'s> {
         self.h = (h * 0.5).max(1e-6 * (self.s.control.t_end - tc).max(f64::EPSILON));
         self.rejected_last = false;
         Ok(())
+    }
+
+    /// The step to `tnew` makes the conditions of events `crossed` true: its continuous
+    /// extension locates the earliest, where the step is cut and the events fire.
+    fn event_step(
+        &mut self,
+        dy: &mut Dynamics,
+        crossed: &[usize],
+        tnew: f64,
+        samples: &[f64],
+        watch: &mut Watch,
+        sample: &mut impl FnMut(&mut Dynamics, f64, &[f64]),
+    ) -> Result<(), StopReason> {
+        if let Err(f) = dy.rhs(tnew, &self.ynew, &mut self.knew) {
+            self.retry(f, false);
+            return Ok(());
+        }
+        if let Err(f) = self.dense_output(dy) {
+            self.retry(f, false);
+            return Ok(());
+        }
+        self.event_at(dy, crossed, tnew, samples, watch, sample)
+    }
+
+    /// With the dense output of the step from `self.t` set up and the events `crossed` true
+    /// at `tb`: locates the event time, delivers the samples before it, fires the events and
+    /// restarts from the state there.
+    fn event_at(
+        &mut self,
+        dy: &mut Dynamics,
+        crossed: &[usize],
+        tb: f64,
+        samples: &[f64],
+        watch: &mut Watch,
+        sample: &mut impl FnMut(&mut Dynamics, f64, &[f64]),
+    ) -> Result<(), StopReason> {
+        let ta = self.t;
+        let (te, fired) = {
+            let Run { dense, ytmp, .. } = self;
+            watch.locate(dy, ta, tb, crossed, |dy, tau, w| {
+                dense.eval(tau, ytmp);
+                w.evaluate(dy, tau, ytmp, None);
+            })
+        };
+        while self.next < samples.len() && samples[self.next] < te {
+            self.dense.eval(samples[self.next], &mut self.ytmp);
+            sample(dy, samples[self.next], &self.ytmp);
+            self.next += 1;
+        }
+        self.dense.eval(te, &mut self.ynew);
+        watch.evaluate(dy, te, &self.ynew, None);
+        watch.fire(dy, te, &fired);
+        let h = self.h;
+        let _ = dy.normalize(te, &mut self.ynew);
+        if let Err(f) = dy.rhs(te, &self.ynew, &mut self.k[0]) {
+            return Err(StopReason::StepTooSmall { t: te, h, fault: Some(f), y: std::mem::take(&mut self.y) });
+        }
+        std::mem::swap(&mut self.y, &mut self.ynew);
+        watch.arm(dy, te, &self.y, None);
+        // A sample at the event time itself sees the state after the actions.
+        self.t = te;
+        self.sample_at_state(dy, samples, sample);
+        self.stats.steps += 1;
+        // The step that found the event was accepted up to it; restart at half of it.
+        self.h = (h * 0.5).max(1e-6 * (self.s.control.t_end - te).max(f64::EPSILON)).min(self.s.control.max_step);
+        self.rejected_last = false;
+        self.last_fault = None;
+        Ok(())
+    }
+
+    /// A run stopped at an event ends with a sample at the event time.
+    fn end_at_event(&mut self, dy: &mut Dynamics, samples: &[f64], sample: &mut impl FnMut(&mut Dynamics, f64, &[f64])) {
+        let sampled = self.next > 0 && samples[self.next - 1] == self.t;
+        if !sampled {
+            sample(dy, self.t, &self.y);
+        }
     }
 
     /// The time of contact of stop `row` within the step to `tnew`: bisection on the row's

@@ -350,6 +350,7 @@ impl Cx {
                 StmtKind::Initial { target, value }
             }
             Rule::record_stmt => self.record_stmt(p),
+            Rule::when_stmt => self.when_stmt(p),
             Rule::property => {
                 let mut it = p.into_inner();
                 let key = self.ident(it.next().unwrap());
@@ -442,6 +443,39 @@ impl Cx {
             }
             r => unreachable!("unexpected declaration rule {r:?}"),
         }
+    }
+
+    /// Builds `when [NAME:] CONDITION { stop | record | set NAME = expr }`.
+    fn when_stmt(&self, p: Pair<Rule>) -> StmtKind {
+        let mut name = None;
+        let mut condition = None;
+        let mut actions = Vec::new();
+        for q in p.into_inner() {
+            match q.as_rule() {
+                Rule::kw_when => {}
+                Rule::ident => name = Some(self.ident(q)),
+                Rule::expr => condition = Some(self.expr(q)),
+                Rule::when_body => {
+                    for a in q.into_inner() {
+                        let span = self.span(&a);
+                        actions.push(match a.as_rule() {
+                            Rule::kw_stop => WhenAction::Stop(span),
+                            Rule::kw_record => WhenAction::Record(span),
+                            Rule::set_stmt => {
+                                let mut it = a.into_inner();
+                                it.next();
+                                let name = self.ident(it.next().unwrap());
+                                let value = self.expr(it.next().unwrap());
+                                WhenAction::Set { name, value, span }
+                            }
+                            r => unreachable!("unexpected event action {r:?}"),
+                        });
+                    }
+                }
+                r => unreachable!("unexpected rule in `when` {r:?}"),
+            }
+        }
+        StmtKind::When { name, condition: condition.unwrap(), actions }
     }
 
     /// Builds `record [every …] [{ … }]`: `items` is `Some` once braces are written, even empty.
