@@ -36,7 +36,7 @@ fn bounce_count_and_times_follow_the_geometric_series() {
         model Ball {{
             space = planar
             gravity = [0, -9.81] m/s^2
-            param bounces = 0
+            param bounces: 1 = 0
             body ball: rigid {{ mass = 2 kg, inertia = 0.01 kg*m^2, at = [0, {top} m] }}
             joint drop: prismatic(ground, ball, axis = y)
             runway floor {{ }}

@@ -516,6 +516,9 @@ impl<'s> Run<'s> {
             if !crossed.is_empty() {
                 return self.event_at(dy, &crossed, tc, samples, watch, sample);
             }
+            // The state just before the contact is a point of the motion: a condition false
+            // there can fire at the impact's jump (a step over an apex and the contact).
+            watch.advance();
         }
         while self.next < samples.len() && samples[self.next] <= tc {
             self.dense.eval(samples[self.next], &mut self.ytmp);
