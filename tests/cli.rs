@@ -156,6 +156,58 @@ fn a_stopped_run_keeps_its_samples_marked_partial() {
     assert_eq!(last_t, t_end);
 }
 
+/// A run ended by an event's `stop` is a success (exit 0, status ok, not partial): the
+/// summary names the event and its time, the JSON holds the firings and `stopped_by`, and
+/// the CSV ends at the event time, √(2h/g) for a fall from h = 2 m (to 1e-9 s: located on
+/// the dense output of dop853, exact for the quadratic fall).
+#[test]
+fn a_stop_event_ends_the_run_successfully_at_its_time() {
+    let d = tmpdir("events");
+    let model = d.join("fall.mbd");
+    std::fs::write(
+        &model,
+        "model Fall {
+            space = planar
+            gravity = [0, -9.81] m/s^2
+            param k: 1 = 0
+            body ball: rigid { mass = 1 kg, inertia = 0.01 kg*m^2 }
+            joint drop: prismatic(ground, ball, axis = y) { initial = 2 m }
+            output height = coordinate(drop)
+            output n = k
+        }
+        simulate fall on Fall {
+            duration = 2 s
+            when half: height < 1 m { set k = k + 1; record }
+            when ground: height < 0 m { stop }
+        }",
+    )
+    .unwrap();
+    let out = mbdc(&["sim", model.to_str().unwrap(), "-o", d.to_str().unwrap()]);
+    let text = format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    assert_eq!(out.status.code(), Some(0), "{text}");
+    assert!(text.contains("stopped by event `ground`") && text.contains("events: `half` 1×, `ground` 1×"), "{text}");
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("fall.json")).unwrap()).unwrap();
+    assert_eq!(json["status"], "ok");
+    assert_eq!(json["partial"], false);
+    let want = (2.0 * 2.0 / 9.81f64).sqrt();
+    let stop = json["stopped_by"]["time"].as_f64().unwrap();
+    assert!((stop - want).abs() < 1e-9, "stopped at {stop}");
+    assert_eq!(json["stopped_by"]["event"], "ground");
+    assert_eq!(json["t_end"].as_f64().unwrap(), stop);
+    let events = json["events"].as_array().unwrap();
+    assert_eq!(events.len(), 2);
+    assert_eq!(events[0]["event"], "half");
+    assert!((events[0]["time"].as_f64().unwrap() - (2.0 / 9.81f64).sqrt()).abs() < 1e-9);
+    // The recorded `n` is the count before the event's own `set`.
+    let n_col = json["columns"].as_array().unwrap().iter().position(|c| c["name"] == "n").unwrap();
+    assert_eq!(events[0]["values"][n_col].as_f64(), Some(0.0));
+    let csv = std::fs::read_to_string(d.join("fall.csv")).unwrap();
+    let last = csv.lines().last().unwrap();
+    let last_t: f64 = last.split(',').next().unwrap().parse().unwrap();
+    assert_eq!(last_t, stop);
+    assert_eq!(last.split(',').nth(2).unwrap().parse::<f64>().unwrap(), 1.0, "the counter after the event: {last}");
+}
+
 /// A two-link arm whose inner link has no inertia about the shoulder, released 10 µm from
 /// full stretch: the mass matrix is positive definite at the start but loses rank as the arm
 /// straightens (the point mass then moves along the arm at no cost to the shoulder), so the
