@@ -399,14 +399,7 @@ impl<'a> Elaborator<'a> {
 
     /// A result column named in a report (`az`, `tip.z`).
     fn report_column(&mut self, e: &ast::Expr, columns: &[String]) -> R<String> {
-        let name = match &e.kind {
-            ExprKind::Path(p) if p.len() == 1 => p[0].name.clone(),
-            ExprKind::Field { base, field } => match &base.kind {
-                ExprKind::Path(p) if p.len() == 1 => format!("{}.{}", p[0].name, field.name),
-                _ => String::new(),
-            },
-            _ => String::new(),
-        };
+        let name = column_name(e).unwrap_or_default();
         if columns.contains(&name) {
             return Ok(name);
         }
@@ -496,4 +489,18 @@ struct Statements {
     record_span: Option<Span>,
     /// `when … { … }`, in the order written.
     events: Vec<crate::kinds::event::Event>,
+}
+
+/// The result column an expression names: `az`, `tip.z`, `gear_l.stroke`, `leg[1].tip.x`
+/// (indices written as integers).
+fn column_name(e: &ast::Expr) -> Option<String> {
+    match &e.kind {
+        ExprKind::Path(p) if p.len() == 1 => Some(p[0].name.clone()),
+        ExprKind::Field { base, field } => Some(format!("{}.{}", column_name(base)?, field.name)),
+        ExprKind::Index { base, index } => {
+            let i = index.bare_number().filter(|i| i.fract() == 0.0)?;
+            Some(format!("{}[{i}]", column_name(base)?))
+        }
+        _ => None,
+    }
 }
