@@ -6,6 +6,7 @@ pub mod dynamics;
 pub mod ffrf;
 pub mod implicit;
 pub mod kinematics;
+mod measures;
 pub mod newton_euler;
 
 use crate::eqn::{deriv, Dag, NodeId, Var};
@@ -274,15 +275,38 @@ fn measure(
             let c = constraints::loop_coordinate(dag, kin, &model.loops[l], &d);
             deriv::time_derivative(dag, &[c], &kin.qdot, false)[0]
         }
-        TreeMeasure::Reaction { joint: JointRef::Loop(l), comp } => constraints::loop_reaction(dag, cons, l).0[comp as usize],
-        TreeMeasure::ReactionTorque { joint: JointRef::Loop(l), comp } => constraints::loop_reaction(dag, cons, l).1[comp as usize],
-        TreeMeasure::Reaction { joint: JointRef::Tree(j), comp } | TreeMeasure::ReactionTorque { joint: JointRef::Tree(j), comp } => {
-            let w = lazy.reactions.get_or_insert_with(|| {
-                newton_euler::inverse_dynamics(model, dag, kin, dy, cons, newton_euler::Motion::Dynamic).joint_wrench
-            });
+        TreeMeasure::Reaction { joint, frame, comp } | TreeMeasure::ReactionTorque { joint, frame, comp } => {
             let force = matches!(m, TreeMeasure::Reaction { .. });
-            w[j][comp as usize + if force { 3 } else { 0 }]
+            let world: Vec3 = match joint {
+                JointRef::Loop(l) => {
+                    let (f, n) = constraints::loop_reaction(dag, cons, l);
+                    if force {
+                        f
+                    } else {
+                        n
+                    }
+                }
+                JointRef::Tree(j) => {
+                    let w = lazy.reactions.get_or_insert_with(|| {
+                        newton_euler::inverse_dynamics(model, dag, kin, dy, cons, newton_euler::Motion::Dynamic).joint_wrench
+                    });
+                    let o = if force { 3 } else { 0 };
+                    [w[j][o], w[j][o + 1], w[j][o + 2]]
+                }
+            };
+            measures::in_frame(dag, kin, frame, &world)[comp as usize]
         }
+        TreeMeasure::AngularAcceleration { body, relative_to, frame, comp } => {
+            measures::angular_acceleration(dag, kin, body, relative_to, frame, comp)
+        }
+        TreeMeasure::PlanarAngle { body } => {
+            let d = lazy.defaults(model, dag);
+            measures::planar_angle(dag, kin, &d, body)
+        }
+        TreeMeasure::Rotation { body, relative_to, row, col } => measures::rotation(kin, dag, body, relative_to, row, col),
+        TreeMeasure::SpecificForce { point, frame, comp } => measures::specific_force(model, dag, kin, &point, frame, comp),
+        TreeMeasure::BodyEnergy { body, kinetic } => measures::body_energy(model, dag, kin, dy, body, kinetic),
+        TreeMeasure::RunwayHeight { point, runway, rate } => measures::runway_height(model, dag, kin, &point, runway, rate),
         TreeMeasure::Drive { joint } => {
             let r = cons.rows.iter().position(|r| r.owner == constraints::RowOwner::Drive(joint)).expect("a driven joint has a drive row");
             let lam = dag.var(Var::Lambda(r as u32));

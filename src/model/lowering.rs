@@ -361,8 +361,25 @@ impl Lowering<'_> {
                 match *m {
                     Measure::Coordinate { joint } => TreeMeasure::Coordinate { joint: jr(joint) },
                     Measure::Rate { joint } => TreeMeasure::Rate { joint: jr(joint) },
-                    Measure::Reaction { joint, comp } => TreeMeasure::Reaction { joint: jr(joint), comp },
-                    Measure::ReactionTorque { joint, comp } => TreeMeasure::ReactionTorque { joint: jr(joint), comp },
+                    Measure::Reaction { joint, frame, comp } => TreeMeasure::Reaction { joint: jr(joint), frame: tb(frame), comp },
+                    Measure::ReactionTorque { joint, frame, comp } => {
+                        TreeMeasure::ReactionTorque { joint: jr(joint), frame: tb(frame), comp }
+                    }
+                    Measure::AngularAcceleration { body, relative_to, frame, comp } => {
+                        TreeMeasure::AngularAcceleration { body: tb(body), relative_to: tb(relative_to), frame: tb(frame), comp }
+                    }
+                    Measure::PlanarAngle { body } => TreeMeasure::PlanarAngle { body: tb(body) },
+                    Measure::Rotation { body, relative_to, row, col } => {
+                        TreeMeasure::Rotation { body: tb(body), relative_to: tb(relative_to), row, col }
+                    }
+                    Measure::SpecificForce { point, frame, comp } => {
+                        let frame = tb(frame);
+                        TreeMeasure::SpecificForce { point: self.tree_point(&point), frame, comp }
+                    }
+                    Measure::BodyEnergy { body, kinetic } => TreeMeasure::BodyEnergy { body: self.tree.body_of_hir[body], kinetic },
+                    Measure::RunwayHeight { point, runway, rate } => {
+                        TreeMeasure::RunwayHeight { point: self.tree_point(&point), runway, rate }
+                    }
                     Measure::Drive { joint } => TreeMeasure::Drive { joint: joint_of_hir[joint] },
                     Measure::Position { point, relative_to, comp } => {
                         let relative_to = tb(relative_to);
@@ -417,6 +434,8 @@ pub(super) fn place_on_nodes(
         if let TreeMeasure::Position { point, .. }
         | TreeMeasure::Velocity { point, .. }
         | TreeMeasure::Acceleration { point, .. }
+        | TreeMeasure::SpecificForce { point, .. }
+        | TreeMeasure::RunwayHeight { point, .. }
         | TreeMeasure::ElasticRotation { point, .. }
         | TreeMeasure::SectionLoad { point, .. } = m
         {

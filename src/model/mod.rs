@@ -181,11 +181,43 @@ pub enum TreeMeasure {
     /// joint exerts on its child (tree joints) or on its second body (loop joints), world axes.
     Reaction {
         joint: JointRef,
+        frame: Option<usize>,
         comp: u8,
     },
     ReactionTorque {
         joint: JointRef,
+        frame: Option<usize>,
         comp: u8,
+    },
+    /// The new measures of `hir::Measure` (same meaning, tree body indices).
+    AngularAcceleration {
+        body: Option<usize>,
+        relative_to: Option<usize>,
+        frame: Option<usize>,
+        comp: u8,
+    },
+    PlanarAngle {
+        body: Option<usize>,
+    },
+    Rotation {
+        body: Option<usize>,
+        relative_to: Option<usize>,
+        row: u8,
+        col: u8,
+    },
+    SpecificForce {
+        point: TreePoint,
+        frame: Option<usize>,
+        comp: u8,
+    },
+    BodyEnergy {
+        body: usize,
+        kinetic: bool,
+    },
+    RunwayHeight {
+        point: TreePoint,
+        runway: usize,
+        rate: bool,
     },
     /// Generalized force of the drive of tree joint `joint` \[N·m or N\].
     Drive {

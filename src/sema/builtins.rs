@@ -41,6 +41,15 @@ pub const BUILTIN_FUNCTIONS: &[&str] = &[
     "velocity",
     "acceleration",
     "angular_velocity",
+    "angular_acceleration",
+    "planar_angle",
+    "rotation_matrix",
+    "quaternion",
+    "euler_angles",
+    "specific_force",
+    "load_factor",
+    "runway_height",
+    "runway_height_rate",
     "kinetic_energy",
     "potential_energy",
     "energy",
@@ -86,7 +95,7 @@ impl Elaborator<'_> {
         Ok(v)
     }
 
-    fn need(&mut self, a: &mut Args, name: &str, pos: usize) -> R<CallArg> {
+    pub(super) fn need(&mut self, a: &mut Args, name: &str, pos: usize) -> R<CallArg> {
         match a.take(name, pos) {
             Some(x) => Ok(x),
             None => Err(self.error(
@@ -97,7 +106,7 @@ impl Elaborator<'_> {
         }
     }
 
-    fn num(&mut self, x: &CallArg, fname: &str) -> R<(NodeId, Dim)> {
+    pub(super) fn num(&mut self, x: &CallArg, fname: &str) -> R<(NodeId, Dim)> {
         match &x.value {
             Value::Num(n, d) => Ok((*n, *d)),
             other => Err(self.error(
@@ -132,7 +141,7 @@ impl Elaborator<'_> {
         }
     }
 
-    fn body_arg(&mut self, x: &CallArg, fname: &str) -> R<BodyRef> {
+    pub(super) fn body_arg(&mut self, x: &CallArg, fname: &str) -> R<BodyRef> {
         match &x.value {
             Value::Entity(Entity::Body(b)) => Ok(*b),
             other => Err(self.error(
@@ -141,7 +150,7 @@ impl Elaborator<'_> {
         }
     }
 
-    fn point_arg(&mut self, x: &CallArg, fname: &str) -> R<PointRef> {
+    pub(super) fn point_arg(&mut self, x: &CallArg, fname: &str) -> R<PointRef> {
         match &x.value {
             Value::Point(p) => Ok(*p),
             Value::Entity(Entity::Body(b)) => Ok(PointRef { body: *b, offset: [Dag::ZERO; 3] }),
@@ -153,7 +162,7 @@ impl Elaborator<'_> {
         }
     }
 
-    fn relative_to(&mut self, a: &mut Args, fname: &str) -> R<BodyRef> {
+    pub(super) fn relative_to(&mut self, a: &mut Args, fname: &str) -> R<BodyRef> {
         match a.take("relative_to", usize::MAX) {
             Some(x) => self.body_arg(&x, fname),
             None => Ok(BodyRef::Ground),
@@ -161,7 +170,7 @@ impl Elaborator<'_> {
     }
 
     /// A vector measurement: one placeholder per component (2 in planar models, 3 otherwise).
-    fn measure_vector(&mut self, cx: &Cx, span: Span, dim: Dim, planar_scalar: bool, make: impl Fn(u8) -> Measure) -> R<Value> {
+    pub(super) fn measure_vector(&mut self, cx: &Cx, span: Span, dim: Dim, planar_scalar: bool, make: impl Fn(u8) -> Measure) -> R<Value> {
         let Some(m) = cx.measure_model else {
             return Err(self.error(
                 Diagnostic::error(Code::StateDependent, "measurements of the motion are only available in outputs")
@@ -188,6 +197,16 @@ impl Elaborator<'_> {
             "diag" | "transpose" | "rotate_x" | "rotate_y" | "rotate_z" | "rotate" => self.matrix_builtin(name, a),
             "modal_coordinate" | "elastic_rotation" | "section_force" | "section_moment" => self.flexible_measure(name, a, cx, span),
             "reaction" | "reaction_torque" | "drive" => self.joint_load_measure(name, a, cx, span),
+            "planar_angle"
+            | "rotation_matrix"
+            | "quaternion"
+            | "euler_angles"
+            | "angular_acceleration"
+            | "specific_force"
+            | "load_factor"
+            | "runway_height"
+            | "runway_height_rate" => self.output_measure(name, a, cx, span),
+            "kinetic_energy" | "potential_energy" if a.has_remaining() => self.output_measure(name, a, cx, span),
             _ => self.measure_builtin(name, a, cx, span),
         }
     }
@@ -518,8 +537,14 @@ impl Elaborator<'_> {
             ));
         };
         match name {
-            "reaction" => self.measure_vector(cx, span, Dim::FORCE, false, |comp| Measure::Reaction { joint: ji, comp }),
-            "reaction_torque" => self.measure_vector(cx, span, Dim::TORQUE, true, |comp| Measure::ReactionTorque { joint: ji, comp }),
+            "reaction" => {
+                let frame = self.frame_arg(a, name, BodyRef::Ground)?;
+                self.measure_vector(cx, span, Dim::FORCE, false, |comp| Measure::Reaction { joint: ji, frame, comp })
+            }
+            "reaction_torque" => {
+                let frame = self.frame_arg(a, name, BodyRef::Ground)?;
+                self.measure_vector(cx, span, Dim::TORQUE, true, |comp| Measure::ReactionTorque { joint: ji, frame, comp })
+            }
             _ => {
                 let Some(m) = cx.measure_model else {
                     return self.measure_value(Measure::Drive { joint: ji }, span, cx);
@@ -661,12 +686,19 @@ fn builtin_params(name: &str) -> &'static [&'static str] {
         "transpose" => &["m"],
         "rotate_x" | "rotate_y" | "rotate_z" => &["angle"],
         "rotate" => &["axis", "angle"],
-        "coordinate" | "rate" | "reaction" | "reaction_torque" | "drive" => &["joint"],
+        "coordinate" | "rate" | "drive" => &["joint"],
+        "reaction" | "reaction_torque" => &["joint", "frame"],
+        "planar_angle" | "rotation_matrix" | "quaternion" => &["body", "relative_to"],
+        "euler_angles" => &["body", "sequence", "relative_to"],
+        "angular_acceleration" => &["body", "relative_to", "frame"],
+        "specific_force" | "load_factor" => &["point", "frame"],
+        "runway_height" | "runway_height_rate" => &["point", "runway"],
         "position" | "velocity" | "acceleration" => &["point", "relative_to"],
         "angular_velocity" => &["body", "relative_to", "frame"],
         "modal_coordinate" => &["body", "mode"],
         "elastic_rotation" | "section_force" | "section_moment" => &["point"],
-        "kinetic_energy" | "potential_energy" | "energy" | "linear_momentum" | "angular_momentum" => &[],
+        "kinetic_energy" | "potential_energy" => &["body"],
+        "energy" | "linear_momentum" | "angular_momentum" => &[],
         _ => &["x"],
     }
 }

@@ -250,15 +250,58 @@ pub enum Measure {
         frame: BodyRef,
         comp: u8,
     },
-    /// Component `comp` of the force \[N\] a joint exerts on its child body, world axes.
+    /// Angular acceleration \[rad/s²\] of `body` relative to `relative_to`: the time
+    /// derivative, seen from `relative_to`, of the relative angular velocity in its axes;
+    /// components in the axes of `frame`.
+    AngularAcceleration {
+        body: BodyRef,
+        relative_to: BodyRef,
+        frame: BodyRef,
+        comp: u8,
+    },
+    /// Absolute angle \[rad\] of a body about z in a planar model (not wrapped).
+    PlanarAngle {
+        body: BodyRef,
+    },
+    /// Entry (`row`, `col`) of the rotation matrix of `body` relative to `relative_to`
+    /// (`relative_to` ← body) \[1\].
+    Rotation {
+        body: BodyRef,
+        relative_to: BodyRef,
+        row: u8,
+        col: u8,
+    },
+    /// Specific force a − g \[m/s²\] at a point (what an accelerometer there reads),
+    /// components in the axes of `frame`.
+    SpecificForce {
+        point: PointRef,
+        frame: BodyRef,
+        comp: u8,
+    },
+    /// Kinetic or gravitational potential energy \[J\] of one rigid body.
+    BodyEnergy {
+        body: usize,
+        kinetic: bool,
+    },
+    /// Height \[m\] of a point above a runway's surface under it, along the runway's up
+    /// (`rate = false`), or its time derivative \[m/s\].
+    RunwayHeight {
+        point: PointRef,
+        runway: usize,
+        rate: bool,
+    },
+    /// Component `comp` of the force \[N\] a joint exerts on its child body, in the axes of
+    /// `frame` (world axes for the ground).
     Reaction {
         joint: usize,
+        frame: BodyRef,
         comp: u8,
     },
     /// Component `comp` of the moment \[N·m\] a joint exerts on its child body about the
-    /// joint point, world axes.
+    /// joint point, in the axes of `frame`.
     ReactionTorque {
         joint: usize,
+        frame: BodyRef,
         comp: u8,
     },
     /// The generalized force a drive applies along its joint's coordinate \[N·m\] or \[N\].
@@ -477,12 +520,15 @@ pub struct Output {
 }
 
 impl Output {
-    /// Column names of this output.
+    /// Column names of this output: `name` for a scalar, `name.x` … `name.z` for a vector of
+    /// 2 or 3, `name.w` … `name.z` for a quaternion (4, scalar first), `name.11` … `name.33`
+    /// for a 3×3 matrix row by row.
     pub fn columns(&self) -> Vec<String> {
-        if self.components.len() == 1 {
-            vec![self.name.clone()]
-        } else {
-            ["x", "y", "z"].iter().take(self.components.len()).map(|c| format!("{}.{c}", self.name)).collect()
+        match self.components.len() {
+            1 => vec![self.name.clone()],
+            4 => ["w", "x", "y", "z"].iter().map(|c| format!("{}.{c}", self.name)).collect(),
+            9 => (0..9).map(|k| format!("{}.{}{}", self.name, k / 3 + 1, k % 3 + 1)).collect(),
+            n => ["x", "y", "z"].iter().take(n).map(|c| format!("{}.{c}", self.name)).collect(),
         }
     }
 }

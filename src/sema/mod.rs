@@ -17,6 +17,7 @@ pub mod ground;
 pub mod hir;
 pub mod inputs;
 pub mod joints;
+pub mod measures;
 pub mod model;
 pub mod structure;
 pub mod units;

@@ -15,5 +15,6 @@ mod joint_loads;
 mod joints;
 mod linear;
 mod nrel5mw;
+mod outputs;
 mod reports;
 mod rigid;

@@ -531,13 +531,18 @@ impl<'a> Elaborator<'a> {
         let v = self.eval(value, &cx)?;
         let (components, dim) = match v {
             Value::Num(n, d) => (vec![n], d),
-            Value::Vector(e, d) if e.len() <= 3 => (e, d),
+            Value::Vector(e, d) if e.len() <= 4 => (e, d),
+            // A 3×3 matrix (an orientation) is recorded row by row.
+            Value::Matrix(rows, d) if rows.len() == 3 && rows.iter().all(|r| r.len() == 3) => (rows.concat(), d),
             Value::Bool(n) => (vec![n], Dim::NONE),
             other => {
                 return Err(self.error(
-                    Diagnostic::error(Code::TypeMismatch, format!("an output is a number or a vector, found {}", other.describe()))
-                        .at(value.span, "cannot be recorded")
-                        .hint("measure something: `position(body.point).y`, `coordinate(joint)`, `energy()`, …"),
+                    Diagnostic::error(
+                        Code::TypeMismatch,
+                        format!("an output is a number, a vector of up to 4 components or a 3×3 matrix, found {}", other.describe()),
+                    )
+                    .at(value.span, "cannot be recorded")
+                    .hint("measure something: `position(body.point).y`, `coordinate(joint)`, `energy()`, …"),
                 ));
             }
         };
@@ -545,7 +550,7 @@ impl<'a> Elaborator<'a> {
             let cone = self.dag.cone(&components);
             cone.iter().any(|id| {
                 matches!(self.dag.node(*id), crate::eqn::Node::Var(Var::Measure(k))
-                    if matches!(self.models[m].measures[k as usize], Measure::KineticEnergy | Measure::PotentialEnergy))
+                    if matches!(self.models[m].measures[k as usize], Measure::KineticEnergy | Measure::PotentialEnergy | Measure::BodyEnergy { .. }))
             })
         };
         let (unit_s, scale) = match unit {
