@@ -1,6 +1,9 @@
 //! The output measures of orientation, angular acceleration, specific force, energy by body,
 //! height above a runway and reactions in body axes, against closed forms.
 
+// Index loops follow the matrices' indices.
+#![allow(clippy::needless_range_loop)]
+
 use super::common::{col, compile_text, run_session};
 use mbdc::backend::Backend;
 
