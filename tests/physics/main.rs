@@ -16,5 +16,6 @@ mod joint_loads;
 mod joints;
 mod linear;
 mod nrel5mw;
+mod outputs;
 mod reports;
 mod rigid;
