@@ -522,9 +522,9 @@ fn seed_001_transport_trim_mode_and_taxi() {
     let eq = mbdc::analysis::equilibrium(&s, idx("parked")).unwrap();
     let out = |n: &str| eq.outputs.iter().find(|q| q.name == n).unwrap().value;
     let w = 293227.0 * G;
-    let total = out("nose_load") + 2.0 * out("main_load");
+    let total = out("nose.load") + 2.0 * out("main_l.load");
     assert!((total / w - 1.0).abs() < 1e-9, "tire loads {total} vs weight {w}");
-    let share = out("nose_load") / w;
+    let share = out("nose.load") / w;
     assert!((0.06..0.10).contains(&share), "nose share {share}");
     let lin = mbdc::analysis::linearize(&s, idx("on_gear")).unwrap();
     let bending =
