@@ -480,7 +480,7 @@ fn a_drop_reports_its_impacts() {
     let out = mbdc(&["sim", "models/changizi1986/aircraft2d.mbd", "--analysis", "drop_2modes", "-o", d.to_str().unwrap()]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("impacts: 2: tire_l at t = 0.50869"), "{err}");
+    assert!(err.contains("impacts: 2: gear_l.tire at t = 0.50869"), "{err}");
     let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("drop_2modes.json")).unwrap()).unwrap();
     let impacts = json["impacts"].as_array().unwrap();
     assert_eq!(impacts.len(), 2);
