@@ -61,6 +61,11 @@ enum Command {
         /// Directory for results.
         #[arg(short, long, default_value = "out")]
         output: PathBuf,
+        /// What evaluates the equations: `interp` starts at once and suits short runs;
+        /// `cranelift` compiles in-process in milliseconds (about a second for the largest
+        /// models) and runs several times faster, with no toolchain; `rustc` (alias `jit`)
+        /// needs a Rust toolchain and the longest first compile (cached afterwards) for the
+        /// fastest code. All three give identical results.
         #[arg(long, value_enum, default_value = "interp")]
         backend: Backend,
         /// Override a parameter: `--set 'theta0=150 deg'` (the value is an expression).

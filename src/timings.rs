@@ -14,7 +14,7 @@ pub struct Timings {
     /// Lowering, formulation and tape scheduling of the models \[s\].
     #[serde(rename = "build_s")]
     pub build: f64,
-    /// Compiling, or loading from the cache, the compiled equations (`--backend jit`) \[s\].
+    /// Compiling, or loading from the cache, the compiled equations (`--backend cranelift` or `rustc`) \[s\].
     #[serde(rename = "compile_s")]
     pub compile: f64,
     /// The analysis itself: integration, equilibrium, linear models \[s\].

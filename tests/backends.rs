@@ -1,13 +1,15 @@
-//! The interpreter and the compiled back end read the same tape and the same op table: on
-//! seeded inputs they must agree to the last bit, on every tape of every bundled model, and a
-//! whole simulation must write identical results. (The one exception IEEE 754 allows: the
-//! sign and payload of a NaN are unspecified, and LLVM does not preserve them; two NaNs count
-//! as equal. With physical parameter values no NaN arises on these inputs anyway.)
+//! The interpreter and the two compiled back ends (Cranelift in-process, rustc) read the same
+//! tape and the same op table: on seeded inputs they must agree to the last bit, on every tape
+//! of every bundled model, and a whole simulation must write identical results. (The one
+//! exception IEEE 754 allows: the sign and payload of a NaN are unspecified, and neither LLVM
+//! nor Cranelift preserves them; two NaNs count as equal. With physical parameter values no
+//! NaN arises on these inputs anyway.) The Cranelift tests need no Rust toolchain.
 
 #[path = "common/mod.rs"]
 mod common;
 
-use mbdc::backend::{jit, Backend, Compiled, Interpreted, Kernel};
+use mbdc::backend::tape::Tape;
+use mbdc::backend::{cranelift, jit, Backend, Compiled, Interpreted, Kernel};
 
 /// xorshift64*: a fixed, seeded sequence (no clock, no OS randomness).
 struct Rng(u64);
@@ -22,40 +24,47 @@ impl Rng {
     }
 }
 
-#[test]
-fn interpreter_and_compiled_code_agree_bit_for_bit() {
-    if !common::have_rustc() {
-        panic!("rustc is needed for the compiled back end (set RUSTC or put rustc on PATH)");
-    }
+/// The bundled models whose tapes are compared: trees, loops (constraint tapes), flexible
+/// bodies (modal and beam), runway tables, and the transport aircraft (the longest tapes).
+const MODELS: &[&str] = &[
+    "benchmarks/pendulum.mbd",
+    "benchmarks/double_pendulum.mbd",
+    "benchmarks/chain.mbd",
+    "benchmarks/top.mbd",
+    "benchmarks/tumbling.mbd",
+    "benchmarks/flexible_pendulum.mbd",
+    "benchmarks/quarter_car.mbd",
+    "benchmarks/fourbar.mbd",
+    "benchmarks/slider_crank.mbd",
+    "benchmarks/squeezer.mbd",
+    "benchmarks/spin_up_beam.mbd",
+    "transport/transport.mbd",
+];
+
+/// Evaluates every tape of every model in [`MODELS`] on 200 seeded inputs (random time,
+/// coordinates, speeds, accelerations and multipliers; the model's parameters) with the
+/// interpreter and with the kernel `compiled` makes, and demands the same bits.
+fn agree_with_interpreter(models: &[&str], compiled: impl Fn(&str, &[&Tape]) -> Vec<Compiled>) {
     let mut rng = Rng(0x9E3779B97F4A7C15);
-    for rel in [
-        "benchmarks/pendulum.mbd",
-        "benchmarks/double_pendulum.mbd",
-        "benchmarks/chain.mbd",
-        "benchmarks/top.mbd",
-        "benchmarks/tumbling.mbd",
-        "benchmarks/flexible_pendulum.mbd",
-        "benchmarks/quarter_car.mbd",
-    ] {
+    for rel in models {
         let s = common::compile(&common::model(rel), &[]);
         let b = s.model(0).unwrap();
         let program = &s.program;
         let params = mbdc::model::param_values(&program.dag, &program.models[0].params, &[]).unwrap();
-        let lib = jit::compile(&b.tapes.emit(&b.model.name)).unwrap_or_else(|e| panic!("{rel}: {e}"));
-        for tape in [&b.tapes.dynamics, &b.tapes.outputs, &b.tapes.energy] {
-            let interp = Interpreted(tape.clone());
-            let comp = Compiled::new(lib.clone(), tape).unwrap();
+        let tapes = b.tapes.all();
+        let kernels = compiled(&b.model.name, &tapes);
+        for (tape, comp) in tapes.iter().zip(&kernels) {
+            let interp = Interpreted((*tape).clone());
             let mut wi = vec![0.0; interp.work_len()];
             let mut wc = vec![0.0; comp.work_len()];
             interp.init_work(&mut wi);
             comp.init_work(&mut wc);
             let mut oi = vec![0.0; interp.n_outputs()];
             let mut oc = vec![0.0; comp.n_outputs()];
+            let p0 = 1 + tape.layout().nq + 2 * tape.layout().nu;
             for _ in 0..200 {
-                // Random time, coordinates, speeds and accelerations; the model's parameters.
                 let mut input: Vec<f64> = (0..tape.n_inputs()).map(|_| rng.next()).collect();
-                let n = input.len();
-                input[n - params.len()..].copy_from_slice(&params);
+                input[p0..p0 + params.len()].copy_from_slice(&params);
                 interp.eval(&input, &mut wi, &mut oi);
                 comp.eval(&input, &mut wc, &mut oc);
                 for (k, (a, c)) in oi.iter().zip(&oc).enumerate() {
@@ -71,17 +80,52 @@ fn interpreter_and_compiled_code_agree_bit_for_bit() {
 }
 
 #[test]
-fn simulations_are_identical_on_both_back_ends() {
-    // A rigid chain, and a quarter car over runway tables (profile, roughness) with impacts
-    // off: the tables are evaluated by the same source in both back ends.
-    for rel in ["benchmarks/double_pendulum.mbd", "benchmarks/quarter_car.mbd"] {
+fn interpreter_and_cranelift_agree_bit_for_bit() {
+    agree_with_interpreter(MODELS, |_, tapes| {
+        let code = cranelift::compile(tapes).unwrap_or_else(|e| panic!("{e}"));
+        tapes.iter().map(|t| Compiled::cranelift(code.clone(), t).unwrap()).collect()
+    });
+}
+
+#[test]
+fn interpreter_and_rustc_build_agree_bit_for_bit() {
+    if !common::have_rustc() {
+        panic!("rustc is needed for the rustc back end (set RUSTC or put rustc on PATH)");
+    }
+    // Without the transport: rustc needs half a minute and half a gigabyte for its tapes.
+    agree_with_interpreter(&MODELS[..MODELS.len() - 1], |name, tapes| {
+        let lib = jit::compile(&mbdc::backend::emit::emit(name, tapes)).unwrap_or_else(|e| panic!("{name}: {e}"));
+        tapes.iter().map(|t| Compiled::new(lib.clone(), t).unwrap()).collect()
+    });
+}
+
+/// The same simulation on the interpreter and on `backend`: the same steps and the same bits.
+fn same_simulation(backend: Backend, models: &[&str]) {
+    for rel in models {
         let path = common::model(rel);
         let a = common::run(&path, &[], Backend::Interp);
-        let b = common::run(&path, &[], Backend::Jit);
+        let b = common::run(&path, &[], backend);
         assert_eq!(a.stats, b.stats, "{rel}: same steps, rejections and evaluations");
         assert_eq!(a.times.len(), b.times.len());
         for (x, y) in a.values.iter().zip(&b.values) {
             assert_eq!(x.to_bits(), y.to_bits(), "{rel}");
         }
     }
+}
+
+#[test]
+fn simulations_are_identical_on_the_interpreter_and_the_rustc_build() {
+    // A rigid chain, and a quarter car over runway tables (profile, roughness) with impacts
+    // off: the tables are evaluated by the same source in both back ends.
+    same_simulation(Backend::Rustc, &["benchmarks/double_pendulum.mbd", "benchmarks/quarter_car.mbd"]);
+}
+
+#[test]
+fn simulations_are_identical_on_the_interpreter_and_cranelift() {
+    // Also a closed loop (constraint tapes, projection) and the implicit gen-α taxi of the
+    // transport over its roughness table (residual and Jacobian tapes).
+    same_simulation(
+        Backend::Cranelift,
+        &["benchmarks/double_pendulum.mbd", "benchmarks/quarter_car.mbd", "benchmarks/fourbar.mbd", "transport/transport.mbd"],
+    );
 }

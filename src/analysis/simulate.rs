@@ -171,6 +171,13 @@ fn jit_diagnostic(a: &hir::Analysis, e: JitError) -> Diagnostics {
                 .to_string()
         }
         JitError::CacheRefused { path, problem } => problem.hint(path),
+        JitError::Unsupported(_) => {
+            "run with `--backend rustc` (needs a Rust toolchain, which knows more processors) or `--backend interp`".to_string()
+        }
+        JitError::Codegen(_) => {
+            "this is a bug in mbdc's Cranelift translation: please report it with the model; `--backend rustc` or `--backend interp` runs the same equations"
+                .to_string()
+        }
     };
     // A refused cache is not a failure of the back end but a decision not to trust it.
     let (code, message) = match &e {

@@ -58,6 +58,10 @@ pub enum JitError {
         path: PathBuf,
         problem: CacheProblem,
     },
+    /// Cranelift generates no code for this processor (or these settings).
+    Unsupported(String),
+    /// Cranelift failed on the equations (a bug in mbdc's translation).
+    Codegen(String),
 }
 
 impl std::fmt::Display for JitError {
@@ -70,6 +74,8 @@ impl std::fmt::Display for JitError {
             JitError::CacheRefused { path, problem } => {
                 write!(f, "refusing the cache directory `{}` of the compiled back end: {problem}", path.display())
             }
+            JitError::Unsupported(m) => write!(f, "Cranelift cannot generate code for this processor ({m})"),
+            JitError::Codegen(m) => write!(f, "Cranelift failed on the equations: {m}"),
         }
     }
 }

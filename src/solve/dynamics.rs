@@ -125,11 +125,20 @@ const K_ENERGY: usize = 2;
 const K_MASS: usize = 3;
 
 impl Dynamics {
-    /// Builds the evaluator; with `Backend::Jit` this compiles (or loads from the cache).
+    /// Builds the evaluator; the compiled back ends compile here (rustc: or load from the
+    /// cache).
     pub fn new(sys: &System, tapes: &Tapes, backend: Backend, model_name: &str, p: &[f64]) -> Result<Dynamics, jit::JitError> {
         match backend {
             Backend::Interp => Ok(Dynamics::interpreted(sys, tapes, p)),
-            Backend::Jit => {
+            Backend::Cranelift => {
+                let code = crate::backend::cranelift::compile(&tapes.all())?;
+                let mut ks = Vec::new();
+                for t in tapes.all() {
+                    ks.push(Box::new(Compiled::cranelift(code.clone(), t)?) as Box<dyn Kernel>);
+                }
+                Ok(Dynamics::with_kernels(sys, tapes, backend, ks, p))
+            }
+            Backend::Rustc => {
                 let lib = jit::compile(&tapes.emit(model_name))?;
                 let mut ks = Vec::new();
                 for t in tapes.all() {
