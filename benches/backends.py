@@ -59,7 +59,7 @@ def cases(tmp):
                 tmp,
                 nfourbar,
                 "nfourbar40.mbd",
-                [("const N = 2", "const N = 40"), ("solver = gen_alpha(rtol = 1e-10, atol = 1e-12)", "solver = gen_alpha(rtol = 1e-10, atol = 1e-12)\n    duration = 2 s")],
+                [("const N = 2\n", "const N = 40\n"), ("duration = 20 s\n    solver = gen_alpha", "duration = 2 s\n    solver = gen_alpha")],
             ),
             "swing_gen_alpha",
         ),

@@ -30,8 +30,11 @@ use cranelift_module::{FuncId, Linkage, Module};
 use rustc_hash::FxHashMap;
 use std::sync::Arc;
 
-/// Instructions per generated function.
-pub const CHUNK: usize = 1000;
+/// Instructions (and output copies) per generated function. The compile time per instruction
+/// grows with the function's length: the 81-link four-bar's tapes (38 000 operations, 46 000
+/// outputs) compiled in 3.2 s with functions of 1000, 1.7 s with 300, 1.0 s with 150 and
+/// 0.9–1.4 s with 75 or 40, the solve time unchanged within the noise (docs/performance.md).
+pub const CHUNK: usize = 150;
 
 /// Machine code of a set of tapes, alive as long as this value.
 pub struct Code {
@@ -253,21 +256,13 @@ impl Translator<'_> {
             b.switch_to_block(block);
             let (pi, pw) = (b.block_params(block)[0], b.block_params(block)[1]);
             let mut refs: FxHashMap<&'static str, FuncRef> = FxHashMap::default();
-            let (n_in, n_const) = (t.n_inputs(), t.consts().len());
             for ins in ins {
                 let mut arg = |b: &mut FunctionBuilder, s: u32| -> Value {
                     if let Some(v) = values[s as usize] {
                         return v;
                     }
-                    let su = s as usize;
-                    let v = if su < n_in {
-                        b.ins().load(types::F64, mem(), pi, (8 * su) as i32)
-                    } else if su < n_in + n_const {
-                        b.ins().f64const(t.consts()[su - n_in])
-                    } else {
-                        b.ins().load(types::F64, mem(), pw, (8 * su) as i32)
-                    };
-                    values[su] = Some(v);
+                    let v = slot_value(b, t, s as usize, pi, pw);
+                    values[s as usize] = Some(v);
                     touched.push(s);
                     v
                 };
@@ -330,33 +325,48 @@ impl Translator<'_> {
         Ok(())
     }
 
-    /// `chunk_0(i, w); …; o[k] = slot k` for the tape's entry point.
+    /// The tape's entry point: `chunk_0(i, w); …; copy_0(i, w, o); …`, where the copies
+    /// write `o[k]` = slot k, [`CHUNK`] outputs per function (Jacobians have thousands).
     fn entry(&mut self, t: &Tape, chunks: &[FuncId], id: FuncId) -> cranelift_module::ModuleResult<()> {
+        let mut copies = Vec::new();
+        for (k, outs) in t.output_slots().chunks(CHUNK).enumerate() {
+            let f = self.module.declare_anonymous_function(&self.signature(3))?;
+            self.define(f, 3, |b, _, p| {
+                for (j, &s) in outs.iter().enumerate() {
+                    let v = slot_value(b, t, s as usize, p[0], p[1]);
+                    b.ins().store(mem(), v, p[2], (8 * (k * CHUNK + j)) as i32);
+                }
+            })?;
+            copies.push(f);
+        }
+        self.define(id, 3, |b, module, p| {
+            let calls: Vec<_> = chunks.iter().map(|c| (*c, 2)).chain(copies.iter().map(|c| (*c, 3))).collect();
+            for (c, n) in calls {
+                let f = module.declare_func_in_func(c, b.func);
+                b.ins().call(f, &p[..n]);
+            }
+        })
+    }
+
+    /// Defines function `id` of `n` pointer parameters and one block, whose body `body`
+    /// emits given the parameters.
+    fn define(
+        &mut self,
+        id: FuncId,
+        n: usize,
+        body: impl FnOnce(&mut FunctionBuilder, &mut JITModule, &[Value]),
+    ) -> cranelift_module::ModuleResult<()> {
         let mut ctx = self.module.make_context();
-        ctx.func.signature = self.signature(3);
+        ctx.func.signature = self.signature(n);
         ctx.func.name = UserFuncName::user(0, id.as_u32());
         {
+            let module = &mut *self.module;
             let mut b = FunctionBuilder::new(&mut ctx.func, &mut self.fcx);
             let block = b.create_block();
             b.append_block_params_for_function_params(block);
             b.switch_to_block(block);
             let p = b.block_params(block).to_vec();
-            for c in chunks {
-                let f = self.module.declare_func_in_func(*c, b.func);
-                b.ins().call(f, &[p[0], p[1]]);
-            }
-            let (n_in, n_const) = (t.n_inputs(), t.consts().len());
-            for (k, &s) in t.output_slots().iter().enumerate() {
-                let s = s as usize;
-                let v = if s < n_in {
-                    b.ins().load(types::F64, mem(), p[0], (8 * s) as i32)
-                } else if s < n_in + n_const {
-                    b.ins().f64const(t.consts()[s - n_in])
-                } else {
-                    b.ins().load(types::F64, mem(), p[1], (8 * s) as i32)
-                };
-                b.ins().store(mem(), v, p[2], (8 * k) as i32);
-            }
+            body(&mut b, module, &p);
             b.ins().return_(&[]);
             b.seal_all_blocks();
             b.finalize();
@@ -364,6 +374,18 @@ impl Translator<'_> {
         self.module.define_function(id, &mut ctx)?;
         self.module.clear_context(&mut ctx);
         Ok(())
+    }
+}
+
+/// The value of slot `s` read fresh: an input from `i`, a constant, a temporary from `w`.
+fn slot_value(b: &mut FunctionBuilder, t: &Tape, s: usize, i: Value, w: Value) -> Value {
+    let (n_in, n_const) = (t.n_inputs(), t.consts().len());
+    if s < n_in {
+        b.ins().load(types::F64, mem(), i, (8 * s) as i32)
+    } else if s < n_in + n_const {
+        b.ins().f64const(t.consts()[s - n_in])
+    } else {
+        b.ins().load(types::F64, mem(), w, (8 * s) as i32)
     }
 }
 
