@@ -129,3 +129,31 @@ fn simulations_are_identical_on_the_interpreter_and_cranelift() {
         &["benchmarks/double_pendulum.mbd", "benchmarks/quarter_car.mbd", "benchmarks/fourbar.mbd", "transport/transport.mbd"],
     );
 }
+
+/// `mbdc sim --backend cranelift` with no Rust toolchain to be found: the same CSV as the
+/// interpreter, and the summary names the back end.
+#[test]
+fn cranelift_from_the_command_line_needs_no_rustc() {
+    let d = std::env::temp_dir().join(format!("mbdc_backends_cli_{}", std::process::id()));
+    let run = |backend: &str| {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_mbdc"))
+            .args(["sim", "models/benchmarks/fourbar.mbd", "-q", "--backend", backend, "-o"])
+            .arg(d.join(backend))
+            .env("RUSTC", "/nonexistent/rustc")
+            .env("PATH", "/nonexistent")
+            .env("MBDC_CACHE_DIR", d.join("cache"))
+            .current_dir(common::root())
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{backend}: {}", String::from_utf8_lossy(&out.stderr));
+    };
+    run("interp");
+    run("cranelift");
+    let csv = |b: &str| std::fs::read(d.join(b).join("swing.csv")).unwrap();
+    assert_eq!(csv("interp"), csv("cranelift"));
+    let json: serde_json::Value = serde_json::from_slice(&std::fs::read(d.join("cranelift").join("swing.json")).unwrap()).unwrap();
+    assert_eq!(json["backend"], "cranelift");
+    // Nothing was cached: Cranelift compiles in-process every run.
+    assert!(!d.join("cache").exists());
+    let _ = std::fs::remove_dir_all(&d);
+}

@@ -209,6 +209,10 @@ impl Translator<'_> {
     /// then copies the outputs.
     fn tape(&mut self, t: &Tape) -> Result<FuncId, JitError> {
         let cg = |e: cranelift_module::ModuleError| JitError::Codegen(format!("tape `{}`: {e}", t.name()));
+        // Loads and stores address slots by a 32-bit byte offset.
+        if 8 * t.n_slots().max(t.n_outputs()) > i32::MAX as usize {
+            return Err(JitError::Codegen(format!("tape `{}` has too many slots ({}) for 32-bit offsets", t.name(), t.n_slots())));
+        }
         // Last instruction reading each slot (outputs: read after the last instruction), so
         // that a chunk stores only the values that a later chunk or the outputs read.
         let n = t.instrs().len();
