@@ -100,17 +100,22 @@ def main():
                     res.setdefault((label, be), []).append(run(model, analysis, be, os.path.join(tmp, "out"), cache))
                     shutil.rmtree(cache, ignore_errors=True)
             print(f"round {r + 1}/{ROUNDS} done", file=sys.stderr)
-        print(f"\nmedians of {ROUNDS} interleaved rounds (first runs: empty rustc cache)\n")
-        print("| case | back end | whole command | compile | solve | solve / rustc |")
-        print("|---|---|---|---|---|---|")
-        for label, _, _ in cs:
-            med = {be: [statistics.median(x[i] for x in res[(label, be)]) for i in range(3)] for be in BACKENDS}
-            for be in BACKENDS:
-                w, c, s = med[be]
-                ratio = f"{s / med['rustc'][2]:.2f}" if "rustc" in med and med["rustc"][2] > 0 else "-"
-                print(f"| {label} | {be} | {w:.3f} s | {c:.3f} s | {s:.3f} s | {ratio} |")
+            table(cs, res, r + 1)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
+
+
+def table(cs, res, rounds):
+    """The medians so far (printed after every round, so that a long run shows progress)."""
+    print(f"\nmedians of {rounds} interleaved rounds (first runs: empty rustc cache)\n", flush=True)
+    print("| case | back end | whole command | compile | solve | solve / rustc |")
+    print("|---|---|---|---|---|---|")
+    for label, _, _ in cs:
+        med = {be: [statistics.median(x[i] for x in res[(label, be)]) for i in range(3)] for be in BACKENDS}
+        for be in BACKENDS:
+            w, c, s = med[be]
+            ratio = f"{s / med['rustc'][2]:.2f}" if "rustc" in med and med["rustc"][2] > 0 else "-"
+            print(f"| {label} | {be} | {w:.3f} s | {c:.3f} s | {s:.3f} s | {ratio} |", flush=True)
 
 
 if __name__ == "__main__":
