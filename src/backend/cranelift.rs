@@ -193,6 +193,11 @@ struct Translator<'m> {
     ptr: types::Type,
 }
 
+/// A Cranelift error as the back end's error (a failure of the translation).
+fn codegen(e: cranelift_module::ModuleError) -> JitError {
+    JitError::Codegen(e.to_string())
+}
+
 /// Trusted loads and stores: the slices are aligned f64 arrays long enough for every slot.
 fn mem() -> MemFlags {
     MemFlags::trusted()
@@ -229,11 +234,11 @@ impl Translator<'_> {
         let mut values: Vec<Option<Value>> = vec![None; t.n_slots()];
         for (k, ch) in t.instrs().chunks(CHUNK).enumerate() {
             let id = self.module.declare_anonymous_function(&self.signature(2)).map_err(cg)?;
-            self.chunk(t, ch, ((k + 1) * CHUNK).min(n), &last_read, &mut values, id).map_err(cg)?;
+            self.chunk(t, ch, ((k + 1) * CHUNK).min(n), &last_read, &mut values, id)?;
             chunks.push(id);
         }
         let id = self.module.declare_anonymous_function(&self.signature(3)).map_err(cg)?;
-        self.entry(t, &chunks, id).map_err(cg)?;
+        self.entry(t, &chunks, id)?;
         Ok(id)
     }
 
@@ -247,7 +252,7 @@ impl Translator<'_> {
         last_read: &[usize],
         values: &mut [Option<Value>],
         id: FuncId,
-    ) -> cranelift_module::ModuleResult<()> {
+    ) -> Result<(), JitError> {
         let mut ctx = self.module.make_context();
         ctx.func.signature = self.signature(2);
         ctx.func.name = UserFuncName::user(0, id.as_u32());
@@ -324,17 +329,17 @@ impl Translator<'_> {
         for s in touched {
             values[s as usize] = None;
         }
-        self.module.define_function(id, &mut ctx)?;
+        self.module.define_function(id, &mut ctx).map_err(codegen)?;
         self.module.clear_context(&mut ctx);
         Ok(())
     }
 
     /// The tape's entry point: `chunk_0(i, w); …; copy_0(i, w, o); …`, where the copies
     /// write `o[k]` = slot k, [`CHUNK`] outputs per function (Jacobians have thousands).
-    fn entry(&mut self, t: &Tape, chunks: &[FuncId], id: FuncId) -> cranelift_module::ModuleResult<()> {
+    fn entry(&mut self, t: &Tape, chunks: &[FuncId], id: FuncId) -> Result<(), JitError> {
         let mut copies = Vec::new();
         for (k, outs) in t.output_slots().chunks(CHUNK).enumerate() {
-            let f = self.module.declare_anonymous_function(&self.signature(3))?;
+            let f = self.module.declare_anonymous_function(&self.signature(3)).map_err(codegen)?;
             self.define(f, 3, |b, _, p| {
                 for (j, &s) in outs.iter().enumerate() {
                     let v = slot_value(b, t, s as usize, p[0], p[1]);
@@ -354,12 +359,7 @@ impl Translator<'_> {
 
     /// Defines function `id` of `n` pointer parameters and one block, whose body `body`
     /// emits given the parameters.
-    fn define(
-        &mut self,
-        id: FuncId,
-        n: usize,
-        body: impl FnOnce(&mut FunctionBuilder, &mut JITModule, &[Value]),
-    ) -> cranelift_module::ModuleResult<()> {
+    fn define(&mut self, id: FuncId, n: usize, body: impl FnOnce(&mut FunctionBuilder, &mut JITModule, &[Value])) -> Result<(), JitError> {
         let mut ctx = self.module.make_context();
         ctx.func.signature = self.signature(n);
         ctx.func.name = UserFuncName::user(0, id.as_u32());
@@ -375,7 +375,7 @@ impl Translator<'_> {
             b.seal_all_blocks();
             b.finalize();
         }
-        self.module.define_function(id, &mut ctx)?;
+        self.module.define_function(id, &mut ctx).map_err(codegen)?;
         self.module.clear_context(&mut ctx);
         Ok(())
     }
