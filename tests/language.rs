@@ -225,3 +225,43 @@ fn the_aircraft_variants_come_from_one_model() {
     let body = |t: String| t.split_once('\n').map(|(_, rest)| rest.to_string()).unwrap();
     assert_eq!(body(driver::equations_text(c.model(1).unwrap(), false)), body(driver::equations_text(flat.model(0).unwrap(), false)));
 }
+
+/// `group NAME = [...]`: a named list of outputs, in a model or a component (where its names
+/// are the instance's), nested, standing for its outputs in `record` lists and report signals.
+#[test]
+fn output_groups_stand_for_their_outputs() {
+    let text = r#"
+use std::shapes::rod
+component Arm(mount: body, at: [m]) {
+    body link: rigid { shape = rod(length = 1 m, mass = 1 kg), com = [0.5, 0] m, at = at }
+    joint pivot: revolute(mount, link, at = at) { initial = 10 deg }
+    output angle = coordinate(pivot)
+    output speed = rate(pivot)
+    group motion = [angle, speed]
+}
+model M {
+    space = planar
+    gravity = [0, -9.81] m/s^2
+    instance a = Arm(mount = ground, at = [0, 0] m)
+    instance b = Arm(mount = a.link, at = [1, 0] m)
+    output tip = position(b.link @ [1, 0] m)
+    group angles = [a.angle, b.angle]
+    group all_motion = [a.motion, b.motion, tip]
+}
+simulate s on M { duration = 0.5 s, record { angles, tip }, report { signals = [angles, tip.y] } }
+simulate s2 on M { duration = 0.5 s, record { all_motion } }
+"#;
+    let c = common::compile_text(text);
+    let hm = &c.program.models[0];
+    let names = |idx: &[usize]| idx.iter().map(|&i| hm.outputs[i].name.clone()).collect::<Vec<_>>();
+    let sim = |k: usize| match &c.program.analyses[k].kind {
+        mbdc::sema::hir::AnalysisKind::Simulate(s) => s.clone(),
+        _ => unreachable!(),
+    };
+    assert_eq!(names(sim(0).record.as_deref().unwrap()), ["a.angle", "b.angle", "tip"]);
+    assert_eq!(names(sim(1).record.as_deref().unwrap()), ["a.angle", "a.speed", "b.angle", "b.speed", "tip"]);
+    assert_eq!(sim(0).report.unwrap().signals, ["a.angle", "b.angle", "tip.y"]);
+    // A group is not a value, and names only outputs that exist.
+    let bad = driver::check_text("bad.mbd", &text.replace("group angles = [a.angle, b.angle]", "group angles = [a.angle, c.angle]"));
+    assert!(bad.diags.list.iter().any(|d| d.code == mbdc::diag::Code::UnknownOutput), "{:?}", bad.diags.list);
+}

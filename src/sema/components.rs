@@ -19,6 +19,16 @@ use crate::diag::{did_you_mean, Code, Diagnostic};
 use crate::source::Span;
 use crate::syntax::ast::{self, ElementAnn, Ident, Stmt, StmtKind};
 
+/// A model's compile-time arguments as an analysis chose them.
+pub struct ModelArguments {
+    /// Each argument's name and value (the model's constants).
+    pub env: Vec<(String, Value)>,
+    /// Text equal for equal argument values: the variant's identity.
+    pub key: String,
+    /// `Aircraft`, or `Aircraft(modes = 2)` when the values are not the defaults.
+    pub display: String,
+}
+
 /// Where `collect` reads statements.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Level {
@@ -373,9 +383,9 @@ impl<'a> Elaborator<'a> {
         module: usize,
         args: Option<&'a [ast::Arg]>,
         from: usize,
-    ) -> R<(Vec<(String, Value)>, String, String)> {
+    ) -> R<ModelArguments> {
         if decl.params.is_empty() && args.is_none() {
-            return Ok((Vec::new(), String::new(), decl.name.name.clone()));
+            return Ok(ModelArguments { env: Vec::new(), key: String::new(), display: decl.name.name.clone() });
         }
         for p in &decl.params {
             if p.default.is_none() {
@@ -414,7 +424,7 @@ impl<'a> Elaborator<'a> {
         }
         let defaults = self.model_arguments_default_key(decl, module)?;
         let display = if key == defaults { decl.name.name.clone() } else { format!("{}({})", decl.name.name, shown.join(", ")) };
-        Ok((env, key, display))
+        Ok(ModelArguments { env, key, display })
     }
 
     /// The variant key of a model's default arguments.

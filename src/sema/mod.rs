@@ -9,6 +9,7 @@
 pub mod analysis;
 pub mod bodies;
 pub mod builtins;
+mod collect;
 pub mod components;
 pub mod eval;
 pub mod expect;

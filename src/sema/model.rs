@@ -28,6 +28,17 @@ pub enum MName {
     Runway(usize),
     Contact(usize),
     Instance(usize),
+    Group(usize),
+}
+
+/// `group NAME = [...]` of a model or component: its full name, its items and where they
+/// are read (the instance whose outputs they name).
+#[derive(Clone, Debug)]
+pub struct Group<'a> {
+    pub name: String,
+    pub span: Span,
+    pub items: &'a [ast::RecordItem],
+    pub cx: Cx,
 }
 
 /// A declaration found while collecting, with the loop variables (and component parameters)
@@ -92,6 +103,7 @@ pub struct ModelState<'a> {
     /// The model's compile-time arguments with their values (defaults or the analysis's).
     pub args: Vec<(String, Value)>,
     pub instances: Vec<Instance<'a>>,
+    pub groups: Vec<Group<'a>>,
     pub space: Space,
     pub in_progress: bool,
     pub names: HashMap<String, (MName, Span)>,
@@ -264,7 +276,7 @@ impl<'a> Elaborator<'a> {
     pub fn model_variant(&mut self, module: usize, item: usize, args: Option<&'a [ast::Arg]>, from: usize) -> R<usize> {
         let modules = self.modules;
         let ast::Item::Model(decl) = &modules[module].ast.items[item] else { unreachable!() };
-        let (env, key, display) = self.model_arguments(decl, module, args, from)?;
+        let super::components::ModelArguments { env, key, display } = self.model_arguments(decl, module, args, from)?;
         match self.model_items.get(&(module, item, key.clone())) {
             Some(Lazy::Done(i)) => return Ok(*i),
             Some(Lazy::Failed) | Some(Lazy::Busy) => return Err(Reported),
@@ -278,6 +290,7 @@ impl<'a> Elaborator<'a> {
             display,
             args: env,
             instances: Vec::new(),
+            groups: Vec::new(),
             space: Space::Spatial,
             in_progress: true,
             names: HashMap::new(),
@@ -394,6 +407,10 @@ impl<'a> Elaborator<'a> {
         }
         for i in 0..self.models[m].contacts.len() {
             let _ = self.contact(m, i);
+        }
+        // Every group names outputs that exist (checked once, used or not).
+        for g in 0..self.models[m].groups.len() {
+            let _ = self.group_outputs(m, g, 0);
         }
         self.model_warnings(m);
     }
@@ -535,7 +552,7 @@ impl<'a> Elaborator<'a> {
     }
 
     /// Registers a model-level name; reports a duplicate (E0202).
-    fn declare(&mut self, m: usize, name: &str, span: Span, what: MName) -> bool {
+    pub(super) fn declare(&mut self, m: usize, name: &str, span: Span, what: MName) -> bool {
         if let Some((_, first)) = self.models[m].names.get(name) {
             let first = *first;
             self.error(
@@ -569,167 +586,6 @@ impl<'a> Elaborator<'a> {
                 .at(span, "declared here")
                 .hint(format!("rename it (e.g. `{name}_1`) so that {what} stays usable")),
         );
-    }
-
-    /// Registers a `const` of a model or component (at the top of its block) as a model slot.
-    pub(super) fn declare_const(&mut self, m: usize, s: &'a Stmt, cx: &Cx) {
-        let StmtKind::Const { name, .. } = &s.kind else { return };
-        let i = self.models[m].consts.len();
-        let full = format!("{}{}", self.prefix(m, cx.instance), name.name);
-        if self.declare(m, &full, name.span, MName::Const(i)) {
-            let d = Decl { stmt: s, name: full, name_span: name.span, env: cx.env.clone(), module: cx.module, instance: cx.instance };
-            self.models[m].consts.push(Slot { decl: d, state: Lazy::Todo });
-        }
-    }
-
-    /// Collects entity declarations, expanding `for` loops, `if` statements and component
-    /// instances.
-    pub(super) fn collect(&mut self, m: usize, stmts: &'a [Stmt], cx: &Cx, level: Level) {
-        for s in stmts {
-            match &s.kind {
-                StmtKind::Param { name, .. } | StmtKind::Const { name, .. } if level == Level::Nested => {
-                    self.error(
-                        Diagnostic::error(Code::NotAllowedHere, format!("`{}` cannot be declared inside `for` or `if`", name.name))
-                            .at(s.span, "declared in a loop or a condition")
-                            .hint("declare parameters and constants at the top of the model or component"),
-                    );
-                }
-                StmtKind::Param { name, .. } if level == Level::Component => {
-                    self.error(
-                        Diagnostic::error(Code::NotAllowedHere, format!("a component cannot declare the parameter `{}`", name.name))
-                            .at(s.span, "`param` in a component")
-                            .hint(
-                                "make it a parameter of the component, `component NAME(…, k: N/m = …)`, and pass the model's `param` to it",
-                            ),
-                    );
-                }
-                StmtKind::Property { key, .. } if level == Level::Component => {
-                    self.error(
-                        Diagnostic::error(Code::UnknownProperty, format!("a component has no property `{}`", key.name))
-                            .at(key.span, "property of a component")
-                            .hint("`space` and `gravity` belong to the model; a component's values are its parameters"),
-                    );
-                }
-                StmtKind::Property { key, .. } if level == Level::Nested => {
-                    self.error(
-                        Diagnostic::error(Code::NotAllowedHere, format!("`{}` cannot be given inside `for` or `if`", key.name))
-                            .at(key.span, "a model property in a loop or a condition")
-                            .hint("give `space` and `gravity` once, at the top of the model"),
-                    );
-                }
-                StmtKind::Param { .. } | StmtKind::Const { .. } | StmtKind::Property { .. } => {}
-                StmtKind::Instance { .. } => self.instantiate(m, s, cx),
-                StmtKind::If { cond, then, otherwise } => {
-                    let Ok(taken) = self.static_condition(cond, cx) else { continue };
-                    let block = if taken { Some(then) } else { otherwise.as_ref() };
-                    if let Some(b) = block {
-                        self.collect(m, &b.stmts, cx, Level::Nested);
-                    }
-                }
-                StmtKind::Body { name, .. }
-                | StmtKind::Joint { name, .. }
-                | StmtKind::Spring { name, .. }
-                | StmtKind::Output { name, .. }
-                | StmtKind::Input { name, .. }
-                | StmtKind::Runway { name, .. }
-                | StmtKind::Contact { name, .. } => {
-                    if self.shadows_parameter(m, &name.ident, cx) {
-                        continue;
-                    }
-                    let Ok(full) = self.decl_name(m, name, cx) else { continue };
-                    let decl = Decl {
-                        stmt: s,
-                        name: full.clone(),
-                        name_span: name.span,
-                        env: cx.env.clone(),
-                        module: cx.module,
-                        instance: cx.instance,
-                    };
-                    let st = &mut self.models[m];
-                    let what = match &s.kind {
-                        StmtKind::Body { .. } => MName::Body(st.bodies.len()),
-                        StmtKind::Joint { .. } => MName::Joint(st.joints.len()),
-                        StmtKind::Spring { .. } => MName::Spring(st.springs.len()),
-                        StmtKind::Input { .. } => MName::Input(st.inputs.len()),
-                        StmtKind::Runway { .. } => MName::Runway(st.runways.len()),
-                        StmtKind::Contact { .. } => MName::Contact(st.contacts.len()),
-                        _ => MName::Output(st.outputs.len()),
-                    };
-                    if full == "ground" {
-                        self.error(
-                            Diagnostic::error(Code::DuplicateName, "`ground` is the fixed world frame and cannot be redeclared")
-                                .at(name.span, "reserved name"),
-                        );
-                        continue;
-                    }
-                    if !self.declare(m, &full, name.span, what) {
-                        continue;
-                    }
-                    let st = &mut self.models[m];
-                    match &s.kind {
-                        StmtKind::Body { .. } => st.bodies.push(Slot { decl, state: Lazy::Todo }),
-                        StmtKind::Joint { kind, .. } => {
-                            st.joint_kinds.push(JointKind::from_name(&kind.name));
-                            st.joints.push(Slot { decl, state: Lazy::Todo })
-                        }
-                        StmtKind::Spring { .. } => st.springs.push(Slot { decl, state: Lazy::Todo }),
-                        StmtKind::Input { .. } => st.inputs.push(Slot { decl, state: Lazy::Todo }),
-                        StmtKind::Runway { .. } => st.runways.push(Slot { decl, state: Lazy::Todo }),
-                        StmtKind::Contact { .. } => st.contacts.push(Slot { decl, state: Lazy::Todo }),
-                        _ => st.outputs.push(Slot { decl, state: Lazy::Todo }),
-                    }
-                }
-                StmtKind::For { var, start, end, body } => {
-                    let (Ok(a), Ok(b)) = (self.const_index(start, cx), self.const_index(end, cx)) else { continue };
-                    // Loops are expanded here: all of them together (nested loops multiply)
-                    // are bounded, so no text expands without end.
-                    // Each iteration costs its statements (at least one).
-                    let count = (b.saturating_sub(a).max(0) as u64).saturating_mul(body.stmts.len().max(1) as u64);
-                    let limit = self.limits.loop_expansion;
-                    if self.over_limit || self.loop_expansion.saturating_add(count) > limit {
-                        self.over_limit(
-                            "loop_expansion",
-                            limit,
-                            format!("the `for` loops of this compilation expand to more than {limit} statements"),
-                            start.span.to(end.span),
-                            "this loop passes the limit",
-                        );
-                        return;
-                    }
-                    self.loop_expansion += count;
-                    for i in a..b {
-                        if self.over_limit {
-                            break;
-                        }
-                        let mut icx = cx.clone();
-                        let n = self.dag.constant(i as f64);
-                        icx.env.push((var.name.clone(), Value::Num(n, Dim::NONE)));
-                        self.collect(m, &body.stmts, &icx, Level::Nested);
-                    }
-                }
-                StmtKind::Point { .. } => {
-                    self.error(
-                        Diagnostic::error(Code::NotAllowedHere, "a `point` belongs inside a body block")
-                            .at(s.span, "not inside a body")
-                            .hint("write `point tip = [1, 0] m` inside `body … { }`; for a point on the ground use `ground @ [x, y, z] m`"),
-                    );
-                }
-                StmtKind::Set { .. } | StmtKind::Initial { .. } | StmtKind::Record { .. } | StmtKind::Report { .. } => {
-                    self.error(
-                        Diagnostic::error(Code::NotAllowedHere, "`set`, `initial`, `record` and `report` belong in an analysis")
-                            .at(s.span, "inside a model")
-                            .hint("put them in `simulate NAME on MODEL { … }`"),
-                    );
-                }
-                StmtKind::When { .. } => {
-                    self.error(
-                        Diagnostic::error(Code::NotAllowedHere, "an event `when …` belongs in a `simulate` analysis")
-                            .at(s.span, "inside a model")
-                            .hint("put it in `simulate NAME on MODEL { … }`: events act on one run"),
-                    );
-                }
-            }
-        }
     }
 
     /// The full name of a declaration: with its index (`link[2]`) and its instance's prefix.
@@ -780,6 +636,13 @@ impl<'a> Elaborator<'a> {
             MName::Runway(i) => Value::Entity(Entity::Runway(i)),
             MName::Contact(i) => Value::Entity(Entity::Contact(i)),
             MName::Instance(i) => Value::Entity(Entity::Instance(i)),
+            MName::Group(_) => {
+                return Err(self.error(
+                    Diagnostic::error(Code::WrongKind, format!("group `{name}` is not a value"))
+                        .at(span, "a group of outputs")
+                        .hint("a group names outputs for `record { … }` lists and report `signals`"),
+                ))
+            }
             MName::Input(_) => {
                 return Err(self.error(
                     Diagnostic::error(Code::WrongKind, format!("input `{name}` is not a value"))

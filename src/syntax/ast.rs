@@ -261,6 +261,11 @@ pub enum StmtKind {
         args: Vec<Arg>,
         args_span: Span,
     },
+    /// `group NAME = [outputs]`: a named list of outputs.
+    Group {
+        name: DeclName,
+        items: Vec<RecordItem>,
+    },
     /// `if cond { … } else { … }`: statements that exist only when the condition holds
     /// (`otherwise` is empty without `else`; `else if` is a nested `If` in it).
     If {

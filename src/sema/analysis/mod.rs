@@ -285,7 +285,26 @@ impl<'a> Elaborator<'a> {
         Ok(hir::InitialOverride { joint: j, which, value: value_out, span: value.span })
     }
 
+    /// The outputs (indices) group `g` of model `m` names, groups in it expanded (`depth`:
+    /// groups being expanded around it; 16 deep is a cycle, E0212).
+    pub(crate) fn group_outputs(&mut self, m: usize, g: usize, depth: usize) -> R<Vec<usize>> {
+        let group = self.models[m].groups[g].clone();
+        if depth >= 16 {
+            return Err(self.cycle(&group.name, group.span));
+        }
+        let prefix = self.prefix(m, group.cx.instance).to_string();
+        Ok(self
+            .record_items_in(m, group.items, &group.cx, &prefix, depth + 1)?
+            .unwrap_or_else(|| (0..self.models[m].outputs.len()).collect()))
+    }
+
     fn record_items(&mut self, m: usize, items: &[RecordItem], cx: &Cx) -> R<Option<Vec<usize>>> {
+        self.record_items_in(m, items, cx, "", 0)
+    }
+
+    /// The outputs a `record` list (or a group's list, its names under `prefix`) names: `None`
+    /// for every output.
+    fn record_items_in(&mut self, m: usize, items: &[RecordItem], cx: &Cx, outer: &str, depth: usize) -> R<Option<Vec<usize>>> {
         let names: Vec<String> = self.models[m].outputs.iter().map(|o| o.decl.name.clone()).collect();
         let mut out = Vec::new();
         let mut failed = false;
@@ -294,7 +313,7 @@ impl<'a> Elaborator<'a> {
                 RecordItem::All(_) => return Ok(None),
                 RecordItem::Name { prefix, name, index, span } => {
                     // `gear[0].stroke`: the output's full name.
-                    let mut base = String::new();
+                    let mut base = outer.to_string();
                     for (inst, idx) in prefix {
                         base.push_str(&inst.name);
                         if let Some(e) = idx {
@@ -304,6 +323,13 @@ impl<'a> Elaborator<'a> {
                         base.push('.');
                     }
                     base.push_str(&name.name);
+                    if let (None, Some((crate::sema::model::MName::Group(g), _))) = (index, self.models[m].names.get(&base).copied()) {
+                        match self.group_outputs(m, g, depth) {
+                            Ok(v) => out.extend(v.into_iter().filter(|i| !out.contains(i)).collect::<Vec<_>>()),
+                            Err(_) => failed = true,
+                        }
+                        continue;
+                    }
                     let matches: Vec<usize> = match index {
                         None => names.iter().position(|n| *n == base).into_iter().collect(),
                         Some(None) => {

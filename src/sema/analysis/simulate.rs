@@ -133,6 +133,19 @@ impl<'a> Elaborator<'a> {
                     ));
                 };
                 for it in elems {
+                    // A group stands for the columns of its outputs.
+                    let group = column_name(it).and_then(|n| match self.models[m].names.get(&n) {
+                        Some((crate::sema::model::MName::Group(g), _)) => Some(*g),
+                        _ => None,
+                    });
+                    if let Some(g) = group {
+                        for o in self.group_outputs(m, g, 0)? {
+                            let n = self.models[m].outputs[o].decl.name.clone();
+                            let dotted = format!("{n}.");
+                            out.signals.extend(columns.iter().filter(|c| **c == n || c.starts_with(&dotted)).cloned());
+                        }
+                        continue;
+                    }
                     let c = self.report_column(it, &columns)?;
                     out.signals.push(c);
                 }

@@ -392,6 +392,13 @@ impl Cx {
                 StmtKind::Instance { name, component, args, args_span }
             }
             Rule::if_stmt => self.if_stmt(p),
+            Rule::group_decl => {
+                let mut it = p.into_inner();
+                it.next(); // kw_group
+                let name = self.decl_name(it.next().unwrap());
+                let items = it.map(|q| self.record_item(q)).collect();
+                StmtKind::Group { name, items }
+            }
             Rule::when_stmt => self.when_stmt(p),
             Rule::property => {
                 let mut it = p.into_inner();
