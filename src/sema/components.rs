@@ -422,7 +422,8 @@ impl<'a> Elaborator<'a> {
                 shown.push(format!("{name} = {}", self.sources.snippet(a.value.span)));
             }
         }
-        let defaults = self.model_arguments_default_key(decl, module)?;
+        // (Without arguments the key is the defaults' own: no second evaluation.)
+        let defaults = if args.is_some() { self.model_arguments_default_key(decl, module)? } else { key.clone() };
         let display = if key == defaults { decl.name.name.clone() } else { format!("{}({})", decl.name.name, shown.join(", ")) };
         Ok(ModelArguments { env, key, display })
     }

@@ -487,6 +487,21 @@ impl<'s> Run<'s> {
         pair.dense_output(dy, *t, y, ynew, *h, k, knew, ytmp, dense)
     }
 
+    /// The derivative at the step's end `tnew` and the step's continuous extension, for
+    /// locating a contact or an event in it; false (the step retried smaller) if either
+    /// fails.
+    fn extend_to(&mut self, dy: &mut Dynamics, tnew: f64) -> bool {
+        if let Err(f) = dy.rhs(tnew, &self.ynew, &mut self.knew) {
+            self.retry(f, false);
+            return false;
+        }
+        if let Err(f) = self.dense_output(dy) {
+            self.retry(f, false);
+            return false;
+        }
+        true
+    }
+
     /// The step to `tnew` crosses rigid stop `row`: locate the contact, sample before it,
     /// apply the impact, record it and restart from the state after it.
     fn impact_step(
@@ -498,12 +513,7 @@ impl<'s> Run<'s> {
         watch: &mut Watch,
         sample: &mut impl FnMut(&mut Dynamics, f64, &[f64]),
     ) -> Result<(), StopReason> {
-        if let Err(f) = dy.rhs(tnew, &self.ynew, &mut self.knew) {
-            self.retry(f, false);
-            return Ok(());
-        }
-        if let Err(f) = self.dense_output(dy) {
-            self.retry(f, false);
+        if !self.extend_to(dy, tnew) {
             return Ok(());
         }
         let tc = self.contact_time(dy, row, tnew);
@@ -580,12 +590,7 @@ impl<'s> Run<'s> {
         watch: &mut Watch,
         sample: &mut impl FnMut(&mut Dynamics, f64, &[f64]),
     ) -> Result<(), StopReason> {
-        if let Err(f) = dy.rhs(tnew, &self.ynew, &mut self.knew) {
-            self.retry(f, false);
-            return Ok(());
-        }
-        if let Err(f) = self.dense_output(dy) {
-            self.retry(f, false);
+        if !self.extend_to(dy, tnew) {
             return Ok(());
         }
         self.event_at(dy, crossed, tnew, samples, watch, sample)
