@@ -10,10 +10,12 @@ pub mod beam;
 pub mod eigen;
 pub mod ffrf;
 pub mod modal;
+pub mod parts;
 pub mod skyline;
 
 use crate::kinds::num::{cross, dot, normalize};
 pub use beam::SectionProps;
+pub use parts::{Dofs, Interpolation, NodeSet, Rigid, Rod, Shell, ShellSection, Spring};
 use skyline::Skyline;
 
 /// Matrix entries (row, column, value); repeated entries add up.
@@ -103,30 +105,50 @@ fn apply(t: &Option<Vec<f64>>, d: Vec<f64>) -> Vec<f64> {
     }
 }
 
-/// A lumped mass at a node.
-#[derive(Clone, Debug, PartialEq)]
+/// A lumped mass at a node, or rigidly attached to it at an offset (NASTRAN CONM2).
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct Lumped {
     pub node: usize,
     /// \[kg\]
     pub mass: f64,
-    /// Inertia tensor about the node, body axes \[kg·m²\].
+    /// Inertia tensor about the mass's own centre, body axes \[kg·m²\].
     pub inertia: [[f64; 3]; 3],
+    /// Position of the mass relative to the node, body axes \[m\].
+    pub offset: [f64; 3],
 }
 
-/// A beam mesh in its body frame.
+/// A finite-element mesh in its body frame: beams, and in a spatial mesh also rods, shells,
+/// scalar springs, lumped masses, rigid and interpolation elements, single-point constraints.
 ///
-/// Invariants: every element joins two distinct existing nodes with positive length; axes
-/// orthonormal; stiffnesses and masses per length positive (checked when the mesh is built
-/// from the model).
-#[derive(Clone, Debug, PartialEq)]
+/// Invariants: every element joins distinct existing nodes with positive length (area);
+/// axes orthonormal; stiffnesses and masses positive (checked when the mesh is built from the
+/// model or a bulk-data deck); `ids`, when not empty, has one distinct external number per
+/// node; `dof_axes` rows orthonormal.
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct Mesh {
     pub planar: bool,
     /// Node positions in the body frame \[m\].
     pub nodes: Vec<[f64; 3]>,
+    /// External node numbers (NASTRAN GRID ids) by index; empty: the index is the number.
+    pub ids: Vec<u64>,
+    /// Beam elements.
     pub elements: Vec<Element>,
+    pub rods: Vec<Rod>,
+    pub shells: Vec<Shell>,
+    pub springs: Vec<Spring>,
     pub lumped: Vec<Lumped>,
-    /// Names of the regions of `Element::region`.
+    pub rigid: Vec<Rigid>,
+    pub interpolation: Vec<Interpolation>,
+    /// Single-point constraints: components held at zero (node, components, in the node's
+    /// displacement axes).
+    pub spc: Vec<(usize, Dofs)>,
+    /// Nodes whose DOFs are in their own displacement axes (NASTRAN CD): (node, rows = the
+    /// axes in body coordinates). Other nodes use the body axes.
+    pub dof_axes: Vec<(usize, [[f64; 3]; 3])>,
+    /// Names of the regions of `Element::region` (and of rods' and shells').
     pub regions: Vec<String>,
+    /// Named node sets.
+    pub sets: Vec<NodeSet>,
 }
 
 impl Mesh {
@@ -490,6 +512,6 @@ impl Mesh {
         let elements = (0..elements)
             .map(|i| Element { nodes: [i, i + 1], section, axes, region: None, elastic_offset: [0.0; 2], mass_offset: [0.0; 2] })
             .collect();
-        Mesh { planar, nodes, elements, lumped: vec![], regions: vec![] }
+        Mesh { planar, nodes, elements, ..Mesh::default() }
     }
 }

@@ -166,7 +166,7 @@ impl<'a> Elaborator<'a> {
                 mass_offset,
             });
         }
-        Ok(Mesh { planar, nodes, elements, lumped: Vec::new(), regions: Vec::new() })
+        Ok(Mesh { planar, nodes, elements, ..Mesh::default() })
     }
 
     /// The fields of a `mesh` value: a `beam2d` (planar models) or `beam3d` record.
@@ -493,7 +493,7 @@ impl<'a> Elaborator<'a> {
             };
             if let Some(b) = body {
                 let pp = self.props_in("a node point", &b.stmts, &[], &["mass", "inertia"], cx);
-                let mut lm = Lumped { node, mass: 0.0, inertia: [[0.0; 3]; 3] };
+                let mut lm = Lumped { node, ..Lumped::default() };
                 if let Some((k, e)) = pp.get("mass") {
                     let v = self.eval(e, cx)?;
                     let n = self.expect_scalar(v, Dim::MASS, e.span, Some(k.span))?;

@@ -95,7 +95,7 @@ fn cantilever_with_tip_mass() {
     for row in csv("cantilever-tip-mass-first-root.csv") {
         let (mu, beta) = (row[0], row[1]);
         let mut mesh = Mesh::straight(true, [0.0; 3], [L, 0.0, 0.0], 50, s, [0.0, 0.0, 1.0]);
-        mesh.lumped.push(Lumped { node: 50, mass: mu * s.mass * L, inertia: [[0.0; 3]; 3] });
+        mesh.lumped.push(Lumped { node: 50, mass: mu * s.mass * L, ..Lumped::default() });
         let spec = ModalSpec { count: Some(1), cutoff: None, clamped: vec![0], interface: vec![] };
         let f = modal::reduce(&mesh, &spec).unwrap().frequencies[0];
         let exact = omega_exact(beta, &s);
