@@ -77,7 +77,9 @@ enum Command {
     },
     /// Natural frequencies and mode shapes of the flexible bodies: runs the file's `modes`
     /// analyses (or, without any, each flexible body's own mode set), prints the table and
-    /// writes DIR/NAME.json and DIR/NAME_shapes.csv.
+    /// writes DIR/NAME.json and DIR/NAME_shapes.csv. Given a NASTRAN bulk-data deck (.bdf,
+    /// .dat, .nas, .blk, .bulk) with `--units`, the modes of the deck held by its SPCs
+    /// (free-free without any).
     Modes {
         file: PathBuf,
         /// Run only this analysis.
@@ -86,6 +88,15 @@ enum Command {
         /// Directory for results.
         #[arg(short, long, default_value = "out")]
         output: PathBuf,
+        /// A deck's consistent units of length, mass and time: `m,kg,s` or `mm,t,s`
+        #[arg(long, value_name = "LENGTH,MASS,TIME")]
+        units: Option<String>,
+        /// Number of modes of a deck (rigid-body modes of a free-free deck not counted).
+        #[arg(long, default_value_t = 10)]
+        count: usize,
+        /// The SPC set of a deck that has several.
+        #[arg(long)]
+        spc: Option<u32>,
     },
     /// Linear models about operating points: runs the file's `linearize` analyses (eigenvalue
     /// table; DIR/NAME.json, DIR/NAME_A.csv, DIR/NAME.m) and `campbell` analyses (frequency
@@ -237,6 +248,54 @@ fn nothing_to_run(sources: &mbdc::SourceMap, message: String, hint: &str) -> Exi
     ExitCode::from(1)
 }
 
+/// Whether a file is a NASTRAN bulk-data deck, by its extension.
+fn is_deck(file: &std::path::Path) -> bool {
+    let ext = file.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
+    ["bdf", "dat", "nas", "blk", "bulk"].contains(&ext.as_str())
+}
+
+/// `mbdc modes DECK.bdf --units …`: the modes of a bulk-data deck.
+fn deck_modes(file: &std::path::Path, units: Option<&str>, count: usize, spc: Option<u32>, output: &std::path::Path, timings: bool) -> ExitCode {
+    let Some(units) = units else {
+        eprintln!(
+            "error[E0209]: `{}` is a NASTRAN bulk-data deck, and NASTRAN data have no units\n  = hint: give its consistent units: `--units m,kg,s` (SI), `--units mm,t,s` (N, MPa)",
+            file.display()
+        );
+        return ExitCode::from(2);
+    };
+    let units = match mbdc::analysis::modes::parse_units(units) {
+        Ok(u) => u,
+        Err(e) => {
+            eprintln!("error[E0209]: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let start = std::time::Instant::now();
+    let (sources, result) = mbdc::analysis::modes::deck(file, &units, count, spc);
+    let (r, warnings) = match result {
+        Ok(x) => x,
+        Err(errors) => {
+            render::emit_stderr(&sources, &errors);
+            return ExitCode::from(1);
+        }
+    };
+    render::emit_stderr(&sources, &warnings);
+    let solve = start.elapsed();
+    match mbdc::analysis::modes::write(r, output) {
+        Ok(o) => {
+            let ok = report_outcome(&sources, &o, false);
+            if timings {
+                eprintln!("{}: timings: read, reduce {:.1} ms; {}", o.report.analysis, 1e3 * solve.as_secs_f64(), o.timings().line());
+            }
+            exit(ok)
+        }
+        Err(e) => {
+            eprintln!("error[E0701]: cannot write results to `{}`: {e}", output.display());
+            ExitCode::from(1)
+        }
+    }
+}
+
 /// `mbdc modes` on a file without a `modes` analysis: every flexible body's own mode set.
 fn every_body_modes(c: &Compiled, output: &std::path::Path, file: &std::path::Path, timings: bool) -> ExitCode {
     let reports = mbdc::analysis::modes::every_body(&c.program);
@@ -383,7 +442,10 @@ fn run(command: Command, timings: bool) -> ExitCode {
             }
             exit(run_analyses(&c, &selected, &RunOptions { backend, output, progress: !quiet }, quiet, timings))
         }
-        Command::Modes { file, analysis, output } => {
+        Command::Modes { file, analysis, output, units, count, spc } => {
+            if is_deck(&file) {
+                return deck_modes(&file, units.as_deref(), count, spc, &output, timings);
+            }
             let c = match compile(&file, &[], AnalysisCommand::Modes, analysis.as_deref(), false) {
                 Ok(c) => c,
                 Err(code) => return code,

@@ -90,3 +90,63 @@ pub fn every_body(program: &hir::Program) -> Vec<(String, Result<ModesReport, St
     }
     out
 }
+
+/// The consistent units of a deck from the command line: three unit names, of length, mass
+/// and time (`m,kg,s`, `mm,t,s`).
+pub fn parse_units(s: &str) -> Result<crate::fem::nastran::Units, String> {
+    use crate::sema::units::{lookup, Dim};
+    let names: Vec<&str> = s.split(',').map(str::trim).collect();
+    let [l, m, t] = names.as_slice() else {
+        return Err(format!("`--units {s}` needs three units, of length, mass and time: e.g. `m,kg,s` or `mm,t,s`"));
+    };
+    let mut out = [0.0; 3];
+    for (k, (name, dim, what)) in [(l, Dim::LENGTH, "length"), (m, Dim::MASS, "mass"), (t, Dim::TIME, "time")].into_iter().enumerate() {
+        match lookup(name) {
+            Some(u) if u.dim == dim => out[k] = u.factor,
+            Some(_) => return Err(format!("`{name}` in `--units` is not a unit of {what}")),
+            None => return Err(format!("`{name}` in `--units` is not a unit")),
+        }
+    }
+    Ok(crate::fem::nastran::Units { length: out[0], mass: out[1], time: out[2] })
+}
+
+/// `mbdc modes DECK.bdf --units …`: the modes of a bulk-data deck by itself, held by its
+/// SPCs (free-free without any), reported as a modes analysis named after the file. The
+/// source map holds the deck's files for the diagnostics; warnings come with the report.
+#[allow(clippy::type_complexity)]
+pub fn deck(
+    path: &Path,
+    units: &crate::fem::nastran::Units,
+    count: usize,
+    spc: Option<u32>,
+) -> (crate::source::SourceMap, Result<(ModesReport, Vec<Diagnostic>), Vec<Diagnostic>>) {
+    use crate::fem::{modal, nastran};
+    use crate::sema::nastran as import;
+    let mut sources = crate::source::SourceMap::new();
+    let (files, bulk) = import::read_with_files(path);
+    let ids = import::register(&mut sources, &files);
+    // Deck problems point at the deck; the whole file stands for the "imported here" label.
+    let call = crate::source::Span::new(ids.first().copied().unwrap_or(crate::source::FileId(0)), 0, 0);
+    let errors = |e: Vec<nastran::NastranError>| e.iter().map(|e| import::diagnostic(e, &ids, call)).collect::<Vec<_>>();
+    let bulk = match bulk {
+        Ok(b) => b,
+        Err(e) => return (sources, Err(errors(e))),
+    };
+    let warnings: Vec<Diagnostic> = import::unsupported_warning(&bulk.unsupported, call).into_iter().collect();
+    let mesh = match nastran::to_mesh(&bulk, units, spc) {
+        Ok(m) => m,
+        Err(e) => return (sources, Err(errors(e))),
+    };
+    let spec = modal::ModalSpec { count: Some(count), cutoff: None, clamped: vec![], interface: vec![] };
+    let name = path.file_stem().map_or("deck".to_string(), |s| s.to_string_lossy().into_owned());
+    match modal::reduce(&mesh, &spec) {
+        Ok(basis) => {
+            let r = report::of_basis(&name, &name, &name, &mesh, &spec, basis, None, None);
+            (sources, Ok((r, warnings)))
+        }
+        Err(e) => {
+            let (d, label) = crate::sema::flexible::modal_error(&mesh, e);
+            (sources, Err(vec![d.at(call, label)]))
+        }
+    }
+}

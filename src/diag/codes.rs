@@ -44,6 +44,7 @@ codes! {
     MbdynDeck = "E0105", "input is an MBDyn input file";
     FileNotFound = "E0106", "file cannot be read";
     NestingTooDeep = "E0107", "text nests too deeply";
+    BulkDataSyntax = "E0108", "bulk-data deck cannot be read";
     UnknownName = "E0201", "unknown name";
     DuplicateName = "E0202", "name defined twice";
     UnknownModule = "E0203", "unknown module";
@@ -64,6 +65,7 @@ codes! {
     NoSuchNode = "E0218", "mesh has no such node";
     SizeLimit = "E0219", "model exceeds a size limit";
     PortMismatch = "E0220", "component argument is the wrong kind of model element";
+    BulkDataReference = "E0221", "bulk-data card refers to a card that is not in the deck";
     DimensionMismatch = "E0301", "dimension mismatch";
     TypeMismatch = "E0302", "value of the wrong type";
     LengthMismatch = "E0303", "vector or matrix of the wrong size";
@@ -96,6 +98,7 @@ codes! {
     GroundSpeedBackwards = "E0417", "ground-speed profile runs backwards";
     ContactUnreachable = "E0418", "contact cannot reach the runway";
     RunwayGeometry = "E0419", "runway direction or periodic profile is inconsistent";
+    BulkDataValue = "E0420", "bulk-data card has an invalid or unsupported value";
     NotConnected = "E0501", "body is not connected to ground";
     ClosedLoop = "E0502", "joint cannot close a kinematic loop";
     SelfJoint = "E0503", "joint connects a body to itself";
@@ -132,6 +135,7 @@ codes! {
     JitFailed = "E0702", "compiled back end unavailable";
     JitCacheRefused = "E0703", "cache directory of compiled equations is not private";
     InternalError = "E0799", "internal error in mbdc";
+    UnsupportedCards = "W0108", "bulk-data cards not imported";
     UnusedParameter = "W0201", "parameter is never used";
     ShadowsBuiltin = "W0202", "name hides a built-in";
     NoOutputs = "W0203", "model has no outputs";

@@ -141,11 +141,37 @@ fn points(mesh: &Mesh, basis: &ModalBasis) -> (Vec<(f64, [f64; 3], Vec<[f64; 3]>
             }
         }
     }
+    // Rods: linear interpolation of the translations, exact with two Gauss points.
+    for rod in &mesh.rods {
+        let [n0, n1] = rod.nodes;
+        let d = [0, 1, 2].map(|k| mesh.nodes[n1][k] - mesh.nodes[n0][k]);
+        let l = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+        let g = 0.5 / 3f64.sqrt();
+        for xi in [0.5 - g, 0.5 + g] {
+            let x = [0, 1, 2].map(|k| mesh.nodes[n0][k] + xi * d[k]);
+            let phi: Vec<[f64; 3]> =
+                basis.shapes.iter().map(|s| [0, 1, 2].map(|k| (1.0 - xi) * s[n0 * p + k] + xi * s[n1 * p + k])).collect();
+            mass_points.push((rod.mass * l * 0.5, x, phi));
+        }
+    }
     for lm in &mesh.lumped {
         let o = lm.node * p;
-        let phi: Vec<[f64; 3]> =
-            basis.shapes.iter().map(|s| if mesh.planar { [s[o], s[o + 1], 0.0] } else { [s[o], s[o + 1], s[o + 2]] }).collect();
-        mass_points.push((lm.mass, mesh.nodes[lm.node], phi));
+        // A mass at offset r from its node moves with u + θ × r.
+        let r = lm.offset;
+        let phi: Vec<[f64; 3]> = basis
+            .shapes
+            .iter()
+            .map(|s| {
+                if mesh.planar {
+                    [s[o] - s[o + 2] * r[1], s[o + 1] + s[o + 2] * r[0], 0.0]
+                } else {
+                    let (u, t) = ([s[o], s[o + 1], s[o + 2]], [s[o + 3], s[o + 4], s[o + 5]]);
+                    [u[0] + t[1] * r[2] - t[2] * r[1], u[1] + t[2] * r[0] - t[0] * r[2], u[2] + t[0] * r[1] - t[1] * r[0]]
+                }
+            })
+            .collect();
+        let x = [0, 1, 2].map(|k| mesh.nodes[lm.node][k] + r[k]);
+        mass_points.push((lm.mass, x, phi));
         let psi: Vec<[f64; 3]> =
             basis.shapes.iter().map(|s| if mesh.planar { [0.0, 0.0, s[o + 2]] } else { [s[o + 3], s[o + 4], s[o + 5]] }).collect();
         let inertia = if mesh.planar { [[0.0; 3], [0.0; 3], [0.0, 0.0, lm.inertia[2][2]]] } else { lm.inertia };

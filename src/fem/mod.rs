@@ -10,7 +10,9 @@ pub mod beam;
 pub mod eigen;
 pub mod ffrf;
 pub mod modal;
+pub mod nastran;
 pub mod parts;
+pub mod reduction;
 pub mod skyline;
 
 use crate::kinds::num::{cross, dot, normalize};
@@ -161,6 +163,22 @@ impl Mesh {
         }
     }
 
+    /// The number the user knows node `n` by (its GRID id, or its index).
+    pub fn node_number(&self, n: usize) -> u64 {
+        self.ids.get(n).copied().unwrap_or(n as u64)
+    }
+
+    /// The index of the node numbered `k` (a GRID id, or an index without ids).
+    pub fn node_index(&self, k: f64) -> Option<usize> {
+        if k < 0.0 || k.fract() != 0.0 || !k.is_finite() {
+            return None;
+        }
+        if self.ids.is_empty() {
+            return ((k as usize) < self.nodes.len()).then_some(k as usize);
+        }
+        self.ids.binary_search(&(k as u64)).ok().or_else(|| self.ids.iter().position(|&i| i == k as u64))
+    }
+
     pub fn ndof(&self) -> usize {
         self.per_node() * self.nodes.len()
     }
@@ -261,12 +279,71 @@ impl Mesh {
         }
     }
 
-    /// Global stiffness and mass as triplets (lumped masses included), upper and lower parts.
+    /// The mesh DOFs of node `n`'s translations (block 0) or rotations (block 1) in body
+    /// axes (planar: ux, uy then θz).
+    fn block_dofs(&self, n: usize, block: usize) -> Vec<usize> {
+        let p = self.per_node();
+        if self.planar {
+            if block == 0 {
+                vec![n * p, n * p + 1]
+            } else {
+                vec![n * p + 2]
+            }
+        } else {
+            (0..3).map(|c| n * p + 3 * block + c).collect()
+        }
+    }
+
+    /// A scalar spring as a small element on the body-axis DOFs of its nodes: k e eᵀ with
+    /// e the component's axis (node a) and minus that of node b.
+    fn spring_element(&self, s: &Spring) -> (Vec<usize>, Vec<f64>) {
+        let mut dofs = Vec::new();
+        let mut e = Vec::new();
+        for (sign, (n, c)) in [(1.0, Some(s.a)), (-1.0, s.b)].into_iter().filter_map(|(w, x)| x.map(|x| (w, x))) {
+            let d = self.block_dofs(n, if self.planar { usize::from(c == 2) } else { c / 3 });
+            if self.planar {
+                dofs.push(d[if c == 2 { 0 } else { c }]);
+                e.push(sign);
+            } else {
+                let row = self.node_axes(n)[c % 3];
+                dofs.extend(d);
+                e.extend(row.map(|x| sign * x));
+            }
+        }
+        let nd = dofs.len();
+        let k = (0..nd * nd).map(|ij| s.k * e[ij / nd] * e[ij % nd]).collect();
+        (dofs, k)
+    }
+
+    /// Calls `f(dofs, stiffness, mass)` for every part of the mesh, matrices in body axes on
+    /// the part's mesh DOFs (row-major): beams (consecutive equal ones share their matrices),
+    /// rods, scalar springs, then lumped masses (stiffness or mass may be all zero).
+    fn each_part_global(&self, mut f: impl FnMut(&[usize], &[f64], &[f64])) {
+        self.each_element_global(|_, dofs, k, m| f(dofs, k, m));
+        for r in &self.rods {
+            let (k, m) = parts::rod_matrices(r, self.nodes[r.nodes[0]], self.nodes[r.nodes[1]]);
+            let dofs: Vec<usize> = r.nodes.iter().flat_map(|&n| (0..6).map(move |c| 6 * n + c)).collect();
+            f(&dofs, &k, &m);
+        }
+        for s in &self.springs {
+            let (dofs, k) = self.spring_element(s);
+            f(&dofs, &k, &vec![0.0; k.len()]);
+        }
+        let p = self.per_node();
+        for l in &self.lumped {
+            let m = parts::lumped_matrix(l.mass, &l.inertia, l.offset, self.planar);
+            let dofs: Vec<usize> = (0..p).map(|c| l.node * p + c).collect();
+            f(&dofs, &vec![0.0; m.len()], &m);
+        }
+    }
+
+    /// Global stiffness and mass as triplets in body axes (every part), upper and lower parts.
     pub fn assemble(&self) -> (Triplets, Triplets) {
         let nd = 2 * self.per_node();
         let mut kt = Vec::with_capacity(self.elements.len() * nd * nd);
         let mut mt = Vec::with_capacity(self.elements.len() * nd * nd + 36 * self.lumped.len());
-        self.each_element_global(|_, dofs, k, m| {
+        self.each_part_global(|dofs, k, m| {
+            let nd = dofs.len();
             for i in 0..nd {
                 for j in 0..nd {
                     if k[i * nd + j] != 0.0 {
@@ -278,104 +355,134 @@ impl Mesh {
                 }
             }
         });
-        self.lumped_triplets(&mut mt, None);
         (kt, mt)
     }
 
-    /// Stiffness and mass on the kept DOFs (`map[g]` = kept index, increasing with g), as
-    /// skyline matrices assembled directly from the elements (no triplet stage: this is the
-    /// modal analysis's set-up cost).
-    pub fn assemble_kept(&self, map: &[Option<usize>], n: usize) -> (Skyline, Skyline) {
-        let mut first: Vec<usize> = (0..n).collect();
-        for e in &self.elements {
-            let dofs: Vec<usize> = self.element_dofs(e).into_iter().filter_map(|g| map[g]).collect();
-            let lo = dofs.iter().copied().min().unwrap_or(0);
-            for &d in &dofs {
-                first[d] = first[d].min(lo);
-            }
-        }
-        // Lumped inertias couple the rotations of one node only: inside the node's block,
-        // which the profile already holds when the node has an element; otherwise add it.
-        for l in &self.lumped {
-            let p = self.per_node();
-            let dofs: Vec<usize> = (0..p).filter_map(|c| map[l.node * p + c]).collect();
-            let lo = dofs.iter().copied().min().unwrap_or(0);
-            for &d in &dofs {
-                first[d] = first[d].min(lo);
-            }
-        }
-        let mut k = Skyline::with_profile(first.clone());
-        let mut m = Skyline::with_profile(first);
-        let nd = 2 * self.per_node();
-        self.each_element_global(|_, dofs, ke, me| {
+    /// Calls `f(i, j, k, m)` with the contributions of every part to entry (i, j), i ≥ j, of
+    /// Cᵀ K C and Cᵀ M C (the stiffness and mass on the independent coordinates).
+    pub fn each_reduced_entry(&self, red: &reduction::Reduction, mut f: impl FnMut(usize, usize, f64, f64)) {
+        self.each_part_global(|dofs, k, m| {
+            let nd = dofs.len();
             for a in 0..nd {
-                let Some(i) = map[dofs[a]] else { continue };
-                for b in 0..nd {
-                    let Some(j) = map[dofs[b]] else { continue };
-                    if j <= i {
-                        k.add(i, j, ke[a * nd + b]);
-                        m.add(i, j, me[a * nd + b]);
+                for &(i, ca) in &red.rows[dofs[a]] {
+                    for b in 0..nd {
+                        let (kv, mv) = (k[a * nd + b], m[a * nd + b]);
+                        if kv == 0.0 && mv == 0.0 {
+                            continue;
+                        }
+                        for &(j, cb) in &red.rows[dofs[b]] {
+                            if j <= i {
+                                if ca == 1.0 && cb == 1.0 {
+                                    f(i, j, kv, mv);
+                                } else {
+                                    f(i, j, ca * cb * kv, ca * cb * mv);
+                                }
+                            }
+                        }
                     }
                 }
             }
         });
-        let mut lt = Vec::new();
-        self.lumped_triplets(&mut lt, None);
-        for (i, j, v) in lt {
-            if let (Some(i), Some(j)) = (map[i], map[j]) {
-                if j <= i {
-                    m.add(i, j, v);
+    }
+
+    /// Stiffness and mass on the independent coordinates of `red`, as skyline matrices
+    /// assembled directly from the parts (no triplet stage: this is the modal analysis's
+    /// set-up cost).
+    pub fn assemble_reduced(&self, red: &reduction::Reduction) -> (Skyline, Skyline) {
+        let n = red.n;
+        let mut first: Vec<usize> = (0..n).collect();
+        self.each_part_global(|dofs, _, _| {
+            let lo = dofs.iter().flat_map(|&g| red.rows[g].iter().map(|e| e.0)).min().unwrap_or(0);
+            for &g in dofs {
+                for &(d, _) in &red.rows[g] {
+                    first[d] = first[d].min(lo);
                 }
             }
-        }
+        });
+        let mut k = Skyline::with_profile(first.clone());
+        let mut m = Skyline::with_profile(first);
+        self.each_reduced_entry(red, |i, j, kv, mv| {
+            k.add(i, j, kv);
+            m.add(i, j, mv);
+        });
         (k, m)
     }
 
-    /// Lumped masses and inertias as mass-matrix triplets (all, or those of one region).
+    /// The lower triangles (i ≥ j) of Cᵀ K C and Cᵀ M C as triplets (for sparse solvers).
+    pub fn reduced_triplets(&self, red: &reduction::Reduction) -> (Triplets, Triplets) {
+        let (mut kt, mut mt) = (Vec::new(), Vec::new());
+        self.each_reduced_entry(red, |i, j, kv, mv| {
+            if kv != 0.0 {
+                kt.push((i, j, kv));
+            }
+            if mv != 0.0 {
+                mt.push((i, j, mv));
+            }
+        });
+        (kt, mt)
+    }
+
+    /// The independent coordinates of `red` that no stiffness reaches (a zero diagonal of
+    /// Cᵀ K C: the rotations of nodes only rods touch), as (node, component) — held like
+    /// NASTRAN's AUTOSPC, so that they neither make the stiffness singular nor carry mass.
+    pub fn unstiffened(&self, red: &reduction::Reduction) -> Vec<(usize, usize)> {
+        let mut diag = vec![0.0f64; red.n];
+        self.each_reduced_entry(red, |i, j, kv, _| {
+            if i == j {
+                diag[i] += kv;
+            }
+        });
+        diag.iter().enumerate().filter(|(_, d)| **d == 0.0).map(|(i, _)| red.owner[i]).collect()
+    }
+
+    /// Lumped masses and inertias as mass-matrix triplets (all, or those at nodes `only`).
     fn lumped_triplets(&self, mt: &mut Vec<(usize, usize, f64)>, only: Option<&[bool]>) {
         let p = self.per_node();
         for l in &self.lumped {
             if only.is_some_and(|o| !o[l.node]) {
                 continue;
             }
-            let o = l.node * p;
-            let nt = if self.planar { 2 } else { 3 };
-            for c in 0..nt {
-                mt.push((o + c, o + c, l.mass));
-            }
-            if self.planar {
-                mt.push((o + 2, o + 2, l.inertia[2][2]));
-            } else {
-                for r in 0..3 {
-                    for c in 0..3 {
-                        if l.inertia[r][c] != 0.0 {
-                            mt.push((o + 3 + r, o + 3 + c, l.inertia[r][c]));
-                        }
+            let m = parts::lumped_matrix(l.mass, &l.inertia, l.offset, self.planar);
+            for i in 0..p {
+                for j in 0..p {
+                    if m[i * p + j] != 0.0 {
+                        mt.push((l.node * p + i, l.node * p + j, m[i * p + j]));
                     }
                 }
             }
         }
     }
 
-    /// Mass triplets of the elements of one region (and the lumped masses at its nodes).
+    /// Mass triplets of the elements (beams, rods) of one region and the lumped masses at its
+    /// nodes.
     pub fn region_mass(&self, region: usize) -> Vec<(usize, usize, f64)> {
-        let nd = 2 * self.per_node();
         let mut mt = Vec::new();
         let mut in_region = vec![false; self.nodes.len()];
-        for e in self.elements.iter().filter(|e| e.region == Some(region)) {
-            let dofs = self.element_dofs(e);
-            let (_, m) = self.element_global(e);
+        let mut push = |dofs: &[usize], m: &[f64], nodes: &[usize]| {
+            let nd = dofs.len();
             for i in 0..nd {
                 for j in 0..nd {
                     mt.push((dofs[i], dofs[j], m[i * nd + j]));
                 }
             }
-            for &n in &e.nodes {
+            for &n in nodes {
                 in_region[n] = true;
             }
+        };
+        for e in self.elements.iter().filter(|e| e.region == Some(region)) {
+            push(&self.element_dofs(e), &self.element_global(e).1, &e.nodes);
+        }
+        for r in self.rods.iter().filter(|r| r.region == Some(region)) {
+            let (_, m) = parts::rod_matrices(r, self.nodes[r.nodes[0]], self.nodes[r.nodes[1]]);
+            let dofs: Vec<usize> = r.nodes.iter().flat_map(|&n| (0..6).map(move |c| 6 * n + c)).collect();
+            push(&dofs, &m, &r.nodes);
         }
         // A lumped mass belongs to the first region that has its node.
-        let first_region_of = |n: usize| self.elements.iter().find(|e| e.nodes.contains(&n)).and_then(|e| e.region);
+        let first_region_of = |n: usize| {
+            let beam = self.elements.iter().find(|e| e.nodes.contains(&n)).map(|e| e.region);
+            let rod = || self.rods.iter().find(|r| r.nodes.contains(&n)).map(|r| r.region);
+            beam.or_else(rod).flatten()
+        };
         let owned: Vec<bool> = (0..self.nodes.len()).map(|n| in_region[n] && first_region_of(n) == Some(region)).collect();
         self.lumped_triplets(&mut mt, Some(&owned));
         mt
@@ -436,15 +543,46 @@ impl Mesh {
             .collect()
     }
 
-    /// Strain energy ½ xᵀ K x, summed element by element from the strains (see
-    /// [`beam::strain_energy`]).
+    /// Strain energy ½ xᵀ K x: of the beams from their strains (see [`beam::strain_energy`]:
+    /// accurate where the element matrices' round-off is not), of the other parts from their
+    /// matrices.
     pub fn strain_energy(&self, x: &[f64]) -> f64 {
-        self.elements.iter().map(|e| beam::strain_energy(&e.section, self.length(e), self.planar, &self.local_elastic(e, x))).sum()
+        let beams: f64 =
+            self.elements.iter().map(|e| beam::strain_energy(&e.section, self.length(e), self.planar, &self.local_elastic(e, x))).sum();
+        let quad = |dofs: &[usize], k: &[f64]| {
+            let nd = dofs.len();
+            0.5 * (0..nd).map(|i| (0..nd).map(|j| x[dofs[i]] * k[i * nd + j] * x[dofs[j]]).sum::<f64>()).sum::<f64>()
+        };
+        let rods: f64 = self
+            .rods
+            .iter()
+            .map(|r| {
+                let (k, _) = parts::rod_matrices(r, self.nodes[r.nodes[0]], self.nodes[r.nodes[1]]);
+                let dofs: Vec<usize> = r.nodes.iter().flat_map(|&n| (0..6).map(move |c| 6 * n + c)).collect();
+                quad(&dofs, &k)
+            })
+            .sum();
+        let springs: f64 = self
+            .springs
+            .iter()
+            .map(|s| {
+                let (dofs, k) = self.spring_element(s);
+                quad(&dofs, &k)
+            })
+            .sum();
+        beams + rods + springs
     }
 
     /// Total mass \[kg\].
     pub fn mass(&self) -> f64 {
-        self.elements.iter().map(|e| e.section.mass * self.length(e)).sum::<f64>() + self.lumped.iter().map(|l| l.mass).sum::<f64>()
+        let rod_length = |r: &Rod| {
+            let [a, b] = r.nodes;
+            let d = [0, 1, 2].map(|c| self.nodes[b][c] - self.nodes[a][c]);
+            dot(&d, &d).sqrt()
+        };
+        self.elements.iter().map(|e| e.section.mass * self.length(e)).sum::<f64>()
+            + self.rods.iter().map(|r| r.mass * rod_length(r)).sum::<f64>()
+            + self.lumped.iter().map(|l| l.mass).sum::<f64>()
     }
 
     /// The rigid-body displacement fields (columns): translations along the body axes and

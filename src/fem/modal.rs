@@ -10,8 +10,9 @@
 //! the rigid-body fields (so the body frame is a mean-axis frame to first order).
 
 use super::eigen::{self, EigenError};
+use super::reduction::{self, Reduction, ReductionError};
 use super::skyline::Skyline;
-use super::{restrict, Mesh};
+use super::Mesh;
 use nalgebra::DMatrix;
 
 /// What the reduction keeps.
@@ -62,8 +63,11 @@ pub enum ModalError {
         requested: usize,
         available: usize,
     },
-    /// The stiffness matrix is singular on the held DOFs (a mesh in pieces).
-    NotHeld,
+    /// The stiffness matrix is singular on the held DOFs (a mesh in pieces, a mechanism):
+    /// the first (node, component) whose pivot failed, when known.
+    NotHeld {
+        dof: Option<(usize, usize)>,
+    },
     NotConverged {
         iterations: usize,
     },
@@ -71,38 +75,33 @@ pub enum ModalError {
     Unstable {
         mode: usize,
     },
+    /// The rigid, interpolation or single-point constraints contradict each other.
+    Constraints(ReductionError),
 }
 
-/// DOF map keeping the DOFs of nodes not in `held`: (kept index per global DOF, count).
-pub fn keep_map(mesh: &Mesh, held: &[usize]) -> (Vec<Option<usize>>, usize) {
-    let p = mesh.per_node();
-    let mut map = vec![None; mesh.ndof()];
-    let mut n = 0;
-    for node in 0..mesh.nodes.len() {
-        if held.contains(&node) {
-            continue;
-        }
-        for k in 0..p {
-            map[node * p + k] = Some(n);
-            n += 1;
-        }
+impl From<ReductionError> for ModalError {
+    fn from(e: ReductionError) -> Self {
+        ModalError::Constraints(e)
     }
-    (map, n)
 }
 
-/// A global vector's kept entries.
-fn gather(map: &[Option<usize>], n: usize, x: &[f64]) -> Vec<f64> {
-    let mut out = vec![0.0; n];
-    for (g, m) in map.iter().enumerate() {
-        if let Some(i) = m {
-            out[*i] = x[g];
-        }
+/// The independent coordinates of the mesh with the nodes `held` clamped: its constraints
+/// applied and, for a general mesh, the components no stiffness reaches held as well.
+pub fn reduction(mesh: &Mesh, held: &[usize]) -> Result<Reduction, ModalError> {
+    let red = reduction::build(mesh, held, &[])?;
+    if mesh.is_plain() {
+        return Ok(red);
     }
-    out
+    let unstiff = mesh.unstiffened(&red);
+    if unstiff.is_empty() {
+        return Ok(red);
+    }
+    Ok(reduction::build(mesh, held, &unstiff)?)
 }
 
-fn expand(map: &[Option<usize>], x: &[f64]) -> Vec<f64> {
-    map.iter().map(|m| m.map_or(0.0, |i| x[i])).collect()
+/// The Cholesky factor of a reduced stiffness, or where it failed.
+fn factor(k: &Skyline, red: &Reduction) -> Result<Skyline, ModalError> {
+    k.cholesky_at().map_err(|i| ModalError::NotHeld { dof: red.owner.get(i).copied() })
 }
 
 /// Axial forces of the elements under a centrifugal field (Ω² × distance from the axis, with
@@ -120,17 +119,17 @@ pub fn centrifugal_axial_forces(mesh: &Mesh, held: &[usize], rot: &Rotation) -> 
 /// held stiffness, kept for several load cases.
 pub struct HeldStatics<'m> {
     mesh: &'m Mesh,
-    map: Vec<Option<usize>>,
+    red: Reduction,
     m: Skyline,
     factor: Skyline,
 }
 
 impl<'m> HeldStatics<'m> {
     pub fn new(mesh: &'m Mesh, held: &[usize]) -> Result<HeldStatics<'m>, ModalError> {
-        let (map, n) = keep_map(mesh, held);
-        let (k, m) = mesh.assemble_kept(&map, n);
-        let factor = k.cholesky().ok_or(ModalError::NotHeld)?;
-        Ok(HeldStatics { mesh, map, m, factor })
+        let red = reduction(mesh, held)?;
+        let (k, m) = mesh.assemble_reduced(&red);
+        let factor = factor(&k, &red)?;
+        Ok(HeldStatics { mesh, red, m, factor })
     }
 
     /// Element axial forces \[N\] under the acceleration field `field(x)` \[m/s²\] (a body
@@ -143,11 +142,11 @@ impl<'m> HeldStatics<'m> {
             let f = field(x);
             a[node * p..node * p + dims].copy_from_slice(&f[..dims]);
         }
-        let ar = gather(&self.map, self.m.n, &a);
+        let ar = self.red.gather(mesh, &a);
         let mut u = vec![0.0; self.m.n];
         self.m.mul_block(&ar, 1, &mut u);
         self.factor.solve_block(&mut u, 1);
-        mesh.axial_forces(&expand(&self.map, &u))
+        mesh.axial_forces(&self.red.expand(&u))
     }
 }
 
@@ -188,9 +187,10 @@ fn rayleigh(mesh: &Mesh, full: &[f64], kept: &[f64], extra: &[(usize, usize, f64
 
 /// Normal modes of the mesh held at `held` (all DOFs of those nodes), optionally rotating.
 pub fn normal_modes(mesh: &Mesh, held: &[usize], count: usize, rotation: Option<&Rotation>) -> Result<ModalBasis, ModalError> {
-    let (map, n) = keep_map(mesh, held);
-    let (mut k, m) = mesh.assemble_kept(&map, n);
-    let rigid = if held.is_empty() { mesh.rigid_modes() } else { vec![] };
+    let red = reduction(mesh, held)?;
+    let n = red.n;
+    let (mut k, m) = mesh.assemble_reduced(&red);
+    let rigid = rigid_fields(mesh, &red, held);
     let available = n.saturating_sub(rigid.len());
     if count > available {
         return Err(ModalError::TooManyModes { requested: count, available });
@@ -202,9 +202,11 @@ pub fn normal_modes(mesh: &Mesh, held: &[usize], count: usize, rotation: Option<
         extra = mesh.geometric(&forces);
         extra.extend(softening(mesh, &mt, r));
         for &(i, j, v) in &extra {
-            if let (Some(i), Some(j)) = (map[i], map[j]) {
-                if j <= i {
-                    k.add(i, j, v);
+            for &(a, ca) in &red.rows[i] {
+                for &(b, cb) in &red.rows[j] {
+                    if b <= a {
+                        k.add(a, b, if ca == 1.0 && cb == 1.0 { v } else { ca * cb * v });
+                    }
                 }
             }
         }
@@ -214,24 +216,22 @@ pub fn normal_modes(mesh: &Mesh, held: &[usize], count: usize, rotation: Option<
     // uniform beam's first frequency is 6.4 times the cantilever's); under rotation by Ω²
     // (the softening is at most −Ω² M).
     let w2 = rotation.map_or(0.0, |r| r.speed * r.speed);
-    let shift = if held.is_empty() {
-        let c = normal_modes(mesh, &[0], 1, None)?;
-        -0.5 * c.frequencies[0].powi(2) - w2
-    } else {
-        -w2
-    };
-    let deflate: Vec<Vec<f64>> = rigid.iter().map(|r| gather(&map, n, r)).collect();
+    let shift = if rigid.is_empty() { -w2 } else { free_shift(mesh, &red)? - w2 };
+    let deflate: Vec<Vec<f64>> = rigid.iter().map(|r| red.gather(mesh, r)).collect();
     // 1e-10 on the eigenvalues leaves ~1e-5 in the vectors, and the energy Rayleigh quotient
     // below turns that into ~1e-10 in the frequencies; the round-off floor of the iteration
     // itself can be 1e-12 (axially stiff beams), so a tighter test might not terminate.
     let e = eigen::lowest(&k, &m, count, shift, &deflate, 1e-10).map_err(|e| match e {
-        EigenError::NotPositive => ModalError::NotHeld,
+        EigenError::NotPositive => ModalError::NotHeld { dof: factor(&k, &red).err().and_then(|e| match e {
+            ModalError::NotHeld { dof } => dof,
+            _ => None,
+        }) },
         EigenError::NotConverged { iterations } => ModalError::NotConverged { iterations },
     })?;
     let mut frequencies = Vec::with_capacity(count);
     let mut shapes = Vec::with_capacity(count);
     for (i, v) in e.vectors.iter().enumerate() {
-        let full = expand(&map, v);
+        let full = red.expand(v);
         let lam = rayleigh(mesh, &full, v, &extra, &m);
         if lam <= 0.0 {
             return Err(ModalError::Unstable { mode: i });
@@ -240,6 +240,71 @@ pub fn normal_modes(mesh: &Mesh, held: &[usize], count: usize, rotation: Option<
         shapes.push(clean_shape(full));
     }
     Ok(ModalBasis { frequencies, shapes, rigid_removed: rigid.len(), iterations: e.iterations })
+}
+
+/// The rigid-body fields the constraints leave free (mesh DOFs): all of them for a free
+/// beam mesh; for a general mesh the combinations of the six that satisfy its constraints
+/// (x = C Cᵀ-gather x) and store no strain energy (a spring to ground holds).
+fn rigid_fields(mesh: &Mesh, red: &Reduction, held: &[usize]) -> Vec<Vec<f64>> {
+    if mesh.is_plain() {
+        return if held.is_empty() { mesh.rigid_modes() } else { vec![] };
+    }
+    let r = mesh.rigid_modes();
+    let nr = r.len();
+    let (kt, _) = mesh.assemble();
+    let kscale = kt.iter().filter(|t| t.0 == t.1).fold(0.0f64, |a, t| a.max(t.2.abs())).max(f64::MIN_POSITIVE);
+    // Residual of each field against the constraints and its stiffness forces K r, both
+    // relative to the field's size.
+    let dev: Vec<Vec<f64>> = r
+        .iter()
+        .map(|x| {
+            let y = red.expand(&red.gather(mesh, x));
+            let mut d: Vec<f64> = y.iter().zip(x).map(|(a, b)| a - b).collect();
+            let mut kx = vec![0.0; x.len()];
+            for &(i, j, v) in &kt {
+                kx[i] += v * x[j] / kscale;
+            }
+            d.extend(kx);
+            d
+        })
+        .collect();
+    let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+    let a = DMatrix::from_fn(nr, nr, |i, j| dot(&dev[i], &dev[j]));
+    let b = DMatrix::from_fn(nr, nr, |i, j| dot(&r[i], &r[j]));
+    // Generalized eigenproblem A v = μ B v; μ is the squared relative residual of the field
+    // v: ≈ 0 (round-off of the eigensolver, ~1e-16) for a free rigid motion, of order 1 for
+    // one the constraints hold; 1e-10 (a relative residual of 1e-5) separates the two.
+    let Some(chol) = b.clone().cholesky() else { return vec![] };
+    let Some(linv) = chol.l().try_inverse() else { return vec![] };
+    let c = &linv * a * linv.transpose();
+    let eig = ((&c + c.transpose()) * 0.5).symmetric_eigen();
+    let z = linv.transpose() * &eig.eigenvectors;
+    (0..nr)
+        .filter(|&k| eig.eigenvalues[k].abs() < 1e-10)
+        .map(|k| {
+            let mut v = vec![0.0; mesh.ndof()];
+            for (src, f) in r.iter().enumerate() {
+                v.iter_mut().zip(f).for_each(|(a, b)| *a += z[(src, k)] * b);
+            }
+            v
+        })
+        .collect()
+}
+
+/// A shift below the first elastic eigenvalue of a structure with rigid-body motions: half
+/// the first eigenvalue of the structure with one node held (clamping a node adds
+/// constraints, so by interlacing that value lies between the rigid modes and the first
+/// elastic one; a free-free uniform beam's first frequency is 6.4 times the cantilever's).
+fn free_shift(mesh: &Mesh, red: &Reduction) -> Result<f64, ModalError> {
+    // Hold the first node all of whose components are independent coordinates.
+    let p = mesh.per_node();
+    let mut free = vec![0usize; mesh.nodes.len()];
+    for &(n, _) in &red.owner {
+        free[n] += 1;
+    }
+    let node = free.iter().position(|&f| f == p).unwrap_or(0);
+    let c = normal_modes(mesh, &[node], 1, None)?;
+    Ok(-0.5 * c.frequencies[0].powi(2))
 }
 
 /// Entries below 1e-13 of a shape's largest are round-off of the eigensolver (the axial part
@@ -255,10 +320,8 @@ fn clean_shape(mut x: Vec<f64>) -> Vec<f64> {
 pub fn reduce(mesh: &Mesh, spec: &ModalSpec) -> Result<ModalBasis, ModalError> {
     let mut held: Vec<usize> = spec.clamped.clone();
     held.extend(spec.interface.iter().copied().filter(|i| !spec.clamped.contains(i)));
-    let (_, n) = keep_map(mesh, &held);
-    // Rigid-body fields of a free mesh: 3 planar, 6 spatial (= DOFs per node).
-    let rigid = if held.is_empty() { mesh.per_node() } else { 0 };
-    let available = n.saturating_sub(rigid);
+    let red = reduction(mesh, &held)?;
+    let available = red.n.saturating_sub(rigid_fields(mesh, &red, &held).len());
     let mut basis = match (spec.count, spec.cutoff) {
         (Some(c), _) => normal_modes(mesh, &held, c, None)?,
         (None, Some(w)) => {
@@ -282,30 +345,34 @@ pub fn reduce(mesh: &Mesh, spec: &ModalSpec) -> Result<ModalBasis, ModalError> {
     if interface.is_empty() {
         return Ok(basis);
     }
-    // Static constraint modes: unit displacement of each interface DOF, the other interface
-    // DOFs held, the clamped nodes fixed, the rest relaxed: x_i = −K_ii⁻¹ K_ib e_b.
-    let p = mesh.per_node();
-    let (map, ni) = keep_map(mesh, &held);
+    // Static constraint modes: unit displacement of each interface coordinate, the other
+    // interface coordinates held, the clamped nodes fixed, the rest relaxed:
+    // x_i = −K_ii⁻¹ K_ib e_b (with the constraints, e_b is the interface coordinate's column
+    // of C: its dependents follow).
+    let free = reduction(mesh, &spec.clamped)?;
     let (kt, mt) = mesh.assemble();
-    let kii = restrict(&kt, &map, ni);
-    let factor = kii.cholesky().ok_or(ModalError::NotHeld)?;
+    let (kii, _) = mesh.assemble_reduced(&red);
+    let factor = factor(&kii, &red)?;
     let mut columns: Vec<Vec<f64>> = basis.shapes.clone();
-    for &node in &interface {
-        for d in 0..p {
-            let b = node * p + d;
-            let mut rhs = vec![0.0; ni];
-            for &(i, j, v) in &kt {
-                if j == b {
-                    if let Some(r) = map[i] {
-                        rhs[r] -= v;
-                    }
-                }
+    let order = interface.iter().flat_map(|&node| free.owner.iter().enumerate().filter(move |(_, o)| o.0 == node).map(|(b, _)| b));
+    for b in order.collect::<Vec<_>>() {
+        let col: Vec<f64> = free.rows.iter().map(|row| row.iter().find(|e| e.0 == b).map_or(0.0, |e| e.1)).collect();
+        let mut y = vec![0.0; mesh.ndof()];
+        for &(i, j, v) in &kt {
+            if col[j] != 0.0 {
+                y[i] += if col[j] == 1.0 { v } else { v * col[j] };
             }
-            factor.solve_block(&mut rhs, 1);
-            let mut full = expand(&map, &rhs);
-            full[b] = 1.0;
-            columns.push(full);
         }
+        let mut rhs = vec![0.0; red.n];
+        for (g, row) in red.rows.iter().enumerate() {
+            for &(r, c) in row {
+                rhs[r] -= if c == 1.0 { y[g] } else { c * y[g] };
+            }
+        }
+        factor.solve_block(&mut rhs, 1);
+        let mut full = red.expand(&rhs);
+        full.iter_mut().zip(&col).for_each(|(a, c)| *a += c);
+        columns.push(full);
     }
     // Reduced eigenproblem on span(columns): Kr z = λ Mr z.
     let nc = columns.len();
@@ -314,8 +381,8 @@ pub fn reduce(mesh: &Mesh, spec: &ModalSpec) -> Result<ModalBasis, ModalError> {
     let mr = DMatrix::from_fn(nc, nc, |i, j| quad(&mt, &columns[i], &columns[j]));
     let kr = (&kr + kr.transpose()) * 0.5;
     let mr = (&mr + mr.transpose()) * 0.5;
-    let chol = mr.cholesky().ok_or(ModalError::NotHeld)?;
-    let linv = chol.l().try_inverse().ok_or(ModalError::NotHeld)?;
+    let chol = mr.cholesky().ok_or(ModalError::NotHeld { dof: None })?;
+    let linv = chol.l().try_inverse().ok_or(ModalError::NotHeld { dof: None })?;
     let c = &linv * kr * linv.transpose();
     let eig = ((&c + c.transpose()) * 0.5).symmetric_eigen();
     let z = linv.transpose() * &eig.eigenvectors;

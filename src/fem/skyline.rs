@@ -140,6 +140,12 @@ impl Skyline {
     /// The Cholesky factor L (A = L Lᵀ), same profile; `None` if A is not positive definite
     /// (a pivot not above 1e-13 of its diagonal entry).
     pub fn cholesky(&self) -> Option<Skyline> {
+        self.cholesky_at().ok()
+    }
+
+    /// The Cholesky factor, or the row whose pivot failed (the first DOF the matrix does not
+    /// hold: where a mechanism or a mesh in pieces shows).
+    pub fn cholesky_at(&self) -> Result<Skyline, usize> {
         let mut l = self.clone();
         for i in 0..self.n {
             let fi = l.first[i];
@@ -162,11 +168,11 @@ impl Skyline {
             }
             // (Written to be true for NaN as well.)
             if d.is_nan() || d <= 1e-13 * a.abs() || !d.is_finite() {
-                return None;
+                return Err(i);
             }
             l.values[si + i - fi] = d.sqrt();
         }
-        Some(l)
+        Ok(l)
     }
 
     /// Solves (L Lᵀ) X = B in place for a row-major n × p block, `self` being the factor.

@@ -2,7 +2,8 @@
 //! written as `DIR/NAME.json` and the mode shapes as `DIR/NAME_shapes.csv`.
 
 use super::{files::Batch, fmt_f64};
-use crate::fem::modal::{self, ModalBasis, Rotation};
+use crate::fem::modal::{self, ModalBasis, ModalSpec, Rotation};
+use crate::fem::Mesh;
 use crate::sema::hir::Flexible;
 use std::path::{Path, PathBuf};
 
@@ -30,14 +31,18 @@ pub struct ModesReport {
     pub dofs_per_node: usize,
     /// Rotation speed \[rad/s\] and axis of a rotating-structure analysis.
     pub rotation: Option<(f64, [f64; 3])>,
-    pub clamped: Vec<usize>,
-    pub interface: Vec<usize>,
+    /// Node numbers (GRID ids of an imported deck, else indices).
+    pub clamped: Vec<u64>,
+    pub interface: Vec<u64>,
     pub rigid_body_fields_removed: usize,
     pub modes: Vec<Mode>,
     #[serde(skip)]
     pub basis: ModalBasis,
     #[serde(skip)]
     pub node_positions: Vec<[f64; 3]>,
+    /// The number of each node (GRID id of an imported deck, else its index).
+    #[serde(skip)]
+    pub node_numbers: Vec<u64>,
 }
 
 /// Computes the report of a flexible body.
@@ -69,6 +74,23 @@ pub fn report(
         }
         _ => (flex.basis.clone(), true),
     };
+    let damping = damped.then_some(flex.damping.as_slice());
+    Ok(of_basis(analysis, model, body, mesh, &flex.spec, basis, damping, rotation))
+}
+
+/// The report of a mode set already computed (`damping`: the modal damping ratios of the
+/// body's own mode set, if these are its modes).
+#[allow(clippy::too_many_arguments)]
+pub fn of_basis(
+    analysis: &str,
+    model: &str,
+    body: &str,
+    mesh: &Mesh,
+    spec: &ModalSpec,
+    basis: ModalBasis,
+    damping: Option<&[f64]>,
+    rotation: Option<&Rotation>,
+) -> ModesReport {
     let ke = modal::kinetic_energy_by_region(mesh, &basis);
     let mut names: Vec<String> = mesh.regions.clone();
     names.push("rest".into());
@@ -80,25 +102,26 @@ pub fn report(
             mode: i + 1,
             frequency_hz: w / (2.0 * std::f64::consts::PI),
             omega_rad_s: *w,
-            damping_ratio: damped.then(|| flex.damping[i]),
+            damping_ratio: damping.and_then(|d| d.get(i).copied()),
             kinetic_energy: names.iter().cloned().zip(ke[i].iter().copied()).collect(),
         })
         .collect();
-    Ok(ModesReport {
+    ModesReport {
         analysis: analysis.into(),
         model: model.into(),
         body: body.into(),
         nodes: mesh.nodes.len(),
-        elements: mesh.elements.len(),
+        elements: mesh.elements.len() + mesh.rods.len() + mesh.shells.len() + mesh.springs.len(),
         dofs_per_node: mesh.per_node(),
         rotation: rotation.map(|r| (r.speed, r.axis)),
-        clamped: flex.spec.clamped.clone(),
-        interface: flex.spec.interface.clone(),
+        clamped: spec.clamped.iter().map(|&n| mesh.node_number(n)).collect(),
+        interface: spec.interface.iter().map(|&n| mesh.node_number(n)).collect(),
         rigid_body_fields_removed: basis.rigid_removed,
         modes,
         basis,
         node_positions: mesh.nodes.clone(),
-    })
+        node_numbers: (0..mesh.nodes.len()).map(|n| mesh.node_number(n)).collect(),
+    }
 }
 
 /// The table printed on stdout.
@@ -108,6 +131,12 @@ pub fn table(r: &ModesReport) -> String {
         s.push_str(&format!(", rotating at {w} rad/s about [{}, {}, {}]", a[0], a[1], a[2]));
     }
     s.push('\n');
+    if r.rigid_body_fields_removed > 0 {
+        s.push_str(&format!(
+            "{} rigid-body modes (0 Hz: the structure is free in them) are not in the table\n",
+            r.rigid_body_fields_removed
+        ));
+    }
     let regions: Vec<&str> = r.modes.first().map(|m| m.kinetic_energy.iter().map(|(n, _)| n.as_str()).collect()).unwrap_or_default();
     s.push_str(&format!("{:>5} {:>14} {:>14} {:>8}", "mode", "f [Hz]", "ω [rad/s]", "ζ"));
     let show_ke = regions.len() > 1;
@@ -150,7 +179,8 @@ pub fn write(dir: &Path, r: &ModesReport) -> std::io::Result<(PathBuf, PathBuf)>
     text.push('\n');
     let p = r.dofs_per_node;
     for (i, x) in r.node_positions.iter().enumerate() {
-        text.push_str(&format!("{i},{},{},{}", fmt_f64(x[0]), fmt_f64(x[1]), fmt_f64(x[2])));
+        let id = r.node_numbers.get(i).copied().unwrap_or(i as u64);
+        text.push_str(&format!("{id},{},{},{}", fmt_f64(x[0]), fmt_f64(x[1]), fmt_f64(x[2])));
         for shape in &r.basis.shapes {
             for c in 0..p {
                 text.push(',');

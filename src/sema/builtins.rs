@@ -66,6 +66,7 @@ pub const BUILTIN_FUNCTIONS: &[&str] = &[
     "csv_column",
     "beam2d",
     "beam3d",
+    "nastran",
     "component",
     "node",
     "rayleigh",

@@ -107,6 +107,9 @@ pub struct Elaborator<'a> {
     pub(super) over_limit: bool,
     /// Candidate names compared for "did you mean" so far.
     suggestion_work: u64,
+    /// Files read during elaboration (bulk-data decks) whose text diagnostics show: they get
+    /// the ids after the source map's, and join it when elaboration ends.
+    pub new_sources: Vec<(String, crate::source::Origin, String)>,
 }
 
 /// Errors after which unknown names get no "did you mean" suggestion.
@@ -138,12 +141,26 @@ impl<'a> Elaborator<'a> {
             loop_expansion: 0,
             over_limit: false,
             suggestion_work: 0,
+            new_sources: Vec::new(),
         };
         for m in 0..modules.len() {
             let s = el.build_scope(m);
             el.scopes.push(s);
         }
         el
+    }
+
+    /// The id a file read during elaboration gets (the same for the same origin).
+    pub fn register_source(&mut self, name: String, origin: crate::source::Origin, text: String) -> crate::source::FileId {
+        if let Some(id) = self.sources.find(&origin) {
+            return id;
+        }
+        let base = self.sources.len();
+        if let Some(k) = self.new_sources.iter().position(|(_, o, _)| *o == origin) {
+            return crate::source::FileId((base + k) as u32);
+        }
+        self.new_sources.push((name, origin, text));
+        crate::source::FileId((base + self.new_sources.len() - 1) as u32)
     }
 
     pub fn error(&mut self, d: Diagnostic) -> Reported {

@@ -11,6 +11,7 @@ use crate::diag::{Code, Diagnostic};
 use crate::eqn::{Dag, NodeId};
 use crate::fem::modal::{self, ModalBasis, ModalError, ModalSpec};
 use crate::fem::{element_axes, Element, Lumped, Mesh, SectionProps};
+use crate::fem::reduction::ReductionError;
 use crate::kinds::num::normalize;
 use crate::kinds::sym::identity;
 use crate::source::Span;
@@ -111,8 +112,27 @@ impl<'a> Elaborator<'a> {
         Ok(())
     }
 
-    /// Builds the mesh of `mesh = beam2d(…)` / `beam3d(…)` (nodes in the body frame).
+    /// Builds the mesh of `mesh = beam2d(…)` / `beam3d(…)` / `nastran(…)` (nodes in the
+    /// body frame).
     fn build_mesh(&mut self, v: Value, span: Span, planar: bool) -> R<Mesh> {
+        if let Some(("nastran", f)) = record_kind(&v) {
+            if planar {
+                return Err(self.error(
+                    Diagnostic::error(Code::NotPlanar, "a bulk-data deck is a spatial mesh")
+                        .at(span, "in a planar model")
+                        .hint("remove `space = planar`: imported structures are three-dimensional"),
+                ));
+            }
+            let f = f.to_vec();
+            let file = match field(&f, "file") {
+                Some(Value::Str(s)) => s.clone(),
+                _ => return Err(self.structure_error(span, "`nastran` needs the deck's file", "here")),
+            };
+            let mut get = |k: &str| field(&f, k).and_then(|x| self.consts(x)).map(|c| c[0]);
+            let units = crate::fem::nastran::Units { length: get("length").unwrap_or(1.0), mass: get("mass").unwrap_or(1.0), time: get("time").unwrap_or(1.0) };
+            let spc = get("spc").map(|n| n as u32);
+            return self.nastran_mesh(&file, units, spc, span);
+        }
         let f = self.mesh_fields(&v, span, planar)?;
         let timoshenko = match field(&f, "timoshenko") {
             Some(Value::Bool(n)) => self.dag.as_const(*n) == Some(1.0),
@@ -172,12 +192,12 @@ impl<'a> Elaborator<'a> {
     /// The fields of a `mesh` value: a `beam2d` (planar models) or `beam3d` record.
     fn mesh_fields(&mut self, v: &Value, span: Span, planar: bool) -> R<Vec<(String, Value)>> {
         let Some((kind, f)) = record_kind(v) else {
-            return Err(self.structure_error(span, "`mesh` is a beam mesh", "expected `beam2d(…)` or `beam3d(…)`"));
+            return Err(self.structure_error(span, "`mesh` is a finite-element mesh", "expected `beam2d(…)`, `beam3d(…)` or `nastran(…)`"));
         };
         let f = f.to_vec();
         let want = if planar { "beam2d" } else { "beam3d" };
         if kind != "beam2d" && kind != "beam3d" {
-            return Err(self.structure_error(span, "`mesh` is a beam mesh", "expected `beam2d(…)` or `beam3d(…)`"));
+            return Err(self.structure_error(span, "`mesh` is a finite-element mesh", "expected `beam2d(…)`, `beam3d(…)` or `nastran(…)`"));
         }
         if kind != want {
             return Err(self.error(
@@ -358,20 +378,22 @@ impl<'a> Elaborator<'a> {
         };
         let mut out = Vec::new();
         for k in list {
-            if k < 0.0 || k.fract() != 0.0 || k as usize >= mesh.nodes.len() {
+            let Some(i) = mesh.node_index(k) else {
                 return Err(self.no_such_node(k, span, mesh));
-            }
-            out.push(k as usize);
+            };
+            out.push(i);
         }
         Ok(out)
     }
 
     fn no_such_node(&mut self, k: f64, span: Span, mesh: &Mesh) -> Reported {
-        self.error(
-            Diagnostic::error(Code::NoSuchNode, format!("the mesh has no node {k}"))
-                .at(span, format!("nodes are numbered 0 to {}", mesh.nodes.len() - 1))
-                .hint("a mesh of n elements has nodes 0 … n along it"),
-        )
+        let d = Diagnostic::error(Code::NoSuchNode, format!("the mesh has no node {k}"));
+        self.error(if mesh.ids.is_empty() {
+            d.at(span, format!("nodes are numbered 0 to {}", mesh.nodes.len() - 1)).hint("a mesh of n elements has nodes 0 … n along it")
+        } else {
+            let (lo, hi) = (mesh.ids.iter().min().copied().unwrap_or(0), mesh.ids.iter().max().copied().unwrap_or(0));
+            d.at(span, format!("its GRID ids run from {lo} to {hi}")).hint("a node of an imported deck is `node(GRID id)`")
+        })
     }
 
     /// The elaborated flexible body of declaration `decl`.
@@ -395,12 +417,26 @@ impl<'a> Elaborator<'a> {
         self.mesh_regions(&props, &mut mesh, &cx)?;
         let (spec, basis, modes_span) = self.mode_set(decl, &props, &mesh, mesh_span, &cx)?;
         let damping = self.modal_damping(decl, &props, &basis, &cx)?;
+        // Geometric stiffness is that of beams under axial load: a mesh with rods or shells
+        // has none for them, so stiffening is off by default there and refused when asked.
+        let can_stiffen = mesh.rods.is_empty() && mesh.shells.is_empty();
         let stiffening = match props.get("stiffening") {
             Some((_, e)) => match self.eval(e, &cx)? {
-                Value::Bool(n) => self.dag.as_const(n) == Some(1.0),
+                Value::Bool(n) => {
+                    let on = self.dag.as_const(n) == Some(1.0);
+                    if on && !can_stiffen {
+                        return Err(self.error(
+                            Diagnostic::error(Code::BadMesh, "geometric stiffening is not available for meshes with rods or shells")
+                                .at(e.span, "asked for here")
+                                .also(mesh_span, "this mesh has rods or shells")
+                                .hint("write `stiffening = false` (the default for such meshes), or model the loaded members as beams"),
+                        ));
+                    }
+                    on
+                }
                 _ => return Err(self.structure_error(e.span, "`stiffening` is `true` or `false`", "here")),
             },
-            None => true,
+            None => can_stiffen,
         };
         let (mass, com, inertia) = rigid_properties(&mesh, planar);
         let k = |x: f64| if x.abs() < 1e-12 * mass.max(1.0) { 0.0 } else { x };
@@ -474,12 +510,12 @@ impl<'a> Elaborator<'a> {
             let node = match record_kind(&v) {
                 Some(("node", f)) => {
                     let k = field(f, "index").and_then(|x| self.consts(x)).map_or(0.0, |c| c[0]);
-                    if k as usize >= mesh.nodes.len() {
+                    let Some(i) = mesh.node_index(k) else {
                         self.no_such_node(k, value.span, mesh);
                         failed = true;
                         continue;
-                    }
-                    k as usize
+                    };
+                    i
                 }
                 _ => {
                     self.error(
@@ -595,27 +631,9 @@ impl<'a> Elaborator<'a> {
         let basis = match modal::reduce(mesh, &spec) {
             Ok(b) => b,
             Err(e) => {
-                let d = match e {
-                    ModalError::TooManyModes { requested, available } => Diagnostic::error(
-                        Code::TooManyModes,
-                        format!("{requested} modes requested, but the held mesh has {available} degrees of freedom"),
-                    )
-                    .at(modes_span, "too many modes")
-                    .hint("ask for fewer modes or refine the mesh (more `elements`)"),
-                    ModalError::NotHeld => {
-                        Diagnostic::error(Code::BadMesh, "the mesh's stiffness is singular on its free degrees of freedom")
-                            .at(mesh_span, "a mesh in pieces, or a mechanism")
-                            .hint("check that the nodes form one connected beam")
-                    }
-                    ModalError::NotConverged { iterations } => {
-                        Diagnostic::error(Code::BadMesh, format!("the eigensolver did not converge in {iterations} iterations"))
-                            .at(mesh_span, "this mesh")
-                    }
-                    ModalError::Unstable { mode } => {
-                        Diagnostic::error(Code::BadMesh, format!("mode {} has no positive stiffness", mode + 1)).at(mesh_span, "this mesh")
-                    }
-                };
-                return Err(self.error(d));
+                let too_many = matches!(e, ModalError::TooManyModes { .. });
+                let (d, label) = modal_error(mesh, e);
+                return Err(self.error(d.at(if too_many { modes_span } else { mesh_span }, label)));
             }
         };
         Ok((spec, basis, modes_span))
@@ -694,6 +712,56 @@ fn rigid_properties(mesh: &Mesh, planar: bool) -> (f64, [f64; 3], [[f64; 3]; 3])
         (c, j)
     };
     (mass, com, inertia)
+}
+
+/// The diagnostic (without its place) of a mode set that cannot be computed, and the label
+/// for the place: the mode set for too many modes, the mesh otherwise.
+pub fn modal_error(mesh: &Mesh, e: ModalError) -> (Diagnostic, &'static str) {
+    match e {
+        ModalError::TooManyModes { requested, available } => (
+            Diagnostic::error(Code::TooManyModes, format!("{requested} modes requested, but the held mesh has {available} degrees of freedom"))
+                .hint("ask for fewer modes or refine the mesh (more `elements`)"),
+            "too many modes",
+        ),
+        ModalError::NotHeld { dof } => {
+            let at = dof.map_or(String::new(), |(n, c)| format!(" (first at node {}, {})", mesh.node_number(n), component_name(c)));
+            (
+                Diagnostic::error(Code::BadMesh, format!("the mesh's stiffness is singular on its free degrees of freedom{at}"))
+                    .hint("check that the nodes form one connected structure and that the constraints hold every rigid-body motion"),
+                "a mesh in pieces, or a mechanism",
+            )
+        }
+        ModalError::NotConverged { iterations } => {
+            (Diagnostic::error(Code::BadMesh, format!("the eigensolver did not converge in {iterations} iterations")), "this mesh")
+        }
+        ModalError::Unstable { mode } => (Diagnostic::error(Code::BadMesh, format!("mode {} has no positive stiffness", mode + 1)), "this mesh"),
+        ModalError::Constraints(e) => (constraint_error(mesh, &e), "in this mesh"),
+    }
+}
+
+/// A DOF component as NASTRAN numbers it (1–6) with its meaning.
+pub fn component_name(c: usize) -> &'static str {
+    ["component 1 (x)", "component 2 (y)", "component 3 (z)", "component 4 (θx)", "component 5 (θy)", "component 6 (θz)"][c.min(5)]
+}
+
+/// The diagnostic of contradicting multi-point or single-point constraints.
+pub fn constraint_error(mesh: &Mesh, e: &ReductionError) -> Diagnostic {
+    match e {
+        ReductionError::Overconstrained { node, component, what } => Diagnostic::error(
+            Code::BadMesh,
+            format!("node {}, {} is constrained twice: by {what}", mesh.node_number(*node), component_name(*component)),
+        )
+        .hint("a dependent component of a rigid or interpolation element must not be dependent again or held by a single-point constraint"),
+        ReductionError::Cycle { node } => {
+            Diagnostic::error(Code::BadMesh, format!("rigid elements depend on each other in a cycle through node {}", mesh.node_number(*node)))
+                .hint("make every chain of rigid elements end at an independent node")
+        }
+        ReductionError::Undetermined { element } => Diagnostic::error(
+            Code::BadMesh,
+            format!("interpolation element {} cannot determine its reference node's rotations", element + 1),
+        )
+        .hint("give it at least three source nodes not on one line, or only translation components (123)"),
+    }
 }
 
 /// The direction the section's z axis of an element along `x` (unit) is laid out from: the

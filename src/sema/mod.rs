@@ -21,6 +21,7 @@ pub mod inputs;
 pub mod joints;
 pub mod measures;
 pub mod model;
+pub mod nastran;
 pub mod structure;
 pub mod units;
 pub mod value;
@@ -272,14 +273,19 @@ pub fn compile_timed(
 /// Elaborates loaded modules into the program (`None` with errors).
 fn elaborate(
     modules: &[Module],
-    sources: &SourceMap,
+    sources: &mut SourceMap,
     overrides: &[analysis::SetOverride],
     diags: &mut Diagnostics,
 ) -> Option<hir::Program> {
     let mut el = eval::Elaborator::new(modules, sources);
     el.elaborate_all();
     el.apply_overrides(overrides);
+    let read = std::mem::take(&mut el.new_sources);
     let (program, d) = el.finish();
+    // The files read while elaborating (decks), under the ids their diagnostics use.
+    for (name, origin, text) in read {
+        sources.add(name, origin, text);
+    }
     diags.extend(d);
     if diags.has_errors() {
         None

@@ -65,6 +65,7 @@ pub fn params(name: &str) -> Option<&'static [&'static str]> {
         "beam2d" | "beam3d" => &["from", "to", "elements", "section", "span", "nodes", "normal", "timoshenko"],
         "component" => &["count", "clamped", "interface", "cutoff"],
         "node" => &["index"],
+        "nastran" => &["file", "length", "mass", "time", "spc"],
         "rayleigh" => &["alpha", "beta"],
         _ => return None,
     })
@@ -154,6 +155,7 @@ impl<'a> Elaborator<'a> {
             "distributed" => self.distributed(a, span),
             "csv_column" => self.csv_column(a, cx, span),
             "beam2d" | "beam3d" => self.mesh_builtin(name, a),
+            "nastran" => self.nastran_builtin(a, cx, span),
             "component" => self.component(a),
             "node" => (|| {
                 let x = a.take("index", 0).ok_or_else(|| {
@@ -475,6 +477,53 @@ impl<'a> Elaborator<'a> {
             }
         }
         Ok(Value::Vector(values, Dim::NONE))
+    }
+
+    /// `nastran("deck.bdf", length = 1 mm, mass = 1 t, time = 1 s, spc = 1)`: a mesh from a
+    /// bulk-data deck (path relative to the model's file) in the consistent units given.
+    fn nastran_builtin(&mut self, a: &mut Args, cx: &Cx, span: Span) -> R<Value> {
+        let Some(f) = a.take("file", 0) else {
+            return Err(self.error(
+                Diagnostic::error(Code::BadArguments, "`nastran` needs the bulk-data file")
+                    .at(span, "e.g. `nastran(\"wing.bdf\", length = 1 mm, mass = 1 t, time = 1 s)`"),
+            ));
+        };
+        let Value::Str(file) = &f.value else {
+            return Err(self.error(Diagnostic::error(Code::TypeMismatch, "the deck is a file name in quotes").at(f.span, "not a string")));
+        };
+        let here = &self.sources.get(self.modules[cx.module].file).name;
+        let path = std::path::Path::new(here).parent().unwrap_or(std::path::Path::new(".")).join(file);
+        let mut fields = vec![("file", Value::Str(path.display().to_string()))];
+        let mut missing = Vec::new();
+        for (k, dim) in [("length", Dim::LENGTH), ("mass", Dim::MASS), ("time", Dim::TIME)] {
+            match self.const_arg(a, k, 99, dim)? {
+                Some((v, _)) if v > 0.0 && v.is_finite() => fields.push((k, self.num_const(v, dim))),
+                Some((v, s)) => {
+                    return Err(self.error(
+                        Diagnostic::error(Code::BadFunctionArgument, format!("the deck's unit of {k} must be positive"))
+                            .at(s, format!("this is {v}")),
+                    ))
+                }
+                None => missing.push(k),
+            }
+        }
+        if !missing.is_empty() {
+            return Err(self.error(
+                Diagnostic::error(Code::BadArguments, format!("the deck's unit system is not given: no {}", missing.join(", ")))
+                    .at(span, "NASTRAN data have no units")
+                    .hint("give the deck's consistent units, e.g. `length = 1 mm, mass = 1 t, time = 1 s` (N, MPa) or `length = 1 m, mass = 1 kg, time = 1 s` (SI)"),
+            ));
+        }
+        if let Some((n, s)) = self.const_arg(a, "spc", 99, Dim::NONE)? {
+            if n < 1.0 || n.fract() != 0.0 {
+                return Err(self.error(
+                    Diagnostic::error(Code::BadFunctionArgument, "`spc` is the id of an SPC set, a whole number from 1")
+                        .at(s, format!("this is {n}")),
+                ));
+            }
+            fields.push(("spc", self.num_const(n, Dim::NONE)));
+        }
+        Ok(rec("nastran", fields))
     }
 
     fn mesh_builtin(&mut self, name: &str, a: &mut Args) -> R<Value> {

@@ -184,7 +184,7 @@ const INCH: f64 = 0.0254;
 /// Units that take decimal prefixes.
 pub const SI_UNITS: &[&str] = &["Pa", "Hz", "rad", "bar", "N", "J", "W", "m", "s", "L"];
 /// Units without prefixes.
-pub const PLAIN_UNITS: &[&str] = &["kg", "deg", "rpm", "rev", "lbf", "lb", "slug", "ft", "in", "kn", "psi", "min", "h", "g", "K"];
+pub const PLAIN_UNITS: &[&str] = &["kg", "t", "deg", "rpm", "rev", "lbf", "lb", "slug", "ft", "in", "kn", "psi", "min", "h", "g", "K"];
 /// Decimal prefixes.
 pub const PREFIXES: &[(&str, f64)] = &[("G", 1e9), ("M", 1e6), ("k", 1e3), ("c", 1e-2), ("m", 1e-3), ("u", 1e-6), ("µ", 1e-6), ("n", 1e-9)];
 
@@ -204,6 +204,8 @@ fn base_unit(name: &str) -> Option<Unit> {
         "rad" => u(1.0, Dim::ANGLE),
         "L" => u(1e-3, d(3, 0, 0)),
         "kg" => u(1.0, Dim::MASS),
+        // The tonne (Mg): the mass unit of the mm–t–s system of structural models.
+        "t" => u(1000.0, Dim::MASS),
         "deg" => u(PI / 180.0, Dim::ANGLE),
         "rev" => u(2.0 * PI, Dim::ANGLE),
         "rpm" => u(2.0 * PI / 60.0, Dim::ANGULAR_VELOCITY),

@@ -8,6 +8,7 @@ mod beams;
 mod constrained;
 mod elements;
 mod events;
+mod fe_mesh;
 mod flexible;
 mod floquet;
 mod ground;
