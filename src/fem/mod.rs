@@ -10,6 +10,7 @@ pub mod beam;
 pub mod eigen;
 pub mod ffrf;
 pub mod modal;
+pub mod shell;
 pub mod skyline;
 
 use crate::kinds::num::{cross, dot, normalize};
