@@ -169,7 +169,7 @@ fn axes(d: [f64; 3], n: [f64; 3]) -> Result<[[f64; 3]; 3], ShellError> {
     let along = dot(&d, &n);
     let e1 = [d[0] - along * n[0], d[1] - along * n[1], d[2] - along * n[2]];
     let l = norm(&e1);
-    if !(l > 0.0) {
+    if l.is_nan() || l <= 0.0 {
         return Err(ShellError::ZeroArea);
     }
     let e1 = e1.map(|c| c / l);
@@ -181,7 +181,7 @@ fn quad_plane(x: &[[f64; 3]; 4]) -> Result<Plane<4>, ShellError> {
     let (d1, d2) = (sub(&x[2], &x[0]), sub(&x[3], &x[1]));
     let nv = cross(&d1, &d2);
     let twice_area = norm(&nv);
-    if !(twice_area > 1e-10 * (dot(&d1, &d1) + dot(&d2, &d2))) {
+    if twice_area.is_nan() || twice_area <= 1e-10 * (dot(&d1, &d1) + dot(&d2, &d2)) {
         return Err(ShellError::ZeroArea);
     }
     let n = nv.map(|c| c / twice_area);
@@ -201,7 +201,7 @@ fn quad_plane(x: &[[f64; 3]; 4]) -> Result<Plane<4>, ShellError> {
     for i in 0..4 {
         let (a, b, o) = (xy[(i + 1) % 4], xy[(i + 3) % 4], xy[i]);
         let corner = (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);
-        if !(corner > 1e-8 * area) {
+        if corner.is_nan() || corner <= 1e-8 * area {
             return Err(ShellError::NotConvex { node: i });
         }
     }
@@ -214,7 +214,7 @@ fn tria_plane(x: &[[f64; 3]; 3]) -> Result<Plane<3>, ShellError> {
     let nv = cross(&d1, &d2);
     let twice_area = norm(&nv);
     let longest = [dot(&d1, &d1), dot(&d2, &d2), dot(&sub(&x[2], &x[1]), &sub(&x[2], &x[1]))].into_iter().fold(0.0, f64::max);
-    if !(twice_area > 1e-10 * longest) {
+    if twice_area.is_nan() || twice_area <= 1e-10 * longest {
         return Err(ShellError::ZeroArea);
     }
     let n = nv.map(|c| c / twice_area);
@@ -292,16 +292,16 @@ fn to_body<const N: usize>(kl: &[f64], plane: &Plane<N>) -> Vec<f64> {
     out
 }
 
-/// Quadrature points of the element's plane: shape functions, their x, y derivatives and
-/// weight·det J \[m²\] (2 × 2 Gauss on the quadrilateral, the 3 mid-side points on the triangle).
-type Points = Vec<(Vec<f64>, Vec<f64>, Vec<f64>, f64)>;
+/// Quadrature points of the element's plane (2 × 2 Gauss on the quadrilateral, the 3
+/// mid-side points on the triangle).
+type Points = Vec<membrane::Point>;
 
 fn quad_points(xy: &[[f64; 2]; 4]) -> Points {
     membrane::GAUSS2
         .iter()
         .map(|&s| {
             let b = membrane::bilinear(xy, s);
-            (b.n.to_vec(), b.dx.to_vec(), b.dy.to_vec(), b.j)
+            membrane::Point { n: b.n.to_vec(), dx: b.dx.to_vec(), dy: b.dy.to_vec(), w: b.j }
         })
         .collect()
 }
@@ -313,7 +313,7 @@ fn tria_points(xy: &[[f64; 2]; 3]) -> Points {
             let mut l = vec![0.0; 3];
             l[p] = 0.5;
             l[(p + 1) % 3] = 0.5;
-            (l, dx.to_vec(), dy.to_vec(), area / 3.0)
+            membrane::Point { n: l, dx: dx.to_vec(), dy: dy.to_vec(), w: area / 3.0 }
         })
         .collect()
 }
@@ -325,7 +325,7 @@ fn mass<const N: usize>(points: &Points, plane: &Plane<N>, p: &ShellProps) -> Ve
     let rotary = p.rho * p.thickness.powi(3) / 12.0;
     let n = plane.axes[2];
     let mut m = vec![0.0; nd * nd];
-    for (sh, _, _, w) in points {
+    for membrane::Point { n: sh, w, .. } in points {
         for i in 0..N {
             for j in 0..N {
                 let nn = sh[i] * sh[j] * w;
@@ -348,7 +348,7 @@ fn mass_points_of<const N: usize>(points: &Points, x: &[[f64; 3]; N], p: &ShellP
     let per_area = p.rho * p.thickness + p.nsm;
     points
         .iter()
-        .map(|(sh, _, _, w)| {
+        .map(|membrane::Point { n: sh, w, .. }| {
             let mut position = [0.0; 3];
             let mut interpolation = vec![0.0; 3 * nd];
             for i in 0..N {

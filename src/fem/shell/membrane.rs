@@ -183,13 +183,21 @@ pub(super) fn tria(xy: &[[f64; 2]; 3], c: &[[f64; 3]; 3]) -> Vec<f64> {
     k
 }
 
-/// Drilling penalty k·∫(θz − ω)² dA on (u, v, θz) per node (3n × 3n, node by node), given
-/// the shape functions, their derivatives and the weight (w·det J) at each quadrature point.
-pub(super) fn drilling(points: &[(Vec<f64>, Vec<f64>, Vec<f64>, f64)], k: f64) -> Vec<f64> {
-    let n = points[0].0.len();
+/// A quadrature point of an element's plane: the shape functions of the translations, their
+/// x and y derivatives \[1/m\] and the weight times det J \[m²\].
+pub(super) struct Point {
+    pub n: Vec<f64>,
+    pub dx: Vec<f64>,
+    pub dy: Vec<f64>,
+    pub w: f64,
+}
+
+/// Drilling penalty k·∫(θz − ω)² dA on (u, v, θz) per node (3n × 3n, node by node).
+pub(super) fn drilling(points: &[Point], k: f64) -> Vec<f64> {
+    let n = points[0].n.len();
     let nd = 3 * n;
     let mut out = vec![0.0; nd * nd];
-    for (sh, dx, dy, w) in points {
+    for Point { n: sh, dx, dy, w } in points {
         // θz − ω = Σ Nᵢ θzᵢ + ½ Σ (∂Nᵢ/∂y uᵢ − ∂Nᵢ/∂x vᵢ).
         let mut r = vec![0.0; nd];
         for i in 0..n {

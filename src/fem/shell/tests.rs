@@ -213,3 +213,17 @@ fn degenerate_elements_are_errors() {
     let (k, m) = quad_matrices(&skew_quad(), &p).unwrap();
     assert!(k.iter().chain(&m).all(|v| v.is_finite()));
 }
+
+/// The drilling penalty is the fictitious small stiffness the module documents: on a flat
+/// unit square its θz diagonal is between 10⁻⁵ and 10⁻³ of the bending rotational diagonal.
+#[test]
+fn drilling_stiffness_is_small() {
+    let sq = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]];
+    let (k, _) = quad_matrices(&sq, &steel(0.01)).unwrap();
+    let nd = QUAD_DOFS;
+    for node in 0..4 {
+        let (bend, drill) = (k[(6 * node + 3) * (nd + 1)], k[(6 * node + 5) * (nd + 1)]);
+        println!("θz/θx diagonal: {:.2e}", drill / bend);
+        assert!(drill / bend > 1e-5 && drill / bend < 1e-3);
+    }
+}
