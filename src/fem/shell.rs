@@ -9,7 +9,7 @@
 //!   shear locking; Taylor, Beresford & Wilson, IJNME 10 (1976) 1211–1219), triangle CST;
 //! - bending: DKQ (Batoz & Ben Tahar, IJNME 18 (1982) 1655–1677) and DKT (Batoz, Bathe & Ho,
 //!   IJNME 15 (1980) 1771–1812), discrete Kirchhoff plates: no transverse shear flexibility,
-//!   no shear locking however thin (see [`bending`]). Thick plates (h/span ≳ 1/20) come out
+//!   no shear locking however thin (the `bending` module). Thick plates (h/span ≳ 1/20) come out
 //!   slightly too stiff; transverse shear (PSHELL MID3) is not modelled;
 //! - drilling rotation θ_normal: a penalty tying it to the in-plane rotation of the membrane
 //!   field, ½ k ∫(θz − ω)² dA, ω = ½(∂v/∂x − ∂u/∂y) (Hughes & Brezzi, CMAME 72 (1989)
@@ -22,7 +22,7 @@
 //! A quadrilateral need not be planar: it is projected onto its mean plane (through the
 //! centroid, normal to both diagonals; the corners are then ±h off the plane) and the flat
 //! element is linked to the true nodes by rigid offsets u_plane = u + θ × (x_plane − x)
-//! (MacNeal, *Finite Elements: their design and performance*, 1994, §9), which keeps rigid
+//! (MacNeal, *Finite Elements: their design and performance*, 1994), which keeps rigid
 //! motions strain-free. A warp |h| above [`MAX_WARP`] of the mean diagonal is rejected. The
 //! mass acts at the true nodes.
 //!

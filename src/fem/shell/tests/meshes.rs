@@ -202,7 +202,7 @@ fn ss_square(n: usize, split: bool, p: &ShellProps) -> Vec<f64> {
 }
 
 /// Relative errors of the four lowest frequencies against Kirchhoff's ω_mn = π²(m² + n²)·
-/// √(D/(ρh)) (Leissa, *Vibration of Plates*, NASA SP-160, 1969, eq. 4.3) at N = 4, 8, 16,
+/// √(D/(ρh)) (Leissa, *Vibration of Plates*, NASA SP-160, 1969, ch. 4) at N = 4, 8, 16,
 /// printed with the observed rates log₂(e_N/e_2N). A second-order element's frequency error is
 /// C·(k h_e)², k = π√(m² + n²) the mode's wave number and h_e = 1/N the element size: each
 /// halving of the mesh divides the error by 4. We accept rates 1.7–2.5 from N = 8 to 16 (the
