@@ -13,6 +13,7 @@ pub mod modal;
 pub mod nastran;
 pub mod parts;
 pub mod reduction;
+pub mod shell;
 pub mod skyline;
 
 use crate::kinds::num::{cross, dot, normalize};
