@@ -376,6 +376,43 @@ fn modes_writes_table_json_and_shapes() {
     assert!(String::from_utf8_lossy(&none.stderr).contains("E0504"));
 }
 
+/// `mbdc modes DECK.bdf --units …` runs the modal analysis of a bulk-data deck by itself:
+/// the free-free wing box (no SPCs) has six rigid-body modes, reported and left out of the
+/// table; the shapes' rows are named by GRID id; the deck read in another consistent system
+/// gives the same frequencies. Without `--units` the command refuses (NASTRAN data have no units).
+#[test]
+fn modes_of_a_bulk_data_deck() {
+    let dir = tmpdir("deck-modes");
+    let d = dir.to_str().unwrap();
+    let out = mbdc(&["modes", "models/fe/wing_box.bdf", "--units", "mm,t,s", "--count", "4", "-o", d]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let table = String::from_utf8_lossy(&out.stdout);
+    assert!(table.contains("wing_box: modes of `wing_box` (106 nodes") && table.contains("6 rigid-body modes"), "{table}");
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("wing_box.json")).unwrap()).unwrap();
+    assert_eq!(json["rigid_body_fields_removed"], 6);
+    let f: Vec<f64> = json["modes"].as_array().unwrap().iter().map(|m| m["frequency_hz"].as_f64().unwrap()).collect();
+    assert_eq!(f.len(), 4);
+    assert!(f.windows(2).all(|w| w[0] <= w[1]) && f[0] > 1.0, "{f:?}");
+    let csv = std::fs::read_to_string(dir.join("wing_box_shapes.csv")).unwrap();
+    assert!(csv.lines().nth(1).unwrap().starts_with("1,0,0,0"), "node 1 (the root) first: {}", csv.lines().nth(1).unwrap());
+    // Read in another consistent system with the same time unit, the same numbers are the
+    // same structure scaled (every quantity converted by its dimension), so the frequencies
+    // are the same: a check of the conversion of every card's quantities.
+    let si = mbdc(&["modes", "models/fe/wing_box.bdf", "--units", "m,kg,s", "--count", "4", "-o", d]);
+    assert!(si.status.success(), "{}", String::from_utf8_lossy(&si.stderr));
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("wing_box.json")).unwrap()).unwrap();
+    for (k, m) in json["modes"].as_array().unwrap().iter().enumerate() {
+        let f_si = m["frequency_hz"].as_f64().unwrap();
+        assert!((f_si - f[k]).abs() < 1e-8 * f[k], "mode {k}: {f_si} vs {}", f[k]);
+    }
+    let missing = mbdc(&["modes", "models/fe/wing_box.bdf", "-o", d]);
+    assert_eq!(missing.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&missing.stderr).contains("--units"), "{}", String::from_utf8_lossy(&missing.stderr));
+    let bad = mbdc(&["modes", "models/fe/wing_box.bdf", "--units", "mm,s,t", "-o", d]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("not a unit of mass"), "{}", String::from_utf8_lossy(&bad.stderr));
+}
+
 /// `mbdc linearize` prints the eigenvalue table and writes NAME.json, NAME_A.csv and a
 /// MATLAB/Octave script whose numbers round-trip (full precision).
 #[test]

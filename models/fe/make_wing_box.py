@@ -2,11 +2,11 @@
 """Writes wing_box.bdf: a small cantilever wing box as a NASTRAN bulk-data deck, in the
 mm-t-s unit system (N, MPa), for the tutorial and the tests.
 
-Synthesized here (not from a real aircraft): two spars of CBARs (PBARL BOX), upper and
-lower aluminium skins of CQUAD4 (PSHELL, 2 mm), ribs of CQUAD4 at every station, a store
-(CONM2 with offset and inertia) hung from the tip rib by an RBE2, and the root nodes joined
-by an RBE2 to one root node at the origin, which the .mbd model clamps. No SPCs: the deck
-alone is free-free.
+Synthesized here (not from a real aircraft): two spars with caps of CBARs (PBARL BOX) and
+webs of CQUAD4, upper and lower aluminium skins of CQUAD4 (PSHELL, 2 mm), ribs of CQUAD4 at
+every station, a store (CONM2 with offset and inertia) hung from the tip rib by an RBE2, and
+the root nodes joined by an RBE2 to one root node at the origin, which the .mbd model
+clamps. No SPCs: the deck alone is free-free.
 
     python3 models/fe/make_wing_box.py        # rewrites models/fe/wing_box.bdf
 """
@@ -63,6 +63,12 @@ for j in range(stations):
 for j in range(1, stations + 1):
     for k in range(cells):
         card("CQUAD4", eid, 2, nid(j, k, 0), nid(j, k + 1, 0), nid(j, k + 1, 1), nid(j, k, 1))
+        eid += 1
+# Spar webs (PSHELL 2) at the front and rear: they carry the shear that makes the two skins
+# one box.
+for j in range(stations):
+    for k in (0, cells):
+        card("CQUAD4", eid, 2, nid(j, k, 0), nid(j + 1, k, 0), nid(j + 1, k, 1), nid(j, k, 1))
         eid += 1
 # Spar caps: CBARs along the span at the four corners (PBARL BOX 40 x 30 mm, walls 3 mm).
 lines.append("PBARL   3       1               BOX")

@@ -154,6 +154,20 @@ fn points(mesh: &Mesh, basis: &ModalBasis) -> (Vec<(f64, [f64; 3], Vec<[f64; 3]>
             mass_points.push((rod.mass * l * 0.5, x, phi));
         }
     }
+    // Shells: their quadrature points; the rotary inertia of the thickness (ρh³/12, in the
+    // mass matrix) is left out of the invariants, as it is small against the translations'.
+    for sh in &mesh.shells {
+        let dofs: Vec<usize> = sh.nodes.iter().flat_map(|&n| (0..6).map(move |c| 6 * n + c)).collect();
+        let nd = dofs.len();
+        for mp in mesh.shell_mass_points(sh) {
+            let phi: Vec<[f64; 3]> = basis
+                .shapes
+                .iter()
+                .map(|s| [0, 1, 2].map(|r| (0..nd).map(|c| mp.interpolation[r * nd + c] * s[dofs[c]]).sum::<f64>()))
+                .collect();
+            mass_points.push((mp.mass, mp.position, phi));
+        }
+    }
     for lm in &mesh.lumped {
         let o = lm.node * p;
         // A mass at offset r from its node moves with u + θ × r.

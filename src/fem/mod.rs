@@ -316,6 +316,50 @@ impl Mesh {
         (dofs, k)
     }
 
+    /// A shell element's DOFs, stiffness and mass in body axes (`None` for a degenerate
+    /// element, which [`Mesh::shell_errors`] reports before any analysis).
+    fn shell_element(&self, sh: &Shell) -> Option<(Vec<usize>, Vec<f64>, Vec<f64>)> {
+        let p = shell_props(&sh.section);
+        let x: Vec<[f64; 3]> = sh.nodes.iter().map(|&n| self.nodes[n]).collect();
+        let (k, m) = match x.len() {
+            4 => shell::quad_matrices(&[x[0], x[1], x[2], x[3]], &p).ok()?,
+            3 => shell::tria_matrices(&[x[0], x[1], x[2]], &p).ok()?,
+            _ => return None,
+        };
+        let dofs = sh.nodes.iter().flat_map(|&n| (0..6).map(move |c| 6 * n + c)).collect();
+        Some((dofs, k, m))
+    }
+
+    /// The shell elements whose matrices cannot be formed, with why (a degenerate, concave or
+    /// warped element, a property out of range).
+    pub fn shell_errors(&self) -> Vec<(usize, shell::ShellError)> {
+        let mut out = Vec::new();
+        for (i, sh) in self.shells.iter().enumerate() {
+            let p = shell_props(&sh.section);
+            let x: Vec<[f64; 3]> = sh.nodes.iter().map(|&n| self.nodes[n]).collect();
+            let r = match x.len() {
+                4 => shell::quad_matrices(&[x[0], x[1], x[2], x[3]], &p).map(|_| ()),
+                3 => shell::tria_matrices(&[x[0], x[1], x[2]], &p).map(|_| ()),
+                _ => Err(shell::ShellError::ZeroArea),
+            };
+            if let Err(e) = r {
+                out.push((i, e));
+            }
+        }
+        out
+    }
+
+    /// The mass points of a shell element (for the inertia invariants: translation only).
+    pub fn shell_mass_points(&self, sh: &Shell) -> Vec<shell::MassPoint> {
+        let p = shell_props(&sh.section);
+        let x: Vec<[f64; 3]> = sh.nodes.iter().map(|&n| self.nodes[n]).collect();
+        match x.len() {
+            4 => shell::quad_mass_points(&[x[0], x[1], x[2], x[3]], &p).unwrap_or_default(),
+            3 => shell::tria_mass_points(&[x[0], x[1], x[2]], &p).unwrap_or_default(),
+            _ => vec![],
+        }
+    }
+
     /// Calls `f(dofs, stiffness, mass)` for every part of the mesh, matrices in body axes on
     /// the part's mesh DOFs (row-major): beams (consecutive equal ones share their matrices),
     /// rods, scalar springs, then lumped masses (stiffness or mass may be all zero).
@@ -325,6 +369,11 @@ impl Mesh {
             let (k, m) = parts::rod_matrices(r, self.nodes[r.nodes[0]], self.nodes[r.nodes[1]]);
             let dofs: Vec<usize> = r.nodes.iter().flat_map(|&n| (0..6).map(move |c| 6 * n + c)).collect();
             f(&dofs, &k, &m);
+        }
+        for sh in &self.shells {
+            if let Some((dofs, k, m)) = self.shell_element(sh) {
+                f(&dofs, &k, &m);
+            }
         }
         for s in &self.springs {
             let (dofs, k) = self.spring_element(s);
@@ -478,11 +527,17 @@ impl Mesh {
             let dofs: Vec<usize> = r.nodes.iter().flat_map(|&n| (0..6).map(move |c| 6 * n + c)).collect();
             push(&dofs, &m, &r.nodes);
         }
+        for sh in self.shells.iter().filter(|s| s.region == Some(region)) {
+            if let Some((dofs, _, m)) = self.shell_element(sh) {
+                push(&dofs, &m, &sh.nodes);
+            }
+        }
         // A lumped mass belongs to the first region that has its node.
         let first_region_of = |n: usize| {
             let beam = self.elements.iter().find(|e| e.nodes.contains(&n)).map(|e| e.region);
             let rod = || self.rods.iter().find(|r| r.nodes.contains(&n)).map(|r| r.region);
-            beam.or_else(rod).flatten()
+            let shell = || self.shells.iter().find(|s| s.nodes.contains(&n)).map(|s| s.region);
+            beam.or_else(rod).or_else(shell).flatten()
         };
         let owned: Vec<bool> = (0..self.nodes.len()).map(|n| in_region[n] && first_region_of(n) == Some(region)).collect();
         self.lumped_triplets(&mut mt, Some(&owned));
@@ -571,7 +626,8 @@ impl Mesh {
                 quad(&dofs, &k)
             })
             .sum();
-        beams + rods + springs
+        let shells: f64 = self.shells.iter().filter_map(|s| self.shell_element(s)).map(|(dofs, k, _)| quad(&dofs, &k)).sum();
+        beams + rods + springs + shells
     }
 
     /// Total mass \[kg\].
@@ -583,6 +639,7 @@ impl Mesh {
         };
         self.elements.iter().map(|e| e.section.mass * self.length(e)).sum::<f64>()
             + self.rods.iter().map(|r| r.mass * rod_length(r)).sum::<f64>()
+            + self.shells.iter().flat_map(|s| self.shell_mass_points(s)).map(|p| p.mass).sum::<f64>()
             + self.lumped.iter().map(|l| l.mass).sum::<f64>()
     }
 
@@ -620,6 +677,11 @@ impl Mesh {
         }
         modes
     }
+}
+
+/// The shell element's input from a mesh's shell section.
+fn shell_props(s: &ShellSection) -> shell::ShellProps {
+    shell::ShellProps { thickness: s.thickness, e: s.e, nu: s.nu, rho: s.rho, nsm: s.nsm }
 }
 
 /// A symmetric matrix from triplets restricted to the kept DOFs (`map[g]` = reduced index,

@@ -63,6 +63,17 @@ pub fn diagnostic(e: &NastranError, ids: &[FileId], call: Span) -> Diagnostic {
     }
 }
 
+/// The first shell element whose matrices cannot be formed, as a diagnostic (without its
+/// place): named by its nodes' GRID ids.
+pub fn shell_check(mesh: &Mesh) -> Result<(), Diagnostic> {
+    let bad = mesh.shell_errors();
+    let Some((i, e)) = bad.first() else { return Ok(()) };
+    let nodes: Vec<String> = mesh.shells[*i].nodes.iter().map(|&n| mesh.node_number(n).to_string()).collect();
+    let more = if bad.len() > 1 { format!(" ({} more such elements)", bad.len() - 1) } else { String::new() };
+    Err(Diagnostic::error(Code::BulkDataValue, format!("the shell element on GRIDs {}: {e}{more}", nodes.join(", ")))
+        .hint("number a quadrilateral's nodes around it, keep it convex and nearly flat, and its thickness and material positive"))
+}
+
 /// The warning listing the cards the import leaves out, with their counts.
 pub fn unsupported_warning(unsupported: &std::collections::BTreeMap<String, usize>, call: Span) -> Option<Diagnostic> {
     if unsupported.is_empty() {
@@ -93,6 +104,9 @@ impl Elaborator<'_> {
             Ok(m) => m,
             Err(errors) => return Err(self.deck_errors(&errors, &ids, span)),
         };
+        if let Err(d) = shell_check(&mesh) {
+            return Err(self.error(d.at(span, "in this deck")));
+        }
         let n = mesh.elements.len() + mesh.rods.len() + mesh.shells.len() + mesh.springs.len();
         let limit = self.limits.mesh_elements;
         if n as u64 > limit {

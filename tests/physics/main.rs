@@ -16,6 +16,7 @@ mod implicit;
 mod joint_loads;
 mod joints;
 mod linear;
+mod nastran_plate;
 mod nrel5mw;
 mod outputs;
 mod reports;
