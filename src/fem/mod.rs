@@ -10,6 +10,7 @@ pub mod beam;
 pub mod eigen;
 pub mod ffrf;
 pub mod modal;
+pub mod nastran;
 pub mod parts;
 pub mod skyline;
 

@@ -15,6 +15,7 @@ mod implicit;
 mod joint_loads;
 mod joints;
 mod linear;
+mod nastran;
 mod nrel5mw;
 mod outputs;
 mod reports;
