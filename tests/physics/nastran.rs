@@ -343,3 +343,42 @@ fn hostile_decks_give_errors_not_panics() {
         check(&String::from_utf8_lossy(&noise));
     }
 }
+
+/// Rods, springs, shells, rigid and interpolation elements, a PBEAM (default shear factors
+/// K = 1) and a SET1 with THRU: values worked by hand; the springs' and the shell's
+/// non-structural mass also in mm–t–s (N/mm → ×1e3, N·mm/rad → ×1e-3, t/mm² → ×1e9).
+#[test]
+fn rods_springs_shells_rbes_and_sets() {
+    let text = "GRID,1,,0.,0.,0.\nGRID,2,,1.,0.,0.\nGRID,3,,1.,1.,0.\nGRID,4,,0.,1.,0.\nGRID,5,,.5,.5,1.\n\
+        MAT1,1,2.e11,,.3,8000.\nPROD,10,1,2.e-4,3.e-8,,0.5\nCROD,100,10,1,2\nCONROD,101,2,3,1,1.e-4\n\
+        CELAS1,102,11,1,3,2,3\nPELAS,11,5.e3,,,12,7.e2\nCELAS2,103,40.,4,5\nPSHELL,20,1,.01,1,,,,2.\n\
+        CQUAD4,104,20,1,2,3,4\nCTRIA3,105,20,1,2,5\nRBE2,106,5,123,3,4\nRBE3,107,,5,123456,1.,123,1,2\n\
+        ,2.5,12,3\nPBEAM,30,1,1.e-3,2.e-6,3.e-6,,4.e-6\nCBEAM,108,30,1,3,0.,0.,1.\nSET1,7,1,THRU,3,5\n";
+    let bulk = nastran::parse(Path::new("inline.bdf"), text).unwrap();
+    let m = to_mesh(&bulk, &Units::SI, None).unwrap();
+    let (e, g) = (2e11, 2e11 / 2.6);
+    let rel = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs();
+    let r = &m.rods;
+    assert!(r[0].nodes == [0, 1] && rel(r[0].ea, e * 2e-4) && rel(r[0].gj, g * 3e-8) && rel(r[0].mass, 8000.0 * 2e-4 + 0.5));
+    assert!(r[1].nodes == [1, 2] && rel(r[1].ea, e * 1e-4) && r[1].gj == 0.0 && rel(r[1].mass, 0.8));
+    assert_eq!((m.springs[0].a, m.springs[0].b, m.springs[0].k), ((0, 2), Some((1, 2)), 5e3));
+    assert_eq!((m.springs[1].a, m.springs[1].b, m.springs[1].k), ((3, 4), None, 40.0));
+    assert_eq!((m.shells[0].nodes.clone(), m.shells[1].nodes.clone()), (vec![0, 1, 2, 3], vec![0, 1, 4]));
+    let s = m.shells[0].section;
+    assert_eq!((s.thickness, s.e, s.nu, s.rho, s.nsm), (0.01, e, 0.3, 8000.0, 2.0));
+    assert_eq!((m.rigid[0].independent, m.rigid[0].dependent.clone(), m.rigid[0].dofs), (4, vec![2, 3], Dofs::TRANSLATIONS));
+    let i = &m.interpolation[0];
+    let d12 = Dofs(0b11);
+    assert_eq!((i.reference, i.dofs), (4, Dofs::ALL));
+    assert_eq!(i.sources, vec![(0, 1.0, Dofs::TRANSLATIONS), (1, 1.0, Dofs::TRANSLATIONS), (2, 2.5, d12)]);
+    assert_eq!((m.sets[0].name.as_str(), m.sets[0].nodes.clone()), ("7", vec![0, 1, 2, 4]));
+    // CBEAM along (1, 1, 0)/√2 with v = (0, 0, 1): y = (0, 0, 1), z = x × y = (1, −1, 0)/√2.
+    let b = &m.elements[0];
+    let s2 = std::f64::consts::FRAC_1_SQRT_2;
+    assert!(close(b.axes[1], [0.0, 0.0, 1.0], 1e-15) && close(b.axes[2], [s2, -s2, 0.0], 1e-15), "{:?}", b.axes);
+    assert!(rel(b.section.ei_z, e * 2e-6) && rel(b.section.ei_y, e * 3e-6) && rel(b.section.gj, g * 4e-6));
+    let ga = b.section.ga.expect("PBEAM's default K1 = K2 = 1");
+    assert!(rel(ga[0], g * 1e-3) && rel(ga[1], g * 1e-3));
+    let mm = to_mesh(&bulk, &Units { length: 1e-3, mass: 1e3, time: 1.0 }, None).unwrap();
+    assert!(rel(mm.springs[0].k, 5e6) && rel(mm.springs[1].k, 0.04) && rel(mm.shells[0].section.nsm, 2e9));
+}
