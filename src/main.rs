@@ -255,7 +255,14 @@ fn is_deck(file: &std::path::Path) -> bool {
 }
 
 /// `mbdc modes DECK.bdf --units …`: the modes of a bulk-data deck.
-fn deck_modes(file: &std::path::Path, units: Option<&str>, count: usize, spc: Option<u32>, output: &std::path::Path, timings: bool) -> ExitCode {
+fn deck_modes(
+    file: &std::path::Path,
+    units: Option<&str>,
+    count: usize,
+    spc: Option<u32>,
+    output: &std::path::Path,
+    timings: bool,
+) -> ExitCode {
     let Some(units) = units else {
         eprintln!(
             "error[E0209]: `{}` is a NASTRAN bulk-data deck, and NASTRAN data have no units\n  = hint: give its consistent units: `--units m,kg,s` (SI), `--units mm,t,s` (N, MPa)",

@@ -125,9 +125,9 @@ pub fn deck(
     let mut sources = crate::source::SourceMap::new();
     let (files, bulk) = import::read_with_files(path);
     let ids = import::register(&mut sources, &files);
-    // Deck problems point at the deck; the whole file stands for the "imported here" label.
+    // Problems of the deck as a whole are shown at its start.
     let call = crate::source::Span::new(ids.first().copied().unwrap_or(crate::source::FileId(0)), 0, 0);
-    let errors = |e: Vec<nastran::NastranError>| e.iter().map(|e| import::diagnostic(e, &ids, call)).collect::<Vec<_>>();
+    let errors = |e: Vec<nastran::NastranError>| e.iter().map(|e| import::diagnostic(e, &ids, None)).collect::<Vec<_>>();
     let bulk = match bulk {
         Ok(b) => b,
         Err(e) => return (sources, Err(errors(e))),

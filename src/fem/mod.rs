@@ -360,6 +360,28 @@ impl Mesh {
         }
     }
 
+    /// Calls `f(dofs)` with the mesh DOFs of every part, in the order of
+    /// [`Mesh::each_part_global`] (without forming the matrices).
+    fn each_part_dofs(&self, mut f: impl FnMut(&[usize])) {
+        let six = |nodes: &[usize]| -> Vec<usize> { nodes.iter().flat_map(|&n| (0..6).map(move |c| 6 * n + c)).collect() };
+        for e in &self.elements {
+            f(&self.element_dofs(e));
+        }
+        for r in &self.rods {
+            f(&six(&r.nodes));
+        }
+        for sh in &self.shells {
+            f(&six(&sh.nodes));
+        }
+        for s in &self.springs {
+            f(&self.spring_element(s).0);
+        }
+        let p = self.per_node();
+        for l in &self.lumped {
+            f(&(0..p).map(|c| l.node * p + c).collect::<Vec<_>>());
+        }
+    }
+
     /// Calls `f(dofs, stiffness, mass)` for every part of the mesh, matrices in body axes on
     /// the part's mesh DOFs (row-major): beams (consecutive equal ones share their matrices),
     /// rods, scalar springs, then lumped masses (stiffness or mass may be all zero).
@@ -439,16 +461,7 @@ impl Mesh {
     /// assembled directly from the parts (no triplet stage: this is the modal analysis's
     /// set-up cost).
     pub fn assemble_reduced(&self, red: &reduction::Reduction) -> (Skyline, Skyline) {
-        let n = red.n;
-        let mut first: Vec<usize> = (0..n).collect();
-        self.each_part_global(|dofs, _, _| {
-            let lo = dofs.iter().flat_map(|&g| red.rows[g].iter().map(|e| e.0)).min().unwrap_or(0);
-            for &g in dofs {
-                for &(d, _) in &red.rows[g] {
-                    first[d] = first[d].min(lo);
-                }
-            }
-        });
+        let first = self.reduced_profile(red);
         let mut k = Skyline::with_profile(first.clone());
         let mut m = Skyline::with_profile(first);
         self.each_reduced_entry(red, |i, j, kv, mv| {
@@ -456,6 +469,20 @@ impl Mesh {
             m.add(i, j, mv);
         });
         (k, m)
+    }
+
+    /// The skyline profile of Cᵀ K C: for each row the first column any part couples it to.
+    pub fn reduced_profile(&self, red: &reduction::Reduction) -> Vec<usize> {
+        let mut first: Vec<usize> = (0..red.n).collect();
+        self.each_part_dofs(|dofs| {
+            let lo = dofs.iter().flat_map(|&g| red.rows[g].iter().map(|e| e.0)).min().unwrap_or(0);
+            for &g in dofs {
+                for &(d, _) in &red.rows[g] {
+                    first[d] = first[d].min(lo);
+                }
+            }
+        });
+        first
     }
 
     /// The lower triangles (i ≥ j) of Cᵀ K C and Cᵀ M C as triplets (for sparse solvers).

@@ -222,10 +222,12 @@ pub fn normal_modes(mesh: &Mesh, held: &[usize], count: usize, rotation: Option<
     // below turns that into ~1e-10 in the frequencies; the round-off floor of the iteration
     // itself can be 1e-12 (axially stiff beams), so a tighter test might not terminate.
     let e = eigen::lowest(&k, &m, count, shift, &deflate, 1e-10).map_err(|e| match e {
-        EigenError::NotPositive => ModalError::NotHeld { dof: factor(&k, &red).err().and_then(|e| match e {
-            ModalError::NotHeld { dof } => dof,
-            _ => None,
-        }) },
+        EigenError::NotPositive => ModalError::NotHeld {
+            dof: factor(&k, &red).err().and_then(|e| match e {
+                ModalError::NotHeld { dof } => dof,
+                _ => None,
+            }),
+        },
         EigenError::NotConverged { iterations } => ModalError::NotConverged { iterations },
     })?;
     let mut frequencies = Vec::with_capacity(count);

@@ -91,8 +91,8 @@ pub struct Rigid {
 }
 
 /// An interpolation element (NASTRAN RBE3): the `dofs` components of the reference node are
-/// the weighted least-squares rigid motion of the source nodes' translations (and rotations
-/// where a source lists them); it adds no stiffness.
+/// the weighted least-squares rigid motion of the source nodes' translations; it adds no
+/// stiffness. The sources' components are those of the deck (only 123 is imported).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Interpolation {
     pub reference: usize,
@@ -152,17 +152,7 @@ pub fn lumped_matrix(mass: f64, inertia: &[[f64; 3]; 3], r: [f64; 3], planar: bo
     if planar {
         // v = (u̇x − θ̇ r_y, u̇y + θ̇ r_x).
         let (rx, ry) = (r[0], r[1]);
-        return vec![
-            mass,
-            0.0,
-            -mass * ry,
-            0.0,
-            mass,
-            mass * rx,
-            -mass * ry,
-            mass * rx,
-            inertia[2][2] + mass * (rx * rx + ry * ry),
-        ];
+        return vec![mass, 0.0, -mass * ry, 0.0, mass, mass * rx, -mass * ry, mass * rx, inertia[2][2] + mass * (rx * rx + ry * ry)];
     }
     let skew = [[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]];
     let rr = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];

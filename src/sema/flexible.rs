@@ -3,6 +3,7 @@
 //! `mbdc check` reports a mode set the mesh cannot give.
 
 use super::eval::{Cx, Elaborator, Reported, R};
+pub use super::mesh_errors::{component_name, constraint_error, modal_error};
 use super::hir::{self, Mat3, Space, Vec3};
 use super::model::{Decl, Props};
 use super::units::Dim;
@@ -11,7 +12,6 @@ use crate::diag::{Code, Diagnostic};
 use crate::eqn::{Dag, NodeId};
 use crate::fem::modal::{self, ModalBasis, ModalError, ModalSpec};
 use crate::fem::{element_axes, Element, Lumped, Mesh, SectionProps};
-use crate::fem::reduction::ReductionError;
 use crate::kinds::num::normalize;
 use crate::kinds::sym::identity;
 use crate::source::Span;
@@ -129,7 +129,11 @@ impl<'a> Elaborator<'a> {
                 _ => return Err(self.structure_error(span, "`nastran` needs the deck's file", "here")),
             };
             let mut get = |k: &str| field(&f, k).and_then(|x| self.consts(x)).map(|c| c[0]);
-            let units = crate::fem::nastran::Units { length: get("length").unwrap_or(1.0), mass: get("mass").unwrap_or(1.0), time: get("time").unwrap_or(1.0) };
+            let units = crate::fem::nastran::Units {
+                length: get("length").unwrap_or(1.0),
+                mass: get("mass").unwrap_or(1.0),
+                time: get("time").unwrap_or(1.0),
+            };
             let spc = get("spc").map(|n| n as u32);
             return self.nastran_mesh(&file, units, spc, span);
         }
@@ -712,56 +716,6 @@ fn rigid_properties(mesh: &Mesh, planar: bool) -> (f64, [f64; 3], [[f64; 3]; 3])
         (c, j)
     };
     (mass, com, inertia)
-}
-
-/// The diagnostic (without its place) of a mode set that cannot be computed, and the label
-/// for the place: the mode set for too many modes, the mesh otherwise.
-pub fn modal_error(mesh: &Mesh, e: ModalError) -> (Diagnostic, &'static str) {
-    match e {
-        ModalError::TooManyModes { requested, available } => (
-            Diagnostic::error(Code::TooManyModes, format!("{requested} modes requested, but the held mesh has {available} degrees of freedom"))
-                .hint("ask for fewer modes or refine the mesh (more `elements`)"),
-            "too many modes",
-        ),
-        ModalError::NotHeld { dof } => {
-            let at = dof.map_or(String::new(), |(n, c)| format!(" (first at node {}, {})", mesh.node_number(n), component_name(c)));
-            (
-                Diagnostic::error(Code::BadMesh, format!("the mesh's stiffness is singular on its free degrees of freedom{at}"))
-                    .hint("check that the nodes form one connected structure and that the constraints hold every rigid-body motion"),
-                "a mesh in pieces, or a mechanism",
-            )
-        }
-        ModalError::NotConverged { iterations } => {
-            (Diagnostic::error(Code::BadMesh, format!("the eigensolver did not converge in {iterations} iterations")), "this mesh")
-        }
-        ModalError::Unstable { mode } => (Diagnostic::error(Code::BadMesh, format!("mode {} has no positive stiffness", mode + 1)), "this mesh"),
-        ModalError::Constraints(e) => (constraint_error(mesh, &e), "in this mesh"),
-    }
-}
-
-/// A DOF component as NASTRAN numbers it (1–6) with its meaning.
-pub fn component_name(c: usize) -> &'static str {
-    ["component 1 (x)", "component 2 (y)", "component 3 (z)", "component 4 (θx)", "component 5 (θy)", "component 6 (θz)"][c.min(5)]
-}
-
-/// The diagnostic of contradicting multi-point or single-point constraints.
-pub fn constraint_error(mesh: &Mesh, e: &ReductionError) -> Diagnostic {
-    match e {
-        ReductionError::Overconstrained { node, component, what } => Diagnostic::error(
-            Code::BadMesh,
-            format!("node {}, {} is constrained twice: by {what}", mesh.node_number(*node), component_name(*component)),
-        )
-        .hint("a dependent component of a rigid or interpolation element must not be dependent again or held by a single-point constraint"),
-        ReductionError::Cycle { node } => {
-            Diagnostic::error(Code::BadMesh, format!("rigid elements depend on each other in a cycle through node {}", mesh.node_number(*node)))
-                .hint("make every chain of rigid elements end at an independent node")
-        }
-        ReductionError::Undetermined { element } => Diagnostic::error(
-            Code::BadMesh,
-            format!("interpolation element {} cannot determine its reference node's rotations", element + 1),
-        )
-        .hint("give it at least three source nodes not on one line, or only translation components (123)"),
-    }
 }
 
 /// The direction the section's z axis of an element along `x` (unit) is laid out from: the

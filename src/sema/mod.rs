@@ -20,6 +20,7 @@ pub mod hir;
 pub mod inputs;
 pub mod joints;
 pub mod measures;
+pub mod mesh_errors;
 pub mod model;
 pub mod nastran;
 pub mod structure;

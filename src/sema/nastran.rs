@@ -49,12 +49,20 @@ impl Elaborator<'_> {
 }
 
 /// The diagnostic of an import problem, at its card (`ids`: the deck's files in the source
-/// map), with the model's `nastran(…)` call as the second label.
-pub fn diagnostic(e: &NastranError, ids: &[FileId], call: Span) -> Diagnostic {
+/// map), with the model's `nastran(…)` call as the second label (`None`: the deck was given
+/// on the command line; a problem of the whole deck is then shown at its first line).
+pub fn diagnostic(e: &NastranError, ids: &[FileId], call: Option<Span>) -> Diagnostic {
     let d = Diagnostic::error(code(e.kind), e.message.clone());
-    let d = match ids.get(e.file) {
-        Some(&f) => d.at(Span::new(f, e.span.start, e.span.end), "this card").also(call, "imported here"),
-        None => d.at(call, "in this deck"),
+    // Line 0: about the deck as a whole (its units, a chosen SPC set that is not there).
+    let card = ids.get(e.file).filter(|_| e.line > 0).map(|&f| Span::new(f, e.span.start, e.span.end));
+    let d = match (card, call) {
+        (Some(c), Some(call)) => d.at(c, "this card").also(call, "imported here"),
+        (Some(c), None) => d.at(c, "this card"),
+        (None, Some(call)) => d.at(call, "in this deck"),
+        (None, None) => match ids.first() {
+            Some(&f) => d.at(Span::new(f, 0, 0), "in this deck"),
+            None => d,
+        },
     };
     if e.hint.is_empty() {
         d
@@ -123,7 +131,7 @@ impl Elaborator<'_> {
 
     fn deck_errors(&mut self, errors: &[NastranError], ids: &[FileId], span: Span) -> Reported {
         for e in errors {
-            self.error(diagnostic(e, ids, span));
+            self.error(diagnostic(e, ids, Some(span)));
         }
         Reported
     }

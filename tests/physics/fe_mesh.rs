@@ -121,18 +121,16 @@ fn rigid_body_modes_that_constraints_leave() {
 /// rigid motion of the sources, the reference follows that rigid motion exactly.
 #[test]
 fn interpolation_element_follows_rigid_motion() {
-    let mut m = Mesh { planar: false, nodes: vec![[1.0, 1.0, 0.0], [-1.0, 1.0, 0.0], [-1.0, -1.0, 0.0], [1.0, -1.0, 0.0], [0.0, 0.0, 0.5]], ..Mesh::default() };
-    m.interpolation.push(Interpolation {
-        reference: 4,
-        dofs: Dofs::ALL,
-        sources: (0..4).map(|n| (n, 1.0, Dofs::TRANSLATIONS)).collect(),
-    });
+    let mut m = Mesh {
+        planar: false,
+        nodes: vec![[1.0, 1.0, 0.0], [-1.0, 1.0, 0.0], [-1.0, -1.0, 0.0], [1.0, -1.0, 0.0], [0.0, 0.0, 0.5]],
+        ..Mesh::default()
+    };
+    m.interpolation.push(Interpolation { reference: 4, dofs: Dofs::ALL, sources: (0..4).map(|n| (n, 1.0, Dofs::TRANSLATIONS)).collect() });
     let red = reduction::build(&m, &[], &[]).unwrap();
     // Rigid motion u = a + θ × x of the sources.
     let (a, th) = ([0.1, -0.2, 0.3], [0.02, -0.03, 0.05]);
-    let rigid = |x: [f64; 3]| {
-        [a[0] + th[1] * x[2] - th[2] * x[1], a[1] + th[2] * x[0] - th[0] * x[2], a[2] + th[0] * x[1] - th[1] * x[0]]
-    };
+    let rigid = |x: [f64; 3]| [a[0] + th[1] * x[2] - th[2] * x[1], a[1] + th[2] * x[0] - th[0] * x[2], a[2] + th[0] * x[1] - th[1] * x[0]];
     let mut full = vec![0.0; m.ndof()];
     for n in 0..4 {
         full[6 * n..6 * n + 3].copy_from_slice(&rigid(m.nodes[n]));
@@ -166,4 +164,24 @@ fn mesh_in_pieces_names_a_coordinate() {
     m.spc.push((0, Dofs::ALL));
     let e = modal::reduce(&m, &spec(2, vec![])).unwrap_err();
     assert!(matches!(e, modal::ModalError::NotHeld { dof: Some((n, _)) } if n >= 5), "{e:?}");
+}
+
+/// The same cantilever written as a `beam3d` mesh and imported as CBARs (PBAR with A, I1
+/// about the element z axis, I2 about y, J; MAT1 with G from ν) has the same modes:
+/// frequencies to 1e-10 and the same shapes node for node (up to sign), through the whole
+/// compiler (`tests/data/fe_twin/twin.mbd`).
+#[test]
+fn beam_written_and_imported_have_the_same_modes() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/fe_twin/twin.mbd");
+    let c =
+        mbdc::driver::compile(&path, &[], None).unwrap_or_else(|f| panic!("{}", mbdc::diag::render::to_string(&f.sources, &f.diags.list)));
+    let m = &c.program.models[0];
+    let flex = |name: &str| m.bodies.iter().find(|b| b.name == name).and_then(|b| b.flexible.as_ref()).unwrap();
+    let (a, b) = (&flex("written").basis, &flex("imported").basis);
+    close(&b.frequencies, &a.frequencies, 1e-10);
+    for (x, y) in a.shapes.iter().zip(&b.shapes) {
+        let sign = if x.iter().zip(y).map(|(p, q)| p * q).sum::<f64>() < 0.0 { -1.0 } else { 1.0 };
+        let scale = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        assert!(x.iter().zip(y).all(|(p, q)| (p - sign * q).abs() < 1e-7 * scale), "shapes differ");
+    }
 }

@@ -18,7 +18,7 @@ fn plate(n: usize) -> (Vec<f64>, usize) {
 
 /// Steel, 1 m × 1 m × 1 cm: (1,1), (1,2) = (2,1), (2,2).
 fn exact() -> [f64; 4] {
-    let (e, nu, rho, h) = (2.1e11, 0.3, 7850.0, 0.01);
+    let (e, nu, rho, h): (f64, f64, f64, f64) = (2.1e11, 0.3, 7850.0, 0.01);
     let d = e * h * h * h / (12.0 * (1.0 - nu * nu));
     let c = std::f64::consts::PI.powi(2) * (d / (rho * h)).sqrt();
     [2.0 * c, 5.0 * c, 5.0 * c, 8.0 * c]

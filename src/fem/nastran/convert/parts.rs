@@ -119,6 +119,13 @@ impl Cx<'_> {
                 self.error(&r.loc, ErrorKind::Value, format!("{who} needs source grids with positive weights"), hint);
                 continue;
             }
+            // The interpolation fits the sources' translations (the common use, C = 123);
+            // other component sets would weigh rotations or single directions.
+            if r.groups.iter().any(|(_, c, _)| *c != Dofs::TRANSLATIONS) {
+                let hint = "give the sources the components 123 (their translations)";
+                self.error(&r.loc, ErrorKind::Unsupported, format!("{who}: only source components 123 are supported"), hint);
+                continue;
+            }
             mesh.interpolation.push(Interpolation { reference, dofs: r.refc, sources });
         }
     }
