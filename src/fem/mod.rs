@@ -11,6 +11,7 @@ pub mod eigen;
 pub mod ffrf;
 pub mod modal;
 pub mod skyline;
+pub mod sparse_eigen;
 
 use crate::kinds::num::{cross, dot, normalize};
 pub use beam::SectionProps;

@@ -19,3 +19,4 @@ mod nrel5mw;
 mod outputs;
 mod reports;
 mod rigid;
+mod sparse_eigen;
