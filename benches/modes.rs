@@ -204,6 +204,8 @@ fn frame_modes() {
     let s = Instant::now();
     let factor = ShiftedFactor::new(&k, &m, 0.0).expect("K positive definite");
     let factor_s = s.elapsed().as_secs_f64();
+    let mut block = vec![1.0; 4 * n];
+    let solve4 = median(5, || factor.solve_block(black_box(&mut block), 4));
     let solve = median(5, || {
         black_box(lowest_sparse(&k, &m, 20, Some(0.0), &[], 1e-10).expect("frame modes"));
     });
@@ -214,6 +216,7 @@ fn frame_modes() {
     println!("|---|---|---|---|");
     println!("| solve (median of 5) | {solve:.3} s | {SCIPY_FRAME_S:.2} s | {:.2}× |", SCIPY_FRAME_S / solve);
     println!("| of which the factorisation | {factor_s:.3} s ({} entries in L) | | |", factor.factor_entries());
+    println!("| one solve with 4 right-hand sides | {solve4:.3} s | | |");
     println!("| assembly (mesh to sparse K, M) | {assembly:.3} s | 0.393 s | |");
     println!("| block solves | {} | | |", eig.iterations);
     println!("| max relative residual ‖Kx − λMx‖/‖Kx‖ | {:.1e} | 6.3e-10 | |", max_residual(&k, &m, &eig));

@@ -77,7 +77,7 @@ pub fn sym_from_triplets(n: usize, t: &[(usize, usize, f64)]) -> Result<SymMatri
 }
 
 /// K − σM is not positive definite: the pivot of degree of freedom `dof` (an index of K) is
-/// not positive, or below 64 ε of its diagonal entry (singular to working precision).
+/// not positive, or at most 64 ε of its diagonal entry (singular to working precision).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NotDefinite {
     pub dof: usize,
@@ -139,20 +139,29 @@ pub struct ShiftedFactor {
     values: Vec<f64>,
     /// σ \[rad²/s²\].
     pub shift: f64,
+    /// The smallest pivot relative to its diagonal entry, minⱼ L_jj² / (K − σM)_jj: how near
+    /// the matrix is to singular (1 for a diagonal matrix; ~h³/L³ for a clamped beam of
+    /// elements h).
+    pub smallest_pivot: f64,
 }
 
 impl ShiftedFactor {
-    /// Factors K − σM; `Err` names the first degree of freedom whose pivot is not positive.
-    /// K and M must be square of one size (checked by [`lowest_sparse`]).
+    /// Factors K − σM; `Err` names the first degree of freedom whose pivot is not positive
+    /// (degree of freedom 0 also when K and M are not square of one size, σ is not finite or
+    /// the factor does not fit in memory).
     pub fn new(k: &SymMatrix, m: &SymMatrix, shift: f64) -> Result<ShiftedFactor, NotDefinite> {
+        let n = k.nrows();
+        if k.ncols() != n || m.nrows() != n || m.ncols() != n || !shift.is_finite() {
+            return Err(NotDefinite { dof: 0 });
+        }
         let a = shifted_lower(k.as_ref(), m.as_ref(), shift);
-        let n = a.ncols();
         let symbolic = factorize_symbolic_cholesky(a.symbolic(), Side::Lower, SymmetricOrdering::Amd, Default::default())
             .map_err(|_| NotDefinite { dof: 0 })?;
         let mut values = vec![0.0; symbolic.len_val()];
         let req = symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default());
         let mut mem = MemBuffer::try_new(req).map_err(|_| NotDefinite { dof: 0 })?;
-        let original = |p: usize| symbolic.perm().map_or(p, |perm| perm.arrays().0[p.min(n - 1)]);
+        let forward: Option<Vec<usize>> = symbolic.perm().map(|p| p.arrays().0.to_vec());
+        let original = |p: usize| forward.as_ref().and_then(|f| f.get(p).copied()).unwrap_or(p);
         let result = symbolic.factorize_numeric_llt(
             &mut values,
             a.as_ref(),
@@ -171,42 +180,55 @@ impl ShiftedFactor {
             };
             return Err(NotDefinite { dof: original(column) });
         }
-        let factor = ShiftedFactor { symbolic, values, shift };
-        if let Some(column) = factor.tiny_pivot(&a) {
-            return Err(NotDefinite { dof: factor.symbolic.perm().map_or(column, |perm| perm.arrays().0[column]) });
+        let mut factor = ShiftedFactor { symbolic, values, shift, smallest_pivot: 1.0 };
+        let (column, ratio) = factor.smallest_pivot(&a);
+        factor.smallest_pivot = ratio;
+        // A matrix singular in exact arithmetic factors with round-off pivots of either
+        // sign: a positive one must not pass for a stiffness.
+        if ratio <= 64.0 * f64::EPSILON {
+            return Err(NotDefinite { dof: original(column) });
         }
         Ok(factor)
     }
 
-    /// The first (permuted) column whose pivot d = L_jj² is below 64 ε of the diagonal entry
-    /// of K − σM: a matrix singular in exact arithmetic factors with round-off pivots of
-    /// either sign, and a positive one must not pass for a stiffness.
-    fn tiny_pivot(&self, a: &SymMatrix) -> Option<usize> {
+    /// The (permuted) column of the smallest pivot d = L_jj² relative to the diagonal entry
+    /// of K − σM, and that ratio (0 for an empty column).
+    fn smallest_pivot(&self, a: &SymMatrix) -> (usize, f64) {
         let perm = self.symbolic.perm().map(|p| p.arrays().0.to_vec());
-        let diag_of = |j: usize| {
+        let ratio = |j: usize, l: f64| {
             let c = perm.as_ref().map_or(j, |p| p[j]);
-            a.row_idx_of_col_raw(c).iter().zip(a.val_of_col(c)).find(|(&i, _)| i == c).map_or(0.0, |(_, &v)| v)
+            let diag = a.row_idx_of_col_raw(c).iter().zip(a.val_of_col(c)).find(|(&i, _)| i == c).map_or(0.0, |(_, &v)| v);
+            if diag > 0.0 {
+                l * l / diag
+            } else {
+                0.0
+            }
         };
-        let small = |j: usize, l: f64| l * l <= 64.0 * f64::EPSILON * diag_of(j).abs();
+        let mut worst = (0, f64::INFINITY);
+        let mut see = |j: usize, l: f64| {
+            let r = ratio(j, l);
+            if r < worst.1 {
+                worst = (j, r);
+            }
+        };
         match self.symbolic.raw() {
             SymbolicCholeskyRaw::Simplicial(s) => {
                 let ptr = s.col_ptr();
-                (0..s.ncols()).find(|&j| small(j, self.values[ptr[j]]))
+                (0..s.ncols()).for_each(|j| see(j, self.values[ptr[j]]));
             }
             SymbolicCholeskyRaw::Supernodal(s) => {
-                let (begin, vptr, rptr) = (s.supernode_begin(), s.col_ptr_for_val(), s.col_ptr_for_row_idx());
+                let (begin, end) = (s.supernode_begin(), s.supernode_end());
+                let (vptr, rptr) = (s.col_ptr_for_val(), s.col_ptr_for_row_idx());
                 for sn in 0..s.n_supernodes() {
-                    let (c0, c1) = (begin[sn], begin[sn + 1]);
+                    let (c0, c1) = (begin[sn], end[sn]);
                     let ncols = c1 - c0;
                     let nrows = ncols + (rptr[sn + 1] - rptr[sn]);
                     let vals = &self.values[vptr[sn]..vptr[sn + 1]];
-                    if let Some(c) = (0..ncols).find(|&c| small(c0 + c, vals[c * nrows + c])) {
-                        return Some(c0 + c);
-                    }
+                    (0..ncols).for_each(|c| see(c0 + c, vals[c * nrows + c]));
                 }
-                None
             }
         }
+        worst
     }
 
     /// Number of rows.

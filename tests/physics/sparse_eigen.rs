@@ -58,18 +58,39 @@ fn cantilever(elements: usize) -> (Triplets, Triplets, usize, Vec<Option<usize>>
     restrict(&kt, &mt, mesh.ndof(), &[0, 1, 2])
 }
 
-/// ‖Kx − λMx‖ / ‖Kx‖ from the triplets (independent of the solver's own check).
-fn residual(kt: &Triplets, mt: &Triplets, x: &[f64], lambda: f64) -> f64 {
-    let mut kx = vec![0.0; x.len()];
-    let mut mx = vec![0.0; x.len()];
+/// ‖Kx − λMx‖ / ‖Kx‖ from the triplets (independent of the solver's own check), and the
+/// round-off of evaluating it on the same scale, γ‖|K||x| + |λ||M||x|‖ / ‖Kx‖ with γ = mε/(1 − mε),
+/// m = 64 (more than the entries of a row plus two; Higham, *Accuracy and Stability of
+/// Numerical Algorithms*, 2002, §3.5): on a fine beam mesh Kx is a difference of terms
+/// λ_max/λ times larger than itself, and no residual below that can be seen.
+fn residual(kt: &Triplets, mt: &Triplets, x: &[f64], lambda: f64) -> (f64, f64) {
+    let n = x.len();
+    let (mut kx, mut mx, mut abs) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     for &(i, j, v) in kt {
         kx[i] += v * x[j];
+        abs[i] += (v * x[j]).abs();
     }
     for &(i, j, v) in mt {
         mx[i] += v * x[j];
+        abs[i] += (lambda * v * x[j]).abs();
     }
-    let r: f64 = kx.iter().zip(&mx).map(|(a, b)| (a - lambda * b).powi(2)).sum::<f64>().sqrt();
-    r / kx.iter().map(|a| a * a).sum::<f64>().sqrt()
+    let norm = |v: &[f64]| v.iter().map(|a| a * a).sum::<f64>().sqrt();
+    let r: Vec<f64> = kx.iter().zip(&mx).map(|(a, b)| a - lambda * b).collect();
+    let gamma = 64.0 * f64::EPSILON / (1.0 - 64.0 * f64::EPSILON);
+    (norm(&r) / norm(&kx), gamma * norm(&abs) / norm(&kx))
+}
+
+/// The residual is below `tol` or below what round-off lets one see.
+fn assert_converged(kt: &Triplets, mt: &Triplets, x: &[f64], lambda: f64, tol: f64, what: &str) {
+    let (r, floor) = residual(kt, mt, x, lambda);
+    assert!(r < tol || r <= floor, "{what}: residual {r:e}, round-off floor {floor:e}");
+}
+
+/// ε Σ|Kᵢⱼ||xᵢ||xⱼ| for an M-normalised x: how far λ moves when every entry of K is rounded
+/// once (a first-order perturbation xᵀδKx), the accuracy to which the eigenvalue of the
+/// stored K is defined at all.
+fn representation_bound(kt: &Triplets, x: &[f64]) -> f64 {
+    f64::EPSILON * kt.iter().map(|&(i, j, v)| (v * x[i] * x[j]).abs()).sum::<f64>()
 }
 
 /// xᵢᵀ M xⱼ = δᵢⱼ for the returned vectors (to 1e-10: M-orthonormalised in the solver's final
@@ -93,44 +114,56 @@ fn assert_m_orthonormal(mt: &Triplets, vectors: &[Vec<f64>]) {
 ///
 /// Tolerances: the Hermite element's eigenvalue error grows like (βh)⁴ — 1e-9 on f₁ and
 /// 1.2e-6 on f₆ at h = L/100 (tests/physics/beams.rs measures the order) — so 2e-6 on the
-/// frequencies; both solvers compute the same discrete eigenvalues, whose round-off at this
-/// mesh (λ_max/λ₁ ≈ 10¹⁰) is far below the 1e-9 asked of their agreement.
+/// frequencies; both solvers compute the same discrete eigenvalues, to 1e-9 or within the
+/// round-off of the stored K (see `cantilever_1000_elements`).
 #[test]
 fn cantilever_100_elements() {
     let (kt, mt, n, _) = cantilever(100);
     let (k, m) = (sparse(&kt, n), sparse(&mt, n));
     let eig = lowest_sparse(&k, &m, 6, Some(0.0), &[], 1e-10).expect("cantilever modes");
+    eprintln!("cantilever 100 pivot: {:?}", ShiftedFactor::new(&k, &m, 0.0).map(|f| f.smallest_pivot));
     for (i, &beta) in CLAMPED_BETA_L.iter().enumerate() {
         let (f, exact) = (to_hz(eig.values[i]), hz(beta));
         assert!((f - exact).abs() < 2e-6 * exact, "mode {}: {f} Hz vs {exact} Hz", i + 1);
-        assert!(residual(&kt, &mt, &eig.vectors[i], eig.values[i]) < 1e-9, "mode {}", i + 1);
+        assert_converged(&kt, &mt, &eig.vectors[i], eig.values[i], 1e-9, &format!("mode {}", i + 1));
     }
     assert_m_orthonormal(&mt, &eig.vectors);
     let (ks, ms) = (mbdc::fem::restrict(&kt, &(0..n).map(Some).collect::<Vec<_>>(), n), mbdc::fem::restrict(&mt, &(0..n).map(Some).collect::<Vec<_>>(), n));
     let sky = eigen::lowest(&ks, &ms, 6, 0.0, &[], 1e-12).expect("skyline modes");
+    // 1e-9, or within the round-off of the stored K (see `cantilever_1000_elements`): f₁ is
+    // at 1.9e-9 here, with a bound of 9e-7.
     for i in 0..6 {
-        let rel = (eig.values[i] - sky.values[i]).abs() / sky.values[i];
-        assert!(rel < 1e-9, "mode {}: {} vs skyline {} ({rel:e})", i + 1, eig.values[i], sky.values[i]);
+        let diff = (eig.values[i] - sky.values[i]).abs();
+        let bound = representation_bound(&kt, &eig.vectors[i]);
+        assert!(diff < 1e-9 * sky.values[i] || diff < bound, "mode {}: {} vs skyline {} (bound {bound:e})", i + 1, eig.values[i], sky.values[i]);
     }
 }
 
 /// 1000 planar elements (3000 DOFs, λ_max/λ₁ ≈ 10¹⁴): shift-invert keeps the lowest modes
-/// the dominant ones of (K − σM)⁻¹M. The discretisation error is below 1e-10 here, so what is
-/// compared is round-off: the eigenvalues carry the backward error of the Cholesky solves,
-/// about ε·λ_max/λ relative in the worst case, which both solvers share in kind but not in
-/// digits (different orderings). Measured: see the assertion's tolerances.
+/// the dominant ones of (K − σM)⁻¹M. The discretisation error is below 1e-12 here ((βh)⁴/720
+/// at h = L/1000), so what limits the agreement with the exact roots is round-off: rounding
+/// every entry of K once moves λ by up to ε Σ|Kᵢⱼ||xᵢ||xⱼ| (3e-5 relative on λ₁ here, far
+/// less on the higher modes), and the Cholesky factorisation's backward error is of that
+/// kind too; both solvers must lie within it of the exact value (the skyline one within
+/// twice it of this one).
 #[test]
 fn cantilever_1000_elements() {
     let (kt, mt, n, _) = cantilever(1000);
     let (k, m) = (sparse(&kt, n), sparse(&mt, n));
     let eig = lowest_sparse(&k, &m, 6, Some(0.0), &[], 1e-10).expect("cantilever modes");
+    eprintln!("cantilever 1000 pivot: {:?}", ShiftedFactor::new(&k, &m, 0.0).map(|f| f.smallest_pivot));
     let id: Vec<Option<usize>> = (0..n).map(Some).collect();
     let sky = eigen::lowest(&mbdc::fem::restrict(&kt, &id, n), &mbdc::fem::restrict(&mt, &id, n), 6, 0.0, &[], 1e-12).expect("skyline");
     for (i, &beta) in CLAMPED_BETA_L.iter().enumerate() {
-        let (f, exact) = (to_hz(eig.values[i]), hz(beta));
-        let rel_sky = (eig.values[i] - sky.values[i]).abs() / sky.values[i];
-        eprintln!("mode {}: {f} Hz exact {exact} ({:e}); skyline {:e}", i + 1, (f - exact) / exact, rel_sky);
+        let (lambda, x) = (eig.values[i], &eig.vectors[i]);
+        let exact = (2.0 * std::f64::consts::PI * hz(beta)).powi(2);
+        let bound = representation_bound(&kt, x);
+        eprintln!("mode {}: λ {lambda}, exact {exact} ({:.1e}); skyline {:.1e}; bound {:.1e}", i + 1, (lambda - exact) / exact, (lambda - sky.values[i]) / exact, bound / exact);
+        assert!((lambda - exact).abs() < bound, "mode {}: {lambda} vs exact {exact} (bound {bound:e})", i + 1);
+        assert!((lambda - sky.values[i]).abs() < 2.0 * bound, "mode {}: {lambda} vs skyline {} (bound {bound:e})", i + 1, sky.values[i]);
+        assert_converged(&kt, &mt, x, lambda, 1e-9, &format!("mode {}", i + 1));
     }
+    assert_m_orthonormal(&mt, &eig.vectors);
 }
 
 /// A mesh on a grid of nx × ny × nz nodes (spacing 1 m, z fastest), a beam3d element on
@@ -200,10 +233,12 @@ fn frame_finds_every_mode_of_the_dense_solve() {
     let bound = 100.0 * f64::EPSILON * dense[n - 1];
     for i in 0..20 {
         assert!((eig.values[i] - dense[i]).abs() < bound, "mode {}: {} vs dense {} (bound {bound:e})", i + 1, eig.values[i], dense[i]);
-        assert!(residual(&kt, &mt, &eig.vectors[i], eig.values[i]) < 1e-9, "mode {}", i + 1);
+        let (r, _) = residual(&kt, &mt, &eig.vectors[i], eig.values[i]);
+        assert!(r < 1e-9, "mode {}: residual {r:e}", i + 1);
     }
-    // Close triplets: the first three within 25 % of each other, as in the full-size frame.
-    assert!(eig.values[2] < 1.25 * eig.values[0], "{:?}", &eig.values[..3]);
+    // Close triplets: the first three frequencies within 25 % of each other, as in the
+    // full-size frame (0.465, 0.518, 0.571 Hz).
+    assert!(eig.values[2] < 1.25f64.powi(2) * eig.values[0], "{:?}", &eig.values[..3]);
     assert_m_orthonormal(&mt, &eig.vectors);
 }
 
@@ -223,7 +258,14 @@ fn free_free_beam_rigid_modes_deflated_or_found() {
         for p in 0..2 {
             let (f, exact) = (to_hz(deflated.values[2 * i + p]), hz(beta));
             assert!((f - exact).abs() < 1e-6 * exact, "pair {} ({p}): {f} vs {exact}", i + 1);
-            assert!(residual(&kt, &mt, &deflated.vectors[2 * i + p], deflated.values[2 * i + p]) < 1e-9);
+            assert_converged(&kt, &mt, &deflated.vectors[2 * i + p], deflated.values[2 * i + p], 1e-9, "free-free");
+        }
+    }
+    eprintln!("free-free pivot at 0: {:?}", ShiftedFactor::new(&k, &m, 0.0).map(|f| f.smallest_pivot));
+    for t in [1e-6, 1e-8] {
+        match lowest_sparse(&k, &m, 14, None, &[], t) {
+            Ok(e) => eprintln!("tol {t}: {:?} after {}", e.values, e.iterations),
+            Err(e) => eprintln!("tol {t}: {e:?}"),
         }
     }
     let all = lowest_sparse(&k, &m, 14, None, &[], 1e-10).expect("rigid and elastic modes");

@@ -179,7 +179,7 @@ fn rayleigh_ritz(b: &Basis) -> Ritz {
     let c = gram(&b.mv[n * e..n * b.len], last, &b.z[..n * e], e, n);
     let cs = {
         let mut out = vec![0.0; last * e];
-        times(&c, last, &s, e, &mut out, false);
+        times(&c, e, &s, e, &mut out, false);
         out
     };
     let estimate = (0..e).map(|i| cs[i * last..(i + 1) * last].iter().map(|x| x * x).sum::<f64>().sqrt()).collect();
@@ -205,10 +205,11 @@ fn restart(b: &mut Basis, ritz: &Ritz, keep: usize) {
 }
 
 /// Chooses σ (when the caller did not) and factors K − σM: σ = 0 when K factors; otherwise
-/// (a free or partly free structure) σ = −√ε·λ̂ with λ̂ = maxᵢ Σⱼ|Kᵢⱼ| / Mᵢᵢ the Gershgorin
-/// bound of the largest eigenvalue — far enough below 0 for pivots well above round-off,
-/// close enough that the lowest modes stay the dominant ones of OP — moved 100 times further
-/// down while the factorisation still fails (twice at most).
+/// (a free or partly free structure) σ = −10⁴ε·λ̂ with λ̂ = maxᵢ Σⱼ|Kᵢⱼ| / Mᵢᵢ the
+/// Gershgorin bound of the largest eigenvalue — pivots 10⁴ times above the round-off of the
+/// factorisation (ε·λ̂ relative), yet close enough to 0 that the lowest elastic modes stay
+/// the dominant ones of OP — moved 100 times further down while the factorisation still
+/// fails (twice at most).
 fn factor(k: &SymMatrix, m: &SymMatrix, shift: Option<f64>) -> Result<ShiftedFactor, EigenError> {
     if let Some(s) = shift {
         return ShiftedFactor::new(k, m, s).map_err(|_| EigenError::NotPositive);
@@ -227,7 +228,7 @@ fn factor(k: &SymMatrix, m: &SymMatrix, shift: Option<f64>) -> Result<ShiftedFac
     if !(bound > 0.0 && bound.is_finite()) {
         return Err(EigenError::NotPositive);
     }
-    let mut s = -f64::EPSILON.sqrt() * bound;
+    let mut s = -1e4 * f64::EPSILON * bound;
     for _ in 0..3 {
         if let Ok(f) = ShiftedFactor::new(k, m, s) {
             return Ok(f);
@@ -285,7 +286,9 @@ fn deflation_basis(m: &SymMatrix, deflate: &[Vec<f64>]) -> (Vec<f64>, Vec<f64>, 
 ///   when K factors, otherwise a negative shift (see `factor`); the rigid modes of a free
 ///   structure, when not deflated, are then returned as eigenvalues ≈ 0.
 /// - `tol`: every returned pair has relative residual ‖Kx − λMx‖ / max(‖Kx‖, |σ|‖Mx‖) < tol
-///   (the second term: rigid modes, whose Kx is round-off), checked on K and M at the end — or
+///   (the second term: rigid modes, whose Kx is round-off; for an eigenvalue ≈ 0, |λ| ≤
+///   10⁻³|σ|, the lowest non-zero eigenvalue returned stands for |σ| when larger), checked
+///   on K and M at the end — or
 ///   a residual below the round-off of evaluating it, γ·‖|K||x| + |λ||M||x|‖ with
 ///   γ = mε/(1 − mε), m the most entries in a row plus two (Higham, *Accuracy and Stability
 ///   of Numerical Algorithms*, 2002, §3.5): a fine beam mesh (λ_max/λ₁ ≈ 10¹⁴) cannot show a
@@ -319,6 +322,7 @@ pub fn lowest_sparse(k: &SymMatrix, m: &SymMatrix, count: usize, shift: Option<f
     let mut solves = 1;
     b.append(&pb, start, block, &mut rng);
     let mut tol_inner = tol;
+    let (mut probed, mut probes): (Option<Vec<usize>>, usize) = (None, 0);
     for _ in 0..MAX_RESTARTS {
         // Expand the last block until the basis holds `cap` vectors (or no new direction).
         while b.len > b.expanded {
@@ -336,6 +340,20 @@ pub fn lowest_sparse(k: &SymMatrix, m: &SymMatrix, count: usize, shift: Option<f
         let e = b.expanded;
         let ready = e >= count && (0..count).all(|i| ritz.theta[i] > 0.0 && ritz.estimate[i] <= tol_inner * ritz.theta[i]);
         if ready {
+            // A block Krylov space holds at most `block` copies of an eigenvalue (in exact
+            // arithmetic): when a cluster of the wanted values is that large, a fresh random
+            // block probes for more copies (6 rigid modes of a free body, say), until the
+            // clusters stop growing.
+            let clusters = clusters(&ritz.theta[..count]);
+            if clusters.iter().any(|&c| c >= block) && probed.as_ref() != Some(&clusters) && probes < 4 {
+                probed = Some(clusters);
+                probes += 1;
+                let r = rng.block(n * block);
+                let fresh = pb.op(&pb.m_times(&r, block), block);
+                solves += 1;
+                b.append(&pb, fresh, block, &mut rng);
+                continue;
+            }
             match finish(k, &pb, &b, &ritz, count, tol) {
                 Some(mut eig) => {
                     eig.iterations = solves;
@@ -354,6 +372,26 @@ pub fn lowest_sparse(k: &SymMatrix, m: &SymMatrix, count: usize, shift: Option<f
         restart(&mut b, &ritz, keep_max.min(e));
     }
     Err(EigenError::NotConverged { iterations: solves })
+}
+
+/// Sizes of the clusters of (descending) Ritz values: neighbours within 1e-6 relative.
+fn clusters(theta: &[f64]) -> Vec<usize> {
+    let mut sizes = Vec::new();
+    let mut run = 0;
+    for (i, &t) in theta.iter().enumerate() {
+        if i > 0 && (theta[i - 1] - t).abs() <= 1e-6 * t.abs() {
+            run += 1;
+        } else {
+            if run > 0 {
+                sizes.push(run);
+            }
+            run = 1;
+        }
+    }
+    if run > 0 {
+        sizes.push(run);
+    }
+    sizes
 }
 
 /// The pairs from the wanted Ritz vectors after one more application of OP (Y = Z s, which
@@ -392,11 +430,17 @@ fn finish(k: &SymMatrix, pb: &Problem, b: &Basis, ritz: &Ritz, count: usize, tol
     mul(k, &x, count, &mut kx);
     let floor = RoundOff::new(k, pb.m);
     let sigma = pb.factor.shift.abs();
+    // A zero eigenvalue (a rigid mode found with σ < 0) has no scale of its own: its residual
+    // is measured on the scale of the lowest non-zero eigenvalue returned (or of σ).
+    let zero = |l: f64| l.abs() <= 1e-3 * sigma;
+    let reference = values.iter().copied().filter(|&l| !zero(l)).fold(f64::INFINITY, f64::min);
+    let reference = if reference.is_finite() { reference.max(sigma) } else { sigma };
     for (i, &lambda) in values.iter().enumerate() {
         let cols = i * n..(i + 1) * n;
         let (xi, kxi, mxi) = (&x[cols.clone()], &kx[cols.clone()], &mx[cols]);
         let r = norm(kxi.iter().zip(mxi).map(|(a, b)| a - lambda * b));
-        let scale = norm(kxi.iter().copied()).max(sigma * norm(mxi.iter().copied()));
+        let weight = if zero(lambda) { reference } else { sigma };
+        let scale = norm(kxi.iter().copied()).max(weight * norm(mxi.iter().copied()));
         if !(r < tol * scale || r <= floor.of(k, pb.m, xi, lambda)) {
             return None;
         }
