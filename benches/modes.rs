@@ -75,8 +75,8 @@ const SCIPY_FRAME_S: f64 = 4.37;
 /// The peer's first 20 frequencies of the frame \[Hz\] (same source; max relative residual
 /// 6.3e-10).
 const SCIPY_FRAME_HZ: [f64; 20] = [
-    0.46498485, 0.51777816, 0.57114722, 1.4796963, 1.5928964, 1.726509, 2.7394039, 2.8364469, 2.9416469, 3.9144803, 4.022309,
-    4.1537136, 5.109591, 5.2246454, 5.3729136, 6.2846397, 6.4131688, 6.5906574, 7.4715503, 7.6122053,
+    0.46498485, 0.51777816, 0.57114722, 1.4796963, 1.5928964, 1.726509, 2.7394039, 2.8364469, 2.9416469, 3.9144803, 4.022309, 4.1537136,
+    5.109591, 5.2246454, 5.3729136, 6.2846397, 6.4131688, 6.5906574, 7.4715503, 7.6122053,
 ];
 
 /// Median wall time of `runs` calls \[s\].
@@ -99,7 +99,8 @@ fn median(runs: usize, mut f: impl FnMut()) -> f64 {
 fn frame() -> (Triplets, Triplets, usize) {
     let (nx, ny, nz) = (12, 8, 70);
     let (e, a, i, j, rho) = (70e9, 4e-4, 2e-7, 4e-7, 2700.0);
-    let section = SectionProps { ea: e * a, ei_y: e * i, ei_z: e * i, gj: e / 2.6 * j, ga: None, mass: rho * a, inertia: [rho * j, 0.0, 0.0] };
+    let section =
+        SectionProps { ea: e * a, ei_y: e * i, ei_z: e * i, gj: e / 2.6 * j, ga: None, mass: rho * a, inertia: [rho * j, 0.0, 0.0] };
     let id = |x: usize, y: usize, z: usize| (x * ny + y) * nz + z;
     let mut nodes = Vec::new();
     for x in 0..nx {
@@ -185,7 +186,12 @@ fn cantilever_solvers() {
     let diff = a.values.iter().zip(&b.values).map(|(x, y)| ((x - y) / x).abs()).fold(0.0, f64::max);
     println!("\n| cantilever, 1000 elements, 6 modes, solve only | median | scipy eigsh | ratio |");
     println!("|---|---|---|---|");
-    println!("| skyline subspace iteration (fem::eigen::lowest) | {:.3} ms | {:.2} ms | {:.1}× |", sky * 1e3, SCIPY_SPARSE_S * 1e3, SCIPY_SPARSE_S / sky);
+    println!(
+        "| skyline subspace iteration (fem::eigen::lowest) | {:.3} ms | {:.2} ms | {:.1}× |",
+        sky * 1e3,
+        SCIPY_SPARSE_S * 1e3,
+        SCIPY_SPARSE_S / sky
+    );
     println!(
         "| sparse block Lanczos (fem::sparse_eigen::lowest_sparse) | {:.3} ms | {:.2} ms | {:.1}× |",
         sparse * 1e3,

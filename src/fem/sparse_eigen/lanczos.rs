@@ -210,12 +210,15 @@ fn restart(b: &mut Basis, ritz: &Ritz, keep: usize) {
 /// factorisation (ε·λ̂ relative), yet close enough to 0 that the lowest elastic modes stay
 /// the dominant ones of OP — moved 100 times further down while the factorisation still
 /// fails (twice at most).
-fn factor(k: &SymMatrix, m: &SymMatrix, shift: Option<f64>) -> Result<ShiftedFactor, EigenError> {
+///
+/// Also returns the relative accuracy OP can have on the modes at λ ≈ 0 of a negative shift,
+/// 100 ε λ̂/|σ| (the solves' error ε‖K − σM‖ amplified by ‖(K − σM)⁻¹‖ = 1/|σ| there), or 0.
+fn factor(k: &SymMatrix, m: &SymMatrix, shift: Option<f64>) -> Result<(ShiftedFactor, f64), EigenError> {
     if let Some(s) = shift {
-        return ShiftedFactor::new(k, m, s).map_err(|_| EigenError::NotPositive);
+        return ShiftedFactor::new(k, m, s).map(|f| (f, 0.0)).map_err(|_| EigenError::NotPositive);
     }
     if let Ok(f) = ShiftedFactor::new(k, m, 0.0) {
-        return Ok(f);
+        return Ok((f, 0.0));
     }
     let n = k.nrows();
     let mut bound: f64 = 0.0;
@@ -231,7 +234,7 @@ fn factor(k: &SymMatrix, m: &SymMatrix, shift: Option<f64>) -> Result<ShiftedFac
     let mut s = -1e4 * f64::EPSILON * bound;
     for _ in 0..3 {
         if let Ok(f) = ShiftedFactor::new(k, m, s) {
-            return Ok(f);
+            return Ok((f, 100.0 * f64::EPSILON * bound / s.abs()));
         }
         s *= 100.0;
     }
@@ -292,14 +295,23 @@ fn deflation_basis(m: &SymMatrix, deflate: &[Vec<f64>]) -> (Vec<f64>, Vec<f64>, 
 ///   a residual below the round-off of evaluating it, γ·‖|K||x| + |λ||M||x|‖ with
 ///   γ = mε/(1 − mε), m the most entries in a row plus two (Higham, *Accuracy and Stability
 ///   of Numerical Algorithms*, 2002, §3.5): a fine beam mesh (λ_max/λ₁ ≈ 10¹⁴) cannot show a
-///   smaller one in double precision.
+///   smaller one in double precision. With σ < 0 the modes at λ ≈ 0 are known only to the
+///   accuracy of the solves there, 100 ε λ̂/|σ| relative (see `factor`), and the Lanczos
+///   residuals of those modes are asked no more.
 ///
 /// `iterations` counts the block solves. Errors: `NotPositive` when K − σM cannot be
 /// factored ([`ShiftedFactor::new`] names the degree of freedom); `NotConverged` when the
 /// residuals are not met after the restarts allowed, and `NotConverged { iterations: 0 }`
 /// for input that cannot be used: K and M of different or non-square shapes, deflation
 /// vectors of another length, non-finite entries, or `tol` not a positive number.
-pub fn lowest_sparse(k: &SymMatrix, m: &SymMatrix, count: usize, shift: Option<f64>, deflate: &[Vec<f64>], tol: f64) -> Result<Eigen, EigenError> {
+pub fn lowest_sparse(
+    k: &SymMatrix,
+    m: &SymMatrix,
+    count: usize,
+    shift: Option<f64>,
+    deflate: &[Vec<f64>],
+    tol: f64,
+) -> Result<Eigen, EigenError> {
     if !valid(k, m, deflate, shift, tol) {
         return Err(EigenError::NotConverged { iterations: 0 });
     }
@@ -309,7 +321,8 @@ pub fn lowest_sparse(k: &SymMatrix, m: &SymMatrix, count: usize, shift: Option<f
     if count == 0 {
         return Ok(Eigen { values: vec![], vectors: vec![], iterations: 0 });
     }
-    let factor = factor(k, m, shift)?;
+    let (factor, zero_floor) = factor(k, m, shift)?;
+    let sigma = factor.shift;
     let pb = Problem { n, m, factor: &factor, q, mq, d };
     let block = BLOCK.min(count);
     // Room for the wanted pairs, a guard of as many again (their convergence rate is the
@@ -338,7 +351,9 @@ pub fn lowest_sparse(k: &SymMatrix, m: &SymMatrix, count: usize, shift: Option<f
         }
         let ritz = rayleigh_ritz(&b);
         let e = b.expanded;
-        let ready = e >= count && (0..count).all(|i| ritz.theta[i] > 0.0 && ritz.estimate[i] <= tol_inner * ritz.theta[i]);
+        // Modes at λ ≈ 0 (|λ| ≤ 10⁻³|σ|) converge only to the accuracy OP has there.
+        let tol_of = |theta: f64| if (sigma + 1.0 / theta).abs() <= 1e-3 * sigma.abs() { tol_inner.max(zero_floor) } else { tol_inner };
+        let ready = e >= count && (0..count).all(|i| ritz.theta[i] > 0.0 && ritz.estimate[i] <= tol_of(ritz.theta[i]) * ritz.theta[i]);
         if ready {
             // A block Krylov space holds at most `block` copies of an eigenvalue (in exact
             // arithmetic): when a cluster of the wanted values is that large, a fresh random
