@@ -15,6 +15,7 @@ pub mod parts;
 pub mod reduction;
 pub mod shell;
 pub mod skyline;
+pub mod sparse_eigen;
 
 use crate::kinds::num::{cross, dot, normalize};
 pub use beam::SectionProps;
