@@ -127,7 +127,7 @@ fn frame() -> (Triplets, Triplets, usize) {
         }
     }
     assert_eq!(elements.len(), 18_664);
-    let mesh = Mesh { planar: false, nodes, elements, lumped: vec![], regions: vec![] };
+    let mesh = Mesh { planar: false, nodes, elements, ..Mesh::default() };
     let (kt, mt) = mesh.assemble();
     let mut map = vec![None; mesh.ndof()];
     let mut n = 0;

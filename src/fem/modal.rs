@@ -12,7 +12,7 @@
 use super::eigen::{self, EigenError};
 use super::reduction::{self, Reduction, ReductionError};
 use super::skyline::Skyline;
-use super::Mesh;
+use super::{sparse_eigen, Mesh};
 use nalgebra::DMatrix;
 
 /// What the reduction keeps.
@@ -177,19 +177,88 @@ fn softening(mesh: &Mesh, mt: &[(usize, usize, f64)], rot: &Rotation) -> Vec<(us
     out
 }
 
-/// Rayleigh quotient of a shape (`full`: all DOFs; `kept`: the same on the kept DOFs), with
-/// the strain energy from the element strains (see [`super::beam::strain_energy`]) plus the
-/// geometric and softening terms.
-fn rayleigh(mesh: &Mesh, full: &[f64], kept: &[f64], extra: &[(usize, usize, f64)], m: &Skyline) -> f64 {
-    let quad: f64 = extra.iter().map(|&(i, j, v)| full[i] * v * full[j]).sum();
-    (2.0 * mesh.strain_energy(full) + quad) / m.quadratic(kept)
+/// Above this many stored entries of the skyline profile (16 MB), a general mesh (whose node
+/// numbering need not follow a band) goes to the sparse solver: a banded beam mesh is the
+/// skyline factor's case (no ordering, no supernodes: faster on the 1000-element cantilever
+/// by 4×), a deck numbered at will can make the profile as large as the dense matrix.
+const SKYLINE_ENTRIES: usize = 2_000_000;
+
+/// The extra stiffness triplets (mesh DOFs) on the independent coordinates, lower part.
+fn project(extra: &[(usize, usize, f64)], red: &Reduction) -> Vec<(usize, usize, f64)> {
+    let mut out = Vec::new();
+    for &(i, j, v) in extra {
+        for &(a, ca) in &red.rows[i] {
+            for &(b, cb) in &red.rows[j] {
+                if b <= a {
+                    out.push((a, b, if ca == 1.0 && cb == 1.0 { v } else { ca * cb * v }));
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The eigenpairs of the reduced problem a modal solve returns, and the mass quadratic
+/// xᵀ M x on the independent coordinates (for the energy Rayleigh quotient).
+type Solved = (eigen::Eigen, Box<dyn Fn(&[f64]) -> f64>);
+
+/// The lowest modes by the skyline subspace iteration.
+fn skyline_modes(
+    mesh: &Mesh,
+    red: &Reduction,
+    extra: &[(usize, usize, f64)],
+    count: usize,
+    shift: f64,
+    deflate: &[Vec<f64>],
+) -> Result<Solved, ModalError> {
+    let (mut k, m) = mesh.assemble_reduced(red);
+    for (a, b, v) in project(extra, red) {
+        k.add(a, b, v);
+    }
+    // 1e-10 on the eigenvalues leaves ~1e-5 in the vectors, and the energy Rayleigh quotient
+    // turns that into ~1e-10 in the frequencies; the round-off floor of the iteration
+    // itself can be 1e-12 (axially stiff beams), so a tighter test might not terminate.
+    let e = eigen::lowest(&k, &m, count, shift, deflate, 1e-10).map_err(|e| match e {
+        EigenError::NotPositive => ModalError::NotHeld {
+            dof: factor(&k, red).err().and_then(|e| match e {
+                ModalError::NotHeld { dof } => dof,
+                _ => None,
+            }),
+        },
+        EigenError::NotConverged { iterations } => ModalError::NotConverged { iterations },
+    })?;
+    Ok((e, Box::new(move |x: &[f64]| m.quadratic(x))))
+}
+
+/// The lowest modes by shift-invert block Lanczos on a sparse factor.
+fn sparse_modes(
+    mesh: &Mesh,
+    red: &Reduction,
+    extra: &[(usize, usize, f64)],
+    count: usize,
+    shift: f64,
+    deflate: &[Vec<f64>],
+) -> Result<Solved, ModalError> {
+    let (mut kt, mt) = mesh.reduced_triplets(red);
+    kt.extend(project(extra, red));
+    let n = red.n;
+    let too_large = |_| ModalError::NotConverged { iterations: 0 };
+    let k = sparse_eigen::sym_from_triplets(n, &kt).map_err(too_large)?;
+    let m = sparse_eigen::sym_from_triplets(n, &mt).map_err(too_large)?;
+    // Residuals ‖Kx − λMx‖/‖Kx‖ below 1e-9, the energy Rayleigh quotient then gives the
+    // frequencies to ~1e-10 as the skyline path does.
+    let e = sparse_eigen::lowest_sparse(&k, &m, count, Some(shift), deflate, 1e-9).map_err(|e| match e {
+        EigenError::NotPositive => ModalError::NotHeld { dof: None },
+        EigenError::NotConverged { iterations } => ModalError::NotConverged { iterations },
+    })?;
+    let quad = move |x: &[f64]| mt.iter().map(|&(i, j, v)| if i == j { v * x[i] * x[i] } else { 2.0 * v * x[i] * x[j] }).sum::<f64>();
+    Ok((e, Box::new(quad)))
 }
 
 /// Normal modes of the mesh held at `held` (all DOFs of those nodes), optionally rotating.
 pub fn normal_modes(mesh: &Mesh, held: &[usize], count: usize, rotation: Option<&Rotation>) -> Result<ModalBasis, ModalError> {
     let red = reduction(mesh, held)?;
     let n = red.n;
-    let (mut k, m) = mesh.assemble_reduced(&red);
     let rigid = rigid_fields(mesh, &red, held);
     let available = n.saturating_sub(rigid.len());
     if count > available {
@@ -201,15 +270,6 @@ pub fn normal_modes(mesh: &Mesh, held: &[usize], count: usize, rotation: Option<
         let (_, mt) = mesh.assemble();
         extra = mesh.geometric(&forces);
         extra.extend(softening(mesh, &mt, r));
-        for &(i, j, v) in &extra {
-            for &(a, ca) in &red.rows[i] {
-                for &(b, cb) in &red.rows[j] {
-                    if b <= a {
-                        k.add(a, b, if ca == 1.0 && cb == 1.0 { v } else { ca * cb * v });
-                    }
-                }
-            }
-        }
     }
     // Shift: 0 for a held structure (K positive definite); for a free one, below the first
     // elastic eigenvalue, estimated from the same mesh clamped at its first node (a free-free
@@ -218,23 +278,19 @@ pub fn normal_modes(mesh: &Mesh, held: &[usize], count: usize, rotation: Option<
     let w2 = rotation.map_or(0.0, |r| r.speed * r.speed);
     let shift = if rigid.is_empty() { -w2 } else { free_shift(mesh, &red)? - w2 };
     let deflate: Vec<Vec<f64>> = rigid.iter().map(|r| red.gather(mesh, r)).collect();
-    // 1e-10 on the eigenvalues leaves ~1e-5 in the vectors, and the energy Rayleigh quotient
-    // below turns that into ~1e-10 in the frequencies; the round-off floor of the iteration
-    // itself can be 1e-12 (axially stiff beams), so a tighter test might not terminate.
-    let e = eigen::lowest(&k, &m, count, shift, &deflate, 1e-10).map_err(|e| match e {
-        EigenError::NotPositive => ModalError::NotHeld {
-            dof: factor(&k, &red).err().and_then(|e| match e {
-                ModalError::NotHeld { dof } => dof,
-                _ => None,
-            }),
-        },
-        EigenError::NotConverged { iterations } => ModalError::NotConverged { iterations },
-    })?;
+    let profile = mesh.reduced_profile(&red);
+    let stored: usize = profile.iter().enumerate().map(|(i, f)| i - f + 1).sum();
+    let (e, mq) = if !mesh.is_plain() && stored > SKYLINE_ENTRIES {
+        sparse_modes(mesh, &red, &extra, count, shift, &deflate)?
+    } else {
+        skyline_modes(mesh, &red, &extra, count, shift, &deflate)?
+    };
     let mut frequencies = Vec::with_capacity(count);
     let mut shapes = Vec::with_capacity(count);
     for (i, v) in e.vectors.iter().enumerate() {
         let full = red.expand(v);
-        let lam = rayleigh(mesh, &full, v, &extra, &m);
+        let quad: f64 = extra.iter().map(|&(i, j, v)| full[i] * v * full[j]).sum();
+        let lam = (2.0 * mesh.strain_energy(&full) + quad) / mq(v);
         if lam <= 0.0 {
             return Err(ModalError::Unstable { mode: i });
         }

@@ -3,8 +3,8 @@
 //! `mbdc check` reports a mode set the mesh cannot give.
 
 use super::eval::{Cx, Elaborator, Reported, R};
-pub use super::mesh_errors::{component_name, constraint_error, modal_error};
 use super::hir::{self, Mat3, Space, Vec3};
+pub use super::mesh_errors::{component_name, constraint_error, modal_error};
 use super::model::{Decl, Props};
 use super::units::Dim;
 use super::value::Value;

@@ -61,4 +61,3 @@ pub fn constraint_error(mesh: &Mesh, e: &ReductionError) -> Diagnostic {
         .hint("give it at least three source nodes not on one line, or only translation components (123)"),
     }
 }
-

@@ -214,7 +214,7 @@ fn frame(nx: usize, ny: usize, nz: usize) -> Mesh {
             }
         }
     }
-    Mesh { planar: false, nodes, elements, lumped: vec![], regions: vec![] }
+    Mesh { planar: false, nodes, elements, ..Mesh::default() }
 }
 
 /// The lowest `count` eigenvalues of the dense pencil (Cholesky of M, symmetric eigen of
