@@ -353,7 +353,7 @@ fn rods_springs_shells_rbes_and_sets() {
         MAT1,1,2.e11,,.3,8000.\nPROD,10,1,2.e-4,3.e-8,,0.5\nCROD,100,10,1,2\nCONROD,101,2,3,1,1.e-4\n\
         CELAS1,102,11,1,3,2,3\nPELAS,11,5.e3,,,12,7.e2\nCELAS2,103,40.,4,5\nPSHELL,20,1,.01,1,,,,2.\n\
         CQUAD4,104,20,1,2,3,4\nCTRIA3,105,20,1,2,5\nRBE2,106,5,123,3,4\nRBE3,107,,5,123456,1.,123,1,2\n\
-        ,2.5,12,3\nPBEAM,30,1,1.e-3,2.e-6,3.e-6,,4.e-6\nCBEAM,108,30,1,3,0.,0.,1.\nSET1,7,1,THRU,3,5\n";
+        ,2.5,123,3\nPBEAM,30,1,1.e-3,2.e-6,3.e-6,,4.e-6\nCBEAM,108,30,1,3,0.,0.,1.\nSET1,7,1,THRU,3,5\n";
     let bulk = nastran::parse(Path::new("inline.bdf"), text).unwrap();
     let m = to_mesh(&bulk, &Units::SI, None).unwrap();
     let (e, g) = (2e11, 2e11 / 2.6);
@@ -368,9 +368,12 @@ fn rods_springs_shells_rbes_and_sets() {
     assert_eq!((s.thickness, s.e, s.nu, s.rho, s.nsm), (0.01, e, 0.3, 8000.0, 2.0));
     assert_eq!((m.rigid[0].independent, m.rigid[0].dependent.clone(), m.rigid[0].dofs), (4, vec![2, 3], Dofs::TRANSLATIONS));
     let i = &m.interpolation[0];
-    let d12 = Dofs(0b11);
     assert_eq!((i.reference, i.dofs), (4, Dofs::ALL));
-    assert_eq!(i.sources, vec![(0, 1.0, Dofs::TRANSLATIONS), (1, 1.0, Dofs::TRANSLATIONS), (2, 2.5, d12)]);
+    assert_eq!(i.sources, vec![(0, 1.0, Dofs::TRANSLATIONS), (1, 1.0, Dofs::TRANSLATIONS), (2, 2.5, Dofs::TRANSLATIONS)]);
+    // Sources with components other than 123 are refused at their card.
+    let partial = text.replace(",2.5,123,3", ",2.5,12,3");
+    let refused = to_mesh(&nastran::parse(Path::new("inline.bdf"), &partial).unwrap(), &Units::SI, None).unwrap_err();
+    assert!(refused.iter().any(|x| x.kind == ErrorKind::Unsupported && x.message.contains("RBE3 107")), "{refused:?}");
     assert_eq!((m.sets[0].name.as_str(), m.sets[0].nodes.clone()), ("7", vec![0, 1, 2, 4]));
     // CBEAM along (1, 1, 0)/√2 with v = (0, 0, 1): y = (0, 0, 1), z = x × y = (1, −1, 0)/√2.
     let b = &m.elements[0];
