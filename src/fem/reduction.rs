@@ -8,7 +8,6 @@
 //! Guide, RBE3), or independent. The stiffness and mass the eigensolver sees are Cᵀ K C and
 //! Cᵀ M C; mode shapes come back as C x_r, so every consumer keeps seeing body-axis DOFs.
 
-use super::parts::Dofs;
 use super::Mesh;
 
 /// x_body = C x_r.
@@ -346,15 +345,5 @@ impl Reduction {
                 row[0] * x[o] + row[1] * x[o + 1] + row[2] * x[o + 2]
             })
             .collect()
-    }
-
-    /// The held components as a set per node (for reports).
-    pub fn held(&self, mesh: &Mesh) -> Vec<Dofs> {
-        let p = mesh.per_node();
-        let mut free = vec![0u8; mesh.nodes.len()];
-        for &(n, c) in &self.owner {
-            free[n] |= 1 << c;
-        }
-        free.iter().map(|&f| Dofs(!f & ((1u8 << p) - 1))).collect()
     }
 }

@@ -519,6 +519,16 @@ impl Elaborator<'_> {
             }
             _ => {
                 let point = self.point_arg(&x, name)?;
+                // Section loads are those of the beam element at the node; rods and shells
+                // have other internal loads (stresses), which this measure does not give.
+                let beams = self.body(m, b)?.flexible.is_none_or(|f| f.mesh.rods.is_empty() && f.mesh.shells.is_empty());
+                if !beams {
+                    return Err(self.error(
+                        Diagnostic::error(Code::WrongKind, format!("`{name}` measures the section loads of a beam mesh"))
+                            .at(x.span, "on a mesh with rods or shells")
+                            .hint("measure a point's motion instead (`position`, `elastic_rotation`), or model the member as beams"),
+                    ));
+                }
                 let moment = name == "section_moment";
                 let dim = if moment { Dim::TORQUE } else { Dim::FORCE };
                 // Planar: the force has axial and shear components, the moment is the
