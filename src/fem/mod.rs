@@ -73,7 +73,7 @@ impl Element {
 }
 
 /// Tᵀ A T (nd × nd, row-major).
-fn congruence(a: &[f64], t: &[f64], nd: usize) -> Vec<f64> {
+pub(crate) fn congruence(a: &[f64], t: &[f64], nd: usize) -> Vec<f64> {
     let mut at = vec![0.0; nd * nd];
     for i in 0..nd {
         for k in 0..nd {

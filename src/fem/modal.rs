@@ -378,11 +378,11 @@ fn clean_shape(mut x: Vec<f64>) -> Vec<f64> {
 pub fn reduce(mesh: &Mesh, spec: &ModalSpec) -> Result<ModalBasis, ModalError> {
     let mut held: Vec<usize> = spec.clamped.clone();
     held.extend(spec.interface.iter().copied().filter(|i| !spec.clamped.contains(i)));
-    let red = reduction(mesh, &held)?;
-    let available = red.n.saturating_sub(rigid_fields(mesh, &red, &held).len());
     let mut basis = match (spec.count, spec.cutoff) {
         (Some(c), _) => normal_modes(mesh, &held, c, None)?,
         (None, Some(w)) => {
+            let red = reduction(mesh, &held)?;
+            let available = red.n.saturating_sub(rigid_fields(mesh, &red, &held).len());
             // Double the count until the last mode found is above the cutoff.
             let mut c = 4.min(available);
             loop {
@@ -407,6 +407,7 @@ pub fn reduce(mesh: &Mesh, spec: &ModalSpec) -> Result<ModalBasis, ModalError> {
     // interface coordinates held, the clamped nodes fixed, the rest relaxed:
     // x_i = −K_ii⁻¹ K_ib e_b (with the constraints, e_b is the interface coordinate's column
     // of C: its dependents follow).
+    let red = reduction(mesh, &held)?;
     let free = reduction(mesh, &spec.clamped)?;
     let (kt, mt) = mesh.assemble();
     let (kii, _) = mesh.assemble_reduced(&red);

@@ -168,6 +168,18 @@ pub fn build(mesh: &Mesh, held: &[usize], unstiff: &[(usize, usize)]) -> Result<
     Ok(Reduction { rows, n: owner.len(), owner, selection })
 }
 
+/// u + θ × r on combinations: θ × r = (θy rz − θz ry, θz rx − θx rz, θx ry − θy rx).
+fn rigid_link(u: [Combo; 3], th: &[Combo; 3], r: [f64; 3]) -> [Combo; 3] {
+    let mut v = u;
+    add_to(&mut v[0], r[2], &th[1]);
+    add_to(&mut v[0], -r[1], &th[2]);
+    add_to(&mut v[1], r[0], &th[2]);
+    add_to(&mut v[1], -r[2], &th[0]);
+    add_to(&mut v[2], r[1], &th[0]);
+    add_to(&mut v[2], -r[0], &th[1]);
+    v
+}
+
 struct Resolver<'m> {
     mesh: &'m Mesh,
     p: usize,
@@ -242,15 +254,7 @@ impl Resolver<'_> {
         }
         let u = self.body(i, 0)?;
         let r = [0, 1, 2].map(|a| self.mesh.nodes[node][a] - self.mesh.nodes[i][a]);
-        // θ × r = (θy rz − θz ry, θz rx − θx rz, θx ry − θy rx).
-        let mut v = u;
-        add_to(&mut v[0], r[2], &th[1]);
-        add_to(&mut v[0], -r[1], &th[2]);
-        add_to(&mut v[1], r[0], &th[2]);
-        add_to(&mut v[1], -r[2], &th[0]);
-        add_to(&mut v[2], r[1], &th[0]);
-        add_to(&mut v[2], -r[0], &th[1]);
-        Ok(self.to_local(node, c, &v))
+        Ok(self.to_local(node, c, &rigid_link(u, &th, r)))
     }
 
     /// The weighted least-squares rigid motion (ū, θ) of the sources' translations about their
@@ -313,14 +317,7 @@ impl Resolver<'_> {
             return Ok(self.to_local(node, comp, &th));
         }
         let r = [0, 1, 2].map(|k| x[node][k] - c[k]);
-        let mut v = ubar;
-        add_to(&mut v[0], r[2], &th[1]);
-        add_to(&mut v[0], -r[1], &th[2]);
-        add_to(&mut v[1], r[0], &th[2]);
-        add_to(&mut v[1], -r[2], &th[0]);
-        add_to(&mut v[2], r[1], &th[0]);
-        add_to(&mut v[2], -r[0], &th[1]);
-        Ok(self.to_local(node, comp, &v))
+        Ok(self.to_local(node, comp, &rigid_link(ubar, &th, r)))
     }
 }
 

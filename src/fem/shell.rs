@@ -260,28 +260,7 @@ fn to_body<const N: usize>(kl: &[f64], plane: &Plane<N>) -> Vec<f64> {
             t[(o + 1) * nd + o + 3 + b] += h * r[0][b];
         }
     }
-    let mut kt = vec![0.0; nd * nd];
-    for i in 0..nd {
-        for m in 0..nd {
-            let v = kl[i * nd + m];
-            if v != 0.0 {
-                for j in 0..nd {
-                    kt[i * nd + j] += v * t[m * nd + j];
-                }
-            }
-        }
-    }
-    let mut out = vec![0.0; nd * nd];
-    for m in 0..nd {
-        for i in 0..nd {
-            let v = t[m * nd + i];
-            if v != 0.0 {
-                for j in 0..nd {
-                    out[i * nd + j] += v * kt[m * nd + j];
-                }
-            }
-        }
-    }
+    let mut out = super::congruence(kl, &t, nd);
     for i in 0..nd {
         for j in 0..i {
             let a = 0.5 * (out[i * nd + j] + out[j * nd + i]);
