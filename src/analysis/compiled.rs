@@ -80,6 +80,7 @@ impl Built {
             columns: l.columns.clone(),
             kinematics: l.kinematics.as_ref(),
             curvature: l.curvature.as_ref(),
+            states: l.states.as_ref(),
         })
     }
 }
@@ -90,13 +91,14 @@ struct LinearJacobians {
     inputs: Option<Tape>,
     kinematics: Option<Tape>,
     curvature: Option<Tape>,
+    states: Option<Tape>,
     n_loads: usize,
     columns: Vec<InputColumn>,
 }
 
 /// The input layout every tape of a system shares: t, q, u, u̇, p, λ.
 fn layout(sys: &System) -> Layout {
-    Layout { nq: sys.nq, nu: sys.nu, np: sys.np, nl: sys.constraints.len() }
+    Layout { nq: sys.nq, nu: sys.nu, np: sys.np, nl: sys.constraints.len(), nz: sys.nz }
 }
 
 /// Schedules derived equations over the system's inputs.
@@ -117,6 +119,8 @@ fn derivative_tapes(sys: &System) -> Tapes {
         roots.extend(&c.jac_u);
         roots.extend(&c.gamma);
     }
+    // ż last, so that the offsets of everything before it do not depend on the states.
+    roots.extend(&sys.zdot);
     let constraints = (!c.is_empty()).then(|| {
         let mut acc = c.jac_u.clone();
         acc.extend(&c.gamma);
@@ -157,6 +161,7 @@ fn linear_jacobians(model: &Model, sys: &System) -> LinearJacobians {
         inputs: (!load_params.is_empty()).then(|| schedule(sys, &implicit::input_jacobian(model, &load_params))),
         kinematics: moving.then(|| schedule(sys, &implicit::kinematic_terms(sys))),
         curvature: (loops || (moving && !sys.constraints.is_empty())).then(|| schedule(sys, &implicit::curvature(sys))),
+        states: (sys.nz > 0).then(|| schedule(sys, &implicit::state_jacobian(sys))),
         n_loads: load_params.len(),
         columns,
     }

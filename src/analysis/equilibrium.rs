@@ -94,6 +94,9 @@ pub(super) fn equilibrium_with(c: &Compiled, analysis: usize, fixed: &[(usize, f
     let mut y = eq.q.clone();
     // The speeds of the steady state (driven joints at their rate).
     y.extend(drive_speeds(b, &pr.y0));
+    // Controller states are held at their start values.
+    let z0 = pr.y0[sys.nq + sys.nu..].to_vec();
+    y.extend(&z0);
     let zeros = vec![0.0; sys.nu];
     let mut outs = vec![0.0; sys.columns.len()];
     dy.outputs_with(eqa.time, &y, &zeros, &eq.lambda, &mut outs);
@@ -102,6 +105,7 @@ pub(super) fn equilibrium_with(c: &Compiled, analysis: usize, fixed: &[(usize, f
         Var::P(i) => pr.p.get(i as usize).copied().unwrap_or(0.0),
         Var::Time => eqa.time,
         Var::Lambda(i) => eq.lambda[i as usize],
+        Var::Z(i) => z0[i as usize],
         _ => 0.0,
     };
     let coordinates =

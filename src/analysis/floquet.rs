@@ -96,6 +96,17 @@ fn floquet_run(c: &Compiled, analysis: usize, check_only: bool) -> Result<Option
     };
     let hm = &program.models[a.model];
     let b = built(c, a)?;
+    if let Some(s) = b.model.states.first() {
+        return Err(one(Diagnostic::error(
+            Code::StatesUnsupported,
+            format!("a Floquet analysis of model `{}` with controller states is not supported yet", b.model.name),
+        )
+        .at(a.span, "this analysis")
+        .also(s.span, "a controller state")
+        .hint(
+            "linearize at points of the orbit (`linearize` with `about = trajectory`), or leave the controller out of the periodic model",
+        )));
+    }
     let la = &fa.linearize;
     let pr = prepare(program, hm, b, &la.sets, &la.initial).map_err(|d| in_analysis(a, d))?;
     let mut dy = pr.interpreter(b, residual_tapes(b)?);

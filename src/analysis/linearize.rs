@@ -94,12 +94,13 @@ fn operating_point(
             let settings = crate::solve::equilibrium::Settings { time: la.time, ..Default::default() };
             // Driven joints keep their rates: about a driven constant speed the operating point
             // is the steady state (a relative equilibrium), not the state at rest.
-            let nq = b.system.nq;
+            let (nq, nu) = (b.system.nq, b.system.nu);
             let u = drive_speeds(b, &pr.y0);
             let eq = crate::solve::equilibrium::solve_steady(&mut dy, &b.system, &b.model, &pr.y0[..nq], &u, &settings)
                 .map_err(|d| in_analysis(a, one(d)))?;
             let mut y = eq.q;
             y.extend(u);
+            y.extend(&pr.y0[nq + nu..]);
             Ok((dy, y))
         }
         hir::Start::Given if la.trajectory && la.time > 0.0 && mode == Mode::Run => {
@@ -149,6 +150,10 @@ pub(super) fn linear_error(a: &hir::Analysis, e: LinearError) -> Diagnostic {
             "a motion input cannot be linearized with moving ball or free joints and constraint rows: its rate and acceleration columns are formed only at rest or without constraints; linearize at rest, or use a `torque(…)`/`force(…)` input instead",
         ),
         LinearError::Eigen => (Code::LinearizationFailed, "the eigenvalues of the linear model could not be computed"),
+        LinearError::States => (
+            Code::LinearizationFailed,
+            "a model with controller states is linearized at rest or in open trees, without motion inputs: a moving closed loop or a motion input with `state` declarations is not supported yet",
+        ),
     };
     Diagnostic::error(code, msg).at(a.span, "this analysis")
 }

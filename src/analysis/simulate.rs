@@ -211,11 +211,11 @@ fn jit_diagnostic(a: &hir::Analysis, e: JitError) -> Diagnostics {
 /// The start of an `start = equilibrium` run: the steady state (at rest, but for driven
 /// joints turning at their rate), with the drives' velocities assembled at t = 0.
 fn equilibrium_start(dy: &mut Dynamics, b: &Built, y0: &mut [f64]) -> Result<(), Diagnostics> {
-    let nq = b.system.nq;
+    let (nq, nu) = (b.system.nq, b.system.nu);
     let u = drive_speeds(b, y0);
     let eq = crate::solve::equilibrium::solve_steady(dy, &b.system, &b.model, &y0[..nq], &u, &Default::default()).map_err(one)?;
     y0[..nq].copy_from_slice(&eq.q);
-    y0[nq..].copy_from_slice(&u);
+    y0[nq..nq + nu].copy_from_slice(&u);
     if !b.system.constraints.is_empty() {
         // The rest state satisfies the loops; the assembly gives the drives' velocities.
         crate::solve::constrained::assemble(dy, &b.system, &b.model, y0, &vec![true; nq], &vec![false; b.system.nu]).map_err(one)?;

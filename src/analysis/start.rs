@@ -27,6 +27,10 @@ pub struct Prepared {
 impl Prepared {
     /// Sets the assembled active rows on an evaluator of the same model.
     pub fn configure(&self, dy: &mut Dynamics) {
+        // The controller states at their start values, for the solves that set only q and u
+        // (equilibrium holds them there).
+        let o = dy.nq + dy.nu;
+        dy.hold_states(&self.y0[o..]);
         if let (Some(c), Some((active, _))) = (dy.constrained.as_mut(), &self.assembly) {
             c.set_active(active.clone());
         }
@@ -68,6 +72,7 @@ pub fn prepare_with(
     let st = model::initial_state(program, hm, &b.model, initial, &p).map_err(one)?;
     let mut y0 = st.q.clone();
     y0.extend(&st.u);
+    y0.extend(state_start(program, hm, &p).map_err(one)?);
     let mut warnings = Vec::new();
     let mut assembly = None;
     if !b.system.constraints.is_empty() {
@@ -79,6 +84,21 @@ pub fn prepare_with(
         assembly = Some((active, a));
     }
     Ok(Prepared { p, y0, warnings, assembly })
+}
+
+/// The controller states' start values (SI); a value that is not finite is E0306.
+pub fn state_start(program: &Program, hm: &hir::Model, p: &[f64]) -> Result<Vec<f64>, crate::diag::Diagnostic> {
+    let nodes: Vec<_> = hm.states.iter().map(|s| s.initial).collect();
+    let z0 = crate::model::initial::eval_p(&program.dag, &nodes, p);
+    if let Some(k) = z0.iter().position(|v| !v.is_finite()) {
+        let s = &hm.states[k];
+        return Err(crate::diag::Diagnostic::error(
+            crate::diag::Code::NonFinite,
+            format!("the start value of state `{}` is not a finite number", s.name),
+        )
+        .at(s.span, "this state"));
+    }
+    Ok(z0)
 }
 
 /// A start value for a message: in its unit, and in degrees for an angle.

@@ -512,7 +512,7 @@ mod tests {
         roots.extend(BinOp::ALL.iter().map(|op| d.bin(*op, x, y)));
         roots.push(d.select(x, y, x));
         roots.push(d.lookup(table, x));
-        let t = Tape::build("ops", &d, Layout { nq: 2, nu: 0, np: 0, nl: 0 }, &roots);
+        let t = Tape::build("ops", &d, Layout { nq: 2, nu: 0, np: 0, nl: 0, nz: 0 }, &roots);
         let specials = [0.0, -0.0, 1.0, -1.0, 0.5, -2.5, 3.7, 1e300, -1e-310, f64::INFINITY, f64::NEG_INFINITY, f64::NAN];
         let inputs: Vec<Vec<f64>> = specials.iter().flat_map(|a| specials.iter().map(move |b| vec![0.0, *a, *b])).collect();
         assert_same(&t, &inputs);
@@ -536,7 +536,7 @@ mod tests {
         }
         let half = d.constant(0.5);
         let roots = [terms[3 * CHUNK - 1], terms[CHUNK], x, half];
-        let t = Tape::build("long", &d, Layout { nq: 1, nu: 0, np: 0, nl: 0 }, &roots);
+        let t = Tape::build("long", &d, Layout { nq: 1, nu: 0, np: 0, nl: 0, nz: 0 }, &roots);
         assert!(t.instrs().len() > 2 * CHUNK);
         assert_same(&t, &[vec![0.0, 0.3], vec![0.0, -1.7], vec![0.0, 1e-9]]);
     }

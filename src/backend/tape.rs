@@ -8,7 +8,7 @@ use crate::eqn::{BinOp, Dag, Node, NodeId, PPoly, UnOp, Var};
 use rustc_hash::FxHashMap;
 use std::sync::Arc;
 
-/// Sizes of the input vector `[t | q (nq) | u (nu) | u̇ (nu) | p (np) | λ (nl)]`.
+/// Sizes of the input vector `[t | q (nq) | u (nu) | z (nz) | u̇ (nu) | p (np) | λ (nl)]`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
 pub struct Layout {
     pub nq: usize,
@@ -16,11 +16,18 @@ pub struct Layout {
     pub np: usize,
     /// Constraint multipliers (rows of the constraint Jacobian).
     pub nl: usize,
+    /// Controller states (`state` declarations).
+    pub nz: usize,
 }
 
 impl Layout {
     pub fn n_inputs(&self) -> usize {
-        1 + self.nq + 2 * self.nu + self.np + self.nl
+        1 + self.nq + 2 * self.nu + self.nz + self.np + self.nl
+    }
+
+    /// First slot of the parameters.
+    pub fn p0(&self) -> usize {
+        1 + self.nq + 2 * self.nu + self.nz
     }
 
     /// Input slot of a variable.
@@ -29,9 +36,10 @@ impl Layout {
             Var::Time => 0,
             Var::Q(i) => 1 + i as usize,
             Var::U(i) => 1 + self.nq + i as usize,
-            Var::Ud(i) => 1 + self.nq + self.nu + i as usize,
-            Var::P(i) => 1 + self.nq + 2 * self.nu + i as usize,
-            Var::Lambda(i) => 1 + self.nq + 2 * self.nu + self.np + i as usize,
+            Var::Z(i) => 1 + self.nq + self.nu + i as usize,
+            Var::Ud(i) => 1 + self.nq + self.nu + self.nz + i as usize,
+            Var::P(i) => self.p0() + i as usize,
+            Var::Lambda(i) => self.p0() + self.np + i as usize,
             Var::Measure(_) => panic!("measurement placeholder reached the tape"),
         }
     }
@@ -285,7 +293,7 @@ mod tests {
         let e = d.add(a, b);
         let k = d.constant(3.0);
         let f = d.mul(e, k);
-        let layout = Layout { nq: 1, nu: 1, np: 0, nl: 0 };
+        let layout = Layout { nq: 1, nu: 1, np: 0, nl: 0, nz: 0 };
         let t = Tape::build("t", &d, layout, &[f, e]);
         let mut work = vec![0.0; t.n_slots];
         t.init_work(&mut work);

@@ -138,6 +138,7 @@ codes! {
     EventSetInvalid = "E0621", "event gives a parameter a value that is not finite";
     EventSetRefused = "E0622", "event gives a parameter a value the model refuses";
     StaticFriction = "E0623", "static solve of a tire with friction on a moving runway";
+    StatesUnsupported = "E0624", "analysis does not support controller states yet";
     OutputWriteFailed = "E0701", "result file cannot be written";
     JitFailed = "E0702", "compiled back end unavailable";
     JitCacheRefused = "E0703", "cache directory of compiled equations is not private";

@@ -36,6 +36,9 @@ pub enum Var {
     Q(u32),
     /// Generalized speed u\[i\].
     U(u32),
+    /// Controller state z\[i\] (`state` declarations: first-order states of the equations
+    /// beside q and u, in the unit of the state's initial value, SI).
+    Z(u32),
     /// Time derivative of a generalized speed, u̇\[i\] (only in outputs: accelerations).
     Ud(u32),
     /// Model parameter p\[i\].

@@ -41,6 +41,7 @@ pub fn var_name(v: Var) -> String {
         Var::Q(i) => format!("q{i}"),
         Var::U(i) => format!("u{i}"),
         Var::Ud(i) => format!("ud{i}"),
+        Var::Z(i) => format!("z{i}"),
         Var::P(i) => format!("p{i}"),
         Var::Measure(i) => format!("m{i}"),
         Var::Lambda(i) => format!("lambda[{i}]"),

@@ -176,6 +176,53 @@ pub fn curvature(sys: &crate::formulate::System) -> Roots {
     Roots { name: "curvature", dag, roots }
 }
 
+/// The Jacobians of the controller states for a linear model (`nz` > 0): \[F_x | F_u\]
+/// (nz × nu each: ż along the increments of the speeds, as K, and along the speeds), F_z
+/// (nz × nz), U_z = ∂u̇/∂z of the unconstrained accelerations (nu × nz: M U_z is the
+/// generalized load of a state increment) and Y_z (outputs × nz), row-major.
+pub fn state_jacobian(sys: &crate::formulate::System) -> Roots {
+    let mut dag: Dag = sys.dag.clone();
+    let (nz, nu, ny) = (sys.nz, sys.nu, sys.outputs.len());
+    let mut fx = vec![Dag::ZERO; nz * nu];
+    let mut fu = vec![Dag::ZERO; nz * nu];
+    for j in 0..nu {
+        let dir: Vec<NodeId> = deriv::partial(&mut dag, &sys.qdot, Var::U(j as u32));
+        let dx = deriv::directional(&mut dag, &sys.zdot, |v| match v {
+            Var::Q(i) => Some(dir[i as usize]),
+            _ => None,
+        });
+        let du = deriv::partial(&mut dag, &sys.zdot, Var::U(j as u32));
+        for i in 0..nz {
+            fx[i * nu + j] = dx[i];
+            fu[i * nu + j] = du[i];
+        }
+    }
+    let mut fz = vec![Dag::ZERO; nz * nz];
+    let mut uz = vec![Dag::ZERO; nu * nz];
+    let mut yz = vec![Dag::ZERO; ny * nz];
+    for k in 0..nz {
+        let v = Var::Z(k as u32);
+        let df = deriv::partial(&mut dag, &sys.zdot, v);
+        let du = deriv::partial(&mut dag, &sys.udot, v);
+        let dy = deriv::partial(&mut dag, &sys.outputs, v);
+        for i in 0..nz {
+            fz[i * nz + k] = df[i];
+        }
+        for i in 0..nu {
+            uz[i * nz + k] = du[i];
+        }
+        for i in 0..ny {
+            yz[i * nz + k] = dy[i];
+        }
+    }
+    let mut roots = fx;
+    roots.extend(fu);
+    roots.extend(fz);
+    roots.extend(uz);
+    roots.extend(yz);
+    Roots { name: "state_jacobian", dag, roots }
+}
+
 /// The Jacobians of the outputs for a linear model: \[Y_x | Y_u | Y_u̇\], each (outputs × nu)
 /// row-major, then Y_w (outputs × inputs, the derivatives with respect to the inputs'
 /// parameters `input_params`), with Y_x = ∂y/∂q·N (per increment along the speeds, as K) — over the same inputs

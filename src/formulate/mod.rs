@@ -53,6 +53,10 @@ pub struct System {
     pub qdot: Vec<NodeId>,
     /// u̇ = M⁻¹ Q by the articulated-body algorithm (see [`aba`]).
     pub udot: Vec<NodeId>,
+    /// Controller states (`Var::Z`), after q and u in the state vector.
+    pub nz: usize,
+    /// ż of the controller states, their limits applied (over t, q, u, z, p).
+    pub zdot: Vec<NodeId>,
     /// Pivots of the joint-space articulated inertias, per speed (see [`aba::Solved`]): M is
     /// singular to working precision where a pivot is not above 1e-14 of M's diagonal entry.
     pub pivots: Vec<NodeId>,
@@ -108,7 +112,10 @@ pub fn formulate(model: &Model) -> System {
         Some(sv) => sv,
     };
     let guards = spring_guards(model, &mut dag, &dy);
+    let zdot = state_derivatives(model, &mut dag, &meas_nodes);
     System {
+        nz: zdot.len(),
+        zdot,
         nq: model.nq(),
         nu: model.nu(),
         np: model.params.len(),
@@ -204,6 +211,41 @@ fn output_nodes(model: &Model, dag: &mut Dag, meas_nodes: &[NodeId]) -> (Vec<Nod
         }
     }
     (outputs, columns, first)
+}
+
+/// ż of each controller state: its derivative with the measurements substituted, held at a
+/// limit while it would push the state past it (anti-windup), and bounded by its rate limit.
+fn state_derivatives(model: &Model, dag: &mut Dag, meas_nodes: &[NodeId]) -> Vec<NodeId> {
+    use crate::eqn::BinOp;
+    let mut zdot = Vec::with_capacity(model.states.len());
+    for (i, s) in model.states.iter().enumerate() {
+        let mut f = dag.substitute(&[s.derivative], |v| match v {
+            Var::Measure(k) => Some(meas_nodes[k as usize]),
+            _ => None,
+        })[0];
+        let z = dag.var(Var::Z(i as u32));
+        if let Some(r) = s.rate_limit {
+            let lo = dag.neg(r);
+            let upper = dag.bin(BinOp::Min, f, r);
+            f = dag.bin(BinOp::Max, upper, lo);
+        }
+        // At a limit and pushing outward: ż = 0 (the integrator holds; it leaves the limit
+        // as soon as the derivative turns back).
+        if let Some(hi) = s.max {
+            let at = dag.bin(BinOp::Le, hi, z);
+            let out = dag.bin(BinOp::Lt, Dag::ZERO, f);
+            let hold = dag.bin(BinOp::And, at, out);
+            f = dag.select(hold, Dag::ZERO, f);
+        }
+        if let Some(lo) = s.min {
+            let at = dag.bin(BinOp::Le, z, lo);
+            let out = dag.bin(BinOp::Lt, f, Dag::ZERO);
+            let hold = dag.bin(BinOp::And, at, out);
+            f = dag.select(hold, Dag::ZERO, f);
+        }
+        zdot.push(f);
+    }
+    zdot
 }
 
 /// The spring lengths that must stay positive, with the node that says when they count.

@@ -327,6 +327,8 @@ pub struct Model {
     pub loops: Vec<LoopJoint>,
     pub springs: Vec<Spring>,
     pub outputs: Vec<hir::Output>,
+    /// Controller states (`Var::Z` in their order), their nodes on this DAG.
+    pub states: Vec<hir::State>,
     /// Loads that are inputs of the linear model; each has a parameter of its own.
     pub inputs: Vec<inputs::Input>,
     /// Runways and the wheel contacts on them.
@@ -405,6 +407,19 @@ pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics>
             o
         })
         .collect();
+    let states = h
+        .states
+        .iter()
+        .map(|s| {
+            let mut s = s.clone();
+            s.initial = imp.node(&mut dag, s.initial);
+            s.derivative = imp.node(&mut dag, s.derivative);
+            for n in [&mut s.min, &mut s.max, &mut s.rate_limit].into_iter().flatten() {
+                *n = imp.node(&mut dag, *n);
+            }
+            s
+        })
+        .collect();
     let mut params: Vec<hir::Param> = h
         .params
         .iter()
@@ -435,6 +450,7 @@ pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics>
         loops,
         springs,
         outputs,
+        states,
         inputs,
         runways,
         contacts,

@@ -130,6 +130,7 @@ pub(crate) fn named_states(model: &crate::model::Model, independent: &[usize]) -
 pub(crate) fn named_state_values(model: &crate::model::Model, y: &[f64]) -> Vec<(String, f64)> {
     let mut op: Vec<(String, f64)> = model.coordinates.iter().map(|c| c.name.clone()).zip(y.iter().copied()).collect();
     op.extend(model.speeds.iter().map(|s| s.name.clone()).zip(y[model.nq()..].iter().copied()));
+    op.extend(model.states.iter().map(|s| s.name.clone()).zip(y[model.nq() + model.nu()..].iter().copied()));
     op
 }
 
@@ -142,9 +143,12 @@ pub fn report(
     lin: &Linear,
 ) -> LinearReport {
     let n = lin.independent.len();
-    let nw = lin.b.len() / (2 * n).max(1);
+    // The states: 2n mechanical ones, then the controller states.
+    let ns = 2 * n + lin.nz;
+    let nw = lin.b.len() / ns.max(1);
     let ny = sys.columns.len();
-    let (coordinates, states) = named_states(model, &lin.independent);
+    let (coordinates, mut states) = named_states(model, &lin.independent);
+    states.extend(model.states.iter().map(|s| State { name: s.name.clone(), unit: s.dim.si_unit() }));
     let op = named_state_values(model, y);
     LinearReport {
         analysis: analysis.into(),
@@ -158,7 +162,7 @@ pub fn report(
         mass: rows(&lin.m, n, n),
         damping: rows(&lin.c, n, n),
         stiffness: rows(&lin.k, n, n),
-        a: rows(&lin.a, 2 * n, 2 * n),
+        a: rows(&lin.a, ns, ns),
         inputs: model
             .inputs
             .iter()
@@ -172,9 +176,9 @@ pub fn report(
             })
             .collect(),
         input_forces: rows(&lin.f, nw, n),
-        b: rows(&lin.b, nw, 2 * n),
+        b: rows(&lin.b, nw, ns),
         outputs: sys.columns.iter().map(|c| State { name: c.name.clone(), unit: c.unit.clone() }).collect(),
-        c: rows(&lin.c_out, 2 * n, ny),
+        c: rows(&lin.c_out, ns, ny),
         d: rows(&lin.d, nw, ny),
         modes: lin.eigen.clone(),
         mode_bodies: energy_by_body(

@@ -53,6 +53,7 @@ impl<'a> Elaborator<'a> {
                 | StmtKind::Output { name, .. }
                 | StmtKind::Input { name, .. }
                 | StmtKind::Runway { name, .. }
+                | StmtKind::State { name, .. }
                 | StmtKind::Contact { name, .. } => self.declare_element(m, s, name, cx),
                 StmtKind::For { var, start, end, body } => {
                     if !self.expand_loop(m, var, start, end, body, cx) {
@@ -137,6 +138,7 @@ impl<'a> Elaborator<'a> {
             StmtKind::Spring { .. } => MName::Spring(st.springs.len()),
             StmtKind::Input { .. } => MName::Input(st.inputs.len()),
             StmtKind::Runway { .. } => MName::Runway(st.runways.len()),
+            StmtKind::State { .. } => MName::State(st.states.len()),
             StmtKind::Contact { .. } => MName::Contact(st.contacts.len()),
             _ => MName::Output(st.outputs.len()),
         };
@@ -160,6 +162,10 @@ impl<'a> Elaborator<'a> {
             StmtKind::Spring { .. } => st.springs.push(Slot { decl, state: Lazy::Todo }),
             StmtKind::Input { .. } => st.inputs.push(Slot { decl, state: Lazy::Todo }),
             StmtKind::Runway { .. } => st.runways.push(Slot { decl, state: Lazy::Todo }),
+            StmtKind::State { .. } => {
+                st.state_heads.push(Slot { decl: decl.clone(), state: Lazy::Todo });
+                st.states.push(Slot { decl, state: Lazy::Todo })
+            }
             StmtKind::Contact { .. } => st.contacts.push(Slot { decl, state: Lazy::Todo }),
             _ => st.outputs.push(Slot { decl, state: Lazy::Todo }),
         }

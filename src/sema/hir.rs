@@ -548,6 +548,31 @@ pub struct Input {
     pub dim: Dim,
 }
 
+/// `state NAME { … }`: a controller state z, a first-order state of the equations with
+/// ż = `derivative`.
+///
+/// Invariant: `initial`, `min`, `max` and `rate_limit` are over parameters only; `derivative`
+/// is over parameters, `t`, `Var::Z` and measurement placeholders of what outputs may read but
+/// accelerations and reactions.
+#[derive(Clone, Debug)]
+pub struct State {
+    pub name: String,
+    pub span: Span,
+    /// The state's dimension (that of `initial`; a bare 0 is dimensionless).
+    pub dim: Dim,
+    /// The start value (SI).
+    pub initial: NodeId,
+    /// dz/dt (SI, the state's unit per second).
+    pub derivative: NodeId,
+    /// Anti-windup limits: the state holds at a limit while the derivative would push it past.
+    pub min: Option<NodeId>,
+    pub max: Option<NodeId>,
+    /// |ż| ≤ `rate_limit` (the state's unit per second).
+    pub rate_limit: Option<NodeId>,
+    /// Where `min`, `max` and `rate_limit` are written.
+    pub limit_spans: [Option<Span>; 3],
+}
+
 #[derive(Clone, Debug)]
 pub struct Output {
     pub name: String,
@@ -593,6 +618,8 @@ pub struct Model {
     pub inputs: Vec<Input>,
     pub runways: Vec<Runway>,
     pub contacts: Vec<Contact>,
+    /// Controller states, in the order of `Var::Z`.
+    pub states: Vec<State>,
     pub measures: Vec<Measure>,
 }
 

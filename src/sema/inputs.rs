@@ -32,6 +32,7 @@ impl<'a> Elaborator<'a> {
         let cx = self.cx_decl(m, decl);
         let stmts: &'a [Stmt] = body.as_ref().map_or(&[], |b| &b.stmts);
         self.only_properties(stmts, "input");
+        let target_span = target.span;
         let (word, args) = self.input_load(target)?;
         let is_force = word == "force";
         let mut dim = if is_force { Dim::FORCE } else { Dim::TORQUE };
@@ -104,6 +105,19 @@ impl<'a> Elaborator<'a> {
         // law, so it is read without measurements (a function of `t` and parameters).
         let motion = matches!(target, InputTarget::Motion(_));
         let value = self.input_value(m, stmts, motion, dim, &cx)?;
+        // A motion enters with its rate and acceleration, an elevation with its rate (the
+        // tire's deflection rate): their values cannot follow a controller state, whose rate
+        // those derivatives do not carry.
+        if matches!(target, InputTarget::Motion(_) | InputTarget::Elevation(_))
+            && self.dag.depends_on(&[value], |v| matches!(v, crate::eqn::Var::Z(_)))
+        {
+            let span = body.as_ref().map_or(target_span, |b| b.span);
+            return Err(self.error(
+                Diagnostic::error(Code::StateDependent, "a motion or elevation input cannot follow a controller state")
+                    .at(span, "its value reads a `state`")
+                    .hint("apply the controller through a load: `input NAME = torque(JOINT) { value = … }` or a joint's `torque = …`"),
+            ));
+        }
         Ok(hir::Input { name: decl.name.clone(), span: decl.name_span, target, value, dim })
     }
 

@@ -24,6 +24,7 @@ pub mod measures;
 pub mod mesh_errors;
 pub mod model;
 pub mod nastran;
+pub mod states;
 pub mod structure;
 pub mod units;
 pub mod value;

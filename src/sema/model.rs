@@ -27,6 +27,7 @@ pub enum MName {
     Input(usize),
     Runway(usize),
     Contact(usize),
+    State(usize),
     Instance(usize),
     Group(usize),
 }
@@ -122,6 +123,10 @@ pub struct ModelState<'a> {
     pub inputs: Vec<Slot<'a, hir::Input>>,
     pub runways: Vec<Slot<'a, hir::Runway>>,
     pub contacts: Vec<Slot<'a, hir::Contact>>,
+    /// Controller states: their dimension and start value (what their names need), then the
+    /// whole declaration.
+    pub state_heads: Vec<Slot<'a, (Dim, NodeId)>>,
+    pub states: Vec<Slot<'a, hir::State>>,
     pub measures: Vec<Measure>,
     pub(super) measure_index: HashMap<Measure, u32>,
     pub gravity: Option<(Vec3, Span)>,
@@ -168,6 +173,7 @@ impl<'a> ModelState<'a> {
             inputs: done(&self.inputs),
             runways: done(&self.runways),
             contacts: done(&self.contacts),
+            states: done(&self.states),
             measures: self.measures,
         }
     }
@@ -307,6 +313,8 @@ impl<'a> Elaborator<'a> {
             inputs: Vec::new(),
             runways: Vec::new(),
             contacts: Vec::new(),
+            state_heads: Vec::new(),
+            states: Vec::new(),
             measures: Vec::new(),
             measure_index: HashMap::new(),
             gravity: None,
@@ -407,6 +415,9 @@ impl<'a> Elaborator<'a> {
         }
         for i in 0..self.models[m].contacts.len() {
             let _ = self.contact(m, i);
+        }
+        for i in 0..self.models[m].states.len() {
+            let _ = self.state(m, i);
         }
         // Every group names outputs that exist (checked once, used or not).
         for g in 0..self.models[m].groups.len() {
@@ -640,6 +651,7 @@ impl<'a> Elaborator<'a> {
             }
             MName::Runway(i) => Value::Entity(Entity::Runway(i)),
             MName::Contact(i) => Value::Entity(Entity::Contact(i)),
+            MName::State(i) => return self.state_value(m, i).map(Some),
             MName::Instance(i) => Value::Entity(Entity::Instance(i)),
             MName::Group(_) => {
                 return Err(self.error(

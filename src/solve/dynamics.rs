@@ -1,4 +1,6 @@
-//! The state derivative of a compiled model: y = \[q; u\], ẏ = \[N(q) u; M(q)⁻¹ Q(t, q, u)\].
+//! The state derivative of a compiled model: y = \[q; u; z\],
+//! ẏ = \[N(q) u; M(q)⁻¹ Q(t, q, u, z); f(t, q, u, z)\] (z: the controller states of `state`
+//! declarations, f their derivatives).
 //!
 //! The dynamics tape computes u̇ directly (by the articulated-body algorithm on the DAG, see
 //! `formulate::aba`) together with its pivots, which are checked here against M's diagonal.
@@ -28,8 +30,9 @@ pub enum Fault {
 /// The tapes of a system (scheduled by `analysis::compiled`, the one builder).
 #[derive(Clone, Debug)]
 pub struct Tapes {
-    /// \[u̇ (nu) | q̇ (nq) | articulated-body pivots (nu) | guarded lengths\], and for a
-    /// model with constraint rows also \[M (lower triangle) | G | γ\] (fused: one pass).
+    /// \[u̇ (nu) | q̇ (nq) | articulated-body pivots (nu) | guarded lengths\], for a model
+    /// with constraint rows also \[M (lower triangle) | G | γ\] (fused: one pass), and last
+    /// the controller states' ż (nz).
     pub dynamics: Tape,
     pub outputs: Tape,
     /// Kinetic and potential energy, for run summaries.
@@ -111,11 +114,15 @@ const SCALE_REFRESH: u32 = 64;
 pub struct Dynamics {
     pub nq: usize,
     pub nu: usize,
+    /// Controller states (after q and u in the state vector y).
+    pub nz: usize,
     pub backend: Backend,
     kernels: Vec<Box<dyn Kernel>>,
     input: Vec<f64>,
     work: Vec<Vec<f64>>,
     buf: Vec<f64>,
+    /// Outputs of the dynamics kernel (ż are its last `nz`).
+    buf_len_dynamics: usize,
     pub quaternions: Vec<usize>,
     /// Number of derivative evaluations.
     pub evals: u64,
@@ -193,18 +200,21 @@ impl Dynamics {
             .collect();
         let layout = *tapes.dynamics.layout();
         let mut input = vec![0.0; layout.n_inputs()];
-        let p0 = 1 + layout.nq + 2 * layout.nu;
+        let p0 = layout.p0();
         input[p0..p0 + p.len()].copy_from_slice(p);
         let n_mass = sys.nu * (sys.nu + 1) / 2;
         let nbuf = kernels.iter().map(|k| k.n_outputs()).max().unwrap_or(0);
+        let buf_len_dynamics = kernels.first().map(|k| k.n_outputs()).unwrap_or(0);
         Dynamics {
             nq: sys.nq,
             nu: sys.nu,
+            nz: sys.nz,
             backend,
             kernels,
             input,
             work,
             buf: vec![0.0; nbuf],
+            buf_len_dynamics,
             quaternions: sys.quaternions.clone(),
             evals: 0,
             n_mass,
@@ -219,13 +229,19 @@ impl Dynamics {
         }
     }
 
-    /// Sets the whole input: time, coordinates, speeds, their derivatives and the multipliers.
+    /// Length of the state vector y = \[q; u; z\].
+    pub fn n_state(&self) -> usize {
+        self.nq + self.nu + self.nz
+    }
+
+    /// Sets the whole input: time, coordinates, speeds, their derivatives and the multipliers
+    /// (the controller states keep the values last set).
     pub(super) fn set_input(&mut self, t: f64, q: &[f64], u: &[f64], udot: &[f64], lambda: &[f64]) {
-        let (nq, nu) = (self.nq, self.nu);
+        let (nq, nu, nz) = (self.nq, self.nu, self.nz);
         self.input[0] = t;
         self.input[1..1 + nq].copy_from_slice(q);
-        self.input[1 + nq..1 + nq + nu].copy_from_slice(u);
-        self.input[1 + nq + nu..1 + nq + 2 * nu].copy_from_slice(udot);
+        self.input[1 + nq..1 + nq + nu].copy_from_slice(&u[..nu]);
+        self.input[1 + nq + nu + nz..1 + nq + 2 * nu + nz].copy_from_slice(udot);
         let l0 = self.input.len() - lambda.len();
         self.input[l0..].copy_from_slice(lambda);
     }
@@ -234,12 +250,12 @@ impl Dynamics {
     /// is precomputed from the parameters but the screen of the mass matrix's pivots, which
     /// is refreshed at the next evaluation.
     pub fn set_param(&mut self, i: usize, value: f64) {
-        let p0 = 1 + self.nq + 2 * self.nu;
+        let p0 = 1 + self.nq + 2 * self.nu + self.nz;
         self.input[p0 + i] = value;
         self.until_refresh = 0;
     }
 
-    /// The input vector as last set (t, q, u, u̇, p, λ).
+    /// The input vector as last set (t, q, u, z, u̇, p, λ).
     pub(super) fn input(&self) -> &[f64] {
         &self.input
     }
@@ -287,10 +303,24 @@ impl Dynamics {
         }
     }
 
+    /// Sets t and y = \[q; u; z\] (a y without the controller states leaves them as they
+    /// were).
     pub(super) fn set_state(&mut self, t: f64, y: &[f64]) {
-        let (nq, nu) = (self.nq, self.nu);
+        let n = y.len().min(self.n_state());
         self.input[0] = t;
-        self.input[1..1 + nq + nu].copy_from_slice(&y[..nq + nu]);
+        self.input[1..1 + n].copy_from_slice(&y[..n]);
+    }
+
+    /// Holds the controller states at `z` for the evaluations that set only q, u (static
+    /// solves: equilibrium holds them at their start values).
+    pub fn hold_states(&mut self, z: &[f64]) {
+        let o = 1 + self.nq + self.nu;
+        self.input[o..o + self.nz].copy_from_slice(&z[..self.nz]);
+    }
+
+    /// The controller states' ż in the dynamics output (after a dynamics evaluation).
+    fn zdot_offset(&self) -> usize {
+        self.buf_len_dynamics - self.nz
     }
 
     /// ẏ at (t, y).
@@ -308,10 +338,14 @@ impl Dynamics {
         }
         dy[..nq].copy_from_slice(&self.buf[nu..nu + nq]);
         dy[nq..nq + nu].copy_from_slice(&self.buf[..nu]);
+        if self.nz > 0 {
+            let z0 = self.zdot_offset();
+            dy[nq + nu..nq + nu + self.nz].copy_from_slice(&self.buf[z0..z0 + self.nz]);
+        }
         if self.constrained.is_some() {
             self.constrain_accelerations(&mut dy[nq..nq + nu])?;
         }
-        if let Some(index) = dy[..nq + nu].iter().position(|v| !v.is_finite()) {
+        if let Some(index) = dy[..nq + nu + self.nz].iter().position(|v| !v.is_finite()) {
             return Err(Fault::NonFinite { index });
         }
         Ok(())
@@ -370,8 +404,8 @@ impl Dynamics {
     /// multipliers of the last derivative evaluation (reactions).
     pub fn outputs(&mut self, t: f64, y: &[f64], udot: &[f64], out: &mut [f64]) {
         self.set_state(t, y);
-        let (nq, nu) = (self.nq, self.nu);
-        self.input[1 + nq + nu..1 + nq + 2 * nu].copy_from_slice(udot);
+        let (nq, nu, nz) = (self.nq, self.nu, self.nz);
+        self.input[1 + nq + nu + nz..1 + nq + 2 * nu + nz].copy_from_slice(udot);
         if let Some(c) = &self.constrained {
             let l0 = self.input.len() - c.lambda.len();
             self.input[l0..].copy_from_slice(&c.lambda);
@@ -381,8 +415,9 @@ impl Dynamics {
 
     /// Outputs at (t, y) with the given u̇ and multipliers.
     pub fn outputs_with(&mut self, t: f64, y: &[f64], udot: &[f64], lambda: &[f64], out: &mut [f64]) {
-        let nq = self.nq;
-        self.set_input(t, &y[..nq], &y[nq..], udot, lambda);
+        let (nq, nu) = (self.nq, self.nu);
+        self.set_state(t, y);
+        self.set_input(t, &y[..nq], &y[nq..nq + nu], udot, lambda);
         self.kernels[K_OUTPUTS].eval(&self.input, &mut self.work[K_OUTPUTS], out);
     }
 

@@ -121,7 +121,7 @@ impl<'s> Watch<'s> {
             params: params.to_vec(),
             record_columns,
             outs: vec![0.0; sys.columns.len()],
-            ydot: vec![0.0; sys.nq + sys.nu],
+            ydot: vec![0.0; sys.nq + sys.nu + sys.nz],
             firings: Vec::new(),
             stopped: None,
             bad_set: None,
@@ -174,7 +174,7 @@ impl<'s> Watch<'s> {
                     self.ydot.iter_mut().for_each(|v| *v = f64::NAN);
                 }
                 dy.evals = evals;
-                dy.outputs(t, y, &self.ydot[nq..], &mut self.outs);
+                dy.outputs(t, y, &self.ydot[nq..nq + sys.nu], &mut self.outs);
             }
         }
     }

@@ -79,6 +79,17 @@ pub fn identity_kinematics(sys: &System) -> bool {
 /// Why an implicit method (`method`: its name) cannot run a model (E0609), if it cannot:
 /// BDF needs q̇ = u; generalized-α runs every model.
 pub fn unsupported(sys: &System, model: &Model, method: &str) -> Option<Diagnostic> {
+    if let Some(s) = model.states.first() {
+        return Some(
+            Diagnostic::error(
+                Code::SolverUnsupported,
+                format!("{method} cannot integrate model `{}`: it has controller states", model.name),
+            )
+            .at(s.span, "a first-order state")
+            .note("the implicit integrators are written for the second-order equations M u̇ = Q; controller states are first-order")
+            .hint("use `solver = dop853` (or dopri5)"),
+        );
+    }
     if let Some(row) = sys.constraints.rows.iter().find(|r| r.owner.is_unilateral()) {
         let contact = matches!(row.owner, crate::formulate::constraints::RowOwner::Contact(_));
         return Some(

@@ -27,15 +27,17 @@ pub struct Linear {
     /// Independent speeds (indices into the model's speeds) and the dependent ones.
     pub independent: Vec<usize>,
     pub dependent: Vec<usize>,
-    /// Reduced M, C, K (n × n, row-major) and A (2n × 2n).
+    /// Controller states: the last `nz` states of A (after the 2n mechanical ones).
+    pub nz: usize,
+    /// Reduced M, C, K (n × n, row-major) and A ((2n + nz) × (2n + nz)).
     pub m: Vec<f64>,
     pub c: Vec<f64>,
     pub k: Vec<f64>,
     pub a: Vec<f64>,
-    /// Input matrix (2n × inputs, row-major) of ẋ = A x + B w: w the inputs' increments
+    /// Input matrix ((2n + nz) × inputs, row-major) of ẋ = A x + B w: w the inputs' increments
     /// \[N or N·m\].
     pub b: Vec<f64>,
-    /// Output matrix (outputs × 2n, row-major) of y = C x + D w: outputs in display units.
+    /// Output matrix (outputs × (2n + nz), row-major) of y = C x + D w: outputs in display units.
     pub c_out: Vec<f64>,
     /// Feedthrough (outputs × inputs, row-major): accelerations respond to loads at once.
     pub d: Vec<f64>,
@@ -77,6 +79,8 @@ pub enum LinearError {
     MovingLoop,
     /// Moving state of a model whose q̇ = N(q) u has N depending on q (ball and free joints).
     MovingRotation,
+    /// Controller states with a moving closed loop or a motion input.
+    States,
     Eigen,
 }
 
@@ -98,6 +102,8 @@ pub struct LinearTapes<'t> {
     /// `formulate::implicit::curvature`, for moving states of closed loops (`None`:
     /// refused, `LinearError::MovingLoop`).
     pub curvature: Option<&'t crate::backend::tape::Tape>,
+    /// `formulate::implicit::state_jacobian`, for models with controller states.
+    pub states: Option<&'t crate::backend::tape::Tape>,
 }
 
 /// How one input enters the linear model.
@@ -173,7 +179,8 @@ fn eval_tape(dy: &Dynamics, tape: &crate::backend::tape::Tape) -> Vec<f64> {
 /// with the eigenvalues.
 pub fn linearize(dy: &mut Dynamics, sys: &System, t: f64, y: &[f64], tapes: &LinearTapes) -> Result<Linear, LinearError> {
     let mut lin = matrices(dy, sys, t, y, tapes)?;
-    lin.eigen = eigen_modes(&DMatrix::from_row_slice(2 * lin.independent.len(), 2 * lin.independent.len(), &lin.a), lin.independent.len())?;
+    let ns = 2 * lin.independent.len() + lin.nz;
+    lin.eigen = eigen_modes(&DMatrix::from_row_slice(ns, ns, &lin.a), lin.independent.len())?;
     Ok(lin)
 }
 
@@ -182,7 +189,7 @@ pub fn linearize(dy: &mut Dynamics, sys: &System, t: f64, y: &[f64], tapes: &Lin
 pub fn matrices(dy: &mut Dynamics, sys: &System, t: f64, y: &[f64], tapes: &LinearTapes) -> Result<Linear, LinearError> {
     let (nq, nu) = (sys.nq, sys.nu);
     let q = &y[..nq];
-    let u = &y[nq..];
+    let u = &y[nq..nq + nu];
     // Increments along the speeds, δq = N δx, change as δẋ = δu only where N is constant; a
     // moving ball or free joint (N(q): quaternions, child-axes velocities) adds the kinematic
     // term δẋ = δu + N⁺(D − Ṅ) δx (`formulate::implicit::kinematic_terms`), formed here for
@@ -229,6 +236,9 @@ pub fn matrices(dy: &mut Dynamics, sys: &System, t: f64, y: &[f64], tapes: &Line
             }
         }
     }
+    if kkt && sys.nz > 0 {
+        return Err(LinearError::States);
+    }
     if kkt {
         let ctx =
             MovingLoop { t, q, u, udot: &udot, lam: &lam, active_rows: &active_rows, g_rows: &g_rows, dependent: &dependent, kinematic };
@@ -240,8 +250,16 @@ pub fn matrices(dy: &mut Dynamics, sys: &System, t: f64, y: &[f64], tapes: &Line
     let b2 = &minv * &fmat;
     let mut bmat = DMatrix::<f64>::zeros(2 * n, nw);
     bmat.view_mut((n, 0), (n, nw)).copy_from(&b2);
-    let (c_out, d_out) = output_matrices(dy, tapes, &at, &z, &a, &b2, &motion_of);
+    let (mut c_out, d_out) = output_matrices(dy, tapes, &at, &z, &a, &b2, &motion_of);
+    if sys.nz > 0 {
+        if motion_of.iter().any(|m| m.is_some()) {
+            return Err(LinearError::States);
+        }
+        dy.set_input(t, q, u, &udot, &lam);
+        (a, bmat, c_out) = with_states(dy, sys, tapes, &z, &minv, &mfull, a, bmat, c_out)?;
+    }
     Ok(Linear {
+        nz: sys.nz,
         independent,
         dependent,
         m: flat(&mr),
@@ -258,15 +276,76 @@ pub fn matrices(dy: &mut Dynamics, sys: &System, t: f64, y: &[f64], tapes: &Line
     })
 }
 
+/// A, B and C (row-major, C's rows flattened) of a linear model with its controller states.
+type WithStates = (DMatrix<f64>, DMatrix<f64>, Vec<f64>);
+
+/// The linear model with the controller states z appended to the mechanical states
+/// x = \[δx; δẋ\] (`formulate::implicit::state_jacobian` at the input the dynamics holds):
+///
+///   M_r δẍ + C_r δẋ + K_r δx = Zᵀ M U_z δz + F w,   δż = F_x Z δx + F_u Z δẋ + F_z δz,
+///
+/// (M U_z δz: the generalized load of a state increment, with U_z = ∂u̇/∂z of the
+/// unconstrained accelerations and λ held), so A gains the column block
+/// \[0; M_r⁻¹ Zᵀ M U_z\] and the row block \[F_x Z, F_u Z, F_z\]; B gains zero rows (the loads
+/// do not enter ż directly), and C the columns Y_z + Y_u̇ Z A₂₃.
+#[allow(clippy::too_many_arguments)]
+fn with_states(
+    dy: &mut Dynamics,
+    sys: &System,
+    tapes: &LinearTapes,
+    z: &DMatrix<f64>,
+    minv: &DMatrix<f64>,
+    mfull: &DMatrix<f64>,
+    a: DMatrix<f64>,
+    b: DMatrix<f64>,
+    c_out: Vec<f64>,
+) -> Result<WithStates, LinearError> {
+    let (nz, nu, ny) = (sys.nz, sys.nu, sys.outputs.len());
+    let n = z.ncols();
+    let j = eval_tape(dy, tapes.states.ok_or(LinearError::States)?);
+    let fx = DMatrix::from_fn(nz, nu, |i, k| j[i * nu + k]);
+    let o = nz * nu;
+    let fu = DMatrix::from_fn(nz, nu, |i, k| j[o + i * nu + k]);
+    let o = 2 * nz * nu;
+    let fz = DMatrix::from_fn(nz, nz, |i, k| j[o + i * nz + k]);
+    let o = 2 * nz * nu + nz * nz;
+    let uz = DMatrix::from_fn(nu, nz, |i, k| j[o + i * nz + k]);
+    let o = 3 * nz * nu + nz * nz;
+    let yz = DMatrix::from_fn(ny, nz, |i, k| j[o + i * nz + k]);
+    let ns = 2 * n + nz;
+    let mut full = DMatrix::<f64>::zeros(ns, ns);
+    full.view_mut((0, 0), (2 * n, 2 * n)).copy_from(&a);
+    let a23 = minv * z.transpose() * mfull * &uz;
+    full.view_mut((n, 2 * n), (n, nz)).copy_from(&a23);
+    full.view_mut((2 * n, 0), (nz, n)).copy_from(&(&fx * z));
+    full.view_mut((2 * n, n), (nz, n)).copy_from(&(&fu * z));
+    full.view_mut((2 * n, 2 * n), (nz, nz)).copy_from(&fz);
+    let nw = b.ncols();
+    let mut bfull = DMatrix::<f64>::zeros(ns, nw);
+    bfull.view_mut((0, 0), (2 * n, nw)).copy_from(&b);
+    let Some(otape) = tapes.outputs else {
+        return Ok((full, bfull, c_out));
+    };
+    let (_, _, yud, _) = output_jacobians(dy, otape, nu, tapes.n_loads);
+    let cz = &yz + yud * z * &a23;
+    // C's rows (2n each) gain the z columns at their end.
+    let mut out = Vec::with_capacity(ny * ns);
+    for i in 0..ny {
+        out.extend_from_slice(&c_out[i * 2 * n..(i + 1) * 2 * n]);
+        out.extend((0..nz).map(|k| cz[(i, k)]));
+    }
+    Ok((full, bfull, out))
+}
+
 /// Consistent accelerations and multipliers at (t, y); the multipliers padded to every row.
 fn operating_point(dy: &mut Dynamics, sys: &System, t: f64, y: &[f64]) -> Result<(Vec<f64>, Vec<f64>), LinearError> {
     let (nq, nu) = (sys.nq, sys.nu);
     let (udot, lambda) = if dy.constrained.is_some() {
         dy.augmented_start(t, y).map_err(|_| LinearError::Accelerations)?
     } else {
-        let mut d = vec![0.0; nq + nu];
+        let mut d = vec![0.0; nq + nu + sys.nz];
         dy.rhs(t, y, &mut d).map_err(|_| LinearError::Accelerations)?;
-        (d[nq..].to_vec(), Vec::new())
+        (d[nq..nq + nu].to_vec(), Vec::new())
     };
     let nl = sys.constraints.len();
     let mut lam = vec![0.0; nl];
@@ -600,6 +679,7 @@ fn moving_loop_matrices(
     let fmat = -(&zt * &rw);
     let (c_out, d_out) = moving_outputs(dy, tapes, p, z, &y, &udot_cols);
     Ok(Linear {
+        nz: 0,
         independent,
         dependent: p.dependent.to_vec(),
         m: flat(&mr),
@@ -712,7 +792,8 @@ pub fn unit_shape(shape: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
 /// Eigenvalues and position shapes of A (faer's real non-symmetric eigensolver), one per
 /// conjugate pair, sorted by natural frequency.
 pub fn eigen_modes(a: &DMatrix<f64>, n: usize) -> Result<Vec<EigenMode>, LinearError> {
-    let m = 2 * n;
+    // (2n mechanical states, then any controller states.)
+    let m = a.nrows();
     if m == 0 {
         return Ok(Vec::new());
     }

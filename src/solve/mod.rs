@@ -178,7 +178,7 @@ impl<'s> Recorder<'s> {
             work: 0.0,
             balance_drift: 0.0,
             balance_ok: true,
-            scratch: Vec::with_capacity(sys.nq + sys.nu),
+            scratch: Vec::with_capacity(sys.nq + sys.nu + sys.nz),
             bar: progress::Progress::new(spec.progress, spec.settings.control.t_end, "simulate"),
         }
     }
@@ -297,7 +297,7 @@ pub fn simulate(dy: &mut Dynamics, sys: &System, model: &Model, y0: &[f64], spec
     dy.arm_guards(sys, &spec.params, y0);
     let times = sample_times(spec.settings.control.t_end, spec.every);
     let mut rec = Recorder::new(sys, spec, times.len());
-    let mut ydot = vec![0.0; sys.nq + sys.nu];
+    let mut ydot = vec![0.0; sys.nq + sys.nu + sys.nz];
     let need_udot = sys.outputs_need_udot || sys.outputs_need_lambda;
     let nq = sys.nq;
     let mut watch = events::Watch::new(sys, &spec.events, &spec.params, &spec.columns, spec.param_check.clone());
@@ -312,7 +312,7 @@ pub fn simulate(dy: &mut Dynamics, sys: &System, model: &Model, y0: &[f64], spec
         if !need_udot {
             dy.evals = evals;
         }
-        dy.outputs(t, y, &ydot[nq..], &mut rec.outs);
+        dy.outputs(t, y, &ydot[nq..nq + sys.nu], &mut rec.outs);
         rec.record(dy, t, y, Some(&ydot));
     });
     let error = result.err().map(|reason| stop_diagnostic(sys, model, &reason));
@@ -344,7 +344,7 @@ pub fn simulate_implicit(dy: &mut Dynamics, sys: &System, model: &Model, y0: &[f
         let evals = dy.evals;
         ydot.resize(smp.y.len(), 0.0);
         if dy.rhs(smp.t, smp.y, &mut ydot).is_err() {
-            ydot = if dy.identity_kinematics { smp.y[nq..].to_vec() } else { dy.kinematic_rates(smp.t, smp.y) };
+            ydot = if dy.identity_kinematics { smp.y[nq..nq + dy.nu].to_vec() } else { dy.kinematic_rates(smp.t, smp.y) };
             ydot.truncate(nq);
             ydot.extend_from_slice(smp.udot);
         }

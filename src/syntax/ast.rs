@@ -235,6 +235,11 @@ pub enum StmtKind {
         target: Expr,
         body: Option<Block>,
     },
+    /// `state NAME { … }`.
+    State {
+        name: DeclName,
+        body: Block,
+    },
     /// `runway NAME { … }`.
     Runway {
         name: DeclName,

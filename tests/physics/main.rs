@@ -6,6 +6,7 @@ mod common;
 
 mod beams;
 mod constrained;
+mod controller_states;
 mod elements;
 mod events;
 mod fe_mesh;

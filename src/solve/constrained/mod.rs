@@ -335,7 +335,8 @@ impl Dynamics {
         let kr = self.k_residual.ok_or(Fault::MassMatrix { pivot: 0 })?;
         let zeros_u = vec![0.0; nu];
         let zeros_l = vec![0.0; nc];
-        self.set_input(t, &y[..nq], &y[nq..], &zeros_u, &zeros_l);
+        self.set_state(t, y);
+        self.set_input(t, &y[..nq], &y[nq..nq + nu], &zeros_u, &zeros_l);
         let mut r0 = vec![0.0; nu];
         self.eval_kernel(kr, &mut r0);
         let mut acc = vec![0.0; nc * nu + nc];

@@ -25,6 +25,7 @@ fn rule_name(r: Rule) -> Option<&'static str> {
         Rule::spring_decl => "`spring_damper`",
         Rule::output_decl => "`output`",
         Rule::runway_decl => "`runway`",
+        Rule::state_decl => "`state`",
         Rule::contact_decl => "`contact`",
         Rule::point_decl => "`point`",
         Rule::for_stmt => "`for`",

@@ -358,6 +358,7 @@ impl Cx {
             | Rule::output_decl
             | Rule::input_decl
             | Rule::runway_decl
+            | Rule::state_decl
             | Rule::point_decl => self.element_decl(p),
             Rule::report_stmt => {
                 let mut it = p.into_inner();
@@ -483,6 +484,13 @@ impl Cx {
                 let target = self.expr(it.next().unwrap());
                 let body = it.next().map(|b| self.block(b));
                 StmtKind::Input { name, target, body }
+            }
+            Rule::state_decl => {
+                let mut it = p.into_inner();
+                it.next();
+                let name = self.decl_name(it.next().unwrap());
+                let body = self.block(it.next().unwrap());
+                StmtKind::State { name, body }
             }
             Rule::runway_decl => {
                 let mut it = p.into_inner();

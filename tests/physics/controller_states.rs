@@ -1,0 +1,173 @@
+//! Controller states (`state NAME { initial, derivative, min, max, rate_limit }`): first-order
+//! states of the equations beside the joints' coordinates and speeds, simulated and
+//! linearized, each against its closed form.
+
+use crate::common;
+use mbdc::backend::Backend;
+
+/// The sample of column `name` at time `t` (a recorded sample time).
+fn at(tr: &mbdc::solve::Trajectory, name: &str, t: f64) -> f64 {
+    let k = tr.times.iter().position(|s| (s - t).abs() < 1e-12).unwrap_or_else(|| panic!("no sample at {t}"));
+    common::col(tr, name)[k]
+}
+
+/// A first-order lag of a moving cart's speed, ẋ_f = (v − x_f)/τ with v constant, and a
+/// decaying state ż = −z/τ₂: x_f = v (1 − e^(−t/τ)), z = z₀ e^(−t/τ₂). DOP853 at rtol 1e-10
+/// keeps both within 1e-9 of the closed form (relative to their scale, 1).
+const LAG: &str = r#"
+model Lag {
+    gravity = [0, 0, 0] m/s^2
+    body cart: rigid { mass = 2 kg, inertia = [1, 1, 1] kg*m^2 }
+    joint slide: prismatic(ground, cart, axis = x)
+    state decay { initial = 1 m, derivative = -decay / 0.5 s }
+    state filtered { initial = 0 m/s, derivative = (rate(slide) - filtered) / 0.1 s }
+    output z = decay
+    output v = rate(slide)
+    output vf = filtered
+}
+simulate run on Lag {
+    duration = 2 s
+    rtol = 1e-10
+    atol = 1e-12
+    initial slide.rate = 1 m/s
+}
+"#;
+
+#[test]
+fn a_first_order_lag_follows_its_exponential() {
+    let s = common::compile_text(LAG);
+    for backend in [Backend::Interp, Backend::Cranelift] {
+        let tr = common::run_session(&s, backend);
+        for &t in &[0.1, 0.5, 1.0, 2.0] {
+            let z = at(&tr, "z", t);
+            assert!((z - (-t / 0.5f64).exp()).abs() < 1e-9, "{backend:?}: z({t}) = {z}");
+            let vf = at(&tr, "vf", t);
+            assert!((vf - (1.0 - (-t / 0.1f64).exp())).abs() < 1e-9, "{backend:?}: vf({t}) = {vf}");
+        }
+        // The cart is not loaded by the filter: its speed stays 1 m/s.
+        assert!(common::col(&tr, "v").iter().all(|v| (v - 1.0).abs() < 1e-12));
+    }
+}
+
+/// An integrator with anti-windup: ż = +1 /s until t = 1 s, then −1 /s, held between −∞ and
+/// `max` = 0.5. It reaches the limit at t = 0.5 s and holds there (a plain integrator would
+/// wind up to 1.0 by t = 1 s); once the input turns it leaves the limit at once, so
+/// z(1.2 s) = 0.3 (without anti-windup: 0.8). A rate limiter: ẏ = clamp((1 − y)/τ, ±2 /s)
+/// with τ = 1 ms follows the ramp y = 2t until y is within 2τ of 1, then the lag: y(0.25 s) =
+/// 0.5 exactly. The step control finds the kinks (the derivative jumps): 1e-6.
+const LIMITS: &str = r#"
+model Limits {
+    gravity = [0, 0, 0] m/s^2
+    body cart: rigid { mass = 1 kg, inertia = [1, 1, 1] kg*m^2 }
+    joint slide: prismatic(ground, cart, axis = x)
+    state wound { initial = 0, derivative = if t < 1 s { 1 / 1 s } else { -1 / 1 s }, max = 0.5 }
+    state ramp { initial = 0, derivative = (1 - ramp) / 1 ms, rate_limit = 2 / 1 s }
+    output w = wound
+    output r = ramp
+}
+simulate run on Limits {
+    duration = 1.5 s
+    rtol = 1e-10
+    atol = 1e-12
+    max_step = 1 ms
+    record every 10 ms
+}
+"#;
+
+#[test]
+fn anti_windup_holds_at_the_limit_and_a_rate_limiter_ramps() {
+    let s = common::compile_text(LIMITS);
+    let tr = common::run_session(&s, Backend::Interp);
+    for (t, want) in [(0.3, 0.3), (0.5, 0.5), (0.8, 0.5), (1.0, 0.5), (1.2, 0.3), (1.5, 0.0)] {
+        let w = at(&tr, "w", t);
+        assert!((w - want).abs() < 1e-6, "w({t}) = {w}, want {want}");
+    }
+    for (t, want) in [(0.1, 0.2), (0.25, 0.5), (0.4, 0.8)] {
+        let r = at(&tr, "r", t);
+        assert!((r - want).abs() < 1e-6, "r({t}) = {r}, want {want}");
+    }
+    // After the ramp (y = 1 − 2τ at t ≈ 0.499 s) the lag closes in: y(1 s) = 1 to 1e-9.
+    assert!((at(&tr, "r", 1.0) - 1.0).abs() < 1e-9);
+}
+
+/// A mass on a spring under integral control of its position, m ẍ = −k x − k_i s, ṡ = x
+/// (the joint load `force = ki * s` resists like a spring): the linear model's A is
+/// [[0, 1, 0], [−k/m, 0, −k_i/m], [1, 0, 0]] exactly and its eigenvalues are the roots of
+/// λ³ + (k/m) λ + k_i/m = 0 (m = 1 kg, k = 4 N/m, k_i = 2 N/(m·s)): each residual of the
+/// characteristic polynomial below 1e-10 of its scale.
+const SERVO: &str = r#"
+model Servo {
+    gravity = [0, 0, 0] m/s^2
+    param ki = 2 N/(m*s)
+    body cart: rigid { mass = 1 kg, inertia = [1, 1, 1] kg*m^2 }
+    joint slide: prismatic(ground, cart, axis = x) { force = ki * s }
+    spring_damper spring on slide { k = 4 N/m }
+    state s { initial = 0 m*s, derivative = coordinate(slide) }
+    output pos = coordinate(slide)
+    output integral = s
+}
+linearize lin on Servo { about = given }
+"#;
+
+#[test]
+fn integral_control_linearizes_to_the_closed_loop_cubic() {
+    let s = common::compile_text(SERVO);
+    let r = mbdc::analysis::linearize(&s, 0).unwrap_or_else(|d| panic!("{}", mbdc::diag::render::to_string(&s.sources, &d.list)));
+    let a_exact = [[0.0, 1.0, 0.0], [-4.0, 0.0, -2.0], [1.0, 0.0, 0.0]];
+    assert_eq!(r.a.len(), 3);
+    for (row, exact) in r.a.iter().zip(&a_exact) {
+        for (v, e) in row.iter().zip(exact) {
+            assert!((v - e).abs() < 1e-12, "A = {:?}", r.a);
+        }
+    }
+    assert_eq!(r.states.last().map(|s| s.name.as_str()), Some("s"));
+    assert_eq!(r.states.last().map(|s| s.unit.as_str()), Some("m*s"));
+    // The output `integral` reads the state: its row of C is [0, 0, 1].
+    let row = r.outputs.iter().position(|o| o.name == "integral").unwrap();
+    assert_eq!(r.c[row], vec![0.0, 0.0, 1.0]);
+    // Three eigenvalues: one real, one conjugate pair (reported once).
+    let mut count = 0;
+    for m in &r.modes {
+        let (re, im) = (m.real, m.imag);
+        // p(λ) = λ³ + 4λ + 2 at λ = re + i im.
+        let (l2r, l2i) = (re * re - im * im, 2.0 * re * im);
+        let (l3r, l3i) = (l2r * re - l2i * im, l2r * im + l2i * re);
+        let (pr, pi) = (l3r + 4.0 * re + 2.0, l3i + 4.0 * im);
+        assert!(pr.hypot(pi) < 1e-10 * 10.0, "p({re} + {im} i) = {pr} + {pi} i");
+        count += if im > 0.0 { 2 } else { 1 };
+    }
+    assert_eq!(count, 3, "{:?}", r.modes);
+}
+
+/// Speed control of a flywheel against a constant load torque T_d by a PI law,
+/// T = k_p (ω_ref − ω) + k_i s with ṡ = ω_ref − ω: the integral removes the error, so ω → ω_ref
+/// and k_i s → T_d (a proportional law alone would leave ω_ref − T_d/k_p). With J = 2 kg·m²,
+/// k_p = 20 N·m·s, k_i = 50 N·m the error obeys J ë + k_p ė + k_i e = 0, critically damped
+/// with the double root −5 /s: after 10 s it is below 10 e^(−50) of its scale, so the
+/// tolerance is the integrator's, 1e-7.
+const FLYWHEEL: &str = r#"
+model Flywheel {
+    gravity = [0, 0, 0] m/s^2
+    param omega_ref = 10 rad/s
+    param load = 30 N*m
+    body wheel: rigid { mass = 10 kg, inertia = [2, 2, 2] kg*m^2 }
+    joint spin: revolute(ground, wheel, axis = z) {
+        torque = load - 20 N*m*s/rad * (omega_ref - rate(spin)) - 50 N*m/rad * integral
+    }
+    state integral { initial = 0 rad, derivative = omega_ref - rate(spin) }
+    output omega = rate(spin)
+    output held = 50 N*m/rad * integral
+}
+simulate run on Flywheel { duration = 10 s, rtol = 1e-10, atol = 1e-12 }
+"#;
+
+#[test]
+fn a_pi_speed_controller_removes_the_steady_error() {
+    let s = common::compile_text(FLYWHEEL);
+    let tr = common::run_session(&s, Backend::Interp);
+    let last = tr.times.len() - 1;
+    let omega = common::col(&tr, "omega")[last];
+    assert!((omega - 10.0).abs() < 1e-7, "ω = {omega}");
+    let held = common::col(&tr, "held")[last];
+    assert!((held - 30.0).abs() < 1e-6, "k_i s = {held}");
+}
