@@ -82,6 +82,7 @@ pub const STDLIB: &[(&str, &str)] = &[
     ("std::wheel", include_str!("../stdlib/std/wheel.mbd")),
     ("std::rotor", include_str!("../stdlib/std/rotor.mbd")),
     ("std::tire", include_str!("../stdlib/std/tire.mbd")),
+    ("std::control", include_str!("../stdlib/std/control.mbd")),
 ];
 
 /// All source texts of one compilation.

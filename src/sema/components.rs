@@ -174,8 +174,13 @@ impl<'a> Elaborator<'a> {
         let r = match given {
             Some((e, pcx)) => {
                 // Read where the instance is written: its diagnostics belong to the parent.
+                // An argument may be a quantity of the motion (`input = rate(shaft)` of a
+                // controller): where the component uses it, the checks of that place apply
+                // (a geometry or a mass must be static, a joint load may read only joint
+                // states, …), as if the expression were written there.
                 let saved = std::mem::replace(&mut self.current_instance, pcx.instance.map(|p| (m, p)));
-                let v = self.eval(e, &pcx).and_then(|v| self.check_parameter(v, param, e.span, &what));
+                let acx = Cx { measure_model: Some(m), ..pcx.clone() };
+                let v = self.eval(e, &acx).and_then(|v| self.check_parameter(v, param, e.span, &what));
                 self.current_instance = saved;
                 v
             }

@@ -171,3 +171,130 @@ fn a_pi_speed_controller_removes_the_steady_error() {
     let held = common::col(&tr, "held")[last];
     assert!((held - 30.0).abs() < 1e-6, "k_i s = {held}");
 }
+
+/// The blocks of `std::control` as components: a low-pass filter of the cart's speed (an
+/// argument that is a quantity of the motion), y = v (1 − e^(−t/τ)); a limited integrator of
+/// a constant, held at its maximum; and a rate limiter of a step, ramping at its rate. Each
+/// against its closed form, as the hand-written states above.
+const BLOCKS: &str = r#"
+use std::control::{LowPass, LimitedIntegrator, RateLimiter}
+model Blocks {
+    gravity = [0, 0, 0] m/s^2
+    body cart: rigid { mass = 2 kg, inertia = [1, 1, 1] kg*m^2 }
+    joint slide: prismatic(ground, cart, axis = x)
+    instance filter = LowPass(input = rate(slide), tau = 0.1 s, initial = 0 m/s)
+    instance held = LimitedIntegrator(input = 2 N/s, initial = 0 N, min = -1 N, max = 1 N)
+    instance ramp = RateLimiter(input = 1 rad, rate = 2 rad/s, initial = 0 rad)
+    output vf = filter.y
+    output h = held.y
+    output r = ramp.y
+}
+simulate run on Blocks {
+    duration = 1 s
+    rtol = 1e-10
+    atol = 1e-12
+    max_step = 1 ms
+    record every 10 ms
+    initial slide.rate = 1 m/s
+}
+"#;
+
+#[test]
+fn std_control_blocks_follow_their_closed_forms() {
+    let s = common::compile_text(BLOCKS);
+    let tr = common::run_session(&s, Backend::Interp);
+    for &t in &[0.1, 0.3, 1.0] {
+        let vf = at(&tr, "vf", t);
+        assert!((vf - (1.0 - (-t / 0.1f64).exp())).abs() < 1e-9, "vf({t}) = {vf}");
+    }
+    for (t, want) in [(0.2, 0.4), (0.5, 1.0), (1.0, 1.0)] {
+        assert!((at(&tr, "h", t) - want).abs() < 1e-6, "h({t})");
+    }
+    for (t, want) in [(0.1, 0.2), (0.25, 0.5)] {
+        assert!((at(&tr, "r", t) - want).abs() < 1e-6, "r({t})");
+    }
+}
+
+/// Braking with anti-skid, written in the language: the brake torque is a controller state
+/// driven by the slip error, Ṫ = k (κ − κ*) (an integral law on the slip ratio, the
+/// pressure-bias modulation of aircraft anti-skid), held between 0 and its maximum. On the
+/// Magic Formula μ(κ) = d sin(c atan(bκ)) (b = 10, c = 1.9, d = 0.8; Pacejka 2012, §4.3.2) the
+/// law holds κ at κ* = −0.1, where μ(κ*) = 0.797, so the vehicle of mass M on a tire of load W
+/// decelerates at μ(κ*) W / M; a locked wheel (held by the brake at its maximum from the
+/// start, no anti-skid) slides at μ(−1) = d sin(c atan(b)) = 0.271 and stops in V²M/(2 μ(−1) W). Every braked stop
+/// is at least V²M/(2 d W) long (d is the largest friction the tire has).
+fn braked(law: &str, spin: &str) -> String {
+    format!(
+        r#"
+use std::tire::magic_formula
+model Braked {{
+    space   = planar
+    gravity = [0, -9.81] m/s^2
+    const k_tire = 1e6 N/m
+    const r_l = 0.5 m - 999 kg * 9.81 m/s^2 / k_tire
+    body cart: rigid {{ mass = 1 kg, inertia = 1 kg*m^2, at = [0, 0.5] m }}
+    body frame: rigid {{ mass = 990 kg, inertia = 1 kg*m^2, at = [0, 0.5] m }}
+    body hub: rigid {{ mass = 9 kg, inertia = 10 kg*m^2, at = [0, 0.5] m }}
+    joint roll: prismatic(ground, cart, axis = x) {{ rate = 20 m/s }}
+    joint heave: prismatic(cart, frame, axis = y) {{ initial = -999 kg * 9.81 m/s^2 / k_tire }}
+    joint spin: revolute(frame, hub, at = [0, 0.5] m) {{
+        rate = {spin}
+        torque = brake * clamp(rate(spin) / 0.01 rad/s, -1, 1)
+    }}
+    state brake {{ {law}, min = 0 N*m, max = 6000 N*m }}
+    runway strip {{ }}
+    contact tire: wheel(hub, strip) {{
+        radius    = 0.5 m
+        stiffness = k_tire
+        friction  = magic_formula(slip, b = 10, c = 1.9, d = 0.8)
+    }}
+    output distance = coordinate(roll)
+    output speed = rate(roll)
+    output slip = tire.slip
+    output load = tire.force
+}}
+simulate rto on Braked {{
+    duration = 10 s
+    rtol = 1e-9
+    atol = 1e-11
+    record every 1 ms
+    when stopped: rate(roll) < 0.05 m/s {{ stop }}
+}}
+"#
+    )
+}
+
+#[test]
+fn anti_skid_holds_the_slip_and_stops_near_the_friction_peak() {
+    let (m, v) = (1000.0, 20.0);
+    let mu = |k: f64| 0.8 * (1.9 * (10.0 * k).atan()).sin();
+    let abs = common::run_session(
+        &common::compile_text(&braked("initial = 0 N*m, derivative = 2e5 N*m/s * (tire.slip + 0.1)", "-20 m/s / r_l * 1 rad")),
+        Backend::Interp,
+    );
+    let locked =
+        common::run_session(&common::compile_text(&braked("initial = 6000 N*m, derivative = 0 N*m/s", "0 rad/s")), Backend::Interp);
+    let w = common::col(&abs, "load")[0];
+    // Regulated: from 1 s to 2 s the slip stays at κ* and the deceleration is μ(κ*) W / M
+    // (the sampled speed's slope over 1 s; the law's transient has settled by 1 s).
+    let (slip, speed) = (common::col(&abs, "slip"), common::col(&abs, "speed"));
+    let (i1, i2) = (1000, 2000);
+    assert!(slip[i1..=i2].iter().all(|k| (k + 0.1).abs() < 1e-3), "slip off κ*");
+    let decel = (speed[i1] - speed[i2]) / (abs.times[i2] - abs.times[i1]);
+    assert!((decel / (mu(0.1) * w / m) - 1.0).abs() < 2e-3, "deceleration {decel} vs {}", mu(0.1) * w / m);
+    // Stopping distances (to 0.05 m/s): the bound V²M/(2dW), the locked wheel's closed form.
+    let d_abs = *common::col(&abs, "distance").last().unwrap();
+    let d_locked = *common::col(&locked, "distance").last().unwrap();
+    let bound = v * v * m / (2.0 * 0.8 * w);
+    let sliding = v * v * m / (2.0 * mu(1.0) * w);
+    // The law fills the brake from zero at no more than k |κ*| = 2e4 N·m/s, up to the
+    // regulated torque ≈ μ(κ*) W r_l: at most that fill time t_f at V, then the regulated
+    // stop V²M/(2 μ(κ*) W).
+    let t_fill = mu(0.1) * w * (0.5 - w / 1e6) / 2e4;
+    let upper = v * v * m / (2.0 * mu(0.1) * w) + v * t_fill;
+    assert!(d_abs > bound && d_abs < upper, "anti-skid {d_abs} m, bound {bound} m, upper {upper} m");
+    // The locked wheel (not turning from the start) slides all the way; below 1 m/s the slip ratio is taken over `low_speed`, which shortens the slide by less
+    // than V_low²M/(2 μ(−1) W) ≈ 0.2 m.
+    assert!((d_locked - sliding).abs() < 0.3, "locked {d_locked} m, closed form {sliding} m");
+    assert!(d_abs < 0.5 * d_locked);
+}
