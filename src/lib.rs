@@ -31,6 +31,7 @@ pub mod driver;
 pub mod eqn;
 pub mod fem;
 pub mod fmt;
+pub mod fmu;
 pub mod formulate;
 pub mod ground;
 pub mod kinds;

@@ -70,6 +70,13 @@ enum EqsFormat {
     Dump,
 }
 
+/// The back ends an FMU can carry (rustc would need a toolchain on the importer's machine).
+#[derive(Clone, Copy, ValueEnum, PartialEq, Eq)]
+enum FmuBackend {
+    Interp,
+    Cranelift,
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Check model files and report every problem found.
@@ -177,6 +184,27 @@ enum Command {
         /// Report files that are not formatted (E0704) instead of rewriting them.
         #[arg(long)]
         check: bool,
+    },
+    /// Build an FMI 3.0 co-simulation FMU of a `simulate` analysis (docs/fmi.md): its model,
+    /// parameters, inputs and recorded outputs, integrated with its integrator.
+    Fmu {
+        file: PathBuf,
+        /// The `simulate` analysis the FMU runs.
+        #[arg(long)]
+        analysis: String,
+        /// The FMU file to write.
+        #[arg(short, long)]
+        output: PathBuf,
+        /// What evaluates the equations inside the FMU: `cranelift` compiles in process at
+        /// instantiation, `interp` starts at once (no Rust toolchain is needed for either).
+        #[arg(long, value_enum, default_value = "cranelift")]
+        backend: FmuBackend,
+        /// Override a parameter: `--set 'theta0=150 deg'` (the FMU's start value).
+        #[arg(long = "set", value_name = "NAME=VALUE")]
+        sets: Vec<String>,
+        /// Print nothing but errors.
+        #[arg(short, long)]
+        quiet: bool,
     },
     /// Print the explanation of a diagnostic code: `mbdc explain E0301`.
     Explain {
@@ -548,6 +576,16 @@ fn run(command: Command, timings: bool) -> ExitCode {
             exit(mbdc::fmt::run(&files, mode, format()))
         }
         Command::Explain { code } => explain(&code),
+        Command::Fmu { file, analysis, output, backend, sets, quiet } => {
+            let backend = match backend {
+                FmuBackend::Interp => "interp",
+                FmuBackend::Cranelift => "cranelift",
+            };
+            match parse_sets(&sets) {
+                Ok(sets) => fmu(&file, &analysis, &output, backend, &sets, quiet),
+                Err(e) => usage_error(&e),
+            }
+        }
         Command::Sim { file, analysis, output, backend, sets, quiet } => {
             let empty = ("analysis", "add e.g. `simulate run on MODEL { duration = 10 s }` to the file");
             let (c, selected) = match compile_runs(&file, &sets, AnalysisCommand::Sim, analysis.as_deref(), quiet, empty) {
@@ -619,6 +657,56 @@ fn run(command: Command, timings: bool) -> ExitCode {
 }
 
 /// `mbdc check` of one file; false when it has errors.
+/// `mbdc fmu`: the file compiled for the analysis, checked exportable, written with the
+/// binary found beside `mbdc`.
+fn fmu(file: &std::path::Path, analysis: &str, output: &std::path::Path, backend: &str, sets: &[(String, String)], quiet: bool) -> ExitCode {
+    let built = driver::load_for(file, sets, Some(analysis)).and_then(|s| Compiled::build_selected(s, &|a| a.name == analysis));
+    let c = match built {
+        Ok(c) => c,
+        Err(f) => {
+            emit_all(&f.sources, &f.diags);
+            return ExitCode::from(1);
+        }
+    };
+    if !quiet && !c.diags.is_empty() {
+        emit_all(&c.sources, &c.diags);
+    }
+    let i = match mbdc::fmu::find_analysis(&c, analysis) {
+        Ok(i) => i,
+        Err(d) => {
+            emit(&c.sources, &[d]);
+            return ExitCode::from(1);
+        }
+    };
+    let written = mbdc::fmu::binary_path()
+        .map_err(|d| {
+            let mut ds = mbdc::Diagnostics::new();
+            ds.push(d);
+            ds
+        })
+        .and_then(|binary| mbdc::fmu::write(&c, i, sets, backend, &binary, output));
+    match written {
+        Ok(vars) => {
+            if !quiet {
+                let count = |f: fn(&mbdc::fmu::variables::Role) -> bool| vars.iter().filter(|v| f(&v.role)).count();
+                use mbdc::fmu::variables::Role;
+                say(&format!(
+                    "{analysis}: FMI 3.0 co-simulation FMU ({} parameters, {} inputs, {} outputs, {backend} backend) -> {}",
+                    count(|r| matches!(r, Role::Parameter(_))),
+                    count(|r| matches!(r, Role::Input(_))),
+                    count(|r| matches!(r, Role::Output(_))),
+                    output.display()
+                ));
+            }
+            ExitCode::SUCCESS
+        }
+        Err(d) => {
+            emit_all(&c.sources, &d);
+            ExitCode::from(1)
+        }
+    }
+}
+
 fn check_one(f: &std::path::Path, verbose: bool, timings: bool) -> bool {
     let checked = driver::check_file(f);
     if timings {

@@ -22,7 +22,7 @@ pub mod linearize;
 pub mod modes;
 pub mod registry;
 pub mod simulate;
-mod start;
+pub(crate) mod start;
 pub mod sweep;
 
 pub use check::{check, Checked, ModelReport};

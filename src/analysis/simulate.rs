@@ -179,7 +179,7 @@ pub fn sim_report(c: &Compiled, analysis: usize, tr: &Trajectory) -> Result<Opti
 }
 
 /// E0702 (or E0703 for a refused cache) when the compiled back end cannot start.
-fn jit_diagnostic(a: &hir::Analysis, e: JitError) -> Diagnostics {
+pub(crate) fn jit_diagnostic(a: &hir::Analysis, e: JitError) -> Diagnostics {
     let hint = match &e {
         JitError::RustcMissing(_) => {
             "install a Rust toolchain (rustc on PATH, or its path in $RUSTC), or run with `--backend interp`".to_string()
@@ -210,7 +210,7 @@ fn jit_diagnostic(a: &hir::Analysis, e: JitError) -> Diagnostics {
 
 /// The start of an `start = equilibrium` run: the steady state (at rest, but for driven
 /// joints turning at their rate), with the drives' velocities assembled at t = 0.
-fn equilibrium_start(dy: &mut Dynamics, b: &Built, y0: &mut [f64]) -> Result<(), Diagnostics> {
+pub(crate) fn equilibrium_start(dy: &mut Dynamics, b: &Built, y0: &mut [f64]) -> Result<(), Diagnostics> {
     let nq = b.system.nq;
     let u = drive_speeds(b, y0);
     let eq = crate::solve::equilibrium::solve_steady(dy, &b.system, &b.model, &y0[..nq], &u, &Default::default()).map_err(one)?;
@@ -225,7 +225,7 @@ fn equilibrium_start(dy: &mut Dynamics, b: &Built, y0: &mut [f64]) -> Result<(),
 
 /// The integrator of a simulation: explicit Runge–Kutta settings, or an implicit method; both
 /// on the same step control.
-fn integrator(sim: &hir::Simulate) -> (rk::Settings, Option<crate::solve::Implicit>) {
+pub(crate) fn integrator(sim: &hir::Simulate) -> (rk::Settings, Option<crate::solve::Implicit>) {
     let sv = &sim.solver;
     let control = StepControl {
         rtol: sv.rtol,
@@ -272,12 +272,12 @@ fn simulate_with(c: &Compiled, analysis: usize, backend: Backend, progress: bool
 }
 
 /// The model a simulation runs when it is not the compiled one (see [`run_variant`]), built.
-pub(super) fn variant(c: &Compiled, a: &hir::Analysis, sim: &hir::Simulate) -> Result<Option<Built>, Diagnostics> {
+pub(crate) fn variant(c: &Compiled, a: &hir::Analysis, sim: &hir::Simulate) -> Result<Option<Built>, Diagnostics> {
     run_variant(&c.program, a, sim).map(|p2| super::compiled::build(&p2, a.model, Simulate.needs(a))).transpose()
 }
 
 /// The compiled equations every run of a simulation evaluates (checked to suit its integrator).
-pub(super) fn case_code(a: &hir::Analysis, sim: &hir::Simulate, b: &Built, backend: Backend) -> Result<Equations, Diagnostics> {
+pub(crate) fn case_code(a: &hir::Analysis, sim: &hir::Simulate, b: &Built, backend: Backend) -> Result<Equations, Diagnostics> {
     if sim.solver.method.is_implicit() {
         if let Some(d) = crate::solve::gen_alpha::unsupported(&b.system, &b.model, sim.solver.method.name()) {
             return Err(one(d.also(a.span, "in this analysis")));

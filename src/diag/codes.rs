@@ -144,6 +144,8 @@ codes! {
     NotFormatted = "E0704", "file is not formatted";
     SweepTableMismatch = "E0705", "existing sweep table belongs to another sweep";
     SweepShardsMissing = "E0706", "shards of a sweep are missing or unfinished";
+    FmuBinaryMissing = "E0707", "FMU binary not found";
+    FmuUnsupported = "E0708", "analysis cannot be exported as an FMU";
     InternalError = "E0799", "internal error in mbdc";
     UnsupportedCards = "W0108", "bulk-data cards not imported";
     UnusedParameter = "W0201", "parameter is never used";

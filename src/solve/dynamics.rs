@@ -138,6 +138,10 @@ pub struct Dynamics {
     pub(super) k_residual: Option<usize>,
     /// q̇ = u for every coordinate (no quaternions, no body-axis speeds).
     pub identity_kinematics: bool,
+    /// Added to every time the integrators pass \[s\]: the integrators run from t = 0, and a
+    /// co-simulation step (`fmu::cosim`) that starts at the communication point t₀ runs them
+    /// over [0, h] with this offset t₀ (0 for every other run).
+    pub time_offset: f64,
 }
 
 /// Kernel indices (the optional constraint and residual kernels follow, see
@@ -216,13 +220,14 @@ impl Dynamics {
             k_accel: 4,
             k_residual: tapes.implicit.as_ref().map(|_| if tapes.constraints.is_some() { 6 } else { 4 }),
             identity_kinematics: super::gen_alpha::identity_kinematics(sys),
+            time_offset: 0.0,
         }
     }
 
     /// Sets the whole input: time, coordinates, speeds, their derivatives and the multipliers.
     pub(super) fn set_input(&mut self, t: f64, q: &[f64], u: &[f64], udot: &[f64], lambda: &[f64]) {
         let (nq, nu) = (self.nq, self.nu);
-        self.input[0] = t;
+        self.input[0] = t + self.time_offset;
         self.input[1..1 + nq].copy_from_slice(q);
         self.input[1 + nq..1 + nq + nu].copy_from_slice(u);
         self.input[1 + nq + nu..1 + nq + 2 * nu].copy_from_slice(udot);
@@ -289,7 +294,7 @@ impl Dynamics {
 
     pub(super) fn set_state(&mut self, t: f64, y: &[f64]) {
         let (nq, nu) = (self.nq, self.nu);
-        self.input[0] = t;
+        self.input[0] = t + self.time_offset;
         self.input[1..1 + nq + nu].copy_from_slice(&y[..nq + nu]);
     }
 
