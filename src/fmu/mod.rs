@@ -54,7 +54,7 @@ pub fn not_a_simulation(c: &Compiled, i: usize) -> Diagnostic {
     let a = &c.program.analyses[i];
     Diagnostic::error(
         Code::FmuUnsupported,
-        format!("`{}` is a {} analysis: an FMU runs a `simulate` analysis", a.name, registry::of(&a.kind).keyword()),
+        format!("`{}` is not a simulation but an analysis of kind `{}`: an FMU runs a `simulate` analysis", a.name, registry::of(&a.kind).keyword()),
     )
     .at(a.span, "this analysis")
     .hint("name a `simulate` analysis with `--analysis NAME`: its model, parameters, integrator and start are the FMU's")
