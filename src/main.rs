@@ -659,7 +659,14 @@ fn run(command: Command, timings: bool) -> ExitCode {
 /// `mbdc check` of one file; false when it has errors.
 /// `mbdc fmu`: the file compiled for the analysis, checked exportable, written with the
 /// binary found beside `mbdc`.
-fn fmu(file: &std::path::Path, analysis: &str, output: &std::path::Path, backend: &str, sets: &[(String, String)], quiet: bool) -> ExitCode {
+fn fmu(
+    file: &std::path::Path,
+    analysis: &str,
+    output: &std::path::Path,
+    backend: &str,
+    sets: &[(String, String)],
+    quiet: bool,
+) -> ExitCode {
     let built = driver::load_for(file, sets, Some(analysis)).and_then(|s| Compiled::build_selected(s, &|a| a.name == analysis));
     let c = match built {
         Ok(c) => c,
@@ -678,6 +685,11 @@ fn fmu(file: &std::path::Path, analysis: &str, output: &std::path::Path, backend
             return ExitCode::from(1);
         }
     };
+    // What cannot be exported is said before a missing binary is.
+    if let Some(d) = mbdc::fmu::exportable(&c, i) {
+        emit(&c.sources, &[d]);
+        return ExitCode::from(1);
+    }
     let written = mbdc::fmu::binary_path()
         .map_err(|d| {
             let mut ds = mbdc::Diagnostics::new();

@@ -120,10 +120,9 @@ fn fmu_errors_have_codes() {
 
     // Events cannot be exported.
     let events = dir.join("events.mbd");
-    let text = std::fs::read_to_string(common::root().join(MOTOR)).unwrap().replace(
-        "    record every 20 ms\n}",
-        "    record every 20 ms\n    when coordinate(pivot) > 5 deg { stop }\n}",
-    );
+    let text = std::fs::read_to_string(common::root().join(MOTOR))
+        .unwrap()
+        .replace("    record every 20 ms\n}", "    record every 20 ms\n    when coordinate(pivot) > 5 deg { stop }\n}");
     std::fs::write(&events, text).unwrap();
     let out = run(&["fmu", events.to_str().unwrap(), "--analysis", "swing", "-o", fmu]);
     assert_eq!(out.status.code(), Some(1), "{}", String::from_utf8_lossy(&out.stderr));

@@ -75,7 +75,12 @@ pub extern "C" fn fmi3GetVersion() -> *const c_char {
 }
 
 #[no_mangle]
-pub extern "C" fn fmi3SetDebugLogging(instance: Instance, logging_on: bool, _n_categories: usize, _categories: *const *const c_char) -> Status {
+pub extern "C" fn fmi3SetDebugLogging(
+    instance: Instance,
+    logging_on: bool,
+    _n_categories: usize,
+    _categories: *const *const c_char,
+) -> Status {
     with(instance, "fmi3SetDebugLogging", |fmu| {
         fmu.logger.on = logging_on;
         Ok(OK)

@@ -43,7 +43,13 @@ impl Logger {
         if status == OK && !self.on {
             return;
         }
-        let category = if status == OK { c"logStatusOK" } else if status >= ERROR { c"logStatusError" } else { c"logStatusWarning" };
+        let category = if status == OK {
+            c"logStatusOK"
+        } else if status >= ERROR {
+            c"logStatusError"
+        } else {
+            c"logStatusWarning"
+        };
         let text = CString::new(message.replace('\0', " ")).unwrap_or_default();
         // SAFETY: the importer gave the callback and its environment for this instance; the
         // strings live through the call.
@@ -101,12 +107,17 @@ pub fn load(resources: &Path, token: &str) -> Result<CoSim, String> {
             .stack_size(STACK_BYTES)
             .spawn_scoped(s, compile)
             .map_err(|e| format!("cannot start the thread that compiles the model: {e}"))?;
-        worker.join().map_err(|p| format!("internal error in mbdc while compiling the model (a bug, please report it): {}", panic_text(&*p)))?
+        worker
+            .join()
+            .map_err(|p| format!("internal error in mbdc while compiling the model (a bug, please report it): {}", panic_text(&*p)))?
     })
     .map(CoSim::from)
 }
 
 /// The message of a panic's payload.
 pub fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
-    p.downcast_ref::<&str>().map(|s| s.to_string()).or_else(|| p.downcast_ref::<String>().cloned()).unwrap_or_else(|| "a panic without a message".into())
+    p.downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| p.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "a panic without a message".into())
 }

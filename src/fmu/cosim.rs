@@ -201,7 +201,8 @@ impl CoSim {
     pub fn step(&mut self, h: f64) -> Result<(), Diagnostic> {
         let (a, sim) = simulation(&self.ex.compiled, self.ex.analysis).map_err(first)?;
         if !(h.is_finite() && h > 0.0) {
-            return Err(Diagnostic::error(Code::InternalError, format!("a communication step of {h} s cannot be taken")).at(a.span, "in this analysis"));
+            return Err(Diagnostic::error(Code::InternalError, format!("a communication step of {h} s cannot be taken"))
+                .at(a.span, "in this analysis"));
         }
         let Some(mut run) = self.run.take() else {
             return Err(Diagnostic::error(Code::InternalError, "a step was asked before initialization").at(a.span, "in this analysis"));
@@ -290,8 +291,11 @@ fn advance(run: &mut Run, b: &Built, sim: &hir::Simulate, rtol: Option<f64>, h: 
     run.y = y;
     run.t += h;
     if let Some(c) = run.outs.iter().position(|v| !v.is_finite()) {
-        return Err(Diagnostic::error(Code::NonFiniteOutput, format!("output `{}` is not a finite number at t = {} s", sys.columns[c].name, run.t))
-            .hint("check the output's expression for values outside a function's domain"));
+        return Err(Diagnostic::error(
+            Code::NonFiniteOutput,
+            format!("output `{}` is not a finite number at t = {} s", sys.columns[c].name, run.t),
+        )
+        .hint("check the output's expression for values outside a function's domain"));
     }
     Ok(())
 }

@@ -46,7 +46,11 @@ pub fn find_analysis(c: &Compiled, name: &str) -> Result<usize, Diagnostic> {
     if let Some(n) = crate::diag::did_you_mean(name, all.iter().map(|a| a.name.as_str())) {
         d = d.hint(format!("did you mean `{n}`?"));
     }
-    Err(d.note(if sims.is_empty() { "the file has no simulate analysis".to_string() } else { format!("its simulate analyses: {}", sims.join(", ")) }))
+    Err(d.note(if sims.is_empty() {
+        "the file has no simulate analysis".to_string()
+    } else {
+        format!("its simulate analyses: {}", sims.join(", "))
+    }))
 }
 
 /// E0708 for an analysis that is not a simulation.
@@ -54,7 +58,11 @@ pub fn not_a_simulation(c: &Compiled, i: usize) -> Diagnostic {
     let a = &c.program.analyses[i];
     Diagnostic::error(
         Code::FmuUnsupported,
-        format!("`{}` is not a simulation but an analysis of kind `{}`: an FMU runs a `simulate` analysis", a.name, registry::of(&a.kind).keyword()),
+        format!(
+            "`{}` is not a simulation but an analysis of kind `{}`: an FMU runs a `simulate` analysis",
+            a.name,
+            registry::of(&a.kind).keyword()
+        ),
     )
     .at(a.span, "this analysis")
     .hint("name a `simulate` analysis with `--analysis NAME`: its model, parameters, integrator and start are the FMU's")

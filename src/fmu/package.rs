@@ -132,7 +132,10 @@ fn check_packaged(files: &[(PathBuf, Vec<u8>)], names: &[String], settings: &Set
                     .hint("name every data file the model reads with a literal path relative to the file that reads it"),
             ))
         }
-        Err(e) => Err(crate::analysis::one(Diagnostic::error(Code::OutputWriteFailed, format!("cannot check the FMU's files in `{}`: {e}", dir.display())))),
+        Err(e) => Err(crate::analysis::one(Diagnostic::error(
+            Code::OutputWriteFailed,
+            format!("cannot check the FMU's files in `{}`: {e}", dir.display()),
+        ))),
     }
 }
 

@@ -78,7 +78,11 @@ pub fn of(c: &Compiled, i: usize, b: &Built) -> Result<Vec<Variable>, Diagnostic
             start: Some(values[k]),
             settable: !derived,
             scale: 1.0,
-            description: if derived { format!("parameter `{}` (computed from other parameters)", p.name) } else { format!("parameter `{}`", p.name) },
+            description: if derived {
+                format!("parameter `{}` (computed from other parameters)", p.name)
+            } else {
+                format!("parameter `{}`", p.name)
+            },
         });
     }
     for (k, input) in b.model.inputs.iter().enumerate() {
@@ -109,7 +113,13 @@ pub fn of(c: &Compiled, i: usize, b: &Built) -> Result<Vec<Variable>, Diagnostic
         if let Some(other) = seen.insert(v.name.as_str(), v.role) {
             let d = Diagnostic::error(
                 Code::FmuUnsupported,
-                format!("the FMU of `{}` would have two variables named `{}` ({} and {})", a.name, v.name, other.describe(), v.role.describe()),
+                format!(
+                    "the FMU of `{}` would have two variables named `{}` ({} and {})",
+                    a.name,
+                    v.name,
+                    other.describe(),
+                    v.role.describe()
+                ),
             )
             .at(a.span, "this analysis")
             .hint("rename the parameter, input or output so that every name is unique (FMI names one variable per name)");
