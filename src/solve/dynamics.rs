@@ -145,6 +145,10 @@ pub struct Dynamics {
     pub(super) k_residual: Option<usize>,
     /// q̇ = u for every coordinate (no quaternions, no body-axis speeds).
     pub identity_kinematics: bool,
+    /// Added to every time the integrators pass \[s\]: the integrators run from t = 0, and a
+    /// co-simulation step (`fmu::cosim`) that starts at the communication point t₀ runs them
+    /// over [0, h] with this offset t₀ (0 for every other run).
+    pub time_offset: f64,
 }
 
 /// Kernel indices (the optional constraint and residual kernels follow, see
@@ -226,6 +230,7 @@ impl Dynamics {
             k_accel: 4,
             k_residual: tapes.implicit.as_ref().map(|_| if tapes.constraints.is_some() { 6 } else { 4 }),
             identity_kinematics: super::gen_alpha::identity_kinematics(sys),
+            time_offset: 0.0,
         }
     }
 
@@ -238,7 +243,7 @@ impl Dynamics {
     /// (the controller states keep the values last set).
     pub(super) fn set_input(&mut self, t: f64, q: &[f64], u: &[f64], udot: &[f64], lambda: &[f64]) {
         let (nq, nu, nz) = (self.nq, self.nu, self.nz);
-        self.input[0] = t;
+        self.input[0] = t + self.time_offset;
         self.input[1..1 + nq].copy_from_slice(q);
         self.input[1 + nq..1 + nq + nu].copy_from_slice(&u[..nu]);
         self.input[1 + nq + nu + nz..1 + nq + 2 * nu + nz].copy_from_slice(udot);
@@ -307,7 +312,7 @@ impl Dynamics {
     /// were).
     pub(super) fn set_state(&mut self, t: f64, y: &[f64]) {
         let n = y.len().min(self.n_state());
-        self.input[0] = t;
+        self.input[0] = t + self.time_offset;
         self.input[1..1 + n].copy_from_slice(&y[..n]);
     }
 
