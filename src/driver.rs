@@ -4,10 +4,10 @@
 
 pub use crate::analysis::compiled::{build, Built, Compiled, Failed, Needs, Session};
 pub use crate::analysis::{check, Checked, ModelReport};
-use crate::diag::Diagnostics;
+use crate::diag::{Diagnostic, Diagnostics};
 use crate::sema::analysis::SetOverride;
 use crate::source::{FileId, Origin, SourceMap};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// Reads and compiles a model file; `sets` are `--set NAME=VALUE` pairs.
 pub fn load(path: &Path, sets: &[(String, String)]) -> Result<Session, Failed> {
@@ -35,6 +35,45 @@ pub fn load_text(name: &str, text: &str, sets: &[(String, String)]) -> Result<Se
     let mut sources = SourceMap::new();
     let root = sources.add(name, Origin::Virtual(name.to_string()), text);
     compile_into(sources, root, sets, None, Diagnostics::new())
+}
+
+/// The sources of an editor's buffer: `text` as the file `path`, and `open` (other unsaved
+/// buffers, by path) registered first so that a `use` of one reads it instead of its copy
+/// on disk. `Err`: the text is not an `.mbd` text (E0104, E0105) or is over the `source_bytes`
+/// limit (E0219), as [`load`] would say.
+pub fn buffer_sources(path: &Path, text: &str, open: &[(PathBuf, String)]) -> (SourceMap, Result<FileId, Diagnostic>) {
+    let mut sources = SourceMap::new();
+    let canon = |p: &Path| p.canonicalize().unwrap_or_else(|_| p.to_path_buf());
+    let root_canon = canon(path);
+    for (p, t) in open {
+        let c = canon(p);
+        if c != root_canon {
+            sources.add(p.display().to_string(), Origin::Disk(c), t.clone());
+        }
+    }
+    let name = path.display().to_string();
+    let limit = crate::limits::get().source_bytes;
+    if text.len() as u64 > limit {
+        let d = Diagnostic::error(crate::diag::Code::SizeLimit, format!("`{name}` is larger than the limit of {limit} bytes"))
+            .hint("split the model into modules (`use \"./part.mbd\"`), or raise the limit with `--limit source_bytes=N`");
+        return (sources, Err(d));
+    }
+    let root = crate::sema::text_from_bytes(text.as_bytes(), &name).map(|t| sources.add(name, Origin::Disk(root_canon), t));
+    (sources, root)
+}
+
+/// Compiles an editor's buffer as `mbdc check` does up to elaboration (see
+/// [`buffer_sources`]).
+pub fn load_buffer(path: &Path, text: &str, open: &[(PathBuf, String)]) -> Result<Session, Failed> {
+    let (sources, root) = buffer_sources(path, text, open);
+    let mut diags = Diagnostics::new();
+    match root {
+        Ok(root) => compile_into(sources, root, &[], None, diags),
+        Err(d) => {
+            diags.push(d);
+            Err(Failed { sources, diags, root: None })
+        }
+    }
 }
 
 fn compile_into(

@@ -35,6 +35,7 @@ pub mod formulate;
 pub mod ground;
 pub mod kinds;
 pub mod limits;
+pub mod lsp;
 pub mod model;
 pub mod post;
 pub mod sema;

@@ -178,6 +178,9 @@ enum Command {
         #[arg(long)]
         check: bool,
     },
+    /// Run the language server on standard input and output (for editors: diagnostics as you
+    /// type, hover, go to definition, completion, document symbols; see docs/editors.md).
+    Lsp,
     /// Print the explanation of a diagnostic code: `mbdc explain E0301`.
     Explain {
         /// A code such as `E0301` or `W0402`.
@@ -548,6 +551,13 @@ fn run(command: Command, timings: bool) -> ExitCode {
             exit(mbdc::fmt::run(&files, mode, format()))
         }
         Command::Explain { code } => explain(&code),
+        Command::Lsp => match mbdc::lsp::run() {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("error: mbdc lsp: {e}");
+                ExitCode::from(1)
+            }
+        },
         Command::Sim { file, analysis, output, backend, sets, quiet } => {
             let empty = ("analysis", "add e.g. `simulate run on MODEL { duration = 10 s }` to the file");
             let (c, selected) = match compile_runs(&file, &sets, AnalysisCommand::Sim, analysis.as_deref(), quiet, empty) {

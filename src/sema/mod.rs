@@ -24,6 +24,7 @@ pub mod measures;
 pub mod mesh_errors;
 pub mod model;
 pub mod nastran;
+pub mod probe;
 pub mod structure;
 pub mod units;
 pub mod value;
@@ -172,8 +173,10 @@ fn load_use(
         if let Some(m) = modules.iter().position(|m| m.file == existing) {
             return Some(m);
         }
-        if matches!(origin, Origin::Stdlib(_)) {
-            // Registered with every source map, not yet loaded by this program.
+        if matches!(origin, Origin::Stdlib(_) | Origin::Disk(_)) {
+            // Registered with every source map (stdlib), or registered before the load (an
+            // editor's unsaved copy of the file, see `driver::load_buffer`): not yet loaded
+            // by this program.
             stack.push((from, text_span));
             let r = load_file(sources, existing, display, modules, stack, diags);
             stack.pop();
