@@ -187,9 +187,9 @@ fn diagnostics_follow_the_edits() {
     assert_eq!(e["severity"], 1, "an error");
     let (line, col) = pos(&bad, "2 s", 0);
     assert_eq!(line, 6);
-    assert_eq!(col, 23, "`/*é*/` is 6 bytes but 5 UTF-16 units");
-    // The primary label covers the unit `s`... as the compiler's span says: the quantity's unit.
-    assert_eq!(e["range"]["start"], json!({ "line": 6, "character": col + 2 }), "{e}");
+    assert_eq!(col, 21, "`/*é*/` is 6 bytes but 5 UTF-16 units");
+    // The primary label covers the quantity `2 s`.
+    assert_eq!(e["range"]["start"], json!({ "line": 6, "character": col }), "{e}");
     assert_eq!(e["range"]["end"], json!({ "line": 6, "character": col + 3 }), "{e}");
     let message = e["message"].as_str().unwrap();
     assert!(message.starts_with("expected a mass (kg), found a time (s)"), "{message}");
@@ -239,10 +239,10 @@ fn hover_shows_values_units_and_documentation() {
     let (l, ch) = pos(PENDULUM, "* L", 0);
     let s = text(&c.at("textDocument/hover", &u, l, ch));
     assert!(s.contains("a length (m) = 1 m"), "{s}");
-    // The gravity vector: an acceleration in SI.
+    // A number in the gravity vector: the vector, with its unit.
     let (l, ch) = pos(PENDULUM, "9.81", 0);
     let s = text(&c.at("textDocument/hover", &u, l, ch + 1));
-    assert!(s.contains("an acceleration (m/s^2) = -9.81 m/s^2"), "{s}");
+    assert!(s.contains("a 3-vector (m/s^2) = [0, -9.81, 0] m/s^2"), "{s}");
     assert_eq!(c.finish(), 0);
 }
 
@@ -331,9 +331,60 @@ fn document_symbols_are_nested() {
 /// A deterministic stream of characters: what a fuzzer would type.
 fn soup(seed: u64, n: usize) -> String {
     const PIECES: &[&str] = &[
-        "{", "}", "(", ")", "[", "]", "\"", "/*", "*/", "//", "\n", " ", "=", "==", ":", "::", ",", ";", ".", "@", "^", "-", "1e999", "0", "2.5",
-        "m", "kg", "model", "M", "body", "joint", "revolute", "param", "for", "i", "in", "0..", "use", "\"./x.mbd\"", "é", "𝜃", "\u{0}",
-        "\u{FEFF}", "\t", "simulate", "on", "output", "x", "if", "else", "mass", "component", "instance", "=",
+        "{",
+        "}",
+        "(",
+        ")",
+        "[",
+        "]",
+        "\"",
+        "/*",
+        "*/",
+        "//",
+        "\n",
+        " ",
+        "=",
+        "==",
+        ":",
+        "::",
+        ",",
+        ";",
+        ".",
+        "@",
+        "^",
+        "-",
+        "1e999",
+        "0",
+        "2.5",
+        "m",
+        "kg",
+        "model",
+        "M",
+        "body",
+        "joint",
+        "revolute",
+        "param",
+        "for",
+        "i",
+        "in",
+        "0..",
+        "use",
+        "\"./x.mbd\"",
+        "é",
+        "𝜃",
+        "\u{0}",
+        "\u{FEFF}",
+        "\t",
+        "simulate",
+        "on",
+        "output",
+        "x",
+        "if",
+        "else",
+        "mass",
+        "component",
+        "instance",
+        "=",
     ];
     let mut s = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
     let mut out = String::new();

@@ -54,7 +54,10 @@ fn convert(d: &Diagnostic, sources: &SourceMap, root: Option<FileId>, uri: &Url)
         .filter(|l| Some(*l) != here || !in_root(l.span.file))
         .filter_map(|l| {
             let location = location(sources, l.span, root, uri)?;
-            Some(DiagnosticRelatedInformation { location, message: if l.message.is_empty() { d.message.clone() } else { l.message.clone() } })
+            Some(DiagnosticRelatedInformation {
+                location,
+                message: if l.message.is_empty() { d.message.clone() } else { l.message.clone() },
+            })
         })
         .collect();
     lsp_types::Diagnostic {

@@ -99,11 +99,17 @@ pub fn key_doc(block: Block, key: &str) -> Option<&'static str> {
     let analysis = matches!(block, Block::Analysis(_));
     Some(match (key, block) {
         ("space", Block::Model) => "`planar` or `spatial` (default): planar models move in the x–y plane (§8)",
-        ("gravity", Block::Model) => "the acceleration of gravity, a world-frame vector, e.g. `[0, -9.81, 0] m/s^2`; without it bodies are weightless (W0402, §8)",
+        ("gravity", Block::Model) => {
+            "the acceleration of gravity, a world-frame vector, e.g. `[0, -9.81, 0] m/s^2`; without it bodies are weightless (W0402, §8)"
+        }
         ("mass", Block::RigidBody | Block::NodePoint) => "the mass (kg); from `shape` when a shape is given (§9.2)",
-        ("inertia", Block::RigidBody | Block::NodePoint) => "moment of inertia about the centre of mass, body axes: a scalar (planar), `[Ixx, Iyy, Izz]` or a 3×3 tensor (kg*m^2, §9.2)",
+        ("inertia", Block::RigidBody | Block::NodePoint) => {
+            "moment of inertia about the centre of mass, body axes: a scalar (planar), `[Ixx, Iyy, Izz]` or a 3×3 tensor (kg*m^2, §9.2)"
+        }
         ("com", _) => "the centre of mass in the body frame (length vector, default `[0, 0, 0]`, §9.2)",
-        ("at", Block::RigidBody | Block::FlexibleBody) => "the world position of the body-frame origin in the reference configuration (§9.2)",
+        ("at", Block::RigidBody | Block::FlexibleBody) => {
+            "the world position of the body-frame origin in the reference configuration (§9.2)"
+        }
         ("orientation", _) => "the body frame's rotation matrix in the world (planar models: an angle about z; §9.2)",
         ("shape", _) => "a record `{ mass, inertia }`, e.g. `std::shapes::rod(…)` (§9.2)",
         ("mesh", _) => "the finite-element mesh of a flexible body, e.g. `beam2d(from = …, to = …, elements = 10, section = …)` (§9.3)",
@@ -240,8 +246,22 @@ pub const KEYWORDS: &[(&str, &str)] = &[
 ];
 
 /// Words that start a statement inside a model or component block.
-pub const STATEMENTS: &[&str] =
-    &["param", "const", "body", "joint", "spring_damper", "output", "input", "runway", "contact", "point", "instance", "group", "for", "if"];
+pub const STATEMENTS: &[&str] = &[
+    "param",
+    "const",
+    "body",
+    "joint",
+    "spring_damper",
+    "output",
+    "input",
+    "runway",
+    "contact",
+    "point",
+    "instance",
+    "group",
+    "for",
+    "if",
+];
 
 /// Words that start a statement inside an analysis block.
 pub const ANALYSIS_STATEMENTS: &[&str] = &["set", "initial", "record", "report", "when"];

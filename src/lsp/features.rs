@@ -8,7 +8,8 @@ use super::text::{self, Text};
 use crate::source::{FileId, Span, STDLIB};
 use crate::syntax::ast::{self, ExprKind, Item};
 use lsp_types::{
-    CompletionItem, CompletionItemKind, DocumentSymbol, Hover, HoverContents, Location, MarkupContent, MarkupKind, Position, SymbolKind, Url,
+    CompletionItem, CompletionItemKind, DocumentSymbol, Hover, HoverContents, Location, MarkupContent, MarkupKind, Position, SymbolKind,
+    Url,
 };
 use std::path::{Path, PathBuf};
 
@@ -146,7 +147,11 @@ pub fn hover(doc: &Doc, pos: Position) -> Option<Hover> {
     if md.is_empty() {
         // An expression: its kind, dimension and value where it is known.
         let (ix, p) = (ix.as_ref()?, p.as_ref()?);
-        let (e, _) = ix.expr_at(offset)?;
+        let (mut e, _) = ix.expr_at(offset)?;
+        // A bare number in a vector with a unit is read with the vector (`[0, -9.81, 0] m/s^2`).
+        if matches!(e.kind, ExprKind::Number { unit: None, .. }) {
+            e = ix.united_vector_at(offset).unwrap_or(e);
+        }
         md = format!("```mbd\n{}\n```\n{}", snippet(&p.text, e.span), probe(doc, p, None, Some(e)).expression?);
         range = Some(e.span);
     }
@@ -238,13 +243,15 @@ fn imported(doc: &Doc, target: &ast::UseTarget) -> Option<(String, Option<Url>)>
         }
         ast::UseTarget::Path { segments, .. } => {
             let names: Vec<&str> = segments.iter().map(|s| s.name.as_str()).collect();
-            (1..=names.len()).rev().find_map(|k| STDLIB.iter().find(|(m, _)| *m == names[..k].join("::")).map(|(_, t)| (t.to_string(), None)))
+            (1..=names.len())
+                .rev()
+                .find_map(|k| STDLIB.iter().find(|(m, _)| *m == names[..k].join("::")).map(|(_, t)| (t.to_string(), None)))
         }
     }
 }
 
 /// The declaration of `item` (or the imported name itself) in the module of a `use`.
-fn foreign<'a>(doc: &Doc, import: &Def, item: Option<&str>, parsed: &'a mut Option<ast::File>) -> Option<(Option<Url>, String, usize)> {
+fn foreign(doc: &Doc, import: &Def, item: Option<&str>, parsed: &mut Option<ast::File>) -> Option<(Option<Url>, String, usize)> {
     let (target, named) = import.import.as_ref()?;
     let name = item.or(named.as_deref())?;
     let (text, url) = imported(doc, target)?;
@@ -337,7 +344,8 @@ pub fn completion(doc: &Doc, pos: Position) -> Vec<CompletionItem> {
     }
     // After `NAME.`: a body's points, an instance's elements.
     if let (Some(base), Some(ix)) = (typed.strip_suffix('.'), &ix) {
-        let name: String = base.chars().rev().take_while(|c| c.is_alphanumeric() || *c == '_').collect::<Vec<_>>().into_iter().rev().collect();
+        let name: String =
+            base.chars().rev().take_while(|c| c.is_alphanumeric() || *c == '_').collect::<Vec<_>>().into_iter().rev().collect();
         if let Some(d) = item.and_then(|i| ix.resolve(&name, offset, i)) {
             let parent = &ix.defs[d];
             let members: Vec<&Def> = match parent.kind {
@@ -352,7 +360,13 @@ pub fn completion(doc: &Doc, pos: Position) -> Vec<CompletionItem> {
         }
         return out;
     }
-    let statement_start = lead.is_empty() || lead.ends_with(['{', ';', ',']);
+    // Inside brackets on the line (`revolute(ground, `, `[L, `) an expression is written.
+    let depth = before.chars().fold(0i32, |d, c| match c {
+        '(' | '[' => d + 1,
+        ')' | ']' => d - 1,
+        _ => d,
+    });
+    let statement_start = depth <= 0 && (lead.is_empty() || lead.ends_with(['{', ';', ',']));
     if statement_start {
         match block {
             Some((b, _)) => {
@@ -385,10 +399,20 @@ pub fn completion(doc: &Doc, pos: Position) -> Vec<CompletionItem> {
         out.extend(ix.visible(offset, item).into_iter().filter(|d| d.kind != Kind::Analysis).map(name_item));
     }
     for f in crate::sema::builtins::BUILTIN_FUNCTIONS {
-        out.push(CompletionItem { label: (*f).into(), kind: Some(CompletionItemKind::FUNCTION), detail: Some("built-in function".into()), ..Default::default() });
+        out.push(CompletionItem {
+            label: (*f).into(),
+            kind: Some(CompletionItemKind::FUNCTION),
+            detail: Some("built-in function".into()),
+            ..Default::default()
+        });
     }
     for v in crate::sema::eval::BUILTIN_VALUES {
-        out.push(CompletionItem { label: (*v).into(), kind: Some(CompletionItemKind::CONSTANT), detail: Some("built-in value".into()), ..Default::default() });
+        out.push(CompletionItem {
+            label: (*v).into(),
+            kind: Some(CompletionItemKind::CONSTANT),
+            detail: Some("built-in value".into()),
+            ..Default::default()
+        });
     }
     out
 }
@@ -413,7 +437,8 @@ pub fn symbols(doc: &Doc) -> Vec<DocumentSymbol> {
     let t = Text::new(doc.text);
     let Some(p) = parse(doc) else { return Vec::new() };
     let ix = Index::new(&p.file);
-    let tops: Vec<usize> = (0..ix.defs.len()).filter(|&i| ix.defs[i].parent.is_none() && !matches!(ix.defs[i].kind, Kind::Local | Kind::Import)).collect();
+    let tops: Vec<usize> =
+        (0..ix.defs.len()).filter(|&i| ix.defs[i].parent.is_none() && !matches!(ix.defs[i].kind, Kind::Local | Kind::Import)).collect();
     tops.into_iter().map(|i| symbol(&ix, &t, i, 0)).collect()
 }
 

@@ -254,7 +254,8 @@ impl<'f> Index<'f> {
                 }
             }
             StmtKind::Spring { name, on, args, body } => {
-                let d = self.decl(name, Kind::Spring, s, if on.is_some() { "on a joint" } else { "between two points" }.into(), parent, item);
+                let d =
+                    self.decl(name, Kind::Spring, s, if on.is_some() { "on a joint" } else { "between two points" }.into(), parent, item);
                 let b = if on.is_some() { Block::JointSpring } else { Block::Spring };
                 if let Some(on) = on {
                     self.roots.push((on, item));
@@ -393,9 +394,10 @@ impl<'f> Index<'f> {
             return Some(i);
         }
         let owner = self.element_item(item);
-        let element = self.defs.iter().position(|d| {
-            d.item == owner && d.parent.is_some() && d.name == name && d.kind != Kind::Event && !self.is_body_point(d)
-        });
+        let element = self
+            .defs
+            .iter()
+            .position(|d| d.item == owner && d.parent.is_some() && d.name == name && d.kind != Kind::Event && !self.is_body_point(d));
         element.or_else(|| self.defs.iter().position(|d| d.parent.is_none() && d.kind != Kind::Local && d.name == name))
     }
 
@@ -441,6 +443,27 @@ impl<'f> Index<'f> {
                     best = Some((e, *item));
                 }
             }
+        }
+        best
+    }
+
+    /// The smallest vector with a unit around `offset` (`[0, -9.81, 0] m/s^2`): the unit of
+    /// its bare numbers.
+    pub fn united_vector_at(&self, offset: usize) -> Option<&'f Expr> {
+        fn walk<'a>(e: &'a Expr, offset: usize, best: &mut Option<&'a Expr>) {
+            if !contains(e.span, offset) {
+                return;
+            }
+            if matches!(e.kind, ExprKind::Vector { unit: Some(_), .. }) {
+                *best = Some(e);
+            }
+            for c in children(e) {
+                walk(c, offset, best);
+            }
+        }
+        let mut best = None;
+        for (root, _) in &self.roots {
+            walk(root, offset, &mut best);
         }
         best
     }

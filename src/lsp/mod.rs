@@ -72,7 +72,11 @@ fn serve(connection: &Connection) -> Result<(), String> {
                     return Ok(());
                 }
                 let resp = guarded(|| server.request(&r)).unwrap_or_else(|| {
-                    Response::new_err(r.id.clone(), ErrorCode::InternalError as i32, "internal error in mbdc (a bug, please report it with the model file)".into())
+                    Response::new_err(
+                        r.id.clone(),
+                        ErrorCode::InternalError as i32,
+                        "internal error in mbdc (a bug, please report it with the model file)".into(),
+                    )
                 });
                 send(connection, Message::Response(resp))?;
             }
