@@ -206,6 +206,9 @@ enum Command {
         #[arg(short, long)]
         quiet: bool,
     },
+    /// Run the language server on standard input and output (for editors: diagnostics as you
+    /// type, hover, go to definition, completion, document symbols; see docs/editors.md).
+    Lsp,
     /// Print the explanation of a diagnostic code: `mbdc explain E0301`.
     Explain {
         /// A code such as `E0301` or `W0402`.
@@ -586,6 +589,13 @@ fn run(command: Command, timings: bool) -> ExitCode {
                 Err(e) => usage_error(&e),
             }
         }
+        Command::Lsp => match mbdc::lsp::run() {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("error: mbdc lsp: {e}");
+                ExitCode::from(1)
+            }
+        },
         Command::Sim { file, analysis, output, backend, sets, quiet } => {
             let empty = ("analysis", "add e.g. `simulate run on MODEL { duration = 10 s }` to the file");
             let (c, selected) = match compile_runs(&file, &sets, AnalysisCommand::Sim, analysis.as_deref(), quiet, empty) {
