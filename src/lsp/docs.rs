@@ -151,7 +151,9 @@ pub fn key_doc(block: Block, key: &str) -> Option<&'static str> {
         ("roughness", _) => "random roughness of a given PSD, seeded (ISO 8608 classes, §18.1)",
         ("initial", Block::State) => "the start value, which sets the state's unit (§13.5)",
         ("derivative", Block::State) => "dz/dt, in the state's unit per second (§13.5)",
-        ("min", Block::State) | ("max", Block::State) => "a limit: the state holds there while the derivative pushes past it (anti-windup, §13.5)",
+        ("min", Block::State) | ("max", Block::State) => {
+            "a limit: the state holds there while the derivative pushes past it (anti-windup, §13.5)"
+        }
         ("rate_limit", Block::State) => "|dz/dt| at most this (a rate limiter, §13.5)",
         ("speed", Block::Runway) => "the ground speed: a constant or `profile(t, v)` (§18.1)",
         ("direction", _) => "the along-track unit direction, perpendicular to gravity (default `[1, 0, 0]`, §18.1)",
