@@ -569,8 +569,6 @@ pub struct State {
     pub max: Option<NodeId>,
     /// |ż| ≤ `rate_limit` (the state's unit per second).
     pub rate_limit: Option<NodeId>,
-    /// Where `min`, `max` and `rate_limit` are written.
-    pub limit_spans: [Option<Span>; 3],
 }
 
 #[derive(Clone, Debug)]

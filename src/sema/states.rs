@@ -63,10 +63,10 @@ impl<'a> Elaborator<'a> {
     /// The elaborated state `i` (its head first, then the derivative and the limits).
     pub fn state(&mut self, m: usize, i: usize) -> R<hir::State> {
         let (dim, initial) = self.state_head(m, i)?;
-        self.lazily(m, i, |st| &mut st.states, |el, decl| el.state_inner(m, i, decl, dim, initial))
+        self.lazily(m, i, |st| &mut st.states, |el, decl| el.state_inner(m, decl, dim, initial))
     }
 
-    fn state_inner(&mut self, m: usize, i: usize, decl: &Decl<'a>, dim: Dim, initial: NodeId) -> R<hir::State> {
+    fn state_inner(&mut self, m: usize, decl: &Decl<'a>, dim: Dim, initial: NodeId) -> R<hir::State> {
         let StmtKind::State { body, .. } = &decl.stmt.kind else { unreachable!() };
         let cx = self.cx_decl(m, decl);
         let stmts: &'a [Stmt] = &body.stmts;
@@ -101,18 +101,7 @@ impl<'a> Elaborator<'a> {
         let min = limit(self, "min", dim)?;
         let max = limit(self, "max", dim)?;
         let rate_limit = limit(self, "rate_limit", rate_dim)?;
-        let _ = i;
-        Ok(hir::State {
-            name: decl.name.clone(),
-            span: decl.name_span,
-            dim,
-            initial,
-            derivative,
-            min,
-            max,
-            rate_limit,
-            limit_spans: ["min", "max", "rate_limit"].map(|key| props.get(key).map(|(k, _)| k.span)),
-        })
+        Ok(hir::State { name: decl.name.clone(), span: decl.name_span, dim, initial, derivative, min, max, rate_limit })
     }
 
     /// The properties of a state block (those in the taken branch of an `if` too), without
