@@ -48,19 +48,7 @@ impl Block {
             Block::Input => &["value"],
             Block::State => crate::sema::states::STATE_KEYS,
             Block::Runway => &["profile", "features", "roughness", "speed", "direction", "origin"],
-            Block::Contact => &[
-                "radius",
-                "stiffness",
-                "damping",
-                "force",
-                "restitution",
-                "along",
-                "friction",
-                "rolling_resistance",
-                "low_speed",
-                "axle",
-                "side_friction",
-            ],
+            Block::Contact => crate::sema::contacts::CONTACT_KEYS,
             Block::Analysis(kind) => match kind {
                 "simulate" => &["duration", "solver", "rtol", "atol", "max_step", "first_step", "max_steps", "start", "ground_speed"],
                 "equilibrium" => &["tolerance", "max_iterations", "time"],
@@ -256,30 +244,11 @@ pub const KEYWORDS: &[(&str, &str)] = &[
     ("wheel", "`contact NAME: wheel(BODY, RUNWAY)`: a wheel rolling on a runway (§18.2)"),
 ];
 
-/// Words that start a statement inside a model or component block.
-pub const STATEMENTS: &[&str] = &[
-    "param",
-    "const",
-    "body",
-    "joint",
-    "spring_damper",
-    "output",
-    "input",
-    "state",
-    "runway",
-    "contact",
-    "point",
-    "instance",
-    "group",
-    "for",
-    "if",
-];
-
-/// Words that start a statement inside an analysis block.
-pub const ANALYSIS_STATEMENTS: &[&str] = &["set", "initial", "record", "report", "when"];
-
-/// Words that start an item at file level (an analysis starts with its kind).
-pub const ITEMS: &[&str] = &["use", "const", "fn", "model", "component"];
+/// Words that start a statement inside a model or component block, inside an analysis block,
+/// and an item at file level (the parser's lists, which its did-you-mean reads too).
+pub use crate::syntax::parser::{
+    ANALYSIS_STATEMENT_KEYWORDS as ANALYSIS_STATEMENTS, ITEM_KEYWORDS as ITEMS, MODEL_STATEMENT_KEYWORDS as STATEMENTS,
+};
 
 /// The documentation of a keyword.
 pub fn keyword_doc(word: &str) -> Option<&'static str> {

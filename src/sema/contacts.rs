@@ -370,7 +370,7 @@ impl<'a> Elaborator<'a> {
 }
 
 /// The properties a contact accepts.
-const CONTACT_KEYS: &[&str] = &[
+pub const CONTACT_KEYS: &[&str] = &[
     "radius",
     "stiffness",
     "damping",

@@ -133,7 +133,8 @@ fn integral_control_linearizes_to_the_closed_loop_cubic() {
         let (l2r, l2i) = (re * re - im * im, 2.0 * re * im);
         let (l3r, l3i) = (l2r * re - l2i * im, l2r * im + l2i * re);
         let (pr, pi) = (l3r + 4.0 * re + 2.0, l3i + 4.0 * im);
-        assert!(pr.hypot(pi) < 1e-10 * 10.0, "p({re} + {im} i) = {pr} + {pi} i");
+        // (The terms are of size |λ|³ ≈ 9 and 4|λ| ≈ 8: round-off of the eigensolver ~1e-14.)
+        assert!(pr.hypot(pi) < 1e-9, "p({re} + {im} i) = {pr} + {pi} i");
         count += if im > 0.0 { 2 } else { 1 };
     }
     assert_eq!(count, 3, "{:?}", r.modes);

@@ -132,9 +132,10 @@ pub(super) fn syntax_error(file: FileId, text: &str, e: pest::error::Error<Rule>
 }
 
 /// Words that start an item at file level (an analysis starts with its kind, any name).
-const ITEM_KEYWORDS: &[&str] = &["use", "const", "fn", "model", "component"];
-/// Words that start a statement in a block (a property starts with its name).
-const STATEMENT_KEYWORDS: &[&str] = &[
+pub const ITEM_KEYWORDS: &[&str] = &["use", "const", "fn", "model", "component"];
+/// Words that start a statement in a model or component block (a property starts with its
+/// name).
+pub const MODEL_STATEMENT_KEYWORDS: &[&str] = &[
     "param",
     "const",
     "body",
@@ -142,6 +143,7 @@ const STATEMENT_KEYWORDS: &[&str] = &[
     "spring_damper",
     "output",
     "input",
+    "state",
     "runway",
     "contact",
     "point",
@@ -149,12 +151,9 @@ const STATEMENT_KEYWORDS: &[&str] = &[
     "group",
     "for",
     "if",
-    "set",
-    "initial",
-    "record",
-    "report",
-    "when",
 ];
+/// Words that start a statement in an analysis block.
+pub const ANALYSIS_STATEMENT_KEYWORDS: &[&str] = &["set", "initial", "record", "report", "when"];
 
 /// A syntax error just after a word that starts an item or a statement and is one or two
 /// edits from a keyword: `modle Crane {` is read as an analysis of kind `modle` and fails at
@@ -168,7 +167,7 @@ fn misspelled_keyword(file: FileId, text: &str, pos: usize, expected_on: bool) -
         let line = &text[line_start..pos];
         let start = line_start + (line.len() - line.trim_start().len());
         let word: String = text[start..].chars().take_while(|&c| is_word(c)).collect();
-        (start, word, ITEM_KEYWORDS)
+        (start, word, ITEM_KEYWORDS.to_vec())
     } else {
         // A statement read as a property: the parser stops at its first word, or just after
         // it (`bdy arm` fails at `arm`).
@@ -184,7 +183,13 @@ fn misspelled_keyword(file: FileId, text: &str, pos: usize, expected_on: bool) -
         if !(lead.is_empty() || lead.ends_with(['\n', '{', ';'])) {
             return None;
         }
-        (start, word, if brace_depth(&text[..start]) > 0 { STATEMENT_KEYWORDS } else { ITEM_KEYWORDS })
+        // (Inside a block the parser does not know which kind of block: any statement word.)
+        let candidates = if brace_depth(&text[..start]) > 0 {
+            MODEL_STATEMENT_KEYWORDS.iter().chain(ANALYSIS_STATEMENT_KEYWORDS).copied().collect()
+        } else {
+            ITEM_KEYWORDS.to_vec()
+        };
+        (start, word, candidates)
     };
     // Short words are near too many keywords (`f` is one edit from `if`) to be sure.
     if word.chars().count() < 3 || word.starts_with(|c: char| c.is_ascii_digit()) || candidates.contains(&word.as_str()) {

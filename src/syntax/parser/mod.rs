@@ -3,6 +3,7 @@
 //! and what was found.
 
 mod errors;
+pub use errors::{ANALYSIS_STATEMENT_KEYWORDS, ITEM_KEYWORDS, MODEL_STATEMENT_KEYWORDS};
 mod expr;
 
 use super::ast::*;
