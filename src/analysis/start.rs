@@ -73,6 +73,8 @@ pub fn prepare_with(
     let mut y0 = st.q.clone();
     y0.extend(&st.u);
     y0.extend(state_start(program, hm, &p).map_err(one)?);
+    // The inflow states of aero elements follow the controller states (model::aero).
+    y0.resize(b.model.nq() + b.model.nu() + b.model.states.len(), 0.0);
     let mut warnings = Vec::new();
     let mut assembly = None;
     if !b.system.constraints.is_empty() {
@@ -83,7 +85,97 @@ pub fn prepare_with(
         let active = dy.constrained.as_ref().map(|c| c.active.clone()).unwrap_or_default();
         assembly = Some((active, a));
     }
-    Ok(Prepared { p, y0, warnings, assembly })
+    let mut prep = Prepared { p, y0, warnings, assembly };
+    if b.model.aeros.iter().any(|a| a.steady_start) {
+        steady_inflow(b, &mut prep).map_err(one)?;
+    }
+    Ok(prep)
+}
+
+/// The inflow states of the aero elements with `start = steady` set to their steady values
+/// at the start (t = 0, the assembled q and u): ż = 0 for them, solved by Newton's method.
+///
+/// A station's four states depend on each other and, through Øye's time constant, only
+/// weakly on the other stations, which drops out at the solution (ż = 0 whatever τ is): the
+/// Jacobian is taken block-diagonal, 4 × 4 per station, by finite differences that perturb
+/// one state of every station at once (4 evaluations per iteration).
+fn steady_inflow(b: &Built, prep: &mut Prepared) -> Result<(), Diagnostic> {
+    use crate::model::aero::STATES_PER_STATION as S;
+    let mut dy = prep.interpreter(b, &b.tapes);
+    let n = prep.y0.len();
+    let off = b.model.nq() + b.model.nu();
+    let mut f0 = vec![0.0; n];
+    let mut f1 = vec![0.0; n];
+    for a in b.model.aeros.iter().filter(|a| a.steady_start) {
+        let (z0, count) = (off + a.z_offset, a.state_count());
+        let stations = count / S;
+        let residual = |dy: &mut Dynamics, y: &[f64], f: &mut [f64]| -> Result<f64, crate::solve::dynamics::Fault> {
+            dy.rhs(0.0, y, f)?;
+            Ok(f[z0..z0 + count].iter().fold(0.0f64, |m, v| m.max(v.abs())))
+        };
+        let fail = |why: String| {
+            Diagnostic::error(Code::AeroStart, format!("the steady inflow of aero element `{}` at the start was not found: {why}", a.name))
+                .at(a.span, "this aero element")
+                .hint("start it with `start = zero` (no induction; the inflow settles within a few rotor radii of wind travel), or check the wind, rotor speed and pitch at t = 0")
+        };
+        let mut y = prep.y0.clone();
+        let mut r = residual(&mut dy, &y, &mut f0).map_err(|e| fail(format!("{e:?}")))?;
+        let scale = a.rotor.tip_radius.max(1.0);
+        for _ in 0..60 {
+            if r <= 1e-10 * scale {
+                break;
+            }
+            // Block Jacobians by one perturbation per state slot.
+            let mut jac = vec![[[0.0; S]; S]; stations];
+            for slot in 0..S {
+                let mut yp = y.clone();
+                let h: Vec<f64> = (0..stations).map(|s| 1e-6 * (1.0 + y[z0 + S * s + slot].abs())).collect();
+                for s in 0..stations {
+                    yp[z0 + S * s + slot] += h[s];
+                }
+                residual(&mut dy, &yp, &mut f1).map_err(|e| fail(format!("{e:?}")))?;
+                for s in 0..stations {
+                    for row in 0..S {
+                        let i = z0 + S * s + row;
+                        jac[s][row][slot] = (f1[i] - f0[i]) / h[s];
+                    }
+                }
+            }
+            let mut step = vec![0.0; count];
+            for s in 0..stations {
+                let m = nalgebra::SMatrix::<f64, S, S>::from_fn(|i, j| jac[s][i][j]);
+                let rhs = nalgebra::SVector::<f64, S>::from_fn(|i, _| -f0[z0 + S * s + i]);
+                let d = m
+                    .lu()
+                    .solve(&rhs)
+                    .ok_or_else(|| fail(format!("the inflow of station {} is singular", s % a.stations_per_blade().max(1) + 1)))?;
+                step[S * s..S * s + S].copy_from_slice(d.as_slice());
+            }
+            // Damped: halve the step until the residual falls.
+            let mut lambda = 1.0;
+            loop {
+                let mut yt = y.clone();
+                for k in 0..count {
+                    yt[z0 + k] += lambda * step[k];
+                }
+                match residual(&mut dy, &yt, &mut f1) {
+                    Ok(rt) if rt < r || lambda < 1e-3 => {
+                        y = yt;
+                        r = rt;
+                        std::mem::swap(&mut f0, &mut f1);
+                        break;
+                    }
+                    _ if lambda < 1e-3 => return Err(fail("Newton's method does not converge".into())),
+                    _ => lambda *= 0.5,
+                }
+            }
+        }
+        if r > 1e-6 * scale {
+            return Err(fail(format!("the inflow derivatives stay at {} m/s²", crate::diag::num(r))));
+        }
+        prep.y0[z0..z0 + count].copy_from_slice(&y[z0..z0 + count]);
+    }
+    Ok(())
 }
 
 /// The controller states' start values (SI); a value that is not finite is E0306.

@@ -111,6 +111,7 @@ codes! {
     BadRotor = "E0424", "rotor size, blade count, cone or air density is invalid";
     BadOperatingPoint = "E0425", "operating point of a performance analysis is invalid";
     ZeroRatio = "E0426", "coupler ratio is zero or not finite";
+    AeroBlades = "E0427", "blades of an aero element do not fit its rotor";
     NotConnected = "E0501", "body is not connected to ground";
     ClosedLoop = "E0502", "joint cannot close a kinematic loop";
     SelfJoint = "E0503", "joint connects a body to itself";
@@ -148,6 +149,7 @@ codes! {
     StaticFriction = "E0623", "static solve of a tire with friction on a moving runway";
     StatesUnsupported = "E0624", "analysis does not support controller states yet";
     NoBemSolution = "E0625", "blade-element momentum equations have no solution at a station";
+    AeroStart = "E0626", "steady inflow of an aero element at the start not found";
     OutputWriteFailed = "E0701", "result file cannot be written";
     JitFailed = "E0702", "compiled back end unavailable";
     JitCacheRefused = "E0703", "cache directory of compiled equations is not private";

@@ -121,6 +121,8 @@ pub struct Dynamics {
     pub contact_state: Vec<ContactState>,
     /// Rotational inertia of each body about its centre of mass, world axes \[kg·m²\].
     pub inertia_c: Vec<Mat3>,
+    /// Per aero element (model order): rotor quantities and inflow-state derivatives.
+    pub aero: Vec<super::aero::AeroNodes>,
 }
 
 /// The state of one wheel contact, as nodes.
@@ -174,7 +176,7 @@ pub fn point_motion(dag: &mut Dag, kin: &Kinematics, p: &TreePoint) -> (Vec3, Ve
 
 /// The applied loads being gathered: per body force (world) and moment about the centre of
 /// mass, and generalized forces per speed.
-struct Loads<'m> {
+pub(super) struct Loads<'m> {
     model: &'m Model,
     kin: &'m Kinematics,
     com: &'m [Vec3],
@@ -185,7 +187,7 @@ struct Loads<'m> {
 
 impl Loads<'_> {
     /// A force `f` (world) at point `p`, now at world position `pos`.
-    fn point_force(&mut self, dag: &mut Dag, p: &TreePoint, pos: &Vec3, f: &Vec3) {
+    pub(super) fn point_force(&mut self, dag: &mut Dag, p: &TreePoint, pos: &Vec3, f: &Vec3) {
         let Some(bi) = p.body else { return };
         let arm = sub3(dag, pos, &self.com[bi]);
         let n = cross3(dag, &arm, f);
@@ -206,7 +208,7 @@ impl Loads<'_> {
 
     /// A torque `n` (world) on the body of point `p` (at a node of a flexible body it also loads
     /// the modes through the node's rotation shapes: Q_k = (R ψ_k)·N).
-    fn point_torque(&mut self, dag: &mut Dag, p: &TreePoint, n: &Vec3) {
+    pub(super) fn point_torque(&mut self, dag: &mut Dag, p: &TreePoint, n: &Vec3) {
         let Some(bi) = p.body else { return };
         self.moment[bi] = add3(dag, &self.moment[bi], n);
         if let (Some(node), Some(fi)) = (p.node, self.model.bodies[bi].flex) {
@@ -248,6 +250,7 @@ pub fn dynamics(model: &Model, dag: &mut Dag, kin: &Kinematics) -> Dynamics {
     let mut loads = Loads { model, kin, com: &com, force: &mut ext_f, moment: &mut ext_n, generalized: &mut gen_force };
     let (spring_state, guards) = spring_loads(dag, &mut loads, half, &mut potential);
     input_loads(dag, &mut loads);
+    let aero = super::aero::aero_loads(model, dag, kin, &mut loads);
     // Wheel contacts: the tire force along the runway normal at the wheel centre.
     let contact_state = contacts(model, dag, kin, &mut loads);
     let (kinetic, momentum) = energy_momentum(model, dag, kin, &com, &vcom, &inertia_c, half);
@@ -264,6 +267,7 @@ pub fn dynamics(model: &Model, dag: &mut Dag, kin: &Kinematics) -> Dynamics {
         com,
         inertia_c,
         contact_state,
+        aero,
     }
 }
 
@@ -408,7 +412,7 @@ fn input_loads(dag: &mut Dag, loads: &mut Loads) {
         match &inp.load {
             // (A motion input acts through its joint's drive row, an elevation input through
             // its contact's geometry.)
-            InputLoad::Motion(_) | InputLoad::Elevation(_) => {}
+            InputLoad::Motion(_) | InputLoad::Elevation(_) | InputLoad::Wind(_) => {}
             InputLoad::Joint(j) => {
                 let k = model.joints[*j].u_offset;
                 loads.generalized[k] = dag.add(loads.generalized[k], w);

@@ -1,6 +1,7 @@
 //! From the compiled model to equations: [`formulate`] builds the [`System`].
 
 pub mod aba;
+mod aero;
 pub mod constraints;
 pub mod dynamics;
 pub mod ffrf;
@@ -112,7 +113,11 @@ pub fn formulate(model: &Model) -> System {
         Some(sv) => sv,
     };
     let guards = spring_guards(model, &mut dag, &dy);
-    let zdot = state_derivatives(model, &mut dag, &meas_nodes);
+    let mut zdot = state_derivatives(model, &mut dag, &meas_nodes);
+    // The inflow states of the aero elements: their derivatives come from the kinematics.
+    for (a, nodes) in model.aeros.iter().zip(&dy.aero) {
+        zdot[a.z_offset..a.z_offset + nodes.zdot.len()].copy_from_slice(&nodes.zdot);
+    }
     System {
         nz: zdot.len(),
         zdot,
@@ -353,6 +358,15 @@ fn measure(
             let r = cons.rows.iter().position(|r| r.owner == constraints::RowOwner::Drive(joint)).expect("a driven joint has a drive row");
             let lam = dag.var(Var::Lambda(r as u32));
             dag.neg(lam)
+        }
+        TreeMeasure::Aero { aero, quantity } => {
+            let a = &dy.aero[aero];
+            match quantity {
+                crate::sema::hir::AeroQuantity::Thrust => a.thrust,
+                crate::sema::hir::AeroQuantity::Torque => a.torque,
+                crate::sema::hir::AeroQuantity::Power => a.power,
+                crate::sema::hir::AeroQuantity::WindSpeed => a.wind_speed,
+            }
         }
         TreeMeasure::CouplerLoad { coupler } => {
             let r = cons.rows.iter().position(|r| r.owner == constraints::RowOwner::Coupler(coupler)).expect("a coupler has a row");

@@ -27,6 +27,7 @@ pub enum Block {
     State,
     /// `coupler NAME(input, output) { … }`.
     Coupler,
+    Aero,
     Runway,
     Contact,
     /// An analysis block, by kind: `simulate`, `equilibrium`, …
@@ -54,6 +55,7 @@ impl Block {
             Block::Input => &["value"],
             Block::State => crate::sema::states::STATE_KEYS,
             Block::Coupler => &["ratio"],
+            Block::Aero => crate::sema::aerodynamics::AERO_KEYS,
             Block::Runway => &["profile", "features", "roughness", "speed", "direction", "origin"],
             Block::Contact => crate::sema::contacts::CONTACT_KEYS,
             Block::Analysis(kind) => match kind {
@@ -88,6 +90,7 @@ impl Block {
             Block::Input => "an input".into(),
             Block::State => "a state".into(),
             Block::Coupler => "a coupler".into(),
+            Block::Aero => "an aero element".into(),
             Block::Runway => "a runway".into(),
             Block::Contact => "a contact".into(),
             Block::Analysis(k) => format!("a {k} analysis"),
@@ -173,6 +176,13 @@ pub fn key_doc(block: Block, key: &str) -> Option<&'static str> {
         ("min", Block::State) | ("max", Block::State) => {
             "a limit: the state holds there while the derivative pushes past it (anti-windup, §13.5)"
         }
+        ("rotor", Block::Aero) => "the `rotor` item whose stations and airfoils the blades carry (§20.4)",
+        ("hub", Block::Aero) => "the hub body: origin at the rotor apex, x along the shaft downwind (§20.4)",
+        ("wind", Block::Aero) => "free-stream wind velocity at the reference height, world axes, over t (§20.4)",
+        ("shear", Block::Aero) => "power-law shear exponent α: V(z) = V (z / z_ref)^α (default 0, §20.4)",
+        ("reference_height", Block::Aero) => "height z_ref of `wind` (default: the hub's height, §20.4)",
+        ("wind_input", Block::Aero) => "the wind speed along x as an input of the linear model, `NAME.wind` (§20.4)",
+        ("start", Block::Aero) => "the inflow states' start: `steady` (default) or `zero` (§20.4)",
         ("ratio", Block::Coupler) => {
             "the output joint's motion per unit motion of the input joint (1 for two rotations, m/rad from a rotation to a slide; §10.10)"
         }

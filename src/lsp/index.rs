@@ -28,6 +28,7 @@ pub enum Kind {
     Input,
     State,
     Coupler,
+    Aero,
     Runway,
     Contact,
     Point,
@@ -58,6 +59,7 @@ impl Kind {
             Kind::Input => "input",
             Kind::State => "state",
             Kind::Coupler => "coupler",
+            Kind::Aero => "aero",
             Kind::Runway => "runway",
             Kind::Contact => "contact",
             Kind::Point => "point",
@@ -304,6 +306,11 @@ impl<'f> Index<'f> {
                 let d = self.decl(name, Kind::Coupler, s, String::new(), parent, item);
                 self.args(args, item, Block::Coupler);
                 self.block(body, Block::Coupler, item, d);
+            }
+            StmtKind::Aero { name, args, body } => {
+                let d = self.decl(name, Kind::Aero, s, String::new(), parent, item);
+                self.args(args, item, Block::Aero);
+                self.block(body, Block::Aero, item, d);
             }
             StmtKind::Runway { name, body } => {
                 let d = self.decl(name, Kind::Runway, s, String::new(), parent, item);

@@ -27,6 +27,9 @@ pub enum InputLoad {
     /// A rise \[m\] of the runway under contact `Model::contacts[i]`: `value + p` adds to the
     /// elevation the contact sees.
     Elevation(usize),
+    /// An increment \[m/s\] of the free-stream wind along world x of aero element
+    /// `Model::aeros[i]` (`value` is the nominal wind speed).
+    Wind(usize),
 }
 
 /// An input (`input NAME = …`).

@@ -9,6 +9,7 @@
 //! Invariant of [`Model`]: `joints[i]` connects `bodies[i]` to `joints[i].parent` (an earlier
 //! body or the ground); every body is reachable from the ground; the tree has no loop.
 
+pub mod aero;
 pub mod ground;
 pub mod initial;
 pub mod inputs;
@@ -248,6 +249,11 @@ pub enum TreeMeasure {
     CouplerLoad {
         coupler: usize,
     },
+    /// A rotor-level quantity of aero element `Model::aeros[aero]`.
+    Aero {
+        aero: usize,
+        quantity: hir::AeroQuantity,
+    },
     Position {
         point: TreePoint,
         relative_to: Option<usize>,
@@ -351,6 +357,8 @@ pub struct Model {
     pub states: Vec<hir::State>,
     /// Couplers between joint coordinates (gear pairs).
     pub couplers: Vec<Coupler>,
+    /// Rotor aerodynamics on blades; their inflow states are among `states`.
+    pub aeros: Vec<aero::Aero>,
     /// Loads that are inputs of the linear model; each has a parameter of its own.
     pub inputs: Vec<inputs::Input>,
     /// Runways and the wheel contacts on them.
@@ -429,7 +437,7 @@ pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics>
             o
         })
         .collect();
-    let states = h
+    let mut states: Vec<hir::State> = h
         .states
         .iter()
         .map(|s| {
@@ -451,8 +459,10 @@ pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics>
             p
         })
         .collect();
-    let inputs =
+    let mut inputs =
         inputs::lower(h, &mut imp, &mut dag, &joint_of_hir, &body_of_hir, &mut joints, &bodies, &flexible, &mut params, &mut diags);
+    let aero_tree = aero::Tree { bodies: &bodies, flexible: &flexible, body_of_hir: &body_of_hir, ref_pos: &ref_pos, ref_rot: &ref_rot };
+    let aeros = aero::lower(program, h, &mut imp, &mut dag, &aero_tree, &mut states, &mut params, &mut inputs, &mut diags);
     let runways = ground::lower_runways(h, &mut imp, &mut dag);
     let contacts = ground::lower_contacts(h, &mut imp, &mut dag, &joint_of_hir, &body_of_hir, &joints, &bodies, &flexible, &mut diags);
     if diags.has_errors() {
@@ -503,6 +513,7 @@ pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics>
         outputs,
         states,
         couplers,
+        aeros,
         inputs,
         runways,
         contacts,

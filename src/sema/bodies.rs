@@ -375,6 +375,7 @@ impl<'a> Elaborator<'a> {
             },
             Entity::Contact(c) => super::contacts::contact_field(self, c, field, cx),
             Entity::Coupler(c) => self.coupler_field(m, c, field, cx),
+            Entity::Aero(a) => self.aero_field(m, a, field, cx),
             Entity::Runway(_) => Err(self.error(
                 Diagnostic::error(Code::UnknownField, format!("a runway has no field `{f}`"))
                     .at(field.span, "unknown field")
@@ -464,6 +465,12 @@ impl<'a> Elaborator<'a> {
                     Dim::FORCE
                 }
             }
+            Measure::Aero { quantity, .. } => match quantity {
+                hir::AeroQuantity::Thrust => Dim::FORCE,
+                hir::AeroQuantity::Torque => Dim::TORQUE,
+                hir::AeroQuantity::Power => Dim::POWER,
+                hir::AeroQuantity::WindSpeed => Dim::VELOCITY,
+            },
             Measure::ContactDeflection { .. } => Dim::LENGTH,
             Measure::ContactDeflectionRate { .. } => Dim::VELOCITY,
             Measure::ContactForce { .. } | Measure::ContactDrag { .. } | Measure::ContactSideForce { .. } => Dim::FORCE,

@@ -55,6 +55,7 @@ impl<'a> Elaborator<'a> {
                 | StmtKind::Runway { name, .. }
                 | StmtKind::State { name, .. }
                 | StmtKind::Coupler { name, .. }
+                | StmtKind::Aero { name, .. }
                 | StmtKind::Contact { name, .. } => self.declare_element(m, s, name, cx),
                 StmtKind::For { var, start, end, body } => {
                     if !self.expand_loop(m, var, start, end, body, cx) {
@@ -141,6 +142,7 @@ impl<'a> Elaborator<'a> {
             StmtKind::Runway { .. } => MName::Runway(st.runways.len()),
             StmtKind::State { .. } => MName::State(st.states.len()),
             StmtKind::Coupler { .. } => MName::Coupler(st.couplers.len()),
+            StmtKind::Aero { .. } => MName::Aero(st.aeros.len()),
             StmtKind::Contact { .. } => MName::Contact(st.contacts.len()),
             _ => MName::Output(st.outputs.len()),
         };
@@ -170,6 +172,7 @@ impl<'a> Elaborator<'a> {
             }
             StmtKind::Contact { .. } => st.contacts.push(Slot { decl, state: Lazy::Todo }),
             StmtKind::Coupler { .. } => st.couplers.push(Slot { decl, state: Lazy::Todo }),
+            StmtKind::Aero { .. } => st.aeros.push(Slot { decl, state: Lazy::Todo }),
             _ => st.outputs.push(Slot { decl, state: Lazy::Todo }),
         }
     }

@@ -348,6 +348,11 @@ pub enum Measure {
     CouplerLoad {
         coupler: usize,
     },
+    /// A rotor-level quantity of `aero` element `aero` (thrust, torque, power, wind speed).
+    Aero {
+        aero: usize,
+        quantity: AeroQuantity,
+    },
     /// Spring-damper force \[N\] (tension positive) or joint torque.
     SpringForce {
         spring: usize,
@@ -622,6 +627,49 @@ pub struct Coupler {
     pub output_start: NodeId,
 }
 
+/// `aero NAME(blade, …) { rotor = ROTOR, hub = HUB, wind = … }`: the blade-element momentum
+/// aerodynamics of rotor `rotor` acting on the model's blades, with the dynamic inflow (Øye)
+/// of each blade station as states of the equations. Invariants: `blades.len()` is the
+/// rotor's blade count; `blades` and `hub` are distinct bodies of the model.
+#[derive(Clone, Debug)]
+pub struct Aero {
+    pub name: String,
+    pub span: Span,
+    /// Index into [`Program::rotors`].
+    pub rotor: usize,
+    /// The blade bodies in azimuth order, each with the span that named it. A blade's body
+    /// frame has its origin at the blade root and x along the pitch axis to the tip, z
+    /// downwind (flapwise) and y toward the leading edge at zero pitch and twist.
+    pub blades: Vec<(BodyRef, Span)>,
+    /// The hub: its body origin is the rotor apex and its x axis the shaft axis downwind.
+    pub hub: (BodyRef, Span),
+    /// Free-stream wind velocity at the reference height \[m/s\], world axes; shape (3), over
+    /// `Var::Time` and `Var::P`.
+    pub wind: [NodeId; 3],
+    /// Power-law shear exponent α \[-\] (V(z) = V (z / z_ref)^α; 0: uniform), over parameters.
+    pub shear: NodeId,
+    /// Reference height z_ref \[m\] of `wind` (world z), over parameters; `None`: the hub's
+    /// reference height.
+    pub reference_height: Option<NodeId>,
+    /// Whether the wind speed along world x is an input of the linear model (`NAME.wind`).
+    pub wind_input: bool,
+    /// Whether the inflow states start at their steady value (else at zero induction).
+    pub steady_start: bool,
+}
+
+/// What an `aero` element's output field measures.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum AeroQuantity {
+    /// Rotor thrust along the hub's x axis \[N\].
+    Thrust,
+    /// Aerodynamic torque about the hub's x axis \[N·m\].
+    Torque,
+    /// Aerodynamic power, torque times the hub's angular speed about its x axis \[W\].
+    Power,
+    /// Free-stream wind speed along world x at the reference height \[m/s\].
+    WindSpeed,
+}
+
 #[derive(Clone, Debug)]
 pub struct Output {
     pub name: String,
@@ -670,6 +718,8 @@ pub struct Model {
     /// Controller states, in the order of `Var::Z`.
     pub states: Vec<State>,
     pub couplers: Vec<Coupler>,
+    /// Rotor aerodynamics on the blades (`aero` elements).
+    pub aeros: Vec<Aero>,
     pub measures: Vec<Measure>,
 }
 

@@ -7,6 +7,7 @@
 //! that fails is left out and elaboration goes on, so one run reports many problems.
 
 pub mod aero;
+pub mod aerodynamics;
 pub mod analysis;
 pub mod bodies;
 pub mod builtins;

@@ -29,6 +29,7 @@ pub enum MName {
     Contact(usize),
     State(usize),
     Coupler(usize),
+    Aero(usize),
     Instance(usize),
     Group(usize),
 }
@@ -129,6 +130,7 @@ pub struct ModelState<'a> {
     pub state_heads: Vec<Slot<'a, (Dim, NodeId)>>,
     pub states: Vec<Slot<'a, hir::State>>,
     pub couplers: Vec<Slot<'a, hir::Coupler>>,
+    pub aeros: Vec<Slot<'a, hir::Aero>>,
     pub measures: Vec<Measure>,
     pub(super) measure_index: HashMap<Measure, u32>,
     pub gravity: Option<(Vec3, Span)>,
@@ -177,6 +179,7 @@ impl<'a> ModelState<'a> {
             contacts: done(&self.contacts),
             states: done(&self.states),
             couplers: done(&self.couplers),
+            aeros: done(&self.aeros),
             measures: self.measures,
         }
     }
@@ -319,6 +322,7 @@ impl<'a> Elaborator<'a> {
             state_heads: Vec::new(),
             states: Vec::new(),
             couplers: Vec::new(),
+            aeros: Vec::new(),
             measures: Vec::new(),
             measure_index: HashMap::new(),
             gravity: None,
@@ -425,6 +429,9 @@ impl<'a> Elaborator<'a> {
         }
         for i in 0..self.models[m].couplers.len() {
             let _ = self.coupler(m, i);
+        }
+        for i in 0..self.models[m].aeros.len() {
+            let _ = self.aero(m, i);
         }
         // Every group names outputs that exist (checked once, used or not).
         for g in 0..self.models[m].groups.len() {
@@ -582,6 +589,13 @@ impl<'a> Elaborator<'a> {
                 roots.push(c.ratio);
             }
         }
+        for a in &st.aeros {
+            if let Lazy::Done(a) = &a.state {
+                roots.extend(a.wind);
+                roots.push(a.shear);
+                roots.extend(a.reference_height);
+            }
+        }
         roots
     }
 
@@ -679,6 +693,7 @@ impl<'a> Elaborator<'a> {
                 ))
             }
             MName::Coupler(i) => Value::Entity(Entity::Coupler(i)),
+            MName::Aero(i) => Value::Entity(Entity::Aero(i)),
             MName::Input(_) => {
                 return Err(self.error(
                     Diagnostic::error(Code::WrongKind, format!("input `{name}` is not a value"))

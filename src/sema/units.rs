@@ -35,6 +35,7 @@ impl Dim {
     pub const FORCE: Dim = Dim { length: 1, mass: 1, time: -2, ..Dim::NONE };
     pub const TORQUE: Dim = Dim { length: 2, mass: 1, time: -2, ..Dim::NONE };
     pub const ENERGY: Dim = Dim::TORQUE;
+    pub const POWER: Dim = Dim { length: 2, mass: 1, time: -3, ..Dim::NONE };
     pub const INERTIA: Dim = Dim { length: 2, mass: 1, ..Dim::NONE };
     pub const MOMENTUM: Dim = Dim { length: 1, mass: 1, time: -1, ..Dim::NONE };
     pub const ANGULAR_MOMENTUM: Dim = Dim { length: 2, mass: 1, time: -1, ..Dim::NONE };

@@ -19,6 +19,8 @@ pub enum Entity {
     Contact(usize),
     /// A coupler between two joints.
     Coupler(usize),
+    /// Rotor aerodynamics on blades (`aero`).
+    Aero(usize),
     /// A component instance (index into the model's instances).
     Instance(usize),
 }
@@ -70,6 +72,7 @@ impl Value {
             Value::Entity(Entity::Runway(_)) => "a runway".into(),
             Value::Entity(Entity::Contact(_)) => "a contact".into(),
             Value::Entity(Entity::Coupler(_)) => "a coupler".into(),
+            Value::Entity(Entity::Aero(_)) => "an aero element".into(),
             Value::Entity(Entity::Instance(_)) => "a component instance".into(),
             Value::Point(_) => "a point".into(),
             Value::Func(_) => "a function".into(),

@@ -258,6 +258,12 @@ pub enum StmtKind {
         args: Vec<Arg>,
         body: Block,
     },
+    /// `aero NAME(blade, blade, …) { rotor = …, hub = …, wind = … }`.
+    Aero {
+        name: DeclName,
+        args: Vec<Arg>,
+        body: Block,
+    },
     /// `runway NAME { … }`.
     Runway {
         name: DeclName,

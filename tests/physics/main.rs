@@ -5,6 +5,7 @@
 mod common;
 
 mod aero;
+mod aero_loads;
 mod beams;
 mod constrained;
 mod controller_states;

@@ -371,6 +371,7 @@ impl Cx {
             | Rule::runway_decl
             | Rule::state_decl
             | Rule::coupler_decl
+            | Rule::aero_decl
             | Rule::point_decl => self.element_decl(p),
             Rule::report_stmt => {
                 let mut it = p.into_inner();
@@ -511,6 +512,14 @@ impl Cx {
                 let args = self.args(it.next().unwrap());
                 let body = self.block(it.next().unwrap());
                 StmtKind::Coupler { name, args, body }
+            }
+            Rule::aero_decl => {
+                let mut it = p.into_inner();
+                it.next();
+                let name = self.decl_name(it.next().unwrap());
+                let args = self.args(it.next().unwrap());
+                let body = self.block(it.next().unwrap());
+                StmtKind::Aero { name, args, body }
             }
             Rule::runway_decl => {
                 let mut it = p.into_inner();
