@@ -372,6 +372,33 @@ pub(super) fn aero_loads(model: &Model, dag: &mut Dag, kin: &Kinematics, loads: 
                         (wa_qs, Dag::ZERO)
                     }
                 };
+                // Where the section hardly moves in its plane (a parked or idling rotor, the
+                // local speed ratio |V_y|/|V_x| below 0.1) the momentum balance has no wake to
+                // act on and a′ is singular at φ = 90°: the quasi-steady induction fades to
+                // zero between ratios 0.1 and 0.05 (a C¹ smoothstep). An operating rotor's
+                // stations are far above (the 5-MW root station at 25 m/s: 0.15).
+                let fade = {
+                    let avx = dag.un(UnOp::Abs, vx);
+                    let avx = maxc(dag, avx, 1e-6);
+                    let avy = dag.un(UnOp::Abs, vy);
+                    let ratio = dag.div(avy, avx);
+                    let lo = c(dag, 0.05);
+                    let span = c(dag, 20.0);
+                    let x = dag.sub(ratio, lo);
+                    let x = dag.mul(x, span);
+                    let x = max(dag, x, Dag::ZERO);
+                    let x = min(dag, x, Dag::ONE);
+                    // 3x² − 2x³
+                    let x2 = dag.mul(x, x);
+                    let three = c(dag, 3.0);
+                    let two = c(dag, 2.0);
+                    let t1 = dag.mul(three, x2);
+                    let x3 = dag.mul(x2, x);
+                    let t2 = dag.mul(two, x3);
+                    dag.sub(t1, t2)
+                };
+                let wa_qs = dag.mul(fade, wa_qs);
+                let wt_qs = dag.mul(fade, wt_qs);
                 filters.push((wa_qs, wt_qs, r));
                 sum_wa = dag.add(sum_wa, wa);
                 sum_vx = dag.add(sum_vx, vx);

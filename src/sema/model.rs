@@ -485,10 +485,36 @@ impl<'a> Elaborator<'a> {
             }
             frontier = next;
         }
+        // A model with compile-time arguments may use a parameter only in the branches of an
+        // `if` that another variant keeps: the text of its conditional statements counts.
+        let decl = self.models[m].decl;
+        let mut conditional = Vec::new();
+        if !decl.params.is_empty() {
+            fn collect<'s>(stmts: &'s [ast::Stmt], out: &mut Vec<crate::source::Span>) {
+                for s in stmts {
+                    match &s.kind {
+                        StmtKind::If { .. } => out.push(s.span),
+                        StmtKind::For { body, .. } => collect(&body.stmts, out),
+                        _ => {}
+                    }
+                }
+            }
+            collect(&decl.body.stmts, &mut conditional);
+        }
+        let word = |text: &str, w: &str| {
+            text.match_indices(w).any(|(k, _)| {
+                let before = text[..k].chars().next_back().is_none_or(|c| !(c.is_alphanumeric() || c == '_'));
+                let after = text[k + w.len()..].chars().next().is_none_or(|c| !(c.is_alphanumeric() || c == '_'));
+                before && after
+            })
+        };
         for (i, u) in used.iter().enumerate() {
             if !u && defaults[i].is_some() {
                 let p = &self.models[m].params[i].decl;
                 let (pn, ps) = (p.name.clone(), p.name_span);
+                if conditional.iter().any(|sp| word(self.sources.snippet(*sp), &pn)) {
+                    continue;
+                }
                 self.diags.push(
                     Diagnostic::warning(Code::UnusedParameter, format!("parameter `{pn}` is never used in model `{name}`"))
                         .at(ps, "declared here")

@@ -161,6 +161,7 @@ fn the_inflow_settles_from_the_free_stream_to_the_steady_bem_solution() {
 /// the free stream to U − ẋ, so C = ∂T/∂U at frozen induction. The truth is computed here
 /// from the polars and the steady solution's a and a′ (W_a = aU, W_t = a′Ωr) by a central
 /// difference (step 1e-4 m/s; the error, of order h² T‴, is far below the 1e-6 allowed).
+/// The wind speed's input column is the same derivative.
 #[test]
 fn aerodynamic_damping_of_the_fore_aft_motion_is_the_frozen_wake_thrust_derivative() {
     let r = nrel_rotor();
@@ -171,6 +172,7 @@ fn aerodynamic_damping_of_the_fore_aft_motion_is_the_frozen_wake_thrust_derivati
             "    body nacelle: rigid { mass = 240000 kg, inertia = [1e6, 1e6, 1e6] kg*m^2 }\n    joint tower: prismatic(ground, nacelle, axis = x) { spring = 2e6 N/m }\n    body hub: rigid {",
         )
         .replace("revolute(ground, hub, axis = x)", "revolute(nacelle, hub, axis = x)")
+        .replace("start = steady", "start = steady\n        wind_input = true")
         + "linearize fore_aft on Rotor {}\n";
     let c = mbdc::driver::compile_text("rotor.mbd", &text, &[])
         .unwrap_or_else(|f| panic!("{}", mbdc::diag::render::to_string(&f.sources, &f.diags.list)));
@@ -196,4 +198,14 @@ fn aerodynamic_damping_of_the_fore_aft_motion_is_the_frozen_wake_thrust_derivati
     let want = (frozen_thrust(u + h) - frozen_thrust(u - h)) / (2.0 * h);
     let got = lin.damping[0][0];
     assert!((got - want).abs() <= 1e-6 * want, "aerodynamic damping {got} N·s/m, frozen-wake dT/dU {want}");
+    // The wind speed as an input (`wind_input = true`): its column of F is the same
+    // derivative, pushing downwind.
+    let k = lin
+        .inputs
+        .iter()
+        .position(|i| i.name == "air.wind")
+        .unwrap_or_else(|| panic!("{:?}", lin.inputs.iter().map(|i| &i.name).collect::<Vec<_>>()));
+    assert_eq!(lin.inputs[k].unit, "m/s");
+    let f = lin.input_forces[0][k];
+    assert!((f - want).abs() <= 1e-6 * want, "input force per wind speed {f} N/(m/s), frozen-wake dT/dU {want}");
 }
