@@ -134,10 +134,10 @@ fn steady_inflow(b: &Built, prep: &mut Prepared) -> Result<(), Diagnostic> {
                     yp[z0 + S * s + slot] += h[s];
                 }
                 residual(&mut dy, &yp, &mut f1).map_err(|e| fail(format!("{e:?}")))?;
-                for s in 0..stations {
-                    for row in 0..S {
+                for (s, (block, hs)) in jac.iter_mut().zip(&h).enumerate() {
+                    for (row, line) in block.iter_mut().enumerate() {
                         let i = z0 + S * s + row;
-                        jac[s][row][slot] = (f1[i] - f0[i]) / h[s];
+                        line[slot] = (f1[i] - f0[i]) / hs;
                     }
                 }
             }

@@ -490,7 +490,7 @@ impl<'a> Elaborator<'a> {
         let decl = self.models[m].decl;
         let mut conditional = Vec::new();
         if !decl.params.is_empty() {
-            fn collect<'s>(stmts: &'s [ast::Stmt], out: &mut Vec<crate::source::Span>) {
+            fn collect(stmts: &[ast::Stmt], out: &mut Vec<crate::source::Span>) {
                 for s in stmts {
                     match &s.kind {
                         StmtKind::If { .. } => out.push(s.span),
