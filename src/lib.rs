@@ -47,6 +47,7 @@ pub mod sweep;
 pub mod syntax;
 pub mod timings;
 pub mod view;
+pub mod wind;
 
 pub use diag::{Code, Diagnostic, Diagnostics, Severity};
 pub use source::{FileId, SourceMap, Span};

@@ -83,6 +83,7 @@ pub const STDLIB: &[(&str, &str)] = &[
     ("std::rotor", include_str!("../stdlib/std/rotor.mbd")),
     ("std::tire", include_str!("../stdlib/std/tire.mbd")),
     ("std::control", include_str!("../stdlib/std/control.mbd")),
+    ("std::wind", include_str!("../stdlib/std/wind.mbd")),
 ];
 
 /// All source texts of one compilation.

@@ -20,7 +20,7 @@
 
 use super::jit::{EntryPoint, JitError};
 use super::tape::{Instr, Op, Tape};
-use crate::eqn::{BinOp, PPoly, UnOp};
+use crate::eqn::{BinOp, PPoly, TurbSimField, UnOp};
 use cranelift_codegen::ir::condcodes::FloatCC;
 use cranelift_codegen::ir::{types, AbiParam, FuncRef, InstBuilder, MemFlags, Signature, UserFuncName, Value};
 use cranelift_codegen::settings::{self, Configurable};
@@ -43,6 +43,8 @@ pub struct Code {
     entries: FxHashMap<String, EntryPoint>,
     /// The tables whose addresses the code holds.
     _tables: Vec<Arc<PPoly>>,
+    /// The wind fields whose addresses the code holds.
+    _fields: Vec<Arc<TurbSimField>>,
 }
 
 impl Code {
@@ -70,7 +72,7 @@ unsafe impl Sync for Code {}
 
 /// The wrappers the generated code calls: each is the interpreter's own operation.
 mod calls {
-    use crate::eqn::{BinOp, PPoly, UnOp};
+    use crate::eqn::{BinOp, PPoly, TurbSimField, UnOp};
 
     macro_rules! unary {
         ($($name:ident = $op:expr;)*) => {$(
@@ -100,7 +102,22 @@ mod calls {
     pub unsafe extern "C" fn table(t: *const PPoly, x: f64) -> f64 {
         (*t).eval(x)
     }
+
+    /// `Op::Field`: the wind field's value (or derivative) `which` at (t, y, z), as the
+    /// interpreter evaluates it.
+    ///
+    /// # Safety
+    /// `f` points to a live `TurbSimField` (the generated code passes the address of a field
+    /// that [`super::Code`] keeps alive).
+    pub unsafe extern "C" fn field(f: *const TurbSimField, which: u32, t: f64, y: f64, z: f64) -> f64 {
+        (*f).eval(which, t, y, z)
+    }
 }
+
+/// The arity of a wrapper that takes a table's address and one value.
+const TABLE_CALL: usize = 0;
+/// The arity of a wrapper that takes a field's address, `which` (i32) and three values.
+const FIELD_CALL: usize = 5;
 
 /// The symbol and address of the wrapper of an operation that is a call, and its arity.
 fn callee(op: Op) -> Option<(&'static str, *const u8, usize)> {
@@ -119,14 +136,15 @@ fn callee(op: Op) -> Option<(&'static str, *const u8, usize)> {
         Op::Bin(BinOp::Min) => bin("mbdc_min", calls::min),
         Op::Bin(BinOp::Max) => bin("mbdc_max", calls::max),
         Op::Bin(BinOp::Atan2) => bin("mbdc_atan2", calls::atan2),
-        Op::Table(_) => Some(("mbdc_table", calls::table as *const u8, 0)),
+        Op::Table(_) => Some(("mbdc_table", calls::table as *const u8, TABLE_CALL)),
+        Op::Field { .. } => Some(("mbdc_field", calls::field as *const u8, FIELD_CALL)),
         _ => None,
     }
 }
 
 /// Every operation that is a call (one entry per symbol).
 fn all_callees() -> Vec<(&'static str, *const u8, usize)> {
-    let ops = UnOp::ALL.iter().map(|o| Op::Un(*o)).chain(BinOp::ALL.iter().map(|o| Op::Bin(*o))).chain([Op::Table(0)]);
+    let ops = UnOp::ALL.iter().map(|o| Op::Un(*o)).chain(BinOp::ALL.iter().map(|o| Op::Bin(*o))).chain([Op::Table(0), Op::Field { field: 0, which: 0 }]);
     ops.filter_map(callee).collect()
 }
 
@@ -157,9 +175,13 @@ pub fn compile(tapes: &[&Tape]) -> Result<Arc<Code>, JitError> {
     let mut imports = FxHashMap::default();
     for (name, _, arity) in all_callees() {
         let mut sig = module.make_signature();
-        if arity == 0 {
+        if arity == TABLE_CALL {
             sig.params.push(AbiParam::new(ptr));
             sig.params.push(AbiParam::new(types::F64));
+        } else if arity == FIELD_CALL {
+            sig.params.push(AbiParam::new(ptr));
+            sig.params.push(AbiParam::new(types::I32));
+            (0..3).for_each(|_| sig.params.push(AbiParam::new(types::F64)));
         } else {
             (0..arity).for_each(|_| sig.params.push(AbiParam::new(types::F64)));
         }
@@ -167,10 +189,12 @@ pub fn compile(tapes: &[&Tape]) -> Result<Arc<Code>, JitError> {
         imports.insert(name, module.declare_function(name, Linkage::Import, &sig).map_err(cg)?);
     }
     let mut tables = Vec::new();
+    let mut fields = Vec::new();
     let mut entry_ids = Vec::new();
     let mut cx = Translator { module: &mut module, imports: &imports, fcx: FunctionBuilderContext::new(), ptr };
     for t in tapes {
         tables.extend(t.tables().iter().cloned());
+        fields.extend(t.fields().iter().cloned());
         entry_ids.push((t.name().to_string(), cx.tape(t)?));
     }
     module.finalize_definitions().map_err(cg)?;
@@ -182,7 +206,7 @@ pub fn compile(tapes: &[&Tape]) -> Result<Arc<Code>, JitError> {
         // platform's default calling convention, which `extern "C"` is.
         entries.insert(name, unsafe { std::mem::transmute::<*const u8, EntryPoint>(f) });
     }
-    Ok(Arc::new(Code { module: Some(module), entries, _tables: tables }))
+    Ok(Arc::new(Code { module: Some(module), entries, _tables: tables, _fields: fields }))
 }
 
 /// Translates tapes into functions of one module.
@@ -306,6 +330,14 @@ impl Translator<'_> {
                         let p = b.ins().iconst(self.ptr, table as *const PPoly as i64);
                         call(&mut b, f, &[p, a])
                     }
+                    Op::Field { field, which } => {
+                        let (y, z) = (arg(&mut b, ins.b), arg(&mut b, ins.c));
+                        let f = func_ref(self.module, self.imports, &mut refs, &mut b, "mbdc_field");
+                        let data: &TurbSimField = &t.fields()[field as usize];
+                        let p = b.ins().iconst(self.ptr, data as *const TurbSimField as i64);
+                        let w = b.ins().iconst(types::I32, which as i64);
+                        call(&mut b, f, &[p, w, a, y, z])
+                    }
                 };
                 if values[ins.dst as usize].is_none() {
                     touched.push(ins.dst);
@@ -409,7 +441,7 @@ fn operands(ins: &Instr) -> impl Iterator<Item = u32> {
     let n = match ins.op {
         Op::Un(_) | Op::Table(_) => 1,
         Op::Bin(_) => 2,
-        Op::Select => 3,
+        Op::Select | Op::Field { .. } => 3,
     };
     [ins.a, ins.b, ins.c].into_iter().take(n)
 }

@@ -6,7 +6,9 @@
 //! into functions of at most [`CHUNK`] statements so that rustc's compile time stays bounded.
 
 use super::tape::{Op, Tape};
-use crate::eqn::op::{PPOLY_SOURCE, RUST_PRELUDE};
+use crate::eqn::op::{FIELD_SOURCE, PPOLY_SOURCE, RUST_PRELUDE};
+use crate::eqn::TurbSimField;
+use std::sync::Arc;
 use std::fmt::Write;
 
 /// Statements per emitted function.
@@ -44,8 +46,9 @@ fn operand(t: &Tape, slot: u32) -> String {
     }
 }
 
-/// The statement of one instruction; `tables[k]` is the emitted name of the tape's table k.
-fn statement(t: &Tape, ins: &super::tape::Instr, tables: &[usize]) -> String {
+/// The statement of one instruction; `tables[k]` is the emitted name of the tape's table k,
+/// `fields[f]` that of its wind field f.
+fn statement(t: &Tape, ins: &super::tape::Instr, tables: &[usize], fields: &[usize]) -> String {
     let a = operand(t, ins.a);
     let rhs = match ins.op {
         Op::Un(op) => op.rust(&a),
@@ -54,6 +57,11 @@ fn statement(t: &Tape, ins: &super::tape::Instr, tables: &[usize]) -> String {
         Op::Table(k) => {
             let g = tables[k as usize];
             format!("ppoly_eval({a}, &TB{g}, &TC{g}, {})", rust_f64(t.tables()[k as usize].period))
+        }
+        Op::Field { field, which } => {
+            let g = fields[field as usize];
+            let periodic = t.fields()[field as usize].periodic;
+            format!("field_eval({which}, {a}, {}, {}, &FG{g}, &FN{g}, {periodic}, &FV{g})", operand(t, ins.b), operand(t, ins.c))
         }
     };
     format!("w[{}] = {rhs};", ins.dst)
@@ -74,6 +82,11 @@ pub fn emit(model_name: &str, tapes: &[&Tape]) -> String {
         s.push_str(PPOLY_SOURCE);
         let _ = writeln!(s);
     }
+    if tapes.iter().any(|t| !t.fields().is_empty()) {
+        s.push_str(FIELD_SOURCE);
+        let _ = writeln!(s);
+    }
+    let field_names = emit_fields(&mut s, tapes);
     // Tables (runway profiles, roughness, speed profiles) once each, as static data.
     let mut unique: Vec<&std::sync::Arc<crate::eqn::PPoly>> = Vec::new();
     let mut names: Vec<Vec<usize>> = Vec::new();
@@ -97,7 +110,7 @@ pub fn emit(model_name: &str, tapes: &[&Tape]) -> String {
         names.push(local);
     }
     let _ = writeln!(s, "#[no_mangle]\npub extern \"C\" fn mbdc_abi_version() -> u32 {{\n    {ABI_VERSION}\n}}");
-    for (t, tnames) in tapes.iter().zip(&names) {
+    for ((t, tnames), fnames) in tapes.iter().zip(&names).zip(&field_names) {
         let ni = t.n_inputs();
         let nw = t.n_slots();
         let no = t.n_outputs();
@@ -107,7 +120,7 @@ pub fn emit(model_name: &str, tapes: &[&Tape]) -> String {
         for (k, ch) in chunks.iter().enumerate() {
             let _ = writeln!(s, "#[inline(never)]\nfn {}_{k}(i: &[f64; {ni}], w: &mut [f64; {nw}]) {{", t.name());
             for ins in ch.iter() {
-                let _ = writeln!(s, "    {}", statement(t, ins, tnames));
+                let _ = writeln!(s, "    {}", statement(t, ins, tnames, fnames));
             }
             let _ = writeln!(s, "}}");
         }
@@ -126,6 +139,42 @@ pub fn emit(model_name: &str, tapes: &[&Tape]) -> String {
         let _ = writeln!(s, "}}");
     }
     s
+}
+
+/// Writes each distinct wind field of `tapes` once, as static data: its spacings `FGg`, sizes
+/// `FNg` and samples `FVg` (the `f32`s' bytes in the host's order, one byte-string literal,
+/// which rustc reads far faster than an array of millions of literals); returns each tape's
+/// field names.
+fn emit_fields(s: &mut String, tapes: &[&Tape]) -> Vec<Vec<usize>> {
+    let mut unique: Vec<&Arc<TurbSimField>> = Vec::new();
+    let mut names = Vec::new();
+    for t in tapes {
+        let mut local = Vec::new();
+        for f in t.fields() {
+            let g = match unique.iter().position(|u| Arc::ptr_eq(u, f) || ***u == **f) {
+                Some(g) => g,
+                None => {
+                    unique.push(f);
+                    let g = unique.len() - 1;
+                    let grid: Vec<String> = f.grid().iter().map(|x| rust_f64(*x)).collect();
+                    let n = f.velocity.len();
+                    let _ = writeln!(s, "static FG{g}: [f64; 5] = [{}];", grid.join(", "));
+                    let _ = writeln!(s, "static FN{g}: [usize; 3] = [{}, {}, {}];", f.nt, f.nz, f.ny);
+                    let _ = write!(s, "static FV{g}: [f32; {n}] = unsafe {{ ::core::mem::transmute::<[u8; {}], [f32; {n}]>(*b\"", 4 * n);
+                    for v in &f.velocity {
+                        for byte in v.to_ne_bytes() {
+                            let _ = write!(s, "\\x{byte:02x}");
+                        }
+                    }
+                    let _ = writeln!(s, "\") }};");
+                    g
+                }
+            };
+            local.push(g);
+        }
+        names.push(local);
+    }
+    names
 }
 
 #[cfg(test)]

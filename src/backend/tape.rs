@@ -4,7 +4,7 @@
 //! constants, the rest temporaries. Temporaries are reused once their last reader has run, so
 //! the work array stays small (and in cache). Instructions appear in topological order.
 
-use crate::eqn::{BinOp, Dag, Node, NodeId, PPoly, UnOp, Var};
+use crate::eqn::{BinOp, Dag, Node, NodeId, PPoly, TurbSimField, UnOp, Var};
 use rustc_hash::FxHashMap;
 use std::sync::Arc;
 
@@ -54,6 +54,9 @@ pub enum Op {
     Select,
     /// `Tape::tables[k]` at `w[a]`.
     Table(u32),
+    /// `Tape::fields[f]`'s component and derivative `which` (`eqn::field::field_eval`) at
+    /// (t, y, z) = (`w[a]`, `w[b]`, `w[c]`).
+    Field { field: u16, which: u8 },
 }
 
 /// `w[dst] = op(w[a], w[b], w[c])` (unused operands are 0).
@@ -70,7 +73,7 @@ pub struct Instr {
 ///
 /// Invariant (established by [`Tape::build`], the only constructor, and kept because the
 /// fields are private): every operand, destination and output slot is below `n_slots`, and
-/// every `Op::Table(k)` has `k < tables.len()`. [`Tape::eval`]'s unchecked loop relies on it.
+/// every `Op::Table(k)` has `k < tables.len()`, every `Op::Field` a field below `fields.len()`. [`Tape::eval`]'s unchecked loop relies on it.
 pub struct Tape {
     name: String,
     layout: Layout,
@@ -82,6 +85,8 @@ pub struct Tape {
     outputs: Vec<u32>,
     /// The tables read by `Op::Table` (shared with the DAG).
     tables: Vec<Arc<PPoly>>,
+    /// The wind fields read by `Op::Field` (shared with the DAG).
+    fields: Vec<Arc<TurbSimField>>,
 }
 
 impl Tape {
@@ -126,6 +131,8 @@ impl Tape {
         let mut instrs = Vec::with_capacity(ops.len());
         let mut tables: Vec<Arc<PPoly>> = Vec::new();
         let mut table_index: FxHashMap<u32, u32> = FxHashMap::default();
+        let mut fields: Vec<Arc<TurbSimField>> = Vec::new();
+        let mut field_index: FxHashMap<u16, u16> = FxHashMap::default();
         for (i, &id) in ops.iter().enumerate() {
             let node = dag.node(id);
             let (op, a, b, c) = match node {
@@ -138,6 +145,13 @@ impl Tape {
                         (tables.len() - 1) as u32
                     });
                     (Op::Table(local), slot[a.index()], 0, 0)
+                }
+                Node::Field { field, which, t, y, z } => {
+                    let local = *field_index.entry(field).or_insert_with(|| {
+                        fields.push(dag.fields()[field as usize].clone());
+                        (fields.len() - 1) as u16
+                    });
+                    (Op::Field { field: local, which }, slot[t.index()], slot[y.index()], slot[z.index()])
                 }
                 _ => unreachable!(),
             };
@@ -169,18 +183,26 @@ impl Tape {
             instrs.push(Instr { op, dst, a, b, c });
         }
         let outputs = roots.iter().map(|r| slot[r.index()]).collect();
-        let t = Tape { name: name.to_string(), layout, consts, instrs, n_slots: next as usize, outputs, tables };
+        let t = Tape { name: name.to_string(), layout, consts, instrs, n_slots: next as usize, outputs, tables, fields };
         // Checked once here, in every build: `eval` relies on it without checks.
         assert!(t.slots_in_range(), "tape slot out of range");
         t
     }
 
     /// The invariant [`Tape::eval`] relies on: every operand, destination and output slot
-    /// lies below `n_slots`, every table index below the number of tables.
+    /// lies below `n_slots`, every table index below the number of tables, every field index
+    /// below the number of fields.
     fn slots_in_range(&self) -> bool {
         let n = self.n_slots as u32;
-        let tables = self.tables.len();
-        self.instrs.iter().all(|i| i.a < n && i.b < n && i.c < n && i.dst < n && !matches!(i.op, Op::Table(k) if k as usize >= tables))
+        let (tables, fields) = (self.tables.len(), self.fields.len());
+        self.instrs.iter().all(|i| {
+            i.a < n
+                && i.b < n
+                && i.c < n
+                && i.dst < n
+                && !matches!(i.op, Op::Table(k) if k as usize >= tables)
+                && !matches!(i.op, Op::Field { field, .. } if field as usize >= fields)
+        })
             && self.outputs.iter().all(|o| *o < n)
     }
 
@@ -224,6 +246,11 @@ impl Tape {
         &self.tables
     }
 
+    /// The wind fields read by `Op::Field { field, .. }`.
+    pub fn fields(&self) -> &[Arc<TurbSimField>] {
+        &self.fields
+    }
+
     /// Slots `0..n_inputs` are inputs.
     pub fn n_inputs(&self) -> usize {
         self.layout.n_inputs()
@@ -256,6 +283,9 @@ impl Tape {
                     Op::Bin(op) => op.eval(a, *w.add(ins.b as usize)),
                     Op::Select => crate::eqn::op::select(a, *w.add(ins.b as usize), *w.add(ins.c as usize)),
                     Op::Table(k) => self.tables.get_unchecked(k as usize).eval(a),
+                    Op::Field { field, which } => {
+                        self.fields.get_unchecked(field as usize).eval(which as u32, a, *w.add(ins.b as usize), *w.add(ins.c as usize))
+                    }
                 };
                 *w.add(ins.dst as usize) = v;
             }
@@ -273,6 +303,7 @@ fn operands(n: Node) -> [Option<NodeId>; 3] {
         Node::Bin(_, a, b) => [Some(a), Some(b), None],
         Node::Select(c, a, b) => [Some(c), Some(a), Some(b)],
         Node::Table(_, a) => [Some(a), None, None],
+        Node::Field { t, y, z, .. } => [Some(t), Some(y), Some(z)],
         _ => [None; 3],
     }
 }

@@ -13,6 +13,7 @@
 //!   state and derivative for finiteness, so such values cannot pass unnoticed.
 
 use super::op::{select, BinOp, UnOp};
+use super::field::TurbSimField;
 use super::table::PPoly;
 use rustc_hash::FxHashMap;
 use std::sync::Arc;
@@ -63,7 +64,13 @@ pub enum Node {
     Select(NodeId, NodeId, NodeId),
     /// The table `Dag::tables[k]` (a piecewise polynomial) at the operand.
     Table(u32, NodeId),
+    /// The wind field `Dag::fields[f]` at (time, y, z): component and derivative bits
+    /// `which` as `eqn::field::field_eval` reads them.
+    Field { field: u16, which: u8, t: NodeId, y: NodeId, z: NodeId },
 }
+
+// A field lookup's operands fit beside the others: nodes stay 16 bytes.
+const _: () = assert!(std::mem::size_of::<Node>() == 16);
 
 /// The arena of nodes.
 #[derive(Clone, Debug)]
@@ -74,6 +81,8 @@ pub struct Dag {
     tables: Vec<Arc<PPoly>>,
     /// Index of each table's derivative table, once made.
     table_derivative: FxHashMap<u32, u32>,
+    /// Wind fields read by `Node::Field` (shared, never mutated).
+    fields: Vec<Arc<TurbSimField>>,
 }
 
 impl Default for Dag {
@@ -85,7 +94,7 @@ impl Default for Dag {
 impl Dag {
     /// A new DAG whose first two nodes are the constants 0 and 1.
     pub fn new() -> Dag {
-        let mut d = Dag { nodes: Vec::new(), index: FxHashMap::default(), tables: Vec::new(), table_derivative: FxHashMap::default() };
+        let mut d = Dag { nodes: Vec::new(), index: FxHashMap::default(), tables: Vec::new(), table_derivative: FxHashMap::default(), fields: Vec::new() };
         d.intern(Node::Const(0f64.to_bits()));
         d.intern(Node::Const(1f64.to_bits()));
         d
@@ -393,6 +402,33 @@ impl Dag {
         id
     }
 
+    /// Registers a wind field (the same `Arc` or an equal field gives the same index).
+    ///
+    /// # Panics
+    /// Past 65 536 distinct fields in one DAG (one per wind file a model reads).
+    pub fn field(&mut self, f: Arc<TurbSimField>) -> u16 {
+        if let Some(k) = self.fields.iter().position(|x| Arc::ptr_eq(x, &f) || **x == *f) {
+            return k as u16;
+        }
+        assert!(self.fields.len() < u16::MAX as usize + 1, "more than 65 536 wind fields in one model");
+        self.fields.push(f);
+        (self.fields.len() - 1) as u16
+    }
+
+    /// The registered wind fields.
+    pub fn fields(&self) -> &[Arc<TurbSimField>] {
+        &self.fields
+    }
+
+    /// Field `f`'s component and derivative `which` (`eqn::field::field_eval`) at (t, y, z)
+    /// (folded when all three are constant).
+    pub fn field_lookup(&mut self, field: u16, which: u8, t: NodeId, y: NodeId, z: NodeId) -> NodeId {
+        if let (Some(tv), Some(yv), Some(zv)) = (self.as_const(t), self.as_const(y), self.as_const(z)) {
+            return self.constant(self.fields[field as usize].eval(which as u32, tv, yv, zv));
+        }
+        self.intern(Node::Field { field, which, t, y, z })
+    }
+
     pub fn add(&mut self, a: NodeId, b: NodeId) -> NodeId {
         self.bin(BinOp::Add, a, b)
     }
@@ -451,6 +487,7 @@ impl Dag {
                     stack.push(b);
                 }
                 Node::Table(_, a) => stack.push(a),
+                Node::Field { t, y, z, .. } => stack.extend([t, y, z]),
                 _ => {}
             }
         }
@@ -473,6 +510,7 @@ impl Dag {
                 Node::Un(_, a) | Node::Table(_, a) => stack.push(a),
                 Node::Bin(_, a, b) => stack.extend([a, b]),
                 Node::Select(c, a, b) => stack.extend([c, a, b]),
+                Node::Field { t, y, z, .. } => stack.extend([t, y, z]),
                 _ => {}
             }
         }
@@ -491,6 +529,7 @@ impl Dag {
                 Node::Bin(op, a, b) => op.eval(val[&a], val[&b]),
                 Node::Select(c, a, b) => select(val[&c], val[&a], val[&b]),
                 Node::Table(k, a) => self.tables[k as usize].eval(val[&a]),
+                Node::Field { field, which, t, y, z } => self.fields[field as usize].eval(which as u32, val[&t], val[&y], val[&z]),
             };
             val.insert(id, v);
         }
@@ -505,6 +544,7 @@ impl Dag {
             nodes,
             roots,
             |_, k| k,
+            |_, f| f,
             |dag, n| match n {
                 Node::Var(v) => map(v).unwrap_or_else(|| dag.var(v)),
                 Node::Const(b) => dag.constant(f64::from_bits(b)),
@@ -520,6 +560,7 @@ impl Dag {
             nodes,
             roots,
             |dag, k| dag.table(other.tables[k as usize].clone()),
+            |dag, f| dag.field(other.fields[f as usize].clone()),
             |dag, n| match n {
                 Node::Var(v) => dag.var(v),
                 Node::Const(b) => dag.constant(f64::from_bits(b)),
@@ -530,12 +571,13 @@ impl Dag {
 
     /// Re-creates `nodes` (a topologically ordered cone, possibly of another DAG) in this DAG
     /// through the folding constructors; `leaf` makes each constant and variable, `table` maps
-    /// a table index of the source DAG to one of this DAG.
+    /// a table index of the source DAG to one of this DAG, `field` a field index.
     fn rebuild(
         &mut self,
         nodes: Vec<(NodeId, Node)>,
         roots: &[NodeId],
         mut table: impl FnMut(&mut Dag, u32) -> u32,
+        mut field: impl FnMut(&mut Dag, u16) -> u16,
         mut leaf: impl FnMut(&mut Dag, Node) -> NodeId,
     ) -> Vec<NodeId> {
         let mut new: FxHashMap<NodeId, NodeId> = FxHashMap::default();
@@ -548,6 +590,10 @@ impl Dag {
                 Node::Table(k, a) => {
                     let k = table(self, k);
                     self.lookup(k, new[&a])
+                }
+                Node::Field { field: f, which, t, y, z } => {
+                    let f = field(self, f);
+                    self.field_lookup(f, which, new[&t], new[&y], new[&z])
                 }
             };
             new.insert(id, n);

@@ -50,6 +50,22 @@ pub fn directional(dag: &mut Dag, roots: &[NodeId], tangent: impl Fn(Var) -> Opt
                     dag.mul(f, da)
                 }
             }
+            Node::Field { field, which, t, y, z } => {
+                // The interpolant is linear in each of t, y, z within a cell: its derivative
+                // in a variable is the lookup with that bit set, and a second derivative in
+                // the same variable is zero.
+                let mut terms = Vec::new();
+                for (bit, v) in [(super::field::D_T, t), (super::field::D_Y, y), (super::field::D_Z, z)] {
+                    let dv = d[&v];
+                    let mask = which as u32 / 3;
+                    if dv != Dag::ZERO && mask & bit == 0 {
+                        let w = (which as u32 + 3 * bit) as u8;
+                        let f = dag.field_lookup(field, w, t, y, z);
+                        terms.push(dag.mul(f, dv));
+                    }
+                }
+                dag.sum(terms)
+            }
         };
         d.insert(id, dn);
     }

@@ -4,10 +4,12 @@
 
 pub mod dag;
 pub mod deriv;
+pub mod field;
 pub mod op;
 pub mod print;
 pub mod table;
 
 pub use dag::{Dag, Node, NodeId, Var};
 pub use op::{BinOp, UnOp};
+pub use field::TurbSimField;
 pub use table::PPoly;

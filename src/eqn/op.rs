@@ -273,3 +273,8 @@ include!("ppoly_eval.rs");
 
 /// The source of [`ppoly_eval`], copied into the emitted code.
 pub const PPOLY_SOURCE: &str = include_str!("ppoly_eval.rs");
+
+include!("field_eval.rs");
+
+/// The source of [`field_eval`], copied into the emitted code.
+pub const FIELD_SOURCE: &str = include_str!("field_eval.rs");

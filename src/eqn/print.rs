@@ -67,6 +67,11 @@ pub fn dump(dag: &Dag, roots: &[(String, NodeId)]) -> String {
                 }
             }
             Node::Table(_, a) => *uses.entry(a).or_default() += 1,
+            Node::Field { t, y, z, .. } => {
+                for x in [t, y, z] {
+                    *uses.entry(x).or_default() += 1;
+                }
+            }
             _ => {}
         }
     }
@@ -95,6 +100,10 @@ pub fn dump(dag: &Dag, roots: &[(String, NodeId)]) -> String {
             Node::Table(k, a) => {
                 let t = &dag.tables()[k as usize];
                 format!("table{k}[{} pieces]({})", t.coefs.len(), text[&a])
+            }
+            Node::Field { field, which, t, y, z } => {
+                let d: String = [(1, "t"), (2, "y"), (4, "z")].iter().filter(|(b, _)| (which / 3) & b != 0).map(|(_, n)| format!("/d{n}")).collect();
+                format!("field{field}.{}{d}({}, {}, {})", ["u", "v", "w"][which as usize % 3], text[&t], text[&y], text[&z])
             }
         };
         let is_op = !matches!(dag.node(id), Node::Const(_) | Node::Var(_));

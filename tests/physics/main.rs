@@ -29,3 +29,4 @@ mod rigid;
 mod sparse_eigen;
 mod std_components;
 mod tire_friction;
+mod wind;
