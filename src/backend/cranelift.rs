@@ -144,7 +144,11 @@ fn callee(op: Op) -> Option<(&'static str, *const u8, usize)> {
 
 /// Every operation that is a call (one entry per symbol).
 fn all_callees() -> Vec<(&'static str, *const u8, usize)> {
-    let ops = UnOp::ALL.iter().map(|o| Op::Un(*o)).chain(BinOp::ALL.iter().map(|o| Op::Bin(*o))).chain([Op::Table(0), Op::Field { field: 0, which: 0 }]);
+    let ops = UnOp::ALL
+        .iter()
+        .map(|o| Op::Un(*o))
+        .chain(BinOp::ALL.iter().map(|o| Op::Bin(*o)))
+        .chain([Op::Table(0), Op::Field { field: 0, which: 0 }]);
     ops.filter_map(callee).collect()
 }
 

@@ -8,8 +8,8 @@
 use super::tape::{Op, Tape};
 use crate::eqn::op::{FIELD_SOURCE, PPOLY_SOURCE, RUST_PRELUDE};
 use crate::eqn::TurbSimField;
-use std::sync::Arc;
 use std::fmt::Write;
+use std::sync::Arc;
 
 /// Statements per emitted function.
 pub const CHUNK: usize = 2000;

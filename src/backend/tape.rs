@@ -56,7 +56,10 @@ pub enum Op {
     Table(u32),
     /// `Tape::fields[f]`'s component and derivative `which` (`eqn::field::field_eval`) at
     /// (t, y, z) = (`w[a]`, `w[b]`, `w[c]`).
-    Field { field: u16, which: u8 },
+    Field {
+        field: u16,
+        which: u8,
+    },
 }
 
 /// `w[dst] = op(w[a], w[b], w[c])` (unused operands are 0).
@@ -202,8 +205,7 @@ impl Tape {
                 && i.dst < n
                 && !matches!(i.op, Op::Table(k) if k as usize >= tables)
                 && !matches!(i.op, Op::Field { field, .. } if field as usize >= fields)
-        })
-            && self.outputs.iter().all(|o| *o < n)
+        }) && self.outputs.iter().all(|o| *o < n)
     }
 
     /// The tape's name (the function name in emitted code).

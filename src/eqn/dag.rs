@@ -12,8 +12,8 @@
 //!   keep their digits. `x * 0 → 0` drops a NaN or infinity in `x`; the solvers check every
 //!   state and derivative for finiteness, so such values cannot pass unnoticed.
 
-use super::op::{select, BinOp, UnOp};
 use super::field::TurbSimField;
+use super::op::{select, BinOp, UnOp};
 use super::table::PPoly;
 use rustc_hash::FxHashMap;
 use std::sync::Arc;
@@ -66,7 +66,13 @@ pub enum Node {
     Table(u32, NodeId),
     /// The wind field `Dag::fields[f]` at (time, y, z): component and derivative bits
     /// `which` as `eqn::field::field_eval` reads them.
-    Field { field: u16, which: u8, t: NodeId, y: NodeId, z: NodeId },
+    Field {
+        field: u16,
+        which: u8,
+        t: NodeId,
+        y: NodeId,
+        z: NodeId,
+    },
 }
 
 // A field lookup's operands fit beside the others: nodes stay 16 bytes.
@@ -94,7 +100,13 @@ impl Default for Dag {
 impl Dag {
     /// A new DAG whose first two nodes are the constants 0 and 1.
     pub fn new() -> Dag {
-        let mut d = Dag { nodes: Vec::new(), index: FxHashMap::default(), tables: Vec::new(), table_derivative: FxHashMap::default(), fields: Vec::new() };
+        let mut d = Dag {
+            nodes: Vec::new(),
+            index: FxHashMap::default(),
+            tables: Vec::new(),
+            table_derivative: FxHashMap::default(),
+            fields: Vec::new(),
+        };
         d.intern(Node::Const(0f64.to_bits()));
         d.intern(Node::Const(1f64.to_bits()));
         d

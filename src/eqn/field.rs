@@ -56,7 +56,8 @@ pub const D_Z: u32 = 4;
 impl TurbSimField {
     /// Why the sizes or spacings break the type's invariant, if they do.
     pub fn check(&self) -> Result<(), String> {
-        let positive = |name: &str, v: f64| if v.is_finite() && v > 0.0 { Ok(()) } else { Err(format!("{name} = {v} (must be finite and positive)")) };
+        let positive =
+            |name: &str, v: f64| if v.is_finite() && v > 0.0 { Ok(()) } else { Err(format!("{name} = {v} (must be finite and positive)")) };
         positive("dt", self.dt)?;
         positive("dy", self.dy)?;
         positive("dz", self.dz)?;
@@ -70,7 +71,13 @@ impl TurbSimField {
         }
         let want = self.nt.checked_mul(self.nz).and_then(|n| n.checked_mul(self.ny)).and_then(|n| n.checked_mul(3));
         if want != Some(self.velocity.len()) {
-            return Err(format!("{} velocity values for {} × {} points over {} time steps", self.velocity.len(), self.ny, self.nz, self.nt));
+            return Err(format!(
+                "{} velocity values for {} × {} points over {} time steps",
+                self.velocity.len(),
+                self.ny,
+                self.nz,
+                self.nt
+            ));
         }
         if self.nt.checked_mul(self.n_tower).and_then(|n| n.checked_mul(3)) != Some(self.tower.len()) {
             return Err(format!("{} tower values for {} tower points over {} time steps", self.tower.len(), self.n_tower, self.nt));

@@ -10,6 +10,6 @@ pub mod print;
 pub mod table;
 
 pub use dag::{Dag, Node, NodeId, Var};
-pub use op::{BinOp, UnOp};
 pub use field::TurbSimField;
+pub use op::{BinOp, UnOp};
 pub use table::PPoly;

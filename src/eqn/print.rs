@@ -102,7 +102,8 @@ pub fn dump(dag: &Dag, roots: &[(String, NodeId)]) -> String {
                 format!("table{k}[{} pieces]({})", t.coefs.len(), text[&a])
             }
             Node::Field { field, which, t, y, z } => {
-                let d: String = [(1, "t"), (2, "y"), (4, "z")].iter().filter(|(b, _)| (which / 3) & b != 0).map(|(_, n)| format!("/d{n}")).collect();
+                let d: String =
+                    [(1, "t"), (2, "y"), (4, "z")].iter().filter(|(b, _)| (which / 3) & b != 0).map(|(_, n)| format!("/d{n}")).collect();
                 format!("field{field}.{}{d}({}, {}, {})", ["u", "v", "w"][which as usize % 3], text[&t], text[&y], text[&z])
             }
         };

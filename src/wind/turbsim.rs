@@ -130,10 +130,16 @@ pub fn parse(b: &[u8], path: &Path) -> Result<TurbSimField, TurbSimError> {
     for c in 0..3 {
         let (slope, offset) = (reals[6 + 2 * c], reals[7 + 2 * c]);
         if !(slope.is_finite() && slope != 0.0) {
-            return Err(bad(42 + 8 * c, format!("the scale (Vslope) of component {} is {slope}, expected a non-zero number", "uvw".as_bytes()[c] as char)));
+            return Err(bad(
+                42 + 8 * c,
+                format!("the scale (Vslope) of component {} is {slope}, expected a non-zero number", "uvw".as_bytes()[c] as char),
+            ));
         }
         if !offset.is_finite() {
-            return Err(bad(46 + 8 * c, format!("the offset (Voffset) of component {} is {offset}, expected a finite number", "uvw".as_bytes()[c] as char)));
+            return Err(bad(
+                46 + 8 * c,
+                format!("the offset (Voffset) of component {} is {offset}, expected a finite number", "uvw".as_bytes()[c] as char),
+            ));
         }
     }
     let n_char = i32_at(b, 66);
@@ -151,7 +157,9 @@ pub fn parse(b: &[u8], path: &Path) -> Result<TurbSimField, TurbSimError> {
     let expected = per_step * nt as u128 * 2;
     let found = b.len() - data;
     if expected != found as u128 {
-        let message = format!("a grid of {ny} × {nz} points and {n_tower} tower points over {nt} time steps (ID {id}, header and description {data} bytes)");
+        let message = format!(
+            "a grid of {ny} × {nz} points and {n_tower} tower points over {nt} time steps (ID {id}, header and description {data} bytes)"
+        );
         return Err(TurbSimError::InconsistentSizes { path: path.clone(), offset: data, expected, found, message });
     }
     let (grid_n, tower_n) = (nz * ny * 3, n_tower * 3);
@@ -221,6 +229,7 @@ pub fn to_bytes(field: &TurbSimField) -> Result<Vec<u8>, String> {
 
 /// Writes `field` as a TurbSim full-field file (see [`to_bytes`]).
 pub fn write(field: &TurbSimField, path: &Path) -> Result<(), TurbSimError> {
-    let bytes = to_bytes(field).map_err(|message| TurbSimError::Io { path: path.to_path_buf(), message: format!("cannot be written: {message}") })?;
+    let bytes = to_bytes(field)
+        .map_err(|message| TurbSimError::Io { path: path.to_path_buf(), message: format!("cannot be written: {message}") })?;
     std::fs::write(path, bytes).map_err(|e| TurbSimError::Io { path: path.to_path_buf(), message: e.to_string() })
 }

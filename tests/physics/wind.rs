@@ -169,7 +169,10 @@ fn no_bytes_make_the_reader_panic() {
     let mut longer = b.clone();
     longer.push(0);
     let e = turbsim::parse(&longer, p).unwrap_err();
-    assert!(e.to_string().contains(&format!("need {} bytes of samples from byte {data}, the file has {}", b.len() - data, b.len() - data + 1)), "{e}");
+    assert!(
+        e.to_string().contains(&format!("need {} bytes of samples from byte {data}, the file has {}", b.len() - data, b.len() - data + 1)),
+        "{e}"
+    );
     let mut rng = Rng(42);
     for _ in 0..3000 {
         let n = (rng.next() * 400.0) as usize;
@@ -198,7 +201,10 @@ fn bad_files_say_what_and_where() {
         c[o..o + v.len()].copy_from_slice(v);
         turbsim::parse(&c, p).unwrap_err().to_string()
     };
-    assert_eq!(with(0, &9i16.to_le_bytes()), "wind file `w.bts` is not a TurbSim full-field file: at byte 0, the ID is 9, expected 7 (periodic) or 8 (not periodic)");
+    assert_eq!(
+        with(0, &9i16.to_le_bytes()),
+        "wind file `w.bts` is not a TurbSim full-field file: at byte 0, the ID is 9, expected 7 (periodic) or 8 (not periodic)"
+    );
     assert!(with(6, &0i32.to_le_bytes()).contains("at byte 6, ny (grid columns) is 0, expected at least 1"));
     assert!(with(26, &(-0.1f32).to_le_bytes()).contains("at byte 26, dt is -0.1, expected a positive number"));
     assert!(with(50, &0f32.to_le_bytes()).contains("at byte 50, the scale (Vslope) of component v is 0"));
@@ -233,7 +239,9 @@ fn interpolation_is_exact_on_linear_fields() {
     // A dyadic time step, so that every sample is exact in f32.
     let (dt, dy, dz) = (0.0625, 4.0, 3.0);
     let c = [[10.0, 0.5, 0.25, 0.125], [-1.0, -0.25, 0.5, 0.0625], [0.5, 1.0, -0.125, 0.25]];
-    let mut g = field(6, 5, 40, false, |it, iz, iy, k| c[k][0] + c[k][1] * (it as f64 * dt) + c[k][2] * (iy as f64 * dy) + c[k][3] * (iz as f64 * dz));
+    let mut g = field(6, 5, 40, false, |it, iz, iy, k| {
+        c[k][0] + c[k][1] * (it as f64 * dt) + c[k][2] * (iy as f64 * dy) + c[k][3] * (iz as f64 * dz)
+    });
     g.dt = dt;
     let f = Arc::new(g);
     let mut dag = Dag::new();
@@ -362,7 +370,10 @@ fn derivatives_match_finite_differences() {
 /// grid, before, within and after the series, and at NaN and infinite inputs.
 #[test]
 fn the_back_ends_agree_bit_for_bit_on_field_lookups() {
-    let fields = [Arc::new(turbulent(12)), Arc::new(field(4, 3, 9, false, |it, iz, iy, k| (it as f64 * 0.3 - iz as f64 + iy as f64 * 0.7) * (k + 1) as f64))];
+    let fields = [
+        Arc::new(turbulent(12)),
+        Arc::new(field(4, 3, 9, false, |it, iz, iy, k| (it as f64 * 0.3 - iz as f64 + iy as f64 * 0.7) * (k + 1) as f64)),
+    ];
     let mut dag = Dag::new();
     let (t, p) = point_nodes(&mut dag);
     let mut roots = Vec::new();
@@ -477,8 +488,23 @@ fn iec_extreme_events_match_the_standard() {
     let lam = |z: f64| if z <= 60.0 { 0.7 * z } else { 42.0 };
     let nwp = |z: f64, a: f64| v * (z / zh).powf(a);
     let vgust = (1.35 * (0.8 * 1.4 * vref - v)).min(3.3 * s1 / (1.0 + 0.1 * d / lam(zh)));
-    let eog = |z: f64, tau: f64| nwp(z, 0.2) - if (0.0..=10.5).contains(&tau) { 0.37 * vgust * (3.0 * PI * tau / 10.5).sin() * (1.0 - (2.0 * PI * tau / 10.5).cos()) } else { 0.0 };
-    let rise = |tau: f64, period: f64| if tau < 0.0 { 0.0 } else if tau <= period { 0.5 * (1.0 - (PI * tau / period).cos()) } else { 1.0 };
+    let eog = |z: f64, tau: f64| {
+        nwp(z, 0.2)
+            - if (0.0..=10.5).contains(&tau) {
+                0.37 * vgust * (3.0 * PI * tau / 10.5).sin() * (1.0 - (2.0 * PI * tau / 10.5).cos())
+            } else {
+                0.0
+            }
+    };
+    let rise = |tau: f64, period: f64| {
+        if tau < 0.0 {
+            0.0
+        } else if tau <= period {
+            0.5 * (1.0 - (PI * tau / period).cos())
+        } else {
+            1.0
+        }
+    };
     let theta_e = |z: f64| (4.0 * (s1 / (v * (1.0 + 0.1 * d / lam(z)))).atan()).min(PI);
     let theta_cg = |vh: f64| if vh < 4.0 { PI } else { (720.0 / vh).to_radians() };
     let amp = 2.5 + 0.2 * 6.4 * s1 * (d / lam(zh)).powf(0.25);
@@ -521,11 +547,14 @@ fn analytic() -> TurbSimField {
         for iz in 0..nz {
             for iy in 0..ny {
                 let phase = 0.7 * it as f64 + 0.3 * iy as f64 - 0.2 * iz as f64;
-                velocity.extend([10.0 + 2.0 * phase.sin() + 0.1 * iz as f64, 1.5 * phase.cos(), 0.5 * (2.0 * phase).sin()].map(|x| x as f32));
+                velocity
+                    .extend([10.0 + 2.0 * phase.sin() + 0.1 * iz as f64, 1.5 * phase.cos(), 0.5 * (2.0 * phase).sin()].map(|x| x as f32));
             }
         }
     }
-    let tower = (0..nt).flat_map(|jt| (0..2).flat_map(move |jw| [6.0 + 0.25 * jt as f32 - jw as f32, 0.1 * jt as f32, -0.05 * jt as f32])).collect();
+    let tower = (0..nt)
+        .flat_map(|jt| (0..2).flat_map(move |jw| [6.0 + 0.25 * jt as f32 - jw as f32, 0.1 * jt as f32, -0.05 * jt as f32]))
+        .collect();
     let f = TurbSimField {
         dt: 0.1,
         dy: 5.0,
