@@ -422,7 +422,7 @@ impl Dag {
         if let Some(k) = self.fields.iter().position(|x| Arc::ptr_eq(x, &f) || **x == *f) {
             return k as u16;
         }
-        assert!(self.fields.len() < u16::MAX as usize + 1, "more than 65 536 wind fields in one model");
+        assert!(self.fields.len() <= u16::MAX as usize, "more than 65 536 wind fields in one model");
         self.fields.push(f);
         (self.fields.len() - 1) as u16
     }

@@ -11,6 +11,7 @@
 /// cell's slope (on a grid line, the slope of the cell above). (This one source is compiled
 /// into mbdc and copied into the emitted code, so both back ends compute the same bits.)
 #[inline]
+#[allow(clippy::too_many_arguments)]
 pub fn field_eval(which: u32, t: f64, y: f64, z: f64, grid: &[f64; 5], n: &[usize; 3], periodic: bool, velocity: &[f32]) -> f64 {
     let (nt, nz, ny) = (n[0], n[1], n[2]);
     let comp = (which % 3) as usize;

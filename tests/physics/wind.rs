@@ -361,7 +361,7 @@ fn derivatives_match_finite_differences() {
             let fd = (c[k] - e[k]) / (2.0 * sz);
             assert!((yz[k] - fd).abs() < 1e-6 * (1.0 + yz[k].abs()), "∂y∂z {k}: {} vs {fd}", yz[k]);
         }
-        assert_eq!(eval(&d_tt, base), vec![0.0; 3], "linear in time within a cell");
+        assert_eq!(eval(&d_tt, base), [0.0; 3], "linear in time within a cell");
     }
 }
 
@@ -509,8 +509,7 @@ fn iec_extreme_events_match_the_standard() {
     let theta_cg = |vh: f64| if vh < 4.0 { PI } else { (720.0 / vh).to_radians() };
     let amp = 2.5 + 0.2 * 6.4 * s1 * (d / lam(zh)).powf(0.25);
     let pulse = |tau: f64| if (0.0..=12.0).contains(&tau) { 1.0 - (2.0 * PI * tau / 12.0).cos() } else { 0.0 };
-    for k in 0..tr.times.len() {
-        let t = tr.times[k];
+    for (k, &t) in tr.times.iter().enumerate() {
         let want = [
             ("eog_hub", eog(90.0, t)),
             ("eog_low", eog(40.0, t - 1.0)),
