@@ -30,3 +30,4 @@ mod rigid;
 mod sparse_eigen;
 mod std_components;
 mod tire_friction;
+mod wind;
