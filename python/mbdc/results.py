@@ -19,7 +19,8 @@ class Results:
     ``time`` holds the sample times [s]; ``r["name"]`` one column's samples in its display
     unit (``r.units["name"]``); ``values`` all columns (samples × columns, in ``names``'
     order). ``status`` is `ok`, `partial` (stopped early: ``error`` says why) or `failed`.
-    ``summary`` is the run's NAME.json as a dict; ``events`` and ``impacts`` list the
+    ``summary`` is the run's NAME.json as a dict (``params`` and ``param_units``: the
+    parameters it ran with, in SI, and their units); ``events`` and ``impacts`` list the
     event firings and impacts of the run, ``report`` its ``report { … }`` (or None).
     """
 
@@ -45,6 +46,16 @@ class Results:
     def ok(self) -> bool:
         """The run reached its end time (or an event's `stop`)."""
         return self.status == "ok"
+
+    @property
+    def params(self) -> Dict[str, float]:
+        """The model's parameters as run, in SI (their units in ``param_units``)."""
+        return _quantities(self.summary.get("params", []))
+
+    @property
+    def param_units(self) -> Dict[str, str]:
+        """The SI unit of each parameter's declared dimension (`N/m`, `rad/s`, `1`)."""
+        return _units(self.summary.get("params", []))
 
     @property
     def events(self) -> List[Dict[str, Any]]:
@@ -98,7 +109,7 @@ def _units(items: List[Dict[str, Any]]) -> Dict[str, str]:
 class Equilibrium:
     """A solved equilibrium, as NAME.json of `mbdc sim`: ``coordinates``,
     ``constraint_forces``, ``spring_forces`` and ``outputs`` map names to values, with their
-    units in ``units``; ``stable``, ``iterations`` and ``residual`` (largest unbalanced load)."""
+    units in ``units``; ``params`` the parameters solved with (SI, units in ``param_units``); ``stable``, ``iterations`` and ``residual`` (largest unbalanced load)."""
 
     def __init__(self, raw: Dict[str, Any]):
         r = json.loads(raw["report"])
@@ -108,7 +119,8 @@ class Equilibrium:
         self.iterations: int = r["iterations"]
         self.residual: float = r["residual"]
         self.time: float = r["time"]
-        self.params: Dict[str, float] = {n: v for n, v in r["params"]}
+        self.params: Dict[str, float] = _quantities(r["params"])
+        self.param_units: Dict[str, str] = _units(r["params"])
         self.coordinates = _quantities(r["coordinates"])
         self.constraint_forces = _quantities(r["constraint_forces"])
         self.spring_forces = _quantities(r["spring_forces"])

@@ -45,8 +45,11 @@ def test_set_changes_a_parameter(models):
     path = models / "benchmarks" / "pendulum.mbd"
     short = mbdc.load(path, set={"theta0": "0.5 deg"}).simulate()
     long = mbdc.load(path, set={"theta0": "0.5 deg", "length": "400 cm"}).simulate()
-    assert dict(long.summary["params"])["length"] == 4.0
-    assert dict(short.summary["params"])["length"] == 1.0
+    assert long.params["length"] == 4.0
+    assert short.params["length"] == 1.0
+    # Each parameter with the unit of its declared dimension, in NAME.json as in Python.
+    assert long.param_units["length"] == "m"
+    assert {"name": "length", "value": 4.0, "unit": "m"} in long.summary["params"]
     assert abs(period(long) / period(short) - 2.0) < 4e-5
     # The release angle set is the first sample.
     assert long["theta"][0] == pytest.approx(math.radians(0.5), rel=1e-15)

@@ -3,9 +3,12 @@
 
 use super::compiled::{Compiled, Needs};
 use super::linearize::{linear_model, Mode};
+use super::progress::Steps;
+use super::start::built;
 use super::{one, written, Analysis, Command, Outcome, RunOptions};
 use crate::diag::{Code, Diagnostic, Diagnostics};
 use crate::post::campbell::{self as report, CampbellReport};
+use crate::post::linear::position_state;
 use crate::sema::hir::{self, AnalysisKind};
 
 /// The `campbell` kind.
@@ -39,7 +42,7 @@ impl Analysis for Campbell {
         written(
             a,
             &opts.output,
-            || campbell(c, analysis),
+            || campbell_with(c, analysis, opts.progress),
             |r| format!("{}: {} speeds", r.analysis, r.speeds.len()),
             report::table,
             report::write,
@@ -49,6 +52,11 @@ impl Analysis for Campbell {
 
 /// Runs a campbell analysis in memory: the linear model at every speed, modes tracked by MAC.
 pub fn campbell(c: &Compiled, analysis: usize) -> Result<CampbellReport, Diagnostics> {
+    campbell_with(c, analysis, false)
+}
+
+/// [`campbell`], with a progress bar over the speeds on a terminal when `progress`.
+fn campbell_with(c: &Compiled, analysis: usize, progress: bool) -> Result<CampbellReport, Diagnostics> {
     let program = &c.program;
     let a = &program.analyses[analysis];
     let AnalysisKind::Campbell(ca) = &a.kind else {
@@ -56,11 +64,32 @@ pub fn campbell(c: &Compiled, analysis: usize) -> Result<CampbellReport, Diagnos
             Diagnostic::error(Code::NothingToRun, format!("analysis `{}` is not a Campbell diagram", a.name)).at(a.span, "here")
         ));
     };
+    let mut bar = Steps::new(progress, ca.speeds.len(), &format!("{}: linear models", a.name));
     let mut points = Vec::new();
     for &v in &ca.speeds {
         let set = hir::ParamSet { param: ca.param, value: v, span: a.span };
         let r = linear_model(c, a, &ca.linearize, &[set], Mode::Run)?;
         points.push((program.dag.as_const(v).unwrap_or(f64::NAN), r));
+        bar.step();
     }
-    Ok(report::track(&a.name, &program.models[a.model].name, &ca.param_name, ca.speed_unit.clone(), points))
+    bar.finish();
+    // The body each coordinate of the linear model belongs to (a joint's coordinates to the
+    // body it carries, a flexible body's modal coordinates to it), for the modes' labels.
+    let model = &built(c, a)?.model;
+    let group_of: Vec<String> = points[0]
+        .1
+        .coordinates
+        .iter()
+        .map(|coordinate| {
+            model
+                .speeds
+                .iter()
+                .find(|s| position_state(&s.name, &s.unit).0 == coordinate.name)
+                .map(|s| model.bodies[s.joint].name.clone())
+                .unwrap_or_default()
+        })
+        .collect();
+    let dim = program.models[a.model].params[ca.param].dim;
+    let rotation = dim.time == -1 && dim.length == 0 && dim.mass == 0 && dim.temperature == 0;
+    Ok(report::track(&a.name, &program.models[a.model].name, &ca.param_name, ca.speed_unit.clone(), rotation, &group_of, points))
 }

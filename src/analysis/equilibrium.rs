@@ -143,7 +143,7 @@ pub(super) fn equilibrium_with(c: &Compiled, analysis: usize, fixed: &[(usize, f
         constraint_residual: eq.constraint_residual,
         stable: eq.stable,
         time: eqa.time,
-        params: hm.params.iter().map(|p| p.name.clone()).zip(pr.p.iter().copied()).collect(),
+        params: crate::post::param_quantities(&hm.params, &pr.p),
         coordinates,
         constraint_forces,
         spring_forces,

@@ -4,6 +4,7 @@
 
 use super::compiled::{Compiled, Needs};
 use super::linearize::linear_tapes;
+use super::progress::Steps;
 use super::start::{built, prepare, residual_tapes};
 use super::{in_analysis, one, written, Analysis, Command, Outcome, RunOptions};
 use crate::diag::{Code, Diagnostic, Diagnostics};
@@ -30,7 +31,7 @@ impl Analysis for Floquet {
     /// The set-up: the start state, the period and the blades, without the orbit (which may
     /// take seconds).
     fn check(&self, c: &Compiled, analysis: usize) -> Vec<Diagnostic> {
-        floquet_run(c, analysis, true).err().map(|d| d.list).unwrap_or_default()
+        floquet_run(c, analysis, Run::Check).err().map(|d| d.list).unwrap_or_default()
     }
 
     fn run(&self, c: &Compiled, analysis: usize, opts: &RunOptions) -> Result<Box<dyn Outcome>, Diagnostics> {
@@ -38,7 +39,7 @@ impl Analysis for Floquet {
         written(
             a,
             &opts.output,
-            || floquet(c, analysis),
+            || floquet_run(c, analysis, Run::Full { progress: opts.progress })?.ok_or_else(|| no_result(c, analysis)),
             |r| format!("{}: {} Floquet modes", r.analysis, r.modes.len()),
             report::table,
             report::write,
@@ -49,10 +50,22 @@ impl Analysis for Floquet {
 /// Runs a floquet analysis in memory: the periodic orbit, the Floquet modes and the
 /// multiblade model.
 pub fn floquet(c: &Compiled, analysis: usize) -> Result<FloquetReport, Diagnostics> {
-    floquet_run(c, analysis, false)?.ok_or_else(|| {
-        let a = &c.program.analyses[analysis];
-        one(Diagnostic::error(Code::InternalError, "the Floquet analysis returned no result").at(a.span, "this analysis"))
-    })
+    floquet_run(c, analysis, Run::Full { progress: false })?.ok_or_else(|| no_result(c, analysis))
+}
+
+/// E0799 for a full run that returned no report (a bug).
+fn no_result(c: &Compiled, analysis: usize) -> Diagnostics {
+    let a = &c.program.analyses[analysis];
+    one(Diagnostic::error(Code::InternalError, "the Floquet analysis returned no result").at(a.span, "this analysis"))
+}
+
+/// How far a Floquet analysis runs.
+#[derive(Clone, Copy)]
+enum Run {
+    /// The set-up only (`mbdc check`).
+    Check,
+    /// In full, with a spinner on a terminal when `progress` (the orbit can take minutes).
+    Full { progress: bool },
 }
 
 /// The diagnostic of a failed Floquet analysis.
@@ -84,9 +97,9 @@ fn floquet_error(a: &hir::Analysis, fa: &hir::FloquetAnalysis, hm: &hir::Model, 
     }
 }
 
-/// A floquet analysis in full, or (`check_only`) its set-up: the start state, the period and
+/// A floquet analysis in full, or (`Run::Check`) its set-up: the start state, the period and
 /// the blades, without the orbit (which `mbdc check` leaves to the run: it may take seconds).
-fn floquet_run(c: &Compiled, analysis: usize, check_only: bool) -> Result<Option<FloquetReport>, Diagnostics> {
+fn floquet_run(c: &Compiled, analysis: usize, run: Run) -> Result<Option<FloquetReport>, Diagnostics> {
     let program = &c.program;
     let a = &program.analyses[analysis];
     let AnalysisKind::Floquet(fa) = &a.kind else {
@@ -139,10 +152,12 @@ fn floquet_run(c: &Compiled, analysis: usize, check_only: bool) -> Result<Option
     }
     let setup = Setup { period, steps: fa.steps, shoot: model.nq() == model.nu(), rotor, blades };
     let lt = linear_tapes(b, false)?;
-    let result = if check_only {
-        crate::solve::floquet::check(&mut dy, &b.system, &lt, &pr.y0, &setup).map(|_| None)
-    } else {
-        crate::solve::floquet::floquet(&mut dy, &b.system, &lt, &pr.y0, &setup).map(Some)
+    let result = match run {
+        Run::Check => crate::solve::floquet::check(&mut dy, &b.system, &lt, &pr.y0, &setup).map(|_| None),
+        Run::Full { progress } => {
+            let _spinner = Steps::spinner(progress, &format!("{}: periodic orbit, monodromy matrix and Floquet modes", a.name));
+            crate::solve::floquet::floquet(&mut dy, &b.system, &lt, &pr.y0, &setup).map(Some)
+        }
     };
     let f = result.map_err(|e| one(floquet_error(a, fa, hm, e)))?;
     Ok(f.map(|f| report::report(&a.name, model, &f, period, rotor_speed)))

@@ -1,9 +1,11 @@
 //! `modes`: natural frequencies and mode shapes of a flexible body (optionally spinning),
-//! with the modal kinetic energy by region; results in NAME.json and NAME_shapes.csv.
+//! with the modal kinetic energy by region; results in NAME.json, NAME_shapes.csv and the
+//! shape plots NAME_shapes.svg and NAME_shapes.png.
 
 use super::compiled::{Compiled, Needs};
 use super::{one, written, Analysis, Command, Outcome, RunOptions, Written};
 use crate::diag::{Code, Diagnostic, Diagnostics};
+use crate::post::mode_plot;
 use crate::post::modes::{self as report, ModesReport};
 use crate::sema::hir::{self, AnalysisKind};
 use std::path::{Path, PathBuf};
@@ -31,7 +33,12 @@ impl Analysis for Modes {
 
     fn run(&self, c: &Compiled, analysis: usize, opts: &RunOptions) -> Result<Box<dyn Outcome>, Diagnostics> {
         let a = &c.program.analyses[analysis];
-        written(a, &opts.output, || modes(c, analysis), summary, report::table, files)
+        // The mesh's lines for the shape plots (a modes analysis is always of a flexible body).
+        let edges = match &a.kind {
+            AnalysisKind::Modes(ma) => c.program.models[a.model].bodies[ma.body].flexible.as_ref().map(|f| mode_plot::edges(&f.mesh)),
+            _ => None,
+        };
+        written(a, &opts.output, || modes(c, analysis), summary, report::table, |dir, r| files(dir, r, edges.as_deref()))
     }
 }
 
@@ -40,16 +47,27 @@ fn summary(r: &ModesReport) -> String {
     format!("{}: {} modes", r.analysis, r.modes.len())
 }
 
-/// Writes a modes report's JSON and mode-shape CSV under `dir`.
-fn files(dir: &Path, r: &ModesReport) -> std::io::Result<Vec<PathBuf>> {
+/// Writes a modes report's JSON and mode-shape CSV under `dir`, and the shape plots drawn
+/// along `edges` (the mesh's lines; without them, the nodes in order when they make a line).
+fn files(dir: &Path, r: &ModesReport, edges: Option<&[(usize, usize)]>) -> std::io::Result<Vec<PathBuf>> {
     let (json, csv) = report::write(dir, r)?;
-    Ok(vec![json, csv])
+    let chain;
+    let edges = match edges {
+        Some(e) => e,
+        None => {
+            chain = mode_plot::chain(&r.node_positions);
+            &chain
+        }
+    };
+    let mut out = vec![json, csv];
+    out.extend(mode_plot::write(dir, r, edges)?);
+    Ok(out)
 }
 
 /// Writes a modes report under `dir` (for the mode sets of `mbdc modes` without analyses).
 pub fn write(r: ModesReport, dir: &Path) -> std::io::Result<Written<ModesReport>> {
     let start = std::time::Instant::now();
-    let files = files(dir, &r)?;
+    let files = files(dir, &r, None)?;
     let timings = crate::timings::Timings { write: crate::timings::since(start), ..Default::default() };
     let what = summary(&r);
     Ok(Written::new(r, files, what, report::table, timings))

@@ -262,7 +262,9 @@ fn simulate_with(c: &Compiled, analysis: usize, backend: Backend, progress: bool
         None => built(c, a)?,
     };
     let clock = std::time::Instant::now();
+    let mut bar = super::progress::Steps::spinner(progress && backend != Backend::Interp, &format!("{}: compiling the equations", a.name));
     let code = case_code(a, sim, b, backend)?;
+    bar.finish();
     let compile = crate::timings::since(clock);
     let case = Case { code: &code, fixed: &[], columns: record_columns(b, hm, sim), progress };
     let (tr, pr, dy, wall) = simulate_case(c, analysis, b, &case)?;
@@ -287,7 +289,9 @@ pub fn simulate_extra_columns(
     let (a, sim) = simulation(c, analysis)?;
     let variant = run_variant(&c.program, a, sim);
     let (b, first_column) = build(variant.as_ref().unwrap_or(&c.program), a.model, Simulate.needs(a))?;
+    let mut bar = super::progress::Steps::spinner(progress && backend != Backend::Interp, &format!("{}: compiling the equations", a.name));
     let code = case_code(a, sim, &b, backend)?;
+    bar.finish();
     let case = Case { code: &code, fixed: &[], columns: (first_column..b.system.columns.len()).collect(), progress };
     let (tr, pr, _, _) = simulate_case(c, analysis, &b, &case)?;
     Ok((b, tr, pr.p))
@@ -435,7 +439,7 @@ fn summary(
         solver: SolverSummary { method: sim.solver.method, rtol: sim.solver.rtol, atol: sim.solver.atol },
         samples: tr.times.len(),
         columns: tr.columns.clone(),
-        params: hm.params.iter().map(|p| p.name.clone()).zip(pr.p.iter().copied()).collect(),
+        params: crate::post::param_quantities(&hm.params, &pr.p),
         energy: tr.energy.map(|(e0, e1)| EnergySummary {
             initial: e0,
             r#final: e1,

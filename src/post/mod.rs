@@ -7,6 +7,7 @@ pub mod campbell;
 pub mod files;
 pub mod floquet;
 pub mod linear;
+pub mod mode_plot;
 pub mod modes;
 pub mod performance;
 pub mod plot;
@@ -39,7 +40,8 @@ pub struct Summary {
     pub solver: SolverSummary,
     pub samples: usize,
     pub columns: Vec<crate::formulate::Column>,
-    pub params: Vec<(String, f64)>,
+    /// The model's parameters as run: value \[SI\] and its unit (of the declared dimension).
+    pub params: Vec<Quantity>,
     pub energy: Option<EnergySummary>,
     /// Loop-closure and drive constraints, when the model has any.
     pub constraints: Option<ConstraintSummary>,
@@ -224,6 +226,12 @@ pub struct Quantity {
     pub unit: String,
 }
 
+/// The parameters of a model with their values `p` \[SI\], each with the SI unit of its
+/// declared dimension (`N/m`, `rad/s`, `1` for a number).
+pub fn param_quantities(params: &[crate::sema::hir::Param], p: &[f64]) -> Vec<Quantity> {
+    params.iter().zip(p).map(|(d, v)| Quantity { name: d.name.clone(), value: *v, unit: d.dim.si_unit() }).collect()
+}
+
 /// The result of an equilibrium analysis (`DIR/NAME.json`; `DIR/NAME.csv` lists the same
 /// quantities as `group,name,value,unit`).
 #[derive(Clone, Debug, serde::Serialize)]
@@ -240,7 +248,8 @@ pub struct EquilibriumReport {
     pub stable: bool,
     /// Time at which loads and drives were evaluated \[s\].
     pub time: f64,
-    pub params: Vec<(String, f64)>,
+    /// The model's parameters as solved: value \[SI\] and its unit (of the declared dimension).
+    pub params: Vec<Quantity>,
     pub coordinates: Vec<Quantity>,
     /// Multipliers of the constraint rows, as forces (m rows) or moments (rotation rows).
     pub constraint_forces: Vec<Quantity>,

@@ -1,36 +1,92 @@
-//! Plots of reports: line charts written as SVG and PNG with plotters (the text with the
-//! bundled DejaVu Sans, `assets/`, so no system fonts are needed).
+//! Plots of reports: figures of one or more panels written as SVG and PNG with plotters (the
+//! text with the bundled DejaVu Sans, `assets/`, so no system fonts are needed).
 //!
-//! A [`Chart`] is plain data — titles, axes, series — rendered to either format by the same
-//! drawing code; logarithmic axes for spectra.
+//! A [`Chart`] is plain data — a title and its [`Panel`]s, each with its axes, curves and
+//! labelled reference lines — rendered to either format by the same drawing code. Signals
+//! share a panel only when they share a unit ([`Chart::by_unit`]): a y axis is labelled with
+//! its one unit. Logarithmic axes (spectra) span whole decades labelled `10⁻²`, with minor
+//! ticks at 2…9 (see [`axis`]).
 
+pub mod axis;
+
+use axis::Axis;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
 
-/// One curve of a chart.
+/// How a curve is drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Style {
+    Line,
+    /// Markers at the points as well as the line (sparse data such as Campbell speeds).
+    LineMarkers,
+    /// A thin dashed grey line: a reference (the undeformed mesh under a mode shape).
+    Reference,
+    /// Dots at the points, no line (a mesh's nodes).
+    Markers,
+}
+
+/// One curve of a panel, named in the panel's legend.
 #[derive(Clone, Debug)]
 pub struct Series {
     pub name: String,
     pub x: Vec<f64>,
     pub y: Vec<f64>,
-    /// Markers at the points as well as the line (sparse data such as Campbell speeds).
-    pub markers: bool,
+    pub style: Style,
 }
 
-/// A line chart.
+/// A reference line labelled where it leaves the panel (a Campbell diagram's 1P, 3P, …):
+/// thin, grey, not in the legend, and not widening the panel's ranges.
 #[derive(Clone, Debug)]
-pub struct Chart {
+pub struct Guide {
+    pub label: String,
+    pub x: Vec<f64>,
+    pub y: Vec<f64>,
+}
+
+/// One set of axes.
+#[derive(Clone, Debug, Default)]
+pub struct Panel {
+    /// Drawn above the panel (empty: none).
     pub title: String,
+    /// Axis titles with their units: `t [s]`, `[m/s^2]`.
     pub x_label: String,
     pub y_label: String,
     pub series: Vec<Series>,
+    pub guides: Vec<Guide>,
     pub log_x: bool,
     pub log_y: bool,
+    /// The legend to the right of the axes rather than over them (many curves).
+    pub legend_outside: bool,
 }
 
+/// A figure: a title over panels laid out in `columns` columns.
+#[derive(Clone, Debug)]
+pub struct Chart {
+    pub title: String,
+    pub panels: Vec<Panel>,
+    pub columns: usize,
+}
+
+/// A signal for [`Chart::by_unit`]: its name, unit and samples.
+pub struct Signal {
+    pub name: String,
+    pub unit: String,
+    pub x: Vec<f64>,
+    pub y: Vec<f64>,
+}
+
+/// Width of a figure's column \[px\], and the height of a lone panel and of a panel among
+/// several \[px\].
 const WIDTH: u32 = 900;
-const HEIGHT: u32 = 560;
+const LONE_HEIGHT: u32 = 560;
+const PANEL_HEIGHT: u32 = 320;
+/// Height of the figure's title band \[px\].
+const TITLE_HEIGHT: u32 = 36;
+/// Width kept for a legend outside the axes \[px\].
+const LEGEND_WIDTH: u32 = 250;
+/// Legends with more entries than this hide the plot: the CSV names the curves.
+const MAX_LEGEND: usize = 30;
 
 static FONT: std::sync::Once = std::sync::Once::new();
 
@@ -41,26 +97,7 @@ fn register_font() {
     });
 }
 
-/// The range of the finite values (positive only on a log axis), widened when flat.
-fn range(values: impl Iterator<Item = f64>, log: bool) -> Option<(f64, f64)> {
-    let (lo, hi) =
-        values.filter(|v| v.is_finite() && (!log || *v > 0.0)).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
-    if lo > hi {
-        return None;
-    }
-    if log {
-        let (lo, hi) = if hi / lo < 10.0 { (lo / 2.0, hi * 2.0) } else { (lo, hi) };
-        Some((lo, hi))
-    } else if hi - lo <= 1e-300 + 1e-12 * hi.abs() {
-        let d = if hi == 0.0 { 1.0 } else { 0.1 * hi.abs() };
-        Some((lo - d, hi + d))
-    } else {
-        let pad = 0.05 * (hi - lo);
-        Some((lo - pad, hi + pad))
-    }
-}
-
-const COLOURS: [RGBColor; 8] = [
+const COLOURS: [RGBColor; 10] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
     RGBColor(44, 160, 44),
@@ -69,114 +106,261 @@ const COLOURS: [RGBColor; 8] = [
     RGBColor(140, 86, 75),
     RGBColor(227, 119, 194),
     RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
 ];
+const GUIDE: RGBColor = RGBColor(110, 110, 110);
 
 type DrawResult = Result<(), String>;
 
-/// An axis label: plain decimals between 1e-3 and 1e4, else `1e-7` style (plotters' own
-/// labels for log axes print `0.0000001e-7`-like strings).
-fn tick(v: f64) -> String {
-    let a = v.abs();
-    if v == 0.0 {
-        "0".into()
-    } else if (1e-3..1e4).contains(&a) {
-        let s = format!("{v:.6}");
-        let s = s.trim_end_matches('0').trim_end_matches('.');
-        s.to_string()
-    } else {
-        // Mantissa to three decimals, renormalised when rounding reaches 10 (9.99999e-5).
-        let mut e = a.log10().floor() as i32;
-        let mut m = v / 10f64.powi(e);
-        m = (m * 1000.0).round() / 1000.0;
-        if m.abs() >= 10.0 {
-            m /= 10.0;
-            e += 1;
+/// The parts of a polyline inside the rectangle `[x0, x1] × [y0, y1]` (in drawing space):
+/// each segment clipped by Liang–Barsky; non-finite points break the line.
+fn clip(points: &[(f64, f64)], (x0, x1): (f64, f64), (y0, y1): (f64, f64)) -> Vec<Vec<(f64, f64)>> {
+    let mut pieces: Vec<Vec<(f64, f64)>> = Vec::new();
+    let mut current: Vec<(f64, f64)> = Vec::new();
+    let inside = |p: (f64, f64)| p.0 >= x0 && p.0 <= x1 && p.1 >= y0 && p.1 <= y1;
+    let finish = |current: &mut Vec<(f64, f64)>, pieces: &mut Vec<Vec<(f64, f64)>>| {
+        if !current.is_empty() {
+            pieces.push(std::mem::take(current));
         }
-        let m = format!("{m:.3}");
-        let m = m.trim_end_matches('0').trim_end_matches('.');
-        format!("{m}e{e}")
-    }
-}
-
-fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, c: &Chart) -> DrawResult {
-    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
-    root.fill(&WHITE).map_err(err)?;
-    let xs = range(c.series.iter().flat_map(|s| s.x.iter().copied()), c.log_x).unwrap_or((0.0, 1.0));
-    let ys = range(c.series.iter().flat_map(|s| s.y.iter().copied()), c.log_y).unwrap_or((0.0, 1.0));
-    let mut builder = ChartBuilder::on(&root);
-    builder.caption(&c.title, ("sans-serif", 20)).margin(12).x_label_area_size(44).y_label_area_size(72);
-    macro_rules! body {
-        ($chart:expr) => {{
-            let mut chart = $chart;
-            chart
-                .configure_mesh()
-                .x_desc(&c.x_label)
-                .y_desc(&c.y_label)
-                .x_label_formatter(&|v: &f64| tick(*v))
-                .y_label_formatter(&|v: &f64| tick(*v))
-                .label_style(("sans-serif", 13))
-                .draw()
-                .map_err(err)?;
-            for (k, s) in c.series.iter().enumerate() {
-                let colour = COLOURS[k % COLOURS.len()];
-                let pts: Vec<(f64, f64)> =
-                    s.x.iter()
-                        .zip(&s.y)
-                        .filter(|(x, y)| x.is_finite() && y.is_finite() && (!c.log_x || **x > 0.0) && (!c.log_y || **y > 0.0))
-                        .map(|(x, y)| (*x, *y))
-                        .collect();
-                chart
-                    .draw_series(LineSeries::new(pts.clone(), colour.stroke_width(2)))
-                    .map_err(err)?
-                    .label(s.name.clone())
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(2)));
-                if s.markers {
-                    chart.draw_series(pts.iter().map(|p| Circle::new(*p, 3, colour.filled()))).map_err(err)?;
+    };
+    for w in points.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        if !(a.0.is_finite() && a.1.is_finite() && b.0.is_finite() && b.1.is_finite()) {
+            finish(&mut current, &mut pieces);
+            continue;
+        }
+        let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+        let (mut t0, mut t1) = (0.0f64, 1.0f64);
+        let mut visible = true;
+        for (p, q) in [(-dx, a.0 - x0), (dx, x1 - a.0), (-dy, a.1 - y0), (dy, y1 - a.1)] {
+            if p == 0.0 {
+                if q < 0.0 {
+                    visible = false;
+                }
+            } else {
+                let r = q / p;
+                if p < 0.0 {
+                    t0 = t0.max(r);
+                } else {
+                    t1 = t1.min(r);
                 }
             }
-            // (Beyond a dozen curves a legend hides the plot; the CSV names them.)
-            if c.series.len() > 1 && c.series.len() <= 12 {
-                chart
-                    .configure_series_labels()
-                    .background_style(WHITE.mix(0.85))
-                    .border_style(BLACK)
-                    .label_font(("sans-serif", 12))
-                    .draw()
-                    .map_err(err)?;
+        }
+        if !visible || t0 > t1 {
+            finish(&mut current, &mut pieces);
+            continue;
+        }
+        let pa = (a.0 + t0 * dx, a.1 + t0 * dy);
+        let pb = (a.0 + t1 * dx, a.1 + t1 * dy);
+        if current.is_empty() || t0 > 0.0 {
+            finish(&mut current, &mut pieces);
+            current.push(pa);
+        }
+        current.push(pb);
+        if t1 < 1.0 {
+            finish(&mut current, &mut pieces);
+        }
+    }
+    finish(&mut current, &mut pieces);
+    // A lone point (one sample) is kept as a piece of one point, for its marker.
+    if points.len() == 1 && points[0].0.is_finite() && points[0].1.is_finite() && inside(points[0]) {
+        pieces.push(vec![points[0]]);
+    }
+    pieces
+}
+
+/// The pieces of a curve inside the panel, in data units.
+fn visible(xa: &Axis, ya: &Axis, x: &[f64], y: &[f64]) -> Vec<Vec<(f64, f64)>> {
+    let pts: Vec<(f64, f64)> = x.iter().zip(y).map(|(a, b)| (xa.to_view(*a), ya.to_view(*b))).collect();
+    clip(&pts, xa.view(), ya.view())
+        .into_iter()
+        .map(|piece| piece.into_iter().map(|(a, b)| (xa.from_view(a), ya.from_view(b))).collect())
+        .collect()
+}
+
+fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> DrawResult {
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    let xa = Axis::over(p.series.iter().flat_map(|s| s.x.iter().copied()), p.log_x);
+    let ya = if p.series.is_empty() {
+        Axis::over(p.guides.iter().flat_map(|g| g.y.iter().copied()), p.log_y)
+    } else {
+        Axis::over(p.series.iter().flat_map(|s| s.y.iter().copied()), p.log_y)
+    };
+    let mut builder = ChartBuilder::on(area);
+    builder.margin(10).x_label_area_size(42).y_label_area_size(74);
+    if p.legend_outside {
+        builder.margin_right(LEGEND_WIDTH);
+    }
+    if !p.title.is_empty() {
+        builder.caption(&p.title, ("sans-serif", 16));
+    }
+    let mut chart = builder.build_cartesian_2d(xa, ya).map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc(&p.x_label)
+        .y_desc(&p.y_label)
+        .x_label_formatter(&|v: &f64| xa.label(*v))
+        .y_label_formatter(&|v: &f64| ya.label(*v))
+        .label_style(("sans-serif", 13))
+        .axis_desc_style(("sans-serif", 14))
+        .bold_line_style(RGBColor(205, 205, 205))
+        .light_line_style(RGBColor(238, 238, 238))
+        .draw()
+        .map_err(err)?;
+    for g in &p.guides {
+        let pieces = visible(&xa, &ya, &g.x, &g.y);
+        for piece in &pieces {
+            chart.draw_series(LineSeries::new(piece.clone(), GUIDE.stroke_width(1))).map_err(err)?;
+        }
+        // The label where the line leaves the panel (its last visible point), set inside.
+        if let Some(&(x, y)) = pieces.last().and_then(|piece| piece.last()) {
+            let (px, py) = chart.backend_coord(&(x, y));
+            let style = TextStyle::from(("sans-serif", 12).into_font()).color(&GUIDE);
+            let (w, _) = area.estimate_text_size(&g.label, &style).map_err(err)?;
+            let at = (px - w as i32 - 3, py + 3);
+            area.draw(&Text::new(g.label.clone(), (at.0 - area.get_base_pixel().0, at.1 - area.get_base_pixel().1), style))
+                .map_err(err)?;
+        }
+    }
+    let mut labelled = 0;
+    for (k, s) in p.series.iter().enumerate() {
+        let colour = COLOURS[k % COLOURS.len()];
+        let pieces = visible(&xa, &ya, &s.x, &s.y);
+        let style = match s.style {
+            Style::Reference => RGBColor(150, 150, 150).stroke_width(1),
+            _ => colour.stroke_width(2),
+        };
+        // One legend entry per curve, on its first piece (an empty one if nothing shows).
+        let mut first = true;
+        let mut pieces_or_empty = pieces.clone();
+        if pieces_or_empty.is_empty() {
+            pieces_or_empty.push(Vec::new());
+        }
+        if s.style == Style::Markers {
+            pieces_or_empty = vec![Vec::new()];
+            let (xr, yr) = (xa.view(), ya.view());
+            let inside = s.x.iter().zip(&s.y).map(|(x, y)| (*x, *y)).filter(|(x, y)| {
+                let (vx, vy) = (xa.to_view(*x), ya.to_view(*y));
+                vx >= xr.0 && vx <= xr.1 && vy >= yr.0 && vy <= yr.1
+            });
+            chart.draw_series(inside.map(|p| Circle::new(p, 2, colour.filled()))).map_err(err)?;
+        }
+        for piece in pieces_or_empty {
+            let drawn = match s.style {
+                Style::Reference => chart.draw_series(DashedLineSeries::new(piece, 6, 4, style)).map_err(err)?,
+                Style::Markers => {
+                    let drawn = chart.draw_series(LineSeries::new(piece, style)).map_err(err)?;
+                    drawn.label(s.name.clone()).legend(move |(x, y)| Circle::new((x + 9, y), 3, colour.filled()));
+                    labelled += 1;
+                    first = false;
+                    continue;
+                }
+                _ => chart.draw_series(LineSeries::new(piece, style)).map_err(err)?,
+            };
+            if first {
+                first = false;
+                labelled += 1;
+                drawn.label(s.name.clone()).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], style));
             }
-        }};
+        }
+        if s.style == Style::LineMarkers {
+            for piece in &pieces {
+                chart.draw_series(piece.iter().map(|p| Circle::new(*p, 3, colour.filled()))).map_err(err)?;
+            }
+        }
     }
-    match (c.log_x, c.log_y) {
-        (false, false) => body!(builder.build_cartesian_2d(xs.0..xs.1, ys.0..ys.1).map_err(err)?),
-        (true, false) => body!(builder.build_cartesian_2d((xs.0..xs.1).log_scale(), ys.0..ys.1).map_err(err)?),
-        (false, true) => body!(builder.build_cartesian_2d(xs.0..xs.1, (ys.0..ys.1).log_scale()).map_err(err)?),
-        (true, true) => body!(builder.build_cartesian_2d((xs.0..xs.1).log_scale(), (ys.0..ys.1).log_scale()).map_err(err)?),
+    if labelled > 0 && labelled <= MAX_LEGEND {
+        let mut legend = chart.configure_series_labels();
+        legend.background_style(WHITE.mix(0.85)).border_style(RGBColor(160, 160, 160)).label_font(("sans-serif", 12));
+        if p.legend_outside {
+            let (w, _) = chart.plotting_area().dim_in_pixel();
+            legend.position(SeriesLabelPosition::Coordinate(w as i32 + 12, 0));
+        } else {
+            legend.position(SeriesLabelPosition::UpperRight);
+        }
+        legend.draw().map_err(err)?;
     }
-    root.present().map_err(err)?;
     Ok(())
 }
 
 impl Chart {
-    /// The chart as an SVG document.
+    /// A figure of one panel.
+    pub fn single(title: impl Into<String>, panel: Panel) -> Chart {
+        Chart { title: title.into(), panels: vec![panel], columns: 1 }
+    }
+
+    /// A figure of the signals over a common x with one panel per unit, in the order the
+    /// units first appear: signals of one unit share its axis (labelled `y_label(unit)`),
+    /// different units never do.
+    pub fn by_unit(title: impl Into<String>, x_label: &str, signals: Vec<Signal>, log: (bool, bool), y_label: impl Fn(&str) -> String) -> Chart {
+        let mut panels: Vec<(String, Panel)> = Vec::new();
+        for s in signals {
+            let series = Series { name: s.name, x: s.x, y: s.y, style: Style::Line };
+            match panels.iter_mut().find(|(u, _)| *u == s.unit) {
+                Some((_, p)) => p.series.push(series),
+                None => {
+                    let panel = Panel {
+                        x_label: x_label.to_string(),
+                        y_label: y_label(&s.unit),
+                        series: vec![series],
+                        log_x: log.0,
+                        log_y: log.1,
+                        ..Default::default()
+                    };
+                    panels.push((s.unit, panel));
+                }
+            }
+        }
+        Chart { title: title.into(), panels: panels.into_iter().map(|(_, p)| p).collect(), columns: 1 }
+    }
+
+    /// The figure's size in pixels.
+    fn size(&self) -> (u32, u32) {
+        let columns = self.columns.max(1);
+        let rows = self.panels.len().div_ceil(columns).max(1) as u32;
+        let legend = if self.panels.iter().any(|p| p.legend_outside) { LEGEND_WIDTH } else { 0 };
+        let height = if self.panels.len() <= 1 { LONE_HEIGHT } else { PANEL_HEIGHT };
+        (WIDTH * columns as u32 + legend, TITLE_HEIGHT + rows * height)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> DrawResult {
+        let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+        root.fill(&WHITE).map_err(err)?;
+        let (title, body) = root.split_vertically(TITLE_HEIGHT);
+        title
+            .draw(&Text::new(self.title.clone(), (12, 8), ("sans-serif", 20).into_font()))
+            .map_err(err)?;
+        let columns = self.columns.max(1);
+        let rows = self.panels.len().div_ceil(columns).max(1);
+        for (area, panel) in body.split_evenly((rows, columns)).iter().zip(&self.panels) {
+            draw_panel(area, panel)?;
+        }
+        root.present().map_err(err)?;
+        Ok(())
+    }
+
+    /// The figure as an SVG document.
     pub fn svg(&self) -> Result<String, String> {
         register_font();
         let mut out = String::new();
         {
-            let root = SVGBackend::with_string(&mut out, (WIDTH, HEIGHT)).into_drawing_area();
-            draw(root, self)?;
+            let root = SVGBackend::with_string(&mut out, self.size()).into_drawing_area();
+            self.draw(root)?;
         }
         Ok(out)
     }
 
-    /// The chart as a PNG image.
+    /// The figure as a PNG image.
     pub fn png(&self) -> Result<Vec<u8>, String> {
         register_font();
-        let mut rgb = vec![0u8; (WIDTH * HEIGHT * 3) as usize];
+        let (w, h) = self.size();
+        let mut rgb = vec![0u8; (w * h * 3) as usize];
         {
-            let root = BitMapBackend::with_buffer(&mut rgb, (WIDTH, HEIGHT)).into_drawing_area();
-            draw(root, self)?;
+            let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
+            self.draw(root)?;
         }
-        encode_png(&rgb, WIDTH, HEIGHT)
+        encode_png(&rgb, w, h)
     }
 
     /// Writes `stem.svg` and `stem.png`, each whole or not at all; returns their paths.
@@ -186,6 +370,16 @@ impl Chart {
         batch.write(&svg, self.svg().map_err(std::io::Error::other)?.as_bytes())?;
         batch.write(&png, &self.png().map_err(std::io::Error::other)?)?;
         Ok(vec![svg, png])
+    }
+}
+
+/// A unit as the factor of a product: `(m/s^2)` where the unit is a quotient or a power,
+/// so that `(m/s^2)^2/Hz` reads right.
+pub fn unit_factor(unit: &str) -> String {
+    if unit.contains(['/', '*', '^', ' ']) {
+        format!("({unit})")
+    } else {
+        unit.to_string()
     }
 }
 
@@ -201,45 +395,93 @@ fn encode_png(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>, String> {
 mod tests {
     use super::*;
 
-    fn chart() -> Chart {
-        Chart {
-            title: "test".into(),
-            x_label: "t [s]".into(),
-            y_label: "y [m]".into(),
-            series: vec![Series { name: "a".into(), x: vec![0.0, 1.0, 2.0], y: vec![0.0, 1.0, 0.5], markers: true }],
-            log_x: false,
-            log_y: false,
-        }
+    fn signal(name: &str, unit: &str, scale: f64) -> Signal {
+        Signal { name: name.into(), unit: unit.into(), x: vec![0.0, 1.0, 2.0], y: vec![0.0, scale, 0.5 * scale] }
+    }
+
+    /// How many times `text` is the whole content of an SVG `<text>` element.
+    fn texts(svg: &str, text: &str) -> usize {
+        svg.matches(&format!(">{text}</text>")).count()
     }
 
     #[test]
     fn svg_and_png_are_documents() {
-        let s = chart().svg().unwrap();
+        let c = Chart::by_unit("test", "t [s]", vec![signal("a", "m", 1.0)], (false, false), |u| format!("[{u}]"));
+        let s = c.svg().unwrap();
         assert!(s.starts_with("<svg") && s.contains("t [s]"), "{}", &s[..200.min(s.len())]);
-        let p = chart().png().unwrap();
+        let p = c.png().unwrap();
         assert_eq!(&p[..8], b"\x89PNG\r\n\x1a\n");
     }
 
+    /// Three signals in two units: two panels (one y axis per unit), each with its legend;
+    /// the metre signals share one axis.
     #[test]
-    fn log_axes_skip_non_positive_values() {
-        let mut c = chart();
-        c.log_x = true;
-        c.log_y = true;
-        c.series[0].x = vec![0.0, 1.0, 10.0, 100.0];
-        c.series[0].y = vec![1.0, 1e-3, 0.0, 1e-6];
-        assert!(c.svg().is_ok() && c.png().is_ok());
+    fn one_panel_per_unit() {
+        let c = Chart::by_unit(
+            "report",
+            "t [s]",
+            vec![signal("x_seat", "m", 1.0), signal("a_seat", "m/s^2", 30.0), signal("x_axle", "m", 0.1)],
+            (false, false),
+            |u| format!("[{u}]"),
+        );
+        assert_eq!(c.panels.len(), 2);
+        let s = c.svg().unwrap();
+        assert_eq!(texts(&s, "[m]"), 1, "one axis in metres");
+        assert_eq!(texts(&s, "[m/s^2]"), 1, "one axis in m/s^2");
+        assert_eq!(texts(&s, "t [s]"), 2, "an x axis per panel");
+        for name in ["x_seat", "a_seat", "x_axle"] {
+            assert_eq!(texts(&s, name), 1, "one legend entry for {name}");
+        }
+    }
+
+    /// A log–log panel is labelled at the decades only.
+    #[test]
+    fn log_axes_label_decades() {
+        let panel = Panel {
+            x_label: "f [Hz]".into(),
+            y_label: "PSD [m^2/Hz]".into(),
+            series: vec![Series { name: "x".into(), x: vec![0.0, 0.5, 5.0, 50.0], y: vec![1.0, 1e-1, 1e-3, 0.0], style: Style::Line }],
+            log_x: true,
+            log_y: true,
+            ..Default::default()
+        };
+        let s = Chart::single("psd", panel).svg().unwrap();
+        for label in ["10⁻¹", "10⁰", "10¹", "10²", "10⁻³", "10⁻²"] {
+            assert!(texts(&s, label) >= 1, "{label} missing");
+        }
+        // No label that is not a decade (plotters' own would read `0.0000001e-7`).
+        let re_labels: Vec<&str> = s.split("</text>").filter_map(|t| t.rsplit('>').next()).collect();
+        assert!(re_labels.iter().all(|t| !t.contains("e-")), "{re_labels:?}");
     }
 
     #[test]
-    fn tick_labels_are_short() {
-        assert_eq!(tick(0.0), "0");
-        assert_eq!(tick(0.001), "0.001");
-        assert_eq!(tick(2.5), "2.5");
-        assert_eq!(tick(100.0), "100");
-        assert_eq!(tick(1e-7), "1e-7");
-        assert_eq!(tick(1e-11), "1e-11");
-        assert_eq!(tick(2.5e6), "2.5e6");
-        assert_eq!(tick(-3e-5), "-3e-5");
-        assert_eq!(tick(9.9999999e-6), "1e-5");
+    fn clipping_keeps_the_inside() {
+        // A line from inside to beyond the top is cut at the top edge.
+        let pieces = clip(&[(0.0, 0.0), (2.0, 4.0)], (0.0, 10.0), (0.0, 2.0));
+        assert_eq!(pieces, vec![vec![(0.0, 0.0), (1.0, 2.0)]]);
+        // Leaving and coming back gives two pieces; a NaN breaks the line.
+        let pieces = clip(&[(0.0, 1.0), (1.0, 3.0), (2.0, 1.0), (3.0, f64::NAN), (4.0, 1.0)], (0.0, 10.0), (0.0, 2.0));
+        assert_eq!(pieces.len(), 2);
+        assert!(clip(&[(0.0, 5.0), (1.0, 6.0)], (0.0, 10.0), (0.0, 2.0)).is_empty());
+    }
+
+    #[test]
+    fn guides_are_labelled_not_in_legend() {
+        let panel = Panel {
+            x_label: "speed [rpm]".into(),
+            y_label: "frequency [Hz]".into(),
+            series: vec![Series { name: "mode".into(), x: vec![0.0, 10.0], y: vec![0.5, 0.6], style: Style::LineMarkers }],
+            guides: vec![Guide { label: "3P".into(), x: vec![0.0, 10.0], y: vec![0.0, 0.5] }],
+            ..Default::default()
+        };
+        let s = Chart::single("campbell", panel).svg().unwrap();
+        assert_eq!(texts(&s, "3P"), 1);
+        assert_eq!(texts(&s, "mode"), 1);
+    }
+
+    #[test]
+    fn units_as_factors() {
+        assert_eq!(unit_factor("m"), "m");
+        assert_eq!(unit_factor("m/s^2"), "(m/s^2)");
     }
 }

@@ -4,9 +4,11 @@
 //! total value and the comfort reaction; plots of the time histories and spectra.
 //!
 //! Written as `DIR/NAME_report.json`, `DIR/NAME_psd.csv`, `DIR/NAME_bands.csv` and, with
-//! `plot = true`, `DIR/NAME_time.{svg,png}` and `DIR/NAME_psd.{svg,png}`.
+//! `plot = true`, `DIR/NAME_time.{svg,png}` and `DIR/NAME_psd.{svg,png}` (one panel per
+//! unit: signals of one unit share an axis, different units never do).
 
 use super::spectra::{self, iso2631, BandFraction, BandRms, PeakTable, Window};
+use super::plot::{unit_factor, Chart, Signal};
 use super::{files::Batch, fmt_f64};
 use crate::sema::hir;
 use crate::solve::Trajectory;
@@ -212,45 +214,31 @@ pub fn write(batch: &mut Batch, r: &SimReport, tr: &Trajectory, plot: bool) -> s
         out.push(p);
     }
     if plot {
-        use super::plot::{Chart, Series};
-        let series: Vec<Series> = r
-            .signals
-            .iter()
-            .map(|g| Series {
-                name: format!("{} [{}]", g.name, g.unit),
-                x: tr.times.clone(),
-                y: tr.column(&g.name).unwrap_or_default(),
-                markers: false,
-            })
-            .collect();
-        let time = Chart {
-            title: format!("{}: time histories", r.analysis),
-            x_label: "t [s]".into(),
-            y_label: "value".into(),
-            series,
-            log_x: false,
-            log_y: false,
-        };
-        out.extend(time.write(batch, &dir.join(format!("{}_time", r.analysis)))?);
-        let series: Vec<Series> = r
-            .signals
-            .iter()
-            .map(|g| Series {
-                name: format!("{} [{}^2/Hz]", g.name, g.unit),
-                x: g.frequency_hz.clone(),
-                y: g.density.clone(),
-                markers: false,
-            })
-            .collect();
-        let psd = Chart {
-            title: format!("{}: power spectral density (Welch)", r.analysis),
-            x_label: "f [Hz]".into(),
-            y_label: "PSD".into(),
-            series,
-            log_x: true,
-            log_y: true,
-        };
-        out.extend(psd.write(batch, &dir.join(format!("{}_psd", r.analysis)))?);
+        out.extend(time_chart(r, tr).write(batch, &dir.join(format!("{}_time", r.analysis)))?);
+        out.extend(psd_chart(r).write(batch, &dir.join(format!("{}_psd", r.analysis)))?);
     }
     Ok(out)
+}
+
+/// The time histories of the analysed signals: one panel per unit.
+pub fn time_chart(r: &SimReport, tr: &Trajectory) -> Chart {
+    let signals = r
+        .signals
+        .iter()
+        .map(|g| Signal { name: g.name.clone(), unit: g.unit.clone(), x: tr.times.clone(), y: tr.column(&g.name).unwrap_or_default() })
+        .collect();
+    Chart::by_unit(format!("{}: time histories", r.analysis), "t [s]", signals, (false, false), |u| format!("[{u}]"))
+}
+
+/// The Welch PSDs of the analysed signals on log–log axes: one panel per unit, the density
+/// in unit²/Hz.
+pub fn psd_chart(r: &SimReport) -> Chart {
+    let signals = r
+        .signals
+        .iter()
+        .map(|g| Signal { name: g.name.clone(), unit: g.unit.clone(), x: g.frequency_hz.clone(), y: g.density.clone() })
+        .collect();
+    Chart::by_unit(format!("{}: power spectral density (Welch)", r.analysis), "f [Hz]", signals, (true, true), |u| {
+        format!("PSD [{}^2/Hz]", unit_factor(u))
+    })
 }
