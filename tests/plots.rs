@@ -18,9 +18,9 @@ fn tmpdir(name: &str) -> std::path::PathBuf {
     d
 }
 
-/// How many times `text` is the whole content of an SVG `<text>` element.
+/// How many SVG `<text>` elements hold exactly `text`.
 fn texts(svg: &str, text: &str) -> usize {
-    svg.matches(&format!(">{text}</text>")).count()
+    svg.split("</text>").filter(|t| t.rsplit('>').next().is_some_and(|c| c.trim() == text)).count()
 }
 
 // A hub driven at Ω = W with two rigid blades on flap hinges at e = 0.5 m from the shaft,
@@ -77,10 +77,9 @@ fn flap(b: usize, omega: f64) -> f64 {
 /// The Campbell diagram of the two-blade rotor: frequencies in Hz against the analytic flap
 /// frequencies (relative 1e-9: the linear model is exact, the rest is the eigensolver's
 /// round-off), the speed axis in rpm, each mode labelled by its blade and hinge with all of
-/// its kinetic energy, and the excitation lines of a two-bladed rotor: 1P, 2P and the
-/// multiples of 2P that leave the plot past a fifth of the speed range (4P, 6P, 8P: the
-/// highest frequency, 1.757 Hz, is reached by 8P at 13.2 rpm, 22 % of 60 rpm, and by 10P at
-/// 10.5 rpm, 18 %, which is left out).
+/// its kinetic energy, and the excitation lines of a two-bladed rotor: 1P, 2P and 2P … 8P
+/// (B to 4B), each reaching the highest frequency (1.757 Hz) past a fifth of the speed
+/// range (8P at 13.2 rpm, 22 % of 60 rpm); no 3P, which is not a multiple of two blades.
 #[test]
 fn campbell_of_a_two_blade_rotor() {
     let s = common::compile_text(&two_blade_rotor());
@@ -109,7 +108,7 @@ fn campbell_of_a_two_blade_rotor() {
     for line in ["1P", "2P", "4P", "6P", "8P"] {
         assert_eq!(texts(&svg, line), 1, "{line} drawn and labelled");
     }
-    for line in ["3P", "10P"] {
+    for line in ["3P", "5P", "10P"] {
         assert_eq!(texts(&svg, line), 0, "{line} is not drawn");
     }
     for k in 0..2 {
@@ -181,7 +180,7 @@ fn modes_writes_shape_plots() {
     let modes = json["modes"].as_array().unwrap();
     assert_eq!(texts(&svg, "undeformed"), modes.len(), "a panel per mode, each with its legend");
     for m in modes {
-        let title = format!(">mode {}: {:.4} Hz (displacements × ", m["mode"], m["frequency_hz"].as_f64().unwrap());
+        let title = format!("mode {}: {:.4} Hz (displacements × ", m["mode"], m["frequency_hz"].as_f64().unwrap());
         assert!(svg.contains(&title), "{title}");
     }
     // Without the analysis: the body's own mode set, plotted as well.
@@ -194,7 +193,8 @@ fn modes_writes_shape_plots() {
 }
 
 /// The results' JSON gives every parameter with its unit (the SI unit of its declared
-/// dimension), for a simulation and an equilibrium; a `set` on the command line shows in SI.
+/// dimension; the equilibrium report lists them the same way); a `set` on the command line
+/// shows in SI.
 #[test]
 fn parameters_with_units_in_json() {
     let dir = tmpdir("params");

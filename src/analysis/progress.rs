@@ -48,6 +48,7 @@ impl Steps {
     }
 
     /// Whether anything is drawn.
+    #[cfg(test)]
     pub fn is_visible(&self) -> bool {
         self.bar.is_some()
     }

@@ -249,14 +249,15 @@ pub fn table(r: &CampbellReport) -> String {
 }
 
 /// The blade counts a Campbell diagram's excitation lines are multiples of: the family of
-/// blades (bodies `NAME[0]` … `NAME[B−1]`) gives B, so 1P, 2P, then B·P, 2B·P, …; without one,
+/// blades (bodies `NAME[0]` … `NAME[B−1]`) gives B, so 1P, 2P, then B·P, 2B·P, 3B·P, 4B·P;
+/// without one,
 /// 1P … 6P.
 fn excitation_orders(r: &CampbellReport) -> Vec<u32> {
     match r.blades {
         Some(b) if b >= 2 => {
             let b = b as u32;
             let mut n: Vec<u32> = vec![1, 2];
-            n.extend((1..=8).map(|k| k * b));
+            n.extend((1..=4).map(|k| k * b));
             n.sort_unstable();
             n.dedup();
             n
@@ -276,8 +277,11 @@ pub fn chart(r: &CampbellReport) -> super::plot::Chart {
         Some(rpm) => (rpm.clone(), "rotor speed [rpm]".to_string()),
         None => (r.speeds.clone(), format!("{} [{}]", r.param, r.unit)),
     };
-    let series: Vec<Series> =
-        r.modes.iter().map(|m| Series { name: m.label.clone(), x: x.clone(), y: m.frequency_hz.clone(), style: Style::LineMarkers }).collect();
+    let series: Vec<Series> = r
+        .modes
+        .iter()
+        .map(|m| Series { name: m.label.clone(), x: x.clone(), y: m.frequency_hz.clone(), style: Style::LineMarkers })
+        .collect();
     let mut guides = Vec::new();
     if let Some(rpm) = &r.speeds_rpm {
         let top = r.modes.iter().flat_map(|m| m.frequency_hz.iter().copied()).filter(|f| f.is_finite()).fold(0.0, f64::max);
@@ -292,14 +296,7 @@ pub fn chart(r: &CampbellReport) -> super::plot::Chart {
             }
         }
     }
-    let panel = Panel {
-        x_label,
-        y_label: "frequency [Hz]".into(),
-        legend_outside: true,
-        series,
-        guides,
-        ..Default::default()
-    };
+    let panel = Panel { x_label, y_label: "frequency [Hz]".into(), legend_outside: true, series, guides, ..Default::default() };
     Chart::single(format!("Campbell diagram: {} ({})", r.model, r.analysis), panel)
 }
 
@@ -413,7 +410,7 @@ mod tests {
         let r = three_blades(vec![], vec![]);
         let mut c = track("c", "m", "W", ("rpm".into(), 1.0), true, &groups(), vec![(1.0, r)]);
         assert_eq!(c.blades, Some(3));
-        assert_eq!(excitation_orders(&c), [1, 2, 3, 6, 9, 12, 15, 18, 21, 24]);
+        assert_eq!(excitation_orders(&c), [1, 2, 3, 6, 9, 12]);
         c.blades = None;
         assert_eq!(excitation_orders(&c), [1, 2, 3, 4, 5, 6]);
     }

@@ -185,7 +185,13 @@ mod tests {
             }
             s
         };
-        let mode = |k: usize, f: f64| Mode { mode: k, frequency_hz: f, omega_rad_s: 2.0 * std::f64::consts::PI * f, damping_ratio: None, kinetic_energy: vec![] };
+        let mode = |k: usize, f: f64| Mode {
+            mode: k,
+            frequency_hz: f,
+            omega_rad_s: 2.0 * std::f64::consts::PI * f,
+            damping_ratio: None,
+            kinetic_energy: vec![],
+        };
         ModesReport {
             analysis: "beam_modes".into(),
             model: "M".into(),
@@ -218,8 +224,9 @@ mod tests {
         assert!((tip - 4.0 / 6.0).abs() < 1e-12, "{tip}");
         assert!(c.panels[0].title.starts_with("mode 1: 1.5000 Hz"), "{}", c.panels[0].title);
         let svg = c.svg().unwrap();
-        assert_eq!(svg.matches(">undeformed</text>").count(), 2);
-        assert!(svg.contains(">mode 2: 2.2500 Hz"), "the second panel's title");
+        let legends = svg.split("</text>").filter(|t| t.rsplit('>').next().is_some_and(|c| c.trim() == "undeformed")).count();
+        assert_eq!(legends, 2, "a legend per panel");
+        assert!(svg.contains("mode 2: 2.2500 Hz"), "the second panel's title");
     }
 
     #[test]

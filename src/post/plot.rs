@@ -12,6 +12,7 @@ pub mod axis;
 use axis::Axis;
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::Path;
 
 /// How a curve is drawn.
@@ -69,7 +70,7 @@ pub struct Chart {
 }
 
 /// A signal for [`Chart::by_unit`]: its name, unit and samples.
-pub struct Signal {
+pub struct Trace {
     pub name: String,
     pub unit: String,
     pub x: Vec<f64>,
@@ -219,8 +220,7 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> D
             let style = TextStyle::from(("sans-serif", 12).into_font()).color(&GUIDE);
             let (w, _) = area.estimate_text_size(&g.label, &style).map_err(err)?;
             let at = (px - w as i32 - 3, py + 3);
-            area.draw(&Text::new(g.label.clone(), (at.0 - area.get_base_pixel().0, at.1 - area.get_base_pixel().1), style))
-                .map_err(err)?;
+            area.draw(&Text::new(g.label.clone(), (at.0 - area.get_base_pixel().0, at.1 - area.get_base_pixel().1), style)).map_err(err)?;
         }
     }
     let mut labelled = 0;
@@ -271,15 +271,35 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> D
         }
     }
     if labelled > 0 && labelled <= MAX_LEGEND {
-        let mut legend = chart.configure_series_labels();
-        legend.background_style(WHITE.mix(0.85)).border_style(RGBColor(160, 160, 160)).label_font(("sans-serif", 12));
         if p.legend_outside {
-            let (w, _) = chart.plotting_area().dim_in_pixel();
-            legend.position(SeriesLabelPosition::Coordinate(w as i32 + 12, 0));
+            // plotters keeps its legend inside the axes: this one is drawn beside them.
+            let (xr, yr) = chart.plotting_area().get_pixel_range();
+            let base = area.get_base_pixel();
+            let (x0, y0) = (xr.end - base.0 + 14, yr.start - base.1 + 6);
+            for (k, s) in p.series.iter().enumerate() {
+                let colour = COLOURS[k % COLOURS.len()];
+                let y = y0 + 16 * k as i32;
+                match s.style {
+                    Style::Markers => area.draw(&Circle::new((x0 + 9, y), 3, colour.filled())).map_err(err)?,
+                    Style::Reference => area.draw(&PathElement::new(vec![(x0, y), (x0 + 18, y)], RGBColor(150, 150, 150))).map_err(err)?,
+                    _ => area.draw(&PathElement::new(vec![(x0, y), (x0 + 18, y)], colour.stroke_width(2))).map_err(err)?,
+                }
+                if s.style == Style::LineMarkers {
+                    area.draw(&Circle::new((x0 + 9, y), 3, colour.filled())).map_err(err)?;
+                }
+                let style = TextStyle::from(("sans-serif", 12).into_font()).pos(Pos::new(HPos::Left, VPos::Center));
+                area.draw(&Text::new(s.name.clone(), (x0 + 24, y), style)).map_err(err)?;
+            }
         } else {
-            legend.position(SeriesLabelPosition::UpperRight);
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.85))
+                .border_style(RGBColor(160, 160, 160))
+                .label_font(("sans-serif", 12))
+                .position(SeriesLabelPosition::UpperRight)
+                .draw()
+                .map_err(err)?;
         }
-        legend.draw().map_err(err)?;
     }
     Ok(())
 }
@@ -293,7 +313,13 @@ impl Chart {
     /// A figure of the signals over a common x with one panel per unit, in the order the
     /// units first appear: signals of one unit share its axis (labelled `y_label(unit)`),
     /// different units never do.
-    pub fn by_unit(title: impl Into<String>, x_label: &str, signals: Vec<Signal>, log: (bool, bool), y_label: impl Fn(&str) -> String) -> Chart {
+    pub fn by_unit(
+        title: impl Into<String>,
+        x_label: &str,
+        signals: Vec<Trace>,
+        log: (bool, bool),
+        y_label: impl Fn(&str) -> String,
+    ) -> Chart {
         let mut panels: Vec<(String, Panel)> = Vec::new();
         for s in signals {
             let series = Series { name: s.name, x: s.x, y: s.y, style: Style::Line };
@@ -328,9 +354,7 @@ impl Chart {
         let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
         root.fill(&WHITE).map_err(err)?;
         let (title, body) = root.split_vertically(TITLE_HEIGHT);
-        title
-            .draw(&Text::new(self.title.clone(), (12, 8), ("sans-serif", 20).into_font()))
-            .map_err(err)?;
+        title.draw(&Text::new(self.title.clone(), (12, 8), ("sans-serif", 20).into_font())).map_err(err)?;
         let columns = self.columns.max(1);
         let rows = self.panels.len().div_ceil(columns).max(1);
         for (area, panel) in body.split_evenly((rows, columns)).iter().zip(&self.panels) {
@@ -395,13 +419,13 @@ fn encode_png(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>, String> {
 mod tests {
     use super::*;
 
-    fn signal(name: &str, unit: &str, scale: f64) -> Signal {
-        Signal { name: name.into(), unit: unit.into(), x: vec![0.0, 1.0, 2.0], y: vec![0.0, scale, 0.5 * scale] }
+    fn signal(name: &str, unit: &str, scale: f64) -> Trace {
+        Trace { name: name.into(), unit: unit.into(), x: vec![0.0, 1.0, 2.0], y: vec![0.0, scale, 0.5 * scale] }
     }
 
-    /// How many times `text` is the whole content of an SVG `<text>` element.
+    /// How many SVG `<text>` elements hold exactly `text`.
     fn texts(svg: &str, text: &str) -> usize {
-        svg.matches(&format!(">{text}</text>")).count()
+        svg.split("</text>").filter(|t| t.rsplit('>').next().is_some_and(|c| c.trim() == text)).count()
     }
 
     #[test]
@@ -450,7 +474,7 @@ mod tests {
             assert!(texts(&s, label) >= 1, "{label} missing");
         }
         // No label that is not a decade (plotters' own would read `0.0000001e-7`).
-        let re_labels: Vec<&str> = s.split("</text>").filter_map(|t| t.rsplit('>').next()).collect();
+        let re_labels: Vec<&str> = s.split("</text>").filter_map(|t| t.rsplit('>').next()).map(str::trim).collect();
         assert!(re_labels.iter().all(|t| !t.contains("e-")), "{re_labels:?}");
     }
 

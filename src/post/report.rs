@@ -7,8 +7,8 @@
 //! `plot = true`, `DIR/NAME_time.{svg,png}` and `DIR/NAME_psd.{svg,png}` (one panel per
 //! unit: signals of one unit share an axis, different units never do).
 
+use super::plot::{unit_factor, Chart, Trace};
 use super::spectra::{self, iso2631, BandFraction, BandRms, PeakTable, Window};
-use super::plot::{unit_factor, Chart, Signal};
 use super::{files::Batch, fmt_f64};
 use crate::sema::hir;
 use crate::solve::Trajectory;
@@ -225,7 +225,7 @@ pub fn time_chart(r: &SimReport, tr: &Trajectory) -> Chart {
     let signals = r
         .signals
         .iter()
-        .map(|g| Signal { name: g.name.clone(), unit: g.unit.clone(), x: tr.times.clone(), y: tr.column(&g.name).unwrap_or_default() })
+        .map(|g| Trace { name: g.name.clone(), unit: g.unit.clone(), x: tr.times.clone(), y: tr.column(&g.name).unwrap_or_default() })
         .collect();
     Chart::by_unit(format!("{}: time histories", r.analysis), "t [s]", signals, (false, false), |u| format!("[{u}]"))
 }
@@ -236,7 +236,7 @@ pub fn psd_chart(r: &SimReport) -> Chart {
     let signals = r
         .signals
         .iter()
-        .map(|g| Signal { name: g.name.clone(), unit: g.unit.clone(), x: g.frequency_hz.clone(), y: g.density.clone() })
+        .map(|g| Trace { name: g.name.clone(), unit: g.unit.clone(), x: g.frequency_hz.clone(), y: g.density.clone() })
         .collect();
     Chart::by_unit(format!("{}: power spectral density (Welch)", r.analysis), "f [Hz]", signals, (true, true), |u| {
         format!("PSD [{}^2/Hz]", unit_factor(u))

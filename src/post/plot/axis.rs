@@ -4,7 +4,7 @@
 //! logarithmic axis spans whole decades, is labelled at the decades (`10⁻²`, `10³`) and has
 //! minor ticks at 2…9 × 10ᵏ; a linear axis has ticks at 1, 2 or 5 × 10ᵏ steps.
 
-use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint, KeyPointWeight, Ranged};
+use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint, Ranged};
 use std::ops::Range;
 
 /// Decades shown at most below the largest value on a logarithmic axis: a spectrum's bins
@@ -197,7 +197,7 @@ impl Ranged for Axis {
     fn key_points<Hint: KeyPointHint>(&self, hint: Hint) -> Vec<f64> {
         let n = hint.bold_points().clamp(2, 10);
         let mut points = self.major(n);
-        if hint.weight() == KeyPointWeight::Any {
+        if hint.weight().allow_light_points() {
             points.extend(self.minor(n));
         }
         points
