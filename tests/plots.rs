@@ -180,7 +180,7 @@ fn modes_writes_shape_plots() {
     let modes = json["modes"].as_array().unwrap();
     assert_eq!(texts(&svg, "undeformed"), modes.len(), "a panel per mode, each with its legend");
     for m in modes {
-        let title = format!("mode {}: {:.4} Hz (displacements × ", m["mode"], m["frequency_hz"].as_f64().unwrap());
+        let title = format!("mode {}: {:.4} Hz (", m["mode"], m["frequency_hz"].as_f64().unwrap());
         assert!(svg.contains(&title), "{title}");
     }
     // Without the analysis: the body's own mode set, plotted as well.

@@ -66,6 +66,15 @@ fn dist(a: &[f64; 3], b: &[f64; 3]) -> f64 {
 
 const AXES: [&str; 3] = ["x", "y", "z"];
 
+/// `v` rounded to `n` significant digits (a plot's scale factor: 313.265486 → 313).
+fn significant(v: f64, n: i32) -> f64 {
+    if v == 0.0 || !v.is_finite() {
+        return v;
+    }
+    let e = 10f64.powi(v.abs().log10().floor() as i32 - n + 1);
+    (v / e).round() * e
+}
+
 /// The mode-shape figure of a report: a panel per mode (the first [`MAX_PANELS`]), the
 /// deformed mesh over the undeformed one, drawn along `edges` (node pairs), or as nodes
 /// without edges or past [`MAX_EDGES`] of them.
@@ -98,10 +107,24 @@ pub fn chart(r: &ModesReport, edges: &[(usize, usize)]) -> Chart {
             .max_by(|&a, &b| largest[a].total_cmp(&largest[b]).then(extent[a].total_cmp(&extent[b])))
             .unwrap_or(1);
         let peak = (0..pos.len()).map(|i| (u(i, 0).powi(2) + u(i, 1).powi(2) + u(i, 2).powi(2)).sqrt()).fold(0.0, f64::max);
+        // Rotations [rad] times the mesh's size against translations [m]: translations at the
+        // round-off of the rotations are a mode of rotations only (a beam's torsion).
+        let rotations = (0..pos.len())
+            .flat_map(|i| (moves..p).map(move |c| (i, c)))
+            .map(|(i, c)| shape.get(i * p + c).copied().unwrap_or(0.0).abs())
+            .fold(0.0, f64::max);
+        let peak = if peak < 1e-9 * rotations * size { 0.0 } else { peak };
         let scale = if peak > 0.0 { DEFLECTION * size / peak } else { 0.0 };
+        // A mode that moves along the mesh only (a beam's axial mode) would not show in the
+        // plane: its displacement along the axis is drawn across it instead.
+        let axial = peak > 0.0 && largest[across] < 1e-3 * peak;
         let view = |i: usize, deformed: bool| {
             let s = if deformed { scale } else { 0.0 };
-            (pos[i][along] + s * u(i, along), pos[i][across] + s * u(i, across))
+            if axial {
+                (pos[i][along], s * u(i, along))
+            } else {
+                (pos[i][along] + s * u(i, along), pos[i][across] + s * u(i, across))
+            }
         };
         let curve = |deformed: bool| -> (Vec<f64>, Vec<f64>) {
             let (mut x, mut y) = (Vec::new(), Vec::new());
@@ -136,15 +159,18 @@ pub fn chart(r: &ModesReport, edges: &[(usize, usize)]) -> Chart {
         let (ux, uy) = curve(false);
         let (dx, dy) = curve(true);
         let deformed_style = if lines { Style::Line } else { Style::Markers };
-        let title = if scale > 0.0 {
-            format!("mode {}: {:.4} Hz (displacements × {})", mode.mode, mode.frequency_hz, super::plot::axis::tick(scale))
+        let factor = super::plot::axis::tick(significant(scale, 3));
+        let title = if axial {
+            format!("mode {}: {:.4} Hz (u{a} × {factor} against {a}, along the mesh)", mode.mode, mode.frequency_hz, a = AXES[along])
+        } else if scale > 0.0 {
+            format!("mode {}: {:.4} Hz (displacements × {factor})", mode.mode, mode.frequency_hz)
         } else {
             format!("mode {}: {:.4} Hz (rotations only)", mode.mode, mode.frequency_hz)
         };
         panels.push(Panel {
             title,
             x_label: format!("{} [m]", AXES[along]),
-            y_label: format!("{} [m]", AXES[across]),
+            y_label: if axial { format!("u{} × {factor} [m]", AXES[along]) } else { format!("{} [m]", AXES[across]) },
             series: vec![
                 Series { name: "undeformed".into(), x: ux, y: uy, style: if lines { Style::Reference } else { Style::Markers } },
                 Series { name: format!("mode {}", k + 1), x: dx, y: dy, style: deformed_style },
