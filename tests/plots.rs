@@ -135,7 +135,7 @@ fn campbell_files_and_no_progress_off_a_terminal() {
     }
     let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("rotor.json")).unwrap()).unwrap();
     assert_eq!(json["modes"][1]["group"], "blade[1]");
-    assert_eq!(json["speeds_rpm"][4], 60.0);
+    assert!((json["speeds_rpm"][4].as_f64().unwrap() - 60.0).abs() < 1e-9);
 }
 
 // A steel cantilever along x, 2 m, 20 elements: EI = 2.1e11 Pa × (0.05⁴/12 m⁴), ρA =
