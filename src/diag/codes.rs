@@ -69,6 +69,7 @@ codes! {
     SweepBase = "E0222", "sweep names no analysis it can run";
     UnknownSweepResult = "E0223", "sweep result is not a quantity of the analysis";
     UnknownAirfoil = "E0224", "blade station refers to an airfoil the rotor does not list";
+    BadWindFile = "E0225", "wind file is not a TurbSim full-field file";
     DimensionMismatch = "E0301", "dimension mismatch";
     TypeMismatch = "E0302", "value of the wrong type";
     LengthMismatch = "E0303", "vector or matrix of the wrong size";

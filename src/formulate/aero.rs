@@ -281,6 +281,15 @@ pub(super) fn aero_loads(model: &Model, dag: &mut Dag, kin: &Kinematics, loads: 
                         scale3(dag, factor, &wind)
                     }
                 };
+                // Full-field turbulence at the section (Taylor's frozen turbulence), on top.
+                let v_wind = match &a.turbulence {
+                    None => v_wind,
+                    Some(field) => {
+                        let t = dag.var(Var::Time);
+                        let v = crate::wind::velocity_nodes(dag, field, t, pos);
+                        add3(dag, &v, &v_wind)
+                    }
+                };
                 let vf = sub3(dag, &v_wind, &vel);
                 let vx = dot3(dag, &vf, &zs);
                 let vy_neg = dot3(dag, &vf, &ys);
@@ -449,7 +458,11 @@ pub(super) fn aero_loads(model: &Model, dag: &mut Dag, kin: &Kinematics, loads: 
         }
         // Øye's time constants from the disc-averaged induction and the free-stream speed.
         let vmag = {
-            let w2 = dot3(dag, &wind, &wind);
+            let mean = a.turbulence.as_ref().map_or(0.0, |f| f.mean_speed);
+            let m = c(dag, mean);
+            let wx = dag.add(wind[0], m);
+            let mean_wind = [wx, wind[1], wind[2]];
+            let w2 = dot3(dag, &mean_wind, &mean_wind);
             let s = dag.sqrt(w2);
             maxc(dag, s, 1.0)
         };
@@ -487,7 +500,15 @@ pub(super) fn aero_loads(model: &Model, dag: &mut Dag, kin: &Kinematics, loads: 
             }
         }
         let power = dag.mul(torque, spin);
-        out.push(AeroNodes { thrust, torque, power, wind_speed: wind[0], zdot });
+        let wind_speed = match &a.turbulence {
+            None => wind[0],
+            Some(field) => {
+                let t = dag.var(Var::Time);
+                let v = crate::wind::velocity_nodes(dag, field, t, apex);
+                dag.add(v[0], wind[0])
+            }
+        };
+        out.push(AeroNodes { thrust, torque, power, wind_speed, zdot });
     }
     out
 }

@@ -179,6 +179,7 @@ pub fn key_doc(block: Block, key: &str) -> Option<&'static str> {
         ("rotor", Block::Aero) => "the `rotor` item whose stations and airfoils the blades carry (§20.4)",
         ("hub", Block::Aero) => "the hub body: origin at the rotor apex, x along the shaft downwind (§20.4)",
         ("wind", Block::Aero) => "free-stream wind velocity at the reference height, world axes, over t (§20.4)",
+        ("turbulence", Block::Aero) => "a TurbSim full-field file (.bts): the wind at each section, Taylor's frozen turbulence (§20.4)",
         ("shear", Block::Aero) => "power-law shear exponent α: V(z) = V (z / z_ref)^α (default 0, §20.4)",
         ("reference_height", Block::Aero) => "height z_ref of `wind` (default: the hub's height, §20.4)",
         ("wind_input", Block::Aero) => "the wind speed along x as an input of the linear model, `NAME.wind` (§20.4)",

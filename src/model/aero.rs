@@ -68,6 +68,8 @@ pub struct Aero {
     pub shear: NodeId,
     /// Reference height of the wind \[m, world z\], over p.
     pub reference_height: NodeId,
+    /// Full-field turbulence added to `wind` (then `shear` is zero).
+    pub turbulence: Option<std::sync::Arc<crate::wind::TurbSimField>>,
     /// Index of the parameter carrying the wind-speed input (`NAME.wind`), if any.
     pub wind_input: Option<usize>,
     pub steady_start: bool,
@@ -199,6 +201,7 @@ pub(super) fn lower(
             wind,
             shear,
             reference_height,
+            turbulence: a.turbulence.clone(),
             wind_input,
             steady_start: a.steady_start,
             z_offset,

@@ -13,7 +13,7 @@ use crate::sema::value::{Entity, Value};
 use crate::syntax::ast::{self, ExprKind, Stmt, StmtKind};
 
 /// The keys of an `aero` block.
-pub const AERO_KEYS: &[&str] = &["rotor", "hub", "wind", "shear", "reference_height", "wind_input", "start"];
+pub const AERO_KEYS: &[&str] = &["rotor", "hub", "wind", "turbulence", "shear", "reference_height", "wind_input", "start"];
 
 /// The fields of an `aero` element in outputs.
 const FIELDS: &[(&str, AeroQuantity)] = &[
@@ -95,7 +95,21 @@ impl<'a> Elaborator<'a> {
             ));
         }
         let _ = hub_key;
+        let turbulence = match props.get("turbulence") {
+            Some((k, e)) => Some(self.turbulence_file(decl.module, k, e)?),
+            None => None,
+        };
+        if let (Some(_), Some((k, _))) = (&turbulence, props.get("shear")) {
+            return Err(self.error(
+                Diagnostic::error(Code::TypeMismatch, "`shear` and `turbulence` do not go together")
+                    .at(k.span, "shear")
+                    .hint("a TurbSim field carries its own shear profile: leave `shear` out"),
+            ));
+        }
         let Some((wind_key, wind_expr)) = props.get("wind") else {
+            if turbulence.is_some() {
+                return self.aero_finish(m, decl, rotor, blades, hub, hub_expr.span, [Dag::ZERO; 3], turbulence, &props, &cx);
+            }
             return Err(self.error(
                 Diagnostic::error(Code::MissingProperty, format!("aero element `{}` has no `wind`", decl.name))
                     .at(decl.name_span, "wind missing")
@@ -111,6 +125,25 @@ impl<'a> Elaborator<'a> {
                     .hint("the free-stream wind is a function of time and parameters: e.g. `wind = [u_hub + std::wind::eog(t, …), 0, 0]`"),
             ));
         }
+        self.aero_finish(m, decl, rotor, blades, hub, hub_expr.span, wind, turbulence, &props, &cx)
+    }
+
+    /// The optional properties of an aero element, and the element.
+    #[allow(clippy::too_many_arguments)]
+    fn aero_finish(
+        &mut self,
+        _m: usize,
+        decl: &Decl<'a>,
+        rotor: usize,
+        blades: Vec<(BodyRef, crate::source::Span)>,
+        hub: BodyRef,
+        hub_span: crate::source::Span,
+        wind: [crate::eqn::NodeId; 3],
+        turbulence: Option<std::sync::Arc<crate::wind::TurbSimField>>,
+        props: &crate::sema::model::Props<'a>,
+        cx: &Cx,
+    ) -> R<hir::Aero> {
+        let cx = cx.clone();
         let shear = match props.get("shear") {
             Some((k, e)) => {
                 let v = self.eval(e, &cx)?;
@@ -153,13 +186,39 @@ impl<'a> Elaborator<'a> {
             span: decl.name_span,
             rotor,
             blades,
-            hub: (hub, hub_expr.span),
+            hub: (hub, hub_span),
             wind,
             shear,
             reference_height,
+            turbulence,
             wind_input,
             steady_start,
         })
+    }
+
+    /// A TurbSim full-field file named by `turbulence = "FILE"`, relative to the model's file.
+    fn turbulence_file(&mut self, module: usize, key: &ast::Ident, e: &'a ast::Expr) -> R<std::sync::Arc<crate::wind::TurbSimField>> {
+        let cx = Cx::file(module);
+        let Value::Str(file) = self.eval(e, &cx)? else {
+            return Err(self.error(
+                Diagnostic::error(Code::TypeMismatch, "`turbulence` names a file")
+                    .at(e.span, "not a string")
+                    .also(key.span, "full-field turbulence")
+                    .hint("e.g. `turbulence = \"wind/12ms.bts\"`, a TurbSim binary full-field file"),
+            ));
+        };
+        let here = &self.sources.get(self.modules[module].file).name;
+        let path = std::path::Path::new(here).parent().unwrap_or(std::path::Path::new(".")).join(&file);
+        match crate::wind::read(&path) {
+            Ok(f) => Ok(std::sync::Arc::new(f)),
+            Err(err @ (crate::wind::TurbSimError::NotFound { .. } | crate::wind::TurbSimError::Io { .. })) => Err(self
+                .error(Diagnostic::error(Code::FileNotFound, format!("cannot read `{}`: {err}", path.display())).at(e.span, "this file"))),
+            Err(err) => Err(self.error(
+                Diagnostic::error(Code::BadWindFile, format!("`{}` is not a TurbSim full-field file: {err}", path.display()))
+                    .at(e.span, "this file")
+                    .hint("TurbSim writes it with WrBLFF = True (a `.bts` file, header id 7 or 8)"),
+            )),
+        }
     }
 
     /// The index in `rotors` of the rotor an aero block names.

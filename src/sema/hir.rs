@@ -651,6 +651,9 @@ pub struct Aero {
     /// Reference height z_ref \[m\] of `wind` (world z), over parameters; `None`: the hub's
     /// reference height.
     pub reference_height: Option<NodeId>,
+    /// Full-field turbulence (`turbulence = "FILE.bts"`): the free stream at a section is the
+    /// field's velocity there (Taylor's frozen turbulence) plus `wind`.
+    pub turbulence: Option<std::sync::Arc<crate::wind::TurbSimField>>,
     /// Whether the wind speed along world x is an input of the linear model (`NAME.wind`).
     pub wind_input: bool,
     /// Whether the inflow states start at their steady value (else at zero induction).

@@ -209,3 +209,52 @@ fn aerodynamic_damping_of_the_fore_aft_motion_is_the_frozen_wake_thrust_derivati
     let f = lin.input_forces[0][k];
     assert!((f - want).abs() <= 1e-6 * want, "input force per wind speed {f} N/(m/s), frozen-wake dT/dU {want}");
 }
+
+/// Full-field turbulence (`turbulence = "FILE.bts"`): a TurbSim file of uniform, steady wind
+/// U = 11.4 m/s (written by mbdc's TurbSim writer; its reading is checked against openfast_io
+/// in tests/physics/wind.rs) carries the rotor exactly as `wind = [U, 0, 0]` does: the steady
+/// BEM loads, within the file's 16-bit samples (a step of 1.5e-5 m/s here, 1.3e-6 of the
+/// wind; the thrust grows about as U²): 1e-5.
+#[test]
+fn a_uniform_turbsim_field_carries_the_rotor_as_uniform_wind_does() {
+    let dir = std::env::temp_dir().join(format!("mbdc-aero-bts-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (ny, nz, nt) = (7, 7, 40);
+    let mut velocity = Vec::new();
+    for _ in 0..nt * nz * ny {
+        velocity.extend([11.4f32, 0.0, 0.0]);
+    }
+    // One sample far outside the rotor (the corner cell, beyond 80 m from the hub) 1 m/s
+    // faster, so that the file's 16-bit scaling spans 1 m/s: a step of 1.5e-5 m/s.
+    velocity[0] = 12.4;
+    let field = mbdc::wind::TurbSimField {
+        dt: 0.1,
+        dy: 40.0,
+        dz: 40.0,
+        y0: -120.0,
+        z0: -120.0,
+        ny,
+        nz,
+        nt,
+        mean_speed: 11.4,
+        hub_height: 0.0,
+        periodic: true,
+        velocity,
+        n_tower: 0,
+        tower: Vec::new(),
+        description: "uniform wind for mbdc's aero tests".into(),
+    };
+    let path = dir.join("uniform.bts");
+    mbdc::wind::write(&field, &path).unwrap();
+    let text = rotor_text("steady", 2.0).replace("wind = [U, 0, 0]", &format!("turbulence = \"{}\"", path.display()));
+    let tr = run(&text, &[], Backend::Interp);
+    let r = nrel_rotor();
+    let want = r.loads(OperatingPoint { wind: 11.4, rotor_speed: 12.1 * RPM, pitch: 0.0 }).unwrap();
+    for (name, v) in [("thrust", want.thrust), ("torque", want.torque)] {
+        let col = common::col(&tr, name);
+        for got in [col[0], col[col.len() - 1]] {
+            assert!((got - v).abs() <= 1e-5 * v.abs(), "{name} {got} in the uniform field, steady BEM {v}");
+        }
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
