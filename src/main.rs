@@ -347,7 +347,24 @@ fn exit(ok: bool) -> ExitCode {
 /// need far less; 256 MiB is reserved address space, not memory in use.
 const STACK_BYTES: usize = 256 << 20;
 
+/// `mbdc --version` (or `-V`) alone, answered before anything else starts: no argument parser
+/// built, no worker thread, no allocation. Prints what clap's `version` flag prints.
+fn version_only() -> bool {
+    let mut args = std::env::args_os().skip(1);
+    match (args.next(), args.next()) {
+        (Some(a), None) if a == "--version" || a == "-V" => {
+            use std::io::Write;
+            let _ = std::io::stdout().lock().write_all(concat!("mbdc ", env!("CARGO_PKG_VERSION"), "\n").as_bytes());
+            true
+        }
+        _ => false,
+    }
+}
+
 fn main() -> ExitCode {
+    if version_only() {
+        return ExitCode::SUCCESS;
+    }
     // A closed pipe (`mbdc eqs … | head -1`) ends mbdc quietly, as it ends `cat` or `grep`,
     // instead of a failed `print!` panicking.
     #[cfg(unix)]

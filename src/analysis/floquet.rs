@@ -9,6 +9,8 @@ use super::{in_analysis, one, written, Analysis, Command, Outcome, RunOptions};
 use crate::diag::{Code, Diagnostic, Diagnostics};
 use crate::post::floquet::{self as report, FloquetReport};
 use crate::sema::hir::{self, AnalysisKind};
+use crate::backend::Backend;
+use crate::solve::dynamics::Dynamics;
 use crate::solve::floquet::{FloquetError, Setup};
 
 /// The `floquet` kind.
@@ -109,7 +111,19 @@ fn floquet_run(c: &Compiled, analysis: usize, check_only: bool) -> Result<Option
     }
     let la = &fa.linearize;
     let pr = prepare(program, hm, b, &la.sets, &la.initial).map_err(|d| in_analysis(a, d))?;
-    let mut dy = pr.interpreter(b, residual_tapes(b)?);
+    // The orbit's integrations are most of the run (DOP853 at rtol 1e-11: about 10⁴ evaluations
+    // of the dynamics per period and Newton step), so a run compiles the tapes with Cranelift,
+    // which computes the interpreter's bits (tests/backends.rs) about 5 times faster; `mbdc
+    // check`, which forms only the start, and a target Cranelift cannot compile for, interpret.
+    let tapes = residual_tapes(b)?;
+    let compiled = (!check_only).then(|| Dynamics::new(&b.system, tapes, Backend::Cranelift, &b.model.name, &pr.p).ok()).flatten();
+    let mut dy = match compiled {
+        Some(mut d) => {
+            pr.configure(&mut d);
+            d
+        }
+        None => pr.interpreter(b, tapes),
+    };
     let model = &b.model;
     let rotor = fa.rotor.map(|j| {
         let tj = &model.joints[model.joint_of_hir[j]];

@@ -8,6 +8,7 @@ pub mod files;
 pub mod floquet;
 pub mod linear;
 pub mod modes;
+pub mod number;
 pub mod performance;
 pub mod plot;
 pub mod report;
@@ -123,16 +124,12 @@ pub fn energy_line(e: &EnergySummary) -> String {
 }
 
 /// A number in the shortest form that reads back to the same bits.
+/// `0` for ±0, the positional form for 1e-4 ≤ |v| < 1e15, otherwise the exponent form
+/// (`1.5e-7`), written by [`number::push_f64`].
 pub fn fmt_f64(v: f64) -> String {
-    if v == 0.0 {
-        // Also for −0: a zero is a zero in a result file.
-        return "0".to_string();
-    }
-    if v.abs() >= 1e-4 && v.abs() < 1e15 {
-        format!("{v}")
-    } else {
-        format!("{v:e}")
-    }
+    let mut s = String::with_capacity(24);
+    number::push_f64(&mut s, v);
+    s
 }
 
 /// Writes the CSV form of a trajectory.

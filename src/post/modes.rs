@@ -1,7 +1,8 @@
 //! The modes report: frequencies, damping, modal kinetic energy by region (seed 001, Table 2),
 //! written as `DIR/NAME.json` and the mode shapes as `DIR/NAME_shapes.csv`.
 
-use super::{files::Batch, fmt_f64};
+use super::{files::Batch, number::push_f64};
+use std::fmt::Write;
 use crate::fem::modal::{self, ModalBasis, ModalSpec, Rotation};
 use crate::fem::Mesh;
 use crate::sema::hir::Flexible;
@@ -178,13 +179,19 @@ pub fn write(dir: &Path, r: &ModesReport) -> std::io::Result<(PathBuf, PathBuf)>
     }
     text.push('\n');
     let p = r.dofs_per_node;
+    // One text of about 22 bytes per number, formatted in place (no string per number).
+    text.reserve(r.node_positions.len() * (4 + r.basis.shapes.len() * p) * 22);
     for (i, x) in r.node_positions.iter().enumerate() {
         let id = r.node_numbers.get(i).copied().unwrap_or(i as u64);
-        text.push_str(&format!("{id},{},{},{}", fmt_f64(x[0]), fmt_f64(x[1]), fmt_f64(x[2])));
+        let _ = write!(text, "{id}");
+        for v in x {
+            text.push(',');
+            push_f64(&mut text, *v);
+        }
         for shape in &r.basis.shapes {
             for c in 0..p {
                 text.push(',');
-                text.push_str(&fmt_f64(shape[i * p + c]));
+                push_f64(&mut text, shape[i * p + c]);
             }
         }
         text.push('\n');

@@ -41,18 +41,16 @@ use std::sync::{Arc, OnceLock};
 
 pub use crate::source::STDLIB;
 
-/// The stdlib modules' syntax trees, parsed once per process (they are part of the binary).
-/// Module k is parsed as `FileId(k)`, where every [`SourceMap`] registers it.
+/// The stdlib modules' syntax trees, each parsed once per process when a file first `use`s it
+/// (they are part of the binary; a model that uses only `std::shapes` does not pay for
+/// parsing the other modules). Module k is parsed as `FileId(k)`, where every [`SourceMap`]
+/// registers it.
 fn stdlib_ast(file: FileId) -> Option<Arc<ast::File>> {
-    static TREES: OnceLock<Vec<Option<Arc<ast::File>>>> = OnceLock::new();
-    let trees = TREES.get_or_init(|| {
-        STDLIB
-            .iter()
-            .enumerate()
-            .map(|(k, (_, text))| crate::syntax::parser::parse_file(FileId(k as u32), text).ok().map(Arc::new))
-            .collect()
-    });
-    trees.get(file.0 as usize).cloned().flatten()
+    type Tree = OnceLock<Option<Arc<ast::File>>>;
+    static TREES: [Tree; STDLIB.len()] = [const { OnceLock::new() }; STDLIB.len()];
+    let k = file.0 as usize;
+    let (_, text) = STDLIB.get(k)?;
+    TREES[k].get_or_init(|| crate::syntax::parser::parse_file(file, text).ok().map(Arc::new)).clone()
 }
 
 /// A parsed module of the program.

@@ -1,7 +1,7 @@
 //! Periodic systems: the periodic steady state by shooting, the linear periodic system along
 //! it, Floquet analysis of the monodromy matrix, and the multiblade coordinate transform.
 //!
-//! - **Orbit.** The nonlinear model is integrated over one period T by DOP853 (rtol 1e-10) from
+//! - **Orbit.** The nonlinear model is integrated over one period T by DOP853 (rtol 1e-11) from
 //!   the start state; the shooting iteration corrects the independent states x₀ by Newton on
 //!   g(x₀) = x(T) − x₀ with the Jacobian Φ(T) − I (least squares, so that neutral directions
 //!   such as a free azimuth do not stop it).
