@@ -6,13 +6,17 @@ scratch directory), ROUNDS times, interleaved: one run of every command per roun
 so that a change of load on the shared machine hits all of them alike. Printed: the median
 and the quartiles of each command's wall time, from spawn to exit, and the same for
 `/bin/true`, the floor that any process pays on this machine (fork, exec, dynamic loading of
-libc, exit), which is part of every figure.
+libc, exit), which is part of every figure. Also printed: the median CPU time of the process
+(user + system, from wait4), which a busy machine inflates far less than the wall time (the
+kernel's accounting has a resolution of about 1 ms per process on some kernels: read the
+small figures as upper bounds).
 
 Run from the repository root after `cargo build --release`:
 
     python3 benches/commands.py [ROUNDS]        (default 200; NREL 5-MW Floquet: ROUNDS // 40 + 1)
 
-Environment: ONLY=substring runs only the commands whose label contains it.
+Environment: ONLY=substring runs only the commands whose label contains it, SKIP=substring
+leaves out those whose label contains it (e.g. SKIP=Floquet).
 """
 
 import os
@@ -56,34 +60,42 @@ def commands(tmp):
 def run(argv, devnull):
     t0 = time.perf_counter()
     pid = os.posix_spawn(argv[0], argv, os.environ, file_actions=[(os.POSIX_SPAWN_DUP2, devnull, 1), (os.POSIX_SPAWN_DUP2, devnull, 2)])
-    _, status = os.waitpid(pid, 0)
+    _, status, usage = os.wait4(pid, 0)
     wall = time.perf_counter() - t0
     if os.waitstatus_to_exitcode(status) != 0:
         sys.exit(f"FAILED ({os.waitstatus_to_exitcode(status)}): {' '.join(argv)}")
-    return wall
+    return wall, usage.ru_utime + usage.ru_stime
 
 
 def main():
-    only = os.environ.get("ONLY")
+    only, skip = os.environ.get("ONLY"), os.environ.get("SKIP")
     with tempfile.TemporaryDirectory() as tmp:
-        cases = [c for c in commands(tmp) if only is None or only in c[0] or c[1][0] == "/bin/true"]
+        cases = [
+            c
+            for c in commands(tmp)
+            if c[1][0] == "/bin/true" or ((only is None or only in c[0]) and (skip is None or skip not in c[0]))
+        ]
         devnull = os.open(os.devnull, os.O_WRONLY)
         for _, argv, _, _ in cases:  # one untimed run each: page cache, output directory
             run(argv, devnull)
         times = {c[0]: [] for c in cases}
+        cpu = {c[0]: [] for c in cases}
         for r in range(ROUNDS):
             for label, argv, _, div in cases:
                 if r % div == 0:
-                    times[label].append(run(argv, devnull))
+                    wall, used = run(argv, devnull)
+                    times[label].append(wall)
+                    cpu[label].append(used)
         print(f"{ROUNDS} interleaved rounds, {BIN}")
-        print("| command | runs | median | quartiles | target |")
-        print("|---|---|---|---|---|")
+        print("| command | runs | wall median | wall quartiles | CPU median (user + sys) | target |")
+        print("|---|---|---|---|---|---|")
         for label, _, target, _ in cases:
             t = sorted(times[label])
             q = statistics.quantiles(t, n=4) if len(t) > 1 else [t[0], t[0], t[0]]
             unit, f = ("ms", 1e3) if t[len(t) // 2] < 0.1 else ("s", 1.0)
             tgt = "—" if target is None else (f"≤ {target * 1e3:g} ms" if target < 0.1 else f"≤ {target:g} s")
-            print(f"| `{label}` | {len(t)} | {statistics.median(t) * f:.3f} {unit} | {q[0] * f:.3f}–{q[2] * f:.3f} {unit} | {tgt} |")
+            c = statistics.median(cpu[label]) * f
+            print(f"| `{label}` | {len(t)} | {statistics.median(t) * f:.3f} {unit} | {q[0] * f:.3f}–{q[2] * f:.3f} {unit} | {c:.3f} {unit} | {tgt} |")
 
 
 main()

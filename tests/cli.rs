@@ -1037,3 +1037,17 @@ fn performance_writes_the_rotor_tables() {
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("E0504"));
 }
+
+/// `mbdc --version` is answered before the argument parser starts (a fast path): it prints what
+/// clap's `version` flag prints, and anything more on the line still goes to clap.
+#[test]
+fn version_prints_name_and_version() {
+    for flag in ["--version", "-V"] {
+        let o = mbdc(&[flag]);
+        assert!(o.status.success(), "{flag}: {o:?}");
+        assert_eq!(String::from_utf8_lossy(&o.stdout), concat!("mbdc ", env!("CARGO_PKG_VERSION"), "\n"), "{flag}");
+    }
+    // Not the lone flag: clap answers, as it did before the fast path.
+    let o = mbdc(&["--version", "--timings"]);
+    assert_eq!(String::from_utf8_lossy(&o.stdout), concat!("mbdc ", env!("CARGO_PKG_VERSION"), "\n"));
+}

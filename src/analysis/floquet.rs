@@ -6,10 +6,10 @@ use super::compiled::{Compiled, Needs};
 use super::linearize::linear_tapes;
 use super::start::{built, prepare, residual_tapes};
 use super::{in_analysis, one, written, Analysis, Command, Outcome, RunOptions};
+use crate::backend::Backend;
 use crate::diag::{Code, Diagnostic, Diagnostics};
 use crate::post::floquet::{self as report, FloquetReport};
 use crate::sema::hir::{self, AnalysisKind};
-use crate::backend::Backend;
 use crate::solve::dynamics::Dynamics;
 use crate::solve::floquet::{FloquetError, Setup};
 

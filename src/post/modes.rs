@@ -2,10 +2,10 @@
 //! written as `DIR/NAME.json` and the mode shapes as `DIR/NAME_shapes.csv`.
 
 use super::{files::Batch, number::push_f64};
-use std::fmt::Write;
 use crate::fem::modal::{self, ModalBasis, ModalSpec, Rotation};
 use crate::fem::Mesh;
 use crate::sema::hir::Flexible;
+use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
 /// One mode.
