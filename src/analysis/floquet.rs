@@ -116,7 +116,7 @@ fn floquet_run(c: &Compiled, analysis: usize, check_only: bool) -> Result<Option
     // which computes the interpreter's bits (tests/backends.rs) about 5 times faster; `mbdc
     // check`, which forms only the start, and a target Cranelift cannot compile for, interpret.
     let tapes = residual_tapes(b)?;
-    let compiled = (!check_only).then(|| Dynamics::new(&b.system, tapes, Backend::Cranelift, &b.model.name, &pr.p).ok()).flatten();
+    let compiled = if check_only { None } else { Dynamics::new(&b.system, tapes, Backend::Cranelift, &b.model.name, &pr.p).ok() };
     let mut dy = match compiled {
         Some(mut d) => {
             pr.configure(&mut d);
