@@ -1,97 +1,24 @@
-//! Numbers in result files, fast: the shortest digits that read back to the same bits (the
-//! Schubfach algorithm of the `zmij` crate, several times faster than `std::fmt` for `f64`),
-//! laid out exactly as [`super::fmt_f64`] has always written them (`{}` for
-//! 1e-4 ≤ |v| < 1e15, `{:e}` otherwise, `0` for ±0), so result files do not change by a byte.
-//! Both algorithms give the shortest round-trip digits, and of several such, the nearest to the
-//! exact value; the test below checks the layout against `std::fmt` on random bit patterns.
+//! Numbers in result files: the shortest digits that read back to the same bits, `{}` for
+//! 1e-4 ≤ |v| < 1e15, `{:e}` otherwise, `0` for ±0, written in place into the text of a file
+//! (no string per number, which cost as much as the digits themselves in a 22 000-number CSV).
+//!
+//! (`std::fmt` rounds an exact tie between two shortest candidates upwards, where the faster
+//! Schubfach implementations, `zmij` and `ryu`, round it to even: 96385028347924.625 is written
+//! `…924.63` by one and `…924.62` by the other. Result files keep `std::fmt`'s digits, so that
+//! they do not change by a byte; the test below is the check that any faster writer must pass.)
 
 use std::fmt::Write;
 
-/// Appends `v` to `out` as [`super::fmt_f64`] writes it, without allocating.
+/// Appends `v` to `out` as [`super::fmt_f64`] writes it.
 pub fn push_f64(out: &mut String, v: f64) {
+    // (Writing to a String cannot fail.)
     if v == 0.0 {
         // Also for −0: a zero is a zero in a result file.
         out.push('0');
-        return;
-    }
-    if !v.is_finite() {
-        out.push_str(if v.is_nan() {
-            "NaN"
-        } else if v > 0.0 {
-            "inf"
-        } else {
-            "-inf"
-        });
-        return;
-    }
-    let mut buf = zmij::Buffer::new();
-    let shortest = buf.format_finite(v);
-    // The digits of `shortest` without sign, point or leading zeros, and the position of the
-    // decimal point: |v| = 0.d₁d₂… × 10^point.
-    let (mantissa, exp) = match shortest.split_once(['e', 'E']) {
-        Some((m, e)) => (m, e.parse::<i32>().unwrap_or(0)),
-        None => (shortest, 0),
-    };
-    let mantissa = mantissa.trim_start_matches('-');
-    let mut digits = [0u8; 32];
-    let mut len = 0;
-    let mut point = exp;
-    let mut before_point = true;
-    for b in mantissa.bytes() {
-        match b {
-            b'.' => before_point = false,
-            b'0' if len == 0 => {
-                // A leading zero: before the point it carries nothing, after it shifts the point.
-                if !before_point {
-                    point -= 1;
-                }
-            }
-            b'0'..=b'9' if len < digits.len() => {
-                digits[len] = b;
-                len += 1;
-                if before_point {
-                    point += 1;
-                }
-            }
-            _ => {}
-        }
-    }
-    while len > 1 && digits[len - 1] == b'0' {
-        len -= 1;
-    }
-    let digits = &digits[..len];
-    // Valid UTF-8: every byte is an ASCII digit.
-    fn text(d: &[u8]) -> &str {
-        std::str::from_utf8(d).unwrap_or("")
-    }
-    if v < 0.0 {
-        out.push('-');
-    }
-    let magnitude = v.abs();
-    if (1e-4..1e15).contains(&magnitude) {
-        // `{}`: positional, no exponent, no trailing zeros after the point.
-        if point <= 0 {
-            out.push_str("0.");
-            out.extend(std::iter::repeat_n('0', (-point) as usize));
-            out.push_str(text(digits));
-        } else if (point as usize) < len {
-            out.push_str(text(&digits[..point as usize]));
-            out.push('.');
-            out.push_str(text(&digits[point as usize..]));
-        } else {
-            out.push_str(text(digits));
-            out.extend(std::iter::repeat_n('0', point as usize - len));
-        }
+    } else if v.abs() >= 1e-4 && v.abs() < 1e15 {
+        let _ = write!(out, "{v}");
     } else {
-        // `{:e}`: d.ddd, then e and the exponent of the first digit.
-        out.push_str(text(&digits[..1]));
-        if len > 1 {
-            out.push('.');
-            out.push_str(text(&digits[1..]));
-        }
-        out.push('e');
-        // (Writing to a String cannot fail.)
-        let _ = write!(out, "{}", point - 1);
+        let _ = write!(out, "{v:e}");
     }
 }
 
@@ -99,7 +26,7 @@ pub fn push_f64(out: &mut String, v: f64) {
 mod tests {
     use super::push_f64;
 
-    /// What `fmt_f64` wrote before this module: `std::fmt`.
+    /// What `fmt_f64` wrote before this module: a `String` of `std::fmt` per number.
     fn std_form(v: f64) -> String {
         if v == 0.0 {
             return "0".to_string();
