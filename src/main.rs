@@ -540,10 +540,11 @@ fn run(command: Command, timings: bool) -> ExitCode {
                     "add `linearize NAME on MODEL { }` (about the static equilibrium) to the file",
                 );
             }
+            // Campbell and Floquet runs report their progress (on a terminal only).
             exit(run_analyses(
                 &c,
                 &selected,
-                &RunOptions { backend: Backend::Interp, output, progress: false, sweep: Default::default() },
+                &RunOptions { backend: Backend::Interp, output, progress: !json(), sweep: Default::default() },
                 false,
                 timings,
             ))

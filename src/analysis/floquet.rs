@@ -129,7 +129,8 @@ fn floquet_run(c: &Compiled, analysis: usize, run: Run) -> Result<Option<Floquet
     // which computes the interpreter's bits (tests/backends.rs) about 5 times faster; `mbdc
     // check`, which forms only the start, and a target Cranelift cannot compile for, interpret.
     let tapes = residual_tapes(b)?;
-    let compiled = if check_only { None } else { Dynamics::new(&b.system, tapes, Backend::Cranelift, &b.model.name, &pr.p).ok() };
+    let compiled =
+        if matches!(run, Run::Check) { None } else { Dynamics::new(&b.system, tapes, Backend::Cranelift, &b.model.name, &pr.p).ok() };
     let mut dy = match compiled {
         Some(mut d) => {
             pr.configure(&mut d);
