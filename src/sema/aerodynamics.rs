@@ -211,10 +211,11 @@ impl<'a> Elaborator<'a> {
         let path = std::path::Path::new(here).parent().unwrap_or(std::path::Path::new(".")).join(&file);
         match crate::wind::read(&path) {
             Ok(f) => Ok(std::sync::Arc::new(f)),
-            Err(err @ (crate::wind::TurbSimError::NotFound { .. } | crate::wind::TurbSimError::Io { .. })) => Err(self
-                .error(Diagnostic::error(Code::FileNotFound, format!("cannot read `{}`: {err}", path.display())).at(e.span, "this file"))),
+            Err(err @ (crate::wind::TurbSimError::NotFound { .. } | crate::wind::TurbSimError::Io { .. })) => {
+                Err(self.error(Diagnostic::error(Code::FileNotFound, err.to_string()).at(e.span, "this file")))
+            }
             Err(err) => Err(self.error(
-                Diagnostic::error(Code::BadWindFile, format!("`{}` is not a TurbSim full-field file: {err}", path.display()))
+                Diagnostic::error(Code::BadWindFile, err.to_string())
                     .at(e.span, "this file")
                     .hint("TurbSim writes it with WrBLFF = True (a `.bts` file, header id 7 or 8)"),
             )),
