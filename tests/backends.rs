@@ -11,18 +11,7 @@ mod common;
 use mbdc::backend::tape::Tape;
 use mbdc::backend::{cranelift, jit, Backend, Compiled, Interpreted, Kernel};
 
-/// xorshift64*: a fixed, seeded sequence (no clock, no OS randomness).
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        let v = self.0.wrapping_mul(0x2545F4914F6CDD1D);
-        (v >> 11) as f64 / (1u64 << 53) as f64 * 4.0 - 2.0
-    }
-}
+use common::Rng;
 
 /// The bundled models whose tapes are compared: trees, loops (constraint tapes), flexible
 /// bodies (modal and beam), runway tables, and the transport aircraft (the longest tapes).
@@ -63,7 +52,7 @@ fn agree_with_interpreter(models: &[&str], compiled: impl Fn(&str, &[&Tape]) -> 
             let mut oc = vec![0.0; comp.n_outputs()];
             let p0 = 1 + tape.layout().nq + 2 * tape.layout().nu;
             for _ in 0..200 {
-                let mut input: Vec<f64> = (0..tape.n_inputs()).map(|_| rng.next()).collect();
+                let mut input: Vec<f64> = (0..tape.n_inputs()).map(|_| rng.next() * 4.0 - 2.0).collect();
                 input[p0..p0 + params.len()].copy_from_slice(&params);
                 interp.eval(&input, &mut wi, &mut oi);
                 comp.eval(&input, &mut wc, &mut oc);

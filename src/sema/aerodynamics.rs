@@ -236,13 +236,7 @@ impl<'a> Elaborator<'a> {
             None => {
                 let written: Vec<&str> = path.iter().map(|p| p.name.as_str()).collect();
                 let written = written.join("::");
-                let modules = self.modules;
-                let names: Vec<String> = modules[module]
-                    .ast
-                    .items
-                    .iter()
-                    .filter_map(|it| if let ast::Item::Rotor(r) = it { Some(r.name.name.clone()) } else { None })
-                    .collect();
+                let names = self.visible_rotors(module);
                 Err(self.error(
                     Diagnostic::error(Code::UnknownName, format!("no rotor named `{written}`"))
                         .at(e.span, "not a rotor")

@@ -205,6 +205,17 @@ impl<'a> Elaborator<'a> {
         Ok(polars)
     }
 
+    /// The rotor items declared in a module (for did-you-mean hints).
+    pub(super) fn visible_rotors(&self, module: usize) -> Vec<String> {
+        let modules = self.modules;
+        modules[module]
+            .ast
+            .items
+            .iter()
+            .filter_map(|it| if let ast::Item::Rotor(r) = it { Some(r.name.name.clone()) } else { None })
+            .collect()
+    }
+
     /// The airfoil items declared in a module.
     fn visible_airfoils(&self, module: usize) -> Vec<String> {
         let modules = self.modules;
@@ -225,13 +236,7 @@ impl<'a> Elaborator<'a> {
             let written: Vec<&str> = a.model.iter().map(|i| i.name.as_str()).collect();
             let written = written.join("::");
             let span = a.model[0].span.to(a.model[a.model.len() - 1].span);
-            let modules = self.modules;
-            let rotors: Vec<String> = modules[module]
-                .ast
-                .items
-                .iter()
-                .filter_map(|it| if let ast::Item::Rotor(r) = it { Some(r.name.name.clone()) } else { None })
-                .collect();
+            let rotors = self.visible_rotors(module);
             let hint = did_you_mean(&written, rotors.iter().map(|s| s.as_str())).map(|s| format!("did you mean `{s}`?"));
             self.error(
                 Diagnostic::error(Code::UnknownModel, format!("no rotor named `{written}`"))

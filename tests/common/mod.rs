@@ -57,3 +57,22 @@ pub fn have_rustc() -> bool {
         .output()
         .is_ok_and(|o| o.status.success())
 }
+
+/// xorshift64*: a fixed, seeded sequence (no clock, no OS randomness).
+pub struct Rng(pub u64);
+
+impl Rng {
+    /// The next number in [0, 1).
+    pub fn next(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        (self.0.wrapping_mul(0x2545F4914F6CDD1D) >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// A standard normal sample (Box–Muller).
+    pub fn normal(&mut self) -> f64 {
+        let (a, b) = (self.next().max(1e-300), self.next());
+        (-2.0 * a.ln()).sqrt() * (std::f64::consts::TAU * b).cos()
+    }
+}

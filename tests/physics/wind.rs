@@ -10,22 +10,7 @@ use mbdc::wind::{self, turbsim, TurbSimError, TurbSimField};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-/// xorshift64*: a fixed, seeded sequence in [0, 1).
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545F4914F6CDD1D) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    /// A standard normal sample (Box–Muller).
-    fn normal(&mut self) -> f64 {
-        let (a, b) = (self.next().max(1e-300), self.next());
-        (-2.0 * a.ln()).sqrt() * (std::f64::consts::TAU * b).cos()
-    }
-}
+use crate::common::Rng;
 
 fn temp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("mbdc_wind_{}", std::process::id()));
