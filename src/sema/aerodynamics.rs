@@ -81,7 +81,7 @@ impl<'a> Elaborator<'a> {
             }
             blades.push((b, a.value.span));
         }
-        let Some((hub_key, hub_expr)) = props.get("hub") else {
+        let Some((_, hub_expr)) = props.get("hub") else {
             return Err(self.error(
                 Diagnostic::error(Code::MissingProperty, format!("aero element `{}` has no `hub`", decl.name))
                     .at(decl.name_span, "hub missing")
@@ -94,7 +94,6 @@ impl<'a> Elaborator<'a> {
                 Diagnostic::error(Code::AeroBlades, "the hub is also named as a blade").at(hub_expr.span, "the hub").also(*bs, "a blade"),
             ));
         }
-        let _ = hub_key;
         let turbulence = match props.get("turbulence") {
             Some((k, e)) => Some(self.turbulence_file(decl.module, k, e)?),
             None => None,
@@ -106,44 +105,31 @@ impl<'a> Elaborator<'a> {
                     .hint("a TurbSim field carries its own shear profile: leave `shear` out"),
             ));
         }
-        let Some((wind_key, wind_expr)) = props.get("wind") else {
-            if turbulence.is_some() {
-                return self.aero_finish(m, decl, rotor, blades, hub, hub_expr.span, [Dag::ZERO; 3], turbulence, &props, &cx);
+        let wind = match props.get("wind") {
+            Some((wind_key, wind_expr)) => {
+                let v = self.eval(wind_expr, &cx)?;
+                let wind = self.expect_vec3(v, Dim::VELOCITY, wind_expr.span, Some(wind_key.span))?;
+                if self.dag.depends_on(&wind, |v| !matches!(v, Var::P(_) | Var::Time)) {
+                    return Err(self.error(
+                        Diagnostic::error(Code::StateDependent, "the wind must not depend on the motion")
+                            .at(wind_expr.span, "depends on a state or a measurement")
+                            .hint("the free-stream wind is a function of time and parameters: e.g. `wind = [u_hub + std::wind::eog(t, …), 0, 0]`"),
+                    ));
+                }
+                wind
             }
-            return Err(self.error(
-                Diagnostic::error(Code::MissingProperty, format!("aero element `{}` has no `wind`", decl.name))
-                    .at(decl.name_span, "wind missing")
-                    .hint("`wind = [11.4, 0, 0] m/s`: the free-stream velocity at the reference height, world axes; it may vary with `t`"),
-            ));
+            // A turbulent field is the whole free stream unless `wind` adds to it.
+            None if turbulence.is_some() => [Dag::ZERO; 3],
+            None => {
+                return Err(self.error(
+                    Diagnostic::error(Code::MissingProperty, format!("aero element `{}` has no `wind`", decl.name))
+                        .at(decl.name_span, "wind missing")
+                        .hint(
+                            "`wind = [11.4, 0, 0] m/s`: the free-stream velocity at the reference height, world axes; it may vary with `t`",
+                        ),
+                ))
+            }
         };
-        let v = self.eval(wind_expr, &cx)?;
-        let wind = self.expect_vec3(v, Dim::VELOCITY, wind_expr.span, Some(wind_key.span))?;
-        if self.dag.depends_on(&wind, |v| !matches!(v, Var::P(_) | Var::Time)) {
-            return Err(self.error(
-                Diagnostic::error(Code::StateDependent, "the wind must not depend on the motion")
-                    .at(wind_expr.span, "depends on a state or a measurement")
-                    .hint("the free-stream wind is a function of time and parameters: e.g. `wind = [u_hub + std::wind::eog(t, …), 0, 0]`"),
-            ));
-        }
-        self.aero_finish(m, decl, rotor, blades, hub, hub_expr.span, wind, turbulence, &props, &cx)
-    }
-
-    /// The optional properties of an aero element, and the element.
-    #[allow(clippy::too_many_arguments)]
-    fn aero_finish(
-        &mut self,
-        _m: usize,
-        decl: &Decl<'a>,
-        rotor: usize,
-        blades: Vec<(BodyRef, crate::source::Span)>,
-        hub: BodyRef,
-        hub_span: crate::source::Span,
-        wind: [crate::eqn::NodeId; 3],
-        turbulence: Option<std::sync::Arc<crate::wind::TurbSimField>>,
-        props: &crate::sema::model::Props<'a>,
-        cx: &Cx,
-    ) -> R<hir::Aero> {
-        let cx = cx.clone();
         let shear = match props.get("shear") {
             Some((k, e)) => {
                 let v = self.eval(e, &cx)?;
@@ -186,7 +172,7 @@ impl<'a> Elaborator<'a> {
             span: decl.name_span,
             rotor,
             blades,
-            hub: (hub, hub_span),
+            hub: (hub, hub_expr.span),
             wind,
             shear,
             reference_height,
