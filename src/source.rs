@@ -84,6 +84,7 @@ pub const STDLIB: &[(&str, &str)] = &[
     ("std::tire", include_str!("../stdlib/std/tire.mbd")),
     ("std::control", include_str!("../stdlib/std/control.mbd")),
     ("std::wind", include_str!("../stdlib/std/wind.mbd")),
+    ("std::turbine", include_str!("../stdlib/std/turbine.mbd")),
 ];
 
 /// All source texts of one compilation.

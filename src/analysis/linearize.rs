@@ -4,7 +4,7 @@
 //! analyses build on the same linear model.
 
 use super::compiled::{Built, Compiled, Needs};
-use super::start::{built, drive_speeds, prepare, residual_tapes, Prepared};
+use super::start::{built, prepare, residual_tapes, steady_speeds, Prepared};
 use super::{in_analysis, one, written, Analysis, Command, Outcome, RunOptions};
 use crate::diag::{Code, Diagnostic, Diagnostics};
 use crate::post::linear::{self as report, LinearReport};
@@ -95,8 +95,8 @@ fn operating_point(
             // Driven joints keep their rates: about a driven constant speed the operating point
             // is the steady state (a relative equilibrium), not the state at rest.
             let (nq, nu) = (b.system.nq, b.system.nu);
-            let u = drive_speeds(b, &pr.y0);
-            let eq = crate::solve::equilibrium::solve_steady(&mut dy, &b.system, &b.model, &pr.y0[..nq], &u, &settings)
+            let (u, held) = steady_speeds(b, &pr.y0, &la.turning);
+            let eq = crate::solve::equilibrium::solve_turning(&mut dy, &b.system, &b.model, &pr.y0[..nq], &u, &held, &settings)
                 .map_err(|d| in_analysis(a, one(d)))?;
             let mut y = eq.q;
             y.extend(u);

@@ -2,7 +2,7 @@
 //! outputs, the run's summary and its `report { … }`; results in NAME.csv and NAME.json.
 
 use super::compiled::{Built, Compiled, Needs};
-use super::start::{self, built, drive_speeds, initial_check, prepare_with, Prepared};
+use super::start::{self, built, initial_check, prepare_with, Prepared};
 use super::{cannot_write, one, Analysis, Command, Outcome, RunOptions};
 use crate::backend::jit::JitError;
 use crate::backend::Backend;
@@ -57,7 +57,7 @@ impl Analysis for Simulate {
         }
         if sim.start == hir::Start::Equilibrium {
             let hm = &c.program.models[a.model];
-            if let Err(d) = start::solve_equilibrium(&c.program, hm, b, &sim.sets, &sim.initial, &[], &Default::default()) {
+            if let Err(d) = start::solve_equilibrium(&c.program, hm, b, &sim.sets, &sim.initial, &[], &sim.turning, &Default::default()) {
                 found.extend(d.list.into_iter().map(|d| d.also(a.span, "in this analysis")));
             }
         }
@@ -209,16 +209,19 @@ pub(crate) fn jit_diagnostic(a: &hir::Analysis, e: JitError) -> Diagnostics {
 }
 
 /// The start of an `start = equilibrium` run: the steady state (at rest, but for driven
-/// joints turning at their rate), with the drives' velocities assembled at t = 0.
-pub(crate) fn equilibrium_start(dy: &mut Dynamics, b: &Built, y0: &mut [f64]) -> Result<(), Diagnostics> {
+/// joints turning at their rate and the `turning` joints at their start rate), with the
+/// drives' velocities assembled at t = 0.
+pub(crate) fn equilibrium_start(dy: &mut Dynamics, b: &Built, y0: &mut [f64], turning: &[usize]) -> Result<(), Diagnostics> {
     let (nq, nu) = (b.system.nq, b.system.nu);
-    let u = drive_speeds(b, y0);
-    let eq = crate::solve::equilibrium::solve_steady(dy, &b.system, &b.model, &y0[..nq], &u, &Default::default()).map_err(one)?;
+    let (u, held) = start::steady_speeds(b, y0, turning);
+    let eq = crate::solve::equilibrium::solve_turning(dy, &b.system, &b.model, &y0[..nq], &u, &held, &Default::default()).map_err(one)?;
     y0[..nq].copy_from_slice(&eq.q);
     y0[nq..nq + nu].copy_from_slice(&u);
     if !b.system.constraints.is_empty() {
-        // The rest state satisfies the loops; the assembly gives the drives' velocities.
-        crate::solve::constrained::assemble(dy, &b.system, &b.model, y0, &vec![true; nq], &vec![false; b.system.nu]).map_err(one)?;
+        // The rest state satisfies the loops; the assembly gives the drives' velocities and
+        // keeps the turning joints' rates.
+        let given: Vec<bool> = (0..nu).map(|i| held.contains(&i)).collect();
+        crate::solve::constrained::assemble(dy, &b.system, &b.model, y0, &vec![true; nq], &given).map_err(one)?;
     }
     Ok(())
 }
@@ -343,7 +346,7 @@ pub(super) fn simulate_case(
     pr.configure(&mut dy);
     let mut y0 = pr.y0.clone();
     if sim.start == hir::Start::Equilibrium {
-        equilibrium_start(&mut dy, b, &mut y0)?;
+        equilibrium_start(&mut dy, b, &mut y0, &sim.turning)?;
     }
     let (settings, implicit) = integrator(sim);
     let spec = RunSpec {

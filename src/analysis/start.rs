@@ -267,6 +267,20 @@ pub fn drive_speeds(b: &Built, y0: &[f64]) -> Vec<f64> {
     u
 }
 
+/// The speeds of a steady state with the joints `turning` (indices) held at their start rate
+/// (`equilibrium(turning = …)`), and the indices of the held speeds. Without such joints this
+/// is [`drive_speeds`]; with them the speeds are the assembled start velocities `y0`, which
+/// give every speed the constraints tie to a turning joint (a generator geared to the rotor)
+/// its consistent rate.
+pub fn steady_speeds(b: &Built, y0: &[f64], turning: &[usize]) -> (Vec<f64>, Vec<usize>) {
+    if turning.is_empty() {
+        return (drive_speeds(b, y0), Vec::new());
+    }
+    let nq = b.system.nq;
+    let held = (0..b.system.nu).filter(|&i| turning.contains(&b.model.speeds[i].joint)).collect();
+    (y0[nq..nq + b.system.nu].to_vec(), held)
+}
+
 /// The residual tapes of a model, which every analysis needing them states
 /// (`Needs::residual`); an internal error, not a panic, if one did not.
 pub fn residual_tapes(b: &Built) -> Result<&crate::solve::dynamics::Tapes, Diagnostics> {
@@ -285,13 +299,14 @@ pub fn solve_equilibrium(
     sets: &[hir::ParamSet],
     initial: &[hir::InitialOverride],
     fixed: &[(usize, f64)],
+    turning: &[usize],
     settings: &equilibrium::Settings,
 ) -> Result<(Prepared, Dynamics, Equilibrium), Diagnostics> {
     let pr = prepare_with(program, hm, b, sets, fixed, initial)?;
     static_friction(b, &pr.p, settings.time)?;
     let mut dy = pr.interpreter(b, residual_tapes(b)?);
-    let u = drive_speeds(b, &pr.y0);
-    match equilibrium::solve_steady(&mut dy, &b.system, &b.model, &pr.y0[..b.system.nq], &u, settings) {
+    let (u, held) = steady_speeds(b, &pr.y0, turning);
+    match equilibrium::solve_turning(&mut dy, &b.system, &b.model, &pr.y0[..b.system.nq], &u, &held, settings) {
         Ok(eq) => Ok((pr, dy, eq)),
         Err(d) => Err(one(d)),
     }

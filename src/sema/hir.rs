@@ -812,6 +812,9 @@ pub struct Simulate {
     pub record: Option<Vec<usize>>,
     /// Start from the given state, or from the static equilibrium nearest to it.
     pub start: Start,
+    /// `start = equilibrium(turning = …)`: joints (indices) held at their start rate in the
+    /// steady solve, the others' coordinates in balance (a free rotor at its start speed).
+    pub turning: Vec<usize>,
     /// `report { … }`: spectra, band RMS, ride comfort and plots of the recorded outputs.
     pub report: Option<Report>,
     /// `ground_speed = …`: replaces the `speed` of every runway of the model for this run.
@@ -968,6 +971,8 @@ pub struct LinearizeAnalysis {
     /// The operating point: the static equilibrium nearest the start values, or the start
     /// state as given (e.g. a rotor driven at constant speed).
     pub about: Start,
+    /// `about = equilibrium(turning = …)`: joints held at their start rate in the steady solve.
+    pub turning: Vec<usize>,
     /// Time of the operating point \[s\].
     pub time: f64,
     /// `about = trajectory`: the point at `time` of the motion from the start state (not a

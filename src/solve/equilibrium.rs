@@ -50,6 +50,9 @@ pub struct Equilibrium {
     /// Whether the stiffness is positive definite on the motions the constraints allow
     /// (a stable equilibrium), from the reduced tangent stiffness.
     pub stable: bool,
+    /// The held speeds of [`solve_turning`] and the residual r_k along each \[N or N·m\]: the
+    /// load a drive would need to hold the speed (zero for a rotor in torque balance).
+    pub held_loads: Vec<(usize, f64)>,
 }
 
 struct Eval {
@@ -115,10 +118,27 @@ pub fn solve_steady(
     u: &[f64],
     s: &Settings,
 ) -> Result<Equilibrium, Diagnostic> {
+    solve_turning(dy, sys, model, q0, u, &[], s)
+}
+
+/// [`solve_steady`] with the speeds `held` (indices) turning at their rate in `u` and their
+/// coordinates left where they are: their own balance is dropped (the rotor of a turbine
+/// turning freely at its start speed, whatever its torque balance), the other coordinates
+/// find theirs. The held speeds' residual at the solution is the load that would hold them
+/// (`Equilibrium::held_loads`).
+pub fn solve_turning(
+    dy: &mut Dynamics,
+    sys: &System,
+    model: &Model,
+    q0: &[f64],
+    u: &[f64],
+    held: &[usize],
+    s: &Settings,
+) -> Result<Equilibrium, Diagnostic> {
     let mut q = q0.to_vec();
     let nc = sys.constraints.len();
     for _ in 0..=2 * nc {
-        let eq = solve_once(dy, sys, model, &q, u, s)?;
+        let eq = solve_once(dy, sys, model, &q, u, held, s)?;
         let Some(c) = dy.constrained.as_mut() else { return Ok(eq) };
         if !c.stops.iter().any(|x| x.is_some()) {
             return Ok(eq);
@@ -149,7 +169,7 @@ pub fn solve_steady(
         q = eq.q;
         // Start the next solve from inside the limits where a stop was passed.
     }
-    solve_once(dy, sys, model, &q, u, s)
+    solve_once(dy, sys, model, &q, u, held, s)
 }
 
 /// The Newton matrix [[K, Gᵀ], [G, 0]] over the `active` rows and the right-hand side
@@ -177,7 +197,15 @@ fn newton_system(e: &Eval, active: &[usize], nu: usize, jac: &mut [f64], rhs: &m
     }
 }
 
-fn solve_once(dy: &mut Dynamics, sys: &System, model: &Model, q0: &[f64], u: &[f64], s: &Settings) -> Result<Equilibrium, Diagnostic> {
+fn solve_once(
+    dy: &mut Dynamics,
+    sys: &System,
+    model: &Model,
+    q0: &[f64],
+    u: &[f64],
+    held: &[usize],
+    s: &Settings,
+) -> Result<Equilibrium, Diagnostic> {
     let (nq, nu) = (sys.nq, sys.nu);
     let nc = sys.constraints.len();
     let active: Vec<usize> = match &dy.constrained {
@@ -190,16 +218,17 @@ fn solve_once(dy: &mut Dynamics, sys: &System, model: &Model, q0: &[f64], u: &[f
     let mut q = q0.to_vec();
     let mut lambda = vec![0.0; nc];
     let mut e = evaluate(dy, t, &q, u, &lambda, true);
+    let free_load = |e: &Eval| e.r.iter().enumerate().filter(|(i, _)| !held.contains(i)).fold(0.0_f64, |m, (_, v)| m.max(v.abs()));
     // Scales: the largest load at the start, but at least 1 N (a start already balanced to
     // round-off must not make round-off the scale), and the mechanism's size (1 m).
-    let force_scale = e.r.iter().fold(1e-300_f64, |m, v| m.max(v.abs())).max(1.0);
+    let force_scale = free_load(&e).max(1.0);
     let merit = |e: &Eval| {
         // A trial where a load is not finite (a stiffening spring stepped past its asymptote:
         // an oleo's air volume below zero) is no improvement; `f64::max` would skip the NaN.
         if e.r.iter().chain(e.phi.iter()).any(|v| !v.is_finite()) {
             return f64::INFINITY;
         }
-        let rf = e.r.iter().fold(0.0_f64, |m, v| m.max(v.abs())) / force_scale;
+        let rf = free_load(e) / force_scale;
         let rp = active.iter().fold(0.0_f64, |m, &i| m.max(e.phi[i].abs()));
         rf.max(rp)
     };
@@ -211,6 +240,12 @@ fn solve_once(dy: &mut Dynamics, sys: &System, model: &Model, q0: &[f64], u: &[f
     for it in 0..=s.max_iterations {
         let m0 = merit(&e);
         newton_system(&e, &active, nu, &mut jac, &mut rhs);
+        // A held speed does not move: its row of the Newton matrix is Δu_k = 0.
+        for &k in held {
+            jac[k * n..(k + 1) * n].iter_mut().for_each(|x| *x = 0.0);
+            jac[k * n + k] = 1.0;
+            rhs[k] = 0.0;
+        }
         let mut lu = jac.clone();
         // The E0607 of a free motion no load holds, for the step taken last.
         let unheld = |jac: &[f64], col: usize| {
@@ -249,10 +284,22 @@ fn solve_once(dy: &mut Dynamics, sys: &System, model: &Model, q0: &[f64], u: &[f
         }
         let small = step[..nu].iter().zip(&q).all(|(d, qi)| d.abs() <= s.tolerance * (1.0 + qi.abs()));
         if small && m0 <= 1e3 * s.tolerance {
-            let stable = is_stable(&e.k, &e.g, &active, nu);
-            let residual = e.r.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+            let stable = if held.is_empty() {
+                is_stable(&e.k, &e.g, &active, nu)
+            } else {
+                // The held speeds as constraint rows: stability on the motions they leave.
+                let mut g = e.g.clone();
+                let mut rows = active.clone();
+                for &k in held {
+                    rows.push(g.len() / nu);
+                    g.extend((0..nu).map(|j| if j == k { 1.0 } else { 0.0 }));
+                }
+                is_stable(&e.k, &g, &rows, nu)
+            };
+            let residual = free_load(&e);
+            let held_loads = held.iter().map(|&k| (k, e.r[k])).collect();
             let constraint_residual = active.iter().fold(0.0_f64, |m, &i| m.max(e.phi[i].abs()));
-            return Ok(Equilibrium { q, lambda, iterations: it, residual, constraint_residual, stable });
+            return Ok(Equilibrium { q, lambda, iterations: it, residual, constraint_residual, stable, held_loads });
         }
         if it == s.max_iterations {
             break;

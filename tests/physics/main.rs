@@ -30,4 +30,5 @@ mod rigid;
 mod sparse_eigen;
 mod std_components;
 mod tire_friction;
+mod turbine_control;
 mod wind;

@@ -183,11 +183,22 @@ impl<'a> Elaborator<'a> {
         let mut allowed = vec!["about", "time"];
         allowed.extend_from_slice(extra);
         let props = self.props("a linearize analysis", &a.body.stmts, &[], &allowed);
-        let mut out =
-            hir::LinearizeAnalysis { sets: Vec::new(), initial: Vec::new(), about: hir::Start::Equilibrium, time: 0.0, trajectory: false };
+        let mut out = hir::LinearizeAnalysis {
+            sets: Vec::new(),
+            initial: Vec::new(),
+            about: hir::Start::Equilibrium,
+            turning: Vec::new(),
+            time: 0.0,
+            trajectory: false,
+        };
         if let Some((_, e)) = props.get("about") {
             match &e.kind {
                 ExprKind::Path(p) if p.len() == 1 && p[0].name == "equilibrium" => {}
+                ExprKind::Call { callee, args }
+                    if matches!(&callee.kind, ExprKind::Path(p) if p.len() == 1 && p[0].name == "equilibrium") =>
+                {
+                    out.turning = self.turning_joints(m, args, &cx)?;
+                }
                 ExprKind::Path(p) if p.len() == 1 && p[0].name == "given" => out.about = hir::Start::Given,
                 ExprKind::Path(p) if p.len() == 1 && p[0].name == "trajectory" => {
                     out.about = hir::Start::Given;

@@ -19,9 +19,9 @@ impl<'a> Elaborator<'a> {
             &[],
             &["duration", "solver", "rtol", "atol", "max_step", "first_step", "max_steps", "start", "ground_speed"],
         );
-        let start = match props.get("start") {
-            Some((_, e)) => self.simulation_start(e)?,
-            None => hir::Start::Given,
+        let (start, turning) = match props.get("start") {
+            Some((_, e)) => self.simulation_start(m, e, &cx)?,
+            None => (hir::Start::Given, Vec::new()),
         };
         let mut failed = false;
         let mut solver = SolverSettings::default();
@@ -93,7 +93,20 @@ impl<'a> Elaborator<'a> {
             }
             ground_speed = Some(self.ground_speed(e, k.span, &cx)?);
         }
-        Ok(hir::Simulate { duration, sets, initial, solver, record_every, record, start, report, ground_speed, events, event_outputs })
+        Ok(hir::Simulate {
+            duration,
+            sets,
+            initial,
+            solver,
+            record_every,
+            record,
+            start,
+            turning,
+            report,
+            ground_speed,
+            events,
+            event_outputs,
+        })
     }
 
     /// `report { signals, from, segment, overlap, bands, comfort, plot }` of a simulation; the
@@ -289,19 +302,93 @@ impl<'a> Elaborator<'a> {
         )
     }
 
-    /// `start = equilibrium | given`.
-    fn simulation_start(&mut self, e: &ast::Expr) -> R<hir::Start> {
+    /// `start = equilibrium | equilibrium(turning = JOINTS) | given`.
+    fn simulation_start(&mut self, m: usize, e: &ast::Expr, cx: &Cx) -> R<(hir::Start, Vec<usize>)> {
         match &e.kind {
-            ExprKind::Path(p) if p.len() == 1 && p[0].name == "equilibrium" => Ok(hir::Start::Equilibrium),
-            ExprKind::Path(p) if p.len() == 1 && p[0].name == "given" => Ok(hir::Start::Given),
+            ExprKind::Path(p) if p.len() == 1 && p[0].name == "equilibrium" => Ok((hir::Start::Equilibrium, Vec::new())),
+            ExprKind::Path(p) if p.len() == 1 && p[0].name == "given" => Ok((hir::Start::Given, Vec::new())),
+            ExprKind::Call { callee, args } if matches!(&callee.kind, ExprKind::Path(p) if p.len() == 1 && p[0].name == "equilibrium") => {
+                Ok((hir::Start::Equilibrium, self.turning_joints(m, args, cx)?))
+            }
             _ => {
                 self.error(
-                    Diagnostic::error(Code::TypeMismatch, "`start` is `equilibrium` or `given`")
+                    Diagnostic::error(Code::TypeMismatch, "`start` is `equilibrium`, `equilibrium(turning = JOINT)` or `given`")
                         .at(e.span, "not a start")
                         .hint("`start = equilibrium` starts from the static equilibrium nearest the given state"),
                 );
                 Err(Reported)
             }
+        }
+    }
+
+    /// The arguments of `equilibrium(turning = JOINT | [JOINT, …])`: single-axis joints that
+    /// nothing drives, which the steady solve holds at their start rate (a free rotor turning
+    /// at its start speed: the other coordinates find their balance with it).
+    pub(super) fn turning_joints(&mut self, m: usize, args: &[ast::Arg], cx: &Cx) -> R<Vec<usize>> {
+        let mut out = Vec::new();
+        let mut failed = false;
+        for a in args {
+            match &a.name {
+                Some(n) if n.name == "turning" => {}
+                _ => {
+                    let span = a.name.as_ref().map_or(a.span, |n| n.span);
+                    self.error(
+                        Diagnostic::error(Code::UnknownProperty, "`equilibrium(…)` takes `turning = JOINT`")
+                            .at(span, "not a setting of the steady solve")
+                            .hint("write `equilibrium(turning = rotor_joint)`: the joint turns at its start rate while the rest finds its balance"),
+                    );
+                    failed = true;
+                    continue;
+                }
+            }
+            let items: Vec<&ast::Expr> = match &a.value.kind {
+                ExprKind::Vector { elems, unit: None } => elems.iter().collect(),
+                _ => vec![&a.value],
+            };
+            for it in items {
+                let Ok(v) = self.eval(it, cx) else {
+                    failed = true;
+                    continue;
+                };
+                let crate::sema::value::Value::Entity(crate::sema::value::Entity::Joint(j)) = v else {
+                    self.error(
+                        Diagnostic::error(Code::WrongKind, format!("`turning` names joints, found {}", v.describe()))
+                            .at(it.span, "not a joint")
+                            .hint("name the joint the rotor turns on, e.g. `turning = shaft`"),
+                    );
+                    failed = true;
+                    continue;
+                };
+                let joint = self.joint(m, j)?;
+                let single = matches!(
+                    joint.kind,
+                    crate::kinds::JointKind::Revolute | crate::kinds::JointKind::Prismatic | crate::kinds::JointKind::Screw
+                );
+                if !single || joint.driven.is_some() {
+                    self.error(
+                        Diagnostic::error(
+                            Code::WrongKind,
+                            if single {
+                                format!("joint `{}` is driven: its drive already sets its speed", joint.name)
+                            } else {
+                                format!("joint `{}` is not a single-axis joint", joint.name)
+                            },
+                        )
+                        .at(it.span, "cannot turn at a held rate")
+                        .hint("`turning` holds a free revolute, prismatic or screw joint at its start rate in the steady solve"),
+                    );
+                    failed = true;
+                    continue;
+                }
+                if !out.contains(&j) {
+                    out.push(j);
+                }
+            }
+        }
+        if failed {
+            Err(Reported)
+        } else {
+            Ok(out)
         }
     }
 

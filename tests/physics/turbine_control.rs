@@ -1,0 +1,161 @@
+//! The NREL baseline wind-turbine controller (`std::turbine::BaselineController`) against its
+//! definition in Jonkman, Butterfield, Musial & Scott 2009, *Definition of a 5-MW Reference
+//! Wind Turbine for Offshore System Development*, NREL/TP-500-38060, chapter 7 (Table 7-1):
+//! the generator-torque law region by region and the gain-scheduled pitch PI law on a
+//! generator held at a constant speed, and the controlled, flexible 5-MW turbine holding its
+//! rated speed and power in region 3.
+
+use crate::common;
+use mbdc::backend::Backend;
+
+/// The report's numbers (§7.2), in its own units: the torque law's corners in generator rpm,
+/// the optimal-mode gain in N·m/rpm², rated power (mechanical, 5 MW / 94.4 %) and the
+/// generator slip of region 2½.
+const CUT_IN_RPM: f64 = 670.0;
+const REGION2_RPM: f64 = 871.0;
+const K_RPM2: f64 = 0.0255764;
+const RATED_RPM: f64 = 1173.7;
+const REGION25_END_RPM: f64 = 1161.963; // 99 % of rated: where region 3's constant power begins
+const RATED_POWER: f64 = 5_296_610.0; // W
+const SLIP: f64 = 0.10;
+const RPM: f64 = std::f64::consts::PI / 30.0;
+
+/// The generator torque of the report's law at a generator speed (rpm), below rated pitch.
+fn torque_law(rpm: f64) -> f64 {
+    let sync = REGION25_END_RPM / (1.0 + SLIP);
+    // Region 2½: the line through the synchronous speed to rated torque at 1161.963 rpm.
+    let slope25 = (RATED_POWER / (REGION25_END_RPM * RPM)) / (REGION25_END_RPM - sync);
+    let region25 = slope25 * (rpm - sync);
+    let region2 = K_RPM2 * rpm * rpm;
+    if rpm >= REGION25_END_RPM {
+        RATED_POWER / (rpm * RPM)
+    } else if rpm <= CUT_IN_RPM {
+        0.0
+    } else if rpm < REGION2_RPM {
+        K_RPM2 * REGION2_RPM * REGION2_RPM * (rpm - CUT_IN_RPM) / (REGION2_RPM - CUT_IN_RPM)
+    } else {
+        // Region 2 until its parabola meets region 2½'s line, which is above it from there.
+        region2.max(region25)
+    }
+}
+
+/// A generator rotor driven at a constant speed (`speed = …`), the controller reading it: the
+/// filtered speed equals the speed from the start (initial_speed = the speed), so the torque
+/// state follows the law at that speed through its 1 ms lag.
+fn held_speed(rpm: f64, pitch_deg: f64, duration: f64) -> String {
+    format!(
+        r#"
+use std::turbine::BaselineController
+model Held {{
+    gravity = [0, 0, 0] m/s^2
+    body generator: rigid {{ mass = 10 kg, inertia = [534.116, 534.116, 534.116] kg*m^2 }}
+    joint hss: revolute(ground, generator, axis = x) {{ speed = {rpm} rpm }}
+    instance control = BaselineController(generator_speed = rate(hss), initial_speed = {rpm} rpm,
+        initial_pitch = {pitch_deg} deg, lag = 1 ms)
+    output torque = control.generator_torque
+    output pitch = control.pitch_command
+    output power = control.power
+}}
+simulate run on Held {{
+    duration = {duration} s
+    rtol = 1e-10
+    atol = 1e-12
+    record every 0.5 s
+}}
+"#
+    )
+}
+
+/// At each generator speed the torque settles on the report's law: zero below cut-in (670
+/// rpm), the ramp of region 1½ to the optimal curve at 871 rpm, K ω² with K = 0.0255764
+/// N·m/rpm² (region 2), the 10 %-slip line of region 2½ and rated torque at 1161.963 rpm and
+/// above (constant power 5296.61 kW, region 3). The torque rate limit (15 kN·m/s) is not
+/// reached: the state starts on the law. Tolerance 1e-5 relative: the law is evaluated here
+/// with the report's rpm figures and in the component with DISCON's rad/s constants, which
+/// agree to 6 or 7 digits (670 rpm = 70.162235 rad/s against 70.16224).
+#[test]
+fn the_torque_law_follows_the_report_region_by_region() {
+    for rpm in [500.0, 700.0, 800.0, 900.0, 1000.0, 1100.0, 1150.0, 1165.0, 1173.7, 1200.0] {
+        let s = common::compile_text(&held_speed(rpm, 0.0, 1.0));
+        let tr = common::run_session(&s, Backend::Interp);
+        let got = *common::col(&tr, "torque").last().unwrap();
+        let want = torque_law(rpm);
+        assert!((got - want).abs() <= 1e-5 * want.max(1.0) + 1e-3, "{rpm} rpm: torque {got} N·m, the report's law {want}");
+        if rpm == 1173.7 {
+            // Rated torque (Table 1-1): 43,093.55 N·m.
+            assert!((got - 43_093.55).abs() < 0.05, "rated torque {got}");
+            let p = *common::col(&tr, "power").last().unwrap();
+            assert!((p - 0.944 * RATED_POWER).abs() < 1.0, "electrical power {p} W: 5 MW");
+        }
+    }
+}
+
+/// Above rated speed the pitch PI law with its gain schedule: at a constant speed error e the
+/// integral is e t, and the command θ solves θ = GK(θ) (K_P e + K_I e t) with
+/// GK = 1/(1 + θ/θ_K): θ (1 + θ/θ_K) = X, θ = θ_K (√(1 + 4X/θ_K) − 1)/2 (K_P = 0.01882681 s,
+/// K_I = 0.008068634, θ_K = 0.1099965 rad, Table 7-1). A speed 1 % above the reference moves
+/// the pitch at under 0.01 rad/s, far from the 8°/s limit; the 1 ms lag delays it by 1e-5
+/// rad at most, the tolerance.
+#[test]
+fn the_pitch_law_is_the_gain_scheduled_pi_of_the_report() {
+    let (kp, ki, kk) = (0.01882681, 0.008068634, 0.1099965);
+    let reference = 122.9096; // rad/s, 1173.7 rpm
+    let rpm = 1.01 * 1173.7;
+    let e = rpm * RPM - reference;
+    let s = common::compile_text(&held_speed(rpm, 0.0, 20.0));
+    let tr = common::run_session(&s, Backend::Interp);
+    let pitch = common::col(&tr, "pitch");
+    for (k, t) in tr.times.iter().enumerate().filter(|(_, t)| **t >= 1.0) {
+        let x = kp * e + ki * e * t;
+        let want = kk * ((1.0 + 4.0 * x / kk).sqrt() - 1.0) / 2.0;
+        assert!((pitch[k] - want).abs() < 1e-5, "t = {t}: pitch {} rad, the PI law {want}", pitch[k]);
+    }
+    // In region 3 the torque holds the rated power at the speed: P/ω.
+    let torque = *common::col(&tr, "torque").last().unwrap();
+    assert!((torque - RATED_POWER / (rpm * RPM)).abs() < 1e-3, "region-3 torque {torque}");
+}
+
+/// A speed far above the reference asks for a pitch rate beyond the limit: the command moves
+/// at 8°/s (0.1396263 rad/s), the rate limit of Table 7-1, once off the start.
+#[test]
+fn the_pitch_rate_is_limited_to_eight_degrees_per_second() {
+    let s = common::compile_text(&held_speed(1.5 * 1173.7, 0.0, 2.0));
+    let tr = common::run_session(&s, Backend::Interp);
+    let pitch = common::col(&tr, "pitch");
+    let k1 = tr.times.iter().position(|t| *t == 1.0).unwrap();
+    let k2 = tr.times.iter().position(|t| *t == 2.0).unwrap();
+    let rate = (pitch[k2] - pitch[k1]) / 1.0;
+    assert!((rate - 0.1396263).abs() < 1e-6, "pitch rate {rate} rad/s");
+}
+
+/// The flexible 5-MW turbine with aerodynamics and the controller in a steady 18 m/s wind
+/// (`region3` in models/nrel5mw/nrel5mw.mbd), from the steady state with the rotor turning at
+/// rated speed: the pitch controller brings the generator speed to its reference, 1173.7 rpm,
+/// and the torque law holds the electrical power at 5 MW (Table 1-1) and the rotor's
+/// aerodynamic power at the mechanical 5.297 MW (nothing in the drivetrain dissipates in a
+/// steady state). Means over the last 6 s of 20: the speed within 0.3 % and the powers within
+/// 0.5 % (the rotor's 3P load from gravity and the tilted shaft leaves a ripple of about
+/// ±0.2 %, and the pitch loop has a time constant of a few seconds).
+#[test]
+fn the_controlled_turbine_holds_rated_speed_and_power_in_region_three() {
+    let path = common::model("nrel5mw/nrel5mw.mbd");
+    let s = common::compile(&path, &[]);
+    let a = s.program.analyses.iter().position(|a| a.name == "region3").expect("simulate `region3`");
+    let (tr, _) = mbdc::analysis::simulate(&s, a, Backend::Cranelift).unwrap_or_else(|d| panic!("{:?}", d.list));
+    assert!(tr.error.is_none(), "the run stopped: {:?}", tr.error);
+    let from = tr.times.iter().position(|t| *t >= 14.0).unwrap();
+    let mean = |name: &str| {
+        let c = common::col(&tr, name);
+        c[from..].iter().sum::<f64>() / (c.len() - from) as f64
+    };
+    let speed = mean("generator_speed"); // the column is in its display unit, rpm
+    assert!((speed / RATED_RPM - 1.0).abs() < 3e-3, "generator speed {speed} rpm, rated 1173.7");
+    let power = mean("electrical_power");
+    assert!((power / 5.0e6 - 1.0).abs() < 5e-3, "electrical power {power} W, rated 5 MW");
+    let aero = mean("aero_power");
+    assert!((aero / RATED_POWER - 1.0).abs() < 5e-3, "aerodynamic power {aero} W, mechanical rated 5.297 MW");
+    // The pitch settles (no drift over the window) in region 3, above 1° (a column in deg).
+    let pitch = common::col(&tr, "pitch_command");
+    let (p1, p2) = (pitch[from], *pitch.last().unwrap());
+    assert!(p1 > 1.0 && (p2 - p1).abs() < 0.1, "pitch {p1} → {p2} deg");
+}
