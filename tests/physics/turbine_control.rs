@@ -159,3 +159,72 @@ fn the_controlled_turbine_holds_rated_speed_and_power_in_region_three() {
     let (p1, p2) = (pitch[from], *pitch.last().unwrap());
     assert!(p1 > 1.0 && (p2 - p1).abs() < 0.1, "pitch {p1} → {p2} deg");
 }
+
+/// `start = equilibrium(turning = shaft)` on a free rotor: a hub turning at Ω = 3 rad/s about
+/// the vertical with a blade on a flap hinge at e = 0.5 m, a mass m = 10 kg at L = 2 m and a
+/// hinge spring k = 500 N·m/rad; gravity droops it by δ, the centrifugal load lifts it:
+/// k δ + m Ω² (e + L cos δ) L sin δ = m g L cos δ, solved here by bisection. The steady solve
+/// keeps the rotor at its start rate (at rest, δ would be the gravity droop alone), and from
+/// that start the rotor keeps turning with the blade still: a steady state. Tolerance 1e-8
+/// rad: Newton's converged solve and DOP853 at rtol 1e-10 over 2 s.
+#[test]
+fn a_free_rotor_starts_on_its_steady_state_at_its_start_rate() {
+    let (omega, e, l, m, k, g) = (3.0_f64, 0.5_f64, 2.0_f64, 10.0_f64, 500.0_f64, 9.81_f64);
+    let f = |d: f64| k * d + m * omega * omega * (e + l * d.cos()) * l * d.sin() - m * g * l * d.cos();
+    let (mut lo, mut hi) = (0.0_f64, 1.5_f64);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if f(mid) > 0.0 {
+            hi = mid
+        } else {
+            lo = mid
+        }
+    }
+    let droop = 0.5 * (lo + hi);
+    let at_rest = {
+        let f0 = |d: f64| k * d - m * g * l * d.cos();
+        let (mut lo, mut hi) = (0.0_f64, 1.5_f64);
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if f0(mid) > 0.0 {
+                hi = mid
+            } else {
+                lo = mid
+            }
+        }
+        0.5 * (lo + hi)
+    };
+    let text = r#"
+model Rotor {
+    gravity = [0, 0, -9.81] m/s^2
+    body hub: rigid { mass = 100 kg, inertia = [10, 10, 10] kg*m^2 }
+    body blade: rigid { mass = 10 kg, inertia = [0.01, 0.01, 0.01] kg*m^2, at = [0.5, 0, 0] m, com = [2, 0, 0] m }
+    joint shaft: revolute(ground, hub, axis = z) { rate = 3 rad/s }
+    joint flap: revolute(hub, blade, at = [0.5, 0, 0] m, axis = y) { spring = 500 N*m/rad }
+    output droop = coordinate(flap)
+    output spin = rate(shaft)
+}
+simulate steady on Rotor {
+    start = equilibrium(turning = shaft)
+    duration = 2 s
+    rtol = 1e-10
+    atol = 1e-12
+    record every 0.5 s
+}
+simulate rest on Rotor {
+    start = equilibrium
+    duration = 0.5 s
+    record every 0.5 s
+}
+"#;
+    let s = common::compile_text(text);
+    let (tr, _) = mbdc::analysis::simulate(&s, 0, Backend::Interp).unwrap_or_else(|d| panic!("{:?}", d.list));
+    for (d, w) in common::col(&tr, "droop").iter().zip(common::col(&tr, "spin")) {
+        assert!((d - droop).abs() < 1e-8, "droop {d} rad, steady {droop}");
+        assert!((w - omega).abs() < 1e-8, "spin {w} rad/s");
+    }
+    // `start = equilibrium` alone is the state at rest: the droop under gravity alone.
+    let (tr, _) = mbdc::analysis::simulate(&s, 1, Backend::Interp).unwrap_or_else(|d| panic!("{:?}", d.list));
+    let d0 = common::col(&tr, "droop")[0];
+    assert!((d0 - at_rest).abs() < 1e-8 && (at_rest - droop).abs() > 0.05, "at rest {d0}, want {at_rest} (turning {droop})");
+}
