@@ -64,6 +64,10 @@ pub(crate) enum Command {
         /// Directory for results.
         #[arg(short, long, default_value = "out")]
         output: PathBuf,
+        /// Also write DIR/NAME_view.html beside each simulation's results: the 3-D view that
+        /// `mbdc view` writes (docs/viewer.md).
+        #[arg(long)]
+        view: bool,
         #[command(flatten)]
         run: RunFlags,
     },

@@ -466,14 +466,29 @@ fn run(command: Command, timings: bool) -> ExitCode {
                 ExitCode::from(1)
             }
         },
-        Command::Sim { file, analysis, output, run: cli::RunFlags { backend, sets, quiet } } => {
+        Command::Sim { file, analysis, output, view: with_view, run: cli::RunFlags { backend, sets, quiet } } => {
             let empty = ("analysis", "add e.g. `simulate run on MODEL { duration = 10 s }` to the file");
             let (c, selected) = match compile_runs(&file, &sets, AnalysisCommand::Sim, analysis.as_deref(), quiet, empty) {
                 Ok(run) => run,
                 Err(code) => return code,
             };
+            // What `--view` shows is known before anything runs: a long run must not end
+            // without the page it was asked for.
+            let viewed = if with_view {
+                match viewed_simulations(&c, &selected, analysis.is_some()) {
+                    Ok(v) => v,
+                    Err(d) => {
+                        emit(&c.sources, &[d]);
+                        return ExitCode::from(1);
+                    }
+                }
+            } else {
+                Vec::new()
+            };
             let opts = RunOptions { backend, output, progress: !quiet && !json(), sweep: Default::default() };
-            exit(run_analyses(&c, &selected, &opts, quiet, timings))
+            let ran = run_analyses(&c, &selected, &opts, quiet, timings);
+            // The pages come after the results, each from its own run with the poses recorded.
+            exit(ran & (!with_view || view(&c, &viewed, true, &opts, quiet)))
         }
         Command::View { file, analysis, output, run: cli::RunFlags { backend, sets, quiet } } => {
             let empty = ("simulation", "add e.g. `simulate run on MODEL { duration = 10 s }` to the file");
@@ -551,6 +566,25 @@ fn run(command: Command, timings: bool) -> ExitCode {
         }
         Command::Eqs { file, model, format } => eqs(&file, model.as_deref(), format, timings),
     }
+}
+
+/// The simulations `mbdc sim --view` draws: the one named (E0504 when it is not a
+/// simulation), or every simulation among `selected` (E0504 when there is none).
+fn viewed_simulations(c: &Compiled, selected: &[usize], named: bool) -> Result<Vec<usize>, mbdc::Diagnostic> {
+    let is_simulation = |a: usize| matches!(c.program.analyses[a].kind, mbdc::sema::hir::AnalysisKind::Simulate(_));
+    if named {
+        if let Some(d) = selected.iter().find_map(|&a| mbdc::view::not_viewable(c, a)) {
+            return Err(d.hint("`--view` draws a `simulate` analysis: name one with `--analysis NAME`, or leave out `--view`"));
+        }
+        return Ok(selected.to_vec());
+    }
+    let simulations: Vec<usize> = selected.iter().copied().filter(|&a| is_simulation(a)).collect();
+    if simulations.is_empty() {
+        return Err(mbdc::Diagnostic::error(mbdc::Code::NothingToRun, format!("`{}` has no simulation to view", c.file_name()))
+            .note("`--view` draws the motion of `simulate` analyses; the other analyses have none")
+            .hint("add e.g. `simulate run on MODEL { duration = 10 s }` to the file, or leave out `--view`"));
+    }
+    Ok(simulations)
 }
 
 /// `mbdc view`: a page per simulation of `selected` (the one named, which must be one; or

@@ -138,6 +138,36 @@ fn campbell_files_and_no_progress_off_a_terminal() {
     assert!((json["speeds_rpm"][4].as_f64().unwrap() - 60.0).abs() < 1e-9);
 }
 
+/// A Floquet analysis run by `mbdc linearize` and `mbdc sim` with stderr a pipe: its result
+/// and no progress bar (the bar of its shooting passes is for terminals; the stages it is
+/// told are checked in tests/physics/floquet.rs, its fractions in analysis::progress).
+#[test]
+fn floquet_draws_no_progress_off_a_terminal() {
+    let dir = tmpdir("floquet");
+    let file = dir.join("forced.mbd");
+    std::fs::write(
+        &file,
+        "model Forced {
+    gravity = [0, 0, 0] m/s^2
+    body m: rigid { mass = 1 kg, inertia = [1, 1, 1] kg*m^2 }
+    joint s: prismatic(ground, m, axis = x) { force = 2 N * cos(1.5 * t / 1 s) - 4 N/m * coordinate(s) - 0.3 N*s/m * rate(s) }
+}
+floquet forced on Forced { period = 2 * pi / 1.5 * 1 s, steps = 16 }
+",
+    )
+    .unwrap();
+    for command in ["linearize", "sim"] {
+        let out = mbdc(&[command, file.to_str().unwrap(), "-o", dir.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "{err}");
+        assert!(
+            !err.contains("ETA") && !err.contains("[=") && !err.contains("shooting pass") && !err.contains('\u{1b}'),
+            "no progress bar: {err}"
+        );
+        assert!(dir.join("forced.json").is_file());
+    }
+}
+
 // A steel cantilever along x, 2 m, 20 elements: EI = 2.1e11 Pa × (0.05⁴/12 m⁴), ρA =
 // 7850 kg/m³ × 0.05² m²; its first bending frequency is f₁ = (1.8751²/2π) √(EI/(ρA L⁴))
 // (Euler–Bernoulli, e.g. Blevins, "Formulas for Natural Frequency and Mode Shape", 1979,

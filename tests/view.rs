@@ -202,3 +202,60 @@ fn errors_in_the_model_are_reported_as_by_every_command() {
     assert!(lines.iter().any(|v| v["code"] == "E0206" && v["severity"] == "error"), "{err}");
     assert!(!d.join("run_view.html").exists());
 }
+
+/// `mbdc sim --view` writes the simulation's results and, beside them, the page `mbdc view`
+/// writes: the results' CSV byte for byte that of `mbdc sim`, the page byte for byte that of
+/// `mbdc view` (both runs are deterministic), its path printed; `--analysis` picks the one.
+#[test]
+fn sim_view_writes_the_page_beside_the_results() {
+    let (d, plain, viewed) = (scratch("sim-view"), scratch("sim-plain"), scratch("sim-page"));
+    let out = mbdc(&["sim", "models/benchmarks/pendulum.mbd", "--view", "-o", d.to_str().unwrap()]);
+    ok(&out);
+    let said = String::from_utf8_lossy(&out.stderr);
+    let page_path = d.join("swing_view.html");
+    assert!(said.contains(&format!("swing: 3-D view of 1001 frames -> {}", page_path.display())), "{said}");
+    ok(&mbdc(&["sim", "models/benchmarks/pendulum.mbd", "-o", plain.to_str().unwrap(), "--quiet"]));
+    ok(&mbdc(&["view", "models/benchmarks/pendulum.mbd", "-o", viewed.to_str().unwrap(), "--quiet"]));
+    let bytes = |p: PathBuf| std::fs::read(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+    assert!(bytes(d.join("swing.csv")) == bytes(plain.join("swing.csv")), "the results differ from `mbdc sim`'s");
+    assert!(bytes(page_path) == bytes(viewed.join("swing_view.html")), "the page differs from `mbdc view`'s");
+    // A file of a simulation and an equilibrium: every analysis runs, the simulation gets
+    // its page; with `--analysis` only the one named runs.
+    let two = scratch("sim-view-two");
+    let file = two.join("two.mbd");
+    std::fs::write(&file, format!("{SLIDE}simulate bounce on M {{ duration = 1 s }}\nequilibrium rest on M {{ }}\n")).unwrap();
+    let listing = |dir: &Path| {
+        let mut files: Vec<String> =
+            std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+        files.sort();
+        files
+    };
+    let (all, named) = (two.join("all"), two.join("named"));
+    ok(&mbdc(&["sim", file.to_str().unwrap(), "--view", "-o", all.to_str().unwrap(), "--quiet"]));
+    assert_eq!(listing(&all), ["bounce.csv", "bounce.json", "bounce_view.html", "rest.json"]);
+    ok(&mbdc(&["sim", file.to_str().unwrap(), "--view", "--analysis", "bounce", "-o", named.to_str().unwrap(), "--quiet"]));
+    assert_eq!(listing(&named), ["bounce.csv", "bounce.json", "bounce_view.html"]);
+}
+
+/// A mass on a spring along x, started 0.1 m out.
+const SLIDE: &str = "model M {\n    gravity = [0, 0, 0] m/s^2\n    body bob: rigid { mass = 1 kg, inertia = [1, 1, 1] kg*m^2 }\n    joint slide: prismatic(ground, bob, axis = x) { initial = 0.1 m }\n    spring_damper spring on slide { k = 100 N/m }\n}\n";
+
+/// `--view` of an analysis that is not a simulation is E0504 before anything runs (no result
+/// file is written), naming its kind; so is `--view` on a file without a simulation.
+#[test]
+fn sim_view_of_a_non_simulation_is_refused() {
+    let d = scratch("sim-view-static");
+    let file = d.join("static.mbd");
+    std::fs::write(&file, format!("{SLIDE}equilibrium rest on M {{ }}\n")).unwrap();
+    let out = mbdc(&["sim", file.to_str().unwrap(), "--view", "--analysis", "rest", "-o", d.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1), "{}", String::from_utf8_lossy(&out.stderr));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("E0504") && err.contains("`rest` is not a simulation") && err.contains("`equilibrium` analysis"), "{err}");
+    assert!(err.contains("`--view` draws a `simulate` analysis"), "{err}");
+    assert!(!d.join("rest.json").exists() && !d.join("rest_view.html").exists());
+    let out = mbdc(&["sim", file.to_str().unwrap(), "--view", "-o", d.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("E0504") && err.contains("has no simulation to view"), "{err}");
+    assert!(!d.join("rest.json").exists());
+}

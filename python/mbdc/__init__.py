@@ -16,18 +16,24 @@ from typing import Dict, List, Mapping, Optional, Union
 
 from . import _mbdc
 from .diagnostics import Diagnostic, Label, ModelError, _parse
-from .results import Equilibrium, LinearModel, Modes, Results
+from .results import Campbell, Equilibrium, Floquet, LinearModel, Modes, Results
+from .sweep import Case, Sweep, SweepTable, _start
 
 __all__ = [
     "Analysis",
+    "Campbell",
+    "Case",
     "Diagnostic",
     "Equilibrium",
+    "Floquet",
     "Label",
     "LinearModel",
     "Model",
     "ModelError",
     "Modes",
     "Results",
+    "Sweep",
+    "SweepTable",
     "load",
     "loads",
 ]
@@ -106,6 +112,35 @@ class Model:
         """Forms the linear model of the linearize analysis `name` (or the file's only one):
         A, B, C, D with the state, input and output names, about its operating point."""
         return LinearModel(self._inner.linearize(name))
+
+    def campbell(self, name: Optional[str] = None) -> Campbell:
+        """Runs the campbell analysis `name` (or the file's only one): the linear model at
+        every rotor speed, its modes tracked by MAC, as `mbdc linearize` writes NAME.json."""
+        return Campbell(self._inner.campbell(name))
+
+    def floquet(self, name: Optional[str] = None) -> Floquet:
+        """Runs the floquet analysis `name` (or the file's only one): the periodic orbit, the
+        Floquet multipliers, frequencies and damping, and the multiblade model, as
+        `mbdc linearize` writes NAME.json. (It can take minutes for a large rotor.)"""
+        return Floquet(self._inner.floquet(name))
+
+    def sweep(
+        self,
+        name: Optional[str] = None,
+        *,
+        output: Optional[Union[str, os.PathLike]] = None,
+        jobs: Optional[int] = None,
+        backend: str = "interp",
+    ) -> Sweep:
+        """Starts the sweep `name` (or the file's only one) in the background and returns at
+        once: iterate over the result for each case's row as it finishes, or call
+        ``.table()`` for the whole table (numpy columns, ``.to_pandas()``). It runs as
+        `mbdc sweep -o OUTPUT --jobs JOBS --backend BACKEND`: the same table, bit for bit,
+        written to ``output`` (a table already there is continued, as on the command line),
+        or to a temporary directory when it is None. ``jobs``: threads (None: every core).
+        A case that fails is a row whose ``status`` is its diagnostic code; the sweep goes on.
+        """
+        return _start(self._inner, name, output, jobs, backend)
 
     def modes(self, name: Optional[str] = None) -> Modes:
         """Computes the modes analysis `name` (or the file's only one): frequencies, damping

@@ -10,7 +10,7 @@ import numpy as np
 
 from .diagnostics import Diagnostic, _parse
 
-__all__ = ["Equilibrium", "LinearModel", "Modes", "Results"]
+__all__ = ["Campbell", "Equilibrium", "Floquet", "LinearModel", "Modes", "Results"]
 
 
 class Results:
@@ -195,3 +195,125 @@ class Modes:
 
     def __repr__(self) -> str:
         return f"mbdc.Modes({self.analysis!r}: {len(self.frequencies)} modes of {self.body})"
+
+
+def _floats(values: List[Any]) -> np.ndarray:
+    """A JSON list of numbers as a float array (null, which serde writes for a value that is
+    not a number, as nan)."""
+    return np.array([np.nan if v is None else v for v in values], dtype=float)
+
+
+class Campbell:
+    """A Campbell diagram, as NAME.json of `mbdc linearize`: the linear model's modes over the
+    rotor speeds, each followed from speed to speed by the modal assurance criterion.
+
+    ``speeds`` are the values of the swept parameter ``param`` in ``unit`` (``speeds_rpm`` the
+    same as rotor speeds [rpm] when the parameter is a rotation rate, else None);
+    ``frequencies`` [Hz] and ``damping`` [1] are modes × speeds; ``labels`` name each mode as
+    the plot's legend does (its dominant body and coordinate, its share of the kinetic
+    energy, collective or cyclic for blades), with ``groups``, ``coordinates``,
+    ``energy_shares`` and ``blade_motion`` the parts; ``blades`` the rotor's blade count.
+    """
+
+    def __init__(self, raw: Dict[str, Any]):
+        r = json.loads(raw["report"])
+        self.report: Dict[str, Any] = r
+        self.analysis: str = r["analysis"]
+        self.model: str = r["model"]
+        self.param: str = r["param"]
+        self.unit: str = r["unit"]
+        self.speeds: np.ndarray = _floats(r["speeds"])
+        self.speeds_rpm: Optional[np.ndarray] = None if r["speeds_rpm"] is None else _floats(r["speeds_rpm"])
+        modes = r["modes"]
+        n = len(self.speeds)
+        self.frequencies: np.ndarray = np.array([_floats(m["frequency_hz"]) for m in modes]).reshape(len(modes), n)
+        self.damping: np.ndarray = np.array([_floats(m["damping_ratio"]) for m in modes]).reshape(len(modes), n)
+        self.labels: List[str] = [m["label"] for m in modes]
+        self.groups: List[str] = [m["group"] for m in modes]
+        self.coordinates: List[str] = [m["coordinate"] for m in modes]
+        self.energy_shares: np.ndarray = _floats([m["energy_share"] for m in modes])
+        self.blade_motion: List[Optional[str]] = [m["blades"] for m in modes]
+        self.blades: Optional[int] = r["blades"]
+
+    def to_pandas(self):
+        """The diagram as a pandas DataFrame indexed by speed (``param`` in ``unit``), a column
+        per mode of frequency [Hz] and one of damping ratio, as NAME.csv (`mode1 f [Hz]`,
+        `mode1 zeta [1]`, …); ``df.attrs["labels"]`` maps `modeK` to its label. Needs pandas."""
+        try:
+            import pandas as pd
+        except ImportError as e:  # pragma: no cover - depends on the environment
+            raise ImportError("Campbell.to_pandas needs pandas: pip install pandas") from e
+        columns = {}
+        for k in range(len(self.labels)):
+            columns[f"mode{k + 1} f [Hz]"] = self.frequencies[k]
+            columns[f"mode{k + 1} zeta [1]"] = self.damping[k]
+        df = pd.DataFrame(columns, index=pd.Index(self.speeds, name=f"{self.param} [{self.unit}]"))
+        df.attrs["labels"] = {f"mode{k + 1}": label for k, label in enumerate(self.labels)}
+        return df
+
+    def __repr__(self) -> str:
+        return f"mbdc.Campbell({self.analysis!r}: {len(self.labels)} modes at {len(self.speeds)} speeds of {self.param})"
+
+
+class Floquet:
+    """A Floquet analysis, as NAME.json of `mbdc linearize`: the periodic orbit found by
+    shooting, the monodromy matrix Φ(T) and the Floquet modes (one per multiplier with
+    Im μ ≥ 0, sorted by frequency).
+
+    Per mode: ``multipliers`` μ (complex), ``moduli`` |μ| (> 1: unstable), ``growth_rates``
+    Re λ = ln|μ|/T [1/s], ``frequencies`` [Hz] resolved by the mode's harmonic content
+    (``harmonics``; ``principal_frequencies`` [Hz] are arg μ/(2πT), defined only up to
+    multiples of the rotor frequency), ``damping`` −Re λ/|λ| [1], ``shapes`` (modes ×
+    coordinates, complex, at t = 0). ``period`` [s], ``rotor_speed`` [rad/s] (or None),
+    ``iterations`` and ``orbit_residual`` of the shooting, ``orbit_start`` (every coordinate
+    and speed), ``states`` and ``coordinates`` (names; units in ``state_units``),
+    ``monodromy``; ``mbc`` the multiblade model (its ``a``, ``coordinates``, ``variation`` and
+    ``modes`` with ``frequencies`` [Hz] and ``damping``) or None.
+    """
+
+    def __init__(self, raw: Dict[str, Any]):
+        r = json.loads(raw["report"])
+        self.report: Dict[str, Any] = r
+        self.analysis: str = r["analysis"]
+        self.model: str = r["model"]
+        self.period: float = r["period"]
+        self.rotor_speed: Optional[float] = r["rotor_speed"]
+        self.iterations: int = r["iterations"]
+        self.orbit_residual: float = r["orbit_residual"]
+        self.orbit_start: Dict[str, float] = {n: v for n, v in r["orbit_start"]}
+        self.coordinates: List[str] = [s["name"] for s in r["coordinates"]]
+        self.states: List[str] = [s["name"] for s in r["states"]]
+        self.state_units: List[str] = [s["unit"] for s in r["states"]]
+        ns = len(self.states)
+        self.monodromy: np.ndarray = np.array(r["monodromy"], dtype=float).reshape(ns, ns)
+        modes = r["modes"]
+        self.modes: List[Dict[str, Any]] = modes
+        self.multipliers: np.ndarray = np.array([complex(*m["multiplier"]) for m in modes], dtype=complex)
+        self.moduli: np.ndarray = _floats([m["modulus"] for m in modes])
+        self.growth_rates: np.ndarray = _floats([m["growth_rate"] for m in modes])
+        self.frequencies: np.ndarray = _floats([m["frequency_hz"] for m in modes])
+        self.principal_frequencies: np.ndarray = _floats([m["principal_frequency_hz"] for m in modes])
+        self.harmonics: np.ndarray = np.array([m["harmonic"] for m in modes], dtype=int)
+        self.damping: np.ndarray = _floats([m["damping_ratio"] for m in modes])
+        nc = len(self.coordinates)
+        self.shapes: np.ndarray = np.array([[complex(*x) for x in m["shape"]] for m in modes], dtype=complex).reshape(len(modes), nc)
+        self.times: np.ndarray = _floats(r["times"])
+        self.mbc: Optional[Dict[str, Any]] = None
+        if r["mbc"] is not None:
+            m = r["mbc"]
+            self.mbc = {
+                "coordinates": [s["name"] for s in m["coordinates"]],
+                "a": np.array(m["a"], dtype=float).reshape(len(m["coordinates"]), len(m["coordinates"])),
+                "variation": m["variation"],
+                "modes": m["modes"],
+                "frequencies": _floats([e["natural_frequency_hz"] for e in m["modes"]]),
+                "damping": _floats([e["damping_ratio"] for e in m["modes"]]),
+            }
+
+    @property
+    def stable(self) -> bool:
+        """Every multiplier inside or on the unit circle (to 1e-9)."""
+        return bool(np.all(self.moduli <= 1.0 + 1e-9))
+
+    def __repr__(self) -> str:
+        return f"mbdc.Floquet({self.analysis!r}: {len(self.modes)} modes over T = {self.period} s, {self.iterations} shooting iterations)"

@@ -21,6 +21,8 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::path::PathBuf;
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
 
 /// The worker thread's stack, as the command line's: reserved address space, not memory in
 /// use.
@@ -57,11 +59,91 @@ fn forms(sources: &SourceMap, diags: &[Diagnostic]) -> (Vec<String>, String) {
 
 /// The `mbdc.ModelError` carrying diagnostics, made by the Python side from their two forms.
 fn model_error(py: Python<'_>, sources: &SourceMap, diags: &[Diagnostic]) -> PyErr {
-    let (text, json) = forms(sources, diags);
+    model_error_of(py, forms(sources, diags))
+}
+
+/// The `mbdc.ModelError` of diagnostics in their two forms.
+fn model_error_of(py: Python<'_>, (text, json): (Vec<String>, String)) -> PyErr {
     let made = py.import("mbdc.diagnostics").and_then(|m| m.getattr("_error")).and_then(|f| f.call1((text, json)));
     match made {
         Ok(e) => PyErr::from_value(e),
         Err(e) => e,
+    }
+}
+
+/// The back end named `interp`, `cranelift` or `rustc`.
+fn backend_of(name: &str) -> PyResult<Backend> {
+    match name {
+        "interp" => Ok(Backend::Interp),
+        "cranelift" => Ok(Backend::Cranelift),
+        "rustc" | "jit" => Ok(Backend::Rustc),
+        other => Err(PyValueError::new_err(format!("unknown backend `{other}`: use `interp`, `cranelift` or `rustc`"))),
+    }
+}
+
+/// What a finished sweep reports: its summary lines, warnings and files; or the diagnostics
+/// it could not run with.
+type SweepEnd = Result<(Vec<String>, Vec<Diagnostic>, Vec<PathBuf>), mbdc::Diagnostics>;
+
+/// A sweep running on its own thread, writing its table to DIR/NAME.csv row by row as the
+/// cases finish, exactly as `mbdc sweep -o DIR` (the same entry, `analysis::sweep::run`);
+/// Python reads the rows from the table as they appear.
+#[pyclass(frozen, module = "mbdc._mbdc")]
+struct SweepRun {
+    compiled: Arc<Compiled>,
+    table: PathBuf,
+    /// The run's thread until it is joined, then what it ended with.
+    thread: Mutex<Option<JoinHandle<SweepEnd>>>,
+    end: Mutex<Option<Result<SweepEnd, String>>>,
+}
+
+impl SweepRun {
+    /// Joins the thread once it has finished (or, with `block`, waits for it); true when the
+    /// end is known.
+    fn settle(&self, block: bool) -> bool {
+        let mut thread = self.thread.lock().unwrap_or_else(|p| p.into_inner());
+        if let Some(t) = thread.take() {
+            if !block && !t.is_finished() {
+                *thread = Some(t);
+                return false;
+            }
+            let ended = t.join().map_err(|p| {
+                let what = p.downcast_ref::<&str>().map(|s| s.to_string()).or_else(|| p.downcast_ref::<String>().cloned());
+                what.unwrap_or_else(|| "a panic without a message".to_string())
+            });
+            *self.end.lock().unwrap_or_else(|p| p.into_inner()) = Some(ended);
+        }
+        true
+    }
+}
+
+#[pymethods]
+impl SweepRun {
+    /// The table the sweep writes (DIR/NAME.csv).
+    #[getter]
+    fn table(&self) -> PathBuf {
+        self.table.clone()
+    }
+
+    /// Whether the sweep has ended (every case run, or stopped by an error).
+    fn done(&self) -> bool {
+        self.settle(false)
+    }
+
+    /// Waits (without the GIL) for the sweep to end; then what it ended with: (summary
+    /// lines, warnings in their two forms, files written). A sweep that could not run (or
+    /// could not write its table) raises `ModelError`.
+    fn wait(&self, py: Python<'_>) -> PyResult<(Vec<String>, (Vec<String>, String), Vec<PathBuf>)> {
+        py.detach(|| self.settle(true));
+        let end = self.end.lock().unwrap_or_else(|p| p.into_inner());
+        match end.as_ref() {
+            Some(Ok(Ok((lines, warnings, files)))) => Ok((lines.clone(), forms(&self.compiled.sources, warnings), files.clone())),
+            Some(Ok(Err(d))) => Err(model_error(py, &self.compiled.sources, &d.list)),
+            Some(Err(msg)) => {
+                Err(PyRuntimeError::new_err(format!("internal error in mbdc (a bug, please report it with the model file): {msg}")))
+            }
+            None => Err(PyRuntimeError::new_err("internal error in mbdc: the sweep's thread ended without a result")),
+        }
     }
 }
 
@@ -85,7 +167,8 @@ impl Source {
 /// analyses run, built once; each analysis runs on it with its own state.
 #[pyclass(frozen, module = "mbdc._mbdc")]
 struct Model {
-    compiled: Compiled,
+    /// Shared with the threads of the sweeps it runs.
+    compiled: Arc<Compiled>,
     source: Source,
     sets: Vec<(String, String)>,
 }
@@ -94,7 +177,7 @@ struct Model {
 fn build(py: Python<'_>, source: Source, sets: Vec<(String, String)>) -> PyResult<Model> {
     let built = solve(py, || source.load(&sets).and_then(Compiled::build))?;
     match built {
-        Ok(compiled) => Ok(Model { compiled, source, sets }),
+        Ok(compiled) => Ok(Model { compiled: Arc::new(compiled), source, sets }),
         Err(f) => Err(model_error(py, &f.sources, &f.diags.list)),
     }
 }
@@ -146,7 +229,7 @@ impl Model {
 
     /// Runs `f` on analysis `i` without the GIL; its diagnostics raise `ModelError`.
     fn run<T: Send>(&self, py: Python<'_>, f: impl FnOnce(&Compiled) -> Result<T, mbdc::Diagnostics> + Send) -> PyResult<T> {
-        let c = &self.compiled;
+        let c: &Compiled = &self.compiled;
         solve(py, || f(c))?.map_err(|d| model_error(py, &c.sources, &d.list))
     }
 }
@@ -184,12 +267,7 @@ impl Model {
     /// (`interp`, `cranelift` or `rustc`).
     #[pyo3(signature = (name, backend))]
     fn simulate<'py>(&self, py: Python<'py>, name: Option<&str>, backend: &str) -> PyResult<Bound<'py, PyDict>> {
-        let backend = match backend {
-            "interp" => Backend::Interp,
-            "cranelift" => Backend::Cranelift,
-            "rustc" | "jit" => Backend::Rustc,
-            other => return Err(PyValueError::new_err(format!("unknown backend `{other}`: use `interp`, `cranelift` or `rustc`"))),
-        };
+        let backend = backend_of(backend)?;
         let i = self.find(name, "simulate")?;
         let (tr, summary, report) = self.run(py, |c| {
             let (tr, summary) = analysis::simulate(c, i, backend)?;
@@ -216,6 +294,64 @@ impl Model {
         convert::linear(py, &r)
     }
 
+    /// Runs a campbell analysis: its report (NAME.json) as JSON.
+    #[pyo3(signature = (name))]
+    fn campbell<'py>(&self, py: Python<'py>, name: Option<&str>) -> PyResult<Bound<'py, PyDict>> {
+        let i = self.find(name, "campbell")?;
+        let r = self.run(py, |c| analysis::campbell(c, i))?;
+        convert::json_only(py, &r)
+    }
+
+    /// Runs a floquet analysis: its report (NAME.json) as JSON.
+    #[pyo3(signature = (name))]
+    fn floquet<'py>(&self, py: Python<'py>, name: Option<&str>) -> PyResult<Bound<'py, PyDict>> {
+        let i = self.find(name, "floquet")?;
+        let r = self.run(py, |c| analysis::floquet(c, i))?;
+        convert::json_only(py, &r)
+    }
+
+    /// Starts sweep `name` (or the file's only one) on its own thread, writing its table and
+    /// files to `output` as `mbdc sweep -o OUTPUT --jobs JOBS` does (a table already there is
+    /// continued); returns the running sweep and its layout: (cases, swept parameters,
+    /// results).
+    #[pyo3(signature = (name, output, jobs, backend))]
+    fn sweep(
+        &self,
+        name: Option<&str>,
+        output: PathBuf,
+        jobs: Option<usize>,
+        backend: &str,
+    ) -> PyResult<(SweepRun, (usize, usize, usize))> {
+        let backend = backend_of(backend)?;
+        let i = self.find(name, "sweep")?;
+        let a = &self.compiled.program.analyses[i];
+        let mbdc::sema::hir::AnalysisKind::Sweep(s) = &a.kind else {
+            return Err(PyRuntimeError::new_err("internal error in mbdc: a sweep analysis is not a sweep"));
+        };
+        let layout = (s.cases.len(), s.params.len(), s.results.len());
+        let table = output.join(format!("{}.csv", a.name));
+        if jobs == Some(0) {
+            return Err(PyValueError::new_err("jobs = 0: give at least one thread, or None for every core"));
+        }
+        let opts = analysis::RunOptions {
+            backend,
+            output,
+            progress: false,
+            sweep: analysis::sweep::SweepOptions { jobs, shard: None, collect: false },
+        };
+        let c = Arc::clone(&self.compiled);
+        let thread = std::thread::Builder::new()
+            .name("mbdc sweep".into())
+            .stack_size(STACK_BYTES)
+            .spawn(move || {
+                use mbdc::analysis::Outcome;
+                analysis::sweep::run(&c, i, &opts).map(|o| (o.summary(), o.warnings().to_vec(), o.files.clone()))
+            })
+            .map_err(|e| PyRuntimeError::new_err(format!("cannot start the sweep's thread: {e}")))?;
+        let run = SweepRun { compiled: Arc::clone(&self.compiled), table, thread: Mutex::new(Some(thread)), end: Mutex::new(None) };
+        Ok((run, layout))
+    }
+
     /// Computes the modes of a modes analysis.
     #[pyo3(signature = (name))]
     fn modes<'py>(&self, py: Python<'py>, name: Option<&str>) -> PyResult<Bound<'py, PyDict>> {
@@ -228,6 +364,7 @@ impl Model {
 #[pymodule]
 fn _mbdc(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Model>()?;
+    m.add_class::<SweepRun>()?;
     m.add_function(wrap_pyfunction!(load, m)?)?;
     m.add_function(wrap_pyfunction!(loads, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

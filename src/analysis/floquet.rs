@@ -4,7 +4,7 @@
 
 use super::compiled::{Compiled, Needs};
 use super::linearize::linear_tapes;
-use super::progress::Steps;
+use super::progress::FloquetBar;
 use super::start::{built, prepare, residual_tapes};
 use super::{in_analysis, one, written, Analysis, Command, Outcome, RunOptions};
 use crate::backend::Backend;
@@ -12,7 +12,7 @@ use crate::diag::{Code, Diagnostic, Diagnostics};
 use crate::post::floquet::{self as report, FloquetReport};
 use crate::sema::hir::{self, AnalysisKind};
 use crate::solve::dynamics::Dynamics;
-use crate::solve::floquet::{FloquetError, Setup};
+use crate::solve::floquet::{FloquetError, Setup, Stage};
 
 /// The `floquet` kind.
 pub struct Floquet;
@@ -41,7 +41,12 @@ impl Analysis for Floquet {
         written(
             a,
             &opts.output,
-            || floquet_run(c, analysis, Run::Full { progress: opts.progress })?.ok_or_else(|| no_result(c, analysis)),
+            || {
+                let mut bar = FloquetBar::new(opts.progress, &a.name);
+                let r = floquet_run(c, analysis, Run::Full(&mut |stage| bar.show(stage)));
+                bar.finish();
+                r?.ok_or_else(|| no_result(c, analysis))
+            },
             |r| format!("{}: {} Floquet modes", r.analysis, r.modes.len()),
             report::table,
             report::write,
@@ -52,7 +57,13 @@ impl Analysis for Floquet {
 /// Runs a floquet analysis in memory: the periodic orbit, the Floquet modes and the
 /// multiblade model.
 pub fn floquet(c: &Compiled, analysis: usize) -> Result<FloquetReport, Diagnostics> {
-    floquet_run(c, analysis, Run::Full { progress: false })?.ok_or_else(|| no_result(c, analysis))
+    floquet_reporting(c, analysis, &mut |_| ())
+}
+
+/// [`floquet`], telling `report` where the run is as it goes (each shooting pass's steps over
+/// the period, then the azimuth steps), as the command line's progress bar is told.
+pub fn floquet_reporting(c: &Compiled, analysis: usize, report: &mut dyn FnMut(Stage)) -> Result<FloquetReport, Diagnostics> {
+    floquet_run(c, analysis, Run::Full(report))?.ok_or_else(|| no_result(c, analysis))
 }
 
 /// E0799 for a full run that returned no report (a bug).
@@ -62,12 +73,11 @@ fn no_result(c: &Compiled, analysis: usize) -> Diagnostics {
 }
 
 /// How far a Floquet analysis runs.
-#[derive(Clone, Copy)]
-enum Run {
+enum Run<'r> {
     /// The set-up only (`mbdc check`).
     Check,
-    /// In full, with a spinner on a terminal when `progress` (the orbit can take minutes).
-    Full { progress: bool },
+    /// In full, telling the reporter where it is (the orbit can take minutes).
+    Full(&'r mut dyn FnMut(Stage)),
 }
 
 /// The diagnostic of a failed Floquet analysis.
@@ -169,10 +179,7 @@ fn floquet_run(c: &Compiled, analysis: usize, run: Run) -> Result<Option<Floquet
     let lt = linear_tapes(b, false)?;
     let result = match run {
         Run::Check => crate::solve::floquet::check(&mut dy, &b.system, &lt, &pr.y0, &setup).map(|_| None),
-        Run::Full { progress } => {
-            let _spinner = Steps::spinner(progress, &format!("{}: periodic orbit, monodromy matrix and Floquet modes", a.name));
-            crate::solve::floquet::floquet(&mut dy, &b.system, &lt, &pr.y0, &setup).map(Some)
-        }
+        Run::Full(report) => crate::solve::floquet::floquet(&mut dy, &b.system, &lt, &pr.y0, &setup, report).map(Some),
     };
     let f = result.map_err(|e| one(floquet_error(a, fa, hm, e)))?;
     Ok(f.map(|f| report::report(&a.name, model, &f, period, rotor_speed)))

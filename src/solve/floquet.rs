@@ -92,6 +92,28 @@ pub struct Floquet {
     pub mbc: Option<Mbc>,
 }
 
+/// Where a Floquet run is, told to a progress display as the run goes. A run is passes over
+/// the period — the first from the start state, one more after each Newton correction of the
+/// shooting — and, once the orbit is found, the linear system at the azimuth steps.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Stage {
+    /// Pass `pass` (0: from the start state; k: after k corrections) over the period, at
+    /// azimuth step `step` of `steps` in `phase`; `residual` is |x(T) − x(0)| after the
+    /// previous pass (none for the first).
+    Pass { pass: usize, phase: Phase, step: usize, steps: usize, residual: Option<f64> },
+    /// The linear models at the azimuth steps of the orbit found: `step` of `steps` done.
+    Azimuth { step: usize, steps: usize },
+}
+
+/// The two halves of a pass over the period.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Phase {
+    /// The nonlinear model integrated over the period (steps whose end the integration passed).
+    Orbit,
+    /// The linear models at the two Gauss points of each step, and Φ advanced over it.
+    Monodromy,
+}
+
 #[derive(Debug)]
 pub enum FloquetError {
     Linear(linear::LinearError),
@@ -112,8 +134,16 @@ impl From<linear::LinearError> for FloquetError {
     }
 }
 
-/// The orbit's states at `times` (ascending, within [0, T]) from y0.
-fn orbit(dy: &mut Dynamics, y0: &[f64], period: f64, steps: usize, times: &[f64]) -> Result<Vec<Vec<f64>>, FloquetError> {
+/// The orbit's states at `times` (ascending, within [0, T]) from y0; `passed(t)` is told each
+/// sample time reached.
+fn orbit(
+    dy: &mut Dynamics,
+    y0: &[f64],
+    period: f64,
+    steps: usize,
+    times: &[f64],
+    mut passed: impl FnMut(f64),
+) -> Result<Vec<Vec<f64>>, FloquetError> {
     let settings = super::rk::Settings {
         method: crate::kinds::Method::Dop853,
         control: super::StepControl {
@@ -126,7 +156,10 @@ fn orbit(dy: &mut Dynamics, y0: &[f64], period: f64, steps: usize, times: &[f64]
         },
     };
     let mut out = Vec::with_capacity(times.len());
-    let (_, r) = super::rk::integrate(dy, y0, &settings, times, |_, _, y| out.push(y.to_vec()));
+    let (_, r) = super::rk::integrate(dy, y0, &settings, times, |_, t, y| {
+        out.push(y.to_vec());
+        passed(t);
+    });
     if let Err(e) = r {
         return Err(FloquetError::Integration(out.len() as f64 * period / times.len().max(1) as f64, format!("{e:?}")));
     }
@@ -142,7 +175,9 @@ struct Monodromy {
     end: Vec<f64>,
 }
 
-/// Monodromy by Magnus-4 over the orbit, sampled at the Gauss points and the step starts.
+/// Monodromy by Magnus-4 over the orbit, sampled at the Gauss points and the step starts;
+/// `report` is told each step of both phases (`at`: the pass and the previous residual).
+#[allow(clippy::too_many_arguments)]
 fn monodromy(
     dy: &mut Dynamics,
     sys: &System,
@@ -150,6 +185,8 @@ fn monodromy(
     y0: &[f64],
     s: &Setup,
     independent: &[usize],
+    at: (usize, Option<f64>),
+    report: &mut dyn FnMut(Stage),
 ) -> Result<Monodromy, FloquetError> {
     let n = s.steps;
     let h = s.period / n as f64;
@@ -164,7 +201,17 @@ fn monodromy(
         times.extend([t0 + (0.5 - c) * h, t0 + (0.5 + c) * h]);
     }
     times.push(s.period);
-    let ys = orbit(dy, y0, s.period, n, &times)?;
+    let (pass, residual) = at;
+    let stage = |phase, step| Stage::Pass { pass, phase, step, steps: n, residual };
+    report(stage(Phase::Orbit, 0));
+    // Step j ends at the sample 3j + 2 (its successor's start, or T).
+    let mut reached = 0;
+    let ys = orbit(dy, y0, s.period, n, &times, |_| {
+        reached += 1;
+        if reached % 3 == 0 {
+            report(stage(Phase::Orbit, reached / 3));
+        }
+    })?;
     let end = ys.last().cloned().unwrap_or_else(|| y0.to_vec());
     // Indices: step 0's Gauss points at 0, 1; step j ≥ 1's start at 3j − 1, Gauss points at
     // 3j, 3j + 1.
@@ -188,6 +235,7 @@ fn monodromy(
         let comm = &a2 * &a1 - &a1 * &a2;
         let omega = (&a1 + &a2) * (0.5 * h) + comm * (3f64.sqrt() * h * h / 12.0);
         phi = omega.exp() * phi;
+        report(stage(Phase::Monodromy, j + 1));
     }
     Ok(Monodromy { phi, phis, starts, end })
 }
@@ -212,15 +260,24 @@ pub fn check(dy: &mut Dynamics, sys: &System, tapes: &LinearTapes, y0: &[f64], s
     start(dy, sys, tapes, y0, s).map(|_| ())
 }
 
-/// Runs the periodic analysis from the start state `y0`.
-pub fn floquet(dy: &mut Dynamics, sys: &System, tapes: &LinearTapes, y0: &[f64], s: &Setup) -> Result<Floquet, FloquetError> {
+/// Runs the periodic analysis from the start state `y0`, telling `report` where it is (for a
+/// progress display: it does not change the run).
+pub fn floquet(
+    dy: &mut Dynamics,
+    sys: &System,
+    tapes: &LinearTapes,
+    y0: &[f64],
+    s: &Setup,
+    report: &mut dyn FnMut(Stage),
+) -> Result<Floquet, FloquetError> {
     let nq = sys.nq;
     let mut y0 = y0.to_vec();
     let (independent, blade_pos) = start(dy, sys, tapes, &y0, s)?;
     let n = independent.len();
     let mut iterations = 0;
+    let mut previous = None;
     let (mono, residual) = loop {
-        let mono = monodromy(dy, sys, tapes, &y0, s, &independent)?;
+        let mono = monodromy(dy, sys, tapes, &y0, s, &independent, (iterations, previous), report)?;
         let yend = &mono.end;
         let g: Vec<f64> =
             independent.iter().map(|&i| yend[i] - y0[i]).chain(independent.iter().map(|&i| yend[nq + i] - y0[nq + i])).collect();
@@ -233,6 +290,7 @@ pub fn floquet(dy: &mut Dynamics, sys: &System, tapes: &LinearTapes, y0: &[f64],
             return Err(FloquetError::NoOrbit(res));
         }
         iterations += 1;
+        previous = Some(res);
         let jac = &mono.phi - DMatrix::<f64>::identity(2 * n, 2 * n);
         let rhs = -DMatrix::from_column_slice(2 * n, 1, &g);
         let dx = jac.svd(true, true).solve(&rhs, 1e-10).map_err(|_| FloquetError::NoOrbit(res))?;
@@ -246,8 +304,10 @@ pub fn floquet(dy: &mut Dynamics, sys: &System, tapes: &LinearTapes, y0: &[f64],
     let h = s.period / s.steps as f64;
     let times: Vec<f64> = (0..s.steps).map(|j| j as f64 * h).collect();
     let mut a_steps = Vec::with_capacity(s.steps);
+    report(Stage::Azimuth { step: 0, steps: s.steps });
     for (t, y) in times.iter().zip(&mono.starts) {
         a_steps.push(linear::matrices(dy, sys, *t, y, tapes)?.a);
+        report(Stage::Azimuth { step: a_steps.len(), steps: s.steps });
     }
     let mbc = match (s.rotor, &blade_pos) {
         (Some((qr, ur)), Some(pos)) => Some(multiblade(&independent, pos, &mono.starts, &a_steps, qr, nq + ur)?),

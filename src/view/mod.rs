@@ -43,19 +43,29 @@ pub fn page_name(name: &str) -> String {
     format!("{name}_view.html")
 }
 
+/// E0504 (without a hint, which depends on the command) when analysis `analysis` has no
+/// motion to view: it is not a `simulate` analysis.
+pub fn not_viewable(c: &Compiled, analysis: usize) -> Option<Diagnostic> {
+    let a = &c.program.analyses[analysis];
+    if matches!(a.kind, AnalysisKind::Simulate(_)) {
+        return None;
+    }
+    let kind = crate::analysis::registry::of(&a.kind).keyword();
+    Some(
+        Diagnostic::error(Code::NothingToRun, format!("analysis `{}` is not a simulation: there is no motion to view", a.name))
+            .at(a.span, format!("a `{kind}` analysis")),
+    )
+}
+
 /// Runs simulation `analysis` of `c` with the poses recorded and writes `DIR/NAME_view.html`.
 /// `Err`: the analysis is not a simulation, the run could not start or the page could not
 /// be written; a run that stopped early writes its page and returns its error in the outcome.
 pub fn run(c: &Compiled, analysis: usize, opts: &RunOptions) -> Result<ViewOutcome, Diagnostics> {
     let a = &c.program.analyses[analysis];
-    if !matches!(a.kind, AnalysisKind::Simulate(_)) {
-        let mut d = Diagnostics::new();
-        d.push(
-            Diagnostic::error(Code::NothingToRun, format!("analysis `{}` is not a simulation: there is no motion to view", a.name))
-                .at(a.span, "this analysis")
-                .hint("view a `simulate` analysis: `mbdc view FILE --analysis NAME`"),
-        );
-        return Err(d);
+    if let Some(d) = not_viewable(c, analysis) {
+        let mut ds = Diagnostics::new();
+        ds.push(d.hint("view a `simulate` analysis: `mbdc view FILE --analysis NAME`"));
+        return Err(ds);
     }
     let name = page_name(&a.name);
     crate::post::files::preflight(&opts.output, std::slice::from_ref(&name)).map_err(|e| cannot_write(a, &opts.output, e))?;

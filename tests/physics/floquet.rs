@@ -155,3 +155,72 @@ fn rotor_report(lag_damping: f64) -> mbdc::post::floquet::FloquetReport {
     let s = common::compile_text(&rotor_text(lag_damping));
     mbdc::analysis::floquet(&s, 0).unwrap_or_else(|d| panic!("{}", mbdc::diag::render::to_string(&s.sources, &d.list)))
 }
+
+/// A forced, damped oscillator ẍ + c ẋ + k x = F cos ωt (unit mass) started at rest, off its
+/// periodic orbit: the shooting corrects the start (the equation is linear, so one Newton step
+/// lands on the orbit and a second pass confirms it). What the run tells a progress display:
+/// every pass goes through the period's steps in order, first the integration (steps 0 … N),
+/// then the monodromy matrix (1 … N), with the residual of the pass before it; then the
+/// azimuth steps 0 … N; one pass more than the shooting's corrections. The orbit's start is the
+/// steady response x(0) = X cos φ, ẋ(0) = ω X sin φ with X = F / √((k − ω²)² + (cω)²) and
+/// tan φ = cω / (k − ω²) (any vibrations text, e.g. Thomson & Dahleh, Theory of Vibration with
+/// Applications, 5th ed., §3.1), to 1e-8 (the shooting's 1e-9 tolerance on x(T) − x(0) in SI).
+#[test]
+fn shooting_reports_each_pass_in_order() {
+    use mbdc::solve::floquet::{Phase, Stage};
+    let (k, c, f, w): (f64, f64, f64, f64) = (4.0, 0.3, 2.0, 1.5);
+    let text = format!(
+        r#"
+        model Forced {{
+            gravity = [0, 0, 0] m/s^2
+            body m: rigid {{ mass = 1 kg, inertia = [1, 1, 1] kg*m^2 }}
+            joint s: prismatic(ground, m, axis = x) {{
+                force = {f} N * cos({w} * t / 1 s) - {k} N/m * coordinate(s) - {c} N*s/m * rate(s)
+            }}
+            output pos = coordinate(s)
+        }}
+        floquet forced on Forced {{ period = 2 * pi / {w} * 1 s, steps = 32 }}"#
+    );
+    let s = common::compile_text(&text);
+    let mut stages = Vec::new();
+    let r = mbdc::analysis::floquet::floquet_reporting(&s, 0, &mut |st| stages.push(st))
+        .unwrap_or_else(|d| panic!("{}", mbdc::diag::render::to_string(&s.sources, &d.list)));
+    assert!(r.iterations >= 1, "started at rest, the shooting must correct the start");
+    let n = 32;
+    let mut expected = Vec::new();
+    let mut residual = None;
+    for pass in 0..=r.iterations {
+        expected.extend((0..=n).map(|step| (pass, Some(Phase::Orbit), step, residual.is_some())));
+        expected.extend((1..=n).map(|step| (pass, Some(Phase::Monodromy), step, residual.is_some())));
+        residual = Some(());
+    }
+    expected.extend((0..=n).map(|step| (usize::MAX, None, step, false)));
+    let seen: Vec<(usize, Option<Phase>, usize, bool)> = stages
+        .iter()
+        .map(|st| match *st {
+            Stage::Pass { pass, phase, step, steps, residual } => {
+                assert_eq!(steps, n);
+                (pass, Some(phase), step, residual.is_some())
+            }
+            Stage::Azimuth { step, steps } => {
+                assert_eq!(steps, n);
+                (usize::MAX, None, step, false)
+            }
+        })
+        .collect();
+    assert_eq!(seen, expected);
+    // The residual a pass reports is the one the pass before it ended with, falling.
+    let residuals: Vec<f64> = stages
+        .iter()
+        .filter_map(|st| match *st {
+            Stage::Pass { step: 0, phase: Phase::Orbit, residual, .. } => residual,
+            _ => None,
+        })
+        .collect();
+    assert!(residuals.windows(2).all(|p| p[1] < p[0]), "{residuals:?}");
+    let amplitude = f / ((k - w * w).powi(2) + (c * w).powi(2)).sqrt();
+    let phase = (c * w).atan2(k - w * w);
+    let start = |name: &str| r.orbit_start.iter().find(|(n, _)| n == name).map(|(_, v)| *v).expect(name);
+    assert!((start("s") - amplitude * phase.cos()).abs() < 1e-8, "x(0) = {}", start("s"));
+    assert!((start("s.rate") - w * amplitude * phase.sin()).abs() < 1e-8, "ẋ(0) = {}", start("s.rate"));
+}
