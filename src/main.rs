@@ -131,11 +131,16 @@ fn compile(
 ) -> Result<Compiled, ExitCode> {
     let built = driver::load_for(file, sets, analysis).and_then(|s| {
         let named = analysis.filter(|n| s.program.analyses.iter().any(|a| a.name == *n));
-        if command == AnalysisCommand::Sim && named.is_none() {
+        // Building a large model's equations takes seconds (the NREL 5-MW turbine with its
+        // aerodynamics and linear Jacobian tapes: about 10 s): a spinner on a terminal.
+        let mut bar = mbdc::analysis::progress::Steps::spinner(!quiet && !json(), &format!("{}: building the equations", file.display()));
+        let built = if command == AnalysisCommand::Sim && named.is_none() {
             Compiled::build(s)
         } else {
             Compiled::build_selected(s, &|a| registry::of(&a.kind).commands().contains(&command) && named.is_none_or(|n| a.name == n))
-        }
+        };
+        bar.finish();
+        built
     });
     match built {
         Ok(c) => {

@@ -21,7 +21,7 @@ pub mod floquet;
 pub mod linearize;
 pub mod modes;
 pub mod performance;
-pub(crate) mod progress;
+pub mod progress;
 pub mod registry;
 pub mod simulate;
 pub(crate) mod start;

@@ -1,7 +1,7 @@
 //! Progress of the analyses that take seconds — a Campbell diagram's linear models, a Floquet
 //! analysis' passes over the period (the shooting iterations, each integrating the period and
-//! forming the monodromy matrix step by step), the compile of the equations by Cranelift or
-//! rustc: a bar (or, for a step of unknown length, a spinner with the time elapsed) on stderr.
+//! forming the monodromy matrix step by step), the build of a model's equations (the command
+//! line's), the compile of the equations by Cranelift or rustc: a bar (or, for a step of unknown length, a spinner with the time elapsed) on stderr.
 //!
 //! Shown only when the run allows it (`RunOptions::progress`: not with `--quiet` or
 //! `--message-format json`) and stderr is a terminal, so piped and logged output and the
