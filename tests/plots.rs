@@ -150,7 +150,7 @@ fn floquet_draws_no_progress_off_a_terminal() {
         "model Forced {
     gravity = [0, 0, 0] m/s^2
     body m: rigid { mass = 1 kg, inertia = [1, 1, 1] kg*m^2 }
-    joint s: prismatic(ground, m, axis = x) { force = 2 N * cos(1.5 * t / 1 s) - 4 N/m * coordinate(s) - 0.3 N*s/m * rate(s) }
+    joint s: prismatic(ground, m, axis = x) { force = 4 N/m * coordinate(s) + 0.3 N*s/m * rate(s) - 2 N * cos(1.5 * t / 1 s) }
 }
 floquet forced on Forced { period = 2 * pi / 1.5 * 1 s, steps = 16 }
 ",

@@ -232,7 +232,7 @@ fn sim_view_writes_the_page_beside_the_results() {
     };
     let (all, named) = (two.join("all"), two.join("named"));
     ok(&mbdc(&["sim", file.to_str().unwrap(), "--view", "-o", all.to_str().unwrap(), "--quiet"]));
-    assert_eq!(listing(&all), ["bounce.csv", "bounce.json", "bounce_view.html", "rest.json"]);
+    assert_eq!(listing(&all), ["bounce.csv", "bounce.json", "bounce_view.html", "rest.csv", "rest.json"]);
     ok(&mbdc(&["sim", file.to_str().unwrap(), "--view", "--analysis", "bounce", "-o", named.to_str().unwrap(), "--quiet"]));
     assert_eq!(listing(&named), ["bounce.csv", "bounce.json", "bounce_view.html"]);
 }

@@ -54,7 +54,7 @@ model Forced {{
     gravity = [0, 0, 0] m/s^2
     body m: rigid {{ mass = 1 kg, inertia = [1, 1, 1] kg*m^2 }}
     joint s: prismatic(ground, m, axis = x) {{
-        force = {FF} N * cos({WF} * t / 1 s) - {KF} N/m * coordinate(s) - {CF} N*s/m * rate(s)
+        force = {KF} N/m * coordinate(s) + {CF} N*s/m * rate(s) - {FF} N * cos({WF} * t / 1 s)
     }}
     output pos = coordinate(s)
 }}

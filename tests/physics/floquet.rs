@@ -175,7 +175,7 @@ fn shooting_reports_each_pass_in_order() {
             gravity = [0, 0, 0] m/s^2
             body m: rigid {{ mass = 1 kg, inertia = [1, 1, 1] kg*m^2 }}
             joint s: prismatic(ground, m, axis = x) {{
-                force = {f} N * cos({w} * t / 1 s) - {k} N/m * coordinate(s) - {c} N*s/m * rate(s)
+                force = {k} N/m * coordinate(s) + {c} N*s/m * rate(s) - {f} N * cos({w} * t / 1 s)
             }}
             output pos = coordinate(s)
         }}
