@@ -85,6 +85,12 @@ fn backend_of(name: &str) -> PyResult<Backend> {
 /// it could not run with.
 type SweepEnd = Result<(Vec<String>, Vec<Diagnostic>, Vec<PathBuf>), mbdc::Diagnostics>;
 
+/// Diagnostics in their two forms (see [`forms`]).
+type Forms = (Vec<String>, String);
+
+/// A finished sweep as Python receives it: its summary lines, warnings and files.
+type SweepSummary = (Vec<String>, Forms, Vec<PathBuf>);
+
 /// A sweep running on its own thread, writing its table to DIR/NAME.csv row by row as the
 /// cases finish, exactly as `mbdc sweep -o DIR` (the same entry, `analysis::sweep::run`);
 /// Python reads the rows from the table as they appear.
@@ -133,7 +139,7 @@ impl SweepRun {
     /// Waits (without the GIL) for the sweep to end; then what it ended with: (summary
     /// lines, warnings in their two forms, files written). A sweep that could not run (or
     /// could not write its table) raises `ModelError`.
-    fn wait(&self, py: Python<'_>) -> PyResult<(Vec<String>, (Vec<String>, String), Vec<PathBuf>)> {
+    fn wait(&self, py: Python<'_>) -> PyResult<SweepSummary> {
         py.detach(|| self.settle(true));
         let end = self.end.lock().unwrap_or_else(|p| p.into_inner());
         match end.as_ref() {
