@@ -88,8 +88,14 @@ pub(super) fn equilibrium_with(c: &Compiled, analysis: usize, fixed: &[(usize, f
     let b = built(c, a)?;
     let clock = std::time::Instant::now();
     let settings = crate::solve::equilibrium::Settings { time: eqa.time, tolerance: eqa.tolerance, max_iterations: eqa.max_iterations };
-    let (pr, mut dy, eq) =
-        start::solve_equilibrium(program, hm, b, &eqa.sets, &eqa.initial, fixed, &[], &settings).map_err(|ds| in_analysis(a, ds))?;
+    let (pr, mut dy, eq) = start::solve_equilibrium(
+        program,
+        hm,
+        b,
+        start::RunStart { sets: &eqa.sets, initial: &eqa.initial, fixed, turning: &[] },
+        &settings,
+    )
+    .map_err(|ds| in_analysis(a, ds))?;
     let (sys, model) = (&b.system, &b.model);
     let mut y = eq.q.clone();
     // The speeds of the steady state (driven joints at their rate).

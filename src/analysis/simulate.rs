@@ -57,7 +57,13 @@ impl Analysis for Simulate {
         }
         if sim.start == hir::Start::Equilibrium {
             let hm = &c.program.models[a.model];
-            if let Err(d) = start::solve_equilibrium(&c.program, hm, b, &sim.sets, &sim.initial, &[], &sim.turning, &Default::default()) {
+            if let Err(d) = start::solve_equilibrium(
+                &c.program,
+                hm,
+                b,
+                start::RunStart { sets: &sim.sets, initial: &sim.initial, fixed: &[], turning: &sim.turning },
+                &Default::default(),
+            ) {
                 found.extend(d.list.into_iter().map(|d| d.also(a.span, "in this analysis")));
             }
         }

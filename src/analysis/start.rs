@@ -290,18 +290,27 @@ pub fn residual_tapes(b: &Built) -> Result<&crate::solve::dynamics::Tapes, Diagn
     })
 }
 
+/// What a run sets before its start: parameters (`set`, and a sweep case's fixed values,
+/// SI), start values (`initial`), and the joints turning at their start rate in a steady
+/// solve (`equilibrium(turning = …)`; joint indices).
+#[derive(Clone, Copy, Debug)]
+pub struct RunStart<'a> {
+    pub sets: &'a [hir::ParamSet],
+    pub initial: &'a [hir::InitialOverride],
+    pub fixed: &'a [(usize, f64)],
+    pub turning: &'a [usize],
+}
+
 /// The static (or steady) equilibrium of a model from the start values of a run, with the
 /// interpreting evaluator it used and the prepared run.
 pub fn solve_equilibrium(
     program: &Program,
     hm: &hir::Model,
     b: &Built,
-    sets: &[hir::ParamSet],
-    initial: &[hir::InitialOverride],
-    fixed: &[(usize, f64)],
-    turning: &[usize],
+    run: RunStart,
     settings: &equilibrium::Settings,
 ) -> Result<(Prepared, Dynamics, Equilibrium), Diagnostics> {
+    let RunStart { sets, initial, fixed, turning } = run;
     let pr = prepare_with(program, hm, b, sets, fixed, initial)?;
     static_friction(b, &pr.p, settings.time)?;
     let mut dy = pr.interpreter(b, residual_tapes(b)?);
