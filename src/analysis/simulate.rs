@@ -267,7 +267,7 @@ fn simulate_with(c: &Compiled, analysis: usize, backend: Backend, progress: bool
     bar.finish();
     let compile = crate::timings::since(clock);
     let case = Case { code: &code, fixed: &[], columns: record_columns(b, hm, sim), progress };
-    let (tr, pr, dy, wall) = simulate_case(c, analysis, b, &case)?;
+    let (tr, pr, dy, wall) = simulate_case(c, a, b, &case)?;
     let mut summary = summary(c, a, sim, b, &pr, &dy, &tr, wall, backend);
     summary.timings = Timings { compile, solve: wall, ..c.timings };
     Ok((tr, summary))
@@ -293,7 +293,7 @@ pub fn simulate_extra_columns(
     let code = case_code(a, sim, &b, backend)?;
     bar.finish();
     let case = Case { code: &code, fixed: &[], columns: (first_column..b.system.columns.len()).collect(), progress };
-    let (tr, pr, _, _) = simulate_case(c, analysis, &b, &case)?;
+    let (tr, pr, _, _) = simulate_case(c, a, &b, &case)?;
     Ok((b, tr, pr.p))
 }
 
@@ -322,15 +322,18 @@ pub(super) struct Case<'a> {
     pub progress: bool,
 }
 
-/// Runs one case of simulation `analysis` on `b` (its model, or the variant it runs): the
-/// trajectory, the prepared start, the evaluator and the seconds integrating.
+/// Runs one case of simulation `a` on `b` (its model, or the variant it runs): the
+/// trajectory, the prepared start, the evaluator and the seconds integrating. `a` is an
+/// analysis of the program, or a sweep's base analysis on a model variant of the sweep.
 pub(super) fn simulate_case(
     c: &Compiled,
-    analysis: usize,
+    a: &hir::Analysis,
     b: &Built,
     case: &Case,
 ) -> Result<(Trajectory, Prepared, Dynamics, f64), Diagnostics> {
-    let (a, sim) = simulation(c, analysis)?;
+    let AnalysisKind::Simulate(sim) = &a.kind else {
+        return Err(one(Diagnostic::error(Code::NothingToRun, format!("analysis `{}` is not a simulation", a.name)).at(a.span, "here")));
+    };
     let program = &c.program;
     let hm = &program.models[a.model];
     let implicit_method = sim.solver.method.is_implicit();

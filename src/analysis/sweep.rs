@@ -14,9 +14,11 @@ use super::start::built;
 use super::{cannot_write, one, registry, Analysis, Command, Outcome, RunOptions};
 use crate::diag::{Code, Diagnostic, Diagnostics};
 use crate::post::fmt_f64;
-use crate::sema::hir::{self, AnalysisKind, SweepQuantity};
+use crate::post::report::SimReport;
+use crate::sema::hir::{self, AnalysisKind, ReportFigure, SweepQuantity};
 use crate::solve::dynamics::Equations;
 use crate::solve::Trajectory;
+use crate::sweep::plot as sweep_plot;
 use crate::sweep::slurm::{self as cluster, Mode, SubmitError};
 use crate::sweep::table::{self, Layout, Resume, OK};
 use crate::timings::Timings;
@@ -70,22 +72,52 @@ impl Analysis for Sweep {
     }
 }
 
-/// What runs a case: a simulation on its model (or variant), compiled once, recording the
-/// columns the results read; or an equilibrium.
+/// What runs a case: a simulation on its model — or on each model variant of the swept
+/// compile-time arguments, each built and compiled once — or an equilibrium.
 enum Runner {
-    Simulate {
-        /// The model variant it runs, when not the compiled one (boxed: it is large).
-        built: Option<Box<Built>>,
-        code: Equations,
-        /// System columns recorded, and where each result's column is among them.
-        columns: Vec<usize>,
-        at: Vec<usize>,
-    },
+    Simulate(Vec<SimRun>),
     Equilibrium,
 }
 
-/// A case's results (NaN: not available, an empty cell) or the diagnostic it failed with.
-type CaseResult = Result<Vec<f64>, Diagnostic>;
+/// A simulation every case of one model variant runs.
+struct SimRun {
+    /// The base analysis on this variant's model (the base analysis itself without swept
+    /// arguments).
+    analysis: hir::Analysis,
+    /// Its model built, when not the compiled one (boxed: it is large).
+    built: Option<Box<Built>>,
+    code: Equations,
+    /// The swept parameters' indices in this variant's model.
+    params: Vec<usize>,
+    /// System columns recorded, and where each result's column is among them (none for
+    /// a figure over every comfort axis).
+    columns: Vec<usize>,
+    at: Vec<Option<usize>>,
+    /// The base simulation's report, over the signals the results read, when they read it.
+    report: Option<hir::Report>,
+    /// Seconds it took to build (lower, formulate, schedule, compile) the variant.
+    build_s: f64,
+}
+
+impl SimRun {
+    fn built<'c>(&'c self, c: &'c Compiled) -> Result<&'c Built, Diagnostics> {
+        match &self.built {
+            Some(b) => Ok(b),
+            None => built(c, &self.analysis),
+        }
+    }
+}
+
+/// One result of a case: a number (NaN: not available, an empty cell) or a text (the ISO
+/// 2631-1 comfort reaction).
+#[derive(Clone, Debug, PartialEq)]
+enum Cell {
+    Number(f64),
+    Text(String),
+}
+
+/// A case's results or the diagnostic it failed with.
+type CaseResult = Result<Vec<Cell>, Diagnostic>;
 
 /// The sweep's settings in the program.
 fn sweep_of(c: &Compiled, analysis: usize) -> Result<(&hir::Analysis, &hir::Sweep), Diagnostics> {
@@ -117,16 +149,23 @@ fn layout(c: &Compiled, a: &hir::Analysis, s: &hir::Sweep, b: &Built) -> Layout 
     let hm = &c.program.models[a.model];
     let mut header = vec!["case".to_string(), "name".to_string()];
     header.extend(s.params.iter().map(|&p| format!("{} [{}]", hm.params[p].name, hm.params[p].dim.si_unit())));
+    header.extend(s.arguments.iter().map(|g| if g.unit.is_empty() { g.name.clone() } else { format!("{} [{}]", g.name, g.unit) }));
+    let mut text = Vec::new();
     for r in &s.results {
-        let unit = if r.quantity.is_time() {
-            "s".to_string()
-        } else {
-            b.system.columns.iter().find(|col| col.name == r.quantity.column()).map_or(String::new(), |col| col.unit.clone())
+        if r.quantity.is_text() {
+            text.push(header.len());
+            header.push(r.name.clone());
+            continue;
+        }
+        let unit = match (r.quantity.own_unit(), r.quantity.column()) {
+            (Some(u), _) => u.to_string(),
+            (None, Some(c)) => b.system.columns.iter().find(|col| col.name == c).map_or(String::new(), |col| col.unit.clone()),
+            (None, None) => String::new(),
         };
         header.push(format!("{} [{unit}]", r.name));
     }
     header.push("status".to_string());
-    Layout { header, params: s.params.len(), results: s.results.len() }
+    Layout { header, params: s.params.len() + s.arguments.len(), results: s.results.len(), text }
 }
 
 /// The first cells of case `k`'s row: id, name and swept values.
@@ -147,8 +186,10 @@ fn row(s: &hir::Sweep, k: usize, r: &CaseResult) -> String {
     match r {
         Ok(values) => {
             for v in values {
-                if v.is_finite() {
-                    line.push_str(&fmt_f64(*v));
+                match v {
+                    Cell::Number(v) if v.is_finite() => line.push_str(&fmt_f64(*v)),
+                    Cell::Number(_) => {}
+                    Cell::Text(t) => line.push_str(t),
                 }
                 line.push(',');
             }
@@ -162,8 +203,9 @@ fn row(s: &hir::Sweep, k: usize, r: &CaseResult) -> String {
     line
 }
 
-/// The results of one simulated case from its trajectory (recorded columns `at`).
-fn results_of(s: &hir::Sweep, tr: &Trajectory, at: &[usize]) -> Vec<f64> {
+/// The results of one simulated case from its trajectory (recorded columns `at`) and its
+/// report (when the results read one).
+fn results_of(s: &hir::Sweep, tr: &Trajectory, at: &[Option<usize>], report: Option<&SimReport>) -> Vec<Cell> {
     let n = tr.columns.len();
     let samples = tr.times.len();
     let col = |j: usize| (0..samples).map(move |i| tr.values[i * n + j]);
@@ -179,16 +221,54 @@ fn results_of(s: &hir::Sweep, tr: &Trajectory, at: &[usize]) -> Vec<f64> {
     s.results
         .iter()
         .zip(at)
-        .map(|(r, &j)| match &r.quantity {
-            SweepQuantity::Max(_) => arg(j, |v, b| v > b).0,
-            SweepQuantity::Min(_) => arg(j, |v, b| v < b).0,
-            SweepQuantity::TimeOfMax(_) => arg(j, |v, b| v > b).1,
-            SweepQuantity::TimeOfMin(_) => arg(j, |v, b| v < b).1,
-            SweepQuantity::Final(_) => col(j).next_back().unwrap_or(f64::NAN),
-            SweepQuantity::At(_, t) => at_time(&tr.times, &col(j).collect::<Vec<_>>(), *t),
-            SweepQuantity::Value(_) => f64::NAN,
+        .map(|(r, &j)| {
+            let j = j.unwrap_or(0);
+            Cell::Number(match &r.quantity {
+                SweepQuantity::Max(_) => arg(j, |v, b| v > b).0,
+                SweepQuantity::Min(_) => arg(j, |v, b| v < b).0,
+                SweepQuantity::TimeOfMax(_) => arg(j, |v, b| v > b).1,
+                SweepQuantity::TimeOfMin(_) => arg(j, |v, b| v < b).1,
+                SweepQuantity::Final(_) => col(j).next_back().unwrap_or(f64::NAN),
+                SweepQuantity::At(_, t) => at_time(&tr.times, &col(j).collect::<Vec<_>>(), *t),
+                SweepQuantity::Value(_) => f64::NAN,
+                SweepQuantity::Report(f) => return report.map_or(Cell::Number(f64::NAN), |rep| figure(rep, f)),
+            })
         })
         .collect()
+}
+
+/// A figure of a case's report, as `mbdc sim` writes it in `NAME_report.json`.
+fn figure(r: &SimReport, f: &ReportFigure) -> Cell {
+    let signal = |c: &str| r.signals.iter().find(|g| g.name == c);
+    Cell::Number(match f {
+        ReportFigure::Rms(c) => signal(c).map_or(f64::NAN, |g| g.peaks.rms),
+        ReportFigure::Mean(c) => signal(c).map_or(f64::NAN, |g| g.peaks.mean),
+        ReportFigure::BandRms(c, hz) => signal(c)
+            .and_then(|g| g.bands.iter().find(|b| b.lower_hz <= *hz && *hz < b.upper_hz))
+            .map_or(f64::NAN, |b| b.rms),
+        ReportFigure::Aw(axis, _) => r.comfort.iter().find(|x| x.axis == axis.to_string()).map_or(f64::NAN, |x| x.a_w),
+        ReportFigure::VibrationTotal => r.vibration_total.unwrap_or(f64::NAN),
+        ReportFigure::Comfort => return r.comfort_reaction.clone().map_or(Cell::Number(f64::NAN), Cell::Text),
+    })
+}
+
+/// The part of a simulation's report a sweep's results read: the signals they name and every
+/// comfort axis (a_v is over all of them); none when they read no figure.
+fn report_for(s: &hir::Sweep, sim: &hir::Simulate) -> Option<hir::Report> {
+    let r = sim.report.as_ref()?;
+    let figures: Vec<&ReportFigure> = s.results.iter().filter_map(|x| if let SweepQuantity::Report(f) = &x.quantity { Some(f) } else { None }).collect();
+    if figures.is_empty() {
+        return None;
+    }
+    let mut signals: Vec<String> = Vec::new();
+    for f in &figures {
+        if let ReportFigure::Rms(c) | ReportFigure::Mean(c) | ReportFigure::BandRms(c, _) = f {
+            if !signals.contains(c) {
+                signals.push(c.clone());
+            }
+        }
+    }
+    Some(hir::Report { signals, plot: false, ..r.clone() })
 }
 
 /// Linear interpolation of samples `v` at times `times` to `t` (NaN outside them).
@@ -208,29 +288,76 @@ impl Runner {
     /// Builds what every case shares: for a simulation its variant and compiled equations.
     fn new(c: &Compiled, s: &hir::Sweep, opts: &RunOptions) -> Result<Runner, Diagnostics> {
         let base = &c.program.analyses[s.base];
-        let AnalysisKind::Simulate(sim) = &base.kind else { return Ok(Runner::Equilibrium) };
-        let variant = simulate::variant(c, base, sim)?;
-        let b = match &variant {
-            Some(v) => v,
-            None => built(c, base)?,
+        if !matches!(base.kind, AnalysisKind::Simulate(_)) {
+            return Ok(Runner::Equilibrium);
+        }
+        if s.variants.is_empty() {
+            return Ok(Runner::Simulate(vec![SimRun::new(c, s, base.clone(), s.params.clone(), opts)?]));
+        }
+        let mut runs = Vec::new();
+        for v in &s.variants {
+            let a = hir::Analysis { name: base.name.clone(), span: base.span, model: v.model, kind: v.kind.clone() };
+            runs.push(SimRun::new(c, s, a, v.params.clone(), opts)?);
+        }
+        Ok(Runner::Simulate(runs))
+    }
+
+    /// The first run's model (every variant has the same output columns and units).
+    fn model<'c>(&'c self, c: &'c Compiled, s: &hir::Sweep) -> Result<&'c Built, Diagnostics> {
+        match self {
+            Runner::Simulate(runs) if !runs.is_empty() => runs[0].built(c),
+            _ => built(c, &c.program.analyses[s.base]),
+        }
+    }
+}
+
+impl SimRun {
+    /// Builds (when the compiled program has not) and compiles the model of `base` — the
+    /// sweep's simulation, or that simulation on a variant of the model.
+    fn new(c: &Compiled, s: &hir::Sweep, base: hir::Analysis, params: Vec<usize>, opts: &RunOptions) -> Result<SimRun, Diagnostics> {
+        let AnalysisKind::Simulate(sim) = &base.kind else {
+            return Err(one(Diagnostic::error(Code::InternalError, "a sweep's simulation is not a simulation").at(base.span, "here")));
         };
-        let code = simulate::case_code(base, sim, b, opts.backend)?;
+        let clock = std::time::Instant::now();
+        let mut own = simulate::variant(c, &base, sim)?;
+        if own.is_none() && c.model(base.model).is_none() {
+            own = Some(super::compiled::build(&c.program, base.model, registry::of(&base.kind).needs(&base))?);
+        }
+        let b = match &own {
+            Some(v) => v,
+            None => built(c, &base)?,
+        };
+        let code = simulate::case_code(&base, sim, b, opts.backend)?;
+        let build_s = clock.elapsed().as_secs_f64();
         let hm = &c.program.models[base.model];
         let mut columns = if s.histories { simulate::record_columns(b, hm, sim) } else { Vec::new() };
-        let mut at = Vec::new();
-        for r in &s.results {
-            let Some(k) = b.system.columns.iter().position(|col| col.name == r.quantity.column()) else {
+        let report = report_for(s, sim);
+        let mut record = |name: &str, span| {
+            let Some(k) = b.system.columns.iter().position(|col| col.name == name) else {
                 return Err(one(
-                    Diagnostic::error(Code::InternalError, format!("result `{}` reads no column of the model", r.name)).at(r.span, "here")
+                    Diagnostic::error(Code::InternalError, format!("a sweep's result reads `{name}`, no column of the model")).at(span, "here")
                 ));
             };
-            at.push(columns.iter().position(|&x| x == k).unwrap_or_else(|| {
+            Ok(columns.iter().position(|&x| x == k).unwrap_or_else(|| {
                 columns.push(k);
                 columns.len() - 1
-            }));
+            }))
+        };
+        let mut at = Vec::new();
+        for r in &s.results {
+            at.push(r.quantity.column().map(|c| record(c, r.span)).transpose()?);
         }
-        Ok(Runner::Simulate { built: variant.map(Box::new), code, columns, at })
+        if let Some(rep) = &report {
+            for c in [&rep.comfort_x, &rep.comfort_y, &rep.comfort_z].into_iter().flatten() {
+                record(c, rep.span)?;
+            }
+        }
+        drop(record);
+        Ok(SimRun { analysis: base, built: own.map(Box::new), code, params, columns, at, report, build_s })
     }
+}
+
+impl Runner {
 
     /// Runs case `k`, writing its history under `histories` when asked; with the seconds
     /// its solver took (integration or equilibrium iterations).
@@ -254,16 +381,22 @@ impl Runner {
                 *solve = report.wall_time_s;
                 Ok(s.results
                     .iter()
-                    .map(|r| report.outputs.iter().find(|q| q.name == r.quantity.column()).map_or(f64::NAN, |q| q.value))
+                    .map(|r| Cell::Number(report.outputs.iter().find(|q| Some(q.name.as_str()) == r.quantity.column()).map_or(f64::NAN, |q| q.value)))
                     .collect())
             }
-            Runner::Simulate { built: variant, code, columns, at } => {
-                let b = match variant {
-                    Some(v) => v,
-                    None => built(c, &c.program.analyses[s.base]).map_err(first)?,
+            Runner::Simulate(runs) => {
+                // The variant of the case's argument values (the one run without arguments).
+                let np = s.params.len();
+                let values = &s.cases[k].values[np..];
+                let which = s.variants.iter().position(|v| v.values.iter().zip(values).all(|(a, b)| a.to_bits() == b.to_bits()));
+                let Some(run) = runs.get(which.unwrap_or(0)) else {
+                    return Err(Diagnostic::error(Code::InternalError, format!("case {} has no model variant", k + 1)));
                 };
+                let SimRun { code, columns, at, report, .. } = run;
+                let fixed: Vec<(usize, f64)> = run.params.iter().copied().zip(s.cases[k].values.iter().copied()).collect();
+                let b = run.built(c).map_err(first)?;
                 let case = Case { code, fixed: &fixed, columns: columns.clone(), progress: false };
-                let (tr, _, _, wall) = simulate::simulate_case(c, s.base, b, &case).map_err(first)?;
+                let (tr, _, _, wall) = simulate::simulate_case(c, &run.analysis, b, &case).map_err(first)?;
                 *solve = wall;
                 if let Some(dir) = histories {
                     let text = crate::post::csv_text(&tr);
@@ -273,13 +406,28 @@ impl Runner {
                         .and_then(|_| std::fs::rename(&tmp, &path))
                         .map_err(|e| Diagnostic::error(Code::OutputWriteFailed, format!("cannot write `{}`: {e}", path.display())))?;
                 }
-                match tr.error {
-                    Some(d) => Err(d),
-                    None => Ok(results_of(s, &tr, at)),
+                if let Some(d) = tr.error {
+                    return Err(d);
                 }
+                let report = match report {
+                    Some(r) => Some(case_report(c, &run.analysis, r, &tr)?),
+                    None => None,
+                };
+                Ok(results_of(s, &tr, at, report.as_ref()))
             }
         }
     }
+}
+
+/// The report of one case (`report` restricted to what the results read), computed as
+/// `mbdc sim` computes it; E0617 when it cannot be made (too few samples in the window).
+fn case_report(c: &Compiled, a: &hir::Analysis, r: &hir::Report, tr: &Trajectory) -> Result<SimReport, Diagnostic> {
+    let hm = &c.program.models[a.model];
+    // Display unit → SI for a column: the output's scale (SI × scale = shown), as for `mbdc sim`.
+    let si = |col: &str| hm.outputs.iter().find(|o| o.columns().iter().any(|c| c == col)).map_or(1.0, |o| 1.0 / o.scale);
+    crate::post::report::compute(&a.name, r, tr, si).map_err(|msg| {
+        Diagnostic::error(Code::ReportUnavailable, format!("the report of `{}` cannot be made: {msg}", a.name)).at(r.span, "this report")
+    })
 }
 
 /// A finished sweep: what it ran and wrote.
@@ -321,10 +469,7 @@ pub fn run(c: &Compiled, analysis: usize, opts: &RunOptions) -> Result<SweepOutc
     let names = [format!("{name}.csv"), format!("{name}_envelope.csv"), format!("{name}.arrow")];
     crate::post::files::preflight(dir, &names).map_err(|e| cannot_write(a, dir, e))?;
     let runner = Runner::new(c, s, opts)?;
-    let b = match &runner {
-        Runner::Simulate { built: Some(v), .. } => v,
-        _ => built(c, &c.program.analyses[s.base])?,
-    };
+    let b = runner.model(c, s)?;
     let layout = layout(c, a, s, b);
     let range = shard_range(s.cases.len(), shard);
     let path = dir.join(&names[0]);
@@ -375,7 +520,7 @@ pub fn run(c: &Compiled, analysis: usize, opts: &RunOptions) -> Result<SweepOutc
     let failed = rows.rows.iter().filter(|r| r.last().is_some_and(|st| st != OK)).count();
     let mut files = vec![path.clone()];
     if shard.is_none() {
-        files.extend(finish(dir, &name, &rows).map_err(|e| cannot_write(a, dir, e))?);
+        files.extend(finish(dir, &name, &rows, &plots(c, a, s)).map_err(|e| cannot_write(a, dir, e))?);
     }
     if failed_now > SHOWN_FAILURES {
         warnings.push(
@@ -393,6 +538,20 @@ pub fn run(c: &Compiled, analysis: usize, opts: &RunOptions) -> Result<SweepOutc
     );
     let timings = Timings { solve, write: crate::timings::since(clock), ..Default::default() };
     let mut lines = vec![super::files_line(what, &files)];
+    if let Runner::Simulate(runs) = &runner {
+        if !s.variants.is_empty() {
+            let each: Vec<String> = s
+                .variants
+                .iter()
+                .zip(runs)
+                .map(|(v, r)| {
+                    let n = s.cases.iter().filter(|k| k.values[s.params.len()..].iter().zip(&v.values).all(|(a, b)| a.to_bits() == b.to_bits())).count();
+                    format!("{} ({n} cases, built in {:.2} s)", v.display, r.build_s)
+                })
+                .collect();
+            lines.push(format!("    {} builds of the model, one per distinct value of its swept arguments: {}", runs.len(), each.join(", ")));
+        }
+    }
     if !todo.is_empty() {
         let n = todo.len() as f64;
         let besides = (wall * jobs as f64 - solving).max(0.0) / n;
@@ -410,7 +569,7 @@ pub fn run(c: &Compiled, analysis: usize, opts: &RunOptions) -> Result<SweepOutc
 /// envelope and Arrow copy; E0706 names a missing or unfinished shard.
 pub fn collect(c: &Compiled, analysis: usize, dir: &Path) -> Result<SweepOutcome, Diagnostics> {
     let (a, s) = sweep_of(c, analysis)?;
-    let b = match Runner::new(
+    let runner = Runner::new(
         c,
         s,
         &RunOptions {
@@ -419,15 +578,8 @@ pub fn collect(c: &Compiled, analysis: usize, dir: &Path) -> Result<SweepOutcome
             progress: false,
             sweep: SweepOptions::default(),
         },
-    )? {
-        Runner::Simulate { built: Some(v), .. } => Some(v),
-        _ => None,
-    };
-    let b: &Built = match &b {
-        Some(v) => v,
-        None => built(c, &c.program.analyses[s.base])?,
-    };
-    let layout = layout(c, a, s, b);
+    )?;
+    let layout = layout(c, a, s, runner.model(c, s)?);
     let shards = |why: String| {
         one(Diagnostic::error(Code::SweepShardsMissing, why)
             .at(a.span, "this sweep")
@@ -475,7 +627,7 @@ pub fn collect(c: &Compiled, analysis: usize, dir: &Path) -> Result<SweepOutcome
     let mut batch = crate::post::files::Batch::new(dir).map_err(|e| cannot_write(a, dir, e))?;
     let table_file = batch.write(&dir.join(format!("{}.csv", a.name)), text.as_bytes()).map_err(|e| cannot_write(a, dir, e))?;
     let mut files = vec![table_file];
-    files.extend(finish_into(&mut batch, dir, &a.name, &rows).map_err(|e| cannot_write(a, dir, e))?);
+    files.extend(finish_into(&mut batch, dir, &a.name, &rows, &plots(c, a, s)).map_err(|e| cannot_write(a, dir, e))?);
     batch.commit().map_err(|e| cannot_write(a, dir, e))?;
     let what = format!("{}: {} cases collected from {n} shards, {failed} failed", a.name, rows.rows.len());
     let timings = Timings { write: crate::timings::since(clock), ..Default::default() };
@@ -600,19 +752,58 @@ fn slurm_failed(a: &hir::Analysis, script: &Path, e: SubmitError) -> Diagnostics
     }
 }
 
-/// The envelope and the Arrow copy of a complete table, installed together.
-fn finish(dir: &Path, name: &str, rows: &table::Rows) -> std::io::Result<Vec<PathBuf>> {
+/// The envelope, the Arrow copy and the plots of a complete table, installed together.
+fn finish(dir: &Path, name: &str, rows: &table::Rows, plots: &Plots) -> std::io::Result<Vec<PathBuf>> {
     let mut batch = crate::post::files::Batch::new(dir)?;
-    finish_into(&mut batch, dir, name, rows)?;
+    finish_into(&mut batch, dir, name, rows, plots)?;
     batch.commit()
 }
 
-/// Stages the envelope and the Arrow copy of a table in `batch`; their paths.
-fn finish_into(batch: &mut crate::post::files::Batch, dir: &Path, name: &str, rows: &table::Rows) -> std::io::Result<Vec<PathBuf>> {
+/// What a sweep's plots need besides its table: the swept parameters with their SI units and
+/// the cases' values (none without `plot = true`), and whether the design is a grid.
+struct Plots {
+    params: Vec<sweep_plot::Quantity>,
+    cases: Vec<Vec<f64>>,
+    grid: bool,
+}
+
+fn plots(c: &Compiled, a: &hir::Analysis, s: &hir::Sweep) -> Plots {
+    let hm = &c.program.models[a.model];
+    if !s.plot {
+        return Plots { params: Vec::new(), cases: Vec::new(), grid: false };
+    }
+    let mut params: Vec<sweep_plot::Quantity> =
+        s.params.iter().map(|&p| sweep_plot::Quantity { name: hm.params[p].name.clone(), unit: hm.params[p].dim.si_unit() }).collect();
+    params.extend(s.arguments.iter().map(|g| sweep_plot::Quantity { name: g.name.clone(), unit: g.unit.clone() }));
+    Plots { params, cases: s.cases.iter().map(|k| k.values.clone()).collect(), grid: s.design == "grid" }
+}
+
+/// Stages the envelope, the Arrow copy of a table and, with `plot = true`, each numeric
+/// result's plot `DIR/NAME_RESULT.svg`/`.png` in `batch`; their paths.
+fn finish_into(batch: &mut crate::post::files::Batch, dir: &Path, name: &str, rows: &table::Rows, plots: &Plots) -> std::io::Result<Vec<PathBuf>> {
     let envelope = batch.write(&dir.join(format!("{name}_envelope.csv")), rows.envelope_csv().as_bytes())?;
     let ipc = rows.arrow_ipc().map_err(std::io::Error::other)?;
     let arrow = batch.write(&dir.join(format!("{name}.arrow")), &ipc)?;
-    Ok(vec![envelope, arrow])
+    let mut files = vec![envelope, arrow];
+    if plots.params.is_empty() {
+        return Ok(files);
+    }
+    let layout = &rows.layout;
+    let first = 2 + layout.params;
+    let status = layout.header.len() - 1;
+    for k in (first..first + layout.results).filter(|k| !layout.text.contains(k)) {
+        // The header cell `name [unit]`.
+        let cell = &layout.header[k];
+        let (result, unit) = cell.split_once(" [").map_or((cell.as_str(), ""), |(n, u)| (n, u.trim_end_matches(']')));
+        let values: Vec<f64> =
+            rows.rows.iter().map(|r| if r[status] == OK { r[k].parse().unwrap_or(f64::NAN) } else { f64::NAN }).collect();
+        // Rows are in case order from the first case (a whole table).
+        let cases = &plots.cases[..values.len().min(plots.cases.len())];
+        let q = sweep_plot::Quantity { name: result.to_string(), unit: unit.to_string() };
+        let chart = sweep_plot::chart(name, &plots.params, &q, cases, &values, plots.grid);
+        files.extend(chart.write(batch, &dir.join(format!("{name}_{result}")))?);
+    }
+    Ok(files)
 }
 
 /// W0705 for a case that failed (its row holds the code).

@@ -161,6 +161,8 @@ codes! {
     FmuUnsupported = "E0708", "analysis cannot be exported as an FMU";
     SlurmMissing = "E0709", "Slurm command not found";
     SlurmFailed = "E0710", "Slurm job array not submitted or not finished";
+    SweepReportFigure = "E0711", "sweep result reads a report the analysis does not make";
+    SweepArgumentType = "E0712", "swept compile-time argument given values of the wrong type";
     InternalError = "E0799", "internal error in mbdc";
     UnsupportedCards = "W0108", "bulk-data cards not imported";
     UnusedParameter = "W0201", "parameter is never used";

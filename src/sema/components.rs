@@ -405,30 +405,49 @@ impl<'a> Elaborator<'a> {
                 ));
             }
         }
+        let vals = self.evaluated_arguments(decl, args, from)?;
+        let span = args.and_then(|a| a.first().map(|x| x.span.to(a[a.len() - 1].span))).unwrap_or(decl.name.span);
+        self.bound_arguments(decl, module, vals, span, args.is_some())
+    }
+
+    /// The arguments written after a model's name (`Aircraft(modes = 2)`), evaluated, each
+    /// named (a positional one by the model's argument in its place), with its text shown in
+    /// the variant's name.
+    pub(super) fn evaluated_arguments(&mut self, decl: &'a ast::ModelDecl, args: Option<&'a [ast::Arg]>, from: usize) -> R<Vec<(CallArg, String)>> {
         let cx = Cx::file(from);
         let mut vals = Vec::new();
-        for a in args.unwrap_or(&[]) {
+        for (i, a) in args.unwrap_or(&[]).iter().enumerate() {
             let v = self.eval(&a.value, &cx)?;
-            vals.push(CallArg { name: a.name.clone(), value: v, span: a.value.span });
+            let name = a.name.clone().or_else(|| decl.params.get(i).map(|p| Ident { name: p.name.name.clone(), span: a.value.span }));
+            vals.push((CallArg { name, value: v, span: a.value.span }, self.sources.snippet(a.value.span).to_string()));
         }
-        let span = args.and_then(|a| a.first().map(|x| x.span.to(a[a.len() - 1].span))).unwrap_or(decl.name.span);
+        Ok(vals)
+    }
+
+    /// A model's arguments bound from evaluated values (each with its text for the variant's
+    /// name); `given`: arguments were written, so the defaults' key is compared.
+    pub(super) fn bound_arguments(
+        &mut self,
+        decl: &'a ast::ModelDecl,
+        module: usize,
+        vals: Vec<(CallArg, String)>,
+        span: Span,
+        given: bool,
+    ) -> R<ModelArguments> {
+        let texts: Vec<(Option<String>, String)> = vals.iter().map(|(a, t)| (a.name.as_ref().map(|n| n.name.clone()), t.clone())).collect();
         let what = format!("model `{}`", decl.name.name);
-        let env = self.bind_parameters(&decl.params, vals, &what, span, module)?;
+        let env = self.bind_parameters(&decl.params, vals.into_iter().map(|(a, _)| a).collect(), &what, span, module)?;
         let mut key = String::new();
         let mut shown = Vec::new();
         for ((name, v), p) in env.iter().zip(&decl.params) {
             let text = self.argument_key(v, p.name.span)?;
             key.push_str(&format!("{name}={text};"));
-            if let Some(a) = args.unwrap_or(&[]).iter().enumerate().find_map(|(i, a)| match &a.name {
-                Some(n) if n.name == *name => Some(a),
-                None if decl.params.get(i).is_some_and(|q| q.name.name == *name) => Some(a),
-                _ => None,
-            }) {
-                shown.push(format!("{name} = {}", self.sources.snippet(a.value.span)));
+            if let Some((_, t)) = texts.iter().find(|(n, _)| n.as_deref() == Some(name.as_str())) {
+                shown.push(format!("{name} = {t}"));
             }
         }
         // (Without arguments the key is the defaults' own: no second evaluation.)
-        let defaults = if args.is_some() { self.model_arguments_default_key(decl, module)? } else { key.clone() };
+        let defaults = if given { self.model_arguments_default_key(decl, module)? } else { key.clone() };
         let display = if key == defaults { decl.name.name.clone() } else { format!("{}({})", decl.name.name, shown.join(", ")) };
         Ok(ModelArguments { env, key, display })
     }

@@ -875,6 +875,37 @@ pub struct Sweep {
     pub results: Vec<SweepResult>,
     /// Write each case's full time history (`histories = true`).
     pub histories: bool,
+    /// Plot each numeric result against each swept parameter (`plot = true`).
+    pub plot: bool,
+    /// The model's compile-time arguments the design sweeps: their values come after the
+    /// parameters' in each case's `values`.
+    pub arguments: Vec<SweepArgument>,
+    /// One build of the model per distinct set of argument values, in the order the cases
+    /// first need them (empty without swept arguments: every case runs the base analysis).
+    pub variants: Vec<SweepVariant>,
+}
+
+/// A compile-time argument of the model swept by a design.
+#[derive(Clone, Debug)]
+pub struct SweepArgument {
+    pub name: String,
+    /// The SI unit of its values (empty for a whole number or a boolean, written 0 and 1).
+    pub unit: String,
+}
+
+/// A model variant a sweep runs: the base analysis elaborated on the model with the
+/// arguments' values.
+#[derive(Clone, Debug)]
+pub struct SweepVariant {
+    /// The arguments' values (SI; a boolean as 0 or 1), in `Sweep::arguments` order.
+    pub values: Vec<f64>,
+    /// The variant's model (an index into `Program::models`) and its name, `Wing(modes = 4)`.
+    pub model: usize,
+    pub display: String,
+    /// The base analysis on that model.
+    pub kind: AnalysisKind,
+    /// The swept parameters in that model (`Sweep::params` names them in the base model).
+    pub params: Vec<usize>,
 }
 
 /// One case of a sweep.
@@ -912,11 +943,33 @@ pub enum SweepQuantity {
     At(String, f64),
     /// `value(name)`: an output or coordinate at an equilibrium.
     Value(String),
+    /// A figure of the base simulation's `report { … }`, computed as `mbdc sim` computes it
+    /// (over the report's window, with its Welch settings).
+    Report(ReportFigure),
+}
+
+/// A figure of a simulation's report that a sweep's row may hold.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ReportFigure {
+    /// `report.rms(out)`: RMS about zero of a signal over the window \[the column's unit\].
+    Rms(String),
+    /// `report.mean(out)` \[the column's unit\].
+    Mean(String),
+    /// `report.band_rms(out, f)`: RMS in the report's band that holds frequency f \[Hz\]
+    /// (lower edge ≤ f < upper edge) \[the column's unit\].
+    BandRms(String, f64),
+    /// `report.a_w(axis)`: ISO 2631-1 frequency-weighted RMS acceleration of the comfort axis
+    /// `x`, `y` or `z` (its column second) \[m/s²\].
+    Aw(char, String),
+    /// `report.vibration_total`: a_v of ISO 2631-1 §8.2 over the comfort axes \[m/s²\].
+    VibrationTotal,
+    /// `report.comfort`: the comfort reaction of ISO 2631-1 Annex C (text).
+    Comfort,
 }
 
 impl SweepQuantity {
-    /// The output column it reads.
-    pub fn column(&self) -> &str {
+    /// The output column it reads (none for the report's figures over every comfort axis).
+    pub fn column(&self) -> Option<&str> {
         match self {
             SweepQuantity::Max(c)
             | SweepQuantity::Min(c)
@@ -924,13 +977,33 @@ impl SweepQuantity {
             | SweepQuantity::TimeOfMin(c)
             | SweepQuantity::Final(c)
             | SweepQuantity::At(c, _)
-            | SweepQuantity::Value(c) => c,
+            | SweepQuantity::Value(c)
+            | SweepQuantity::Report(ReportFigure::Rms(c) | ReportFigure::Mean(c) | ReportFigure::BandRms(c, _) | ReportFigure::Aw(_, c)) => {
+                Some(c)
+            }
+            SweepQuantity::Report(ReportFigure::VibrationTotal | ReportFigure::Comfort) => None,
         }
     }
 
-    /// Is it a time (in seconds) rather than a value of the column?
-    pub fn is_time(&self) -> bool {
-        matches!(self, SweepQuantity::TimeOfMax(_) | SweepQuantity::TimeOfMin(_))
+    /// Its unit when it is not the column's: `s` for a time, `m/s^2` for ISO 2631-1's
+    /// weighted accelerations, none (`Some("")`) for a text.
+    pub fn own_unit(&self) -> Option<&'static str> {
+        match self {
+            SweepQuantity::TimeOfMax(_) | SweepQuantity::TimeOfMin(_) => Some("s"),
+            SweepQuantity::Report(ReportFigure::Aw(..) | ReportFigure::VibrationTotal) => Some("m/s^2"),
+            SweepQuantity::Report(ReportFigure::Comfort) => Some(""),
+            _ => None,
+        }
+    }
+
+    /// Is it a text rather than a number (the ISO 2631-1 comfort reaction)?
+    pub fn is_text(&self) -> bool {
+        matches!(self, SweepQuantity::Report(ReportFigure::Comfort))
+    }
+
+    /// Is it a figure of the simulation's report?
+    pub fn is_report(&self) -> bool {
+        matches!(self, SweepQuantity::Report(_))
     }
 }
 

@@ -288,7 +288,16 @@ impl<'a> Elaborator<'a> {
     pub fn model_variant(&mut self, module: usize, item: usize, args: Option<&'a [ast::Arg]>, from: usize) -> R<usize> {
         let modules = self.modules;
         let ast::Item::Model(decl) = &modules[module].ast.items[item] else { unreachable!() };
-        let super::components::ModelArguments { env, key, display } = self.model_arguments(decl, module, args, from)?;
+        let bound = self.model_arguments(decl, module, args, from)?;
+        self.model_variant_bound(module, item, bound)
+    }
+
+    /// The model variant of item `item` of `module` with its arguments bound (elaborated once
+    /// per distinct set of values: a sweep over a compile-time argument asks for each value).
+    pub(super) fn model_variant_bound(&mut self, module: usize, item: usize, bound: super::components::ModelArguments) -> R<usize> {
+        let modules = self.modules;
+        let ast::Item::Model(decl) = &modules[module].ast.items[item] else { unreachable!() };
+        let super::components::ModelArguments { env, key, display } = bound;
         match self.model_items.get(&(module, item, key.clone())) {
             Some(Lazy::Done(i)) => return Ok(*i),
             Some(Lazy::Failed) | Some(Lazy::Busy) => return Err(Reported),

@@ -22,6 +22,9 @@ pub struct Layout {
     pub header: Vec<String>,
     pub params: usize,
     pub results: usize,
+    /// The header positions of the results that are texts (the ISO 2631-1 comfort reaction):
+    /// no envelope, strings in the Arrow file.
+    pub text: Vec<usize>,
 }
 
 impl Layout {
@@ -115,7 +118,7 @@ impl Rows {
     pub fn envelope_csv(&self) -> String {
         let mut out = String::from("quantity,min,case_of_min,max,case_of_max,cases\n");
         let first = 2 + self.layout.params;
-        for k in first..first + self.layout.results {
+        for k in (first..first + self.layout.results).filter(|k| !self.layout.text.contains(k)) {
             let mut lo: Option<(f64, &str)> = None;
             let mut hi: Option<(f64, &str)> = None;
             let mut n = 0;
@@ -148,6 +151,11 @@ impl Rows {
             Arc::new(StringArray::from_iter_values(self.rows.iter().map(|r| r[1].as_str()))),
         ];
         for (k, name) in h.iter().enumerate().take(self.status()).skip(2) {
+            if self.layout.text.contains(&k) {
+                fields.push(Field::new(name, DataType::Utf8, true));
+                columns.push(Arc::new(StringArray::from_iter(self.rows.iter().map(|r| Some(r[k].as_str()).filter(|t| !t.is_empty())))));
+                continue;
+            }
             fields.push(Field::new(name, DataType::Float64, true));
             columns.push(Arc::new(Float64Array::from_iter(self.rows.iter().map(|r| r[k].parse::<f64>().ok()))));
         }
@@ -169,7 +177,7 @@ mod tests {
     use super::*;
 
     fn layout() -> Layout {
-        Layout { header: ["case", "name", "k [N/m]", "peak [m]", "status"].map(String::from).to_vec(), params: 1, results: 1 }
+        Layout { header: ["case", "name", "k [N/m]", "peak [m]", "status"].map(String::from).to_vec(), params: 1, results: 1, text: Vec::new() }
     }
 
     /// A cut last row is dropped and the table continues after the complete rows; a table of

@@ -5,6 +5,7 @@
 use crate::diag::{did_you_mean, Code, Diagnostic};
 use crate::sema::eval::{Cx, Elaborator, Reported, R};
 use crate::sema::hir::{self, AnalysisKind, SweepCase};
+use crate::sema::eval::CallArg;
 use crate::sema::units::Dim;
 use crate::sema::value::Value;
 use crate::source::Span;
@@ -13,7 +14,7 @@ use crate::syntax::ast::{self, ExprKind, StmtKind};
 
 /// The properties of a sweep: one design, the results, and whether to keep histories.
 const DESIGNS: &[&str] = &["grid", "list", "file", "latin_hypercube", "monte_carlo"];
-const PROPERTIES: &[&str] = &["grid", "list", "file", "latin_hypercube", "monte_carlo", "results", "histories"];
+const PROPERTIES: &[&str] = &["grid", "list", "file", "latin_hypercube", "monte_carlo", "results", "histories", "plot"];
 
 /// The quantities a sweep's `results` may name, by the base analysis' kind.
 pub(super) const SIM_RESULTS: &[&str] = &["max", "min", "time_of_max", "time_of_min", "final", "at"];
@@ -131,8 +132,8 @@ impl<'a> Elaborator<'a> {
         };
         let design = DESIGNS.iter().copied().find(|d| *d == key.name).unwrap_or("grid");
         let cases = match design {
-            "file" => self.case_file(m, module, e),
-            "latin_hypercube" | "monte_carlo" => self.sampled(m, e, &cx, design == "latin_hypercube"),
+            "file" => self.case_file(m, module, e).map(|(p, c)| (p, Vec::new(), c)),
+            "latin_hypercube" | "monte_carlo" => self.sampled(m, e, &cx, design == "latin_hypercube").map(|(p, c)| (p, Vec::new(), c)),
             _ => self.listed(m, e, &cx, design == "grid"),
         };
         let results = match props.get("results") {
@@ -143,13 +144,15 @@ impl<'a> Elaborator<'a> {
                     .hint("e.g. `results = { peak = max(strut_force), t_peak = time_of_max(strut_force), rest = final(z) }`"),
             )),
         };
-        let histories = match props.get("histories") {
+        let mut flag = |key: &str| match props.get(key) {
             None => Ok(false),
             Some((_, h)) => match &h.kind {
                 ExprKind::Bool(b) => Ok(*b),
-                _ => Err(self.error(Diagnostic::error(Code::TypeMismatch, "`histories` is `true` or `false`").at(h.span, "not a boolean"))),
+                _ => Err(self.error(Diagnostic::error(Code::TypeMismatch, format!("`{key}` is `true` or `false`")).at(h.span, "not a boolean"))),
             },
         };
+        let histories = flag("histories");
+        let plot = flag("plot");
         if histories == Ok(true) && !matches!(self.analyses[base].kind, AnalysisKind::Simulate(_)) {
             self.error(
                 Diagnostic::error(Code::SweepBase, "only a sweep of a simulation has time histories")
@@ -157,22 +160,26 @@ impl<'a> Elaborator<'a> {
             );
             failed = true;
         }
-        let (Ok((params, cases)), Ok(results), Ok(histories), false) = (cases, results, histories, failed) else { return Err(Reported) };
+        let (Ok((params, swept_arguments, cases)), Ok(results), Ok(histories), Ok(plot), false) = (cases, results, histories, plot, failed)
+        else {
+            return Err(Reported);
+        };
+        let variants = if swept_arguments.is_empty() { Vec::new() } else { self.sweep_variants(m, base, &params, &swept_arguments, &cases)? };
+        let arguments = swept_arguments.into_iter().map(|a| a.argument).collect();
         let base_kind = Box::new(self.analyses[base].kind.clone());
-        Ok(hir::Sweep { base, base_kind, params, design, cases, results, histories })
+        Ok(hir::Sweep { base, base_kind, params, design, cases, results, histories, plot, arguments, variants })
     }
 
     /// The parameter a design field names, and its dimension: E0309 for anything else (a
     /// compile-time argument of the model said to be one).
     pub(super) fn swept_param(&mut self, m: usize, name: &ast::Ident) -> R<(usize, Dim)> {
-        let compile_time = self.models[m].decl.params.iter().any(|p| p.name.name == name.name);
-        if compile_time {
+        if self.is_model_argument(m, &name.name) {
             let model = self.models[m].decl.name.name.clone();
             return Err(self.error(
-                Diagnostic::error(Code::BadSetValue, format!("`{}` is a compile-time argument of model `{model}`, which a sweep cannot vary", name.name))
+                Diagnostic::error(Code::BadSetValue, format!("`{}` is a compile-time argument of model `{model}`, which only a `grid` or a `list` can vary", name.name))
                     .at(name.span, "compile-time argument")
-                    .note("a sweep runs every case on one build of the equations; a compile-time argument (a mesh size, a mode count) changes the equations themselves")
-                    .hint(format!("declare one analysis per value (`simulate s2 on {model}({} = …)`) and sweep each", name.name)),
+                    .note("each value of a compile-time argument (a mesh size, a mode count) is a build of the model: a sweep takes the values listed, and builds the model once per distinct value")
+                    .hint(format!("give its values in a `grid` or a `list`: `grid = {{ {} = [2, 4, 6] }}`", name.name)),
             ));
         }
         let ps = self.param_set_target(m, &name.name, name.span)?;
@@ -268,13 +275,34 @@ impl<'a> Elaborator<'a> {
 
     /// A `grid` (every combination, first parameter slowest) or a `list` (the i-th values of
     /// every parameter together).
-    fn listed(&mut self, m: usize, e: &'a ast::Expr, cx: &Cx, grid: bool) -> R<(Vec<usize>, Vec<SweepCase>)> {
+    fn listed(&mut self, m: usize, e: &'a ast::Expr, cx: &Cx, grid: bool) -> R<(Vec<usize>, Vec<SweptArgument>, Vec<SweepCase>)> {
         let what = if grid { "a grid" } else { "a list" };
         let fields = self.design_fields(e, what, "grid = { k = [1, 2, 4] kN/m, m = linspace(1 kg, 2 kg, 3) }")?;
         let mut params = Vec::new();
         let mut axes: Vec<Vec<f64>> = Vec::new();
+        // Each field's place: a parameter (its position in `params`) or an argument.
+        let mut place: Vec<Result<usize, usize>> = Vec::new();
+        let mut arguments: Vec<SweptArgument> = Vec::new();
+        let mut arg_axes: Vec<Vec<f64>> = Vec::new();
         let mut failed = false;
         for (name, value) in fields {
+            if self.is_model_argument(m, &name.name) {
+                match self.argument_values(m, name, value, cx) {
+                    Ok((a, v)) => {
+                        if arguments.iter().any(|x| x.argument.name == name.name) {
+                            self.error(
+                                Diagnostic::error(Code::DuplicateProperty, format!("`{}` is swept twice", name.name)).at(name.span, "again here"),
+                            );
+                            failed = true;
+                        }
+                        place.push(Err(arguments.len()));
+                        arguments.push(a);
+                        arg_axes.push(v);
+                    }
+                    Err(_) => failed = true,
+                }
+                continue;
+            }
             let r = self.swept_param(m, name).and_then(|(p, dim)| Ok((p, self.sweep_values(value, dim, name.span, cx)?)));
             match r {
                 Ok((p, v)) => {
@@ -285,6 +313,7 @@ impl<'a> Elaborator<'a> {
                         );
                         failed = true;
                     }
+                    place.push(Ok(params.len()));
                     params.push(p);
                     axes.push(v);
                 }
@@ -294,6 +323,22 @@ impl<'a> Elaborator<'a> {
         if failed {
             return Err(Reported);
         }
+        // The design runs over the fields in their written order; each case's values are then
+        // the parameters' followed by the arguments'.
+        let written: Vec<Vec<f64>> =
+            place.iter().map(|p| match *p { Ok(i) => axes[i].clone(), Err(i) => arg_axes[i].clone() }).collect();
+        let order = |values: Vec<f64>| -> Vec<f64> {
+            let mut out = vec![0.0; values.len()];
+            let np = params.len();
+            for (v, p) in values.into_iter().zip(&place) {
+                match *p {
+                    Ok(i) => out[i] = v,
+                    Err(i) => out[np + i] = v,
+                }
+            }
+            out
+        };
+        let axes = written;
         if grid {
             let total = axes.iter().try_fold(1usize, |n, a| n.checked_mul(a.len()).filter(|&n| n <= MAX_CASES));
             if total.is_none() {
@@ -305,9 +350,9 @@ impl<'a> Elaborator<'a> {
             }
             let cases = design::grid(&axes)
                 .into_iter()
-                .map(|(idx, values)| SweepCase { name: idx.iter().map(|i| (i + 1).to_string()).collect::<Vec<_>>().join("."), values })
+                .map(|(idx, values)| SweepCase { name: idx.iter().map(|i| (i + 1).to_string()).collect::<Vec<_>>().join("."), values: order(values) })
                 .collect();
-            return Ok((params, cases));
+            return Ok((params, arguments, cases));
         }
         let n = axes[0].len();
         if let Some(k) = axes.iter().position(|a| a.len() != n) {
@@ -321,8 +366,9 @@ impl<'a> Elaborator<'a> {
                 .hint("case i takes the i-th value of every parameter; for every combination write `grid`"),
             ));
         }
-        let cases = (0..n).map(|i| SweepCase { name: (i + 1).to_string(), values: axes.iter().map(|a| a[i]).collect() }).collect();
-        Ok((params, cases))
+        let cases =
+            (0..n).map(|i| SweepCase { name: (i + 1).to_string(), values: order(axes.iter().map(|a| a[i]).collect()) }).collect();
+        Ok((params, arguments, cases))
     }
 
     /// A `latin_hypercube` or `monte_carlo` design: `samples`, `seed` and a distribution per
@@ -429,5 +475,133 @@ impl<'a> Elaborator<'a> {
             )
         })?;
         Ok(d)
+    }
+}
+
+/// A compile-time argument a design sweeps, and how its values are written to the model.
+pub(super) struct SweptArgument {
+    pub argument: hir::SweepArgument,
+    /// A boolean (`true`/`false`, kept as 1 and 0) or a number of this dimension.
+    boolean: bool,
+    dim: Dim,
+    span: Span,
+}
+
+impl<'a> Elaborator<'a> {
+    /// Is `name` a compile-time argument of model `m` (`model Wing(modes = 4)`)?
+    fn is_model_argument(&self, m: usize, name: &str) -> bool {
+        self.models[m].decl.params.iter().any(|p| p.name.name == name)
+    }
+
+    /// The values a grid or list gives compile-time argument `name`: booleans for a boolean
+    /// argument, constants of the default's dimension for a number; E0712 for another type.
+    fn argument_values(&mut self, m: usize, name: &ast::Ident, value: &ast::Expr, cx: &Cx) -> R<(SweptArgument, Vec<f64>)> {
+        let current = self.models[m].args.iter().find(|(n, _)| *n == name.name).map(|(_, v)| v.clone());
+        let model = self.models[m].decl.name.name.clone();
+        let literals: Vec<Option<bool>> = match &value.kind {
+            ExprKind::Bool(b) => vec![Some(*b)],
+            ExprKind::Vector { elems, .. } => elems.iter().map(|e| if let ExprKind::Bool(b) = e.kind { Some(b) } else { None }).collect(),
+            _ => vec![None],
+        };
+        let any_bool = literals.iter().any(Option::is_some);
+        let wrong = |el: &mut Self, what: &str, want: &str, example: &str| {
+            el.error(
+                Diagnostic::error(Code::SweepArgumentType, format!("argument `{}` of model `{model}` is {what}; these values are not", name.name))
+                    .at(value.span, format!("not {want}"))
+                    .note("each value of a compile-time argument is a build of the model, with the value in place of the default")
+                    .hint(format!("give {want}: `{} = {example}`", name.name)),
+            )
+        };
+        match current {
+            Some(Value::Bool(_)) => {
+                if literals.is_empty() || literals.iter().any(Option::is_none) {
+                    return Err(wrong(self, "a boolean", "booleans", "[false, true]"));
+                }
+                let values = literals.into_iter().map(|b| if b == Some(true) { 1.0 } else { 0.0 }).collect();
+                Ok((SweptArgument { argument: hir::SweepArgument { name: name.name.clone(), unit: String::new() }, boolean: true, dim: Dim::NONE, span: name.span }, values))
+            }
+            Some(Value::Num(_, dim)) => {
+                if any_bool {
+                    let (what, example) = if dim == Dim::NONE { ("a number", "[2, 4, 6]".to_string()) } else { ("a quantity", format!("[1, 2] {}", dim.si_unit())) };
+                    return Err(wrong(self, &format!("{what} ({})", dim.describe()), "numbers", &example));
+                }
+                let values = self.sweep_values(value, dim, name.span, cx)?;
+                let unit = if dim == Dim::NONE { String::new() } else { dim.si_unit() };
+                Ok((SweptArgument { argument: hir::SweepArgument { name: name.name.clone(), unit }, boolean: false, dim, span: name.span }, values))
+            }
+            other => {
+                let what = other.map_or("not known".to_string(), |v| v.describe());
+                Err(self.error(
+                    Diagnostic::error(Code::SweepArgumentType, format!("argument `{}` of model `{model}` is {what}, which a sweep cannot vary", name.name))
+                        .at(name.span, "not a number or a boolean")
+                        .note("a sweep varies compile-time arguments that are numbers (mesh sizes, mode counts) or booleans")
+                        .hint(format!("declare one analysis per value: `simulate s2 on {model}({} = …)`", name.name)),
+                ))
+            }
+        }
+    }
+
+    /// The model variants of a sweep over compile-time arguments: for each distinct set of
+    /// the arguments' values (in the order the cases meet them) the model built with them —
+    /// the base analysis' own arguments kept for the others — and the base analysis
+    /// elaborated on it. Only a simulation's arguments are swept (E0222 otherwise).
+    fn sweep_variants(&mut self, m: usize, base: usize, params: &[usize], arguments: &[SweptArgument], cases: &[SweepCase]) -> R<Vec<hir::SweepVariant>> {
+        let base_name = self.analyses[base].name.clone();
+        let base_span = self.analyses[base].span;
+        if !matches!(self.analyses[base].kind, AnalysisKind::Simulate(_)) {
+            return Err(self.error(
+                Diagnostic::error(Code::SweepBase, format!("`{base_name}` is not a simulation: this version sweeps compile-time arguments of simulations only"))
+                    .at(arguments[0].span, "a compile-time argument")
+                    .also(base_span, "the analysis the sweep runs")
+                    .hint("declare one analysis per value of the argument and sweep each"),
+            ));
+        }
+        let modules = self.modules;
+        let (mmod, decl) = (self.models[m].module, self.models[m].decl);
+        let Some(item) = modules[mmod].ast.items.iter().position(|it| matches!(it, ast::Item::Model(d) if d.name.span == decl.name.span)) else {
+            return Err(Reported);
+        };
+        let found = modules.iter().enumerate().find_map(|(i, md)| {
+            md.ast.items.iter().find_map(|it| match it {
+                ast::Item::Analysis(x) if x.name.name == base_name && x.name.span == base_span => Some((i, x)),
+                _ => None,
+            })
+        });
+        let Some((amod, base_ast)) = found else { return Err(Reported) };
+        let np = params.len();
+        let mut variants: Vec<hir::SweepVariant> = Vec::new();
+        for case in cases {
+            let values = &case.values[np..];
+            if variants.iter().any(|v| v.values.iter().zip(values).all(|(a, b)| a.to_bits() == b.to_bits())) {
+                continue;
+            }
+            let mut vals = self.evaluated_arguments(decl, base_ast.model_args.as_deref(), amod)?;
+            for (a, &x) in arguments.iter().zip(values) {
+                vals.retain(|(c, _)| c.name.as_ref().is_none_or(|n| n.name != a.argument.name));
+                let node = self.dag.constant(x);
+                let (value, text) = if a.boolean {
+                    (Value::Bool(node), (x != 0.0).to_string())
+                } else {
+                    let unit = if a.argument.unit.is_empty() { String::new() } else { format!(" {}", a.argument.unit) };
+                    (Value::Num(node, a.dim), format!("{}{unit}", crate::post::fmt_f64(x)))
+                };
+                vals.push((CallArg { name: Some(ast::Ident { name: a.argument.name.clone(), span: a.span }), value, span: a.span }, text));
+            }
+            let bound = self.bound_arguments(decl, mmod, vals, arguments[0].span, true)?;
+            let vm = self.model_variant_bound(mmod, item, bound)?;
+            let saved = self.planar;
+            self.planar = self.models[vm].space == hir::Space::Planar;
+            let kind = self.simulate(vm, amod, base_ast).map(AnalysisKind::Simulate);
+            self.planar = saved;
+            let kind = kind?;
+            let mut in_variant = Vec::new();
+            for &p in params {
+                let name = self.models[m].params[p].decl.name.clone();
+                in_variant.push(self.param_set_target(vm, &name, arguments[0].span)?);
+            }
+            let display = self.models[vm].display.clone();
+            variants.push(hir::SweepVariant { values: values.to_vec(), model: vm, display, kind, params: in_variant });
+        }
+        Ok(variants)
     }
 }

@@ -4,11 +4,23 @@
 use super::sweep::SIM_RESULTS;
 use crate::diag::{did_you_mean, Code, Diagnostic};
 use crate::sema::eval::{Cx, Elaborator, Reported, R};
-use crate::sema::hir::{AnalysisKind, SweepCase, SweepQuantity, SweepResult};
+use crate::sema::hir::{AnalysisKind, ReportFigure, SweepCase, SweepQuantity, SweepResult};
 use crate::sema::units::Dim;
+use crate::source::Span;
 use crate::syntax::ast::{self, ExprKind};
 
 const EQ_RESULTS: &[&str] = &["value"];
+
+/// The figures of a simulation's report a sweep's row may hold (`report.NAME(…)`), with
+/// their arguments.
+const REPORT_FIGURES: &[(&str, &str)] = &[
+    ("rms", "report.rms(SIGNAL)"),
+    ("mean", "report.mean(SIGNAL)"),
+    ("band_rms", "report.band_rms(SIGNAL, FREQUENCY)"),
+    ("a_w", "report.a_w(z)"),
+    ("vibration_total", "report.vibration_total"),
+    ("comfort", "report.comfort"),
+];
 
 impl<'a> Elaborator<'a> {
     /// `results = { peak = max(force), t_peak = time_of_max(force), rest = final(z) }`.
@@ -32,7 +44,11 @@ impl<'a> Elaborator<'a> {
         let mut out = Vec::new();
         let mut failed = false;
         for (name, q) in fields {
-            match self.sweep_quantity(q, simulation, &columns, cx) {
+            let r = match report_figure(q) {
+                Some((figure, args)) => self.report_figure(q, figure, args, base, cx).map(SweepQuantity::Report),
+                None => self.sweep_quantity(q, simulation, &columns, cx),
+            };
+            match r {
                 Ok(quantity) => {
                     if out.iter().any(|r: &SweepResult| r.name == name.name) {
                         self.error(
@@ -110,6 +126,114 @@ impl<'a> Elaborator<'a> {
             }
             _ => SweepQuantity::Value(column),
         })
+    }
+
+    /// A figure of the base analysis' report: `report.rms(az)`, `report.band_rms(az, 8 Hz)`,
+    /// `report.a_w(z)`, `report.vibration_total`, `report.comfort`. E0711 when the analysis
+    /// has no report, the signal is not one of its signals or the axis not one of its
+    /// comfort axes; E0223 for a name that is not a figure.
+    fn report_figure(&mut self, q: &ast::Expr, figure: &ast::Ident, args: Option<&[ast::Arg]>, base: usize, cx: &Cx) -> R<ReportFigure> {
+        let Some(&(_, form)) = REPORT_FIGURES.iter().find(|(f, _)| *f == figure.name) else {
+            let forms: Vec<&str> = REPORT_FIGURES.iter().map(|(_, f)| *f).collect();
+            return Err(self.error(
+                Diagnostic::error(Code::UnknownSweepResult, format!("`report.{}` is not a figure of a report", figure.name))
+                    .at(figure.span, "unknown figure")
+                    .note(format!("figures of a report: {}", forms.join(", ")))
+                    .maybe_hint(
+                        did_you_mean(&figure.name, REPORT_FIGURES.iter().map(|(f, _)| *f)).map(|s| format!("did you mean `report.{s}`?")),
+                    ),
+            ));
+        };
+        let base_span = self.analyses[base].span;
+        let base_name = self.analyses[base].name.clone();
+        let report = match &self.analyses[base].kind {
+            AnalysisKind::Simulate(sim) => sim.report.clone(),
+            _ => None,
+        };
+        let Some(report) = report else {
+            let kind = if matches!(self.analyses[base].kind, AnalysisKind::Simulate(_)) { "simulation" } else { "analysis" };
+            return Err(self.error(
+                Diagnostic::error(Code::SweepReportFigure, format!("`{}` reads the report of `{base_name}`, which has none", self.sources.snippet(q.span)))
+                    .at(q.span, "a report figure")
+                    .also(base_span, format!("this {kind} has no `report {{ … }}`"))
+                    .hint(format!("add the report to the simulation: `report {{ signals = [SIGNAL], comfort = {{ z = SIGNAL }} }}`; the sweep computes it for every case as `mbdc sim` does")),
+            ));
+        };
+        let takes = match figure.name.as_str() {
+            "rms" | "mean" | "a_w" => 1,
+            "band_rms" => 2,
+            _ => 0,
+        };
+        let given = args.map_or(0, <[ast::Arg]>::len);
+        if given != takes || args.is_some_and(|a| a.iter().any(|a| a.name.is_some())) || (takes == 0 && args.is_some()) {
+            return Err(self.error(
+                Diagnostic::error(Code::BadArguments, format!("`report.{}` is written `{form}`", figure.name)).at(q.span, "wrong arguments"),
+            ));
+        }
+        let args = args.unwrap_or(&[]);
+        let comfort = [('x', &report.comfort_x), ('y', &report.comfort_y), ('z', &report.comfort_z)];
+        let given_axes: String = comfort.iter().filter(|(_, c)| c.is_some()).map(|(a, _)| a.to_string()).collect::<Vec<_>>().join(", ");
+        let no_comfort = |el: &mut Self, span: Span, what: String| {
+            el.error(
+                Diagnostic::error(Code::SweepReportFigure, what)
+                    .at(span, "not a comfort axis of the report")
+                    .also(report.span, "this report")
+                    .note(if given_axes.is_empty() { "the report has no `comfort` axes".to_string() } else { format!("its comfort axes: {given_axes}") })
+                    .hint("name the accelerations ISO 2631-1 weights in the report: `comfort = { z = seat_az }`"),
+            )
+        };
+        match figure.name.as_str() {
+            "a_w" => {
+                let e = &args[0].value;
+                let axis = match &e.kind {
+                    ExprKind::Path(p) if p.len() == 1 && ["x", "y", "z"].contains(&p[0].name.as_str()) => p[0].name.chars().next().unwrap_or('z'),
+                    _ => {
+                        return Err(self.error(
+                            Diagnostic::error(Code::BadArguments, "`report.a_w` takes a comfort axis: `x`, `y` or `z`").at(e.span, "not an axis"),
+                        ))
+                    }
+                };
+                match comfort.iter().find(|(a, _)| *a == axis).and_then(|(_, c)| (*c).clone()) {
+                    Some(column) => Ok(ReportFigure::Aw(axis, column)),
+                    None => Err(no_comfort(self, e.span, format!("the report of `{base_name}` has no comfort axis `{axis}`"))),
+                }
+            }
+            "vibration_total" | "comfort" => {
+                if given_axes.is_empty() {
+                    return Err(no_comfort(self, q.span, format!("`report.{}` needs the report's comfort axes; the report of `{base_name}` has none", figure.name)));
+                }
+                Ok(if figure.name == "comfort" { ReportFigure::Comfort } else { ReportFigure::VibrationTotal })
+            }
+            _ => {
+                let e = &args[0].value;
+                let written: String = self.sources.snippet(e.span).chars().filter(|c| !c.is_whitespace()).collect();
+                if !report.signals.contains(&written) {
+                    let mut d = Diagnostic::error(Code::SweepReportFigure, format!("`{written}` is not a signal of the report of `{base_name}`"))
+                        .at(e.span, "not analysed by the report")
+                        .also(report.span, "this report")
+                        .note(format!("the report's signals: {}", report.signals.join(", ")));
+                    d = d.maybe_hint(did_you_mean(&written, report.signals.iter().map(|s| s.as_str())).map(|s| format!("did you mean `{s}`?")));
+                    d = d.hint(format!("or add `{written}` to the report's `signals`"));
+                    return Err(self.error(d));
+                }
+                Ok(match figure.name.as_str() {
+                    "rms" => ReportFigure::Rms(written),
+                    "mean" => ReportFigure::Mean(written),
+                    _ => {
+                        let f = &args[1].value;
+                        let v = self.eval(f, cx)?;
+                        let n = self.expect_scalar(v, Dim::FREQUENCY, f.span, None)?;
+                        let hz = self.expect_constant(&[n], f.span, "a band's frequency")?[0];
+                        if !(hz.is_finite() && hz > 0.0) {
+                            return Err(self.error(
+                                Diagnostic::error(Code::BadArguments, format!("a band's frequency is positive, not {hz} Hz")).at(f.span, "not a frequency"),
+                            ));
+                        }
+                        ReportFigure::BandRms(written, hz)
+                    }
+                })
+            }
+        }
     }
 
     /// The output column an argument names (`force.z`, `gear[0].stroke`), or E0211.
@@ -213,5 +337,19 @@ impl<'a> Elaborator<'a> {
             );
         }
         Ok((params.into_iter().map(|(_, p)| p).collect(), cases))
+    }
+}
+
+/// `report.NAME(ARGS)` or `report.NAME`: the figure's name and its arguments (`None` without
+/// parentheses).
+fn report_figure(q: &ast::Expr) -> Option<(&ast::Ident, Option<&[ast::Arg]>)> {
+    let is_report = |e: &ast::Expr| matches!(&e.kind, ExprKind::Path(p) if p.len() == 1 && p[0].name == "report");
+    match &q.kind {
+        ExprKind::Field { base, field } if is_report(base) => Some((field, None)),
+        ExprKind::Call { callee, args } => match &callee.kind {
+            ExprKind::Field { base, field } if is_report(base) => Some((field, Some(args.as_slice()))),
+            _ => None,
+        },
+        _ => None,
     }
 }
