@@ -64,6 +64,22 @@ fn circles(svg: &str) -> Vec<(f64, f64)> {
         .collect()
 }
 
+/// The polylines drawn in the first series' colour (plotters' #1F77B4) with two points or
+/// more: the curves of the data (axes and ticks are black, a legend's swatch is one segment
+/// away from the axes).
+fn curves(svg: &str) -> Vec<Vec<(f64, f64)>> {
+    svg.split("<polyline ")
+        .skip(1)
+        .filter(|t| t.split('>').next().is_some_and(|a| a.contains("stroke=\"#1F77B4\"")))
+        .filter_map(|t| {
+            let pts = t.split("points=\"").nth(1)?.split('"').next()?;
+            let v: Vec<(f64, f64)> =
+                pts.split_whitespace().filter_map(|p| p.split_once(',')).filter_map(|(x, y)| Some((x.parse().ok()?, y.parse().ok()?))).collect();
+            (v.len() >= 2).then_some(v)
+        })
+        .collect()
+}
+
 /// The linear map pixel → value of one axis, from two of its tick labels (pixel, value).
 fn axis(ticks: &[(f64, f64)]) -> impl Fn(f64) -> f64 {
     let (a, b) = (ticks[0], ticks[ticks.len() - 1]);
@@ -114,8 +130,9 @@ fn a_grid_over_one_parameter_is_a_line_at_the_closed_form() {
         assert!((fx(*cx) - k).abs() <= 1.5 * px_x, "x {} for k = {k}", fx(*cx));
         assert!((fy(*cy) - half).abs() <= 1.5 * px_y, "y {} for half period {half}", fy(*cy));
     }
-    // One curve through the points: a polyline of the grid's line.
-    assert!(svg.contains("<polyline"), "the grid's points are joined");
+    // One curve through the points: a polyline of the grid's line, through every marker.
+    let lines = curves(&svg);
+    assert!(lines.iter().any(|l| points.iter().all(|p| l.iter().any(|q| (q.0 - p.0).abs() <= 1.0 && (q.1 - p.1).abs() <= 1.0))), "{lines:?}");
 }
 
 /// Sampled cases (Monte Carlo over k and m) are a scatter in one panel per parameter: every
@@ -144,7 +161,7 @@ fn sampled_cases_are_a_scatter_per_parameter() {
         assert_eq!(t.iter().filter(|x| x.3 == label).count(), 1, "{label}");
     }
     assert_eq!(t.iter().filter(|x| x.3 == "half_period [s]").count(), 2, "one y axis per panel");
-    assert!(!svg.contains("<polyline"), "no line joins sampled cases");
+    assert!(curves(&svg).iter().all(|l| l.len() <= 2 && (l[0].1 - l[1].1).abs() < 1.0), "no line joins sampled cases: {:?}", curves(&svg));
     // The panels are stacked: the k panel above, the m panel below, each with its row of x
     // tick labels; the markers of a panel lie above its row.
     let numbers: Vec<(f64, f64, String, f64)> =
@@ -161,7 +178,8 @@ fn sampled_cases_are_a_scatter_per_parameter() {
         let px_x = (xs[1].1 - xs[0].1) / (xs[1].0 - xs[0].0);
         let px_y = ((ys[1].1 - ys[0].1) / (ys[1].0 - ys[0].0)).abs();
         let mine: Vec<(f64, f64)> = points.iter().copied().filter(|p| p.1 > top && p.1 < bottom).collect();
-        assert_eq!(mine.len(), 12, "panel {panel}: {mine:?}");
+        // The cases' markers, in case order, then the legend's.
+        assert_eq!(mine.len(), 13, "panel {panel}: {mine:?}");
         for (case, (cx, cy)) in table.iter().zip(&mine) {
             // The swept value of this panel (k, then m) and the closed-form half period.
             let half = std::f64::consts::PI * (case[1] / case[0]).sqrt();

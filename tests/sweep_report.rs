@@ -34,6 +34,14 @@ fn num(s: &str) -> f64 {
     s.parse().unwrap_or_else(|_| panic!("not a number: `{s}`"))
 }
 
+/// Equal to the JSON's number up to serde_json's reading of it: its default float parser is
+/// not correctly rounded and may land one unit in the last place away from the written digits
+/// (which are the shortest that read back to the bits), so 1 ulp.
+fn same(cell: &str, json: &serde_json::Value) -> bool {
+    let (a, b) = (num(cell), json.as_f64().unwrap());
+    (a - b).abs() <= f64::EPSILON * a.abs().max(f64::MIN_POSITIVE)
+}
+
 fn json(path: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
@@ -75,7 +83,8 @@ fn seat(dir: &Path) -> PathBuf {
 }
 
 /// Every case's report figures equal those `mbdc sim --set` writes in `ride_report.json` for
-/// the same parameter values, to the bit (one computation on the same samples).
+/// the same parameter values (one computation on the same samples: to the bit, read here to
+/// serde_json's 1 ulp), and its band RMS the line of `ride_bands.csv` to the bit.
 #[test]
 fn a_case_figure_equals_the_plain_simulations_report() {
     let d = tmpdir("plain");
@@ -124,8 +133,8 @@ fn a_case_figure_equals_the_plain_simulations_report() {
         let r = json(&plain.join("ride_report.json"));
         let signal = |name: &str| r["signals"].as_array().unwrap().iter().find(|s| s["name"] == name).unwrap().clone();
         let az = signal("az");
-        assert_eq!(num(&row[4]), az["peaks"]["rms"].as_f64().unwrap(), "{row:?}");
-        assert_eq!(num(&row[5]), az["peaks"]["mean"].as_f64().unwrap(), "{row:?}");
+        assert!(same(&row[4], &az["peaks"]["rms"]), "{row:?}");
+        assert!(same(&row[5], &az["peaks"]["mean"]), "{row:?}");
         let band = az["bands"]
             .as_array()
             .unwrap()
@@ -133,10 +142,17 @@ fn a_case_figure_equals_the_plain_simulations_report() {
             .find(|b| b["lower_hz"].as_f64().unwrap() <= 8.0 && 8.0 < b["upper_hz"].as_f64().unwrap())
             .unwrap()
             .clone();
-        assert_eq!(num(&row[6]), band["rms"].as_f64().unwrap(), "{row:?}");
-        assert_eq!(num(&row[7]), signal("travel")["peaks"]["rms"].as_f64().unwrap(), "{row:?}");
-        assert_eq!(num(&row[8]), r["comfort"][0]["a_w"].as_f64().unwrap(), "{row:?}");
-        assert_eq!(num(&row[9]), r["vibration_total"].as_f64().unwrap(), "{row:?}");
+        assert!(same(&row[6], &band["rms"]), "{row:?}");
+        let bands = std::fs::read_to_string(plain.join("ride_bands.csv")).unwrap();
+        let line = bands
+            .lines()
+            .map(|l| l.split(',').collect::<Vec<_>>())
+            .find(|c| c[0] == "az" && c[2].parse::<f64>().is_ok_and(|lo| lo <= 8.0) && c[3].parse::<f64>().is_ok_and(|hi| 8.0 < hi))
+            .unwrap();
+        assert_eq!(row[6], line[4], "{row:?}");
+        assert!(same(&row[7], &signal("travel")["peaks"]["rms"]), "{row:?}");
+        assert!(same(&row[8], &r["comfort"][0]["a_w"]), "{row:?}");
+        assert!(same(&row[9], &r["vibration_total"]), "{row:?}");
         assert_eq!(row[10], r["comfort_reaction"].as_str().unwrap(), "{row:?}");
     }
     // The comfort reaction is text: no envelope line; a string column in the Arrow file.
