@@ -73,8 +73,11 @@ fn curves(svg: &str) -> Vec<Vec<(f64, f64)>> {
         .filter(|t| t.split('>').next().is_some_and(|a| a.contains("stroke=\"#1F77B4\"")))
         .filter_map(|t| {
             let pts = t.split("points=\"").nth(1)?.split('"').next()?;
-            let v: Vec<(f64, f64)> =
-                pts.split_whitespace().filter_map(|p| p.split_once(',')).filter_map(|(x, y)| Some((x.parse().ok()?, y.parse().ok()?))).collect();
+            let v: Vec<(f64, f64)> = pts
+                .split_whitespace()
+                .filter_map(|p| p.split_once(','))
+                .filter_map(|(x, y)| Some((x.parse().ok()?, y.parse().ok()?)))
+                .collect();
             (v.len() >= 2).then_some(v)
         })
         .collect()
@@ -132,7 +135,10 @@ fn a_grid_over_one_parameter_is_a_line_at_the_closed_form() {
     }
     // One curve through the points: a polyline of the grid's line, through every marker.
     let lines = curves(&svg);
-    assert!(lines.iter().any(|l| points.iter().all(|p| l.iter().any(|q| (q.0 - p.0).abs() <= 1.0 && (q.1 - p.1).abs() <= 1.0))), "{lines:?}");
+    assert!(
+        lines.iter().any(|l| points.iter().all(|p| l.iter().any(|q| (q.0 - p.0).abs() <= 1.0 && (q.1 - p.1).abs() <= 1.0))),
+        "{lines:?}"
+    );
 }
 
 /// Sampled cases (Monte Carlo over k and m) are a scatter in one panel per parameter: every

@@ -65,7 +65,10 @@ fn a_swept_argument_builds_each_value_once_and_equals_its_variant() {
     let out = d.join("sweep");
     let msg = run(&["sweep", f.to_str().unwrap(), "--analysis", "counts", "-o", out.to_str().unwrap(), "--backend", "interp"]);
     assert!(msg.contains("3 builds of the model, one per distinct value of its swept arguments"), "{msg}");
-    assert!(msg.contains("Osc (2 cases") && msg.contains("Osc(springs = 2) (4 cases") && msg.contains("Osc(springs = 4) (2 cases"), "{msg}");
+    assert!(
+        msg.contains("Osc (2 cases") && msg.contains("Osc(springs = 2) (4 cases") && msg.contains("Osc(springs = 4) (2 cases"),
+        "{msg}"
+    );
     let t = rows(&out.join("counts.csv"));
     assert_eq!(t[0], ["case", "name", "k [N/m]", "springs", "mid [m]", "last [m]", "low [m]", "status"]);
     assert_eq!(t.len(), 9);
@@ -131,6 +134,6 @@ sweep c on ring {
     assert!(!o.status.success());
     assert_eq!(err.matches("error[E0712]").count(), 2, "{err}");
     assert!(err.contains("argument `damped` of model `Osc` is a boolean"), "{err}");
-    assert!(err.contains("argument `springs` of model `Osc` is a number"), "{err}");
+    assert!(err.contains("argument `springs` of model `Osc` is a dimensionless number"), "{err}");
     assert!(err.contains("error[E0309]"), "{err}");
 }

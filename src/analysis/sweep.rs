@@ -243,9 +243,9 @@ fn figure(r: &SimReport, f: &ReportFigure) -> Cell {
     Cell::Number(match f {
         ReportFigure::Rms(c) => signal(c).map_or(f64::NAN, |g| g.peaks.rms),
         ReportFigure::Mean(c) => signal(c).map_or(f64::NAN, |g| g.peaks.mean),
-        ReportFigure::BandRms(c, hz) => signal(c)
-            .and_then(|g| g.bands.iter().find(|b| b.lower_hz <= *hz && *hz < b.upper_hz))
-            .map_or(f64::NAN, |b| b.rms),
+        ReportFigure::BandRms(c, hz) => {
+            signal(c).and_then(|g| g.bands.iter().find(|b| b.lower_hz <= *hz && *hz < b.upper_hz)).map_or(f64::NAN, |b| b.rms)
+        }
         ReportFigure::Aw(axis, _) => r.comfort.iter().find(|x| x.axis == axis.to_string()).map_or(f64::NAN, |x| x.a_w),
         ReportFigure::VibrationTotal => r.vibration_total.unwrap_or(f64::NAN),
         ReportFigure::Comfort => return r.comfort_reaction.clone().map_or(Cell::Number(f64::NAN), Cell::Text),
@@ -256,7 +256,8 @@ fn figure(r: &SimReport, f: &ReportFigure) -> Cell {
 /// comfort axis (a_v is over all of them); none when they read no figure.
 fn report_for(s: &hir::Sweep, sim: &hir::Simulate) -> Option<hir::Report> {
     let r = sim.report.as_ref()?;
-    let figures: Vec<&ReportFigure> = s.results.iter().filter_map(|x| if let SweepQuantity::Report(f) = &x.quantity { Some(f) } else { None }).collect();
+    let figures: Vec<&ReportFigure> =
+        s.results.iter().filter_map(|x| if let SweepQuantity::Report(f) = &x.quantity { Some(f) } else { None }).collect();
     if figures.is_empty() {
         return None;
     }
@@ -334,9 +335,11 @@ impl SimRun {
         let report = report_for(s, sim);
         let mut record = |name: &str, span| {
             let Some(k) = b.system.columns.iter().position(|col| col.name == name) else {
-                return Err(one(
-                    Diagnostic::error(Code::InternalError, format!("a sweep's result reads `{name}`, no column of the model")).at(span, "here")
-                ));
+                return Err(one(Diagnostic::error(
+                    Code::InternalError,
+                    format!("a sweep's result reads `{name}`, no column of the model"),
+                )
+                .at(span, "here")));
             };
             Ok(columns.iter().position(|&x| x == k).unwrap_or_else(|| {
                 columns.push(k);
@@ -358,7 +361,6 @@ impl SimRun {
 }
 
 impl Runner {
-
     /// Runs case `k`, writing its history under `histories` when asked; with the seconds
     /// its solver took (integration or equilibrium iterations).
     fn case(&self, c: &Compiled, s: &hir::Sweep, k: usize, histories: Option<&Path>) -> (CaseResult, f64) {
@@ -381,7 +383,11 @@ impl Runner {
                 *solve = report.wall_time_s;
                 Ok(s.results
                     .iter()
-                    .map(|r| Cell::Number(report.outputs.iter().find(|q| Some(q.name.as_str()) == r.quantity.column()).map_or(f64::NAN, |q| q.value)))
+                    .map(|r| {
+                        Cell::Number(
+                            report.outputs.iter().find(|q| Some(q.name.as_str()) == r.quantity.column()).map_or(f64::NAN, |q| q.value),
+                        )
+                    })
                     .collect())
             }
             Runner::Simulate(runs) => {
@@ -545,11 +551,19 @@ pub fn run(c: &Compiled, analysis: usize, opts: &RunOptions) -> Result<SweepOutc
                 .iter()
                 .zip(runs)
                 .map(|(v, r)| {
-                    let n = s.cases.iter().filter(|k| k.values[s.params.len()..].iter().zip(&v.values).all(|(a, b)| a.to_bits() == b.to_bits())).count();
+                    let n = s
+                        .cases
+                        .iter()
+                        .filter(|k| k.values[s.params.len()..].iter().zip(&v.values).all(|(a, b)| a.to_bits() == b.to_bits()))
+                        .count();
                     format!("{} ({n} cases, built in {:.2} s)", v.display, r.build_s)
                 })
                 .collect();
-            lines.push(format!("    {} builds of the model, one per distinct value of its swept arguments: {}", runs.len(), each.join(", ")));
+            lines.push(format!(
+                "    {} builds of the model, one per distinct value of its swept arguments: {}",
+                runs.len(),
+                each.join(", ")
+            ));
         }
     }
     if !todo.is_empty() {
@@ -780,7 +794,13 @@ fn plots(c: &Compiled, a: &hir::Analysis, s: &hir::Sweep) -> Plots {
 
 /// Stages the envelope, the Arrow copy of a table and, with `plot = true`, each numeric
 /// result's plot `DIR/NAME_RESULT.svg`/`.png` in `batch`; their paths.
-fn finish_into(batch: &mut crate::post::files::Batch, dir: &Path, name: &str, rows: &table::Rows, plots: &Plots) -> std::io::Result<Vec<PathBuf>> {
+fn finish_into(
+    batch: &mut crate::post::files::Batch,
+    dir: &Path,
+    name: &str,
+    rows: &table::Rows,
+    plots: &Plots,
+) -> std::io::Result<Vec<PathBuf>> {
     let envelope = batch.write(&dir.join(format!("{name}_envelope.csv")), rows.envelope_csv().as_bytes())?;
     let ipc = rows.arrow_ipc().map_err(std::io::Error::other)?;
     let arrow = batch.write(&dir.join(format!("{name}.arrow")), &ipc)?;

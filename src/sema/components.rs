@@ -413,7 +413,12 @@ impl<'a> Elaborator<'a> {
     /// The arguments written after a model's name (`Aircraft(modes = 2)`), evaluated, each
     /// named (a positional one by the model's argument in its place), with its text shown in
     /// the variant's name.
-    pub(super) fn evaluated_arguments(&mut self, decl: &'a ast::ModelDecl, args: Option<&'a [ast::Arg]>, from: usize) -> R<Vec<(CallArg, String)>> {
+    pub(super) fn evaluated_arguments(
+        &mut self,
+        decl: &'a ast::ModelDecl,
+        args: Option<&'a [ast::Arg]>,
+        from: usize,
+    ) -> R<Vec<(CallArg, String)>> {
         let cx = Cx::file(from);
         let mut vals = Vec::new();
         for (i, a) in args.unwrap_or(&[]).iter().enumerate() {

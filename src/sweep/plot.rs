@@ -90,7 +90,13 @@ fn curve_name(params: &[Quantity], j: usize, case: &[f64], result: &str) -> Stri
         .zip(case)
         .enumerate()
         .filter(|&(i, _)| i != j)
-        .map(|(_, (p, v))| if p.unit.is_empty() || p.unit == "1" { format!("{} = {}", p.name, fmt_f64(*v)) } else { format!("{} = {} {}", p.name, fmt_f64(*v), p.unit) })
+        .map(|(_, (p, v))| {
+            if p.unit.is_empty() || p.unit == "1" {
+                format!("{} = {}", p.name, fmt_f64(*v))
+            } else {
+                format!("{} = {} {}", p.name, fmt_f64(*v), p.unit)
+            }
+        })
         .collect();
     if others.is_empty() {
         result.to_string()
@@ -111,10 +117,8 @@ mod tests {
     /// (sorted by k), the panel of `m` one per stiffness; a failed case (NaN) is left out.
     #[test]
     fn a_grid_is_drawn_as_curves_over_each_parameter() {
-        let cases: Vec<Vec<f64>> = [(100.0, 1.0), (100.0, 2.0), (200.0, 1.0), (200.0, 2.0), (400.0, 1.0), (400.0, 2.0)]
-            .iter()
-            .map(|&(k, m)| vec![k, m])
-            .collect();
+        let cases: Vec<Vec<f64>> =
+            [(100.0, 1.0), (100.0, 2.0), (200.0, 1.0), (200.0, 2.0), (400.0, 1.0), (400.0, 2.0)].iter().map(|&(k, m)| vec![k, m]).collect();
         let values = [1.0, 2.0, 3.0, f64::NAN, 5.0, 6.0];
         let c = chart("stiff", &[q("k", "N/m"), q("m", "kg")], &q("peak", "m"), &cases, &values, true);
         assert_eq!(c.panels.len(), 2);
@@ -138,6 +142,9 @@ mod tests {
         let p = &c.panels[0];
         assert_eq!(p.y_label, "ratio");
         assert_eq!(p.series.len(), 1);
-        assert_eq!((p.series[0].x.clone(), p.series[0].y.clone(), p.series[0].style), (vec![0.3, 0.1, 0.2], vec![3.0, 1.0, 2.0], Style::Markers));
+        assert_eq!(
+            (p.series[0].x.clone(), p.series[0].y.clone(), p.series[0].style),
+            (vec![0.3, 0.1, 0.2], vec![3.0, 1.0, 2.0], Style::Markers)
+        );
     }
 }

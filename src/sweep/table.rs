@@ -177,7 +177,12 @@ mod tests {
     use super::*;
 
     fn layout() -> Layout {
-        Layout { header: ["case", "name", "k [N/m]", "peak [m]", "status"].map(String::from).to_vec(), params: 1, results: 1, text: Vec::new() }
+        Layout {
+            header: ["case", "name", "k [N/m]", "peak [m]", "status"].map(String::from).to_vec(),
+            params: 1,
+            results: 1,
+            text: Vec::new(),
+        }
     }
 
     /// A cut last row is dropped and the table continues after the complete rows; a table of

@@ -3,9 +3,9 @@
 //! quantities of the result table, resolved against the base analysis' model.
 
 use crate::diag::{did_you_mean, Code, Diagnostic};
+use crate::sema::eval::CallArg;
 use crate::sema::eval::{Cx, Elaborator, Reported, R};
 use crate::sema::hir::{self, AnalysisKind, SweepCase};
-use crate::sema::eval::CallArg;
 use crate::sema::units::Dim;
 use crate::sema::value::Value;
 use crate::source::Span;
@@ -144,13 +144,15 @@ impl<'a> Elaborator<'a> {
                     .hint("e.g. `results = { peak = max(strut_force), t_peak = time_of_max(strut_force), rest = final(z) }`"),
             )),
         };
-        let mut flag = |key: &str| match props.get(key) {
-            None => Ok(false),
-            Some((_, h)) => match &h.kind {
-                ExprKind::Bool(b) => Ok(*b),
-                _ => Err(self.error(Diagnostic::error(Code::TypeMismatch, format!("`{key}` is `true` or `false`")).at(h.span, "not a boolean"))),
-            },
-        };
+        let mut flag =
+            |key: &str| match props.get(key) {
+                None => Ok(false),
+                Some((_, h)) => match &h.kind {
+                    ExprKind::Bool(b) => Ok(*b),
+                    _ => Err(self
+                        .error(Diagnostic::error(Code::TypeMismatch, format!("`{key}` is `true` or `false`")).at(h.span, "not a boolean"))),
+                },
+            };
         let histories = flag("histories");
         let plot = flag("plot");
         if histories == Ok(true) && !matches!(self.analyses[base].kind, AnalysisKind::Simulate(_)) {
@@ -164,7 +166,8 @@ impl<'a> Elaborator<'a> {
         else {
             return Err(Reported);
         };
-        let variants = if swept_arguments.is_empty() { Vec::new() } else { self.sweep_variants(m, base, &params, &swept_arguments, &cases)? };
+        let variants =
+            if swept_arguments.is_empty() { Vec::new() } else { self.sweep_variants(m, base, &params, &swept_arguments, &cases)? };
         let arguments = swept_arguments.into_iter().map(|a| a.argument).collect();
         let base_kind = Box::new(self.analyses[base].kind.clone());
         Ok(hir::Sweep { base, base_kind, params, design, cases, results, histories, plot, arguments, variants })
@@ -291,7 +294,8 @@ impl<'a> Elaborator<'a> {
                     Ok((a, v)) => {
                         if arguments.iter().any(|x| x.argument.name == name.name) {
                             self.error(
-                                Diagnostic::error(Code::DuplicateProperty, format!("`{}` is swept twice", name.name)).at(name.span, "again here"),
+                                Diagnostic::error(Code::DuplicateProperty, format!("`{}` is swept twice", name.name))
+                                    .at(name.span, "again here"),
                             );
                             failed = true;
                         }
@@ -325,8 +329,13 @@ impl<'a> Elaborator<'a> {
         }
         // The design runs over the fields in their written order; each case's values are then
         // the parameters' followed by the arguments'.
-        let written: Vec<Vec<f64>> =
-            place.iter().map(|p| match *p { Ok(i) => axes[i].clone(), Err(i) => arg_axes[i].clone() }).collect();
+        let written: Vec<Vec<f64>> = place
+            .iter()
+            .map(|p| match *p {
+                Ok(i) => axes[i].clone(),
+                Err(i) => arg_axes[i].clone(),
+            })
+            .collect();
         let order = |values: Vec<f64>| -> Vec<f64> {
             let mut out = vec![0.0; values.len()];
             let np = params.len();
@@ -350,7 +359,10 @@ impl<'a> Elaborator<'a> {
             }
             let cases = design::grid(&axes)
                 .into_iter()
-                .map(|(idx, values)| SweepCase { name: idx.iter().map(|i| (i + 1).to_string()).collect::<Vec<_>>().join("."), values: order(values) })
+                .map(|(idx, values)| SweepCase {
+                    name: idx.iter().map(|i| (i + 1).to_string()).collect::<Vec<_>>().join("."),
+                    values: order(values),
+                })
                 .collect();
             return Ok((params, arguments, cases));
         }
@@ -366,8 +378,7 @@ impl<'a> Elaborator<'a> {
                 .hint("case i takes the i-th value of every parameter; for every combination write `grid`"),
             ));
         }
-        let cases =
-            (0..n).map(|i| SweepCase { name: (i + 1).to_string(), values: order(axes.iter().map(|a| a[i]).collect()) }).collect();
+        let cases = (0..n).map(|i| SweepCase { name: (i + 1).to_string(), values: order(axes.iter().map(|a| a[i]).collect()) }).collect();
         Ok((params, arguments, cases))
     }
 
@@ -506,10 +517,13 @@ impl<'a> Elaborator<'a> {
         let any_bool = literals.iter().any(Option::is_some);
         let wrong = |el: &mut Self, what: &str, want: &str, example: &str| {
             el.error(
-                Diagnostic::error(Code::SweepArgumentType, format!("argument `{}` of model `{model}` is {what}; these values are not", name.name))
-                    .at(value.span, format!("not {want}"))
-                    .note("each value of a compile-time argument is a build of the model, with the value in place of the default")
-                    .hint(format!("give {want}: `{} = {example}`", name.name)),
+                Diagnostic::error(
+                    Code::SweepArgumentType,
+                    format!("argument `{}` of model `{model}` is {what}; these values are not", name.name),
+                )
+                .at(value.span, format!("not {want}"))
+                .note("each value of a compile-time argument is a build of the model, with the value in place of the default")
+                .hint(format!("give {want}: `{} = {example}`", name.name)),
             )
         };
         match current {
@@ -518,24 +532,38 @@ impl<'a> Elaborator<'a> {
                     return Err(wrong(self, "a boolean", "booleans", "[false, true]"));
                 }
                 let values = literals.into_iter().map(|b| if b == Some(true) { 1.0 } else { 0.0 }).collect();
-                Ok((SweptArgument { argument: hir::SweepArgument { name: name.name.clone(), unit: String::new() }, boolean: true, dim: Dim::NONE, span: name.span }, values))
+                Ok((
+                    SweptArgument {
+                        argument: hir::SweepArgument { name: name.name.clone(), unit: String::new() },
+                        boolean: true,
+                        dim: Dim::NONE,
+                        span: name.span,
+                    },
+                    values,
+                ))
             }
             Some(Value::Num(_, dim)) => {
                 if any_bool {
-                    let (what, example) = if dim == Dim::NONE { ("a number", "[2, 4, 6]".to_string()) } else { ("a quantity", format!("[1, 2] {}", dim.si_unit())) };
-                    return Err(wrong(self, &format!("{what} ({})", dim.describe()), "numbers", &example));
+                    let example = if dim == Dim::NONE { "[2, 4, 6]".to_string() } else { format!("[1, 2] {}", dim.si_unit()) };
+                    return Err(wrong(self, &dim.describe(), "numbers", &example));
                 }
                 let values = self.sweep_values(value, dim, name.span, cx)?;
                 let unit = if dim == Dim::NONE { String::new() } else { dim.si_unit() };
-                Ok((SweptArgument { argument: hir::SweepArgument { name: name.name.clone(), unit }, boolean: false, dim, span: name.span }, values))
+                Ok((
+                    SweptArgument { argument: hir::SweepArgument { name: name.name.clone(), unit }, boolean: false, dim, span: name.span },
+                    values,
+                ))
             }
             other => {
                 let what = other.map_or("not known".to_string(), |v| v.describe());
                 Err(self.error(
-                    Diagnostic::error(Code::SweepArgumentType, format!("argument `{}` of model `{model}` is {what}, which a sweep cannot vary", name.name))
-                        .at(name.span, "not a number or a boolean")
-                        .note("a sweep varies compile-time arguments that are numbers (mesh sizes, mode counts) or booleans")
-                        .hint(format!("declare one analysis per value: `simulate s2 on {model}({} = …)`", name.name)),
+                    Diagnostic::error(
+                        Code::SweepArgumentType,
+                        format!("argument `{}` of model `{model}` is {what}, which a sweep cannot vary", name.name),
+                    )
+                    .at(name.span, "not a number or a boolean")
+                    .note("a sweep varies compile-time arguments that are numbers (mesh sizes, mode counts) or booleans")
+                    .hint(format!("declare one analysis per value: `simulate s2 on {model}({} = …)`", name.name)),
                 ))
             }
         }
@@ -545,20 +573,31 @@ impl<'a> Elaborator<'a> {
     /// the arguments' values (in the order the cases meet them) the model built with them —
     /// the base analysis' own arguments kept for the others — and the base analysis
     /// elaborated on it. Only a simulation's arguments are swept (E0222 otherwise).
-    fn sweep_variants(&mut self, m: usize, base: usize, params: &[usize], arguments: &[SweptArgument], cases: &[SweepCase]) -> R<Vec<hir::SweepVariant>> {
+    fn sweep_variants(
+        &mut self,
+        m: usize,
+        base: usize,
+        params: &[usize],
+        arguments: &[SweptArgument],
+        cases: &[SweepCase],
+    ) -> R<Vec<hir::SweepVariant>> {
         let base_name = self.analyses[base].name.clone();
         let base_span = self.analyses[base].span;
         if !matches!(self.analyses[base].kind, AnalysisKind::Simulate(_)) {
             return Err(self.error(
-                Diagnostic::error(Code::SweepBase, format!("`{base_name}` is not a simulation: this version sweeps compile-time arguments of simulations only"))
-                    .at(arguments[0].span, "a compile-time argument")
-                    .also(base_span, "the analysis the sweep runs")
-                    .hint("declare one analysis per value of the argument and sweep each"),
+                Diagnostic::error(
+                    Code::SweepBase,
+                    format!("`{base_name}` is not a simulation: this version sweeps compile-time arguments of simulations only"),
+                )
+                .at(arguments[0].span, "a compile-time argument")
+                .also(base_span, "the analysis the sweep runs")
+                .hint("declare one analysis per value of the argument and sweep each"),
             ));
         }
         let modules = self.modules;
         let (mmod, decl) = (self.models[m].module, self.models[m].decl);
-        let Some(item) = modules[mmod].ast.items.iter().position(|it| matches!(it, ast::Item::Model(d) if d.name.span == decl.name.span)) else {
+        let Some(item) = modules[mmod].ast.items.iter().position(|it| matches!(it, ast::Item::Model(d) if d.name.span == decl.name.span))
+        else {
             return Err(Reported);
         };
         let found = modules.iter().enumerate().find_map(|(i, md)| {

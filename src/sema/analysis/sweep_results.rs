@@ -167,7 +167,8 @@ impl<'a> Elaborator<'a> {
         let given = args.map_or(0, <[ast::Arg]>::len);
         if given != takes || args.is_some_and(|a| a.iter().any(|a| a.name.is_some())) || (takes == 0 && args.is_some()) {
             return Err(self.error(
-                Diagnostic::error(Code::BadArguments, format!("`report.{}` is written `{form}`", figure.name)).at(q.span, "wrong arguments"),
+                Diagnostic::error(Code::BadArguments, format!("`report.{}` is written `{form}`", figure.name))
+                    .at(q.span, "wrong arguments"),
             ));
         }
         let args = args.unwrap_or(&[]);
@@ -178,7 +179,11 @@ impl<'a> Elaborator<'a> {
                 Diagnostic::error(Code::SweepReportFigure, what)
                     .at(span, "not a comfort axis of the report")
                     .also(report.span, "this report")
-                    .note(if given_axes.is_empty() { "the report has no `comfort` axes".to_string() } else { format!("its comfort axes: {given_axes}") })
+                    .note(if given_axes.is_empty() {
+                        "the report has no `comfort` axes".to_string()
+                    } else {
+                        format!("its comfort axes: {given_axes}")
+                    })
                     .hint("name the accelerations ISO 2631-1 weights in the report: `comfort = { z = seat_az }`"),
             )
         };
@@ -186,10 +191,13 @@ impl<'a> Elaborator<'a> {
             "a_w" => {
                 let e = &args[0].value;
                 let axis = match &e.kind {
-                    ExprKind::Path(p) if p.len() == 1 && ["x", "y", "z"].contains(&p[0].name.as_str()) => p[0].name.chars().next().unwrap_or('z'),
+                    ExprKind::Path(p) if p.len() == 1 && ["x", "y", "z"].contains(&p[0].name.as_str()) => {
+                        p[0].name.chars().next().unwrap_or('z')
+                    }
                     _ => {
                         return Err(self.error(
-                            Diagnostic::error(Code::BadArguments, "`report.a_w` takes a comfort axis: `x`, `y` or `z`").at(e.span, "not an axis"),
+                            Diagnostic::error(Code::BadArguments, "`report.a_w` takes a comfort axis: `x`, `y` or `z`")
+                                .at(e.span, "not an axis"),
                         ))
                     }
                 };
@@ -200,7 +208,11 @@ impl<'a> Elaborator<'a> {
             }
             "vibration_total" | "comfort" => {
                 if given_axes.is_empty() {
-                    return Err(no_comfort(self, q.span, format!("`report.{}` needs the report's comfort axes; the report of `{base_name}` has none", figure.name)));
+                    return Err(no_comfort(
+                        self,
+                        q.span,
+                        format!("`report.{}` needs the report's comfort axes; the report of `{base_name}` has none", figure.name),
+                    ));
                 }
                 Ok(if figure.name == "comfort" { ReportFigure::Comfort } else { ReportFigure::VibrationTotal })
             }
@@ -208,12 +220,15 @@ impl<'a> Elaborator<'a> {
                 let e = &args[0].value;
                 let written: String = self.sources.snippet(e.span).chars().filter(|c| !c.is_whitespace()).collect();
                 if !report.signals.contains(&written) {
-                    let mut d = Diagnostic::error(Code::SweepReportFigure, format!("`{written}` is not a signal of the report of `{base_name}`"))
-                        .at(e.span, "not analysed by the report")
-                        .also(report.span, "this report")
-                        .note(format!("the report's signals: {}", report.signals.join(", ")));
-                    d = d.maybe_hint(did_you_mean(&written, report.signals.iter().map(|s| s.as_str())).map(|s| format!("did you mean `{s}`?")));
-                    d = d.hint(format!("or add `{written}` to the report's `signals`"));
+                    let mut d =
+                        Diagnostic::error(Code::SweepReportFigure, format!("`{written}` is not a signal of the report of `{base_name}`"))
+                            .at(e.span, "not analysed by the report")
+                            .also(report.span, "this report")
+                            .note(format!("the report's signals: {}", report.signals.join(", ")));
+                    d = match did_you_mean(&written, report.signals.iter().map(|s| s.as_str())) {
+                        Some(s) => d.hint(format!("did you mean `{s}`? or add `{written}` to the report's `signals`")),
+                        None => d.hint(format!("add `{written}` to the report's `signals`")),
+                    };
                     return Err(self.error(d));
                 }
                 Ok(match figure.name.as_str() {
@@ -226,7 +241,8 @@ impl<'a> Elaborator<'a> {
                         let hz = self.expect_constant(&[n], f.span, "a band's frequency")?[0];
                         if !(hz.is_finite() && hz > 0.0) {
                             return Err(self.error(
-                                Diagnostic::error(Code::BadArguments, format!("a band's frequency is positive, not {hz} Hz")).at(f.span, "not a frequency"),
+                                Diagnostic::error(Code::BadArguments, format!("a band's frequency is positive, not {hz} Hz"))
+                                    .at(f.span, "not a frequency"),
                             ));
                         }
                         ReportFigure::BandRms(written, hz)
