@@ -89,9 +89,12 @@ fn axis(ticks: &[(f64, f64)]) -> impl Fn(f64) -> f64 {
     move |px| a.1 + (px - a.0) * (b.1 - a.1) / (b.0 - a.0)
 }
 
+/// An axis' tick labels: (pixel, value).
+type Ticks = Vec<(f64, f64)>;
+
 /// The ticks of a lone panel: x labels (centred, on the lowest row of numbers) and y labels
 /// (right-aligned), as (pixel, value).
-fn ticks(svg: &str) -> (Vec<(f64, f64)>, Vec<(f64, f64)>) {
+fn ticks(svg: &str) -> (Ticks, Ticks) {
     let t = texts(svg);
     let numbers: Vec<(f64, f64, String, f64)> =
         t.iter().filter_map(|(x, y, a, s)| Some((*x, *y, a.clone(), s.parse::<f64>().ok()?))).collect();

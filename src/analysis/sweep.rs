@@ -355,7 +355,6 @@ impl SimRun {
                 record(c, rep.span)?;
             }
         }
-        drop(record);
         Ok(SimRun { analysis: base, built: own.map(Box::new), code, params, columns, at, report, build_s })
     }
 }

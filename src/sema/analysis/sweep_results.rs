@@ -156,7 +156,7 @@ impl<'a> Elaborator<'a> {
                 Diagnostic::error(Code::SweepReportFigure, format!("`{}` reads the report of `{base_name}`, which has none", self.sources.snippet(q.span)))
                     .at(q.span, "a report figure")
                     .also(base_span, format!("this {kind} has no `report {{ … }}`"))
-                    .hint(format!("add the report to the simulation: `report {{ signals = [SIGNAL], comfort = {{ z = SIGNAL }} }}`; the sweep computes it for every case as `mbdc sim` does")),
+                    .hint("add the report to the simulation: `report { signals = [SIGNAL], comfort = { z = SIGNAL } }`; the sweep computes it for every case as `mbdc sim` does"),
             ));
         };
         let takes = match figure.name.as_str() {
