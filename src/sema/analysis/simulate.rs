@@ -2,10 +2,12 @@
 //! `report { … }` of spectra and peaks.
 
 use crate::diag::{did_you_mean, Code, Diagnostic};
+use crate::kinds::JointKind;
 use crate::sema::eval::{Cx, Elaborator, Reported, R};
 use crate::sema::hir::{self, Method, SolverSettings};
 use crate::sema::model::Props;
 use crate::sema::units::Dim;
+use crate::sema::value::{Entity, Value};
 use crate::source::Span;
 use crate::syntax::ast::{self, ExprKind, StmtKind};
 
@@ -350,7 +352,7 @@ impl<'a> Elaborator<'a> {
                     failed = true;
                     continue;
                 };
-                let crate::sema::value::Value::Entity(crate::sema::value::Entity::Joint(j)) = v else {
+                let Value::Entity(Entity::Joint(j)) = v else {
                     self.error(
                         Diagnostic::error(Code::WrongKind, format!("`turning` names joints, found {}", v.describe()))
                             .at(it.span, "not a joint")
@@ -360,10 +362,7 @@ impl<'a> Elaborator<'a> {
                     continue;
                 };
                 let joint = self.joint(m, j)?;
-                let single = matches!(
-                    joint.kind,
-                    crate::kinds::JointKind::Revolute | crate::kinds::JointKind::Prismatic | crate::kinds::JointKind::Screw
-                );
+                let single = matches!(joint.kind, JointKind::Revolute | JointKind::Prismatic | JointKind::Screw);
                 if !single || joint.driven.is_some() {
                     self.error(
                         Diagnostic::error(
