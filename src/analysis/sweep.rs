@@ -328,7 +328,12 @@ impl SimRun {
             Some(v) => v,
             None => built(c, &base)?,
         };
+        let mut bar = super::progress::Steps::spinner(
+            opts.progress && opts.backend != crate::backend::Backend::Interp,
+            &format!("{}: compiling the equations", base.name),
+        );
         let code = simulate::case_code(&base, sim, b, opts.backend)?;
+        bar.finish();
         let build_s = clock.elapsed().as_secs_f64();
         let hm = &c.program.models[base.model];
         let mut columns = if s.histories { simulate::record_columns(b, hm, sim) } else { Vec::new() };
