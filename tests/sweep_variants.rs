@@ -4,17 +4,13 @@
 mod common;
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 fn mbdc(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_mbdc")).args(args).current_dir(common::root()).output().expect("run mbdc")
+    common::mbdc(args)
 }
 
 fn tmpdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("mbdc-sweep-variants-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::tmpdir("sweep-variants", name)
 }
 
 fn run(args: &[&str]) -> String {

@@ -76,3 +76,16 @@ impl Rng {
         (-2.0 * a.ln()).sqrt() * (std::f64::consts::TAU * b).cos()
     }
 }
+
+/// Runs the `mbdc` binary with `args` from the repository root.
+pub fn mbdc(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_mbdc")).args(args).current_dir(root()).output().expect("run mbdc")
+}
+
+/// A fresh scratch directory `mbdc-PREFIX-PID-NAME` under the system's temporary directory.
+pub fn tmpdir(prefix: &str, name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("mbdc-{prefix}-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}

@@ -170,23 +170,12 @@ fn the_controlled_turbine_holds_rated_speed_and_power_in_region_three() {
 #[test]
 fn a_free_rotor_starts_on_its_steady_state_at_its_start_rate() {
     let (omega, e, l, m, k, g) = (3.0_f64, 0.5_f64, 2.0_f64, 10.0_f64, 500.0_f64, 9.81_f64);
-    let f = |d: f64| k * d + m * omega * omega * (e + l * d.cos()) * l * d.sin() - m * g * l * d.cos();
-    let (mut lo, mut hi) = (0.0_f64, 1.5_f64);
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if f(mid) > 0.0 {
-            hi = mid
-        } else {
-            lo = mid
-        }
-    }
-    let droop = 0.5 * (lo + hi);
-    let at_rest = {
-        let f0 = |d: f64| k * d - m * g * l * d.cos();
+    // The root of an increasing function on [0, 1.5] rad, by bisection.
+    let bisect = |f: &dyn Fn(f64) -> f64| {
         let (mut lo, mut hi) = (0.0_f64, 1.5_f64);
         for _ in 0..200 {
             let mid = 0.5 * (lo + hi);
-            if f0(mid) > 0.0 {
+            if f(mid) > 0.0 {
                 hi = mid
             } else {
                 lo = mid
@@ -194,6 +183,8 @@ fn a_free_rotor_starts_on_its_steady_state_at_its_start_rate() {
         }
         0.5 * (lo + hi)
     };
+    let droop = bisect(&|d: f64| k * d + m * omega * omega * (e + l * d.cos()) * l * d.sin() - m * g * l * d.cos());
+    let at_rest = bisect(&|d: f64| k * d - m * g * l * d.cos());
     let text = r#"
 model Rotor {
     gravity = [0, 0, -9.81] m/s^2
