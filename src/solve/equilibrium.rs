@@ -50,9 +50,6 @@ pub struct Equilibrium {
     /// Whether the stiffness is positive definite on the motions the constraints allow
     /// (a stable equilibrium), from the reduced tangent stiffness.
     pub stable: bool,
-    /// The held speeds of [`solve_turning`] and the residual r_k along each \[N or N·m\]: the
-    /// load a drive would need to hold the speed (zero for a rotor in torque balance).
-    pub held_loads: Vec<(usize, f64)>,
 }
 
 struct Eval {
@@ -124,8 +121,7 @@ pub fn solve_steady(
 /// [`solve_steady`] with the speeds `held` (indices) turning at their rate in `u` and their
 /// coordinates left where they are: their own balance is dropped (the rotor of a turbine
 /// turning freely at its start speed, whatever its torque balance), the other coordinates
-/// find theirs. The held speeds' residual at the solution is the load that would hold them
-/// (`Equilibrium::held_loads`).
+/// find theirs.
 pub fn solve_turning(
     dy: &mut Dynamics,
     sys: &System,
@@ -297,9 +293,8 @@ fn solve_once(
                 is_stable(&e.k, &g, &rows, nu)
             };
             let residual = free_load(&e);
-            let held_loads = held.iter().map(|&k| (k, e.r[k])).collect();
             let constraint_residual = active.iter().fold(0.0_f64, |m, &i| m.max(e.phi[i].abs()));
-            return Ok(Equilibrium { q, lambda, iterations: it, residual, constraint_residual, stable, held_loads });
+            return Ok(Equilibrium { q, lambda, iterations: it, residual, constraint_residual, stable });
         }
         if it == s.max_iterations {
             break;
