@@ -65,11 +65,15 @@ fn mac(a: &[(f64, f64)], b: &[(f64, f64)]) -> f64 {
     }
 }
 
-/// `blade[2]` → (`blade`, 2): a member of a family of bodies made by a `for` loop.
-fn family(body: &str) -> Option<(&str, &str)> {
-    let open = body.rfind('[')?;
-    let index = body.strip_suffix(']')?.get(open + 1..)?;
-    (!index.is_empty() && index.chars().all(|c| c.is_ascii_digit())).then(|| (&body[..open], index))
+/// `blade[2]` → (`blade[*]`, 2): a member of a family of bodies made by a `for` loop; the
+/// last index names the member, so the bodies of indexed component instances form one too
+/// (`blade[2].beam` → (`blade[*].beam`, 2)).
+fn family(body: &str) -> Option<(String, &str)> {
+    let close = body.rfind(']')?;
+    let open = body[..close].rfind('[')?;
+    let index = &body[open + 1..close];
+    (!index.is_empty() && index.chars().all(|c| c.is_ascii_digit()))
+        .then(|| (format!("{}[*]{}", &body[..open], &body[close + 1..]), index))
 }
 
 /// A coordinate's name without its body's prefix: `blade[0].eta2` → `eta2`.
@@ -126,7 +130,7 @@ fn label(r: &LinearReport, k: usize, group_of: &[String]) -> Track {
                 None
             };
             let share: f64 = members.iter().map(|(_, f)| f).sum();
-            let group = format!("{fam}[*]");
+            let group = fam;
             let what = pattern.map_or(String::new(), |p| format!(" {p}"));
             return Track {
                 label: format!("{group} {own}{what} ({:.0} %)", 100.0 * share),
@@ -161,7 +165,7 @@ pub fn track(
     let speeds_rpm = rotation.then(|| points.iter().map(|(s, _)| *s * 60.0 / (2.0 * std::f64::consts::PI)).collect());
     let first = &points[0].1;
     let n = first.modes.len();
-    let mut families: Vec<(&str, Vec<&str>)> = Vec::new();
+    let mut families: Vec<(String, Vec<&str>)> = Vec::new();
     for (f, i) in group_of.iter().filter_map(|g| family(g)) {
         match families.iter_mut().find(|(x, _)| *x == f) {
             Some((_, members)) if !members.contains(&i) => members.push(i),
@@ -417,9 +421,12 @@ mod tests {
 
     #[test]
     fn blade_families() {
-        assert_eq!(family("blade[12]"), Some(("blade", "12")));
+        assert_eq!(family("blade[12]"), Some(("blade[*]".to_string(), "12")));
+        assert_eq!(family("blade[2].beam"), Some(("blade[*].beam".to_string(), "2")));
+        assert_eq!(family("rotor[1].blade[2]"), Some(("rotor[1].blade[*]".to_string(), "2")));
         assert_eq!(family("blade"), None);
         assert_eq!(family("blade[i]"), None);
+        assert_eq!(family("blade[0]x]"), None);
         assert_eq!(within("blade[0].eta2", "blade[0]"), "eta2");
         assert_eq!(within("pitch[0]", "blade[0]"), "pitch[0]");
     }

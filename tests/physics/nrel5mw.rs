@@ -66,7 +66,7 @@ fn modes() -> Vec<Mode> {
     let groups: Vec<String> = r.states[..n].iter().map(|st| group(&st.name)).collect();
     let out = |name: &str| r.outputs.iter().position(|o| o.name == name).unwrap_or_else(|| panic!("no output {name}"));
     let (fa, ss) = (out("tower_top_disp.x"), out("tower_top_disp.y"));
-    let tips: Vec<(usize, usize)> = (0..3).map(|b| (out(&format!("tip[{b}].z")), out(&format!("tip[{b}].y")))).collect();
+    let tips: Vec<(usize, usize)> = (0..3).map(|b| (out(&format!("blade[{b}].tip.z")), out(&format!("blade[{b}].tip.y")))).collect();
     r.modes
         .iter()
         .map(|m| {

@@ -252,3 +252,45 @@ fn a_pitched_blade_on_a_locked_bearing_flaps_at_the_cantilever_frequency() {
         assert!((angle[k] - want).abs() < 1e-9, "pitch at {t} s: {} vs {want}", angle[k]);
     }
 }
+
+/// A `PitchedBlade` with `actuator = true` is a position servo on its bearing: with the
+/// blade's flap modes only (the torsion modes, 11 Hz here, left out; the flap modes of a beam
+/// along its pitch axis do not couple with the turn about it), the pitch angle θ obeys
+/// J θ̈ + c θ̇ + k (θ − θ_c) = 0 with J the blade's polar mass moment ∫ Jx dx = 0.5 kg·m ×
+/// 10 m = 5 kg·m² (consistent beam mass matrices integrate it exactly). A step command θ_c =
+/// 0.1 rad from rest at ω = 2π·5 rad/s, ζ = 0.4 is the underdamped step response
+/// θ_c [1 − e^(−ζωt) (cos ω_d t + ζ/√(1−ζ²) sin ω_d t)], ω_d = ω √(1−ζ²), and the servo's
+/// moment (`pitch_moment`) is J θ̈. DOP853 at rtol 1e-10 holds the angle to 1e-8 of θ_c.
+#[test]
+fn a_pitched_blade_on_an_actuator_follows_a_step_as_a_second_order_servo() {
+    let (j, w, zeta, cmd) = (5.0_f64, 2.0 * std::f64::consts::PI * 5.0, 0.4_f64, 0.1_f64);
+    let (k, c) = (j * w * w, 2.0 * zeta * j * w);
+    let text = format!(
+        r#"
+        use std::rotor::PitchedBlade
+        model Servo {{
+            gravity = [0, 0, 0] m/s^2
+            param command = {cmd} rad
+            instance b = PitchedBlade(hub = ground, at = [0, 0, 0] m, length = 10 m, section = {BLADE_SECTION},
+                                      elements = 6, mode_count = 2, damping = 0, pitch = command, actuator = true,
+                                      actuator_stiffness = {k} N*m/rad, actuator_damping = {c} N*m*s/rad,
+                                      initial_pitch = 0 rad)
+        }}
+        simulate step on Servo {{ duration = 0.5 s, rtol = 1e-10, atol = 1e-12, record every 5 ms {{ b.pitch_angle, b.pitch_moment }} }}
+        "#
+    );
+    let s = common::compile_text(&text);
+    let (tr, _) = mbdc::analysis::simulate(&s, 0, Backend::Interp).unwrap();
+    assert!(tr.error.is_none(), "{:?}", tr.error);
+    let (angle, moment) = (common::col(&tr, "b.pitch_angle"), common::col(&tr, "b.pitch_moment"));
+    let wd = w * (1.0 - zeta * zeta).sqrt();
+    for (n, t) in tr.times.iter().enumerate() {
+        let decay = (-zeta * w * t).exp();
+        let theta = cmd * (1.0 - decay * ((wd * t).cos() + zeta / (1.0 - zeta * zeta).sqrt() * (wd * t).sin()));
+        let rate = cmd * w / (1.0 - zeta * zeta).sqrt() * decay * (wd * t).sin();
+        let accel = (k * (cmd - theta) - c * rate) / j;
+        assert!((angle[n] - theta).abs() < 1e-8 * cmd, "θ at {t} s: {} vs {theta}", angle[n]);
+        assert!((moment[n] - j * accel).abs() < 1e-6 * k * cmd, "moment at {t} s: {} vs {}", moment[n], j * accel);
+    }
+    assert!(angle.iter().any(|a| *a > 1.2 * cmd), "the step overshoots (ζ = 0.4: 25 %)");
+}
