@@ -95,6 +95,11 @@ fn operating_point(
             // Driven joints keep their rates: about a driven constant speed the operating point
             // is the steady state (a relative equilibrium), not the state at rest.
             let (nq, nu) = (b.system.nq, b.system.nu);
+            if la.steady {
+                // The controller's trim: the turning joints' speeds and the states solved for.
+                let found = super::steady::trim(&mut dy, b, &pr.y0, &la.turning, &settings).map_err(|d| in_analysis(a, one(d)))?;
+                return Ok((dy, found.y));
+            }
             let (u, held) = steady_speeds(b, &pr.y0, &la.turning);
             let eq = crate::solve::equilibrium::solve_turning(&mut dy, &b.system, &b.model, &pr.y0[..nq], &u, &held, &settings)
                 .map_err(|d| in_analysis(a, one(d)))?;

@@ -25,6 +25,7 @@ pub mod progress;
 pub mod registry;
 pub mod simulate;
 pub(crate) mod start;
+pub mod steady;
 pub mod sweep;
 
 pub use check::{check, Checked, ModelReport};

@@ -216,10 +216,17 @@ pub(crate) fn jit_diagnostic(a: &hir::Analysis, e: JitError) -> Diagnostics {
 
 /// The start of an `start = equilibrium` run: the steady state (at rest, but for driven
 /// joints turning at their rate and the `turning` joints at their start rate), with the
-/// drives' velocities assembled at t = 0.
-pub(crate) fn equilibrium_start(dy: &mut Dynamics, b: &Built, y0: &mut [f64], turning: &[usize]) -> Result<(), Diagnostics> {
+/// drives' velocities assembled at t = 0. With `steady` (`start = steady(…)`) the turning
+/// joints' speeds and the controller states are solved for as well (`analysis::steady`).
+pub(crate) fn equilibrium_start(dy: &mut Dynamics, b: &Built, y0: &mut [f64], turning: &[usize], steady: bool) -> Result<(), Diagnostics> {
     let (nq, nu) = (b.system.nq, b.system.nu);
-    let (u, held) = start::steady_speeds(b, y0, turning);
+    let (u, held) = if steady {
+        let found = super::steady::trim(dy, b, y0, turning, &Default::default()).map_err(one)?;
+        y0.copy_from_slice(&found.y);
+        start::steady_speeds(b, y0, turning)
+    } else {
+        start::steady_speeds(b, y0, turning)
+    };
     let eq = crate::solve::equilibrium::solve_turning(dy, &b.system, &b.model, &y0[..nq], &u, &held, &Default::default()).map_err(one)?;
     y0[..nq].copy_from_slice(&eq.q);
     y0[nq..nq + nu].copy_from_slice(&u);
@@ -355,7 +362,7 @@ pub(super) fn simulate_case(
     pr.configure(&mut dy);
     let mut y0 = pr.y0.clone();
     if sim.start == hir::Start::Equilibrium {
-        equilibrium_start(&mut dy, b, &mut y0, &sim.turning)?;
+        equilibrium_start(&mut dy, b, &mut y0, &sim.turning, sim.steady)?;
     }
     let (settings, implicit) = integrator(sim);
     let spec = RunSpec {

@@ -100,17 +100,32 @@ pub fn prepare_with(
 /// Jacobian is taken block-diagonal, 4 × 4 per station, by finite differences that perturb
 /// one state of every station at once (4 evaluations per iteration).
 fn steady_inflow(b: &Built, prep: &mut Prepared) -> Result<(), Diagnostic> {
-    use crate::model::aero::STATES_PER_STATION as S;
     let mut dy = prep.interpreter(b, &b.tapes);
-    let n = prep.y0.len();
+    let mut y = prep.y0.clone();
+    steady_inflow_at(&mut dy, b, 0.0, &mut y, |a| a.steady_start)?;
+    prep.y0 = y;
+    Ok(())
+}
+
+/// The inflow states of the aero elements `which` selects set to their steady values for the
+/// motion in the state `y` at time `t` (in place): the solve of [`steady_inflow`].
+pub(crate) fn steady_inflow_at(
+    dy: &mut Dynamics,
+    b: &Built,
+    t: f64,
+    state: &mut [f64],
+    which: impl Fn(&crate::model::aero::Aero) -> bool,
+) -> Result<(), Diagnostic> {
+    use crate::model::aero::STATES_PER_STATION as S;
+    let n = state.len();
     let off = b.model.nq() + b.model.nu();
     let mut f0 = vec![0.0; n];
     let mut f1 = vec![0.0; n];
-    for a in b.model.aeros.iter().filter(|a| a.steady_start) {
+    for a in b.model.aeros.iter().filter(|a| which(a)) {
         let (z0, count) = (off + a.z_offset, a.state_count());
         let stations = count / S;
         let residual = |dy: &mut Dynamics, y: &[f64], f: &mut [f64]| -> Result<f64, crate::solve::dynamics::Fault> {
-            dy.rhs(0.0, y, f)?;
+            dy.rhs(t, y, f)?;
             Ok(f[z0..z0 + count].iter().fold(0.0f64, |m, v| m.max(v.abs())))
         };
         let fail = |why: String| {
@@ -118,8 +133,8 @@ fn steady_inflow(b: &Built, prep: &mut Prepared) -> Result<(), Diagnostic> {
                 .at(a.span, "this aero element")
                 .hint("start it with `start = zero` (no induction; the inflow settles within a few rotor radii of wind travel), or check the wind, rotor speed and pitch at t = 0")
         };
-        let mut y = prep.y0.clone();
-        let mut r = residual(&mut dy, &y, &mut f0).map_err(|e| fail(format!("{e:?}")))?;
+        let mut y = state.to_vec();
+        let mut r = residual(dy, &y, &mut f0).map_err(|e| fail(format!("{e:?}")))?;
         let scale = a.rotor.tip_radius.max(1.0);
         for _ in 0..60 {
             if r <= 1e-10 * scale {
@@ -133,7 +148,7 @@ fn steady_inflow(b: &Built, prep: &mut Prepared) -> Result<(), Diagnostic> {
                 for s in 0..stations {
                     yp[z0 + S * s + slot] += h[s];
                 }
-                residual(&mut dy, &yp, &mut f1).map_err(|e| fail(format!("{e:?}")))?;
+                residual(dy, &yp, &mut f1).map_err(|e| fail(format!("{e:?}")))?;
                 for (s, (block, hs)) in jac.iter_mut().zip(&h).enumerate() {
                     for (row, line) in block.iter_mut().enumerate() {
                         let i = z0 + S * s + row;
@@ -158,7 +173,7 @@ fn steady_inflow(b: &Built, prep: &mut Prepared) -> Result<(), Diagnostic> {
                 for k in 0..count {
                     yt[z0 + k] += lambda * step[k];
                 }
-                match residual(&mut dy, &yt, &mut f1) {
+                match residual(dy, &yt, &mut f1) {
                     Ok(rt) if rt < r || lambda < 1e-3 => {
                         y = yt;
                         r = rt;
@@ -173,7 +188,7 @@ fn steady_inflow(b: &Built, prep: &mut Prepared) -> Result<(), Diagnostic> {
         if r > 1e-6 * scale {
             return Err(fail(format!("the inflow derivatives stay at {} m/s²", crate::diag::num(r))));
         }
-        prep.y0[z0..z0 + count].copy_from_slice(&y[z0..z0 + count]);
+        state[z0..z0 + count].copy_from_slice(&y[z0..z0 + count]);
     }
     Ok(())
 }

@@ -187,7 +187,7 @@ impl CoSim {
         }
         let mut y = pr.y0.clone();
         if sim.start == hir::Start::Equilibrium {
-            sim_kind::equilibrium_start(&mut dy, b, &mut y, &sim.turning)?;
+            sim_kind::equilibrium_start(&mut dy, b, &mut y, &sim.turning, sim.steady)?;
         }
         let outs = vec![0.0; b.system.columns.len()];
         let mut run = Run { dy, p, y, t: 0.0, outs };

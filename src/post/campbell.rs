@@ -72,8 +72,7 @@ fn family(body: &str) -> Option<(String, &str)> {
     let close = body.rfind(']')?;
     let open = body[..close].rfind('[')?;
     let index = &body[open + 1..close];
-    (!index.is_empty() && index.chars().all(|c| c.is_ascii_digit()))
-        .then(|| (format!("{}[*]{}", &body[..open], &body[close + 1..]), index))
+    (!index.is_empty() && index.chars().all(|c| c.is_ascii_digit())).then(|| (format!("{}[*]{}", &body[..open], &body[close + 1..]), index))
 }
 
 /// A coordinate's name without its body's prefix: `blade[0].eta2` → `eta2`.

@@ -815,6 +815,9 @@ pub struct Simulate {
     /// `start = equilibrium(turning = …)`: joints (indices) held at their start rate in the
     /// steady solve, the others' coordinates in balance (a free rotor at its start speed).
     pub turning: Vec<usize>,
+    /// `start = steady(…)`: the `turning` joints' speeds and the controller states are solved
+    /// for too, so that every speed and every state is constant (the controller's trim).
+    pub steady: bool,
     /// `report { … }`: spectra, band RMS, ride comfort and plots of the recorded outputs.
     pub report: Option<Report>,
     /// `ground_speed = …`: replaces the `speed` of every runway of the model for this run.
@@ -1046,6 +1049,9 @@ pub struct LinearizeAnalysis {
     pub about: Start,
     /// `about = equilibrium(turning = …)`: joints held at their start rate in the steady solve.
     pub turning: Vec<usize>,
+    /// `about = steady(…)`: the turning joints' speeds and the controller states solved for
+    /// as well (the controller's trim).
+    pub steady: bool,
     /// Time of the operating point \[s\].
     pub time: f64,
     /// `about = trajectory`: the point at `time` of the motion from the start state (not a

@@ -260,6 +260,11 @@ impl Dynamics {
         self.until_refresh = 0;
     }
 
+    /// The value of parameter `i` (SI).
+    pub fn param(&self, i: usize) -> f64 {
+        self.input[1 + self.nq + 2 * self.nu + self.nz + i]
+    }
+
     /// The input vector as last set (t, q, u, z, u̇, p, λ).
     pub(super) fn input(&self) -> &[f64] {
         &self.input

@@ -219,3 +219,142 @@ simulate rest on Rotor {
     let d0 = common::col(&tr, "droop")[0];
     assert!((d0 - at_rest).abs() < 1e-8 && (at_rest - droop).abs() > 0.05, "at rest {d0}, want {at_rest} (turning {droop})");
 }
+
+/// The 5-MW rotor on rigid blades (the rig of `aero_loads.rs`: no cone, no tilt, the wind
+/// along the shaft), its rotor free on `spin` with the generator's inertia reflected through
+/// the 97:1 gearbox (97² GenIner) and loaded by 97 times the generator torque, the blades on
+/// pitch servos (10 Hz, ζ 0.7) that follow the baseline controller, which reads the generator
+/// speed 97 Ω. `start = steady(turning = spin)` solves for the rotor speed and the
+/// controller's states, from the start values `W` and `pitch`.
+fn controlled_rig(wind: f64, rpm: f64, pitch_deg: f64, duration: f64) -> String {
+    let rotor = common::model("nrel5mw/rotor.mbd");
+    format!(
+        r#"
+use "{}" as nrel
+use std::turbine::BaselineController
+
+fn radial(psi) = [0, -sin(psi), cos(psi)]
+const servo = 2 * pi * 10 Hz
+const pitch_inertia = 2000 kg*m^2
+
+model Turbine {{
+    gravity = [0, 0, 0] m/s^2
+    param U = {wind} m/s
+    param W = {rpm} rpm
+    param pitch = {pitch_deg} deg
+    body hub: rigid {{ mass = 56780 kg, inertia = [115926 + 97^2 * 534.116, 3e6, 3e6] kg*m^2 }}
+    joint spin: revolute(ground, hub, axis = x) {{
+        rate = W
+        torque = 97 * control.torque
+    }}
+    for i in 0..3 {{
+        body blade[i]: rigid {{
+            mass = 17740 kg
+            com = [20, 0, 0] m
+            inertia = [2000, 1.1e7, 1.1e7] kg*m^2
+            at = 1.5 m * radial(i * 120 deg)
+            orientation = rotate_x(i * 120 deg) * rotate_y(-90 deg) * rotate_x(180 deg)
+        }}
+        // About the blade's −x: the bearing's angle is the pitch toward feather.
+        joint bearing[i]: revolute(hub, blade[i], at = 1.5 m * radial(i * 120 deg), axis = -radial(i * 120 deg)) {{
+            initial = pitch
+            torque = pitch_inertia * servo^2 * (coordinate(bearing[i]) - control.pitch) + 2 * 0.7 * pitch_inertia * servo * rate(bearing[i])
+        }}
+        output blade_pitch[i] = coordinate(bearing[i])
+    }}
+    instance control = BaselineController(generator_speed = 97 * rate(spin), initial_speed = 97 * W, initial_pitch = pitch)
+    aero air(blade[0], blade[1], blade[2]) {{
+        rotor = nrel::NREL5MW
+        hub = hub
+        wind = [U, 0, 0]
+    }}
+    output rotor_speed = rate(spin)
+    output generator_torque = control.generator_torque
+    output aero_torque = air.torque
+}}
+
+simulate trimmed on Turbine {{
+    start = steady(turning = spin)
+    duration = {duration} s
+    rtol = 1e-10
+    atol = 1e-10
+    record every 0.5 s
+}}
+"#,
+        rotor.display()
+    )
+}
+
+/// The steady BEM rotor of the rig (the NREL 5-MW rotor without cone), checked against
+/// CCBlade in `aero.rs`.
+fn bem_rotor() -> mbdc::aero::Rotor {
+    let path = common::model("nrel5mw/rotor.mbd");
+    let s = mbdc::driver::load(&path, &[]).unwrap_or_else(|f| panic!("{}", mbdc::diag::render::to_string(&f.sources, &f.diags.list)));
+    let mut r = s.program.rotors.iter().find(|r| r.name == "NREL5MW").expect("rotor NREL5MW").rotor.clone();
+    r.precone = 0.0;
+    r
+}
+
+/// Above rated wind (18 m/s) the steady state of the controlled rotor, trimmed from a start
+/// 5 % fast and 3° off the pitch, is what the controller's equations say it must be:
+/// - the generator at the pitch controller's reference speed, PC_RefSpd = 122.9096 rad/s
+///   (1173.7 rpm), to 1e-8 (the speed-error integral is constant only there);
+/// - the generator torque at constant power, VS_RtPwr / ω = 5 296 610 W / 122.9096 rad/s =
+///   43 093.5 N·m, to 1e-8;
+/// - the rotor torque balanced: the steady BEM torque at the trimmed speed and pitch
+///   (`Rotor::loads`, an independent solution of the momentum equations, Ning's residual,
+///   checked against CCBlade) equals 97 times the generator torque to 1e-6 (the dynamic
+///   inflow's fixed point is Ning's root; the servo's steady error is in the blade angle
+///   used);
+/// - the pitch near Table 7-2 of Jonkman et al. 2009 (14.92° at 18 m/s): within 1°, since the
+///   report's power at its pitches differs from this BEM's by up to 10 % (`aero.rs`) and the
+///   power falls by about 0.45 MW per degree here.
+/// From that start a simulation stays put: 5 s later the speed and the pitch have moved by
+/// less than 1e-7 of their values.
+#[test]
+fn the_steady_state_of_the_controlled_rotor_above_rated_is_the_controllers_trim() {
+    let s = common::compile_text(&controlled_rig(18.0, 1.05 * 12.1, 12.0, 5.0));
+    let tr = common::run_session(&s, Backend::Interp);
+    let (speed, torque) = (common::col(&tr, "rotor_speed"), common::col(&tr, "generator_torque"));
+    let pitch = common::col(&tr, "blade_pitch[0]");
+    let rpm = std::f64::consts::PI / 30.0;
+    let omega = speed[0];
+    // PC_RefSpd = 122.9096 rad/s (DISCON; the report's 1173.7 rpm to its digits).
+    assert!((97.0 * omega - 122.9096).abs() < 1e-8 * 122.9096, "generator speed {} rpm", 97.0 * omega / rpm);
+    let want_torque = 5_296_610.0 / 122.9096;
+    assert!((torque[0] - want_torque).abs() < 1e-8 * want_torque, "generator torque {} N·m vs {want_torque}", torque[0]);
+    let bem = bem_rotor().loads(mbdc::aero::OperatingPoint { wind: 18.0, rotor_speed: omega, pitch: pitch[0] }).unwrap();
+    assert!((bem.torque - 97.0 * torque[0]).abs() < 1e-6 * bem.torque, "BEM torque {} vs 97 T_gen {}", bem.torque, 97.0 * torque[0]);
+    assert!((pitch[0].to_degrees() - 14.92).abs() < 1.0, "pitch {}° vs Table 7-2's 14.92°", pitch[0].to_degrees());
+    let (w1, p1) = (*speed.last().unwrap(), *pitch.last().unwrap());
+    assert!(
+        (w1 - omega).abs() < 1e-7 * omega && (p1 - pitch[0]).abs() < 1e-7 * pitch[0],
+        "drift: {omega} → {w1} rad/s, {} → {p1} rad",
+        pitch[0]
+    );
+}
+
+/// Below rated wind (8 m/s) the trim finds region 2: the pitch command at its lower limit 0 (the
+/// speed-error integral held at 0 by its anti-windup), the generator torque on the optimal
+/// curve K ω² (K = 0.0255764 N·m/rpm², the report's Table 7-1; DISCON's 2.332287 N·m·s² to the
+/// digits the check needs), and the rotor speed where the
+/// steady BEM torque at zero pitch (independent, as above) equals 97 K ω²: checked to 1e-6.
+#[test]
+fn below_rated_the_steady_state_is_on_the_optimal_torque_curve() {
+    let s = common::compile_text(&controlled_rig(8.0, 9.0, 0.0, 2.0));
+    let tr = common::run_session(&s, Backend::Interp);
+    let (speed, torque) = (common::col(&tr, "rotor_speed"), common::col(&tr, "generator_torque"));
+    let pitch = common::col(&tr, "blade_pitch[0]");
+    let rpm = std::f64::consts::PI / 30.0;
+    let omega = speed[0];
+    let gen_rpm = 97.0 * omega / rpm;
+    assert!(gen_rpm > 871.0 && gen_rpm < 1161.963, "region 2: {gen_rpm} rpm");
+    let k = 2.332287; // N·m/(rad/s)², DISCON's VS_Rgn2K (the report's 0.0255764 N·m/rpm², unrounded)
+    assert!((torque[0] - k * (97.0 * omega).powi(2)).abs() < 1e-8 * torque[0], "torque {} vs K ω²", torque[0]);
+    // The command at its lower limit; the blade is off it by the servo's steady error under the
+    // blade's aerodynamic pitching moment, and the BEM below takes the blade's angle.
+    let command = common::col(&tr, "control.pitch_command");
+    assert!(command[0].abs() < 1e-12, "pitch command {} rad", command[0]);
+    let bem = bem_rotor().loads(mbdc::aero::OperatingPoint { wind: 8.0, rotor_speed: omega, pitch: pitch[0] }).unwrap();
+    assert!((bem.torque - 97.0 * torque[0]).abs() < 1e-6 * bem.torque, "BEM torque {} vs 97 T_gen {}", bem.torque, 97.0 * torque[0]);
+}

@@ -188,16 +188,17 @@ impl<'a> Elaborator<'a> {
             initial: Vec::new(),
             about: hir::Start::Equilibrium,
             turning: Vec::new(),
+            steady: false,
             time: 0.0,
             trajectory: false,
         };
         if let Some((_, e)) = props.get("about") {
             match &e.kind {
                 ExprKind::Path(p) if p.len() == 1 && p[0].name == "equilibrium" => {}
-                ExprKind::Call { callee, args }
-                    if matches!(&callee.kind, ExprKind::Path(p) if p.len() == 1 && p[0].name == "equilibrium") =>
-                {
+                ExprKind::Path(p) if p.len() == 1 && p[0].name == "steady" => out.steady = true,
+                ExprKind::Call { callee, args } if super::simulate::steady_call(callee).is_some() => {
                     out.turning = self.turning_joints(m, args, &cx)?;
+                    out.steady = super::simulate::steady_call(callee) == Some(true);
                 }
                 ExprKind::Path(p) if p.len() == 1 && p[0].name == "given" => out.about = hir::Start::Given,
                 ExprKind::Path(p) if p.len() == 1 && p[0].name == "trajectory" => {
@@ -206,7 +207,7 @@ impl<'a> Elaborator<'a> {
                 }
                 _ => {
                     return Err(self.error(
-                        Diagnostic::error(Code::TypeMismatch, "`about` is `equilibrium`, `given` or `trajectory`")
+                        Diagnostic::error(Code::TypeMismatch, "`about` is `equilibrium`, `steady`, `given` or `trajectory`")
                             .at(e.span, "not an operating point")
                             .hint("`about = equilibrium` (the default) solves the static equilibrium first; `about = given` takes the start values as they are, e.g. a rotor at constant speed; `about = trajectory` with `time = T` linearizes the motion from the start values at time T"),
                     ))

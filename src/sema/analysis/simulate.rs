@@ -21,9 +21,9 @@ impl<'a> Elaborator<'a> {
             &[],
             &["duration", "solver", "rtol", "atol", "max_step", "first_step", "max_steps", "start", "ground_speed"],
         );
-        let (start, turning) = match props.get("start") {
+        let (start, turning, steady) = match props.get("start") {
             Some((_, e)) => self.simulation_start(m, e, &cx)?,
-            None => (hir::Start::Given, Vec::new()),
+            None => (hir::Start::Given, Vec::new(), false),
         };
         let mut failed = false;
         let mut solver = SolverSettings::default();
@@ -104,6 +104,7 @@ impl<'a> Elaborator<'a> {
             record,
             start,
             turning,
+            steady,
             report,
             ground_speed,
             events,
@@ -304,26 +305,33 @@ impl<'a> Elaborator<'a> {
         )
     }
 
-    /// `start = equilibrium | equilibrium(turning = JOINTS) | given`.
-    fn simulation_start(&mut self, m: usize, e: &ast::Expr, cx: &Cx) -> R<(hir::Start, Vec<usize>)> {
+    /// `start = equilibrium | equilibrium(turning = JOINTS) | steady | steady(turning = JOINTS) |
+    /// given`: the start, the turning joints, and whether the steady state (speeds and
+    /// controller states solved for) is asked.
+    fn simulation_start(&mut self, m: usize, e: &ast::Expr, cx: &Cx) -> R<(hir::Start, Vec<usize>, bool)> {
         match &e.kind {
-            ExprKind::Path(p) if p.len() == 1 && p[0].name == "equilibrium" => Ok((hir::Start::Equilibrium, Vec::new())),
-            ExprKind::Path(p) if p.len() == 1 && p[0].name == "given" => Ok((hir::Start::Given, Vec::new())),
-            ExprKind::Call { callee, args } if matches!(&callee.kind, ExprKind::Path(p) if p.len() == 1 && p[0].name == "equilibrium") => {
-                Ok((hir::Start::Equilibrium, self.turning_joints(m, args, cx)?))
+            ExprKind::Path(p) if p.len() == 1 && (p[0].name == "equilibrium" || p[0].name == "steady") => {
+                Ok((hir::Start::Equilibrium, Vec::new(), p[0].name == "steady"))
+            }
+            ExprKind::Path(p) if p.len() == 1 && p[0].name == "given" => Ok((hir::Start::Given, Vec::new(), false)),
+            ExprKind::Call { callee, args } if steady_call(callee).is_some() => {
+                Ok((hir::Start::Equilibrium, self.turning_joints(m, args, cx)?, steady_call(callee) == Some(true)))
             }
             _ => {
                 self.error(
-                    Diagnostic::error(Code::TypeMismatch, "`start` is `equilibrium`, `equilibrium(turning = JOINT)` or `given`")
-                        .at(e.span, "not a start")
-                        .hint("`start = equilibrium` starts from the static equilibrium nearest the given state"),
+                    Diagnostic::error(
+                        Code::TypeMismatch,
+                        "`start` is `equilibrium`, `equilibrium(turning = JOINT)`, `steady(turning = JOINT)` or `given`",
+                    )
+                    .at(e.span, "not a start")
+                    .hint("`start = equilibrium` starts from the static equilibrium nearest the given state"),
                 );
                 Err(Reported)
             }
         }
     }
 
-    /// The arguments of `equilibrium(turning = JOINT | [JOINT, …])`: single-axis joints that
+    /// The arguments of `equilibrium(turning = JOINT | [JOINT, …])` (and of `steady(…)`): single-axis joints that
     /// nothing drives, which the steady solve holds at their start rate (a free rotor turning
     /// at its start speed: the other coordinates find their balance with it).
     pub(super) fn turning_joints(&mut self, m: usize, args: &[ast::Arg], cx: &Cx) -> R<Vec<usize>> {
@@ -335,9 +343,9 @@ impl<'a> Elaborator<'a> {
                 _ => {
                     let span = a.name.as_ref().map_or(a.span, |n| n.span);
                     self.error(
-                        Diagnostic::error(Code::UnknownProperty, "`equilibrium(…)` takes `turning = JOINT`")
+                        Diagnostic::error(Code::UnknownProperty, "`equilibrium(…)` and `steady(…)` take `turning = JOINT`")
                             .at(span, "not a setting of the steady solve")
-                            .hint("write `equilibrium(turning = rotor_joint)`: the joint turns at its start rate while the rest finds its balance"),
+                            .hint("write `equilibrium(turning = rotor_joint)`: the joint turns at its start rate while the rest finds its balance; `steady(turning = rotor_joint)` solves for its speed too"),
                     );
                     failed = true;
                     continue;
@@ -606,6 +614,16 @@ fn column_name(e: &ast::Expr) -> Option<String> {
             let i = index.bare_number().filter(|i| i.fract() == 0.0)?;
             Some(format!("{}[{i}]", column_name(base)?))
         }
+        _ => None,
+    }
+}
+
+/// `equilibrium(…)` → `Some(false)`, `steady(…)` → `Some(true)`: the callee of a start or
+/// operating point with settings.
+pub(super) fn steady_call(callee: &ast::Expr) -> Option<bool> {
+    match &callee.kind {
+        ExprKind::Path(p) if p.len() == 1 && p[0].name == "equilibrium" => Some(false),
+        ExprKind::Path(p) if p.len() == 1 && p[0].name == "steady" => Some(true),
         _ => None,
     }
 }
