@@ -309,6 +309,7 @@ fn bem_rotor() -> mbdc::aero::Rotor {
 /// - the pitch near Table 7-2 of Jonkman et al. 2009 (14.92° at 18 m/s): within 1°, since the
 ///   report's power at its pitches differs from this BEM's by up to 10 % (`aero.rs`) and the
 ///   power falls by about 0.45 MW per degree here.
+///
 /// From that start a simulation stays put: 5 s later the speed and the pitch have moved by
 /// less than 1e-7 of their values.
 #[test]
