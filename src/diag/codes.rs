@@ -113,6 +113,9 @@ codes! {
     BadOperatingPoint = "E0425", "operating point of a performance analysis is invalid";
     ZeroRatio = "E0426", "coupler ratio is zero or not finite";
     AeroBlades = "E0427", "blades of an aero element do not fit its rotor";
+    AirframeReference = "E0428", "aerodynamic reference area, chord or air density is not positive";
+    AirframeAxes = "E0429", "axes of an aerodynamics element are zero or not perpendicular";
+    AirframeBody = "E0430", "aerodynamics element is not on a rigid body";
     NotConnected = "E0501", "body is not connected to ground";
     ClosedLoop = "E0502", "joint cannot close a kinematic loop";
     SelfJoint = "E0503", "joint connects a body to itself";
@@ -173,6 +176,7 @@ codes! {
     NoDamping = "W0401", "flexible body without structural damping";
     NoGravity = "W0402", "model without gravity";
     FrictionWithoutSlip = "W0403", "tire friction does not depend on the slip";
+    LiftNotIncreasing = "W0404", "lift coefficient does not increase with the angle of attack";
     RedundantConstraints = "W0501", "redundant constraints";
     SpringOnDrivenJoint = "W0502", "spring-damper on a driven joint";
     InitialValueChanged = "W0503", "start value changed by the consistent initialisation";

@@ -123,6 +123,8 @@ pub struct Dynamics {
     pub inertia_c: Vec<Mat3>,
     /// Per aero element (model order): rotor quantities and inflow-state derivatives.
     pub aero: Vec<super::aero::AeroNodes>,
+    /// Per aerodynamics element (model order): lift, drag, moment, α, q, airspeed.
+    pub airframes: Vec<super::airframe_aero::AirframeNodes>,
 }
 
 /// The state of one wheel contact, as nodes.
@@ -251,6 +253,7 @@ pub fn dynamics(model: &Model, dag: &mut Dag, kin: &Kinematics) -> Dynamics {
     let (spring_state, guards) = spring_loads(dag, &mut loads, half, &mut potential);
     input_loads(dag, &mut loads);
     let aero = super::aero::aero_loads(model, dag, kin, &mut loads);
+    let airframes = super::airframe_aero::airframe_loads(model, dag, kin, &mut loads);
     // Wheel contacts: the tire force along the runway normal at the wheel centre.
     let contact_state = contacts(model, dag, kin, &mut loads);
     let (kinetic, momentum) = energy_momentum(model, dag, kin, &com, &vcom, &inertia_c, half);
@@ -268,6 +271,7 @@ pub fn dynamics(model: &Model, dag: &mut Dag, kin: &Kinematics) -> Dynamics {
         inertia_c,
         contact_state,
         aero,
+        airframes,
     }
 }
 

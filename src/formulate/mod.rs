@@ -2,6 +2,7 @@
 
 pub mod aba;
 mod aero;
+mod airframe_aero;
 pub mod constraints;
 pub mod dynamics;
 pub mod ffrf;
@@ -368,6 +369,7 @@ fn measure(
                 crate::sema::hir::AeroQuantity::WindSpeed => a.wind_speed,
             }
         }
+        TreeMeasure::Airframe { element, field } => dy.airframes[element].field(field),
         TreeMeasure::CouplerLoad { coupler } => {
             let r = cons.rows.iter().position(|r| r.owner == constraints::RowOwner::Coupler(coupler)).expect("a coupler has a row");
             let lam = dag.var(Var::Lambda(r as u32));

@@ -28,6 +28,8 @@ pub enum Block {
     /// `coupler NAME(input, output) { … }`.
     Coupler,
     Aero,
+    /// `aerodynamics NAME(point) { … }`: airframe lift, drag and moment.
+    Aerodynamics,
     Runway,
     Contact,
     /// An analysis block, by kind: `simulate`, `equilibrium`, …
@@ -56,6 +58,7 @@ impl Block {
             Block::State => crate::sema::states::STATE_KEYS,
             Block::Coupler => &["ratio"],
             Block::Aero => crate::sema::aerodynamics::AERO_KEYS,
+            Block::Aerodynamics => crate::sema::airframe_aero::AIRFRAME_KEYS,
             Block::Runway => &["profile", "features", "roughness", "speed", "direction", "origin"],
             Block::Contact => crate::sema::contacts::CONTACT_KEYS,
             Block::Analysis(kind) => match kind {
@@ -91,6 +94,7 @@ impl Block {
             Block::State => "a state".into(),
             Block::Coupler => "a coupler".into(),
             Block::Aero => "an aero element".into(),
+            Block::Aerodynamics => "an aerodynamics element".into(),
             Block::Runway => "a runway".into(),
             Block::Contact => "a contact".into(),
             Block::Analysis(k) => format!("a {k} analysis"),
@@ -184,6 +188,16 @@ pub fn key_doc(block: Block, key: &str) -> Option<&'static str> {
         ("reference_height", Block::Aero) => "height z_ref of `wind` (default: the hub's height, §20.4)",
         ("wind_input", Block::Aero) => "the wind speed along x as an input of the linear model, `NAME.wind` (§20.4)",
         ("start", Block::Aero) => "the inflow states' start: `steady` (default) or `zero` (§20.4)",
+        ("area", Block::Aerodynamics) => "reference area S of the coefficients [m²] (§18.5)",
+        ("chord", Block::Aerodynamics) => "reference chord c of the moment coefficient [m] (§18.5)",
+        ("density", Block::Aerodynamics) => "air density ρ [kg/m³], over t (default 1.225, ISA sea level; §18.5)",
+        ("cl", Block::Aerodynamics) => "lift coefficient over the angle of attack `alpha` (§18.5)",
+        ("cd", Block::Aerodynamics) => "drag coefficient over `alpha` (default 0; §18.5)",
+        ("cm", Block::Aerodynamics) => "pitching-moment coefficient about the reference point, nose-up, over `alpha` (§18.5)",
+        ("wind", Block::Aerodynamics) => "the air's velocity over the ground, world axes, over t (§18.5)",
+        ("runway", Block::Aerodynamics) => "the runway the air is still over: the ground speed blows over the airframe (§18.5)",
+        ("forward", Block::Aerodynamics) => "the reference line (α = 0) in body axes (default x; §18.5)",
+        ("up", Block::Aerodynamics) => "positive lift at α = 0, body axes (default z, planar y; §18.5)",
         ("ratio", Block::Coupler) => {
             "the output joint's motion per unit motion of the input joint (1 for two rotations, m/rad from a rotation to a slide; §10.10)"
         }
@@ -261,6 +275,7 @@ pub const KEYWORDS: &[(&str, &str)] = &[
     ("point", "`point NAME = [x, y, z] m` in a body (a marker), or `= body @ offset` (§9.1)"),
     ("state", "`state NAME { initial = …, derivative = … }`: a controller state, a first-order state of the equations (§13.5)"),
     ("coupler", "`coupler NAME(input, output) { ratio = … }`: the output joint moves `ratio` times the input joint (a gear pair, §10.10)"),
+    ("aerodynamics", "`aerodynamics NAME(POINT) { area = …, cl = …, cd = …, cm = … }`: airframe lift, drag and pitching moment over the angle of attack (§18.5)"),
     ("runway", "`runway NAME { profile = …, features = […] }`: the ground under contacts (§18.1)"),
     ("contact", "`contact NAME: wheel(BODY, RUNWAY) { radius = …, stiffness = … }` (§18.2)"),
     ("group", "`group NAME = [outputs…]`: a named list of outputs (§13)"),

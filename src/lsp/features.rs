@@ -458,7 +458,7 @@ fn symbol(ix: &Index, t: &Text, i: usize, depth: usize) -> DocumentSymbol {
         Kind::Const => SymbolKind::CONSTANT,
         Kind::Param | Kind::State => SymbolKind::VARIABLE,
         Kind::Body => SymbolKind::OBJECT,
-        Kind::Joint | Kind::Spring | Kind::Contact | Kind::Coupler | Kind::Aero => SymbolKind::STRUCT,
+        Kind::Joint | Kind::Spring | Kind::Contact | Kind::Coupler | Kind::Aero | Kind::Aerodynamics => SymbolKind::STRUCT,
         Kind::Output | Kind::Input | Kind::Group => SymbolKind::FIELD,
         Kind::Point | Kind::Runway | Kind::Instance => SymbolKind::PROPERTY,
         Kind::Event => SymbolKind::EVENT,

@@ -29,6 +29,7 @@ pub enum Kind {
     State,
     Coupler,
     Aero,
+    Aerodynamics,
     Runway,
     Contact,
     Point,
@@ -60,6 +61,7 @@ impl Kind {
             Kind::State => "state",
             Kind::Coupler => "coupler",
             Kind::Aero => "aero",
+            Kind::Aerodynamics => "aerodynamics",
             Kind::Runway => "runway",
             Kind::Contact => "contact",
             Kind::Point => "point",
@@ -311,6 +313,11 @@ impl<'f> Index<'f> {
                 let d = self.decl(name, Kind::Aero, s, String::new(), parent, item);
                 self.args(args, item, Block::Aero);
                 self.block(body, Block::Aero, item, d);
+            }
+            StmtKind::Aerodynamics { name, args, body } => {
+                let d = self.decl(name, Kind::Aerodynamics, s, String::new(), parent, item);
+                self.args(args, item, Block::Aerodynamics);
+                self.block(body, Block::Aerodynamics, item, d);
             }
             StmtKind::Runway { name, body } => {
                 let d = self.decl(name, Kind::Runway, s, String::new(), parent, item);

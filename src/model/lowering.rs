@@ -492,6 +492,7 @@ impl Lowering<'_> {
                     Measure::Drive { joint } => TreeMeasure::Drive { joint: joint_of_hir[joint] },
                     Measure::CouplerLoad { coupler } => TreeMeasure::CouplerLoad { coupler },
                     Measure::Aero { aero, quantity } => TreeMeasure::Aero { aero, quantity },
+                    Measure::Airframe { element, field } => TreeMeasure::Airframe { element, field },
                     Measure::Position { point, relative_to, comp } => {
                         let relative_to = tb(relative_to);
                         TreeMeasure::Position { point: self.tree_point(&point), relative_to, comp }

@@ -10,6 +10,7 @@
 //! body or the ground); every body is reachable from the ground; the tree has no loop.
 
 pub mod aero;
+pub mod airframe_aero;
 pub mod ground;
 pub mod initial;
 pub mod inputs;
@@ -254,6 +255,11 @@ pub enum TreeMeasure {
         aero: usize,
         quantity: hir::AeroQuantity,
     },
+    /// A quantity of aerodynamics element `Model::airframes[element]`.
+    Airframe {
+        element: usize,
+        field: hir::AirframeField,
+    },
     Position {
         point: TreePoint,
         relative_to: Option<usize>,
@@ -359,6 +365,8 @@ pub struct Model {
     pub couplers: Vec<Coupler>,
     /// Rotor aerodynamics on blades; their inflow states are among `states`.
     pub aeros: Vec<aero::Aero>,
+    /// Airframe aerodynamics from coefficient laws (`aerodynamics` elements).
+    pub airframes: Vec<airframe_aero::Airframe>,
     /// Loads that are inputs of the linear model; each has a parameter of its own.
     pub inputs: Vec<inputs::Input>,
     /// Runways and the wheel contacts on them.
@@ -465,6 +473,7 @@ pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics>
     let aeros = aero::lower(program, h, &mut imp, &mut dag, &aero_tree, &mut states, &mut params, &mut inputs, &mut diags);
     let runways = ground::lower_runways(h, &mut imp, &mut dag);
     let contacts = ground::lower_contacts(h, &mut imp, &mut dag, &joint_of_hir, &body_of_hir, &joints, &bodies, &flexible, &mut diags);
+    let airframes = airframe_aero::lower(h, &mut imp, &mut dag, &joint_of_hir, &body_of_hir, &joints, &bodies, &mut diags);
     if diags.has_errors() {
         return Err(diags);
     }
@@ -514,6 +523,7 @@ pub fn lower(program: &hir::Program, index: usize) -> Result<Model, Diagnostics>
         states,
         couplers,
         aeros,
+        airframes,
         inputs,
         runways,
         contacts,

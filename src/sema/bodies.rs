@@ -376,6 +376,7 @@ impl<'a> Elaborator<'a> {
             Entity::Contact(c) => super::contacts::contact_field(self, c, field, cx),
             Entity::Coupler(c) => self.coupler_field(m, c, field, cx),
             Entity::Aero(a) => self.aero_field(m, a, field, cx),
+            Entity::Airframe(a) => self.airframe_field(m, a, field, cx),
             Entity::Runway(_) => Err(self.error(
                 Diagnostic::error(Code::UnknownField, format!("a runway has no field `{f}`"))
                     .at(field.span, "unknown field")
@@ -471,6 +472,7 @@ impl<'a> Elaborator<'a> {
                 hir::AeroQuantity::Power => Dim::POWER,
                 hir::AeroQuantity::WindSpeed => Dim::VELOCITY,
             },
+            Measure::Airframe { field, .. } => super::airframe_aero::field_dim(*field),
             Measure::ContactDeflection { .. } => Dim::LENGTH,
             Measure::ContactDeflectionRate { .. } => Dim::VELOCITY,
             Measure::ContactForce { .. } | Measure::ContactDrag { .. } | Measure::ContactSideForce { .. } => Dim::FORCE,

@@ -56,6 +56,7 @@ impl<'a> Elaborator<'a> {
                 | StmtKind::State { name, .. }
                 | StmtKind::Coupler { name, .. }
                 | StmtKind::Aero { name, .. }
+                | StmtKind::Aerodynamics { name, .. }
                 | StmtKind::Contact { name, .. } => self.declare_element(m, s, name, cx),
                 StmtKind::For { var, start, end, body } => {
                     if !self.expand_loop(m, var, start, end, body, cx) {
@@ -143,6 +144,7 @@ impl<'a> Elaborator<'a> {
             StmtKind::State { .. } => MName::State(st.states.len()),
             StmtKind::Coupler { .. } => MName::Coupler(st.couplers.len()),
             StmtKind::Aero { .. } => MName::Aero(st.aeros.len()),
+            StmtKind::Aerodynamics { .. } => MName::Airframe(st.airframes.len()),
             StmtKind::Contact { .. } => MName::Contact(st.contacts.len()),
             _ => MName::Output(st.outputs.len()),
         };
@@ -173,6 +175,7 @@ impl<'a> Elaborator<'a> {
             StmtKind::Contact { .. } => st.contacts.push(Slot { decl, state: Lazy::Todo }),
             StmtKind::Coupler { .. } => st.couplers.push(Slot { decl, state: Lazy::Todo }),
             StmtKind::Aero { .. } => st.aeros.push(Slot { decl, state: Lazy::Todo }),
+            StmtKind::Aerodynamics { .. } => st.airframes.push(Slot { decl, state: Lazy::Todo }),
             _ => st.outputs.push(Slot { decl, state: Lazy::Todo }),
         }
     }

@@ -353,6 +353,13 @@ pub enum Measure {
         aero: usize,
         quantity: AeroQuantity,
     },
+    /// A quantity of `aerodynamics` element `element` (lift, drag, moment, angle of attack,
+    /// dynamic pressure, airspeed); the angle of attack is also the variable of its
+    /// coefficient laws.
+    Airframe {
+        element: usize,
+        field: AirframeField,
+    },
     /// Spring-damper force \[N\] (tension positive) or joint torque.
     SpringForce {
         spring: usize,
@@ -673,6 +680,60 @@ pub enum AeroQuantity {
     WindSpeed,
 }
 
+/// `aerodynamics NAME(BODY_OR_POINT) { … }`: lift, drag and pitching moment of an airframe
+/// from coefficients over the angle of attack, acting at a reference point of a rigid body
+/// (`sema::airframe_aero`; the loads are built in `formulate::airframe_aero`).
+///
+/// Invariants: `area` and `chord` are positive where they are numbers; `forward` and `up` are
+/// perpendicular unit vectors; `cl`, `cd`, `cm` are over the angle-of-attack placeholder
+/// (`Measure::Airframe { field: Alpha }`), joint coordinates and rates (`Var::Measure`), states
+/// (`Var::Z`), `t` and parameters; `density` and `wind` over `t` and parameters.
+#[derive(Clone, Debug)]
+pub struct Airframe<P = PointRef> {
+    pub name: String,
+    pub span: Span,
+    /// The reference point (the moment reference, where the loads act).
+    pub at: P,
+    /// Reference area S \[m²\] and reference chord c \[m\] (of the moment), over parameters.
+    pub area: NodeId,
+    pub chord: NodeId,
+    /// Air density ρ \[kg/m³\], over `t` and parameters.
+    pub density: NodeId,
+    /// Lift, drag and pitching-moment coefficients \[1\] (nose-up positive).
+    pub cl: NodeId,
+    pub cd: NodeId,
+    pub cm: NodeId,
+    /// The wind: the air's velocity over the ground \[m/s\], world axes; over `t` and parameters.
+    pub wind: [NodeId; 3],
+    /// The runway the air is still over (it moves under the model at the ground speed, and so
+    /// does the air); `None`: the air is still in the model's frame.
+    pub runway: Option<usize>,
+    /// The airframe's forward (chord) and up axes in the body's axes (unit, perpendicular);
+    /// the nose-up pitch axis is forward × up.
+    pub forward: [f64; 3],
+    pub up: [f64; 3],
+}
+
+/// What an `aerodynamics` element's field measures.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum AirframeField {
+    /// Lift \[N\]: the force perpendicular to the airspeed, in the plane of the airspeed and
+    /// the up axis (positive up).
+    Lift,
+    /// Drag \[N\]: the force against the airspeed.
+    Drag,
+    /// Pitching moment \[N·m\] about the reference point, nose-up positive.
+    Moment,
+    /// Angle of attack α \[rad\]: atan2(−V·up, V·forward) of the airspeed V.
+    Alpha,
+    /// Dynamic pressure q = ½ ρ |V|² \[Pa\].
+    DynamicPressure,
+    /// Airspeed |V| \[m/s\]: the reference point's speed through the air.
+    Airspeed,
+    /// Component `0..3` of the aerodynamic force (lift plus drag) \[N\], world axes.
+    Force(u8),
+}
+
 #[derive(Clone, Debug)]
 pub struct Output {
     pub name: String,
@@ -723,6 +784,8 @@ pub struct Model {
     pub couplers: Vec<Coupler>,
     /// Rotor aerodynamics on the blades (`aero` elements).
     pub aeros: Vec<Aero>,
+    /// Airframe aerodynamics from coefficient laws (`aerodynamics` elements).
+    pub airframes: Vec<Airframe>,
     pub measures: Vec<Measure>,
 }
 

@@ -8,6 +8,7 @@
 
 pub mod aero;
 pub mod aerodynamics;
+pub mod airframe_aero;
 pub mod analysis;
 pub mod bodies;
 pub mod builtins;

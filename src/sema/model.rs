@@ -30,6 +30,7 @@ pub enum MName {
     State(usize),
     Coupler(usize),
     Aero(usize),
+    Airframe(usize),
     Instance(usize),
     Group(usize),
 }
@@ -131,6 +132,7 @@ pub struct ModelState<'a> {
     pub states: Vec<Slot<'a, hir::State>>,
     pub couplers: Vec<Slot<'a, hir::Coupler>>,
     pub aeros: Vec<Slot<'a, hir::Aero>>,
+    pub airframes: Vec<Slot<'a, hir::Airframe>>,
     pub measures: Vec<Measure>,
     pub(super) measure_index: HashMap<Measure, u32>,
     pub gravity: Option<(Vec3, Span)>,
@@ -180,6 +182,7 @@ impl<'a> ModelState<'a> {
             states: done(&self.states),
             couplers: done(&self.couplers),
             aeros: done(&self.aeros),
+            airframes: done(&self.airframes),
             measures: self.measures,
         }
     }
@@ -332,6 +335,7 @@ impl<'a> Elaborator<'a> {
             states: Vec::new(),
             couplers: Vec::new(),
             aeros: Vec::new(),
+            airframes: Vec::new(),
             measures: Vec::new(),
             measure_index: HashMap::new(),
             gravity: None,
@@ -441,6 +445,9 @@ impl<'a> Elaborator<'a> {
         }
         for i in 0..self.models[m].aeros.len() {
             let _ = self.aero(m, i);
+        }
+        for i in 0..self.models[m].airframes.len() {
+            let _ = self.airframe(m, i);
         }
         // Every group names outputs that exist (checked once, used or not).
         for g in 0..self.models[m].groups.len() {
@@ -631,6 +638,13 @@ impl<'a> Elaborator<'a> {
                 roots.extend(a.reference_height);
             }
         }
+        for a in &st.airframes {
+            if let Lazy::Done(a) = &a.state {
+                roots.extend([a.area, a.chord, a.density, a.cl, a.cd, a.cm]);
+                roots.extend(a.wind);
+                roots.extend(a.at.offset);
+            }
+        }
         roots
     }
 
@@ -729,6 +743,7 @@ impl<'a> Elaborator<'a> {
             }
             MName::Coupler(i) => Value::Entity(Entity::Coupler(i)),
             MName::Aero(i) => Value::Entity(Entity::Aero(i)),
+            MName::Airframe(i) => Value::Entity(Entity::Airframe(i)),
             MName::Input(_) => {
                 return Err(self.error(
                     Diagnostic::error(Code::WrongKind, format!("input `{name}` is not a value"))

@@ -21,6 +21,8 @@ pub enum Entity {
     Coupler(usize),
     /// Rotor aerodynamics on blades (`aero`).
     Aero(usize),
+    /// Airframe aerodynamics from coefficients (`aerodynamics`).
+    Airframe(usize),
     /// A component instance (index into the model's instances).
     Instance(usize),
 }
@@ -73,6 +75,7 @@ impl Value {
             Value::Entity(Entity::Contact(_)) => "a contact".into(),
             Value::Entity(Entity::Coupler(_)) => "a coupler".into(),
             Value::Entity(Entity::Aero(_)) => "an aero element".into(),
+            Value::Entity(Entity::Airframe(_)) => "an aerodynamics element".into(),
             Value::Entity(Entity::Instance(_)) => "a component instance".into(),
             Value::Point(_) => "a point".into(),
             Value::Func(_) => "a function".into(),

@@ -264,6 +264,12 @@ pub enum StmtKind {
         args: Vec<Arg>,
         body: Block,
     },
+    /// `aerodynamics NAME(body_or_point) { area = …, cl = …, … }`.
+    Aerodynamics {
+        name: DeclName,
+        args: Vec<Arg>,
+        body: Block,
+    },
     /// `runway NAME { … }`.
     Runway {
         name: DeclName,

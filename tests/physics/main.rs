@@ -20,6 +20,7 @@ mod ground;
 mod implicit;
 mod joint_loads;
 mod joints;
+mod lift;
 mod linear;
 mod nastran;
 mod nastran_plate;

@@ -372,6 +372,7 @@ impl Cx {
             | Rule::state_decl
             | Rule::coupler_decl
             | Rule::aero_decl
+            | Rule::aerodynamics_decl
             | Rule::point_decl => self.element_decl(p),
             Rule::report_stmt => {
                 let mut it = p.into_inner();
@@ -520,6 +521,14 @@ impl Cx {
                 let args = self.args(it.next().unwrap());
                 let body = self.block(it.next().unwrap());
                 StmtKind::Aero { name, args, body }
+            }
+            Rule::aerodynamics_decl => {
+                let mut it = p.into_inner();
+                it.next();
+                let name = self.decl_name(it.next().unwrap());
+                let args = self.args(it.next().unwrap());
+                let body = self.block(it.next().unwrap());
+                StmtKind::Aerodynamics { name, args, body }
             }
             Rule::runway_decl => {
                 let mut it = p.into_inner();
