@@ -21,6 +21,7 @@ mod implicit;
 mod joint_loads;
 mod joints;
 mod lift;
+mod lift_landing;
 mod linear;
 mod nastran;
 mod nastran_plate;
