@@ -235,20 +235,21 @@ impl<'a> Elaborator<'a> {
         if key == "cl" && self.dag.depends_on(&[n], |v| v == alpha_var) {
             // The lift-curve slope at α = 0, where it is a number (a table, a linear law with
             // constant coefficients): a lift that falls as α grows makes the airframe
-            // statically unstable in heave and is a mistyped table more often than not.
+            // statically unstable in heave and is a mistyped table more often than not. (A
+            // zero slope is not warned about: an even law such as C_L0 cos α is deliberate.)
             let slope = crate::eqn::deriv::partial(&mut self.dag, &[n], alpha_var)[0];
             let slope = self.dag.substitute(&[slope], |v| (v == alpha_var).then_some(Dag::ZERO))[0];
             if let Some(s) = self.dag.as_const(slope) {
-                if s <= 0.0 {
+                if s < 0.0 {
                     self.error(
                         Diagnostic::warning(
                             Code::LiftNotIncreasing,
                             format!(
-                                "the lift coefficient of aerodynamics element `{}` does not increase with the angle of attack at α = 0 (dCL/dα = {s} /rad)",
+                                "the lift coefficient of aerodynamics element `{}` falls as the angle of attack grows at α = 0 (dCL/dα = {s} /rad)",
                                 decl.name
                             ),
                         )
-                        .at(e.span, "lift falls or stays as α grows")
+                        .at(e.span, "lift falls as α grows")
                         .hint("below the stall the lift rises with α (thin-airfoil theory: 2π per radian): check the order of the table's values or the sign of the slope"),
                     );
                 }
