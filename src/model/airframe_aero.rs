@@ -11,6 +11,7 @@ use crate::sema::hir::{self, BodyRef};
 /// (`Var::Measure` of `TreeMeasure::Airframe { field: Alpha }`), q, u, z, t and p.
 pub type Airframe = hir::Airframe<TreePoint>;
 
+#[allow(clippy::too_many_arguments)]
 pub(super) fn lower(
     h: &hir::Model,
     imp: &mut Importer,
