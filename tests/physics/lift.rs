@@ -170,31 +170,47 @@ fn a_glider_flies_level_at_the_closed_form_speed_and_glides_down_tan_gamma_cd_ov
 /// derivative of the linear model's output is ∂L/∂θ = q S C_Lα and the pitch stiffness is
 /// K = k − q S c C_mα (C_mα < 0 stiffens, the weathercock). The equilibrium balances the spring
 /// against the moment at zero lift-independent moment C_m0: k θ = q S c (C_m0 + C_mα θ).
-const VANE: &str = r#"
-model Vane {
-    space = planar
-    gravity = [0, -9.81] m/s^2
+/// Planar (pitch about z) and spatial (x forward, z up: nose-up is about −y).
+fn vane(planar: bool) -> String {
+    let (space, gravity, inertia, axis, wind) = if planar {
+        ("planar", "[0, -9.81]", "2 kg*m^2", "", "[-speed, 0 m/s]")
+    } else {
+        ("spatial", "[0, 0, -9.81]", "[2, 2, 2] kg*m^2", ", axis = [0, -1, 0]", "[-speed, 0 m/s, 0 m/s]")
+    };
+    format!(
+        r#"
+model Vane {{
+    space = {space}
+    gravity = {gravity} m/s^2
     param speed = 30 m/s
-    body vane: rigid { mass = 10 kg, inertia = 2 kg*m^2 }
-    joint pitch: revolute(ground, vane) { spring = 50 N*m/rad }
-    aerodynamics wing(vane) {
+    body vane: rigid {{ mass = 10 kg, inertia = {inertia} }}
+    joint pitch: revolute(ground, vane{axis}) {{ spring = 50 N*m/rad }}
+    aerodynamics wing(vane) {{
         area = 0.5 m^2
         chord = 0.4 m
         cl = 0.2 + 5.7 * alpha / 1 rad
         cd = 0.01
         cm = 0.05 - 0.8 * alpha / 1 rad
-        wind = [-speed, 0 m/s]
-    }
+        wind = {wind}
+    }}
     output lift = wing.lift
     output alpha = wing.alpha
+}}
+equilibrium trim on Vane {{}}
+linearize lin on Vane {{ about = equilibrium }}
+"#
+    )
 }
-equilibrium trim on Vane {}
-linearize lin on Vane { about = equilibrium }
-"#;
 
 #[test]
 fn the_linear_model_has_the_lift_curve_slope_and_the_aerodynamic_pitch_stiffness() {
-    let s = common::compile_text(VANE);
+    for planar in [true, false] {
+        vane_against_the_closed_form(planar);
+    }
+}
+
+fn vane_against_the_closed_form(planar: bool) {
+    let s = common::compile_text(&vane(planar));
     let (rho, v, area, chord, k, inertia) = (1.225, 30.0, 0.5, 0.4, 50.0, 2.0);
     let q = 0.5 * rho * v * v;
     let theta = q * area * chord * 0.05 / (k + q * area * chord * 0.8);
