@@ -20,6 +20,8 @@ mod ground;
 mod implicit;
 mod joint_loads;
 mod joints;
+mod lift;
+mod lift_landing;
 mod linear;
 mod nastran;
 mod nastran_plate;
