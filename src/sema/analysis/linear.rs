@@ -209,7 +209,7 @@ impl<'a> Elaborator<'a> {
                     return Err(self.error(
                         Diagnostic::error(Code::TypeMismatch, "`about` is `equilibrium`, `steady`, `given` or `trajectory`")
                             .at(e.span, "not an operating point")
-                            .hint("`about = equilibrium` (the default) solves the static equilibrium first; `about = given` takes the start values as they are, e.g. a rotor at constant speed; `about = trajectory` with `time = T` linearizes the motion from the start values at time T"),
+                            .hint("`about = equilibrium` (the default) solves the static equilibrium first; `about = given` takes the start values as they are, e.g. a rotor at constant speed; `about = trajectory` with `time = T` linearizes the motion from the start values at time T; `about = steady(turning = J)` trims a freely turning rotor and its controller first"),
                     ))
                 }
             }
