@@ -113,6 +113,10 @@ codes! {
     BadOperatingPoint = "E0425", "operating point of a performance analysis is invalid";
     ZeroRatio = "E0426", "coupler ratio is zero or not finite";
     AeroBlades = "E0427", "blades of an aero element do not fit its rotor";
+    SymmetryPlaneEmpty = "E0435", "symmetry plane has no node of the half on it";
+    NotAHalf = "E0436", "half model has nodes on both sides of its symmetry plane";
+    NoSymmetryPlane = "E0437", "symmetric or antisymmetric modes, or a mirror node, asked of a body without a symmetry plane";
+    AsymmetricPlanePart = "E0438", "part on the symmetry plane is not its own mirror image";
     NotConnected = "E0501", "body is not connected to ground";
     ClosedLoop = "E0502", "joint cannot close a kinematic loop";
     SelfJoint = "E0503", "joint connects a body to itself";
@@ -165,6 +169,7 @@ codes! {
     SweepArgumentType = "E0712", "swept compile-time argument given values of the wrong type";
     InternalError = "E0799", "internal error in mbdc";
     UnsupportedCards = "W0108", "bulk-data cards not imported";
+    MirrorOnPlane = "W0109", "mirror of a node on the symmetry plane is the node itself";
     UnusedParameter = "W0201", "parameter is never used";
     ShadowsBuiltin = "W0202", "name hides a built-in";
     NoOutputs = "W0203", "model has no outputs";

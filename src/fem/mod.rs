@@ -16,6 +16,7 @@ pub mod reduction;
 pub mod shell;
 pub mod skyline;
 pub mod sparse_eigen;
+pub mod symmetry;
 
 use crate::kinds::num::{cross, dot, normalize};
 pub use beam::SectionProps;
@@ -298,7 +299,7 @@ impl Mesh {
 
     /// A scalar spring as a small element on the body-axis DOFs of its nodes: k e eᵀ with
     /// e the component's axis (node a) and minus that of node b.
-    fn spring_element(&self, s: &Spring) -> (Vec<usize>, Vec<f64>) {
+    pub(crate) fn spring_element(&self, s: &Spring) -> (Vec<usize>, Vec<f64>) {
         let mut dofs = Vec::new();
         let mut e = Vec::new();
         for (sign, (n, c)) in [(1.0, Some(s.a)), (-1.0, s.b)].into_iter().filter_map(|(w, x)| x.map(|x| (w, x))) {

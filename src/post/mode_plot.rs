@@ -217,6 +217,7 @@ mod tests {
             omega_rad_s: 2.0 * std::f64::consts::PI * f,
             damping_ratio: None,
             kinetic_energy: vec![],
+            set: None,
         };
         ModesReport {
             analysis: "beam_modes".into(),
@@ -229,6 +230,7 @@ mod tests {
             clamped: vec![0],
             interface: vec![],
             rigid_body_fields_removed: 0,
+            rigid_by_set: None,
             modes: vec![mode(1, 1.5), mode(2, 2.25)],
             basis: ModalBasis { frequencies: vec![1.5, 2.25], shapes: vec![shape(2), shape(1)], rigid_removed: 0, iterations: 0 },
             node_positions: nodes.clone(),

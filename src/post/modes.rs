@@ -3,6 +3,7 @@
 
 use super::{files::Batch, number::push_f64};
 use crate::fem::modal::{self, ModalBasis, ModalSpec, Rotation};
+use crate::fem::symmetry::{self, Parity};
 use crate::fem::Mesh;
 use crate::sema::hir::Flexible;
 use std::fmt::Write;
@@ -19,6 +20,9 @@ pub struct Mode {
     pub damping_ratio: Option<f64>,
     /// Share of the mode's kinetic energy per region, then `rest` (the elements in no region).
     pub kinetic_energy: Vec<(String, f64)>,
+    /// The set of a half model's mode (symmetric or antisymmetric about its plane).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub set: Option<Parity>,
 }
 
 /// What `mbdc modes` reports for one analysis.
@@ -36,6 +40,9 @@ pub struct ModesReport {
     pub clamped: Vec<u64>,
     pub interface: Vec<u64>,
     pub rigid_body_fields_removed: usize,
+    /// A half model's rigid-body motions by set: [symmetric, antisymmetric].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rigid_by_set: Option<[usize; 2]>,
     pub modes: Vec<Mode>,
     #[serde(skip)]
     pub basis: ModalBasis,
@@ -69,14 +76,38 @@ pub fn report(
             b.shapes.truncate(n);
             (b, true)
         }
-        (None, Some(n)) => {
-            let spec = modal::ModalSpec { count: Some(n), cutoff: None, ..flex.spec.clone() };
-            (modal::reduce(mesh, &spec).map_err(|e| format!("the modes cannot be computed: {e:?}"))?, false)
-        }
+        (None, Some(n)) => match &flex.symmetry {
+            // More modes of a half model than the body keeps: the n lowest of both sets.
+            Some(sym) => {
+                let spec = modal::ModalSpec { count: Some(n), cutoff: None, ..sym.spec.clone() };
+                let m = symmetry::reduce(&sym.half, &spec, symmetry::Selection::Both)
+                    .map_err(|e| format!("the modes cannot be computed: {e:?}"))?;
+                let r = of_basis(analysis, model, body, mesh, &flex.spec, m.basis, None, rotation);
+                return Ok(with_sets(r, &m.sets, m.rigid));
+            }
+            None => {
+                let spec = modal::ModalSpec { count: Some(n), cutoff: None, ..flex.spec.clone() };
+                (modal::reduce(mesh, &spec).map_err(|e| format!("the modes cannot be computed: {e:?}"))?, false)
+            }
+        },
         _ => (flex.basis.clone(), true),
     };
     let damping = damped.then_some(flex.damping.as_slice());
-    Ok(of_basis(analysis, model, body, mesh, &flex.spec, basis, damping, rotation))
+    let r = of_basis(analysis, model, body, mesh, &flex.spec, basis, damping, rotation);
+    // Rotating modes are the full structure's own (not split into sets).
+    Ok(match (&flex.symmetry, rotation) {
+        (Some(sym), None) => with_sets(r, &sym.sets, sym.rigid),
+        _ => r,
+    })
+}
+
+/// The report with the set of each of its modes (a half model's).
+fn with_sets(mut r: ModesReport, sets: &[Parity], rigid: [usize; 2]) -> ModesReport {
+    r.rigid_by_set = Some(rigid);
+    for (m, s) in r.modes.iter_mut().zip(sets) {
+        m.set = Some(*s);
+    }
+    r
 }
 
 /// The report of a mode set already computed (`damping`: the modal damping ratios of the
@@ -105,6 +136,7 @@ pub fn of_basis(
             omega_rad_s: *w,
             damping_ratio: damping.and_then(|d| d.get(i).copied()),
             kinetic_energy: names.iter().cloned().zip(ke[i].iter().copied()).collect(),
+            set: None,
         })
         .collect();
     ModesReport {
@@ -118,6 +150,7 @@ pub fn of_basis(
         clamped: spec.clamped.iter().map(|&n| mesh.node_number(n)).collect(),
         interface: spec.interface.iter().map(|&n| mesh.node_number(n)).collect(),
         rigid_body_fields_removed: basis.rigid_removed,
+        rigid_by_set: None,
         modes,
         basis,
         node_positions: mesh.nodes.clone(),
@@ -134,12 +167,17 @@ pub fn table(r: &ModesReport) -> String {
     s.push('\n');
     if r.rigid_body_fields_removed > 0 {
         s.push_str(&format!(
-            "{} rigid-body modes (0 Hz: the structure is free in them) are not in the table\n",
-            r.rigid_body_fields_removed
+            "{} rigid-body modes (0 Hz: the structure is free in them){} are not in the table\n",
+            r.rigid_body_fields_removed,
+            r.rigid_by_set.map_or(String::new(), |[s, a]| format!(", {s} symmetric and {a} antisymmetric,"))
         ));
     }
     let regions: Vec<&str> = r.modes.first().map(|m| m.kinetic_energy.iter().map(|(n, _)| n.as_str()).collect()).unwrap_or_default();
     s.push_str(&format!("{:>5} {:>14} {:>14} {:>8}", "mode", "f [Hz]", "ω [rad/s]", "ζ"));
+    let show_set = r.modes.iter().any(|m| m.set.is_some());
+    if show_set {
+        s.push_str(&format!(" {:>13}", "set"));
+    }
     let show_ke = regions.len() > 1;
     if show_ke {
         for n in &regions {
@@ -150,6 +188,9 @@ pub fn table(r: &ModesReport) -> String {
     for m in &r.modes {
         let z = m.damping_ratio.map_or("-".to_string(), |z| format!("{z:.4}"));
         s.push_str(&format!("{:>5} {:>14.6} {:>14.6} {:>8}", m.mode, m.frequency_hz, m.omega_rad_s, z));
+        if show_set {
+            s.push_str(&format!(" {:>13}", m.set.map_or("-", Parity::name)));
+        }
         if show_ke {
             for (_, e) in &m.kinetic_energy {
                 s.push_str(&format!(" {:>8.1}%", 100.0 * e));

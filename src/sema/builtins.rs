@@ -69,6 +69,8 @@ pub const BUILTIN_FUNCTIONS: &[&str] = &[
     "nastran",
     "component",
     "node",
+    "mirror",
+    "plane",
     "rayleigh",
     "modal_coordinate",
     "elastic_rotation",

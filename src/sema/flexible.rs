@@ -11,6 +11,7 @@ use super::value::Value;
 use crate::diag::{Code, Diagnostic};
 use crate::eqn::{Dag, NodeId};
 use crate::fem::modal::{self, ModalBasis, ModalError, ModalSpec};
+use crate::fem::symmetry::{Half, Symmetric};
 use crate::fem::{element_axes, Element, Lumped, Mesh, SectionProps};
 use crate::kinds::num::normalize;
 use crate::kinds::sym::identity;
@@ -22,12 +23,12 @@ fn positive(x: f64) -> bool {
     x > 0.0 && x.is_finite()
 }
 
-fn field<'v>(fields: &'v [(String, Value)], k: &str) -> Option<&'v Value> {
+pub(super) fn field<'v>(fields: &'v [(String, Value)], k: &str) -> Option<&'v Value> {
     fields.iter().find(|(n, _)| n == k).map(|(_, v)| v)
 }
 
 /// A record built by one of the structural built-ins, with its kind.
-fn record_kind(v: &Value) -> Option<(&str, &[(String, Value)])> {
+pub(super) fn record_kind(v: &Value) -> Option<(&str, &[(String, Value)])> {
     match v {
         Value::Record(f) => match field(f, "kind") {
             Some(Value::Str(k)) => Some((k.as_str(), f.as_slice())),
@@ -54,7 +55,7 @@ impl Distributed {
 }
 
 impl<'a> Elaborator<'a> {
-    fn consts(&mut self, v: &Value) -> Option<Vec<f64>> {
+    pub(super) fn consts(&mut self, v: &Value) -> Option<Vec<f64>> {
         let nodes: Vec<NodeId> = match v {
             Value::Num(n, _) => vec![*n],
             Value::Vector(v, _) => v.clone(),
@@ -63,7 +64,7 @@ impl<'a> Elaborator<'a> {
         nodes.iter().map(|n| self.dag.as_const(*n)).collect()
     }
 
-    fn structure_error(&mut self, span: Span, msg: impl Into<String>, label: &str) -> Reported {
+    pub(super) fn structure_error(&mut self, span: Span, msg: impl Into<String>, label: &str) -> Reported {
         self.error(Diagnostic::error(Code::TypeMismatch, msg).at(span, label.to_string()))
     }
 
@@ -408,7 +409,7 @@ impl<'a> Elaborator<'a> {
             "a flexible body",
             stmts,
             &[],
-            &["at", "orientation", "mesh", "modes", "damping", "stiffening", "regions", "initial", "rate"],
+            &["at", "orientation", "mesh", "modes", "damping", "stiffening", "regions", "initial", "rate", "symmetry"],
             &cx,
         );
         let (at, orientation, orientation_span) = self.flexible_frame(planar, &props, &cx)?;
@@ -422,9 +423,13 @@ impl<'a> Elaborator<'a> {
         let mesh_span = mesh_e.span;
         let mv = self.eval(mesh_e, &cx)?;
         let mut mesh = self.build_mesh(mv, mesh_span, planar)?;
-        let points = self.node_points(m, stmts, planar, &mut mesh, &cx)?;
+        let (mut points, mirrored) = self.node_points(m, stmts, planar, &mut mesh, &cx)?;
         self.mesh_regions(&props, &mut mesh, &cx)?;
-        let (spec, basis, modes_span) = self.mode_set(decl, &props, &mesh, mesh_span, &cx)?;
+        let half = self.symmetry_plane(&props, &mesh, mesh_span, planar, &cx)?;
+        self.place_mirrored_points(&mut points, &mirrored, half.as_ref().map(|h| &h.0))?;
+        let (spec, basis, modes_span, symmetry) = self.mode_set(decl, &props, &mesh, half, mesh_span, &cx)?;
+        // A half model's body is its full structure.
+        let mesh = symmetry.as_ref().map_or(mesh, |s| s.half.full.clone());
         let damping = self.modal_damping(decl, &props, &basis, &cx)?;
         // Geometric stiffness is that of beams under axial load: a mesh with rods or shells
         // has none for them, so stiffening is off by default there and refused when asked.
@@ -474,7 +479,18 @@ impl<'a> Elaborator<'a> {
             orientation,
             orientation_span,
             points,
-            flexible: Some(Box::new(hir::Flexible { mesh, spec, basis, damping, stiffening, mesh_span, modes_span, initial, rate })),
+            flexible: Some(Box::new(hir::Flexible {
+                mesh,
+                spec,
+                basis,
+                damping,
+                stiffening,
+                mesh_span,
+                modes_span,
+                initial,
+                rate,
+                symmetry,
+            })),
         })
     }
 
@@ -525,8 +541,9 @@ impl<'a> Elaborator<'a> {
     }
 
     /// The points of a flexible body: mesh nodes, each with its lumped mass and inertia.
-    fn node_points(&mut self, m: usize, stmts: &'a [Stmt], planar: bool, mesh: &mut Mesh, cx: &Cx) -> R<Vec<hir::NamedPoint>> {
+    fn node_points(&mut self, m: usize, stmts: &'a [Stmt], planar: bool, mesh: &mut Mesh, cx: &Cx) -> R<(Vec<hir::NamedPoint>, Vec<(usize, Span)>)> {
         let mut points = Vec::new();
+        let mut mirrored = Vec::new();
         let mut failed = false;
         for s in stmts {
             let StmtKind::Point { name, value, body } = &s.kind else {
@@ -550,7 +567,22 @@ impl<'a> Elaborator<'a> {
                 failed = true;
                 continue;
             }
-            let v = self.eval(value, cx)?;
+            let mut v = self.eval(value, cx)?;
+            if let Some(("mirror", f)) = record_kind(&v) {
+                // A node of the other side: the node of the half here, moved to its mirror when
+                // the full structure is built (`place_mirrored_points`).
+                if body.is_some() {
+                    self.error(
+                        Diagnostic::error(Code::AsymmetricPlanePart, "a mirror node carries no mass of its own")
+                            .at(value.span, "a node of the other side")
+                            .hint("put the mass on the node of the half: it is mirrored with the rest of the half"),
+                    );
+                    failed = true;
+                    continue;
+                }
+                mirrored.push((points.len(), value.span));
+                v = field(f, "node").cloned().unwrap_or(Value::Bool(Dag::ZERO));
+            }
             let node = match record_kind(&v) {
                 Some(("node", f)) => {
                     let k = field(f, "index").and_then(|x| self.consts(x)).map_or(0.0, |c| c[0]);
@@ -598,7 +630,7 @@ impl<'a> Elaborator<'a> {
         if failed {
             return Err(Reported);
         }
-        Ok(points)
+        Ok((points, mirrored))
     }
 
     /// `regions = { name = [first, end], … }`: named element ranges of the mesh.
@@ -641,7 +673,16 @@ impl<'a> Elaborator<'a> {
 
     /// The mode set (`modes = component(…)`) and the modal basis it reduces the mesh to, and
     /// where the set is written.
-    fn mode_set(&mut self, decl: &Decl<'a>, props: &Props<'a>, mesh: &Mesh, mesh_span: Span, cx: &Cx) -> R<(ModalSpec, ModalBasis, Span)> {
+    #[allow(clippy::type_complexity)]
+    fn mode_set(
+        &mut self,
+        decl: &Decl<'a>,
+        props: &Props<'a>,
+        mesh: &Mesh,
+        half: Option<(Half, Span)>,
+        mesh_span: Span,
+        cx: &Cx,
+    ) -> R<(ModalSpec, ModalBasis, Span, Option<Box<Symmetric>>)> {
         let Some((_, modes_e)) = props.get("modes") else {
             return Err(self.error(
                 Diagnostic::error(Code::MissingProperty, format!("flexible body `{}` has no `modes`", decl.name))
@@ -657,7 +698,8 @@ impl<'a> Elaborator<'a> {
         let cf = cf.to_vec();
         let count = field(&cf, "count").and_then(|x| self.consts(x)).map(|c| c[0] as usize);
         let cutoff = field(&cf, "cutoff").and_then(|x| self.consts(x)).map(|c| c[0]);
-        if count.is_none() && cutoff.is_none() {
+        let per_set = [field(&cf, "symmetric"), field(&cf, "antisymmetric")].map(|v| v.and_then(|x| self.consts(x)).map(|c| c[0] as usize));
+        if count.is_none() && cutoff.is_none() && per_set.iter().all(Option::is_none) {
             return Err(self.error(
                 Diagnostic::error(Code::MissingProperty, "a mode set needs the number of modes or a `cutoff` frequency")
                     .at(modes_span, "e.g. `component(6, clamped = node(0))`"),
@@ -676,6 +718,10 @@ impl<'a> Elaborator<'a> {
             None => Vec::new(),
         };
         let spec = ModalSpec { count, cutoff, clamped, interface, pinned };
+        if half.is_some() || per_set.iter().any(Option::is_some) {
+            let (spec, basis, sym) = self.half_modes(mesh, half, spec, per_set, modes_span, mesh_span)?;
+            return Ok((spec, basis, modes_span, Some(sym)));
+        }
         let basis = match modal::reduce(mesh, &spec) {
             Ok(b) => b,
             Err(e) => {
@@ -684,7 +730,7 @@ impl<'a> Elaborator<'a> {
                 return Err(self.error(d.at(if too_many { modes_span } else { mesh_span }, label)));
             }
         };
-        Ok((spec, basis, modes_span))
+        Ok((spec, basis, modes_span, None))
     }
 
     /// The modal damping ratio of every mode: one for all, one per mode, or Rayleigh's.

@@ -137,6 +137,10 @@ pub struct Flexible {
     /// and of their rates \[1/s\], where written (`None`: zero, and free for assembly).
     pub initial: Option<(Vec<NodeId>, Span)>,
     pub rate: Option<(Vec<NodeId>, Span)>,
+    /// A body given as a half about a plane of symmetry (`symmetry = plane(…)`): `mesh` is
+    /// then the full structure, `spec` its mode set on the full structure's nodes, and the
+    /// basis the union of the half's symmetric and antisymmetric modes, reflected.
+    pub symmetry: Option<Box<crate::fem::symmetry::Symmetric>>,
 }
 
 /// A start value as written.

@@ -30,6 +30,7 @@ pub mod probe;
 mod rotor;
 pub mod states;
 pub mod structure;
+pub mod symmetry;
 pub mod units;
 pub mod value;
 

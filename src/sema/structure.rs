@@ -63,8 +63,10 @@ pub fn params(name: &str) -> Option<&'static [&'static str]> {
         ],
         "csv_column" => &["file", "column"],
         "beam2d" | "beam3d" => &["from", "to", "elements", "section", "span", "nodes", "normal", "timoshenko"],
-        "component" => &["count", "clamped", "interface", "pinned", "cutoff"],
+        "component" => &["count", "clamped", "interface", "pinned", "cutoff", "symmetric", "antisymmetric"],
         "node" => &["index"],
+        "mirror" => &["node"],
+        "plane" => &["x", "y", "z"],
         "nastran" => &["file", "length", "mass", "time", "spc"],
         "rayleigh" => &["alpha", "beta"],
         _ => return None,
@@ -157,6 +159,19 @@ impl<'a> Elaborator<'a> {
             "beam2d" | "beam3d" => self.mesh_builtin(name, a),
             "nastran" => self.nastran_builtin(a, cx, span),
             "component" => self.component(a),
+            "mirror" => (|| {
+                let x = a.take("node", 0).ok_or_else(|| {
+                    self.error(Diagnostic::error(Code::BadArguments, "`mirror` needs a node").at(span, "e.g. `mirror(node(12))`"))
+                })?;
+                if !matches!(&x.value, Value::Record(f) if f.iter().any(|(k, v)| k == "kind" && matches!(v, Value::Str(s) if s == "node"))) {
+                    return Err(self.error(
+                        Diagnostic::error(Code::BadFunctionArgument, "`mirror` takes a node of the half: `mirror(node(k))`")
+                            .at(x.span, "not a node"),
+                    ));
+                }
+                Ok(rec("mirror", vec![("node", x.value)]))
+            })(),
+            "plane" => self.plane(a, span),
             "node" => (|| {
                 let x = a.take("index", 0).ok_or_else(|| {
                     self.error(Diagnostic::error(Code::BadArguments, "`node` needs the node's index").at(span, "e.g. `node(10)`"))
@@ -571,11 +586,42 @@ impl<'a> Elaborator<'a> {
             self.positive(w, s, "the cutoff frequency")?;
             fields.push(("cutoff", self.num_const(w, Dim::ANGULAR_VELOCITY)));
         }
+        for k in ["symmetric", "antisymmetric"] {
+            if let Some((n, s)) = self.const_arg(a, k, 99, Dim::NONE)? {
+                if n < 0.0 || n.fract() != 0.0 {
+                    return Err(self.error(
+                        Diagnostic::error(Code::BadFunctionArgument, format!("the number of {k} modes is a whole number"))
+                            .at(s, format!("this is {n}")),
+                    ));
+                }
+                fields.push((k, self.num_const(n, Dim::NONE)));
+            }
+        }
         for k in ["clamped", "interface", "pinned"] {
             if let Some(x) = a.take(k, 99) {
                 fields.push((k, x.value));
             }
         }
         Ok(rec("component", fields))
+    }
+
+    /// `plane(y = 0 m)`: a plane of symmetry normal to a body axis, as a record of the axis
+    /// (0, 1, 2) and its offset \[m\].
+    fn plane(&mut self, a: &mut Args, span: Span) -> R<Value> {
+        let mut found = Vec::new();
+        for (i, k) in ["x", "y", "z"].into_iter().enumerate() {
+            if let Some((v, _)) = self.const_arg(a, k, 99, Dim::LENGTH)? {
+                found.push((i, v));
+            }
+        }
+        let [(axis, offset)] = found[..] else {
+            return Err(self.error(
+                Diagnostic::error(Code::BadArguments, "a plane of symmetry is normal to one body axis")
+                    .at(span, if found.is_empty() { "no axis given" } else { "more than one axis" })
+                    .hint("write `plane(y = 0 m)` for the plane through the body origin normal to its y axis"),
+            ));
+        };
+        let (ax, off) = (self.num_const(axis as f64, Dim::NONE), self.num_const(offset, Dim::LENGTH));
+        Ok(rec("plane", vec![("axis", ax), ("offset", off)]))
     }
 }

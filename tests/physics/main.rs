@@ -17,6 +17,7 @@ mod flexible;
 mod flexible_mechanisms;
 mod floquet;
 mod ground;
+mod half_model;
 mod implicit;
 mod joint_loads;
 mod joints;
