@@ -145,9 +145,9 @@ fn reflect_dofs(planar: bool, axis: usize, d: &[f64]) -> Vec<f64> {
         out[2] = -out[2];
     } else {
         out[axis] = -out[axis];
-        for c in 0..3 {
+        for (c, r) in out[3..6].iter_mut().enumerate() {
             if c != axis {
-                out[3 + c] = -out[3 + c];
+                *r = -*r;
             }
         }
     }
@@ -289,15 +289,11 @@ impl Half {
         let mut out = vec![0.0; self.full.ndof()];
         for n in 0..self.mesh.nodes.len() {
             let d = &shape[n * p..(n + 1) * p];
-            for c in 0..p {
-                out[n * p + c] = w * d[c];
-            }
+            out[n * p..(n + 1) * p].iter_mut().zip(d).for_each(|(o, x)| *o = w * x);
             if !self.on_plane[n] {
                 let r = reflect_dofs(self.mesh.planar, self.plane.axis, d);
                 let m = self.mirror[n];
-                for c in 0..p {
-                    out[m * p + c] = sign * r[c];
-                }
+                out[m * p..(m + 1) * p].iter_mut().zip(&r).for_each(|(o, x)| *o = sign * x);
             }
         }
         out

@@ -158,7 +158,7 @@ fn clamped_half_per_set_counts_match_the_whole_by_parity() {
 fn half_model_simulation_matches_the_whole_structure() {
     let path = common::root().join("tests/data/half_model/airframe.mbd");
     let c = common::compile(&path, &[]);
-    let tr = common::run_session(&c, mbdc::backend::Backend::Interpreted);
+    let tr = common::run_session(&c, mbdc::backend::Backend::Interp);
     let mut largest = 0.0f64;
     for (w, h) in [("whole_right", "half_right"), ("whole_left", "half_left"), ("whole_engine", "half_engine")] {
         for (c, shift) in [("x", 0.0), ("y", 40.0), ("z", 0.0)] {
