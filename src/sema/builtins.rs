@@ -71,6 +71,7 @@ pub const BUILTIN_FUNCTIONS: &[&str] = &[
     "node",
     "mirror",
     "plane",
+    "node_set",
     "rayleigh",
     "modal_coordinate",
     "elastic_rotation",

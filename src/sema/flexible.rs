@@ -640,12 +640,17 @@ impl<'a> Elaborator<'a> {
             let Value::Record(rf) = v else {
                 return Err(self.structure_error(
                     e.span,
-                    "`regions` is a record of element ranges",
-                    "e.g. `{ root = [0, 4], tip = [4, 10] }`",
+                    "`regions` is a record of element ranges or node sets",
+                    "e.g. `{ root = [0, 4], tip = [4, 10] }` or `{ wing = node_set(10) }`",
                 ));
             };
             for (name, r) in rf {
                 let idx = mesh.regions.len();
+                if let Some(("node_set", f)) = record_kind(&r) {
+                    self.node_set_region(&name, f, idx, mesh, e.span)?;
+                    mesh.regions.push(name);
+                    continue;
+                }
                 let c = self.consts(&r).filter(|c| c.len() == 2 && c[0] < c[1] && c[1] as usize <= mesh.elements.len() && c[0] >= 0.0);
                 let Some(c) = c else {
                     return Err(self.error(

@@ -29,6 +29,7 @@ pub mod nastran;
 pub mod probe;
 mod rotor;
 pub mod states;
+pub mod regions;
 pub mod structure;
 pub mod symmetry;
 pub mod units;

@@ -66,6 +66,7 @@ pub fn params(name: &str) -> Option<&'static [&'static str]> {
         "component" => &["count", "clamped", "interface", "pinned", "cutoff", "symmetric", "antisymmetric"],
         "node" => &["index"],
         "mirror" => &["node"],
+        "node_set" => &["set"],
         "plane" => &["x", "y", "z"],
         "nastran" => &["file", "length", "mass", "time", "spc"],
         "rayleigh" => &["alpha", "beta"],
@@ -172,6 +173,26 @@ impl<'a> Elaborator<'a> {
                 Ok(rec("mirror", vec![("node", x.value)]))
             })(),
             "plane" => self.plane(a, span),
+            "node_set" => (|| {
+                let x = a.take("set", 0).ok_or_else(|| {
+                    self.error(
+                        Diagnostic::error(Code::BadArguments, "`node_set` needs a SET1 id or a list of nodes")
+                            .at(span, "e.g. `node_set(10)` or `node_set([101, 102, 103])`"),
+                    )
+                })?;
+                let v = match &x.value {
+                    Value::Num(..) => "id",
+                    Value::Vector(..) => "nodes",
+                    other => {
+                        let got = other.describe();
+                        return Err(self.error(
+                            Diagnostic::error(Code::BadFunctionArgument, "`node_set` takes a SET1 id or a list of node numbers")
+                                .at(x.span, format!("this is {got}")),
+                        ));
+                    }
+                };
+                Ok(rec("node_set", vec![(v, x.value)]))
+            })(),
             "node" => (|| {
                 let x = a.take("index", 0).ok_or_else(|| {
                     self.error(Diagnostic::error(Code::BadArguments, "`node` needs the node's index").at(span, "e.g. `node(10)`"))
