@@ -195,10 +195,10 @@ impl Half {
         let mut full = Mesh { planar: mesh.planar, regions: mesh.regions.clone(), ..Mesh::default() };
         full.nodes = mesh.nodes.clone();
         let mut mirror: Vec<usize> = (0..mesh.nodes.len()).collect();
-        for n in 0..mesh.nodes.len() {
-            if !on_plane[n] {
-                mirror[n] = full.nodes.len();
-                full.nodes.push(plane.reflect_point(mesh.nodes[n]));
+        for ((m, x), on) in mirror.iter_mut().zip(&mesh.nodes).zip(&on_plane) {
+            if !on {
+                *m = full.nodes.len();
+                full.nodes.push(plane.reflect_point(*x));
             }
         }
         if !mesh.ids.is_empty() {
@@ -287,8 +287,7 @@ impl Half {
         let w = std::f64::consts::FRAC_1_SQRT_2;
         let sign = if parity == Parity::Symmetric { w } else { -w };
         let mut out = vec![0.0; self.full.ndof()];
-        for n in 0..self.mesh.nodes.len() {
-            let d = &shape[n * p..(n + 1) * p];
+        for (n, d) in shape.chunks(p).enumerate().take(self.mesh.nodes.len()) {
             out[n * p..(n + 1) * p].iter_mut().zip(d).for_each(|(o, x)| *o = w * x);
             if !self.on_plane[n] {
                 let r = reflect_dofs(self.mesh.planar, self.plane.axis, d);
@@ -446,7 +445,13 @@ impl Builder<'_> {
         for e in &mesh.elements {
             if self.all_on(&e.nodes) {
                 let (k, m) = mesh.element_global(e);
-                self.check(&mesh.element_dofs(e), &k, &m, format!("the beam from node {} to {}", number(e.nodes[0]), number(e.nodes[1])), e.nodes[0])?;
+                self.check(
+                    &mesh.element_dofs(e),
+                    &k,
+                    &m,
+                    format!("the beam from node {} to {}", number(e.nodes[0]), number(e.nodes[1])),
+                    e.nodes[0],
+                )?;
                 full.elements.push(e.clone());
                 continue;
             }
@@ -530,7 +535,11 @@ impl Builder<'_> {
             if let Some(&d) = r.dependent.iter().find(|&&d| self.on_plane[d]) {
                 return Err(SymmetryError::PlaneDependent { what: format!("rigid element {}", i + 1), node: d });
             }
-            full.rigid.push(Rigid { independent: mi[r.independent], dependent: r.dependent.iter().map(|&d| mi[d]).collect(), dofs: r.dofs });
+            full.rigid.push(Rigid {
+                independent: mi[r.independent],
+                dependent: r.dependent.iter().map(|&d| mi[d]).collect(),
+                dofs: r.dofs,
+            });
         }
         for (i, r) in mesh.interpolation.iter().enumerate() {
             full.interpolation.push(r.clone());

@@ -541,7 +541,14 @@ impl<'a> Elaborator<'a> {
     }
 
     /// The points of a flexible body: mesh nodes, each with its lumped mass and inertia.
-    fn node_points(&mut self, m: usize, stmts: &'a [Stmt], planar: bool, mesh: &mut Mesh, cx: &Cx) -> R<(Vec<hir::NamedPoint>, Vec<(usize, Span)>)> {
+    fn node_points(
+        &mut self,
+        m: usize,
+        stmts: &'a [Stmt],
+        planar: bool,
+        mesh: &mut Mesh,
+        cx: &Cx,
+    ) -> R<(Vec<hir::NamedPoint>, Vec<(usize, Span)>)> {
         let mut points = Vec::new();
         let mut mirrored = Vec::new();
         let mut failed = false;

@@ -19,7 +19,14 @@ impl<'a> Elaborator<'a> {
                 let known: Vec<&str> = mesh.sets.iter().map(|s| s.name.as_str()).collect();
                 return Err(self.error(
                     Diagnostic::error(Code::BadIndex, format!("region `{name}`: the mesh has no node set {}", crate::diag::num(id)))
-                        .at(span, if known.is_empty() { "the mesh has no SET1 cards".to_string() } else { format!("its SET1 ids: {}", known.join(", ")) })
+                        .at(
+                            span,
+                            if known.is_empty() {
+                                "the mesh has no SET1 cards".to_string()
+                            } else {
+                                format!("its SET1 ids: {}", known.join(", "))
+                            },
+                        )
                         .hint("`node_set(ID)` names a SET1 of the body's bulk-data deck; `node_set([k, …])` lists the nodes"),
                 ));
             };

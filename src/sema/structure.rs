@@ -164,7 +164,8 @@ impl<'a> Elaborator<'a> {
                 let x = a.take("node", 0).ok_or_else(|| {
                     self.error(Diagnostic::error(Code::BadArguments, "`mirror` needs a node").at(span, "e.g. `mirror(node(12))`"))
                 })?;
-                if !matches!(&x.value, Value::Record(f) if f.iter().any(|(k, v)| k == "kind" && matches!(v, Value::Str(s) if s == "node"))) {
+                if !matches!(&x.value, Value::Record(f) if f.iter().any(|(k, v)| k == "kind" && matches!(v, Value::Str(s) if s == "node")))
+                {
                     return Err(self.error(
                         Diagnostic::error(Code::BadFunctionArgument, "`mirror` takes a node of the half: `mirror(node(k))`")
                             .at(x.span, "not a node"),

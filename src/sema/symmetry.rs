@@ -15,7 +15,14 @@ use crate::source::Span;
 
 impl<'a> Elaborator<'a> {
     /// The body's plane of symmetry, if it has one, and the half it makes of the mesh.
-    pub(super) fn symmetry_plane(&mut self, props: &Props<'a>, mesh: &Mesh, mesh_span: Span, planar: bool, cx: &Cx) -> R<Option<(Half, Span)>> {
+    pub(super) fn symmetry_plane(
+        &mut self,
+        props: &Props<'a>,
+        mesh: &Mesh,
+        mesh_span: Span,
+        planar: bool,
+        cx: &Cx,
+    ) -> R<Option<(Half, Span)>> {
         let Some((_, e)) = props.get("symmetry") else { return Ok(None) };
         let v = self.eval(e, cx)?;
         let Some(("plane", f)) = record_kind(&v) else {
@@ -85,7 +92,12 @@ impl<'a> Elaborator<'a> {
     }
 
     /// Moves the points written `mirror(node(k))` to the mirror of node k.
-    pub(super) fn place_mirrored_points(&mut self, points: &mut [hir::NamedPoint], mirrored: &[(usize, Span)], half: Option<&Half>) -> R<()> {
+    pub(super) fn place_mirrored_points(
+        &mut self,
+        points: &mut [hir::NamedPoint],
+        mirrored: &[(usize, Span)],
+        half: Option<&Half>,
+    ) -> R<()> {
         let Some(&(_, first)) = mirrored.first() else { return Ok(()) };
         let Some(half) = half else {
             return Err(self.error(
@@ -98,9 +110,12 @@ impl<'a> Elaborator<'a> {
             let Some(n) = points[i].node else { continue };
             if half.on_plane[n] {
                 self.diagnose(
-                    Diagnostic::warning(Code::MirrorOnPlane, format!("node {} lies on the plane of symmetry: its mirror is itself", half.mesh.node_number(n)))
-                        .at(span, "on the plane")
-                        .hint("write `node(k)` for a node both sides share"),
+                    Diagnostic::warning(
+                        Code::MirrorOnPlane,
+                        format!("node {} lies on the plane of symmetry: its mirror is itself", half.mesh.node_number(n)),
+                    )
+                    .at(span, "on the plane")
+                    .hint("write `node(k)` for a node both sides share"),
                 );
             }
             let m = half.mirror[n];

@@ -115,7 +115,8 @@ fn clamped_half_per_set_counts_match_the_whole_by_parity() {
     let whole = modal::reduce(&full, &spec(Some(24), vec![root])).unwrap();
     let half_mesh = deck("airframe_half.bdf");
     let half = Half::new(&half_mesh, Y).unwrap();
-    let modes = symmetry::reduce(&half, &spec(None, vec![node(&half_mesh, 5)]), Selection::Each { symmetric: 6, antisymmetric: 6 }).unwrap();
+    let modes =
+        symmetry::reduce(&half, &spec(None, vec![node(&half_mesh, 5)]), Selection::Each { symmetric: 6, antisymmetric: 6 }).unwrap();
     assert_eq!(modes.rigid, [0, 0]);
     // The parity of a whole-deck mode: ‖x − S x‖ against ‖x + S x‖ over the node pairs (GRID
     // id and id + 1000), S reflecting translations (u_y turned) and rotations as
@@ -140,7 +141,8 @@ fn clamped_half_per_set_counts_match_the_whole_by_parity() {
     };
     for set in [Parity::Symmetric, Parity::Antisymmetric] {
         let mine: Vec<f64> = modes.basis.frequencies.iter().zip(&modes.sets).filter(|(_, s)| **s == set).map(|(w, _)| *w).collect();
-        let theirs: Vec<f64> = whole.frequencies.iter().zip(&whole.shapes).filter(|(_, x)| parity(x) == set).map(|(w, _)| *w).take(6).collect();
+        let theirs: Vec<f64> =
+            whole.frequencies.iter().zip(&whole.shapes).filter(|(_, x)| parity(x) == set).map(|(w, _)| *w).take(6).collect();
         assert_eq!(mine.len(), 6);
         for (a, b) in mine.iter().zip(&theirs) {
             assert!((a - b).abs() < 1e-8 * b, "{set:?}: {mine:?} vs {theirs:?}");
@@ -197,4 +199,25 @@ fn modes_report_names_the_set_of_each_mode() {
     }
     let table = mbdc::post::modes::table(&r);
     assert!(table.contains("antisymmetric") && table.contains(" symmetric"), "{table}");
+}
+
+/// A report region named by a SET1 of the deck (`node_set(1)`: the wing's nodes and root) is
+/// the region of the elements all of whose nodes are in it — here the wing's eight CBARs, the
+/// same region as the element range [13, 21): the modal kinetic energy by region is the same
+/// to round-off, on both wings of the full structure (the mirror elements keep their region).
+/// The lowest modes are wing bending: most of their kinetic energy is in the wings.
+#[test]
+fn node_set_regions_are_the_elements_of_the_set() {
+    let path = common::root().join("tests/data/half_model/regions.mbd");
+    let c = common::compile(&path, &[]);
+    let model = &c.program.models[0];
+    let flex = |name: &str| model.bodies.iter().find(|b| b.name == name).and_then(|b| b.flexible.as_deref()).unwrap();
+    let report = |name: &str| mbdc::post::modes::report("m", "Regions", name, flex(name), None, None).unwrap();
+    let (a, b) = (report("by_set"), report("by_range"));
+    let wing = |m: &mbdc::post::modes::Mode| m.kinetic_energy.iter().find(|(n, _)| n == "wing").map(|(_, e)| *e).unwrap();
+    assert_eq!(flex("by_set").mesh.elements.iter().filter(|e| e.region == Some(0)).count(), 16, "both wings");
+    for (x, y) in a.modes.iter().zip(&b.modes) {
+        assert!((wing(x) - wing(y)).abs() < 1e-14, "{} vs {}", wing(x), wing(y));
+    }
+    assert!(wing(&a.modes[0]) > 0.5, "first mode: {} of its kinetic energy in the wings", wing(&a.modes[0]));
 }

@@ -1,7 +1,8 @@
 """Writes the airframe-like frame of tests/physics/half_model.rs as bulk data (free field,
 SI units): `airframe_half.bdf`, the starboard side (y >= 0) with the parts on the plane of
 symmetry y = 0 whole, and `airframe_full.bdf`, the whole structure, written out with both
-wings, tails, struts, engines and their masses (the mirror GRIDs numbered id + 1000).
+wings, tails, struts, engines and their masses (the mirror GRIDs numbered id + 1000). The
+half has SET1 1: the wing's nodes and its root.
 
 A synthesized frame, not an aircraft: a fuselage beam along x on the plane, swept wings
 with dihedral, a wing strut (CROD), an engine on an RBE2 below each wing with a CONM2,
@@ -76,6 +77,9 @@ def deck(full):
         out.append(f"CONM2,{eid},{n},0,{w!r},{o[0]!r},{o[1]!r},{o[2]!r},")
         out.append(f",{i[0]!r},{i[1]!r},{i[2]!r},{i[3]!r},{i[4]!r},{i[5]!r}")
         eid += 1
+    if not full:
+        # The starboard wing and its root node, for the modal kinetic energy by region.
+        out += ["SET1,1,5,101,102,103,104,105,106", ",107,108"]
     out += [
         "MAT1,1,7.0e10,,0.33,2700.0",
         "PBAR,1,1,0.2,0.05,0.06,0.1",
