@@ -541,14 +541,7 @@ impl<'a> Elaborator<'a> {
     }
 
     /// The points of a flexible body: mesh nodes, each with its lumped mass and inertia.
-    fn node_points(
-        &mut self,
-        m: usize,
-        stmts: &'a [Stmt],
-        planar: bool,
-        mesh: &mut Mesh,
-        cx: &Cx,
-    ) -> R<(Vec<hir::NamedPoint>, Vec<(usize, Span)>)> {
+    fn node_points(&mut self, m: usize, stmts: &'a [Stmt], planar: bool, mesh: &mut Mesh, cx: &Cx) -> R<NodePoints> {
         let mut points = Vec::new();
         let mut mirrored = Vec::new();
         let mut failed = false;
@@ -844,6 +837,10 @@ struct Sections {
     uniform_offsets: ([f64; 2], [f64; 2]),
     table: Option<Distributed>,
 }
+
+/// The points of a flexible body, and those written `mirror(node(k))` (index into the
+/// points, where written): they stand on node k until the full structure is built.
+type NodePoints = (Vec<hir::NamedPoint>, Vec<(usize, Span)>);
 
 /// An element's section properties, structural twist \[rad\], and elastic and mass offsets \[m\].
 type ElementSection = (SectionProps, f64, [f64; 2], [f64; 2]);

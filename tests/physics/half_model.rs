@@ -79,9 +79,12 @@ fn free_free_half_has_the_whole_spectrum_and_counts_rigid_modes_per_set() {
     let modes = symmetry::reduce(&half, &spec(Some(20), vec![]), Selection::Both).unwrap();
     assert_eq!(modes.rigid, [3, 3], "symmetric: x, z, pitch; antisymmetric: y, roll, yaw");
     assert_eq!(modes.basis.rigid_removed, 6);
+    let mut worst = 0.0f64;
     for (k, (a, b)) in modes.basis.frequencies.iter().zip(&whole.frequencies).enumerate() {
         assert!((a - b).abs() < 1e-8 * b, "mode {}: half {a} vs whole {b}", k + 1);
+        worst = worst.max((a - b).abs() / b);
     }
+    eprintln!("free-free: largest relative frequency difference {worst:.1e}");
     let ns = modes.sets.iter().filter(|s| **s == Parity::Symmetric).count();
     assert!(ns > 3 && ns < 17, "both sets among the lowest 20: {ns} symmetric");
     let (_, mt) = half.full.assemble();
@@ -161,7 +164,7 @@ fn half_model_simulation_matches_the_whole_structure() {
     let path = common::root().join("tests/data/half_model/airframe.mbd");
     let c = common::compile(&path, &[]);
     let tr = common::run_session(&c, mbdc::backend::Backend::Interp);
-    let mut largest = 0.0f64;
+    let (mut largest, mut worst) = (0.0f64, 0.0f64);
     for (w, h) in [("whole_right", "half_right"), ("whole_left", "half_left"), ("whole_engine", "half_engine")] {
         for (c, shift) in [("x", 0.0), ("y", 40.0), ("z", 0.0)] {
             let a = common::col(&tr, &format!("{w}.{c}"));
@@ -169,6 +172,7 @@ fn half_model_simulation_matches_the_whole_structure() {
             let a0 = a[0];
             for (x, y) in a.iter().zip(&b) {
                 largest = largest.max((x - a0).abs());
+                worst = worst.max((x - (y - shift)).abs());
                 assert!((x - (y - shift)).abs() < 1e-8 * 0.2f64.max((x - a0).abs()), "{w}.{c}: {x} vs {}", y - shift);
             }
         }
@@ -180,6 +184,7 @@ fn half_model_simulation_matches_the_whole_structure() {
     let dl = left.iter().map(|z| (z - left[0]).abs()).fold(0.0, f64::max);
     assert!(dr > 0.02 && dl < 0.8 * dr, "tips moved {dr} and {dl}");
     assert!(largest > 0.02);
+    eprintln!("simulation: largest deflection {largest:.3} m, largest difference {worst:.1e} m");
 }
 
 /// The modes analysis of the half model says which set each mode belongs to, and its
