@@ -226,3 +226,49 @@ fn node_set_regions_are_the_elements_of_the_set() {
     }
     assert!(wing(&a.modes[0]) > 0.5, "first mode: {} of its kinetic energy in the wings", wing(&a.modes[0]));
 }
+
+/// A free-free beam cut at its middle, planar and spatial, with the elastic axis and the
+/// centre of mass off the nodes' line: the half about the plane x = 0 (normal to the beam)
+/// has the whole beam's frequencies (the mirror elements point the other way, their frames
+/// kept right-handed and their offsets turned with them), to 1e-8, and the rigid modes split
+/// 1 + 2 in the plane (symmetric: u_y; antisymmetric: u_x and the rotation), 3 + 3 in space.
+#[test]
+fn beam_cut_at_its_middle_planar_and_spatial() {
+    use mbdc::fem::SectionProps;
+    let section = SectionProps { ea: 2.0e8, ei_y: 3.0e5, ei_z: 5.0e5, gj: 2.0e5, ga: None, mass: 9.0, inertia: [0.03, 0.01, 0.02] };
+    for planar in [true, false] {
+        let offset = |m: &mut Mesh| {
+            for e in &mut m.elements {
+                e.elastic_offset = if planar { [0.02, 0.0] } else { [0.02, -0.03] };
+                e.mass_offset = if planar { [-0.01, 0.0] } else { [-0.01, 0.015] };
+            }
+        };
+        let mut whole = Mesh::straight(planar, [-3.0, 0.0, 0.0], [3.0, 0.0, 0.0], 24, section, [0.0, 0.0, 1.0]);
+        offset(&mut whole);
+        let mut half = Mesh::straight(planar, [0.0, 0.0, 0.0], [3.0, 0.0, 0.0], 12, section, [0.0, 0.0, 1.0]);
+        offset(&mut half);
+        let full = modal::reduce(&whole, &spec(Some(10), vec![])).unwrap();
+        let half = Half::new(&half, Plane { axis: 0, offset: 0.0 }).unwrap();
+        let modes = symmetry::reduce(&half, &spec(Some(10), vec![]), Selection::Both).unwrap();
+        assert_eq!(modes.rigid, if planar { [1, 2] } else { [3, 3] }, "planar: {planar}");
+        for (a, b) in modes.basis.frequencies.iter().zip(&full.frequencies) {
+            assert!((a - b).abs() < 1e-8 * b, "planar {planar}: {:?} vs {:?}", modes.basis.frequencies, full.frequencies);
+        }
+        // The mirror elements are the whole beam's other half: every reflected mode is an
+        // eigenvector of the full structure's own K and M: the residual ‖Kφ − ω²Mφ‖/‖Kφ‖ is
+        // below 1e-6 (the eigensolver's vectors); a mirror element with a wrong frame or
+        // offset would leave a residual of the order of its share of the energy.
+        let (kt, mt) = half.full.assemble();
+        let apply = |t: &[(usize, usize, f64)], x: &[f64]| {
+            let mut y = vec![0.0; x.len()];
+            t.iter().for_each(|&(i, j, v)| y[i] += v * x[j]);
+            y
+        };
+        for (w, x) in modes.basis.frequencies.iter().zip(&modes.basis.shapes) {
+            let (kx, mx) = (apply(&kt, x), apply(&mt, x));
+            let r: f64 = kx.iter().zip(&mx).map(|(k, m)| (k - w * w * m).powi(2)).sum::<f64>().sqrt();
+            let n: f64 = kx.iter().map(|k| k * k).sum::<f64>().sqrt();
+            assert!(r < 1e-6 * n, "planar {planar}: residual {:.1e} at {w} rad/s", r / n);
+        }
+    }
+}
