@@ -633,49 +633,6 @@ impl<'a> Elaborator<'a> {
         Ok((points, mirrored))
     }
 
-    /// `regions = { name = [first, end], … }`: named element ranges of the mesh.
-    fn mesh_regions(&mut self, props: &Props<'a>, mesh: &mut Mesh, cx: &Cx) -> R<()> {
-        if let Some((_, e)) = props.get("regions") {
-            let v = self.eval(e, cx)?;
-            let Value::Record(rf) = v else {
-                return Err(self.structure_error(
-                    e.span,
-                    "`regions` is a record of element ranges or node sets",
-                    "e.g. `{ root = [0, 4], tip = [4, 10] }` or `{ wing = node_set(10) }`",
-                ));
-            };
-            for (name, r) in rf {
-                let idx = mesh.regions.len();
-                if let Some(("node_set", f)) = record_kind(&r) {
-                    self.node_set_region(&name, f, idx, mesh, e.span)?;
-                    mesh.regions.push(name);
-                    continue;
-                }
-                let c = self.consts(&r).filter(|c| c.len() == 2 && c[0] < c[1] && c[1] as usize <= mesh.elements.len() && c[0] >= 0.0);
-                let Some(c) = c else {
-                    return Err(self.error(
-                        Diagnostic::error(
-                            Code::BadIndex,
-                            format!("region `{name}` is not a range [first, end) of the {} elements", mesh.elements.len()),
-                        )
-                        .at(e.span, "here"),
-                    ));
-                };
-                for el in &mut mesh.elements[c[0] as usize..c[1] as usize] {
-                    if el.region.is_some() {
-                        return Err(self.error(
-                            Diagnostic::error(Code::BadIndex, format!("region `{name}` overlaps another region"))
-                                .at(e.span, "element ranges must not overlap"),
-                        ));
-                    }
-                    el.region = Some(idx);
-                }
-                mesh.regions.push(name);
-            }
-        }
-        Ok(())
-    }
-
     /// The mode set (`modes = component(…)`) and the modal basis it reduces the mesh to, and
     /// where the set is written.
     #[allow(clippy::type_complexity)]

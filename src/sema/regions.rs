@@ -1,16 +1,60 @@
-//! Report regions given as node sets: `regions = { wing = node_set(10) }` (a NASTRAN SET1 of
-//! the body's deck) or `node_set([101, 102, …])` (node numbers). The region is the elements
-//! (beams, rods, shells) all of whose nodes are in the set, for the modal kinetic energy by
-//! region (seed 001, Table 2).
+//! Report regions of a flexible body, for the modal kinetic energy by region (seed 001,
+//! Table 2): element ranges `[first, end)`, or node sets, `node_set(10)` (a NASTRAN SET1 of
+//! the body's deck) or `node_set([101, 102, …])` (node numbers), whose region is the elements
+//! (beams, rods, shells) all of whose nodes are in the set.
 
-use super::eval::{Elaborator, R};
-use super::flexible::field;
+use super::eval::{Cx, Elaborator, R};
+use super::flexible::{field, record_kind};
+use super::model::Props;
 use super::value::Value;
 use crate::diag::{Code, Diagnostic};
 use crate::fem::Mesh;
 use crate::source::Span;
 
 impl<'a> Elaborator<'a> {
+    /// `regions = { name = [first, end] | node_set(…), … }`: named parts of the mesh.
+    pub(super) fn mesh_regions(&mut self, props: &Props<'a>, mesh: &mut Mesh, cx: &Cx) -> R<()> {
+        if let Some((_, e)) = props.get("regions") {
+            let v = self.eval(e, cx)?;
+            let Value::Record(rf) = v else {
+                return Err(self.structure_error(
+                    e.span,
+                    "`regions` is a record of element ranges or node sets",
+                    "e.g. `{ root = [0, 4], tip = [4, 10] }` or `{ wing = node_set(10) }`",
+                ));
+            };
+            for (name, r) in rf {
+                let idx = mesh.regions.len();
+                if let Some(("node_set", f)) = record_kind(&r) {
+                    self.node_set_region(&name, f, idx, mesh, e.span)?;
+                    mesh.regions.push(name);
+                    continue;
+                }
+                let c = self.consts(&r).filter(|c| c.len() == 2 && c[0] < c[1] && c[1] as usize <= mesh.elements.len() && c[0] >= 0.0);
+                let Some(c) = c else {
+                    return Err(self.error(
+                        Diagnostic::error(
+                            Code::BadIndex,
+                            format!("region `{name}` is not a range [first, end) of the {} elements", mesh.elements.len()),
+                        )
+                        .at(e.span, "here"),
+                    ));
+                };
+                for el in &mut mesh.elements[c[0] as usize..c[1] as usize] {
+                    if el.region.is_some() {
+                        return Err(self.error(
+                            Diagnostic::error(Code::BadIndex, format!("region `{name}` overlaps another region"))
+                                .at(e.span, "element ranges must not overlap"),
+                        ));
+                    }
+                    el.region = Some(idx);
+                }
+                mesh.regions.push(name);
+            }
+        }
+        Ok(())
+    }
+
     /// Puts region `idx` on the elements whose nodes are all in the node set `f`.
     pub(super) fn node_set_region(&mut self, name: &str, f: &[(String, Value)], idx: usize, mesh: &mut Mesh, span: Span) -> R<()> {
         let nodes: Vec<usize> = if let Some(id) = field(f, "id").and_then(|v| self.consts(v)).map(|c| c[0]) {
