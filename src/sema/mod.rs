@@ -28,9 +28,11 @@ pub mod mesh_errors;
 pub mod model;
 pub mod nastran;
 pub mod probe;
+pub mod regions;
 mod rotor;
 pub mod states;
 pub mod structure;
+pub mod symmetry;
 pub mod units;
 pub mod value;
 
