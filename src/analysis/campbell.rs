@@ -2,7 +2,7 @@
 //! the modal assurance criterion; results in NAME.csv, NAME.json, NAME.svg and NAME.png.
 
 use super::compiled::{Compiled, Needs};
-use super::linearize::{linear_model, Mode};
+use super::linearize::{linear_model, linear_model_with, Mode};
 use super::progress::Steps;
 use super::start::built;
 use super::{one, written, Analysis, Command, Outcome, RunOptions};
@@ -57,6 +57,12 @@ pub fn campbell(c: &Compiled, analysis: usize) -> Result<CampbellReport, Diagnos
 
 /// [`campbell`], with a progress bar over the speeds on a terminal when `progress`.
 fn campbell_with(c: &Compiled, analysis: usize, progress: bool) -> Result<CampbellReport, Diagnostics> {
+    campbell_fixed(c, analysis, &[], progress)
+}
+
+/// [`campbell_with`] with parameters fixed to numbers (a sweep's case: `(parameter, value)`,
+/// SI; never the speed parameter).
+pub(super) fn campbell_fixed(c: &Compiled, analysis: usize, fixed: &[(usize, f64)], progress: bool) -> Result<CampbellReport, Diagnostics> {
     let program = &c.program;
     let a = &program.analyses[analysis];
     let AnalysisKind::Campbell(ca) = &a.kind else {
@@ -68,7 +74,7 @@ fn campbell_with(c: &Compiled, analysis: usize, progress: bool) -> Result<Campbe
     let mut points = Vec::new();
     for &v in &ca.speeds {
         let set = hir::ParamSet { param: ca.param, value: v, span: a.span };
-        let r = linear_model(c, a, &ca.linearize, &[set], Mode::Run)?;
+        let r = linear_model_with(c, a, &ca.linearize, &[set], fixed, Mode::Run)?;
         points.push((program.dag.as_const(v).unwrap_or(f64::NAN), r));
         bar.step();
     }

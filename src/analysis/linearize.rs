@@ -4,7 +4,7 @@
 //! analyses build on the same linear model.
 
 use super::compiled::{Built, Compiled, Needs};
-use super::start::{built, prepare, residual_tapes, steady_speeds, Prepared};
+use super::start::{built, prepare_with, residual_tapes, steady_speeds, Prepared};
 use super::{in_analysis, one, written, Analysis, Command, Outcome, RunOptions};
 use crate::diag::{Code, Diagnostic, Diagnostics};
 use crate::post::linear::{self as report, LinearReport};
@@ -83,11 +83,12 @@ fn operating_point(
     a: &hir::Analysis,
     la: &hir::LinearizeAnalysis,
     sets: &[hir::ParamSet],
+    fixed: &[(usize, f64)],
     mode: Mode,
 ) -> Result<(Dynamics, Vec<f64>), Diagnostics> {
     let hm = &c.program.models[a.model];
     let b = built(c, a)?;
-    let pr: Prepared = prepare(&c.program, hm, b, sets, &la.initial).map_err(|d| in_analysis(a, d))?;
+    let pr: Prepared = prepare_with(&c.program, hm, b, sets, fixed, &la.initial).map_err(|d| in_analysis(a, d))?;
     let mut dy = pr.interpreter(b, residual_tapes(b)?);
     match la.about {
         hir::Start::Equilibrium => {
@@ -167,10 +168,23 @@ pub(super) fn linear_model(
     extra: &[hir::ParamSet],
     mode: Mode,
 ) -> Result<LinearReport, Diagnostics> {
+    linear_model_with(c, a, la, extra, &[], mode)
+}
+
+/// [`linear_model`] with parameters fixed to numbers (a sweep's case: `(parameter, value)`,
+/// SI), which take precedence over the sets.
+pub(super) fn linear_model_with(
+    c: &Compiled,
+    a: &hir::Analysis,
+    la: &hir::LinearizeAnalysis,
+    extra: &[hir::ParamSet],
+    fixed: &[(usize, f64)],
+    mode: Mode,
+) -> Result<LinearReport, Diagnostics> {
     let mut sets = la.sets.clone();
     sets.extend(extra.iter().cloned());
     let b = built(c, a)?;
-    let (mut dy, y) = operating_point(c, a, la, &sets, mode)?;
+    let (mut dy, y) = operating_point(c, a, la, &sets, fixed, mode)?;
     let tapes = linear_tapes(b, true)?;
     let lin = crate::solve::linear::linearize(&mut dy, &b.system, la.time, &y, &tapes).map_err(|e| one(linear_error(a, e)))?;
     // A linear model about a point that is not a steady state misleads: report it (a point

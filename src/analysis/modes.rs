@@ -76,7 +76,12 @@ pub fn write(r: ModesReport, dir: &Path) -> std::io::Result<Written<ModesReport>
 /// Runs a modes analysis in memory: the body's mode set, or (with a rotation) the normal
 /// modes of the rotating structure, with the modal kinetic energy by region.
 pub fn modes(c: &Compiled, analysis: usize) -> Result<ModesReport, Diagnostics> {
-    let a = &c.program.analyses[analysis];
+    modes_of(c, &c.program.analyses[analysis])
+}
+
+/// [`modes`] of an analysis of the program, or of a sweep's modes analysis on a model
+/// variant of its swept arguments.
+pub(super) fn modes_of(c: &Compiled, a: &hir::Analysis) -> Result<ModesReport, Diagnostics> {
     let AnalysisKind::Modes(ma) = &a.kind else {
         return Err(
             one(Diagnostic::error(Code::NothingToRun, format!("analysis `{}` is not a modes analysis", a.name)).at(a.span, "here")),

@@ -163,6 +163,10 @@ codes! {
     SlurmFailed = "E0710", "Slurm job array not submitted or not finished";
     SweepReportFigure = "E0711", "sweep result reads a report the analysis does not make";
     SweepArgumentType = "E0712", "swept compile-time argument given values of the wrong type";
+    SweepParamUnused = "E0713", "swept parameter does not enter the analysis";
+    SweepSpeed = "E0714", "sweep result names a speed the Campbell diagram does not have";
+    SweepMode = "E0715", "sweep result names no mode of the analysis";
+    SweepCampbellSpeed = "E0716", "sweep varies the speed of its own Campbell diagram";
     InternalError = "E0799", "internal error in mbdc";
     UnsupportedCards = "W0108", "bulk-data cards not imported";
     UnusedParameter = "W0201", "parameter is never used";

@@ -949,6 +949,30 @@ pub enum SweepQuantity {
     /// A figure of the base simulation's `report { … }`, computed as `mbdc sim` computes it
     /// (over the report's window, with its Welch settings).
     Report(ReportFigure),
+    /// An eigenvalue figure of a `linearize` analysis' linear model, of a `campbell`
+    /// diagram at one of its speeds, or of a `modes` analysis' mode set.
+    Eigen(EigenFigure),
+}
+
+/// What an eigenvalue result of a sweep reads. `mode` counts from 1 in the order the base
+/// analysis reports its modes (a linear model's: rigid modes first, then by natural
+/// frequency; a Campbell diagram's tracks: their order at its first speed; a mode set's:
+/// by frequency); `speed` is the index of a Campbell diagram's speed (`None` otherwise).
+#[derive(Clone, Debug, PartialEq)]
+pub enum EigenFigure {
+    /// `frequency(k)`: the natural frequency |λ|/2π \[Hz\].
+    Frequency { mode: usize, speed: Option<usize> },
+    /// `damped_frequency(k)`: Im λ/2π \[Hz\] (0 for an overdamped, real λ).
+    DampedFrequency { mode: usize, speed: Option<usize> },
+    /// `damping(k)`: the damping ratio −Re λ/|λ| \[1\] (negative: unstable; empty for a rigid
+    /// mode).
+    Damping { mode: usize, speed: Option<usize> },
+    /// `unstable`: how many modes grow (Re λ above the spectrum's round-off; a complex pair
+    /// is one mode) — of a Campbell diagram, how many tracks grow at some speed \[1\].
+    Unstable,
+    /// `max_real`: the largest Re λ of the modes that are not rigid — of a Campbell
+    /// diagram, over every speed \[1/s\].
+    MaxReal,
 }
 
 /// A figure of a simulation's report that a sweep's row may hold.
@@ -984,7 +1008,7 @@ impl SweepQuantity {
             | SweepQuantity::Report(ReportFigure::Rms(c) | ReportFigure::Mean(c) | ReportFigure::BandRms(c, _) | ReportFigure::Aw(_, c)) => {
                 Some(c)
             }
-            SweepQuantity::Report(ReportFigure::VibrationTotal | ReportFigure::Comfort) => None,
+            SweepQuantity::Report(ReportFigure::VibrationTotal | ReportFigure::Comfort) | SweepQuantity::Eigen(_) => None,
         }
     }
 
@@ -995,6 +1019,9 @@ impl SweepQuantity {
             SweepQuantity::TimeOfMax(_) | SweepQuantity::TimeOfMin(_) => Some("s"),
             SweepQuantity::Report(ReportFigure::Aw(..) | ReportFigure::VibrationTotal) => Some("m/s^2"),
             SweepQuantity::Report(ReportFigure::Comfort) => Some(""),
+            SweepQuantity::Eigen(EigenFigure::Frequency { .. } | EigenFigure::DampedFrequency { .. }) => Some("Hz"),
+            SweepQuantity::Eigen(EigenFigure::Damping { .. } | EigenFigure::Unstable) => Some("1"),
+            SweepQuantity::Eigen(EigenFigure::MaxReal) => Some("1/s"),
             _ => None,
         }
     }

@@ -73,6 +73,43 @@ pub fn chart(sweep: &str, params: &[Quantity], result: &Quantity, cases: &[Vec<f
     Chart { title: format!("{sweep}: {} against the swept parameters", result.name), panels, columns: 1 }
 }
 
+/// The figure of a Campbell figure `result` of a sweep over the diagram's speeds `speeds`
+/// (in the unit of `speed`): one curve per case (`values[k]`: case k's value at each speed,
+/// NaN where it has none), named by its swept values `cases[k]` of `params`.
+pub fn over_speeds(
+    sweep: &str,
+    params: &[Quantity],
+    cases: &[Vec<f64>],
+    speed: &Quantity,
+    speeds: &[f64],
+    result: &Quantity,
+    values: &[Vec<f64>],
+) -> Chart {
+    let mut series = Vec::new();
+    for (k, v) in values.iter().enumerate() {
+        let ok: Vec<usize> = (0..speeds.len()).filter(|&i| v.get(i).is_some_and(|x| x.is_finite())).collect();
+        if ok.is_empty() {
+            continue;
+        }
+        let name = cases.get(k).map_or_else(|| format!("case {}", k + 1), |c| curve_name(params, usize::MAX, c, &result.name));
+        series.push(Series {
+            name,
+            x: ok.iter().map(|&i| speeds[i]).collect(),
+            y: ok.iter().map(|&i| v[i]).collect(),
+            style: if ok.len() == 1 { Style::Markers } else { Style::LineMarkers },
+        });
+    }
+    let panel = Panel {
+        title: String::new(),
+        x_label: label(speed),
+        y_label: label(result),
+        legend_outside: series.len() > 1,
+        series,
+        ..Default::default()
+    };
+    Chart { title: format!("{sweep}: {} over {}, one curve per case", result.name, speed.name), panels: vec![panel], columns: 1 }
+}
+
 /// `name [unit]`, or the name alone without a unit.
 fn label(q: &Quantity) -> String {
     if q.unit.is_empty() || q.unit == "1" {

@@ -5,6 +5,7 @@ mod linear;
 mod modes;
 mod simulate;
 mod sweep;
+mod sweep_eigen;
 mod sweep_results;
 
 use crate::diag::{did_you_mean, Code, Diagnostic};

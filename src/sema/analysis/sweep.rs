@@ -55,20 +55,18 @@ impl<'a> Elaborator<'a> {
         if let Some(i) = self.analyses.iter().position(|x| x.name == written) {
             let x = &self.analyses[i];
             return match &x.kind {
-                AnalysisKind::Simulate(_) | AnalysisKind::Equilibrium(_) => Ok((i, x.model)),
+                AnalysisKind::Simulate(_)
+                | AnalysisKind::Equilibrium(_)
+                | AnalysisKind::Modes(_)
+                | AnalysisKind::Linearize(_)
+                | AnalysisKind::Campbell(_) => Ok((i, x.model)),
                 other => {
-                    let kind = match other {
-                        AnalysisKind::Modes(_) => "modes",
-                        AnalysisKind::Linearize(_) => "linearize",
-                        AnalysisKind::Campbell(_) => "campbell",
-                        AnalysisKind::Floquet(_) => "floquet",
-                        _ => "sweep",
-                    };
+                    let kind = if matches!(other, AnalysisKind::Floquet(_)) { "floquet" } else { "sweep" };
                     Err(self.error(
                         Diagnostic::error(Code::SweepBase, format!("`{written}` is a `{kind}` analysis, which this version cannot sweep"))
-                            .at(span, "not a simulation or an equilibrium")
+                            .at(span, "not an analysis a sweep runs")
                             .also(x.span, "declared here")
-                            .note("a sweep runs a `simulate` or an `equilibrium` analysis once per case"),
+                            .note("a sweep runs a `simulate`, `equilibrium`, `linearize`, `campbell` or `modes` analysis once per case"),
                     ))
                 }
             };
@@ -158,7 +156,7 @@ impl<'a> Elaborator<'a> {
         if histories == Ok(true) && !matches!(self.analyses[base].kind, AnalysisKind::Simulate(_)) {
             self.error(
                 Diagnostic::error(Code::SweepBase, "only a sweep of a simulation has time histories")
-                    .at(props.get("histories").map_or(a.name.span, |p| p.0.span), "an equilibrium has none"),
+                    .at(props.get("histories").map_or(a.name.span, |p| p.0.span), "this analysis has none"),
             );
             failed = true;
         }
@@ -166,6 +164,7 @@ impl<'a> Elaborator<'a> {
         else {
             return Err(Reported);
         };
+        self.eigen_design_check(m, base, &params, e)?;
         let variants =
             if swept_arguments.is_empty() { Vec::new() } else { self.sweep_variants(m, base, &params, &swept_arguments, &cases)? };
         let arguments = swept_arguments.into_iter().map(|a| a.argument).collect();
@@ -583,11 +582,14 @@ impl<'a> Elaborator<'a> {
     ) -> R<Vec<hir::SweepVariant>> {
         let base_name = self.analyses[base].name.clone();
         let base_span = self.analyses[base].span;
-        if !matches!(self.analyses[base].kind, AnalysisKind::Simulate(_)) {
+        let modes = matches!(self.analyses[base].kind, AnalysisKind::Modes(_));
+        if !matches!(self.analyses[base].kind, AnalysisKind::Simulate(_)) && !modes {
             return Err(self.error(
                 Diagnostic::error(
                     Code::SweepBase,
-                    format!("`{base_name}` is not a simulation: this version sweeps compile-time arguments of simulations only"),
+                    format!(
+                        "`{base_name}` is not a simulation or a modes analysis: this version sweeps compile-time arguments of those only"
+                    ),
                 )
                 .at(arguments[0].span, "a compile-time argument")
                 .also(base_span, "the analysis the sweep runs")
@@ -630,7 +632,11 @@ impl<'a> Elaborator<'a> {
             let vm = self.model_variant_bound(mmod, item, bound)?;
             let saved = self.planar;
             self.planar = self.models[vm].space == hir::Space::Planar;
-            let kind = self.simulate(vm, amod, base_ast).map(AnalysisKind::Simulate);
+            let kind = if modes {
+                self.modes_analysis(vm, amod, base_ast).map(AnalysisKind::Modes)
+            } else {
+                self.simulate(vm, amod, base_ast).map(AnalysisKind::Simulate)
+            };
             self.planar = saved;
             let kind = kind?;
             let mut in_variant = Vec::new();
@@ -642,5 +648,42 @@ impl<'a> Elaborator<'a> {
             variants.push(hir::SweepVariant { values: values.to_vec(), model: vm, display, kind, params: in_variant });
         }
         Ok(variants)
+    }
+}
+
+impl<'a> Elaborator<'a> {
+    /// The checks of a design that only an eigenvalue sweep needs: a `modes` analysis reads
+    /// no parameter (E0713: its finite-element model is built from constants), and a
+    /// Campbell diagram sets its speed parameter itself (E0716).
+    fn eigen_design_check(&mut self, m: usize, base: usize, params: &[usize], design: &ast::Expr) -> R<()> {
+        let field = |name: &str| match &design.kind {
+            ExprKind::Record(fields) => fields.iter().find(|(n, _)| n.name == name).map_or(design.span, |(n, _)| n.span),
+            _ => design.span,
+        };
+        let base_span = self.analyses[base].span;
+        match &self.analyses[base].kind {
+            AnalysisKind::Modes(_) if !params.is_empty() => {
+                let name = self.models[m].params[params[0]].decl.name.clone();
+                let model = self.models[m].decl.name.name.clone();
+                Err(self.error(
+                    Diagnostic::error(Code::SweepParamUnused, format!("a modes analysis does not read parameter `{name}`: every case would be the same"))
+                        .at(field(&name), "a parameter")
+                        .also(base_span, "a modes analysis")
+                        .note("the mode set of a flexible body is computed from its mesh when the model is compiled, from constants (a `param` stays symbolic and cannot enter the mesh, E0305)")
+                        .hint(format!("make the property a compile-time argument of the model, `model {model}({name} = …)`, and sweep that: the sweep builds the mode set once per value")),
+                ))
+            }
+            AnalysisKind::Campbell(ca) if params.contains(&ca.param) => {
+                let name = ca.param_name.clone();
+                Err(self.error(
+                    Diagnostic::error(Code::SweepCampbellSpeed, format!("`{name}` is the speed of the Campbell diagram the sweep runs"))
+                        .at(field(&name), "the diagram's speed")
+                        .also(base_span, "this campbell analysis sets it to each of its `speeds`")
+                        .note("every case runs the whole diagram over its speeds; a case's value would replace every one of them")
+                        .hint("sweep the other parameters (a pitch, a stiffness) and read each speed from the results (`f1 = frequency(1)`: a column per speed), or sweep a `linearize` analysis over the speed"),
+                ))
+            }
+            _ => Ok(()),
+        }
     }
 }

@@ -11,6 +11,9 @@ use crate::syntax::ast::{self, ExprKind};
 
 const EQ_RESULTS: &[&str] = &["value"];
 
+/// The results of eigenvalue sweeps (`sweep_eigen`), named in the notes of other sweeps.
+const EIGEN_NAMES: &[&str] = &["frequency", "damped_frequency", "damping", "unstable", "max_real"];
+
 /// The figures of a simulation's report a sweep's row may hold (`report.NAME(…)`), with
 /// their arguments.
 const REPORT_FIGURES: &[(&str, &str)] = &[
@@ -40,24 +43,30 @@ impl<'a> Elaborator<'a> {
             ));
         }
         let simulation = matches!(self.analyses[base].kind, AnalysisKind::Simulate(_));
-        let columns = self.output_columns(m)?;
+        let eigen = self.is_eigen_base(base);
+        let columns = if eigen { Vec::new() } else { self.output_columns(m)? };
         let mut out = Vec::new();
         let mut failed = false;
         for (name, q) in fields {
-            let r = match report_figure(q) {
-                Some((figure, args)) => self.report_figure(q, figure, args, base, cx).map(SweepQuantity::Report),
-                None => self.sweep_quantity(q, simulation, &columns, cx),
+            let r = if eigen {
+                self.eigen_results(m, name, q, base, cx)
+            } else {
+                match report_figure(q) {
+                    Some((figure, args)) => self.report_figure(q, figure, args, base, cx).map(SweepQuantity::Report),
+                    None => self.sweep_quantity(q, simulation, &columns, cx),
+                }
+                .map(|quantity| vec![SweepResult { name: name.name.clone(), quantity, span: q.span }])
             };
             match r {
-                Ok(quantity) => {
-                    if out.iter().any(|r: &SweepResult| r.name == name.name) {
+                Ok(results) => {
+                    if out.iter().any(|r: &SweepResult| r.name == name.name || results.iter().any(|x| x.name == r.name)) {
                         self.error(
                             Diagnostic::error(Code::DuplicateProperty, format!("result `{}` is named twice", name.name))
                                 .at(name.span, "again here"),
                         );
                         failed = true;
                     }
-                    out.push(SweepResult { name: name.name.clone(), quantity, span: q.span });
+                    out.extend(results);
                 }
                 Err(_) => failed = true,
             }
@@ -101,6 +110,8 @@ impl<'a> Elaborator<'a> {
                 .note(format!("results of {kind}: {list}"));
             d = if other.contains(&f) {
                 d.note(format!("`{f}` is a result of {}", if simulation { "an equilibrium" } else { "a simulation" }))
+            } else if EIGEN_NAMES.contains(&f) {
+                d.note(format!("`{f}` is a figure of eigenvalues: sweep a `linearize`, `campbell` or `modes` analysis for it"))
             } else {
                 d.maybe_hint(did_you_mean(f, allowed.iter().copied()).map(|s| format!("did you mean `{s}`?")))
             };

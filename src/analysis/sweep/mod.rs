@@ -8,6 +8,11 @@
 //! DIR/NAME.shard-i-of-N.csv, for cluster job arrays; `--slurm` writes and submits the Slurm
 //! job array that runs the shards ([`slurm`], the script in `sweep::slurm`).
 
+mod cluster;
+mod eigen;
+
+pub use cluster::{collect, slurm};
+
 use super::compiled::{Built, Compiled, Needs};
 use super::simulate::{self, Case};
 use super::start::built;
@@ -19,7 +24,6 @@ use crate::sema::hir::{self, AnalysisKind, ReportFigure, SweepQuantity};
 use crate::solve::dynamics::Equations;
 use crate::solve::Trajectory;
 use crate::sweep::plot as sweep_plot;
-use crate::sweep::slurm::{self as cluster, Mode, SubmitError};
 use crate::sweep::table::{self, Layout, Resume, OK};
 use crate::timings::Timings;
 use std::path::{Path, PathBuf};
@@ -73,10 +77,12 @@ impl Analysis for Sweep {
 }
 
 /// What runs a case: a simulation on its model — or on each model variant of the swept
-/// compile-time arguments, each built and compiled once — or an equilibrium.
+/// compile-time arguments, each built and compiled once — an equilibrium, or an eigenvalue
+/// analysis (a linear model, a Campbell diagram, a mode set).
 enum Runner {
     Simulate(Vec<SimRun>),
     Equilibrium,
+    Eigen(eigen::EigenRun),
 }
 
 /// A simulation every case of one model variant runs.
@@ -145,7 +151,7 @@ pub fn shard_name(name: &str, shard: Option<(usize, usize)>) -> String {
 }
 
 /// The table's columns: case id, name, each swept parameter and result with its unit, status.
-fn layout(c: &Compiled, a: &hir::Analysis, s: &hir::Sweep, b: &Built) -> Layout {
+fn layout(c: &Compiled, a: &hir::Analysis, s: &hir::Sweep, b: Option<&Built>) -> Layout {
     let hm = &c.program.models[a.model];
     let mut header = vec!["case".to_string(), "name".to_string()];
     header.extend(s.params.iter().map(|&p| format!("{} [{}]", hm.params[p].name, hm.params[p].dim.si_unit())));
@@ -159,7 +165,9 @@ fn layout(c: &Compiled, a: &hir::Analysis, s: &hir::Sweep, b: &Built) -> Layout 
         }
         let unit = match (r.quantity.own_unit(), r.quantity.column()) {
             (Some(u), _) => u.to_string(),
-            (None, Some(c)) => b.system.columns.iter().find(|col| col.name == c).map_or(String::new(), |col| col.unit.clone()),
+            (None, Some(c)) => {
+                b.and_then(|b| b.system.columns.iter().find(|col| col.name == c)).map_or(String::new(), |col| col.unit.clone())
+            }
             (None, None) => String::new(),
         };
         header.push(format!("{} [{unit}]", r.name));
@@ -230,7 +238,7 @@ fn results_of(s: &hir::Sweep, tr: &Trajectory, at: &[Option<usize>], report: Opt
                 SweepQuantity::TimeOfMin(_) => arg(j, |v, b| v < b).1,
                 SweepQuantity::Final(_) => col(j).next_back().unwrap_or(f64::NAN),
                 SweepQuantity::At(_, t) => at_time(&tr.times, &col(j).collect::<Vec<_>>(), *t),
-                SweepQuantity::Value(_) => f64::NAN,
+                SweepQuantity::Value(_) | SweepQuantity::Eigen(_) => f64::NAN,
                 SweepQuantity::Report(f) => return report.map_or(Cell::Number(f64::NAN), |rep| figure(rep, f)),
             })
         })
@@ -289,6 +297,9 @@ impl Runner {
     /// Builds what every case shares: for a simulation its variant and compiled equations.
     fn new(c: &Compiled, s: &hir::Sweep, opts: &RunOptions) -> Result<Runner, Diagnostics> {
         let base = &c.program.analyses[s.base];
+        if let Some(run) = eigen::EigenRun::new(c, s) {
+            return Ok(Runner::Eigen(run));
+        }
         if !matches!(base.kind, AnalysisKind::Simulate(_)) {
             return Ok(Runner::Equilibrium);
         }
@@ -303,11 +314,13 @@ impl Runner {
         Ok(Runner::Simulate(runs))
     }
 
-    /// The first run's model (every variant has the same output columns and units).
-    fn model<'c>(&'c self, c: &'c Compiled, s: &hir::Sweep) -> Result<&'c Built, Diagnostics> {
+    /// The first run's model (every variant has the same output columns and units); none
+    /// for a mode set, which is not built into equations.
+    fn model<'c>(&'c self, c: &'c Compiled, s: &hir::Sweep) -> Result<Option<&'c Built>, Diagnostics> {
         match self {
-            Runner::Simulate(runs) if !runs.is_empty() => runs[0].built(c),
-            _ => built(c, &c.program.analyses[s.base]),
+            Runner::Simulate(runs) if !runs.is_empty() => runs[0].built(c).map(Some),
+            Runner::Eigen(eigen::EigenRun::Modes(_)) => Ok(None),
+            _ => built(c, &c.program.analyses[s.base]).map(Some),
         }
     }
 }
@@ -382,6 +395,12 @@ impl Runner {
                 .unwrap_or_else(|| Diagnostic::error(Code::InternalError, "a case failed without a diagnostic"))
         };
         match self {
+            Runner::Eigen(run) => {
+                let clock = std::time::Instant::now();
+                let r = run.case(c, s, k, &fixed).map_err(first);
+                *solve = clock.elapsed().as_secs_f64();
+                r
+            }
             Runner::Equilibrium => {
                 let report = super::equilibrium::equilibrium_with(c, s.base, &fixed).map_err(first)?;
                 *solve = report.wall_time_s;
@@ -582,194 +601,6 @@ pub fn run(c: &Compiled, analysis: usize, opts: &RunOptions) -> Result<SweepOutc
     Ok(SweepOutcome { lines, warnings, timings, ran: todo.len(), failed, skipped: range.len() - todo.len(), files })
 }
 
-/// Merges the shards' tables `DIR/NAME.shard-I-of-N.csv` (every I of one N, each complete and
-/// of this sweep) into `DIR/NAME.csv`, the table a run on one machine writes, with its
-/// envelope and Arrow copy; E0706 names a missing or unfinished shard.
-pub fn collect(c: &Compiled, analysis: usize, dir: &Path) -> Result<SweepOutcome, Diagnostics> {
-    let (a, s) = sweep_of(c, analysis)?;
-    let runner = Runner::new(
-        c,
-        s,
-        &RunOptions {
-            backend: crate::backend::Backend::Interp,
-            output: dir.to_path_buf(),
-            progress: false,
-            sweep: SweepOptions::default(),
-        },
-    )?;
-    let layout = layout(c, a, s, runner.model(c, s)?);
-    let shards = |why: String| {
-        one(Diagnostic::error(Code::SweepShardsMissing, why)
-            .at(a.span, "this sweep")
-            .hint(format!("run the missing shards (`mbdc sweep FILE --shard I/N -o {}`), then collect again", dir.display())))
-    };
-    let prefix = format!("{}.shard-", a.name);
-    let mut counts: Vec<usize> = std::fs::read_dir(dir)
-        .map_err(|e| cannot_write(a, dir, e))?
-        .filter_map(|e| e.ok()?.file_name().into_string().ok())
-        .filter_map(|f| f.strip_prefix(&prefix)?.strip_suffix(".csv")?.split_once("-of-")?.1.parse().ok())
-        .collect();
-    counts.sort_unstable();
-    counts.dedup();
-    let n = match counts.as_slice() {
-        [n] => *n,
-        [] => return Err(shards(format!("`{}` holds no shard of sweep `{}`", dir.display(), a.name))),
-        more => return Err(shards(format!("`{}` holds shards of {} different splits of `{}`", dir.display(), more.len(), a.name))),
-    };
-    let mut text = format!("{}\n", layout.header_line());
-    let mut missing = Vec::new();
-    for i in 1..=n {
-        let path = dir.join(format!("{}.csv", shard_name(&a.name, Some((i, n)))));
-        let range = shard_range(s.cases.len(), Some((i, n)));
-        if !path.is_file() {
-            missing.push(format!("`{}`", path.display()));
-            continue;
-        }
-        let (_, done) = table::open(&path, &layout, |k| row_prefix(s, range.start + k)).map_err(|e| match e {
-            Resume::Io(e) => cannot_write(a, dir, e),
-            Resume::Mismatch(why) => shards(format!("`{}` is not a shard of this sweep: {why}", path.display())),
-        })?;
-        if done < range.len() {
-            missing.push(format!("`{}` ({done} of {} cases)", path.display(), range.len()));
-            continue;
-        }
-        let body = std::fs::read_to_string(&path).map_err(|e| cannot_write(a, dir, e))?;
-        text.push_str(body.split_once('\n').map_or("", |(_, rows)| rows));
-    }
-    if !missing.is_empty() {
-        return Err(shards(format!("shards of `{}` missing or unfinished: {}", a.name, missing.join(", "))));
-    }
-    let rows = table::parse(&text, &layout);
-    let failed = rows.rows.iter().filter(|r| r.last().is_some_and(|st| st != OK)).count();
-    let clock = std::time::Instant::now();
-    let mut batch = crate::post::files::Batch::new(dir).map_err(|e| cannot_write(a, dir, e))?;
-    let table_file = batch.write(&dir.join(format!("{}.csv", a.name)), text.as_bytes()).map_err(|e| cannot_write(a, dir, e))?;
-    let mut files = vec![table_file];
-    files.extend(finish_into(&mut batch, dir, &a.name, &rows, &plots(c, a, s)).map_err(|e| cannot_write(a, dir, e))?);
-    batch.commit().map_err(|e| cannot_write(a, dir, e))?;
-    let what = format!("{}: {} cases collected from {n} shards, {failed} failed", a.name, rows.rows.len());
-    let timings = Timings { write: crate::timings::since(clock), ..Default::default() };
-    Ok(SweepOutcome {
-        lines: vec![super::files_line(what, &files)],
-        warnings: Vec::new(),
-        timings,
-        ran: 0,
-        failed,
-        skipped: rows.rows.len(),
-        files,
-    })
-}
-
-/// `mbdc sweep --slurm`: writes the sweep's job-array script `DIR/NAME.slurm` (and creates
-/// `DIR/slurm/` for the tasks' logs) and, unless only the script is asked for, submits it;
-/// with `--wait`, waits for every task and collects the shards into `DIR/NAME.csv`.
-pub fn slurm(c: &Compiled, analysis: usize, output: &Path, req: &cluster::Request) -> Result<SweepOutcome, Diagnostics> {
-    let (a, s) = sweep_of(c, analysis)?;
-    let logs = output.join("slurm");
-    std::fs::create_dir_all(&logs).map_err(|e| cannot_write(a, &logs, e))?;
-    let given = output;
-    let output = std::fs::canonicalize(output).map_err(|e| cannot_write(a, output, e))?;
-    let file = std::fs::canonicalize(&req.file).map_err(|e| {
-        one(Diagnostic::error(Code::FileNotFound, format!("cannot find `{}` again for the job script: {e}", req.file.display())))
-    })?;
-    let job = cluster::Job {
-        name: a.name.clone(),
-        cases: s.cases.len(),
-        tasks: cluster::tasks(req.tasks, s.cases.len()),
-        mbdc: req.mbdc.clone(),
-        file,
-        output: output.clone(),
-        partition: req.partition.clone(),
-        time: req.time.clone(),
-        account: req.account.clone(),
-        cpus_per_task: req.cpus_per_task.unwrap_or(1),
-        sbatch: req.sbatch.clone(),
-        args: req.args.clone(),
-    };
-    let not_written = |why: String| one(Diagnostic::error(Code::OutputWriteFailed, why).at(a.span, "this sweep"));
-    let text = cluster::script(&job).map_err(not_written)?;
-    let collect_cmd = job.collect_command().map_err(not_written)?;
-    let path = job.script_path();
-    let mut batch = crate::post::files::Batch::new(&output).map_err(|e| cannot_write(a, &output, e))?;
-    batch.write(&path, text.as_bytes()).map_err(|e| cannot_write(a, &output, e))?;
-    batch.commit().map_err(|e| cannot_write(a, &output, e))?;
-    let split = format!("{} cases in {} tasks", job.cases, job.tasks);
-    let logs = format!("{}/{}-JOB_TASK.out", job.log_dir().display(), a.name);
-    let outcome = |lines: Vec<String>| SweepOutcome {
-        lines,
-        warnings: Vec::new(),
-        timings: Timings::default(),
-        ran: 0,
-        failed: 0,
-        skipped: 0,
-        files: vec![path.clone()],
-    };
-    let quoted = shlex::try_quote(path.to_str().unwrap_or_default()).map(|q| q.into_owned()).unwrap_or_default();
-    if req.mode == Mode::EmitScript {
-        return Ok(outcome(vec![
-            super::files_line(format!("{}: job-array script, {split}", a.name), std::slice::from_ref(&path)),
-            format!("    submit it with `sbatch {quoted}`; when every task has finished, merge the shards: {collect_cmd}"),
-        ]));
-    }
-    let clock = std::time::Instant::now();
-    // Diagnostics name the script as the user named its directory.
-    let shown = given.join(format!("{}.slurm", a.name));
-    let id = cluster::submit(&path).map_err(|e| slurm_failed(a, &shown, e))?;
-    if req.mode == Mode::Submit {
-        return Ok(outcome(vec![
-            super::files_line(format!("{}: job array {id} submitted, {split} (logs {logs})", a.name), std::slice::from_ref(&path)),
-            format!("    when every task has finished, merge the shards: {collect_cmd}"),
-        ]));
-    }
-    if req.progress {
-        eprintln!(
-            "{}: job array {id} submitted ({split}, logs {logs}); waiting for every task to end (Ctrl-C stops the waiting, not the job)",
-            a.name
-        );
-    }
-    cluster::wait(&id).map_err(|e| slurm_failed(a, &shown, e))?;
-    let waited = clock.elapsed().as_secs_f64();
-    let mut collected = collect(c, analysis, &output).map_err(|mut ds| {
-        ds.push(
-            Diagnostic::error(Code::SlurmFailed, format!("job array {id} of sweep `{}` ended without finishing every shard", a.name))
-                .at(a.span, "this sweep")
-                .note(format!("each task's output is in {}", logs.replace("JOB", &id)))
-                .hint("run the same command again: the tasks of finished shards skip their cases, the others continue theirs"),
-        );
-        ds
-    })?;
-    collected.lines.insert(0, format!("{}: job array {id} ({split}) ended {waited:.2} s after its submission", a.name));
-    Ok(collected)
-}
-
-/// E0709 (no `sbatch` or `squeue`) or E0710 (sbatch refused the job, squeue failed), with
-/// Slurm's own words.
-fn slurm_failed(a: &hir::Analysis, script: &Path, e: SubmitError) -> Diagnostics {
-    let script = script.display();
-    match e {
-        SubmitError::NotFound { program, error } => {
-            one(Diagnostic::error(Code::SlurmMissing, format!("cannot run Slurm's `{program}` for sweep `{}`: {error}", a.name))
-                .at(a.span, "this sweep")
-                .note(format!("the job-array script is written: `{script}`"))
-                .note("`--slurm` submits with `sbatch` (and `--wait` asks `squeue`), which must be on PATH, as on a cluster's login nodes")
-                .hint("to submit through your site's own tools, write the script only with `--emit-script`"))
-        }
-        SubmitError::Failed { program, status, stderr } => {
-            let what = if program == "sbatch" { "refused the job array" } else { "cannot say whether the job array has ended" };
-            let mut d =
-                Diagnostic::error(Code::SlurmFailed, format!("{program} {what} of sweep `{}` ({status})", a.name)).at(a.span, "this sweep");
-            if !stderr.is_empty() {
-                d = d.note(format!("{program} said:\n{stderr}"));
-            }
-            one(d.note(format!("the job-array script is `{script}`")).hint(if program == "sbatch" {
-                "correct what sbatch names (`--partition`, `--time`, `--account`, `--sbatch`) and submit again"
-            } else {
-                "once the job has ended (`squeue --me`), merge the shards with `--collect`"
-            }))
-        }
-    }
-}
-
 /// The envelope, the Arrow copy and the plots of a complete table, installed together.
 fn finish(dir: &Path, name: &str, rows: &table::Rows, plots: &Plots) -> std::io::Result<Vec<PathBuf>> {
     let mut batch = crate::post::files::Batch::new(dir)?;
@@ -778,22 +609,52 @@ fn finish(dir: &Path, name: &str, rows: &table::Rows, plots: &Plots) -> std::io:
 }
 
 /// What a sweep's plots need besides its table: the swept parameters with their SI units and
-/// the cases' values (none without `plot = true`), and whether the design is a grid.
+/// the cases' values (none without `plot = true`), whether the design is a grid, and for a
+/// sweep of a Campbell diagram its speed axis.
 struct Plots {
     params: Vec<sweep_plot::Quantity>,
     cases: Vec<Vec<f64>>,
     grid: bool,
+    speeds: Option<SpeedAxis>,
+}
+
+/// The speeds of a swept Campbell diagram, and the results given at every speed (`f1 =
+/// frequency(1)`: the columns `f1@0rpm`, `f1@5rpm`, …), each drawn over the speeds.
+struct SpeedAxis {
+    axis: sweep_plot::Quantity,
+    /// In the diagram's display unit.
+    values: Vec<f64>,
+    /// Per result written without a speed: its name and its columns' results (indices into
+    /// `Sweep::results`) in speed order.
+    groups: Vec<(String, Vec<usize>)>,
 }
 
 fn plots(c: &Compiled, a: &hir::Analysis, s: &hir::Sweep) -> Plots {
     let hm = &c.program.models[a.model];
     if !s.plot {
-        return Plots { params: Vec::new(), cases: Vec::new(), grid: false };
+        return Plots { params: Vec::new(), cases: Vec::new(), grid: false, speeds: None };
     }
     let mut params: Vec<sweep_plot::Quantity> =
         s.params.iter().map(|&p| sweep_plot::Quantity { name: hm.params[p].name.clone(), unit: hm.params[p].dim.si_unit() }).collect();
     params.extend(s.arguments.iter().map(|g| sweep_plot::Quantity { name: g.name.clone(), unit: g.unit.clone() }));
-    Plots { params, cases: s.cases.iter().map(|k| k.values.clone()).collect(), grid: s.design == "grid" }
+    let speeds = match &*s.base_kind {
+        AnalysisKind::Campbell(ca) => {
+            let mut groups: Vec<(String, Vec<usize>)> = Vec::new();
+            // A result given at every speed is named `NAME@SPEED` (a name has no `@`).
+            for (i, r) in s.results.iter().enumerate() {
+                let Some((group, _)) = r.name.split_once('@') else { continue };
+                match groups.iter_mut().find(|(g, _)| g == group) {
+                    Some((_, members)) => members.push(i),
+                    None => groups.push((group.to_string(), vec![i])),
+                }
+            }
+            let (unit, factor) = &ca.speed_unit;
+            let values = ca.speeds.iter().map(|&n| c.program.dag.as_const(n).unwrap_or(f64::NAN) * factor).collect();
+            Some(SpeedAxis { axis: sweep_plot::Quantity { name: ca.param_name.clone(), unit: unit.clone() }, values, groups })
+        }
+        _ => None,
+    };
+    Plots { params, cases: s.cases.iter().map(|k| k.values.clone()).collect(), grid: s.design == "grid", speeds }
 }
 
 /// Stages the envelope, the Arrow copy of a table and, with `plot = true`, each numeric
@@ -815,17 +676,34 @@ fn finish_into(
     let layout = &rows.layout;
     let first = 2 + layout.params;
     let status = layout.header.len() - 1;
-    for k in (first..first + layout.results).filter(|k| !layout.text.contains(k)) {
-        // The header cell `name [unit]`.
+    // The header cell `name [unit]` of column k, and its values over the cases (NaN where a
+    // case failed or gave none); rows are in case order from the first case (a whole table).
+    let column = |k: usize| {
         let cell = &layout.header[k];
         let (result, unit) = cell.split_once(" [").map_or((cell.as_str(), ""), |(n, u)| (n, u.trim_end_matches(']')));
         let values: Vec<f64> =
             rows.rows.iter().map(|r| if r[status] == OK { r[k].parse().unwrap_or(f64::NAN) } else { f64::NAN }).collect();
-        // Rows are in case order from the first case (a whole table).
+        (sweep_plot::Quantity { name: result.to_string(), unit: unit.to_string() }, values)
+    };
+    let over_speed: Vec<usize> =
+        plots.speeds.iter().flat_map(|sp| sp.groups.iter().flat_map(|(_, m)| m.iter().map(|i| first + i))).collect();
+    for k in (first..first + layout.results).filter(|k| !layout.text.contains(k) && !over_speed.contains(k)) {
+        let (q, values) = column(k);
         let cases = &plots.cases[..values.len().min(plots.cases.len())];
-        let q = sweep_plot::Quantity { name: result.to_string(), unit: unit.to_string() };
         let chart = sweep_plot::chart(name, &plots.params, &q, cases, &values, plots.grid);
-        files.extend(chart.write(batch, &dir.join(format!("{name}_{result}")))?);
+        files.extend(chart.write(batch, &dir.join(format!("{name}_{}", q.name)))?);
+    }
+    // A Campbell figure given at every speed: over the speeds, one curve per case.
+    if let Some(sp) = &plots.speeds {
+        for (group, members) in &sp.groups {
+            let columns: Vec<(sweep_plot::Quantity, Vec<f64>)> = members.iter().map(|i| column(first + i)).collect();
+            let Some((q, _)) = columns.first() else { continue };
+            let result = sweep_plot::Quantity { name: group.clone(), unit: q.unit.clone() };
+            let per_case: Vec<Vec<f64>> = (0..rows.rows.len()).map(|case| columns.iter().map(|(_, v)| v[case]).collect()).collect();
+            let cases = &plots.cases[..per_case.len().min(plots.cases.len())];
+            let chart = sweep_plot::over_speeds(name, &plots.params, cases, &sp.axis, &sp.values, &result, &per_case);
+            files.extend(chart.write(batch, &dir.join(format!("{name}_{group}")))?);
+        }
     }
     Ok(files)
 }
