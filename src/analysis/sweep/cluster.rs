@@ -73,7 +73,8 @@ pub fn collect(c: &Compiled, analysis: usize, dir: &Path) -> Result<SweepOutcome
     let mut batch = crate::post::files::Batch::new(dir).map_err(|e| cannot_write(a, dir, e))?;
     let table_file = batch.write(&dir.join(format!("{}.csv", a.name)), text.as_bytes()).map_err(|e| cannot_write(a, dir, e))?;
     let mut files = vec![table_file];
-    files.extend(finish_into(&mut batch, dir, &a.name, &rows, &plots(c, a, s)).map_err(|e| cannot_write(a, dir, e))?);
+    let json = super::summary::json(c, a, s, &rows, &runner.builds(c, s));
+    files.extend(finish_into(&mut batch, dir, &a.name, &rows, &plots(c, a, s), &json).map_err(|e| cannot_write(a, dir, e))?);
     batch.commit().map_err(|e| cannot_write(a, dir, e))?;
     let what = format!("{}: {} cases collected from {n} shards, {failed} failed", a.name, rows.rows.len());
     let timings = Timings { write: crate::timings::since(clock), ..Default::default() };

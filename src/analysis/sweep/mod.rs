@@ -10,6 +10,7 @@
 
 mod cluster;
 mod eigen;
+mod summary;
 
 pub use cluster::{collect, slurm};
 
@@ -495,7 +496,7 @@ pub fn run(c: &Compiled, analysis: usize, opts: &RunOptions) -> Result<SweepOutc
     let dir = &opts.output;
     let shard = opts.sweep.shard;
     let name = shard_name(&a.name, shard);
-    let names = [format!("{name}.csv"), format!("{name}_envelope.csv"), format!("{name}.arrow")];
+    let names = [format!("{name}.csv"), format!("{name}_envelope.csv"), format!("{name}.arrow"), format!("{name}.json")];
     crate::post::files::preflight(dir, &names).map_err(|e| cannot_write(a, dir, e))?;
     let runner = Runner::new(c, s, opts)?;
     let b = runner.model(c, s)?;
@@ -549,7 +550,8 @@ pub fn run(c: &Compiled, analysis: usize, opts: &RunOptions) -> Result<SweepOutc
     let failed = rows.rows.iter().filter(|r| r.last().is_some_and(|st| st != OK)).count();
     let mut files = vec![path.clone()];
     if shard.is_none() {
-        files.extend(finish(dir, &name, &rows, &plots(c, a, s)).map_err(|e| cannot_write(a, dir, e))?);
+        let json = summary::json(c, a, s, &rows, &runner.builds(c, s));
+        files.extend(finish(dir, &name, &rows, &plots(c, a, s), &json).map_err(|e| cannot_write(a, dir, e))?);
     }
     if failed_now > SHOWN_FAILURES {
         warnings.push(
@@ -567,27 +569,17 @@ pub fn run(c: &Compiled, analysis: usize, opts: &RunOptions) -> Result<SweepOutc
     );
     let timings = Timings { solve, write: crate::timings::since(clock), ..Default::default() };
     let mut lines = vec![super::files_line(what, &files)];
-    if let Runner::Simulate(runs) = &runner {
-        if !s.variants.is_empty() {
-            let each: Vec<String> = s
-                .variants
-                .iter()
-                .zip(runs)
-                .map(|(v, r)| {
-                    let n = s
-                        .cases
-                        .iter()
-                        .filter(|k| k.values[s.params.len()..].iter().zip(&v.values).all(|(a, b)| a.to_bits() == b.to_bits()))
-                        .count();
-                    format!("{} ({n} cases, built in {:.2} s)", v.display, r.build_s)
-                })
-                .collect();
-            lines.push(format!(
-                "    {} builds of the model, one per distinct value of its swept arguments: {}",
-                runs.len(),
-                each.join(", ")
-            ));
-        }
+    if !s.variants.is_empty() {
+        let builds = runner.builds(c, s);
+        let each: Vec<String> = builds
+            .iter()
+            .map(|b| match b.build_s {
+                Some(t) => format!("{} ({} cases, built in {t:.2} s)", b.model, b.cases),
+                None => format!("{} ({} cases)", b.model, b.cases),
+            })
+            .collect();
+        let what = if matches!(runner, Runner::Eigen(_)) { "builds of the mode set" } else { "builds of the model" };
+        lines.push(format!("    {} {what}, one per distinct value of its swept arguments: {}", builds.len(), each.join(", ")));
     }
     if !todo.is_empty() {
         let n = todo.len() as f64;
@@ -602,9 +594,9 @@ pub fn run(c: &Compiled, analysis: usize, opts: &RunOptions) -> Result<SweepOutc
 }
 
 /// The envelope, the Arrow copy and the plots of a complete table, installed together.
-fn finish(dir: &Path, name: &str, rows: &table::Rows, plots: &Plots) -> std::io::Result<Vec<PathBuf>> {
+fn finish(dir: &Path, name: &str, rows: &table::Rows, plots: &Plots, json: &str) -> std::io::Result<Vec<PathBuf>> {
     let mut batch = crate::post::files::Batch::new(dir)?;
-    finish_into(&mut batch, dir, name, rows, plots)?;
+    finish_into(&mut batch, dir, name, rows, plots, json)?;
     batch.commit()
 }
 
@@ -665,11 +657,13 @@ fn finish_into(
     name: &str,
     rows: &table::Rows,
     plots: &Plots,
+    json: &str,
 ) -> std::io::Result<Vec<PathBuf>> {
     let envelope = batch.write(&dir.join(format!("{name}_envelope.csv")), rows.envelope_csv().as_bytes())?;
     let ipc = rows.arrow_ipc().map_err(std::io::Error::other)?;
     let arrow = batch.write(&dir.join(format!("{name}.arrow")), &ipc)?;
-    let mut files = vec![envelope, arrow];
+    let record = batch.write(&dir.join(format!("{name}.json")), json.as_bytes())?;
+    let mut files = vec![envelope, arrow, record];
     if plots.params.is_empty() {
         return Ok(files);
     }
