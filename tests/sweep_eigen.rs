@@ -295,3 +295,43 @@ fn failed_linearizations_are_recorded_with_their_code() {
     assert_eq!((json["ok"].clone(), json["failed"].clone()), (1.into(), 2.into()));
     assert_eq!(json["failures"]["E0607"], 1);
 }
+
+/// The NREL 5-MW stability map (models/nrel5mw/nrel5mw.mbd, `stability_map`): the operating
+/// Campbell diagram at four pitch angles. Its pitch-0 case is the base analysis itself, so
+/// each of its columns `fK@SPEED` holds the bits of mode K's frequency at that speed in
+/// `mbdc linearize --analysis operating`'s table; the structure has positive structural
+/// damping on every mode and no aerodynamics, so no mode grows at any speed or pitch.
+#[test]
+fn the_nrel_5mw_stability_map_is_its_campbell_diagram_per_pitch() {
+    let d = tmpdir("nrel5mw");
+    let file = common::model("nrel5mw/nrel5mw.mbd");
+    let file = file.to_str().unwrap();
+    let out = d.to_str().unwrap();
+    let o = common::mbdc(&["linearize", file, "-o", out, "--analysis", "operating"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = common::mbdc(&["sweep", file, "-o", out, "--analysis", "stability_map"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let campbell = rows(&d.join("operating.csv"));
+    let map = rows(&d.join("stability_map.csv"));
+    assert_eq!(map.len(), 5);
+    let header = &map[0];
+    let zero = &map[1];
+    assert_eq!(zero[2], "0");
+    for k in 1..=8 {
+        // The columns of mode k, in speed order (12.1 rpm is `f1@12.1rpm`: the speed shown
+        // to 9 digits, where the diagram's own table has 12.100000000000001).
+        let cols: Vec<usize> = (0..header.len()).filter(|&i| header[i].starts_with(&format!("f{k}@"))).collect();
+        assert_eq!(cols.len(), campbell.len() - 1);
+        for (speed, &col) in campbell[1..].iter().zip(&cols) {
+            let shown: f64 = header[col][format!("f{k}@").len()..].split("rpm").next().unwrap().parse().unwrap();
+            assert!((shown - num(&speed[0])).abs() < 1e-9, "{} at {}", header[col], speed[0]);
+            assert_eq!(zero[col], speed[2 * k - 1], "mode {k} at {} rpm", speed[0]);
+        }
+    }
+    let (n, growth) = (header.iter().position(|h| h == "unstable [1]").unwrap(), header.iter().position(|h| h == "growth [1/s]").unwrap());
+    for r in &map[1..] {
+        assert_eq!((r[n].as_str(), r.last().unwrap().as_str()), ("0", "ok"));
+        assert!(num(&r[growth]) < 0.0, "{r:?}");
+    }
+    assert!(d.join("stability_map_f6.svg").is_file());
+}

@@ -110,6 +110,12 @@ pub fn over_speeds(
     Chart { title: format!("{sweep}: {} over {}, one curve per case", result.name, speed.name), panels: vec![panel], columns: 1 }
 }
 
+/// A swept value in a legend: at most 6 significant digits (`0.0872665 rad` for 5°), which
+/// tell the curves apart; the table has every digit.
+fn legend_number(x: f64) -> String {
+    fmt_f64(format!("{x:.5e}").parse().unwrap_or(x))
+}
+
 /// `name [unit]`, or the name alone without a unit.
 fn label(q: &Quantity) -> String {
     if q.unit.is_empty() || q.unit == "1" {
@@ -129,9 +135,9 @@ fn curve_name(params: &[Quantity], j: usize, case: &[f64], result: &str) -> Stri
         .filter(|&(i, _)| i != j)
         .map(|(_, (p, v))| {
             if p.unit.is_empty() || p.unit == "1" {
-                format!("{} = {}", p.name, fmt_f64(*v))
+                format!("{} = {}", p.name, legend_number(*v))
             } else {
-                format!("{} = {} {}", p.name, fmt_f64(*v), p.unit)
+                format!("{} = {} {}", p.name, legend_number(*v), p.unit)
             }
         })
         .collect();
