@@ -380,11 +380,13 @@ impl SimRun {
 
 impl Runner {
     /// Runs case `k`, writing its history under `histories` when asked; with the seconds
-    /// its solver took (integration or equilibrium iterations).
-    fn case(&self, c: &Compiled, s: &hir::Sweep, k: usize, histories: Option<&Path>) -> (CaseResult, f64) {
+    /// its solver took (integration or equilibrium iterations) and the seconds of the rest
+    /// of the case on its thread (set-up, results).
+    fn case(&self, c: &Compiled, s: &hir::Sweep, k: usize, histories: Option<&Path>) -> (CaseResult, f64, f64) {
         let mut solve = 0.0;
+        let clock = std::time::Instant::now();
         let r = self.case_inner(c, s, k, histories, &mut solve);
-        (r, solve)
+        (r, solve, (clock.elapsed().as_secs_f64() - solve).max(0.0))
     }
 
     fn case_inner(&self, c: &Compiled, s: &hir::Sweep, k: usize, histories: Option<&Path>, solve: &mut f64) -> CaseResult {
@@ -523,13 +525,15 @@ pub fn run(c: &Compiled, analysis: usize, opts: &RunOptions) -> Result<SweepOutc
     let mut warnings = Vec::new();
     let mut failed_now = 0;
     let mut solving = 0.0;
+    let mut own: Vec<f64> = Vec::with_capacity(todo.len());
     let bar = progress(opts.progress, todo.len(), &a.name);
     let written = parallel(
         jobs,
         &todo,
         |k| runner.case(c, s, k, histories.as_deref()),
-        |k, (r, seconds)| {
+        |k, (r, seconds, rest)| {
             solving += seconds;
+            own.push(*rest);
             if let Err(d) = r {
                 failed_now += 1;
                 if failed_now <= SHOWN_FAILURES {
@@ -584,10 +588,15 @@ pub fn run(c: &Compiled, analysis: usize, opts: &RunOptions) -> Result<SweepOutc
     if !todo.is_empty() {
         let n = todo.len() as f64;
         let besides = (wall * jobs as f64 - solving).max(0.0) / n;
+        // The median of a case's own set-up and results: the mean above also holds the time a
+        // thread waits or is descheduled, which a loaded machine makes large and erratic.
+        own.sort_by(f64::total_cmp);
+        let median = own.get(own.len() / 2).copied().unwrap_or(0.0);
         lines.push(format!(
-            "    per case: {:.3} ms solving, {:.3} ms besides (set-up, results, the row) per thread",
+            "    per case: {:.3} ms solving, {:.3} ms besides (set-up, results, the row) per thread; a case's own set-up and results {:.3} ms (median)",
             1e3 * solving / n,
-            1e3 * besides
+            1e3 * besides,
+            1e3 * median
         ));
     }
     Ok(SweepOutcome { lines, warnings, timings, ran: todo.len(), failed, skipped: range.len() - todo.len(), files })
