@@ -571,7 +571,8 @@ impl<'a> Elaborator<'a> {
     /// The model variants of a sweep over compile-time arguments: for each distinct set of
     /// the arguments' values (in the order the cases meet them) the model built with them —
     /// the base analysis' own arguments kept for the others — and the base analysis
-    /// elaborated on it. Only a simulation's arguments are swept (E0222 otherwise).
+    /// elaborated on it. Only a simulation's or a modes analysis' arguments are swept (E0222
+    /// otherwise).
     fn sweep_variants(
         &mut self,
         m: usize,
