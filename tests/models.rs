@@ -42,7 +42,11 @@ fn every_code_is_documented() {
 fn no_panics_on_compiled_program_state() {
     let mut files = vec![common::root().join("src/driver.rs"), common::root().join("src/main.rs")];
     for e in std::fs::read_dir(common::root().join("src/analysis")).unwrap().flatten() {
-        files.push(e.path());
+        // A module with files of its own (`analysis/sweep/`): its files.
+        match std::fs::read_dir(e.path()) {
+            Ok(dir) => files.extend(dir.flatten().map(|f| f.path())),
+            Err(_) => files.push(e.path()),
+        }
     }
     for f in files {
         let text = std::fs::read_to_string(&f).unwrap();
