@@ -227,11 +227,23 @@ pub fn trim(dy: &mut Dynamics, b: &Built, y0: &[f64], turning: &[usize], setting
         // The fast controller states onto their targets, then the state for them.
         trim.relax_states(dy, &mut y, &bounds)?;
         x = trim.unknowns(&y);
+        // A state within round-off of a limit is on it (the hold tests the limit exactly).
+        for j in h..n {
+            for bound in [bounds[j].0, bounds[j].1] {
+                if bound.is_finite() && (x[j] - bound).abs() <= 1e-12 * typical[j] {
+                    x[j] = bound;
+                }
+            }
+        }
         (y, r) = trim.evaluate(dy, &x)?;
         trim.base.clone_from(&y);
+        // A state held at an anti-windup limit (there, its rate pushing outward is zero) stays:
+        // its steady value is the limit. Moving it off would release the hold, so neither its
+        // column nor its step is taken.
+        let held: Vec<bool> = (0..n).map(|j| j >= h && r[j] == 0.0 && (x[j] == bounds[j].0 || x[j] == bounds[j].1)).collect();
         // The Jacobian by forward differences, each column from the current steady structure.
         let mut jac = DMatrix::<f64>::zeros(n, n);
-        for j in 0..n {
+        for j in (0..n).filter(|&j| !held[j]) {
             let step = 1e-5 * x[j].abs().max(typical[j]);
             let mut xp = x.clone();
             xp[j] += step;
@@ -258,7 +270,7 @@ pub fn trim(dy: &mut Dynamics, b: &Built, y0: &[f64], turning: &[usize], setting
         let svd = a.svd(true, true);
         let tol = 1e-12 * svd.singular_values.max();
         let Ok(xi) = svd.solve(&rhs, tol) else { break };
-        let dx: Vec<f64> = (0..n).map(|j| xi[j] * cols[j]).collect();
+        let dx: Vec<f64> = (0..n).map(|j| if held[j] { 0.0 } else { xi[j] * cols[j] }).collect();
         // Backtracking on the scaled residual.
         let mut lambda = 1.0;
         loop {
