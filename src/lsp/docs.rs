@@ -49,7 +49,9 @@ impl Block {
             Block::Model => &["space", "gravity"],
             Block::Component | Block::UnknownJoint => &[],
             Block::RigidBody => &["mass", "inertia", "com", "at", "orientation", "shape"],
-            Block::FlexibleBody => &["at", "orientation", "mesh", "modes", "damping", "stiffening", "regions", "initial", "rate"],
+            Block::FlexibleBody => {
+                &["at", "orientation", "mesh", "modes", "damping", "stiffening", "regions", "initial", "rate", "symmetry"]
+            }
             Block::NodePoint => &["mass", "inertia"],
             Block::Joint(k) => k.keys(),
             Block::Spring => &["k", "c", "length"],
@@ -147,6 +149,7 @@ pub fn key_doc(block: Block, key: &str) -> Option<&'static str> {
         ("damping", Block::FlexibleBody) => "modal damping ratios of the kept modes (§9.3)",
         ("damping", Block::Contact) => "the tire's damping c in F = k δ + c δ̇ (N*s/m, §18.2)",
         ("stiffening", _) => "geometric stiffening of a rotating flexible body (`true`/`false`, §9.3)",
+        ("symmetry", _) => "the plane of symmetry of a half structure, `plane(y = 0 m)`: the whole structure from its symmetric and antisymmetric modes (§9.3)",
         ("regions", _) => "sections of the mesh with their own properties (§9.3)",
         ("initial", Block::FlexibleBody) => "start values of the modal coordinates (§9.3)",
         ("rate", Block::FlexibleBody) => "start rates of the modal coordinates (§9.3)",
