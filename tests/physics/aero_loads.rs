@@ -17,7 +17,7 @@ use std::f64::consts::PI;
 
 const RPM: f64 = PI / 30.0;
 
-fn nrel_rotor() -> Rotor {
+pub(crate) fn nrel_rotor() -> Rotor {
     let path = common::model("nrel5mw/rotor.mbd");
     let s = mbdc::driver::load(&path, &[]).unwrap_or_else(|f| panic!("{}", mbdc::diag::render::to_string(&f.sources, &f.diags.list)));
     let mut r = s.program.rotors.iter().find(|r| r.name == "NREL5MW").expect("rotor NREL5MW").rotor.clone();

@@ -285,16 +285,6 @@ simulate trimmed on Turbine {{
     )
 }
 
-/// The steady BEM rotor of the rig (the NREL 5-MW rotor without cone), checked against
-/// CCBlade in `aero.rs`.
-fn bem_rotor() -> mbdc::aero::Rotor {
-    let path = common::model("nrel5mw/rotor.mbd");
-    let s = mbdc::driver::load(&path, &[]).unwrap_or_else(|f| panic!("{}", mbdc::diag::render::to_string(&f.sources, &f.diags.list)));
-    let mut r = s.program.rotors.iter().find(|r| r.name == "NREL5MW").expect("rotor NREL5MW").rotor.clone();
-    r.precone = 0.0;
-    r
-}
-
 /// Above rated wind (18 m/s) the steady state of the controlled rotor, trimmed from a start
 /// 5 % fast and 3° off the pitch, is what the controller's equations say it must be:
 /// - the generator at the pitch controller's reference speed, PC_RefSpd = 122.9096 rad/s
@@ -324,7 +314,8 @@ fn the_steady_state_of_the_controlled_rotor_above_rated_is_the_controllers_trim(
     assert!((97.0 * omega - 122.9096).abs() < 1e-8 * 122.9096, "generator speed {} rpm", 97.0 * omega / rpm);
     let want_torque = 5_296_610.0 / 122.9096;
     assert!((torque[0] - want_torque).abs() < 1e-8 * want_torque, "generator torque {} N·m vs {want_torque}", torque[0]);
-    let bem = bem_rotor().loads(mbdc::aero::OperatingPoint { wind: 18.0, rotor_speed: omega, pitch: pitch[0] }).unwrap();
+    let bem =
+        crate::aero_loads::nrel_rotor().loads(mbdc::aero::OperatingPoint { wind: 18.0, rotor_speed: omega, pitch: pitch[0] }).unwrap();
     assert!((bem.torque - 97.0 * torque[0]).abs() < 1e-6 * bem.torque, "BEM torque {} vs 97 T_gen {}", bem.torque, 97.0 * torque[0]);
     assert!((pitch[0].to_degrees() - 14.92).abs() < 1.0, "pitch {}° vs Table 7-2's 14.92°", pitch[0].to_degrees());
     let (w1, p1) = (*speed.last().unwrap(), *pitch.last().unwrap());
@@ -356,6 +347,6 @@ fn below_rated_the_steady_state_is_on_the_optimal_torque_curve() {
     // blade's aerodynamic pitching moment, and the BEM below takes the blade's angle.
     let command = common::col(&tr, "control.pitch_command");
     assert!(command[0].abs() < 1e-12, "pitch command {} rad", command[0]);
-    let bem = bem_rotor().loads(mbdc::aero::OperatingPoint { wind: 8.0, rotor_speed: omega, pitch: pitch[0] }).unwrap();
+    let bem = crate::aero_loads::nrel_rotor().loads(mbdc::aero::OperatingPoint { wind: 8.0, rotor_speed: omega, pitch: pitch[0] }).unwrap();
     assert!((bem.torque - 97.0 * torque[0]).abs() < 1e-6 * bem.torque, "BEM torque {} vs 97 T_gen {}", bem.torque, 97.0 * torque[0]);
 }
