@@ -10,6 +10,7 @@ use crate::diag::{Code, Diagnostic, Diagnostics};
 use crate::post::campbell::{self as report, CampbellReport};
 use crate::post::linear::position_state;
 use crate::sema::hir::{self, AnalysisKind};
+use rayon::prelude::*;
 
 /// The `campbell` kind.
 pub struct Campbell;
@@ -70,15 +71,28 @@ pub(super) fn campbell_fixed(c: &Compiled, analysis: usize, fixed: &[(usize, f64
             Diagnostic::error(Code::NothingToRun, format!("analysis `{}` is not a Campbell diagram", a.name)).at(a.span, "here")
         ));
     };
-    let mut bar = Steps::new(progress, ca.speeds.len(), &format!("{}: linear models", a.name));
-    let mut points = Vec::new();
-    for &v in &ca.speeds {
-        let set = hir::ParamSet { param: ca.param, value: v, span: a.span };
-        let r = linear_model_with(c, a, &ca.linearize, &[set], fixed, Mode::Run)?;
-        points.push((program.dag.as_const(v).unwrap_or(f64::NAN), r));
-        bar.step();
+    let bar = std::sync::Mutex::new(Steps::new(progress, ca.speeds.len(), &format!("{}: linear models", a.name)));
+    // The speeds' linear models are independent (each its own operating point and its own
+    // evaluator), so they run in parallel; tracking the modes from speed to speed comes after,
+    // in speed order, so the diagram is the same bits as one built speed by speed.
+    let points = ca
+        .speeds
+        .par_iter()
+        .map(|&v| {
+            let set = hir::ParamSet { param: ca.param, value: v, span: a.span };
+            let r = linear_model_with(c, a, &ca.linearize, &[set], fixed, Mode::Run)?;
+            if let Ok(mut b) = bar.lock() {
+                b.step();
+            }
+            Ok((program.dag.as_const(v).unwrap_or(f64::NAN), r))
+        })
+        .collect::<Vec<Result<_, Diagnostics>>>()
+        // The first failing speed in speed order, as a serial run reports it.
+        .into_iter()
+        .collect::<Result<Vec<_>, Diagnostics>>()?;
+    if let Ok(mut b) = bar.into_inner() {
+        b.finish();
     }
-    bar.finish();
     // The body each coordinate of the linear model belongs to (a joint's coordinates to the
     // body it carries, a flexible body's modal coordinates to it), for the modes' labels.
     let model = &built(c, a)?.model;

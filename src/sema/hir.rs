@@ -1208,7 +1208,8 @@ impl AnalysisKind {
             AnalysisKind::Linearize(l) => &l.sets,
             AnalysisKind::Campbell(c) => &c.linearize.sets,
             AnalysisKind::Floquet(f) => &f.linearize.sets,
-            AnalysisKind::Sweep(_) => &[],
+            // A sweep starts as its base analysis does (before a case sets its values).
+            AnalysisKind::Sweep(s) => s.base_kind.sets(),
         }
     }
 
@@ -1220,7 +1221,7 @@ impl AnalysisKind {
             AnalysisKind::Linearize(l) => &l.initial,
             AnalysisKind::Campbell(c) => &c.linearize.initial,
             AnalysisKind::Floquet(f) => &f.linearize.initial,
-            AnalysisKind::Sweep(_) => &[],
+            AnalysisKind::Sweep(s) => s.base_kind.initial(),
         }
     }
 }

@@ -285,6 +285,17 @@ simulate trimmed on Turbine {{
     )
 }
 
+/// The rig of [`controlled_rig`] with the wind speed an input of its linear model
+/// (`wind_input`), a step of `step` m/s in the wind at t = 1 s, and two analyses: a
+/// simulation from the trimmed steady state (recorded every 0.05 s) and the linear model about
+/// that same steady state.
+fn rig_with_wind_step(wind: f64, rpm: f64, pitch_deg: f64, step: f64, duration: f64) -> String {
+    controlled_rig(wind, rpm, pitch_deg, duration)
+        .replace("wind = [U, 0, 0]", &format!("wind = [U + if t > 1 s {{ {step} m/s }} else {{ 0 m/s }}, 0, 0]\n        wind_input = true"))
+        .replace("record every 0.5 s", "record every 0.05 s")
+        + "\nlinearize about_trim on Turbine {\n    about = steady(turning = spin)\n}\n"
+}
+
 /// Above rated wind (18 m/s) the steady state of the controlled rotor, trimmed from a start
 /// 5 % fast and 3° off the pitch, is what the controller's equations say it must be:
 /// - the generator at the pitch controller's reference speed, PC_RefSpd = 122.9096 rad/s
@@ -349,4 +360,129 @@ fn below_rated_the_steady_state_is_on_the_optimal_torque_curve() {
     assert!(command[0].abs() < 1e-12, "pitch command {} rad", command[0]);
     let bem = crate::aero_loads::nrel_rotor().loads(mbdc::aero::OperatingPoint { wind: 8.0, rotor_speed: omega, pitch: pitch[0] }).unwrap();
     assert!((bem.torque - 97.0 * torque[0]).abs() < 1e-6 * bem.torque, "BEM torque {} vs 97 T_gen {}", bem.torque, 97.0 * torque[0]);
+}
+
+/// The closed loop's linear model against its own step response. Linearized about the trimmed
+/// steady state at 18 m/s (region 3: the gain-scheduled pitch PI and the constant-power torque
+/// law), the model's poles are the rotor speed regulation's, the pitch servos' and the
+/// inflow's; driving that linear model ẋ = A x + B w, y = C x + D w with the wind step w(t)
+/// (integrated here by classical Runge–Kutta, 1 ms steps, an error far below the tolerances)
+/// must give the nonlinear simulation's rotor-speed response to first order in the step:
+/// - every pole but the azimuth's (the rotor's angle, on which nothing depends) is stable;
+/// - for a 0.05 m/s step the difference from the simulation is below 2 % of the response's
+///   peak over the 15 s after the step;
+/// - that difference is the linearization's second-order remainder: doubling the step
+///   multiplies it by 3 to 5 (4 for a pure quadratic, the integrators' errors of order 1e-9
+///   of the response aside).
+#[test]
+fn the_closed_loop_poles_give_the_step_response_of_the_controlled_rotor() {
+    let (wind, rpm, pitch) = (18.0, 12.1, 14.9);
+    let mut errors = Vec::new();
+    for step in [0.05, 0.1] {
+        let s = common::compile_text(&rig_with_wind_step(wind, rpm, pitch, step, 16.0));
+        let tr = common::run_session(&s, Backend::Interp);
+        let lin = match mbdc::analysis::linearize(&s, 1) {
+            Ok(r) => r,
+            Err(d) => panic!("{}", mbdc::diag::render::to_string(&s.sources, &d.list)),
+        };
+        let n = lin.states.len();
+        let k = lin.inputs.iter().position(|i| i.name == "air.wind").unwrap_or_else(|| panic!("inputs {:?}", lin.inputs));
+        let y = lin.outputs.iter().position(|o| o.name == "rotor_speed").unwrap_or_else(|| panic!("outputs {:?}", lin.outputs));
+        if step == 0.05 {
+            let scale = lin.modes.iter().map(|m| m.real.hypot(m.imag)).fold(1.0_f64, f64::max);
+            let growing: Vec<_> = lin.modes.iter().filter(|m| !m.rigid && m.real > 1e-9 * scale).map(|m| (m.real, m.imag)).collect();
+            assert!(growing.is_empty(), "growing closed-loop poles: {growing:?}");
+        }
+        // The simulation's rotor speed (rad/s, the output's display unit) about its trim.
+        let speed = common::col(&tr, "rotor_speed");
+        let omega0 = speed[0];
+        let w = |t: f64| if t > 1.0 { step } else { 0.0 };
+        let f = |t: f64, x: &[f64]| -> Vec<f64> {
+            (0..n).map(|i| (0..n).map(|j| lin.a[i][j] * x[j]).sum::<f64>() + lin.b[i][k] * w(t)).collect()
+        };
+        let (h, mut t, mut x) = (1e-3_f64, 0.0_f64, vec![0.0; n]);
+        let (mut peak, mut worst) = (0.0_f64, 0.0_f64);
+        for (i, &ti) in tr.times.iter().enumerate() {
+            while t < ti - 1e-12 {
+                let hh = h.min(ti - t);
+                // The step at t = 1 s falls on a sample time (every 0.05 s): no RK stage straddles it.
+                let k1 = f(t, &x);
+                let x2: Vec<f64> = (0..n).map(|j| x[j] + 0.5 * hh * k1[j]).collect();
+                let k2 = f(t + 0.5 * hh, &x2);
+                let x3: Vec<f64> = (0..n).map(|j| x[j] + 0.5 * hh * k2[j]).collect();
+                let k3 = f(t + 0.5 * hh, &x3);
+                let x4: Vec<f64> = (0..n).map(|j| x[j] + hh * k3[j]).collect();
+                let k4 = f(t + hh, &x4);
+                for j in 0..n {
+                    x[j] += hh / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+                }
+                t += hh;
+            }
+            let linear = (0..n).map(|j| lin.c[y][j] * x[j]).sum::<f64>() + lin.d[y][k] * w(ti);
+            let simulated = speed[i] - omega0;
+            peak = peak.max(simulated.abs());
+            worst = worst.max((simulated - linear).abs());
+        }
+        assert!(peak > 1e-4, "the step moved the rotor speed by only {peak} rad/s");
+        assert!(worst < 0.02 * peak, "step {step} m/s: linear vs simulated rotor speed differ by {worst} rad/s, peak {peak} rad/s");
+        errors.push(worst);
+    }
+    let ratio = errors[1] / errors[0];
+    assert!((3.0..5.0).contains(&ratio), "the remainder grows {ratio}× when the step doubles (errors {errors:?})");
+}
+
+/// A `sweep` of the trimmed rig over the wind speed is the controller's power curve: each case
+/// starts from its own steady state (`start = steady(turning = spin)`, the start values the
+/// report's speed and pitch of Table 7-2 for that wind), and each row holds the trimmed rotor
+/// speed, blade pitch and generator torque at t = 0. Every row is checked as the single trims
+/// above are: in region 2 (7 and 9 m/s) the generator on the optimal curve K ω² and the steady
+/// BEM torque at the row's speed and blade angle equal to 97 times it (1e-6); in region 3 (16
+/// and 22 m/s) the generator at the pitch controller's reference speed 122.9096 rad/s (1e-8),
+/// at the rated power (1e-8), and the BEM torque again balanced (1e-6).
+#[test]
+fn a_sweep_of_trimmed_starts_is_the_controllers_power_curve() {
+    let dir = std::env::temp_dir().join(format!("mbdc-power-curve-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("rig.mbd");
+    let sweep = "
+sweep curve on trimmed {
+    list = { U = [7, 9, 16, 22] m/s, W = [8.5, 10.2, 12.1, 12.1] rpm, pitch = [0, 0, 12.06, 19.94] deg }
+    results = { speed = at(rotor_speed, 0 s), torque = at(generator_torque, 0 s), blade = at(blade_pitch[0], 0 s) }
+}
+";
+    std::fs::write(&file, controlled_rig(8.0, 9.0, 0.0, 0.5) + sweep).unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_mbdc"))
+        .args(["sweep", file.to_str().unwrap(), "-o", dir.to_str().unwrap(), "--backend", "interp"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    let table = std::fs::read_to_string(dir.join("curve.csv")).unwrap();
+    let mut lines = table.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| h.split(" [").next() == Some(name)).unwrap_or_else(|| panic!("{header:?}"));
+    let (u, speed, torque, blade, status) = (col("U"), col("speed"), col("torque"), col("blade"), col("status"));
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 4);
+    let rotor = crate::aero_loads::nrel_rotor();
+    for r in &rows {
+        assert_eq!(r[status], "ok", "{r:?}");
+        let num = |i: usize| r[i].parse::<f64>().unwrap_or_else(|_| panic!("{r:?}"));
+        let (wind, omega, t_gen, beta) = (num(u), num(speed), num(torque), num(blade));
+        let bem = rotor.loads(mbdc::aero::OperatingPoint { wind, rotor_speed: omega, pitch: beta }).unwrap();
+        assert!(
+            (bem.torque - 97.0 * t_gen).abs() < 1e-6 * bem.torque,
+            "{wind} m/s: BEM torque {} vs 97 T_gen {}",
+            bem.torque,
+            97.0 * t_gen
+        );
+        if wind < 11.0 {
+            let k = 2.332287; // N·m/(rad/s)², DISCON's VS_Rgn2K
+            assert!((t_gen - k * (97.0 * omega).powi(2)).abs() < 1e-8 * t_gen, "{wind} m/s: torque {t_gen} vs K ω²");
+        } else {
+            assert!((97.0 * omega - 122.9096).abs() < 1e-8 * 122.9096, "{wind} m/s: generator speed {} rad/s", 97.0 * omega);
+            assert!((t_gen * 97.0 * omega - RATED_POWER).abs() < 1e-8 * RATED_POWER, "{wind} m/s: power {} W", t_gen * 97.0 * omega);
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
 }
