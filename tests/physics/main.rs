@@ -33,5 +33,6 @@ mod rigid;
 mod sparse_eigen;
 mod std_components;
 mod tire_friction;
+mod transport3d;
 mod turbine_control;
 mod wind;

@@ -1,0 +1,360 @@
+//! The three-dimensional transport (models/transport/transport3d.mbd) and its CS-25 one-gear
+//! and lateral-drift landings (landing_cases3d.mbd), against the planar model, statics, the
+//! bicycle model of a turn, symmetry, and Newton–Euler on the whole aircraft.
+
+use crate::common;
+use mbdc::backend::Backend;
+
+/// The M05 (taxi) and M14 (landing) masses of the transport [kg] (README).
+const M05: f64 = 293_227.0;
+const M14: f64 = 176_259.0;
+const G: f64 = 9.81;
+
+/// transport3d.mbd's model with `extra` outputs and states before its closing brace and
+/// `analysis` in place of its own analyses; `use "./transport.mbd"` made absolute at run time.
+fn text3d(extra: &str, analysis: &str) -> String {
+    let model = std::fs::read_to_string(common::model("transport/transport3d.mbd")).unwrap();
+    let planar = common::model("transport/transport.mbd");
+    let model = model.replace("\"./transport.mbd\"", &format!("{:?}", planar.to_str().unwrap()));
+    let anchor = "    output lift = wing.lift\n}";
+    assert!(model.contains(anchor), "transport3d.mbd changed: update the test's anchor");
+    let model = model.replacen(anchor, &format!("    output lift = wing.lift\n{extra}}}"), 1);
+    let cut = model.find("\nsimulate ").expect("the first analysis");
+    format!("{}\n{analysis}\n", &model[..cut])
+}
+
+fn max(v: &[f64]) -> f64 {
+    v.iter().cloned().fold(f64::MIN, f64::max)
+}
+
+fn min(v: &[f64]) -> f64 {
+    v.iter().cloned().fold(f64::MAX, f64::min)
+}
+
+/// The landing analysis of landing_cases3d.mbd, tightened to rtol 1e-8 (the comparisons
+/// below are of two models' solutions, so the integrators' errors must be far below them).
+const LANDING3D: &str = "simulate landing on Transport3d(spin_up = true) {
+    ground_speed = 120 kn
+    duration = 1 s
+    rtol = 1e-8
+    atol = 1e-8
+    record every 1 ms
+    set centre_mass = 6923.6 kg
+    set sink_rate = 3.05 m/s
+    set lift_ratio = 1
+    set pitch0 = 0.5 deg
+    set drop = 0.02 m + 0.1 m + 5.5 m * sin(pitch0) + (3 m * abs(sin(roll0)) + 3.5 m * cos(roll0)) * cos(pitch0) - 3.5 m
+}";
+
+/// The symmetric landing of the 3-D model (level attitude, main wheels first: pitch 0.5°,
+/// 3.05 m/s, lift = weight, spin-up) against the planar model's case 2 of landing_cases.mbd.
+/// The two models have the same bodies, masses, inertias, gear curves and runway profile
+/// (every 3-D track carries the planar runway's seeded roughness); each planar main gear is
+/// one side's gear, as each 3-D main gear is. In the symmetric motion the 3-D model's roll,
+/// yaw and side slip stay at round-off, so the two must agree to the integrators' error —
+/// but for one difference of formulation the 3-D model has: its tires have an `axle` (for the
+/// side force), and the friction then acts along the wheel's heading (R a) × n, level, while
+/// the planar model's acts along the runway's sloped tangent; on the rough runway (slopes
+/// of a few 10⁻³) that turns a few 10⁻³ of the spin-up drag (0.89 MN) into the vertical, and
+/// a further 0.1 ms difference of the touch-down instant remains on a flat runway too
+/// (measured: the 3-D tires reach the runway 0.1 ms earlier; not traced to its source). The
+/// tolerance is therefore 1e-3 of each peak load and 2e-4 of the peak stroke (measured:
+/// 2.5e-4, 2.1e-4 and 4.5e-5).
+#[test]
+fn the_symmetric_landing_equals_the_planar_models() {
+    let planar_text = std::fs::read_to_string(common::model("transport/landing_cases.mbd")).unwrap();
+    let planar_text = planar_text
+        .replace("\"./transport.mbd\"", &format!("{:?}", common::model("transport/transport.mbd").to_str().unwrap()))
+        .replace("    rtol = 1e-4\n", "    rtol = 1e-8\n    atol = 1e-8\n");
+    let s2 = common::compile_text(&planar_text.replace("    set lift_ratio = 1\n", "    set lift_ratio = 1\n    set pitch0 = 0.5 deg\n"));
+    let t2 = common::run_session(&s2, Backend::Cranelift);
+    let s3 = common::compile_text(&text3d("", LANDING3D));
+    let t3 = common::run_session(&s3, Backend::Cranelift);
+    for (name2, name3, tol) in [
+        ("main_l.load", "main_l.load", 1e-3),
+        ("main_r.load", "main_r.load", 1e-3),
+        ("nose.load", "nose.load", 1e-3),
+        ("main_l.stroke", "main_l.stroke", 2e-4),
+        ("nose.stroke", "nose.stroke", 2e-4),
+    ] {
+        let (a, b) = (max(&common::col(&t2, name2)), max(&common::col(&t3, name3)));
+        assert!((a - b).abs() < tol * a, "{name2}: planar {a}, 3-D {b}");
+    }
+    // The pitch rate at every sample, to 1 % of its largest value (the touch-down instant's
+    // 0.1 ms is a few 10⁻³ of the 0.1 s rise of the pitch rate).
+    let (q2, q3) = (common::col(&t2, "pitch_rate"), common::col(&t3, "rates.y"));
+    let qmax = q2.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    for k in 0..q2.len() {
+        assert!((q2[k] - q3[k]).abs() < 1e-2 * qmax, "pitch rate at {} s: planar {} 3-D {}", t2.times[k], q2[k], q3[k]);
+    }
+    // Symmetry: left and right alike, no roll or yaw beyond round-off.
+    let (l, r) = (common::col(&t3, "main_l.load"), common::col(&t3, "main_r.load"));
+    for k in 0..l.len() {
+        assert!((l[k] - r[k]).abs() < 1e-6 * max(&l), "left {} right {} at {} s", l[k], r[k], t3.times[k]);
+    }
+    for c in ["attitude.x", "attitude.z"] {
+        assert!(common::col(&t3, c).iter().all(|a| a.abs() < 1e-6), "{c} (deg)");
+    }
+}
+
+/// The aircraft at rest on its three gears (M05), settled from its drawn position with the
+/// airframe modes damped at 50 %: the tire loads carry the weight and the moments about the
+/// centre of gravity balance. Statics of three supports in a line of two (the mains at
+/// y = ±3 m) and one (the nose at y = 0) is determinate: F_nose = W (x_cg − x_m)/(x_n − x_m)
+/// and F_l = F_r = (W − F_nose)/2 for a centre of gravity on the centre line, with x the
+/// wheel centres' and the centre of gravity's positions along the runway at rest. The centre
+/// of gravity at rest is the drawn one, turned and moved with the centre section: from the
+/// README's masses, x_cg = −2.675 m, z_cg = 3.961 m in the drawing (the flexible bodies' sag
+/// moves their masses along the body's z, which the pitch of 0.33° turns by 6·10⁻³ of itself
+/// into x: under 1 mm, 3·10⁻⁵ of the wheelbase). Tolerances: the weight to 1e-6 W (the
+/// motion left after 20 s: its momentum rate), the split to 1e-4 W.
+#[test]
+fn the_aircraft_at_rest_carries_its_weight_with_the_static_split() {
+    let extra = "    output wheel_n = position(nose.fork)\n    output wheel_l = position(main_l.fork)\n    output wheel_r = position(main_r.fork)\n    output origin = position(centre)\n    output turn = rotation_matrix(centre)\n";
+    let analysis = "simulate settle on Transport3d(modal_damping = 0.5) {
+    set drop = 6.3 mm
+    duration = 20 s
+    rtol = 1e-9
+    atol = 1e-9
+    record every 100 ms
+}";
+    let s = common::compile_text(&text3d(extra, analysis));
+    let tr = common::run_session(&s, Backend::Cranelift);
+    let last = |c: &str| *common::col(&tr, c).last().unwrap();
+    let w = M05 * G;
+    let (fn_, fl, fr) = (last("nose.load"), last("main_l.load"), last("main_r.load"));
+    assert!((fn_ + fl + fr - w).abs() < 1e-6 * w, "loads {fn_} + {fl} + {fr} vs W {w}");
+    // The centre of gravity of the drawing (README masses, all at z = 4 m but the gears at
+    // 0.5 m): centre section 123 891.6 kg at x = −5; forward fuselage 59 985 kg at 22.5 and
+    // its cockpit 2 000 kg at 42; aft fuselage 50 000 kg at −20 and the tail 5 000 kg at −40;
+    // the wings 2 × 25 002 kg at −8; nose gear 372.4 kg at 33; main gears 2 × 987 kg at −5.5.
+    let parts = [
+        (123_891.6, -5.0, 4.0),
+        (59_985.0, 22.5, 4.0),
+        (2_000.0, 42.0, 4.0),
+        (50_000.0, -20.0, 4.0),
+        (5_000.0, -40.0, 4.0),
+        (50_004.0, -8.0, 4.0),
+        (372.4, 33.0, 0.5),
+        (1_974.0, -5.5, 0.5),
+    ];
+    let m: f64 = parts.iter().map(|p| p.0).sum();
+    assert!((m - M05).abs() < 1e-6, "{m}");
+    let (xc, zc) = (parts.iter().map(|p| p.0 * p.1).sum::<f64>() / m, parts.iter().map(|p| p.0 * p.2).sum::<f64>() / m);
+    // Turned with the centre section (its origin drawn at [0, 0, 4] m).
+    let rot = |i: usize, j: usize| last(&format!("turn.{}{}", i + 1, j + 1));
+    let x_cg = last("origin.x") + rot(0, 0) * xc + rot(0, 2) * (zc - 4.0);
+    let (x_n, x_m) = (last("wheel_n.x"), 0.5 * (last("wheel_l.x") + last("wheel_r.x")));
+    let expect_n = w * (x_cg - x_m) / (x_n - x_m);
+    assert!((fn_ - expect_n).abs() < 1e-4 * w, "nose {fn_} N vs statics {expect_n} N");
+    assert!((fl - fr).abs() < 1e-6 * w, "left {fl} right {fr}");
+    assert!((fl - 0.5 * (w - expect_n)).abs() < 1e-4 * w, "main {fl} N vs statics {} N", 0.5 * (w - expect_n));
+}
+
+/// A steady turn on a still runway (M05, 10 m/s, the nose wheel steered δ = 3° left). The
+/// tires' side force is proportional to the load in the linear range (μ_y = 0.8 α / 0.15,
+/// per unit load), so the aircraft is neutral-steer (Gillespie, *Fundamentals of Vehicle
+/// Dynamics*, SAE 1992, §6: understeer gradient W_f/C_f − W_r/C_r = 0 when each axle's
+/// cornering stiffness is proportional to its load) and its steady yaw rate is the
+/// kinematic (zero-slip bicycle-model) one, r = V tan δ / L, at any speed, with V the speed of
+/// the main-gear axle midpoint and L = 38.5 m the wheelbase. What is left: second-order terms
+/// in the slip angles (about 2·10⁻³ rad here: a_y/(g · 5.3/rad)) and the steering angle, and
+/// the inner and outer mains' different slip angles (±3r/V, 0.8 %, of opposite signs: second
+/// order in the sum): 0.5 %. And Newton in the turn: the side forces sum to M V²/R with R the
+/// radius of the circle through three points of the axle's path and V the centre of gravity's
+/// speed (the momentum over M), to 0.5 % (the axle's and the centre of gravity's radii differ by
+/// b²/2R, 10⁻⁵; the nose wheel's drag-free side force has a longitudinal part sin δ = 5 % of
+/// it, which the sum leaves out; the wing modes and heave are settled to well under that).
+#[test]
+fn a_steady_turn_follows_the_bicycle_model() {
+    let extra = "    output r = angular_velocity(centre).z\n    output axle = position(centre.main_axle)\n    output v_axle = velocity(centre.main_axle)\n    output p = linear_momentum()\n";
+    let analysis = "simulate turn on Transport3d {
+    set drop = 6.3 mm
+    set forward0 = 10 m/s
+    set steer_angle = 3 deg
+    set steer_start = 0.5 s
+    duration = 16 s
+    rtol = 1e-8
+    atol = 1e-8
+    record every 20 ms
+}";
+    let s = common::compile_text(&text3d(extra, analysis));
+    let tr = common::run_session(&s, Backend::Cranelift);
+    let n = tr.times.len();
+    let c = |name: &str| common::col(&tr, name);
+    let (r, vx, vy) = (c("r"), c("v_axle.x"), c("v_axle.y"));
+    let (ax, ay) = (c("axle.x"), c("axle.y"));
+    let (sl, sr, sn) = (c("main_l.side"), c("main_r.side"), c("nose.side"));
+    let (px, py) = (c("p.x"), c("p.y"));
+    let delta = 3f64.to_radians();
+    let l = 38.5;
+    // Steady from 8 s on: the yaw rate varies by less than 1e-3 of itself.
+    let k0 = tr.times.iter().position(|t| *t >= 8.0).unwrap();
+    assert!((r[k0] - r[n - 1]).abs() < 1e-3 * r[n - 1], "not steady: r {} .. {}", r[k0], r[n - 1]);
+    for k in [k0, (k0 + n) / 2, n - 1] {
+        let v = vx[k].hypot(vy[k]);
+        let kinematic = v * delta.tan() / l;
+        assert!((r[k] / kinematic - 1.0).abs() < 5e-3, "yaw rate {} rad/s vs V tan δ / L = {} at {} s", r[k], kinematic, tr.times[k]);
+    }
+    // The circle through three points of the axle's path.
+    let pts = [k0, (k0 + n) / 2, n - 1].map(|k| (ax[k], ay[k]));
+    let side = |a: (f64, f64), b: (f64, f64)| (a.0 - b.0).hypot(a.1 - b.1);
+    let (a, b, cc) = (side(pts[0], pts[1]), side(pts[1], pts[2]), side(pts[2], pts[0]));
+    let area2 = ((pts[1].0 - pts[0].0) * (pts[2].1 - pts[0].1) - (pts[2].0 - pts[0].0) * (pts[1].1 - pts[0].1)).abs();
+    let radius = a * b * cc / (2.0 * area2);
+    let k = (k0 + n) / 2;
+    let v_cg = px[k].hypot(py[k]) / M05;
+    let lateral = sl[k] + sr[k] + sn[k] * delta.cos();
+    let centripetal = M05 * v_cg * v_cg / radius;
+    assert!((lateral / centripetal - 1.0).abs() < 5e-3, "side forces {lateral} N vs M V²/R = {centripetal} N (R = {radius} m)");
+    assert!((radius - l / delta.tan()).abs() < 5e-3 * radius, "R = {radius} m vs L / tan δ");
+}
+
+/// A bump under one main gear only (the left track: a one-cosine bump 10 m long and 5 cm
+/// high at 30 kn) rolls the aircraft: the roll reaches a tenth of a degree and the right
+/// gear's load changes as the airframe rolls over it, though its track is level; the same bump
+/// under both mains leaves the roll at round-off (the model is symmetric to the last bit:
+/// left and right are the same equations mirrored, on the same roughness).
+#[test]
+fn a_one_sided_bump_rolls_the_aircraft_and_a_symmetric_one_does_not() {
+    let run = |left: &str, right: &str| {
+        let analysis = format!(
+            "simulate bump on Transport3d(modal_damping = 0.5) {{
+    set drop = 6.3 mm
+    ground_speed = 30 kn
+    set bump_start = 100 m
+    set bump_height_left = {left}
+    set bump_height_right = {right}
+    duration = 10 s
+    rtol = 1e-8
+    atol = 1e-8
+    record every 10 ms
+}}"
+        );
+        let s = common::compile_text(&text3d("", &analysis));
+        common::run_session(&s, Backend::Cranelift)
+    };
+    let one = run("5 cm", "0 m");
+    let both = run("5 cm", "5 cm");
+    // The mains reach station 100 m at (100 + 5.5) m / 15.43 m/s = 6.84 s; before, the settle
+    // from the drawn position is symmetric.
+    let t_bump = 105.5 / (30.0 * 1852.0 / 3600.0);
+    let before = one.times.iter().position(|t| *t >= t_bump - 0.1).unwrap();
+    let roll = common::col(&one, "attitude.z");
+    assert!(roll[..before].iter().all(|a| a.abs() < 1e-6), "roll before the bump");
+    let peak = roll[before..].iter().fold(0.0f64, |m, a| m.max(a.abs()));
+    assert!(peak > 0.05, "the one-sided bump rolls the aircraft: {peak}°");
+    let right = common::col(&one, "main_r.load");
+    let r0 = right[before];
+    let change = right[before..].iter().fold(0.0f64, |m, f| m.max((f - r0).abs()));
+    assert!(change > 0.01 * r0, "the right gear's load follows the roll: {change} N of {r0} N");
+    let roll_both = common::col(&both, "attitude.z");
+    assert!(roll_both.iter().all(|a| a.abs() < 1e-6), "a symmetric bump: roll {}°", max(&roll_both).max(-min(&roll_both)));
+    let (l, r) = (common::col(&both, "main_l.load"), common::col(&both, "main_r.load"));
+    assert!(l.iter().zip(&r).all(|(a, b)| (a - b).abs() < 1e-6 * a.abs().max(1.0)));
+}
+
+/// The centre of gravity of the drawing [m] for a centre-section mass `centre` [kg] (README:
+/// every body at z = 4 m but the gears at 0.5 m; the beams' mass centres at their middles).
+fn drawn_cg(centre: f64) -> (f64, f64, f64) {
+    let parts = [
+        (centre, -5.0, 4.0),
+        (59_985.0, 22.5, 4.0),
+        (2_000.0, 42.0, 4.0),
+        (50_000.0, -20.0, 4.0),
+        (5_000.0, -40.0, 4.0),
+        (50_004.0, -8.0, 4.0),
+        (372.4, 33.0, 0.5),
+        (1_974.0, -5.5, 0.5),
+    ];
+    let m: f64 = parts.iter().map(|p| p.0).sum();
+    (m, parts.iter().map(|p| p.0 * p.1).sum::<f64>() / m, parts.iter().map(|p| p.0 * p.2).sum::<f64>() / m)
+}
+
+/// The CS 25.483 one-gear landing (landing_cases3d.mbd case 2: rolled 3°, the right main gear
+/// first), instrumented for Newton–Euler on the whole aircraft: states integrate the external
+/// forces — each tire's vertical load, drag and side force (along the wheel's heading h and
+/// lateral axis l from its fork's axle), the aerodynamic force and the weight — into the
+/// impulse J(t), and their moments about the world origin (each tire's at its contact patch
+/// P = c − (r − δ) z, the aerodynamic force at the reference point, the weight at the centre
+/// of gravity, itself integrated from the momentum: r_cg(t) = r_cg(0) + ∫ p/M dt, r_cg(0) the
+/// drawing's turned by the start attitude) into the angular impulse K(t). The outputs give the
+/// momentum p and the angular momentum H about the origin of all bodies, rigid and flexible.
+/// So p(t) − p(0) = J(t) and H(t) − H(0) = K(t) at every sample, to the integrator's error
+/// (rtol 1e-9): held to 1e-6 of M g · 1 s and of M g · 1 s · 10 m.
+#[test]
+fn the_one_gear_landing_reactions_sum_to_the_inertial_loads_at_every_sample() {
+    let (m, xc, zc) = drawn_cg(6_923.6);
+    assert!((m - M14).abs() < 1e-6);
+    let (phi, theta) = (3f64.to_radians(), 0.5f64.to_radians());
+    // R0 = R_y(−θ) R_x(φ) about the centre section's origin [0, 0, 4] m: the drawn centre of
+    // gravity (xc, 0, zc) relative to it is (xc, 0, zc − 4).
+    let (dx, dz) = (xc, zc - 4.0);
+    let (y1, z1) = (-dz * phi.sin(), dz * phi.cos()); // after R_x(φ)
+    let (x2, z2) = (dx * theta.cos() - z1 * theta.sin(), dx * theta.sin() + z1 * theta.cos()); // after R_y(−θ)
+    let cg0 = [x2, y1, 4.0 + z2];
+    let mut force = [String::new(), String::new(), String::new()];
+    let mut moment = [String::new(), String::new(), String::new()];
+    for g in ["nose", "main_l", "main_r"] {
+        let ax = format!("(position({g}.fork @ [0, 1, 0] m).x - position({g}.fork).x)");
+        let ay = format!("(position({g}.fork @ [0, 1, 0] m).y - position({g}.fork).y)");
+        let nrm = format!("sqrt({ax}^2 + {ay}^2)");
+        let f = [
+            format!("({g}.tire.side_force * {ax} - {g}.tire.drag * {ay}) / {nrm}"),
+            format!("({g}.tire.side_force * {ay} + {g}.tire.drag * {ax}) / {nrm}"),
+            format!("{g}.tire.force"),
+        ];
+        let p = [
+            format!("position({g}.fork).x"),
+            format!("position({g}.fork).y"),
+            format!("(position({g}.fork).z - 0.6 m + {g}.tire.deflection)"),
+        ];
+        for i in 0..3 {
+            force[i] += &format!(" + {}", f[i]);
+            let (j, k) = ((i + 1) % 3, (i + 2) % 3);
+            moment[i] += &format!(" + {} * {} - {} * {}", p[j], f[k], p[k], f[j]);
+        }
+    }
+    let weight = "(centre_mass + 169335.4 kg) * 9.81 m/s^2";
+    let mass = "(centre_mass + 169335.4 kg)";
+    let aero_p = ["position(centre.cg).x", "position(centre.cg).y", "position(centre.cg).z"];
+    let aero_f = ["wing.force.x", "wing.force.y", "wing.force.z"];
+    for i in 0..3 {
+        force[i] += &format!(" + {}", aero_f[i]);
+        let (j, k) = ((i + 1) % 3, (i + 2) % 3);
+        moment[i] += &format!(" + {} * {} - {} * {}", aero_p[j], aero_f[k], aero_p[k], aero_f[j]);
+    }
+    force[2] += &format!(" - {weight}");
+    moment[0] += &format!(" - cg_y * {weight}");
+    moment[1] += &format!(" + cg_x * {weight}");
+    let mut extra = String::new();
+    for (i, c) in ["x", "y", "z"].iter().enumerate() {
+        extra += &format!("    state impulse_{c} {{\n        initial = 0 N*s\n        derivative = 0 N{}\n    }}\n", force[i]);
+        extra += &format!("    state angular_{c} {{\n        initial = 0 N*m*s\n        derivative = 0 N*m{}\n    }}\n", moment[i]);
+        extra +=
+            &format!("    state cg_{c} {{\n        initial = {} m\n        derivative = linear_momentum().{c} / {mass}\n    }}\n", cg0[i]);
+        extra += &format!("    output j_{c} = impulse_{c}\n    output k_{c} = angular_{c}\n");
+    }
+    extra += "    output p = linear_momentum()\n    output h = angular_momentum()\n";
+    let analysis = LANDING3D
+        .replace("rtol = 1e-8\n    atol = 1e-8", "rtol = 1e-9\n    atol = 1e-9")
+        .replace("    set pitch0 = 0.5 deg\n", "    set pitch0 = 0.5 deg\n    set roll0 = 3 deg\n");
+    let s = common::compile_text(&text3d(&extra, &analysis));
+    let tr = common::run_session(&s, Backend::Cranelift);
+    let scale = M14 * G * 1.0;
+    for c in ["x", "y", "z"] {
+        let (j, p) = (common::col(&tr, &format!("j_{c}")), common::col(&tr, &format!("p.{c}")));
+        let (k, h) = (common::col(&tr, &format!("k_{c}")), common::col(&tr, &format!("h.{c}")));
+        for i in 0..tr.times.len() {
+            assert!((p[i] - p[0] - j[i]).abs() < 1e-6 * scale, "{c} at {} s: Δp {} vs J {}", tr.times[i], p[i] - p[0], j[i]);
+            assert!((h[i] - h[0] - k[i]).abs() < 1e-6 * scale * 10.0, "{c} at {} s: ΔH {} vs K {}", tr.times[i], h[i] - h[0], k[i]);
+        }
+    }
+    // The case is what it says: the right gear alone first, then the left; the roll angle
+    // taken out by the gear; side loads from the roll's sideways motion of the patches.
+    let (l, r) = (common::col(&tr, "main_l.load"), common::col(&tr, "main_r.load"));
+    let first = |v: &[f64]| v.iter().position(|f| *f > 0.0).unwrap();
+    assert!(first(&r) < first(&l), "the right main first");
+    assert!(max(&r) > 1.5 * max(&l), "the right main takes the impact: {} vs {}", max(&r), max(&l));
+    assert!(common::col(&tr, "k_x").iter().any(|k| k.abs() > 1e5), "a rolling moment");
+}
