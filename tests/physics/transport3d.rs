@@ -188,9 +188,17 @@ fn a_steady_turn_follows_the_bicycle_model() {
     let (px, py) = (c("p.x"), c("p.y"));
     let delta = 3f64.to_radians();
     let l = 38.5;
-    // Steady from 8 s on: the yaw rate varies by less than 1e-3 of itself.
+    // Steady from 8 s on: the path's curvature r/V varies by less than 1e-3 of itself (the
+    // speed itself falls slowly: nothing drives the aircraft, and the steered nose wheel's
+    // side force has a part sin δ against the motion).
     let k0 = tr.times.iter().position(|t| *t >= 8.0).unwrap();
-    assert!((r[k0] - r[n - 1]).abs() < 1e-3 * r[n - 1], "not steady: r {} .. {}", r[k0], r[n - 1]);
+    let curvature = |k: usize| r[k] / vx[k].hypot(vy[k]);
+    assert!(
+        (curvature(k0) - curvature(n - 1)).abs() < 1e-3 * curvature(n - 1),
+        "not steady: r/V {} .. {}",
+        curvature(k0),
+        curvature(n - 1)
+    );
     for k in [k0, (k0 + n) / 2, n - 1] {
         let v = vx[k].hypot(vy[k]);
         let kinematic = v * delta.tan() / l;
