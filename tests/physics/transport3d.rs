@@ -173,7 +173,7 @@ fn a_steady_turn_follows_the_bicycle_model() {
     set forward0 = 10 m/s
     set steer_angle = 3 deg
     set steer_start = 0.5 s
-    duration = 16 s
+    duration = 20 s
     rtol = 1e-8
     atol = 1e-8
     record every 20 ms
@@ -188,13 +188,14 @@ fn a_steady_turn_follows_the_bicycle_model() {
     let (px, py) = (c("p.x"), c("p.y"));
     let delta = 3f64.to_radians();
     let l = 38.5;
-    // Steady from 8 s on: the path's curvature r/V varies by less than 1e-3 of itself (the
+    // Steady from 14 s on: the path's curvature r/V varies by less than 3e-3 of itself (the
     // speed itself falls slowly: nothing drives the aircraft, and the steered nose wheel's
-    // side force has a part sin δ against the motion).
-    let k0 = tr.times.iter().position(|t| *t >= 8.0).unwrap();
+    // side force has a part sin δ against the motion; a lightly damped sway of the flexible
+    // airframe, 2 % modal damping, is left at about 2e-3).
+    let k0 = tr.times.iter().position(|t| *t >= 14.0).unwrap();
     let curvature = |k: usize| r[k] / vx[k].hypot(vy[k]);
     assert!(
-        (curvature(k0) - curvature(n - 1)).abs() < 1e-3 * curvature(n - 1),
+        (curvature(k0) - curvature(n - 1)).abs() < 3e-3 * curvature(n - 1),
         "not steady: r/V {} .. {}",
         curvature(k0),
         curvature(n - 1)
@@ -210,10 +211,12 @@ fn a_steady_turn_follows_the_bicycle_model() {
     let (a, b, cc) = (side(pts[0], pts[1]), side(pts[1], pts[2]), side(pts[2], pts[0]));
     let area2 = ((pts[1].0 - pts[0].0) * (pts[2].1 - pts[0].1) - (pts[2].0 - pts[0].0) * (pts[1].1 - pts[0].1)).abs();
     let radius = a * b * cc / (2.0 * area2);
-    let k = (k0 + n) / 2;
-    let v_cg = px[k].hypot(py[k]) / M05;
-    let lateral = sl[k] + sr[k] + sn[k] * delta.cos();
-    let centripetal = M05 * v_cg * v_cg / radius;
+    // Averaged over the window (the sway of the flexible airframe moves the side forces
+    // about their mean; Newton holds at every instant, the centripetal part on average).
+    let w = (n - k0) as f64;
+    let lateral = (k0..n).map(|k| sl[k] + sr[k] + sn[k] * delta.cos()).sum::<f64>() / w;
+    let v2 = (k0..n).map(|k| (px[k].hypot(py[k]) / M05).powi(2)).sum::<f64>() / w;
+    let centripetal = M05 * v2 / radius;
     assert!((lateral / centripetal - 1.0).abs() < 5e-3, "side forces {lateral} N vs M V²/R = {centripetal} N (R = {radius} m)");
     assert!((radius - l / delta.tan()).abs() < 5e-3 * radius, "R = {radius} m vs L / tan δ");
 }
