@@ -50,42 +50,56 @@ const LANDING3D: &str = "simulate landing on Transport3d(spin_up = true) {
 /// 3.05 m/s, lift = weight, spin-up) against the planar model's case 2 of landing_cases.mbd.
 /// The two models have the same bodies, masses, inertias, gear curves and runway profile
 /// (every 3-D track carries the planar runway's seeded roughness); each planar main gear is
-/// one side's gear, as each 3-D main gear is. In the symmetric motion the 3-D model's roll,
-/// yaw and side slip stay at round-off, so the two must agree to the integrators' error —
-/// but for one difference of formulation the 3-D model has: its tires have an `axle` (for the
-/// side force), and the friction then acts along the wheel's heading (R a) × n, level, while
-/// the planar model's acts along the runway's sloped tangent; on the rough runway (slopes
-/// of a few 10⁻³) that turns a few 10⁻³ of the spin-up drag (0.89 MN) into the vertical, and
-/// a further 0.1 ms difference of the touch-down instant remains on a flat runway too
-/// (measured: the 3-D tires reach the runway 0.1 ms earlier; not traced to its source). The
-/// tolerance is therefore 1e-3 of each peak load and 2e-4 of the peak stroke (measured:
-/// 2.5e-4, 2.1e-4 and 4.5e-5).
+/// one side's gear, as each 3-D main gear is; the 3-D nose fork's steering drive holds 0 and
+/// the side forces have no slip angle to act on. In the symmetric motion the 3-D model's
+/// roll, yaw and side slip stay at round-off, so the two solutions are one, to the
+/// integrators' error (rtol 1e-8 on different state vectors: a quaternion and body-axis
+/// speeds against a plane's coordinates). Both start from the same state: the 3-D run is
+/// given the planar case's `drop` expression, 0.12 m + 5.5 m sin θ + 3.5 m (1 − cos θ).
+/// (That expression releases the main wheels 2 cm + 7 m (1 − cos θ) above the runway, 0.27
+/// mm more than 2 cm at 0.5°: the wheel 3.5 m below the pitch axis rises, not falls, by
+/// 3.5 m (1 − cos θ) as the airframe pitches; landing_cases3d.mbd writes the 2 cm exactly.)
+/// Tolerances: peak loads and strokes to 1e-6 (measured 1.5e-9–5e-9), every sample of the
+/// vertical loads to 1e-6 of the peak (1.7e-7), of the pitch rate to 1e-5 of its peak
+/// (1.3e-6); the drag's sharp fall at the end of the spin-up moves by a fraction of a step
+/// between the two runs (3e-4 of the peak at a sample), so it is compared by its peak.
 #[test]
 fn the_symmetric_landing_equals_the_planar_models() {
     let planar_text = std::fs::read_to_string(common::model("transport/landing_cases.mbd")).unwrap();
     let planar_text = planar_text
         .replace("\"./transport.mbd\"", &format!("{:?}", common::model("transport/transport.mbd").to_str().unwrap()))
-        .replace("    rtol = 1e-4\n", "    rtol = 1e-8\n    atol = 1e-8\n");
-    let s2 = common::compile_text(&planar_text.replace("    set lift_ratio = 1\n", "    set lift_ratio = 1\n    set pitch0 = 0.5 deg\n"));
+        .replace("    rtol = 1e-4\n", "    rtol = 1e-8\n    atol = 1e-8\n")
+        .replace("    set lift_ratio = 1\n", "    set lift_ratio = 1\n    set pitch0 = 0.5 deg\n");
+    let planar_drop = "    set drop = 0.12 m + 5.5 m * sin(pitch0) + 3.5 m * (1 - cos(pitch0))\n";
+    assert!(planar_text.contains(planar_drop), "landing_cases.mbd changed: update the test's drop");
+    let s2 = common::compile_text(&planar_text);
     let t2 = common::run_session(&s2, Backend::Cranelift);
-    let s3 = common::compile_text(&text3d("", LANDING3D));
+    let drop3 = LANDING3D.lines().find(|l| l.trim_start().starts_with("set drop")).unwrap();
+    let s3 = common::compile_text(&text3d("", &LANDING3D.replace(drop3, planar_drop.trim_end())));
     let t3 = common::run_session(&s3, Backend::Cranelift);
-    for (name2, name3, tol) in [
-        ("main_l.load", "main_l.load", 1e-3),
-        ("main_r.load", "main_r.load", 1e-3),
-        ("nose.load", "nose.load", 1e-3),
-        ("main_l.stroke", "main_l.stroke", 2e-4),
-        ("nose.stroke", "nose.stroke", 2e-4),
+    assert_eq!(t2.times, t3.times);
+    for (name, samples) in [
+        ("main_l.load", true),
+        ("main_r.load", true),
+        ("nose.load", true),
+        ("main_l.stroke", true),
+        ("nose.stroke", true),
+        ("main_l.drag", false),
+        ("nose.drag", false),
     ] {
-        let (a, b) = (max(&common::col(&t2, name2)), max(&common::col(&t3, name3)));
-        assert!((a - b).abs() < tol * a, "{name2}: planar {a}, 3-D {b}");
+        let (a, b) = (common::col(&t2, name), common::col(&t3, name));
+        let (pa, pb) = (max(&a), max(&b));
+        assert!((pa - pb).abs() < 1e-6 * pa, "{name}: planar peak {pa}, 3-D {pb}");
+        if samples {
+            for k in 0..a.len() {
+                assert!((a[k] - b[k]).abs() < 1e-6 * pa, "{name} at {} s: planar {} 3-D {}", t2.times[k], a[k], b[k]);
+            }
+        }
     }
-    // The pitch rate at every sample, to 1 % of its largest value (the touch-down instant's
-    // 0.1 ms is a few 10⁻³ of the 0.1 s rise of the pitch rate).
     let (q2, q3) = (common::col(&t2, "pitch_rate"), common::col(&t3, "rates.y"));
     let qmax = q2.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     for k in 0..q2.len() {
-        assert!((q2[k] - q3[k]).abs() < 1e-2 * qmax, "pitch rate at {} s: planar {} 3-D {}", t2.times[k], q2[k], q3[k]);
+        assert!((q2[k] - q3[k]).abs() < 1e-5 * qmax, "pitch rate at {} s: planar {} 3-D {}", t2.times[k], q2[k], q3[k]);
     }
     // Symmetry: left and right alike, no roll or yaw beyond round-off.
     let (l, r) = (common::col(&t3, "main_l.load"), common::col(&t3, "main_r.load"));
