@@ -120,6 +120,7 @@ codes! {
     NotAHalf = "E0436", "half model has nodes on both sides of its symmetry plane";
     NoSymmetryPlane = "E0437", "symmetric or antisymmetric modes, or a mirror node, asked of a body without a symmetry plane";
     AsymmetricPlanePart = "E0438", "part on the symmetry plane is not its own mirror image";
+    CrossSlopePlanar = "E0439", "runway cross slope in a planar model, or not finite";
     NotConnected = "E0501", "body is not connected to ground";
     ClosedLoop = "E0502", "joint cannot close a kinematic loop";
     SelfJoint = "E0503", "joint connects a body to itself";
@@ -187,6 +188,7 @@ codes! {
     NoGravity = "W0402", "model without gravity";
     FrictionWithoutSlip = "W0403", "tire friction does not depend on the slip";
     LiftNotIncreasing = "W0404", "lift coefficient does not increase with the angle of attack";
+    SteepCrossSlope = "W0405", "runway cross slope steeper than 5 %";
     RedundantConstraints = "W0501", "redundant constraints";
     SpringOnDrivenJoint = "W0502", "spring-damper on a driven joint";
     InitialValueChanged = "W0503", "start value changed by the consistent initialisation";

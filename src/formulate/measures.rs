@@ -149,7 +149,14 @@ pub(super) fn runway_height(model: &Model, dag: &mut Dag, kin: &Kinematics, poin
     let z = dot3(dag, &up, &rel);
     let d = dot3(dag, &along, &rel);
     let s = dag.add(r.station, d);
-    let h = crate::model::ground::elevation(dag, r, s);
+    let mut h = crate::model::ground::elevation(dag, r, s);
+    if r.cross_slope != Dag::ZERO {
+        // The transverse slope's rise c·y, y the distance to the left of the track.
+        let lat = crate::kinds::num::cross(&r.up, &r.direction).map(|x| dag.constant(x));
+        let y = dot3(dag, &lat, &rel);
+        let rise = dag.mul(r.cross_slope, y);
+        h = dag.add(h, rise);
+    }
     let height = dag.sub(z, h);
     if rate {
         deriv::time_derivative(dag, &[height], &kin.qdot, false)[0]

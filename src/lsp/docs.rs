@@ -61,7 +61,7 @@ impl Block {
             Block::Coupler => &["ratio"],
             Block::Aero => crate::sema::aerodynamics::AERO_KEYS,
             Block::Aerodynamics => crate::sema::airframe_aero::AIRFRAME_KEYS,
-            Block::Runway => &["profile", "features", "roughness", "speed", "direction", "origin"],
+            Block::Runway => crate::sema::ground::RUNWAY_KEYS,
             Block::Contact => crate::sema::contacts::CONTACT_KEYS,
             Block::Analysis(kind) => match kind {
                 "simulate" => &["duration", "solver", "rtol", "atol", "max_step", "first_step", "max_steps", "start", "ground_speed"],
@@ -178,6 +178,7 @@ pub fn key_doc(block: Block, key: &str) -> Option<&'static str> {
         ("profile", Block::Runway) => "`flat`, or `table(d, h)`: elevations at distances, splined (§18.1)",
         ("features", _) => "bumps, steps and ramps along the track: `step(…)`, `ramp(…)`, `cycloid_bump(…)`, `one_cosine(…)` (§18.1)",
         ("roughness", _) => "random roughness of a given PSD, seeded (ISO 8608 classes, §18.1)",
+        ("cross_slope", Block::Runway) => "the transverse slope: rise per metre to the left of the track, e.g. 0.015 (§18.1)",
         ("initial", Block::State) => "the start value, which sets the state's unit (§13.5)",
         ("derivative", Block::State) => "dz/dt, in the state's unit per second (§13.5)",
         ("min", Block::State) | ("max", Block::State) => {

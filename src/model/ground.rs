@@ -32,6 +32,9 @@ pub struct Runway {
     pub features: Vec<(FeatureKind, NodeId, NodeId, NodeId)>,
     /// S(t) \[m\]: the distance the runway has moved, over `Var::Time` and parameters.
     pub station: NodeId,
+    /// Transverse slope \[1\] (rise per unit distance to the left, up × direction) over
+    /// parameters; `Dag::ZERO` for a level cross-section.
+    pub cross_slope: NodeId,
 }
 
 /// A wheel contact: the program's contact with the wheel on a tree body and its nodes in the
@@ -86,6 +89,7 @@ pub(super) fn lower_runways(h: &hir::Model, imp: &mut Importer, dag: &mut Dag) -
                 roughness,
                 features,
                 station,
+                cross_slope: if r.cross_slope == Dag::ZERO { Dag::ZERO } else { imp.node(dag, r.cross_slope) },
             }
         })
         .collect()
@@ -298,6 +302,9 @@ pub fn contact_geometry(dag: &mut Dag, r: &Runway, radius: NodeId, rise: NodeId,
         dag.div(Dag::ONE, sq)
     };
     let hp = if vertical { Dag::ZERO } else { hp };
+    if r.cross_slope != Dag::ZERO {
+        return cross_sloped(dag, r, radius, vertical, &rel, z, s, h, hp);
+    }
     let gap = dag.sub(z, h);
     let gc = dag.mul(gap, cos);
     let delta = dag.sub(radius, gc);
@@ -315,6 +322,70 @@ pub fn contact_geometry(dag: &mut Dag, r: &Runway, radius: NodeId, rise: NodeId,
         let hu = dag.mul(hp, u);
         let v = dag.add(d, hu);
         dag.mul(v, cos)
+    });
+    ContactGeometry { deflection: delta, normal: n, tangent, station: s, elevation: h }
+}
+
+/// [`contact_geometry`] on a runway with a transverse slope c: the surface is
+/// h(s) + c·y, y = l·(x − o) the distance to the left of the track (l = up × d), its gradient
+/// h′ d + c l; the normal n = (up − h′ d − c l)/√(1 + h′² + c²) (up along the vertical), the
+/// penetration δ = r − (z − h − c y)/√(1 + h′² + c²) (r − (z − h − c y) along the vertical),
+/// and the track's tangent t = (d + h′ up)/√(1 + h′²), perpendicular to n, in the plane of
+/// the track and the vertical.
+#[allow(clippy::too_many_arguments)]
+fn cross_sloped(
+    dag: &mut Dag,
+    r: &Runway,
+    radius: NodeId,
+    vertical: bool,
+    rel: &[NodeId],
+    z: NodeId,
+    s: NodeId,
+    h: NodeId,
+    hp: NodeId,
+) -> ContactGeometry {
+    let c = |dag: &mut Dag, v: f64| dag.constant(v);
+    let lat = crate::kinds::num::cross(&r.up, &r.direction);
+    let y_terms: Vec<NodeId> = (0..3)
+        .filter(|&i| lat[i] != 0.0)
+        .map(|i| {
+            let k = dag.constant(lat[i]);
+            dag.mul(k, rel[i])
+        })
+        .collect();
+    let y = dag.sum(y_terms);
+    let rise = dag.mul(r.cross_slope, y);
+    let h = dag.add(h, rise);
+    let hp2 = dag.square(hp);
+    let one_plus = dag.add(Dag::ONE, hp2);
+    let sq = dag.sqrt(one_plus);
+    let cos_track = dag.div(Dag::ONE, sq);
+    let c2 = dag.square(r.cross_slope);
+    let all = dag.add(one_plus, c2);
+    let sq_all = dag.sqrt(all);
+    let cos = if vertical { Dag::ONE } else { dag.div(Dag::ONE, sq_all) };
+    let gap = dag.sub(z, h);
+    let gc = dag.mul(gap, cos);
+    let delta = dag.sub(radius, gc);
+    let n: Vec3 = [0, 1, 2].map(|i| {
+        let u = c(dag, r.up[i]);
+        if vertical {
+            return u;
+        }
+        let d = c(dag, r.direction[i]);
+        let l = c(dag, lat[i]);
+        let hd = dag.mul(hp, d);
+        let cl = dag.mul(r.cross_slope, l);
+        let v = dag.sub(u, hd);
+        let v = dag.sub(v, cl);
+        dag.mul(v, cos)
+    });
+    let tangent: Vec3 = [0, 1, 2].map(|i| {
+        let u = c(dag, r.up[i]);
+        let d = c(dag, r.direction[i]);
+        let hu = dag.mul(hp, u);
+        let v = dag.add(d, hu);
+        dag.mul(v, cos_track)
     });
     ContactGeometry { deflection: delta, normal: n, tangent, station: s, elevation: h }
 }

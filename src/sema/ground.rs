@@ -30,6 +30,13 @@ const WAVENUMBER: Dim = Dim { length: -1, ..Dim::NONE };
 const PSD_DISPLACEMENT: Dim = Dim { length: 3, ..Dim::NONE };
 
 /// The callee name and arguments of `name(…)`.
+/// The properties a runway accepts.
+pub const RUNWAY_KEYS: &[&str] = &["profile", "features", "roughness", "speed", "direction", "origin", "cross_slope"];
+
+/// The largest cross slope (ratio) not warned about (W0405): 5 %, past the 1–2 % runways drain
+/// at.
+pub const STEEP_CROSS_SLOPE: f64 = 0.05;
+
 fn call_of(e: &ast::Expr) -> Option<(&str, Span, &[ast::Arg])> {
     match &e.kind {
         ast::ExprKind::Call { callee, args } => match &callee.kind {
@@ -109,7 +116,7 @@ impl<'a> Elaborator<'a> {
         let StmtKind::Runway { body, .. } = &decl.stmt.kind else { unreachable!() };
         let cx = self.cx_decl(m, decl);
         self.only_properties(&body.stmts, "runway");
-        let props = self.props_in("a runway", &body.stmts, &[], &["profile", "features", "roughness", "speed", "direction", "origin"], &cx);
+        let props = self.props_in("a runway", &body.stmts, &[], RUNWAY_KEYS, &cx);
         let planar = self.models[m].space == Space::Planar;
         // Up: against gravity (constant), else +y (planar) or +z.
         let mut up = if planar { [0.0, 1.0, 0.0] } else { [0.0, 0.0, 1.0] };
@@ -178,7 +185,64 @@ impl<'a> Elaborator<'a> {
             None => GroundSpeed::Constant(Dag::ZERO),
             Some((k, e)) => self.ground_speed(e, k.span, &cx)?,
         };
-        Ok(hir::Runway { name: decl.name.clone(), span: decl.name_span, direction, up, origin, profile, features, roughness, speed })
+        let cross_slope = match props.get("cross_slope") {
+            None => Dag::ZERO,
+            Some((k, e)) => self.runway_cross_slope(decl, planar, k.span, e, &cx)?,
+        };
+        Ok(hir::Runway {
+            name: decl.name.clone(),
+            span: decl.name_span,
+            direction,
+            up,
+            origin,
+            profile,
+            features,
+            roughness,
+            speed,
+            cross_slope,
+        })
+    }
+
+    /// `cross_slope = c`: the transverse slope, the rise per unit distance to the left of the
+    /// track (up × direction), dimensionless; constants or parameters. A planar model has no
+    /// lateral direction (E0439); a slope steeper than [`STEEP_CROSS_SLOPE`] is W0405.
+    fn runway_cross_slope(&mut self, decl: &Decl<'a>, planar: bool, key: Span, e: &ast::Expr, cx: &Cx) -> R<NodeId> {
+        if planar {
+            return Err(self.error(
+                Diagnostic::error(Code::CrossSlopePlanar, format!("runway `{}` has a `cross_slope` in a planar model", decl.name))
+                    .at(key, "no lateral direction in the plane")
+                    .hint("a planar model's wheels sit in its plane: model the aircraft in space (`free` joint) to roll it on a transverse slope, or leave out `cross_slope`"),
+            ));
+        }
+        let v = self.eval(e, cx)?;
+        let c = match v {
+            Value::Num(n, d) if d.is_dimensionless() => n,
+            other => {
+                return Err(self.error(
+                    Diagnostic::error(
+                        Code::DimensionMismatch,
+                        format!("a cross slope is a ratio (rise over width), found {}", other.describe()),
+                    )
+                    .at(e.span, "not a dimensionless slope")
+                    .hint("write the rise per metre across, e.g. `cross_slope = 0.015` for 1.5 %; for an angle θ write `tan(θ)`"),
+                ));
+            }
+        };
+        if let Some(x) = self.dag.as_const(c) {
+            if !x.is_finite() {
+                return Err(self
+                    .error(Diagnostic::error(Code::CrossSlopePlanar, "the cross slope is not a finite number").at(e.span, "not finite")));
+            }
+            if x.abs() > STEEP_CROSS_SLOPE {
+                self.error(
+                    Diagnostic::warning(Code::SteepCrossSlope, format!("runway `{}` has a cross slope of {:.1} %", decl.name, 100.0 * x))
+                        .at(e.span, "steeper than a runway's")
+                        .note("runways drain at 1–2 % across (ICAO Annex 14, Vol. I, §3.1: transverse slopes); a value past 5 % is usually a percentage written as a ratio (`1.5` for 1.5 %)")
+                        .hint("write the ratio: `cross_slope = 0.015` for 1.5 %"),
+                );
+            }
+        }
+        Ok(c)
     }
 
     fn runway_profile(&mut self, e: &ast::Expr, cx: &Cx) -> R<Profile> {

@@ -460,6 +460,9 @@ pub struct Runway {
     pub roughness: Option<crate::ground::roughness::RoughnessSpec>,
     /// How fast the runway moves under the model (the aircraft's ground speed).
     pub speed: GroundSpeed,
+    /// Transverse slope \[1\]: the rise per unit distance to the left of the track (up ×
+    /// direction); `Dag::ZERO` for a level cross-section.
+    pub cross_slope: NodeId,
 }
 
 /// The elevation profile of a runway.

@@ -605,6 +605,7 @@ impl<'a> Elaborator<'a> {
         for r in &st.runways {
             if let Lazy::Done(r) = &r.state {
                 roots.extend(r.features.iter().flat_map(|f| [f.start, f.length, f.height]));
+                roots.push(r.cross_slope);
                 if let hir::GroundSpeed::Constant(v) = r.speed {
                     roots.push(v);
                 }
