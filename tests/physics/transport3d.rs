@@ -383,3 +383,75 @@ fn the_one_gear_landing_reactions_sum_to_the_inertial_loads_at_every_sample() {
     assert!(max(&r) > 1.5 * max(&l), "the right main takes the impact: {} vs {}", max(&r), max(&l));
     assert!(common::col(&tr, "k_x").iter().any(|k| k.abs() > 1e5), "a rolling moment");
 }
+
+/// A block on a frictionless runway with a transverse slope c (`cross_slope`), its contact's
+/// force along the surface normal, started at rest at its static deflection along that normal:
+/// it slides down across the track with the acceleration g sin θ along the slope, tan θ = c,
+/// so y(t) = −½ g sin θ cos θ t² (downhill is to the right: the left is higher) and
+/// z(t) = z₀ − ½ g sin²θ t², while the normal force stays m g cos θ (the deflection does not
+/// change as it slides along the plane). The elevation under the block is c·y. Tolerances:
+/// 1e-10 m (rtol 1e-10), and 1e-7 of the weight for the normal force: k = 1e6 N/m times the
+/// same 1e-10 m of the deflection.
+#[test]
+fn a_block_slides_down_a_cross_sloped_runway() {
+    let text = "model Slide {
+    gravity = [0, 0, -9.81] m/s^2
+    body block: rigid { mass = 100 kg, inertia = [1, 1, 1] kg*m^2, at = [0, 0, 0 m - 100 kg * 9.81 m/s^^2 / 1e6 N/m] }
+    joint fly: free(ground, block)
+    runway tilted { cross_slope = 0.02 }
+    contact pad: wheel(block, tilted) { radius = 0 m, stiffness = 1e6 N/m }
+    output p = position(block)
+    output n = pad.force
+    output e = pad.elevation
+}
+simulate slide on Slide { duration = 2 s, rtol = 1e-10, atol = 1e-12, record every 0.1 s }
+"
+    .replace("^^", "^");
+    let s = common::compile_text(&text);
+    let tr = common::run_session(&s, Backend::Interp);
+    let (c, g, m, k) = (0.02f64, 9.81, 100.0, 1e6);
+    let th = c.atan();
+    let z0 = -m * g / k;
+    let (y, z, n, e) = (common::col(&tr, "p.y"), common::col(&tr, "p.z"), common::col(&tr, "n"), common::col(&tr, "e"));
+    for (i, t) in tr.times.iter().enumerate() {
+        let yy = -0.5 * g * th.sin() * th.cos() * t * t;
+        let zz = z0 - 0.5 * g * th.sin().powi(2) * t * t;
+        assert!((y[i] - yy).abs() < 1e-10, "y at {t} s: {} vs {yy}", y[i]);
+        assert!((z[i] - zz).abs() < 1e-10, "z at {t} s: {} vs {zz}", z[i]);
+        assert!((n[i] - m * g * th.cos()).abs() < 1e-7 * m * g, "normal force at {t} s: {}", n[i]);
+        assert!((e[i] - c * y[i]).abs() < 1e-12, "elevation at {t} s");
+    }
+}
+
+/// The aircraft at rest on a runway with a 1.5 % cross slope (left side higher): its tires
+/// push vertically (`along = vertical`), so it does not slide, and statics about the roll
+/// axis gives the left/right split: with the three vertical loads at the wheel centres' y and
+/// the weight at the centre of gravity's, F_l y_l + F_r y_r + F_n y_n = W y_cg, and their sum
+/// is W. The airframe rolls with the slope, so the centre of gravity 3.5 m above the wheels
+/// moves downhill and the lower (right) gear carries more. Tolerances as at rest on the level:
+/// 1e-6 W for the sum, 1e-4 W for the moments' balance over the 3 m arm.
+#[test]
+fn on_a_cross_slope_the_lower_gear_carries_the_roll_moment() {
+    let extra = "    output wheel_n = position(nose.fork)\n    output wheel_l = position(main_l.fork)\n    output wheel_r = position(main_r.fork)\n    output origin = position(centre)\n    output turn = rotation_matrix(centre)\n";
+    let analysis = "simulate settle on Transport3d(modal_damping = 0.5) {
+    set drop = 6.3 mm
+    set cross_slope = 0.015
+    duration = 20 s
+    rtol = 1e-9
+    atol = 1e-9
+    record every 100 ms
+}";
+    let s = common::compile_text(&text3d(extra, analysis));
+    let tr = common::run_session(&s, Backend::Cranelift);
+    let last = |c: &str| *common::col(&tr, c).last().unwrap();
+    let w = M05 * G;
+    let (fn_, fl, fr) = (last("nose.load"), last("main_l.load"), last("main_r.load"));
+    assert!((fn_ + fl + fr - w).abs() < 1e-6 * w, "loads {fn_} + {fl} + {fr} vs W {w}");
+    let (_, xc, zc) = drawn_cg(123_891.6);
+    let rot = |i: usize, j: usize| last(&format!("turn.{}{}", i + 1, j + 1));
+    let y_cg = last("origin.y") + rot(1, 0) * xc + rot(1, 2) * (zc - 4.0);
+    let moment = fl * last("wheel_l.y") + fr * last("wheel_r.y") + fn_ * last("wheel_n.y");
+    assert!((moment - w * y_cg).abs() < 1e-4 * w * 3.0, "roll moment {moment} N·m vs W y_cg = {} N·m", w * y_cg);
+    assert!(fr > fl * 1.01, "the lower gear carries more: right {fr} N, left {fl} N");
+    assert!(last("attitude.z") > 0.5, "the airframe rolls with the slope (left up): {}°", last("attitude.z"));
+}
