@@ -455,3 +455,58 @@ fn on_a_cross_slope_the_lower_gear_carries_the_roll_moment() {
     assert!(fr > fl * 1.01, "the lower gear carries more: right {fr} N, left {fl} N");
     assert!(last("attitude.z") > 0.5, "the airframe rolls with the slope (left up): {}°", last("attitude.z"));
 }
+
+fn rows(path: &std::path::Path) -> Vec<Vec<String>> {
+    std::fs::read_to_string(path).unwrap().lines().map(|l| l.split(',').map(str::to_string).collect()).collect()
+}
+
+fn num(s: &str) -> f64 {
+    s.parse().unwrap_or_else(|_| panic!("not a number: `{s}`"))
+}
+
+/// `mbdc sweep models/transport/landing_cases3d.mbd`: the four cases run; the envelope's
+/// extremes are the table's, with their cases; and the loads are what the cases are: the
+/// symmetric landing's mains alike and without side load, the one-gear landing's right gear
+/// first and loaded above the level landing's, the drift to the left loading both mains to
+/// the right (negative side force) and the crab to the left (positive: the tires' slip angle
+/// is the yaw's opposite), every side load within the tire's μ_y = 0.8 of the largest vertical
+/// load and every drag within μ = 0.8 of it.
+#[test]
+fn the_one_gear_and_drift_envelope_holds_each_cases_extremes() {
+    let d = common::tmpdir("transport3d", "cs25_3d");
+    let o = common::mbdc(&["sweep", "models/transport/landing_cases3d.mbd", "-o", d.to_str().unwrap(), "--backend", "cranelift"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let t = rows(&d.join("cs25_3d.csv"));
+    assert_eq!(t.len(), 5, "four cases");
+    assert!(t[1..].iter().all(|r| r.last().unwrap() == "ok"), "{t:?}");
+    let col = |name: &str| t[0].iter().position(|h| h.split(' ').next() == Some(name)).unwrap_or_else(|| panic!("{name}"));
+    let env = rows(&d.join("cs25_3d_envelope.csv"));
+    for e in &env[1..] {
+        let c = col(e[0].split(' ').next().unwrap());
+        let values: Vec<(f64, &str)> = t[1..].iter().map(|r| (num(&r[c]), r[0].as_str())).collect();
+        let max = values.iter().cloned().fold((f64::MIN, ""), |a, b| if b.0 > a.0 { b } else { a });
+        let min = values.iter().cloned().fold((f64::MAX, ""), |a, b| if b.0 < a.0 { b } else { a });
+        assert_eq!((num(&e[3]), e[4].as_str()), max, "{e:?}");
+        assert_eq!((num(&e[1]), e[2].as_str()), min, "{e:?}");
+    }
+    let v = |case: usize, q: &str| num(&t[case][col(q)]);
+    let level = v(1, "left_vertical_max");
+    assert!((v(1, "right_vertical_max") - level).abs() < 1e-6 * level, "level: mains alike");
+    assert!(v(1, "left_side_max").abs() < 1e-3 * level && v(1, "left_side_min").abs() < 1e-3 * level, "level: no side load");
+    assert!(v(2, "right_vertical_max") > 1.1 * level, "one-gear: the right gear above the level landing's");
+    assert!(v(2, "right_vertical_max_time") < v(2, "left_vertical_max_time"), "one-gear: right first");
+    for side in ["left", "right"] {
+        assert!(v(3, &format!("{side}_side_min")) < -0.1 * level, "drift to the left: side load to the right");
+        assert!(v(4, &format!("{side}_side_max")) > 0.2 * level, "crab to the left: side load to the left");
+    }
+    for case in 1..=4 {
+        for g in ["nose", "left", "right"] {
+            let vert = v(case, &format!("{g}_vertical_max"));
+            if g != "nose" {
+                let side = v(case, &format!("{g}_side_max")).max(-v(case, &format!("{g}_side_min")));
+                assert!(side <= 0.8 * vert + 1e-6, "case {case} {g}: side {side} N over μ_y × {vert} N");
+                assert!(v(case, &format!("{g}_drag_max")) <= 0.8 * vert + 1e-6, "case {case} {g}: drag over μ F_z");
+            }
+        }
+    }
+}
