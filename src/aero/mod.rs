@@ -18,7 +18,9 @@
 pub mod bem;
 pub mod polar;
 pub mod rotor;
+pub mod tower;
 
 pub use bem::{Options, StationSolution};
 pub use polar::{Interpolation, Polar, PolarError};
 pub use rotor::{OperatingPoint, Rotor, RotorError, RotorLoads, Station};
+pub use tower::{Tower, TowerError};

@@ -159,6 +159,7 @@ codes! {
     NoBemSolution = "E0625", "blade-element momentum equations have no solution at a station";
     AeroStart = "E0626", "steady inflow of an aero element at the start not found";
     SteadyNotFound = "E0627", "steady state of the speeds and controller states not found";
+    TowerGeometry = "E0628", "tower of an aero element is invalid";
     OutputWriteFailed = "E0701", "result file cannot be written";
     JitFailed = "E0702", "compiled back end unavailable";
     JitCacheRefused = "E0703", "cache directory of compiled equations is not private";

@@ -28,7 +28,7 @@
 
 use super::dynamics::{point_motion, Loads};
 use super::kinematics::Kinematics;
-use crate::aero::{Interpolation, Polar};
+use crate::aero::{Interpolation, Polar, Tower};
 use crate::eqn::table::PPoly;
 use crate::eqn::{BinOp, Dag, NodeId, UnOp, Var};
 use crate::kinds::sym::{add3, cross3, dot3, mat_vec, scale3, sub3};
@@ -176,6 +176,138 @@ fn axial_induction(dag: &mut Dag, k: NodeId, f: NodeId, phi_positive: NodeId) ->
     dag.select(phi_positive, a_wind, a_brake)
 }
 
+/// The tower's potential flow as DAG nodes: its axis and its diameter against height.
+pub(crate) struct TowerNodes {
+    base: [f64; 3],
+    /// Unit axis, base to top \[-\].
+    axis: [f64; 3],
+    length: f64,
+    /// The diameter \[m\] over the height along the axis: a table, or one number.
+    diameter: Result<u32, f64>,
+}
+
+impl TowerNodes {
+    pub(crate) fn new(dag: &mut Dag, t: &Tower) -> TowerNodes {
+        let diameter = if t.diameters.len() == 1 { Err(t.diameters[0]) } else { Ok(dag.table(Arc::new(linear(&t.heights, &t.diameters)))) };
+        TowerNodes { base: t.base, axis: t.axis(), length: t.length(), diameter }
+    }
+
+    /// The velocity the tower adds to the undisturbed wind `v` \[m/s, world\] at `pos`
+    /// \[m, world\]: the doublet of the cylinder of the local radius a in the component of `v`
+    /// normal to the axis, v_n = v − (v·e) e, of speed W. With x along v_n and y = e × x in
+    /// the plane normal to the axis through `pos` (ζ = x + iy from the axis), the complex
+    /// potential W (ζ + a²/ζ) adds −W a² (x² − y², 2xy)/(x² + y²)² (module `aero::tower`);
+    /// written as −a²/r⁴ [(x² − y²) v_n + 2xy (e × v_n)] with x, y = (l·v_n, l·(e × v_n))/W.
+    /// Zero above the top and below the base.
+    pub(crate) fn disturbance(&self, dag: &mut Dag, pos: &Vec3, v: &Vec3) -> Vec3 {
+        let e: Vec3 = self.axis.map(|x| dag.constant(x));
+        let b: Vec3 = self.base.map(|x| dag.constant(x));
+        let d = sub3(dag, pos, &b);
+        let h = dot3(dag, &d, &e);
+        let he = scale3(dag, h, &e);
+        let l = sub3(dag, &d, &he);
+        let ve = dot3(dag, v, &e);
+        let vee = scale3(dag, ve, &e);
+        let vn = sub3(dag, v, &vee);
+        let en = cross3(dag, &e, &vn);
+        let w2 = dot3(dag, &vn, &vn);
+        let w2 = maxc(dag, w2, 1e-24);
+        let x = dot3(dag, &l, &vn);
+        let y = dot3(dag, &l, &en);
+        // x̄² etc. carry 1/W²; r⁴ = (x² + y²)² carries 1/W⁴, so the W's cancel but one.
+        let (x2, y2) = (dag.mul(x, x), dag.mul(y, y));
+        let r2 = dag.add(x2, y2);
+        let radius = match self.diameter {
+            Err(dia) => c(dag, 0.5 * dia),
+            Ok(table) => {
+                let dia = dag.lookup(table, h);
+                let half = c(dag, 0.5);
+                dag.mul(half, dia)
+            }
+        };
+        let a2 = dag.mul(radius, radius);
+        // A point inside the cylinder (never met by a blade clearing the tower) is held on
+        // its surface, where the flow stays finite.
+        let a2w2 = dag.mul(a2, w2);
+        let r2 = max(dag, r2, a2w2);
+        let r4 = dag.mul(r2, r2);
+        // −a² W² / r⁴ (in the scaled x, y): the common factor.
+        let k = dag.div(a2w2, r4);
+        let k = dag.neg(k);
+        let dxy = dag.sub(x2, y2);
+        let two = c(dag, 2.0);
+        let xy = dag.mul(x, y);
+        let xy2 = dag.mul(two, xy);
+        let t1 = scale3(dag, dxy, &vn);
+        let t2 = scale3(dag, xy2, &en);
+        let sum = add3(dag, &t1, &t2);
+        let out = scale3(dag, k, &sum);
+        let above = dag.bin(BinOp::Le, Dag::ZERO, h);
+        let len = c(dag, self.length);
+        let below = dag.bin(BinOp::Le, h, len);
+        let on = dag.bin(BinOp::And, above, below);
+        out.map(|o| dag.select(on, o, Dag::ZERO))
+    }
+}
+
+/// The skewed-wake correction of yawed inflow (Pitt and Peters' form, as AeroDyn's BEMT,
+/// `SkewMod = 2`: P. J. Moriarty and A. C. Hansen, *AeroDyn Theory Manual*, NREL/TP-500-36881,
+/// 2005, "Skewed-wake correction"; D. M. Pitt and D. A. Peters, *Vertica* 5 (1981) 21–34):
+/// a_skew = a [1 + 15π/32 (r/R) tan(χ/2) cos ψ], χ = (0.6 a + 1) γ the wake skew angle from
+/// the yaw angle γ between the shaft and the mean wind, ψ the section's azimuth from the most
+/// downwind position of the disc (where the wind's component in the rotor plane points).
+pub(crate) struct Skew {
+    /// γ \[rad\].
+    yaw: NodeId,
+    /// The mean wind's component in the rotor plane \[m/s, world\] and its speed.
+    in_plane: Vec3,
+    in_plane_speed: NodeId,
+}
+
+/// Pitt and Peters' constant 15π/32.
+const PITT_PETERS: f64 = 15.0 * PI / 32.0;
+
+impl Skew {
+    pub(crate) fn new(dag: &mut Dag, mean_wind: &Vec3, shaft: &Vec3) -> Skew {
+        let along = dot3(dag, mean_wind, shaft);
+        let axial = scale3(dag, along, shaft);
+        let in_plane = sub3(dag, mean_wind, &axial);
+        let s2 = dot3(dag, &in_plane, &in_plane);
+        let in_plane_speed = dag.sqrt(s2);
+        // atan2 keeps γ exactly 0 for a wind along the shaft (so the factor is exactly 1).
+        let yaw = dag.bin(BinOp::Atan2, in_plane_speed, along);
+        Skew { yaw, in_plane, in_plane_speed }
+    }
+
+    /// The factor of the axial induction at a section of radius ratio `r_over_r` at `pos`,
+    /// with the local axial induction `a`.
+    pub(crate) fn factor(&self, dag: &mut Dag, a: NodeId, r_over_r: f64, pos: &Vec3, apex: &Vec3, shaft: &Vec3) -> NodeId {
+        let arm = sub3(dag, pos, apex);
+        let ax = dot3(dag, &arm, shaft);
+        let axs = scale3(dag, ax, shaft);
+        let radial = sub3(dag, &arm, &axs);
+        let rn = dot3(dag, &radial, &radial);
+        let rn = dag.sqrt(rn);
+        let den = dag.mul(rn, self.in_plane_speed);
+        let den = maxc(dag, den, 1e-12);
+        let num = dot3(dag, &radial, &self.in_plane);
+        let cos_psi = dag.div(num, den);
+        let k06 = c(dag, 0.6);
+        let a6 = dag.mul(k06, a);
+        let a6 = dag.add(a6, Dag::ONE);
+        let chi = dag.mul(a6, self.yaw);
+        // Beyond a skew of 90° the wake runs in the rotor plane: the correction stops growing.
+        let chi = minc(dag, chi, 0.5 * PI);
+        let half = c(dag, 0.5);
+        let half_chi = dag.mul(half, chi);
+        let tan = dag.un(UnOp::Tan, half_chi);
+        let k = c(dag, PITT_PETERS * r_over_r);
+        let kt = dag.mul(k, tan);
+        let term = dag.mul(kt, cos_psi);
+        dag.add(Dag::ONE, term)
+    }
+}
+
 /// The aerodynamic loads of every aero element into `loads`, with their rotor quantities and
 /// inflow-state derivatives.
 pub(super) fn aero_loads(model: &Model, dag: &mut Dag, kin: &Kinematics, loads: &mut Loads) -> Vec<AeroNodes> {
@@ -194,6 +326,15 @@ pub(super) fn aero_loads(model: &Model, dag: &mut Dag, kin: &Kinematics, loads: 
             wind[0] = dag.add(wind[0], pv);
         }
         let shear = (!dag.is_zero(a.shear)).then_some(a.shear);
+        // The mean free stream: `wind` plus a turbulent field's mean speed along x.
+        let mean_wind = {
+            let mean = a.turbulence.as_ref().map_or(0.0, |f| f.mean_speed);
+            let m = c(dag, mean);
+            let wx = dag.add(wind[0], m);
+            [wx, wind[1], wind[2]]
+        };
+        let skew = a.skewed_wake.then(|| Skew::new(dag, &mean_wind, &shaft));
+        let tower = a.tower.as_ref().map(|t| TowerNodes::new(dag, t));
         let rho_half = c(dag, 0.5 * rotor.air_density);
         let blades = rotor.blades as f64;
         let n_per = a.stations_per_blade();
@@ -290,6 +431,14 @@ pub(super) fn aero_loads(model: &Model, dag: &mut Dag, kin: &Kinematics, loads: 
                         add3(dag, &v, &v_wind)
                     }
                 };
+                // The tower's potential flow disturbs the wind the section meets.
+                let v_wind = match &tower {
+                    None => v_wind,
+                    Some(tw) => {
+                        let d = tw.disturbance(dag, &pos, &v_wind);
+                        add3(dag, &v_wind, &d)
+                    }
+                };
                 let vf = sub3(dag, &v_wind, &vel);
                 let vx = dot3(dag, &vf, &zs);
                 let vy_neg = dot3(dag, &vf, &ys);
@@ -367,6 +516,13 @@ pub(super) fn aero_loads(model: &Model, dag: &mut Dag, kin: &Kinematics, loads: 
                 let a_qs = axial_induction(dag, kk, loss_safe, phi_pos);
                 let (wa_qs, wt_qs) = {
                     let wa_qs = dag.mul(a_qs, vx);
+                    let wa_qs = match &skew {
+                        None => wa_qs,
+                        Some(sk) => {
+                            let f = sk.factor(dag, a_qs, st.radius / rotor.tip_radius, &pos, &apex, &shaft);
+                            dag.mul(f, wa_qs)
+                        }
+                    };
                     if rotor.options.tangential_induction {
                         let sc = dag.mul(sphi, cphi);
                         let sc = away_from_zero(dag, sc, 1e-12);
@@ -458,10 +614,6 @@ pub(super) fn aero_loads(model: &Model, dag: &mut Dag, kin: &Kinematics, loads: 
         }
         // Øye's time constants from the disc-averaged induction and the free-stream speed.
         let vmag = {
-            let mean = a.turbulence.as_ref().map_or(0.0, |f| f.mean_speed);
-            let m = c(dag, mean);
-            let wx = dag.add(wind[0], m);
-            let mean_wind = [wx, wind[1], wind[2]];
             let w2 = dot3(dag, &mean_wind, &mean_wind);
             let s = dag.sqrt(w2);
             maxc(dag, s, 1.0)
@@ -511,4 +663,96 @@ pub(super) fn aero_loads(model: &Model, dag: &mut Dag, kin: &Kinematics, loads: 
         out.push(AeroNodes { thrust, torque, power, wind_speed, zdot });
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+        [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+    }
+    fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+        a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+    }
+    fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    }
+    fn scale(k: f64, a: [f64; 3]) -> [f64; 3] {
+        a.map(|x| k * x)
+    }
+
+    /// The velocity of the potential flow around a circular cylinder from its complex
+    /// potential w(ζ) = W (ζ + a²/ζ) (L. M. Milne-Thomson, *Theoretical Hydrodynamics*, §6.22):
+    /// u − iv = dw/dζ = W (1 − a²/ζ²), in complex arithmetic, minus the free stream.
+    fn closed_form(t: &Tower, p: [f64; 3], v: [f64; 3]) -> [f64; 3] {
+        let e = t.axis();
+        let d = sub(p, t.base);
+        let h = dot(d, e);
+        if h < 0.0 || h > t.length() {
+            return [0.0; 3];
+        }
+        let l = sub(d, scale(h, e));
+        let k = t.heights.partition_point(|&x| x <= h).clamp(1, t.heights.len() - 1);
+        let s = (h - t.heights[k - 1]) / (t.heights[k] - t.heights[k - 1]);
+        let a = 0.5 * (t.diameters[k - 1] + s * (t.diameters[k] - t.diameters[k - 1]));
+        let vn = sub(v, scale(dot(v, e), e));
+        let w = dot(vn, vn).sqrt();
+        let ex = scale(1.0 / w, vn);
+        let ey = cross(e, ex);
+        let (zr, zi) = (dot(l, ex), dot(l, ey));
+        // ζ² and a²/ζ² as complex numbers.
+        let (sr, si) = (zr * zr - zi * zi, 2.0 * zr * zi);
+        let m = sr * sr + si * si;
+        let (qr, qi) = (a * a * sr / m, -a * a * si / m);
+        let (u, minus_v) = (w * (1.0 - qr), -w * qi);
+        let (du, dv) = (u - w, -minus_v);
+        [du * ex[0] + dv * ey[0], du * ex[1] + dv * ey[1], du * ex[2] + dv * ey[2]]
+    }
+
+    /// The tower's disturbance on the DAG equals the closed-form potential flow to 1e-12 of
+    /// the wind speed, at points all around a leaning, tapered tower, for a wind with a
+    /// component along the axis (which the cylinder does not turn), and is zero off its ends.
+    #[test]
+    fn the_tower_disturbance_is_the_potential_flow_around_a_cylinder() {
+        let base = [1.0, 2.0, -3.0];
+        let top = [1.5, 2.2, 60.0];
+        let len = Tower::axis_length(base, top);
+        let t = Tower::new(base, top, Some(vec![0.0, 0.4 * len, len]), vec![6.0, 5.0, 3.5]).unwrap();
+        let wind = [11.0, 2.5, -0.7];
+        let mut dag = Dag::new();
+        let tn = TowerNodes::new(&mut dag, &t);
+        let wn = wind.map(|x| dag.constant(x));
+        let mut checked = 0;
+        for (h, r, ang) in [(5.0, 3.5, 0.3), (20.0, 4.0, 3.0), (30.0, 9.0, -2.0), (50.0, 2.6, 1.2), (62.0, 2.5, 0.0), (-4.0, 5.0, 1.0), (70.0, 5.0, 2.0)]
+        {
+            let e = t.axis();
+            let n1 = {
+                let c = cross(e, [0.0, 1.0, 0.0]);
+                scale(1.0 / dot(c, c).sqrt(), c)
+            };
+            let n2 = cross(e, n1);
+            let p = [0, 1, 2].map(|i| base[i] + h * e[i] + r * (ang.cos() * n1[i] + ang.sin() * n2[i]));
+            let pn = p.map(|x| dag.constant(x));
+            let d = tn.disturbance(&mut dag, &pn, &wn);
+            let got = dag.eval(&d, |_| 0.0);
+            let want = closed_form(&t, p, wind);
+            for i in 0..3 {
+                assert!((got[i] - want[i]).abs() <= 1e-12 * 11.0, "h {h}, r {r}: {got:?} against {want:?}");
+            }
+            if want != [0.0; 3] {
+                checked += 1;
+            }
+        }
+        assert_eq!(checked, 5);
+        // Straight upstream on the axis of the flow, the deficit is W a²/x² (1 − a²/x² of the
+        // speed): 4 m upstream of a 4 m tower, a quarter.
+        let t = Tower::new([0.0; 3], [0.0, 0.0, 10.0], None, vec![4.0]).unwrap();
+        let tn = TowerNodes::new(&mut dag, &t);
+        let p = [-4.0, 0.0, 5.0].map(|x| dag.constant(x));
+        let w = [8.0, 0.0, 0.0].map(|x| dag.constant(x));
+        let d = tn.disturbance(&mut dag, &p, &w);
+        let got = dag.eval(&d, |_| 0.0);
+        assert!((got[0] + 8.0 * 0.25).abs() < 1e-14 && got[1].abs() < 1e-14 && got[2].abs() < 1e-14, "{got:?}");
+    }
 }

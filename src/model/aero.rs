@@ -73,6 +73,10 @@ pub struct Aero {
     /// Index of the parameter carrying the wind-speed input (`NAME.wind`), if any.
     pub wind_input: Option<usize>,
     pub steady_start: bool,
+    /// The tower disturbing the wind by its potential flow, if any.
+    pub tower: Option<aero::Tower>,
+    /// Whether the axial induction takes the skewed-wake correction.
+    pub skewed_wake: bool,
     pub z_offset: usize,
 }
 
@@ -204,6 +208,8 @@ pub(super) fn lower(
             turbulence: a.turbulence.clone(),
             wind_input,
             steady_start: a.steady_start,
+            tower: a.tower.clone(),
+            skewed_wake: a.skewed_wake,
             z_offset,
         });
     }

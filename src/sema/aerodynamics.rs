@@ -5,7 +5,7 @@
 
 use crate::diag::{did_you_mean, Code, Diagnostic};
 use crate::eqn::{Dag, Var};
-use crate::sema::eval::{Cx, Elaborator, R};
+use crate::sema::eval::{Cx, Elaborator, Reported, R};
 use crate::sema::hir::{self, AeroQuantity, BodyRef};
 use crate::sema::model::Decl;
 use crate::sema::units::Dim;
@@ -13,7 +13,24 @@ use crate::sema::value::{Entity, Value};
 use crate::syntax::ast::{self, ExprKind, Stmt, StmtKind};
 
 /// The keys of an `aero` block.
-pub const AERO_KEYS: &[&str] = &["rotor", "hub", "wind", "turbulence", "shear", "reference_height", "wind_input", "start"];
+pub const AERO_KEYS: &[&str] = &[
+    "rotor",
+    "hub",
+    "wind",
+    "turbulence",
+    "shear",
+    "reference_height",
+    "wind_input",
+    "start",
+    "tower_base",
+    "tower_top",
+    "tower_diameter",
+    "tower_heights",
+    "skewed_wake",
+];
+
+/// The tower keys, `tower_base` first (it decides whether there is a tower).
+const TOWER_KEYS: [&str; 4] = ["tower_base", "tower_top", "tower_diameter", "tower_heights"];
 
 /// The fields of an `aero` element in outputs.
 const FIELDS: &[(&str, AeroQuantity)] = &[
@@ -167,6 +184,22 @@ impl<'a> Elaborator<'a> {
                 }
             },
         };
+        let tower = self.aero_tower(decl, &props, &cx)?;
+        let skewed_wake = match props.get("skewed_wake") {
+            None => false,
+            Some((k, e)) => match &e.kind {
+                ExprKind::Path(p) if p.len() == 1 && p[0].name == "pitt_peters" => true,
+                ExprKind::Path(p) if p.len() == 1 && p[0].name == "none" => false,
+                _ => {
+                    return Err(self.error(
+                        Diagnostic::error(Code::TypeMismatch, "`skewed_wake` is `pitt_peters` or `none`")
+                            .at(e.span, "not `pitt_peters` or `none`")
+                            .also(k.span, "the skewed-wake correction")
+                            .hint("`pitt_peters`: the axial induction of yawed inflow corrected as AeroDyn's SkewMod = 2; `none`: no correction (default)"),
+                    ))
+                }
+            },
+        };
         Ok(hir::Aero {
             name: decl.name.clone(),
             span: decl.name_span,
@@ -179,7 +212,80 @@ impl<'a> Elaborator<'a> {
             turbulence,
             wind_input,
             steady_start,
+            tower,
+            skewed_wake,
         })
+    }
+
+    /// The tower of `tower_base`, `tower_top`, `tower_diameter` and `tower_heights`: all or
+    /// none of the first three, numbers known when the model is compiled.
+    fn aero_tower(
+        &mut self,
+        decl: &Decl<'a>,
+        props: &crate::sema::model::Props<'a>,
+        cx: &Cx,
+    ) -> R<Option<crate::aero::Tower>> {
+        let given: Vec<&str> = TOWER_KEYS.iter().copied().filter(|k| props.get(k).is_some()).collect();
+        if given.is_empty() {
+            return Ok(None);
+        }
+        let hint = "a tower is `tower_base = [x, y, z] m`, `tower_top = [x, y, z] m` (world points on its axis) and \
+                    `tower_diameter = D m`, or diameters at `tower_heights` (distances from the base along the axis)";
+        for k in &TOWER_KEYS[..3] {
+            if props.get(k).is_none() {
+                let Some((first, _)) = props.get(given[0]) else { return Err(Reported) };
+                return Err(self.error(
+                    Diagnostic::error(Code::MissingProperty, format!("aero element `{}` has `{}` but no `{k}`", decl.name, given[0]))
+                        .at(first.span, "a tower property")
+                        .also(decl.name_span, format!("`{k}` missing"))
+                        .hint(hint),
+                ));
+            }
+        }
+        let point = |el: &mut Self, key: &str| -> R<[f64; 3]> {
+            let Some((k, e)) = props.get(key) else { return Err(Reported) };
+            let v = el.eval(e, cx)?;
+            let n = el.expect_vec3(v, Dim::LENGTH, e.span, Some(k.span))?;
+            let c = el.expect_constant(&n, e.span, "a point of the tower")?;
+            Ok([c[0], c[1], c[2]])
+        };
+        let base = point(self, "tower_base")?;
+        let top = point(self, "tower_top")?;
+        let Some((dk, de)) = props.get("tower_diameter") else { return Err(Reported) };
+        let diameters = self.aero_list(de, cx, Dim::LENGTH, dk.span, "a tower diameter")?;
+        let heights = match props.get("tower_heights") {
+            Some((k, e)) => Some(self.aero_list(e, cx, Dim::LENGTH, k.span, "a tower height")?),
+            None => None,
+        };
+        use crate::aero::TowerError as T;
+        let num = crate::diag::num;
+        match crate::aero::Tower::new(base, top, heights, diameters) {
+            Ok(t) => Ok(Some(t)),
+            Err(err) => {
+                let (key, msg) = match err {
+                    T::ZeroLength => ("tower_top", "the tower's top is its base: the axis has no length".to_string()),
+                    T::Lengths { diameters, heights } if heights == 0 => (
+                        "tower_diameter",
+                        format!("{diameters} tower diameters need as many `tower_heights`, the distances from the base they are given at"),
+                    ),
+                    T::Lengths { diameters, heights } => {
+                        ("tower_heights", format!("{heights} tower heights for {diameters} diameters: give one height per diameter"))
+                    }
+                    T::NotIncreasing { index } => {
+                        ("tower_heights", format!("tower height {} is not above the one before it: heights increase from the base", index + 1))
+                    }
+                    T::OutsideTower { index, height, length } => (
+                        "tower_heights",
+                        format!("tower height {} is {} m, off the tower, whose axis runs 0 … {} m from the base", index + 1, num(height), num(length)),
+                    ),
+                    T::Diameter { index, value } => {
+                        ("tower_diameter", format!("tower diameter {} is {}: a diameter is positive", index + 1, num(value)))
+                    }
+                };
+                let span = props.get(key).map_or(decl.name_span, |(_, e)| e.span);
+                Err(self.error(Diagnostic::error(Code::TowerGeometry, msg).at(span, "here").also(decl.name_span, "the aero element").hint(hint)))
+            }
+        }
     }
 
     /// A TurbSim full-field file named by `turbulence = "FILE"`, relative to the model's file.

@@ -669,6 +669,11 @@ pub struct Aero {
     pub wind_input: bool,
     /// Whether the inflow states start at their steady value (else at zero induction).
     pub steady_start: bool,
+    /// The tower whose potential flow disturbs the wind at the sections (`tower_base`, …).
+    pub tower: Option<crate::aero::Tower>,
+    /// Whether the axial induction takes the skewed-wake correction of yawed inflow
+    /// (`skewed_wake = pitt_peters`).
+    pub skewed_wake: bool,
 }
 
 /// What an `aero` element's output field measures.
