@@ -6,6 +6,7 @@ mod common;
 
 mod aero;
 mod aero_loads;
+mod aero_tower;
 mod beams;
 mod constrained;
 mod controller_states;
