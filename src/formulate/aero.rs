@@ -176,6 +176,26 @@ fn axial_induction(dag: &mut Dag, k: NodeId, f: NodeId, phi_positive: NodeId) ->
     dag.select(phi_positive, a_wind, a_brake)
 }
 
+/// (c_l, c_d, c_m) at the inflow angle `phi` of a section whose chord is turned by `turned`
+/// (twist plus the pitch and torsion angle): α = φ − turned, brought into (−π, π] and onto
+/// the table.
+fn coefficients(dag: &mut Dag, pt: &PolarTables, phi: NodeId, turned: NodeId) -> (NodeId, NodeId, NodeId) {
+    let mut alpha = dag.sub(phi, turned);
+    let pi = c(dag, PI);
+    let npi = c(dag, -PI);
+    let tau = c(dag, 2.0 * PI);
+    let over = dag.bin(BinOp::Lt, pi, alpha);
+    let down = dag.sub(alpha, tau);
+    alpha = dag.select(over, down, alpha);
+    let under = dag.bin(BinOp::Lt, alpha, npi);
+    let up = dag.add(alpha, tau);
+    alpha = dag.select(under, up, alpha);
+    let (lo, hi) = (c(dag, pt.lo), c(dag, pt.hi));
+    alpha = max(dag, alpha, lo);
+    alpha = min(dag, alpha, hi);
+    (dag.lookup(pt.cl, alpha), dag.lookup(pt.cd, alpha), dag.lookup(pt.cm, alpha))
+}
+
 /// The tower's potential flow as DAG nodes: its axis and its diameter against height.
 pub(crate) struct TowerNodes {
     base: [f64; 3],
@@ -256,6 +276,9 @@ impl TowerNodes {
 /// a_skew = a [1 + 15π/32 (r/R) tan(χ/2) cos ψ], χ = (0.6 a + 1) γ the wake skew angle from
 /// the yaw angle γ between the shaft and the mean wind, ψ the section's azimuth from the most
 /// downwind position of the disc (where the wind's component in the rotor plane points).
+/// As in AeroDyn, it corrects the solved induction for the loads (a = W_a/V_x of the states),
+/// not the momentum balance: fed back into the fixed point W_a = a(φ) V_x f, a factor above 1
+/// gives a tip station (a near 1 where Prandtl's factor is small) several roots or none.
 pub(crate) struct Skew {
     /// γ \[rad\].
     yaw: NodeId,
@@ -454,25 +477,9 @@ pub(super) fn aero_loads(model: &Model, dag: &mut Dag, kin: &Kinematics, loads: 
                 let wrel = dag.sqrt(w2);
                 let station = rotor.stations[st.station];
                 let pt = &tables[station.airfoil];
-                // α = φ − twist, brought into (−π, π] and onto the table.
                 let twist = c(dag, station.twist);
                 let turned = dag.add(twist, beta);
-                let mut alpha = dag.sub(phi, turned);
-                let pi = c(dag, PI);
-                let npi = c(dag, -PI);
-                let tau = c(dag, 2.0 * PI);
-                let over = dag.bin(BinOp::Lt, pi, alpha);
-                let down = dag.sub(alpha, tau);
-                alpha = dag.select(over, down, alpha);
-                let under = dag.bin(BinOp::Lt, alpha, npi);
-                let up = dag.add(alpha, tau);
-                alpha = dag.select(under, up, alpha);
-                let (lo, hi) = (c(dag, pt.lo), c(dag, pt.hi));
-                alpha = max(dag, alpha, lo);
-                alpha = min(dag, alpha, hi);
-                let cl = dag.lookup(pt.cl, alpha);
-                let cd = dag.lookup(pt.cd, alpha);
-                let cm = dag.lookup(pt.cm, alpha);
+                let (cl, cd, cm) = coefficients(dag, pt, phi, turned);
                 let sphi = dag.sin(phi);
                 let cphi = dag.cos(phi);
                 // Losses.
@@ -516,13 +523,6 @@ pub(super) fn aero_loads(model: &Model, dag: &mut Dag, kin: &Kinematics, loads: 
                 let a_qs = axial_induction(dag, kk, loss_safe, phi_pos);
                 let (wa_qs, wt_qs) = {
                     let wa_qs = dag.mul(a_qs, vx);
-                    let wa_qs = match &skew {
-                        None => wa_qs,
-                        Some(sk) => {
-                            let f = sk.factor(dag, a_qs, st.radius / rotor.tip_radius, &pos, &apex, &shaft);
-                            dag.mul(f, wa_qs)
-                        }
-                    };
                     if rotor.options.tangential_induction {
                         let sc = dag.mul(sphi, cphi);
                         let sc = away_from_zero(dag, sc, 1e-12);
@@ -567,6 +567,27 @@ pub(super) fn aero_loads(model: &Model, dag: &mut Dag, kin: &Kinematics, loads: 
                 filters.push((wa_qs, wt_qs, r));
                 sum_wa = dag.add(sum_wa, wa);
                 sum_vx = dag.add(sum_vx, vx);
+                // The skewed-wake correction acts on the flow the loads see, as AeroDyn applies it
+                // to the solved induction: the states (and their fixed point, the unskewed BEM
+                // solution) are unchanged; the section meets V_z = V_x − f W_a with f from the
+                // induction a = W_a/V_x.
+                let (vz, w2, wrel, cl, cd, cm) = match &skew {
+                    None => (vz, w2, wrel, cl, cd, cm),
+                    Some(sk) => {
+                        let vxs = away_from_zero(dag, vx, 1e-6);
+                        let a_state = dag.div(wa, vxs);
+                        let f = sk.factor(dag, a_state, st.radius / rotor.tip_radius, &pos, &apex, &shaft);
+                        let fw = dag.mul(f, wa);
+                        let vz = dag.sub(vx, fw);
+                        let phi = dag.bin(BinOp::Atan2, vz, vt);
+                        let a2 = dag.mul(vz, vz);
+                        let b2 = dag.mul(vt, vt);
+                        let w2 = dag.add(a2, b2);
+                        let wrel = dag.sqrt(w2);
+                        let (cl, cd, cm) = coefficients(dag, pt, phi, turned);
+                        (vz, w2, wrel, cl, cd, cm)
+                    }
+                };
                 // Loads per length: ½ρcW [c_l (V_z y + V_t z) + c_d (−V_t y + V_z z)]
                 // (lift normal to the relative flow, drag along it), and the moment ½ρc²W² c_m
                 // about the section's x axis (nose up); times the station's share of length.
@@ -724,8 +745,15 @@ mod tests {
         let tn = TowerNodes::new(&mut dag, &t);
         let wn = wind.map(|x| dag.constant(x));
         let mut checked = 0;
-        for (h, r, ang) in [(5.0f64, 3.5f64, 0.3f64), (20.0, 4.0, 3.0), (30.0, 9.0, -2.0), (50.0, 2.6, 1.2), (62.0, 2.5, 0.0), (-4.0, 5.0, 1.0), (70.0, 5.0, 2.0)]
-        {
+        for (h, r, ang) in [
+            (5.0f64, 3.5f64, 0.3f64),
+            (20.0, 4.0, 3.0),
+            (30.0, 9.0, -2.0),
+            (50.0, 2.6, 1.2),
+            (62.0, 2.5, 0.0),
+            (-4.0, 5.0, 1.0),
+            (70.0, 5.0, 2.0),
+        ] {
             let e = t.axis();
             let n1 = {
                 let c = cross(e, [0.0, 1.0, 0.0]);

@@ -219,12 +219,7 @@ impl<'a> Elaborator<'a> {
 
     /// The tower of `tower_base`, `tower_top`, `tower_diameter` and `tower_heights`: all or
     /// none of the first three, numbers known when the model is compiled.
-    fn aero_tower(
-        &mut self,
-        decl: &Decl<'a>,
-        props: &crate::sema::model::Props<'a>,
-        cx: &Cx,
-    ) -> R<Option<crate::aero::Tower>> {
+    fn aero_tower(&mut self, decl: &Decl<'a>, props: &crate::sema::model::Props<'a>, cx: &Cx) -> R<Option<crate::aero::Tower>> {
         let given: Vec<&str> = TOWER_KEYS.iter().copied().filter(|k| props.get(k).is_some()).collect();
         if given.is_empty() {
             return Ok(None);
@@ -271,19 +266,27 @@ impl<'a> Elaborator<'a> {
                     T::Lengths { diameters, heights } => {
                         ("tower_heights", format!("{heights} tower heights for {diameters} diameters: give one height per diameter"))
                     }
-                    T::NotIncreasing { index } => {
-                        ("tower_heights", format!("tower height {} is not above the one before it: heights increase from the base", index + 1))
-                    }
+                    T::NotIncreasing { index } => (
+                        "tower_heights",
+                        format!("tower height {} is not above the one before it: heights increase from the base", index + 1),
+                    ),
                     T::OutsideTower { index, height, length } => (
                         "tower_heights",
-                        format!("tower height {} is {} m, off the tower, whose axis runs 0 … {} m from the base", index + 1, num(height), num(length)),
+                        format!(
+                            "tower height {} is {} m, off the tower, whose axis runs 0 … {} m from the base",
+                            index + 1,
+                            num(height),
+                            num(length)
+                        ),
                     ),
                     T::Diameter { index, value } => {
                         ("tower_diameter", format!("tower diameter {} is {}: a diameter is positive", index + 1, num(value)))
                     }
                 };
                 let span = props.get(key).map_or(decl.name_span, |(_, e)| e.span);
-                Err(self.error(Diagnostic::error(Code::TowerGeometry, msg).at(span, "here").also(decl.name_span, "the aero element").hint(hint)))
+                Err(self.error(
+                    Diagnostic::error(Code::TowerGeometry, msg).at(span, "here").also(decl.name_span, "the aero element").hint(hint),
+                ))
             }
         }
     }

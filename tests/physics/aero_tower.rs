@@ -83,7 +83,8 @@ simulate run on Rotor {{
     )
 }
 
-const TOWER: &str = "tower_base = [6, 0, -90] m\n        tower_top = [6, 0, -2] m\n        tower_heights = [0, 88] m\n        tower_diameter = [6, 4] m";
+const TOWER: &str =
+    "tower_base = [6, 0, -90] m\n        tower_top = [6, 0, -2] m\n        tower_heights = [0, 88] m\n        tower_diameter = [6, 4] m";
 
 fn run(text: &str, backend: Backend) -> mbdc::solve::Trajectory {
     let c = mbdc::driver::compile_text("rotor.mbd", text, &[])
@@ -127,7 +128,8 @@ fn steady_flap(r: &Rotor, wind: impl Fn(f64) -> f64) -> f64 {
         .iter()
         .map(|&(i, rad, len)| {
             let sol = bem::solve(&flow(r, i, rad, wind(rad), OMEGA * rad)).expect("a steady solution");
-            (rad - r.hub_radius) * sol.normal * len
+            // `bem::solve` gives the loads per unit air density.
+            (rad - r.hub_radius) * r.air_density * sol.normal * len
         })
         .sum()
 }
@@ -165,36 +167,37 @@ fn the_flap_moment_in_front_of_the_tower_is_the_steady_moment_in_the_potential_f
 }
 
 /// Turning past the tower, blade 0's flap moment dips once per revolution, at the tower
-/// (azimuth 180°, to the 0.73° of the 10 ms sampling plus a lag of the dynamic inflow, 3°
-/// allowed). The dip's depth lies between two closed-form bounds: the steady moment in the
+/// (azimuth 180°; the bottom is 0.3° after it, the induction's response lagging; 3°
+/// allowed). The dip's bottom lies between two closed-form limits: the steady moment in the
 /// disturbed wind (the induction fully adapted, the test above) and the frozen-wake moment
 /// (the undisturbed induced velocities a U and a′ Ω r kept, only the free stream lowered).
 /// Øye's filters (τ₂ ≥ 0.22 τ₁ ≈ 2 s here) move the induction only part of the way in the
-/// 0.3 s the blade spends in front of the tower, so the dip is deeper than the first, and not
-/// deeper than the second (0.5 % allowed for the other blades' passages, which reach blade 0
-/// only through the disc-averaged time constant).
+/// 0.1 s the blade spends in front of the tower, so the moment is neither limit but between
+/// them (0.3 % apart here; 2e-4 allowed beyond them for the 2 ms sampling, whose nearest
+/// sample to the bottom is within 0.07° of it, where the moment is within 1e-4 of its
+/// minimum, and for the other blades' passages, which reach blade 0 only through the
+/// disc-averaged time constant).
 #[test]
 fn the_flap_moment_dips_once_per_revolution_at_the_tower() {
     let r = nrel_rotor();
     let period = 2.0 * PI / OMEGA;
-    let tr = run(&rig(0.0, "[11.4, 0, 0] m/s", TOWER, 2.2 * period, "10 ms"), Backend::Cranelift);
+    let tr = run(&rig(0.0, "[11.4, 0, 0] m/s", TOWER, 2.2 * period, "2 ms"), Backend::Cranelift);
     let flap = common::col(&tr, "flap.y");
     let times = &tr.times;
     let free = steady_flap(&r, |_| U);
     // The minimum in each revolution after the first half.
     for rev in 0..2 {
         let (lo, hi) = ((rev as f64) * period, (rev as f64 + 1.0) * period);
-        let (k, m) = (0..times.len())
-            .filter(|&k| times[k] >= lo && times[k] < hi)
-            .map(|k| (k, flap[k]))
-            .min_by(|a, b| a.1.total_cmp(&b.1))
-            .unwrap();
+        let (k, m) =
+            (0..times.len()).filter(|&k| times[k] >= lo && times[k] < hi).map(|k| (k, flap[k])).min_by(|a, b| a.1.total_cmp(&b.1)).unwrap();
         let azimuth = (OMEGA * times[k]).to_degrees() - 360.0 * rev as f64;
         assert!((azimuth - 180.0).abs() < 3.0, "revolution {rev}: the dip is at {azimuth}°, the tower at 180°");
-        // Away from the tower (blade up) the moment is the undisturbed one, within the small
-        // swing the passages leave in the inflow.
-        let top = (0..times.len()).filter(|&k| times[k] >= lo && times[k] < hi).map(|k| flap[k]).fold(f64::MIN, f64::max);
-        assert!((top - free).abs() < 0.01 * free, "revolution {rev}: the moment away from the tower {top}, undisturbed {free}");
+        // Away from the tower (blade up, at the revolution's start) the moment is the
+        // undisturbed one, within the small swing the passages leave in the inflow (1e-4
+        // measured; 1e-3 allowed). Beside the tower the potential flow speeds the wind up
+        // (|ȳ| > |x̄|), so the moment rises just before and after the dip.
+        let up = (0..times.len()).min_by(|&a, &b| (times[a] - lo).abs().total_cmp(&(times[b] - lo).abs())).unwrap();
+        assert!((flap[up] - free).abs() < 1e-3 * free, "revolution {rev}: the moment away from the tower {}, undisturbed {free}", flap[up]);
         let steady = steady_flap(&r, shadowed);
         let frozen = {
             let steady0 = r.loads(mbdc::aero::OperatingPoint { wind: U, rotor_speed: OMEGA, pitch: 0.0 }).unwrap();
@@ -212,46 +215,32 @@ fn the_flap_moment_dips_once_per_revolution_at_the_tower() {
                 })
                 .sum::<f64>()
         };
-        assert!(frozen < steady, "the frozen-wake moment {frozen} should lie below the adapted one {steady}");
-        assert!(m < steady && m > frozen * 0.995, "revolution {rev}: the dip's bottom {m} N·m, adapted {steady}, frozen wake {frozen}");
+        let (lo_bound, hi_bound) = (steady.min(frozen), steady.max(frozen));
+        assert!(
+            m > lo_bound * (1.0 - 2e-4) && m < hi_bound * (1.0 + 2e-4),
+            "revolution {rev}: the dip's bottom {m} N·m, adapted {steady}, frozen wake {frozen}"
+        );
+        // The dip is the tower's: about a fifth of the moment here.
+        assert!(m < 0.85 * free, "revolution {rev}: the dip's bottom {m} N·m against {free}");
     }
 }
 
 /// Pitt and Peters' factor f = 1 + 15π/32 (r/R) tan(χ/2) cos ψ, χ = (0.6 a + 1) γ, on the axial
-/// induction of the station at radius r with the wind yawed by γ: the station's fixed point
-/// W_a = a(φ) V_x f(a), W_t = a′(φ) V_y at φ = atan2(V_x − W_a, V_y + W_t), solved here by
-/// bisection on φ with Ning's a(φ), a′(φ) (`bem::residual`).
+/// induction of the station at radius r with the wind yawed by γ, applied as AeroDyn does to
+/// the solved (unskewed) induction: the steady BEM solution at V_x = U cos γ, V_y = Ω r gives
+/// a and a′, and the section's loads follow from V_z = V_x (1 − f a), V_t = V_y (1 + a′).
 fn skewed_flap(r: &Rotor, gamma: f64, cos_psi: f64) -> f64 {
     let vx = U * gamma.cos();
     stations(r)
         .iter()
         .map(|&(i, rad, len)| {
             let s = flow(r, i, rad, vx, OMEGA * rad);
-            let g = |phi: f64| {
-                let (_, a, ap, _) = bem::residual(&s, phi);
-                let chi = ((0.6 * a + 1.0) * gamma).min(0.5 * PI);
-                let f = 1.0 + 15.0 * PI / 32.0 * rad / r.tip_radius * (0.5 * chi).tan() * cos_psi;
-                let (wa, wt) = (a * vx * f, ap * s.vy);
-                phi - (vx - wa).atan2(s.vy + wt)
-            };
-            let phi0 = bem::solve(&s).unwrap().phi;
-            let (mut lo, mut hi) = (phi0 - 0.1, phi0 + 0.1);
-            assert!(g(lo) < 0.0 && g(hi) > 0.0, "station {i}: no bracket");
-            for _ in 0..200 {
-                let mid = 0.5 * (lo + hi);
-                if g(mid) < 0.0 {
-                    lo = mid
-                } else {
-                    hi = mid
-                }
-            }
-            let phi = 0.5 * (lo + hi);
-            let st = r.stations[i];
-            let (cl, cd, _) = r.polars[st.airfoil].coefficients(phi - st.twist);
-            let (_, a, ap, _) = bem::residual(&s, phi);
-            let chi = ((0.6 * a + 1.0) * gamma).min(0.5 * PI);
+            let sol = bem::solve(&s).expect("a steady solution");
+            let chi = ((0.6 * sol.a + 1.0) * gamma).min(0.5 * PI);
             let f = 1.0 + 15.0 * PI / 32.0 * rad / r.tip_radius * (0.5 * chi).tan() * cos_psi;
-            let (vz, vt) = (vx - a * vx * f, s.vy * (1.0 + ap));
+            let (vz, vt) = (vx * (1.0 - f * sol.a), s.vy * (1.0 + sol.ap));
+            let st = r.stations[i];
+            let (cl, cd, _) = r.polars[st.airfoil].coefficients(vz.atan2(vt) - st.twist);
             let n = 0.5 * r.air_density * st.chord * (vz * vz + vt * vt).sqrt() * (cl * vt + cd * vz);
             (rad - r.hub_radius) * n * len
         })
@@ -261,20 +250,19 @@ fn skewed_flap(r: &Rotor, gamma: f64, cos_psi: f64) -> f64 {
 /// Yawed by γ = ±25° (wind [U cos γ, U sin γ, 0]), blade 0 horizontal (azimuth 90°, pointing
 /// to −y, or 270°, to +y) meets the in-plane wind along its span, so V_x = U cos γ and
 /// V_y = Ω r; the disc's most downwind position is where the in-plane wind points (ψ = 0
-/// there). Started on the steady inflow, its flap moment is the closed-form skewed fixed point
-/// to 1e-6. On the downwind side (cos ψ = +1) the correction raises the induction and lowers
+/// there). Started on the steady inflow (the unskewed solution: the correction leaves the
+/// states alone), its flap moment is the closed form's to 1e-6. On the downwind side (cos ψ = +1) the correction raises the induction and lowers
 /// the moment; on the upwind side it raises it; turning the yaw's sign swaps the sides (the
 /// 1P variation changes sign).
 #[test]
 fn the_skewed_wake_factor_raises_the_induction_on_the_downwind_side() {
     let r = nrel_rotor();
-    let gamma = 25f64.to_radians();
     let plain = |g: f64| steady_flap(&r, |_| U * g.cos());
     for (gdeg, psi0, cos_psi) in [(25.0, 270.0, 1.0), (25.0, 90.0, -1.0), (-25.0, 90.0, 1.0), (-25.0, 270.0, -1.0)] {
         let g: f64 = (gdeg as f64).to_radians();
         let wind = format!("[{}, {}, 0] m/s", U * g.cos(), U * g.sin());
         let want = skewed_flap(&r, g.abs(), cos_psi);
-        let base = plain(gamma);
+        let base = plain(g);
         let tr = run(&rig(psi0, &wind, "skewed_wake = pitt_peters", 0.01, "10 ms"), Backend::Cranelift);
         let got = sample(&tr, "flap.y", 0);
         assert!((got - want).abs() <= 1e-6 * want, "yaw {gdeg}°, blade at {psi0}°: flap moment {got}, closed form {want}");
