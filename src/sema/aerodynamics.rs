@@ -259,7 +259,7 @@ impl<'a> Elaborator<'a> {
             Err(err) => {
                 let (key, msg) = match err {
                     T::ZeroLength => ("tower_top", "the tower's top is its base: the axis has no length".to_string()),
-                    T::Lengths { diameters, heights } if heights == 0 => (
+                    T::Lengths { diameters, heights: 0 } => (
                         "tower_diameter",
                         format!("{diameters} tower diameters need as many `tower_heights`, the distances from the base they are given at"),
                     ),

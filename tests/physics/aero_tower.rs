@@ -259,7 +259,7 @@ fn the_skewed_wake_factor_raises_the_induction_on_the_downwind_side() {
     let r = nrel_rotor();
     let plain = |g: f64| steady_flap(&r, |_| U * g.cos());
     for (gdeg, psi0, cos_psi) in [(25.0, 270.0, 1.0), (25.0, 90.0, -1.0), (-25.0, 90.0, 1.0), (-25.0, 270.0, -1.0)] {
-        let g: f64 = (gdeg as f64).to_radians();
+        let g: f64 = f64::to_radians(gdeg);
         let wind = format!("[{}, {}, 0] m/s", U * g.cos(), U * g.sin());
         let want = skewed_flap(&r, g.abs(), cos_psi);
         let base = plain(g);
