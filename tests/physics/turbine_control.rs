@@ -420,6 +420,9 @@ fn the_closed_loop_poles_give_the_step_response_of_the_controlled_rotor() {
             }
             let linear = (0..n).map(|j| lin.c[y][j] * x[j]).sum::<f64>() + lin.d[y][k] * w(ti);
             let simulated = speed[i] - omega0;
+            if std::env::var("MBDC_DEBUG_STEP").is_ok() && i % 20 == 0 {
+                eprintln!("t {ti:6.2} sim {simulated:+.6e} lin {linear:+.6e}");
+            }
             peak = peak.max(simulated.abs());
             worst = worst.max((simulated - linear).abs());
         }
@@ -447,7 +450,7 @@ fn a_sweep_of_trimmed_starts_is_the_controllers_power_curve() {
     let file = dir.join("rig.mbd");
     let sweep = "
 sweep curve on trimmed {
-    list = { U = [7, 9, 16, 22] m/s, W = [8.5, 10.2, 12.1, 12.1] rpm, pitch = [0, 0, 12.06, 19.94] deg }
+    list = { U = [8, 9, 16, 22] m/s, W = [9.1, 10.2, 12.1, 12.1] rpm, pitch = [0, 0, 12.06, 19.94] deg }
     results = { speed = at(rotor_speed, 0 s), torque = at(generator_torque, 0 s), blade = at(blade_pitch[0], 0 s) }
 }
 ";
