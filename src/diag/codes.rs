@@ -120,6 +120,12 @@ codes! {
     NotAHalf = "E0436", "half model has nodes on both sides of its symmetry plane";
     NoSymmetryPlane = "E0437", "symmetric or antisymmetric modes, or a mirror node, asked of a body without a symmetry plane";
     AsymmetricPlanePart = "E0438", "part on the symmetry plane is not its own mirror image";
+    DuplicateMeshNode = "E0443", "mesh node declared twice";
+    UnknownMeshNode = "E0444", "element refers to a node the mesh does not have";
+    ElementNodes = "E0445", "element on too few, repeated or coincident nodes";
+    BeamOrientation = "E0446", "beam orientation vector is zero or along the beam";
+    UnknownMeshElement = "E0447", "not an element of a mesh block";
+    BadMeshDofs = "E0448", "node DOF components are not digits 1 to 6";
     NotConnected = "E0501", "body is not connected to ground";
     ClosedLoop = "E0502", "joint cannot close a kinematic loop";
     SelfJoint = "E0503", "joint connects a body to itself";

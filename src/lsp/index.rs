@@ -392,6 +392,13 @@ impl<'f> Index<'f> {
                 self.keys.push((key, block));
                 self.roots.push((value, item));
             }
+            // Only inside `mesh { … }`, whose expressions `children` reaches.
+            StmtKind::Node { value, .. } => self.roots.push((value, item)),
+            StmtKind::MeshElement { args, .. } => {
+                for a in args {
+                    self.roots.push((&a.value, item));
+                }
+            }
         }
     }
 
@@ -566,6 +573,38 @@ pub fn children(e: &Expr) -> Vec<&Expr> {
         ExprKind::Index { base, index } => vec![base, index],
         ExprKind::If { cond, then, otherwise } => vec![cond, then, otherwise],
         ExprKind::Record(fields) => fields.iter().map(|(_, v)| v).collect(),
+        ExprKind::Mesh(block) => {
+            let mut out = Vec::new();
+            mesh_exprs(&block.stmts, &mut out);
+            out
+        }
+    }
+}
+
+/// The expressions of the statements of a `mesh { … }` block, nested ones included.
+fn mesh_exprs<'e>(stmts: &'e [Stmt], out: &mut Vec<&'e Expr>) {
+    for s in stmts {
+        match &s.kind {
+            StmtKind::Node { name, value } => {
+                out.extend(name.index.as_deref());
+                out.push(value);
+            }
+            StmtKind::MeshElement { args, .. } => out.extend(args.iter().map(|a| &a.value)),
+            StmtKind::Set { value, .. } => out.push(value),
+            StmtKind::For { start, end, body, .. } => {
+                out.push(start);
+                out.push(end);
+                mesh_exprs(&body.stmts, out);
+            }
+            StmtKind::If { cond, then, otherwise } => {
+                out.push(cond);
+                mesh_exprs(&then.stmts, out);
+                if let Some(o) = otherwise {
+                    mesh_exprs(&o.stmts, out);
+                }
+            }
+            _ => {}
+        }
     }
 }
 

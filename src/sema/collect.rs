@@ -77,6 +77,13 @@ impl<'a> Elaborator<'a> {
                             .hint("put them in `simulate NAME on MODEL { … }`"),
                     );
                 }
+                StmtKind::Node { .. } | StmtKind::MeshElement { .. } => {
+                    self.error(
+                        Diagnostic::error(Code::NotAllowedHere, "nodes and elements belong in a `mesh { … }` block")
+                            .at(s.span, "inside a model")
+                            .hint("write `const frame = mesh { node a = …; beam3d(a, b, …) }` and use it as a flexible body's `mesh = frame`"),
+                    );
+                }
                 StmtKind::When { .. } => {
                     self.error(
                         Diagnostic::error(Code::NotAllowedHere, "an event `when …` belongs in a `simulate` analysis")

@@ -118,6 +118,8 @@ pub struct Elaborator<'a> {
     /// Files read during elaboration (bulk-data decks) whose text diagnostics show: they get
     /// the ids after the source map's, and join it when elaboration ends.
     pub new_sources: Vec<(String, crate::source::Origin, String)>,
+    /// Meshes written in the language (`mesh { … }`), by the id of the record standing for each.
+    pub(super) lang_meshes: Vec<super::mesh_lang::LangMesh>,
 }
 
 /// Errors after which unknown names get no "did you mean" suggestion.
@@ -154,6 +156,7 @@ impl<'a> Elaborator<'a> {
             over_limit: false,
             suggestion_work: 0,
             new_sources: Vec::new(),
+            lang_meshes: Vec::new(),
         };
         for m in 0..modules.len() {
             let s = el.build_scope(m);

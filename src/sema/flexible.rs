@@ -69,7 +69,7 @@ impl<'a> Elaborator<'a> {
     }
 
     /// A section record as element properties for a planar or spatial beam.
-    fn section_props(&mut self, f: &[(String, Value)], span: Span, planar: bool, timoshenko: bool) -> R<SectionProps> {
+    pub(super) fn section_props(&mut self, f: &[(String, Value)], span: Span, planar: bool, timoshenko: bool) -> R<SectionProps> {
         let get = |el: &mut Self, k: &str| field(f, k).and_then(|v| el.consts(v)).map_or(0.0, |v| v[0]);
         let s = SectionProps {
             ea: get(self, "EA"),
@@ -116,6 +116,20 @@ impl<'a> Elaborator<'a> {
     /// Builds the mesh of `mesh = beam2d(…)` / `beam3d(…)` / `nastran(…)` (nodes in the
     /// body frame).
     fn build_mesh(&mut self, v: Value, span: Span, planar: bool) -> R<Mesh> {
+        if let Some(("mesh", f)) = record_kind(&v) {
+            if planar {
+                return Err(self.error(
+                    Diagnostic::error(Code::NotPlanar, "a `mesh { … }` block is a spatial mesh")
+                        .at(span, "in a planar model")
+                        .hint("remove `space = planar`, or write the planar beam as `beam2d(…)`"),
+                ));
+            }
+            let f = f.to_vec();
+            return match self.lang_mesh(&f) {
+                Some(m) => Ok(m.mesh),
+                None => Err(self.structure_error(span, "`mesh` is a finite-element mesh", "not a mesh")),
+            };
+        }
         if let Some(("nastran", f)) = record_kind(&v) {
             if planar {
                 return Err(self.error(
@@ -422,6 +436,15 @@ impl<'a> Elaborator<'a> {
         };
         let mesh_span = mesh_e.span;
         let mv = self.eval(mesh_e, &cx)?;
+        // The names of a mesh written in the language: its nodes and sets, seen by the body's
+        // other properties (`clamped = node(a)`, `point tip = node(n[3])`).
+        let mut cx = cx;
+        if let Some(("mesh", f)) = record_kind(&mv) {
+            if let Some(lm) = self.lang_mesh(&f.to_vec()) {
+                let names = lm.names(self);
+                cx.env.extend(names);
+            }
+        }
         let mut mesh = self.build_mesh(mv, mesh_span, planar)?;
         let (mut points, mirrored) = self.node_points(m, stmts, planar, &mut mesh, &cx)?;
         self.mesh_regions(&props, &mut mesh, &cx)?;
@@ -772,7 +795,7 @@ fn rigid_properties(mesh: &Mesh, planar: bool) -> (f64, [f64; 3], [[f64; 3]; 3])
 
 /// The direction the section's z axis of an element along `x` (unit) is laid out from: the
 /// mesh's `normal`, except for an element along it, where the body's x axis (or y) is taken.
-fn section_normal(x: [f64; 3], normal: [f64; 3], planar: bool) -> [f64; 3] {
+pub(super) fn section_normal(x: [f64; 3], normal: [f64; 3], planar: bool) -> [f64; 3] {
     if planar {
         [0.0, 0.0, 1.0]
     } else if (x[0] * normal[0] + x[1] * normal[1] + x[2] * normal[2]).abs() > 1.0 - 1e-9 {

@@ -25,6 +25,7 @@ pub mod inputs;
 pub mod joints;
 pub mod measures;
 pub mod mesh_errors;
+pub mod mesh_lang;
 pub mod model;
 pub mod nastran;
 pub mod probe;

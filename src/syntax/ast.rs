@@ -340,6 +340,18 @@ pub enum StmtKind {
         key: Ident,
         value: Expr,
     },
+    /// `node NAME = position` in a `mesh { … }` block.
+    Node {
+        name: DeclName,
+        value: Expr,
+    },
+    /// `KIND(args)` in a `mesh { … }` block: an element (`beam3d`, `rod`, `shell`, `spring`,
+    /// `mass`, `rigid`) or a constraint (`fix`).
+    MeshElement {
+        kind: Ident,
+        args: Vec<Arg>,
+        args_span: Span,
+    },
 }
 
 /// One factor of a unit: `m^2` is `{ name: "m", exponent: 2 }`; after `/` the exponent is
@@ -452,6 +464,8 @@ pub enum ExprKind {
         otherwise: Box<Expr>,
     },
     Record(Vec<(Ident, Expr)>),
+    /// `mesh { … }`: a finite-element mesh written in the language (its statements).
+    Mesh(Block),
 }
 
 impl Expr {
@@ -468,6 +482,7 @@ impl Expr {
             ExprKind::Index { base, index } => base.mentions_unit() || index.mentions_unit(),
             ExprKind::If { cond, then, otherwise } => cond.mentions_unit() || then.mentions_unit() || otherwise.mentions_unit(),
             ExprKind::Record(fields) => fields.iter().any(|(_, e)| e.mentions_unit()),
+            ExprKind::Mesh(_) => true,
         }
     }
 

@@ -49,6 +49,7 @@ impl Elaborator<'_> {
             ExprKind::Index { base, index } => self.index(base, index, e.span, cx),
             ExprKind::If { cond, then, otherwise } => self.if_expr(cond, then, otherwise, cx),
             ExprKind::Record(fields) => self.record(fields, cx),
+            ExprKind::Mesh(block) => self.mesh_block(block, e.span, cx),
         }
     }
 
@@ -117,6 +118,9 @@ impl Elaborator<'_> {
         // `link[i]`: an element declared in a `for` loop (of this model or component, or of
         // an instance: `gear.link[i]`).
         let mut looped = None;
+        if let Some(v) = self.indexed_local(base, index, cx)? {
+            return Ok(v);
+        }
         if let ExprKind::Path(segs) = &base.kind {
             let local = cx.env.iter().any(|(n, _)| *n == segs[0].name);
             if let (1, Some(m), false) = (segs.len(), cx.model, local) {
@@ -146,6 +150,26 @@ impl Elaborator<'_> {
         let v = self.eval(base, cx)?;
         let i = self.const_index(index, cx)?;
         self.index_value(v, i, base.span, index.span)
+    }
+
+    /// `n[i]`: a name declared with an index in a `mesh` block (a node), when `n` has such
+    /// names among the local ones.
+    fn indexed_local(&mut self, base: &Expr, index: &Expr, cx: &Cx) -> R<Option<Value>> {
+        let ExprKind::Path(segs) = &base.kind else { return Ok(None) };
+        let prefix = format!("{}[", segs[0].name);
+        if segs.len() != 1 || cx.env.iter().any(|(n, _)| *n == segs[0].name) || !cx.env.iter().any(|(n, _)| n.starts_with(&prefix)) {
+            return Ok(None);
+        }
+        let i = self.const_index(index, cx)?;
+        let name = format!("{prefix}{i}]");
+        match cx.env.iter().rev().find(|(n, _)| *n == name) {
+            Some((_, v)) => Ok(Some(v.clone())),
+            None => Err(self.error(
+                Diagnostic::error(Code::UnknownMeshNode, format!("the mesh has no node `{name}`"))
+                    .at(index.span, format!("index {i} is not declared"))
+                    .hint("declare it before it is used: `node n[i] = …` in a `for` loop"),
+            )),
+        }
     }
 
     /// Evaluates `if`: only the taken branch when the condition is a constant, else both, joined by a select.

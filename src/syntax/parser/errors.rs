@@ -31,6 +31,8 @@ fn rule_name(r: Rule) -> Option<&'static str> {
         Rule::aerodynamics_decl => "`aerodynamics`",
         Rule::contact_decl => "`contact`",
         Rule::point_decl => "`point`",
+        Rule::mesh_node => "`node`",
+        Rule::mesh_element => "a mesh element such as `beam3d(a, b, …)`",
         Rule::for_stmt => "`for`",
         Rule::set_stmt => "`set`",
         Rule::initial_stmt => "`initial`",

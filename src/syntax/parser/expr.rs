@@ -165,6 +165,11 @@ impl Cx {
                     .collect();
                 ExprKind::Record(fields)
             }
+            Rule::mesh_expr => {
+                let mut it = p.into_inner();
+                it.next(); // kw_mesh
+                ExprKind::Mesh(self.block(it.next().unwrap()))
+            }
             Rule::if_expr => {
                 let mut it = p.into_inner();
                 it.next(); // kw_if

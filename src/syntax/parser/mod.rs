@@ -416,6 +416,21 @@ impl Cx {
                 StmtKind::Instance { name, component, args, args_span }
             }
             Rule::if_stmt => self.if_stmt(p),
+            Rule::mesh_node => {
+                let mut it = p.into_inner();
+                it.next(); // kw_node
+                let name = self.decl_name(it.next().unwrap());
+                let value = self.expr(it.next().unwrap());
+                StmtKind::Node { name, value }
+            }
+            Rule::mesh_element => {
+                let mut it = p.into_inner();
+                let kind = self.ident(it.next().unwrap());
+                let a = it.next().unwrap();
+                let args_span = self.span(&a);
+                let args = self.args(a);
+                StmtKind::MeshElement { kind, args, args_span }
+            }
             Rule::group_decl => {
                 let mut it = p.into_inner();
                 it.next(); // kw_group
