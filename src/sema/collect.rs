@@ -81,7 +81,9 @@ impl<'a> Elaborator<'a> {
                     self.error(
                         Diagnostic::error(Code::NotAllowedHere, "nodes and elements belong in a `mesh { … }` block")
                             .at(s.span, "inside a model")
-                            .hint("write `const frame = mesh { node a = …; beam3d(a, b, …) }` and use it as a flexible body's `mesh = frame`"),
+                            .hint(
+                                "write `const frame = mesh { node a = …; beam3d(a, b, …) }` and use it as a flexible body's `mesh = frame`",
+                            ),
                     );
                 }
                 StmtKind::When { .. } => {

@@ -75,7 +75,13 @@ impl<'a> Elaborator<'a> {
     /// Elaborates `mesh { … }` into a [`LangMesh`] (kept in `lang_meshes`) and returns the
     /// record that stands for it: `{ kind = "mesh", id = k }`.
     pub(super) fn mesh_block(&mut self, block: &Block, span: Span, cx: &Cx) -> R<Value> {
-        let mut b = Builder { mesh: Mesh { planar: false, ..Mesh::default() }, names: Vec::new(), spans: Vec::new(), sets: Vec::new(), spc: Vec::new() };
+        let mut b = Builder {
+            mesh: Mesh { planar: false, ..Mesh::default() },
+            names: Vec::new(),
+            spans: Vec::new(),
+            sets: Vec::new(),
+            spc: Vec::new(),
+        };
         let mut mcx = cx.clone();
         let ok = self.mesh_stmts(&block.stmts, &mut b, &mut mcx);
         if !ok {
@@ -98,7 +104,13 @@ impl<'a> Elaborator<'a> {
         }
         let limit = self.limits.mesh_elements;
         if n as u64 > limit {
-            return Err(self.over_limit("mesh_elements", limit, format!("the mesh has {n} elements, more than the limit of {limit}"), span, "too many elements"));
+            return Err(self.over_limit(
+                "mesh_elements",
+                limit,
+                format!("the mesh has {n} elements, more than the limit of {limit}"),
+                span,
+                "too many elements",
+            ));
         }
         b.mesh.spc = b.spc.iter().enumerate().filter(|(_, d)| d.0 != 0).map(|(i, &d)| (i, d)).collect();
         let bad = b.mesh.shell_errors();
@@ -111,7 +123,13 @@ impl<'a> Elaborator<'a> {
             ));
         }
         let id = self.lang_meshes.len();
-        self.lang_meshes.push(LangMesh { mesh: b.mesh, node_names: b.names, node_spans: b.spans, set_names: b.sets.into_iter().map(|s| s.0).collect(), span });
+        self.lang_meshes.push(LangMesh {
+            mesh: b.mesh,
+            node_names: b.names,
+            node_spans: b.spans,
+            set_names: b.sets.into_iter().map(|s| s.0).collect(),
+            span,
+        });
         let idv = self.dag.constant(id as f64);
         Ok(Value::Record(vec![("kind".into(), Value::Str("mesh".into())), ("id".into(), Value::Num(idv, Dim::NONE))]))
     }
@@ -227,9 +245,13 @@ impl<'a> Elaborator<'a> {
                 }
                 let hint = crate::diag::did_you_mean(name, b.names.iter().chain(b.sets.iter().map(|s| &s.0)).map(String::as_str))
                     .map(|s| format!("did you mean `{s}`?"))
-                    .unwrap_or_else(|| "declare it first: `node NAME = [x, y, z] m` (nodes are declared before the elements on them)".into());
+                    .unwrap_or_else(|| {
+                        "declare it first: `node NAME = [x, y, z] m` (nodes are declared before the elements on them)".into()
+                    });
                 Err(self.error(
-                    Diagnostic::error(Code::UnknownMeshNode, format!("the mesh has no node `{name}`")).at(e.span, "not a node of this mesh").hint(hint),
+                    Diagnostic::error(Code::UnknownMeshNode, format!("the mesh has no node `{name}`"))
+                        .at(e.span, "not a node of this mesh")
+                        .hint(hint),
                 ))
             }
             ExprKind::Index { base, .. } => match &base.kind {
@@ -307,7 +329,9 @@ impl<'a> Elaborator<'a> {
     fn required(&mut self, a: &mut Args, name: &str, pos: usize, what: &str) -> R<CallArg> {
         let span = a.span;
         let f = a.fname.clone();
-        a.take(name, pos).ok_or_else(|| self.error(Diagnostic::error(Code::BadArguments, format!("`{f}` needs {what}")).at(span, format!("no `{name}`"))))
+        a.take(name, pos).ok_or_else(|| {
+            self.error(Diagnostic::error(Code::BadArguments, format!("`{f}` needs {what}")).at(span, format!("no `{name}`")))
+        })
     }
 
     fn const_scalar(&mut self, x: &CallArg, dim: Dim, what: &str) -> R<f64> {
@@ -346,7 +370,11 @@ impl<'a> Elaborator<'a> {
                 let same = nodes[i] == nodes[j];
                 if same || (0..3).all(|c| p[c] == q[c]) {
                     let (ni, nj) = (&b.names[nodes[i]], &b.names[nodes[j]]);
-                    let msg = if same { format!("{what} joins node `{ni}` to itself") } else { format!("{what}: nodes `{nj}` and `{ni}` are at the same point") };
+                    let msg = if same {
+                        format!("{what} joins node `{ni}` to itself")
+                    } else {
+                        format!("{what}: nodes `{nj}` and `{ni}` are at the same point")
+                    };
                     return Err(self.error(
                         Diagnostic::error(Code::ElementNodes, msg)
                             .at(span, "here")
@@ -372,7 +400,13 @@ impl<'a> Elaborator<'a> {
         };
         // Node names first, so that a misspelt one is reported as a node of the mesh.
         let mut failed = false;
-        for a in args.iter().filter(|a| a.name.is_none() || matches!(a.name.as_ref().map(|n| n.name.as_str()), Some("a" | "b" | "node" | "nodes" | "independent" | "dependent" | "p" | "q" | "r" | "s"))) {
+        for a in args.iter().filter(|a| {
+            a.name.is_none()
+                || matches!(
+                    a.name.as_ref().map(|n| n.name.as_str()),
+                    Some("a" | "b" | "node" | "nodes" | "independent" | "dependent" | "p" | "q" | "r" | "s")
+                )
+        }) {
             failed |= self.check_node_names(&a.value, b, cx).is_err();
         }
         if failed {
@@ -404,8 +438,11 @@ impl<'a> Elaborator<'a> {
                 let nd = self.node_values(&d.value, d.span, b)?;
                 if let Some(&k) = nd.iter().find(|&&k| k == ni) {
                     return Err(self.error(
-                        Diagnostic::error(Code::ElementNodes, format!("node `{}` is both the independent and a dependent node", b.names[k]))
-                            .at(d.span, "here"),
+                        Diagnostic::error(
+                            Code::ElementNodes,
+                            format!("node `{}` is both the independent and a dependent node", b.names[k]),
+                        )
+                        .at(d.span, "here"),
                     ));
                 }
                 let dofs = self.dofs_arg(&mut a, Dofs::ALL)?;
@@ -458,10 +495,18 @@ impl<'a> Elaborator<'a> {
                 let nv = dot(&v, &v).sqrt();
                 if !(nv > 0.0) || ny <= 1e-9 * nv {
                     return Err(self.error(
-                        Diagnostic::error(Code::BeamOrientation, format!("the beam from `{}` to `{}`: its orientation vector {}", b.names[na], b.names[nb], if nv > 0.0 { "is along the beam" } else { "is zero" }))
-                            .at(o.span, "this vector")
-                            .also(a.span, "this beam")
-                            .hint("`orient` gives the direction of the section's y axis (NASTRAN's v): any vector not along the beam"),
+                        Diagnostic::error(
+                            Code::BeamOrientation,
+                            format!(
+                                "the beam from `{}` to `{}`: its orientation vector {}",
+                                b.names[na],
+                                b.names[nb],
+                                if nv > 0.0 { "is along the beam" } else { "is zero" }
+                            ),
+                        )
+                        .at(o.span, "this vector")
+                        .also(a.span, "this beam")
+                        .hint("`orient` gives the direction of the section's y axis (NASTRAN's v): any vector not along the beam"),
                     ));
                 }
                 let y = yv.map(|c| c / ny);
@@ -488,7 +533,10 @@ impl<'a> Elaborator<'a> {
             Some(x) => {
                 let j = self.const_scalar(&x, super::structure::AREA_MOMENT, "a rod's torsion constant")?;
                 if !(j >= 0.0 && j.is_finite()) {
-                    return Err(self.error(Diagnostic::error(Code::NonPositiveStructure, "the rod's torsion constant must not be negative").at(x.span, format!("this is {j}"))));
+                    return Err(self.error(
+                        Diagnostic::error(Code::NonPositiveStructure, "the rod's torsion constant must not be negative")
+                            .at(x.span, format!("this is {j}")),
+                    ));
                 }
                 j
             }
@@ -573,7 +621,9 @@ impl<'a> Elaborator<'a> {
         let mx = self.required(a, "m", 1, "the mass `m`")?;
         let mass = self.const_scalar(&mx, Dim::MASS, "a lumped mass")?;
         if !(mass >= 0.0 && mass.is_finite()) {
-            return Err(self.error(Diagnostic::error(Code::NonPositiveMass, "a lumped mass must not be negative").at(mx.span, format!("this is {mass}"))));
+            return Err(self.error(
+                Diagnostic::error(Code::NonPositiveMass, "a lumped mass must not be negative").at(mx.span, format!("this is {mass}")),
+            ));
         }
         let offset = match a.take("offset", 99) {
             Some(o) => {
