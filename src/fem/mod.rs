@@ -136,6 +136,9 @@ pub struct Mesh {
     pub nodes: Vec<[f64; 3]>,
     /// External node numbers (NASTRAN GRID ids) by index; empty: the index is the number.
     pub ids: Vec<u64>,
+    /// Node names by index, of a mesh written in the language (`node a = …`); empty
+    /// otherwise. For messages only: nodes are still referred to by number.
+    pub names: Vec<String>,
     /// Beam elements.
     pub elements: Vec<Element>,
     pub rods: Vec<Rod>,
@@ -169,6 +172,14 @@ impl Mesh {
     /// The number the user knows node `n` by (its GRID id, or its index).
     pub fn node_number(&self, n: usize) -> u64 {
         self.ids.get(n).copied().unwrap_or(n as u64)
+    }
+
+    /// How a message names node `n`: `node a` (a named node), or `node 12` (its number).
+    pub fn node_label(&self, n: usize) -> String {
+        match self.names.get(n) {
+            Some(name) => format!("node `{name}`"),
+            None => format!("node {}", self.node_number(n)),
+        }
     }
 
     /// The index of the node numbered `k` (a GRID id, or an index without ids).

@@ -19,7 +19,7 @@ pub fn modal_error(mesh: &Mesh, e: ModalError) -> (Diagnostic, &'static str) {
             "too many modes",
         ),
         ModalError::NotHeld { dof } => {
-            let at = dof.map_or(String::new(), |(n, c)| format!(" (first at node {}, {})", mesh.node_number(n), component_name(c)));
+            let at = dof.map_or(String::new(), |(n, c)| format!(" (first at {}, {})", mesh.node_label(n), component_name(c)));
             (
                 Diagnostic::error(Code::BadMesh, format!("the mesh's stiffness is singular on its free degrees of freedom{at}"))
                     .hint("check that the nodes form one connected structure and that the constraints hold every rigid-body motion"),
@@ -46,14 +46,13 @@ pub fn constraint_error(mesh: &Mesh, e: &ReductionError) -> Diagnostic {
     match e {
         ReductionError::Overconstrained { node, component, what } => Diagnostic::error(
             Code::BadMesh,
-            format!("node {}, {} is constrained twice: by {what}", mesh.node_number(*node), component_name(*component)),
+            format!("{}, {} is constrained twice: by {what}", mesh.node_label(*node), component_name(*component)),
         )
         .hint("a dependent component of a rigid or interpolation element must not be dependent again or held by a single-point constraint"),
-        ReductionError::Cycle { node } => Diagnostic::error(
-            Code::BadMesh,
-            format!("rigid elements depend on each other in a cycle through node {}", mesh.node_number(*node)),
-        )
-        .hint("make every chain of rigid elements end at an independent node"),
+        ReductionError::Cycle { node } => {
+            Diagnostic::error(Code::BadMesh, format!("rigid elements depend on each other in a cycle through {}", mesh.node_label(*node)))
+                .hint("make every chain of rigid elements end at an independent node")
+        }
         ReductionError::Undetermined { element } => Diagnostic::error(
             Code::BadMesh,
             format!("interpolation element {} cannot determine its reference node's rotations", element + 1),

@@ -69,6 +69,8 @@ struct Builder {
     sets: Vec<(String, Span)>,
     /// Held components by node.
     spc: Vec<Dofs>,
+    /// Names of nodes whose declaration failed (reported there, not again where used).
+    failed: Vec<String>,
 }
 
 impl<'a> Elaborator<'a> {
@@ -81,6 +83,7 @@ impl<'a> Elaborator<'a> {
             spans: Vec::new(),
             sets: Vec::new(),
             spc: Vec::new(),
+            failed: Vec::new(),
         };
         let mut mcx = cx.clone();
         let ok = self.mesh_stmts(&block.stmts, &mut b, &mut mcx);
@@ -122,6 +125,7 @@ impl<'a> Elaborator<'a> {
                     .hint("number a quadrilateral's nodes around it, keep it convex and nearly flat"),
             ));
         }
+        b.mesh.names = b.names.clone();
         let id = self.lang_meshes.len();
         self.lang_meshes.push(LangMesh {
             mesh: b.mesh,
@@ -161,9 +165,14 @@ impl<'a> Elaborator<'a> {
                             .hint("give every node of a mesh its own name (inside a `for`, index it: `node n[i] = …`)"),
                     ));
                 }
-                let v = self.eval(value, cx)?;
-                let p = self.expect_vec3(v, Dim::LENGTH, value.span, Some(name.span))?;
-                let x = self.expect_constant(&p, value.span, "a node's position")?;
+                let x = self.eval(value, cx).and_then(|v| {
+                    let p = self.expect_vec3(v, Dim::LENGTH, value.span, Some(name.span))?;
+                    self.expect_constant(&p, value.span, "a node's position")
+                });
+                let Ok(x) = x else {
+                    b.failed.push(full);
+                    return Err(super::eval::Reported);
+                };
                 b.mesh.nodes.push([x[0], x[1], x[2]]);
                 b.names.push(full.clone());
                 b.spans.push(name.span);
@@ -172,7 +181,7 @@ impl<'a> Elaborator<'a> {
                 cx.env.push((full, Value::Num(n, Dim::NONE)));
                 Ok(())
             }
-            StmtKind::MeshElement { kind, args, args_span } => self.mesh_element(&kind.name, kind.span, args, *args_span, b, cx),
+            StmtKind::MeshElement { kind, args, .. } => self.mesh_element(&kind.name, kind.span, args, s.span, b, cx),
             StmtKind::Set { name, value } => {
                 if b.names.contains(&name.name) || b.sets.iter().any(|(n, _)| *n == name.name) {
                     return Err(self.error(
@@ -242,6 +251,9 @@ impl<'a> Elaborator<'a> {
                 let name = &segs[0].name;
                 if cx.env.iter().any(|(n, _)| n == name) {
                     return Ok(());
+                }
+                if b.failed.contains(name) {
+                    return Err(super::eval::Reported);
                 }
                 let hint = crate::diag::did_you_mean(name, b.names.iter().chain(b.sets.iter().map(|s| &s.0)).map(String::as_str))
                     .map(|s| format!("did you mean `{s}`?"))
