@@ -111,6 +111,36 @@ simulate swing on Pendulum { duration=10 s record every 1 ms { tip , e[*] }
     insta::assert_snapshot!("messy", fmt(messy));
 }
 
+/// A mesh block written on few lines is laid out one statement per line, with its loops and
+/// element calls; formatting it again changes nothing.
+#[test]
+fn layout_of_a_mesh_block() {
+    let messy = r#"const frame = mesh { node a=[0,0,0]m; node b = [0, 0, 3] m
+  for i in 0..3 { node n[i] = [i+1,0,3]m }
+    beam3d( a,b,section=tube , orient=[1,0,0] ); rod(a, n[0], material = steel, A = 5 cm^2)
+  spring(n[2], k=2e5 N/m, dofs="3") ; fix([a, b], dofs = "123") set tip=[n[2]] }
+"#;
+    let out = fmt(messy);
+    assert_eq!(
+        out,
+        r#"const frame = mesh {
+    node a = [0, 0, 0] m
+    node b = [0, 0, 3] m
+    for i in 0..3 {
+        node n[i] = [i + 1, 0, 3] m
+    }
+    beam3d(a, b, section = tube, orient = [1, 0, 0])
+    rod(a, n[0], material = steel, A = 5 cm^2)
+    spring(n[2], k = 2e5 N/m, dofs = "3")
+    fix([a, b], dofs = "123")
+    set tip = [n[2]]
+}
+"#
+    );
+    assert_eq!(fmt(&out), out);
+    assert!(same_syntax(FileId(0), messy, &out), "{out}");
+}
+
 #[test]
 fn comments_stay_on_their_lines() {
     let text = "model M { // header\n    // before a\n    a = 1 // after a\n\n\n\n    // before }\n}\n";

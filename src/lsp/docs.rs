@@ -144,7 +144,7 @@ pub fn key_doc(block: Block, key: &str) -> Option<&'static str> {
         }
         ("orientation", _) => "the body frame's rotation matrix in the world (planar models: an angle about z; §9.2)",
         ("shape", _) => "a record `{ mass, inertia }`, e.g. `std::shapes::rod(…)` (§9.2)",
-        ("mesh", _) => "the finite-element mesh of a flexible body, e.g. `beam2d(from = …, to = …, elements = 10, section = …)` (§9.3)",
+        ("mesh", _) => "the finite-element mesh of a flexible body: `beam2d(…)` / `beam3d(…)` polylines, a bulk-data deck `nastran(\"wing.bdf\", …)`, or a mesh written by connectivity `mesh { node a = …; beam3d(a, b, …) }` (§9.3)",
         ("modes", _) => "how many elastic modes of the mesh the body keeps (§9.3)",
         ("damping", Block::FlexibleBody) => "modal damping ratios of the kept modes (§9.3)",
         ("damping", Block::Contact) => "the tire's damping c in F = k δ + c δ̇ (N*s/m, §18.2)",
@@ -306,6 +306,8 @@ pub const KEYWORDS: &[(&str, &str)] = &[
     ("sweep", "`sweep NAME on ANALYSIS { grid = … }`: one analysis over many cases (§14)"),
     ("rigid", "a rigid body: mass, inertia and centre of mass (§9)"),
     ("flexible", "a flexible body: a finite-element mesh reduced to its modes (§9.3)"),
+    ("mesh", "`mesh { node a = [0, 0, 0] m; beam3d(a, b, section = …); fix(a) }`: a finite-element mesh written by connectivity; elements `beam3d`, `rod`, `shell`, `spring`, `mass`, `rigid`, constraints `fix`, node sets `set` (§9.3)"),
+    ("node", "`node a = [x, y, z] m` in a `mesh { … }` block: a named node; `node(a)` or `node(12)` names a node of a flexible body's mesh (§9.3)"),
     ("wheel", "`contact NAME: wheel(BODY, RUNWAY)`: a wheel rolling on a runway (§18.2)"),
 ];
 
