@@ -440,7 +440,7 @@ impl<'a> Elaborator<'a> {
         // other properties (`clamped = node(a)`, `point tip = node(n[3])`).
         let mut cx = cx;
         if let Some(("mesh", f)) = record_kind(&mv) {
-            if let Some(lm) = self.lang_mesh(&f.to_vec()) {
+            if let Some(lm) = self.lang_mesh(f) {
                 let names = lm.names(self);
                 cx.env.extend(names);
             }

@@ -27,11 +27,6 @@ pub struct LangMesh {
     pub mesh: Mesh,
     /// Node names by index (`a`, `n[3]`).
     pub node_names: Vec<String>,
-    /// Where each node is declared.
-    node_spans: Vec<Span>,
-    /// Named node sets (also in `mesh.sets`).
-    pub set_names: Vec<String>,
-    pub span: Span,
 }
 
 impl LangMesh {
@@ -127,13 +122,7 @@ impl<'a> Elaborator<'a> {
         }
         b.mesh.names = b.names.clone();
         let id = self.lang_meshes.len();
-        self.lang_meshes.push(LangMesh {
-            mesh: b.mesh,
-            node_names: b.names,
-            node_spans: b.spans,
-            set_names: b.sets.into_iter().map(|s| s.0).collect(),
-            span,
-        });
+        self.lang_meshes.push(LangMesh { mesh: b.mesh, node_names: b.names });
         let idv = self.dag.constant(id as f64);
         Ok(Value::Record(vec![("kind".into(), Value::Str("mesh".into())), ("id".into(), Value::Num(idv, Dim::NONE))]))
     }
@@ -505,7 +494,7 @@ impl<'a> Elaborator<'a> {
                 let yv = [0, 1, 2].map(|k| v[k] - vx * x[k]);
                 let ny = dot(&yv, &yv).sqrt();
                 let nv = dot(&v, &v).sqrt();
-                if !(nv > 0.0) || ny <= 1e-9 * nv {
+                if nv.is_nan() || nv <= 0.0 || ny <= 1e-9 * nv {
                     return Err(self.error(
                         Diagnostic::error(
                             Code::BeamOrientation,
@@ -663,9 +652,4 @@ impl<'a> Elaborator<'a> {
         let id = field(fields, "id").and_then(|v| self.consts(v))?[0] as usize;
         self.lang_meshes.get(id).cloned()
     }
-}
-
-/// Where a node of a language mesh is declared (for diagnostics that name it).
-pub fn node_span(m: &LangMesh, node: usize) -> Option<Span> {
-    m.node_spans.get(node).copied()
 }
