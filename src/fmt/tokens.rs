@@ -175,6 +175,12 @@ impl<'t> Walker<'t> {
             } else if matches!(c, b' ' | b'\t' | b'\r') {
                 i += 1;
             } else if rest.starts_with('\u{FEFF}') {
+                // A byte-order mark is white space but not a blank inside a quantity, like a
+                // line break: past the file's start it ends a unit (`m<BOM>^2` is `(… m)^2`),
+                // so it is laid out as the line break that means the same.
+                if from + i > 0 {
+                    self.newlines += 1;
+                }
                 i += '\u{FEFF}'.len_utf8();
             } else if rest.starts_with("//") {
                 let len = rest.find('\n').unwrap_or(rest.len());

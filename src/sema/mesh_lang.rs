@@ -399,16 +399,23 @@ impl<'a> Elaborator<'a> {
                     .maybe_hint(hint),
             ));
         };
-        // Node names first, so that a misspelt one is reported as a node of the mesh.
+        // Node names first, so that a misspelt one is reported as a node of the mesh: the
+        // leading positional arguments and the named node parameters.
+        let positional_nodes = match kind {
+            "shell" => 4,
+            "mass" | "fix" => 1,
+            _ => 2,
+        };
+        let node_params = &params[..positional_nodes];
         let mut failed = false;
-        for a in args.iter().filter(|a| {
-            a.name.is_none()
-                || matches!(
-                    a.name.as_ref().map(|n| n.name.as_str()),
-                    Some("a" | "b" | "node" | "nodes" | "independent" | "dependent" | "p" | "q" | "r" | "s")
-                )
-        }) {
-            failed |= self.check_node_names(&a.value, b, cx).is_err();
+        for (i, a) in args.iter().enumerate() {
+            let is_node = match &a.name {
+                None => args[..i].iter().filter(|x| x.name.is_none()).count() < positional_nodes,
+                Some(n) => node_params.contains(&n.name.as_str()),
+            };
+            if is_node {
+                failed |= self.check_node_names(&a.value, b, cx).is_err();
+            }
         }
         if failed {
             return Err(super::eval::Reported);
