@@ -161,7 +161,7 @@ fn linear_jacobians(model: &Model, sys: &System) -> LinearJacobians {
         inputs: (!load_params.is_empty()).then(|| schedule(sys, &implicit::input_jacobian(model, &load_params))),
         kinematics: moving.then(|| schedule(sys, &implicit::kinematic_terms(sys))),
         curvature: (loops || (moving && !sys.constraints.is_empty())).then(|| schedule(sys, &implicit::curvature(sys))),
-        states: (sys.nz > 0).then(|| schedule(sys, &implicit::state_jacobian(sys))),
+        states: (sys.nz > 0).then(|| schedule(sys, &implicit::state_jacobian(sys, &load_params))),
         n_loads: load_params.len(),
         columns,
     }

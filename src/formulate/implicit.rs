@@ -179,8 +179,10 @@ pub fn curvature(sys: &crate::formulate::System) -> Roots {
 /// The Jacobians of the controller states for a linear model (`nz` > 0): \[F_x | F_u\]
 /// (nz × nu each: ż along the increments of the speeds, as K, and along the speeds), F_z
 /// (nz × nz), U_z = ∂u̇/∂z of the unconstrained accelerations (nu × nz: M U_z is the
-/// generalized load of a state increment) and Y_z (outputs × nz), row-major.
-pub fn state_jacobian(sys: &crate::formulate::System) -> Roots {
+/// generalized load of a state increment), Y_z (outputs × nz) and F_w = ∂ż/∂w (nz × loads:
+/// an input that the states' rates read directly, such as the wind of an `aero` element's
+/// inflow states), row-major.
+pub fn state_jacobian(sys: &crate::formulate::System, load_params: &[usize]) -> Roots {
     let mut dag: Dag = sys.dag.clone();
     let (nz, nu, ny) = (sys.nz, sys.nu, sys.outputs.len());
     let mut fx = vec![Dag::ZERO; nz * nu];
@@ -215,11 +217,20 @@ pub fn state_jacobian(sys: &crate::formulate::System) -> Roots {
             yz[i * nz + k] = dy[i];
         }
     }
+    let nw = load_params.len();
+    let mut fw = vec![Dag::ZERO; nz * nw];
+    for (k, p) in load_params.iter().enumerate() {
+        let col = deriv::partial(&mut dag, &sys.zdot, Var::P(*p as u32));
+        for i in 0..nz {
+            fw[i * nw + k] = col[i];
+        }
+    }
     let mut roots = fx;
     roots.extend(fu);
     roots.extend(fz);
     roots.extend(uz);
     roots.extend(yz);
+    roots.extend(fw);
     Roots { name: "state_jacobian", dag, roots }
 }
 

@@ -286,8 +286,10 @@ type WithStates = (DMatrix<f64>, DMatrix<f64>, Vec<f64>);
 ///
 /// (M U_z δz: the generalized load of a state increment, with U_z = ∂u̇/∂z of the
 /// unconstrained accelerations and λ held), so A gains the column block
-/// \[0; M_r⁻¹ Zᵀ M U_z\] and the row block \[F_x Z, F_u Z, F_z\]; B gains zero rows (the loads
-/// do not enter ż directly), and C the columns Y_z + Y_u̇ Z A₂₃.
+/// \[0; M_r⁻¹ Zᵀ M U_z\] and the row block \[F_x Z, F_u Z, F_z\]; B gains the rows F_w of the
+/// load inputs the states' rates read directly (the wind of an `aero` element's inflow; zero
+/// for a force or torque; a motion input's are zero, its drive entering through δx), and C the
+/// columns Y_z + Y_u̇ Z A₂₃.
 #[allow(clippy::too_many_arguments)]
 fn with_states(
     dy: &mut Dynamics,
@@ -323,6 +325,21 @@ fn with_states(
     let nw = b.ncols();
     let mut bfull = DMatrix::<f64>::zeros(ns, nw);
     bfull.view_mut((0, 0), (2 * n, nw)).copy_from(&b);
+    // F_w's columns are the load inputs; B has one column per load and three per motion.
+    let nl = tapes.n_loads;
+    let o = 3 * nz * nu + nz * nz + ny * nz;
+    let mut col = 0;
+    for c in &tapes.columns {
+        match *c {
+            InputColumn::Load(k) => {
+                for i in 0..nz {
+                    bfull[(2 * n + i, col)] = j[o + i * nl + k];
+                }
+                col += 1;
+            }
+            InputColumn::Motion(_) => col += 3,
+        }
+    }
     let Some(otape) = tapes.outputs else {
         return Ok((full, bfull, c_out));
     };

@@ -362,15 +362,18 @@ fn below_rated_the_steady_state_is_on_the_optimal_torque_curve() {
     assert!((bem.torque - 97.0 * torque[0]).abs() < 1e-6 * bem.torque, "BEM torque {} vs 97 T_gen {}", bem.torque, 97.0 * torque[0]);
 }
 
-/// The closed loop's linear model against its own step response. Linearized about the trimmed
+/// The closed loop's linear model against its own step response. (This test found the wind
+/// input's B missing its rows for the inflow states, whose rates read the wind directly: the
+/// linear response was then 12 % too large.) Linearized about the trimmed
 /// steady state at 18 m/s (region 3: the gain-scheduled pitch PI and the constant-power torque
 /// law), the model's poles are the rotor speed regulation's, the pitch servos' and the
 /// inflow's; driving that linear model ẋ = A x + B w, y = C x + D w with the wind step w(t)
 /// (integrated here by classical Runge–Kutta, 1 ms steps, an error far below the tolerances)
 /// must give the nonlinear simulation's rotor-speed response to first order in the step:
 /// - every pole but the azimuth's (the rotor's angle, on which nothing depends) is stable;
-/// - for a 0.05 m/s step the difference from the simulation is below 2 % of the response's
-///   peak over the 15 s after the step;
+/// - for a 0.05 m/s step the difference from the simulation is below 1 % of the response's
+///   peak over the 15 s after the step (about 0.2 % here: the remainder of the gain schedule,
+///   the constant-power torque law and the BEM's curvature in the wind);
 /// - that difference is the linearization's second-order remainder: doubling the step
 ///   multiplies it by 3 to 5 (4 for a pure quadratic, the integrators' errors of order 1e-9
 ///   of the response aside).
@@ -420,14 +423,11 @@ fn the_closed_loop_poles_give_the_step_response_of_the_controlled_rotor() {
             }
             let linear = (0..n).map(|j| lin.c[y][j] * x[j]).sum::<f64>() + lin.d[y][k] * w(ti);
             let simulated = speed[i] - omega0;
-            if std::env::var("MBDC_DEBUG_STEP").is_ok() && i % 20 == 0 {
-                eprintln!("t {ti:6.2} sim {simulated:+.6e} lin {linear:+.6e}");
-            }
             peak = peak.max(simulated.abs());
             worst = worst.max((simulated - linear).abs());
         }
         assert!(peak > 1e-4, "the step moved the rotor speed by only {peak} rad/s");
-        assert!(worst < 0.02 * peak, "step {step} m/s: linear vs simulated rotor speed differ by {worst} rad/s, peak {peak} rad/s");
+        assert!(worst < 0.01 * peak, "step {step} m/s: linear vs simulated rotor speed differ by {worst} rad/s, peak {peak} rad/s");
         errors.push(worst);
     }
     let ratio = errors[1] / errors[0];
