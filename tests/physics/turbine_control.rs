@@ -439,8 +439,8 @@ fn the_closed_loop_poles_give_the_step_response_of_the_controlled_rotor() {
 /// report's speed and pitch of Table 7-2 for that wind), and each row holds the trimmed rotor
 /// speed, blade pitch and generator torque at t = 0. Every row is checked as the single trims
 /// above are: in region 2 (7 and 9 m/s) the generator on the optimal curve K ω² and the steady
-/// BEM torque at the row's speed and blade angle equal to 97 times it (1e-6); in region 3 (16
-/// and 22 m/s) the generator at the pitch controller's reference speed 122.9096 rad/s (1e-8),
+/// BEM torque at the row's speed and blade angle equal to 97 times it (1e-6); in region 3 (14
+/// and 18 m/s) the generator at the pitch controller's reference speed 122.9096 rad/s (1e-8),
 /// at the rated power (1e-8), and the BEM torque again balanced (1e-6).
 #[test]
 fn a_sweep_of_trimmed_starts_is_the_controllers_power_curve() {
@@ -450,7 +450,7 @@ fn a_sweep_of_trimmed_starts_is_the_controllers_power_curve() {
     let file = dir.join("rig.mbd");
     let sweep = "
 sweep curve on trimmed {
-    list = { U = [8, 9, 16, 22] m/s, W = [9.1, 10.2, 12.1, 12.1] rpm, pitch = [0, 0, 12.06, 19.94] deg }
+    list = { U = [8, 9, 14, 18] m/s, W = [9.1, 10.2, 12.1, 12.1] rpm, pitch = [0, 0, 8.70, 14.92] deg }
     results = { speed = at(rotor_speed, 0 s), torque = at(generator_torque, 0 s), blade = at(blade_pitch[0], 0 s) }
 }
 ";
