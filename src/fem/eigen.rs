@@ -140,18 +140,17 @@ pub fn lowest(k: &Skyline, m: &Skyline, count: usize, shift: f64, deflate: &[Vec
         let d: Vec<f64> = (0..p).map(|i| 1.0 / ma[(i, i)].sqrt()).collect();
         let ka = DMatrix::from_fn(p, p, |i, j| d[i] * ka[(i, j)] * d[j]);
         let ma = DMatrix::from_fn(p, p, |i, j| d[i] * ma[(i, j)] * d[j]);
-        let Some(chol) = ma.cholesky() else { return Err(EigenError::NotConverged { iterations: it }) };
-        let linv = chol.l().try_inverse().ok_or(EigenError::NotConverged { iterations: it })?;
-        let c = &linv * &ka * linv.transpose();
-        let eig = ((&c + c.transpose()) * 0.5).symmetric_eigen();
+        let (z, values) = match ritz(&ka, &ma, count) {
+            Some(r) => r,
+            None => return Err(EigenError::NotConverged { iterations: it }),
+        };
         let mut order: Vec<usize> = (0..p).collect();
-        order.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
-        // Ritz vectors X = Y D L⁻ᵀ Z (M-orthonormal), ascending; M X = (M Y) D L⁻ᵀ Z.
-        let z = linv.transpose() * &eig.eigenvectors;
+        order.sort_by(|&a, &b| values[a].total_cmp(&values[b]));
+        // Ritz vectors X = Y D Z (M-orthonormal), ascending; M X = (M Y) D Z.
         let zr: Vec<f64> = (0..p * p).map(|e| d[e / p] * z[(e / p, order[e % p])]).collect();
         times(&y, p, &zr, p, &mut x);
         times(&my, p, &zr, p, &mut mx);
-        let mu: Vec<f64> = order.iter().map(|&o| eig.eigenvalues[o]).collect();
+        let mu: Vec<f64> = order.iter().map(|&o| values[o]).collect();
         // Error estimate: the change δ_k times the observed contraction δ_k/δ_{k−1} (the
         // iteration converges geometrically, so what is left after this step is about that).
         let delta: Vec<f64> = (0..p).map(|i| (mu[i] - prev[i]).abs()).collect();
@@ -166,4 +165,65 @@ pub fn lowest(k: &Skyline, m: &Skyline, count: usize, shift: f64, deflate: &[Vec
         }
     }
     Err(EigenError::NotConverged { iterations: max_iterations })
+}
+
+/// The Rayleigh–Ritz step on a block: the coefficients Z (p × p, columns M-orthonormal over
+/// the block) and the Ritz values of the projected pencil (ka, ma), p × p each, ma scaled to
+/// a unit diagonal.
+///
+/// Through the Cholesky factor of ma when it has one (Z = L⁻ᵀ W). When it has none — the
+/// block holds directions of no mass: a subspace as large as the whole space, or a mesh with
+/// massless degrees of freedom, where K⁻¹M has a null space — the directions whose M-norm
+/// vanishes (ma's eigenvalues below 1e-12 of the largest) are left out: Z = V Λ^(−½) W on
+/// ma's remaining eigenvectors V, and the columns past that rank repeat the first one with
+/// the Ritz value +∞, so that they sort last and the next block spans the same subspace.
+/// `None` when fewer than `count` directions have mass.
+fn ritz(ka: &DMatrix<f64>, ma: &DMatrix<f64>, count: usize) -> Option<(DMatrix<f64>, Vec<f64>)> {
+    let p = ka.nrows();
+    if let Some(chol) = ma.clone().cholesky() {
+        let linv = chol.l().try_inverse()?;
+        let c = &linv * ka * linv.transpose();
+        let eig = ((&c + c.transpose()) * 0.5).symmetric_eigen();
+        return Some((linv.transpose() * &eig.eigenvectors, eig.eigenvalues.iter().copied().collect()));
+    }
+    let me = ma.clone().symmetric_eigen();
+    let largest = me.eigenvalues.iter().fold(0.0f64, |a, &b| a.max(b));
+    let kept: Vec<usize> = (0..p).filter(|&i| me.eigenvalues[i] > 1e-12 * largest).collect();
+    if kept.len() < count.max(1) {
+        return None;
+    }
+    let t = DMatrix::from_fn(p, kept.len(), |i, j| me.eigenvectors[(i, kept[j])] / me.eigenvalues[kept[j]].sqrt());
+    let c = t.transpose() * ka * &t;
+    let eig = ((&c + c.transpose()) * 0.5).symmetric_eigen();
+    let zk = &t * &eig.eigenvectors;
+    let mut z = DMatrix::<f64>::zeros(p, p);
+    let mut values = vec![f64::INFINITY; p];
+    for j in 0..p {
+        let src = if j < kept.len() { j } else { 0 };
+        z.set_column(j, &zk.column(src));
+        if j < kept.len() {
+            values[j] = eig.eigenvalues[j];
+        }
+    }
+    Some((z, values))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// K = diag(1, 4, 9, 16), M = diag(1, 1, 1, 0): the pencil's finite eigenvalues are 1, 4
+    /// and 9 (the massless fourth degree of freedom has none). Asked for 2 modes the block is
+    /// as large as the space (4), and K⁻¹M has a null space: the Rayleigh–Ritz step leaves the
+    /// massless direction out and returns 1 and 4 to round-off.
+    #[test]
+    fn a_block_as_large_as_a_space_with_a_massless_dof_gives_the_finite_modes() {
+        let k = Skyline::from_triplets(4, &[(0, 0, 1.0), (1, 1, 4.0), (2, 2, 9.0), (3, 3, 16.0)]);
+        let m = Skyline::from_triplets(4, &[(0, 0, 1.0), (1, 1, 1.0), (2, 2, 1.0), (3, 3, 0.0)]);
+        let e = lowest(&k, &m, 2, 0.0, &[], 1e-12).unwrap_or_else(|e| panic!("{e:?}"));
+        assert_eq!(e.values.len(), 2);
+        assert!((e.values[0] - 1.0).abs() < 1e-12 && (e.values[1] - 4.0).abs() < 1e-12, "{:?}", e.values);
+        // The vectors are M-normalised: unit entries on the first two degrees of freedom.
+        assert!((e.vectors[0][0].abs() - 1.0).abs() < 1e-9 && (e.vectors[1][1].abs() - 1.0).abs() < 1e-9, "{:?}", e.vectors);
+    }
 }

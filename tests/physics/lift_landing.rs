@@ -35,7 +35,7 @@ fn instrumented(pitch_deg: f64) -> String {
     // The study's runs (gen_alpha: not for models with states) are left out.
     let cut = model.find("/// Taxi at 30 kn").expect("the first analysis");
     format!(
-        "{}\nsimulate level on Transport(spin_up = true) {{\n    ground_speed = 120 kn\n    duration = 1 s\n    rtol = 1e-9\n    atol = 1e-9\n    record every 2 ms\n    set centre_mass = 6923.6 kg\n    set sink_rate = 3.05 m/s\n    set lift_ratio = 1\n    set pitch0 = {pitch_deg} deg\n    set drop = 0.12 m + 5.5 m * sin(pitch0) + 3.5 m * (1 - cos(pitch0))\n}}\n",
+        "{}\nsimulate level on Transport(spin_up = true) {{\n    ground_speed = 120 kn\n    duration = 1 s\n    rtol = 1e-9\n    atol = 1e-9\n    record every 2 ms\n    set centre_mass = 6923.6 kg\n    set sink_rate = 3.05 m/s\n    set lift_ratio = 1\n    set pitch0 = {pitch_deg} deg\n    set drop = 0.12 m + 5.5 m * sin(pitch0) - 3.5 m * (1 - cos(pitch0))\n}}\n",
         &model[..cut]
     )
 }

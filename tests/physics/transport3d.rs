@@ -55,10 +55,10 @@ const LANDING3D: &str = "simulate landing on Transport3d(spin_up = true) {
 /// roll, yaw and side slip stay at round-off, so the two solutions are one, to the
 /// integrators' error (rtol 1e-8 on different state vectors: a quaternion and body-axis
 /// speeds against a plane's coordinates). Both start from the same state: the 3-D run is
-/// given the planar case's `drop` expression, 0.12 m + 5.5 m sin θ + 3.5 m (1 − cos θ).
-/// (That expression releases the main wheels 2 cm + 7 m (1 − cos θ) above the runway, 0.27
-/// mm more than 2 cm at 0.5°: the wheel 3.5 m below the pitch axis rises, not falls, by
-/// 3.5 m (1 − cos θ) as the airframe pitches; landing_cases3d.mbd writes the 2 cm exactly.)
+/// given the planar case's `drop` expression, 0.12 m + 5.5 m sin θ − 3.5 m (1 − cos θ): the
+/// wheel 5.5 m aft of and 3.5 m below the pitch axis falls by 5.5 m sin θ and rises by
+/// 3.5 m (1 − cos θ) as the airframe pitches (landing_cases3d.mbd writes the 2 cm exactly
+/// from the wheel's own position).
 /// Tolerances: peak loads and strokes to 1e-6 (measured 1.5e-9–5e-9), every sample of the
 /// vertical loads to 1e-6 of the peak (1.7e-7), of the pitch rate to 1e-5 of its peak
 /// (1.3e-6); the drag's sharp fall at the end of the spin-up moves by a fraction of a step
@@ -68,9 +68,10 @@ fn the_symmetric_landing_equals_the_planar_models() {
     let planar_text = std::fs::read_to_string(common::model("transport/landing_cases.mbd")).unwrap();
     let planar_text = planar_text
         .replace("\"./transport.mbd\"", &format!("{:?}", common::model("transport/transport.mbd").to_str().unwrap()))
-        .replace("    rtol = 1e-4\n", "    rtol = 1e-8\n    atol = 1e-8\n")
+        .replace("    rtol = 1e-7\n", "    rtol = 1e-8\n")
         .replace("    set lift_ratio = 1\n", "    set lift_ratio = 1\n    set pitch0 = 0.5 deg\n");
-    let planar_drop = "    set drop = 0.12 m + 5.5 m * sin(pitch0) + 3.5 m * (1 - cos(pitch0))\n";
+    assert!(planar_text.contains("    rtol = 1e-8\n"), "landing_cases.mbd changed: update the test's tolerance");
+    let planar_drop = "    set drop = 0.12 m + 5.5 m * sin(pitch0) - 3.5 m * (1 - cos(pitch0))\n";
     assert!(planar_text.contains(planar_drop), "landing_cases.mbd changed: update the test's drop");
     let s2 = common::compile_text(&planar_text);
     let t2 = common::run_session(&s2, Backend::Cranelift);
