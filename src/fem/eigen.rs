@@ -197,14 +197,10 @@ fn ritz(ka: &DMatrix<f64>, ma: &DMatrix<f64>, count: usize) -> Option<(DMatrix<f
     let eig = ((&c + c.transpose()) * 0.5).symmetric_eigen();
     let zk = &t * &eig.eigenvectors;
     let mut z = DMatrix::<f64>::zeros(p, p);
-    let mut values = vec![f64::INFINITY; p];
     for j in 0..p {
-        let src = if j < kept.len() { j } else { 0 };
-        z.set_column(j, &zk.column(src));
-        if j < kept.len() {
-            values[j] = eig.eigenvalues[j];
-        }
+        z.set_column(j, &zk.column(if j < kept.len() { j } else { 0 }));
     }
+    let values = (0..p).map(|j| if j < kept.len() { eig.eigenvalues[j] } else { f64::INFINITY }).collect();
     Some((z, values))
 }
 
