@@ -2,6 +2,7 @@
 //! equal to serial ones bit for bit, resuming a cut table, failed cases, shards.
 
 mod common;
+use common::{num, rows};
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -53,15 +54,6 @@ fn sweep(file: &Path, out: &Path, extra: &[&str]) -> (String, bool) {
     args.extend(extra);
     let o = mbdc(&args);
     (format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr)), o.status.success())
-}
-
-/// The rows of a table (header first) as cells.
-fn rows(path: &Path) -> Vec<Vec<String>> {
-    std::fs::read_to_string(path).unwrap().lines().map(|l| l.split(',').map(str::to_string).collect()).collect()
-}
-
-fn num(s: &str) -> f64 {
-    s.parse().unwrap_or_else(|_| panic!("not a number: `{s}`"))
 }
 
 /// A sweep of the stiffness: each row's results equal the closed form of the undamped

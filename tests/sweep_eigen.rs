@@ -6,6 +6,7 @@
 //! record and the plot over the diagram's speeds.
 
 mod common;
+use common::{num, rows};
 
 use std::f64::consts::{PI, TAU};
 use std::path::{Path, PathBuf};
@@ -22,14 +23,6 @@ fn sweep(file: &Path, out: &Path, extra: &[&str]) -> String {
     let msg = format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
     assert!(o.status.success(), "mbdc {args:?}:\n{msg}");
     msg
-}
-
-fn rows(path: &Path) -> Vec<Vec<String>> {
-    std::fs::read_to_string(path).unwrap().lines().map(|l| l.split(',').map(str::to_string).collect()).collect()
-}
-
-fn num(s: &str) -> f64 {
-    s.parse().unwrap_or_else(|_| panic!("not a number: `{s}`"))
 }
 
 fn close(got: f64, want: f64, rel: f64, what: &str) {

@@ -3,6 +3,7 @@
 //! the same case, and to closed forms for a sine of known amplitude.
 
 mod common;
+use common::{num, rows};
 
 use std::path::{Path, PathBuf};
 
@@ -19,15 +20,6 @@ fn run(args: &[&str]) -> String {
     let msg = format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
     assert!(o.status.success(), "mbdc {args:?}:\n{msg}");
     msg
-}
-
-/// The rows of a table (header first) as cells.
-fn rows(path: &Path) -> Vec<Vec<String>> {
-    std::fs::read_to_string(path).unwrap().lines().map(|l| l.split(',').map(str::to_string).collect()).collect()
-}
-
-fn num(s: &str) -> f64 {
-    s.parse().unwrap_or_else(|_| panic!("not a number: `{s}`"))
 }
 
 /// Equal to the JSON's number up to serde_json's reading of it: its default float parser is

@@ -2,8 +2,9 @@
 //! results equal to a separate run of its model variant, and the closed form.
 
 mod common;
+use common::{num, rows};
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 fn mbdc(args: &[&str]) -> std::process::Output {
     common::mbdc(args)
@@ -18,14 +19,6 @@ fn run(args: &[&str]) -> String {
     let msg = format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
     assert!(o.status.success(), "mbdc {args:?}:\n{msg}");
     msg
-}
-
-fn rows(path: &Path) -> Vec<Vec<String>> {
-    std::fs::read_to_string(path).unwrap().lines().map(|l| l.split(',').map(str::to_string).collect()).collect()
-}
-
-fn num(s: &str) -> f64 {
-    s.parse().unwrap_or_else(|_| panic!("not a number: `{s}`"))
 }
 
 /// A mass of 1 kg on `springs` parallel springs of stiffness k each (a compile-time argument:

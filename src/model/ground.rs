@@ -303,7 +303,8 @@ pub fn contact_geometry(dag: &mut Dag, r: &Runway, radius: NodeId, rise: NodeId,
     };
     let hp = if vertical { Dag::ZERO } else { hp };
     if r.cross_slope != Dag::ZERO {
-        return cross_sloped(dag, r, radius, vertical, &rel, z, s, h, hp);
+        let y = dot(dag, &crate::kinds::num::cross(&r.up, &r.direction));
+        return cross_sloped(dag, r, radius, vertical, y, z, s, h, hp);
     }
     let gap = dag.sub(z, h);
     let gc = dag.mul(gap, cos);
@@ -315,19 +316,24 @@ pub fn contact_geometry(dag: &mut Dag, r: &Runway, radius: NodeId, rise: NodeId,
         let v = dag.sub(u, hd);
         dag.mul(v, cos)
     });
-    // t = (d + h' up) cos α: perpendicular to n, in the plane of the track and the vertical.
-    let tangent: Vec3 = [0, 1, 2].map(|i| {
-        let u = c(dag, r.up[i]);
-        let d = c(dag, r.direction[i]);
-        let hu = dag.mul(hp, u);
-        let v = dag.add(d, hu);
-        dag.mul(v, cos)
-    });
+    let tangent = track_tangent(dag, r, hp, cos);
     ContactGeometry { deflection: delta, normal: n, tangent, station: s, elevation: h }
 }
 
+/// The track's tangent t = (d + h′ up) cos α, cos α = 1/√(1 + h′²) (`cos`): perpendicular to
+/// the track's normal, in the plane of the track and the vertical.
+fn track_tangent(dag: &mut Dag, r: &Runway, hp: NodeId, cos: NodeId) -> Vec3 {
+    [0, 1, 2].map(|i| {
+        let u = dag.constant(r.up[i]);
+        let d = dag.constant(r.direction[i]);
+        let hu = dag.mul(hp, u);
+        let v = dag.add(d, hu);
+        dag.mul(v, cos)
+    })
+}
+
 /// [`contact_geometry`] on a runway with a transverse slope c: the surface is
-/// h(s) + c·y, y = l·(x − o) the distance to the left of the track (l = up × d), its gradient
+/// h(s) + c·y, y = l·(x − o) the distance to the left of the track (l = up × d, `y` here), its gradient
 /// h′ d + c l; the normal n = (up − h′ d − c l)/√(1 + h′² + c²) (up along the vertical), the
 /// penetration δ = r − (z − h − c y)/√(1 + h′² + c²) (r − (z − h − c y) along the vertical),
 /// and the track's tangent t = (d + h′ up)/√(1 + h′²), perpendicular to n, in the plane of
@@ -338,7 +344,7 @@ fn cross_sloped(
     r: &Runway,
     radius: NodeId,
     vertical: bool,
-    rel: &[NodeId],
+    y: NodeId,
     z: NodeId,
     s: NodeId,
     h: NodeId,
@@ -346,14 +352,6 @@ fn cross_sloped(
 ) -> ContactGeometry {
     let c = |dag: &mut Dag, v: f64| dag.constant(v);
     let lat = crate::kinds::num::cross(&r.up, &r.direction);
-    let y_terms: Vec<NodeId> = (0..3)
-        .filter(|&i| lat[i] != 0.0)
-        .map(|i| {
-            let k = dag.constant(lat[i]);
-            dag.mul(k, rel[i])
-        })
-        .collect();
-    let y = dag.sum(y_terms);
     let rise = dag.mul(r.cross_slope, y);
     let h = dag.add(h, rise);
     let hp2 = dag.square(hp);
@@ -380,13 +378,7 @@ fn cross_sloped(
         let v = dag.sub(v, cl);
         dag.mul(v, cos)
     });
-    let tangent: Vec3 = [0, 1, 2].map(|i| {
-        let u = c(dag, r.up[i]);
-        let d = c(dag, r.direction[i]);
-        let hu = dag.mul(hp, u);
-        let v = dag.add(d, hu);
-        dag.mul(v, cos_track)
-    });
+    let tangent = track_tangent(dag, r, hp, cos_track);
     ContactGeometry { deflection: delta, normal: n, tangent, station: s, elevation: h }
 }
 

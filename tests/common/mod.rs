@@ -89,3 +89,28 @@ pub fn tmpdir(prefix: &str, name: &str) -> PathBuf {
     std::fs::create_dir_all(&d).unwrap();
     d
 }
+
+/// The rows of a result table (header first) as cells: mbdc's CSV tables quote nothing.
+pub fn rows(path: &Path) -> Vec<Vec<String>> {
+    std::fs::read_to_string(path).unwrap().lines().map(|l| l.split(',').map(str::to_string).collect()).collect()
+}
+
+/// A table cell as a number.
+pub fn num(s: &str) -> f64 {
+    s.parse().unwrap_or_else(|_| panic!("not a number: `{s}`"))
+}
+
+/// A sweep's envelope (`NAME_envelope.csv`: quantity, min, its case, max, its case) against
+/// its table (`NAME.csv`, the case in the first column): each quantity's extremes are the
+/// smallest and largest value of its column, with the case that has it.
+pub fn assert_envelope_holds(table: &[Vec<String>], envelope: &[Vec<String>]) {
+    let col = |name: &str| table[0].iter().position(|h| h.split(' ').next() == Some(name)).unwrap_or_else(|| panic!("{name}"));
+    for e in &envelope[1..] {
+        let c = col(e[0].split(' ').next().unwrap());
+        let values: Vec<(f64, &str)> = table[1..].iter().map(|r| (num(&r[c]), r[0].as_str())).collect();
+        let max = values.iter().cloned().fold((f64::MIN, ""), |a, b| if b.0 > a.0 { b } else { a });
+        let min = values.iter().cloned().fold((f64::MAX, ""), |a, b| if b.0 < a.0 { b } else { a });
+        assert_eq!((num(&e[3]), e[4].as_str()), max, "{e:?}");
+        assert_eq!((num(&e[1]), e[2].as_str()), min, "{e:?}");
+    }
+}

@@ -4,6 +4,7 @@
 //! at every sample; and the envelope's values are the cases' maxima of their time histories.
 
 use crate::common;
+use crate::common::{num, rows};
 use mbdc::backend::Backend;
 
 /// The transport instrumented for Newton's second law on the whole aircraft: two states
@@ -67,14 +68,6 @@ fn the_level_landing_reactions_sum_to_the_inertial_loads_at_every_sample() {
     }
 }
 
-fn rows(path: &std::path::Path) -> Vec<Vec<String>> {
-    std::fs::read_to_string(path).unwrap().lines().map(|l| l.split(',').map(str::to_string).collect()).collect()
-}
-
-fn num(s: &str) -> f64 {
-    s.parse().unwrap_or_else(|_| panic!("not a number: `{s}`"))
-}
-
 /// The envelope of `mbdc sweep models/transport/landing_cases.mbd`: every case runs; each
 /// quantity's envelope maximum and minimum are the table's, with their cases; each table
 /// value is the maximum (or minimum) of that case's time history run alone; and the loads are
@@ -91,14 +84,7 @@ fn the_landing_envelope_holds_each_cases_extremes() {
     assert!(t[1..].iter().all(|r| r.last().unwrap() == "ok"), "{t:?}");
     let col = |name: &str| t[0].iter().position(|h| h.split(' ').next() == Some(name)).unwrap_or_else(|| panic!("{name}"));
     let env = rows(&d.join("cs25_envelope.csv"));
-    for e in &env[1..] {
-        let c = col(e[0].split(' ').next().unwrap());
-        let values: Vec<(f64, &str)> = t[1..].iter().map(|r| (num(&r[c]), r[0].as_str())).collect();
-        let max = values.iter().cloned().fold((f64::MIN, ""), |a, b| if b.0 > a.0 { b } else { a });
-        let min = values.iter().cloned().fold((f64::MAX, ""), |a, b| if b.0 < a.0 { b } else { a });
-        assert_eq!((num(&e[3]), e[4].as_str()), max, "{e:?}");
-        assert_eq!((num(&e[1]), e[2].as_str()), min, "{e:?}");
-    }
+    common::assert_envelope_holds(&t, &env);
     // Case 3 (tail down, 6.5°) run alone: the table's extremes are its time history's.
     let path = common::model("transport/landing_cases.mbd");
     let s = common::compile(&path, &[("pitch0", "6.5 deg")]);

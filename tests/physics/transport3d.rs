@@ -3,6 +3,7 @@
 //! bicycle model of a turn, symmetry, and Newton–Euler on the whole aircraft.
 
 use crate::common;
+use crate::common::{num, rows};
 use mbdc::backend::Backend;
 
 /// The M05 (taxi) and M14 (landing) masses of the transport [kg] (README).
@@ -112,6 +113,18 @@ fn the_symmetric_landing_equals_the_planar_models() {
     }
 }
 
+/// The aircraft let down onto its gears from 6.3 mm above the runway and settled for 20 s with
+/// its airframe modes damped at 50 % (`sets`: more `set` lines), recording the wheels', the
+/// airframe origin's positions and its rotation matrix.
+fn settled(sets: &str) -> mbdc::solve::Trajectory {
+    let extra = "    output wheel_n = position(nose.fork)\n    output wheel_l = position(main_l.fork)\n    output wheel_r = position(main_r.fork)\n    output origin = position(centre)\n    output turn = rotation_matrix(centre)\n";
+    let analysis = format!(
+        "simulate settle on Transport3d(modal_damping = 0.5) {{\n    set drop = 6.3 mm\n{sets}    duration = 20 s\n    rtol = 1e-9\n    atol = 1e-9\n    record every 100 ms\n}}"
+    );
+    let s = common::compile_text(&text3d(extra, &analysis));
+    common::run_session(&s, Backend::Cranelift)
+}
+
 /// The aircraft at rest on its three gears (M05), settled from its drawn position with the
 /// airframe modes damped at 50 %: the tire loads carry the weight and the moments about the
 /// centre of gravity balance. Statics of three supports in a line of two (the mains at
@@ -125,16 +138,7 @@ fn the_symmetric_landing_equals_the_planar_models() {
 /// motion left after 20 s: its momentum rate), the split to 1e-4 W.
 #[test]
 fn the_aircraft_at_rest_carries_its_weight_with_the_static_split() {
-    let extra = "    output wheel_n = position(nose.fork)\n    output wheel_l = position(main_l.fork)\n    output wheel_r = position(main_r.fork)\n    output origin = position(centre)\n    output turn = rotation_matrix(centre)\n";
-    let analysis = "simulate settle on Transport3d(modal_damping = 0.5) {
-    set drop = 6.3 mm
-    duration = 20 s
-    rtol = 1e-9
-    atol = 1e-9
-    record every 100 ms
-}";
-    let s = common::compile_text(&text3d(extra, analysis));
-    let tr = common::run_session(&s, Backend::Cranelift);
+    let tr = settled("");
     let last = |c: &str| *common::col(&tr, c).last().unwrap();
     let w = M05 * G;
     let (fn_, fl, fr) = (last("nose.load"), last("main_l.load"), last("main_r.load"));
@@ -433,17 +437,7 @@ simulate slide on Slide { duration = 2 s, rtol = 1e-10, atol = 1e-12, record eve
 /// 1e-6 W for the sum, 1e-4 W for the moments' balance over the 3 m arm.
 #[test]
 fn on_a_cross_slope_the_lower_gear_carries_the_roll_moment() {
-    let extra = "    output wheel_n = position(nose.fork)\n    output wheel_l = position(main_l.fork)\n    output wheel_r = position(main_r.fork)\n    output origin = position(centre)\n    output turn = rotation_matrix(centre)\n";
-    let analysis = "simulate settle on Transport3d(modal_damping = 0.5) {
-    set drop = 6.3 mm
-    set cross_slope = 0.015
-    duration = 20 s
-    rtol = 1e-9
-    atol = 1e-9
-    record every 100 ms
-}";
-    let s = common::compile_text(&text3d(extra, analysis));
-    let tr = common::run_session(&s, Backend::Cranelift);
+    let tr = settled("    set cross_slope = 0.015\n");
     let last = |c: &str| *common::col(&tr, c).last().unwrap();
     let w = M05 * G;
     let (fn_, fl, fr) = (last("nose.load"), last("main_l.load"), last("main_r.load"));
@@ -455,14 +449,6 @@ fn on_a_cross_slope_the_lower_gear_carries_the_roll_moment() {
     assert!((moment - w * y_cg).abs() < 1e-4 * w * 3.0, "roll moment {moment} N·m vs W y_cg = {} N·m", w * y_cg);
     assert!(fr > fl * 1.01, "the lower gear carries more: right {fr} N, left {fl} N");
     assert!(last("attitude.z") > 0.5, "the airframe rolls with the slope (left up): {}°", last("attitude.z"));
-}
-
-fn rows(path: &std::path::Path) -> Vec<Vec<String>> {
-    std::fs::read_to_string(path).unwrap().lines().map(|l| l.split(',').map(str::to_string).collect()).collect()
-}
-
-fn num(s: &str) -> f64 {
-    s.parse().unwrap_or_else(|_| panic!("not a number: `{s}`"))
 }
 
 /// `mbdc sweep models/transport/landing_cases3d.mbd`: the four cases run; the envelope's
@@ -482,14 +468,7 @@ fn the_one_gear_and_drift_envelope_holds_each_cases_extremes() {
     assert!(t[1..].iter().all(|r| r.last().unwrap() == "ok"), "{t:?}");
     let col = |name: &str| t[0].iter().position(|h| h.split(' ').next() == Some(name)).unwrap_or_else(|| panic!("{name}"));
     let env = rows(&d.join("cs25_3d_envelope.csv"));
-    for e in &env[1..] {
-        let c = col(e[0].split(' ').next().unwrap());
-        let values: Vec<(f64, &str)> = t[1..].iter().map(|r| (num(&r[c]), r[0].as_str())).collect();
-        let max = values.iter().cloned().fold((f64::MIN, ""), |a, b| if b.0 > a.0 { b } else { a });
-        let min = values.iter().cloned().fold((f64::MAX, ""), |a, b| if b.0 < a.0 { b } else { a });
-        assert_eq!((num(&e[3]), e[4].as_str()), max, "{e:?}");
-        assert_eq!((num(&e[1]), e[2].as_str()), min, "{e:?}");
-    }
+    common::assert_envelope_holds(&t, &env);
     let v = |case: usize, q: &str| num(&t[case][col(q)]);
     let level = v(1, "left_vertical_max");
     assert!((v(1, "right_vertical_max") - level).abs() < 1e-6 * level, "level: mains alike");

@@ -444,9 +444,7 @@ fn the_closed_loop_poles_give_the_step_response_of_the_controlled_rotor() {
 /// at the rated power (1e-8), and the BEM torque again balanced (1e-6).
 #[test]
 fn a_sweep_of_trimmed_starts_is_the_controllers_power_curve() {
-    let dir = std::env::temp_dir().join(format!("mbdc-power-curve-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::tmpdir("turbine", "power-curve");
     let file = dir.join("rig.mbd");
     let sweep = "
 sweep curve on trimmed {
@@ -455,23 +453,17 @@ sweep curve on trimmed {
 }
 ";
     std::fs::write(&file, controlled_rig(8.0, 9.0, 0.0, 0.5) + sweep).unwrap();
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_mbdc"))
-        .args(["sweep", file.to_str().unwrap(), "-o", dir.to_str().unwrap(), "--backend", "interp"])
-        .output()
-        .unwrap();
+    let out = common::mbdc(&["sweep", file.to_str().unwrap(), "-o", dir.to_str().unwrap(), "--backend", "interp"]);
     assert!(out.status.success(), "{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
-    let table = std::fs::read_to_string(dir.join("curve.csv")).unwrap();
-    let mut lines = table.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let table = common::rows(&dir.join("curve.csv"));
+    let header = &table[0];
     let col = |name: &str| header.iter().position(|h| h.split(" [").next() == Some(name)).unwrap_or_else(|| panic!("{header:?}"));
     let (u, speed, torque, blade, status) = (col("U"), col("speed"), col("torque"), col("blade"), col("status"));
-    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
-    assert_eq!(rows.len(), 4);
+    assert_eq!(table.len(), 5, "four cases");
     let rotor = crate::aero_loads::nrel_rotor();
-    for r in &rows {
+    for r in &table[1..] {
         assert_eq!(r[status], "ok", "{r:?}");
-        let num = |i: usize| r[i].parse::<f64>().unwrap_or_else(|_| panic!("{r:?}"));
-        let (wind, omega, t_gen, beta) = (num(u), num(speed), num(torque), num(blade));
+        let (wind, omega, t_gen, beta) = (common::num(&r[u]), common::num(&r[speed]), common::num(&r[torque]), common::num(&r[blade]));
         let bem = rotor.loads(mbdc::aero::OperatingPoint { wind, rotor_speed: omega, pitch: beta }).unwrap();
         assert!(
             (bem.torque - 97.0 * t_gen).abs() < 1e-6 * bem.torque,
